@@ -1,0 +1,135 @@
+//! Cost of one estimator update, in ns per sample (divan prints time per
+//! iteration; one iteration is one `update`).
+//!
+//! The backward search at standstill is the naive scan's worst case (it walks
+//! all `m` steps); at 0.3 pulses per sample (77/256) it walks about `s / 0.3 = 333`
+//! steps (or `m`), at 10 pulses per sample 10. Each case runs for the fast
+//! deque search and for the naive scan, `s = 100` (the paper's `r = 2 %`).
+//!
+//! Run with `cargo bench --bench estimators`.
+
+use divan::{black_box, Bencher};
+use encoder_ctrl::estimators::{
+    BackwardDifference, Euler, FixedWindow, NaiveBackwardDifference, VelocityEstimator,
+};
+
+const R: f64 = std::f64::consts::TAU / 1_024_000.0;
+const T: f64 = 1e-3;
+const S: i64 = 100;
+const M: &[i64] = &[10, 100, 1000, 10_000];
+
+fn main() {
+    divan::main();
+}
+
+/// Speed in 1/256 pulses per sample (a shift, not a division, in the loop).
+#[derive(Clone, Copy)]
+struct Speed(i64);
+
+const STANDSTILL: Speed = Speed(0);
+/// 77/256 = 0.301 pulses per sample.
+const SLOW: Speed = Speed(77);
+const FAST: Speed = Speed(10 * 256);
+
+/// Warm the estimator up over `2m` samples, then time one update per iteration.
+fn run(bencher: Bencher, mut est: impl VelocityEstimator, speed: Speed, m: i64) {
+    let mut k: i64 = 0;
+    for _ in 0..2 * m {
+        est.update((k * speed.0) >> 8);
+        k += 1;
+    }
+    bencher.bench_local(move || {
+        let c = (k * speed.0) >> 8;
+        k += 1;
+        est.update(black_box(c))
+    });
+}
+
+mod backward {
+    use super::*;
+
+    #[divan::bench(args = M)]
+    fn standstill(b: Bencher, m: i64) {
+        run(
+            b,
+            BackwardDifference::new(R, T, S, m).unwrap(),
+            STANDSTILL,
+            m,
+        );
+    }
+
+    #[divan::bench(args = M)]
+    fn pulses_0_3_per_sample(b: Bencher, m: i64) {
+        run(b, BackwardDifference::new(R, T, S, m).unwrap(), SLOW, m);
+    }
+
+    #[divan::bench(args = M)]
+    fn pulses_10_per_sample(b: Bencher, m: i64) {
+        run(b, BackwardDifference::new(R, T, S, m).unwrap(), FAST, m);
+    }
+}
+
+mod naive_scan {
+    use super::*;
+
+    #[divan::bench(args = M)]
+    fn standstill(b: Bencher, m: i64) {
+        run(
+            b,
+            NaiveBackwardDifference::new(R, T, S, m).unwrap(),
+            STANDSTILL,
+            m,
+        );
+    }
+
+    #[divan::bench(args = M)]
+    fn pulses_0_3_per_sample(b: Bencher, m: i64) {
+        run(
+            b,
+            NaiveBackwardDifference::new(R, T, S, m).unwrap(),
+            SLOW,
+            m,
+        );
+    }
+
+    #[divan::bench(args = M)]
+    fn pulses_10_per_sample(b: Bencher, m: i64) {
+        run(
+            b,
+            NaiveBackwardDifference::new(R, T, S, m).unwrap(),
+            FAST,
+            m,
+        );
+    }
+}
+
+mod peers {
+    use super::*;
+
+    #[divan::bench]
+    fn euler(b: Bencher) {
+        run(b, Euler::new(R, T).unwrap(), SLOW, 10);
+    }
+
+    #[divan::bench]
+    fn fixed_window_3(b: Bencher) {
+        run(b, FixedWindow::new(R, T, 3).unwrap(), SLOW, 10);
+    }
+}
+
+/// Bulk `process` over 10^6 counts of the paper's motion (s = 100, m = 1000):
+/// the Rust side of the Python `process()` target.
+#[divan::bench(sample_count = 10)]
+fn process_paper_motion_1e6(b: Bencher) {
+    let counts: Vec<i64> = (0..1_000_000)
+        .map(|k| {
+            let t = k as f64 * T;
+            let q = 0.003 * (1.0 - (0.5 * std::f64::consts::PI * t).cos());
+            (q / R).floor() as i64
+        })
+        .collect();
+    b.bench_local(|| {
+        let mut est = BackwardDifference::new(R, T, S, 1000).unwrap();
+        est.process(black_box(&counts))
+    });
+}

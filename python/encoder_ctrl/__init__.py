@@ -1,0 +1,19 @@
+"""encoder_ctrl: precise slow-motion control of a direct-drive joint.
+
+Velocity from encoder counts (the adaptive backward difference of Liu,
+Goldenberg & Zhang 2004 and its peers), with a Rust core.
+"""
+
+from encoder_ctrl.encoder import Encoder, unwrap_counts
+from encoder_ctrl.estimators import BackwardDifference, Estimates, Euler, FixedWindow
+
+__all__ = [
+    "BackwardDifference",
+    "Encoder",
+    "Estimates",
+    "Euler",
+    "FixedWindow",
+    "unwrap_counts",
+]
+
+__version__ = "0.1.0"

@@ -1,0 +1,137 @@
+"""Velocity estimators on encoder counts (SPEC sections 2 and 6).
+
+All estimators share one interface:
+
+* ``update(count) -> float`` — streaming, one sample of a real-time loop;
+* ``window`` — the ``j`` used by the last estimate (0 on the first sample);
+* ``bound`` — its certified absolute error bound ``2R/(jT)`` (eq. 6), ``inf``
+  when ``j = 0``;
+* ``process(counts) -> Estimates`` — bulk, equal to ``update`` on each element
+  in turn, continuing from the present state; runs in Rust without the GIL;
+* ``reset()``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import numpy.typing as npt
+
+from encoder_ctrl import _core
+from encoder_ctrl._validation import as_counts
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+__all__ = ["BackwardDifference", "Estimates", "Euler", "FixedWindow"]
+
+
+@dataclass(frozen=True)
+class Estimates:
+    """Estimates of a bulk run, one entry per input count.
+
+    Attributes
+    ----------
+    velocity : numpy.ndarray of float64
+        Estimated velocity ``vhat`` [rad/s] (eq. 5).
+    window : numpy.ndarray of int64
+        Window ``j`` [samples] of each estimate; 0 on the first sample.
+    bound : numpy.ndarray of float64
+        Certified absolute error bound ``2R/(jT)`` [rad/s] (eq. 6); ``inf``
+        where ``j = 0``.
+    """
+
+    velocity: npt.NDArray[np.float64]
+    window: npt.NDArray[np.int64]
+    bound: npt.NDArray[np.float64]
+
+    def __len__(self) -> int:
+        return len(self.velocity)
+
+    def to_pandas(self) -> pd.DataFrame:
+        """The three arrays as a ``pandas.DataFrame`` (needs pandas)."""
+        import pandas as pd
+
+        return pd.DataFrame(
+            {"velocity": self.velocity, "window": self.window, "bound": self.bound}
+        )
+
+
+class _Bulk:
+    """``process`` returning :class:`Estimates`, shared by every estimator."""
+
+    def process(self, counts: Any) -> Estimates:
+        """Estimates of a 1-D integer array of counts.
+
+        Equal to calling ``update`` on each element in turn, continuing from
+        the present state. Runs in Rust with the GIL released; the arrays are
+        handed to numpy without copies.
+        """
+        arr = as_counts(counts, f"{type(self).__name__}.process")
+        velocity, window, bound = super().process(arr)  # type: ignore[misc]
+        return Estimates(velocity, window, bound)
+
+
+class BackwardDifference(_Bulk, _core.BackwardDifference):  # type: ignore[misc]
+    """The paper's adaptive backward difference (section 2, Fig. 1).
+
+    At sample ``k`` with ``h = min(k, max_steps)`` samples behind it, the
+    window ``j`` is the first in ``1..h`` with ``|c(k) - c(k-j)| >= s`` or
+    ``j == h``, and ``vhat = (c(k) - c(k-j)) R / (jT)`` (eq. 5); the first
+    sample gives ``vhat = 0, j = 0``. When the search ends on the threshold
+    the relative error is at most ``2/s`` (eq. 12); at the cap ``m`` only the
+    absolute bound ``2R/(mT)`` holds.
+
+    Parameters
+    ----------
+    resolution : float
+        Encoder resolution ``R`` [rad], > 0 (e.g. ``Encoder.resolution``).
+    period : float
+        Sampling period ``T`` [s], > 0.
+    rel_accuracy : float, optional
+        Wanted relative accuracy ``r`` in ``(0, 2]``; then
+        ``min_pulses = ceil(2/r)`` (0.02 gives 100).
+    min_pulses : int, optional
+        Pulse threshold ``s >= 1``. Give exactly one of ``rel_accuracy`` and
+        ``min_pulses``.
+    max_steps : int
+        Largest window ``m`` [samples], in ``[1, 2**24]``.
+
+    Notes
+    -----
+    The search costs ``O(log j)`` per sample (monotone deques of the window's
+    running extremes), so a standstill with ``m = 10_000`` costs no more than
+    fast motion. Memory is ``O(max_steps)``.
+    """
+
+
+class Euler(_Bulk, _core.Euler):  # type: ignore[misc]
+    """One-step (Euler) difference ``(c(k) - c(k-1)) R / T``.
+
+    Outputs only multiples of the velocity resolution ``v_R = R/T`` (eq. 7).
+
+    Parameters
+    ----------
+    resolution : float
+        Encoder resolution ``R`` [rad], > 0.
+    period : float
+        Sampling period ``T`` [s], > 0.
+    """
+
+
+class FixedWindow(_Bulk, _core.FixedWindow):  # type: ignore[misc]
+    """Fixed ``n``-step backward difference ``(c(k) - c(k-n)) R / (nT)``.
+
+    Uses ``min(k, n)`` steps at start-up.
+
+    Parameters
+    ----------
+    resolution : float
+        Encoder resolution ``R`` [rad], > 0.
+    period : float
+        Sampling period ``T`` [s], > 0.
+    steps : int
+        Window ``n`` [samples], in ``[1, 2**24]``.
+    """

@@ -1,0 +1,325 @@
+//! Incremental encoder model (SPEC sections 1 and 6) and counter unwrapping.
+//!
+//! Edge `i` sits at `(i + phase + d_i) * R`, `R = 2 pi / N`. The count of a
+//! position is the index of the last edge at or below it; with ideal edges
+//! (`d_i = 0`) that is `floor(q / R - phase)`. With uneven edges each `d_i`
+//! lies in `[-edge_tolerance, edge_tolerance)` and is a pure function of
+//! `(seed, i)` (a SplitMix64 hash), so no table of edges is stored and any
+//! edge index costs the same.
+
+use crate::error::{CoreError, CoreResult};
+
+/// Largest `|q / R|` accepted, so that counts and their differences stay far
+/// inside `i64` and `q / R` still resolves fractions of a count (2^52: the
+/// spacing of f64 there is 1).
+pub const MAX_ABS_COUNT: f64 = 4_503_599_627_370_496.0; // 2^52
+
+/// Incremental encoder: quantises positions [rad] to integer counts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Encoder {
+    pulses_per_rev: u64,
+    resolution: f64,
+    phase: f64,
+    edge_tolerance: f64,
+    seed: u64,
+}
+
+/// SplitMix64 finaliser: a fast, well-mixed 64-bit hash.
+#[inline]
+fn splitmix64(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// Uniform number in `[0, 1)` that depends only on `(seed, index)`.
+#[inline]
+pub fn edge_uniform(seed: u64, index: i64) -> f64 {
+    let h = splitmix64(splitmix64(seed) ^ (index as u64));
+    (h >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+impl Encoder {
+    /// Build an encoder.
+    ///
+    /// * `pulses_per_rev` — `N >= 1`; resolution `R = 2 pi / N` rad.
+    /// * `phase` — in `[0, 1)`, offset of edge 0 in counts.
+    /// * `edge_tolerance` — in `[0, 0.5)`, bound of each edge's displacement `d_i`.
+    /// * `seed` — selects the (reproducible) edge displacements; any value.
+    pub fn new(
+        pulses_per_rev: i64,
+        phase: f64,
+        edge_tolerance: f64,
+        seed: i64,
+    ) -> CoreResult<Self> {
+        const CTX: &str = "Encoder";
+        if pulses_per_rev < 1 {
+            return Err(CoreError::invalid(
+                CTX,
+                "pulses_per_rev",
+                "an integer >= 1",
+                pulses_per_rev,
+            ));
+        }
+        let pulses_per_rev = pulses_per_rev as u64;
+        let seed = seed as u64;
+        if !(phase.is_finite() && (0.0..1.0).contains(&phase)) {
+            return Err(CoreError::invalid(CTX, "phase", "in [0, 1)", phase));
+        }
+        if !(edge_tolerance.is_finite() && (0.0..0.5).contains(&edge_tolerance)) {
+            return Err(CoreError::invalid(
+                CTX,
+                "edge_tolerance",
+                "in [0, 0.5)",
+                edge_tolerance,
+            ));
+        }
+        Ok(Encoder {
+            pulses_per_rev,
+            resolution: std::f64::consts::TAU / pulses_per_rev as f64,
+            phase,
+            edge_tolerance,
+            seed,
+        })
+    }
+
+    /// Ideal encoder with `N` pulses per revolution.
+    pub fn ideal(pulses_per_rev: i64) -> CoreResult<Self> {
+        Self::new(pulses_per_rev, 0.0, 0.0, 0)
+    }
+
+    pub fn pulses_per_rev(&self) -> u64 {
+        self.pulses_per_rev
+    }
+
+    /// Resolution `R = 2 pi / N` [rad] (SPEC eq. 1).
+    pub fn resolution(&self) -> f64 {
+        self.resolution
+    }
+
+    /// Effective resolution `R_w = (1 + 2 tol) R` [rad] (Remark 3): the
+    /// widest spacing two neighbouring edges can have.
+    pub fn effective_resolution(&self) -> f64 {
+        (1.0 + 2.0 * self.edge_tolerance) * self.resolution
+    }
+
+    pub fn phase(&self) -> f64 {
+        self.phase
+    }
+
+    pub fn edge_tolerance(&self) -> f64 {
+        self.edge_tolerance
+    }
+
+    pub fn seed(&self) -> i64 {
+        self.seed as i64
+    }
+
+    /// Displacement `d_i` of edge `i`, in counts, in `[-tol, tol)`.
+    #[inline]
+    pub fn edge_offset(&self, index: i64) -> f64 {
+        if self.edge_tolerance == 0.0 {
+            0.0
+        } else {
+            self.edge_tolerance * (2.0 * edge_uniform(self.seed, index) - 1.0)
+        }
+    }
+
+    /// Position of edge `i` [rad]: `(i + phase + d_i) R`.
+    pub fn edge_position(&self, index: i64) -> f64 {
+        (index as f64 + self.phase + self.edge_offset(index)) * self.resolution
+    }
+
+    /// Count of `position` [rad]: index of the last edge at or below it.
+    ///
+    /// Fails for a non-finite position or one beyond `2^52` counts.
+    #[inline]
+    pub fn count(&self, position: f64) -> CoreResult<i64> {
+        let x = position / self.resolution - self.phase;
+        if !(x.is_finite() && x.abs() < MAX_ABS_COUNT) {
+            return Err(CoreError::invalid(
+                "Encoder.count",
+                "position",
+                format!(
+                    "finite and within +-2^52 counts (+-{:e} rad)",
+                    MAX_ABS_COUNT * self.resolution
+                ),
+                position,
+            ));
+        }
+        if self.edge_tolerance == 0.0 {
+            return Ok(x.floor() as i64);
+        }
+        // Edge i lies in (i - 1/2, i + 1/2) counts. For i = round(x): edge i+1
+        // is above x and edge i-1 below, so the count is i or i - 1.
+        let i = (x + 0.5).floor() as i64;
+        if i as f64 + self.edge_offset(i) <= x {
+            Ok(i)
+        } else {
+            Ok(i - 1)
+        }
+    }
+
+    /// Counts of many positions, written into `out` (same length).
+    pub fn count_into(&self, positions: &[f64], out: &mut [i64]) -> CoreResult<()> {
+        debug_assert_eq!(positions.len(), out.len());
+        for (i, (q, c)) in positions.iter().zip(out.iter_mut()).enumerate() {
+            *c = self.count(*q).map_err(|e| match e {
+                CoreError::InvalidParameter { expected, .. } => CoreError::invalid(
+                    "Encoder.counts",
+                    "positions",
+                    expected,
+                    format!("{q} at index {i}"),
+                ),
+                other => other,
+            })?;
+        }
+        Ok(())
+    }
+
+    /// Counts of many positions.
+    pub fn counts(&self, positions: &[f64]) -> CoreResult<Vec<i64>> {
+        let mut out = vec![0; positions.len()];
+        self.count_into(positions, &mut out)?;
+        Ok(out)
+    }
+}
+
+/// Unwrap readings of a wrapping `bits`-bit hardware counter (8, 16 or 32;
+/// signed or unsigned readings) into continuous 64-bit counts.
+///
+/// Assumes the counter moves by less than half a wrap (`2^(bits-1)`) between
+/// consecutive samples; the first reading is kept as it is. Each difference is
+/// taken modulo `2^bits` into `[-2^(bits-1), 2^(bits-1))` and accumulated.
+pub fn unwrap_counts(raw: &[i64], bits: i64) -> CoreResult<Vec<i64>> {
+    const CTX: &str = "unwrap_counts";
+    if !matches!(bits, 8 | 16 | 32) {
+        return Err(CoreError::invalid(CTX, "bits", "one of 8, 16, 32", bits));
+    }
+    let modulus: i64 = 1 << bits;
+    let half: i64 = modulus / 2;
+    let (lo, hi) = (-half, modulus - 1);
+    let mut out = Vec::with_capacity(raw.len());
+    let mut prev: Option<i64> = None;
+    let mut acc: i64 = 0;
+    for (k, &r) in raw.iter().enumerate() {
+        if r < lo || r > hi {
+            return Err(CoreError::invalid(
+                CTX,
+                "raw",
+                format!("readings of a {bits}-bit counter, in [{lo}, {hi}]"),
+                format!("{r} at index {k}"),
+            ));
+        }
+        acc = match prev {
+            None => r,
+            Some(p) => {
+                let d = (r - p).rem_euclid(modulus);
+                let d = if d >= half { d - modulus } else { d };
+                acc.checked_add(d).ok_or_else(|| {
+                    CoreError::invalid(CTX, "raw", "a run whose unwrapped counts fit in int64", r)
+                })?
+            }
+        };
+        prev = Some(r);
+        out.push(acc);
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ideal_count_is_floor() {
+        let enc = Encoder::ideal(1000).unwrap();
+        let r = enc.resolution();
+        assert_eq!(enc.count(0.0).unwrap(), 0);
+        assert_eq!(enc.count(0.5 * r).unwrap(), 0);
+        assert_eq!(enc.count(1.5 * r).unwrap(), 1);
+        assert_eq!(enc.count(-0.5 * r).unwrap(), -1);
+        assert_eq!(enc.count(-1e-300).unwrap(), -1);
+    }
+
+    #[test]
+    fn phase_shifts_edges() {
+        let enc = Encoder::new(1000, 0.25, 0.0, 0).unwrap();
+        let r = enc.resolution();
+        assert_eq!(enc.count(0.2 * r).unwrap(), -1);
+        assert_eq!(enc.count(0.3 * r).unwrap(), 0);
+    }
+
+    #[test]
+    fn uneven_edges_are_monotone_bounded_and_reproducible() {
+        let enc = Encoder::new(4096, 0.3, 0.45, 7).unwrap();
+        let again = Encoder::new(4096, 0.3, 0.45, 7).unwrap();
+        let other = Encoder::new(4096, 0.3, 0.45, 8).unwrap();
+        let r = enc.resolution();
+        let mut differs = false;
+        for i in -2000..2000i64 {
+            let d = enc.edge_offset(i);
+            assert!((-0.45..0.45).contains(&d));
+            assert_eq!(d, again.edge_offset(i));
+            differs |= d != other.edge_offset(i);
+            // Just above an edge the count is that edge; just below it, one less.
+            let e = enc.edge_position(i);
+            assert_eq!(enc.count(e + 1e-9 * r).unwrap(), i, "above edge {i}");
+            assert_eq!(enc.count(e - 1e-9 * r).unwrap(), i - 1, "below edge {i}");
+        }
+        assert!(differs);
+        // Far edges cost the same and still work.
+        let i = 1_i64 << 40;
+        let e = enc.edge_position(i);
+        assert_eq!(enc.count(e + 1e-3 * r).unwrap(), i);
+    }
+
+    #[test]
+    fn bad_parameters_and_positions() {
+        assert!(Encoder::new(0, 0.0, 0.0, 0).is_err());
+        assert!(Encoder::new(10, 1.0, 0.0, 0).is_err());
+        assert!(Encoder::new(10, -0.1, 0.0, 0).is_err());
+        assert!(Encoder::new(10, 0.0, 0.5, 0).is_err());
+        assert!(Encoder::new(10, 0.0, f64::NAN, 0).is_err());
+        let enc = Encoder::ideal(10).unwrap();
+        assert!(enc.count(f64::NAN).is_err());
+        assert!(enc.count(f64::INFINITY).is_err());
+        assert!(enc.count(1e300).is_err());
+        let msg = enc.count(f64::NAN).unwrap_err().to_string();
+        assert!(
+            msg.starts_with("Encoder.count: position must be finite"),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn unwrap_16_bit_signed_and_unsigned() {
+        // Unsigned counter going up through the wrap and back.
+        let raw = [65530, 65535, 3, 10, 65534, 65500];
+        assert_eq!(
+            unwrap_counts(&raw, 16).unwrap(),
+            vec![65530, 65535, 65539, 65546, 65534, 65500]
+        );
+        // Signed counter: the same motion read as int16.
+        let raw = [32760, 32767, -32766, -32760, 32767];
+        assert_eq!(
+            unwrap_counts(&raw, 16).unwrap(),
+            vec![32760, 32767, 32770, 32776, 32767]
+        );
+        assert!(unwrap_counts(&raw, 12).is_err());
+        assert!(unwrap_counts(&[70000], 16).is_err());
+        assert!(unwrap_counts(&[-129], 8).is_err());
+        assert_eq!(unwrap_counts(&[], 32).unwrap(), Vec::<i64>::new());
+    }
+
+    #[test]
+    fn unwrap_32_bit_long_run() {
+        let modulus = 1i64 << 32;
+        let truth: Vec<i64> = (0..10_000).map(|k| k * 1_000_003 - 7).collect();
+        let raw: Vec<i64> = truth.iter().map(|c| c.rem_euclid(modulus)).collect();
+        let un = unwrap_counts(&raw, 32).unwrap();
+        let off = truth[0] - un[0];
+        assert!(un.iter().zip(&truth).all(|(u, t)| u + off == *t));
+    }
+}

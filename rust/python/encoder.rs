@@ -1,0 +1,104 @@
+use numpy::{IntoPyArray, PyReadonlyArray1};
+use pyo3::prelude::*;
+
+use super::{with_slice, Array1};
+use crate::encoder::{self, Encoder};
+
+/// Incremental encoder (SPEC sections 1 and 6).
+///
+/// Edge ``i`` sits at ``(i + phase + d_i) * R`` with resolution
+/// ``R = 2*pi/pulses_per_rev`` (eq. 1) and ``d_i`` in
+/// ``[-edge_tolerance, edge_tolerance)``, a pure function of ``(seed, i)``.
+/// The count of a position is the index of the last edge at or below it.
+#[pyclass(name = "Encoder", module = "encoder_ctrl._core", subclass, frozen)]
+pub struct PyEncoder {
+    inner: Encoder,
+}
+
+#[pymethods]
+impl PyEncoder {
+    #[new]
+    #[pyo3(signature = (pulses_per_rev, *, phase=0.0, edge_tolerance=0.0, seed=0))]
+    fn new(pulses_per_rev: i64, phase: f64, edge_tolerance: f64, seed: i64) -> PyResult<Self> {
+        Ok(PyEncoder {
+            inner: Encoder::new(pulses_per_rev, phase, edge_tolerance, seed)?,
+        })
+    }
+
+    /// Pulses per revolution ``N``.
+    #[getter]
+    fn pulses_per_rev(&self) -> u64 {
+        self.inner.pulses_per_rev()
+    }
+
+    /// Resolution ``R = 2*pi/N`` [rad] (eq. 1).
+    #[getter]
+    fn resolution(&self) -> f64 {
+        self.inner.resolution()
+    }
+
+    /// Effective resolution ``R_w = (1 + 2*edge_tolerance) R`` [rad] (Remark 3).
+    #[getter]
+    fn effective_resolution(&self) -> f64 {
+        self.inner.effective_resolution()
+    }
+
+    #[getter]
+    fn phase(&self) -> f64 {
+        self.inner.phase()
+    }
+
+    #[getter]
+    fn edge_tolerance(&self) -> f64 {
+        self.inner.edge_tolerance()
+    }
+
+    #[getter]
+    fn seed(&self) -> i64 {
+        self.inner.seed()
+    }
+
+    /// Position [rad] of edge ``index``: ``(index + phase + d_index) R``.
+    fn edge_position(&self, index: i64) -> f64 {
+        self.inner.edge_position(index)
+    }
+
+    /// Count of one position [rad].
+    fn count(&self, position: f64) -> PyResult<i64> {
+        Ok(self.inner.count(position)?)
+    }
+
+    /// Counts of a 1-D float64 array of positions [rad].
+    fn counts<'py>(
+        &self,
+        py: Python<'py>,
+        positions: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Array1<'py, i64>> {
+        let enc = &self.inner;
+        let out = with_slice(&positions, |q| py.detach(|| enc.counts(q)))?;
+        Ok(out.into_pyarray(py))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Encoder(pulses_per_rev={}, phase={:?}, edge_tolerance={:?}, seed={})",
+            self.inner.pulses_per_rev(),
+            self.inner.phase(),
+            self.inner.edge_tolerance(),
+            self.inner.seed()
+        )
+    }
+}
+
+/// Unwrap readings of a wrapping ``bits``-bit counter (8, 16 or 32; signed
+/// or unsigned) into continuous 64-bit counts. Assumes less than half a wrap
+/// between consecutive samples; the first reading is kept.
+#[pyfunction]
+pub fn unwrap_counts<'py>(
+    py: Python<'py>,
+    raw: PyReadonlyArray1<'py, i64>,
+    bits: i64,
+) -> PyResult<Array1<'py, i64>> {
+    let out = with_slice(&raw, |r| py.detach(|| encoder::unwrap_counts(r, bits)))?;
+    Ok(out.into_pyarray(py))
+}

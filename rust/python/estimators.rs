@@ -1,0 +1,193 @@
+use numpy::{IntoPyArray, PyReadonlyArray1};
+use pyo3::prelude::*;
+
+use super::{with_slice, Array1};
+use crate::estimators::{BackwardDifference, Euler, FixedWindow, VelocityEstimator};
+
+type EstimateArrays<'py> = (Array1<'py, f64>, Array1<'py, i64>, Array1<'py, f64>);
+
+/// The methods every estimator class shares, generated for each core type.
+macro_rules! estimator_methods {
+    ($py_type:ident, $core:ty, { $($extra:tt)* }) => {
+        #[pymethods]
+        impl $py_type {
+            /// Feed the next count ``c(k)``; returns the estimate [rad/s].
+            fn update(&mut self, count: i64) -> f64 {
+                self.inner.update(count)
+            }
+
+            /// Estimates of a 1-D int64 array of counts, equal to calling
+            /// ``update`` on each element in turn (continuing from the present
+            /// state). Returns ``(velocity, window, bound)`` arrays.
+            fn process<'py>(
+                &mut self,
+                py: Python<'py>,
+                counts: PyReadonlyArray1<'py, i64>,
+            ) -> EstimateArrays<'py> {
+                let inner: &mut $core = &mut self.inner;
+                let est = with_slice(&counts, |c| py.detach(|| inner.process(c)));
+                (
+                    est.velocity.into_pyarray(py),
+                    est.window.into_pyarray(py),
+                    est.bound.into_pyarray(py),
+                )
+            }
+
+            /// Forget all history; the next sample is sample 0 again.
+            fn reset(&mut self) {
+                self.inner.reset()
+            }
+
+            /// The last estimate [rad/s] (0 before any sample).
+            #[getter]
+            fn velocity(&self) -> f64 {
+                self.inner.velocity()
+            }
+
+            /// Window ``j`` of the last estimate [samples]; 0 on the first sample.
+            #[getter]
+            fn window(&self) -> usize {
+                self.inner.window()
+            }
+
+            /// Certified absolute error bound ``2R/(jT)`` of the last estimate
+            /// [rad/s] (eq. 6); ``inf`` when ``j = 0``.
+            #[getter]
+            fn bound(&self) -> f64 {
+                self.inner.bound()
+            }
+
+            /// Encoder resolution ``R`` [rad].
+            #[getter]
+            fn resolution(&self) -> f64 {
+                self.inner.resolution()
+            }
+
+            /// Sampling period ``T`` [s].
+            #[getter]
+            fn period(&self) -> f64 {
+                self.inner.period()
+            }
+
+            $($extra)*
+        }
+    };
+}
+
+/// The paper's adaptive backward difference (SPEC section 2, steps 1-5;
+/// discrete rule of section 6).
+///
+/// At sample ``k`` with ``h = min(k, max_steps)`` samples behind it, the
+/// window ``j`` is the first in ``1..=h`` with ``|c(k) - c(k-j)| >= s`` or
+/// ``j == h``, and ``vhat = (c(k) - c(k-j)) R / (j T)`` (eq. 5). Give exactly
+/// one of ``rel_accuracy`` (``r``; then ``s = ceil(2/r)``) or ``min_pulses``
+/// (``s``).
+#[pyclass(name = "BackwardDifference", module = "encoder_ctrl._core", subclass)]
+pub struct PyBackwardDifference {
+    inner: BackwardDifference,
+}
+
+estimator_methods!(PyBackwardDifference, BackwardDifference, {
+    #[new]
+    #[pyo3(signature = (resolution, period, *, rel_accuracy=None, min_pulses=None, max_steps))]
+    fn new(
+        resolution: f64,
+        period: f64,
+        rel_accuracy: Option<f64>,
+        min_pulses: Option<i64>,
+        max_steps: i64,
+    ) -> PyResult<Self> {
+        Ok(PyBackwardDifference {
+            inner: BackwardDifference::from_options(
+                resolution,
+                period,
+                rel_accuracy,
+                min_pulses,
+                max_steps,
+            )?,
+        })
+    }
+
+    /// Pulse threshold ``s`` that ends the backward search.
+    #[getter]
+    fn min_pulses(&self) -> u64 {
+        self.inner.min_pulses()
+    }
+
+    /// Largest window ``m`` [samples].
+    #[getter]
+    fn max_steps(&self) -> usize {
+        self.inner.max_steps()
+    }
+
+    /// Guaranteed relative accuracy ``2/s`` when the search ends on the
+    /// threshold (eq. 12).
+    #[getter]
+    fn rel_accuracy(&self) -> f64 {
+        self.inner.rel_accuracy()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "BackwardDifference(resolution={:?}, period={:?}, min_pulses={}, max_steps={})",
+            self.inner.resolution(),
+            self.inner.period(),
+            self.inner.min_pulses(),
+            self.inner.max_steps()
+        )
+    }
+});
+
+/// One-step (Euler) difference ``(c(k) - c(k-1)) R / T``; outputs only
+/// multiples of ``v_R = R/T`` (eq. 7).
+#[pyclass(name = "Euler", module = "encoder_ctrl._core", subclass)]
+pub struct PyEuler {
+    inner: Euler,
+}
+
+estimator_methods!(PyEuler, Euler, {
+    #[new]
+    fn new(resolution: f64, period: f64) -> PyResult<Self> {
+        Ok(PyEuler {
+            inner: Euler::new(resolution, period)?,
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Euler(resolution={:?}, period={:?})",
+            self.inner.resolution(),
+            self.inner.period()
+        )
+    }
+});
+
+/// Fixed ``steps``-step backward difference; ``min(k, steps)`` steps at start-up.
+#[pyclass(name = "FixedWindow", module = "encoder_ctrl._core", subclass)]
+pub struct PyFixedWindow {
+    inner: FixedWindow,
+}
+
+estimator_methods!(PyFixedWindow, FixedWindow, {
+    #[new]
+    fn new(resolution: f64, period: f64, steps: i64) -> PyResult<Self> {
+        Ok(PyFixedWindow {
+            inner: FixedWindow::new(resolution, period, steps)?,
+        })
+    }
+
+    /// Window ``n`` [samples].
+    #[getter]
+    fn steps(&self) -> usize {
+        self.inner.steps()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "FixedWindow(resolution={:?}, period={:?}, steps={})",
+            self.inner.resolution(),
+            self.inner.period(),
+            self.inner.steps()
+        )
+    }
+});

@@ -1,0 +1,52 @@
+//! Python binding (`encoder_ctrl._core`), compiled only with the `python`
+//! feature that maturin enables.
+//!
+//! This module converts types and errors and holds no logic: every rule
+//! lives in the core. Bulk work runs with the GIL released (`py.detach`);
+//! arrays go to numpy without copies (`into_pyarray` moves the `Vec`).
+
+use numpy::{PyArray1, PyReadonlyArray1};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+
+use crate::error::CoreError;
+
+mod encoder;
+mod estimators;
+mod preset;
+
+impl From<CoreError> for PyErr {
+    fn from(err: CoreError) -> PyErr {
+        if err.is_invalid_input() {
+            PyValueError::new_err(err.to_string())
+        } else {
+            PyRuntimeError::new_err(err.to_string())
+        }
+    }
+}
+
+/// Borrow a 1-D numpy array as a slice, copying only if it is not contiguous.
+fn with_slice<T, R>(array: &PyReadonlyArray1<'_, T>, f: impl FnOnce(&[T]) -> R) -> R
+where
+    T: numpy::Element + Clone,
+{
+    match array.as_slice() {
+        Ok(slice) => f(slice),
+        Err(_) => {
+            let owned: Vec<T> = array.as_array().iter().cloned().collect();
+            f(&owned)
+        }
+    }
+}
+
+type Array1<'py, T> = Bound<'py, PyArray1<T>>;
+
+#[pymodule]
+mod _core {
+    #[pymodule_export]
+    use super::encoder::{unwrap_counts, PyEncoder};
+    #[pymodule_export]
+    use super::estimators::{PyBackwardDifference, PyEuler, PyFixedWindow};
+    #[pymodule_export]
+    use super::preset::paper_preset;
+}
