@@ -133,3 +133,24 @@ fn process_paper_motion_1e6(b: Bencher) {
         est.process(black_box(&counts))
     });
 }
+
+/// The same into reused output buffers: the search alone, without the page
+/// faults of 24 MB of fresh output.
+#[divan::bench(sample_count = 10)]
+fn process_paper_motion_1e6_reused_output(b: Bencher) {
+    let counts: Vec<i64> = (0..1_000_000)
+        .map(|k| {
+            let t = k as f64 * T;
+            let q = 0.003 * (1.0 - (0.5 * std::f64::consts::PI * t).cos());
+            (q / R).floor() as i64
+        })
+        .collect();
+    let mut out = encoder_ctrl::Estimates::with_capacity(counts.len());
+    b.bench_local(|| {
+        let mut est = BackwardDifference::new(R, T, S, 1000).unwrap();
+        out.velocity.clear();
+        out.window.clear();
+        out.bound.clear();
+        est.process_into(black_box(&counts), &mut out);
+    });
+}

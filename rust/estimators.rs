@@ -8,9 +8,10 @@
 
 use crate::error::{require_positive_finite, CoreError, CoreResult};
 
-/// Largest window (`max_steps`, `steps`) accepted: 2^24 samples, about
-/// 400 MB of state at worst. Larger windows are refused, not allocated.
-pub const MAX_WINDOW: i64 = 1 << 24;
+/// Largest window (`max_steps`, `steps`) accepted: 2^20 samples (17 min at
+/// 1 kHz), about 80 MB of state at worst. Larger windows are refused, not
+/// allocated.
+pub const MAX_WINDOW: i64 = 1 << 20;
 
 /// Velocity estimates of a bulk run: one entry per input count.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -41,27 +42,35 @@ impl Estimates {
     }
 }
 
+/// `1 / (jT)` [1/s]: every estimate and bound is formed with this factor, so
+/// a table of it gives bit-identical results.
+#[inline]
+pub fn inverse_window_time(window: usize, period: f64) -> f64 {
+    1.0 / (window as f64 * period)
+}
+
 /// The certified absolute error bound `2R/(jT)` of a `j`-step backward
-/// difference (SPEC eq. 6); `inf` for `j = 0`.
+/// difference (SPEC eq. 6), computed as `2 R * (1/(jT))`; `inf` for `j = 0`.
 #[inline]
 pub fn absolute_bound(resolution: f64, period: f64, window: usize) -> f64 {
     if window == 0 {
         f64::INFINITY
     } else {
-        2.0 * resolution / (window as f64 * period)
+        2.0 * resolution * inverse_window_time(window, period)
     }
 }
 
-/// `(c_now - c_old) R / (j T)` (SPEC eq. 5), exact in the count difference.
+/// `vhat = (c_now - c_old) R / (jT)` (SPEC eq. 5), computed as
+/// `((c_now - c_old) * R) * (1/(jT))`, exact in the count difference.
 #[inline]
-fn backward_velocity(c_now: i64, c_old: i64, window: usize, resolution: f64, period: f64) -> f64 {
+fn backward_velocity(c_now: i64, c_old: i64, inv_window_time: f64, resolution: f64) -> f64 {
     // i64 -> f64 is one instruction; i128 -> f64 is a library call, so the
     // wide path is taken only when the difference overflows i64.
     let pulses = match c_now.checked_sub(c_old) {
         Some(d) => d as f64,
         None => (c_now as i128 - c_old as i128) as f64,
     };
-    pulses * resolution / (window as f64 * period)
+    pulses * resolution * inv_window_time
 }
 
 /// Interface shared by every estimator.
@@ -86,19 +95,13 @@ pub trait VelocityEstimator {
 
     /// Append the estimates of `counts` to `out`, continuing from the present state.
     fn process_into(&mut self, counts: &[i64], out: &mut Estimates) {
-        let start = out.len();
-        let end = start + counts.len();
-        out.velocity.resize(end, 0.0);
-        out.window.resize(end, 0);
-        out.bound.resize(end, 0.0);
-        let slots = out.velocity[start..]
-            .iter_mut()
-            .zip(&mut out.window[start..])
-            .zip(&mut out.bound[start..]);
-        for (&c, ((v, w), b)) in counts.iter().zip(slots) {
-            *v = self.update(c);
-            *w = self.window() as i64;
-            *b = self.bound();
+        out.velocity.reserve(counts.len());
+        out.window.reserve(counts.len());
+        out.bound.reserve(counts.len());
+        for &c in counts {
+            out.velocity.push(self.update(c));
+            out.window.push(self.window() as i64);
+            out.bound.push(self.bound());
         }
     }
 
@@ -299,7 +302,14 @@ impl<const MAX: bool> MonotoneDeque<MAX> {
         let start = self.hint.clamp(head, tail - 1);
         let (mut lo, mut hi);
         if pred(self.get(start).count) {
-            lo = start;
+            // Smooth motion moves the answer by one entry at most: take that
+            // step as a select rather than a branch, then confirm it.
+            let next = (start + 1).min(tail - 1);
+            lo = if pred(self.get(next).count) { next } else { start };
+            if lo + 1 == tail || !pred(self.get(lo + 1).count) {
+                self.hint = lo;
+                return Some(self.get(lo).index);
+            }
             hi = tail;
             let mut step = 1;
             while lo + step < tail {
@@ -374,6 +384,11 @@ pub struct BackwardDifference {
     deques_live: bool,
     /// The deques stay live at least until this sample index.
     live_until: u64,
+    /// Index of the most recent sample outside the band of the last search,
+    /// if it was in the window.
+    last_out_of_band: Option<u64>,
+    /// `1/(jT)` for `j = 0..=m` (`inf` at `j = 0`, so the bound is `inf` there).
+    inv_window_time: Vec<f64>,
     /// Index of the next sample.
     next: u64,
     velocity: f64,
@@ -434,6 +449,10 @@ impl BackwardDifference {
             minima: MonotoneDeque::new(max_steps + 1),
             deques_live: false,
             live_until: 0,
+            last_out_of_band: None,
+            inv_window_time: (0..=max_steps)
+                .map(|j| inverse_window_time(j, period))
+                .collect(),
             next: 0,
             velocity: 0.0,
             window: 0,
@@ -484,7 +503,7 @@ impl BackwardDifference {
 }
 
 impl VelocityEstimator for BackwardDifference {
-    #[inline]
+    #[inline(always)]
     fn update(&mut self, count: i64) -> f64 {
         let k = self.next;
         let m = self.max_steps as u64;
@@ -494,33 +513,48 @@ impl VelocityEstimator for BackwardDifference {
         } else {
             let h = k.min(m);
             let s = self.min_pulses;
-            let (j, old) = if self.deques_live {
-                self.search_deques(k, h, count)
-            } else {
-                // Fast motion: the plain scan over the recent past suffices.
-                let near = h.min(LINEAR_SCAN);
-                let mut j = 1;
-                let mut old = self.history.get(k - 1);
-                while j < near && count.abs_diff(old) < s {
-                    j += 1;
-                    old = self.history.get(k - j);
+            let (j, old) = if count == self.history.get(k - 1) {
+                // Same count as before, so the same band: the most recent
+                // sample outside it is the one found last time, if it is
+                // still in the window (slow motion: about every other sample).
+                match self.last_out_of_band {
+                    Some(i) if k - i <= h => (k - i, self.history.get(i)),
+                    _ => {
+                        self.last_out_of_band = None;
+                        (h, self.history.get(k - h))
+                    }
                 }
-                if count.abs_diff(old) < s && j < h {
-                    // Slowed down: bring the deques up from the history and
-                    // keep them for at least m samples (amortised O(1)).
-                    self.rebuild_deques(k, h);
-                    self.live_until = k + m;
+            } else {
+                let (j, old) = if self.deques_live {
                     self.search_deques(k, h, count)
                 } else {
-                    (j, old)
-                }
+                    // Fast motion: the plain scan over the recent past suffices.
+                    let near = h.min(LINEAR_SCAN);
+                    let mut j = 1;
+                    let mut old = self.history.get(k - 1);
+                    while j < near && count.abs_diff(old) < s {
+                        j += 1;
+                        old = self.history.get(k - j);
+                    }
+                    if count.abs_diff(old) < s && j < h {
+                        // Slowed down: bring the deques up from the history and
+                        // keep them for at least m samples (amortised O(1)).
+                        self.rebuild_deques(k, h);
+                        self.live_until = k + m;
+                        self.search_deques(k, h, count)
+                    } else {
+                        (j, old)
+                    }
+                };
+                self.last_out_of_band = (count.abs_diff(old) >= s).then_some(k - j);
+                (j, old)
             };
             if self.deques_live && k >= self.live_until && j <= LINEAR_SCAN {
                 self.deques_live = false;
             }
             self.window = j as usize;
             self.velocity =
-                backward_velocity(count, old, self.window, self.resolution, self.period);
+                backward_velocity(count, old, self.inv_window_time[self.window], self.resolution);
         }
         self.history.set(k, count);
         if self.deques_live {
@@ -536,6 +570,9 @@ impl VelocityEstimator for BackwardDifference {
     fn velocity(&self) -> f64 {
         self.velocity
     }
+    fn bound(&self) -> f64 {
+        2.0 * self.resolution * self.inv_window_time[self.window]
+    }
     fn window(&self) -> usize {
         self.window
     }
@@ -550,6 +587,7 @@ impl VelocityEstimator for BackwardDifference {
         self.minima.clear();
         self.deques_live = false;
         self.live_until = 0;
+        self.last_out_of_band = None;
         self.next = 0;
         self.velocity = 0.0;
         self.window = 0;
@@ -605,8 +643,8 @@ impl VelocityEstimator for NaiveBackwardDifference {
                 old = self.history.get(k - j);
             }
             self.window = j as usize;
-            self.velocity =
-                backward_velocity(count, old, self.window, self.resolution, self.period);
+            let inv = inverse_window_time(self.window, self.period);
+            self.velocity = backward_velocity(count, old, inv, self.resolution);
         }
         self.history.set(k, count);
         self.next = k + 1;
@@ -674,7 +712,8 @@ impl VelocityEstimator for FixedWindow {
             self.velocity = 0.0;
         } else {
             let old = self.history.get(k - j);
-            self.velocity = backward_velocity(count, old, j as usize, self.resolution, self.period);
+            let inv = inverse_window_time(j as usize, self.period);
+            self.velocity = backward_velocity(count, old, inv, self.resolution);
         }
         self.window = j as usize;
         self.history.set(k, count);
@@ -706,6 +745,7 @@ impl VelocityEstimator for FixedWindow {
 pub struct Euler {
     resolution: f64,
     period: f64,
+    inv_period: f64,
     previous: Option<i64>,
     velocity: f64,
     window: usize,
@@ -717,6 +757,7 @@ impl Euler {
         Ok(Euler {
             resolution,
             period,
+            inv_period: inverse_window_time(1, period),
             previous: None,
             velocity: 0.0,
             window: 0,
@@ -730,7 +771,7 @@ impl VelocityEstimator for Euler {
         (self.velocity, self.window) = match self.previous {
             None => (0.0, 0),
             Some(old) => (
-                backward_velocity(count, old, 1, self.resolution, self.period),
+                backward_velocity(count, old, self.inv_period, self.resolution),
                 1,
             ),
         };
@@ -811,10 +852,10 @@ mod tests {
         for ((&c, &j), &d) in counts.iter().zip(&expect_j).zip(&expect_d) {
             let v = e.update(c);
             assert_eq!(e.window(), j, "count {c}");
-            assert_eq!(v, d as f64 * R / (j.max(1) as f64 * T), "count {c}");
+            assert_eq!(v, d as f64 * R * (1.0 / (j.max(1) as f64 * T)), "count {c}");
         }
         assert_eq!(e.velocity(), 0.0);
-        assert_eq!(e.bound(), 2.0 * R / (4.0 * T));
+        assert_eq!(e.bound(), 2.0 * R * (1.0 / (4.0 * T)));
     }
 
     #[test]
@@ -921,8 +962,8 @@ mod tests {
             assert_eq!(u.window(), k.min(1));
             if k > 0 {
                 let old = counts[k - j];
-                assert_eq!(vf, (c - old) as f64 * R / (j as f64 * T));
-                assert_eq!(vu, (c - counts[k - 1]) as f64 * R / T);
+                assert_eq!(vf, (c - old) as f64 * R * (1.0 / (j as f64 * T)));
+                assert_eq!(vu, (c - counts[k - 1]) as f64 * R * (1.0 / T));
             } else {
                 assert_eq!((vf, vu), (0.0, 0.0));
             }
@@ -960,7 +1001,7 @@ mod tests {
         let msg = FixedWindow::new(R, T, -2).unwrap_err().to_string();
         assert_eq!(
             msg,
-            "FixedWindow: steps must be an integer in [1, 16777216], got -2"
+            "FixedWindow: steps must be an integer in [1, 1048576], got -2"
         );
     }
 }

@@ -41,5 +41,7 @@ def as_positions(values: Any, context: str, name: str = "positions") -> npt.NDAr
     """Return ``values`` as a contiguous float64 array (any shape) or raise TypeError."""
     arr = np.asarray(values)
     if arr.dtype.kind not in "fiu":
-        raise TypeError(f"{context}: {name} must be an array of real numbers, got dtype {arr.dtype}")
+        raise TypeError(
+            f"{context}: {name} must be an array of real numbers, got dtype {arr.dtype}"
+        )
     return np.ascontiguousarray(arr, dtype=np.float64)

@@ -54,9 +54,7 @@ class Estimates:
         """The three arrays as a ``pandas.DataFrame`` (needs pandas)."""
         import pandas as pd
 
-        return pd.DataFrame(
-            {"velocity": self.velocity, "window": self.window, "bound": self.bound}
-        )
+        return pd.DataFrame({"velocity": self.velocity, "window": self.window, "bound": self.bound})
 
 
 class _Bulk:

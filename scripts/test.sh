@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# The project's test command (README): installs the package with its test
+# extras from nothing, then runs every check. Fails on the first failure.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY=${PYTHON:-python3}
+
+step() { printf '\n==> %s\n' "$*"; }
+
+step "install encoder_ctrl[test] (builds the Rust extension)"
+"$PY" -m pip install --quiet --disable-pip-version-check '.[test]'
+
+step "cargo fmt --check"
+cargo fmt --check
+step "cargo clippy (core, all targets)"
+cargo clippy --all-targets -- -D warnings
+step "cargo clippy (python binding)"
+cargo clippy --features python -- -D warnings
+step "cargo test"
+cargo test
+
+step "ruff"
+"$PY" -m ruff check python tests scripts benches
+"$PY" -m ruff format --check python tests scripts benches
+step "mypy (package) and stubtest (extension stubs)"
+"$PY" -m mypy python/encoder_ctrl
+"$PY" -m mypy.stubtest encoder_ctrl._core
+
+step "pytest"
+"$PY" -m pytest

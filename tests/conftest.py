@@ -1,0 +1,27 @@
+"""Shared fixtures: where the real micromouse logs are."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+MICROMOUSE = REPO.parent / "shared" / "data" / "micromouse"
+
+
+@pytest.fixture(scope="session")
+def micromouse_logs() -> list[Path]:
+    """The real encoder logs beside the checkout (``../shared``).
+
+    Outside CI a checkout without them skips the replay tests; in CI
+    (``CI`` set) their absence is a failure, so the replay cannot silently
+    vanish.
+    """
+    logs = sorted(MICROMOUSE.glob("encoders*.csv"))
+    if not logs:
+        if os.environ.get("CI"):
+            pytest.fail(f"micromouse logs not found in {MICROMOUSE}")
+        pytest.skip(f"micromouse logs not found in {MICROMOUSE}")
+    return logs

@@ -1,0 +1,126 @@
+"""Bad input gets a clear error naming the parameter, never a crash."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from encoder_ctrl import BackwardDifference, Encoder, Euler, FixedWindow, unwrap_counts
+
+R, T = 1e-3, 1e-3
+
+CASES = [
+    # (call, exception, words the message must contain)
+    (lambda: Encoder(0), ValueError, ["Encoder", "pulses_per_rev", ">= 1", "got 0"]),
+    (lambda: Encoder(-5), ValueError, ["pulses_per_rev", "got -5"]),
+    (lambda: Encoder(100, phase=1.0), ValueError, ["phase", "[0, 1)"]),
+    (lambda: Encoder(100, phase=-0.1), ValueError, ["phase", "[0, 1)"]),
+    (lambda: Encoder(100, phase=math.nan), ValueError, ["phase"]),
+    (lambda: Encoder(100, edge_tolerance=0.5), ValueError, ["edge_tolerance", "[0, 0.5)"]),
+    (lambda: Encoder(100, edge_tolerance=-0.01), ValueError, ["edge_tolerance"]),
+    (lambda: Encoder("100"), TypeError, ["pulses_per_rev"]),
+    (lambda: Encoder(100.5), TypeError, ["pulses_per_rev"]),
+    (lambda: Encoder(100).count(math.nan), ValueError, ["position", "finite", "NaN"]),
+    (lambda: Encoder(100).count(math.inf), ValueError, ["position", "inf"]),
+    (lambda: Encoder(100).count(1e300), ValueError, ["position", "2^52"]),
+    (
+        lambda: Encoder(100).counts(np.array([0.0, 1.0, np.nan])),
+        ValueError,
+        ["positions", "finite", "index 2"],
+    ),
+    (lambda: Encoder(100).counts(["a"]), TypeError, ["positions"]),
+    (lambda: BackwardDifference(0.0, T, min_pulses=1, max_steps=1), ValueError, ["resolution"]),
+    (lambda: BackwardDifference(-R, T, min_pulses=1, max_steps=1), ValueError, ["resolution"]),
+    (lambda: BackwardDifference(R, 0.0, min_pulses=1, max_steps=1), ValueError, ["period", "> 0"]),
+    (lambda: BackwardDifference(R, math.inf, min_pulses=1, max_steps=1), ValueError, ["period"]),
+    (lambda: BackwardDifference(R, T, min_pulses=1, max_steps=0), ValueError, ["max_steps"]),
+    (lambda: BackwardDifference(R, T, min_pulses=1, max_steps=-3), ValueError, ["max_steps"]),
+    (
+        lambda: BackwardDifference(R, T, min_pulses=0, max_steps=5),
+        ValueError,
+        ["min_pulses", ">= 1"],
+    ),
+    (
+        lambda: BackwardDifference(R, T, rel_accuracy=0.0, max_steps=5),
+        ValueError,
+        ["rel_accuracy", "(0, 2]"],
+    ),
+    (lambda: BackwardDifference(R, T, rel_accuracy=2.5, max_steps=5), ValueError, ["rel_accuracy"]),
+    (
+        lambda: BackwardDifference(R, T, rel_accuracy=-0.1, max_steps=5),
+        ValueError,
+        ["rel_accuracy"],
+    ),
+    (
+        lambda: BackwardDifference(R, T, rel_accuracy=math.nan, max_steps=5),
+        ValueError,
+        ["rel_accuracy"],
+    ),
+    (
+        lambda: BackwardDifference(R, T, rel_accuracy=0.1, min_pulses=3, max_steps=5),
+        ValueError,
+        ["rel_accuracy", "min_pulses", "exactly one", "both"],
+    ),
+    (
+        lambda: BackwardDifference(R, T, max_steps=5),
+        ValueError,
+        ["rel_accuracy", "min_pulses", "exactly one", "neither"],
+    ),
+    (lambda: BackwardDifference(R, T, min_pulses=2), TypeError, ["max_steps"]),
+    (lambda: Euler(R, -1.0), ValueError, ["Euler", "period"]),
+    (lambda: Euler(math.nan, T), ValueError, ["Euler", "resolution"]),
+    (lambda: FixedWindow(R, T, 0), ValueError, ["FixedWindow", "steps", "[1, 1048576]"]),
+    (lambda: FixedWindow(R, T, -1), ValueError, ["steps"]),
+    (lambda: Euler(R, T).update(1.5), TypeError, ["count"]),
+    (
+        lambda: Euler(R, T).process(np.array([1.0, 2.0])),
+        TypeError,
+        ["process", "counts", "integers", "float64"],
+    ),
+    (lambda: Euler(R, T).process(np.array([True, False])), TypeError, ["counts", "bool"]),
+    (
+        lambda: Euler(R, T).process(np.zeros((2, 3), dtype=np.int64)),
+        ValueError,
+        ["counts", "one-dimensional", "(2, 3)"],
+    ),
+    (
+        lambda: Euler(R, T).process(np.array([2**64 - 1], dtype=np.uint64)),
+        ValueError,
+        ["counts", "int64"],
+    ),
+    (lambda: unwrap_counts([1, 2], 12), ValueError, ["unwrap_counts", "bits", "8, 16, 32"]),
+    (lambda: unwrap_counts([1, 2], 64), ValueError, ["bits"]),
+    (lambda: unwrap_counts([1, 70000], 16), ValueError, ["raw", "16-bit", "70000 at index 1"]),
+    (lambda: unwrap_counts([0.5], 16), TypeError, ["raw"]),
+    (
+        lambda: unwrap_counts(np.zeros((2, 2), dtype=int), 16),
+        ValueError,
+        ["raw", "one-dimensional"],
+    ),
+]
+
+
+@pytest.mark.parametrize("call, exc, words", CASES)
+def test_bad_input_raises_clear_error(call, exc, words) -> None:
+    with pytest.raises(exc) as info:
+        call()
+    # pyo3 names the argument of a failed conversion in a PEP 678 note
+    # ("while processing 'pulses_per_rev'"), shown in every traceback.
+    message = " ".join([str(info.value), *getattr(info.value, "__notes__", [])])
+    for word in words:
+        assert word in message, f"{word!r} not in {message!r}"
+
+
+def test_estimators_survive_extreme_counts() -> None:
+    """Counts at the ends of int64 give finite estimates, never a panic."""
+    extremes = np.array([2**63 - 1, -(2**63), 2**63 - 1, 0, -(2**63) + 1], dtype=np.int64)
+    for est in (
+        BackwardDifference(R, T, min_pulses=2, max_steps=3),
+        Euler(R, T),
+        FixedWindow(R, T, 2),
+    ):
+        out = est.process(extremes)
+        assert np.all(np.isfinite(out.velocity))
+        assert math.isfinite(est.update(2**63 - 1))
