@@ -305,7 +305,11 @@ impl<const MAX: bool> MonotoneDeque<MAX> {
             // Smooth motion moves the answer by one entry at most: take that
             // step as a select rather than a branch, then confirm it.
             let next = (start + 1).min(tail - 1);
-            lo = if pred(self.get(next).count) { next } else { start };
+            lo = if pred(self.get(next).count) {
+                next
+            } else {
+                start
+            };
             if lo + 1 == tail || !pred(self.get(lo + 1).count) {
                 self.hint = lo;
                 return Some(self.get(lo).index);
@@ -553,8 +557,12 @@ impl VelocityEstimator for BackwardDifference {
                 self.deques_live = false;
             }
             self.window = j as usize;
-            self.velocity =
-                backward_velocity(count, old, self.inv_window_time[self.window], self.resolution);
+            self.velocity = backward_velocity(
+                count,
+                old,
+                self.inv_window_time[self.window],
+                self.resolution,
+            );
         }
         self.history.set(k, count);
         if self.deques_live {
