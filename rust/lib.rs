@@ -12,10 +12,12 @@
 //! * [`estimators`] — the adaptive backward difference and its peers.
 //! * [`preset`] — the paper preset, the single source of every default.
 
+pub mod controllers;
 pub mod encoder;
 pub mod error;
 pub mod estimators;
 pub mod preset;
+pub mod references;
 
 pub use encoder::{unwrap_counts, Encoder};
 pub use error::{CoreError, CoreResult};

@@ -1,0 +1,542 @@
+//! Decomposition-based friction compensation (SPEC section 4, discretised as
+//! section 6 says) and plain baselines with the same interface.
+//!
+//! Paper symbols: `lambda` error pole, `kappa` adaptation gain, `eps` and
+//! `eps_p1..4` boundary layers, `rho` and `rho_1..4` bounds, `Y(qd)` the
+//! regressor of eq. 16-18, `u_pc`, `u_pv`, `u_u` the adaptive, parametric
+//! robust and non-parametric robust terms of eq. 24-29.
+
+use nalgebra::Vector4;
+
+use crate::error::{require_positive_finite, CoreError, CoreResult};
+use crate::references::RefSample;
+
+/// `sgn(x)` of eq. 14: `1, 0, -1` for `x > 0, = 0, < 0`.
+#[inline]
+pub fn sgn(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// Nominal friction model of the controller (the barred values of section 4).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NominalFriction {
+    /// `B` [N m s/rad].
+    pub viscous: f64,
+    /// `Fc` [N m].
+    pub coulomb: f64,
+    /// `Fs` [N m].
+    pub static_friction: f64,
+    /// `Ft` [s^2/rad^2].
+    pub stribeck: f64,
+}
+
+impl NominalFriction {
+    /// Table 1.
+    pub fn paper() -> Self {
+        use crate::preset as p;
+        NominalFriction {
+            viscous: p::VISCOUS_FRICTION,
+            coulomb: p::COULOMB_FRICTION,
+            static_friction: p::STATIC_FRICTION,
+            stribeck: p::STRIBECK,
+        }
+    }
+
+    /// 10 % of the magnitudes `|Bb|, |Fcb|, |Fsb|, |Ftb|`: the default
+    /// variation bounds `rho_1..4` (SPEC section 7).
+    pub fn default_variation_bounds(&self) -> [f64; 4] {
+        [
+            0.1 * self.viscous.abs(),
+            0.1 * self.coulomb.abs(),
+            0.1 * self.static_friction.abs(),
+            0.1 * self.stribeck.abs(),
+        ]
+    }
+
+    fn validate(&self, context: &'static str) -> CoreResult<()> {
+        for (name, v) in [
+            ("nominal.viscous", self.viscous),
+            ("nominal.coulomb", self.coulomb),
+            ("nominal.static", self.static_friction),
+            ("nominal.stribeck", self.stribeck),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(CoreError::invalid(context, name, "a finite number >= 0", v));
+            }
+        }
+        Ok(())
+    }
+
+    /// Nominal sliding friction `Bb v + (Fcb + Fsb exp(-Ftb v^2)) sgn(v)`.
+    #[inline]
+    pub fn torque(&self, velocity: f64) -> f64 {
+        let e = (-self.stribeck * velocity * velocity).exp();
+        self.viscous * velocity + (self.coulomb + self.static_friction * e) * sgn(velocity)
+    }
+
+    /// The regressor `Y(v)` of eq. 16-18 (a row; returned as a column).
+    #[inline]
+    pub fn regressor(&self, velocity: f64) -> Vector4<f64> {
+        let s = sgn(velocity);
+        let e = (-self.stribeck * velocity * velocity).exp();
+        Vector4::new(
+            velocity,
+            s,
+            e * s,
+            -self.static_friction * velocity * velocity * e * s,
+        )
+    }
+}
+
+/// Gains of the decomposition law (Table 2 and the SPEC section 7 choices).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DecompositionGains {
+    /// `lambda` [1/s], > 0 (eq. 23).
+    pub error_pole: f64,
+    /// `kappa` >= 0 (eq. 25).
+    pub adaptation_gain: f64,
+    /// `eps` > 0 (eq. 27).
+    pub boundary_layer: f64,
+    /// `eps_p1..4` > 0 (eq. 26).
+    pub param_boundary_layers: [f64; 4],
+    /// `rho` [N m] >= 0 (eq. 15, 27).
+    pub nonparametric_bound: f64,
+    /// `rho_1..4` >= 0 (eq. 21, 26); `None`: 10 % of the nominal magnitudes
+    /// `|Bb|, |Fcb|, |Fsb|, |Ftb|` (SPEC section 7).
+    pub param_variation_bounds: Option<[f64; 4]>,
+    /// Clip `|tau|` to this [N m] if set (> 0).
+    pub torque_limit: Option<f64>,
+    /// Use the adaptive term `Y u_pc`.
+    pub adaptive: bool,
+    /// Use the robust terms `Y u_pv` and `u_u`.
+    pub robust: bool,
+}
+
+impl DecompositionGains {
+    /// Table 2 with the project's `rho`, `rho_i` (SPEC section 7).
+    pub fn paper() -> Self {
+        use crate::preset as p;
+        DecompositionGains {
+            error_pole: p::ERROR_POLE,
+            adaptation_gain: p::ADAPTATION_GAIN,
+            boundary_layer: p::BOUNDARY_LAYER,
+            param_boundary_layers: p::PARAM_BOUNDARY_LAYERS,
+            nonparametric_bound: p::NONPARAMETRIC_BOUND,
+            param_variation_bounds: None,
+            torque_limit: None,
+            adaptive: true,
+            robust: true,
+        }
+    }
+
+    fn validate(&self, context: &'static str) -> CoreResult<()> {
+        require_positive_finite(context, "error_pole", self.error_pole)?;
+        require_nonnegative(context, "adaptation_gain", self.adaptation_gain)?;
+        require_positive_finite(context, "boundary_layer", self.boundary_layer)?;
+        for v in self.param_boundary_layers {
+            require_positive_finite(context, "param_boundary_layers", v)?;
+        }
+        require_nonnegative(context, "nonparametric_bound", self.nonparametric_bound)?;
+        for v in self.param_variation_bounds.into_iter().flatten() {
+            require_nonnegative(context, "param_variation_bounds", v)?;
+        }
+        validate_torque_limit(context, self.torque_limit)
+    }
+}
+
+fn require_nonnegative(context: &'static str, name: &'static str, v: f64) -> CoreResult<f64> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(CoreError::invalid(context, name, "a finite number >= 0", v))
+    }
+}
+
+fn validate_torque_limit(context: &'static str, limit: Option<f64>) -> CoreResult<()> {
+    match limit {
+        Some(l) if l.is_nan() || l <= 0.0 => Err(CoreError::invalid(
+            context,
+            "torque_limit",
+            "None or a number > 0 (inf allowed)",
+            l,
+        )),
+        _ => Ok(()),
+    }
+}
+
+#[inline]
+fn clip(torque: f64, limit: Option<f64>) -> f64 {
+    match limit {
+        Some(l) => torque.clamp(-l, l),
+        None => torque,
+    }
+}
+
+/// Tracking errors of eq. 22-23 and the reference acceleration of eq. 24.
+#[derive(Debug, Clone, Copy)]
+struct Errors {
+    /// `r = edot + lambda e`.
+    sliding: f64,
+    /// `a = qdd_ref - 2 lambda edot - lambda^2 e`.
+    acceleration: f64,
+}
+
+#[inline]
+fn errors(lambda: f64, position: f64, velocity: f64, reference: &RefSample) -> Errors {
+    let e = position - reference.position;
+    let edot = velocity - reference.velocity;
+    Errors {
+        sliding: edot + lambda * e,
+        acceleration: reference.acceleration - 2.0 * lambda * edot - lambda * lambda * e,
+    }
+}
+
+/// Boundary-layer saturation `f/|f|` if `|f| >= eps`, else `f/eps` (eq. 26, 27).
+#[inline]
+pub fn saturate(f: f64, eps: f64) -> f64 {
+    if f.abs() >= eps {
+        sgn(f)
+    } else {
+        f / eps
+    }
+}
+
+/// A feedback law with the common interface of this module.
+pub trait Controller {
+    /// Torque [N m] for the measured `position` [rad] and estimated
+    /// `velocity` [rad/s] against `reference` at the present sample.
+    fn update(&mut self, position: f64, velocity: f64, reference: &RefSample) -> f64;
+    /// Forget all state (the adaptive integral).
+    fn reset(&mut self);
+}
+
+/// The terms of the last decomposition update, for analysis.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Terms {
+    /// `tau0`, the model-based part (eq. 24).
+    pub nominal: f64,
+    /// `Y u_pc`, the adaptive compensation of the constant uncertainty.
+    pub adaptive: f64,
+    /// `Y u_pv`, the robust compensation of the parameter variation.
+    pub parametric_robust: f64,
+    /// `u_u`, the robust compensation of the non-parametric uncertainty.
+    pub nonparametric_robust: f64,
+}
+
+/// The paper's decomposition-based friction compensation (eq. 24-29).
+///
+/// `tau = tau0 + Y(qd) (u_pc + u_pv) + u_u`, with the adaptive integral by
+/// the rectangle rule including the present sample:
+/// `I(k) = I(k-1) + T Y(v)^T r`, `u_pc(k) = -kappa I(k)` (SPEC section 6).
+#[derive(Debug, Clone)]
+pub struct DecompositionController {
+    inertia: f64,
+    nominal: NominalFriction,
+    period: f64,
+    gains: DecompositionGains,
+    /// `rho_1..4` in force (the given ones or the nominal-based default).
+    variation_bounds: [f64; 4],
+    integral: Vector4<f64>,
+    adaptive_estimate: Vector4<f64>,
+    terms: Terms,
+}
+
+impl DecompositionController {
+    pub fn new(
+        inertia: f64,
+        nominal: NominalFriction,
+        period: f64,
+        gains: DecompositionGains,
+    ) -> CoreResult<Self> {
+        const CTX: &str = "DecompositionController";
+        require_positive_finite(CTX, "inertia", inertia)?;
+        nominal.validate(CTX)?;
+        require_positive_finite(CTX, "period", period)?;
+        gains.validate(CTX)?;
+        let variation_bounds = gains
+            .param_variation_bounds
+            .unwrap_or_else(|| nominal.default_variation_bounds());
+        Ok(DecompositionController {
+            inertia,
+            nominal,
+            period,
+            gains,
+            variation_bounds,
+            integral: Vector4::zeros(),
+            adaptive_estimate: Vector4::zeros(),
+            terms: Terms::default(),
+        })
+    }
+
+    /// The paper's controller: Table 1 nominal model, Table 2 gains, 1 ms.
+    pub fn paper() -> Self {
+        Self::new(
+            crate::preset::INERTIA,
+            NominalFriction::paper(),
+            crate::preset::PERIOD,
+            DecompositionGains::paper(),
+        )
+        .expect("the paper preset is valid")
+    }
+
+    /// `u_pc`, the adaptive estimate of the constant parameter error `-Pc`.
+    pub fn adaptive_estimate(&self) -> Vector4<f64> {
+        self.adaptive_estimate
+    }
+
+    pub fn terms(&self) -> Terms {
+        self.terms
+    }
+
+    pub fn gains(&self) -> &DecompositionGains {
+        &self.gains
+    }
+
+    /// `rho_1..4` in force.
+    pub fn variation_bounds(&self) -> [f64; 4] {
+        self.variation_bounds
+    }
+
+    pub fn nominal(&self) -> &NominalFriction {
+        &self.nominal
+    }
+
+    pub fn inertia(&self) -> f64 {
+        self.inertia
+    }
+
+    pub fn period(&self) -> f64 {
+        self.period
+    }
+}
+
+impl Controller for DecompositionController {
+    #[inline]
+    fn update(&mut self, position: f64, velocity: f64, reference: &RefSample) -> f64 {
+        let g = &self.gains;
+        let err = errors(g.error_pole, position, velocity, reference);
+        let r = err.sliding;
+        let nominal = self.inertia * err.acceleration + self.nominal.torque(velocity);
+        let y = self.nominal.regressor(velocity);
+        let mut terms = Terms {
+            nominal,
+            ..Terms::default()
+        };
+        if g.adaptive {
+            let f = y * r;
+            self.integral += f * self.period;
+            self.adaptive_estimate = -g.adaptation_gain * self.integral;
+            terms.adaptive = y.dot(&self.adaptive_estimate);
+        }
+        if g.robust {
+            let f = y * r;
+            let mut u_pv = Vector4::zeros();
+            for i in 0..4 {
+                u_pv[i] = -self.variation_bounds[i] * saturate(f[i], g.param_boundary_layers[i]);
+            }
+            terms.parametric_robust = y.dot(&u_pv);
+            terms.nonparametric_robust = -g.nonparametric_bound * saturate(r, g.boundary_layer);
+        }
+        self.terms = terms;
+        clip(
+            terms.nominal + terms.adaptive + terms.parametric_robust + terms.nonparametric_robust,
+            g.torque_limit,
+        )
+    }
+
+    fn reset(&mut self) {
+        self.integral = Vector4::zeros();
+        self.adaptive_estimate = Vector4::zeros();
+        self.terms = Terms::default();
+    }
+}
+
+/// Baseline: the same `lambda`-based law without friction terms, `tau = M a`.
+#[derive(Debug, Clone)]
+pub struct PdController {
+    inertia: f64,
+    error_pole: f64,
+    torque_limit: Option<f64>,
+}
+
+impl PdController {
+    pub fn new(inertia: f64, error_pole: f64, torque_limit: Option<f64>) -> CoreResult<Self> {
+        const CTX: &str = "PDController";
+        require_positive_finite(CTX, "inertia", inertia)?;
+        require_positive_finite(CTX, "error_pole", error_pole)?;
+        validate_torque_limit(CTX, torque_limit)?;
+        Ok(PdController {
+            inertia,
+            error_pole,
+            torque_limit,
+        })
+    }
+}
+
+impl Controller for PdController {
+    #[inline]
+    fn update(&mut self, position: f64, velocity: f64, reference: &RefSample) -> f64 {
+        let err = errors(self.error_pole, position, velocity, reference);
+        clip(self.inertia * err.acceleration, self.torque_limit)
+    }
+
+    fn reset(&mut self) {}
+}
+
+/// Baseline: model-based friction feedforward alone, `tau = tau0`.
+#[derive(Debug, Clone)]
+pub struct NominalController {
+    inertia: f64,
+    nominal: NominalFriction,
+    error_pole: f64,
+    torque_limit: Option<f64>,
+}
+
+impl NominalController {
+    pub fn new(
+        inertia: f64,
+        nominal: NominalFriction,
+        error_pole: f64,
+        torque_limit: Option<f64>,
+    ) -> CoreResult<Self> {
+        const CTX: &str = "NominalController";
+        require_positive_finite(CTX, "inertia", inertia)?;
+        nominal.validate(CTX)?;
+        require_positive_finite(CTX, "error_pole", error_pole)?;
+        validate_torque_limit(CTX, torque_limit)?;
+        Ok(NominalController {
+            inertia,
+            nominal,
+            error_pole,
+            torque_limit,
+        })
+    }
+}
+
+impl Controller for NominalController {
+    #[inline]
+    fn update(&mut self, position: f64, velocity: f64, reference: &RefSample) -> f64 {
+        let err = errors(self.error_pole, position, velocity, reference);
+        clip(
+            self.inertia * err.acceleration + self.nominal.torque(velocity),
+            self.torque_limit,
+        )
+    }
+
+    fn reset(&mut self) {}
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn reference(q: f64, qd: f64, qdd: f64) -> RefSample {
+        RefSample {
+            position: q,
+            velocity: qd,
+            acceleration: qdd,
+        }
+    }
+
+    #[test]
+    fn default_variation_bounds_are_the_preset() {
+        let c = DecompositionController::paper();
+        for (a, b) in c
+            .variation_bounds()
+            .iter()
+            .zip(crate::preset::PARAM_VARIATION_BOUNDS)
+        {
+            assert!((a - b).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn sgn_of_zero_is_zero() {
+        assert_eq!(sgn(0.0), 0.0);
+        assert_eq!(sgn(-0.0), 0.0);
+        assert_eq!(sgn(1e-300), 1.0);
+        assert_eq!(sgn(-2.0), -1.0);
+    }
+
+    #[test]
+    fn at_rest_on_reference_only_nothing_acts() {
+        let mut c = DecompositionController::paper();
+        let tau = c.update(0.0, 0.0, &reference(0.0, 0.0, 0.0));
+        assert_eq!(tau, 0.0);
+        assert_eq!(c.terms(), Terms::default());
+    }
+
+    #[test]
+    fn hand_computed_step() {
+        let mut c = DecompositionController::paper();
+        let (q, v) = (1e-4, 2e-3);
+        let rf = reference(0.0, 1e-3, 0.5);
+        let tau = c.update(q, v, &rf);
+        let (lam, m) = (200.0, 0.76);
+        let (e, ed) = (q - rf.position, v - rf.velocity);
+        let r = ed + lam * e;
+        let a = rf.acceleration - 2.0 * lam * ed - lam * lam * e;
+        let ex = (-40.0 * v * v).exp();
+        let tau0 = m * a + 3.67 * v + (2.64 + 5.27 * ex);
+        let y = [v, 1.0, ex, -5.27 * v * v * ex];
+        let rho = [0.367, 0.264, 0.527, 4.0];
+        let mut adaptive = 0.0;
+        let mut robust = 0.0;
+        for i in 0..4 {
+            let upc = -160.0 * 1e-3 * y[i] * r;
+            adaptive += y[i] * upc;
+            let f = y[i] * r;
+            let sat = if f.abs() >= 0.05 {
+                f.signum()
+            } else {
+                f / 0.05
+            };
+            robust += y[i] * (-rho[i] * sat);
+        }
+        let uu = -(if r.abs() >= 0.1 { r.signum() } else { r / 0.1 });
+        let expect = tau0 + adaptive + robust + uu;
+        assert!(
+            (tau - expect).abs() < 1e-12 * expect.abs().max(1.0),
+            "{tau} vs {expect}"
+        );
+    }
+
+    #[test]
+    fn switches_and_limit() {
+        let mut gains = DecompositionGains::paper();
+        gains.adaptive = false;
+        gains.robust = false;
+        gains.torque_limit = Some(1.0);
+        let mut c =
+            DecompositionController::new(0.76, NominalFriction::paper(), 1e-3, gains).unwrap();
+        let mut n = NominalController::new(0.76, NominalFriction::paper(), 200.0, None).unwrap();
+        let rf = reference(0.01, 0.0, 0.0);
+        let tau = c.update(0.0, 0.0, &rf);
+        assert_eq!(tau, 1.0);
+        assert_eq!(c.terms().nominal, n.update(0.0, 0.0, &rf));
+        let mut pd = PdController::new(0.76, 200.0, Some(5.0)).unwrap();
+        assert_eq!(pd.update(0.0, 0.0, &rf), 5.0);
+    }
+
+    #[test]
+    fn bad_gains() {
+        let mut g = DecompositionGains::paper();
+        g.boundary_layer = 0.0;
+        let err = DecompositionController::new(0.76, NominalFriction::paper(), 1e-3, g);
+        assert!(err.unwrap_err().to_string().contains("boundary_layer"));
+        let mut g = DecompositionGains::paper();
+        g.torque_limit = Some(-1.0);
+        assert!(DecompositionController::new(0.76, NominalFriction::paper(), 1e-3, g).is_err());
+        let mut f = NominalFriction::paper();
+        f.coulomb = -1.0;
+        let e = DecompositionController::new(0.76, f, 1e-3, DecompositionGains::paper());
+        assert!(e.unwrap_err().to_string().contains("nominal.coulomb"));
+        assert!(PdController::new(0.0, 200.0, None).is_err());
+    }
+}

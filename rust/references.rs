@@ -1,0 +1,277 @@
+//! Reference trajectories `q_ref(t)`, `q_ref'(t)`, `q_ref''(t)` (SPEC section 5).
+
+use crate::error::{require_positive_finite, CoreError, CoreResult};
+
+/// One sample of a reference: position [rad], velocity [rad/s], acceleration [rad/s^2].
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RefSample {
+    pub position: f64,
+    pub velocity: f64,
+    pub acceleration: f64,
+}
+
+/// A reference trajectory.
+pub trait Reference {
+    /// The reference at time `t` [s].
+    fn at(&self, t: f64) -> RefSample;
+}
+
+fn require_finite(context: &'static str, name: &'static str, value: f64) -> CoreResult<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(CoreError::invalid(context, name, "a finite number", value))
+    }
+}
+
+/// The paper's reference (section 4, Fig. 5): `q = A (1 - cos(w t))`,
+/// `q' = A w sin(w t)`, `q'' = A w^2 cos(w t)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CosineReference {
+    amplitude: f64,
+    angular_frequency: f64,
+}
+
+impl CosineReference {
+    /// * `amplitude` — `A` [rad], finite (the paper: 0.003).
+    /// * `angular_frequency` — `w` [rad/s], finite (the paper: `0.5 pi`).
+    pub fn new(amplitude: f64, angular_frequency: f64) -> CoreResult<Self> {
+        const CTX: &str = "CosineReference";
+        Ok(CosineReference {
+            amplitude: require_finite(CTX, "amplitude", amplitude)?,
+            angular_frequency: require_finite(CTX, "angular_frequency", angular_frequency)?,
+        })
+    }
+
+    /// The SPEC section 7 preset.
+    pub fn paper() -> Self {
+        CosineReference {
+            amplitude: crate::preset::REFERENCE_AMPLITUDE,
+            angular_frequency: crate::preset::REFERENCE_ANGULAR_FREQUENCY,
+        }
+    }
+
+    pub fn amplitude(&self) -> f64 {
+        self.amplitude
+    }
+
+    pub fn angular_frequency(&self) -> f64 {
+        self.angular_frequency
+    }
+}
+
+impl Reference for CosineReference {
+    #[inline]
+    fn at(&self, t: f64) -> RefSample {
+        let (a, w) = (self.amplitude, self.angular_frequency);
+        let (s, c) = (w * t).sin_cos();
+        RefSample {
+            position: a * (1.0 - c),
+            velocity: a * w * s,
+            acceleration: a * w * w * c,
+        }
+    }
+}
+
+/// Constant speed from a start position: `q = q0 + v t`, `q' = v`, `q'' = 0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RampReference {
+    velocity: f64,
+    start: f64,
+}
+
+impl RampReference {
+    /// * `velocity` — `v` [rad/s], finite.
+    /// * `start` — `q0` [rad], finite.
+    pub fn new(velocity: f64, start: f64) -> CoreResult<Self> {
+        const CTX: &str = "RampReference";
+        Ok(RampReference {
+            velocity: require_finite(CTX, "velocity", velocity)?,
+            start: require_finite(CTX, "start", start)?,
+        })
+    }
+
+    pub fn velocity(&self) -> f64 {
+        self.velocity
+    }
+
+    pub fn start(&self) -> f64 {
+        self.start
+    }
+}
+
+impl Reference for RampReference {
+    #[inline]
+    fn at(&self, t: f64) -> RefSample {
+        RefSample {
+            position: self.start + self.velocity * t,
+            velocity: self.velocity,
+            acceleration: 0.0,
+        }
+    }
+}
+
+/// A reference given as arrays sampled every `period`: sample `i` holds at
+/// `t = i * period`; between samples each quantity is interpolated linearly,
+/// before the first and after the last it is held.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampledReference {
+    position: Vec<f64>,
+    velocity: Vec<f64>,
+    acceleration: Vec<f64>,
+    period: f64,
+}
+
+impl SampledReference {
+    pub fn new(
+        position: Vec<f64>,
+        velocity: Vec<f64>,
+        acceleration: Vec<f64>,
+        period: f64,
+    ) -> CoreResult<Self> {
+        const CTX: &str = "SampledReference";
+        require_positive_finite(CTX, "period", period)?;
+        if position.is_empty() {
+            return Err(CoreError::invalid(
+                CTX,
+                "position",
+                "at least one sample",
+                "an empty array",
+            ));
+        }
+        for (name, values) in [("velocity", &velocity), ("acceleration", &acceleration)] {
+            if values.len() != position.len() {
+                return Err(CoreError::invalid(
+                    CTX,
+                    name,
+                    format!("as long as position ({} samples)", position.len()),
+                    format!("{} samples", values.len()),
+                ));
+            }
+        }
+        for (name, values) in [
+            ("position", &position),
+            ("velocity", &velocity),
+            ("acceleration", &acceleration),
+        ] {
+            if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                return Err(CoreError::invalid(
+                    CTX,
+                    name,
+                    "finite everywhere",
+                    format!("{v} at index {i}"),
+                ));
+            }
+        }
+        Ok(SampledReference {
+            position,
+            velocity,
+            acceleration,
+            period,
+        })
+    }
+
+    pub fn len(&self) -> usize {
+        self.position.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.position.is_empty()
+    }
+
+    pub fn period(&self) -> f64 {
+        self.period
+    }
+
+    pub fn position(&self) -> &[f64] {
+        &self.position
+    }
+
+    pub fn velocity(&self) -> &[f64] {
+        &self.velocity
+    }
+
+    pub fn acceleration(&self) -> &[f64] {
+        &self.acceleration
+    }
+}
+
+impl Reference for SampledReference {
+    fn at(&self, t: f64) -> RefSample {
+        let last = self.position.len() - 1;
+        let x = t / self.period;
+        let sample = |i: usize| RefSample {
+            position: self.position[i],
+            velocity: self.velocity[i],
+            acceleration: self.acceleration[i],
+        };
+        // NaN or before the start: hold the first sample.
+        if x.is_nan() || x <= 0.0 {
+            return sample(0);
+        }
+        if x >= last as f64 {
+            return sample(last);
+        }
+        let i = x.floor() as usize;
+        let w = x - i as f64;
+        if w == 0.0 {
+            return sample(i);
+        }
+        let lerp = |a: &[f64]| a[i] + w * (a[i + 1] - a[i]);
+        RefSample {
+            position: lerp(&self.position),
+            velocity: lerp(&self.velocity),
+            acceleration: lerp(&self.acceleration),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cosine_is_consistent() {
+        let r = CosineReference::paper();
+        let h = 1e-6;
+        for &t in &[0.0, 0.3, 1.0, 2.5, 7.9] {
+            let s = r.at(t);
+            let (a, b) = (r.at(t - h), r.at(t + h));
+            assert!(((b.position - a.position) / (2.0 * h) - s.velocity).abs() < 1e-9);
+            assert!(((b.velocity - a.velocity) / (2.0 * h) - s.acceleration).abs() < 1e-9);
+        }
+        assert_eq!(r.at(0.0).position, 0.0);
+        assert!((r.at(2.0).position - 0.006).abs() < 1e-15);
+    }
+
+    #[test]
+    fn sampled_interpolates_and_holds() {
+        let r = SampledReference::new(vec![0.0, 1.0, 3.0], vec![1.0, 2.0, 2.0], vec![0.0; 3], 0.5)
+            .unwrap();
+        assert_eq!(r.at(0.0).position, 0.0);
+        assert_eq!(r.at(0.5).position, 1.0);
+        assert_eq!(r.at(0.75).position, 2.0);
+        assert_eq!(r.at(0.25).velocity, 1.5);
+        assert_eq!(r.at(-1.0).position, 0.0);
+        assert_eq!(r.at(9.0).position, 3.0);
+        assert_eq!(r.at(f64::NAN).position, 0.0);
+        assert!(SampledReference::new(vec![], vec![], vec![], 1.0).is_err());
+        assert!(SampledReference::new(vec![0.0], vec![], vec![0.0], 1.0).is_err());
+        assert!(SampledReference::new(vec![f64::NAN], vec![0.0], vec![0.0], 1.0).is_err());
+        assert!(SampledReference::new(vec![0.0], vec![0.0], vec![0.0], 0.0).is_err());
+    }
+
+    #[test]
+    fn ramp() {
+        let r = RampReference::new(0.01, 0.5).unwrap();
+        assert_eq!(
+            r.at(2.0),
+            RefSample {
+                position: 0.52,
+                velocity: 0.01,
+                acceleration: 0.0
+            }
+        );
+        assert!(RampReference::new(f64::INFINITY, 0.0).is_err());
+    }
+}
