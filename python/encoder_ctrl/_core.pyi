@@ -1,4 +1,5 @@
 # Hand-written stub of the Rust extension module, checked by mypy.stubtest.
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -10,9 +11,15 @@ _I64 = npt.NDArray[np.int64]
 
 __all__ = [
     "BackwardDifference",
+    "CosineReference",
+    "DecompositionController",
     "Encoder",
     "Euler",
     "FixedWindow",
+    "NominalController",
+    "PDController",
+    "RampReference",
+    "SampledReference",
     "paper_preset",
     "unwrap_counts",
 ]
@@ -93,3 +100,117 @@ class FixedWindow(_Estimator):
 def paper_preset() -> dict[str, Any]: ...
 
 # --- end estimators ---
+
+# --- controllers and references (issue 4) ---
+
+@disjoint_base
+class DecompositionController:
+    def __new__(
+        cls,
+        inertia: float,
+        viscous: float,
+        coulomb: float,
+        static_friction: float,
+        stribeck: float,
+        period: float,
+        *,
+        error_pole: float = ...,
+        adaptation_gain: float = ...,
+        boundary_layer: float = ...,
+        param_boundary_layers: Sequence[float] = ...,
+        nonparametric_bound: float = ...,
+        param_variation_bounds: Sequence[float] | None = None,
+        torque_limit: float | None = None,
+        adaptive: bool = True,
+        robust: bool = True,
+    ) -> DecompositionController: ...
+    def update(
+        self,
+        position: float,
+        velocity: float,
+        ref_position: float,
+        ref_velocity: float,
+        ref_acceleration: float,
+    ) -> float: ...
+    def reset(self) -> None: ...
+    @property
+    def adaptive_estimate(self) -> _F64: ...
+    @property
+    def terms(self) -> tuple[float, float, float, float]: ...
+    @property
+    def param_variation_bounds(self) -> list[float]: ...
+
+@disjoint_base
+class PDController:
+    def __new__(
+        cls, inertia: float, *, error_pole: float = ..., torque_limit: float | None = None
+    ) -> PDController: ...
+    def update(
+        self,
+        position: float,
+        velocity: float,
+        ref_position: float,
+        ref_velocity: float,
+        ref_acceleration: float,
+    ) -> float: ...
+    def reset(self) -> None: ...
+
+@disjoint_base
+class NominalController:
+    def __new__(
+        cls,
+        inertia: float,
+        viscous: float,
+        coulomb: float,
+        static_friction: float,
+        stribeck: float,
+        *,
+        error_pole: float = ...,
+        torque_limit: float | None = None,
+    ) -> NominalController: ...
+    def update(
+        self,
+        position: float,
+        velocity: float,
+        ref_position: float,
+        ref_velocity: float,
+        ref_acceleration: float,
+    ) -> float: ...
+    def reset(self) -> None: ...
+
+class _Reference:
+    def at(self, t: float) -> tuple[float, float, float]: ...
+    def sample(self, times: _F64) -> tuple[_F64, _F64, _F64]: ...
+
+@disjoint_base
+class CosineReference(_Reference):
+    def __new__(cls, amplitude: float = ..., angular_frequency: float = ...) -> CosineReference: ...
+    @property
+    def amplitude(self) -> float: ...
+    @property
+    def angular_frequency(self) -> float: ...
+
+@disjoint_base
+class RampReference(_Reference):
+    def __new__(cls, velocity: float, *, start: float = 0.0) -> RampReference: ...
+    @property
+    def velocity(self) -> float: ...
+    @property
+    def start(self) -> float: ...
+
+@disjoint_base
+class SampledReference(_Reference):
+    def __new__(
+        cls, position: _F64, velocity: _F64, acceleration: _F64, period: float
+    ) -> SampledReference: ...
+    @property
+    def period(self) -> float: ...
+    @property
+    def position(self) -> _F64: ...
+    @property
+    def velocity(self) -> _F64: ...
+    @property
+    def acceleration(self) -> _F64: ...
+    def __len__(self) -> int: ...
+
+# --- end controllers ---

@@ -11,9 +11,11 @@ use pyo3::prelude::*;
 
 use crate::error::CoreError;
 
+mod controllers;
 mod encoder;
 mod estimators;
 mod preset;
+mod references;
 
 impl From<CoreError> for PyErr {
     fn from(err: CoreError) -> PyErr {
@@ -44,9 +46,13 @@ type Array1<'py, T> = Bound<'py, PyArray1<T>>;
 #[pymodule]
 mod _core {
     #[pymodule_export]
+    use super::controllers::{PyDecompositionController, PyNominalController, PyPdController};
+    #[pymodule_export]
     use super::encoder::{unwrap_counts, PyEncoder};
     #[pymodule_export]
     use super::estimators::{PyBackwardDifference, PyEuler, PyFixedWindow};
     #[pymodule_export]
     use super::preset::paper_preset;
+    #[pymodule_export]
+    use super::references::{PyCosineReference, PyRampReference, PySampledReference};
 }

@@ -1,0 +1,80 @@
+"""Reference trajectories (SPEC section 5).
+
+Each has ``at(t) -> (q, qd, qdd)`` [rad, rad/s, rad/s^2] and
+``sample(times) -> (q, qd, qdd)`` arrays, evaluated in Rust.
+"""
+
+from __future__ import annotations
+
+from typing import Any, cast
+
+import numpy as np
+import numpy.typing as npt
+
+from encoder_ctrl import _core
+from encoder_ctrl._validation import as_positions
+
+__all__ = ["CosineReference", "RampReference", "SampledReference"]
+
+_Arrays = tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]
+
+
+class _Sample:
+    def sample(self, times: Any) -> _Arrays:
+        """``(q, qd, qdd)`` arrays at each of ``times`` [s] (1-D)."""
+        t = as_positions(times, f"{type(self).__name__}.sample", "times").reshape(-1)
+        return super().sample(t)  # type: ignore[misc, no-any-return]
+
+
+class CosineReference(_Sample, _core.CosineReference):
+    """The paper's reference (section 4, Fig. 5).
+
+    ``q = A (1 - cos(w t))``, ``qd = A w sin(w t)``, ``qdd = A w^2 cos(w t)``.
+
+    Parameters
+    ----------
+    amplitude : float
+        ``A`` [rad]. Default 0.003 (the paper).
+    angular_frequency : float
+        ``w`` [rad/s]. Default ``0.5 pi`` (the paper).
+    """
+
+
+class RampReference(_Sample, _core.RampReference):
+    """Constant speed ``q = start + velocity t`` (delay-versus-speed studies).
+
+    Parameters
+    ----------
+    velocity : float
+        [rad/s].
+    start : float
+        Position at ``t = 0`` [rad]. Default 0.
+    """
+
+
+class SampledReference(_Sample, _core.SampledReference):
+    """A reference from user arrays sampled every ``period``.
+
+    Sample ``i`` holds at ``t = i period``; between samples each quantity is
+    interpolated linearly, before the first and after the last it is held.
+
+    Parameters
+    ----------
+    position, velocity, acceleration : array_like
+        Equal-length 1-D arrays [rad, rad/s, rad/s^2], finite.
+    period : float
+        Sample spacing [s], > 0.
+    """
+
+    def __new__(
+        cls, position: Any, velocity: Any, acceleration: Any, period: float
+    ) -> SampledReference:
+        arrays = [
+            as_positions(a, "SampledReference", name).reshape(-1)
+            for a, name in (
+                (position, "position"),
+                (velocity, "velocity"),
+                (acceleration, "acceleration"),
+            )
+        ]
+        return cast(SampledReference, super().__new__(cls, arrays[0], arrays[1], arrays[2], period))

@@ -1,0 +1,222 @@
+use numpy::{IntoPyArray, PyArray1};
+use pyo3::prelude::*;
+
+use crate::controllers::{
+    Controller, DecompositionController, DecompositionGains, NominalController, NominalFriction,
+    PdController,
+};
+use crate::preset as p;
+use crate::references::RefSample;
+
+fn reference(position: f64, velocity: f64, acceleration: f64) -> RefSample {
+    RefSample {
+        position,
+        velocity,
+        acceleration,
+    }
+}
+
+/// The paper's decomposition-based friction compensation (SPEC section 4,
+/// eq. 24-29; discrete semantics of section 6). The nominal friction is
+/// given by its four coefficients; the Python class takes a
+/// ``FrictionParams``.
+#[pyclass(
+    name = "DecompositionController",
+    module = "encoder_ctrl._core",
+    subclass
+)]
+pub struct PyDecompositionController {
+    pub(crate) inner: DecompositionController,
+}
+
+#[pymethods]
+impl PyDecompositionController {
+    #[new]
+    #[pyo3(signature = (
+        inertia, viscous, coulomb, static_friction, stribeck, period, *,
+        error_pole = p::ERROR_POLE,
+        adaptation_gain = p::ADAPTATION_GAIN,
+        boundary_layer = p::BOUNDARY_LAYER,
+        param_boundary_layers = p::PARAM_BOUNDARY_LAYERS,
+        nonparametric_bound = p::NONPARAMETRIC_BOUND,
+        param_variation_bounds = None,
+        torque_limit = None,
+        adaptive = true,
+        robust = true,
+    ))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        inertia: f64,
+        viscous: f64,
+        coulomb: f64,
+        static_friction: f64,
+        stribeck: f64,
+        period: f64,
+        error_pole: f64,
+        adaptation_gain: f64,
+        boundary_layer: f64,
+        param_boundary_layers: [f64; 4],
+        nonparametric_bound: f64,
+        param_variation_bounds: Option<[f64; 4]>,
+        torque_limit: Option<f64>,
+        adaptive: bool,
+        robust: bool,
+    ) -> PyResult<Self> {
+        let nominal = NominalFriction {
+            viscous,
+            coulomb,
+            static_friction,
+            stribeck,
+        };
+        let gains = DecompositionGains {
+            error_pole,
+            adaptation_gain,
+            boundary_layer,
+            param_boundary_layers,
+            nonparametric_bound,
+            param_variation_bounds,
+            torque_limit,
+            adaptive,
+            robust,
+        };
+        Ok(PyDecompositionController {
+            inner: DecompositionController::new(inertia, nominal, period, gains)?,
+        })
+    }
+
+    /// Torque [N m] for the measured position [rad] and estimated velocity
+    /// [rad/s] against the reference at the present sample.
+    fn update(
+        &mut self,
+        position: f64,
+        velocity: f64,
+        ref_position: f64,
+        ref_velocity: f64,
+        ref_acceleration: f64,
+    ) -> f64 {
+        self.inner.update(
+            position,
+            velocity,
+            &reference(ref_position, ref_velocity, ref_acceleration),
+        )
+    }
+
+    /// Forget the adaptive integral.
+    fn reset(&mut self) {
+        self.inner.reset()
+    }
+
+    /// ``u_pc`` (eq. 25), the 4-vector adaptive estimate.
+    #[getter]
+    fn adaptive_estimate<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let u = self.inner.adaptive_estimate();
+        vec![u[0], u[1], u[2], u[3]].into_pyarray(py)
+    }
+
+    /// ``(tau0, Y u_pc, Y u_pv, u_u)`` of the last update.
+    #[getter]
+    fn terms(&self) -> (f64, f64, f64, f64) {
+        let t = self.inner.terms();
+        (
+            t.nominal,
+            t.adaptive,
+            t.parametric_robust,
+            t.nonparametric_robust,
+        )
+    }
+
+    /// ``rho_1..4`` in force.
+    #[getter]
+    fn param_variation_bounds(&self) -> [f64; 4] {
+        self.inner.variation_bounds()
+    }
+}
+
+/// Baseline: the same lambda-based law without friction terms, ``tau = M a``.
+#[pyclass(name = "PDController", module = "encoder_ctrl._core", subclass)]
+pub struct PyPdController {
+    pub(crate) inner: PdController,
+}
+
+#[pymethods]
+impl PyPdController {
+    #[new]
+    #[pyo3(signature = (inertia, *, error_pole = p::ERROR_POLE, torque_limit = None))]
+    fn new(inertia: f64, error_pole: f64, torque_limit: Option<f64>) -> PyResult<Self> {
+        Ok(PyPdController {
+            inner: PdController::new(inertia, error_pole, torque_limit)?,
+        })
+    }
+
+    fn update(
+        &mut self,
+        position: f64,
+        velocity: f64,
+        ref_position: f64,
+        ref_velocity: f64,
+        ref_acceleration: f64,
+    ) -> f64 {
+        self.inner.update(
+            position,
+            velocity,
+            &reference(ref_position, ref_velocity, ref_acceleration),
+        )
+    }
+
+    fn reset(&mut self) {
+        self.inner.reset()
+    }
+}
+
+/// Baseline: model-based friction feedforward alone, ``tau = tau0``.
+#[pyclass(name = "NominalController", module = "encoder_ctrl._core", subclass)]
+pub struct PyNominalController {
+    pub(crate) inner: NominalController,
+}
+
+#[pymethods]
+impl PyNominalController {
+    #[new]
+    #[pyo3(signature = (
+        inertia, viscous, coulomb, static_friction, stribeck, *,
+        error_pole = p::ERROR_POLE, torque_limit = None,
+    ))]
+    fn new(
+        inertia: f64,
+        viscous: f64,
+        coulomb: f64,
+        static_friction: f64,
+        stribeck: f64,
+        error_pole: f64,
+        torque_limit: Option<f64>,
+    ) -> PyResult<Self> {
+        let nominal = NominalFriction {
+            viscous,
+            coulomb,
+            static_friction,
+            stribeck,
+        };
+        Ok(PyNominalController {
+            inner: NominalController::new(inertia, nominal, error_pole, torque_limit)?,
+        })
+    }
+
+    fn update(
+        &mut self,
+        position: f64,
+        velocity: f64,
+        ref_position: f64,
+        ref_velocity: f64,
+        ref_acceleration: f64,
+    ) -> f64 {
+        self.inner.update(
+            position,
+            velocity,
+            &reference(ref_position, ref_velocity, ref_acceleration),
+        )
+    }
+
+    fn reset(&mut self) {
+        self.inner.reset()
+    }
+}

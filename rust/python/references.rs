@@ -1,0 +1,174 @@
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
+use pyo3::prelude::*;
+
+use super::with_slice;
+use crate::preset as p;
+use crate::references::{CosineReference, RampReference, Reference, SampledReference};
+
+type Samples<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+);
+
+fn sample_many<'py>(
+    py: Python<'py>,
+    reference: &(impl Reference + Sync),
+    times: &PyReadonlyArray1<'py, f64>,
+) -> Samples<'py> {
+    let (q, qd, qdd) = with_slice(times, |t| {
+        py.detach(|| {
+            let mut out = (
+                Vec::with_capacity(t.len()),
+                Vec::with_capacity(t.len()),
+                Vec::with_capacity(t.len()),
+            );
+            for &ti in t {
+                let s = reference.at(ti);
+                out.0.push(s.position);
+                out.1.push(s.velocity);
+                out.2.push(s.acceleration);
+            }
+            out
+        })
+    });
+    (
+        q.into_pyarray(py),
+        qd.into_pyarray(py),
+        qdd.into_pyarray(py),
+    )
+}
+
+/// A `#[pymethods]` block with `at` and `sample` plus the given items.
+macro_rules! reference_methods {
+    ($py_type:ident, { $($extra:tt)* }) => {
+        #[pymethods]
+        impl $py_type {
+        /// ``(q, qd, qdd)`` at time ``t`` [s].
+        fn at(&self, t: f64) -> (f64, f64, f64) {
+            let s = self.inner.at(t);
+            (s.position, s.velocity, s.acceleration)
+        }
+
+        /// ``(q, qd, qdd)`` arrays at each of ``times`` [s].
+        fn sample<'py>(&self, py: Python<'py>, times: PyReadonlyArray1<'py, f64>) -> Samples<'py> {
+            sample_many(py, &self.inner, &times)
+        }
+
+        $($extra)*
+        }
+    };
+}
+
+/// The paper's reference ``q = A (1 - cos(w t))`` (section 4, Fig. 5).
+#[pyclass(
+    name = "CosineReference",
+    module = "encoder_ctrl._core",
+    subclass,
+    frozen
+)]
+pub struct PyCosineReference {
+    pub(crate) inner: CosineReference,
+}
+
+reference_methods!(PyCosineReference, {
+    #[new]
+    #[pyo3(signature = (amplitude = p::REFERENCE_AMPLITUDE, angular_frequency = p::REFERENCE_ANGULAR_FREQUENCY))]
+    fn new(amplitude: f64, angular_frequency: f64) -> PyResult<Self> {
+        Ok(PyCosineReference {
+            inner: CosineReference::new(amplitude, angular_frequency)?,
+        })
+    }
+
+    #[getter]
+    fn amplitude(&self) -> f64 {
+        self.inner.amplitude()
+    }
+
+    #[getter]
+    fn angular_frequency(&self) -> f64 {
+        self.inner.angular_frequency()
+    }
+});
+
+/// Constant speed: ``q = start + velocity t``.
+#[pyclass(
+    name = "RampReference",
+    module = "encoder_ctrl._core",
+    subclass,
+    frozen
+)]
+pub struct PyRampReference {
+    pub(crate) inner: RampReference,
+}
+
+reference_methods!(PyRampReference, {
+    #[new]
+    #[pyo3(signature = (velocity, *, start = 0.0))]
+    fn new(velocity: f64, start: f64) -> PyResult<Self> {
+        Ok(PyRampReference {
+            inner: RampReference::new(velocity, start)?,
+        })
+    }
+
+    #[getter]
+    fn velocity(&self) -> f64 {
+        self.inner.velocity()
+    }
+
+    #[getter]
+    fn start(&self) -> f64 {
+        self.inner.start()
+    }
+});
+
+/// A reference from arrays sampled every ``period`` (linear interpolation
+/// between samples, held outside them).
+#[pyclass(
+    name = "SampledReference",
+    module = "encoder_ctrl._core",
+    subclass,
+    frozen
+)]
+pub struct PySampledReference {
+    pub(crate) inner: SampledReference,
+}
+
+reference_methods!(PySampledReference, {
+    #[new]
+    fn new(
+        position: PyReadonlyArray1<'_, f64>,
+        velocity: PyReadonlyArray1<'_, f64>,
+        acceleration: PyReadonlyArray1<'_, f64>,
+        period: f64,
+    ) -> PyResult<Self> {
+        let v = |a: &PyReadonlyArray1<'_, f64>| with_slice(a, |s| s.to_vec());
+        Ok(PySampledReference {
+            inner: SampledReference::new(v(&position), v(&velocity), v(&acceleration), period)?,
+        })
+    }
+
+    #[getter]
+    fn period(&self) -> f64 {
+        self.inner.period()
+    }
+
+    #[getter]
+    fn position<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.inner.position().to_vec().into_pyarray(py)
+    }
+
+    #[getter]
+    fn velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.inner.velocity().to_vec().into_pyarray(py)
+    }
+
+    #[getter]
+    fn acceleration<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.inner.acceleration().to_vec().into_pyarray(py)
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+});
