@@ -11,10 +11,14 @@
 //! * [`encoder`] — incremental encoder quantisation and counter unwrapping.
 //! * [`estimators`] — the adaptive backward difference and its peers.
 //! * [`preset`] — the paper preset, the single source of every default.
+//! * [`friction`] — the friction model of eq. 13 and its position-dependent term.
+//! * [`plant`] — the joint: exact stick, breakaway and reversal under RK4.
 
 pub mod encoder;
 pub mod error;
 pub mod estimators;
+pub mod friction;
+pub mod plant;
 pub mod preset;
 
 pub use encoder::{unwrap_counts, Encoder};
@@ -22,6 +26,8 @@ pub use error::{CoreError, CoreResult};
 pub use estimators::{
     BackwardDifference, Estimates, Euler, FixedWindow, NaiveBackwardDifference, VelocityEstimator,
 };
+pub use friction::{friction_torque, FrictionParams, Ripple};
+pub use plant::{FlexibleMode, Plant, PlantOptions};
 
 #[cfg(feature = "python")]
 mod python;

@@ -6,6 +6,8 @@ Goldenberg & Zhang 2004 and its peers), with a Rust core.
 
 from encoder_ctrl.encoder import Encoder, unwrap_counts
 from encoder_ctrl.estimators import BackwardDifference, Estimates, Euler, FixedWindow
+from encoder_ctrl.friction import FrictionParams, friction_torque
+from encoder_ctrl.plant import FlexibleMode, Plant
 
 __all__ = [
     "BackwardDifference",
@@ -13,6 +15,10 @@ __all__ = [
     "Estimates",
     "Euler",
     "FixedWindow",
+    "FlexibleMode",
+    "FrictionParams",
+    "Plant",
+    "friction_torque",
     "unwrap_counts",
 ]
 

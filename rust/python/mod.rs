@@ -13,6 +13,7 @@ use crate::error::CoreError;
 
 mod encoder;
 mod estimators;
+mod plant;
 mod preset;
 
 impl From<CoreError> for PyErr {
@@ -47,6 +48,8 @@ mod _core {
     use super::encoder::{unwrap_counts, PyEncoder};
     #[pymodule_export]
     use super::estimators::{PyBackwardDifference, PyEuler, PyFixedWindow};
+    #[pymodule_export]
+    use super::plant::{friction_torque, PyFlexibleMode, PyFrictionParams, PyPlant};
     #[pymodule_export]
     use super::preset::paper_preset;
 }

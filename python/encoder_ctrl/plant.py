@@ -1,0 +1,137 @@
+"""The single joint of the paper (SPEC section 3) with exact stick and slip.
+
+The joint obeys eq. 13,
+
+    ``M qdd + B qd + (Fc + Fs exp(-Ft qd^2)) sgn(qd) + Fq(q, qd) = tau``,
+
+with ``Fq = w sin(2 pi q / L + phi) sgn(qd)`` (section 6, ``|w| <= rho`` of
+eq. 15), simulated in Rust with the discrete-time semantics of SPEC section 6:
+the torque is held over each step (zero-order hold) and integrated by
+classical RK4 on ``substeps`` equal sub-steps while sliding; a velocity sign
+change inside a sub-step is located (regula falsi on the sub-step length),
+never stepped over; at zero velocity the joint sticks while the torque it must
+hold is within the friction at rest ``Fc + Fs + w sin(2 pi q / L + phi)`` and
+slips in the direction of the net torque otherwise. While stuck, position and
+velocity are exactly constant.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from encoder_ctrl import _core
+
+__all__ = ["FlexibleMode", "Plant"]
+
+
+class FlexibleMode(_core.FlexibleMode):
+    """Unmodelled higher-order dynamics: a two-mass joint (SPEC section 6).
+
+    The inertia ``M`` splits into a motor side ``Jm = (1 - beta) M`` (encoder,
+    actuator torque and joint friction) and a link ``Jl = beta M``, joined by a
+    spring and damper ``tau_s = K (qm - ql) + D (qm_dot - ql_dot)`` with
+    ``K = Jl (2 pi f)^2`` and ``D = 2 zeta sqrt(K Jl)``. The total inertia is
+    unchanged.
+
+    Parameters
+    ----------
+    link_fraction : float
+        ``beta``, in ``(0, 1)``.
+    frequency_hz : float
+        Locked-rotor frequency ``f`` [Hz] (the link ringing while the motor
+        side is held), finite, > 0. The free-free frequency is
+        ``f / sqrt(1 - beta)`` (``free_frequency_hz``).
+    damping_ratio : float
+        ``zeta`` of the locked-rotor mode, finite, >= 0.
+
+    Notes
+    -----
+    ``FlexibleMode.paper()`` is the project's vibration-experiment preset
+    (SPEC section 7), read from the Rust core.
+    """
+
+
+class Plant(_core.Plant):
+    """Direct-drive joint of eq. 13 with exact stick, breakaway and reversal.
+
+    Parameters
+    ----------
+    inertia : float
+        ``M`` [kg m^2], finite, > 0.
+    friction : FrictionParams
+        ``B, Fc, Fs, Ft`` of eq. 13.
+    ripple_amplitude : float, default 0.0
+        ``w`` [N m] of the position-dependent friction
+        ``w sin(2 pi q / L + phi) sgn(qd)``; 0 (off) or ``|w| < Fc``, so the
+        friction never changes sign.
+    ripple_period : float, default preset ``L``
+        Spatial period ``L`` [rad], > 0.
+    ripple_phase : float, default preset ``phi``
+        Phase ``phi`` [rad].
+    substeps : int, default preset
+        RK4 sub-steps per step, >= 1.
+    position, velocity : float, default 0.0
+        Initial state [rad, rad/s] (motor and link, spring relaxed).
+    flexible : FlexibleMode, optional
+        Two-mass joint; ``None`` (default) is the rigid joint of eq. 13.
+
+    Attributes
+    ----------
+    position, velocity : float
+        Motor-side state ``q`` [rad], ``qd`` [rad/s] (where the encoder is).
+    link_position, link_velocity : float
+        Link state (equal to the above for a rigid joint).
+    stuck : bool
+        True when the motor side is at zero velocity and holding: the net
+        torque (actuator, plus spring and damper when flexible) of the last
+        step is within the friction at rest.
+    friction : float
+        Friction torque on the motor side at the end of the last step [N m],
+        with the sign it has in eq. 13: the sliding friction while moving, the
+        holding torque while stuck.
+    spring_torque : float
+        ``tau_s`` [N m] (0 for a rigid joint).
+
+    Notes
+    -----
+    Sliding: classical RK4 with ``sgn(qd)`` frozen over the sub-step. If the
+    velocity changes sign inside a sub-step (end or RK4 stages), the instant is
+    found by the Illinois regula falsi on the sub-step length, to ``1e-12`` of
+    the velocity change or ``1e-12`` of the sub-step; the joint is put there at
+    exactly zero velocity and the stick/slip rule decides what follows. With a
+    flexible mode the motor side may stick while the link rings; the breakaway
+    instant, where ``|tau - tau_s|`` first exceeds the friction at rest, is
+    located the same way.
+    """
+
+    def simulate(
+        self, torques: Any, dt: float
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """Hold each torque over ``dt`` in turn (zero-order hold).
+
+        Parameters
+        ----------
+        torques : array_like of float
+            One-dimensional torques ``tau`` [N m], all finite.
+        dt : float
+            Step length [s], finite, > 0.
+
+        Returns
+        -------
+        positions, velocities : numpy.ndarray of float64
+            Motor-side state after each interval. Runs entirely in Rust with
+            the GIL released. Bad input leaves the plant untouched.
+        """
+        arr = np.asarray(torques)
+        if arr.dtype.kind not in "fiu":
+            raise TypeError(
+                f"Plant.simulate: torques must be an array of real numbers, got dtype {arr.dtype}"
+            )
+        if arr.ndim != 1:
+            raise ValueError(
+                f"Plant.simulate: torques must be one-dimensional, got shape {arr.shape}"
+            )
+        return super().simulate(np.ascontiguousarray(arr, dtype=np.float64), dt)
