@@ -345,8 +345,8 @@ mod tests {
     fn sliding_formula_and_zero_at_rest() {
         let p = FrictionParams::new(2.0, 1.0, 3.0, 4.0).unwrap();
         let r = Ripple::none();
-        let v = 0.5;
-        let expect = 2.0 * v + 1.0 + 3.0 * (-4.0 * v * v as f64).exp();
+        let v: f64 = 0.5;
+        let expect = 2.0 * v + 1.0 + 3.0 * (-4.0 * v * v).exp();
         assert!((friction_torque(v, 0.0, &p, &r) - expect).abs() < 1e-15);
         assert!((friction_torque(-v, 0.0, &p, &r) + expect).abs() < 1e-15);
         assert_eq!(friction_torque(0.0, 0.3, &p, &r), 0.0);

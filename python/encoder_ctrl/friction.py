@@ -12,7 +12,7 @@ decides stick and slip with that bound.
 
 from __future__ import annotations
 
-from typing import Any, Optional, Union
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -51,8 +51,8 @@ def friction_torque(
     params: FrictionParams,
     *,
     position: Any = 0.0,
-    ripple: Optional[tuple[float, float, float]] = None,
-) -> Union[float, npt.NDArray[np.float64]]:
+    ripple: tuple[float, float, float] | None = None,
+) -> float | npt.NDArray[np.float64]:
     """Sliding friction torque of eq. 13 [N m].
 
     ``B v + (Fc + Fs exp(-Ft v^2)) sgn(v) + w sin(2 pi q / L + phi) sgn(v)``;
