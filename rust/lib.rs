@@ -11,11 +11,15 @@
 //! * [`encoder`] — incremental encoder quantisation and counter unwrapping.
 //! * [`estimators`] — the adaptive backward difference and its peers.
 //! * [`preset`] — the paper preset, the single source of every default.
+//! * [`friction`] — the friction model of eq. 13 and its position-dependent term.
+//! * [`plant`] — the joint: exact stick, breakaway and reversal under RK4.
 
 pub mod controllers;
 pub mod encoder;
 pub mod error;
 pub mod estimators;
+pub mod friction;
+pub mod plant;
 pub mod preset;
 pub mod references;
 
@@ -24,6 +28,8 @@ pub use error::{CoreError, CoreResult};
 pub use estimators::{
     BackwardDifference, Estimates, Euler, FixedWindow, NaiveBackwardDifference, VelocityEstimator,
 };
+pub use friction::{friction_torque, FrictionParams, Ripple};
+pub use plant::{FlexibleMode, Plant, PlantOptions};
 
 #[cfg(feature = "python")]
 mod python;

@@ -14,6 +14,7 @@ use crate::error::CoreError;
 mod controllers;
 mod encoder;
 mod estimators;
+mod plant;
 mod preset;
 mod references;
 
@@ -51,6 +52,8 @@ mod _core {
     use super::encoder::{unwrap_counts, PyEncoder};
     #[pymodule_export]
     use super::estimators::{PyBackwardDifference, PyEuler, PyFixedWindow};
+    #[pymodule_export]
+    use super::plant::{friction_torque, PyFlexibleMode, PyFrictionParams, PyPlant};
     #[pymodule_export]
     use super::preset::paper_preset;
     #[pymodule_export]
