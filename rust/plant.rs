@@ -193,29 +193,152 @@ impl Model {
                 + self.ripple(q))
     }
 
-    /// Rigid joint: `qdd` with `sgn(qd)` frozen at `s`.
+    /// `exp(-Ft v^2)` and `(sin, cos)(2 pi q/L + phi)` at `(q, v)` by libm.
     #[inline(always)]
-    fn rigid_accel(&self, q: f64, v: f64, s: f64, tau: f64) -> f64 {
-        (tau - self.friction(q, v, s)) * self.inv_motor
+    fn point(&self, q: f64, v: f64) -> Point {
+        let (sin, cos) = if self.ripple_amplitude == 0.0 {
+            (0.0, 1.0)
+        } else {
+            (self.wavenumber * q + self.ripple_phase).sin_cos()
+        };
+        let stribeck_exp = if self.static_friction == 0.0 {
+            0.0
+        } else {
+            (-self.stribeck * v * v).exp()
+        };
+        Point {
+            q,
+            v,
+            sin,
+            cos,
+            stribeck_exp,
+        }
     }
 
-    /// One RK4 step of length `h` of the rigid joint sliding with sign `s`.
-    /// Returns the end state and whether a stage velocity crossed zero.
+    /// `exp(-Ft v^2)` at `v` close to `p.v`, as
+    /// `exp(-Ft v_p^2) exp(-Ft (v - v_p)(v + v_p))` by a short series when
+    /// the second factor's argument is small enough for the series to be
+    /// exact to rounding, else by libm.
     #[inline(always)]
-    fn rk4_rigid(&self, q: f64, v: f64, s: f64, tau: f64, h: f64) -> ([f64; 2], bool) {
+    fn stribeck_exp_near(&self, p: &Point, v: f64) -> f64 {
+        if self.static_friction == 0.0 {
+            return 0.0;
+        }
+        let dx = -self.stribeck * (v - p.v) * (v + p.v);
+        if dx.abs() <= EXP_SERIES_MAX {
+            p.stribeck_exp * exp_series(dx)
+        } else {
+            (-self.stribeck * v * v).exp()
+        }
+    }
+
+    /// `(sin, cos)(2 pi q/L + phi)` from `(sin, cos)` at `q_ref` and the
+    /// angle `e = 2 pi (q - q_ref)/L`: rotation by a short series when `e`
+    /// is small, else libm at `q`.
+    #[inline(always)]
+    fn rotate_to(&self, sin: f64, cos: f64, e: f64, q: f64) -> (f64, f64) {
+        if self.ripple_amplitude == 0.0 {
+            (0.0, 1.0)
+        } else if e.abs() <= ROTATION_SERIES_MAX {
+            let (se, ce) = sin_cos_series(e);
+            (sin * ce + cos * se, cos * ce - sin * se)
+        } else {
+            (self.wavenumber * q + self.ripple_phase).sin_cos()
+        }
+    }
+
+    /// Rigid joint: `qdd` with `sgn(qd)` frozen at `s`.
+    #[inline(always)]
+    fn rigid_accel(&self, v: f64, stribeck_exp: f64, sin: f64, s: f64, tau: f64) -> f64 {
+        let dry = self.coulomb + self.static_friction * stribeck_exp + self.ripple_amplitude * sin;
+        (tau - self.viscous * v - s * dry) * self.inv_motor
+    }
+
+    /// One RK4 step of length `h` of the rigid joint sliding with sign `s`
+    /// from the state of `p0`. Returns the end state as a [`Point`] and
+    /// whether a stage velocity crossed zero.
+    ///
+    /// The transcendentals of the stages come from `p0`'s, not from libm:
+    /// `exp(-Ft v^2)` of each stage from the previous stage's by
+    /// [`Model::stribeck_exp_near`] (the velocity changes little over a
+    /// stage), and the ripple angle by rotations: with `e = 2 pi (h/2) v/L`,
+    /// stage 2 is at `theta0 + e`, stage 3 and stage 4 / the end are small
+    /// rotations away from `theta0 + e` and `theta0 + 2e`. One `sin_cos(e)`
+    /// (a series when `e` is small) serves the whole sub-step and lies off
+    /// the velocity chain that bounds the latency. Every series is exact to
+    /// rounding where used; outside that range libm is called instead.
+    #[inline(always)]
+    fn rk4_rigid(&self, p0: &Point, s: f64, tau: f64, h: f64) -> (Point, bool) {
+        let (q, v) = (p0.q, p0.v);
+        let k = self.wavenumber;
         let hh = 0.5 * h;
-        let a1 = self.rigid_accel(q, v, s, tau);
-        let (q2, v2) = (q + hh * v, v + hh * a1);
-        let a2 = self.rigid_accel(q2, v2, s, tau);
-        let (q3, v3) = (q + hh * v2, v + hh * a2);
-        let a3 = self.rigid_accel(q3, v3, s, tau);
-        let (q4, v4) = (q + h * v3, v + h * a3);
-        let a4 = self.rigid_accel(q4, v4, s, tau);
+        // Ripple angles (off the velocity chain).
+        let q2 = q + hh * v;
+        let e = k * (q2 - q);
+        let (sin_e, cos_e) = if self.ripple_amplitude == 0.0 {
+            (0.0, 1.0)
+        } else if e.abs() <= ROTATION_SERIES_MAX {
+            sin_cos_series(e)
+        } else {
+            e.sin_cos()
+        };
+        let (sin2, cos2) = (
+            p0.sin * cos_e + p0.cos * sin_e,
+            p0.cos * cos_e - p0.sin * sin_e,
+        );
+        let (sin_2e, cos_2e) = (sin2 * cos_e + cos2 * sin_e, cos2 * cos_e - sin2 * sin_e);
+        // Stage 1.
+        let a1 = self.rigid_accel(v, p0.stribeck_exp, p0.sin, s, tau);
+        // Stage 2 at (q2, v2).
+        let v2 = v + hh * a1;
+        let x2 = self.stribeck_exp_near(p0, v2);
+        let a2 = self.rigid_accel(v2, x2, sin2, s, tau);
+        // Stage 3 at (q3, v3), close to stage 2.
+        let q3 = q + hh * v2;
+        let v3 = v + hh * a2;
+        let p2 = Point {
+            q: q2,
+            v: v2,
+            sin: sin2,
+            cos: cos2,
+            stribeck_exp: x2,
+        };
+        let x3 = self.stribeck_exp_near(&p2, v3);
+        let (sin3, _) = self.rotate_to(sin2, cos2, k * (q3 - q2), q3);
+        let a3 = self.rigid_accel(v3, x3, sin3, s, tau);
+        // Stage 4 at (q4, v4), a small rotation from theta0 + 2e.
+        let q4 = q + h * v3;
+        let v4 = v + h * a3;
+        let p3 = Point {
+            q: q3,
+            v: v3,
+            sin: sin3,
+            cos: 0.0,
+            stribeck_exp: x3,
+        };
+        let x4 = self.stribeck_exp_near(&p3, v4);
+        let (sin4, _) = self.rotate_to(sin_2e, cos_2e, k * (q4 - q) - 2.0 * e, q4);
+        let a4 = self.rigid_accel(v4, x4, sin4, s, tau);
         let h6 = h / 6.0;
         let q1 = q + h6 * (v + 2.0 * (v2 + v3) + v4);
         let v1 = v + h6 * (a1 + 2.0 * (a2 + a3) + a4);
         let stage = s * v2 < 0.0 || s * v3 < 0.0 || s * v4 < 0.0;
-        ([q1, v1], stage)
+        let p4 = Point {
+            q: q4,
+            v: v4,
+            sin: sin4,
+            cos: 0.0,
+            stribeck_exp: x4,
+        };
+        let (sin1, cos1) = self.rotate_to(sin_2e, cos_2e, k * (q1 - q) - 2.0 * e, q1);
+        let end = Point {
+            q: q1,
+            v: v1,
+            sin: sin1,
+            cos: cos1,
+            stribeck_exp: self.stribeck_exp_near(&p4, v1),
+        };
+        (end, stage)
     }
 
     /// Spring and damper torque `K (qm - ql) + D (vm - vl)`.
@@ -299,6 +422,42 @@ fn axpy(y: &[f64; 4], h: f64, k: &[f64; 4]) -> [f64; 4] {
         y[2] + h * k[2],
         y[3] + h * k[3],
     ]
+}
+
+/// A state `(q, v)` of the rigid joint with its transcendentals
+/// `exp(-Ft v^2)` and `(sin, cos)(2 pi q/L + phi)`.
+#[derive(Debug, Clone, Copy)]
+struct Point {
+    q: f64,
+    v: f64,
+    sin: f64,
+    cos: f64,
+    stribeck_exp: f64,
+}
+
+/// Largest `|x|` for [`exp_series`] (`2^-8`): the first omitted term,
+/// `x^6/720 < 4.9e-18`, is below a twentieth of an ulp of the result.
+const EXP_SERIES_MAX: f64 = 1.0 / 256.0;
+/// Largest `|e|` for [`sin_cos_series`] (`2^-6`): the first omitted terms,
+/// `e^9/9! < 1.6e-22` and `e^8/8! < 9.0e-20`, are far below an ulp.
+const ROTATION_SERIES_MAX: f64 = 1.0 / 64.0;
+
+/// `exp(x)` for `|x| <= EXP_SERIES_MAX`: Taylor polynomial of degree 5.
+#[inline(always)]
+fn exp_series(x: f64) -> f64 {
+    // Estrin: (1 + x) + x^2 (1/2 + x/6) + x^4 (1/24 + x/120).
+    let x2 = x * x;
+    (1.0 + x) + x2 * ((0.5 + x * (1.0 / 6.0)) + x2 * (1.0 / 24.0 + x * (1.0 / 120.0)))
+}
+
+/// `(sin e, cos e)` for `|e| <= ROTATION_SERIES_MAX`: Taylor polynomials of
+/// degree 7 and 6.
+#[inline(always)]
+fn sin_cos_series(e: f64) -> (f64, f64) {
+    let e2 = e * e;
+    let s = e * (1.0 + e2 * (-1.0 / 6.0 + e2 * (1.0 / 120.0 - e2 * (1.0 / 5040.0))));
+    let c = 1.0 + e2 * (-0.5 + e2 * (1.0 / 24.0 - e2 * (1.0 / 720.0)));
+    (s, c)
 }
 
 /// Illinois regula falsi for the first event on `(a, b]`.
@@ -617,6 +776,7 @@ impl Plant {
     fn advance_rigid(&self, tau: f64, h: f64) -> State {
         let m = &self.model;
         let [mut q, mut v, _, _] = self.state.y;
+        let mut anchor = m.point(q, v);
         'substeps: for _ in 0..self.substeps {
             let mut left = h;
             let mut events = 0u32;
@@ -631,25 +791,28 @@ impl Plant {
                 } else {
                     sgn(v)
                 };
-                let ([q1, v1], stage) = m.rk4_rigid(q, v, s, tau, left);
+                let a0 = anchor;
+                let (p1, stage) = m.rk4_rigid(&a0, s, tau, left);
+                let (q1, v1) = (p1.q, p1.v);
                 if s * v1 > 0.0 && !stage {
-                    q = q1;
-                    v = v1;
+                    (q, v) = (q1, v1);
+                    anchor = p1;
                     break;
                 }
                 let eval = |t: f64| {
-                    let ([qt, vt], _) = m.rk4_rigid(q, v, s, tau, t);
-                    (s * vt, qt)
+                    let (pt, _) = m.rk4_rigid(&a0, s, tau, t);
+                    (s * pt.v, pt.q)
                 };
                 match locate_stop(eval, s * v, left, s * v1, q1) {
                     None => {
-                        q = q1;
-                        v = v1;
+                        (q, v) = (q1, v1);
+                        anchor = p1;
                         break;
                     }
                     Some((t, qt)) => {
                         q = qt;
                         v = 0.0;
+                        anchor = m.point(q, v);
                         left -= t;
                     }
                 }
@@ -879,6 +1042,25 @@ mod tests {
 
     fn paper_plant(options: PlantOptions) -> Plant {
         Plant::new(preset::INERTIA, FrictionParams::paper(), options).unwrap()
+    }
+
+    #[test]
+    fn series_match_libm_to_a_few_ulps() {
+        for i in -1000..=1000 {
+            let x = EXP_SERIES_MAX * i as f64 / 1000.0;
+            let (e, r) = (exp_series(x), x.exp());
+            assert!(
+                (e - r).abs() <= 2.0 * f64::EPSILON * r,
+                "exp {x}: {e} vs {r}"
+            );
+            let d = ROTATION_SERIES_MAX * i as f64 / 1000.0;
+            let (sd, cd) = sin_cos_series(d);
+            assert!(
+                (sd - d.sin()).abs() <= 2.0 * f64::EPSILON * d.abs(),
+                "sin {d}"
+            );
+            assert!((cd - d.cos()).abs() <= 2.0 * f64::EPSILON, "cos {d}");
+        }
     }
 
     #[test]

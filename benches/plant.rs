@@ -1,0 +1,138 @@
+//! Cost of one plant step (dt = 1 ms), in ns per step (divan prints time per
+//! iteration; one iteration is one `step`).
+//!
+//! * `sliding` — steady sliding at 0.5 rad/s (torque = friction there), paper
+//!   friction and ripple: every sub-step pays the RK4 stages (exp and sin).
+//! * `sliding_slow_no_ripple` — steady creep at 5e-3 rad/s (below the Stribeck
+//!   peak), the paper's slow-motion regime; without the ripple, whose hills
+//!   would stop the creep.
+//! * `stuck` — 5 N m at rest, below breakaway.
+//! * `reversal` — from 1e-3 rad/s under -20 N m: the velocity crosses zero
+//!   inside the step, the stop is located and the joint slips back (includes
+//!   one `set_state` per iteration to start each step moving forward again).
+//! * `flexible_*` — the same with the paper's flexible mode.
+//!
+//! Run with `cargo bench --bench plant`; `benches/c_reference/run.sh` times the
+//! straightforward C loop doing the same arithmetic as `sliding`.
+
+use divan::{black_box, Bencher};
+use encoder_ctrl::friction::{friction_torque, FrictionParams, Ripple};
+use encoder_ctrl::plant::{FlexibleMode, Plant, PlantOptions};
+use encoder_ctrl::preset;
+
+const DT: f64 = preset::PERIOD;
+const SUBSTEPS: &[i64] = &[3, 4, 10];
+
+fn main() {
+    divan::main();
+}
+
+fn plant(velocity: f64, substeps: i64, flexible: Option<FlexibleMode>) -> Plant {
+    Plant::new(
+        preset::INERTIA,
+        FrictionParams::paper(),
+        PlantOptions {
+            ripple: Ripple::paper(),
+            substeps,
+            velocity,
+            flexible,
+            ..PlantOptions::default()
+        },
+    )
+    .unwrap()
+}
+
+/// Torque that holds steady sliding at `v` (ripple averaged out).
+fn steady_torque(v: f64) -> f64 {
+    friction_torque(v, 0.0, &FrictionParams::paper(), &Ripple::none())
+}
+
+fn run_steady(b: Bencher, v: f64, substeps: i64, flexible: Option<FlexibleMode>) {
+    let mut p = plant(v, substeps, flexible);
+    let tau = steady_torque(v);
+    b.bench_local(move || {
+        p.step(black_box(tau), DT).unwrap();
+        p.position()
+    });
+}
+
+#[divan::bench(args = SUBSTEPS)]
+fn sliding(b: Bencher, substeps: i64) {
+    run_steady(b, 0.5, substeps, None);
+}
+
+#[divan::bench(args = SUBSTEPS)]
+fn sliding_slow_no_ripple(b: Bencher, substeps: i64) {
+    let mut p = Plant::new(
+        preset::INERTIA,
+        FrictionParams::paper(),
+        PlantOptions {
+            substeps,
+            velocity: 5e-3,
+            ..PlantOptions::default()
+        },
+    )
+    .unwrap();
+    let tau = steady_torque(5e-3);
+    b.bench_local(move || {
+        p.step(black_box(tau), DT).unwrap();
+        p.position()
+    });
+}
+
+#[divan::bench(args = SUBSTEPS)]
+fn stuck(b: Bencher, substeps: i64) {
+    let mut p = plant(0.0, substeps, None);
+    b.bench_local(move || {
+        p.step(black_box(5.0), DT).unwrap();
+        p.position()
+    });
+}
+
+#[divan::bench(args = SUBSTEPS)]
+fn reversal(b: Bencher, substeps: i64) {
+    let mut p = plant(1e-3, substeps, None);
+    b.bench_local(move || {
+        p.set_state(0.0, 1e-3).unwrap();
+        p.step(black_box(-20.0), DT).unwrap();
+        p.velocity()
+    });
+}
+
+/// `set_state` alone, to subtract from `reversal`.
+#[divan::bench]
+fn set_state_only(b: Bencher) {
+    let mut p = plant(1e-3, 10, None);
+    b.bench_local(move || {
+        p.set_state(black_box(0.0), 1e-3).unwrap();
+        p.velocity()
+    });
+}
+
+#[divan::bench]
+fn flexible_sliding(b: Bencher) {
+    run_steady(b, 0.5, preset::SUBSTEPS as i64, Some(FlexibleMode::paper()));
+}
+
+#[divan::bench]
+fn flexible_stuck(b: Bencher) {
+    // The link rings (and decays) against the stuck motor side.
+    let mut p = plant(0.01, preset::SUBSTEPS as i64, Some(FlexibleMode::paper()));
+    b.bench_local(move || {
+        p.step(black_box(0.0), DT).unwrap();
+        p.link_position()
+    });
+}
+
+/// 10^6 steps of a 10 N m, 1 Hz sinusoid (stick, slip and reversals): the
+/// Rust side of the Python `simulate()` target.
+#[divan::bench(sample_count = 5, sample_size = 1)]
+fn simulate_sinusoid_1e6(b: Bencher) {
+    let torques: Vec<f64> = (0..1_000_000)
+        .map(|k| 10.0 * (std::f64::consts::TAU * k as f64 * DT).sin())
+        .collect();
+    b.bench_local(|| {
+        let mut p = plant(0.0, preset::SUBSTEPS as i64, None);
+        p.simulate(black_box(&torques), DT).unwrap()
+    });
+}
