@@ -9,89 +9,35 @@
 use nalgebra::Vector4;
 
 use crate::error::{require_positive_finite, CoreError, CoreResult};
+use crate::friction::FrictionParams;
 use crate::references::RefSample;
 
-/// `sgn(x)` of eq. 14: `1, 0, -1` for `x > 0, = 0, < 0`.
+pub use crate::friction::sgn;
+
+/// The regressor `Y(v)` of eq. 16-18 at the nominal values (a row of the
+/// paper; returned as a column): `[v, sgn v, e sgn v, -Fsb v^2 e sgn v]`
+/// with `e = exp(-Ftb v^2)`.
 #[inline]
-pub fn sgn(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
+pub fn regressor(nominal: &FrictionParams, velocity: f64) -> Vector4<f64> {
+    let s = sgn(velocity);
+    let e = (-nominal.stribeck() * velocity * velocity).exp();
+    Vector4::new(
+        velocity,
+        s,
+        e * s,
+        -nominal.static_friction() * velocity * velocity * e * s,
+    )
 }
 
-/// Nominal friction model of the controller (the barred values of section 4).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct NominalFriction {
-    /// `B` [N m s/rad].
-    pub viscous: f64,
-    /// `Fc` [N m].
-    pub coulomb: f64,
-    /// `Fs` [N m].
-    pub static_friction: f64,
-    /// `Ft` [s^2/rad^2].
-    pub stribeck: f64,
-}
-
-impl NominalFriction {
-    /// Table 1.
-    pub fn paper() -> Self {
-        use crate::preset as p;
-        NominalFriction {
-            viscous: p::VISCOUS_FRICTION,
-            coulomb: p::COULOMB_FRICTION,
-            static_friction: p::STATIC_FRICTION,
-            stribeck: p::STRIBECK,
-        }
-    }
-
-    /// 10 % of the magnitudes `|Bb|, |Fcb|, |Fsb|, |Ftb|`: the default
-    /// variation bounds `rho_1..4` (SPEC section 7).
-    pub fn default_variation_bounds(&self) -> [f64; 4] {
-        [
-            0.1 * self.viscous.abs(),
-            0.1 * self.coulomb.abs(),
-            0.1 * self.static_friction.abs(),
-            0.1 * self.stribeck.abs(),
-        ]
-    }
-
-    fn validate(&self, context: &'static str) -> CoreResult<()> {
-        for (name, v) in [
-            ("nominal.viscous", self.viscous),
-            ("nominal.coulomb", self.coulomb),
-            ("nominal.static", self.static_friction),
-            ("nominal.stribeck", self.stribeck),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(CoreError::invalid(context, name, "a finite number >= 0", v));
-            }
-        }
-        Ok(())
-    }
-
-    /// Nominal sliding friction `Bb v + (Fcb + Fsb exp(-Ftb v^2)) sgn(v)`.
-    #[inline]
-    pub fn torque(&self, velocity: f64) -> f64 {
-        let e = (-self.stribeck * velocity * velocity).exp();
-        self.viscous * velocity + (self.coulomb + self.static_friction * e) * sgn(velocity)
-    }
-
-    /// The regressor `Y(v)` of eq. 16-18 (a row; returned as a column).
-    #[inline]
-    pub fn regressor(&self, velocity: f64) -> Vector4<f64> {
-        let s = sgn(velocity);
-        let e = (-self.stribeck * velocity * velocity).exp();
-        Vector4::new(
-            velocity,
-            s,
-            e * s,
-            -self.static_friction * velocity * velocity * e * s,
-        )
-    }
+/// 10 % of the magnitudes `|Bb|, |Fcb|, |Fsb|, |Ftb|`: the default variation
+/// bounds `rho_1..4` (SPEC section 7).
+pub fn default_variation_bounds(nominal: &FrictionParams) -> [f64; 4] {
+    [
+        0.1 * nominal.viscous().abs(),
+        0.1 * nominal.coulomb().abs(),
+        0.1 * nominal.static_friction().abs(),
+        0.1 * nominal.stribeck().abs(),
+    ]
 }
 
 /// Gains of the decomposition law (Table 2 and the SPEC section 7 choices).
@@ -237,7 +183,7 @@ pub struct Terms {
 #[derive(Debug, Clone)]
 pub struct DecompositionController {
     inertia: f64,
-    nominal: NominalFriction,
+    nominal: FrictionParams,
     period: f64,
     gains: DecompositionGains,
     /// `rho_1..4` in force (the given ones or the nominal-based default).
@@ -250,18 +196,17 @@ pub struct DecompositionController {
 impl DecompositionController {
     pub fn new(
         inertia: f64,
-        nominal: NominalFriction,
+        nominal: FrictionParams,
         period: f64,
         gains: DecompositionGains,
     ) -> CoreResult<Self> {
         const CTX: &str = "DecompositionController";
         require_positive_finite(CTX, "inertia", inertia)?;
-        nominal.validate(CTX)?;
         require_positive_finite(CTX, "period", period)?;
         gains.validate(CTX)?;
         let variation_bounds = gains
             .param_variation_bounds
-            .unwrap_or_else(|| nominal.default_variation_bounds());
+            .unwrap_or_else(|| default_variation_bounds(&nominal));
         Ok(DecompositionController {
             inertia,
             nominal,
@@ -278,7 +223,7 @@ impl DecompositionController {
     pub fn paper() -> Self {
         Self::new(
             crate::preset::INERTIA,
-            NominalFriction::paper(),
+            FrictionParams::paper(),
             crate::preset::PERIOD,
             DecompositionGains::paper(),
         )
@@ -303,7 +248,7 @@ impl DecompositionController {
         self.variation_bounds
     }
 
-    pub fn nominal(&self) -> &NominalFriction {
+    pub fn nominal(&self) -> &FrictionParams {
         &self.nominal
     }
 
@@ -322,8 +267,8 @@ impl Controller for DecompositionController {
         let g = &self.gains;
         let err = errors(g.error_pole, position, velocity, reference);
         let r = err.sliding;
-        let nominal = self.inertia * err.acceleration + self.nominal.torque(velocity);
-        let y = self.nominal.regressor(velocity);
+        let nominal = self.inertia * err.acceleration + self.nominal.sliding(velocity);
+        let y = regressor(&self.nominal, velocity);
         let mut terms = Terms {
             nominal,
             ..Terms::default()
@@ -393,7 +338,7 @@ impl Controller for PdController {
 #[derive(Debug, Clone)]
 pub struct NominalController {
     inertia: f64,
-    nominal: NominalFriction,
+    nominal: FrictionParams,
     error_pole: f64,
     torque_limit: Option<f64>,
 }
@@ -401,13 +346,12 @@ pub struct NominalController {
 impl NominalController {
     pub fn new(
         inertia: f64,
-        nominal: NominalFriction,
+        nominal: FrictionParams,
         error_pole: f64,
         torque_limit: Option<f64>,
     ) -> CoreResult<Self> {
         const CTX: &str = "NominalController";
         require_positive_finite(CTX, "inertia", inertia)?;
-        nominal.validate(CTX)?;
         require_positive_finite(CTX, "error_pole", error_pole)?;
         validate_torque_limit(CTX, torque_limit)?;
         Ok(NominalController {
@@ -424,7 +368,7 @@ impl Controller for NominalController {
     fn update(&mut self, position: f64, velocity: f64, reference: &RefSample) -> f64 {
         let err = errors(self.error_pole, position, velocity, reference);
         clip(
-            self.inertia * err.acceleration + self.nominal.torque(velocity),
+            self.inertia * err.acceleration + self.nominal.sliding(velocity),
             self.torque_limit,
         )
     }
@@ -514,8 +458,8 @@ mod tests {
         gains.robust = false;
         gains.torque_limit = Some(1.0);
         let mut c =
-            DecompositionController::new(0.76, NominalFriction::paper(), 1e-3, gains).unwrap();
-        let mut n = NominalController::new(0.76, NominalFriction::paper(), 200.0, None).unwrap();
+            DecompositionController::new(0.76, FrictionParams::paper(), 1e-3, gains).unwrap();
+        let mut n = NominalController::new(0.76, FrictionParams::paper(), 200.0, None).unwrap();
         let rf = reference(0.01, 0.0, 0.0);
         let tau = c.update(0.0, 0.0, &rf);
         assert_eq!(tau, 1.0);
@@ -528,15 +472,11 @@ mod tests {
     fn bad_gains() {
         let mut g = DecompositionGains::paper();
         g.boundary_layer = 0.0;
-        let err = DecompositionController::new(0.76, NominalFriction::paper(), 1e-3, g);
+        let err = DecompositionController::new(0.76, FrictionParams::paper(), 1e-3, g);
         assert!(err.unwrap_err().to_string().contains("boundary_layer"));
         let mut g = DecompositionGains::paper();
         g.torque_limit = Some(-1.0);
-        assert!(DecompositionController::new(0.76, NominalFriction::paper(), 1e-3, g).is_err());
-        let mut f = NominalFriction::paper();
-        f.coulomb = -1.0;
-        let e = DecompositionController::new(0.76, f, 1e-3, DecompositionGains::paper());
-        assert!(e.unwrap_err().to_string().contains("nominal.coulomb"));
+        assert!(DecompositionController::new(0.76, FrictionParams::paper(), 1e-3, g).is_err());
         assert!(PdController::new(0.0, 200.0, None).is_err());
     }
 }

@@ -22,6 +22,7 @@ pub mod friction;
 pub mod plant;
 pub mod preset;
 pub mod references;
+pub mod simulation;
 
 pub use encoder::{unwrap_counts, Encoder};
 pub use error::{CoreError, CoreResult};

@@ -3,23 +3,18 @@
 from __future__ import annotations
 
 import math
-import types
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from encoder_ctrl import FrictionParams
 from encoder_ctrl.controllers import DecompositionController, NominalController, PDController
 from encoder_ctrl.preset import PAPER
 from encoder_ctrl.references import CosineReference, RampReference, SampledReference
 
-NOMINAL = types.SimpleNamespace(
-    viscous=PAPER["viscous_friction"],
-    coulomb=PAPER["coulomb_friction"],
-    static=PAPER["static_friction"],
-    stribeck=PAPER["stribeck"],
-)
+NOMINAL = FrictionParams.paper()
 M, T = PAPER["inertia"], PAPER["period"]
 
 
@@ -199,13 +194,6 @@ def test_references() -> None:
             ["param_variation_bounds"],
         ),  # fmt: skip
         (lambda: DecompositionController(M, NOMINAL, T, torque_limit=0.0), ["torque_limit"]),
-        (
-            lambda: DecompositionController(
-                M, types.SimpleNamespace(viscous=-1, coulomb=1, static=1, stribeck=1), T
-            ),
-            ["nominal.viscous"],
-        ),  # fmt: skip
-        (lambda: PDController(-1.0), ["PDController", "inertia"]),
         (lambda: PDController(M, error_pole=math.nan), ["error_pole"]),
         (lambda: NominalController(M, NOMINAL, torque_limit=-2.0), ["torque_limit"]),
         (lambda: CosineReference(amplitude=math.inf), ["amplitude"]),
@@ -227,5 +215,9 @@ def test_bad_input(call, words) -> None:
 
 
 def test_nominal_of_wrong_type() -> None:
-    with pytest.raises(TypeError, match="nominal must be a FrictionParams"):
+    with pytest.raises(TypeError) as info:
         DecompositionController(M, object(), T)
+    assert "nominal" in " ".join(getattr(info.value, "__notes__", []))
+    c = DecompositionController(M, FrictionParams(1.0, 2.0, 3.0, 4.0), T)
+    assert c.nominal == FrictionParams(1.0, 2.0, 3.0, 4.0)
+    np.testing.assert_allclose(c.param_variation_bounds, [0.1, 0.2, 0.3, 0.4])

@@ -4,13 +4,51 @@ Velocity from encoder counts (the adaptive backward difference of Liu,
 Goldenberg & Zhang 2004 and its peers), with a Rust core.
 """
 
+from encoder_ctrl.controllers import (
+    ControlTerms,
+    DecompositionController,
+    NominalController,
+    PDController,
+)
 from encoder_ctrl.encoder import Encoder, unwrap_counts
 from encoder_ctrl.estimators import BackwardDifference, Estimates, Euler, FixedWindow
 from encoder_ctrl.friction import FrictionParams, friction_torque
 from encoder_ctrl.plant import FlexibleMode, Plant
+from encoder_ctrl.references import CosineReference, RampReference, SampledReference
+from encoder_ctrl.simulation import (
+    ControllerConfig,
+    EncoderConfig,
+    EstimatorConfig,
+    FlexibleConfig,
+    PlantConfig,
+    ReferenceConfig,
+    SimConfig,
+    SimResult,
+    Simulation,
+    StepRecord,
+    simulate,
+)
 
 __all__ = [
     "BackwardDifference",
+    "ControlTerms",
+    "ControllerConfig",
+    "CosineReference",
+    "DecompositionController",
+    "EncoderConfig",
+    "EstimatorConfig",
+    "FlexibleConfig",
+    "NominalController",
+    "PDController",
+    "PlantConfig",
+    "RampReference",
+    "ReferenceConfig",
+    "SampledReference",
+    "SimConfig",
+    "SimResult",
+    "Simulation",
+    "StepRecord",
+    "simulate",
     "Encoder",
     "Estimates",
     "Euler",

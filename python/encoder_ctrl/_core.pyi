@@ -1,10 +1,10 @@
 # Hand-written stub of the Rust extension module, checked by mypy.stubtest.
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, final
 
 import numpy as np
 import numpy.typing as npt
-from typing_extensions import disjoint_base
+from typing_extensions import Self, disjoint_base
 
 _F64 = npt.NDArray[np.float64]
 _I64 = npt.NDArray[np.int64]
@@ -16,10 +16,16 @@ __all__ = [
     "Encoder",
     "Euler",
     "FixedWindow",
+    "FlexibleMode",
+    "FrictionParams",
     "NominalController",
     "PDController",
+    "Plant",
     "RampReference",
     "SampledReference",
+    "Simulation",
+    "StepRecord",
+    "friction_torque",
     "paper_preset",
     "unwrap_counts",
 ]
@@ -108,10 +114,7 @@ class DecompositionController:
     def __new__(
         cls,
         inertia: float,
-        viscous: float,
-        coulomb: float,
-        static_friction: float,
-        stribeck: float,
+        nominal: FrictionParams,
         period: float,
         *,
         error_pole: float = ...,
@@ -139,6 +142,8 @@ class DecompositionController:
     def terms(self) -> tuple[float, float, float, float]: ...
     @property
     def param_variation_bounds(self) -> list[float]: ...
+    @property
+    def nominal(self) -> FrictionParams: ...
 
 @disjoint_base
 class PDController:
@@ -160,10 +165,7 @@ class NominalController:
     def __new__(
         cls,
         inertia: float,
-        viscous: float,
-        coulomb: float,
-        static_friction: float,
-        stribeck: float,
+        nominal: FrictionParams,
         *,
         error_pole: float = ...,
         torque_limit: float | None = None,
@@ -214,3 +216,163 @@ class SampledReference(_Reference):
     def __len__(self) -> int: ...
 
 # --- end controllers ---
+
+# --- plant (issue 3) ---
+
+@disjoint_base
+class FrictionParams:
+    def __new__(
+        cls, viscous: float, coulomb: float, static: float, stribeck: float
+    ) -> FrictionParams: ...
+    @classmethod
+    def paper(cls) -> Self: ...
+    @property
+    def viscous(self) -> float: ...
+    @property
+    def coulomb(self) -> float: ...
+    @property
+    def static(self) -> float: ...
+    @property
+    def stribeck(self) -> float: ...
+    @property
+    def breakaway(self) -> float: ...
+    def __getnewargs__(self) -> tuple[float, float, float, float]: ...
+
+@disjoint_base
+class FlexibleMode:
+    def __new__(
+        cls, link_fraction: float, frequency_hz: float, damping_ratio: float
+    ) -> FlexibleMode: ...
+    @classmethod
+    def paper(cls) -> Self: ...
+    @property
+    def link_fraction(self) -> float: ...
+    @property
+    def frequency_hz(self) -> float: ...
+    @property
+    def damping_ratio(self) -> float: ...
+    @property
+    def free_frequency_hz(self) -> float: ...
+    def __getnewargs__(self) -> tuple[float, float, float]: ...
+
+def friction_torque(
+    velocity: _F64,
+    position: _F64,
+    params: FrictionParams,
+    ripple_amplitude: float,
+    ripple_period: float,
+    ripple_phase: float,
+) -> _F64: ...
+
+@disjoint_base
+class Plant:
+    def __new__(
+        cls,
+        inertia: float,
+        friction: FrictionParams,
+        *,
+        ripple_amplitude: float = 0.0,
+        ripple_period: float = ...,
+        ripple_phase: float = ...,
+        substeps: int = ...,
+        position: float = 0.0,
+        velocity: float = 0.0,
+        flexible: FlexibleMode | None = None,
+    ) -> Plant: ...
+    def step(self, torque: float, dt: float) -> None: ...
+    def simulate(self, torques: _F64, dt: float) -> tuple[_F64, _F64]: ...
+    def set_state(self, position: float, velocity: float) -> None: ...
+    @property
+    def position(self) -> float: ...
+    @property
+    def velocity(self) -> float: ...
+    @property
+    def link_position(self) -> float: ...
+    @property
+    def link_velocity(self) -> float: ...
+    @property
+    def stuck(self) -> bool: ...
+    @property
+    def friction(self) -> float: ...
+    @property
+    def spring_torque(self) -> float: ...
+    @property
+    def inertia(self) -> float: ...
+    @property
+    def motor_inertia(self) -> float: ...
+    @property
+    def link_inertia(self) -> float: ...
+    @property
+    def stiffness(self) -> float: ...
+    @property
+    def damping(self) -> float: ...
+    @property
+    def friction_params(self) -> FrictionParams: ...
+    @property
+    def flexible(self) -> FlexibleMode | None: ...
+    @property
+    def ripple_amplitude(self) -> float: ...
+    @property
+    def ripple_period(self) -> float: ...
+    @property
+    def ripple_phase(self) -> float: ...
+    @property
+    def substeps(self) -> int: ...
+
+# --- end plant ---
+
+# --- closed loop (issue 4) ---
+
+@final
+class StepRecord:
+    @property
+    def t(self) -> float: ...
+    @property
+    def position(self) -> float: ...
+    @property
+    def velocity(self) -> float: ...
+    @property
+    def count(self) -> int: ...
+    @property
+    def velocity_estimate(self) -> float: ...
+    @property
+    def window(self) -> int: ...
+    @property
+    def torque(self) -> float: ...
+    @property
+    def ref_position(self) -> float: ...
+    @property
+    def ref_velocity(self) -> float: ...
+    @property
+    def error(self) -> float: ...
+    @property
+    def stuck(self) -> bool: ...
+    @property
+    def link_position(self) -> float: ...
+    @property
+    def link_velocity(self) -> float: ...
+
+@disjoint_base
+class Simulation:
+    def __new__(
+        cls,
+        encoder: Encoder,
+        estimator_: BackwardDifference | Euler | FixedWindow,
+        controller_: DecompositionController | PDController | NominalController,
+        plant: Plant,
+        reference_: CosineReference | RampReference | SampledReference,
+        period: float,
+    ) -> Simulation: ...
+    def step(self) -> StepRecord: ...
+    def _run(self, steps: int) -> list[Any]: ...
+    def _steps_for(self, seconds: float) -> int: ...
+    @property
+    def time(self) -> float: ...
+    @property
+    def step_index(self) -> int: ...
+    @property
+    def period(self) -> float: ...
+    @property
+    def resolution(self) -> float: ...
+
+# --- end closed loop ---

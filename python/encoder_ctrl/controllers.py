@@ -19,14 +19,12 @@ optional torque limit clips ``tau``. ``sgn(0) = 0`` (eq. 14).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import Any, NamedTuple, Protocol, cast
+from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
 
 from encoder_ctrl import _core
-from encoder_ctrl.preset import PAPER
 
 __all__ = [
     "ControlTerms",
@@ -34,13 +32,6 @@ __all__ = [
     "NominalController",
     "PDController",
 ]
-
-
-class _Friction(Protocol):
-    viscous: float
-    coulomb: float
-    static: float
-    stribeck: float
 
 
 class ControlTerms(NamedTuple):
@@ -54,21 +45,6 @@ class ControlTerms(NamedTuple):
     """``Y u_pv``, robust compensation of the variation ``Pv`` (eq. 26)."""
     nonparametric_robust: float
     """``u_u``, robust compensation of ``Fq`` (eq. 27)."""
-
-
-def _coefficients(context: str, nominal: Any) -> tuple[float, float, float, float]:
-    try:
-        return (
-            float(nominal.viscous),
-            float(nominal.coulomb),
-            float(nominal.static),
-            float(nominal.stribeck),
-        )
-    except (AttributeError, TypeError, ValueError):
-        raise TypeError(
-            f"{context}: nominal must be a FrictionParams (viscous, coulomb, static, stribeck), "
-            f"got {type(nominal).__name__}"
-        ) from None
 
 
 class DecompositionController(_core.DecompositionController):
@@ -103,53 +79,6 @@ class DecompositionController(_core.DecompositionController):
     robust : bool
         Include the robust terms ``Y u_pv`` and ``u_u``.
     """
-
-    _nominal: _Friction
-
-    def __new__(
-        cls,
-        inertia: float,
-        nominal: _Friction,
-        period: float,
-        *,
-        error_pole: float = PAPER["error_pole"],
-        adaptation_gain: float = PAPER["adaptation_gain"],
-        boundary_layer: float = PAPER["boundary_layer"],
-        param_boundary_layers: Sequence[float] = tuple(PAPER["param_boundary_layers"]),
-        nonparametric_bound: float = PAPER["nonparametric_bound"],
-        param_variation_bounds: Sequence[float] | None = None,
-        torque_limit: float | None = None,
-        adaptive: bool = True,
-        robust: bool = True,
-    ) -> DecompositionController:
-        self = cast(
-            DecompositionController,
-            super().__new__(
-                cls,
-                inertia,
-                *_coefficients("DecompositionController", nominal),
-                period,
-                error_pole=error_pole,
-                adaptation_gain=adaptation_gain,
-                boundary_layer=boundary_layer,
-                param_boundary_layers=param_boundary_layers,
-                nonparametric_bound=nonparametric_bound,
-                param_variation_bounds=param_variation_bounds,
-                torque_limit=torque_limit,
-                adaptive=adaptive,
-                robust=robust,
-            ),
-        )
-        self._nominal = nominal
-        return self
-
-    def __init__(self, *args: Any, **kwargs: Any) -> None:
-        pass
-
-    @property
-    def nominal(self) -> _Friction:
-        """The nominal friction the law was built on."""
-        return self._nominal
 
     @property
     def terms(self) -> ControlTerms:
@@ -190,33 +119,3 @@ class NominalController(_core.NominalController):
     torque_limit : float, optional
         Clip ``|tau|`` to this [N m].
     """
-
-    _nominal: _Friction
-
-    def __new__(
-        cls,
-        inertia: float,
-        nominal: _Friction,
-        *,
-        error_pole: float = PAPER["error_pole"],
-        torque_limit: float | None = None,
-    ) -> NominalController:
-        self = cast(
-            NominalController,
-            super().__new__(
-                cls,
-                inertia,
-                *_coefficients("NominalController", nominal),
-                error_pole=error_pole,
-                torque_limit=torque_limit,
-            ),
-        )
-        self._nominal = nominal
-        return self
-
-    def __init__(self, *args: Any, **kwargs: Any) -> None:
-        pass
-
-    @property
-    def nominal(self) -> _Friction:
-        return self._nominal

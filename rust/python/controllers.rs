@@ -1,9 +1,9 @@
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
+use super::plant::PyFrictionParams;
 use crate::controllers::{
-    Controller, DecompositionController, DecompositionGains, NominalController, NominalFriction,
-    PdController,
+    Controller, DecompositionController, DecompositionGains, NominalController, PdController,
 };
 use crate::preset as p;
 use crate::references::RefSample;
@@ -17,9 +17,8 @@ fn reference(position: f64, velocity: f64, acceleration: f64) -> RefSample {
 }
 
 /// The paper's decomposition-based friction compensation (SPEC section 4,
-/// eq. 24-29; discrete semantics of section 6). The nominal friction is
-/// given by its four coefficients; the Python class takes a
-/// ``FrictionParams``.
+/// eq. 24-29; discrete semantics of section 6), built on the nominal
+/// friction ``nominal``.
 #[pyclass(
     name = "DecompositionController",
     module = "encoder_ctrl._core",
@@ -33,7 +32,7 @@ pub struct PyDecompositionController {
 impl PyDecompositionController {
     #[new]
     #[pyo3(signature = (
-        inertia, viscous, coulomb, static_friction, stribeck, period, *,
+        inertia, nominal, period, *,
         error_pole = p::ERROR_POLE,
         adaptation_gain = p::ADAPTATION_GAIN,
         boundary_layer = p::BOUNDARY_LAYER,
@@ -47,10 +46,7 @@ impl PyDecompositionController {
     #[allow(clippy::too_many_arguments)]
     fn new(
         inertia: f64,
-        viscous: f64,
-        coulomb: f64,
-        static_friction: f64,
-        stribeck: f64,
+        nominal: PyRef<'_, PyFrictionParams>,
         period: f64,
         error_pole: f64,
         adaptation_gain: f64,
@@ -62,12 +58,6 @@ impl PyDecompositionController {
         adaptive: bool,
         robust: bool,
     ) -> PyResult<Self> {
-        let nominal = NominalFriction {
-            viscous,
-            coulomb,
-            static_friction,
-            stribeck,
-        };
         let gains = DecompositionGains {
             error_pole,
             adaptation_gain,
@@ -80,7 +70,7 @@ impl PyDecompositionController {
             robust,
         };
         Ok(PyDecompositionController {
-            inner: DecompositionController::new(inertia, nominal, period, gains)?,
+            inner: DecompositionController::new(inertia, nominal.inner, period, gains)?,
         })
     }
 
@@ -130,6 +120,14 @@ impl PyDecompositionController {
     fn param_variation_bounds(&self) -> [f64; 4] {
         self.inner.variation_bounds()
     }
+
+    /// The nominal friction the law is built on.
+    #[getter]
+    fn nominal(&self) -> PyFrictionParams {
+        PyFrictionParams {
+            inner: *self.inner.nominal(),
+        }
+    }
 }
 
 /// Baseline: the same lambda-based law without friction terms, ``tau = M a``.
@@ -178,26 +176,16 @@ pub struct PyNominalController {
 impl PyNominalController {
     #[new]
     #[pyo3(signature = (
-        inertia, viscous, coulomb, static_friction, stribeck, *,
-        error_pole = p::ERROR_POLE, torque_limit = None,
+        inertia, nominal, *, error_pole = p::ERROR_POLE, torque_limit = None,
     ))]
     fn new(
         inertia: f64,
-        viscous: f64,
-        coulomb: f64,
-        static_friction: f64,
-        stribeck: f64,
+        nominal: PyRef<'_, PyFrictionParams>,
         error_pole: f64,
         torque_limit: Option<f64>,
     ) -> PyResult<Self> {
-        let nominal = NominalFriction {
-            viscous,
-            coulomb,
-            static_friction,
-            stribeck,
-        };
         Ok(PyNominalController {
-            inner: NominalController::new(inertia, nominal, error_pole, torque_limit)?,
+            inner: NominalController::new(inertia, nominal.inner, error_pole, torque_limit)?,
         })
     }
 

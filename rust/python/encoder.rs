@@ -12,7 +12,7 @@ use crate::encoder::{self, Encoder};
 /// The count of a position is the index of the last edge at or below it.
 #[pyclass(name = "Encoder", module = "encoder_ctrl._core", subclass, frozen)]
 pub struct PyEncoder {
-    inner: Encoder,
+    pub(crate) inner: Encoder,
 }
 
 #[pymethods]

@@ -84,7 +84,7 @@ macro_rules! estimator_methods {
 /// (``s``).
 #[pyclass(name = "BackwardDifference", module = "encoder_ctrl._core", subclass)]
 pub struct PyBackwardDifference {
-    inner: BackwardDifference,
+    pub(crate) inner: BackwardDifference,
 }
 
 estimator_methods!(PyBackwardDifference, BackwardDifference, {
@@ -142,7 +142,7 @@ estimator_methods!(PyBackwardDifference, BackwardDifference, {
 /// multiples of ``v_R = R/T`` (eq. 7).
 #[pyclass(name = "Euler", module = "encoder_ctrl._core", subclass)]
 pub struct PyEuler {
-    inner: Euler,
+    pub(crate) inner: Euler,
 }
 
 estimator_methods!(PyEuler, Euler, {
@@ -165,7 +165,7 @@ estimator_methods!(PyEuler, Euler, {
 /// Fixed ``steps``-step backward difference; ``min(k, steps)`` steps at start-up.
 #[pyclass(name = "FixedWindow", module = "encoder_ctrl._core", subclass)]
 pub struct PyFixedWindow {
-    inner: FixedWindow,
+    pub(crate) inner: FixedWindow,
 }
 
 estimator_methods!(PyFixedWindow, FixedWindow, {

@@ -17,6 +17,7 @@ mod estimators;
 mod plant;
 mod preset;
 mod references;
+mod simulation;
 
 impl From<CoreError> for PyErr {
     fn from(err: CoreError) -> PyErr {
@@ -58,4 +59,6 @@ mod _core {
     use super::preset::paper_preset;
     #[pymodule_export]
     use super::references::{PyCosineReference, PyRampReference, PySampledReference};
+    #[pymodule_export]
+    use super::simulation::{PySimulation, PyStepRecord};
 }

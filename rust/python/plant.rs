@@ -17,7 +17,7 @@ use crate::preset;
 )]
 #[derive(PartialEq)]
 pub struct PyFrictionParams {
-    inner: FrictionParams,
+    pub(crate) inner: FrictionParams,
 }
 
 #[pymethods]
@@ -94,7 +94,7 @@ impl PyFrictionParams {
 )]
 #[derive(PartialEq)]
 pub struct PyFlexibleMode {
-    inner: FlexibleMode,
+    pub(crate) inner: FlexibleMode,
 }
 
 #[pymethods]
@@ -187,7 +187,7 @@ pub fn friction_torque<'py>(
 /// The joint of eq. 13 with exact stick/slip (SPEC sections 3 and 6).
 #[pyclass(name = "Plant", module = "encoder_ctrl._core", subclass)]
 pub struct PyPlant {
-    inner: Plant,
+    pub(crate) inner: Plant,
     friction_params: Py<PyFrictionParams>,
     flexible: Option<Py<PyFlexibleMode>>,
 }
