@@ -1,0 +1,60 @@
+"""Python-side benchmark of the closed loop, in ns per control step.
+
+* ``run()`` of the 8 s paper experiment and of 10^6 steps (1000 s), from
+  Python: one call into Rust with the GIL released;
+* ``step()`` called from a Python loop (per-call cost, binding included),
+  against the same steps done by ``run()``.
+
+Compare with ``cargo bench --bench simulation`` (the pure-Rust loop) in the
+same session: the machine is shared, so ratios within one run are what count.
+Usage: ``python benches/bench_simulation.py``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+from encoder_ctrl import PlantConfig, SimConfig, Simulation
+
+
+def best_of(fn, repeats: int) -> float:
+    best = math.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def bench(substeps: int) -> None:
+    config = SimConfig.paper().replace(plant=PlantConfig(substeps=substeps))
+    tag = f"substeps={substeps:2d}"
+    s = best_of(lambda: Simulation(config).run(steps=8000), 20)
+    print(
+        f"{tag}  run() 8 s (8000 steps):        {s * 1e3:8.2f} ms = {s / 8000 * 1e9:6.0f} ns/step"
+    )
+    n = 1_000_000
+    s = best_of(lambda: Simulation(config).run(steps=n), 3)
+    print(f"{tag}  run() 10^6 steps (1000 s):     {s * 1e3:8.1f} ms = {s / n * 1e9:6.0f} ns/step")
+
+    def stepping() -> None:
+        sim = Simulation(config)
+        step = sim.step
+        for _ in range(8000):
+            step()
+
+    s_step = best_of(stepping, 10)
+    s_run = best_of(lambda: Simulation(config).run(steps=8000), 10)
+    over = (s_step - s_run) / 8000 * 1e9
+    print(f"{tag}  step() from Python, 8000 calls: {s_step / 8000 * 1e9:6.0f} ns/call "
+          f"(over run(): {over:+.0f} ns/call)")  # fmt: skip
+
+
+def main() -> None:
+    for substeps in (10, 4):
+        bench(substeps)
+
+
+if __name__ == "__main__":
+    main()
