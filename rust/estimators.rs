@@ -805,6 +805,90 @@ impl VelocityEstimator for Euler {
     }
 }
 
+/// The motor drive's electronic differentiator (SPEC section 6): the
+/// derivative of the quantised position through a first-order low-pass,
+/// `v(k) = a v(k-1) + (1 - a) (theta(k) - theta(k-1)) / T`,
+/// `a = exp(-2 pi fc T)`, `v(0) = 0`.
+///
+/// Not a backward difference: no certified bound, so `bound` is `inf`;
+/// `window` is 1 (0 on the first sample).
+#[derive(Debug, Clone)]
+pub struct Differentiator {
+    resolution: f64,
+    period: f64,
+    cutoff_hz: f64,
+    alpha: f64,
+    inv_period: f64,
+    previous: Option<i64>,
+    velocity: f64,
+    window: usize,
+}
+
+impl Differentiator {
+    /// * `cutoff_hz` — `fc` [Hz], finite, > 0 (the preset: 100 Hz).
+    pub fn new(resolution: f64, period: f64, cutoff_hz: f64) -> CoreResult<Self> {
+        const CTX: &str = "Differentiator";
+        check_common(CTX, resolution, period)?;
+        require_positive_finite(CTX, "cutoff_hz", cutoff_hz)?;
+        Ok(Differentiator {
+            resolution,
+            period,
+            cutoff_hz,
+            alpha: (-std::f64::consts::TAU * cutoff_hz * period).exp(),
+            inv_period: inverse_window_time(1, period),
+            previous: None,
+            velocity: 0.0,
+            window: 0,
+        })
+    }
+
+    /// Cut-off `fc` [Hz].
+    pub fn cutoff_hz(&self) -> f64 {
+        self.cutoff_hz
+    }
+
+    /// Filter pole `a = exp(-2 pi fc T)`.
+    pub fn alpha(&self) -> f64 {
+        self.alpha
+    }
+}
+
+impl VelocityEstimator for Differentiator {
+    #[inline]
+    fn update(&mut self, count: i64) -> f64 {
+        if let Some(old) = self.previous {
+            let raw = backward_velocity(count, old, self.inv_period, self.resolution);
+            self.velocity = self.alpha * self.velocity + (1.0 - self.alpha) * raw;
+            self.window = 1;
+        } else {
+            self.velocity = 0.0;
+            self.window = 0;
+        }
+        self.previous = Some(count);
+        self.velocity
+    }
+    fn velocity(&self) -> f64 {
+        self.velocity
+    }
+    fn window(&self) -> usize {
+        self.window
+    }
+    fn resolution(&self) -> f64 {
+        self.resolution
+    }
+    fn period(&self) -> f64 {
+        self.period
+    }
+    fn bound(&self) -> f64 {
+        f64::INFINITY
+    }
+    fn reset(&mut self) {
+        self.previous = None;
+        self.velocity = 0.0;
+        self.window = 0;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -976,6 +1060,23 @@ mod tests {
                 assert_eq!((vf, vu), (0.0, 0.0));
             }
         }
+    }
+
+    #[test]
+    fn differentiator_filters_the_one_step_difference() {
+        let mut d = Differentiator::new(R, T, 100.0).unwrap();
+        let a = (-std::f64::consts::TAU * 100.0 * T).exp();
+        assert_eq!(d.update(5), 0.0);
+        assert_eq!(d.window(), 0);
+        let v1 = d.update(8);
+        assert_eq!(v1, (1.0 - a) * (3.0 * R * (1.0 / T)));
+        let v2 = d.update(8);
+        assert_eq!(v2, a * v1);
+        assert_eq!(d.bound(), f64::INFINITY);
+        d.reset();
+        assert_eq!((d.update(1), d.window()), (0.0, 0));
+        assert!(Differentiator::new(R, T, 0.0).is_err());
+        assert!(Differentiator::new(R, T, f64::NAN).is_err());
     }
 
     #[test]

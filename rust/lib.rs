@@ -27,7 +27,8 @@ pub mod simulation;
 pub use encoder::{unwrap_counts, Encoder};
 pub use error::{CoreError, CoreResult};
 pub use estimators::{
-    BackwardDifference, Estimates, Euler, FixedWindow, NaiveBackwardDifference, VelocityEstimator,
+    BackwardDifference, Differentiator, Estimates, Euler, FixedWindow, NaiveBackwardDifference,
+    VelocityEstimator,
 };
 pub use friction::{friction_torque, FrictionParams, Ripple};
 pub use plant::{FlexibleMode, Plant, PlantOptions};

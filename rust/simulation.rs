@@ -9,7 +9,9 @@
 use crate::controllers::{Controller, DecompositionController, NominalController, PdController};
 use crate::encoder::Encoder;
 use crate::error::{require_positive_finite, CoreError, CoreResult};
-use crate::estimators::{BackwardDifference, Euler, FixedWindow, VelocityEstimator};
+use crate::estimators::{
+    BackwardDifference, Differentiator, Euler, FixedWindow, VelocityEstimator,
+};
 use crate::plant::Plant;
 use crate::references::{CosineReference, RampReference, RefSample, Reference, SampledReference};
 
@@ -19,6 +21,7 @@ pub enum AnyEstimator {
     Backward(BackwardDifference),
     Euler(Euler),
     Fixed(FixedWindow),
+    Differentiator(Differentiator),
 }
 
 macro_rules! each_estimator {
@@ -27,6 +30,7 @@ macro_rules! each_estimator {
             AnyEstimator::Backward($e) => $body,
             AnyEstimator::Euler($e) => $body,
             AnyEstimator::Fixed($e) => $body,
+            AnyEstimator::Differentiator($e) => $body,
         }
     };
 }

@@ -51,3 +51,16 @@ def fixed_window(
 def ideal_count(position: float, resolution: float, phase: float) -> int:
     """SPEC section 6 with d = 0: c = floor(q / R - phase)."""
     return math.floor(position / resolution - phase)
+
+
+def differentiator(
+    counts: Sequence[int], resolution: float, period: float, cutoff_hz: float
+) -> list[float]:
+    """SPEC section 6: v(k) = a v(k-1) + (1 - a) (theta(k) - theta(k-1)) / T,
+    a = exp(-2 pi fc T), v(0) = 0 (the difference formed as the core does)."""
+    a = math.exp(-2 * math.pi * cutoff_hz * period)
+    out = [0.0]
+    for k in range(1, len(counts)):
+        raw = (int(counts[k]) - int(counts[k - 1])) * resolution * (1.0 / period)
+        out.append(a * out[-1] + (1 - a) * raw)
+    return out[: len(counts)]

@@ -7,7 +7,14 @@ import math
 import numpy as np
 import pytest
 
-from encoder_ctrl import BackwardDifference, Encoder, Euler, FixedWindow, unwrap_counts
+from encoder_ctrl import (
+    BackwardDifference,
+    Differentiator,
+    Encoder,
+    Euler,
+    FixedWindow,
+    unwrap_counts,
+)
 
 R, T = 1e-3, 1e-3
 
@@ -70,6 +77,8 @@ CASES = [
     ),
     (lambda: BackwardDifference(R, T, min_pulses=2), TypeError, ["max_steps"]),
     (lambda: Euler(R, -1.0), ValueError, ["Euler", "period"]),
+    (lambda: Differentiator(R, T, 0.0), ValueError, ["Differentiator", "cutoff_hz", "> 0"]),
+    (lambda: Differentiator(R, T, math.inf), ValueError, ["cutoff_hz"]),
     (lambda: Euler(math.nan, T), ValueError, ["Euler", "resolution"]),
     (lambda: FixedWindow(R, T, 0), ValueError, ["FixedWindow", "steps", "[1, 1048576]"]),
     (lambda: FixedWindow(R, T, -1), ValueError, ["steps"]),

@@ -11,9 +11,16 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from encoder_ctrl import BackwardDifference, Encoder, Estimates, Euler, FixedWindow
+from encoder_ctrl import (
+    BackwardDifference,
+    Differentiator,
+    Encoder,
+    Estimates,
+    Euler,
+    FixedWindow,
+)
 from encoder_ctrl.cli import read_counts
-from reference import backward_difference, fixed_window
+from reference import backward_difference, differentiator, fixed_window
 
 SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -218,9 +225,22 @@ def test_fixed_window_and_euler_equal_transcription(counts: list[int], steps: in
     np.testing.assert_allclose(eul.velocity / (R / T), np.round(eul.velocity / (R / T)))
 
 
+@settings(max_examples=80, deadline=None)
+@given(counts=count_sequences(), cutoff=st.floats(0.1, 1000.0), period=st.floats(1e-4, 1e-2))
+def test_differentiator_equals_transcription(
+    counts: list[int], cutoff: float, period: float
+) -> None:
+    R = 1e-4
+    est = Differentiator(R, period, cutoff).process(np.array(counts, dtype=np.int64))
+    np.testing.assert_array_equal(est.velocity, differentiator(counts, R, period, cutoff))
+    assert est.window[0] == 0 and np.all(est.window[1:] == 1)
+    assert np.all(np.isinf(est.bound))
+
+
 @pytest.mark.parametrize(
     "make",
     [
+        lambda: Differentiator(1e-3, 1e-3),
         lambda: BackwardDifference(1e-3, 1e-3, rel_accuracy=0.05, max_steps=30),
         lambda: Euler(1e-3, 1e-3),
         lambda: FixedWindow(1e-3, 1e-3, 4),

@@ -136,6 +136,9 @@ def test_references_and_estimators_in_the_loop() -> None:
     fixed = simulate(SimConfig.paper().replace(
         estimator=EstimatorConfig(kind="fixed", steps=5), duration=1.0))  # fmt: skip
     assert np.all(fixed.window[5:] == 5)
+    drive_estimator = EstimatorConfig(kind="differentiator", cutoff_hz=50.0)
+    drive = simulate(SimConfig.paper().replace(estimator=drive_estimator, duration=1.0))
+    assert np.all(np.isfinite(drive.velocity_estimate))
     by_r = simulate(SimConfig.paper().replace(
         estimator=EstimatorConfig(rel_accuracy=0.05), duration=1.0))  # fmt: skip
     assert np.all(by_r.window >= 0)

@@ -11,7 +11,13 @@ from encoder_ctrl.controllers import (
     PDController,
 )
 from encoder_ctrl.encoder import Encoder, unwrap_counts
-from encoder_ctrl.estimators import BackwardDifference, Estimates, Euler, FixedWindow
+from encoder_ctrl.estimators import (
+    BackwardDifference,
+    Differentiator,
+    Estimates,
+    Euler,
+    FixedWindow,
+)
 from encoder_ctrl.friction import FrictionParams, friction_torque
 from encoder_ctrl.plant import FlexibleMode, Plant
 from encoder_ctrl.references import CosineReference, RampReference, SampledReference
@@ -35,6 +41,7 @@ __all__ = [
     "ControllerConfig",
     "CosineReference",
     "DecompositionController",
+    "Differentiator",
     "EncoderConfig",
     "EstimatorConfig",
     "FlexibleConfig",

@@ -13,6 +13,7 @@ __all__ = [
     "BackwardDifference",
     "CosineReference",
     "DecompositionController",
+    "Differentiator",
     "Encoder",
     "Euler",
     "FixedWindow",
@@ -102,6 +103,14 @@ class FixedWindow(_Estimator):
     def __new__(cls, resolution: float, period: float, steps: int) -> FixedWindow: ...
     @property
     def steps(self) -> int: ...
+
+@disjoint_base
+class Differentiator(_Estimator):
+    def __new__(
+        cls, resolution: float, period: float, cutoff_hz: float = ...
+    ) -> Differentiator: ...
+    @property
+    def cutoff_hz(self) -> float: ...
 
 def paper_preset() -> dict[str, Any]: ...
 
@@ -357,7 +366,7 @@ class Simulation:
     def __new__(
         cls,
         encoder: Encoder,
-        estimator_: BackwardDifference | Euler | FixedWindow,
+        estimator_: BackwardDifference | Euler | FixedWindow | Differentiator,
         controller_: DecompositionController | PDController | NominalController,
         plant: Plant,
         reference_: CosineReference | RampReference | SampledReference,

@@ -25,7 +25,7 @@ from encoder_ctrl._validation import as_counts
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["BackwardDifference", "Estimates", "Euler", "FixedWindow"]
+__all__ = ["BackwardDifference", "Differentiator", "Estimates", "Euler", "FixedWindow"]
 
 
 @dataclass(frozen=True)
@@ -132,4 +132,26 @@ class FixedWindow(_Bulk, _core.FixedWindow):  # type: ignore[misc]
         Sampling period ``T`` [s], > 0.
     steps : int
         Window ``n`` [samples], in ``[1, 2**24]``.
+    """
+
+
+class Differentiator(_Bulk, _core.Differentiator):  # type: ignore[misc]
+    """The motor drive's electronic differentiator (SPEC section 6).
+
+    ``v(k) = a v(k-1) + (1 - a) (theta(k) - theta(k-1)) / T`` with
+    ``a = exp(-2 pi fc T)`` and ``v(0) = 0``: the derivative of the quantised
+    position through a first-order low-pass. It stands for the drive's
+    velocity output the paper compares against (Fig. 3).
+
+    Not a backward difference: it has no certified bound, so ``bound`` is
+    ``inf``; ``window`` is 1 (0 on the first sample).
+
+    Parameters
+    ----------
+    resolution : float
+        Encoder resolution ``R`` [rad], > 0.
+    period : float
+        Sampling period ``T`` [s], > 0.
+    cutoff_hz : float
+        Cut-off ``fc`` [Hz], > 0. Default 100 Hz (SPEC section 7).
     """

@@ -29,7 +29,7 @@ import numpy.typing as npt
 from encoder_ctrl import _core
 from encoder_ctrl.controllers import DecompositionController, NominalController, PDController
 from encoder_ctrl.encoder import Encoder
-from encoder_ctrl.estimators import BackwardDifference, Euler, FixedWindow
+from encoder_ctrl.estimators import BackwardDifference, Differentiator, Euler, FixedWindow
 from encoder_ctrl.friction import FrictionParams
 from encoder_ctrl.plant import FlexibleMode, Plant
 from encoder_ctrl.preset import PAPER
@@ -59,7 +59,7 @@ __all__ = [
 
 StepRecord = _core.StepRecord
 
-ESTIMATOR_KINDS = ("backward", "euler", "fixed")
+ESTIMATOR_KINDS = ("backward", "euler", "fixed", "differentiator")
 CONTROLLER_KINDS = ("decomposition", "pd", "nominal")
 REFERENCE_KINDS = ("cosine", "ramp", "sampled")
 
@@ -89,9 +89,9 @@ class EstimatorConfig:
 
     Attributes
     ----------
-    kind : {"backward", "euler", "fixed"}
-        The paper's adaptive backward difference, the one-step difference, or
-        a fixed ``steps``-step difference.
+    kind : {"backward", "euler", "fixed", "differentiator"}
+        The paper's adaptive backward difference, the one-step difference, a
+        fixed ``steps``-step difference, or the drive's filtered derivative.
     min_pulses : int, optional
         ``s`` of the backward difference. With ``rel_accuracy`` also unset,
         the preset's ``s = 100`` (``r = 2 %``).
@@ -102,6 +102,8 @@ class EstimatorConfig:
         ``m`` of the backward difference.
     steps : int
         ``n`` of the fixed window.
+    cutoff_hz : float
+        ``fc`` of the differentiator [Hz].
     """
 
     kind: str = "backward"
@@ -109,6 +111,7 @@ class EstimatorConfig:
     rel_accuracy: float | None = None
     max_steps: int = PAPER["max_steps"]
     steps: int = 3
+    cutoff_hz: float = PAPER["differentiator_cutoff_hz"]
 
 
 @dataclass(frozen=True)
@@ -233,7 +236,7 @@ class Components(NamedTuple):
     """The Rust objects a configuration builds (validated)."""
 
     encoder: Encoder
-    estimator: BackwardDifference | Euler | FixedWindow
+    estimator: BackwardDifference | Euler | FixedWindow | Differentiator
     controller: DecompositionController | PDController | NominalController
     plant: Plant
     reference: CosineReference | RampReference | SampledReference
@@ -314,7 +317,7 @@ class SimConfig:
         est = self.estimator
         _check_kind("SimConfig.estimator", est.kind, ESTIMATOR_KINDS)
         try:
-            estimator: BackwardDifference | Euler | FixedWindow
+            estimator: BackwardDifference | Euler | FixedWindow | Differentiator
             if est.kind == "backward":
                 pulses = est.min_pulses
                 if pulses is None and est.rel_accuracy is None:
@@ -324,8 +327,10 @@ class SimConfig:
                 )
             elif est.kind == "euler":
                 estimator = Euler(R, T)
-            else:
+            elif est.kind == "fixed":
                 estimator = FixedWindow(R, T, est.steps)
+            else:
+                estimator = Differentiator(R, T, est.cutoff_hz)
         except (ValueError, TypeError, OverflowError) as err:
             raise _fail("SimConfig.estimator", err) from None
         p = self.plant

@@ -2,7 +2,9 @@ use numpy::{IntoPyArray, PyReadonlyArray1};
 use pyo3::prelude::*;
 
 use super::{with_slice, Array1};
-use crate::estimators::{BackwardDifference, Euler, FixedWindow, VelocityEstimator};
+use crate::estimators::{
+    BackwardDifference, Differentiator, Euler, FixedWindow, VelocityEstimator,
+};
 
 type EstimateArrays<'py> = (Array1<'py, f64>, Array1<'py, i64>, Array1<'py, f64>);
 
@@ -188,6 +190,39 @@ estimator_methods!(PyFixedWindow, FixedWindow, {
             self.inner.resolution(),
             self.inner.period(),
             self.inner.steps()
+        )
+    }
+});
+
+/// The motor drive's electronic differentiator (SPEC section 6):
+/// ``v(k) = a v(k-1) + (1 - a) (theta(k) - theta(k-1)) / T``,
+/// ``a = exp(-2 pi cutoff_hz T)``. No certified bound (``bound`` is ``inf``).
+#[pyclass(name = "Differentiator", module = "encoder_ctrl._core", subclass)]
+pub struct PyDifferentiator {
+    pub(crate) inner: Differentiator,
+}
+
+estimator_methods!(PyDifferentiator, Differentiator, {
+    #[new]
+    #[pyo3(signature = (resolution, period, cutoff_hz = crate::preset::DIFFERENTIATOR_CUTOFF_HZ))]
+    fn new(resolution: f64, period: f64, cutoff_hz: f64) -> PyResult<Self> {
+        Ok(PyDifferentiator {
+            inner: Differentiator::new(resolution, period, cutoff_hz)?,
+        })
+    }
+
+    /// Cut-off ``fc`` [Hz].
+    #[getter]
+    fn cutoff_hz(&self) -> f64 {
+        self.inner.cutoff_hz()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Differentiator(resolution={:?}, period={:?}, cutoff_hz={:?})",
+            self.inner.resolution(),
+            self.inner.period(),
+            self.inner.cutoff_hz()
         )
     }
 });

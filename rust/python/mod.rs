@@ -52,7 +52,7 @@ mod _core {
     #[pymodule_export]
     use super::encoder::{unwrap_counts, PyEncoder};
     #[pymodule_export]
-    use super::estimators::{PyBackwardDifference, PyEuler, PyFixedWindow};
+    use super::estimators::{PyBackwardDifference, PyDifferentiator, PyEuler, PyFixedWindow};
     #[pymodule_export]
     use super::plant::{friction_torque, PyFlexibleMode, PyFrictionParams, PyPlant};
     #[pymodule_export]

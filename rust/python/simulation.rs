@@ -4,7 +4,7 @@ use pyo3::prelude::*;
 
 use super::controllers::{PyDecompositionController, PyNominalController, PyPdController};
 use super::encoder::PyEncoder;
-use super::estimators::{PyBackwardDifference, PyEuler, PyFixedWindow};
+use super::estimators::{PyBackwardDifference, PyDifferentiator, PyEuler, PyFixedWindow};
 use super::plant::PyPlant;
 use super::references::{PyCosineReference, PyRampReference, PySampledReference};
 use crate::simulation::{AnyController, AnyEstimator, AnyReference, Simulation, StepRecord};
@@ -100,10 +100,12 @@ fn estimator(obj: &Bound<'_, PyAny>) -> PyResult<AnyEstimator> {
         Ok(AnyEstimator::Euler(e.borrow().inner.clone()))
     } else if let Ok(e) = obj.cast::<PyFixedWindow>() {
         Ok(AnyEstimator::Fixed(e.borrow().inner.clone()))
+    } else if let Ok(e) = obj.cast::<PyDifferentiator>() {
+        Ok(AnyEstimator::Differentiator(e.borrow().inner.clone()))
     } else {
         Err(type_error(
             "estimator",
-            "a BackwardDifference, Euler or FixedWindow",
+            "a BackwardDifference, Euler, FixedWindow or Differentiator",
             obj,
         ))
     }
