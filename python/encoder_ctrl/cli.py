@@ -1,9 +1,10 @@
-"""Command line: ``encoder-ctrl estimate LOG.csv ...``.
+"""Command line: ``encoder-ctrl reproduce`` and ``encoder-ctrl estimate``.
 
-Reads a CSV log of encoder counts, estimates velocity with the paper's
-backward difference (or a peer), and writes ``time, count, velocity, window,
-bound`` as CSV. All numeric work runs in the Rust core; this module parses
-arguments and files.
+``reproduce`` runs the paper's experiments in simulation (see
+:mod:`encoder_ctrl.reproduce`). ``estimate LOG.csv ...`` reads a CSV log of
+encoder counts, estimates velocity with the paper's backward difference, and
+writes ``time, count, velocity, window, bound`` as CSV. All numeric work runs
+in the Rust core; this module parses arguments and files.
 """
 
 from __future__ import annotations
@@ -123,6 +124,13 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from encoder_ctrl.reproduce import reproduce
+
+    reproduce(args.out, quick=args.quick, progress=not args.no_progress)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="encoder-ctrl",
@@ -157,6 +165,19 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("-o", "--output", help="output CSV (default: standard output)")
     p.set_defaults(func=_cmd_estimate)
+
+    r = sub.add_parser(
+        "reproduce",
+        help="reproduce the paper's experiments in simulation (figures, report, verdicts)",
+        description=(
+            "Run section 4 of the paper in simulation on the built-in paper preset; write "
+            "figures, report.md and metrics.json into --out and print a summary."
+        ),
+    )
+    r.add_argument("--out", default="reproduction", help="output directory (default: %(default)s)")
+    r.add_argument("--quick", action="store_true", help="shorter runs through the same code")
+    r.add_argument("--no-progress", action="store_true", help="no progress bar")
+    r.set_defaults(func=_cmd_reproduce)
     return parser
 
 

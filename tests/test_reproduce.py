@@ -1,0 +1,111 @@
+"""``encoder-ctrl reproduce --quick``: every artefact written, every verdict
+computed from the runs."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from encoder_ctrl.preset import PAPER
+from encoder_ctrl.reproduce import FIGURES, RUN_FIELDS, measure_delay, reproduce, roughness
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, Any]]:
+    out = tmp_path_factory.mktemp("reproduction")
+    cmd = [sys.executable, "-m", "encoder_ctrl", "reproduce", "--quick", "--no-progress",
+           "--out", str(out)]  # fmt: skip
+    run = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    assert run.returncode == 0, run.stderr
+    assert "claim (1):" in run.stdout and "wrote" in run.stdout
+    return out, json.loads((out / "metrics.json").read_text())
+
+
+def test_every_artefact_is_written(quick: tuple[Path, dict[str, Any]]) -> None:
+    out, _ = quick
+    for name in (*FIGURES, "report.md", "metrics.json"):
+        path = out / name
+        assert path.is_file() and path.stat().st_size > 0, name
+    for name in FIGURES:
+        assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
+    report = (out / "report.md").read_text()
+    for c in range(1, 6):
+        assert f"### ({c})" in report
+    for name in FIGURES:
+        assert name in report
+
+
+def test_metrics_hold_every_field(quick: tuple[Path, dict[str, Any]]) -> None:
+    _, m = quick
+    assert m["quick"] is True
+    expected_runs = {"paper_backward", "pd_baseline", "vibration_backward", "vibration_euler",
+                     "vibration_differentiator"}  # fmt: skip
+    assert expected_runs <= set(m["runs"])
+    for name, run in m["runs"].items():
+        for field in RUN_FIELDS:
+            assert field in run and np.isfinite(run[field]), (name, field)
+    assert m["runs"]["paper_backward"]["link_vibration"] == 0.0  # rigid plant
+    assert m["runs"]["vibration_backward"]["link_vibration"] > 0.0
+    assert [r["rel_accuracy"] for r in m["relative_accuracy"]] == [0.10, 0.05, 0.02, 0.01]
+    assert [r["min_pulses"] for r in m["relative_accuracy"]] == [20, 40, 100, 200]
+    assert len(m["delay_vs_speed"]) >= 3
+    assert {c["id"] for c in m["claims"]} == {1, 2, 3, 4, 5}
+    for c in m["claims"]:
+        assert c["claim"] and c["evidence"] and c["verdict"]
+
+
+def test_verdicts_follow_from_the_numbers(quick: tuple[Path, dict[str, Any]]) -> None:
+    """Recompute each verdict from the measured numbers in metrics.json."""
+    _, m = quick
+    verdict = {c["id"]: c["verdict"] for c in m["claims"]}
+    assert (verdict[1] == "holds") == (m["bound_check"]["violations"] == 0)
+    assert m["bound_check"]["samples"] > 1000
+    delays = [r["measured_delay_s"] for r in m["delay_vs_speed"]]
+    assert (verdict[2] == "holds") == all(a > b for a, b in zip(delays, delays[1:]))
+    rel = m["relative_accuracy"]
+    smoother = all(a["noise"] > b["noise"] for a, b in zip(rel, rel[1:]))
+    later = all(a["delay_s"] < b["delay_s"] for a, b in zip(rel, rel[1:]))
+    assert (verdict[3] == "holds") == (smoother and later)
+    runs = m["runs"]
+    base = runs["vibration_backward"]["link_vibration"]
+    ratio = {
+        k: runs[f"vibration_{k}"]["link_vibration"] / base for k in ("euler", "differentiator")
+    }
+    both = ratio["euler"] > 1.2 and ratio["differentiator"] > 1.2
+    assert (verdict[4] == "holds") == both
+    if not both:
+        assert verdict[4] != "holds"
+    assert f"{ratio['euler']:.2f}x" in next(c["evidence"] for c in m["claims"] if c["id"] == 4)
+    p, pd = runs["paper_backward"], runs["pd_baseline"]
+    precise = (p["rms_error_rad"] < 0.02 * 2 * PAPER["reference_amplitude"]
+               and p["rms_error_rad"] < pd["rms_error_rad"] / 3)  # fmt: skip
+    assert (verdict[5] == "holds") == precise
+
+
+def test_delay_measurement_recovers_a_known_lag() -> None:
+    """measure_delay finds a 37.3 ms lag of a sinusoid to a fraction of T."""
+    T = 1e-3
+    t = np.arange(6000) * T
+    truth = np.sin(2 * np.pi * 0.7 * t)
+    lagged = np.sin(2 * np.pi * 0.7 * (t - 0.0373))
+    delay, residual = measure_delay(t, lagged, truth, 0.2, T)
+    assert delay == pytest.approx(0.0373, abs=T / 10)
+    assert residual < 1e-3
+    assert roughness(np.array([0.0, 1.0, 0.0, 1.0])) == pytest.approx(1.0)
+
+
+def test_reproduce_in_process_writes_into_new_directory(tmp_path: Path) -> None:
+    """The Python entry point; also creates missing directories."""
+    import io
+
+    buf = io.StringIO()
+    metrics = reproduce(tmp_path / "a" / "b", quick=True, progress=False, stream=buf)
+    assert (tmp_path / "a" / "b" / "report.md").is_file()
+    assert "claim (5)" in buf.getvalue()
+    assert metrics["elapsed_s"] > 0
