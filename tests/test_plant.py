@@ -1,0 +1,543 @@
+"""The friction plant against closed forms, exact invariants and bad input.
+
+Units: rad, rad/s, N m, s. ``COUNT`` is one encoder count of the paper's
+1,024,000-pulse encoder (6.1e-6 rad); the plant must be good to 1e-3 of it.
+"""
+
+from __future__ import annotations
+
+import math
+import pickle
+
+import encoder_ctrl as ec
+import numpy as np
+import pytest
+from encoder_ctrl.preset import PAPER
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+COUNT = 2 * math.pi / PAPER["pulses_per_rev"]
+DT = PAPER["period"]
+M = PAPER["inertia"]
+BREAKAWAY = PAPER["coulomb_friction"] + PAPER["static_friction"]
+
+#: Closed-form comparisons of the rigid joint: RK4's local error at
+#: h = 1e-4 s on these exponentials (time constant M/B = 0.21 s) is about
+#: h^5 (B/M)^5 v0 / 120 ~ 1e-20 rad, the stop location is exact to 1e-12 of
+#: the sub-step, and rounding over 10^4 sub-steps stays near 1e-15 rad: 1e-12
+#: rad is a generous bound still 6000 times below the 1e-3-count requirement.
+CLOSED_FORM_TOL = 1e-12
+
+
+def paper_plant(**kwargs):
+    return ec.Plant(M, ec.FrictionParams.paper(), **kwargs)
+
+
+def paper_ripple_kwargs():
+    return {
+        "ripple_amplitude": PAPER["ripple_amplitude"],
+        "ripple_period": PAPER["ripple_period"],
+        "ripple_phase": PAPER["ripple_phase"],
+    }
+
+
+# --- analytic references -------------------------------------------------------
+
+
+def coulomb_viscous(t, v0, tau, b, fc, m, sign):
+    """Closed form of ``m v' = tau - b v - fc sign`` from ``v(0) = v0``, ``q(0) = 0``."""
+    v_inf = (tau - fc * sign) / b
+    decay = np.exp(-t * b / m)
+    v = v_inf + (v0 - v_inf) * decay
+    q = v_inf * t + (v0 - v_inf) * (m / b) * (1.0 - decay)
+    return q, v
+
+
+@pytest.mark.parametrize("v0", [0.5, -0.5, 2e-3])
+def test_coulomb_viscous_deceleration_matches_closed_form(v0):
+    b, fc = PAPER["viscous_friction"], PAPER["coulomb_friction"]
+    params = ec.FrictionParams(b, fc, 0.0, 0.0)
+    plant = ec.Plant(M, params, velocity=v0)
+    # Stop time and position of m v' = -b v - fc sgn(v0).
+    t_stop = (M / b) * math.log(1.0 + b * abs(v0) / fc)
+    q_stop = math.copysign((M / b) * abs(v0) - (fc / b) * t_stop, v0)
+    n = int(t_stop / DT) + 50
+    q, v = plant.simulate(np.zeros(n), DT)
+    t = (np.arange(n) + 1) * DT
+    moving = t < t_stop
+    q_cf, v_cf = coulomb_viscous(t[moving], v0, 0.0, b, fc, M, math.copysign(1.0, v0))
+    assert np.all(np.abs(q[moving] - q_cf) < CLOSED_FORM_TOL)
+    assert np.all(np.abs(v[moving] - v_cf) < CLOSED_FORM_TOL / DT)
+    # The stop falls in the step that contains t_stop, and from then on the
+    # joint rests exactly at q_stop.
+    first_rest = int(np.argmax(v == 0.0))
+    assert first_rest == int(t_stop / DT)
+    assert np.all(v[first_rest:] == 0.0)
+    assert np.all(q[first_rest:] == q[first_rest])
+    assert abs(q[first_rest] - q_stop) < CLOSED_FORM_TOL
+    assert plant.stuck
+
+
+def test_reversal_inside_a_step_matches_closed_form():
+    # From v0 > 0 under a constant -6 N m: decelerate with friction -Fc,
+    # stop at t1 (located inside the step), then slip back with +Fc.
+    b, fc = PAPER["viscous_friction"], PAPER["coulomb_friction"]
+    params = ec.FrictionParams(b, fc, 0.0, 0.0)
+    v0, tau = 0.01, -6.0
+    v_inf = (tau - fc) / b
+    t1 = (M / b) * math.log((v0 - v_inf) / -v_inf)
+    assert 0 < t1 < DT
+    q1, _ = coulomb_viscous(t1, v0, tau, b, fc, M, 1.0)
+    dq, v_end = coulomb_viscous(DT - t1, 0.0, tau, b, fc, M, -1.0)
+    plant = ec.Plant(M, params, velocity=v0)
+    plant.step(tau, DT)
+    assert abs(plant.position - (q1 + dq)) < CLOSED_FORM_TOL
+    assert abs(plant.velocity - v_end) < CLOSED_FORM_TOL / DT
+    assert plant.velocity < 0 and not plant.stuck
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+@pytest.mark.parametrize("ripple", [False, True])
+def test_below_breakaway_from_rest_gives_no_motion_at_all(sign, ripple):
+    kwargs = paper_ripple_kwargs() if ripple else {}
+    # Start where the ripple lowers the breakaway most (sin = -1), so the
+    # torque is as close as possible to slipping.
+    q0 = 0.75 * PAPER["ripple_period"] if ripple else 0.3
+    rest = BREAKAWAY + (kwargs.get("ripple_amplitude", 0.0) * math.sin(2 * math.pi * 0.75))
+    tau = sign * 0.999999 * rest
+    plant = paper_plant(position=q0, **kwargs)
+    q, v = plant.simulate(np.full(5000, tau), DT)
+    assert np.all(q == q0) and np.all(v == 0.0)
+    assert plant.stuck and plant.friction == tau
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_just_above_breakaway_moves_at_once_in_its_direction(sign):
+    excess = 1e-6 * BREAKAWAY
+    tau = sign * (BREAKAWAY + excess)
+    plant = paper_plant()
+    plant.step(tau, DT)
+    assert not plant.stuck
+    assert np.sign(plant.velocity) == sign and np.sign(plant.position) == sign
+    # Starting from rest with acceleration excess/M: q = excess dt^2/(2M) to
+    # first order; viscous friction (B v ~ 4e-8 N m after 1 ms) and the
+    # Stribeck drop (Fs Ft v^2 ~ 2e-14 N m) change it by under 1 %.
+    expected = sign * 0.5 * excess / M * DT**2
+    assert plant.position == pytest.approx(expected, rel=1e-2)
+
+
+def test_zero_creep_at_99_percent_of_breakaway_for_1e4_seconds():
+    # Ripple on: hold 99 % of the friction at rest at the starting point, in
+    # 10 chunks of 10^6 steps of 1 ms (10^4 s). Not one bit may change.
+    kwargs = paper_ripple_kwargs()
+    q0 = 0.123456789
+    rest = BREAKAWAY + PAPER["ripple_amplitude"] * math.sin(
+        2 * math.pi * q0 / PAPER["ripple_period"] + PAPER["ripple_phase"]
+    )
+    plant = paper_plant(position=q0, **kwargs)
+    torques = np.full(1_000_000, -0.99 * rest)
+    for _ in range(10):
+        q, v = plant.simulate(torques, DT)
+        assert np.all(q == q0) and np.all(v == 0.0)
+    assert plant.position == q0 and plant.stuck
+
+
+def test_friction_property_while_sliding_and_stuck():
+    kwargs = paper_ripple_kwargs()
+    plant = paper_plant(velocity=0.3, **kwargs)
+    plant.step(1.0, DT)
+    expected = ec.friction_torque(
+        plant.velocity,
+        ec.FrictionParams.paper(),
+        position=plant.position,
+        ripple=(kwargs["ripple_amplitude"], kwargs["ripple_period"], kwargs["ripple_phase"]),
+    )
+    assert plant.friction == pytest.approx(expected, rel=1e-15, abs=1e-15)
+    for _ in range(500):
+        plant.step(1.0, DT)
+    assert plant.stuck and plant.friction == 1.0
+
+
+# --- exact invariants (Hypothesis) ----------------------------------------------
+
+friction_params = st.builds(
+    ec.FrictionParams,
+    viscous=st.floats(0.0, 5.0),
+    coulomb=st.floats(0.05, 5.0),
+    static=st.floats(0.0, 5.0),
+    stribeck=st.floats(0.0, 100.0),
+)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    params=friction_params,
+    inertia=st.floats(0.05, 5.0),
+    ripple_fraction=st.floats(-0.9, 0.9),
+    ripple_period=st.floats(1e-4, 1e-1),
+    ripple_phase=st.floats(-math.pi, math.pi),
+    substeps=st.integers(1, 12),
+    dt=st.floats(1e-4, 1e-2),
+    q0=st.floats(-1.0, 1.0),
+    v0=st.floats(-2.0, 2.0),
+)
+def test_kinetic_energy_never_increases_without_actuation(
+    params, inertia, ripple_fraction, ripple_period, ripple_phase, substeps, dt, q0, v0
+):
+    plant = ec.Plant(
+        inertia,
+        params,
+        ripple_amplitude=ripple_fraction * params.coulomb,
+        ripple_period=ripple_period,
+        ripple_phase=ripple_phase,
+        substeps=substeps,
+        position=q0,
+        velocity=v0,
+    )
+    _, v = plant.simulate(np.zeros(300), dt)
+    # Exact, no tolerance: under zero torque every RK4 stage acceleration
+    # opposes the sliding direction (|w| < Fc), so |v| shrinks each sub-step,
+    # and a sign change is cut at v = 0.
+    speed = np.abs(np.concatenate([[v0], v]))
+    assert np.all(np.diff(speed) <= 0.0)
+    assert v[-1] == 0.0 or abs(v[-1]) < abs(v0)
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    params=friction_params,
+    inertia=st.floats(0.05, 5.0),
+    link_fraction=st.floats(0.05, 0.95),
+    frequency_hz=st.floats(5.0, 200.0),
+    damping_ratio=st.floats(0.0, 0.5),
+    ripple_fraction=st.floats(-0.9, 0.9),
+    substeps=st.integers(1, 12),
+    v0=st.floats(-1.0, 1.0),
+    q0=st.floats(-1.0, 1.0),
+    torque_pulse=st.floats(-20.0, 20.0),
+)
+def test_flexible_total_energy_never_increases_without_actuation(
+    params,
+    inertia,
+    link_fraction,
+    frequency_hz,
+    damping_ratio,
+    ripple_fraction,
+    substeps,
+    v0,
+    q0,
+    torque_pulse,
+):
+    mode = ec.FlexibleMode(link_fraction, frequency_hz, damping_ratio)
+    # Explicit RK4 is stable (and dissipative) on the spring only for
+    # omega h < 2.8; keep omega h <= 0.5 with the free-free frequency.
+    omega = 2 * math.pi * mode.free_frequency_hz
+    dt = 0.5 * substeps / omega
+    plant = ec.Plant(
+        inertia,
+        params,
+        ripple_amplitude=ripple_fraction * params.coulomb,
+        substeps=substeps,
+        position=q0,
+        velocity=v0,
+        flexible=mode,
+    )
+    plant.step(torque_pulse, dt)  # wind the spring up, then let go
+    jm, jl, k = plant.motor_inertia, plant.link_inertia, plant.stiffness
+    assert jm == pytest.approx((1 - link_fraction) * inertia)
+    assert k == pytest.approx(link_fraction * inertia * omega**2 * (1 - link_fraction))
+
+    def energy():
+        stretch = plant.position - plant.link_position
+        e = 0.5 * jm * plant.velocity**2 + 0.5 * jl * plant.link_velocity**2
+        e += 0.5 * k * stretch**2
+        # Rounding: the stretch is the difference of two positions of size
+        # |q|, known to eps |q|; the spring energy is known to about
+        # k |stretch| eps |q|, and forces from a stretch of eps |q| put at
+        # most k (eps |q|)^2 into the velocities per step.
+        q_round = np.finfo(float).eps * (abs(plant.position) + abs(plant.link_position))
+        rounding = 4 * k * (abs(stretch) * q_round + q_round**2)
+        return e, rounding
+
+    e_prev, _ = energy()
+    for _ in range(300):
+        plant.step(0.0, dt)
+        e, rounding = energy()
+        # RK4 multiplies the oscillator energy by |R(i omega h)|^2 <= 1 and
+        # friction and damper only dissipate: allow rounding only (1e-13 of
+        # the energy for the arithmetic, plus the stretch rounding).
+        assert e <= e_prev * (1 + 1e-13) + rounding + 1e-300
+        e_prev = e
+
+
+# --- flexible mode ----------------------------------------------------------------
+
+
+def two_mass_free_response(t, x0, xd0, omega, zeta):
+    """Damped oscillator ``x'' + 2 zeta omega x' + omega^2 x = 0``."""
+    wd = omega * math.sqrt(1 - zeta**2)
+    decay = np.exp(-zeta * omega * t)
+    c = x0
+    s = (xd0 + zeta * omega * x0) / wd
+    return decay * (c * np.cos(wd * t) + s * np.sin(wd * t))
+
+
+def rk4_oscillator_bound(amplitude, omega, zeta, h, duration):
+    """Error bound of RK4 on a damped oscillator over ``duration``.
+
+    RK4 matches ``exp(i omega h)`` through ``(omega h)^4``: its phase error is
+    ``(omega h)^5 / 120`` per sub-step. After ``t/h`` sub-steps the error is at
+    most that times ``t/h`` times the decayed amplitude
+    ``amplitude exp(-zeta omega t)``, largest at ``t = 1/(zeta omega)``. A
+    factor 4 covers the damping's own error and the higher-order terms.
+    """
+    sigma = zeta * omega
+    t_worst = duration if sigma * duration <= 1 else 1 / sigma
+    growth = (t_worst / h) * math.exp(-sigma * t_worst)
+    return 4 * amplitude * growth * (omega * h) ** 5 / 120
+
+
+def test_flexible_free_response_matches_two_mass_solution():
+    mode = ec.FlexibleMode.paper()
+    beta, f, zeta = mode.link_fraction, mode.frequency_hz, mode.damping_ratio
+    plant = ec.Plant(M, ec.FrictionParams(0.0, 0.0, 0.0, 0.0), flexible=mode)
+    plant.step(1.0, DT)  # a 1 ms torque pulse on the motor side, then free
+    jm, jl = (1 - beta) * M, beta * M
+    k = jl * (2 * math.pi * f) ** 2
+    d = 2 * zeta * math.sqrt(k * jl)
+    j_red = jm * jl / M
+    omega_ff = math.sqrt(k / j_red)
+    zeta_ff = d / (2 * math.sqrt(k * j_red))
+    # The SPEC's free-free frequency and its damping ratio zeta / sqrt(1 - beta).
+    assert omega_ff / (2 * math.pi) == pytest.approx(f / math.sqrt(1 - beta), rel=1e-12)
+    assert mode.free_frequency_hz == pytest.approx(f / math.sqrt(1 - beta), rel=1e-15)
+    assert zeta_ff == pytest.approx(zeta / math.sqrt(1 - beta), rel=1e-12)
+
+    qm0, vm0, ql0, vl0 = plant.position, plant.velocity, plant.link_position, plant.link_velocity
+    n = 1000
+    qm = np.empty(n)
+    ql = np.empty(n)
+    for i in range(n):
+        plant.step(0.0, DT)
+        qm[i], ql[i] = plant.position, plant.link_position
+    t = (np.arange(n) + 1) * DT
+    # Centre of mass drifts uniformly; the stretch x = qm - ql rings.
+    q_cm = (jm * qm0 + jl * ql0) / M + (jm * vm0 + jl * vl0) / M * t
+    x = two_mass_free_response(t, qm0 - ql0, vm0 - vl0, omega_ff, zeta_ff)
+    amplitude = math.hypot(qm0 - ql0, (vm0 - vl0) / omega_ff)
+    tol = rk4_oscillator_bound(amplitude, omega_ff, zeta_ff, DT / plant.substeps, n * DT)
+    assert tol < 1e-3 * COUNT
+    assert np.max(np.abs(qm - (q_cm + jl / M * x))) < tol
+    assert np.max(np.abs(ql - (q_cm - jm / M * x))) < tol
+    # The motion really rings (not a trivial comparison).
+    assert np.ptp(qm - ql) > 100 * tol
+
+
+def test_flexible_stuck_motor_link_rings_at_locked_rotor_frequency():
+    mode = ec.FlexibleMode.paper()
+    f, zeta = mode.frequency_hz, mode.damping_ratio
+    plant = paper_plant(velocity=0.01, flexible=mode)
+    # The motor side stops within a few ms (friction 7.9 N m on Jm = 0.38);
+    # the link overshoots and rings against it.
+    for _ in range(20):
+        plant.step(0.0, DT)
+        if plant.stuck:
+            break
+    assert plant.stuck and plant.velocity == 0.0
+    qm = plant.position
+    x0, xd0 = plant.link_position - qm, plant.link_velocity
+    n = 1000
+    ql = np.empty(n)
+    for i in range(n):
+        plant.step(0.0, DT)
+        # Stick means zero motor velocity while |tau - tau_s| <= Fc + Fs.
+        assert plant.stuck and plant.position == qm and plant.velocity == 0.0
+        assert abs(plant.spring_torque) <= BREAKAWAY
+        ql[i] = plant.link_position
+    t = (np.arange(n) + 1) * DT
+    omega = 2 * math.pi * f
+    x = two_mass_free_response(t, x0, xd0, omega, zeta)
+    amplitude = math.hypot(x0, xd0 / omega)
+    tol = rk4_oscillator_bound(amplitude, omega, zeta, DT / plant.substeps, n * DT)
+    assert np.max(np.abs(ql - qm - x)) < tol
+    assert np.ptp(ql) > 100 * tol
+
+
+def test_flexible_breakaway_happens_when_the_ringing_link_pushes_over_the_bound():
+    # Stop the motor side with the link ringing (as above), then apply 80 %
+    # of breakaway: the motor holds until tau - tau_s, with the link's spring
+    # and damper torque tau_s = -(K x + D x'), x = ql - qm, first exceeds
+    # Fc + Fs, and then slips in the direction of the net torque.
+    mode = ec.FlexibleMode.paper()
+    plant = paper_plant(velocity=0.01, flexible=mode)
+    while not plant.stuck:
+        plant.step(0.0, DT)
+    qm = plant.position
+    x0, xd0 = plant.link_position - qm, plant.link_velocity
+    jl = mode.link_fraction * M
+    omega = 2 * math.pi * mode.frequency_hz
+    k = jl * omega**2
+    d = 2 * mode.damping_ratio * math.sqrt(k * jl)
+    tau = 0.8 * BREAKAWAY
+
+    # Analytic first crossing of tau + K x + D x' = Fc + Fs (the link moves
+    # freely against the held motor until then), on a 1 us grid refined by
+    # bisection.
+    def net(t):
+        x = two_mass_free_response(t, x0, xd0, omega, mode.damping_ratio)
+        h = 1e-9
+        xd = (
+            two_mass_free_response(t + h, x0, xd0, omega, mode.damping_ratio)
+            - two_mass_free_response(t - h, x0, xd0, omega, mode.damping_ratio)
+        ) / (2 * h)
+        return tau + k * x + d * xd
+
+    grid = np.arange(0, 0.1, 1e-6)
+    above = np.flatnonzero(net(grid) > BREAKAWAY)
+    assert above.size, "scenario must break away"
+    lo, hi = grid[above[0] - 1], grid[above[0]]
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if net(mid) > BREAKAWAY else (mid, hi)
+    t_break = hi
+    step_of_break = int(t_break / DT)
+    # The crossing must not sit on a step boundary (else the test is fragile).
+    assert 0.05 < t_break / DT - step_of_break < 0.95
+
+    for i in range(step_of_break + 1):
+        plant.step(tau, DT)
+        if i < step_of_break:
+            assert plant.stuck and plant.position == qm, i
+            assert abs(tau - plant.spring_torque) <= BREAKAWAY
+    assert not plant.stuck
+    assert plant.position > qm and plant.velocity > 0
+
+
+# --- API, bad input ----------------------------------------------------------------
+
+
+def test_simulate_equals_step_by_step():
+    torques = 9.0 * np.sin(np.linspace(0, 6 * np.pi, 1500))
+    a = paper_plant(**paper_ripple_kwargs())
+    q, v = a.simulate(torques, DT)
+    b = paper_plant(**paper_ripple_kwargs())
+    for i, tau in enumerate(torques):
+        b.step(float(tau), DT)
+        assert b.position == q[i] and b.velocity == v[i]
+    assert q.dtype == np.float64 and v.dtype == np.float64
+
+
+def test_properties_and_repr():
+    plant = paper_plant(flexible=ec.FlexibleMode.paper())
+    assert isinstance(plant.friction_params, ec.FrictionParams)
+    assert isinstance(plant.flexible, ec.FlexibleMode)
+    assert plant.substeps == PAPER["substeps"]
+    assert plant.ripple_period == PAPER["ripple_period"]
+    assert plant.inertia == M
+    assert plant.motor_inertia + plant.link_inertia == pytest.approx(M)
+    assert "Plant(inertia=0.76" in repr(plant)
+    rigid = paper_plant()
+    assert rigid.flexible is None and rigid.stiffness == 0.0
+    assert rigid.link_position == rigid.position
+    assert ec.FlexibleMode.paper() == ec.FlexibleMode(
+        PAPER["link_fraction"], PAPER["flex_frequency_hz"], PAPER["flex_damping_ratio"]
+    )
+    mode = pickle.loads(pickle.dumps(ec.FlexibleMode.paper()))
+    assert mode == ec.FlexibleMode.paper()
+
+
+BAD_PLANT = [
+    ({"inertia": 0.0}, "inertia"),
+    ({"inertia": -1.0}, "inertia"),
+    ({"inertia": math.nan}, "inertia"),
+    ({"substeps": 0}, "substeps"),
+    ({"substeps": -3}, "substeps"),
+    ({"ripple_amplitude": PAPER["coulomb_friction"]}, "ripple_amplitude"),
+    ({"ripple_amplitude": -3.0}, "ripple_amplitude"),
+    ({"ripple_amplitude": math.inf}, "ripple_amplitude"),
+    ({"ripple_period": 0.0}, "ripple_period"),
+    ({"ripple_phase": math.nan}, "ripple_phase"),
+    ({"position": math.inf}, "position"),
+    ({"velocity": math.nan}, "velocity"),
+]
+
+
+@pytest.mark.parametrize(("kwargs", "name"), BAD_PLANT)
+def test_bad_plant_arguments_raise_value_error_naming_them(kwargs, name):
+    args = {"inertia": M, **kwargs}
+    inertia = args.pop("inertia")
+    with pytest.raises(ValueError, match=rf"^Plant: {name} must be "):
+        ec.Plant(inertia, ec.FrictionParams.paper(), **args)
+
+
+@pytest.mark.parametrize(
+    ("args", "name"),
+    [
+        ((-1.0, 1.0, 1.0, 1.0), "viscous"),
+        ((1.0, -1.0, 1.0, 1.0), "coulomb"),
+        ((1.0, 1.0, -1.0, 1.0), "static"),
+        ((1.0, 1.0, 1.0, -1.0), "stribeck"),
+        ((1.0, math.nan, 1.0, 1.0), "coulomb"),
+    ],
+)
+def test_negative_friction_coefficients(args, name):
+    with pytest.raises(ValueError, match=rf"^FrictionParams: {name} must be a finite number >= 0"):
+        ec.FrictionParams(*args)
+
+
+@pytest.mark.parametrize(
+    ("args", "name"),
+    [
+        ((0.0, 80.0, 0.02), "link_fraction"),
+        ((1.0, 80.0, 0.02), "link_fraction"),
+        ((-0.5, 80.0, 0.02), "link_fraction"),
+        ((math.nan, 80.0, 0.02), "link_fraction"),
+        ((0.5, 0.0, 0.02), "frequency_hz"),
+        ((0.5, -80.0, 0.02), "frequency_hz"),
+        ((0.5, 80.0, -0.01), "damping_ratio"),
+    ],
+)
+def test_bad_flexible_mode(args, name):
+    with pytest.raises(ValueError, match=rf"^FlexibleMode: {name} must be "):
+        ec.FlexibleMode(*args)
+
+
+@pytest.mark.parametrize("dt", [0.0, -1e-3, math.nan, math.inf])
+def test_bad_dt(dt):
+    plant = paper_plant()
+    with pytest.raises(ValueError, match=r"^Plant.step: dt must be a finite number > 0"):
+        plant.step(1.0, dt)
+    with pytest.raises(ValueError, match=r"^Plant.simulate: dt must be a finite number > 0"):
+        plant.simulate(np.ones(3), dt)
+
+
+@pytest.mark.parametrize("tau", [math.nan, math.inf, -math.inf])
+def test_non_finite_torque(tau):
+    plant = paper_plant(velocity=0.1)
+    with pytest.raises(ValueError, match=r"^Plant.step: torque must be finite"):
+        plant.step(tau, DT)
+    with pytest.raises(ValueError, match=r"torques must be finite, got .* at index 2"):
+        plant.simulate(np.array([1.0, 2.0, tau]), DT)
+    # Bad input leaves the state untouched.
+    assert plant.position == 0.0 and plant.velocity == 0.1
+
+
+def test_wrong_types_raise_type_error():
+    with pytest.raises(TypeError):
+        ec.Plant(M, "paper")
+    with pytest.raises(TypeError):
+        ec.Plant(M, ec.FrictionParams.paper(), flexible=0.5)
+    with pytest.raises(TypeError):
+        paper_plant().step("1", DT)
+    with pytest.raises(TypeError):
+        paper_plant().simulate(np.array(["a", "b"]), DT)
+    with pytest.raises(ValueError, match="one-dimensional"):
+        paper_plant().simulate(np.ones((2, 2)), DT)
+
+
+def test_overflowing_state_is_a_runtime_error_not_a_panic():
+    plant = paper_plant()
+    with pytest.raises(RuntimeError, match="stopped being finite"):
+        for _ in range(100):
+            plant.step(1e308, 1.0)
+    assert math.isfinite(plant.position)
