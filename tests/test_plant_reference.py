@@ -211,9 +211,16 @@ def case(request):
     return request.param, scenario, q_ref, stuck_ref
 
 
-def test_default_substeps_agree_with_reference(case):
+#: The cheapest sub-step count found by ``benches/bench_plant.py --study`` to
+#: stay within the tolerance on every case (2 sub-steps give 2.5e-3 count on
+#: spring_400_ripple); checked here next to the default.
+CHEAPEST_EXACT_SUBSTEPS = 3
+
+
+@pytest.mark.parametrize("substeps", [PAPER["substeps"], CHEAPEST_EXACT_SUBSTEPS])
+def test_substeps_agree_with_reference(case, substeps):
     name, scenario, q_ref, stuck_ref = case
-    q, stuck = scenario.run(PAPER["substeps"])
+    q, stuck = scenario.run(substeps)
     # The scenario must really alternate stick and slip (else the test is void).
     assert stick_transitions(stuck_ref) >= 6, name
     assert np.ptp(q_ref) > 1e-3, name

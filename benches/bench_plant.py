@@ -1,0 +1,131 @@
+"""Python-side cost of the plant, in ns per 1 ms step, and the sub-step study.
+
+Usage::
+
+    python benches/bench_plant.py            # timings
+    python benches/bench_plant.py --study    # + sub-steps vs the scipy reference
+
+Timings: ``Plant.simulate`` of 10^6 steps (GIL released, all in Rust) and one
+``Plant.step`` call from a Python loop, each for a sliding joint, a stuck joint
+and a 10 N m, 1 Hz sinusoid (stick, slip and reversals), with the paper's
+friction and ripple. Best of ``--repeat`` runs.
+
+Study: for each sub-step count, the largest position difference (in encoder
+counts of the paper's 1,024,000-pulse encoder) against the DOP853 reference of
+``tests/test_plant_reference.py`` on its four cases, and whether the stick
+phases begin and end at the same control steps. Requirement: below 1e-3 count.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import pathlib
+import time
+
+import encoder_ctrl as ec
+import numpy as np
+from encoder_ctrl.preset import PAPER
+
+DT = PAPER["period"]
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+
+
+def paper_plant(**kwargs):
+    return ec.Plant(
+        PAPER["inertia"],
+        ec.FrictionParams.paper(),
+        ripple_amplitude=PAPER["ripple_amplitude"],
+        ripple_period=PAPER["ripple_period"],
+        ripple_phase=PAPER["ripple_phase"],
+        **kwargs,
+    )
+
+
+def steady_torque(v):
+    return float(ec.friction_torque(v, ec.FrictionParams.paper()))
+
+
+def cases(n):
+    t = np.arange(n) * DT
+    return {
+        "sliding 0.5 rad/s": (dict(velocity=0.5), np.full(n, steady_torque(0.5))),
+        "stuck (5 N m)": ({}, np.full(n, 5.0)),
+        "sinusoid 10 N m 1 Hz": ({}, 10.0 * np.sin(2 * np.pi * t)),
+    }
+
+
+def best_of(repeat, fn):
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def bench_simulate(n, repeat, substeps):
+    print(f"Plant.simulate, {n} steps, {substeps} sub-steps (ns per step):")
+    for name, (kwargs, torques) in cases(n).items():
+
+        def run(kwargs=kwargs, torques=torques):
+            paper_plant(substeps=substeps, **kwargs).simulate(torques, DT)
+
+        print(f"  {name:22s} {best_of(repeat, run) / n * 1e9:8.1f}")
+
+
+def bench_step_calls(n, repeat, substeps):
+    print(f"Plant.step from a Python loop, {n} calls, {substeps} sub-steps (ns per call):")
+    for name, (kwargs, torques) in cases(n).items():
+        values = torques.tolist()
+
+        def run(kwargs=kwargs, values=values):
+            plant = paper_plant(substeps=substeps, **kwargs)
+            step = plant.step
+            for tau in values:
+                step(tau, DT)
+
+        print(f"  {name:22s} {best_of(repeat, run) / n * 1e9:8.1f}")
+
+
+def substep_study(substeps_list):
+    path = ROOT / "tests" / "test_plant_reference.py"
+    spec = importlib.util.spec_from_file_location("plant_reference", path)
+    ref = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ref)
+    print("Sub-steps vs the DOP853 reference: max |q - q_ref| in counts (* = stick phases differ)")
+    print(f"  {'case':24s}" + "".join(f"{n:>10d}" for n in substeps_list))
+    worst = dict.fromkeys(substeps_list, 0.0)
+    all_match = dict.fromkeys(substeps_list, True)
+    for name, scenario in ref.CASES.items():
+        q_ref, stuck_ref = scenario.reference()
+        row = f"  {name:24s}"
+        for n in substeps_list:
+            q, stuck = scenario.run(n)
+            err = np.max(np.abs(q - q_ref)) / ref.COUNT
+            match = bool(np.all(stuck == stuck_ref))
+            worst[n] = max(worst[n], err)
+            all_match[n] &= match
+            row += f"{err:9.1e}{' ' if match else '*'}"
+        print(row)
+    print(f"  {'worst':24s}" + "".join(f"{worst[n]:9.1e} " for n in substeps_list))
+    ok = [n for n in substeps_list if worst[n] < 1e-3 and all_match[n]]
+    print(f"  cheapest exact to 1e-3 count: {min(ok) if ok else 'none'} sub-steps")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=1_000_000)
+    parser.add_argument("--calls", type=int, default=100_000)
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--substeps", type=int, default=PAPER["substeps"])
+    parser.add_argument("--study", action="store_true", help="run the sub-step study")
+    args = parser.parse_args()
+    bench_simulate(args.steps, args.repeat, args.substeps)
+    bench_step_calls(args.calls, args.repeat, args.substeps)
+    if args.study:
+        substep_study([1, 2, 3, 4, 5, 6, 8, 10])
+
+
+if __name__ == "__main__":
+    main()
