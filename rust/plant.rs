@@ -49,6 +49,9 @@ pub const MAX_SUBSTEPS: i64 = 1 << 20;
 /// refused as Zeno-like (never reached by a physical motion).
 const MAX_EVENTS_PER_SUBSTEP: u32 = 1000;
 
+/// Largest `omega h` accepted with a flexible mode (see `Plant::check_dt`).
+const MAX_FLEX_OMEGA_H: f64 = 2.0;
+
 /// Relative tolerances of the event location (see the module docs).
 const EVENT_VELOCITY_RTOL: f64 = 1e-12;
 const EVENT_TIME_RTOL: f64 = 1e-12;
@@ -691,7 +694,7 @@ impl Plant {
     /// [`CoreError::Numerical`] if the state would stop being finite.
     pub fn step(&mut self, torque: f64, dt: f64) -> CoreResult<()> {
         const CTX: &str = "Plant.step";
-        check_dt(CTX, dt)?;
+        self.check_dt(CTX, dt)?;
         if !torque.is_finite() {
             return Err(CoreError::invalid(CTX, "torque", "finite", torque));
         }
@@ -738,7 +741,7 @@ impl Plant {
         velocities: &mut [f64],
     ) -> CoreResult<()> {
         const CTX: &str = "Plant.simulate";
-        check_dt(CTX, dt)?;
+        self.check_dt(CTX, dt)?;
         if positions.len() != torques.len() || velocities.len() != torques.len() {
             return Err(CoreError::invalid(
                 CTX,
@@ -763,17 +766,42 @@ impl Plant {
         Ok(())
     }
 
+    /// `dt` finite and `> 0`; with a flexible mode also small enough for
+    /// explicit RK4 to stay stable on the spring: `omega h <= 2`, `omega`
+    /// the free-free angular frequency, `h = dt / substeps` (RK4 is stable on
+    /// an undamped oscillator up to `omega h = 2.83`).
+    fn check_dt(&self, context: &'static str, dt: f64) -> CoreResult<()> {
+        require_positive_finite(context, "dt", dt)?;
+        if let Some(f) = &self.flex {
+            let omega = std::f64::consts::TAU * f.mode.free_frequency_hz();
+            let max_dt = MAX_FLEX_OMEGA_H * self.substeps as f64 / omega;
+            if dt > max_dt {
+                return Err(CoreError::invalid(
+                    context,
+                    "dt",
+                    format!(
+                        "<= {max_dt:e} s with this flexible mode and {} substeps \
+                         (RK4 stability: 2 pi f_free dt / substeps <= {MAX_FLEX_OMEGA_H})",
+                        self.substeps
+                    ),
+                    dt,
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// The state after holding `tau` over `dt`.
     fn advance(&self, tau: f64, dt: f64) -> CoreResult<State> {
         let h = dt / self.substeps as f64;
         if self.flex.is_some() {
             self.advance_flex(tau, h)
         } else {
-            Ok(self.advance_rigid(tau, h))
+            self.advance_rigid(tau, h)
         }
     }
 
-    fn advance_rigid(&self, tau: f64, h: f64) -> State {
+    fn advance_rigid(&self, tau: f64, h: f64) -> CoreResult<State> {
         let m = &self.model;
         let [mut q, mut v, _, _] = self.state.y;
         let mut anchor = m.point(q, v);
@@ -818,10 +846,10 @@ impl Plant {
                 }
                 events += 1;
                 if events >= MAX_EVENTS_PER_SUBSTEP {
-                    // Cannot happen for a rigid joint under constant torque
-                    // (each stop is followed by a stick or a reversal that
-                    // lasts); guard against looping anyway.
-                    break;
+                    // Not seen for a rigid joint under constant torque (each
+                    // stop is followed by a stick or a reversal that lasts);
+                    // refuse rather than loop or drop time.
+                    return Err(zeno_error());
                 }
             }
         }
@@ -835,11 +863,11 @@ impl Plant {
         } else {
             (false, friction_torque(v, q, &self.params, &self.ripple))
         };
-        State {
+        Ok(State {
             y: [q, v, q, v],
             stuck,
             friction,
-        }
+        })
     }
 
     fn advance_flex(&self, tau: f64, h: f64) -> CoreResult<State> {
@@ -851,13 +879,7 @@ impl Plant {
             while left > 0.0 {
                 events += 1;
                 if events > MAX_EVENTS_PER_SUBSTEP {
-                    return Err(CoreError::Numerical {
-                        context: "Plant.step",
-                        message: format!(
-                            "more than {MAX_EVENTS_PER_SUBSTEP} stick/slip events in one \
-                             sub-step (Zeno-like motion); use more substeps"
-                        ),
-                    });
+                    return Err(zeno_error());
                 }
                 let s = if y[1] == 0.0 {
                     let qm = y[0];
@@ -1032,8 +1054,14 @@ impl Plant {
     }
 }
 
-fn check_dt(context: &'static str, dt: f64) -> CoreResult<()> {
-    require_positive_finite(context, "dt", dt).map(|_| ())
+fn zeno_error() -> CoreError {
+    CoreError::Numerical {
+        context: "Plant.step",
+        message: format!(
+            "more than {MAX_EVENTS_PER_SUBSTEP} stick/slip events in one sub-step \
+             (Zeno-like motion); use more substeps"
+        ),
+    }
 }
 
 #[cfg(test)]

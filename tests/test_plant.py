@@ -511,6 +511,18 @@ def test_bad_dt(dt):
         plant.simulate(np.ones(3), dt)
 
 
+def test_flexible_dt_beyond_rk4_stability_is_refused():
+    # Explicit RK4 on the spring needs 2 pi f_free dt / substeps <= 2.
+    mode = ec.FlexibleMode.paper()
+    plant = paper_plant(flexible=mode, substeps=1)
+    max_dt = 2.0 / (2 * math.pi * mode.free_frequency_hz)
+    plant.step(0.0, 0.99 * max_dt)
+    with pytest.raises(ValueError, match=r"^Plant.step: dt must be <= .* with this flexible mode"):
+        plant.step(0.0, 1.01 * max_dt)
+    with pytest.raises(ValueError, match=r"^Plant.simulate: dt must be <="):
+        plant.simulate(np.zeros(3), 1.01 * max_dt)
+
+
 @pytest.mark.parametrize("tau", [math.nan, math.inf, -math.inf])
 def test_non_finite_torque(tau):
     plant = paper_plant(velocity=0.1)

@@ -104,7 +104,14 @@ class Plant(_core.Plant):
     exactly zero velocity and the stick/slip rule decides what follows. With a
     flexible mode the motor side may stick while the link rings; the breakaway
     instant, where ``|tau - tau_s|`` first exceeds the friction at rest, is
-    located the same way.
+    located the same way. Explicit RK4 is stable on the spring only for short
+    sub-steps, so with a flexible mode a step must satisfy
+    ``2 pi free_frequency_hz dt / substeps <= 2`` (else ``ValueError``).
+
+    The stages share transcendentals: ``exp(-Ft qd^2)`` and the ripple's
+    ``sin`` come from the previous stage by short series (Stribeck factor)
+    and rotations (ripple angle) that are exact to rounding where they are
+    used, libm elsewhere; one ``sin_cos`` per sub-step at most.
     """
 
     def simulate(
