@@ -250,13 +250,6 @@ impl Model {
         }
     }
 
-    /// Rigid joint: `qdd` with `sgn(qd)` frozen at `s`.
-    #[inline(always)]
-    fn rigid_accel(&self, v: f64, stribeck_exp: f64, sin: f64, s: f64, tau: f64) -> f64 {
-        let dry = self.coulomb + self.static_friction * stribeck_exp + self.ripple_amplitude * sin;
-        (tau - self.viscous * v - s * dry) * self.inv_motor
-    }
-
     /// One RK4 step of length `h` of the rigid joint sliding with sign `s`
     /// from the state of `p0`. Returns the end state as a [`Point`] and
     /// whether a stage velocity crossed zero.
@@ -275,6 +268,20 @@ impl Model {
         let (q, v) = (p0.q, p0.v);
         let k = self.wavenumber;
         let hh = 0.5 * h;
+        // qdd = tau/M - B v/M - s (Fc + w sin + Fs exp(-Ft v^2))/M, grouped
+        // so that the terms known early (torque, Coulomb, ripple) are off the
+        // velocity -> exp -> acceleration chain that bounds the latency.
+        let inv = self.inv_motor;
+        let sm = s * inv;
+        let base = tau * inv - sm * self.coulomb;
+        let (bm, smw, smfs) = (
+            self.viscous * inv,
+            sm * self.ripple_amplitude,
+            sm * self.static_friction,
+        );
+        let accel = |v: f64, stribeck_exp: f64, sin: f64| {
+            ((base - smw * sin) - bm * v) - smfs * stribeck_exp
+        };
         // Ripple angles (off the velocity chain).
         let q2 = q + hh * v;
         let e = k * (q2 - q);
@@ -291,11 +298,11 @@ impl Model {
         );
         let (sin_2e, cos_2e) = (sin2 * cos_e + cos2 * sin_e, cos2 * cos_e - sin2 * sin_e);
         // Stage 1.
-        let a1 = self.rigid_accel(v, p0.stribeck_exp, p0.sin, s, tau);
+        let a1 = accel(v, p0.stribeck_exp, p0.sin);
         // Stage 2 at (q2, v2).
         let v2 = v + hh * a1;
         let x2 = self.stribeck_exp_near(p0, v2);
-        let a2 = self.rigid_accel(v2, x2, sin2, s, tau);
+        let a2 = accel(v2, x2, sin2);
         // Stage 3 at (q3, v3), close to stage 2.
         let q3 = q + hh * v2;
         let v3 = v + hh * a2;
@@ -308,7 +315,7 @@ impl Model {
         };
         let x3 = self.stribeck_exp_near(&p2, v3);
         let (sin3, _) = self.rotate_to(sin2, cos2, k * (q3 - q2), q3);
-        let a3 = self.rigid_accel(v3, x3, sin3, s, tau);
+        let a3 = accel(v3, x3, sin3);
         // Stage 4 at (q4, v4), a small rotation from theta0 + 2e.
         let q4 = q + h * v3;
         let v4 = v + h * a3;
@@ -321,7 +328,7 @@ impl Model {
         };
         let x4 = self.stribeck_exp_near(&p3, v4);
         let (sin4, _) = self.rotate_to(sin_2e, cos_2e, k * (q4 - q) - 2.0 * e, q4);
-        let a4 = self.rigid_accel(v4, x4, sin4, s, tau);
+        let a4 = accel(v4, x4, sin4);
         let h6 = h / 6.0;
         let q1 = q + h6 * (v + 2.0 * (v2 + v3) + v4);
         let v1 = v + h6 * (a1 + 2.0 * (a2 + a3) + a4);
