@@ -203,6 +203,48 @@ def test_kinetic_energy_never_increases_without_actuation(
     assert v[-1] == 0.0 or abs(v[-1]) < abs(v0)
 
 
+@settings(max_examples=40, deadline=None)
+@given(
+    params=friction_params,
+    inertia=st.floats(0.05, 5.0),
+    ripple_fraction=st.floats(-0.9, 0.9),
+    ripple_period=st.floats(1e-3, 1e-1),
+    substeps=st.integers(1, 12),
+    dt=st.floats(1e-4, 1e-2),
+    torques=st.lists(st.floats(-20.0, 20.0), min_size=1, max_size=60),
+)
+def test_stick_slip_rule_under_arbitrary_torques(
+    params, inertia, ripple_fraction, ripple_period, substeps, dt, torques
+):
+    w = ripple_fraction * params.coulomb
+    plant = ec.Plant(
+        inertia,
+        params,
+        ripple_amplitude=w,
+        ripple_period=ripple_period,
+        ripple_phase=0.0,
+        substeps=substeps,
+    )
+
+    def rest(q):
+        return params.coulomb + params.static + w * math.sin(2 * math.pi * q / ripple_period)
+
+    for tau in torques:
+        q0, v0 = plant.position, plant.velocity
+        plant.step(tau, dt)
+        if v0 == 0.0 and abs(tau) <= rest(q0):
+            # Sticks: not one bit of motion, friction holds the torque.
+            assert plant.position == q0 and plant.velocity == 0.0
+            assert plant.stuck and plant.friction == tau
+        elif v0 == 0.0:
+            # Breaks away at once in the direction of the torque.
+            assert plant.velocity * tau > 0 or (plant.position - q0) * tau > 0
+        if plant.stuck:
+            assert plant.velocity == 0.0 and abs(tau) <= rest(plant.position)
+        else:
+            assert plant.velocity != 0.0 or abs(tau) > rest(plant.position)
+
+
 @settings(max_examples=30, deadline=None)
 @given(
     params=friction_params,
