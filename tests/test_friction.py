@@ -44,6 +44,12 @@ def test_equality_repr_pickle():
     assert q == p and isinstance(q, ec.FrictionParams)
     kw = ec.FrictionParams(viscous=1.0, coulomb=2.0, static=3.0, stribeck=4.0)
     assert kw == p
+    # Immutable value objects: hashable, consistently with ==.
+    assert hash(kw) == hash(p) and len({p, kw, ec.FrictionParams.paper()}) == 2
+    negative_zero = ec.FrictionParams(-0.0, 2.0, 3.0, 4.0)
+    assert hash(negative_zero) == hash(ec.FrictionParams(0.0, 2.0, 3.0, 4.0))
+    with pytest.raises(AttributeError):
+        p.viscous = 2.0
 
 
 def test_scalar_in_float_out_and_zero_at_rest():

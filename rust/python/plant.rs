@@ -7,6 +7,16 @@ use crate::friction::{self, FrictionParams, Ripple};
 use crate::plant::{FlexibleMode, Plant, PlantOptions};
 use crate::preset;
 
+/// Hash of finite floats consistent with `==` (`-0.0` hashes as `0.0`).
+fn hash_floats(values: &[f64]) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    for v in values {
+        (v + 0.0).to_bits().hash(&mut h);
+    }
+    h.finish()
+}
+
 /// Friction coefficients of eq. 13: ``B, Fc, Fs, Ft``.
 #[pyclass(
     name = "FrictionParams",
@@ -64,6 +74,11 @@ impl PyFrictionParams {
     #[getter]
     fn breakaway(&self) -> f64 {
         self.inner.breakaway()
+    }
+
+    fn __hash__(&self) -> u64 {
+        let p = &self.inner;
+        hash_floats(&[p.viscous(), p.coulomb(), p.static_friction(), p.stribeck()])
     }
 
     fn __getnewargs__(&self) -> (f64, f64, f64, f64) {
@@ -135,6 +150,11 @@ impl PyFlexibleMode {
     #[getter]
     fn free_frequency_hz(&self) -> f64 {
         self.inner.free_frequency_hz()
+    }
+
+    fn __hash__(&self) -> u64 {
+        let f = &self.inner;
+        hash_floats(&[f.link_fraction(), f.frequency_hz(), f.damping_ratio()])
     }
 
     fn __getnewargs__(&self) -> (f64, f64, f64) {
