@@ -36,7 +36,32 @@
 //! `tau_net = tau - tau_s`. While the motor is stuck (`qm` fixed,
 //! `qm_dot = 0` exactly) the link keeps moving (RK4 on the link alone) and
 //! the breakaway instant, where `|tau - tau_s|` first exceeds the friction
-//! at rest, is located in the same way as a stop.
+//! at rest, is located in the same way as a stop. Explicit RK4 is stable on
+//! the spring only for short sub-steps, so a flexible step needs
+//! `2 pi f_free dt / substeps <= 2`.
+//!
+//! # Cost
+//!
+//! A sliding rigid sub-step needs `exp(-Ft qd^2)` and `sin(2 pi q/L + phi)`
+//! at four RK4 stages. Each stage takes them from the previous stage (the
+//! Stribeck factor by a degree-5 series in the change of `-Ft qd^2`, the
+//! ripple by rotating `(sin, cos)` through the change of angle, both exact to
+//! rounding in the range where they are used, libm outside it), so a sub-step
+//! costs at most one libm `sin_cos` and the latency chain holds only cheap
+//! arithmetic. A stuck rigid step costs the friction at rest at `q` (one
+//! libm `sin` with the ripple) and a comparison.
+//!
+//! # Example
+//!
+//! ```
+//! use encoder_ctrl::{FrictionParams, Plant, PlantOptions};
+//!
+//! let mut joint = Plant::new(0.76, FrictionParams::paper(), PlantOptions::default()).unwrap();
+//! joint.step(5.0, 1e-3).unwrap(); // below breakaway (Fc + Fs = 7.91 N m): no motion at all
+//! assert!(joint.stuck() && joint.position() == 0.0);
+//! joint.step(9.0, 1e-3).unwrap(); // above: slips at once, forward
+//! assert!(joint.velocity() > 0.0 && !joint.stuck());
+//! ```
 
 use crate::error::{require_positive_finite, CoreError, CoreResult};
 use crate::friction::{friction_torque, sgn, FrictionParams, Ripple};
