@@ -11,9 +11,11 @@ and a 10 N m, 1 Hz sinusoid (stick, slip and reversals), with the paper's
 friction and ripple. Best of ``--repeat`` runs.
 
 Study: for each sub-step count, the largest position difference (in encoder
-counts of the paper's 1,024,000-pulse encoder) against the DOP853 reference of
-``tests/test_plant_reference.py`` on its four cases, and whether the stick
-phases begin and end at the same control steps. Requirement: below 1e-3 count.
+counts of the paper's 1,024,000-pulse encoder) against the DOP853 references of
+``tests/test_plant_reference.py`` (four rigid cases) and
+``tests/test_plant_flexible_reference.py`` (the flexible joint), and whether the
+stick phases begin and end at the same control steps (``*`` and ``inf`` if not).
+Requirement: below 1e-3 count.
 """
 
 from __future__ import annotations
@@ -88,29 +90,39 @@ def bench_step_calls(n, repeat, substeps):
         print(f"  {name:22s} {best_of(repeat, run) / n * 1e9:8.1f}")
 
 
+def load_test_module(name):
+    path = ROOT / "tests" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def substep_study(substeps_list):
-    path = ROOT / "tests" / "test_plant_reference.py"
-    spec = importlib.util.spec_from_file_location("plant_reference", path)
-    ref = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(ref)
+    rigid = load_test_module("test_plant_reference")
+    flexible = load_test_module("test_plant_flexible_reference")
+    cases = {**rigid.CASES, "flexible_sinusoid_10Nm": flexible.SCENARIO}
     print("Sub-steps vs the DOP853 reference: max |q - q_ref| in counts (* = stick phases differ)")
     print(f"  {'case':24s}" + "".join(f"{n:>10d}" for n in substeps_list))
-    worst = dict.fromkeys(substeps_list, 0.0)
-    all_match = dict.fromkeys(substeps_list, True)
-    for name, scenario in ref.CASES.items():
+    worst = {"rigid": dict.fromkeys(substeps_list, 0.0), "all": dict.fromkeys(substeps_list, 0.0)}
+    for name, scenario in cases.items():
         q_ref, stuck_ref = scenario.reference()
         row = f"  {name:24s}"
         for n in substeps_list:
             q, stuck = scenario.run(n)
-            err = np.max(np.abs(q - q_ref)) / ref.COUNT
+            # Motor (and for the flexible case link) positions.
+            err = np.max(np.abs(q - q_ref)) / rigid.COUNT
             match = bool(np.all(stuck == stuck_ref))
-            worst[n] = max(worst[n], err)
-            all_match[n] &= match
+            if not match:
+                err = np.inf
+            for group in ("rigid", "all") if name in rigid.CASES else ("all",):
+                worst[group][n] = max(worst[group][n], err)
             row += f"{err:9.1e}{' ' if match else '*'}"
         print(row)
-    print(f"  {'worst':24s}" + "".join(f"{worst[n]:9.1e} " for n in substeps_list))
-    ok = [n for n in substeps_list if worst[n] < 1e-3 and all_match[n]]
-    print(f"  cheapest exact to 1e-3 count: {min(ok) if ok else 'none'} sub-steps")
+    for group, label in (("rigid", "worst rigid"), ("all", "worst incl. flexible")):
+        print(f"  {label:24s}" + "".join(f"{worst[group][n]:9.1e} " for n in substeps_list))
+        ok = [n for n in substeps_list if worst[group][n] < 1e-3]
+        print(f"  cheapest exact to 1e-3 count ({group}): {min(ok) if ok else 'none'} sub-steps")
 
 
 def main():
@@ -124,7 +136,7 @@ def main():
     bench_simulate(args.steps, args.repeat, args.substeps)
     bench_step_calls(args.calls, args.repeat, args.substeps)
     if args.study:
-        substep_study([1, 2, 3, 4, 5, 6, 8, 10])
+        substep_study([1, 2, 3, 4, 5, 6, 8, 10, 20])
 
 
 if __name__ == "__main__":

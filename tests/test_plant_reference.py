@@ -212,8 +212,9 @@ def case(request):
 
 
 #: The cheapest sub-step count found by ``benches/bench_plant.py --study`` to
-#: stay within the tolerance on every case (2 sub-steps give 2.5e-3 count on
-#: spring_400_ripple); checked here next to the default.
+#: stay within the tolerance on every rigid case (2 sub-steps give 2.5e-3
+#: count on spring_400_ripple); checked here next to the default. The
+#: flexible joint needs 5 (test_plant_flexible_reference.py).
 CHEAPEST_EXACT_SUBSTEPS = 3
 
 
