@@ -21,7 +21,7 @@ use encoder_ctrl::plant::{FlexibleMode, Plant, PlantOptions};
 use encoder_ctrl::preset;
 
 const DT: f64 = preset::PERIOD;
-const SUBSTEPS: &[i64] = &[3, 4, 10];
+const SUBSTEPS: &[i64] = &[3, 5, 10];
 
 fn main() {
     divan::main();
