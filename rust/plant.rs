@@ -36,7 +36,32 @@
 //! `tau_net = tau - tau_s`. While the motor is stuck (`qm` fixed,
 //! `qm_dot = 0` exactly) the link keeps moving (RK4 on the link alone) and
 //! the breakaway instant, where `|tau - tau_s|` first exceeds the friction
-//! at rest, is located in the same way as a stop.
+//! at rest, is located in the same way as a stop. Explicit RK4 is stable on
+//! the spring only for short sub-steps, so a flexible step needs
+//! `2 pi f_free dt / substeps <= 2`.
+//!
+//! # Cost
+//!
+//! A sliding rigid sub-step needs `exp(-Ft qd^2)` and `sin(2 pi q/L + phi)`
+//! at four RK4 stages. Each stage takes them from the previous stage (the
+//! Stribeck factor by a degree-5 series in the change of `-Ft qd^2`, the
+//! ripple by rotating `(sin, cos)` through the change of angle, both exact to
+//! rounding in the range where they are used, libm outside it), so a sub-step
+//! costs at most one libm `sin_cos` and the latency chain holds only cheap
+//! arithmetic. A stuck rigid step costs the friction at rest at `q` (one
+//! libm `sin` with the ripple) and a comparison.
+//!
+//! # Example
+//!
+//! ```
+//! use encoder_ctrl::{FrictionParams, Plant, PlantOptions};
+//!
+//! let mut joint = Plant::new(0.76, FrictionParams::paper(), PlantOptions::default()).unwrap();
+//! joint.step(5.0, 1e-3).unwrap(); // below breakaway (Fc + Fs = 7.91 N m): no motion at all
+//! assert!(joint.stuck() && joint.position() == 0.0);
+//! joint.step(9.0, 1e-3).unwrap(); // above: slips at once, forward
+//! assert!(joint.velocity() > 0.0 && !joint.stuck());
+//! ```
 
 use crate::error::{require_positive_finite, CoreError, CoreResult};
 use crate::friction::{friction_torque, sgn, FrictionParams, Ripple};
@@ -48,6 +73,9 @@ pub const MAX_SUBSTEPS: i64 = 1 << 20;
 /// Stop/breakaway events allowed inside one sub-step before the step is
 /// refused as Zeno-like (never reached by a physical motion).
 const MAX_EVENTS_PER_SUBSTEP: u32 = 1000;
+
+/// Largest `omega h` accepted with a flexible mode (see `Plant::check_dt`).
+const MAX_FLEX_OMEGA_H: f64 = 2.0;
 
 /// Relative tolerances of the event location (see the module docs).
 const EVENT_VELOCITY_RTOL: f64 = 1e-12;
@@ -247,13 +275,6 @@ impl Model {
         }
     }
 
-    /// Rigid joint: `qdd` with `sgn(qd)` frozen at `s`.
-    #[inline(always)]
-    fn rigid_accel(&self, v: f64, stribeck_exp: f64, sin: f64, s: f64, tau: f64) -> f64 {
-        let dry = self.coulomb + self.static_friction * stribeck_exp + self.ripple_amplitude * sin;
-        (tau - self.viscous * v - s * dry) * self.inv_motor
-    }
-
     /// One RK4 step of length `h` of the rigid joint sliding with sign `s`
     /// from the state of `p0`. Returns the end state as a [`Point`] and
     /// whether a stage velocity crossed zero.
@@ -272,6 +293,20 @@ impl Model {
         let (q, v) = (p0.q, p0.v);
         let k = self.wavenumber;
         let hh = 0.5 * h;
+        // qdd = tau/M - B v/M - s (Fc + w sin + Fs exp(-Ft v^2))/M, grouped
+        // so that the terms known early (torque, Coulomb, ripple) are off the
+        // velocity -> exp -> acceleration chain that bounds the latency.
+        let inv = self.inv_motor;
+        let sm = s * inv;
+        let base = tau * inv - sm * self.coulomb;
+        let (bm, smw, smfs) = (
+            self.viscous * inv,
+            sm * self.ripple_amplitude,
+            sm * self.static_friction,
+        );
+        let accel = |v: f64, stribeck_exp: f64, sin: f64| {
+            ((base - smw * sin) - bm * v) - smfs * stribeck_exp
+        };
         // Ripple angles (off the velocity chain).
         let q2 = q + hh * v;
         let e = k * (q2 - q);
@@ -288,11 +323,11 @@ impl Model {
         );
         let (sin_2e, cos_2e) = (sin2 * cos_e + cos2 * sin_e, cos2 * cos_e - sin2 * sin_e);
         // Stage 1.
-        let a1 = self.rigid_accel(v, p0.stribeck_exp, p0.sin, s, tau);
+        let a1 = accel(v, p0.stribeck_exp, p0.sin);
         // Stage 2 at (q2, v2).
         let v2 = v + hh * a1;
         let x2 = self.stribeck_exp_near(p0, v2);
-        let a2 = self.rigid_accel(v2, x2, sin2, s, tau);
+        let a2 = accel(v2, x2, sin2);
         // Stage 3 at (q3, v3), close to stage 2.
         let q3 = q + hh * v2;
         let v3 = v + hh * a2;
@@ -305,7 +340,7 @@ impl Model {
         };
         let x3 = self.stribeck_exp_near(&p2, v3);
         let (sin3, _) = self.rotate_to(sin2, cos2, k * (q3 - q2), q3);
-        let a3 = self.rigid_accel(v3, x3, sin3, s, tau);
+        let a3 = accel(v3, x3, sin3);
         // Stage 4 at (q4, v4), a small rotation from theta0 + 2e.
         let q4 = q + h * v3;
         let v4 = v + h * a3;
@@ -318,7 +353,7 @@ impl Model {
         };
         let x4 = self.stribeck_exp_near(&p3, v4);
         let (sin4, _) = self.rotate_to(sin_2e, cos_2e, k * (q4 - q) - 2.0 * e, q4);
-        let a4 = self.rigid_accel(v4, x4, sin4, s, tau);
+        let a4 = accel(v4, x4, sin4);
         let h6 = h / 6.0;
         let q1 = q + h6 * (v + 2.0 * (v2 + v3) + v4);
         let v1 = v + h6 * (a1 + 2.0 * (a2 + a3) + a4);
@@ -691,7 +726,7 @@ impl Plant {
     /// [`CoreError::Numerical`] if the state would stop being finite.
     pub fn step(&mut self, torque: f64, dt: f64) -> CoreResult<()> {
         const CTX: &str = "Plant.step";
-        check_dt(CTX, dt)?;
+        self.check_dt(CTX, dt)?;
         if !torque.is_finite() {
             return Err(CoreError::invalid(CTX, "torque", "finite", torque));
         }
@@ -738,7 +773,7 @@ impl Plant {
         velocities: &mut [f64],
     ) -> CoreResult<()> {
         const CTX: &str = "Plant.simulate";
-        check_dt(CTX, dt)?;
+        self.check_dt(CTX, dt)?;
         if positions.len() != torques.len() || velocities.len() != torques.len() {
             return Err(CoreError::invalid(
                 CTX,
@@ -763,17 +798,42 @@ impl Plant {
         Ok(())
     }
 
+    /// `dt` finite and `> 0`; with a flexible mode also small enough for
+    /// explicit RK4 to stay stable on the spring: `omega h <= 2`, `omega`
+    /// the free-free angular frequency, `h = dt / substeps` (RK4 is stable on
+    /// an undamped oscillator up to `omega h = 2.83`).
+    fn check_dt(&self, context: &'static str, dt: f64) -> CoreResult<()> {
+        require_positive_finite(context, "dt", dt)?;
+        if let Some(f) = &self.flex {
+            let omega = std::f64::consts::TAU * f.mode.free_frequency_hz();
+            let max_dt = MAX_FLEX_OMEGA_H * self.substeps as f64 / omega;
+            if dt > max_dt {
+                return Err(CoreError::invalid(
+                    context,
+                    "dt",
+                    format!(
+                        "<= {max_dt:e} s with this flexible mode and {} substeps \
+                         (RK4 stability: 2 pi f_free dt / substeps <= {MAX_FLEX_OMEGA_H})",
+                        self.substeps
+                    ),
+                    dt,
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// The state after holding `tau` over `dt`.
     fn advance(&self, tau: f64, dt: f64) -> CoreResult<State> {
         let h = dt / self.substeps as f64;
         if self.flex.is_some() {
             self.advance_flex(tau, h)
         } else {
-            Ok(self.advance_rigid(tau, h))
+            self.advance_rigid(tau, h)
         }
     }
 
-    fn advance_rigid(&self, tau: f64, h: f64) -> State {
+    fn advance_rigid(&self, tau: f64, h: f64) -> CoreResult<State> {
         let m = &self.model;
         let [mut q, mut v, _, _] = self.state.y;
         let mut anchor = m.point(q, v);
@@ -818,10 +878,10 @@ impl Plant {
                 }
                 events += 1;
                 if events >= MAX_EVENTS_PER_SUBSTEP {
-                    // Cannot happen for a rigid joint under constant torque
-                    // (each stop is followed by a stick or a reversal that
-                    // lasts); guard against looping anyway.
-                    break;
+                    // Not seen for a rigid joint under constant torque (each
+                    // stop is followed by a stick or a reversal that lasts);
+                    // refuse rather than loop or drop time.
+                    return Err(zeno_error());
                 }
             }
         }
@@ -835,11 +895,11 @@ impl Plant {
         } else {
             (false, friction_torque(v, q, &self.params, &self.ripple))
         };
-        State {
+        Ok(State {
             y: [q, v, q, v],
             stuck,
             friction,
-        }
+        })
     }
 
     fn advance_flex(&self, tau: f64, h: f64) -> CoreResult<State> {
@@ -851,13 +911,7 @@ impl Plant {
             while left > 0.0 {
                 events += 1;
                 if events > MAX_EVENTS_PER_SUBSTEP {
-                    return Err(CoreError::Numerical {
-                        context: "Plant.step",
-                        message: format!(
-                            "more than {MAX_EVENTS_PER_SUBSTEP} stick/slip events in one \
-                             sub-step (Zeno-like motion); use more substeps"
-                        ),
-                    });
+                    return Err(zeno_error());
                 }
                 let s = if y[1] == 0.0 {
                     let qm = y[0];
@@ -1032,8 +1086,14 @@ impl Plant {
     }
 }
 
-fn check_dt(context: &'static str, dt: f64) -> CoreResult<()> {
-    require_positive_finite(context, "dt", dt).map(|_| ())
+fn zeno_error() -> CoreError {
+    CoreError::Numerical {
+        context: "Plant.step",
+        message: format!(
+            "more than {MAX_EVENTS_PER_SUBSTEP} stick/slip events in one sub-step \
+             (Zeno-like motion); use more substeps"
+        ),
+    }
 }
 
 #[cfg(test)]

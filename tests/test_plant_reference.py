@@ -20,12 +20,11 @@ from __future__ import annotations
 
 import math
 
+import encoder_ctrl as ec
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
-
-import encoder_ctrl as ec
 from encoder_ctrl.preset import PAPER
+from scipy.integrate import solve_ivp
 
 #: 1e-3 of an encoder count of the paper's 1,024,000-pulse encoder [rad].
 COUNT = 2 * math.pi / PAPER["pulses_per_rev"]
@@ -212,9 +211,17 @@ def case(request):
     return request.param, scenario, q_ref, stuck_ref
 
 
-def test_default_substeps_agree_with_reference(case):
+#: The cheapest sub-step count found by ``benches/bench_plant.py --study`` to
+#: stay within the tolerance on every rigid case (2 sub-steps give 2.5e-3
+#: count on spring_400_ripple); checked here next to the default. The
+#: flexible joint needs 5 (test_plant_flexible_reference.py).
+CHEAPEST_EXACT_SUBSTEPS = 3
+
+
+@pytest.mark.parametrize("substeps", [PAPER["substeps"], CHEAPEST_EXACT_SUBSTEPS])
+def test_substeps_agree_with_reference(case, substeps):
     name, scenario, q_ref, stuck_ref = case
-    q, stuck = scenario.run(PAPER["substeps"])
+    q, stuck = scenario.run(substeps)
     # The scenario must really alternate stick and slip (else the test is void).
     assert stick_transitions(stuck_ref) >= 6, name
     assert np.ptp(q_ref) > 1e-3, name
