@@ -25,8 +25,9 @@ import importlib.util
 import pathlib
 import time
 
-import encoder_ctrl as ec
 import numpy as np
+
+import encoder_ctrl as ec
 from encoder_ctrl.preset import PAPER
 
 DT = PAPER["period"]

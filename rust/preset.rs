@@ -66,8 +66,14 @@ pub const ENCODER_PHASE: f64 = 0.0;
 /// Project choice: encoder edge tolerance (ideal encoder).
 pub const EDGE_TOLERANCE: f64 = 0.0;
 
-/// Project choice: RK4 sub-steps per control period.
-pub const SUBSTEPS: usize = 10;
+/// RK4 sub-steps per control period: 5.
+///
+/// SPEC section 7 lists 10; the plant issue asks for the cheapest setting
+/// that still agrees with the high-accuracy reference to 1e-3 encoder count,
+/// and that is 5 (3 for a rigid joint, 5 with the flexible mode; 4 misses
+/// with 2e-3 count). In the paper's closed loop 5 and 10 give the same
+/// counts at every step (positions within 7e-8 count). Benchmarks run both.
+pub const SUBSTEPS: usize = 5;
 
 /// Project choice (vibration experiment only): link fraction `beta`.
 pub const LINK_FRACTION: f64 = 0.5;

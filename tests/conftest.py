@@ -6,6 +6,14 @@ import os
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+# Hypothesis draws new examples on every run by default. In CI the draws are
+# derandomised so that a submission's result does not depend on luck; locally
+# they stay random, which is how new failures are found.
+settings.register_profile("ci", derandomize=True, print_blob=True)
+if os.environ.get("CI"):
+    settings.load_profile("ci")
 
 REPO = Path(__file__).resolve().parents[1]
 MICROMOUSE = REPO.parent / "shared" / "data" / "micromouse"

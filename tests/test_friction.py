@@ -5,12 +5,13 @@ from __future__ import annotations
 import math
 import pickle
 
-import encoder_ctrl as ec
 import numpy as np
 import pytest
-from encoder_ctrl.preset import PAPER
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
+import encoder_ctrl as ec
+from encoder_ctrl.preset import PAPER
 
 
 def eq13(v, q, b, fc, fs, ft, w=0.0, period=1.0, phase=0.0):
@@ -79,9 +80,13 @@ def test_array_matches_independent_formula(b, fc, fs, ft, w_fraction, period, ph
     got = ec.friction_torque(np.array(v), p, position=q, ripple=(w, period, phase))
     want = eq13(v, q, b, fc, fs, ft, w, period, phase)
     # Same formula evaluated in a different order: a few ulps of the largest
-    # term (B |v| + Fc + Fs + |w|).
-    scale = b * np.abs(v) + fc + fs + abs(w)
-    assert np.all(np.abs(got - want) <= 8 * np.finfo(float).eps * scale)
+    # term (B |v| + Fc + Fs + |w|), plus the rounding of the ripple's angle
+    # 2 pi q / L + phi (up to 2e5 rad here), which the sine passes on
+    # times |w| (found by Hypothesis: q = 3, L = 1e-4 differed by 1.5e-11).
+    eps = np.finfo(float).eps
+    angle = abs(2 * np.pi * q / period) + abs(phase)
+    scale = b * np.abs(v) + fc + fs + abs(w) + abs(w) * angle
+    assert np.all(np.abs(got - want) <= 8 * eps * scale)
     # Friction never pushes along the motion: sign(F) = sign(v) (|w| < Fc).
     assert np.all(np.sign(got) == np.sign(v))
 

@@ -17,11 +17,12 @@ from __future__ import annotations
 
 import math
 
-import encoder_ctrl as ec
 import numpy as np
 import pytest
-from encoder_ctrl.preset import PAPER
 from scipy.integrate import solve_ivp
+
+import encoder_ctrl as ec
+from encoder_ctrl.preset import PAPER
 
 COUNT = 2 * math.pi / PAPER["pulses_per_rev"]
 POSITION_TOL = 1e-3 * COUNT
@@ -80,7 +81,12 @@ class ReferenceFlexibleJoint:
         breakaway.terminal = True
         breakaway.direction = 1
         sol = solve_ivp(
-            rhs, (t, dt), [ql, vl], method="DOP853", rtol=REF_RTOL, atol=REF_ATOL,
+            rhs,
+            (t, dt),
+            [ql, vl],
+            method="DOP853",
+            rtol=REF_RTOL,
+            atol=REF_ATOL,
             events=breakaway,
         )
         assert sol.success, sol.message

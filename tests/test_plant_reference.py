@@ -20,11 +20,12 @@ from __future__ import annotations
 
 import math
 
-import encoder_ctrl as ec
 import numpy as np
 import pytest
-from encoder_ctrl.preset import PAPER
 from scipy.integrate import solve_ivp
+
+import encoder_ctrl as ec
+from encoder_ctrl.preset import PAPER
 
 #: 1e-3 of an encoder count of the paper's 1,024,000-pulse encoder [rad].
 COUNT = 2 * math.pi / PAPER["pulses_per_rev"]
