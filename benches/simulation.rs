@@ -4,52 +4,20 @@
 //! paper's experiment. Run with `cargo bench --bench simulation`.
 
 use divan::Bencher;
-use encoder_ctrl::controllers::DecompositionController;
-use encoder_ctrl::estimators::BackwardDifference;
-use encoder_ctrl::friction::{FrictionParams, Ripple};
-use encoder_ctrl::plant::{Plant, PlantOptions};
 use encoder_ctrl::preset as p;
-use encoder_ctrl::references::CosineReference;
-use encoder_ctrl::simulation::{AnyController, AnyEstimator, AnyReference, Simulation};
-use encoder_ctrl::Encoder;
+use encoder_ctrl::simulation::Simulation;
 
 fn main() {
     divan::main();
 }
 
 fn paper(substeps: i64) -> Simulation {
-    let enc = Encoder::ideal(p::PULSES_PER_REV as i64).unwrap();
-    let est = BackwardDifference::new(
-        enc.resolution(),
-        p::PERIOD,
-        p::MIN_PULSES as i64,
-        p::MAX_STEPS as i64,
-    )
-    .unwrap();
-    let plant = Plant::new(
-        p::INERTIA,
-        FrictionParams::paper(),
-        PlantOptions {
-            ripple: Ripple::paper(),
-            substeps,
-            ..PlantOptions::default()
-        },
-    )
-    .unwrap();
-    Simulation::new(
-        enc,
-        AnyEstimator::Backward(est),
-        AnyController::Decomposition(DecompositionController::paper()),
-        plant,
-        AnyReference::Cosine(CosineReference::paper()),
-        p::PERIOD,
-    )
-    .unwrap()
+    Simulation::paper(substeps).unwrap()
 }
 
 /// One step of the paper's loop, cycling through the 8 s experiment (the
 /// simulation restarts every 8000 steps so every phase of the motion counts).
-#[divan::bench(args = [10, 4, 2, 1])]
+#[divan::bench(args = [10, 5, 3])]
 fn paper_step(b: Bencher, substeps: i64) {
     let fresh = paper(substeps);
     let mut sim = fresh.clone();
@@ -61,9 +29,10 @@ fn paper_step(b: Bencher, substeps: i64) {
     });
 }
 
-/// The whole 8 s experiment through `run`, records included.
-#[divan::bench(sample_count = 20)]
-fn paper_run_8s(b: Bencher) {
-    let fresh = paper(p::SUBSTEPS as i64);
+/// The whole 8 s experiment through `run`, records included (divide by
+/// 8000 for ns per step), at the default and at 10 sub-steps.
+#[divan::bench(sample_count = 20, args = [p::SUBSTEPS as i64, 10])]
+fn paper_run_8s(b: Bencher, substeps: i64) {
+    let fresh = paper(substeps);
     b.bench_local(|| fresh.clone().run(8000).unwrap());
 }

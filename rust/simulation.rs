@@ -272,6 +272,40 @@ impl Simulation {
         })
     }
 
+    /// The paper's experiment with the SPEC section 7 preset (decomposition
+    /// controller, backward estimator with `s = 100`, `m = 200`, Table 1
+    /// plant with the position-dependent friction, the cosine reference),
+    /// with `substeps` RK4 sub-steps per period.
+    pub fn paper(substeps: i64) -> CoreResult<Self> {
+        use crate::friction::{FrictionParams, Ripple};
+        use crate::plant::PlantOptions;
+        use crate::preset as p;
+        let enc = Encoder::ideal(p::PULSES_PER_REV as i64)?;
+        let est = BackwardDifference::new(
+            enc.resolution(),
+            p::PERIOD,
+            p::MIN_PULSES as i64,
+            p::MAX_STEPS as i64,
+        )?;
+        let plant = Plant::new(
+            p::INERTIA,
+            FrictionParams::paper(),
+            PlantOptions {
+                ripple: Ripple::paper(),
+                substeps,
+                ..PlantOptions::default()
+            },
+        )?;
+        Simulation::new(
+            enc,
+            AnyEstimator::Backward(est),
+            AnyController::Decomposition(DecompositionController::paper()),
+            plant,
+            AnyReference::Cosine(CosineReference::paper()),
+            p::PERIOD,
+        )
+    }
+
     /// Index of the next step.
     pub fn step_index(&self) -> u64 {
         self.step
@@ -410,38 +444,12 @@ impl Simulation {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::controllers::DecompositionController;
-    use crate::friction::{FrictionParams, Ripple};
+    use crate::friction::FrictionParams;
     use crate::plant::PlantOptions;
     use crate::preset as p;
 
     fn paper() -> Simulation {
-        let enc = Encoder::ideal(p::PULSES_PER_REV as i64).unwrap();
-        let est = BackwardDifference::new(
-            enc.resolution(),
-            p::PERIOD,
-            p::MIN_PULSES as i64,
-            p::MAX_STEPS as i64,
-        )
-        .unwrap();
-        let plant = Plant::new(
-            p::INERTIA,
-            FrictionParams::paper(),
-            PlantOptions {
-                ripple: Ripple::paper(),
-                ..PlantOptions::default()
-            },
-        )
-        .unwrap();
-        Simulation::new(
-            enc,
-            AnyEstimator::Backward(est),
-            AnyController::Decomposition(DecompositionController::paper()),
-            plant,
-            AnyReference::Cosine(CosineReference::paper()),
-            p::PERIOD,
-        )
-        .unwrap()
+        Simulation::paper(p::SUBSTEPS as i64).unwrap()
     }
 
     #[test]

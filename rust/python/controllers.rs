@@ -16,6 +16,39 @@ fn reference(position: f64, velocity: f64, acceleration: f64) -> RefSample {
     }
 }
 
+/// A `#[pymethods]` block with the shared `update` and `reset` plus the
+/// given items.
+macro_rules! controller_methods {
+    ($py_type:ident, { $($extra:tt)* }) => {
+        #[pymethods]
+        impl $py_type {
+            /// Torque [N m] for the measured position [rad] and estimated
+            /// velocity [rad/s] against the reference at the present sample.
+            fn update(
+                &mut self,
+                position: f64,
+                velocity: f64,
+                ref_position: f64,
+                ref_velocity: f64,
+                ref_acceleration: f64,
+            ) -> f64 {
+                self.inner.update(
+                    position,
+                    velocity,
+                    &reference(ref_position, ref_velocity, ref_acceleration),
+                )
+            }
+
+            /// Forget all state (the adaptive integral).
+            fn reset(&mut self) {
+                self.inner.reset()
+            }
+
+            $($extra)*
+        }
+    };
+}
+
 /// The paper's decomposition-based friction compensation (SPEC section 4,
 /// eq. 24-29; discrete semantics of section 6), built on the nominal
 /// friction ``nominal``.
@@ -28,8 +61,7 @@ pub struct PyDecompositionController {
     pub(crate) inner: DecompositionController,
 }
 
-#[pymethods]
-impl PyDecompositionController {
+controller_methods!(PyDecompositionController, {
     #[new]
     #[pyo3(signature = (
         inertia, nominal, period, *,
@@ -74,28 +106,6 @@ impl PyDecompositionController {
         })
     }
 
-    /// Torque [N m] for the measured position [rad] and estimated velocity
-    /// [rad/s] against the reference at the present sample.
-    fn update(
-        &mut self,
-        position: f64,
-        velocity: f64,
-        ref_position: f64,
-        ref_velocity: f64,
-        ref_acceleration: f64,
-    ) -> f64 {
-        self.inner.update(
-            position,
-            velocity,
-            &reference(ref_position, ref_velocity, ref_acceleration),
-        )
-    }
-
-    /// Forget the adaptive integral.
-    fn reset(&mut self) {
-        self.inner.reset()
-    }
-
     /// ``u_pc`` (eq. 25), the 4-vector adaptive estimate.
     #[getter]
     fn adaptive_estimate<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
@@ -128,7 +138,7 @@ impl PyDecompositionController {
             inner: *self.inner.nominal(),
         }
     }
-}
+});
 
 /// Baseline: the same lambda-based law without friction terms, ``tau = M a``.
 #[pyclass(name = "PDController", module = "encoder_ctrl._core", subclass)]
@@ -136,8 +146,7 @@ pub struct PyPdController {
     pub(crate) inner: PdController,
 }
 
-#[pymethods]
-impl PyPdController {
+controller_methods!(PyPdController, {
     #[new]
     #[pyo3(signature = (inertia, *, error_pole = p::ERROR_POLE, torque_limit = None))]
     fn new(inertia: f64, error_pole: f64, torque_limit: Option<f64>) -> PyResult<Self> {
@@ -145,26 +154,7 @@ impl PyPdController {
             inner: PdController::new(inertia, error_pole, torque_limit)?,
         })
     }
-
-    fn update(
-        &mut self,
-        position: f64,
-        velocity: f64,
-        ref_position: f64,
-        ref_velocity: f64,
-        ref_acceleration: f64,
-    ) -> f64 {
-        self.inner.update(
-            position,
-            velocity,
-            &reference(ref_position, ref_velocity, ref_acceleration),
-        )
-    }
-
-    fn reset(&mut self) {
-        self.inner.reset()
-    }
-}
+});
 
 /// Baseline: model-based friction feedforward alone, ``tau = tau0``.
 #[pyclass(name = "NominalController", module = "encoder_ctrl._core", subclass)]
@@ -172,8 +162,7 @@ pub struct PyNominalController {
     pub(crate) inner: NominalController,
 }
 
-#[pymethods]
-impl PyNominalController {
+controller_methods!(PyNominalController, {
     #[new]
     #[pyo3(signature = (
         inertia, nominal, *, error_pole = p::ERROR_POLE, torque_limit = None,
@@ -188,23 +177,4 @@ impl PyNominalController {
             inner: NominalController::new(inertia, nominal.inner, error_pole, torque_limit)?,
         })
     }
-
-    fn update(
-        &mut self,
-        position: f64,
-        velocity: f64,
-        ref_position: f64,
-        ref_velocity: f64,
-        ref_acceleration: f64,
-    ) -> f64 {
-        self.inner.update(
-            position,
-            velocity,
-            &reference(ref_position, ref_velocity, ref_acceleration),
-        )
-    }
-
-    fn reset(&mut self) {
-        self.inner.reset()
-    }
-}
+});
