@@ -105,6 +105,28 @@ pub trait VelocityEstimator {
         }
     }
 
+    /// Write the estimates of `counts` into caller-provided slices of the
+    /// same length (e.g. numpy arrays), continuing from the present state.
+    fn process_into_slices(
+        &mut self,
+        counts: &[i64],
+        velocity: &mut [f64],
+        window: &mut [i64],
+        bound: &mut [f64],
+    ) {
+        let n = counts.len();
+        debug_assert!(velocity.len() == n && window.len() == n && bound.len() == n);
+        let slots = velocity
+            .iter_mut()
+            .zip(window.iter_mut())
+            .zip(bound.iter_mut());
+        for (&c, ((v, w), b)) in counts.iter().zip(slots) {
+            *v = self.update(c);
+            *w = self.window() as i64;
+            *b = self.bound();
+        }
+    }
+
     /// Estimates of `counts`, continuing from the present state.
     fn process(&mut self, counts: &[i64]) -> Estimates {
         let mut out = Estimates::with_capacity(counts.len());
@@ -1015,6 +1037,13 @@ mod tests {
         assert_eq!(streamed, bulk);
         assert_eq!(rest.window.last().copied(), Some(a.window() as i64));
         assert_eq!(rest.bound.last().copied(), Some(a.bound()));
+        // The slice variant writes the same values.
+        let mut c = BackwardDifference::new(R, T, 7, 40).unwrap();
+        let n = counts.len();
+        let (mut v, mut w, mut b) = (vec![0.0; n], vec![0; n], vec![0.0; n]);
+        c.process_into_slices(&counts, &mut v, &mut w, &mut b);
+        assert_eq!(v, streamed);
+        assert_eq!(*w.last().unwrap(), a.window() as i64);
     }
 
     #[test]

@@ -1,4 +1,4 @@
-use numpy::{IntoPyArray, PyReadonlyArray1};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 use super::{with_slice, Array1};
@@ -25,14 +25,25 @@ macro_rules! estimator_methods {
                 &mut self,
                 py: Python<'py>,
                 counts: PyReadonlyArray1<'py, i64>,
-            ) -> EstimateArrays<'py> {
-                let inner: &mut $core = &mut self.inner;
-                let est = with_slice(&counts, |c| py.detach(|| inner.process(c)));
-                (
-                    est.velocity.into_pyarray(py),
-                    est.window.into_pyarray(py),
-                    est.bound.into_pyarray(py),
-                )
+            ) -> PyResult<EstimateArrays<'py>> {
+                // numpy allocates the outputs (with transparent huge pages,
+                // so filling 24 MB costs one fault per 2 MB, not per 4 kB);
+                // Rust writes into them in place with the GIL released.
+                let n = counts.len();
+                let velocity = PyArray1::<f64>::zeros(py, n, false);
+                let window = PyArray1::<i64>::zeros(py, n, false);
+                let bound = PyArray1::<f64>::zeros(py, n, false);
+                {
+                    let mut v = velocity.try_readwrite()?;
+                    let mut w = window.try_readwrite()?;
+                    let mut b = bound.try_readwrite()?;
+                    let (vs, ws, bs) = (v.as_slice_mut()?, w.as_slice_mut()?, b.as_slice_mut()?);
+                    let inner: &mut $core = &mut self.inner;
+                    with_slice(&counts, |c| {
+                        py.detach(|| inner.process_into_slices(c, vs, ws, bs))
+                    });
+                }
+                Ok((velocity, window, bound))
             }
 
             /// Forget all history; the next sample is sample 0 again.
