@@ -16,6 +16,7 @@ import math
 import time
 
 from encoder_ctrl import PlantConfig, SimConfig, Simulation
+from encoder_ctrl.preset import PAPER
 
 
 def best_of(fn, repeats: int) -> float:
@@ -52,7 +53,7 @@ def bench(substeps: int) -> None:
 
 
 def main() -> None:
-    for substeps in (10, 4):
+    for substeps in (PAPER["substeps"], 10):
         bench(substeps)
 
 
