@@ -742,6 +742,11 @@ def _report(metrics: dict[str, Any]) -> str:
         "",
         "## Delay versus speed",
         "",
+        "Open loop, so that the true velocity is known and smooth: constant-speed ramps "
+        "with a 20 % velocity wobble at 0.5 Hz (without one a lag cannot be measured), "
+        "quantised by the paper's encoder, backward estimator with s = 100, m = 1000. "
+        "In closed loop the joint's true velocity is a train of stick-slip bursts.",
+        "",
         "| speed [rad/s] | speed [v_R] | measured delay [ms] | jT/2 [ms] |",
         "|---|---|---|---|",
     ]
