@@ -117,17 +117,22 @@ mod peers {
     }
 }
 
-/// Bulk `process` over 10^6 counts of the paper's motion (s = 100, m = 1000):
-/// the Rust side of the Python `process()` target.
-#[divan::bench(sample_count = 10)]
-fn process_paper_motion_1e6(b: Bencher) {
-    let counts: Vec<i64> = (0..1_000_000)
+/// 10^6 counts of the paper's motion (the Fig. 5 reference, 1 kHz).
+fn paper_counts() -> Vec<i64> {
+    (0..1_000_000)
         .map(|k| {
             let t = k as f64 * T;
             let q = 0.003 * (1.0 - (0.5 * std::f64::consts::PI * t).cos());
             (q / R).floor() as i64
         })
-        .collect();
+        .collect()
+}
+
+/// Bulk `process` over 10^6 counts of the paper's motion (s = 100, m = 1000):
+/// the Rust side of the Python `process()` target.
+#[divan::bench(sample_count = 10)]
+fn process_paper_motion_1e6(b: Bencher) {
+    let counts = paper_counts();
     b.bench_local(|| {
         let mut est = BackwardDifference::new(R, T, S, 1000).unwrap();
         est.process(black_box(&counts))
@@ -138,13 +143,7 @@ fn process_paper_motion_1e6(b: Bencher) {
 /// faults of 24 MB of fresh output.
 #[divan::bench(sample_count = 10)]
 fn process_paper_motion_1e6_reused_output(b: Bencher) {
-    let counts: Vec<i64> = (0..1_000_000)
-        .map(|k| {
-            let t = k as f64 * T;
-            let q = 0.003 * (1.0 - (0.5 * std::f64::consts::PI * t).cos());
-            (q / R).floor() as i64
-        })
-        .collect();
+    let counts = paper_counts();
     let mut out = encoder_ctrl::Estimates::with_capacity(counts.len());
     b.bench_local(|| {
         let mut est = BackwardDifference::new(R, T, S, 1000).unwrap();
