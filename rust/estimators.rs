@@ -412,7 +412,8 @@ pub struct BackwardDifference {
     live_until: u64,
     /// Index of the most recent sample outside the band of the last search,
     /// if it was in the window.
-    last_out_of_band: Option<u64>,
+    /// (`u64::MAX` when there was none.)
+    last_out_of_band: u64,
     /// `1/(jT)` for `j = 0..=m` (`inf` at `j = 0`, so the bound is `inf` there).
     inv_window_time: Vec<f64>,
     /// Index of the next sample.
@@ -475,7 +476,7 @@ impl BackwardDifference {
             minima: MonotoneDeque::new(max_steps + 1),
             deques_live: false,
             live_until: 0,
-            last_out_of_band: None,
+            last_out_of_band: u64::MAX,
             inv_window_time: (0..=max_steps)
                 .map(|j| inverse_window_time(j, period))
                 .collect(),
@@ -543,12 +544,12 @@ impl VelocityEstimator for BackwardDifference {
                 // Same count as before, so the same band: the most recent
                 // sample outside it is the one found last time, if it is
                 // still in the window (slow motion: about every other sample).
-                match self.last_out_of_band {
-                    Some(i) if k - i <= h => (k - i, self.history.get(i)),
-                    _ => {
-                        self.last_out_of_band = None;
-                        (h, self.history.get(k - h))
-                    }
+                let i = self.last_out_of_band;
+                if i != u64::MAX && k - i <= h {
+                    (k - i, self.history.get(i))
+                } else {
+                    self.last_out_of_band = u64::MAX;
+                    (h, self.history.get(k - h))
                 }
             } else {
                 let (j, old) = if self.deques_live {
@@ -572,7 +573,11 @@ impl VelocityEstimator for BackwardDifference {
                         (j, old)
                     }
                 };
-                self.last_out_of_band = (count.abs_diff(old) >= s).then_some(k - j);
+                self.last_out_of_band = if count.abs_diff(old) >= s {
+                    k - j
+                } else {
+                    u64::MAX
+                };
                 (j, old)
             };
             if self.deques_live && k >= self.live_until && j <= LINEAR_SCAN {
@@ -617,7 +622,7 @@ impl VelocityEstimator for BackwardDifference {
         self.minima.clear();
         self.deques_live = false;
         self.live_until = 0;
-        self.last_out_of_band = None;
+        self.last_out_of_band = u64::MAX;
         self.next = 0;
         self.velocity = 0.0;
         self.window = 0;
