@@ -43,13 +43,14 @@
 //! # Cost
 //!
 //! A sliding rigid sub-step needs `exp(-Ft qd^2)` and `sin(2 pi q/L + phi)`
-//! at four RK4 stages. Each stage takes them from the previous stage (the
+//! at four RK4 stages. Each stage takes them from an earlier stage (the
 //! Stribeck factor by a degree-5 series in the change of `-Ft qd^2`, the
 //! ripple by rotating `(sin, cos)` through the change of angle, both exact to
 //! rounding in the range where they are used, libm outside it), so a sub-step
 //! costs at most one libm `sin_cos` and the latency chain holds only cheap
-//! arithmetic. A stuck rigid step costs the friction at rest at `q` (one
-//! libm `sin` with the ripple) and a comparison.
+//! arithmetic. The end-of-step friction reuses the last sub-step's values,
+//! and a stuck rigid step reuses the friction at rest kept from the step
+//! that stopped it: no transcendental at all.
 //!
 //! # Example
 //!
@@ -619,6 +620,9 @@ struct State {
     y: [f64; 4],
     stuck: bool,
     friction: f64,
+    /// Friction at rest at `y[0]` while `y[1] == 0` (NaN otherwise), kept so
+    /// that a stuck step costs a comparison.
+    rest: f64,
 }
 
 /// Derived flexible-mode quantities.
@@ -695,6 +699,7 @@ impl Plant {
                 y: [0.0; 4],
                 stuck: true,
                 friction: 0.0,
+                rest: f64::NAN,
             },
         };
         plant.set_state(options.position, options.velocity)?;
@@ -716,6 +721,11 @@ impl Plant {
             y,
             stuck: velocity == 0.0,
             friction: friction_torque(velocity, position, &self.params, &self.ripple),
+            rest: if velocity == 0.0 {
+                self.model.rest(position)
+            } else {
+                f64::NAN
+            },
         };
         Ok(())
     }
@@ -836,13 +846,16 @@ impl Plant {
     fn advance_rigid(&self, tau: f64, h: f64) -> CoreResult<State> {
         let m = &self.model;
         let [mut q, mut v, _, _] = self.state.y;
-        let mut anchor = m.point(q, v);
+        // Friction at rest at q, valid while v == 0.
+        let mut rest = self.state.rest;
+        // Transcendentals at (q, v), computed once sliding starts.
+        let mut anchor: Option<Point> = None;
         'substeps: for _ in 0..self.substeps {
             let mut left = h;
             let mut events = 0u32;
             while left > 0.0 {
                 let s = if v == 0.0 {
-                    if tau.abs() <= m.rest(q) {
+                    if tau.abs() <= rest {
                         // Stuck; tau and q stay as they are to the end of
                         // the step, so nothing changes any more.
                         break 'substeps;
@@ -851,12 +864,12 @@ impl Plant {
                 } else {
                     sgn(v)
                 };
-                let a0 = anchor;
+                let a0 = *anchor.get_or_insert_with(|| m.point(q, v));
                 let (p1, stage) = m.rk4_rigid(&a0, s, tau, left);
                 let (q1, v1) = (p1.q, p1.v);
                 if s * v1 > 0.0 && !stage {
                     (q, v) = (q1, v1);
-                    anchor = p1;
+                    anchor = Some(p1);
                     break;
                 }
                 let eval = |t: f64| {
@@ -866,13 +879,14 @@ impl Plant {
                 match locate_stop(eval, s * v, left, s * v1, q1) {
                     None => {
                         (q, v) = (q1, v1);
-                        anchor = p1;
+                        anchor = Some(p1);
                         break;
                     }
                     Some((t, qt)) => {
                         q = qt;
                         v = 0.0;
-                        anchor = m.point(q, v);
+                        anchor = None;
+                        rest = m.rest(q);
                         left -= t;
                     }
                 }
@@ -885,20 +899,32 @@ impl Plant {
                 }
             }
         }
-        let (stuck, friction) = if v == 0.0 {
-            let rest = m.rest(q);
+        let (stuck, friction, rest) = if v == 0.0 {
             if tau.abs() <= rest {
-                (true, tau)
+                (true, tau, rest)
             } else {
-                (false, sgn(tau) * rest)
+                (false, sgn(tau) * rest, rest)
             }
         } else {
-            (false, friction_torque(v, q, &self.params, &self.ripple))
+            // Sliding friction (eq. 13) at the end, from the transcendentals
+            // the last sub-step already produced there.
+            let friction = match anchor {
+                Some(a) if a.q == q && a.v == v => {
+                    m.viscous * v
+                        + sgn(v)
+                            * (m.coulomb
+                                + m.static_friction * a.stribeck_exp
+                                + m.ripple_amplitude * a.sin)
+                }
+                _ => friction_torque(v, q, &self.params, &self.ripple),
+            };
+            (false, friction, f64::NAN)
         };
         Ok(State {
             y: [q, v, q, v],
             stuck,
             friction,
+            rest,
         })
     }
 
@@ -979,21 +1005,27 @@ impl Plant {
                 }
             }
         }
-        let (stuck, friction) = if y[1] == 0.0 {
+        let (stuck, friction, rest) = if y[1] == 0.0 {
             let rest = m.rest(y[0]);
             let net = m.stuck_net(y[0], y[2], y[3], tau);
             if net.abs() <= rest {
-                (true, net)
+                (true, net, rest)
             } else {
-                (false, sgn(net) * rest)
+                (false, sgn(net) * rest, rest)
             }
         } else {
             (
                 false,
                 friction_torque(y[1], y[0], &self.params, &self.ripple),
+                f64::NAN,
             )
         };
-        Ok(State { y, stuck, friction })
+        Ok(State {
+            y,
+            stuck,
+            friction,
+            rest,
+        })
     }
 
     /// Total inertia `M` [kg m^2].
