@@ -55,9 +55,10 @@
 //! # Example
 //!
 //! ```
-//! use encoder_ctrl::{FrictionParams, Plant, PlantOptions};
+//! use encoder_ctrl::{preset, FrictionParams, Plant, PlantOptions};
 //!
-//! let mut joint = Plant::new(0.76, FrictionParams::paper(), PlantOptions::default()).unwrap();
+//! let options = PlantOptions::default();
+//! let mut joint = Plant::new(preset::INERTIA, FrictionParams::paper(), options).unwrap();
 //! joint.step(5.0, 1e-3).unwrap(); // below breakaway (Fc + Fs = 7.91 N m): no motion at all
 //! assert!(joint.stuck() && joint.position() == 0.0);
 //! joint.step(9.0, 1e-3).unwrap(); // above: slips at once, forward
