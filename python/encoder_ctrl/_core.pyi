@@ -366,10 +366,10 @@ class Simulation:
     def __new__(
         cls,
         encoder: Encoder,
-        estimator_: BackwardDifference | Euler | FixedWindow | Differentiator,
-        controller_: DecompositionController | PDController | NominalController,
+        estimator: BackwardDifference | Euler | FixedWindow | Differentiator,
+        controller: DecompositionController | PDController | NominalController,
         plant: Plant,
-        reference_: CosineReference | RampReference | SampledReference,
+        reference: CosineReference | RampReference | SampledReference,
         period: float,
     ) -> Simulation: ...
     def step(self) -> StepRecord: ...

@@ -93,7 +93,7 @@ fn type_error(what: &str, accepted: &str, got: &Bound<'_, PyAny>) -> PyErr {
     PyTypeError::new_err(format!("Simulation: {what} must be {accepted}, got {name}"))
 }
 
-fn estimator(obj: &Bound<'_, PyAny>) -> PyResult<AnyEstimator> {
+fn to_estimator(obj: &Bound<'_, PyAny>) -> PyResult<AnyEstimator> {
     if let Ok(e) = obj.cast::<PyBackwardDifference>() {
         Ok(AnyEstimator::Backward(e.borrow().inner.clone()))
     } else if let Ok(e) = obj.cast::<PyEuler>() {
@@ -111,7 +111,7 @@ fn estimator(obj: &Bound<'_, PyAny>) -> PyResult<AnyEstimator> {
     }
 }
 
-fn controller(obj: &Bound<'_, PyAny>) -> PyResult<AnyController> {
+fn to_controller(obj: &Bound<'_, PyAny>) -> PyResult<AnyController> {
     if let Ok(c) = obj.cast::<PyDecompositionController>() {
         Ok(AnyController::Decomposition(c.borrow().inner.clone()))
     } else if let Ok(c) = obj.cast::<PyPdController>() {
@@ -127,7 +127,7 @@ fn controller(obj: &Bound<'_, PyAny>) -> PyResult<AnyController> {
     }
 }
 
-fn reference(obj: &Bound<'_, PyAny>) -> PyResult<AnyReference> {
+fn to_reference(obj: &Bound<'_, PyAny>) -> PyResult<AnyReference> {
     if let Ok(r) = obj.cast::<PyCosineReference>() {
         Ok(AnyReference::Cosine(r.get().inner))
     } else if let Ok(r) = obj.cast::<PyRampReference>() {
@@ -157,19 +157,19 @@ impl PySimulation {
     #[new]
     fn new(
         encoder: PyRef<'_, PyEncoder>,
-        estimator_: &Bound<'_, PyAny>,
-        controller_: &Bound<'_, PyAny>,
+        estimator: &Bound<'_, PyAny>,
+        controller: &Bound<'_, PyAny>,
         plant: PyRef<'_, PyPlant>,
-        reference_: &Bound<'_, PyAny>,
+        reference: &Bound<'_, PyAny>,
         period: f64,
     ) -> PyResult<Self> {
         Ok(PySimulation {
             inner: Simulation::new(
                 encoder.inner.clone(),
-                estimator(estimator_)?,
-                controller(controller_)?,
+                to_estimator(estimator)?,
+                to_controller(controller)?,
                 plant.inner.clone(),
-                reference(reference_)?,
+                to_reference(reference)?,
                 period,
             )?,
         })
