@@ -322,3 +322,31 @@ def test_unstable_loop_fails_cleanly() -> None:
         sim.run(seconds=5.0)
     with pytest.raises(RuntimeError):
         sim.step()
+
+
+def test_bulk_calls_release_the_gil() -> None:
+    """While run() and process() work in another thread, this thread keeps
+    running Python: the longest pause it sees is far shorter than the call.
+    (With the GIL held, the pause would be the whole call.)"""
+    import time
+
+    from encoder_ctrl import BackwardDifference
+
+    counts = np.arange(6_000_000, dtype=np.int64) // 3
+    jobs = {
+        "run": lambda: Simulation(SimConfig.paper()).run(steps=600_000),
+        "process": lambda: BackwardDifference(1e-3, 1e-3, min_pulses=100,
+                                              max_steps=1000).process(counts),
+    }  # fmt: skip
+    for name, job in jobs.items():
+        th = threading.Thread(target=job)
+        t0 = time.perf_counter()
+        th.start()
+        stamps = []
+        while th.is_alive():
+            stamps.append(time.perf_counter())
+        th.join()
+        total = time.perf_counter() - t0
+        gaps = np.diff(stamps) if len(stamps) > 1 else np.array([total])
+        assert total > 0.05, (name, total)  # long enough to tell
+        assert gaps.max() < 0.5 * total, (name, gaps.max(), total)

@@ -1,4 +1,4 @@
-use numpy::{IntoPyArray, PyReadonlyArray1};
+use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 use super::{with_slice, Array1};
@@ -74,9 +74,16 @@ impl PyEncoder {
         py: Python<'py>,
         positions: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Array1<'py, i64>> {
-        let enc = &self.inner;
-        let out = with_slice(&positions, |q| py.detach(|| enc.counts(q)))?;
-        Ok(out.into_pyarray(py))
+        // Written in place into a numpy-allocated array (huge pages), with
+        // the GIL released.
+        let out = PyArray1::<i64>::zeros(py, positions.len(), false);
+        {
+            let mut guard = out.try_readwrite()?;
+            let slots = guard.as_slice_mut()?;
+            let enc = &self.inner;
+            with_slice(&positions, |q| py.detach(|| enc.count_into(q, slots)))?;
+        }
+        Ok(out)
     }
 
     fn __repr__(&self) -> String {
