@@ -8,7 +8,7 @@
 
 use nalgebra::Vector4;
 
-use crate::error::{require_positive_finite, CoreError, CoreResult};
+use crate::error::{require_nonnegative, require_positive_finite, CoreError, CoreResult};
 use crate::friction::FrictionParams;
 use crate::references::RefSample;
 
@@ -93,14 +93,6 @@ impl DecompositionGains {
             require_nonnegative(context, "param_variation_bounds", v)?;
         }
         validate_torque_limit(context, self.torque_limit)
-    }
-}
-
-fn require_nonnegative(context: &'static str, name: &'static str, v: f64) -> CoreResult<f64> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(CoreError::invalid(context, name, "a finite number >= 0", v))
     }
 }
 
@@ -273,14 +265,14 @@ impl Controller for DecompositionController {
             nominal,
             ..Terms::default()
         };
+        // f = Y(v)^T r, shared by the adaptive and the parametric robust terms.
+        let f = y * r;
         if g.adaptive {
-            let f = y * r;
             self.integral += f * self.period;
             self.adaptive_estimate = -g.adaptation_gain * self.integral;
             terms.adaptive = y.dot(&self.adaptive_estimate);
         }
         if g.robust {
-            let f = y * r;
             let mut u_pv = Vector4::zeros();
             for i in 0..4 {
                 u_pv[i] = -self.variation_bounds[i] * saturate(f[i], g.param_boundary_layers[i]);

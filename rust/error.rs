@@ -89,6 +89,37 @@ pub(crate) fn require_positive_finite(
     }
 }
 
+/// Check that `value` is finite.
+pub(crate) fn require_finite(
+    context: &'static str,
+    name: &'static str,
+    value: f64,
+) -> CoreResult<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(CoreError::invalid(context, name, "a finite number", value))
+    }
+}
+
+/// Check that `value` is finite and `>= 0`.
+pub(crate) fn require_nonnegative(
+    context: &'static str,
+    name: &'static str,
+    value: f64,
+) -> CoreResult<f64> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(CoreError::invalid(
+            context,
+            name,
+            "a finite number >= 0",
+            value,
+        ))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -109,5 +140,8 @@ mod tests {
             assert!(require_positive_finite("f", "period", bad).is_err());
         }
         assert_eq!(require_positive_finite("f", "period", 1e-3), Ok(1e-3));
+        assert!(require_finite("f", "x", f64::NEG_INFINITY).is_err());
+        assert_eq!(require_nonnegative("f", "x", 0.0), Ok(0.0));
+        assert!(require_nonnegative("f", "x", -1e-300).is_err());
     }
 }

@@ -426,7 +426,7 @@ impl BackwardDifference {
     /// * `resolution` — `R` [rad], > 0.
     /// * `period` — `T` [s], > 0.
     /// * `min_pulses` — `s >= 1`, pulses that end the search.
-    /// * `max_steps` — `m` in `[1, 2^24]`, the largest window.
+    /// * `max_steps` — `m` in `[1, 2^20]`, the largest window.
     pub fn new(resolution: f64, period: f64, min_pulses: i64, max_steps: i64) -> CoreResult<Self> {
         const CTX: &str = "BackwardDifference";
         check_common(CTX, resolution, period)?;
@@ -717,7 +717,7 @@ pub struct FixedWindow {
 }
 
 impl FixedWindow {
-    /// * `steps` — `n` in `[1, 2^24]`.
+    /// * `steps` — `n` in `[1, 2^20]`.
     pub fn new(resolution: f64, period: f64, steps: i64) -> CoreResult<Self> {
         const CTX: &str = "FixedWindow";
         check_common(CTX, resolution, period)?;
@@ -775,60 +775,36 @@ impl VelocityEstimator for FixedWindow {
 }
 
 /// One-step (Euler) difference `(c(k) - c(k-1)) R / T`: outputs only
-/// multiples of `v_R = R/T` (SPEC eq. 7).
+/// multiples of `v_R = R/T` (SPEC eq. 7). It is the fixed window of one step.
 #[derive(Debug, Clone)]
-pub struct Euler {
-    resolution: f64,
-    period: f64,
-    inv_period: f64,
-    previous: Option<i64>,
-    velocity: f64,
-    window: usize,
-}
+pub struct Euler(FixedWindow);
 
 impl Euler {
     pub fn new(resolution: f64, period: f64) -> CoreResult<Self> {
         check_common("Euler", resolution, period)?;
-        Ok(Euler {
-            resolution,
-            period,
-            inv_period: inverse_window_time(1, period),
-            previous: None,
-            velocity: 0.0,
-            window: 0,
-        })
+        Ok(Euler(FixedWindow::new(resolution, period, 1)?))
     }
 }
 
 impl VelocityEstimator for Euler {
     #[inline]
     fn update(&mut self, count: i64) -> f64 {
-        (self.velocity, self.window) = match self.previous {
-            None => (0.0, 0),
-            Some(old) => (
-                backward_velocity(count, old, self.inv_period, self.resolution),
-                1,
-            ),
-        };
-        self.previous = Some(count);
-        self.velocity
+        self.0.update(count)
     }
     fn velocity(&self) -> f64 {
-        self.velocity
+        self.0.velocity()
     }
     fn window(&self) -> usize {
-        self.window
+        self.0.window()
     }
     fn resolution(&self) -> f64 {
-        self.resolution
+        self.0.resolution()
     }
     fn period(&self) -> f64 {
-        self.period
+        self.0.period()
     }
     fn reset(&mut self) {
-        self.previous = None;
-        self.velocity = 0.0;
-        self.window = 0;
+        self.0.reset()
     }
 }
 

@@ -13,7 +13,7 @@
 //! the friction at rest `Fc + Fs + w sin(2 pi q / L + phi)`; the
 //! [`Plant`](crate::plant::Plant) decides stick and slip with that bound.
 
-use crate::error::{CoreError, CoreResult};
+use crate::error::{require_nonnegative, CoreError, CoreResult};
 use crate::preset;
 
 /// Coefficients of the friction model of eq. 13: `B, Fc, Fs, Ft`.
@@ -23,19 +23,6 @@ pub struct FrictionParams {
     coulomb: f64,
     static_friction: f64,
     stribeck: f64,
-}
-
-fn non_negative(context: &'static str, name: &'static str, value: f64) -> CoreResult<f64> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(value)
-    } else {
-        Err(CoreError::invalid(
-            context,
-            name,
-            "a finite number >= 0",
-            value,
-        ))
-    }
 }
 
 impl FrictionParams {
@@ -53,10 +40,10 @@ impl FrictionParams {
     ) -> CoreResult<Self> {
         const CTX: &str = "FrictionParams";
         Ok(FrictionParams {
-            viscous: non_negative(CTX, "viscous", viscous)?,
-            coulomb: non_negative(CTX, "coulomb", coulomb)?,
-            static_friction: non_negative(CTX, "static", static_friction)?,
-            stribeck: non_negative(CTX, "stribeck", stribeck)?,
+            viscous: require_nonnegative(CTX, "viscous", viscous)?,
+            coulomb: require_nonnegative(CTX, "coulomb", coulomb)?,
+            static_friction: require_nonnegative(CTX, "static", static_friction)?,
+            stribeck: require_nonnegative(CTX, "stribeck", stribeck)?,
         })
     }
 

@@ -1,6 +1,6 @@
 //! Reference trajectories `q_ref(t)`, `q_ref'(t)`, `q_ref''(t)` (SPEC section 5).
 
-use crate::error::{require_positive_finite, CoreError, CoreResult};
+use crate::error::{require_finite, require_positive_finite, CoreError, CoreResult};
 
 /// One sample of a reference: position [rad], velocity [rad/s], acceleration [rad/s^2].
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -14,14 +14,6 @@ pub struct RefSample {
 pub trait Reference {
     /// The reference at time `t` [s].
     fn at(&self, t: f64) -> RefSample;
-}
-
-fn require_finite(context: &'static str, name: &'static str, value: f64) -> CoreResult<f64> {
-    if value.is_finite() {
-        Ok(value)
-    } else {
-        Err(CoreError::invalid(context, name, "a finite number", value))
-    }
 }
 
 /// The paper's reference (section 4, Fig. 5): `q = A (1 - cos(w t))`,

@@ -95,7 +95,7 @@ class BackwardDifference(_Bulk, _core.BackwardDifference):  # type: ignore[misc]
         Pulse threshold ``s >= 1``. Give exactly one of ``rel_accuracy`` and
         ``min_pulses``.
     max_steps : int
-        Largest window ``m`` [samples], in ``[1, 2**24]``.
+        Largest window ``m`` [samples], in ``[1, 2**20]``.
 
     Notes
     -----
@@ -131,7 +131,7 @@ class FixedWindow(_Bulk, _core.FixedWindow):  # type: ignore[misc]
     period : float
         Sampling period ``T`` [s], > 0.
     steps : int
-        Window ``n`` [samples], in ``[1, 2**24]``.
+        Window ``n`` [samples], in ``[1, 2**20]``.
     """
 
 
