@@ -12,12 +12,10 @@ step "install encoder_ctrl[test] (builds the Rust extension)"
 
 step "cargo fmt --check"
 cargo fmt --check
-step "cargo clippy (core, all targets)"
-cargo clippy --all-targets -- -D warnings
-step "cargo clippy (python binding)"
-cargo clippy --features python -- -D warnings
-step "cargo test"
-cargo test
+step "cargo clippy (workspace: core and binding, all targets)"
+cargo clippy --workspace --all-targets -- -D warnings
+step "cargo test (workspace)"
+cargo test --workspace
 
 step "ruff"
 "$PY" -m ruff check python tests scripts benches

@@ -1,12 +1,14 @@
 use pyo3::prelude::*;
+
+use crate::BindResult;
 use pyo3::types::PyDict;
 
-use crate::preset as p;
+use encoder_ctrl::preset as p;
 
 /// The paper preset (SPEC section 7) as a dict, read from the core's single
 /// source of truth.
 #[pyfunction]
-pub fn paper_preset(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+pub fn paper_preset(py: Python<'_>) -> BindResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("pulses_per_rev", p::PULSES_PER_REV)?;
     d.set_item("period", p::PERIOD)?;

@@ -1,9 +1,11 @@
 use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
 use pyo3::prelude::*;
 
+use crate::BindResult;
+
 use super::with_slice;
-use crate::preset as p;
-use crate::references::{CosineReference, RampReference, Reference, SampledReference};
+use encoder_ctrl::preset as p;
+use encoder_ctrl::references::{CosineReference, RampReference, Reference, SampledReference};
 
 type Samples<'py> = (
     Bound<'py, PyArray1<f64>>,
@@ -74,7 +76,7 @@ pub struct PyCosineReference {
 reference_methods!(PyCosineReference, {
     #[new]
     #[pyo3(signature = (amplitude = p::REFERENCE_AMPLITUDE, angular_frequency = p::REFERENCE_ANGULAR_FREQUENCY))]
-    fn new(amplitude: f64, angular_frequency: f64) -> PyResult<Self> {
+    fn new(amplitude: f64, angular_frequency: f64) -> BindResult<Self> {
         Ok(PyCosineReference {
             inner: CosineReference::new(amplitude, angular_frequency)?,
         })
@@ -105,7 +107,7 @@ pub struct PyRampReference {
 reference_methods!(PyRampReference, {
     #[new]
     #[pyo3(signature = (velocity, *, start = 0.0))]
-    fn new(velocity: f64, start: f64) -> PyResult<Self> {
+    fn new(velocity: f64, start: f64) -> BindResult<Self> {
         Ok(PyRampReference {
             inner: RampReference::new(velocity, start)?,
         })
@@ -141,7 +143,7 @@ reference_methods!(PySampledReference, {
         velocity: PyReadonlyArray1<'_, f64>,
         acceleration: PyReadonlyArray1<'_, f64>,
         period: f64,
-    ) -> PyResult<Self> {
+    ) -> BindResult<Self> {
         let v = |a: &PyReadonlyArray1<'_, f64>| with_slice(a, |s| s.to_vec());
         Ok(PySampledReference {
             inner: SampledReference::new(v(&position), v(&velocity), v(&acceleration), period)?,

@@ -1,8 +1,10 @@
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
+use crate::BindResult;
+
 use super::{with_slice, Array1};
-use crate::estimators::{
+use encoder_ctrl::estimators::{
     BackwardDifference, Differentiator, Euler, FixedWindow, VelocityEstimator,
 };
 
@@ -25,7 +27,7 @@ macro_rules! estimator_methods {
                 &mut self,
                 py: Python<'py>,
                 counts: PyReadonlyArray1<'py, i64>,
-            ) -> PyResult<EstimateArrays<'py>> {
+            ) -> BindResult<EstimateArrays<'py>> {
                 // numpy allocates the outputs (with transparent huge pages,
                 // so filling 24 MB costs one fault per 2 MB, not per 4 kB);
                 // Rust writes into them in place with the GIL released.
@@ -109,7 +111,7 @@ estimator_methods!(PyBackwardDifference, BackwardDifference, {
         rel_accuracy: Option<f64>,
         min_pulses: Option<i64>,
         max_steps: i64,
-    ) -> PyResult<Self> {
+    ) -> BindResult<Self> {
         Ok(PyBackwardDifference {
             inner: BackwardDifference::from_options(
                 resolution,
@@ -160,7 +162,7 @@ pub struct PyEuler {
 
 estimator_methods!(PyEuler, Euler, {
     #[new]
-    fn new(resolution: f64, period: f64) -> PyResult<Self> {
+    fn new(resolution: f64, period: f64) -> BindResult<Self> {
         Ok(PyEuler {
             inner: Euler::new(resolution, period)?,
         })
@@ -183,7 +185,7 @@ pub struct PyFixedWindow {
 
 estimator_methods!(PyFixedWindow, FixedWindow, {
     #[new]
-    fn new(resolution: f64, period: f64, steps: i64) -> PyResult<Self> {
+    fn new(resolution: f64, period: f64, steps: i64) -> BindResult<Self> {
         Ok(PyFixedWindow {
             inner: FixedWindow::new(resolution, period, steps)?,
         })
@@ -215,8 +217,8 @@ pub struct PyDifferentiator {
 
 estimator_methods!(PyDifferentiator, Differentiator, {
     #[new]
-    #[pyo3(signature = (resolution, period, cutoff_hz = crate::preset::DIFFERENTIATOR_CUTOFF_HZ))]
-    fn new(resolution: f64, period: f64, cutoff_hz: f64) -> PyResult<Self> {
+    #[pyo3(signature = (resolution, period, cutoff_hz = encoder_ctrl::preset::DIFFERENTIATOR_CUTOFF_HZ))]
+    fn new(resolution: f64, period: f64, cutoff_hz: f64) -> BindResult<Self> {
         Ok(PyDifferentiator {
             inner: Differentiator::new(resolution, period, cutoff_hz)?,
         })

@@ -1,12 +1,14 @@
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
+use crate::BindResult;
+
 use super::plant::PyFrictionParams;
-use crate::controllers::{
+use encoder_ctrl::controllers::{
     Controller, DecompositionController, DecompositionGains, NominalController, PdController,
 };
-use crate::preset as p;
-use crate::references::RefSample;
+use encoder_ctrl::preset as p;
+use encoder_ctrl::references::RefSample;
 
 fn reference(position: f64, velocity: f64, acceleration: f64) -> RefSample {
     RefSample {
@@ -89,7 +91,7 @@ controller_methods!(PyDecompositionController, {
         torque_limit: Option<f64>,
         adaptive: bool,
         robust: bool,
-    ) -> PyResult<Self> {
+    ) -> BindResult<Self> {
         let gains = DecompositionGains {
             error_pole,
             adaptation_gain,
@@ -149,7 +151,7 @@ pub struct PyPdController {
 controller_methods!(PyPdController, {
     #[new]
     #[pyo3(signature = (inertia, *, error_pole = p::ERROR_POLE, torque_limit = None))]
-    fn new(inertia: f64, error_pole: f64, torque_limit: Option<f64>) -> PyResult<Self> {
+    fn new(inertia: f64, error_pole: f64, torque_limit: Option<f64>) -> BindResult<Self> {
         Ok(PyPdController {
             inner: PdController::new(inertia, error_pole, torque_limit)?,
         })
@@ -172,7 +174,7 @@ controller_methods!(PyNominalController, {
         nominal: PyRef<'_, PyFrictionParams>,
         error_pole: f64,
         torque_limit: Option<f64>,
-    ) -> PyResult<Self> {
+    ) -> BindResult<Self> {
         Ok(PyNominalController {
             inner: NominalController::new(inertia, nominal.inner, error_pole, torque_limit)?,
         })

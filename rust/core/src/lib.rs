@@ -5,8 +5,8 @@
 //! direct-drive robot arm with velocity estimation and friction
 //! compensation", Mechatronics 14 (2004) 821-834.
 //!
-//! The core is plain Rust and knows nothing of Python; the `python` feature
-//! (enabled only by maturin) adds the binding module.
+//! The core is plain Rust and knows nothing of Python: the binding crate
+//! `rust/bindings` (pyo3, rust-numpy) wraps it for `encoder_ctrl._core`.
 //!
 //! * [`encoder`] — incremental encoder quantisation and counter unwrapping.
 //! * [`estimators`] — the adaptive backward difference and its peers.
@@ -32,6 +32,3 @@ pub use estimators::{
 };
 pub use friction::{friction_torque, FrictionParams, Ripple};
 pub use plant::{FlexibleMode, Plant, PlantOptions};
-
-#[cfg(feature = "python")]
-mod python;

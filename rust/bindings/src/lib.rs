@@ -9,7 +9,7 @@ use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 
-use crate::error::CoreError;
+use encoder_ctrl::error::CoreError;
 
 mod controllers;
 mod encoder;
@@ -19,15 +19,50 @@ mod preset;
 mod references;
 mod simulation;
 
-impl From<CoreError> for PyErr {
-    fn from(err: CoreError) -> PyErr {
-        if err.is_invalid_input() {
-            PyValueError::new_err(err.to_string())
-        } else {
-            PyRuntimeError::new_err(err.to_string())
+/// The binding's error: a core error or a Python one. `CoreError` becomes
+/// `ValueError` (invalid input) or `RuntimeError` (a failed computation);
+/// this is the one place that mapping is written.
+pub enum Error {
+    Core(CoreError),
+    Py(PyErr),
+}
+
+impl From<CoreError> for Error {
+    fn from(err: CoreError) -> Self {
+        Error::Core(err)
+    }
+}
+
+impl From<PyErr> for Error {
+    fn from(err: PyErr) -> Self {
+        Error::Py(err)
+    }
+}
+
+/// numpy's borrow and slice errors become Python errors.
+macro_rules! py_error_from {
+    ($($t:ty),*) => {$(
+        impl From<$t> for Error {
+            fn from(err: $t) -> Self {
+                Error::Py(err.into())
+            }
+        }
+    )*};
+}
+py_error_from!(numpy::BorrowError, numpy::AsSliceError);
+
+impl From<Error> for PyErr {
+    fn from(err: Error) -> PyErr {
+        match err {
+            Error::Py(e) => e,
+            Error::Core(e) if e.is_invalid_input() => PyValueError::new_err(e.to_string()),
+            Error::Core(e) => PyRuntimeError::new_err(e.to_string()),
         }
     }
 }
+
+/// Result of every binding function.
+pub type BindResult<T> = Result<T, Error>;
 
 /// Borrow a 1-D numpy array as a slice, copying only if it is not contiguous.
 fn with_slice<T, R>(array: &PyReadonlyArray1<'_, T>, f: impl FnOnce(&[T]) -> R) -> R
@@ -45,7 +80,7 @@ where
 
 type Array1<'py, T> = Bound<'py, PyArray1<T>>;
 
-#[pymodule]
+#[pymodule(name = "_core")]
 mod _core {
     #[pymodule_export]
     use super::controllers::{PyDecompositionController, PyNominalController, PyPdController};

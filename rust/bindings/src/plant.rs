@@ -1,11 +1,13 @@
 use numpy::{IntoPyArray, PyReadonlyArray1};
 use pyo3::prelude::*;
+
+use crate::BindResult;
 use pyo3::types::PyType;
 
 use super::{with_slice, Array1};
-use crate::friction::{self, FrictionParams, Ripple};
-use crate::plant::{FlexibleMode, Plant, PlantOptions};
-use crate::preset;
+use encoder_ctrl::friction::{self, FrictionParams, Ripple};
+use encoder_ctrl::plant::{FlexibleMode, Plant, PlantOptions};
+use encoder_ctrl::preset;
 
 /// Hash of finite floats consistent with `==` (`-0.0` hashes as `0.0`).
 fn hash_floats(values: &[f64]) -> u64 {
@@ -33,7 +35,7 @@ pub struct PyFrictionParams {
 #[pymethods]
 impl PyFrictionParams {
     #[new]
-    fn new(viscous: f64, coulomb: f64, r#static: f64, stribeck: f64) -> PyResult<Self> {
+    fn new(viscous: f64, coulomb: f64, r#static: f64, stribeck: f64) -> BindResult<Self> {
         Ok(PyFrictionParams {
             inner: FrictionParams::new(viscous, coulomb, r#static, stribeck)?,
         })
@@ -41,9 +43,9 @@ impl PyFrictionParams {
 
     /// Table 1 of the paper (read from the core preset).
     #[classmethod]
-    fn paper<'py>(cls: &Bound<'py, PyType>) -> PyResult<Bound<'py, PyAny>> {
+    fn paper<'py>(cls: &Bound<'py, PyType>) -> BindResult<Bound<'py, PyAny>> {
         let p = FrictionParams::paper();
-        cls.call1((p.viscous(), p.coulomb(), p.static_friction(), p.stribeck()))
+        Ok(cls.call1((p.viscous(), p.coulomb(), p.static_friction(), p.stribeck()))?)
     }
 
     /// Viscous coefficient ``B`` [N m s/rad].
@@ -115,7 +117,7 @@ pub struct PyFlexibleMode {
 #[pymethods]
 impl PyFlexibleMode {
     #[new]
-    fn new(link_fraction: f64, frequency_hz: f64, damping_ratio: f64) -> PyResult<Self> {
+    fn new(link_fraction: f64, frequency_hz: f64, damping_ratio: f64) -> BindResult<Self> {
         Ok(PyFlexibleMode {
             inner: FlexibleMode::new(link_fraction, frequency_hz, damping_ratio)?,
         })
@@ -123,9 +125,9 @@ impl PyFlexibleMode {
 
     /// The project's vibration-experiment preset (SPEC section 7).
     #[classmethod]
-    fn paper<'py>(cls: &Bound<'py, PyType>) -> PyResult<Bound<'py, PyAny>> {
+    fn paper<'py>(cls: &Bound<'py, PyType>) -> BindResult<Bound<'py, PyAny>> {
         let f = FlexibleMode::paper();
-        cls.call1((f.link_fraction(), f.frequency_hz(), f.damping_ratio()))
+        Ok(cls.call1((f.link_fraction(), f.frequency_hz(), f.damping_ratio()))?)
     }
 
     /// Link fraction ``beta`` of the total inertia, in (0, 1).
@@ -185,7 +187,7 @@ pub fn friction_torque<'py>(
     ripple_amplitude: f64,
     ripple_period: f64,
     ripple_phase: f64,
-) -> PyResult<Array1<'py, f64>> {
+) -> BindResult<Array1<'py, f64>> {
     let params = params.inner;
     let ripple = Ripple::new_in(
         "friction_torque",
@@ -238,7 +240,7 @@ impl PyPlant {
         position: f64,
         velocity: f64,
         flexible: Option<Bound<'_, PyFlexibleMode>>,
-    ) -> PyResult<Self> {
+    ) -> BindResult<Self> {
         let options = PlantOptions {
             ripple: Ripple::new_in("Plant", ripple_amplitude, ripple_period, ripple_phase)?,
             substeps,
@@ -255,7 +257,7 @@ impl PyPlant {
     }
 
     /// Hold ``torque`` [N m] over ``dt`` [s].
-    fn step(&mut self, torque: f64, dt: f64) -> PyResult<()> {
+    fn step(&mut self, torque: f64, dt: f64) -> BindResult<()> {
         Ok(self.inner.step(torque, dt)?)
     }
 
@@ -266,14 +268,14 @@ impl PyPlant {
         py: Python<'py>,
         torques: PyReadonlyArray1<'py, f64>,
         dt: f64,
-    ) -> PyResult<(Array1<'py, f64>, Array1<'py, f64>)> {
+    ) -> BindResult<(Array1<'py, f64>, Array1<'py, f64>)> {
         let plant = &mut self.inner;
         let (q, v) = with_slice(&torques, |t| py.detach(|| plant.simulate(t, dt)))?;
         Ok((q.into_pyarray(py), v.into_pyarray(py)))
     }
 
     /// Put motor and link at ``position`` [rad] with ``velocity`` [rad/s].
-    fn set_state(&mut self, position: f64, velocity: f64) -> PyResult<()> {
+    fn set_state(&mut self, position: f64, velocity: f64) -> BindResult<()> {
         Ok(self.inner.set_state(position, velocity)?)
     }
 

@@ -1,8 +1,10 @@
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
+use crate::BindResult;
+
 use super::{with_slice, Array1};
-use crate::encoder::{self, Encoder};
+use encoder_ctrl::encoder::{self, Encoder};
 
 /// Incremental encoder (SPEC sections 1 and 6).
 ///
@@ -19,7 +21,7 @@ pub struct PyEncoder {
 impl PyEncoder {
     #[new]
     #[pyo3(signature = (pulses_per_rev, *, phase=0.0, edge_tolerance=0.0, seed=0))]
-    fn new(pulses_per_rev: i64, phase: f64, edge_tolerance: f64, seed: i64) -> PyResult<Self> {
+    fn new(pulses_per_rev: i64, phase: f64, edge_tolerance: f64, seed: i64) -> BindResult<Self> {
         Ok(PyEncoder {
             inner: Encoder::new(pulses_per_rev, phase, edge_tolerance, seed)?,
         })
@@ -64,7 +66,7 @@ impl PyEncoder {
     }
 
     /// Count of one position [rad].
-    fn count(&self, position: f64) -> PyResult<i64> {
+    fn count(&self, position: f64) -> BindResult<i64> {
         Ok(self.inner.count(position)?)
     }
 
@@ -73,7 +75,7 @@ impl PyEncoder {
         &self,
         py: Python<'py>,
         positions: PyReadonlyArray1<'py, f64>,
-    ) -> PyResult<Array1<'py, i64>> {
+    ) -> BindResult<Array1<'py, i64>> {
         // Written in place into a numpy-allocated array (huge pages), with
         // the GIL released.
         let out = PyArray1::<i64>::zeros(py, positions.len(), false);
@@ -105,7 +107,7 @@ pub fn unwrap_counts<'py>(
     py: Python<'py>,
     raw: PyReadonlyArray1<'py, i64>,
     bits: i64,
-) -> PyResult<Array1<'py, i64>> {
+) -> BindResult<Array1<'py, i64>> {
     let out = with_slice(&raw, |r| py.detach(|| encoder::unwrap_counts(r, bits)))?;
     Ok(out.into_pyarray(py))
 }

@@ -136,7 +136,7 @@ impl Ripple {
         Self::new_in("Ripple", amplitude, period, phase)
     }
 
-    pub(crate) fn new_in(
+    pub fn new_in(
         context: &'static str,
         amplitude: f64,
         period: f64,

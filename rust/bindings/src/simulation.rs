@@ -2,12 +2,14 @@ use numpy::IntoPyArray;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 
+use crate::BindResult;
+
 use super::controllers::{PyDecompositionController, PyNominalController, PyPdController};
 use super::encoder::PyEncoder;
 use super::estimators::{PyBackwardDifference, PyDifferentiator, PyEuler, PyFixedWindow};
 use super::plant::PyPlant;
 use super::references::{PyCosineReference, PyRampReference, PySampledReference};
-use crate::simulation::{AnyController, AnyEstimator, AnyReference, Simulation, StepRecord};
+use encoder_ctrl::simulation::{AnyController, AnyEstimator, AnyReference, Simulation, StepRecord};
 
 /// What one control step saw and did (SPEC section 6 timing).
 #[pyclass(name = "StepRecord", module = "encoder_ctrl._core", frozen, get_all)]
@@ -93,7 +95,7 @@ fn type_error(what: &str, accepted: &str, got: &Bound<'_, PyAny>) -> PyErr {
     PyTypeError::new_err(format!("Simulation: {what} must be {accepted}, got {name}"))
 }
 
-fn to_estimator(obj: &Bound<'_, PyAny>) -> PyResult<AnyEstimator> {
+fn to_estimator(obj: &Bound<'_, PyAny>) -> BindResult<AnyEstimator> {
     if let Ok(e) = obj.cast::<PyBackwardDifference>() {
         Ok(AnyEstimator::Backward(e.borrow().inner.clone()))
     } else if let Ok(e) = obj.cast::<PyEuler>() {
@@ -103,15 +105,15 @@ fn to_estimator(obj: &Bound<'_, PyAny>) -> PyResult<AnyEstimator> {
     } else if let Ok(e) = obj.cast::<PyDifferentiator>() {
         Ok(AnyEstimator::Differentiator(e.borrow().inner.clone()))
     } else {
-        Err(type_error(
+        Err(crate::Error::Py(type_error(
             "estimator",
             "a BackwardDifference, Euler, FixedWindow or Differentiator",
             obj,
-        ))
+        )))
     }
 }
 
-fn to_controller(obj: &Bound<'_, PyAny>) -> PyResult<AnyController> {
+fn to_controller(obj: &Bound<'_, PyAny>) -> BindResult<AnyController> {
     if let Ok(c) = obj.cast::<PyDecompositionController>() {
         Ok(AnyController::Decomposition(c.borrow().inner.clone()))
     } else if let Ok(c) = obj.cast::<PyPdController>() {
@@ -119,15 +121,15 @@ fn to_controller(obj: &Bound<'_, PyAny>) -> PyResult<AnyController> {
     } else if let Ok(c) = obj.cast::<PyNominalController>() {
         Ok(AnyController::Nominal(c.borrow().inner.clone()))
     } else {
-        Err(type_error(
+        Err(crate::Error::Py(type_error(
             "controller",
             "a DecompositionController, PDController or NominalController",
             obj,
-        ))
+        )))
     }
 }
 
-fn to_reference(obj: &Bound<'_, PyAny>) -> PyResult<AnyReference> {
+fn to_reference(obj: &Bound<'_, PyAny>) -> BindResult<AnyReference> {
     if let Ok(r) = obj.cast::<PyCosineReference>() {
         Ok(AnyReference::Cosine(r.get().inner))
     } else if let Ok(r) = obj.cast::<PyRampReference>() {
@@ -135,11 +137,11 @@ fn to_reference(obj: &Bound<'_, PyAny>) -> PyResult<AnyReference> {
     } else if let Ok(r) = obj.cast::<PySampledReference>() {
         Ok(AnyReference::Sampled(r.get().inner.clone()))
     } else {
-        Err(type_error(
+        Err(crate::Error::Py(type_error(
             "reference",
             "a CosineReference, RampReference or SampledReference",
             obj,
-        ))
+        )))
     }
 }
 
@@ -162,7 +164,7 @@ impl PySimulation {
         plant: PyRef<'_, PyPlant>,
         reference: &Bound<'_, PyAny>,
         period: f64,
-    ) -> PyResult<Self> {
+    ) -> BindResult<Self> {
         Ok(PySimulation {
             inner: Simulation::new(
                 encoder.inner.clone(),
@@ -176,7 +178,7 @@ impl PySimulation {
     }
 
     /// One control step.
-    fn step(&mut self) -> PyResult<PyStepRecord> {
+    fn step(&mut self) -> BindResult<PyStepRecord> {
         Ok(self.inner.step()?.into())
     }
 
@@ -184,7 +186,7 @@ impl PySimulation {
     /// (t, position, velocity, count, velocity_estimate, window, torque,
     /// ref_position, ref_velocity, error, stuck, link_position,
     /// link_velocity) as numpy arrays.
-    fn _run<'py>(&mut self, py: Python<'py>, steps: u64) -> PyResult<Columns<'py>> {
+    fn _run<'py>(&mut self, py: Python<'py>, steps: u64) -> BindResult<Columns<'py>> {
         let sim = &mut self.inner;
         let r = py.detach(|| sim.run(steps))?;
         Ok(vec![
@@ -205,7 +207,7 @@ impl PySimulation {
     }
 
     /// Steps for ``seconds`` of simulated time: ``round(seconds / period)``.
-    fn _steps_for(&self, seconds: f64) -> PyResult<u64> {
+    fn _steps_for(&self, seconds: f64) -> BindResult<u64> {
         Ok(self.inner.steps_for(seconds)?)
     }
 
