@@ -28,6 +28,26 @@ pub enum CoreError {
         context: &'static str,
         message: String,
     },
+    /// A configuration value outside its range, named by its field path
+    /// (`plant.friction.coulomb`).
+    InvalidField {
+        /// Dotted path of the field in the configuration tree.
+        path: String,
+        /// What is accepted.
+        expected: String,
+        /// The offending value, already formatted.
+        got: String,
+    },
+    /// A configuration that does not have the schema's shape: an unknown or
+    /// missing key, an unknown kind, or a value of the wrong type.
+    Schema {
+        /// Dotted path of the field (`.` for the root).
+        path: String,
+        /// What is wrong, as the deserializer says it.
+        message: String,
+        /// Whether the value has the wrong type (`TypeError` in Python).
+        wrong_type: bool,
+    },
 }
 
 impl CoreError {
@@ -46,9 +66,69 @@ impl CoreError {
         }
     }
 
-    /// True for errors caused by invalid input (mapped to `ValueError`).
+    /// True for errors caused by invalid input (mapped to `ValueError`, or
+    /// `TypeError` when [`CoreError::is_wrong_type`]).
     pub fn is_invalid_input(&self) -> bool {
-        matches!(self, CoreError::InvalidParameter { .. })
+        !matches!(self, CoreError::Numerical { .. })
+    }
+
+    /// True when the input has the wrong type rather than a wrong value.
+    pub fn is_wrong_type(&self) -> bool {
+        matches!(
+            self,
+            CoreError::Schema {
+                wrong_type: true,
+                ..
+            }
+        )
+    }
+
+    /// The error of a constructor called for the configuration section at
+    /// `prefix`: its parameter becomes the field `prefix.name`.
+    pub fn at(self, prefix: &str) -> Self {
+        self.at_renamed(prefix, &[])
+    }
+
+    /// As [`CoreError::at`], with the constructor's parameter names mapped
+    /// to the section's field names where they differ (`(parameter, field)`).
+    pub fn at_renamed(self, prefix: &str, renames: &[(&str, &str)]) -> Self {
+        match self {
+            CoreError::InvalidParameter {
+                name,
+                expected,
+                got,
+                ..
+            } => {
+                let field = renames
+                    .iter()
+                    .find(|(from, _)| *from == name)
+                    .map_or(name, |(_, to)| *to);
+                CoreError::InvalidField {
+                    path: join_path(prefix, field),
+                    expected,
+                    got,
+                }
+            }
+            CoreError::InvalidField {
+                path,
+                expected,
+                got,
+            } => CoreError::InvalidField {
+                path: join_path(prefix, &path),
+                expected,
+                got,
+            },
+            other => other,
+        }
+    }
+}
+
+/// `prefix.name`, or `name` at the root.
+fn join_path(prefix: &str, name: &str) -> String {
+    if prefix.is_empty() {
+        name.to_string()
+    } else {
+        format!("{prefix}.{name}")
     }
 }
 
@@ -62,6 +142,12 @@ impl fmt::Display for CoreError {
                 got,
             } => write!(f, "{context}: {name} must be {expected}, got {got}"),
             CoreError::Numerical { context, message } => write!(f, "{context}: {message}"),
+            CoreError::InvalidField {
+                path,
+                expected,
+                got,
+            } => write!(f, "{path}: must be {expected}, got {got}"),
+            CoreError::Schema { path, message, .. } => write!(f, "{path}: {message}"),
         }
     }
 }
@@ -72,7 +158,7 @@ impl std::error::Error for CoreError {}
 pub type CoreResult<T> = Result<T, CoreError>;
 
 /// Check that `value` is finite and strictly positive.
-pub(crate) fn require_positive_finite(
+pub fn require_positive_finite(
     context: &'static str,
     name: &'static str,
     value: f64,
@@ -90,11 +176,7 @@ pub(crate) fn require_positive_finite(
 }
 
 /// Check that `value` is finite.
-pub(crate) fn require_finite(
-    context: &'static str,
-    name: &'static str,
-    value: f64,
-) -> CoreResult<f64> {
+pub fn require_finite(context: &'static str, name: &'static str, value: f64) -> CoreResult<f64> {
     if value.is_finite() {
         Ok(value)
     } else {
@@ -103,7 +185,7 @@ pub(crate) fn require_finite(
 }
 
 /// Check that `value` is finite and `>= 0`.
-pub(crate) fn require_nonnegative(
+pub fn require_nonnegative(
     context: &'static str,
     name: &'static str,
     value: f64,
@@ -115,6 +197,85 @@ pub(crate) fn require_nonnegative(
             context,
             name,
             "a finite number >= 0",
+            value,
+        ))
+    }
+}
+
+/// Check that `lo <= value < hi` (finite).
+pub fn require_in_half_open(
+    context: &'static str,
+    name: &'static str,
+    value: f64,
+    lo: f64,
+    hi: f64,
+) -> CoreResult<f64> {
+    if value.is_finite() && (lo..hi).contains(&value) {
+        Ok(value)
+    } else {
+        Err(CoreError::invalid(
+            context,
+            name,
+            format!("in [{lo}, {hi})"),
+            value,
+        ))
+    }
+}
+
+/// Check that `lo < value < hi` (finite).
+pub fn require_in_open(
+    context: &'static str,
+    name: &'static str,
+    value: f64,
+    lo: f64,
+    hi: f64,
+) -> CoreResult<f64> {
+    if value.is_finite() && value > lo && value < hi {
+        Ok(value)
+    } else {
+        Err(CoreError::invalid(
+            context,
+            name,
+            format!("in ({lo}, {hi})"),
+            value,
+        ))
+    }
+}
+
+/// Check that the integer `value` is in `lo..=hi`; returns it as `usize`.
+pub fn require_int_in(
+    context: &'static str,
+    name: &'static str,
+    value: i64,
+    lo: i64,
+    hi: i64,
+) -> CoreResult<usize> {
+    if (lo..=hi).contains(&value) && lo >= 0 {
+        Ok(value as usize)
+    } else {
+        Err(CoreError::invalid(
+            context,
+            name,
+            format!("an integer in [{lo}, {hi}]"),
+            value,
+        ))
+    }
+}
+
+/// Check that the integer `value` is `>= lo` (with `lo >= 0`); returns it as `u64`.
+pub fn require_int_at_least(
+    context: &'static str,
+    name: &'static str,
+    value: i64,
+    lo: i64,
+) -> CoreResult<u64> {
+    if value >= lo && lo >= 0 {
+        Ok(value as u64)
+    } else {
+        Err(CoreError::invalid(
+            context,
+            name,
+            format!("an integer >= {lo}"),
             value,
         ))
     }
@@ -143,5 +304,29 @@ mod tests {
         assert!(require_finite("f", "x", f64::NEG_INFINITY).is_err());
         assert_eq!(require_nonnegative("f", "x", 0.0), Ok(0.0));
         assert!(require_nonnegative("f", "x", -1e-300).is_err());
+        assert!(require_in_half_open("f", "x", 1.0, 0.0, 1.0).is_err());
+        assert!(require_in_open("f", "x", 0.0, 0.0, 1.0).is_err());
+        assert_eq!(require_int_in("f", "n", 3, 1, 3), Ok(3));
+        assert!(require_int_in("f", "n", 4, 1, 3).is_err());
+        assert_eq!(require_int_at_least("f", "n", 1, 1), Ok(1));
+        assert!(require_int_at_least("f", "n", 0, 1).is_err());
+    }
+
+    #[test]
+    fn constructor_errors_become_field_paths() {
+        let e = CoreError::invalid("FrictionParams", "coulomb", "a finite number >= 0", -1.0)
+            .at("friction")
+            .at("plant");
+        assert_eq!(
+            e.to_string(),
+            "plant.friction.coulomb: must be a finite number >= 0, got -1"
+        );
+        let e = CoreError::invalid("SampledReference", "position", "finite everywhere", "nan")
+            .at_renamed("reference", &[("position", "sampled_position")]);
+        assert_eq!(
+            e.to_string(),
+            "reference.sampled_position: must be finite everywhere, got nan"
+        );
+        assert!(e.is_invalid_input() && !e.is_wrong_type());
     }
 }

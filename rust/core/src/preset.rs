@@ -2,38 +2,104 @@
 //! default that reproduces section 4 of Liu, Goldenberg & Zhang (2004).
 //!
 //! Values the paper gives are used as given; the others are this project's
-//! documented choices. Python reads these constants through
-//! `encoder_ctrl.preset`; nothing else in the project repeats the numbers.
+//! documented choices, each with its provenance in its doc. The list is
+//! written once, in the [`preset!`] invocation below: it defines the
+//! constants and [`entries`], through which Python reads them
+//! (`encoder_ctrl.preset.PAPER`, keys in lower case); nothing else in the
+//! project repeats the numbers.
 
+/// One preset value.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PresetValue {
+    Float(f64),
+    Int(u64),
+    Floats(Vec<f64>),
+}
+
+impl From<f64> for PresetValue {
+    fn from(v: f64) -> Self {
+        PresetValue::Float(v)
+    }
+}
+impl From<u64> for PresetValue {
+    fn from(v: u64) -> Self {
+        PresetValue::Int(v)
+    }
+}
+impl From<usize> for PresetValue {
+    fn from(v: usize) -> Self {
+        PresetValue::Int(v as u64)
+    }
+}
+impl From<[f64; 4]> for PresetValue {
+    fn from(v: [f64; 4]) -> Self {
+        PresetValue::Floats(v.to_vec())
+    }
+}
+
+/// A preset constant: its name, doc (with provenance) and value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PresetEntry {
+    /// The constant's name, e.g. `PULSES_PER_REV`.
+    pub name: &'static str,
+    /// Its doc comment.
+    pub doc: &'static str,
+    pub value: PresetValue,
+}
+
+impl PresetEntry {
+    /// The name in lower case, as Python's `PAPER` keys it.
+    pub fn key(&self) -> String {
+        self.name.to_ascii_lowercase()
+    }
+}
+
+/// Defines each constant once and the table [`entries`] of all of them.
+macro_rules! preset {
+    ($( $(#[doc = $doc:literal])* $name:ident : $ty:ty = $value:expr; )*) => {
+        $( $(#[doc = $doc])* pub const $name: $ty = $value; )*
+
+        /// Every preset constant, in the order of this file.
+        pub fn entries() -> Vec<PresetEntry> {
+            vec![$(PresetEntry {
+                name: stringify!($name),
+                doc: concat!($($doc, "\n"),*),
+                value: PresetValue::from($name),
+            }),*]
+        }
+    };
+}
+
+preset! {
 /// Encoder pulses per revolution `N` (paper, section 4).
-pub const PULSES_PER_REV: u64 = 1_024_000;
+PULSES_PER_REV: u64 = 1_024_000;
 /// Sampling period `T` [s] (paper: 1 kHz loop).
-pub const PERIOD: f64 = 1e-3;
+PERIOD: f64 = 1e-3;
 
 /// Table 1: inertia `M` [kg m^2].
-pub const INERTIA: f64 = 0.76;
+INERTIA: f64 = 0.76;
 /// Table 1: static (breakaway excess) friction `Fs` [N m].
-pub const STATIC_FRICTION: f64 = 5.27;
+STATIC_FRICTION: f64 = 5.27;
 /// Table 1: Coulomb friction `Fc` [N m].
-pub const COULOMB_FRICTION: f64 = 2.64;
+COULOMB_FRICTION: f64 = 2.64;
 /// Table 1: viscous friction `B` [N m s/rad].
-pub const VISCOUS_FRICTION: f64 = 3.67;
+VISCOUS_FRICTION: f64 = 3.67;
 /// Table 1: Stribeck shape `Ft` [s^2/rad^2].
-pub const STRIBECK: f64 = 40.0;
+STRIBECK: f64 = 40.0;
 
 /// Table 2: error pole `lambda` [1/s].
-pub const ERROR_POLE: f64 = 200.0;
+ERROR_POLE: f64 = 200.0;
 /// Table 2: adaptation gain `kappa`.
-pub const ADAPTATION_GAIN: f64 = 160.0;
+ADAPTATION_GAIN: f64 = 160.0;
 /// Table 2: boundary layer `eps` of the non-parametric robust term.
-pub const BOUNDARY_LAYER: f64 = 0.1;
+BOUNDARY_LAYER: f64 = 0.1;
 /// Table 2: boundary layers `eps_p1..4` of the parametric robust terms.
-pub const PARAM_BOUNDARY_LAYERS: [f64; 4] = [0.05, 0.05, 0.05, 0.05];
+PARAM_BOUNDARY_LAYERS: [f64; 4] = [0.05, 0.05, 0.05, 0.05];
 /// Project choice: non-parametric bound `rho` [N m].
-pub const NONPARAMETRIC_BOUND: f64 = 1.0;
+NONPARAMETRIC_BOUND: f64 = 1.0;
 /// Project choice: variation bounds `rho_1..4`, 10 % of the nominal
 /// magnitudes of `B, Fc, Fs, Ft`.
-pub const PARAM_VARIATION_BOUNDS: [f64; 4] = [
+PARAM_VARIATION_BOUNDS: [f64; 4] = [
     0.1 * VISCOUS_FRICTION,
     0.1 * COULOMB_FRICTION,
     0.1 * STATIC_FRICTION,
@@ -41,30 +107,30 @@ pub const PARAM_VARIATION_BOUNDS: [f64; 4] = [
 ];
 
 /// Reference amplitude `A` [rad] of `q_ref = A (1 - cos(w t))` (section 4).
-pub const REFERENCE_AMPLITUDE: f64 = 0.003;
+REFERENCE_AMPLITUDE: f64 = 0.003;
 /// Reference angular frequency `w` [rad/s].
-pub const REFERENCE_ANGULAR_FREQUENCY: f64 = 0.5 * std::f64::consts::PI;
+REFERENCE_ANGULAR_FREQUENCY: f64 = 0.5 * std::f64::consts::PI;
 /// Experiment duration [s] (two periods of the reference).
-pub const DURATION: f64 = 8.0;
+DURATION: f64 = 8.0;
 
 /// Project choice: estimator pulses `s` (relative accuracy `r = 2 %`).
-pub const MIN_PULSES: u64 = 100;
+MIN_PULSES: u64 = 100;
 /// Project choice: relative accuracy `r` matching [`MIN_PULSES`].
-pub const REL_ACCURACY: f64 = 0.02;
+REL_ACCURACY: f64 = 0.02;
 /// Project choice: largest backward window `m` [steps].
-pub const MAX_STEPS: usize = 200;
+MAX_STEPS: usize = 200;
 
 /// Project choice: position-dependent friction amplitude `w` [N m].
-pub const RIPPLE_AMPLITUDE: f64 = 0.1;
+RIPPLE_AMPLITUDE: f64 = 0.1;
 /// Project choice: position-dependent friction spatial period `L` [rad].
-pub const RIPPLE_PERIOD: f64 = 1e-3;
+RIPPLE_PERIOD: f64 = 1e-3;
 /// Project choice: position-dependent friction phase `phi` [rad].
-pub const RIPPLE_PHASE: f64 = 0.0;
+RIPPLE_PHASE: f64 = 0.0;
 
 /// Project choice: encoder edge phase (ideal encoder).
-pub const ENCODER_PHASE: f64 = 0.0;
+ENCODER_PHASE: f64 = 0.0;
 /// Project choice: encoder edge tolerance (ideal encoder).
-pub const EDGE_TOLERANCE: f64 = 0.0;
+EDGE_TOLERANCE: f64 = 0.0;
 
 /// RK4 sub-steps per control period: 5.
 ///
@@ -73,17 +139,21 @@ pub const EDGE_TOLERANCE: f64 = 0.0;
 /// and that is 5 (3 for a rigid joint, 5 with the flexible mode; 4 misses
 /// with 2e-3 count). In the paper's closed loop 5 and 10 give the same
 /// counts at every step (positions within 7e-8 count). Benchmarks run both.
-pub const SUBSTEPS: usize = 5;
+SUBSTEPS: usize = 5;
 
 /// Project choice (vibration experiment only): link fraction `beta`.
-pub const LINK_FRACTION: f64 = 0.5;
+LINK_FRACTION: f64 = 0.5;
 /// Project choice: locked-rotor frequency `f` [Hz].
-pub const FLEX_FREQUENCY_HZ: f64 = 80.0;
+FLEX_FREQUENCY_HZ: f64 = 80.0;
 /// Project choice: damping ratio `zeta`.
-pub const FLEX_DAMPING_RATIO: f64 = 0.02;
+FLEX_DAMPING_RATIO: f64 = 0.02;
 
 /// Project choice: drive differentiator cut-off `fc` [Hz].
-pub const DIFFERENTIATOR_CUTOFF_HZ: f64 = 100.0;
+DIFFERENTIATOR_CUTOFF_HZ: f64 = 100.0;
+
+/// Project choice: window `n` [steps] of the fixed-window difference.
+FIXED_WINDOW_STEPS: usize = 3;
+}
 
 #[cfg(test)]
 mod tests {
@@ -95,6 +165,19 @@ mod tests {
         for (a, b) in PARAM_VARIATION_BOUNDS.iter().zip(spec) {
             assert!((a - b).abs() < 1e-12, "{a} vs {b}");
         }
+    }
+
+    #[test]
+    fn entries_list_every_constant_once() {
+        let e = entries();
+        assert_eq!(e.len(), 30);
+        assert_eq!(e[0].key(), "pulses_per_rev");
+        assert_eq!(e[0].value, PresetValue::Int(PULSES_PER_REV));
+        let mut keys: Vec<String> = e.iter().map(PresetEntry::key).collect();
+        keys.sort();
+        keys.dedup();
+        assert_eq!(keys.len(), e.len());
+        assert!(e.iter().all(|x| !x.doc.trim().is_empty()));
     }
 
     #[test]

@@ -6,199 +6,149 @@
 //! `qd = v` against the reference at `t_k`, then hold `tau` over
 //! `[t_k, t_k + T)` while the plant integrates.
 
-use crate::controllers::{Controller, DecompositionController, NominalController, PdController};
+pub use crate::config::{AnyController, AnyEstimator, AnyReference};
+use crate::config::{BuildContext, Config};
+use crate::controllers::Controller;
 use crate::encoder::Encoder;
 use crate::error::{require_positive_finite, CoreError, CoreResult};
-use crate::estimators::{
-    BackwardDifference, Differentiator, Euler, FixedWindow, VelocityEstimator,
-};
+use crate::estimators::VelocityEstimator;
 use crate::plant::Plant;
-use crate::references::{CosineReference, RampReference, RefSample, Reference, SampledReference};
+use crate::references::Reference;
 
-/// Any of the estimators, dispatched without a virtual call.
-#[derive(Debug, Clone)]
-pub enum AnyEstimator {
-    Backward(BackwardDifference),
-    Euler(Euler),
-    Fixed(FixedWindow),
-    Differentiator(Differentiator),
-}
-
-macro_rules! each_estimator {
-    ($self:expr, $e:ident => $body:expr) => {
-        match $self {
-            AnyEstimator::Backward($e) => $body,
-            AnyEstimator::Euler($e) => $body,
-            AnyEstimator::Fixed($e) => $body,
-            AnyEstimator::Differentiator($e) => $body,
+/// The step-record columns, written once: each column's doc, name and
+/// type. `step_columns!(callback)` hands the list to `callback!`, which
+/// defines what it needs from it: [`StepRecord`], [`Records`] and
+/// [`STEP_COLUMNS`] here, the Python `StepRecord` class in the binding.
+#[macro_export]
+macro_rules! step_columns {
+    ($callback:ident) => {
+        $callback! {
+            /// `t_k = k T` [s].
+            t: f64,
+            /// True motor-side position at `t_k` [rad].
+            position: f64,
+            /// True motor-side velocity at `t_k` [rad/s].
+            velocity: f64,
+            /// Encoder count `c(k)`.
+            count: i64,
+            /// Estimated velocity `v(k)` [rad/s].
+            velocity_estimate: f64,
+            /// Estimator window `j` [samples].
+            window: i64,
+            /// Torque held over `[t_k, t_k + T)` [N m].
+            torque: f64,
+            /// `q_ref(t_k)` [rad].
+            ref_position: f64,
+            /// `qd_ref(t_k)` [rad/s].
+            ref_velocity: f64,
+            /// `theta - q_ref` [rad], the tracking error the controller sees (`theta = c R`).
+            error: f64,
+            /// Whether the joint was stuck at `t_k`.
+            stuck: bool,
+            /// Link position at `t_k` [rad] (the position for a rigid joint).
+            link_position: f64,
+            /// Link velocity at `t_k` [rad/s] (the velocity for a rigid joint).
+            link_velocity: f64,
         }
     };
 }
 
-impl VelocityEstimator for AnyEstimator {
-    #[inline]
-    fn update(&mut self, count: i64) -> f64 {
-        each_estimator!(self, e => e.update(count))
+/// One column of a run's records.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Column {
+    F64(Vec<f64>),
+    I64(Vec<i64>),
+    Bool(Vec<bool>),
+}
+
+impl From<Vec<f64>> for Column {
+    fn from(v: Vec<f64>) -> Self {
+        Column::F64(v)
     }
-    fn velocity(&self) -> f64 {
-        each_estimator!(self, e => e.velocity())
+}
+impl From<Vec<i64>> for Column {
+    fn from(v: Vec<i64>) -> Self {
+        Column::I64(v)
     }
-    #[inline]
-    fn window(&self) -> usize {
-        each_estimator!(self, e => e.window())
-    }
-    fn resolution(&self) -> f64 {
-        each_estimator!(self, e => e.resolution())
-    }
-    fn period(&self) -> f64 {
-        each_estimator!(self, e => e.period())
-    }
-    fn reset(&mut self) {
-        each_estimator!(self, e => e.reset())
-    }
-    fn bound(&self) -> f64 {
-        each_estimator!(self, e => e.bound())
+}
+impl From<Vec<bool>> for Column {
+    fn from(v: Vec<bool>) -> Self {
+        Column::Bool(v)
     }
 }
 
-/// Any of the controllers.
-// One per simulation; boxing the large variant would cost an indirection per step.
-#[allow(clippy::large_enum_variant)]
-#[derive(Debug, Clone)]
-pub enum AnyController {
-    Decomposition(DecompositionController),
-    Pd(PdController),
-    Nominal(NominalController),
+/// A column's name, numpy dtype and doc.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ColumnSchema {
+    pub name: &'static str,
+    pub dtype: &'static str,
+    pub doc: &'static str,
 }
 
-impl Controller for AnyController {
-    #[inline]
-    fn update(&mut self, position: f64, velocity: f64, reference: &RefSample) -> f64 {
-        match self {
-            AnyController::Decomposition(c) => c.update(position, velocity, reference),
-            AnyController::Pd(c) => c.update(position, velocity, reference),
-            AnyController::Nominal(c) => c.update(position, velocity, reference),
+/// numpy dtype name of a column type.
+pub trait ColumnType {
+    const DTYPE: &'static str;
+}
+impl ColumnType for f64 {
+    const DTYPE: &'static str = "float64";
+}
+impl ColumnType for i64 {
+    const DTYPE: &'static str = "int64";
+}
+impl ColumnType for bool {
+    const DTYPE: &'static str = "bool";
+}
+
+macro_rules! define_records {
+    ($( $(#[doc = $doc:literal])* $name:ident : $ty:ty ),* $(,)?) => {
+        /// What one control step saw and did.
+        #[derive(Debug, Clone, Copy, Default, PartialEq)]
+        pub struct StepRecord {
+            $( $(#[doc = $doc])* pub $name: $ty, )*
         }
-    }
-    fn reset(&mut self) {
-        match self {
-            AnyController::Decomposition(c) => c.reset(),
-            AnyController::Pd(c) => c.reset(),
-            AnyController::Nominal(c) => c.reset(),
+
+        /// Columns of a run, one entry per step.
+        #[derive(Debug, Clone, Default, PartialEq)]
+        pub struct Records {
+            $( $(#[doc = $doc])* pub $name: Vec<$ty>, )*
         }
-    }
-}
 
-/// Any of the references.
-#[derive(Debug, Clone)]
-pub enum AnyReference {
-    Cosine(CosineReference),
-    Ramp(RampReference),
-    Sampled(SampledReference),
-}
+        /// Every column, in record order.
+        pub const STEP_COLUMNS: &[ColumnSchema] = &[$(
+            ColumnSchema {
+                name: stringify!($name),
+                dtype: <$ty as ColumnType>::DTYPE,
+                doc: concat!($($doc),*),
+            }
+        ),*];
 
-impl Reference for AnyReference {
-    #[inline]
-    fn at(&self, t: f64) -> RefSample {
-        match self {
-            AnyReference::Cosine(r) => r.at(t),
-            AnyReference::Ramp(r) => r.at(t),
-            AnyReference::Sampled(r) => r.at(t),
+        impl Records {
+            pub fn with_capacity(n: usize) -> Self {
+                Records { $( $name: Vec::with_capacity(n), )* }
+            }
+
+            #[inline]
+            pub fn push(&mut self, r: &StepRecord) {
+                $( self.$name.push(r.$name); )*
+            }
+
+            /// The columns by name, in [`STEP_COLUMNS`] order.
+            pub fn into_columns(self) -> Vec<(&'static str, Column)> {
+                vec![$( (stringify!($name), Column::from(self.$name)) ),*]
+            }
         }
-    }
+    };
 }
 
-/// What one control step saw and did.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct StepRecord {
-    /// `t_k = k T` [s].
-    pub t: f64,
-    /// True motor-side position at `t_k` [rad].
-    pub position: f64,
-    /// True motor-side velocity at `t_k` [rad/s].
-    pub velocity: f64,
-    /// Encoder count `c(k)`.
-    pub count: i64,
-    /// Estimated velocity `v(k)` [rad/s].
-    pub velocity_estimate: f64,
-    /// Estimator window `j` [samples].
-    pub window: i64,
-    /// Torque held over `[t_k, t_k + T)` [N m].
-    pub torque: f64,
-    /// `q_ref(t_k)` [rad].
-    pub ref_position: f64,
-    /// `qd_ref(t_k)` [rad/s].
-    pub ref_velocity: f64,
-    /// `theta - q_ref` [rad], the tracking error the controller sees.
-    pub error: f64,
-    /// Whether the joint was stuck at `t_k`.
-    pub stuck: bool,
-    /// Link position at `t_k` [rad] (the position for a rigid joint).
-    pub link_position: f64,
-    /// Link velocity at `t_k` [rad/s].
-    pub link_velocity: f64,
-}
-
-/// Columns of a run, one entry per step.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Records {
-    pub t: Vec<f64>,
-    pub position: Vec<f64>,
-    pub velocity: Vec<f64>,
-    pub count: Vec<i64>,
-    pub velocity_estimate: Vec<f64>,
-    pub window: Vec<i64>,
-    pub torque: Vec<f64>,
-    pub ref_position: Vec<f64>,
-    pub ref_velocity: Vec<f64>,
-    pub error: Vec<f64>,
-    pub stuck: Vec<bool>,
-    pub link_position: Vec<f64>,
-    pub link_velocity: Vec<f64>,
-}
+step_columns!(define_records);
 
 impl Records {
-    pub fn with_capacity(n: usize) -> Self {
-        Records {
-            t: Vec::with_capacity(n),
-            position: Vec::with_capacity(n),
-            velocity: Vec::with_capacity(n),
-            count: Vec::with_capacity(n),
-            velocity_estimate: Vec::with_capacity(n),
-            window: Vec::with_capacity(n),
-            torque: Vec::with_capacity(n),
-            ref_position: Vec::with_capacity(n),
-            ref_velocity: Vec::with_capacity(n),
-            error: Vec::with_capacity(n),
-            stuck: Vec::with_capacity(n),
-            link_position: Vec::with_capacity(n),
-            link_velocity: Vec::with_capacity(n),
-        }
-    }
-
     pub fn len(&self) -> usize {
         self.t.len()
     }
 
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()
-    }
-
-    #[inline]
-    pub fn push(&mut self, r: &StepRecord) {
-        self.t.push(r.t);
-        self.position.push(r.position);
-        self.velocity.push(r.velocity);
-        self.count.push(r.count);
-        self.velocity_estimate.push(r.velocity_estimate);
-        self.window.push(r.window);
-        self.torque.push(r.torque);
-        self.ref_position.push(r.ref_position);
-        self.ref_velocity.push(r.ref_velocity);
-        self.error.push(r.error);
-        self.stuck.push(r.stuck);
-        self.link_position.push(r.link_position);
-        self.link_velocity.push(r.link_velocity);
     }
 }
 
@@ -272,38 +222,36 @@ impl Simulation {
         })
     }
 
-    /// The paper's experiment with the SPEC section 7 preset (decomposition
-    /// controller, backward estimator with `s = 100`, `m = 200`, Table 1
-    /// plant with the position-dependent friction, the cosine reference),
-    /// with `substeps` RK4 sub-steps per period.
-    pub fn paper(substeps: i64) -> CoreResult<Self> {
-        use crate::friction::{FrictionParams, Ripple};
-        use crate::plant::PlantOptions;
-        use crate::preset as p;
-        let enc = Encoder::ideal(p::PULSES_PER_REV as i64)?;
-        let est = BackwardDifference::new(
-            enc.resolution(),
-            p::PERIOD,
-            p::MIN_PULSES as i64,
-            p::MAX_STEPS as i64,
-        )?;
-        let plant = Plant::new(
-            p::INERTIA,
-            FrictionParams::paper(),
-            PlantOptions {
-                ripple: Ripple::paper(),
-                substeps,
-                ..PlantOptions::default()
-            },
-        )?;
+    /// Build the whole loop from a configuration: encoder, estimator,
+    /// plant, controller and reference, each from its section. The first
+    /// invalid value is refused with its field path.
+    pub fn from_config(config: &Config) -> CoreResult<Self> {
+        config.check_timing()?;
+        let encoder = config.encoder.build(config.seed, "encoder")?;
+        let context = BuildContext {
+            resolution: encoder.resolution(),
+            period: config.period,
+        };
+        let estimator = config.estimator.build(&context, "estimator")?;
+        let plant = config.plant.build("plant")?;
+        let controller = config.controller.build(&context, "controller")?;
+        let reference = config.reference.build(&context, "reference")?;
         Simulation::new(
-            enc,
-            AnyEstimator::Backward(est),
-            AnyController::Decomposition(DecompositionController::paper()),
+            encoder,
+            estimator,
+            controller,
             plant,
-            AnyReference::Cosine(CosineReference::paper()),
-            p::PERIOD,
+            reference,
+            config.period,
         )
+    }
+
+    /// The paper's experiment ([`Config::paper`]) with `substeps` RK4
+    /// sub-steps per period.
+    pub fn paper(substeps: i64) -> CoreResult<Self> {
+        let mut config = Config::paper();
+        config.plant.substeps = substeps;
+        Simulation::from_config(&config)
     }
 
     /// Index of the next step.
@@ -444,9 +392,12 @@ impl Simulation {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::controllers::PdController;
+    use crate::estimators::Euler;
     use crate::friction::FrictionParams;
     use crate::plant::PlantOptions;
     use crate::preset as p;
+    use crate::references::RampReference;
 
     fn paper() -> Simulation {
         Simulation::paper(p::SUBSTEPS as i64).unwrap()

@@ -1,0 +1,179 @@
+//! The two macros that write a configuration schema once: [`section!`] for a
+//! struct of fields, [`kinds!`] for a choice of kinds (estimators,
+//! controllers, references).
+//!
+//! Each field's type, default and doc are written once, at the field. From
+//! that one place the macros derive the serde struct, its `Default` (the
+//! preset), and the [`SectionSchema`](super::SectionSchema) that Python reads
+//! to build its dataclasses and their docs. Ranges are checked once, by the
+//! constructor of the object a section builds; [`CoreError::at`] turns the
+//! constructor's parameter into the field path.
+//!
+//! [`CoreError::at`]: crate::error::CoreError::at
+
+/// A configuration section: a struct whose fields carry their doc, type and
+/// default (`name: Type = default`), deserialized with missing fields taking
+/// their defaults and unknown fields refused.
+macro_rules! section {
+    (
+        $(#[doc = $sdoc:literal])*
+        $name:ident {
+            $(
+                $(#[doc = $fdoc:literal])*
+                $field:ident : $ty:ty = $default:expr
+            ),* $(,)?
+        }
+    ) => {
+        $(#[doc = $sdoc])*
+        #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+        #[serde(default, deny_unknown_fields)]
+        pub struct $name {
+            $( $(#[doc = $fdoc])* pub $field: $ty, )*
+        }
+
+        impl Default for $name {
+            fn default() -> Self {
+                $name { $( $field: $default, )* }
+            }
+        }
+
+        impl $crate::config::Section for $name {
+            fn schema() -> $crate::config::SectionSchema {
+                $crate::config::SectionSchema {
+                    doc: concat!($($sdoc, "\n"),*),
+                    fields: vec![$(
+                        $crate::config::FieldSchema {
+                            name: stringify!($field).trim_start_matches("r#"),
+                            type_name: stringify!($ty),
+                            doc: concat!($($fdoc, "\n"),*),
+                        }
+                    ),*],
+                }
+            }
+        }
+    };
+}
+
+/// A choice of kinds: one registration line per kind,
+/// `"tag" => Variant(ConfigSection, BuiltType)`.
+///
+/// Generates the configuration enum (serialized with its `kind` tag first,
+/// then the kind's fields), the enum of built objects with a dispatch macro
+/// over it, the list of tags, the schema of every kind and `build`, which
+/// calls each section's [`Build`](super::Build) impl (its build arm).
+///
+/// Deserialization reads `kind` as the first key of the table and then the
+/// kind's fields as they come, so a wrong value is reported at its exact
+/// path (`estimator.max_steps`); without a leading `kind` the table is read
+/// as the default kind. (Python's layer always writes `kind` first.)
+macro_rules! kinds {
+    (
+        $d:tt
+        $(#[doc = $edoc:literal])*
+        config $config:ident, built $built:ident, dispatch $dispatch:ident, default $default:ident;
+        $(
+            $(#[doc = $vdoc:literal])*
+            $tag:literal => $variant:ident($section:ty, $object:ty)
+        ),* $(,)?
+    ) => {
+        $(#[doc = $edoc])*
+        #[derive(Debug, Clone, PartialEq, serde::Serialize)]
+        #[serde(tag = "kind")]
+        pub enum $config {
+            $( $(#[doc = $vdoc])* #[serde(rename = $tag)] $variant($section), )*
+        }
+
+        /// The objects the configuration builds, dispatched without a virtual call.
+        #[allow(clippy::large_enum_variant)]
+        #[derive(Debug, Clone)]
+        pub enum $built {
+            $( $variant($object), )*
+        }
+
+        /// `match` over every built kind with the same body.
+        macro_rules! $dispatch {
+            ($d value:expr, $d e:ident => $d body:expr) => {
+                match $d value {
+                    $( $built::$variant($d e) => $d body, )*
+                }
+            };
+        }
+        #[allow(unused_imports)]
+        pub(crate) use $dispatch;
+
+        impl Default for $config {
+            fn default() -> Self {
+                $config::$default(Default::default())
+            }
+        }
+
+        impl $config {
+            /// The tags of every registered kind.
+            pub const KINDS: &'static [&'static str] = &[$($tag),*];
+
+            /// This configuration's tag.
+            pub fn kind(&self) -> &'static str {
+                match self {
+                    $( $config::$variant(_) => $tag, )*
+                }
+            }
+
+            /// The schema of every kind, in registration order.
+            pub fn schema() -> Vec<$crate::config::KindSchema<$config>> {
+                use $crate::config::Section;
+                vec![$(
+                    $crate::config::KindSchema {
+                        kind: $tag,
+                        doc: concat!($($vdoc, "\n"),*),
+                        section: <$section>::schema(),
+                        default: $config::$variant(<$section>::default()),
+                    }
+                ),*]
+            }
+
+            /// Build the configured object; errors name the field under `path`.
+            pub fn build(
+                &self,
+                context: &$crate::config::BuildContext,
+                path: &str,
+            ) -> $crate::error::CoreResult<$built> {
+                use $crate::config::Build;
+                match self {
+                    $( $config::$variant(c) => c.build(context, path).map($built::$variant), )*
+                }
+            }
+        }
+
+        impl<'de> serde::Deserialize<'de> for $config {
+            fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                struct KindVisitor;
+                impl<'de> serde::de::Visitor<'de> for KindVisitor {
+                    type Value = $config;
+                    fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                        write!(f, "a table with `kind` (one of {:?}) and its fields", $config::KINDS)
+                    }
+                    fn visit_map<A: serde::de::MapAccess<'de>>(
+                        self,
+                        mut map: A,
+                    ) -> Result<$config, A::Error> {
+                        use serde::de::{Deserialize, Error};
+                        let first: Option<String> = map.next_key()?;
+                        let (tag, pending) = match first {
+                            Some(key) if key == "kind" => {
+                                (map.next_value_seed($crate::config::TagSeed($config::KINDS))?, None)
+                            }
+                            other => ($config::default().kind().to_string(), other),
+                        };
+                        let rest = $crate::config::PendingKey::new(pending, map);
+                        let fields = serde::de::value::MapAccessDeserializer::new(rest);
+                        match tag.as_str() {
+                            $( $tag => <$section>::deserialize(fields).map($config::$variant), )*
+                            other => Err(A::Error::unknown_variant(other, $config::KINDS)),
+                        }
+                    }
+                }
+                d.deserialize_map(KindVisitor)
+            }
+        }
+    };
+}

@@ -1,0 +1,346 @@
+//! The one configuration of a closed-loop experiment, owned by the core.
+//!
+//! A [`Config`] is a tree of serde structs: encoder, estimator (a kind),
+//! plant, controller (a kind), reference (a kind), period, duration and
+//! seed. Every field's type, default (read from [`preset`](crate::preset))
+//! and doc are written once, where the field is declared
+//! ([`macros`]); every range is checked once, by the constructor of the
+//! object its section builds, and reported at the field's path:
+//! `plant.friction.coulomb: must be a finite number >= 0, got -1`.
+//!
+//! [`Config::paper`] is the one place the paper's experiment is assembled;
+//! [`Simulation::from_config`](crate::simulation::Simulation::from_config)
+//! builds the whole loop from a configuration, and Python hands one across
+//! once (a dict, converted by serde).
+//!
+//! A new estimator, controller or reference kind is its module, one line
+//! in the `kinds!` registration of [`estimator`], [`controller`] or
+//! [`reference`] and its section with a [`Build`] impl (its build arm).
+
+#[macro_use]
+mod macros;
+pub mod controller;
+pub mod estimator;
+pub mod reference;
+
+use serde::de::{DeserializeSeed, IntoDeserializer, MapAccess};
+use serde::{Deserializer, Serialize};
+
+use crate::encoder::Encoder;
+use crate::error::{require_nonnegative, require_positive_finite, CoreError, CoreResult};
+use crate::friction::{FrictionParams, Ripple};
+use crate::plant::{FlexibleMode, Plant, PlantOptions};
+use crate::preset as p;
+
+pub use controller::{AnyController, ControllerConfig};
+pub use estimator::{AnyEstimator, EstimatorConfig};
+pub use reference::{AnyReference, ReferenceConfig};
+
+/// One field of a section: its name, its Rust type and its doc.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FieldSchema {
+    pub name: &'static str,
+    pub type_name: &'static str,
+    pub doc: &'static str,
+}
+
+/// A section's doc and fields, in declaration order.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SectionSchema {
+    pub doc: &'static str,
+    pub fields: Vec<FieldSchema>,
+}
+
+/// One registered kind: its tag, doc, fields and default configuration.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct KindSchema<C> {
+    pub kind: &'static str,
+    pub doc: &'static str,
+    pub section: SectionSchema,
+    pub default: C,
+}
+
+/// A configuration section declared by `section!`.
+pub trait Section: Default {
+    fn schema() -> SectionSchema;
+}
+
+/// What every kind's build arm may need besides its own section.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BuildContext {
+    /// Encoder resolution `R` [rad].
+    pub resolution: f64,
+    /// Control period `T` [s].
+    pub period: f64,
+}
+
+/// The build arm of a kind: its section builds the object.
+pub trait Build {
+    type Output;
+    /// Build the object; errors name the field under `path`.
+    fn build(&self, context: &BuildContext, path: &str) -> CoreResult<Self::Output>;
+}
+
+section! {
+    /// The incremental encoder (SPEC sections 1 and 6). Uneven edges draw on
+    /// the configuration's `seed`.
+    EncoderConfig {
+        /// Pulses per revolution `N`; resolution `R = 2 pi / N` rad (eq. 1).
+        pulses_per_rev: i64 = p::PULSES_PER_REV as i64,
+        /// Offset of edge 0 in counts, in `[0, 1)`.
+        phase: f64 = p::ENCODER_PHASE,
+        /// Bound of each edge's error in counts, in `[0, 0.5)` (Remark 3).
+        edge_tolerance: f64 = p::EDGE_TOLERANCE,
+    }
+}
+
+impl EncoderConfig {
+    pub fn build(&self, seed: i64, path: &str) -> CoreResult<Encoder> {
+        Encoder::new(self.pulses_per_rev, self.phase, self.edge_tolerance, seed)
+            .map_err(|e| e.at(path))
+    }
+}
+
+section! {
+    /// Friction coefficients of eq. 13, `B qd + (Fc + Fs exp(-Ft qd^2)) sgn(qd)`
+    /// (Table 1 by default).
+    FrictionConfig {
+        /// Viscous coefficient `B` [N m s/rad], >= 0.
+        viscous: f64 = p::VISCOUS_FRICTION,
+        /// Coulomb friction `Fc` [N m], >= 0.
+        coulomb: f64 = p::COULOMB_FRICTION,
+        /// Static friction `Fs` [N m], >= 0: the breakaway excess over `Fc`.
+        r#static: f64 = p::STATIC_FRICTION,
+        /// Stribeck shape `Ft` [s^2/rad^2], >= 0.
+        stribeck: f64 = p::STRIBECK,
+    }
+}
+
+impl FrictionConfig {
+    pub fn build(&self, path: &str) -> CoreResult<FrictionParams> {
+        FrictionParams::new(self.viscous, self.coulomb, self.r#static, self.stribeck)
+            .map_err(|e| e.at(path))
+    }
+}
+
+impl From<&FrictionParams> for FrictionConfig {
+    fn from(f: &FrictionParams) -> Self {
+        FrictionConfig {
+            viscous: f.viscous(),
+            coulomb: f.coulomb(),
+            r#static: f.static_friction(),
+            stribeck: f.stribeck(),
+        }
+    }
+}
+
+section! {
+    /// Unmodelled two-mass dynamics (SPEC section 6): the link takes a
+    /// fraction `beta` of `M`, joined by a spring and damper.
+    FlexibleConfig {
+        /// Link fraction `beta` of the total inertia, in `(0, 1)`.
+        link_fraction: f64 = p::LINK_FRACTION,
+        /// Locked-rotor frequency `f` [Hz], > 0.
+        frequency_hz: f64 = p::FLEX_FREQUENCY_HZ,
+        /// Damping ratio `zeta` of the locked-rotor mode, >= 0.
+        damping_ratio: f64 = p::FLEX_DAMPING_RATIO,
+    }
+}
+
+impl FlexibleConfig {
+    pub fn build(&self, path: &str) -> CoreResult<FlexibleMode> {
+        FlexibleMode::new(self.link_fraction, self.frequency_hz, self.damping_ratio)
+            .map_err(|e| e.at(path))
+    }
+}
+
+section! {
+    /// The true joint of eq. 13, which may differ from the controller's model.
+    PlantConfig {
+        /// Inertia `M` [kg m^2], > 0.
+        inertia: f64 = p::INERTIA,
+        /// The true friction `B, Fc, Fs, Ft`.
+        friction: FrictionConfig = FrictionConfig::default(),
+        /// Amplitude `w` [N m] of the position-dependent friction
+        /// `w sin(2 pi q / L + phi) sgn(qd)`; 0 or `|w| < Fc`.
+        ripple_amplitude: f64 = p::RIPPLE_AMPLITUDE,
+        /// Spatial period `L` [rad] of the position-dependent friction, > 0.
+        ripple_period: f64 = p::RIPPLE_PERIOD,
+        /// Phase `phi` [rad] of the position-dependent friction.
+        ripple_phase: f64 = p::RIPPLE_PHASE,
+        /// RK4 sub-steps per control period, >= 1.
+        substeps: i64 = p::SUBSTEPS as i64,
+        /// Initial position [rad].
+        position: f64 = 0.0,
+        /// Initial velocity [rad/s].
+        velocity: f64 = 0.0,
+        /// The flexible mode; none for a rigid joint.
+        flexible: Option<FlexibleConfig> = None,
+    }
+}
+
+impl PlantConfig {
+    pub fn build(&self, path: &str) -> CoreResult<Plant> {
+        let friction = self.friction.build(&format!("{path}.friction"))?;
+        let flexible = match &self.flexible {
+            Some(f) => Some(f.build(&format!("{path}.flexible"))?),
+            None => None,
+        };
+        let options = PlantOptions {
+            ripple: Ripple::new_in(
+                "Plant",
+                self.ripple_amplitude,
+                self.ripple_period,
+                self.ripple_phase,
+            )
+            .map_err(|e| e.at(path))?,
+            substeps: self.substeps,
+            position: self.position,
+            velocity: self.velocity,
+            flexible,
+        };
+        Plant::new(self.inertia, friction, options).map_err(|e| e.at(path))
+    }
+}
+
+section! {
+    /// A whole closed-loop experiment: the loop of SPEC section 6 with one
+    /// section per part. The defaults are the paper preset (SPEC section 7).
+    Config {
+        /// The encoder.
+        encoder: EncoderConfig = EncoderConfig::default(),
+        /// The velocity estimator.
+        estimator: EstimatorConfig = EstimatorConfig::default(),
+        /// The true joint.
+        plant: PlantConfig = PlantConfig::default(),
+        /// The control law and its model of the joint.
+        controller: ControllerConfig = ControllerConfig::default(),
+        /// The reference trajectory.
+        reference: ReferenceConfig = ReferenceConfig::default(),
+        /// Control period `T` [s], > 0 (1 ms in the paper).
+        period: f64 = p::PERIOD,
+        /// Length of a whole run [s], >= 0 (8 s: two periods of the reference).
+        duration: f64 = p::DURATION,
+        /// Seed of every random element (the encoder's edge errors).
+        seed: i64 = 0,
+    }
+}
+
+/// The schema of the whole tree, for Python's dataclasses and docs.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ConfigSchema {
+    pub config: SectionSchema,
+    pub encoder: SectionSchema,
+    pub friction: SectionSchema,
+    pub flexible: SectionSchema,
+    pub plant: SectionSchema,
+    pub estimator: Vec<KindSchema<EstimatorConfig>>,
+    pub controller: Vec<KindSchema<ControllerConfig>>,
+    pub reference: Vec<KindSchema<ReferenceConfig>>,
+    /// The paper preset, [`Config::paper`].
+    pub paper: Config,
+}
+
+impl Config {
+    /// The paper's experiment with the SPEC section 7 preset: decomposition
+    /// controller, backward estimator with `s = 100`, `m = 200`, the Table 1
+    /// plant with the position-dependent friction, the cosine reference,
+    /// 8 s at 1 kHz. The one place it is assembled: every default of every
+    /// section is the preset.
+    pub fn paper() -> Self {
+        Config::default()
+    }
+
+    /// Read a configuration from any serde deserializer (a Python dict, a
+    /// TOML or JSON table). Missing fields take their defaults; unknown
+    /// fields, unknown kinds and wrong types are refused with the field path.
+    /// Ranges are checked by [`Config::validate`].
+    pub fn deserialize<'de, D: Deserializer<'de>>(deserializer: D) -> CoreResult<Config> {
+        serde_path_to_error::deserialize(deserializer).map_err(|e| {
+            let message = e.inner().to_string();
+            CoreError::Schema {
+                path: e.path().to_string(),
+                wrong_type: message.starts_with("invalid type"),
+                message,
+            }
+        })
+    }
+
+    /// Check every value by building the loop; the first error names its field.
+    pub fn validate(&self) -> CoreResult<()> {
+        crate::simulation::Simulation::from_config(self).map(|_| ())
+    }
+
+    /// `period` and `duration`, checked.
+    pub(crate) fn check_timing(&self) -> CoreResult<()> {
+        require_positive_finite("Config", "period", self.period).map_err(|e| e.at(""))?;
+        require_nonnegative("Config", "duration", self.duration).map_err(|e| e.at(""))?;
+        Ok(())
+    }
+
+    /// The schema of every section and kind, with the paper preset.
+    pub fn full_schema() -> ConfigSchema {
+        ConfigSchema {
+            config: <Config as Section>::schema(),
+            encoder: EncoderConfig::schema(),
+            friction: FrictionConfig::schema(),
+            flexible: FlexibleConfig::schema(),
+            plant: PlantConfig::schema(),
+            estimator: EstimatorConfig::schema(),
+            controller: ControllerConfig::schema(),
+            reference: ReferenceConfig::schema(),
+            paper: Config::paper(),
+        }
+    }
+}
+
+/// Reads a `kind` tag and refuses one that is not registered, so the error
+/// is reported at the tag's own path (`estimator.kind`).
+pub struct TagSeed(pub &'static [&'static str]);
+
+impl<'de> DeserializeSeed<'de> for TagSeed {
+    type Value = String;
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<String, D::Error> {
+        let tag = <String as serde::Deserialize>::deserialize(d)?;
+        if self.0.contains(&tag.as_str()) {
+            Ok(tag)
+        } else {
+            Err(serde::de::Error::unknown_variant(&tag, self.0))
+        }
+    }
+}
+
+/// A map whose first key was already read: it yields that key again, then
+/// the rest of the map. Lets a kind's section read every field after `kind`
+/// straight from the input, so errors keep their path.
+pub struct PendingKey<A> {
+    pending: Option<String>,
+    map: A,
+}
+
+impl<A> PendingKey<A> {
+    pub fn new(pending: Option<String>, map: A) -> Self {
+        PendingKey { pending, map }
+    }
+}
+
+impl<'de, A: MapAccess<'de>> MapAccess<'de> for PendingKey<A> {
+    type Error = A::Error;
+
+    fn next_key_seed<K: DeserializeSeed<'de>>(
+        &mut self,
+        seed: K,
+    ) -> Result<Option<K::Value>, A::Error> {
+        match self.pending.take() {
+            Some(key) => seed.deserialize(key.into_deserializer()).map(Some),
+            None => self.map.next_key_seed(seed),
+        }
+    }
+
+    fn next_value_seed<V: DeserializeSeed<'de>>(&mut self, seed: V) -> Result<V::Value, A::Error> {
+        self.map.next_value_seed(seed)
+    }
+}
+
+#[cfg(test)]
+mod tests;

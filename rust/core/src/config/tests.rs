@@ -1,0 +1,239 @@
+use super::*;
+use crate::controllers::{DecompositionController, DecompositionGains};
+use crate::estimators::BackwardDifference;
+use crate::references::CosineReference;
+use crate::simulation::Simulation;
+
+fn from_json(text: &str) -> CoreResult<Config> {
+    Config::deserialize(&mut serde_json::Deserializer::from_str(text))
+}
+
+fn error(text: &str) -> String {
+    match from_json(text) {
+        Ok(c) => c.validate().unwrap_err().to_string(),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn paper_round_trips_through_json() {
+    let text = serde_json::to_string(&Config::paper()).unwrap();
+    assert!(
+        text.starts_with(r#"{"encoder":{"pulses_per_rev":1024000"#),
+        "{text}"
+    );
+    assert!(
+        text.contains(r#""estimator":{"kind":"backward","#),
+        "{text}"
+    );
+    assert_eq!(from_json(&text).unwrap(), Config::paper());
+    assert_eq!(from_json("{}").unwrap(), Config::paper());
+    Config::paper().validate().unwrap();
+}
+
+#[test]
+fn range_errors_name_the_field_path() {
+    let cases = [
+        (
+            r#"{"plant": {"friction": {"coulomb": -1.0}}}"#,
+            "plant.friction.coulomb: must be a finite number >= 0, got -1",
+        ),
+        (
+            r#"{"plant": {"inertia": 0.0}}"#,
+            "plant.inertia: must be a finite number > 0, got 0",
+        ),
+        (
+            r#"{"plant": {"flexible": {"link_fraction": 1.0}}}"#,
+            "plant.flexible.link_fraction: must be",
+        ),
+        (
+            r#"{"plant": {"ripple_period": 0.0}}"#,
+            "plant.ripple_period: must be a finite number > 0, got 0",
+        ),
+        (
+            r#"{"encoder": {"pulses_per_rev": 0}}"#,
+            "encoder.pulses_per_rev: must be an integer >= 1, got 0",
+        ),
+        (
+            r#"{"estimator": {"kind": "backward", "max_steps": 0}}"#,
+            "estimator.max_steps: must be an integer in [1, 1048576], got 0",
+        ),
+        (
+            r#"{"estimator": {"kind": "fixed", "steps": -2}}"#,
+            "estimator.steps: must be an integer in [1, 1048576], got -2",
+        ),
+        (
+            r#"{"controller": {"kind": "decomposition", "nominal": {"stribeck": -1.0}}}"#,
+            "controller.nominal.stribeck: must be a finite number >= 0",
+        ),
+        (
+            r#"{"controller": {"kind": "pd", "error_pole": -5.0}}"#,
+            "controller.error_pole: must be a finite number > 0, got -5",
+        ),
+        (
+            r#"{"reference": {"kind": "sampled"}}"#,
+            "reference.sampled_position: must be at least one sample",
+        ),
+        (
+            r#"{"period": 0.0}"#,
+            "period: must be a finite number > 0, got 0",
+        ),
+        (
+            r#"{"duration": -1.0}"#,
+            "duration: must be a finite number >= 0, got -1",
+        ),
+    ];
+    for (text, want) in cases {
+        let got = error(text);
+        assert!(got.starts_with(want), "{text}: {got}");
+    }
+}
+
+#[test]
+fn schema_errors_name_the_field_path() {
+    let cases = [
+        (
+            r#"{"estimator": {"kind": "backward", "max_steps": "x"}}"#,
+            "estimator.max_steps",
+            true,
+        ),
+        (
+            r#"{"controller": {"kind": "pd", "inertia": true}}"#,
+            "controller.inertia",
+            true,
+        ),
+        (
+            r#"{"plant": {"friction": {"coulomb": "a"}}}"#,
+            "plant.friction.coulomb",
+            true,
+        ),
+        (r#"{"plant": {"inertiaa": 1.0}}"#, "plant.inertiaa", false),
+        (
+            r#"{"estimator": {"kind": "kalmanx"}}"#,
+            "estimator.kind",
+            false,
+        ),
+        (r#"{"speed": 1.0}"#, "speed", false),
+        (
+            r#"{"controller": {"param_boundary_layers": [0.1, 0.1]}}"#,
+            "controller.param_boundary_layers",
+            false,
+        ),
+    ];
+    for (text, path, wrong_type) in cases {
+        match from_json(text) {
+            Err(CoreError::Schema {
+                path: p,
+                wrong_type: w,
+                message,
+            }) => {
+                assert_eq!((p.as_str(), w), (path, wrong_type), "{text}: {message}");
+            }
+            other => panic!("{text}: {other:?}"),
+        }
+    }
+    let e = from_json(r#"{"plant": {"inertiaa": 1.0}}"#).unwrap_err();
+    assert!(e.to_string().contains("unknown field `inertiaa`"), "{e}");
+}
+
+#[test]
+fn a_table_without_kind_is_the_default_kind() {
+    let c = from_json(r#"{"estimator": {"max_steps": 50}}"#).unwrap();
+    match c.estimator {
+        EstimatorConfig::Backward(b) => assert_eq!(b.max_steps, 50),
+        other => panic!("{other:?}"),
+    }
+    let c = from_json(r#"{"estimator": {"kind": "euler"}}"#).unwrap();
+    assert_eq!(c.estimator.kind(), "euler");
+}
+
+#[test]
+fn schema_lists_every_kind_with_docs() {
+    let s = Config::full_schema();
+    assert_eq!(
+        s.estimator.iter().map(|k| k.kind).collect::<Vec<_>>(),
+        EstimatorConfig::KINDS
+    );
+    assert_eq!(s.friction.fields[2].name, "static");
+    for kind in &s.estimator {
+        assert_eq!(kind.default.kind(), kind.kind);
+        assert!(!kind.doc.trim().is_empty());
+    }
+    for section in [&s.config, &s.encoder, &s.friction, &s.flexible, &s.plant] {
+        assert!(section.fields.iter().all(|f| !f.doc.trim().is_empty()));
+    }
+    // A field shared by several kinds has one default (Python's flat view).
+    let text = serde_json::to_value(&s).unwrap();
+    for group in ["estimator", "controller", "reference"] {
+        let mut seen = std::collections::BTreeMap::new();
+        for kind in text[group].as_array().unwrap() {
+            for (name, value) in kind["default"].as_object().unwrap() {
+                if name != "kind" {
+                    let first = seen.entry(name.clone()).or_insert_with(|| value.clone());
+                    assert_eq!(first, value, "{group}.{name}");
+                }
+            }
+        }
+    }
+}
+
+/// The paper experiment composed by hand from the preset constants: the
+/// configuration's defaults must build exactly this.
+fn paper_by_hand() -> Simulation {
+    let enc = Encoder::ideal(p::PULSES_PER_REV as i64).unwrap();
+    let est = BackwardDifference::new(
+        enc.resolution(),
+        p::PERIOD,
+        p::MIN_PULSES as i64,
+        p::MAX_STEPS as i64,
+    )
+    .unwrap();
+    let friction = FrictionParams::new(
+        p::VISCOUS_FRICTION,
+        p::COULOMB_FRICTION,
+        p::STATIC_FRICTION,
+        p::STRIBECK,
+    )
+    .unwrap();
+    let plant = Plant::new(
+        p::INERTIA,
+        friction,
+        PlantOptions {
+            ripple: Ripple::new(p::RIPPLE_AMPLITUDE, p::RIPPLE_PERIOD, p::RIPPLE_PHASE).unwrap(),
+            substeps: p::SUBSTEPS as i64,
+            ..PlantOptions::default()
+        },
+    )
+    .unwrap();
+    let controller =
+        DecompositionController::new(p::INERTIA, friction, p::PERIOD, DecompositionGains::paper())
+            .unwrap();
+    let reference =
+        CosineReference::new(p::REFERENCE_AMPLITUDE, p::REFERENCE_ANGULAR_FREQUENCY).unwrap();
+    Simulation::new(
+        enc,
+        AnyEstimator::Backward(est),
+        AnyController::Decomposition(controller),
+        plant,
+        AnyReference::Cosine(reference),
+        p::PERIOD,
+    )
+    .unwrap()
+}
+
+#[test]
+fn paper_config_builds_the_preset_experiment() {
+    let mut a = Simulation::from_config(&Config::paper()).unwrap();
+    let mut b = paper_by_hand();
+    assert_eq!(a.run(3000).unwrap(), b.run(3000).unwrap());
+    assert_eq!(a.plant().substeps(), p::SUBSTEPS);
+    match a.estimator() {
+        AnyEstimator::Backward(e) => {
+            assert_eq!(
+                (e.min_pulses(), e.max_steps()),
+                (p::MIN_PULSES, p::MAX_STEPS)
+            )
+        }
+        other => panic!("{other:?}"),
+    }
+}
