@@ -1,0 +1,500 @@
+//! The paper's adaptive backward difference and its plain-scan reference.
+
+use super::deque::{History, MonotoneDeque};
+use super::{
+    backward_velocity, check_common, check_window, inverse_window_time, VelocityEstimator,
+};
+use crate::error::{CoreError, CoreResult};
+
+/// Pulses `s = ceil(2 / r)` needed for a relative accuracy `r` (SPEC section 2,
+/// step 3), with `r` in `(0, 2]`.
+///
+/// `2 / r` is rounded to the nearest integer first when it is within a few
+/// ulps of it, so that decimal inputs such as `r = 0.02` give exactly `100`
+/// rather than `101` from floating-point noise.
+pub fn min_pulses_for(rel_accuracy: f64) -> CoreResult<u64> {
+    if !(rel_accuracy.is_finite() && rel_accuracy > 0.0 && rel_accuracy <= 2.0) {
+        return Err(CoreError::invalid(
+            "BackwardDifference",
+            "rel_accuracy",
+            "in (0, 2]",
+            rel_accuracy,
+        ));
+    }
+    let x = 2.0 / rel_accuracy;
+    let nearest = x.round();
+    let s = if (x - nearest).abs() <= 4.0 * f64::EPSILON * nearest {
+        nearest
+    } else {
+        x.ceil()
+    };
+    // `as` saturates: an absurdly small r gives a threshold no motion reaches.
+    Ok(s as u64)
+}
+
+/// Resolve the user's choice of exactly one of `rel_accuracy` / `min_pulses`
+/// into the pulse threshold `s`.
+pub fn resolve_min_pulses(rel_accuracy: Option<f64>, min_pulses: Option<i64>) -> CoreResult<u64> {
+    match (rel_accuracy, min_pulses) {
+        (Some(r), None) => min_pulses_for(r),
+        (None, Some(s)) if s >= 1 => Ok(s as u64),
+        (None, Some(s)) => Err(CoreError::invalid(
+            "BackwardDifference",
+            "min_pulses",
+            "an integer >= 1",
+            s,
+        )),
+        (Some(r), Some(s)) => Err(CoreError::invalid(
+            "BackwardDifference",
+            "rel_accuracy/min_pulses",
+            "exactly one of the two",
+            format!("both (rel_accuracy={r}, min_pulses={s})"),
+        )),
+        (None, None) => Err(CoreError::invalid(
+            "BackwardDifference",
+            "rel_accuracy/min_pulses",
+            "exactly one of the two",
+            "neither",
+        )),
+    }
+}
+
+/// Longest search done by the plain scan: at these lengths a predictable
+/// linear scan beats keeping and searching the deques.
+const LINEAR_SCAN: u64 = 16;
+
+/// The paper's adaptive backward difference (SPEC section 2, steps 1-5, with
+/// the discrete-time rule of section 6).
+///
+/// At sample `k` with `h = min(k, m)` samples behind it, the window `j` is the
+/// first in `1..=h` with `|c(k) - c(k-j)| >= s` or `j == h`, and
+/// `vhat = (c(k) - c(k-j)) R / (jT)`; `k = 0` gives `vhat = 0, j = 0`.
+///
+/// The backward search costs `O(log j)` per sample, not `O(j)`. In slow
+/// motion two monotone deques hold the running maxima and minima of the
+/// window (the only samples that can be the most recent one above
+/// `c(k) + s` or below `c(k) - s`), searched by galloping binary search from
+/// the present; keeping them costs amortised `O(1)` per sample. In fast
+/// motion (`j <= 16`) a plain scan is cheaper and the deques are dropped; they
+/// are rebuilt from the history when the motion slows down and then kept for
+/// at least `m` samples, so the rebuild is amortised `O(1)` too.
+#[derive(Debug, Clone)]
+pub struct BackwardDifference {
+    resolution: f64,
+    period: f64,
+    min_pulses: u64,
+    max_steps: usize,
+    history: History,
+    /// Running maxima of the window (strictly decreasing counts).
+    maxima: MonotoneDeque<true>,
+    /// Running minima of the window (strictly increasing counts).
+    minima: MonotoneDeque<false>,
+    /// Whether the deques are kept (slow motion); in fast motion the search
+    /// ends within [`LINEAR_SCAN`] steps and they are not needed.
+    deques_live: bool,
+    /// The deques stay live at least until this sample index.
+    live_until: u64,
+    /// Index of the most recent sample outside the band of the last search,
+    /// if it was in the window.
+    /// (`u64::MAX` when there was none.)
+    last_out_of_band: u64,
+    /// `1/(jT)` for `j = 0..=m` (`inf` at `j = 0`, so the bound is `inf` there).
+    inv_window_time: Vec<f64>,
+    /// Index of the next sample.
+    next: u64,
+    velocity: f64,
+    window: usize,
+}
+
+impl BackwardDifference {
+    /// * `resolution` — `R` [rad], > 0.
+    /// * `period` — `T` [s], > 0.
+    /// * `min_pulses` — `s >= 1`, pulses that end the search.
+    /// * `max_steps` — `m` in `[1, 2^20]`, the largest window.
+    pub fn new(resolution: f64, period: f64, min_pulses: i64, max_steps: i64) -> CoreResult<Self> {
+        const CTX: &str = "BackwardDifference";
+        check_common(CTX, resolution, period)?;
+        let min_pulses = resolve_min_pulses(None, Some(min_pulses))?;
+        let max_steps = check_window(CTX, "max_steps", max_steps)?;
+        Ok(Self::from_parts(resolution, period, min_pulses, max_steps))
+    }
+
+    /// As [`BackwardDifference::new`] with `s = ceil(2 / rel_accuracy)`.
+    pub fn with_rel_accuracy(
+        resolution: f64,
+        period: f64,
+        rel_accuracy: f64,
+        max_steps: i64,
+    ) -> CoreResult<Self> {
+        const CTX: &str = "BackwardDifference";
+        check_common(CTX, resolution, period)?;
+        let min_pulses = min_pulses_for(rel_accuracy)?;
+        let max_steps = check_window(CTX, "max_steps", max_steps)?;
+        Ok(Self::from_parts(resolution, period, min_pulses, max_steps))
+    }
+
+    /// Constructor taking exactly one of `rel_accuracy` / `min_pulses`, as
+    /// the Python API does.
+    pub fn from_options(
+        resolution: f64,
+        period: f64,
+        rel_accuracy: Option<f64>,
+        min_pulses: Option<i64>,
+        max_steps: i64,
+    ) -> CoreResult<Self> {
+        const CTX: &str = "BackwardDifference";
+        check_common(CTX, resolution, period)?;
+        let min_pulses = resolve_min_pulses(rel_accuracy, min_pulses)?;
+        let max_steps = check_window(CTX, "max_steps", max_steps)?;
+        Ok(Self::from_parts(resolution, period, min_pulses, max_steps))
+    }
+
+    fn from_parts(resolution: f64, period: f64, min_pulses: u64, max_steps: usize) -> Self {
+        BackwardDifference {
+            resolution,
+            period,
+            min_pulses,
+            max_steps,
+            history: History::new(max_steps),
+            maxima: MonotoneDeque::new(max_steps + 1),
+            minima: MonotoneDeque::new(max_steps + 1),
+            deques_live: false,
+            live_until: 0,
+            last_out_of_band: u64::MAX,
+            inv_window_time: (0..=max_steps)
+                .map(|j| inverse_window_time(j, period))
+                .collect(),
+            next: 0,
+            velocity: 0.0,
+            window: 0,
+        }
+    }
+
+    /// Fill the deques with samples `k - h ..= k - 1` from the history.
+    fn rebuild_deques(&mut self, k: u64, h: u64) {
+        self.maxima.clear();
+        self.minima.clear();
+        for i in k - h..k {
+            let c = self.history.get(i);
+            self.maxima.push(i, c, k - h);
+            self.minima.push(i, c, k - h);
+        }
+        self.deques_live = true;
+    }
+
+    /// Window and old count by the deques: the most recent sample at or above
+    /// `c + s`, or at or below `c - s`; `h` if there is none.
+    #[inline]
+    fn search_deques(&mut self, k: u64, h: u64, count: i64) -> (u64, i64) {
+        let (c, s) = (count as i128, self.min_pulses as i128);
+        let above = self.maxima.last_where(|x| x as i128 - c >= s);
+        let below = self.minima.last_where(|x| c - x as i128 >= s);
+        let j = match above.max(below) {
+            Some(i) => k - i,
+            None => h,
+        };
+        (j, self.history.get(k - j))
+    }
+
+    /// Pulse threshold `s`.
+    pub fn min_pulses(&self) -> u64 {
+        self.min_pulses
+    }
+
+    /// Largest window `m`.
+    pub fn max_steps(&self) -> usize {
+        self.max_steps
+    }
+
+    /// Guaranteed relative accuracy `2/s` whenever the search ends on the
+    /// threshold (SPEC eq. 12).
+    pub fn rel_accuracy(&self) -> f64 {
+        2.0 / self.min_pulses as f64
+    }
+}
+
+impl VelocityEstimator for BackwardDifference {
+    #[inline(always)]
+    fn update(&mut self, count: i64) -> f64 {
+        let k = self.next;
+        let m = self.max_steps as u64;
+        if k == 0 {
+            self.velocity = 0.0;
+            self.window = 0;
+        } else {
+            let h = k.min(m);
+            let s = self.min_pulses;
+            let (j, old) = if count == self.history.get(k - 1) {
+                // Same count as before, so the same band: the most recent
+                // sample outside it is the one found last time, if it is
+                // still in the window (slow motion: about every other sample).
+                let i = self.last_out_of_band;
+                if i != u64::MAX && k - i <= h {
+                    (k - i, self.history.get(i))
+                } else {
+                    self.last_out_of_band = u64::MAX;
+                    (h, self.history.get(k - h))
+                }
+            } else {
+                let (j, old) = if self.deques_live {
+                    self.search_deques(k, h, count)
+                } else {
+                    // Fast motion: the plain scan over the recent past suffices.
+                    let near = h.min(LINEAR_SCAN);
+                    let mut j = 1;
+                    let mut old = self.history.get(k - 1);
+                    while j < near && count.abs_diff(old) < s {
+                        j += 1;
+                        old = self.history.get(k - j);
+                    }
+                    if count.abs_diff(old) < s && j < h {
+                        // Slowed down: bring the deques up from the history and
+                        // keep them for at least m samples (amortised O(1)).
+                        self.rebuild_deques(k, h);
+                        self.live_until = k + m;
+                        self.search_deques(k, h, count)
+                    } else {
+                        (j, old)
+                    }
+                };
+                self.last_out_of_band = if count.abs_diff(old) >= s {
+                    k - j
+                } else {
+                    u64::MAX
+                };
+                (j, old)
+            };
+            if self.deques_live && k >= self.live_until && j <= LINEAR_SCAN {
+                self.deques_live = false;
+            }
+            self.window = j as usize;
+            self.velocity = backward_velocity(
+                count,
+                old,
+                self.inv_window_time[self.window],
+                self.resolution,
+            );
+        }
+        self.history.set(k, count);
+        if self.deques_live {
+            // Push c(k) and drop what leaves the next window [k + 1 - m, k].
+            let oldest = (k + 1).saturating_sub(m);
+            self.maxima.push(k, count, oldest);
+            self.minima.push(k, count, oldest);
+        }
+        self.next = k + 1;
+        self.velocity
+    }
+
+    fn velocity(&self) -> f64 {
+        self.velocity
+    }
+    fn bound(&self) -> f64 {
+        2.0 * self.resolution * self.inv_window_time[self.window]
+    }
+    fn window(&self) -> usize {
+        self.window
+    }
+    fn resolution(&self) -> f64 {
+        self.resolution
+    }
+    fn period(&self) -> f64 {
+        self.period
+    }
+    fn reset(&mut self) {
+        self.maxima.clear();
+        self.minima.clear();
+        self.deques_live = false;
+        self.live_until = 0;
+        self.last_out_of_band = u64::MAX;
+        self.next = 0;
+        self.velocity = 0.0;
+        self.window = 0;
+    }
+}
+
+/// The same rule as [`BackwardDifference`] by the plain backward scan
+/// (`O(j)` per sample). Kept as a readable reference for tests and as the
+/// baseline of the benchmarks.
+#[derive(Debug, Clone)]
+pub struct NaiveBackwardDifference {
+    resolution: f64,
+    period: f64,
+    min_pulses: u64,
+    max_steps: usize,
+    history: History,
+    next: u64,
+    velocity: f64,
+    window: usize,
+}
+
+impl NaiveBackwardDifference {
+    pub fn new(resolution: f64, period: f64, min_pulses: i64, max_steps: i64) -> CoreResult<Self> {
+        const CTX: &str = "NaiveBackwardDifference";
+        check_common(CTX, resolution, period)?;
+        let min_pulses = resolve_min_pulses(None, Some(min_pulses))?;
+        let max_steps = check_window(CTX, "max_steps", max_steps)?;
+        Ok(NaiveBackwardDifference {
+            resolution,
+            period,
+            min_pulses,
+            max_steps,
+            history: History::new(max_steps),
+            next: 0,
+            velocity: 0.0,
+            window: 0,
+        })
+    }
+}
+
+impl VelocityEstimator for NaiveBackwardDifference {
+    fn update(&mut self, count: i64) -> f64 {
+        let k = self.next;
+        if k == 0 {
+            self.velocity = 0.0;
+            self.window = 0;
+        } else {
+            let h = k.min(self.max_steps as u64);
+            let mut j = 1;
+            let mut old = self.history.get(k - 1);
+            while j < h && count.abs_diff(old) < self.min_pulses {
+                j += 1;
+                old = self.history.get(k - j);
+            }
+            self.window = j as usize;
+            let inv = inverse_window_time(self.window, self.period);
+            self.velocity = backward_velocity(count, old, inv, self.resolution);
+        }
+        self.history.set(k, count);
+        self.next = k + 1;
+        self.velocity
+    }
+    fn velocity(&self) -> f64 {
+        self.velocity
+    }
+    fn window(&self) -> usize {
+        self.window
+    }
+    fn resolution(&self) -> f64 {
+        self.resolution
+    }
+    fn period(&self) -> f64 {
+        self.period
+    }
+    fn reset(&mut self) {
+        self.next = 0;
+        self.velocity = 0.0;
+        self.window = 0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::estimators::tests::{random_counts, Rng, R, T};
+    use crate::estimators::MAX_WINDOW;
+
+    #[test]
+    fn hand_worked_example() {
+        // s = 3, m = 4.
+        let mut e = BackwardDifference::new(R, T, 3, 4).unwrap();
+        let counts = [10, 11, 13, 13, 16, 16, 16, 16, 16, 16];
+        let expect_j = [0, 1, 2, 3, 1, 2, 3, 4, 4, 4];
+        let expect_d = [0, 1, 3, 3, 3, 3, 3, 3, 0, 0];
+        for ((&c, &j), &d) in counts.iter().zip(&expect_j).zip(&expect_d) {
+            let v = e.update(c);
+            assert_eq!(e.window(), j, "count {c}");
+            assert_eq!(v, d as f64 * R * (1.0 / (j.max(1) as f64 * T)), "count {c}");
+        }
+        assert_eq!(e.velocity(), 0.0);
+        assert_eq!(e.bound(), 2.0 * R * (1.0 / (4.0 * T)));
+    }
+
+    #[test]
+    fn first_sample_has_no_window() {
+        let mut e = BackwardDifference::new(R, T, 5, 10).unwrap();
+        assert_eq!(e.update(123), 0.0);
+        assert_eq!(e.window(), 0);
+        assert_eq!(e.bound(), f64::INFINITY);
+    }
+
+    #[test]
+    fn deque_search_equals_naive_scan() {
+        let mut rng = Rng(0x1234_5678_9abc_def1);
+        for case in 0..200 {
+            let s = 1 + rng.below(60) as i64;
+            let m = 1 + rng.below(300) as i64;
+            let start = [0, 1 << 40, -(1 << 40), i64::MAX / 4][case % 4];
+            let counts = random_counts(&mut rng, 2000, start);
+            let mut fast = BackwardDifference::new(R, T, s, m).unwrap();
+            let mut slow = NaiveBackwardDifference::new(R, T, s, m).unwrap();
+            for (k, &c) in counts.iter().enumerate() {
+                let (a, b) = (fast.update(c), slow.update(c));
+                assert_eq!(a.to_bits(), b.to_bits(), "case {case} k {k} s {s} m {m}");
+                assert_eq!(fast.window(), slow.window(), "case {case} k {k}");
+            }
+        }
+    }
+
+    #[test]
+    fn extreme_counts_do_not_overflow() {
+        let mut e = BackwardDifference::new(R, T, 2, 3).unwrap();
+        let mut n = NaiveBackwardDifference::new(R, T, 2, 3).unwrap();
+        for c in [i64::MAX, i64::MIN, i64::MAX, 0, i64::MIN + 1] {
+            assert_eq!(e.update(c).to_bits(), n.update(c).to_bits());
+            assert_eq!(e.window(), n.window());
+            assert!(e.velocity().is_finite());
+        }
+    }
+
+    #[test]
+    fn standstill_is_exact_zero_at_max_window() {
+        let mut e = BackwardDifference::new(R, T, 100, 50).unwrap();
+        for k in 0..500 {
+            let v = e.update(-77);
+            assert_eq!(v, 0.0);
+            assert_eq!(e.window(), (k as usize).min(50));
+        }
+    }
+
+    #[test]
+    fn reset_forgets_history() {
+        let mut e = BackwardDifference::new(R, T, 3, 5).unwrap();
+        for c in [0, 5, 10, 20] {
+            e.update(c);
+        }
+        e.reset();
+        assert_eq!(e.update(1000), 0.0);
+        assert_eq!(e.window(), 0);
+        assert_eq!(e.update(1000), 0.0);
+        assert_eq!(e.window(), 1);
+    }
+
+    #[test]
+    fn rel_accuracy_to_pulses() {
+        assert_eq!(min_pulses_for(0.02).unwrap(), 100);
+        assert_eq!(min_pulses_for(0.1).unwrap(), 20);
+        assert_eq!(min_pulses_for(0.05).unwrap(), 40);
+        assert_eq!(min_pulses_for(0.01).unwrap(), 200);
+        assert_eq!(min_pulses_for(0.03).unwrap(), 67);
+        assert_eq!(min_pulses_for(2.0).unwrap(), 1);
+        assert_eq!(min_pulses_for(1.5).unwrap(), 2);
+        assert_eq!(min_pulses_for(1e-300).unwrap(), u64::MAX);
+        for bad in [0.0, -0.1, 2.0000001, f64::NAN, f64::INFINITY] {
+            assert!(min_pulses_for(bad).is_err(), "{bad}");
+        }
+        assert!(resolve_min_pulses(None, None).is_err());
+        assert!(resolve_min_pulses(Some(0.1), Some(3)).is_err());
+        assert!(resolve_min_pulses(None, Some(0)).is_err());
+        assert_eq!(resolve_min_pulses(None, Some(3)).unwrap(), 3);
+    }
+
+    #[test]
+    fn bad_parameters() {
+        assert!(BackwardDifference::new(0.0, T, 1, 1).is_err());
+        assert!(BackwardDifference::new(R, -T, 1, 1).is_err());
+        assert!(BackwardDifference::new(R, T, 1, 0).is_err());
+        assert!(BackwardDifference::new(R, T, 1, MAX_WINDOW + 1).is_err());
+        assert!(BackwardDifference::with_rel_accuracy(R, T, 3.0, 1).is_err());
+    }
+}

@@ -1,0 +1,243 @@
+//! Velocity estimators working on encoder counts (SPEC sections 2 and 6).
+//!
+//! All estimators share the [`VelocityEstimator`] interface: one `update` per
+//! sample (streaming, inside a real-time loop) or `process` over a whole slice
+//! (bulk, over logged counts); `process` equals `update` on each element in
+//! turn, continuing from the present state. Memory is bounded by the largest
+//! window, never by the run length.
+//!
+//! This module holds the interface, the shared output type [`Estimates`] and
+//! the shared helpers; each estimator kind lives in its own file (the ring
+//! buffers they share are in `deque`). A new kind is one new file here
+//! implementing [`VelocityEstimator`], plus one `mod` and one `pub use` line
+//! below.
+
+use crate::error::{require_positive_finite, CoreError, CoreResult};
+
+mod backward;
+mod deque;
+mod simple;
+
+pub use backward::{
+    min_pulses_for, resolve_min_pulses, BackwardDifference, NaiveBackwardDifference,
+};
+pub use simple::{Differentiator, Euler, FixedWindow};
+
+/// Largest window (`max_steps`, `steps`) accepted: 2^20 samples (17 min at
+/// 1 kHz), about 80 MB of state at worst. Larger windows are refused, not
+/// allocated.
+pub const MAX_WINDOW: i64 = 1 << 20;
+
+/// Velocity estimates of a bulk run: one entry per input count.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Estimates {
+    /// Estimated velocity `vhat` [rad/s].
+    pub velocity: Vec<f64>,
+    /// Window `j` used for each estimate [samples]; 0 on the very first sample.
+    pub window: Vec<i64>,
+    /// Certified absolute error bound `2R/(jT)` [rad/s]; `inf` when `j = 0`.
+    pub bound: Vec<f64>,
+}
+
+impl Estimates {
+    pub fn with_capacity(n: usize) -> Self {
+        Estimates {
+            velocity: Vec::with_capacity(n),
+            window: Vec::with_capacity(n),
+            bound: Vec::with_capacity(n),
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.velocity.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.velocity.is_empty()
+    }
+}
+
+/// `1 / (jT)` [1/s]: every estimate and bound is formed with this factor, so
+/// a table of it gives bit-identical results.
+#[inline]
+pub fn inverse_window_time(window: usize, period: f64) -> f64 {
+    1.0 / (window as f64 * period)
+}
+
+/// The certified absolute error bound `2R/(jT)` of a `j`-step backward
+/// difference (SPEC eq. 6), computed as `2 R * (1/(jT))`; `inf` for `j = 0`.
+#[inline]
+pub fn absolute_bound(resolution: f64, period: f64, window: usize) -> f64 {
+    if window == 0 {
+        f64::INFINITY
+    } else {
+        2.0 * resolution * inverse_window_time(window, period)
+    }
+}
+
+/// `vhat = (c_now - c_old) R / (jT)` (SPEC eq. 5), computed as
+/// `((c_now - c_old) * R) * (1/(jT))`, exact in the count difference.
+#[inline]
+fn backward_velocity(c_now: i64, c_old: i64, inv_window_time: f64, resolution: f64) -> f64 {
+    // i64 -> f64 is one instruction; i128 -> f64 is a library call, so the
+    // wide path is taken only when the difference overflows i64.
+    let pulses = match c_now.checked_sub(c_old) {
+        Some(d) => d as f64,
+        None => (c_now as i128 - c_old as i128) as f64,
+    };
+    pulses * resolution * inv_window_time
+}
+
+/// Interface shared by every estimator.
+pub trait VelocityEstimator {
+    /// Feed the count `c(k)` of the next sample; returns the estimate `vhat(k)` [rad/s].
+    fn update(&mut self, count: i64) -> f64;
+    /// The last estimate [rad/s] (0 before any sample).
+    fn velocity(&self) -> f64;
+    /// Window `j` of the last estimate (0 on the first sample and before any).
+    fn window(&self) -> usize;
+    /// Encoder resolution `R` [rad].
+    fn resolution(&self) -> f64;
+    /// Sampling period `T` [s].
+    fn period(&self) -> f64;
+    /// Forget all history.
+    fn reset(&mut self);
+
+    /// Certified absolute error bound `2R/(jT)` of the last estimate (eq. 6).
+    fn bound(&self) -> f64 {
+        absolute_bound(self.resolution(), self.period(), self.window())
+    }
+
+    /// Append the estimates of `counts` to `out`, continuing from the present state.
+    fn process_into(&mut self, counts: &[i64], out: &mut Estimates) {
+        out.velocity.reserve(counts.len());
+        out.window.reserve(counts.len());
+        out.bound.reserve(counts.len());
+        for &c in counts {
+            out.velocity.push(self.update(c));
+            out.window.push(self.window() as i64);
+            out.bound.push(self.bound());
+        }
+    }
+
+    /// Write the estimates of `counts` into caller-provided slices of the
+    /// same length (e.g. numpy arrays), continuing from the present state.
+    fn process_into_slices(
+        &mut self,
+        counts: &[i64],
+        velocity: &mut [f64],
+        window: &mut [i64],
+        bound: &mut [f64],
+    ) {
+        let n = counts.len();
+        debug_assert!(velocity.len() == n && window.len() == n && bound.len() == n);
+        let slots = velocity
+            .iter_mut()
+            .zip(window.iter_mut())
+            .zip(bound.iter_mut());
+        for (&c, ((v, w), b)) in counts.iter().zip(slots) {
+            *v = self.update(c);
+            *w = self.window() as i64;
+            *b = self.bound();
+        }
+    }
+
+    /// Estimates of `counts`, continuing from the present state.
+    fn process(&mut self, counts: &[i64]) -> Estimates {
+        let mut out = Estimates::with_capacity(counts.len());
+        self.process_into(counts, &mut out);
+        out
+    }
+}
+
+fn check_common(context: &'static str, resolution: f64, period: f64) -> CoreResult<()> {
+    require_positive_finite(context, "resolution", resolution)?;
+    require_positive_finite(context, "period", period)?;
+    Ok(())
+}
+
+fn check_window(context: &'static str, name: &'static str, steps: i64) -> CoreResult<usize> {
+    if (1..=MAX_WINDOW).contains(&steps) {
+        Ok(steps as usize)
+    } else {
+        Err(CoreError::invalid(
+            context,
+            name,
+            format!("an integer in [1, {MAX_WINDOW}]"),
+            steps,
+        ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    pub(super) const R: f64 = 0.001;
+    pub(super) const T: f64 = 0.01;
+
+    /// Small deterministic generator for test sequences (xorshift64*).
+    pub(super) struct Rng(pub(super) u64);
+    impl Rng {
+        pub(super) fn next(&mut self) -> u64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+        }
+        pub(super) fn below(&mut self, n: u64) -> u64 {
+            self.next() % n
+        }
+    }
+
+    /// Random walk with stretches of standstill, slow and fast motion and reversals.
+    pub(super) fn random_counts(rng: &mut Rng, n: usize, start: i64) -> Vec<i64> {
+        let mut c = start;
+        let mut out = Vec::with_capacity(n);
+        let mut step = 0i64;
+        for _ in 0..n {
+            if rng.below(50) == 0 {
+                step = match rng.below(5) {
+                    0 => 0,
+                    1 => 1,
+                    2 => -1,
+                    3 => rng.below(40) as i64 - 20,
+                    _ => rng.below(400) as i64 - 200,
+                };
+            }
+            // Slow motion: move by `step` only some of the time.
+            if step.abs() > 1 || rng.below(4) == 0 {
+                c += step;
+            }
+            out.push(c);
+        }
+        out
+    }
+
+    #[test]
+    fn process_equals_update_and_continues() {
+        let mut rng = Rng(99);
+        let counts = random_counts(&mut rng, 3000, 5);
+        let mut a = BackwardDifference::new(R, T, 7, 40).unwrap();
+        let mut b = a.clone();
+        let streamed: Vec<f64> = counts.iter().map(|&c| a.update(c)).collect();
+        let first = b.process(&counts[..1234]);
+        let rest = b.process(&counts[1234..]);
+        let bulk: Vec<f64> = first
+            .velocity
+            .iter()
+            .chain(&rest.velocity)
+            .copied()
+            .collect();
+        assert_eq!(streamed, bulk);
+        assert_eq!(rest.window.last().copied(), Some(a.window() as i64));
+        assert_eq!(rest.bound.last().copied(), Some(a.bound()));
+        // The slice variant writes the same values.
+        let mut c = BackwardDifference::new(R, T, 7, 40).unwrap();
+        let n = counts.len();
+        let (mut v, mut w, mut b) = (vec![0.0; n], vec![0; n], vec![0.0; n]);
+        c.process_into_slices(&counts, &mut v, &mut w, &mut b);
+        assert_eq!(v, streamed);
+        assert_eq!(*w.last().unwrap(), a.window() as i64);
+    }
+}
