@@ -109,3 +109,17 @@ def test_reproduce_in_process_writes_into_new_directory(tmp_path: Path) -> None:
     assert (tmp_path / "a" / "b" / "report.md").is_file()
     assert "claim (5)" in buf.getvalue()
     assert metrics["elapsed_s"] > 0
+
+
+def test_figures_need_a_unit_on_every_axis_label(tmp_path: Path) -> None:
+    """The one save helper refuses a figure with a unitless axis label."""
+    from encoder_ctrl.reproduce.figures import _subplots, save
+
+    fig, ax = _subplots()
+    ax.set(xlabel="time [s]", ylabel="velocity")
+    with pytest.raises(ValueError, match="unit"):
+        save(fig, tmp_path / "bad.png")
+    assert not (tmp_path / "bad.png").exists()
+    fig, ax = _subplots()
+    ax.set(xlabel="time [s]", ylabel="velocity [rad/s]")
+    assert save(fig, tmp_path / "good.png").is_file()

@@ -1,0 +1,144 @@
+"""Reproduce section 4 of the paper in simulation: figures, report, verdicts.
+
+``encoder-ctrl reproduce [--out DIR] [--quick]`` runs, on the paper preset
+(SPEC section 7):
+
+* the paper's tracking experiment (decomposition controller + backward
+  estimator, 8 s, 1 kHz) and, on its counts, the drive's differentiator and
+  Euler (Fig. 3), and the backward estimator at r = 10, 5, 2, 1 % (Fig. 4);
+* the reference (Fig. 5), tracking error (Fig. 6), velocity during tracking
+  (Fig. 7);
+* the vibration experiment: the same Table 2 gains with the backward
+  estimator, Euler and the differentiator on the plant with the flexible mode;
+* the estimator's delay at several constant speeds against ``jT/2``;
+* a PD baseline (the same lambda-law without friction terms).
+
+It writes PNG figures, ``report.md`` and ``metrics.json`` to DIR and returns
+the metrics. Every verdict is computed from the runs; where the simulation
+contradicts the paper the report says so, with the numbers.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any, TextIO
+
+from tqdm import tqdm
+
+from encoder_ctrl.preset import PAPER
+from encoder_ctrl.reproduce.claims import all_claims
+from encoder_ctrl.reproduce.figures import FIGURES, write_figures
+from encoder_ctrl.reproduce.report import render_report, render_summary
+from encoder_ctrl.reproduce.studies import (
+    REL_ACCURACIES,
+    RUN_FIELDS,
+    SETTLE_S,
+    Array,
+    bound_check,
+    delay_speeds,
+    delay_vs_speed,
+    est_min_pulses,
+    estimation,
+    measure_delay,
+    paper_config,
+    paper_run,
+    pd_baseline_run,
+    relative_accuracy,
+    roughness,
+    run_duration,
+    run_metrics,
+    slow_motion,
+    vibration_runs,
+)
+
+__all__ = [
+    "FIGURES",
+    "REL_ACCURACIES",
+    "RUN_FIELDS",
+    "Array",
+    "est_min_pulses",
+    "measure_delay",
+    "reproduce",
+    "roughness",
+]
+
+_TASKS = 7
+
+
+def reproduce(
+    out_dir: str | Path = "reproduction",
+    *,
+    quick: bool = False,
+    progress: bool = True,
+    stream: TextIO | None = None,
+) -> dict[str, Any]:
+    """Run the reproduction; write figures, ``report.md`` and ``metrics.json``.
+
+    Parameters
+    ----------
+    out_dir : path
+        Output directory (created).
+    quick : bool
+        Shorter runs through the same code paths (for tests and a first look).
+    progress : bool
+        Show a progress bar on standard error.
+    stream : file, optional
+        Where to print the summary table (default standard output; ``None``
+        with ``progress=False`` still prints to standard output).
+    """
+    started = time.perf_counter()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    duration = run_duration(quick)
+    base = paper_config(duration)
+    speeds_in_vr, speed_duration = delay_speeds(quick)
+    with tqdm(
+        total=_TASKS, desc="reproduce", unit="task", file=sys.stderr, disable=not progress
+    ) as bar:
+        bar.set_postfix_str("paper run")
+        paper = paper_run(base)
+        bar.update()
+        bar.set_postfix_str("vibration runs")
+        vib = vibration_runs(base)
+        bar.update()
+        bar.set_postfix_str("PD baseline")
+        pd_run = pd_baseline_run(base)
+        bar.update()
+        motion = slow_motion(duration)
+        bar.set_postfix_str("estimators at slow motion")
+        est = estimation(motion)
+        bar.update()
+        bar.set_postfix_str("relative accuracies")
+        rel = relative_accuracy(motion)
+        bar.update()
+        bar.set_postfix_str("delay versus speed")
+        speed = delay_vs_speed(speeds_in_vr, speed_duration)
+        bar.update()
+        runs = {
+            "paper_backward": run_metrics(paper, SETTLE_S),
+            "pd_baseline": run_metrics(pd_run, SETTLE_S),
+            **{f"vibration_{k}": run_metrics(r, SETTLE_S) for k, r in vib.items()},
+        }
+        bound = bound_check((paper, vib["backward"], pd_run))
+        metrics: dict[str, Any] = {
+            "quick": quick,
+            "duration_s": duration,
+            "preset": dict(PAPER),
+            "runs": runs,
+            "estimation": est["summary"],
+            "relative_accuracy": rel["summary"],
+            "delay_vs_speed": speed["summary"],
+            "bound_check": bound,
+            "claims": all_claims(runs, rel["summary"], speed["summary"], bound),
+        }
+        bar.set_postfix_str("figures")
+        write_figures(out, paper, est, rel, vib, speed)
+        bar.update()
+    metrics["elapsed_s"] = time.perf_counter() - started
+    (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float) + "\n")
+    (out / "report.md").write_text(render_report(metrics))
+    print(render_summary(metrics, out), file=stream or sys.stdout)
+    return metrics

@@ -1,0 +1,242 @@
+"""The reproduction's figures, one function each, all saved through :func:`save`.
+
+matplotlib is imported (with the Agg backend) only when a figure is drawn.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from encoder_ctrl.preset import PAPER
+from encoder_ctrl.reproduce.studies import Array
+from encoder_ctrl.simulation import SimResult
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = [
+    "FIGURES",
+    "fig_delay_vs_speed",
+    "fig3_velocity_estimation",
+    "fig4_relative_accuracy",
+    "fig5_reference",
+    "fig6_tracking_error",
+    "fig7_velocity_during_tracking",
+    "save",
+    "fig_vibration",
+    "write_figures",
+]
+
+#: Figure files written into the output directory.
+FIGURES = (
+    "fig3_velocity_estimation.png",
+    "fig4_relative_accuracy.png",
+    "fig5_reference.png",
+    "fig6_tracking_error.png",
+    "fig7_velocity_during_tracking.png",
+    "vibration.png",
+    "delay_vs_speed.png",
+)
+
+_MRAD = 1e3
+_UNIT = re.compile(r"\[[^\]]+\]")
+
+
+def _subplots(nrows: int = 1, ncols: int = 1, **kwargs: Any) -> tuple[Figure, Any]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt.subplots(nrows, ncols, **kwargs)
+
+
+def save(fig: Figure, path: Path) -> Path:
+    """Lay out ``fig``, write it to ``path`` (PNG, 110 dpi) and close it.
+
+    Raises ``ValueError`` (and writes nothing) if an axis label has no unit
+    in brackets or the figure labels no x or no y axis.
+    """
+    import matplotlib.pyplot as plt
+
+    axes = [a for ax in fig.axes for a in (ax, *ax.child_axes)]
+    labels = [(a.get_xlabel(), a.get_ylabel()) for a in axes]
+    missing = [s for pair in labels for s in pair if s and not _UNIT.search(s)]
+    if missing or not any(x for x, _ in labels) or not any(y for _, y in labels):
+        plt.close(fig)
+        raise ValueError(f"{path.name}: every axis needs a label with a [unit], got {labels}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def fig3_velocity_estimation(out: Path, estimation: Mapping[str, Any]) -> Path:
+    """The estimators at slow motion against the true mean velocity (first 2 s)."""
+    fig, ax = _subplots(figsize=(9, 4.5))
+    tm = estimation["t"]
+    sel = tm <= min(2.0, tm[-1])
+    ax.plot(
+        tm[sel],
+        estimation["truth"][sel] * _MRAD,
+        color="0.6",
+        lw=2,
+        label="true mean velocity over the last period (laser calibrator)",
+    )
+    for name, lw, alpha in (
+        ("euler", 0.4, 0.5),
+        ("differentiator", 0.6, 0.8),
+        ("backward", 1.5, 1),
+    ):
+        s = estimation["summary"][name]
+        ax.plot(
+            tm[sel],
+            estimation["estimates"][name][sel] * _MRAD,
+            lw=lw,
+            alpha=alpha,
+            label=f"{name} (delay {s['delay_s'] * 1e3:.1f} ms, "
+            f"noise {s['noise'] * 1e6:.1f} urad/s per sample)",
+        )
+    ax.set(
+        xlabel="time [s]",
+        ylabel="velocity [mrad/s]",
+        title="Fig. 3 - slow-motion velocity estimation (the Fig. 5 motion, 1,024,000 ppr)",
+    )
+    ax.legend(fontsize=8)
+    return save(fig, out / FIGURES[0])
+
+
+def fig4_relative_accuracy(out: Path, rel: Mapping[str, Any]) -> Path:
+    """The backward estimator at each relative accuracy, one panel per r."""
+    rows = rel["summary"]
+    fig, axes = _subplots(len(rows), 1, figsize=(9, 8), sharex=True)
+    tm = rel["t"]
+    for ax, row in zip(axes, rows):
+        r = row["rel_accuracy"]
+        ax.plot(tm, rel["truth"] * _MRAD, color="0.6", lw=2, label="true velocity")
+        ax.plot(tm, rel["estimates"][r] * _MRAD, lw=1, label=f"backward, r = {100 * r:g} %")
+        ax.set_ylabel("[mrad/s]")
+        ax.text(
+            0.01,
+            0.05,
+            f"s = {row['min_pulses']}: delay {row['delay_s'] * 1e3:.1f} ms, "
+            f"noise {row['noise'] * 1e6:.2f} urad/s per sample",
+            transform=ax.transAxes,
+            fontsize=8,
+        )
+        ax.legend(fontsize=7, loc="upper right")
+    axes[0].set_title("Fig. 4 - relative accuracy: smoother but later as r shrinks (m = 1000)")
+    axes[-1].set_xlabel("time [s]")
+    return save(fig, out / FIGURES[1])
+
+
+def fig5_reference(out: Path, paper: SimResult) -> Path:
+    """The commanded position and velocity."""
+    fig, (a1, a2) = _subplots(2, 1, figsize=(8, 5), sharex=True)
+    a1.plot(paper.t, paper.ref_position * _MRAD)
+    a1.set(ylabel="position [mrad]", title="Fig. 5 - commanded position and velocity")
+    a2.plot(paper.t, paper.ref_velocity * _MRAD)
+    a2.set(xlabel="time [s]", ylabel="velocity [mrad/s]")
+    return save(fig, out / FIGURES[2])
+
+
+def fig6_tracking_error(out: Path, paper: SimResult) -> Path:
+    """The position tracking error of the paper run, in urad and counts."""
+    counts_per_rad = 1 / paper.resolution
+    fig, ax = _subplots(figsize=(8, 4))
+    err = paper.position - paper.ref_position
+    ax.plot(paper.t, err * 1e6, lw=0.8)
+    ax.set(
+        xlabel="time [s]",
+        ylabel="tracking error [urad]",
+        title="Fig. 6 - position tracking error (decomposition + backward)",
+    )
+
+    def to_counts(urad: Any) -> Any:
+        return np.asarray(urad) * 1e-6 * counts_per_rad
+
+    def to_urad(counts: Any) -> Any:
+        return np.asarray(counts) / counts_per_rad * 1e6
+
+    right = ax.secondary_yaxis("right", functions=(to_counts, to_urad))
+    right.set_ylabel("[counts]")
+    return save(fig, out / FIGURES[3])
+
+
+def fig7_velocity_during_tracking(out: Path, paper: SimResult) -> Path:
+    """True and estimated velocity of the paper run, reversals dotted."""
+    t = paper.t
+    fig, ax = _subplots(figsize=(8, 4))
+    ax.plot(t, paper.velocity * _MRAD, color="0.6", lw=2, label="true velocity")
+    ax.plot(t, paper.velocity_estimate * _MRAD, lw=0.8, label="backward estimate")
+    period = 2 * np.pi / PAPER["reference_angular_frequency"]
+    for k in range(1, int(t[-1] / (period / 2)) + 1):
+        ax.axvline(k * period / 2, color="r", lw=0.5, ls=":")
+    ax.set(
+        xlabel="time [s]",
+        ylabel="velocity [mrad/s]",
+        title="Fig. 7 - estimated velocity during tracking (dotted: reversals)",
+    )
+    ax.legend(fontsize=8)
+    return save(fig, out / FIGURES[4])
+
+
+def fig_vibration(out: Path, vib: Mapping[str, SimResult]) -> Path:
+    """Tracking error, torque and link deflection of each vibration run."""
+    fig, axes = _subplots(3, 3, figsize=(12, 7), sharex=True, sharey="row")
+    for col, (name, r) in enumerate(vib.items()):
+        axes[0, col].plot(r.t, (r.position - r.ref_position) * 1e6, lw=0.6)
+        axes[1, col].plot(r.t, r.torque, lw=0.6)
+        axes[2, col].plot(r.t, (r.link_position - r.position) * 1e6, lw=0.6)
+        axes[0, col].set_title(name)
+        axes[2, col].set_xlabel("time [s]")
+    axes[0, 0].set_ylabel("tracking error [urad]")
+    axes[1, 0].set_ylabel("torque [N m]")
+    axes[2, 0].set_ylabel("link deflection [urad]")
+    fig.suptitle("Vibration - Table 2 gains on the flexible plant")
+    return save(fig, out / FIGURES[5])
+
+
+def fig_delay_vs_speed(out: Path, speed: Mapping[str, Any]) -> Path:
+    """Measured delay against jT/2 and sR/(2v), log-log."""
+    rows = speed["summary"]
+    fig, ax = _subplots(figsize=(7, 4.5))
+    v: Array = np.array([r["speed"] for r in rows])
+    ax.loglog(v * _MRAD, [r["measured_delay_s"] * 1e3 for r in rows], "o", label="measured")
+    ax.loglog(
+        v * _MRAD, [r["predicted_delay_s"] * 1e3 for r in rows], "-", label="jT/2 (mean window)"
+    )
+    s, R = PAPER["min_pulses"], 2 * np.pi / PAPER["pulses_per_rev"]
+    ax.loglog(v * _MRAD, s * R / (2 * v) * 1e3, "--", lw=0.8, label="sR/(2v)")
+    ax.set(
+        xlabel="speed [mrad/s]",
+        ylabel="delay [ms]",
+        title="Delay of the backward estimator versus speed (s = 100)",
+    )
+    ax.legend(fontsize=8)
+    return save(fig, out / FIGURES[6])
+
+
+def write_figures(
+    out: Path,
+    paper: SimResult,
+    estimation: Mapping[str, Any],
+    rel: Mapping[str, Any],
+    vib: Mapping[str, SimResult],
+    speed: Mapping[str, Any],
+) -> list[Path]:
+    """Every figure of :data:`FIGURES` into ``out``, in that order."""
+    return [
+        fig3_velocity_estimation(out, estimation),
+        fig4_relative_accuracy(out, rel),
+        fig5_reference(out, paper),
+        fig6_tracking_error(out, paper),
+        fig7_velocity_during_tracking(out, paper),
+        fig_vibration(out, vib),
+        fig_delay_vs_speed(out, speed),
+    ]

@@ -1,0 +1,127 @@
+"""The markdown report (``report.md``) and the summary printed at the end of a run.
+
+Both are rendered from the metrics alone (the dictionary written to
+``metrics.json``), so they say nothing the numbers do not.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from encoder_ctrl.reproduce.figures import FIGURES
+
+__all__ = ["render_report", "render_summary"]
+
+
+def render_report(metrics: dict[str, Any]) -> str:
+    """``report.md``: the runs, the estimator studies, each claim's verdict, the figures."""
+    runs = metrics["runs"]
+    lines = [
+        "# Reproduction of Liu, Goldenberg & Zhang (2004), section 4, in simulation",
+        "",
+        f"Paper preset (SPEC section 7), {metrics['duration_s']:g} s runs at 1 kHz"
+        + (" (--quick: shortened runs)" if metrics["quick"] else "")
+        + ".",
+        "",
+        "## Runs",
+        "",
+        "| run | RMS error [counts] | max error [counts] | RMS error [rad] | max error [rad] "
+        "| RMS velocity error [rad/s] | delay [ms] | torque chatter [N m] "
+        "| link vibration [rad] | time stuck |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name, r in runs.items():
+        lines.append(
+            f"| {name} | {r['rms_error_counts']:.2f} | {r['max_error_counts']:.1f} "
+            f"| {r['rms_error_rad']:.3e} | {r['max_error_rad']:.3e} "
+            f"| {r['rms_velocity_error']:.3e} | {r['delay_s'] * 1e3:.1f} "
+            f"| {r['torque_chatter']:.3f} | {r['link_vibration']:.3e} "
+            f"| {100 * r['time_stuck']:.1f} % |"
+        )
+    lines += [
+        "",
+        "Torque chatter is the RMS torque step between control periods; link "
+        "vibration the RMS spring deflection (0 on the rigid plant); the delay the lag "
+        "that best aligns the velocity estimate with the reference velocity (the true "
+        "velocity in closed loop is a train of stick-slip bursts).",
+        "",
+        "## Velocity estimation at slow motion (Fig. 3)",
+        "",
+        "The Fig. 5 motion quantised by the 1,024,000-pulse encoder, open loop; the "
+        "truth is the true mean velocity over the last period (the laser calibrator). "
+        "Delay: the lag that best aligns estimate and truth; residual: the RMS "
+        "difference left at that lag; noise: the RMS sample-to-sample change of the "
+        "estimate.",
+        "",
+        "| estimator | delay [ms] | noise [rad/s] | residual [rad/s] | RMS error [rad/s] |",
+        "|---|---|---|---|---|",
+    ]
+    for name, s in metrics["estimation"].items():
+        lines.append(
+            f"| {name} | {s['delay_s'] * 1e3:.1f} | {s['noise']:.3e} "
+            f"| {s['residual']:.3e} | {s['rms_error']:.3e} |"
+        )
+    lines += [
+        "",
+        "## Relative accuracy (Fig. 4)",
+        "",
+        "The same slow motion, m = 1000, against the true velocity.",
+        "",
+        "| r | s | mean window | delay [ms] | noise [rad/s] | residual [rad/s] |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in metrics["relative_accuracy"]:
+        lines.append(
+            f"| {100 * r['rel_accuracy']:g} % | {r['min_pulses']} "
+            f"| {r['mean_window']:.0f} | {r['delay_s'] * 1e3:.1f} "
+            f"| {r['noise']:.3e} | {r['residual']:.3e} |"
+        )
+    lines += [
+        "",
+        "## Delay versus speed",
+        "",
+        "Open loop, so that the true velocity is known and smooth: constant-speed ramps "
+        "with a 20 % velocity wobble at 0.5 Hz (without one a lag cannot be measured), "
+        "quantised by the paper's encoder, backward estimator with s = 100, m = 1000. "
+        "In closed loop the joint's true velocity is a train of stick-slip bursts.",
+        "",
+        "| speed [rad/s] | speed [v_R] | measured delay [ms] | jT/2 [ms] |",
+        "|---|---|---|---|",
+    ]
+    for r in metrics["delay_vs_speed"]:
+        lines.append(
+            f"| {r['speed']:.3e} | {r['speed_in_vR']:g} "
+            f"| {r['measured_delay_s'] * 1e3:.2f} | {r['predicted_delay_s'] * 1e3:.2f} |"
+        )
+    lines += ["", "## The paper's claims", ""]
+    for c in metrics["claims"]:
+        lines += [
+            f"### ({c['id']}) {c['claim']}",
+            "",
+            f"**Verdict: {c['verdict']}.** {c['evidence']}",
+            "",
+        ]
+    lines += ["## Figures", ""] + [f"![{f}]({f})" for f in FIGURES] + [""]
+    return "\n".join(lines)
+
+
+def render_summary(metrics: dict[str, Any], out: Path) -> str:
+    """The table of runs and the verdicts, printed when a run ends."""
+    rows = [
+        f"{'run':26s} {'RMS err':>9s} {'max err':>9s} {'chatter':>9s} {'link vib':>10s}",
+        f"{'':26s} {'[counts]':>9s} {'[counts]':>9s} {'[N m]':>9s} {'[urad]':>10s}",
+    ]
+    for name, r in metrics["runs"].items():
+        rows.append(
+            f"{name:26s} {r['rms_error_counts']:9.2f} {r['max_error_counts']:9.1f} "
+            f"{r['torque_chatter']:9.3f} {r['link_vibration'] * 1e6:10.3f}"
+        )
+    rows.append("")
+    for c in metrics["claims"]:
+        rows.append(f"claim ({c['id']}): {c['verdict']}")
+    rows.append(
+        f"\nwrote {out}/report.md, metrics.json and {len(FIGURES)} figures "
+        f"in {metrics['elapsed_s']:.1f} s"
+    )
+    return "\n".join(rows)

@@ -1,0 +1,334 @@
+"""The experiments of the reproduction and the measures taken on them.
+
+Closed loop (:func:`simulate` on the paper preset): the paper's tracking run,
+the vibration runs on the flexible plant, the PD baseline. Open loop (the
+estimators on counts of a known motion): Fig. 3 estimation, Fig. 4 relative
+accuracy, delay versus speed. Every function returns data; nothing here
+plots, judges or writes.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+from collections.abc import Iterable
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from encoder_ctrl.encoder import Encoder
+from encoder_ctrl.estimators import BackwardDifference, Differentiator, Euler
+from encoder_ctrl.preset import PAPER
+from encoder_ctrl.simulation import (
+    ControllerConfig,
+    EstimatorConfig,
+    FlexibleConfig,
+    SimConfig,
+    SimResult,
+    simulate,
+)
+
+__all__ = [
+    "REL_ACCURACIES",
+    "RUN_FIELDS",
+    "SETTLE_S",
+    "VIBRATION_ESTIMATORS",
+    "Array",
+    "bound_check",
+    "delay_speeds",
+    "delay_vs_speed",
+    "est_min_pulses",
+    "estimation",
+    "measure_delay",
+    "paper_config",
+    "paper_run",
+    "pd_baseline_run",
+    "relative_accuracy",
+    "roughness",
+    "run_duration",
+    "run_metrics",
+    "slow_motion",
+    "vibration_runs",
+]
+
+Array = npt.NDArray[np.float64]
+
+#: Fields every run carries in ``metrics.json``.
+RUN_FIELDS = (
+    "rms_error_rad",
+    "max_error_rad",
+    "rms_error_counts",
+    "max_error_counts",
+    "rms_velocity_error",
+    "delay_s",
+    "torque_chatter",
+    "link_vibration",
+    "time_stuck",
+)
+
+#: The relative accuracies ``r`` of Fig. 4.
+REL_ACCURACIES = (0.10, 0.05, 0.02, 0.01)
+
+#: The estimators of the vibration experiment, in the order they are run.
+VIBRATION_ESTIMATORS = ("backward", "euler", "differentiator")
+
+#: Start of the closed-loop runs left out of the delay measurement [s].
+SETTLE_S = 0.5
+
+_QUICK_DURATION_S = 2.5
+
+
+# ----------------------------------------------------------------- measures
+
+
+def _rms(x: npt.ArrayLike) -> float:
+    return float(np.sqrt(np.mean(np.square(x))))
+
+
+def measure_delay(
+    t: Array, estimate: Array, truth: Array, max_lag: float, period: float
+) -> tuple[float, float]:
+    """Delay of ``estimate`` behind ``truth`` and the residual that remains.
+
+    The delay is the lag ``d`` in ``[0, max_lag]`` that minimises
+    ``RMS(estimate(t) - truth(t - d))`` (truth interpolated linearly), found
+    on a grid of ``period`` and refined on a grid of ``period / 20``, over the
+    samples at least ``max_lag`` after the start; the residual is that
+    minimum RMS [same unit as the velocities].
+    """
+
+    # Compare only where every lag tried has truth to look back on.
+    valid = t >= t[0] + max_lag + period
+    if np.count_nonzero(valid) < 10:
+        valid = np.ones_like(t, dtype=bool)
+    tv, ev = t[valid], estimate[valid]
+
+    def cost(d: float) -> float:
+        return _rms(ev - np.interp(tv - d, t, truth))
+
+    coarse = np.arange(0.0, max_lag + period, period)
+    best = coarse[int(np.argmin([cost(d) for d in coarse]))]
+    fine = np.arange(max(0.0, best - period), best + period, period / 20)
+    costs = [cost(d) for d in fine]
+    i = int(np.argmin(costs))
+    return float(fine[i]), float(costs[i])
+
+
+def roughness(estimate: Array) -> float:
+    """Noise of an estimate: the RMS of its sample-to-sample change [rad/s].
+
+    What "smoother" means for a controller that differentiates nothing but
+    feeds the estimate straight into the torque; unlike an error against the
+    truth it does not mix in the lag or the window's averaging of a curving
+    velocity (reported separately as the residual).
+    """
+    return _rms(np.diff(estimate)) if len(estimate) > 1 else 0.0
+
+
+def run_metrics(result: SimResult, settle: float) -> dict[str, float]:
+    """The per-run figures of the report.
+
+    The delay is that of the velocity estimate behind the reference velocity
+    (after ``settle`` seconds): in closed loop the true velocity is a train
+    of stick-slip bursts, while "the estimate follows the reference with a
+    delay" is the paper's statement (section 4).
+    """
+    m = result.metrics()
+    keep = result.t >= settle
+    delay, _ = measure_delay(
+        result.t[keep],
+        result.velocity_estimate[keep],
+        result.ref_velocity[keep],
+        0.5,
+        result.period,
+    )
+    deflection = result.link_position - result.position
+    link_acc = np.diff(result.link_velocity) / result.period
+    return {
+        "rms_error_rad": m["rms_error_rad"],
+        "max_error_rad": m["max_error_rad"],
+        "rms_error_counts": m["rms_error_counts"],
+        "max_error_counts": m["max_error_counts"],
+        "rms_velocity_error": m["rms_velocity_error"],
+        "delay_s": delay,
+        "torque_chatter": m["rms_torque_step"],
+        "link_vibration": _rms(deflection),
+        "link_acceleration_rms": _rms(link_acc) if len(link_acc) else 0.0,
+        "time_stuck": m["fraction_stuck"],
+        "stick_slip_transitions": m["stick_slip_transitions"],
+    }
+
+
+def _bound_check_run(result: SimResult) -> dict[str, float]:
+    """eq. 6 at every sample of a backward-estimator run, from the true positions."""
+    k = np.arange(1, len(result))
+    j = result.window[1:]
+    T, R = result.period, result.resolution
+    vbar = (result.position[k] - result.position[k - j]) / (j * T)
+    err = np.abs(vbar - result.velocity_estimate[1:])
+    bound = 2 * R / (j * T)
+    return {
+        "samples": float(len(k)),
+        "violations": float(np.count_nonzero(err > bound)),
+        "max_error_over_bound": float(np.max(err / bound)),
+    }
+
+
+def bound_check(results: Iterable[SimResult]) -> dict[str, float]:
+    """eq. 6 over several backward-estimator runs: samples and violations
+    summed, the largest error as a fraction of the bound."""
+    bound = [_bound_check_run(r) for r in results]
+    return {
+        "samples": sum(b["samples"] for b in bound),
+        "violations": sum(b["violations"] for b in bound),
+        "max_error_over_bound": max(b["max_error_over_bound"] for b in bound),
+    }
+
+
+# --------------------------------------------------------------- closed loop
+
+
+def run_duration(quick: bool) -> float:
+    """Length of the closed-loop runs and of the slow motion [s]."""
+    return _QUICK_DURATION_S if quick else SimConfig.paper().duration
+
+
+def paper_config(duration: float) -> SimConfig:
+    """The paper's experiment (decomposition controller, backward estimator)."""
+    return SimConfig.paper().replace(duration=duration)
+
+
+def paper_run(base: SimConfig) -> SimResult:
+    """The paper's tracking experiment (Figs. 5-7)."""
+    return simulate(base)
+
+
+def vibration_runs(base: SimConfig) -> dict[str, SimResult]:
+    """The same Table 2 gains on the plant with the flexible mode, with each
+    of :data:`VIBRATION_ESTIMATORS`."""
+    flexible_plant = dc.replace(base.plant, flexible=FlexibleConfig())
+    return {
+        kind: simulate(base.replace(plant=flexible_plant, estimator=EstimatorConfig(kind=kind)))
+        for kind in VIBRATION_ESTIMATORS
+    }
+
+
+def pd_baseline_run(base: SimConfig) -> SimResult:
+    """The same lambda-law without friction terms."""
+    return simulate(base.replace(controller=ControllerConfig(kind="pd")))
+
+
+# ----------------------------------------------------------------- open loop
+
+
+def slow_motion(duration: float) -> dict[str, Array]:
+    """The paper's slow motion (the Fig. 5 reference) quantised by the paper's
+    encoder, open loop: a smooth motion whose true velocity is known."""
+    enc = Encoder(PAPER["pulses_per_rev"])
+    T = PAPER["period"]
+    t = np.arange(int(round(duration / T)) + 1) * T
+    a, w = PAPER["reference_amplitude"], PAPER["reference_angular_frequency"]
+    q = a * (1 - np.cos(w * t))
+    return {
+        "t": t,
+        "position": q,
+        "velocity": a * w * np.sin(w * t),
+        "count": enc.counts(q),
+        "resolution": np.array(enc.resolution),
+    }
+
+
+def estimation(motion: dict[str, Array]) -> dict[str, Any]:
+    """Fig. 3: the estimators at slow motion against the "laser calibrator",
+    the true mean velocity over the last period."""
+    T, R = PAPER["period"], float(motion["resolution"])
+    t, counts = motion["t"], motion["count"]
+    truth = np.concatenate([[0.0], np.diff(motion["position"]) / T])
+    est = {
+        "backward": BackwardDifference(
+            R, T, min_pulses=PAPER["min_pulses"], max_steps=PAPER["max_steps"]
+        )
+        .process(counts)
+        .velocity,
+        "differentiator": Differentiator(R, T, PAPER["differentiator_cutoff_hz"])
+        .process(counts)
+        .velocity,
+        "euler": Euler(R, T).process(counts).velocity,
+    }
+    summary = {}
+    for name, v in est.items():
+        delay, residual = measure_delay(t, v, truth, 0.5, T)
+        summary[name] = {
+            "delay_s": delay,
+            "noise": roughness(v),
+            "residual": residual,
+            "rms_error": _rms(v - truth),
+        }
+    return {"t": t, "truth": truth, "estimates": est, "summary": summary}
+
+
+def relative_accuracy(motion: dict[str, Array]) -> dict[str, Any]:
+    """Fig. 4: the backward estimator at r = 10, 5, 2, 1 % at slow motion,
+    m = 1000 so that the window can grow as r asks."""
+    T, R = PAPER["period"], float(motion["resolution"])
+    t, truth = motion["t"], motion["velocity"]
+    out: dict[str, Any] = {"t": t, "truth": truth, "estimates": {}, "summary": []}
+    for r in REL_ACCURACIES:
+        est = BackwardDifference(R, T, rel_accuracy=r, max_steps=1000).process(motion["count"])
+        delay, residual = measure_delay(t, est.velocity, truth, 1.0, T)
+        out["estimates"][r] = est.velocity
+        out["summary"].append(
+            {
+                "rel_accuracy": r,
+                "min_pulses": est_min_pulses(r),
+                "delay_s": delay,
+                "noise": roughness(est.velocity),
+                "residual": residual,
+                "mean_window": float(np.mean(est.window)),
+            }
+        )
+    return out
+
+
+def est_min_pulses(rel_accuracy: float) -> int:
+    """``s`` for ``r`` exactly as the estimator computes it."""
+    return BackwardDifference(1.0, 1.0, rel_accuracy=rel_accuracy, max_steps=1).min_pulses
+
+
+def delay_speeds(quick: bool) -> tuple[tuple[float, ...], float]:
+    """The speeds [v_R] of the delay study and the length of each ramp [s]."""
+    if quick:
+        return (0.5, 2.0, 8.0), 6.0
+    return (0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0), 20.0
+
+
+def delay_vs_speed(speeds_in_vr: Iterable[float], duration: float) -> dict[str, Any]:
+    """The estimator's delay at constant speeds (ramps with a 20 % velocity
+    wobble at 0.5 Hz, so that a lag can be measured) against ``jT/2``."""
+    enc = Encoder(PAPER["pulses_per_rev"])
+    T, R = PAPER["period"], enc.resolution
+    v_r = R / T
+    rows = []
+    n = int(round(duration / T))
+    t = np.arange(n) * T
+    w = 2 * np.pi * 0.5
+    for mult in speeds_in_vr:
+        v = mult * v_r
+        q = v * t + 0.2 * v / w * np.sin(w * t)
+        truth = v * (1 + 0.2 * np.cos(w * t))
+        est = BackwardDifference(R, T, min_pulses=PAPER["min_pulses"], max_steps=1000).process(
+            enc.counts(q)
+        )
+        keep = t >= 2.0
+        delay, _ = measure_delay(t[keep], est.velocity[keep], truth[keep], 1.0, T)
+        rows.append(
+            {
+                "speed": v,
+                "speed_in_vR": mult,
+                "measured_delay_s": delay,
+                "predicted_delay_s": float(np.mean(est.window[keep])) * T / 2,
+                "mean_window": float(np.mean(est.window[keep])),
+                "noise": roughness(est.velocity[keep]),
+            }
+        )
+    return {"summary": rows}
