@@ -6,16 +6,16 @@
 //! arrays go to numpy without copies (`into_pyarray` moves the `Vec`).
 
 use numpy::{PyArray1, PyReadonlyArray1};
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
 use encoder_ctrl::error::CoreError;
 
+mod config;
 mod controllers;
 mod encoder;
 mod estimators;
 mod plant;
-mod preset;
 mod references;
 mod simulation;
 
@@ -55,6 +55,7 @@ impl From<Error> for PyErr {
     fn from(err: Error) -> PyErr {
         match err {
             Error::Py(e) => e,
+            Error::Core(e) if e.is_wrong_type() => PyTypeError::new_err(e.to_string()),
             Error::Core(e) if e.is_invalid_input() => PyValueError::new_err(e.to_string()),
             Error::Core(e) => PyRuntimeError::new_err(e.to_string()),
         }
@@ -91,7 +92,9 @@ mod _core {
     #[pymodule_export]
     use super::plant::{friction_torque, PyFlexibleMode, PyFrictionParams, PyPlant};
     #[pymodule_export]
-    use super::preset::paper_preset;
+    use super::config::{
+        config_schema, normalize_config, paper_preset, preset_docs, step_columns, validate_config,
+    };
     #[pymodule_export]
     use super::references::{PyCosineReference, PyRampReference, PySampledReference};
     #[pymodule_export]

@@ -239,6 +239,9 @@ pub struct ConfigSchema {
     pub reference: Vec<KindSchema<ReferenceConfig>>,
     /// The paper preset, [`Config::paper`].
     pub paper: Config,
+    /// The default of the flexible mode (absent from the paper preset,
+    /// whose joint is rigid).
+    pub flexible_default: FlexibleConfig,
 }
 
 impl Config {
@@ -290,6 +293,7 @@ impl Config {
             controller: ControllerConfig::schema(),
             reference: ReferenceConfig::schema(),
             paper: Config::paper(),
+            flexible_default: FlexibleConfig::default(),
         }
     }
 }

@@ -1,0 +1,77 @@
+//! The configuration across the boundary: a Python dict becomes the core's
+//! [`Config`] by serde (pythonize), once; the schema and the preset go the
+//! other way.
+
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use pythonize::{pythonize, Depythonizer};
+
+use crate::BindResult;
+use encoder_ctrl::config::Config;
+use encoder_ctrl::preset::{self, PresetValue};
+use encoder_ctrl::simulation::STEP_COLUMNS;
+
+/// The core's configuration from a dict (missing keys take the preset).
+pub fn to_config(data: &Bound<'_, PyAny>) -> BindResult<Config> {
+    Ok(Config::deserialize(&mut Depythonizer::from_object(data))?)
+}
+
+/// ``data`` read as the core reads it: every key checked against the
+/// schema (``ValueError``/``TypeError`` naming the field path) and every
+/// missing key filled with its default. Returns the whole tree as a dict.
+/// Ranges are not checked here; see ``validate_config``.
+#[pyfunction]
+pub fn normalize_config<'py>(data: &Bound<'py, PyAny>) -> BindResult<Bound<'py, PyAny>> {
+    let config = to_config(data)?;
+    Ok(pythonize(data.py(), &config).map_err(PyErr::from)?)
+}
+
+/// Check every value of ``data`` by building the loop in the core; raises
+/// ``ValueError``/``TypeError`` naming the first bad field's path.
+#[pyfunction]
+pub fn validate_config(data: &Bound<'_, PyAny>) -> BindResult<()> {
+    Ok(to_config(data)?.validate()?)
+}
+
+/// The schema of every configuration section and kind (field names, Rust
+/// types, docs) with the paper preset, as dicts.
+#[pyfunction]
+pub fn config_schema(py: Python<'_>) -> BindResult<Bound<'_, PyAny>> {
+    Ok(pythonize(py, &Config::full_schema()).map_err(PyErr::from)?)
+}
+
+/// The paper preset (SPEC section 7) as a dict keyed by the constants'
+/// names in lower case, read from the core's one list.
+#[pyfunction]
+pub fn paper_preset(py: Python<'_>) -> BindResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    for entry in preset::entries() {
+        let key = entry.key();
+        match entry.value {
+            PresetValue::Float(v) => d.set_item(key, v)?,
+            PresetValue::Int(v) => d.set_item(key, v)?,
+            PresetValue::Floats(v) => d.set_item(key, v)?,
+        }
+    }
+    Ok(d)
+}
+
+/// The docs of the preset constants (their provenance), keyed as ``paper_preset``.
+#[pyfunction]
+pub fn preset_docs(py: Python<'_>) -> BindResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    for entry in preset::entries() {
+        d.set_item(entry.key(), entry.doc.trim())?;
+    }
+    Ok(d)
+}
+
+/// The step-record columns ``(name, dtype, doc)`` in record order.
+#[pyfunction]
+pub fn step_columns(py: Python<'_>) -> BindResult<Bound<'_, PyList>> {
+    let items: Vec<(&str, &str, &str)> = STEP_COLUMNS
+        .iter()
+        .map(|c| (c.name, c.dtype, c.doc.trim()))
+        .collect();
+    Ok(PyList::new(py, items)?)
+}
