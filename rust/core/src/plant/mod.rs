@@ -1,0 +1,425 @@
+//! The single joint of SPEC section 3 with the discrete-time semantics of
+//! section 6: exact stick, exact breakaway, no chattering through zero.
+//!
+//! ```text
+//! M qdd + B qd + (Fc + Fs exp(-Ft qd^2)) sgn(qd) + w sin(2 pi q/L + phi) sgn(qd) = tau   (eq. 13)
+//! ```
+//!
+//! # Integration
+//!
+//! The torque is held over each step `dt` (zero-order hold) and the step is
+//! cut into `substeps` equal sub-steps `h`. While the joint slides with
+//! velocity sign `s`, the right-hand side is integrated by classical RK4 with
+//! `sgn(qd)` *frozen at `s`*: the frozen vector field is smooth, so RK4 keeps
+//! its fourth order right up to a stop. After each sub-step the velocity is
+//! checked (at the end and at the RK4 stages); if `s * qd` has become `<= 0`
+//! the instant of the sign change is located by the Illinois variant of
+//! regula falsi *on the sub-step length* (each trial is one RK4 step of the
+//! trial length from the start of the sub-step) until `|qd|` is below
+//! `1e-12` of the velocity change over the bracket or the bracket is
+//! `1e-12 h` wide. The joint is put there with `qd = 0` exactly, and the rest
+//! of the sub-step starts from rest. Nothing is smoothed, no tolerance band
+//! around zero velocity is used.
+//!
+//! # Stick and slip
+//!
+//! At `qd = 0` the joint sticks while the torque it must hold is within the
+//! friction at rest, `|tau_net| <= Fc + Fs + w sin(2 pi q/L + phi)`, and
+//! otherwise slips in the direction of `tau_net`. Rigid joint:
+//! `tau_net = tau`, constant over the step, so a joint that sticks stays
+//! stuck to the end of the step and position and velocity are left exactly
+//! as they are (zero creep).
+//!
+//! Flexible joint ([`FlexibleMode`]): the motor side (encoder, actuator,
+//! friction) and the link are joined by a spring and damper,
+//! `tau_s = K (qm - ql) + D (qm_dot - ql_dot)`; the motor-side net torque is
+//! `tau_net = tau - tau_s`. While the motor is stuck (`qm` fixed,
+//! `qm_dot = 0` exactly) the link keeps moving (RK4 on the link alone) and
+//! the breakaway instant, where `|tau - tau_s|` first exceeds the friction
+//! at rest, is located in the same way as a stop. Explicit RK4 is stable on
+//! the spring only for short sub-steps, so a flexible step needs
+//! `2 pi f_free dt / substeps <= 2`.
+//!
+//! # Cost
+//!
+//! A sliding rigid sub-step needs `exp(-Ft qd^2)` and `sin(2 pi q/L + phi)`
+//! at four RK4 stages. Each stage takes them from an earlier stage (the
+//! Stribeck factor by a degree-5 series in the change of `-Ft qd^2`, the
+//! ripple by rotating `(sin, cos)` through the change of angle, both exact to
+//! rounding in the range where they are used, libm outside it), so a sub-step
+//! costs at most one libm `sin_cos` and the latency chain holds only cheap
+//! arithmetic. The end-of-step friction reuses the last sub-step's values,
+//! and a stuck rigid step reuses the friction at rest kept from the step
+//! that stopped it: no transcendental at all.
+//!
+//! # Example
+//!
+//! ```
+//! use encoder_ctrl::{preset, FrictionParams, Plant, PlantOptions};
+//!
+//! let options = PlantOptions::default();
+//! let mut joint = Plant::new(preset::INERTIA, FrictionParams::paper(), options).unwrap();
+//! joint.step(5.0, 1e-3).unwrap(); // below breakaway (Fc + Fs = 7.91 N m): no motion at all
+//! assert!(joint.stuck() && joint.position() == 0.0);
+//! joint.step(9.0, 1e-3).unwrap(); // above: slips at once, forward
+//! assert!(joint.velocity() > 0.0 && !joint.stuck());
+//! ```
+
+mod events;
+mod flexible;
+mod model;
+mod rigid;
+#[cfg(test)]
+mod tests;
+
+pub use flexible::FlexibleMode;
+
+use crate::error::{require_positive_finite, CoreError, CoreResult};
+use crate::friction::{friction_torque, FrictionParams, Ripple};
+use crate::preset;
+use flexible::Flex;
+use model::Model;
+
+/// Largest number of sub-steps per step accepted.
+pub const MAX_SUBSTEPS: i64 = 1 << 20;
+
+/// Largest `omega h` accepted with a flexible mode (see `Plant::check_dt`).
+const MAX_FLEX_OMEGA_H: f64 = 2.0;
+
+/// Options of [`Plant::new`] beyond inertia and friction.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlantOptions {
+    /// Position-dependent friction (default: none).
+    pub ripple: Ripple,
+    /// RK4 sub-steps per step, `>= 1` (default: the preset).
+    pub substeps: i64,
+    /// Initial position [rad] (motor and link).
+    pub position: f64,
+    /// Initial velocity [rad/s] (motor and link).
+    pub velocity: f64,
+    /// Optional flexible mode (default: rigid joint).
+    pub flexible: Option<FlexibleMode>,
+}
+
+impl Default for PlantOptions {
+    fn default() -> Self {
+        PlantOptions {
+            ripple: Ripple::none(),
+            substeps: preset::SUBSTEPS as i64,
+            position: 0.0,
+            velocity: 0.0,
+            flexible: None,
+        }
+    }
+}
+
+/// Motor and link state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct State {
+    /// `[qm, qm_dot, ql, ql_dot]`; the link entries equal the motor ones for
+    /// a rigid joint.
+    y: [f64; 4],
+    stuck: bool,
+    friction: f64,
+    /// Friction at rest at `y[0]` while `y[1] == 0` (NaN otherwise), kept so
+    /// that a stuck step costs a comparison.
+    rest: f64,
+}
+
+/// The joint of eq. 13 (optionally with a flexible mode), integrated with
+/// the stick/slip semantics of SPEC section 6 (see the module docs).
+#[derive(Debug, Clone)]
+pub struct Plant {
+    inertia: f64,
+    params: FrictionParams,
+    ripple: Ripple,
+    substeps: usize,
+    flex: Option<Flex>,
+    model: Model,
+    state: State,
+}
+
+impl Plant {
+    /// Build a plant of inertia `M` [kg m^2] (finite, `> 0`) with friction
+    /// `params` and `options`.
+    pub fn new(inertia: f64, params: FrictionParams, options: PlantOptions) -> CoreResult<Self> {
+        const CTX: &str = "Plant";
+        require_positive_finite(CTX, "inertia", inertia)?;
+        options.ripple.check_against(&params, CTX)?;
+        if !(1..=MAX_SUBSTEPS).contains(&options.substeps) {
+            return Err(CoreError::invalid(
+                CTX,
+                "substeps",
+                format!("an integer in [1, {MAX_SUBSTEPS}]"),
+                options.substeps,
+            ));
+        }
+        let flex = options.flexible.map(|mode| {
+            let link_inertia = mode.link_fraction * inertia;
+            let omega = std::f64::consts::TAU * mode.frequency_hz;
+            let stiffness = link_inertia * omega * omega;
+            Flex {
+                mode,
+                motor_inertia: (1.0 - mode.link_fraction) * inertia,
+                link_inertia,
+                stiffness,
+                damping: 2.0 * mode.damping_ratio * (stiffness * link_inertia).sqrt(),
+            }
+        });
+        let model = Model {
+            viscous: params.viscous(),
+            coulomb: params.coulomb(),
+            static_friction: params.static_friction(),
+            stribeck: params.stribeck(),
+            ripple_amplitude: options.ripple.amplitude(),
+            wavenumber: options.ripple.wavenumber(),
+            ripple_phase: options.ripple.phase(),
+            inv_motor: 1.0 / flex.map_or(inertia, |f| f.motor_inertia),
+            inv_link: flex.map_or(0.0, |f| 1.0 / f.link_inertia),
+            stiffness: flex.map_or(0.0, |f| f.stiffness),
+            damping: flex.map_or(0.0, |f| f.damping),
+        };
+        let mut plant = Plant {
+            inertia,
+            params,
+            ripple: options.ripple,
+            substeps: options.substeps as usize,
+            flex,
+            model,
+            state: State {
+                y: [0.0; 4],
+                stuck: true,
+                friction: 0.0,
+                rest: f64::NAN,
+            },
+        };
+        plant.set_state(options.position, options.velocity)?;
+        Ok(plant)
+    }
+
+    /// Put motor and link at `position` [rad] with `velocity` [rad/s]
+    /// (spring relaxed), as if no torque acted.
+    pub fn set_state(&mut self, position: f64, velocity: f64) -> CoreResult<()> {
+        const CTX: &str = "Plant";
+        if !position.is_finite() {
+            return Err(CoreError::invalid(CTX, "position", "finite", position));
+        }
+        if !velocity.is_finite() {
+            return Err(CoreError::invalid(CTX, "velocity", "finite", velocity));
+        }
+        let y = [position, velocity, position, velocity];
+        self.state = State {
+            y,
+            stuck: velocity == 0.0,
+            friction: friction_torque(velocity, position, &self.params, &self.ripple),
+            rest: if velocity == 0.0 {
+                self.model.rest(position)
+            } else {
+                f64::NAN
+            },
+        };
+        Ok(())
+    }
+
+    /// Hold `torque` [N m] over `dt` [s] (both finite, `dt > 0`).
+    ///
+    /// Fails (state unchanged) on bad input, or with
+    /// [`CoreError::Numerical`] if the state would stop being finite.
+    pub fn step(&mut self, torque: f64, dt: f64) -> CoreResult<()> {
+        const CTX: &str = "Plant.step";
+        self.check_dt(CTX, dt)?;
+        if !torque.is_finite() {
+            return Err(CoreError::invalid(CTX, "torque", "finite", torque));
+        }
+        self.step_checked(CTX, torque, dt)
+    }
+
+    /// Step after validation; refuses a non-finite result.
+    #[inline]
+    fn step_checked(&mut self, context: &'static str, torque: f64, dt: f64) -> CoreResult<()> {
+        let next = self.advance(torque, dt)?;
+        if next.y.iter().all(|x| x.is_finite()) && next.friction.is_finite() {
+            self.state = next;
+            Ok(())
+        } else {
+            Err(CoreError::Numerical {
+                context,
+                message: format!(
+                    "the state stopped being finite under torque {torque} over dt {dt} \
+                     (state left at the last finite step)"
+                ),
+            })
+        }
+    }
+
+    /// Hold each of `torques` [N m] over `dt` [s] in turn; returns the
+    /// position and velocity (motor side) after each interval.
+    ///
+    /// Every torque is checked before the first step, so bad input leaves
+    /// the plant untouched. A numerical failure stops at the last finite
+    /// step.
+    pub fn simulate(&mut self, torques: &[f64], dt: f64) -> CoreResult<(Vec<f64>, Vec<f64>)> {
+        let mut positions = vec![0.0; torques.len()];
+        let mut velocities = vec![0.0; torques.len()];
+        self.simulate_into(torques, dt, &mut positions, &mut velocities)?;
+        Ok((positions, velocities))
+    }
+
+    /// [`Plant::simulate`] into caller-provided slices of the same length.
+    pub fn simulate_into(
+        &mut self,
+        torques: &[f64],
+        dt: f64,
+        positions: &mut [f64],
+        velocities: &mut [f64],
+    ) -> CoreResult<()> {
+        const CTX: &str = "Plant.simulate";
+        self.check_dt(CTX, dt)?;
+        if positions.len() != torques.len() || velocities.len() != torques.len() {
+            return Err(CoreError::invalid(
+                CTX,
+                "positions/velocities",
+                format!("of the length of torques ({})", torques.len()),
+                format!("lengths {} and {}", positions.len(), velocities.len()),
+            ));
+        }
+        if let Some(i) = torques.iter().position(|t| !t.is_finite()) {
+            return Err(CoreError::invalid(
+                CTX,
+                "torques",
+                "finite",
+                format!("{} at index {i}", torques[i]),
+            ));
+        }
+        for ((&tau, q), v) in torques.iter().zip(positions).zip(velocities) {
+            self.step_checked(CTX, tau, dt)?;
+            *q = self.state.y[0];
+            *v = self.state.y[1];
+        }
+        Ok(())
+    }
+
+    /// `dt` finite and `> 0`; with a flexible mode also small enough for
+    /// explicit RK4 to stay stable on the spring: `omega h <= 2`, `omega`
+    /// the free-free angular frequency, `h = dt / substeps` (RK4 is stable on
+    /// an undamped oscillator up to `omega h = 2.83`).
+    fn check_dt(&self, context: &'static str, dt: f64) -> CoreResult<()> {
+        require_positive_finite(context, "dt", dt)?;
+        if let Some(f) = &self.flex {
+            let omega = std::f64::consts::TAU * f.mode.free_frequency_hz();
+            let max_dt = MAX_FLEX_OMEGA_H * self.substeps as f64 / omega;
+            if dt > max_dt {
+                return Err(CoreError::invalid(
+                    context,
+                    "dt",
+                    format!(
+                        "<= {max_dt:e} s with this flexible mode and {} substeps \
+                         (RK4 stability: 2 pi f_free dt / substeps <= {MAX_FLEX_OMEGA_H})",
+                        self.substeps
+                    ),
+                    dt,
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The state after holding `tau` over `dt`.
+    fn advance(&self, tau: f64, dt: f64) -> CoreResult<State> {
+        let h = dt / self.substeps as f64;
+        if self.flex.is_some() {
+            self.advance_flex(tau, h)
+        } else {
+            self.advance_rigid(tau, h)
+        }
+    }
+
+    /// Total inertia `M` [kg m^2].
+    pub fn inertia(&self) -> f64 {
+        self.inertia
+    }
+
+    /// Friction coefficients.
+    pub fn friction_params(&self) -> &FrictionParams {
+        &self.params
+    }
+
+    /// Position-dependent friction.
+    pub fn ripple(&self) -> &Ripple {
+        &self.ripple
+    }
+
+    /// RK4 sub-steps per step.
+    pub fn substeps(&self) -> usize {
+        self.substeps
+    }
+
+    /// The flexible mode, if any.
+    pub fn flexible(&self) -> Option<&FlexibleMode> {
+        self.flex.as_ref().map(|f| &f.mode)
+    }
+
+    /// Motor-side inertia `Jm` [kg m^2] (`M` for a rigid joint).
+    pub fn motor_inertia(&self) -> f64 {
+        self.flex.map_or(self.inertia, |f| f.motor_inertia)
+    }
+
+    /// Link inertia `Jl` [kg m^2] (0 for a rigid joint).
+    pub fn link_inertia(&self) -> f64 {
+        self.flex.map_or(0.0, |f| f.link_inertia)
+    }
+
+    /// Spring stiffness `K` [N m/rad] (0 for a rigid joint).
+    pub fn stiffness(&self) -> f64 {
+        self.model.stiffness
+    }
+
+    /// Damper coefficient `D` [N m s/rad] (0 for a rigid joint).
+    pub fn damping(&self) -> f64 {
+        self.model.damping
+    }
+
+    /// Position `q` (motor side, where the encoder is) [rad].
+    pub fn position(&self) -> f64 {
+        self.state.y[0]
+    }
+
+    /// Velocity `qd` (motor side) [rad/s].
+    pub fn velocity(&self) -> f64 {
+        self.state.y[1]
+    }
+
+    /// Link position [rad] (the position for a rigid joint).
+    pub fn link_position(&self) -> f64 {
+        self.state.y[2]
+    }
+
+    /// Link velocity [rad/s] (the velocity for a rigid joint).
+    pub fn link_velocity(&self) -> f64 {
+        self.state.y[3]
+    }
+
+    /// Spring and damper torque `tau_s` [N m] (0 for a rigid joint).
+    pub fn spring_torque(&self) -> f64 {
+        if self.flex.is_some() {
+            self.model.spring(&self.state.y)
+        } else {
+            0.0
+        }
+    }
+
+    /// True when the motor side is at rest and holding: zero velocity and
+    /// the net torque of the last step within the friction at rest.
+    pub fn stuck(&self) -> bool {
+        self.state.stuck
+    }
+
+    /// Friction torque acting on the motor side at the end of the last step
+    /// [N m], as it enters eq. 13 (opposing motion): the sliding friction
+    /// while moving, the holding torque `tau - tau_s` while stuck, and the
+    /// friction at rest in the direction of slip when the joint is at zero
+    /// velocity about to slip.
+    pub fn friction(&self) -> f64 {
+        self.state.friction
+    }
+}
