@@ -26,10 +26,10 @@ from encoder_ctrl import (
     simulate,
 )
 
-FIELDS = [
-    "t", "position", "velocity", "count", "velocity_estimate", "window", "torque",
-    "ref_position", "ref_velocity", "error", "stuck", "link_position", "link_velocity",
-]  # fmt: skip
+from encoder_ctrl.config import FrictionConfig
+from encoder_ctrl.results import COLUMNS
+
+FIELDS = [name for name, _, _ in COLUMNS]
 
 
 @pytest.fixture(scope="module")
@@ -93,9 +93,10 @@ def test_adaptation_lowers_error_under_mismatch() -> None:
     against 14.4 counts), the paper's claim that the constant part of the
     uncertainty does not set the error bound."""
     base = SimConfig.paper()
-    p = base.plant
-    plant = dc.replace(p, viscous=1.3 * p.viscous, coulomb=1.3 * p.coulomb,
-                       static=1.3 * p.static, stribeck=1.3 * p.stribeck)  # fmt: skip
+    f = base.plant.friction
+    friction = dc.replace(f, viscous=1.3 * f.viscous, coulomb=1.3 * f.coulomb,
+                          static=1.3 * f.static, stribeck=1.3 * f.stribeck)  # fmt: skip
+    plant = dc.replace(base.plant, friction=friction)
     rms = {}
     for adaptive in (True, False):
         controller = dc.replace(base.controller, adaptive=adaptive)
@@ -242,39 +243,44 @@ def test_partial_toml_takes_defaults() -> None:
 @pytest.mark.parametrize(
     "config, exc, words",
     [
-        (SimConfig(period=0.0), ValueError, ["SimConfig.period", "> 0"]),
-        (SimConfig(duration=-1.0), ValueError, ["SimConfig.duration", ">= 0"]),
-        (SimConfig(seed=1.5), TypeError, ["SimConfig.seed"]),  # type: ignore[arg-type]
+        (SimConfig(period=0.0), ValueError, ["period: must be", "> 0"]),
+        (SimConfig(duration=-1.0), ValueError, ["duration: must be", ">= 0"]),
+        (SimConfig(seed=1.5), TypeError, ["seed: "]),  # type: ignore[arg-type]
         (SimConfig(encoder=EncoderConfig(pulses_per_rev=0)), ValueError,
-         ["SimConfig.encoder", "pulses_per_rev"]),
-        (SimConfig(encoder=EncoderConfig(phase=1.5)), ValueError, ["SimConfig.encoder", "phase"]),
+         ["encoder.pulses_per_rev: must be an integer >= 1, got 0"]),
+        (SimConfig(encoder=EncoderConfig(phase=1.5)), ValueError, ["encoder.phase: must be"]),
         (SimConfig(estimator=EstimatorConfig(kind="kalman")), ValueError,
-         ["SimConfig.estimator.kind", "'backward'", "'kalman'"]),
+         ["estimator.kind: unknown variant `kalman`", "`backward`"]),
         (SimConfig(estimator=EstimatorConfig(max_steps=0)), ValueError,
-         ["SimConfig.estimator", "max_steps"]),
+         ["estimator.max_steps: must be an integer in [1, 1048576], got 0"]),
+        (SimConfig(estimator=EstimatorConfig(max_steps="x")), TypeError,  # type: ignore[arg-type]
+         ["estimator.max_steps: "]),
         (SimConfig(estimator=EstimatorConfig(min_pulses=5, rel_accuracy=0.1)), ValueError,
-         ["SimConfig.estimator", "exactly one"]),
+         ["estimator.rel_accuracy/min_pulses", "exactly one"]),
         (SimConfig(estimator=EstimatorConfig(kind="fixed", steps=0)), ValueError,
-         ["SimConfig.estimator", "steps"]),
-        (SimConfig(plant=PlantConfig(inertia=-1.0)), ValueError, ["SimConfig.plant", "inertia"]),
-        (SimConfig(plant=PlantConfig(coulomb=-1.0)), ValueError, ["SimConfig.plant", "coulomb"]),
-        (SimConfig(plant=PlantConfig(substeps=0)), ValueError, ["SimConfig.plant", "substeps"]),
+         ["estimator.steps: must be"]),
+        (SimConfig(plant=PlantConfig(inertia=-1.0)), ValueError, ["plant.inertia: must be"]),
+        (SimConfig(plant=PlantConfig(friction=FrictionConfig(coulomb=-1.0))), ValueError,
+         ["plant.friction.coulomb: must be a finite number >= 0, got -1"]),
+        (SimConfig(plant=PlantConfig(substeps=0)), ValueError, ["plant.substeps: must be"]),
+        (SimConfig(plant=PlantConfig(ripple_amplitude=3.0)), ValueError,
+         ["plant.ripple_amplitude: must be", "coulomb"]),
         (SimConfig(plant=PlantConfig(flexible=FlexibleConfig(link_fraction=1.0))), ValueError,
-         ["SimConfig.plant", "link_fraction"]),
+         ["plant.flexible.link_fraction: must be"]),
         (SimConfig(controller=ControllerConfig(kind="lqr")), ValueError,
-         ["SimConfig.controller.kind"]),
+         ["controller.kind: unknown variant `lqr`"]),
         (SimConfig(controller=ControllerConfig(error_pole=-5.0)), ValueError,
-         ["SimConfig.controller", "error_pole"]),
+         ["controller.error_pole: must be"]),
         (SimConfig(controller=ControllerConfig(param_boundary_layers=(0.1, 0.1))), ValueError,
-         ["SimConfig.controller", "param_boundary_layers"]),
-        (SimConfig(controller=ControllerConfig(stribeck=-1.0)), ValueError,
-         ["SimConfig.controller", "stribeck"]),
+         ["controller.param_boundary_layers: ", "length 4"]),
+        (SimConfig(controller=ControllerConfig(nominal=FrictionConfig(stribeck=-1.0))),
+         ValueError, ["controller.nominal.stribeck: must be"]),
         (SimConfig(reference=ReferenceConfig(kind="step")), ValueError,
-         ["SimConfig.reference.kind"]),
+         ["reference.kind: unknown variant `step`"]),
         (SimConfig(reference=ReferenceConfig(kind="sampled")), ValueError,
-         ["SimConfig.reference", "position"]),
+         ["reference.sampled_position: must be"]),
         (SimConfig(reference=ReferenceConfig(amplitude=math.nan)), ValueError,
-         ["SimConfig.reference", "amplitude"]),
+         ["reference.amplitude: must be"]),
     ],
 )  # fmt: skip
 def test_bad_config_is_refused_before_running(
@@ -305,9 +311,9 @@ def test_bad_run_arguments() -> None:
     with pytest.raises(TypeError, match="config must be a SimConfig"):
         Simulation({"period": 1e-3})  # type: ignore[arg-type]
     assert sim.step_index == 0  # nothing ran
-    with pytest.raises(ValueError, match="unknown key 'gains'"):
+    with pytest.raises(ValueError, match="controller.gains: unknown field `gains`"):
         SimConfig.from_toml_string("[controller]\ngains = 3\n")
-    with pytest.raises(ValueError, match="unknown key"):
+    with pytest.raises(ValueError, match="speed: unknown field `speed`"):
         SimConfig.from_toml_string("speed = 3\n")
 
 

@@ -22,6 +22,7 @@ from encoder_ctrl.friction import FrictionParams, friction_torque
 from encoder_ctrl.plant import FlexibleMode, Plant
 from encoder_ctrl.references import CosineReference, RampReference, SampledReference
 from encoder_ctrl.simulation import (
+    FrictionConfig,
     ControllerConfig,
     EncoderConfig,
     EstimatorConfig,
@@ -45,6 +46,7 @@ __all__ = [
     "EncoderConfig",
     "EstimatorConfig",
     "FlexibleConfig",
+    "FrictionConfig",
     "NominalController",
     "PDController",
     "PlantConfig",

@@ -1,5 +1,5 @@
 # Hand-written stub of the Rust extension module, checked by mypy.stubtest.
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any, final
 
 import numpy as np
@@ -26,9 +26,14 @@ __all__ = [
     "SampledReference",
     "Simulation",
     "StepRecord",
+    "config_schema",
     "friction_torque",
+    "normalize_config",
     "paper_preset",
+    "preset_docs",
+    "step_columns",
     "unwrap_counts",
+    "validate_config",
 ]
 
 # --- encoder and estimators (issue 2) ---
@@ -363,17 +368,9 @@ class StepRecord:
 
 @disjoint_base
 class Simulation:
-    def __new__(
-        cls,
-        encoder: Encoder,
-        estimator: BackwardDifference | Euler | FixedWindow | Differentiator,
-        controller: DecompositionController | PDController | NominalController,
-        plant: Plant,
-        reference: CosineReference | RampReference | SampledReference,
-        period: float,
-    ) -> Simulation: ...
+    def __new__(cls, config: Mapping[str, Any]) -> Simulation: ...
     def step(self) -> StepRecord: ...
-    def _run(self, steps: int) -> list[Any]: ...
+    def _run(self, steps: int) -> dict[str, Any]: ...
     def _steps_for(self, seconds: float) -> int: ...
     @property
     def time(self) -> float: ...
@@ -383,5 +380,13 @@ class Simulation:
     def period(self) -> float: ...
     @property
     def resolution(self) -> float: ...
+
+# --- configuration (issue 8): one tree, owned by the core ---
+
+def normalize_config(data: Any) -> dict[str, Any]: ...
+def validate_config(data: Any) -> None: ...
+def config_schema() -> dict[str, Any]: ...
+def preset_docs() -> dict[str, str]: ...
+def step_columns() -> list[tuple[str, str, str]]: ...
 
 # --- end closed loop ---

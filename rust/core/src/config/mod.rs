@@ -261,9 +261,23 @@ impl Config {
     pub fn deserialize<'de, D: Deserializer<'de>>(deserializer: D) -> CoreResult<Config> {
         serde_path_to_error::deserialize(deserializer).map_err(|e| {
             let message = e.inner().to_string();
+            // serde says "invalid type: ..."; a Python source says
+            // "TypeError: ..." or "unexpected type: ..." / "unsupported type ...".
+            let wrong_type = [
+                "invalid type",
+                "TypeError",
+                "unexpected type",
+                "unsupported type",
+            ]
+            .iter()
+            .any(|p| message.starts_with(p));
+            let message = message
+                .strip_prefix("TypeError: ")
+                .unwrap_or(&message)
+                .to_string();
             CoreError::Schema {
                 path: e.path().to_string(),
-                wrong_type: message.starts_with("invalid type"),
+                wrong_type,
                 message,
             }
         })

@@ -1,0 +1,360 @@
+"""The configuration of a closed-loop experiment, as the user sees it.
+
+The core owns the configuration (``rust/core/src/config``): every field's
+name, type, default (the paper preset, SPEC section 7) and doc is written
+there once. This module builds the frozen dataclasses from that schema at
+import time, so nothing here repeats a field or a number; ``config.pyi``
+declares them for type checkers (stubtest checks it against the runtime).
+
+An estimator, controller or reference is chosen by ``kind``; its dataclass
+holds the fields of every kind (each kind uses its own), so
+``EstimatorConfig(kind="fixed", steps=5)`` reads as before. The
+configuration crosses to Rust once, as the dict of :meth:`SimConfig.to_dict`
+with only the chosen kind's fields; the core refuses an unknown key, a
+wrong type or a value out of range with the field's path
+(``plant.friction.coulomb: must be a finite number >= 0, got -1``).
+
+TOML files written by earlier versions, with the friction coefficients
+flat in ``[plant]`` and ``[controller]``, still load.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+from collections.abc import Mapping
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import tomli_w
+
+from encoder_ctrl import _core
+
+if TYPE_CHECKING:  # the dataclasses' static view, checked against the runtime by tests
+    from encoder_ctrl._config_types import (
+        ControllerConfig,
+        EncoderConfig,
+        EstimatorConfig,
+        FlexibleConfig,
+        FrictionConfig,
+        PlantConfig,
+        ReferenceConfig,
+        SimConfig,
+    )
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - exercised on Python < 3.11 only
+    import tomli as tomllib
+
+__all__ = [
+    "ControllerConfig",
+    "EncoderConfig",
+    "EstimatorConfig",
+    "FlexibleConfig",
+    "FrictionConfig",
+    "PlantConfig",
+    "ReferenceConfig",
+    "SimConfig",
+]
+
+#: The core's schema: sections, kinds, docs and the paper preset.
+SCHEMA: dict[str, Any] = _core.config_schema()
+#: The kinds of each kind section, by tag: ``KINDS["estimator"]["backward"]``.
+KINDS: dict[str, dict[str, dict[str, Any]]] = {
+    group: {k["kind"]: k for k in SCHEMA[group]} for group in ("estimator", "controller", "reference")
+}
+_FRICTION_KEYS = tuple(f["name"] for f in SCHEMA["friction"]["fields"])
+#: Where earlier versions kept the friction coefficients flat.
+_LEGACY_FRICTION = {"plant": "friction", "controller": "nominal"}
+
+
+def _plain(value: Any) -> Any:
+    """Numpy scalars and arrays as plain Python numbers and lists."""
+    if hasattr(value, "tolist") and not isinstance(value, (str, bytes)):
+        return value.tolist()
+    if isinstance(value, tuple):
+        return [_plain(v) for v in value]
+    return value
+
+
+class _Section:
+    """Methods shared by every configuration dataclass."""
+
+    _path: str = ""
+
+    def replace(self, **changes: Any) -> Any:
+        """A copy with fields replaced (``dataclasses.replace``)."""
+        return dataclasses.replace(self, **changes)  # type: ignore[type-var]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The section as the core reads it: nested dicts, plain numbers and lists."""
+        return {f.name: _export(getattr(self, f.name)) for f in _fields(self, self._field_names())}
+
+    def _field_names(self) -> list[str]:
+        return [f.name for f in dataclasses.fields(self)]  # type: ignore[arg-type]
+
+
+class _KindSection(_Section):
+    """A section chosen by ``kind``: only the chosen kind's fields cross."""
+
+    _group: str = ""
+
+    def _field_names(self) -> list[str]:
+        kind = getattr(self, "kind")
+        spec = KINDS[self._group].get(kind)
+        if spec is None:  # the core names the unknown kind
+            return ["kind"]
+        return ["kind", *(f["name"] for f in spec["section"]["fields"])]
+
+
+def _fields(obj: Any, names: list[str]) -> list[dataclasses.Field[Any]]:
+    by_name = {f.name: f for f in dataclasses.fields(obj)}
+    return [by_name[n] for n in names]
+
+
+def _export(value: Any) -> Any:
+    if isinstance(value, _Section):
+        return value.to_dict()
+    return _plain(value)
+
+
+_PY_TYPES = {"f64": "float", "i64": "int", "bool": "bool", "String": "str"}
+
+
+def _py_type(rust: str) -> str:
+    """The Python annotation of a Rust field type of the schema."""
+    rust = rust.replace(" ", "")
+    if rust.startswith("Option<") and rust.endswith(">"):
+        return f"{_py_type(rust[7:-1])} | None"
+    if rust.startswith("[") or rust.startswith("Vec<"):
+        return "tuple[float, ...]"
+    return _PY_TYPES.get(rust, rust)
+
+
+def _doc(summary: str, fields: list[tuple[str, str, str]]) -> str:
+    lines = [summary.strip(), "", "Attributes", "----------"]
+    for name, annotation, doc in fields:
+        lines.append(f"{name} : {annotation}")
+        lines.extend(f"    {line.strip()}" for line in doc.strip().splitlines())
+    return "\n".join(lines) + "\n"
+
+
+_CLASSES: dict[str, type] = {}
+
+
+def _default(annotation: str, value: Any) -> dataclasses.Field[Any]:
+    """A dataclass field defaulting to ``value`` (a nested section: its class)."""
+    base = annotation.removesuffix(" | None")
+    if isinstance(value, dict) and base in _CLASSES:
+        cls = _CLASSES[base]
+        return dataclasses.field(default_factory=lambda: _from_dict(cls, value, ""))
+    if isinstance(value, list):
+        return dataclasses.field(default=tuple(value))
+    return dataclasses.field(default=value)
+
+
+def _make(
+    name: str,
+    doc: str,
+    spec: list[tuple[str, str, str, Any]],
+    base: type = _Section,
+    path: str = "",
+    **attrs: Any,
+) -> type:
+    fields = [(n, a, _default(a, v)) for n, a, _, v in spec]
+    cls = dataclasses.make_dataclass(
+        name,
+        fields,
+        bases=(base,),
+        frozen=True,
+        namespace={"_path": path, "__module__": __name__, **attrs},
+    )
+    cls.__doc__ = _doc(doc, [(n, a, d) for n, a, d, _ in spec])
+    _CLASSES[name] = cls
+    return cls
+
+
+def _section_spec(schema: Mapping[str, Any], defaults: Mapping[str, Any]) -> list[Any]:
+    return [
+        (f["name"], _py_type(f["type_name"]), f["doc"], defaults[f["name"]])
+        for f in schema["fields"]
+    ]
+
+
+def _kind_spec(group: str) -> tuple[str, list[Any]]:
+    """The flat field list of a kind section: ``kind``, then every kind's fields."""
+    kinds = SCHEMA[group]
+    tags = ", ".join(repr(k["kind"]) for k in kinds)
+    kind_docs = "\n".join(f"``{k['kind']!r}``: {k['doc'].strip()}" for k in kinds)
+    spec: dict[str, Any] = {
+        "kind": ("kind", "str", f"One of {tags}.\n{kind_docs}", kinds[0]["kind"])
+    }
+    for k in kinds:
+        for f in k["section"]["fields"]:
+            if f["name"] not in spec:
+                users = [o["kind"] for o in kinds if f["name"] in o["default"]]
+                doc = f"{f['doc'].strip()}\n(kind: {', '.join(users)})"
+                spec[f["name"]] = (f["name"], _py_type(f["type_name"]), doc, k["default"][f["name"]])
+    return _KIND_DOCS[group], list(spec.values())
+
+
+_KIND_DOCS = {
+    "estimator": "The velocity estimator, chosen by ``kind``.",
+    "controller": "The control law and its model of the joint, chosen by ``kind``.",
+    "reference": "The reference trajectory (SPEC section 5), chosen by ``kind``.",
+}
+
+
+_PAPER = SCHEMA["paper"]
+
+def _params(self: Any) -> Any:
+    """These coefficients as a :class:`~encoder_ctrl.FrictionParams` (validated)."""
+    return _core.FrictionParams(self.viscous, self.coulomb, self.static, self.stribeck)
+
+
+
+
+class _SimConfigMethods(_Section):
+    @classmethod
+    def paper(cls) -> Any:
+        """The paper's experiment with the SPEC section 7 preset (every default)."""
+        return cls()
+
+    def validate(self) -> None:
+        """Check every value in the core; raises ``ValueError``/``TypeError``
+        naming the field's path. Nothing runs."""
+        _core.validate_config(self.to_dict())
+
+    def to_toml(self) -> str:
+        """The configuration as TOML (``tomli_w``); ``from_toml`` reads it back exactly.
+
+        Every field is written, those of the kinds not chosen too; unset
+        optional fields (``None``) are left out.
+        """
+        return tomli_w.dumps(_toml_table(self))
+
+    def save_toml(self, path: str | Path) -> None:
+        Path(path).write_text(self.to_toml())
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> Any:
+        """Read a configuration written by :meth:`to_toml` (missing keys take defaults)."""
+        with open(path, "rb") as f:
+            data = tomllib.load(f)
+        return cls.from_dict(data)
+
+    @classmethod
+    def from_toml_string(cls, text: str) -> Any:
+        return cls.from_dict(tomllib.loads(text))
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> Any:
+        """Build from nested dicts (a TOML document). The core checks every key
+        and type, naming the path of a bad one; missing keys take defaults."""
+        if not isinstance(data, Mapping):
+            raise TypeError(f"SimConfig.from_dict: data must be a mapping, got {type(data).__name__}")
+        data = _upgrade(data)
+        core_view, others = _split_kinds(data)
+        normalized = _core.normalize_config(core_view)
+        for group, fields in others.items():
+            normalized[group].update(fields)
+        return _from_dict(cls, normalized, "")
+
+
+def _toml_table(section: Any) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for f in dataclasses.fields(section):
+        value = getattr(section, f.name)
+        if value is None:
+            continue
+        out[f.name] = _toml_table(value) if isinstance(value, _Section) else _plain(value)
+    return out
+
+
+def _upgrade(data: Mapping[str, Any]) -> dict[str, Any]:
+    """Earlier versions' layout: friction coefficients flat in [plant] and [controller]."""
+    out = dict(data)
+    for group, nested in _LEGACY_FRICTION.items():
+        table = out.get(group)
+        if isinstance(table, Mapping) and any(k in table for k in _FRICTION_KEYS):
+            table = dict(table)
+            moved = {k: table.pop(k) for k in _FRICTION_KEYS if k in table}
+            inner = table.get(nested, {})
+            table[nested] = {**(inner if isinstance(inner, Mapping) else {}), **moved}
+            out[group] = table
+    return out
+
+
+def _split_kinds(data: dict[str, Any]) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
+    """The core's view of ``data`` (each kind section with its kind's fields)
+    and the other kinds' fields, each checked by the core as its own kind."""
+    core_view = dict(data)
+    others: dict[str, dict[str, Any]] = {}
+    for group, kinds in KINDS.items():
+        table = data.get(group)
+        if not isinstance(table, Mapping):
+            continue
+        kind = table.get("kind", SCHEMA[group][0]["kind"])
+        if kind not in kinds:
+            continue  # the core names the unknown kind
+        own = {f["name"] for f in kinds[kind]["section"]["fields"]}
+        core_view[group] = {"kind": kind, **{k: v for k, v in table.items() if k != "kind" and (k in own or not _owned(group, k))}}
+        foreign = {k: v for k, v in table.items() if k not in own and k != "kind" and _owned(group, k)}
+        for other, spec in kinds.items():
+            mine = {k: v for k, v in foreign.items() if k in spec["default"]}
+            if mine:
+                checked = _core.normalize_config({group: {"kind": other, **mine}})[group]
+                others.setdefault(group, {}).update({k: checked[k] for k in mine})
+                foreign = {k: v for k, v in foreign.items() if k not in mine}
+    return core_view, others
+
+
+def _owned(group: str, key: str) -> bool:
+    return any(key in spec["default"] for spec in KINDS[group].values())
+
+
+def _from_dict(cls: type, data: Mapping[str, Any], path: str) -> Any:
+    """Build ``cls`` from a dict the core has normalized (nested sections too)."""
+    kwargs: dict[str, Any] = {}
+    hints = {f.name: f.type for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
+    for key, value in data.items():
+        annotation = str(hints[key]).removesuffix(" | None")
+        if isinstance(value, dict) and annotation in _CLASSES:
+            value = _from_dict(_CLASSES[annotation], value, f"{path}{key}.")
+        elif isinstance(value, list):
+            value = tuple(value)
+        kwargs[key] = value
+    return cls(**kwargs)
+
+
+if not TYPE_CHECKING:
+    FrictionConfig = _make(
+        "FrictionConfig",
+        SCHEMA["friction"]["doc"],
+        _section_spec(SCHEMA["friction"], _PAPER["plant"]["friction"]),
+    )
+    FlexibleConfig = _make(
+        "FlexibleConfig",
+        SCHEMA["flexible"]["doc"],
+        _section_spec(SCHEMA["flexible"], SCHEMA["flexible_default"]),
+    )
+    EncoderConfig = _make(
+        "EncoderConfig", SCHEMA["encoder"]["doc"], _section_spec(SCHEMA["encoder"], _PAPER["encoder"])
+    )
+    PlantConfig = _make(
+        "PlantConfig", SCHEMA["plant"]["doc"], _section_spec(SCHEMA["plant"], _PAPER["plant"])
+    )
+    EstimatorConfig = _make("EstimatorConfig", *_kind_spec("estimator"), base=_KindSection, _group="estimator")
+    ControllerConfig = _make("ControllerConfig", *_kind_spec("controller"), base=_KindSection, _group="controller")
+    ReferenceConfig = _make("ReferenceConfig", *_kind_spec("reference"), base=_KindSection, _group="reference")
+
+
+    FrictionConfig.params = _params
+
+    SimConfig = _make(
+        "SimConfig",
+        SCHEMA["config"]["doc"],
+        _section_spec(SCHEMA["config"], _PAPER),
+        base=_SimConfigMethods,
+    )

@@ -1,0 +1,138 @@
+"""Results of closed-loop runs: the step columns as named numpy arrays.
+
+The columns are the core's one list (``_core.step_columns()``: name, dtype
+and doc of each, in record order); :class:`SimResult` takes them by name,
+so a reordering or a missing column is an error, never a silent swap.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import numpy.typing as npt
+
+from encoder_ctrl import _core
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+__all__ = ["COLUMNS", "SimResult"]
+
+#: ``(name, dtype, doc)`` of every step column, from the core.
+COLUMNS: tuple[tuple[str, str, str], ...] = tuple(tuple(c) for c in _core.step_columns())  # type: ignore[misc]
+_NAMES = tuple(name for name, _, _ in COLUMNS)
+
+
+def _rms(x: npt.ArrayLike) -> float:
+    return float(np.sqrt(np.mean(np.square(x))))
+
+
+class SimResult:
+    """Columns of a closed-loop run, one entry per control step.
+
+    ``position``/``velocity`` are the true plant state at ``t_k``; ``error``
+    is ``theta - q_ref`` as the controller sees it (``theta = c R``). Also
+    ``resolution`` (``R`` [rad]) and ``period`` (``T`` [s]). Immutable.
+    """
+
+    # The columns' static types; the names and order are the core's list
+    # (tests/test_layer.py checks this block against it).
+    if TYPE_CHECKING:
+        t: npt.NDArray[np.float64]
+        position: npt.NDArray[np.float64]
+        velocity: npt.NDArray[np.float64]
+        count: npt.NDArray[np.int64]
+        velocity_estimate: npt.NDArray[np.float64]
+        window: npt.NDArray[np.int64]
+        torque: npt.NDArray[np.float64]
+        ref_position: npt.NDArray[np.float64]
+        ref_velocity: npt.NDArray[np.float64]
+        error: npt.NDArray[np.float64]
+        stuck: npt.NDArray[np.bool_]
+        link_position: npt.NDArray[np.float64]
+        link_velocity: npt.NDArray[np.float64]
+
+    resolution: float
+    period: float
+
+    def __init__(self, columns: Mapping[str, Any], resolution: float, period: float) -> None:
+        missing = [n for n in _NAMES if n not in columns]
+        extra = [n for n in columns if n not in _NAMES]
+        if missing or extra:
+            raise ValueError(
+                f"SimResult: columns must be exactly {', '.join(_NAMES)}; "
+                f"missing {missing}, unknown {extra}"
+            )
+        for (name, dtype, _), n in zip(COLUMNS, _NAMES):
+            object.__setattr__(self, n, np.asarray(columns[name], dtype=dtype))
+        object.__setattr__(self, "resolution", float(resolution))
+        object.__setattr__(self, "period", float(period))
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        raise AttributeError(f"SimResult is immutable; cannot set {name!r}")
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    def __repr__(self) -> str:
+        return f"SimResult({len(self)} steps, period={self.period!r}, resolution={self.resolution!r})"
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """The columns by name, in record order."""
+        return {name: getattr(self, name) for name in _NAMES}
+
+    @classmethod
+    def concatenate(cls, parts: Sequence[SimResult]) -> SimResult:
+        """Join consecutive runs of one simulation."""
+        if not parts:
+            raise ValueError("SimResult.concatenate: parts must not be empty")
+        cols = {name: np.concatenate([getattr(p, name) for p in parts]) for name in _NAMES}
+        return cls(cols, parts[0].resolution, parts[0].period)
+
+    @classmethod
+    def from_columns(cls, columns: Mapping[str, Any], resolution: float, period: float) -> SimResult:
+        """Build from the columns by name (every name of :data:`COLUMNS`, no other)."""
+        return cls(columns, resolution, period)
+
+    def metrics(self) -> dict[str, float]:
+        """Summary figures of the run.
+
+        * ``rms_error_rad``, ``max_error_rad``, ``rms_error_counts``,
+          ``max_error_counts``: the true tracking error ``q - q_ref``;
+        * ``rms_measured_error_counts``, ``max_measured_error_counts``: the
+          error the controller sees, ``theta - q_ref``;
+        * ``rms_velocity_error``: the estimate against the true velocity at
+          ``t_k`` [rad/s];
+        * ``rms_torque_step``: RMS of ``tau(k) - tau(k-1)`` [N m] (chatter);
+        * ``fraction_stuck``: share of steps with the joint stuck;
+        * ``stick_slip_transitions``: number of stuck -> sliding changes;
+        * ``rms_link_deflection``: RMS of link minus motor position [rad]
+          (0 for a rigid joint).
+        """
+        n = len(self)
+        if n == 0:
+            raise ValueError("SimResult.metrics: the run has no steps")
+        true_error = self.position - self.ref_position
+        torque_step = np.diff(self.torque)
+        stuck = self.stuck.astype(bool)
+        return {
+            "rms_error_rad": _rms(true_error),
+            "max_error_rad": float(np.max(np.abs(true_error))),
+            "rms_error_counts": _rms(true_error) / self.resolution,
+            "max_error_counts": float(np.max(np.abs(true_error))) / self.resolution,
+            "rms_measured_error_counts": _rms(self.error) / self.resolution,
+            "max_measured_error_counts": float(np.max(np.abs(self.error))) / self.resolution,
+            "rms_velocity_error": _rms(self.velocity_estimate - self.velocity),
+            "rms_torque_step": _rms(torque_step) if n > 1 else 0.0,
+            "fraction_stuck": float(np.mean(stuck)),
+            "stick_slip_transitions": float(np.count_nonzero(stuck[:-1] & ~stuck[1:])),
+            "rms_link_deflection": _rms(self.link_position - self.position),
+        }
+
+    def to_pandas(self) -> pd.DataFrame:
+        """The columns as a ``pandas.DataFrame`` indexed by ``t`` (needs pandas)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.columns()).set_index("t")
