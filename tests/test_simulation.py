@@ -25,7 +25,6 @@ from encoder_ctrl import (
     StepRecord,
     simulate,
 )
-
 from encoder_ctrl.config import FrictionConfig
 from encoder_ctrl.results import COLUMNS
 

@@ -22,11 +22,11 @@ from encoder_ctrl.friction import FrictionParams, friction_torque
 from encoder_ctrl.plant import FlexibleMode, Plant
 from encoder_ctrl.references import CosineReference, RampReference, SampledReference
 from encoder_ctrl.simulation import (
-    FrictionConfig,
     ControllerConfig,
     EncoderConfig,
     EstimatorConfig,
     FlexibleConfig,
+    FrictionConfig,
     PlantConfig,
     ReferenceConfig,
     SimConfig,

@@ -2,9 +2,10 @@
 # builds at import time from the core's schema. One entry per field;
 # tests/test_config.py checks that these fields, their order and their
 # defaults equal the runtime classes (and so the core's schema).
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from typing_extensions import Self
 

@@ -62,7 +62,8 @@ __all__ = [
 SCHEMA: dict[str, Any] = _core.config_schema()
 #: The kinds of each kind section, by tag: ``KINDS["estimator"]["backward"]``.
 KINDS: dict[str, dict[str, dict[str, Any]]] = {
-    group: {k["kind"]: k for k in SCHEMA[group]} for group in ("estimator", "controller", "reference")
+    group: {k["kind"]: k for k in SCHEMA[group]}
+    for group in ("estimator", "controller", "reference")
 }
 _FRICTION_KEYS = tuple(f["name"] for f in SCHEMA["friction"]["fields"])
 #: Where earlier versions kept the friction coefficients flat.
@@ -99,9 +100,10 @@ class _KindSection(_Section):
     """A section chosen by ``kind``: only the chosen kind's fields cross."""
 
     _group: str = ""
+    kind: str  # a field of every kind section (the dataclass declares it)
 
     def _field_names(self) -> list[str]:
-        kind = getattr(self, "kind")
+        kind = self.kind
         spec = KINDS[self._group].get(kind)
         if spec is None:  # the core names the unknown kind
             return ["kind"]
@@ -143,7 +145,7 @@ def _doc(summary: str, fields: list[tuple[str, str, str]]) -> str:
 _CLASSES: dict[str, type] = {}
 
 
-def _default(annotation: str, value: Any) -> dataclasses.Field[Any]:
+def _default(annotation: str, value: Any) -> Any:
     """A dataclass field defaulting to ``value`` (a nested section: its class)."""
     base = annotation.removesuffix(" | None")
     if isinstance(value, dict) and base in _CLASSES:
@@ -195,7 +197,12 @@ def _kind_spec(group: str) -> tuple[str, list[Any]]:
             if f["name"] not in spec:
                 users = [o["kind"] for o in kinds if f["name"] in o["default"]]
                 doc = f"{f['doc'].strip()}\n(kind: {', '.join(users)})"
-                spec[f["name"]] = (f["name"], _py_type(f["type_name"]), doc, k["default"][f["name"]])
+                spec[f["name"]] = (
+                    f["name"],
+                    _py_type(f["type_name"]),
+                    doc,
+                    k["default"][f["name"]],
+                )
     return _KIND_DOCS[group], list(spec.values())
 
 
@@ -208,11 +215,10 @@ _KIND_DOCS = {
 
 _PAPER = SCHEMA["paper"]
 
+
 def _params(self: Any) -> Any:
     """These coefficients as a :class:`~encoder_ctrl.FrictionParams` (validated)."""
     return _core.FrictionParams(self.viscous, self.coulomb, self.static, self.stribeck)
-
-
 
 
 class _SimConfigMethods(_Section):
@@ -253,7 +259,9 @@ class _SimConfigMethods(_Section):
         """Build from nested dicts (a TOML document). The core checks every key
         and type, naming the path of a bad one; missing keys take defaults."""
         if not isinstance(data, Mapping):
-            raise TypeError(f"SimConfig.from_dict: data must be a mapping, got {type(data).__name__}")
+            raise TypeError(
+                f"SimConfig.from_dict: data must be a mapping, got {type(data).__name__}"
+            )
         data = _upgrade(data)
         core_view, others = _split_kinds(data)
         normalized = _core.normalize_config(core_view)
@@ -299,8 +307,15 @@ def _split_kinds(data: dict[str, Any]) -> tuple[dict[str, Any], dict[str, dict[s
         if kind not in kinds:
             continue  # the core names the unknown kind
         own = {f["name"] for f in kinds[kind]["section"]["fields"]}
-        core_view[group] = {"kind": kind, **{k: v for k, v in table.items() if k != "kind" and (k in own or not _owned(group, k))}}
-        foreign = {k: v for k, v in table.items() if k not in own and k != "kind" and _owned(group, k)}
+        core_view[group] = {
+            "kind": kind,
+            **{
+                k: v for k, v in table.items() if k != "kind" and (k in own or not _owned(group, k))
+            },
+        }
+        foreign = {
+            k: v for k, v in table.items() if k not in own and k != "kind" and _owned(group, k)
+        }
         for other, spec in kinds.items():
             mine = {k: v for k, v in foreign.items() if k in spec["default"]}
             if mine:
@@ -317,7 +332,7 @@ def _owned(group: str, key: str) -> bool:
 def _from_dict(cls: type, data: Mapping[str, Any], path: str) -> Any:
     """Build ``cls`` from a dict the core has normalized (nested sections too)."""
     kwargs: dict[str, Any] = {}
-    hints = {f.name: f.type for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
+    hints = {f.name: f.type for f in dataclasses.fields(cls)}
     for key, value in data.items():
         annotation = str(hints[key]).removesuffix(" | None")
         if isinstance(value, dict) and annotation in _CLASSES:
@@ -340,15 +355,22 @@ if not TYPE_CHECKING:
         _section_spec(SCHEMA["flexible"], SCHEMA["flexible_default"]),
     )
     EncoderConfig = _make(
-        "EncoderConfig", SCHEMA["encoder"]["doc"], _section_spec(SCHEMA["encoder"], _PAPER["encoder"])
+        "EncoderConfig",
+        SCHEMA["encoder"]["doc"],
+        _section_spec(SCHEMA["encoder"], _PAPER["encoder"]),
     )
     PlantConfig = _make(
         "PlantConfig", SCHEMA["plant"]["doc"], _section_spec(SCHEMA["plant"], _PAPER["plant"])
     )
-    EstimatorConfig = _make("EstimatorConfig", *_kind_spec("estimator"), base=_KindSection, _group="estimator")
-    ControllerConfig = _make("ControllerConfig", *_kind_spec("controller"), base=_KindSection, _group="controller")
-    ReferenceConfig = _make("ReferenceConfig", *_kind_spec("reference"), base=_KindSection, _group="reference")
-
+    EstimatorConfig = _make(
+        "EstimatorConfig", *_kind_spec("estimator"), base=_KindSection, _group="estimator"
+    )
+    ControllerConfig = _make(
+        "ControllerConfig", *_kind_spec("controller"), base=_KindSection, _group="controller"
+    )
+    ReferenceConfig = _make(
+        "ReferenceConfig", *_kind_spec("reference"), base=_KindSection, _group="reference"
+    )
 
     FrictionConfig.params = _params
 

@@ -77,7 +77,9 @@ class SimResult:
         return len(self.t)
 
     def __repr__(self) -> str:
-        return f"SimResult({len(self)} steps, period={self.period!r}, resolution={self.resolution!r})"
+        return (
+            f"SimResult({len(self)} steps, period={self.period!r}, resolution={self.resolution!r})"
+        )
 
     def columns(self) -> dict[str, np.ndarray]:
         """The columns by name, in record order."""
@@ -92,7 +94,9 @@ class SimResult:
         return cls(cols, parts[0].resolution, parts[0].period)
 
     @classmethod
-    def from_columns(cls, columns: Mapping[str, Any], resolution: float, period: float) -> SimResult:
+    def from_columns(
+        cls, columns: Mapping[str, Any], resolution: float, period: float
+    ) -> SimResult:
         """Build from the columns by name (every name of :data:`COLUMNS`, no other)."""
         return cls(columns, resolution, period)
 
