@@ -298,8 +298,8 @@ def test_bad_run_arguments() -> None:
         ({"steps": 3, "seconds": 1.0}, ["exactly one", "both"]),
         ({"seconds": -1.0}, ["seconds", ">= 0"]),
         ({"seconds": math.inf}, ["seconds"]),
-        ({"steps": -2}, ["steps", ">= 0"]),
-        ({"steps": 10**12}, ["steps", "at most"]),
+        ({"steps": -2}, ["Simulation.run: steps must be an integer in [0, 1000000000], got -2"]),
+        ({"steps": 10**12}, ["steps must be an integer in [0, 1000000000]"]),
     ]:
         with pytest.raises(ValueError) as info:
             sim.run(**kwargs)

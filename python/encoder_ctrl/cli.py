@@ -18,7 +18,7 @@ from typing import TextIO
 import numpy as np
 import numpy.typing as npt
 
-from encoder_ctrl.encoder import unwrap_counts
+from encoder_ctrl.encoder import Encoder, unwrap_counts
 from encoder_ctrl.estimators import BackwardDifference, Estimates
 
 __all__ = ["main", "read_counts"]
@@ -99,12 +99,13 @@ def _summary(counts: npt.NDArray[np.int64], est: Estimates, estimator: BackwardD
 
 
 def _cmd_estimate(args: argparse.Namespace) -> int:
-    if args.pulses_per_rev < 1:
-        raise CliError(f"--pulses-per-rev must be an integer >= 1, got {args.pulses_per_rev}")
+    try:  # the core checks N; the message names the option
+        resolution = Encoder(args.pulses_per_rev).resolution
+    except (ValueError, OverflowError) as e:
+        raise CliError(f"--pulses-per-rev: {e}") from None
     counts = read_counts(args.log, args.column)
     if args.wrap_bits is not None:
         counts = unwrap_counts(counts, args.wrap_bits)
-    resolution = 2.0 * np.pi / args.pulses_per_rev
     estimator = BackwardDifference(
         resolution,
         args.period,

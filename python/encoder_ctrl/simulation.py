@@ -88,9 +88,7 @@ class Simulation(_core.Simulation):
         if steps is not None:
             if not isinstance(steps, (int, np.integer)) or isinstance(steps, bool):
                 raise TypeError(f"Simulation.run: steps must be an int, got {steps!r}")
-            if steps < 0:
-                raise ValueError(f"Simulation.run: steps must be >= 0, got {steps}")
-            n = int(steps)
+            n = self._steps(int(steps))  # the core checks the range
         else:
             n = self._steps_for(float(cast(float, seconds)))
         return SimResult(self._run(n), self.resolution, self.period)

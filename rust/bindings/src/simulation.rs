@@ -93,6 +93,12 @@ impl PySimulation {
         Ok(out)
     }
 
+    /// ``steps`` checked by the core: an integer in ``[0, 10**9]``.
+    #[staticmethod]
+    fn _steps(steps: i64) -> BindResult<u64> {
+        Ok(Simulation::checked_steps(steps)?)
+    }
+
     /// Steps for ``seconds`` of simulated time: ``round(seconds / period)``.
     fn _steps_for(&self, seconds: f64) -> BindResult<u64> {
         Ok(self.inner.steps_for(seconds)?)

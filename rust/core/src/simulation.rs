@@ -10,7 +10,7 @@ pub use crate::config::{AnyController, AnyEstimator, AnyReference};
 use crate::config::{BuildContext, Config};
 use crate::controllers::Controller;
 use crate::encoder::Encoder;
-use crate::error::{require_positive_finite, CoreError, CoreResult};
+use crate::error::{require_int_in, require_positive_finite, CoreError, CoreResult};
 use crate::estimators::VelocityEstimator;
 use crate::plant::Plant;
 use crate::references::Reference;
@@ -350,20 +350,18 @@ impl Simulation {
     /// their records. Stops at the first failing step with its error (the
     /// steps before it stay done).
     pub fn run(&mut self, steps: u64) -> CoreResult<Records> {
-        if steps > MAX_RUN_STEPS {
-            return Err(CoreError::invalid(
-                "Simulation.run",
-                "steps",
-                format!("at most {MAX_RUN_STEPS}"),
-                steps,
-            ));
-        }
+        let steps = Self::checked_steps(steps.min(i64::MAX as u64) as i64)?;
         let mut out = Records::with_capacity(steps as usize);
         for _ in 0..steps {
             let r = self.step()?;
             out.push(&r);
         }
         Ok(out)
+    }
+
+    /// A step count as the user gave it, checked: in `[0, MAX_RUN_STEPS]`.
+    pub fn checked_steps(steps: i64) -> CoreResult<u64> {
+        require_int_in("Simulation.run", "steps", steps, 0, MAX_RUN_STEPS as i64).map(|n| n as u64)
     }
 
     /// Steps needed for `seconds` of simulated time: `round(seconds / T)`.
