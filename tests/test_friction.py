@@ -113,7 +113,7 @@ def test_odd_without_ripple():
 
 def test_bad_input():
     p = ec.FrictionParams.paper()
-    with pytest.raises(ValueError, match=r"velocity must be finite, got NaN at index 1"):
+    with pytest.raises(ValueError, match=r"velocity must be finite everywhere, got NaN at index 1"):
         ec.friction_torque([0.1, math.nan], p)
     with pytest.raises(ValueError, match=r"friction_torque: position must be finite"):
         ec.friction_torque(0.1, p, position=math.inf)

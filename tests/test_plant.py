@@ -576,9 +576,9 @@ def test_flexible_dt_beyond_rk4_stability_is_refused():
 @pytest.mark.parametrize("tau", [math.nan, math.inf, -math.inf])
 def test_non_finite_torque(tau):
     plant = paper_plant(velocity=0.1)
-    with pytest.raises(ValueError, match=r"^Plant.step: torque must be finite"):
+    with pytest.raises(ValueError, match=r"^Plant.step: torque must be a finite number"):
         plant.step(tau, DT)
-    with pytest.raises(ValueError, match=r"torques must be finite, got .* at index 2"):
+    with pytest.raises(ValueError, match=r"torques must be finite everywhere, got .* at index 2"):
         plant.simulate(np.array([1.0, 2.0, tau]), DT)
     # Bad input leaves the state untouched.
     assert plant.position == 0.0 and plant.velocity == 0.1

@@ -91,31 +91,7 @@ class DecompositionController(_core.DecompositionController):
         return super().adaptive_estimate
 
 
-class PDController(_core.PDController):
-    """Baseline: the same ``lambda``-based law with no friction terms, ``tau = M a``.
-
-    Parameters
-    ----------
-    inertia : float
-        ``M`` [kg m^2], > 0.
-    error_pole : float
-        ``lambda`` [1/s], > 0. Default: Table 2.
-    torque_limit : float, optional
-        Clip ``|tau|`` to this [N m].
-    """
-
-
-class NominalController(_core.NominalController):
-    """Baseline: model-based friction feedforward alone, ``tau = tau0`` (eq. 24).
-
-    Parameters
-    ----------
-    inertia : float
-        ``M`` [kg m^2], > 0.
-    nominal : FrictionParams
-        Nominal friction ``Bb, Fcb, Fsb, Ftb``.
-    error_pole : float
-        ``lambda`` [1/s], > 0. Default: Table 2.
-    torque_limit : float, optional
-        Clip ``|tau|`` to this [N m].
-    """
+# The baselines add nothing to the compiled classes: they are those classes,
+# documented in the binding (rust/bindings/src/controllers.rs).
+PDController = _core.PDController
+NominalController = _core.NominalController

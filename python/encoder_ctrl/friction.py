@@ -23,27 +23,9 @@ from encoder_ctrl._validation import as_positions
 __all__ = ["FrictionParams", "friction_torque"]
 
 
-class FrictionParams(_core.FrictionParams):
-    """Friction coefficients of eq. 13 (immutable).
-
-    Parameters
-    ----------
-    viscous : float
-        Viscous coefficient ``B`` [N m s/rad], finite, >= 0.
-    coulomb : float
-        Coulomb friction ``Fc`` [N m], finite, >= 0.
-    static : float
-        Static friction ``Fs`` [N m], the breakaway excess over ``Fc``;
-        finite, >= 0. The breakaway torque is ``Fc + Fs``.
-    stribeck : float
-        Stribeck shape ``Ft`` [s^2/rad^2], finite, >= 0.
-
-    Notes
-    -----
-    ``FrictionParams.paper()`` gives Table 1 of the paper, read from the
-    preset in the Rust core (the project's single source of the numbers).
-    Instances compare equal when all four coefficients are equal.
-    """
+# The compiled class itself, documented in the binding (rust/bindings/src/plant.rs):
+# it is also what the compiled methods return (``DecompositionController.nominal``).
+FrictionParams = _core.FrictionParams
 
 
 def friction_torque(

@@ -27,31 +27,8 @@ from encoder_ctrl import _core
 __all__ = ["FlexibleMode", "Plant"]
 
 
-class FlexibleMode(_core.FlexibleMode):
-    """Unmodelled higher-order dynamics: a two-mass joint (SPEC section 6).
-
-    The inertia ``M`` splits into a motor side ``Jm = (1 - beta) M`` (encoder,
-    actuator torque and joint friction) and a link ``Jl = beta M``, joined by a
-    spring and damper ``tau_s = K (qm - ql) + D (qm_dot - ql_dot)`` with
-    ``K = Jl (2 pi f)^2`` and ``D = 2 zeta sqrt(K Jl)``. The total inertia is
-    unchanged.
-
-    Parameters
-    ----------
-    link_fraction : float
-        ``beta``, in ``(0, 1)``.
-    frequency_hz : float
-        Locked-rotor frequency ``f`` [Hz] (the link ringing while the motor
-        side is held), finite, > 0. The free-free frequency is
-        ``f / sqrt(1 - beta)`` (``free_frequency_hz``).
-    damping_ratio : float
-        ``zeta`` of the locked-rotor mode, finite, >= 0.
-
-    Notes
-    -----
-    ``FlexibleMode.paper()`` is the project's vibration-experiment preset
-    (SPEC section 7), read from the Rust core.
-    """
+# The compiled class itself, documented in the binding (rust/bindings/src/plant.rs).
+FlexibleMode = _core.FlexibleMode
 
 
 class Plant(_core.Plant):

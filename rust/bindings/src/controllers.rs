@@ -142,7 +142,16 @@ controller_methods!(PyDecompositionController, {
     }
 });
 
-/// Baseline: the same lambda-based law without friction terms, ``tau = M a``.
+/// Baseline: the same ``lambda``-based law with no friction terms, ``tau = M a``.
+///
+/// Parameters
+/// ----------
+/// inertia : float
+///     ``M`` [kg m^2], > 0.
+/// error_pole : float
+///     ``lambda`` [1/s], > 0. Default: Table 2.
+/// torque_limit : float, optional
+///     Clip ``|tau|`` to this [N m].
 #[pyclass(name = "PDController", module = "encoder_ctrl._core", subclass)]
 pub struct PyPdController {
     pub(crate) inner: PdController,
@@ -158,7 +167,18 @@ controller_methods!(PyPdController, {
     }
 });
 
-/// Baseline: model-based friction feedforward alone, ``tau = tau0``.
+/// Baseline: model-based friction feedforward alone, ``tau = tau0`` (eq. 24).
+///
+/// Parameters
+/// ----------
+/// inertia : float
+///     ``M`` [kg m^2], > 0.
+/// nominal : FrictionParams
+///     Nominal friction ``Bb, Fcb, Fsb, Ftb``.
+/// error_pole : float
+///     ``lambda`` [1/s], > 0. Default: Table 2.
+/// torque_limit : float, optional
+///     Clip ``|tau|`` to this [N m].
 #[pyclass(name = "NominalController", module = "encoder_ctrl._core", subclass)]
 pub struct PyNominalController {
     pub(crate) inner: NominalController,

@@ -84,6 +84,10 @@ type Array1<'py, T> = Bound<'py, PyArray1<T>>;
 #[pymodule(name = "_core")]
 mod _core {
     #[pymodule_export]
+    use super::config::{
+        config_schema, normalize_config, paper_preset, preset_docs, step_columns, validate_config,
+    };
+    #[pymodule_export]
     use super::controllers::{PyDecompositionController, PyNominalController, PyPdController};
     #[pymodule_export]
     use super::encoder::{unwrap_counts, PyEncoder};
@@ -91,10 +95,6 @@ mod _core {
     use super::estimators::{PyBackwardDifference, PyDifferentiator, PyEuler, PyFixedWindow};
     #[pymodule_export]
     use super::plant::{friction_torque, PyFlexibleMode, PyFrictionParams, PyPlant};
-    #[pymodule_export]
-    use super::config::{
-        config_schema, normalize_config, paper_preset, preset_docs, step_columns, validate_config,
-    };
     #[pymodule_export]
     use super::references::{PyCosineReference, PyRampReference, PySampledReference};
     #[pymodule_export]

@@ -19,7 +19,25 @@ fn hash_floats(values: &[f64]) -> u64 {
     h.finish()
 }
 
-/// Friction coefficients of eq. 13: ``B, Fc, Fs, Ft``.
+/// Friction coefficients of eq. 13 (immutable).
+///
+/// Parameters
+/// ----------
+/// viscous : float
+///     Viscous coefficient ``B`` [N m s/rad], finite, >= 0.
+/// coulomb : float
+///     Coulomb friction ``Fc`` [N m], finite, >= 0.
+/// static : float
+///     Static friction ``Fs`` [N m], the breakaway excess over ``Fc``;
+///     finite, >= 0. The breakaway torque is ``Fc + Fs``.
+/// stribeck : float
+///     Stribeck shape ``Ft`` [s^2/rad^2], finite, >= 0.
+///
+/// Notes
+/// -----
+/// ``FrictionParams.paper()`` gives Table 1 of the paper, read from the
+/// preset in the Rust core (the project's single source of the numbers).
+/// Instances compare equal when all four coefficients are equal.
 #[pyclass(
     name = "FrictionParams",
     module = "encoder_ctrl._core",
@@ -100,8 +118,29 @@ impl PyFrictionParams {
     }
 }
 
-/// Flexible mode (SPEC section 6): link fraction ``beta``, locked-rotor
-/// frequency ``f`` [Hz], damping ratio ``zeta``.
+/// Unmodelled higher-order dynamics: a two-mass joint (SPEC section 6).
+///
+/// The inertia ``M`` splits into a motor side ``Jm = (1 - beta) M`` (encoder,
+/// actuator torque and joint friction) and a link ``Jl = beta M``, joined by a
+/// spring and damper ``tau_s = K (qm - ql) + D (qm_dot - ql_dot)`` with
+/// ``K = Jl (2 pi f)^2`` and ``D = 2 zeta sqrt(K Jl)``. The total inertia is
+/// unchanged.
+///
+/// Parameters
+/// ----------
+/// link_fraction : float
+///     ``beta``, in ``(0, 1)``.
+/// frequency_hz : float
+///     Locked-rotor frequency ``f`` [Hz] (the link ringing while the motor
+///     side is held), finite, > 0. The free-free frequency is
+///     ``f / sqrt(1 - beta)`` (``free_frequency_hz``).
+/// damping_ratio : float
+///     ``zeta`` of the locked-rotor mode, finite, >= 0.
+///
+/// Notes
+/// -----
+/// ``FlexibleMode.paper()`` is the project's vibration-experiment preset
+/// (SPEC section 7), read from the Rust core.
 #[pyclass(
     name = "FlexibleMode",
     module = "encoder_ctrl._core",

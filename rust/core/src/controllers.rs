@@ -8,7 +8,9 @@
 
 use nalgebra::Vector4;
 
-use crate::error::{require_nonnegative, require_positive_finite, CoreError, CoreResult};
+use crate::error::{
+    require_nonnegative, require_positive_finite, require_positive_or_none, CoreResult,
+};
 use crate::friction::FrictionParams;
 use crate::references::RefSample;
 
@@ -92,19 +94,8 @@ impl DecompositionGains {
         for v in self.param_variation_bounds.into_iter().flatten() {
             require_nonnegative(context, "param_variation_bounds", v)?;
         }
-        validate_torque_limit(context, self.torque_limit)
-    }
-}
-
-fn validate_torque_limit(context: &'static str, limit: Option<f64>) -> CoreResult<()> {
-    match limit {
-        Some(l) if l.is_nan() || l <= 0.0 => Err(CoreError::invalid(
-            context,
-            "torque_limit",
-            "None or a number > 0 (inf allowed)",
-            l,
-        )),
-        _ => Ok(()),
+        require_positive_or_none(context, "torque_limit", self.torque_limit)?;
+        Ok(())
     }
 }
 
@@ -307,7 +298,7 @@ impl PdController {
         const CTX: &str = "PDController";
         require_positive_finite(CTX, "inertia", inertia)?;
         require_positive_finite(CTX, "error_pole", error_pole)?;
-        validate_torque_limit(CTX, torque_limit)?;
+        require_positive_or_none(CTX, "torque_limit", torque_limit)?;
         Ok(PdController {
             inertia,
             error_pole,
@@ -345,7 +336,7 @@ impl NominalController {
         const CTX: &str = "NominalController";
         require_positive_finite(CTX, "inertia", inertia)?;
         require_positive_finite(CTX, "error_pole", error_pole)?;
-        validate_torque_limit(CTX, torque_limit)?;
+        require_positive_or_none(CTX, "torque_limit", torque_limit)?;
         Ok(NominalController {
             inertia,
             nominal,

@@ -7,7 +7,7 @@
 //! `(seed, i)` (a SplitMix64 hash), so no table of edges is stored and any
 //! edge index costs the same.
 
-use crate::error::{CoreError, CoreResult};
+use crate::error::{require_in_half_open, require_int_at_least, CoreError, CoreResult};
 
 /// Largest `|q / R|` accepted, so that counts and their differences stay far
 /// inside `i64` and `q / R` still resolves fractions of a count (2^52: the
@@ -54,27 +54,10 @@ impl Encoder {
         seed: i64,
     ) -> CoreResult<Self> {
         const CTX: &str = "Encoder";
-        if pulses_per_rev < 1 {
-            return Err(CoreError::invalid(
-                CTX,
-                "pulses_per_rev",
-                "an integer >= 1",
-                pulses_per_rev,
-            ));
-        }
-        let pulses_per_rev = pulses_per_rev as u64;
+        let pulses_per_rev = require_int_at_least(CTX, "pulses_per_rev", pulses_per_rev, 1)?;
         let seed = seed as u64;
-        if !(phase.is_finite() && (0.0..1.0).contains(&phase)) {
-            return Err(CoreError::invalid(CTX, "phase", "in [0, 1)", phase));
-        }
-        if !(edge_tolerance.is_finite() && (0.0..0.5).contains(&edge_tolerance)) {
-            return Err(CoreError::invalid(
-                CTX,
-                "edge_tolerance",
-                "in [0, 0.5)",
-                edge_tolerance,
-            ));
-        }
+        require_in_half_open(CTX, "phase", phase, 0.0, 1.0)?;
+        require_in_half_open(CTX, "edge_tolerance", edge_tolerance, 0.0, 0.5)?;
         Ok(Encoder {
             pulses_per_rev,
             resolution: std::f64::consts::TAU / pulses_per_rev as f64,

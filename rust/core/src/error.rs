@@ -281,6 +281,80 @@ pub fn require_int_at_least(
     }
 }
 
+/// Check that `lo < value <= hi` (finite).
+pub fn require_in_open_closed(
+    context: &'static str,
+    name: &'static str,
+    value: f64,
+    lo: f64,
+    hi: f64,
+) -> CoreResult<f64> {
+    if value.is_finite() && value > lo && value <= hi {
+        Ok(value)
+    } else {
+        Err(CoreError::invalid(
+            context,
+            name,
+            format!("in ({lo}, {hi}]"),
+            value,
+        ))
+    }
+}
+
+/// Check that an optional `value` is absent or `> 0` (`inf` allowed, NaN not).
+pub fn require_positive_or_none(
+    context: &'static str,
+    name: &'static str,
+    value: Option<f64>,
+) -> CoreResult<Option<f64>> {
+    match value {
+        Some(v) if v.is_nan() || v <= 0.0 => Err(CoreError::invalid(
+            context,
+            name,
+            "None or a number > 0 (inf allowed)",
+            v,
+        )),
+        _ => Ok(value),
+    }
+}
+
+/// Check that every element of `values` is finite; the error names the
+/// first one that is not and its index.
+pub fn require_all_finite(
+    context: &'static str,
+    name: &'static str,
+    values: &[f64],
+) -> CoreResult<()> {
+    match values.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(CoreError::invalid(
+            context,
+            name,
+            "finite everywhere",
+            format!("{} at index {i}", values[i]),
+        )),
+    }
+}
+
+/// Check that the unsigned integer `value` is `<= hi`.
+pub fn require_int_at_most(
+    context: &'static str,
+    name: &'static str,
+    value: u64,
+    hi: u64,
+) -> CoreResult<u64> {
+    if value <= hi {
+        Ok(value)
+    } else {
+        Err(CoreError::invalid(
+            context,
+            name,
+            format!("an integer at most {hi}"),
+            value,
+        ))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -310,6 +384,61 @@ mod tests {
         assert!(require_int_in("f", "n", 4, 1, 3).is_err());
         assert_eq!(require_int_at_least("f", "n", 1, 1), Ok(1));
         assert!(require_int_at_least("f", "n", 0, 1).is_err());
+    }
+
+    #[test]
+    fn added_helpers_accept_and_refuse_their_ranges() {
+        assert_eq!(require_in_open_closed("f", "r", 2.0, 0.0, 2.0), Ok(2.0));
+        for bad in [0.0, 2.5, -0.1, f64::NAN, f64::INFINITY] {
+            assert!(
+                require_in_open_closed("f", "r", bad, 0.0, 2.0).is_err(),
+                "{bad}"
+            );
+        }
+        assert_eq!(
+            require_in_open_closed("BackwardDifference", "rel_accuracy", 0.0, 0.0, 2.0)
+                .unwrap_err()
+                .to_string(),
+            "BackwardDifference: rel_accuracy must be in (0, 2], got 0"
+        );
+
+        assert_eq!(require_positive_or_none("f", "l", None), Ok(None));
+        assert_eq!(
+            require_positive_or_none("f", "l", Some(f64::INFINITY)),
+            Ok(Some(f64::INFINITY))
+        );
+        for bad in [0.0, -1.0, f64::NAN, f64::NEG_INFINITY] {
+            assert!(
+                require_positive_or_none("f", "l", Some(bad)).is_err(),
+                "{bad}"
+            );
+        }
+        assert_eq!(
+            require_positive_or_none("PDController", "torque_limit", Some(-2.0))
+                .unwrap_err()
+                .to_string(),
+            "PDController: torque_limit must be None or a number > 0 (inf allowed), got -2"
+        );
+
+        assert_eq!(require_all_finite("f", "x", &[]), Ok(()));
+        assert_eq!(require_all_finite("f", "x", &[0.0, -1e300]), Ok(()));
+        assert_eq!(
+            require_all_finite("Plant.simulate", "torques", &[1.0, f64::INFINITY, f64::NAN])
+                .unwrap_err()
+                .to_string(),
+            "Plant.simulate: torques must be finite everywhere, got inf at index 1"
+        );
+
+        assert_eq!(require_int_at_most("f", "n", 5, 5), Ok(5));
+        assert_eq!(
+            require_int_at_most("Simulation.run", "steps", u64::MAX, 5)
+                .unwrap_err()
+                .to_string(),
+            format!(
+                "Simulation.run: steps must be an integer at most 5, got {}",
+                u64::MAX
+            )
+        );
     }
 
     #[test]

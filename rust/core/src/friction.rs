@@ -13,7 +13,10 @@
 //! the friction at rest `Fc + Fs + w sin(2 pi q / L + phi)`; the
 //! [`Plant`](crate::plant::Plant) decides stick and slip with that bound.
 
-use crate::error::{require_nonnegative, CoreError, CoreResult};
+use crate::error::{
+    require_all_finite, require_finite, require_nonnegative, require_positive_finite, CoreError,
+    CoreResult,
+};
 use crate::preset;
 
 /// Coefficients of the friction model of eq. 13: `B, Fc, Fs, Ft`.
@@ -142,30 +145,9 @@ impl Ripple {
         period: f64,
         phase: f64,
     ) -> CoreResult<Self> {
-        if !amplitude.is_finite() {
-            return Err(CoreError::invalid(
-                context,
-                "ripple_amplitude",
-                "a finite number",
-                amplitude,
-            ));
-        }
-        if !(period.is_finite() && period > 0.0) {
-            return Err(CoreError::invalid(
-                context,
-                "ripple_period",
-                "a finite number > 0",
-                period,
-            ));
-        }
-        if !phase.is_finite() {
-            return Err(CoreError::invalid(
-                context,
-                "ripple_phase",
-                "a finite number",
-                phase,
-            ));
-        }
+        require_finite(context, "ripple_amplitude", amplitude)?;
+        require_positive_finite(context, "ripple_period", period)?;
+        require_finite(context, "ripple_phase", phase)?;
         Ok(Ripple {
             amplitude,
             period,
@@ -284,28 +266,9 @@ pub fn friction_torque_into(
             format!("length {}", positions.len()),
         ));
     }
-    for (i, ((&v, &q), f)) in velocities
-        .iter()
-        .zip(positions)
-        .zip(out.iter_mut())
-        .enumerate()
-    {
-        if !v.is_finite() {
-            return Err(CoreError::invalid(
-                CTX,
-                "velocity",
-                "finite",
-                format!("{v} at index {i}"),
-            ));
-        }
-        if !q.is_finite() {
-            return Err(CoreError::invalid(
-                CTX,
-                "position",
-                "finite",
-                format!("{q} at index {i}"),
-            ));
-        }
+    require_all_finite(CTX, "velocity", velocities)?;
+    require_all_finite(CTX, "position", positions)?;
+    for ((&v, &q), f) in velocities.iter().zip(positions).zip(out.iter_mut()) {
         *f = friction_torque(v, q, params, ripple);
     }
     Ok(())

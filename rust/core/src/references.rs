@@ -1,6 +1,8 @@
 //! Reference trajectories `q_ref(t)`, `q_ref'(t)`, `q_ref''(t)` (SPEC section 5).
 
-use crate::error::{require_finite, require_positive_finite, CoreError, CoreResult};
+use crate::error::{
+    require_all_finite, require_finite, require_positive_finite, CoreError, CoreResult,
+};
 
 /// One sample of a reference: position [rad], velocity [rad/s], acceleration [rad/s^2].
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -146,14 +148,7 @@ impl SampledReference {
             ("velocity", &velocity),
             ("acceleration", &acceleration),
         ] {
-            if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-                return Err(CoreError::invalid(
-                    CTX,
-                    name,
-                    "finite everywhere",
-                    format!("{v} at index {i}"),
-                ));
-            }
+            require_all_finite(CTX, name, values)?;
         }
         Ok(SampledReference {
             position,

@@ -10,7 +10,9 @@ pub use crate::config::{AnyController, AnyEstimator, AnyReference};
 use crate::config::{BuildContext, Config};
 use crate::controllers::Controller;
 use crate::encoder::Encoder;
-use crate::error::{require_positive_finite, CoreError, CoreResult};
+use crate::error::{
+    require_int_at_most, require_nonnegative, require_positive_finite, CoreError, CoreResult,
+};
 use crate::estimators::VelocityEstimator;
 use crate::plant::Plant;
 use crate::references::Reference;
@@ -350,14 +352,7 @@ impl Simulation {
     /// their records. Stops at the first failing step with its error (the
     /// steps before it stay done).
     pub fn run(&mut self, steps: u64) -> CoreResult<Records> {
-        if steps > MAX_RUN_STEPS {
-            return Err(CoreError::invalid(
-                "Simulation.run",
-                "steps",
-                format!("at most {MAX_RUN_STEPS}"),
-                steps,
-            ));
-        }
+        require_int_at_most("Simulation.run", "steps", steps, MAX_RUN_STEPS)?;
         let mut out = Records::with_capacity(steps as usize);
         for _ in 0..steps {
             let r = self.step()?;
@@ -368,14 +363,7 @@ impl Simulation {
 
     /// Steps needed for `seconds` of simulated time: `round(seconds / T)`.
     pub fn steps_for(&self, seconds: f64) -> CoreResult<u64> {
-        if !(seconds.is_finite() && seconds >= 0.0) {
-            return Err(CoreError::invalid(
-                "Simulation.run",
-                "seconds",
-                "a finite number >= 0",
-                seconds,
-            ));
-        }
+        require_nonnegative("Simulation.run", "seconds", seconds)?;
         let steps = (seconds / self.period).round();
         if steps > MAX_RUN_STEPS as f64 {
             return Err(CoreError::invalid(

@@ -4,7 +4,7 @@ use super::deque::{History, MonotoneDeque};
 use super::{
     backward_velocity, check_common, check_window, inverse_window_time, VelocityEstimator,
 };
-use crate::error::{CoreError, CoreResult};
+use crate::error::{require_in_open_closed, require_int_at_least, CoreError, CoreResult};
 
 /// Pulses `s = ceil(2 / r)` needed for a relative accuracy `r` (SPEC section 2,
 /// step 3), with `r` in `(0, 2]`.
@@ -13,14 +13,7 @@ use crate::error::{CoreError, CoreResult};
 /// ulps of it, so that decimal inputs such as `r = 0.02` give exactly `100`
 /// rather than `101` from floating-point noise.
 pub fn min_pulses_for(rel_accuracy: f64) -> CoreResult<u64> {
-    if !(rel_accuracy.is_finite() && rel_accuracy > 0.0 && rel_accuracy <= 2.0) {
-        return Err(CoreError::invalid(
-            "BackwardDifference",
-            "rel_accuracy",
-            "in (0, 2]",
-            rel_accuracy,
-        ));
-    }
+    require_in_open_closed("BackwardDifference", "rel_accuracy", rel_accuracy, 0.0, 2.0)?;
     let x = 2.0 / rel_accuracy;
     let nearest = x.round();
     let s = if (x - nearest).abs() <= 4.0 * f64::EPSILON * nearest {
@@ -37,13 +30,7 @@ pub fn min_pulses_for(rel_accuracy: f64) -> CoreResult<u64> {
 pub fn resolve_min_pulses(rel_accuracy: Option<f64>, min_pulses: Option<i64>) -> CoreResult<u64> {
     match (rel_accuracy, min_pulses) {
         (Some(r), None) => min_pulses_for(r),
-        (None, Some(s)) if s >= 1 => Ok(s as u64),
-        (None, Some(s)) => Err(CoreError::invalid(
-            "BackwardDifference",
-            "min_pulses",
-            "an integer >= 1",
-            s,
-        )),
+        (None, Some(s)) => require_int_at_least("BackwardDifference", "min_pulses", s, 1),
         (Some(r), Some(s)) => Err(CoreError::invalid(
             "BackwardDifference",
             "rel_accuracy/min_pulses",

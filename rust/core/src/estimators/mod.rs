@@ -12,7 +12,7 @@
 //! implementing [`VelocityEstimator`], plus one `mod` and one `pub use` line
 //! below.
 
-use crate::error::{require_positive_finite, CoreError, CoreResult};
+use crate::error::{require_int_in, require_positive_finite, CoreResult};
 
 mod backward;
 mod deque;
@@ -157,16 +157,7 @@ fn check_common(context: &'static str, resolution: f64, period: f64) -> CoreResu
 }
 
 fn check_window(context: &'static str, name: &'static str, steps: i64) -> CoreResult<usize> {
-    if (1..=MAX_WINDOW).contains(&steps) {
-        Ok(steps as usize)
-    } else {
-        Err(CoreError::invalid(
-            context,
-            name,
-            format!("an integer in [1, {MAX_WINDOW}]"),
-            steps,
-        ))
-    }
+    require_int_in(context, name, steps, 1, MAX_WINDOW)
 }
 
 #[cfg(test)]

@@ -4,7 +4,7 @@
 use super::events::{locate, locate_stop, zeno_error, EVENT_TIME_RTOL, MAX_EVENTS_PER_SUBSTEP};
 use super::model::Model;
 use super::{Plant, State};
-use crate::error::{require_positive_finite, CoreError, CoreResult};
+use crate::error::{require_in_open, require_nonnegative, require_positive_finite, CoreResult};
 use crate::friction::{friction_torque, sgn};
 use crate::preset;
 
@@ -25,23 +25,9 @@ impl FlexibleMode {
     /// (finite, `> 0`), `damping_ratio` `zeta` (finite, `>= 0`).
     pub fn new(link_fraction: f64, frequency_hz: f64, damping_ratio: f64) -> CoreResult<Self> {
         const CTX: &str = "FlexibleMode";
-        if !(link_fraction.is_finite() && link_fraction > 0.0 && link_fraction < 1.0) {
-            return Err(CoreError::invalid(
-                CTX,
-                "link_fraction",
-                "in (0, 1)",
-                link_fraction,
-            ));
-        }
+        require_in_open(CTX, "link_fraction", link_fraction, 0.0, 1.0)?;
         require_positive_finite(CTX, "frequency_hz", frequency_hz)?;
-        if !(damping_ratio.is_finite() && damping_ratio >= 0.0) {
-            return Err(CoreError::invalid(
-                CTX,
-                "damping_ratio",
-                "a finite number >= 0",
-                damping_ratio,
-            ));
-        }
+        require_nonnegative(CTX, "damping_ratio", damping_ratio)?;
         Ok(FlexibleMode {
             link_fraction,
             frequency_hz,

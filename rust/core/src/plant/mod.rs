@@ -74,7 +74,10 @@ mod tests;
 
 pub use flexible::FlexibleMode;
 
-use crate::error::{require_positive_finite, CoreError, CoreResult};
+use crate::error::{
+    require_all_finite, require_finite, require_int_in, require_positive_finite, CoreError,
+    CoreResult,
+};
 use crate::friction::{friction_torque, FrictionParams, Ripple};
 use crate::preset;
 use flexible::Flex;
@@ -146,14 +149,7 @@ impl Plant {
         const CTX: &str = "Plant";
         require_positive_finite(CTX, "inertia", inertia)?;
         options.ripple.check_against(&params, CTX)?;
-        if !(1..=MAX_SUBSTEPS).contains(&options.substeps) {
-            return Err(CoreError::invalid(
-                CTX,
-                "substeps",
-                format!("an integer in [1, {MAX_SUBSTEPS}]"),
-                options.substeps,
-            ));
-        }
+        let substeps = require_int_in(CTX, "substeps", options.substeps, 1, MAX_SUBSTEPS)?;
         let flex = options.flexible.map(|mode| {
             let link_inertia = mode.link_fraction * inertia;
             let omega = std::f64::consts::TAU * mode.frequency_hz;
@@ -183,7 +179,7 @@ impl Plant {
             inertia,
             params,
             ripple: options.ripple,
-            substeps: options.substeps as usize,
+            substeps,
             flex,
             model,
             state: State {
@@ -201,12 +197,8 @@ impl Plant {
     /// (spring relaxed), as if no torque acted.
     pub fn set_state(&mut self, position: f64, velocity: f64) -> CoreResult<()> {
         const CTX: &str = "Plant";
-        if !position.is_finite() {
-            return Err(CoreError::invalid(CTX, "position", "finite", position));
-        }
-        if !velocity.is_finite() {
-            return Err(CoreError::invalid(CTX, "velocity", "finite", velocity));
-        }
+        require_finite(CTX, "position", position)?;
+        require_finite(CTX, "velocity", velocity)?;
         let y = [position, velocity, position, velocity];
         self.state = State {
             y,
@@ -228,9 +220,7 @@ impl Plant {
     pub fn step(&mut self, torque: f64, dt: f64) -> CoreResult<()> {
         const CTX: &str = "Plant.step";
         self.check_dt(CTX, dt)?;
-        if !torque.is_finite() {
-            return Err(CoreError::invalid(CTX, "torque", "finite", torque));
-        }
+        require_finite(CTX, "torque", torque)?;
         self.step_checked(CTX, torque, dt)
     }
 
@@ -283,14 +273,7 @@ impl Plant {
                 format!("lengths {} and {}", positions.len(), velocities.len()),
             ));
         }
-        if let Some(i) = torques.iter().position(|t| !t.is_finite()) {
-            return Err(CoreError::invalid(
-                CTX,
-                "torques",
-                "finite",
-                format!("{} at index {i}", torques[i]),
-            ));
-        }
+        require_all_finite(CTX, "torques", torques)?;
         for ((&tau, q), v) in torques.iter().zip(positions).zip(velocities) {
             self.step_checked(CTX, tau, dt)?;
             *q = self.state.y[0];
