@@ -10,7 +10,9 @@ pub use crate::config::{AnyController, AnyEstimator, AnyReference};
 use crate::config::{BuildContext, Config};
 use crate::controllers::Controller;
 use crate::encoder::Encoder;
-use crate::error::{require_int_in, require_positive_finite, CoreError, CoreResult};
+use crate::error::{
+    require_int_in, require_nonnegative, require_positive_finite, CoreError, CoreResult,
+};
 use crate::estimators::VelocityEstimator;
 use crate::plant::Plant;
 use crate::references::Reference;
@@ -366,14 +368,7 @@ impl Simulation {
 
     /// Steps needed for `seconds` of simulated time: `round(seconds / T)`.
     pub fn steps_for(&self, seconds: f64) -> CoreResult<u64> {
-        if !(seconds.is_finite() && seconds >= 0.0) {
-            return Err(CoreError::invalid(
-                "Simulation.run",
-                "seconds",
-                "a finite number >= 0",
-                seconds,
-            ));
-        }
+        require_nonnegative("Simulation.run", "seconds", seconds)?;
         let steps = (seconds / self.period).round();
         if steps > MAX_RUN_STEPS as f64 {
             return Err(CoreError::invalid(
