@@ -207,6 +207,16 @@ impl Plant {
         let [mut q, mut v, _, _] = self.state.y;
         // Friction at rest at q, valid while v == 0.
         let mut rest = self.state.rest;
+        if v == 0.0 && tau.abs() <= rest {
+            // Stuck and held for the whole step: the loop below would stop at
+            // its first test and end with exactly this state.
+            return Ok(State {
+                y: [q, v, q, v],
+                stuck: true,
+                friction: tau,
+                rest,
+            });
+        }
         // Transcendentals at (q, v), computed once sliding starts.
         let mut anchor: Option<Point> = None;
         'substeps: for _ in 0..self.substeps {
