@@ -6,8 +6,8 @@
 //! `qd = v` against the reference at `t_k`, then hold `tau` over
 //! `[t_k, t_k + T)` while the plant integrates.
 
+use crate::config::Config;
 pub use crate::config::{AnyController, AnyEstimator, AnyReference};
-use crate::config::{BuildContext, Config};
 use crate::controllers::Controller;
 use crate::encoder::Encoder;
 use crate::error::{
@@ -228,23 +228,14 @@ impl Simulation {
     /// plant, controller and reference, each from its section. The first
     /// invalid value is refused with its field path.
     pub fn from_config(config: &Config) -> CoreResult<Self> {
-        config.check_timing()?;
-        let encoder = config.encoder.build(config.seed, "encoder")?;
-        let context = BuildContext {
-            resolution: encoder.resolution(),
-            period: config.period,
-        };
-        let estimator = config.estimator.build(&context, "estimator")?;
-        let plant = config.plant.build("plant")?;
-        let controller = config.controller.build(&context, "controller")?;
-        let reference = config.reference.build(&context, "reference")?;
+        let p = config.build()?;
         Simulation::new(
-            encoder,
-            estimator,
-            controller,
-            plant,
-            reference,
-            config.period,
+            p.encoder,
+            p.estimator,
+            p.controller,
+            p.plant,
+            p.reference,
+            p.period,
         )
     }
 

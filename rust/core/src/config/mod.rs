@@ -226,6 +226,19 @@ section! {
     }
 }
 
+/// The parts a configuration builds, consistent with each other (the
+/// estimator and controller use the encoder's resolution and the period).
+#[derive(Debug, Clone)]
+pub struct Parts {
+    pub encoder: Encoder,
+    pub estimator: AnyEstimator,
+    pub plant: Plant,
+    pub controller: AnyController,
+    pub reference: AnyReference,
+    /// Control period `T` [s].
+    pub period: f64,
+}
+
 /// The schema of the whole tree, for Python's dataclasses and docs.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ConfigSchema {
@@ -283,16 +296,30 @@ impl Config {
         })
     }
 
-    /// Check every value by building the loop; the first error names its field.
+    /// Check every value by building every part; the first error names its field.
     pub fn validate(&self) -> CoreResult<()> {
-        crate::simulation::Simulation::from_config(self).map(|_| ())
+        self.build().map(|_| ())
     }
 
-    /// `period` and `duration`, checked.
-    pub(crate) fn check_timing(&self) -> CoreResult<()> {
+    /// Build every part of the loop, each from its section, in the order
+    /// encoder, estimator, plant, controller, reference. The first invalid
+    /// value is refused with its field path.
+    pub fn build(&self) -> CoreResult<Parts> {
         require_positive_finite("Config", "period", self.period).map_err(|e| e.at(""))?;
         require_nonnegative("Config", "duration", self.duration).map_err(|e| e.at(""))?;
-        Ok(())
+        let encoder = self.encoder.build(self.seed, "encoder")?;
+        let context = BuildContext {
+            resolution: encoder.resolution(),
+            period: self.period,
+        };
+        Ok(Parts {
+            estimator: self.estimator.build(&context, "estimator")?,
+            plant: self.plant.build("plant")?,
+            controller: self.controller.build(&context, "controller")?,
+            reference: self.reference.build(&context, "reference")?,
+            encoder,
+            period: self.period,
+        })
     }
 
     /// The schema of every section and kind, with the paper preset.
