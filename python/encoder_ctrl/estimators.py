@@ -65,10 +65,19 @@ class _Bulk:
 
         Equal to calling ``update`` on each element in turn, continuing from
         the present state. Runs in Rust with the GIL released; the arrays are
-        handed to numpy without copies.
+        handed to numpy without copies. Ctrl-C stops it within a chunk
+        (``KeyboardInterrupt`` with the estimates of the samples done as
+        ``err.partial``, an :class:`Estimates`; the state has advanced by
+        exactly those samples); outputs that do not fit give ``MemoryError``.
         """
         arr = as_counts(counts, f"{type(self).__name__}.process")
-        velocity, window, bound = super().process(arr)  # type: ignore[misc]
+        try:
+            velocity, window, bound = super().process(arr)  # type: ignore[misc]
+        except BaseException as err:
+            partial = getattr(err, "partial", None)
+            if isinstance(partial, tuple):
+                err.partial = Estimates(*partial)  # type: ignore[attr-defined]
+            raise
         return Estimates(velocity, window, bound)
 
 

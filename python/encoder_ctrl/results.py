@@ -56,8 +56,15 @@ class SimResult:
 
     resolution: float
     period: float
+    summary: _core.RunSummary | None
 
-    def __init__(self, columns: Mapping[str, Any], resolution: float, period: float) -> None:
+    def __init__(
+        self,
+        columns: Mapping[str, Any],
+        resolution: float,
+        period: float,
+        summary: _core.RunSummary | None = None,
+    ) -> None:
         missing = [n for n in _NAMES if n not in columns]
         extra = [n for n in columns if n not in _NAMES]
         if missing or extra:
@@ -69,6 +76,17 @@ class SimResult:
             object.__setattr__(self, n, np.asarray(columns[name], dtype=dtype))
         object.__setattr__(self, "resolution", float(resolution))
         object.__setattr__(self, "period", float(period))
+        if summary is not None and summary.steps < len(self.t):
+            raise ValueError(
+                f"SimResult: the summary covers {summary.steps} steps, fewer than the "
+                f"{len(self.t)} records"
+            )
+        object.__setattr__(self, "summary", summary)
+
+    @property
+    def steps(self) -> int:
+        """Steps the run took (the records may hold fewer: ``record=``)."""
+        return self.summary.steps if self.summary is not None else len(self.t)
 
     def __setattr__(self, name: str, value: Any) -> None:
         raise AttributeError(f"SimResult is immutable; cannot set {name!r}")
@@ -90,8 +108,21 @@ class SimResult:
         """Join consecutive runs of one simulation."""
         if not parts:
             raise ValueError("SimResult.concatenate: parts must not be empty")
+        first = parts[0]
+        for p in parts[1:]:
+            if (p.period, p.resolution) != (first.period, first.resolution):
+                raise ValueError(
+                    "SimResult.concatenate: parts must share period and resolution, got "
+                    f"(T={first.period!r}, R={first.resolution!r}) and "
+                    f"(T={p.period!r}, R={p.resolution!r})"
+                )
         cols = {name: np.concatenate([getattr(p, name) for p in parts]) for name in _NAMES}
-        return cls(cols, parts[0].resolution, parts[0].period)
+        summary = None
+        if all(p.summary is not None for p in parts):
+            summary = parts[0].summary
+            for p in parts[1:]:
+                summary = summary.then(p.summary)  # type: ignore[union-attr, arg-type]
+        return cls(cols, first.resolution, first.period, summary=summary)
 
     @classmethod
     def from_columns(
@@ -101,7 +132,11 @@ class SimResult:
         return cls(columns, resolution, period)
 
     def metrics(self) -> dict[str, float]:
-        """Summary figures of the run.
+        """Summary figures of the run, over every step it took.
+
+        With every step recorded they are computed from the arrays; with
+        fewer (``record="none"`` or ``N``), from the core's summary of all
+        steps, which agrees with the arrays to rounding (about 1e-15).
 
         * ``rms_error_rad``, ``max_error_rad``, ``rms_error_counts``,
           ``max_error_counts``: the true tracking error ``q - q_ref``;
@@ -116,6 +151,12 @@ class SimResult:
           (0 for a rigid joint).
         """
         n = len(self)
+        if self.summary is not None and self.summary.steps != n:
+            # Not every step was recorded: the core summarised them all.
+            metrics = self.summary.metrics()
+            if metrics is None:
+                raise ValueError("SimResult.metrics: the run has no steps")
+            return metrics
         if n == 0:
             raise ValueError("SimResult.metrics: the run has no steps")
         true_error = self.position - self.ref_position

@@ -14,7 +14,7 @@ The configuration lives in :mod:`encoder_ctrl.config` and the results in
 
 from __future__ import annotations
 
-from typing import cast
+from typing import Any, cast
 
 import numpy as np
 
@@ -75,10 +75,28 @@ class Simulation(_core.Simulation):
     def config(self) -> SimConfig:
         return self._config
 
-    def run(self, *, steps: int | None = None, seconds: float | None = None) -> SimResult:
+    def run(
+        self,
+        *,
+        steps: int | None = None,
+        seconds: float | None = None,
+        record: str | int = "all",
+    ) -> SimResult:
         """Run ``steps`` control steps, or ``round(seconds / T)`` of them.
 
         Give exactly one of ``steps`` (int >= 0) and ``seconds`` (>= 0).
+
+        ``record`` says which steps keep their record: ``"all"`` (default),
+        ``"none"`` (constant memory: a 10^9-step soak run), or ``N``, every
+        N-th step (steps 0, N, 2N, ... of this run). Every metric of
+        :meth:`SimResult.metrics` is accumulated over all steps whatever is
+        recorded.
+
+        Ctrl-C stops the run within about a millisecond with
+        ``KeyboardInterrupt``; that, a numerical failure (``RuntimeError``)
+        or too little memory for the records (``MemoryError``, raised before
+        any step runs) carries the completed steps as ``err.partial`` (a
+        :class:`SimResult`), and ``step_index`` counts exactly those.
         """
         if (steps is None) == (seconds is None):
             raise ValueError(
@@ -91,7 +109,31 @@ class Simulation(_core.Simulation):
             n = self._steps(int(steps))  # the core checks the range
         else:
             n = self._steps_for(float(cast(float, seconds)))
-        return SimResult(self._run(n), self.resolution, self.period)
+        every = _every(record)
+        try:
+            out = self._run(n, every)
+        except BaseException as err:
+            partial = getattr(err, "partial", None)
+            if isinstance(partial, dict):
+                err.partial = self._result(partial)  # type: ignore[attr-defined]
+            raise
+        return self._result(out)
+
+    def _result(self, out: dict[str, Any]) -> SimResult:
+        return SimResult(out["columns"], self.resolution, self.period, summary=out["summary"])
+
+
+def _every(record: object) -> int:
+    """``record`` as the core takes it: 1 (all), 0 (none) or N >= 1."""
+    if record == "all":
+        return 1
+    if record == "none":
+        return 0
+    if isinstance(record, (int, np.integer)) and not isinstance(record, bool) and record >= 1:
+        return int(record)
+    raise ValueError(
+        f'Simulation.run: record must be "all", "none" or an integer >= 1, got {record!r}'
+    )
 
 
 def simulate(config: SimConfig | None = None) -> SimResult:

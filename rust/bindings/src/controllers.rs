@@ -5,7 +5,8 @@ use crate::BindResult;
 
 use super::plant::PyFrictionParams;
 use encoder_ctrl::controllers::{
-    Controller, DecompositionController, DecompositionGains, NominalController, PdController,
+    checked_update, Controller, DecompositionController, DecompositionGains, NominalController,
+    PdController,
 };
 use encoder_ctrl::preset as p;
 use encoder_ctrl::references::RefSample;
@@ -21,11 +22,14 @@ fn reference(position: f64, velocity: f64, acceleration: f64) -> RefSample {
 /// A `#[pymethods]` block with the shared `update` and `reset` plus the
 /// given items.
 macro_rules! controller_methods {
-    ($py_type:ident, { $($extra:tt)* }) => {
+    ($py_type:ident, $name:literal, { $($extra:tt)* }) => {
         #[pymethods]
         impl $py_type {
             /// Torque [N m] for the measured position [rad] and estimated
             /// velocity [rad/s] against the reference at the present sample.
+            /// Non-finite inputs, or an update whose torque or state would
+            /// not be finite, are refused (``ValueError``/``RuntimeError``)
+            /// and leave the controller as it was.
             fn update(
                 &mut self,
                 position: f64,
@@ -33,12 +37,14 @@ macro_rules! controller_methods {
                 ref_position: f64,
                 ref_velocity: f64,
                 ref_acceleration: f64,
-            ) -> f64 {
-                self.inner.update(
+            ) -> BindResult<f64> {
+                Ok(checked_update(
+                    &mut self.inner,
+                    concat!($name, ".update"),
                     position,
                     velocity,
                     &reference(ref_position, ref_velocity, ref_acceleration),
-                )
+                )?)
             }
 
             /// Forget all state (the adaptive integral).
@@ -63,7 +69,7 @@ pub struct PyDecompositionController {
     pub(crate) inner: DecompositionController,
 }
 
-controller_methods!(PyDecompositionController, {
+controller_methods!(PyDecompositionController, "DecompositionController", {
     #[new]
     #[pyo3(signature = (
         inertia, nominal, period, *,
@@ -157,7 +163,7 @@ pub struct PyPdController {
     pub(crate) inner: PdController,
 }
 
-controller_methods!(PyPdController, {
+controller_methods!(PyPdController, "PDController", {
     #[new]
     #[pyo3(signature = (inertia, *, error_pole = p::ERROR_POLE, torque_limit = None))]
     fn new(inertia: f64, error_pole: f64, torque_limit: Option<f64>) -> BindResult<Self> {
@@ -184,7 +190,7 @@ pub struct PyNominalController {
     pub(crate) inner: NominalController,
 }
 
-controller_methods!(PyNominalController, {
+controller_methods!(PyNominalController, "NominalController", {
     #[new]
     #[pyo3(signature = (
         inertia, nominal, *, error_pole = p::ERROR_POLE, torque_limit = None,

@@ -1,9 +1,9 @@
-use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
+use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 use crate::BindResult;
 
-use super::{with_slice, Array1};
+use super::{empty, head, interruptible, stopped_error, with_slice, Array1};
 use encoder_ctrl::encoder::{self, Encoder};
 
 /// Incremental encoder (SPEC sections 1 and 6).
@@ -77,15 +77,20 @@ impl PyEncoder {
         positions: PyReadonlyArray1<'py, f64>,
     ) -> BindResult<Array1<'py, i64>> {
         // Written in place into a numpy-allocated array (huge pages), with
-        // the GIL released.
-        let out = PyArray1::<i64>::zeros(py, positions.len(), false);
-        {
+        // the GIL released; Ctrl-C stops it between chunks.
+        let out = empty::<i64>(py, "Encoder.counts", positions.len())?;
+        let (result, raised) = {
             let mut guard = out.try_readwrite()?;
             let slots = guard.as_slice_mut()?;
             let enc = &self.inner;
-            with_slice(&positions, |q| py.detach(|| enc.count_into(q, slots)))?;
+            with_slice(&positions, |q| {
+                interruptible(py, |keep_going| enc.count_into_with(q, slots, keep_going))
+            })
+        };
+        match result {
+            Ok(()) => Ok(out),
+            Err(stopped) => Err(stopped_error(py, stopped, raised, |done| head(&out, done))),
         }
-        Ok(out)
     }
 
     fn __repr__(&self) -> String {
@@ -108,6 +113,15 @@ pub fn unwrap_counts<'py>(
     raw: PyReadonlyArray1<'py, i64>,
     bits: i64,
 ) -> BindResult<Array1<'py, i64>> {
-    let out = with_slice(&raw, |r| py.detach(|| encoder::unwrap_counts(r, bits)))?;
-    Ok(out.into_pyarray(py))
+    let (result, raised) = with_slice(&raw, |r| {
+        interruptible(py, |keep_going| {
+            encoder::unwrap_counts_with(r, bits, keep_going)
+        })
+    });
+    match result {
+        Ok(out) => Ok(out.into_pyarray(py)),
+        Err(stopped) => Err(stopped_error(py, stopped, raised, |_| {
+            Ok(py.None().into_bound(py))
+        })),
+    }
 }

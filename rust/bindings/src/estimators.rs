@@ -1,9 +1,9 @@
-use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
+use numpy::{PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 use crate::BindResult;
 
-use super::{with_slice, Array1};
+use super::{empty, head, interruptible, stopped_error, with_slice, Array1};
 use encoder_ctrl::estimators::{
     BackwardDifference, Differentiator, Euler, FixedWindow, VelocityEstimator,
 };
@@ -22,7 +22,10 @@ macro_rules! estimator_methods {
 
             /// Estimates of a 1-D int64 array of counts, equal to calling
             /// ``update`` on each element in turn (continuing from the present
-            /// state). Returns ``(velocity, window, bound)`` arrays.
+            /// state). Returns ``(velocity, window, bound)`` arrays. Runs
+            /// without the GIL; Ctrl-C stops it within a chunk, raising
+            /// ``KeyboardInterrupt`` whose ``partial`` holds the arrays of the
+            /// samples done (the state has advanced by exactly those).
             fn process<'py>(
                 &mut self,
                 py: Python<'py>,
@@ -31,21 +34,31 @@ macro_rules! estimator_methods {
                 // numpy allocates the outputs (with transparent huge pages,
                 // so filling 24 MB costs one fault per 2 MB, not per 4 kB);
                 // Rust writes into them in place with the GIL released.
+                const CTX: &str = concat!(stringify!($core), ".process");
                 let n = counts.len();
-                let velocity = PyArray1::<f64>::zeros(py, n, false);
-                let window = PyArray1::<i64>::zeros(py, n, false);
-                let bound = PyArray1::<f64>::zeros(py, n, false);
-                {
+                let velocity = empty::<f64>(py, CTX, n)?;
+                let window = empty::<i64>(py, CTX, n)?;
+                let bound = empty::<f64>(py, CTX, n)?;
+                let (result, raised) = {
                     let mut v = velocity.try_readwrite()?;
                     let mut w = window.try_readwrite()?;
                     let mut b = bound.try_readwrite()?;
                     let (vs, ws, bs) = (v.as_slice_mut()?, w.as_slice_mut()?, b.as_slice_mut()?);
                     let inner: &mut $core = &mut self.inner;
                     with_slice(&counts, |c| {
-                        py.detach(|| inner.process_into_slices(c, vs, ws, bs))
-                    });
+                        interruptible(py, |keep_going| {
+                            inner.process_into_slices_with(c, vs, ws, bs, keep_going)
+                        })
+                    })
+                };
+                match result {
+                    Ok(()) => Ok((velocity, window, bound)),
+                    Err(stopped) => Err(stopped_error(py, stopped, raised, |done| {
+                        Ok((head(&velocity, done)?, head(&window, done)?, head(&bound, done)?)
+                            .into_pyobject(py)?
+                            .into_any())
+                    })),
                 }
-                Ok((velocity, window, bound))
             }
 
             /// Forget all history; the next sample is sample 0 again.

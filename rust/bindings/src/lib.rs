@@ -1,14 +1,20 @@
-//! Python binding (`encoder_ctrl._core`), compiled only with the `python`
-//! feature that maturin enables.
+//! Python binding (`encoder_ctrl._core`), the crate maturin builds.
 //!
-//! This module converts types and errors and holds no logic: every rule
-//! lives in the core. Bulk work runs with the GIL released (`py.detach`);
-//! arrays go to numpy without copies (`into_pyarray` moves the `Vec`).
+//! This crate converts types and errors and holds no logic: every rule
+//! lives in the core. Bulk work runs with the GIL released (`py.detach`),
+//! in the core's chunks, with a check for Ctrl-C between chunks
+//! ([`interruptible`]); arrays go to numpy without copies (`into_pyarray`
+//! moves the `Vec`) or are allocated by numpy and filled in place
+//! ([`empty`], a `MemoryError` when they do not fit). A call that stops
+//! early raises with what it completed as the exception's `partial`.
 
-use numpy::{PyArray1, PyReadonlyArray1};
-use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
+use numpy::{Element, PyArray1, PyArrayDescrMethods, PyReadonlyArray1};
+use pyo3::exceptions::{
+    PyKeyboardInterrupt, PyMemoryError, PyRuntimeError, PyTypeError, PyValueError,
+};
 use pyo3::prelude::*;
 
+use encoder_ctrl::chunks::Stopped;
 use encoder_ctrl::error::CoreError;
 
 mod config;
@@ -55,6 +61,10 @@ impl From<Error> for PyErr {
     fn from(err: Error) -> PyErr {
         match err {
             Error::Py(e) => e,
+            Error::Core(e @ CoreError::OutOfMemory { .. }) => PyMemoryError::new_err(e.to_string()),
+            Error::Core(e @ CoreError::Interrupted { .. }) => {
+                PyKeyboardInterrupt::new_err(e.to_string())
+            }
             Error::Core(e) if e.is_wrong_type() => PyTypeError::new_err(e.to_string()),
             Error::Core(e) if e.is_invalid_input() => PyValueError::new_err(e.to_string()),
             Error::Core(e) => PyRuntimeError::new_err(e.to_string()),
@@ -64,6 +74,81 @@ impl From<Error> for PyErr {
 
 /// Result of every binding function.
 pub type BindResult<T> = Result<T, Error>;
+
+/// Run `work` with the GIL released, handing it a `keep_going` that takes
+/// the GIL back for a moment to run Python's signal handlers (Ctrl-C).
+/// Returns what `work` returned and the exception a handler raised, if any.
+fn interruptible<T: Send>(
+    py: Python<'_>,
+    work: impl FnOnce(&mut dyn FnMut() -> bool) -> T + Send,
+) -> (T, Option<PyErr>) {
+    let mut raised: Option<PyErr> = None;
+    let out = py.detach(|| {
+        let mut keep_going = || {
+            Python::attach(|py| match py.check_signals() {
+                Ok(()) => true,
+                Err(e) => {
+                    raised = Some(e);
+                    false
+                }
+            })
+        };
+        work(&mut keep_going)
+    });
+    (out, raised)
+}
+
+/// The exception of a call that stopped early: the signal handler's own
+/// (KeyboardInterrupt) if one raised, else the core's error; `partial`,
+/// what the call completed, is set on it.
+fn stopped_error<'py>(
+    py: Python<'py>,
+    stopped: Stopped,
+    raised: Option<PyErr>,
+    partial: impl FnOnce(usize) -> PyResult<Bound<'py, PyAny>>,
+) -> Error {
+    let err = raised.unwrap_or_else(|| Error::Core(stopped.error).into());
+    match partial(stopped.done) {
+        Ok(p) => {
+            if let Err(e) = err.value(py).setattr("partial", p) {
+                return Error::Py(e);
+            }
+            Error::Py(err)
+        }
+        Err(e) => Error::Py(e),
+    }
+}
+
+/// A numpy array of `n` uninitialised elements, allocated by numpy (huge
+/// pages for large arrays); `MemoryError` naming the size if it does not fit.
+fn empty<'py, T: Element>(
+    py: Python<'py>,
+    context: &str,
+    n: usize,
+) -> BindResult<Bound<'py, PyArray1<T>>> {
+    let numpy = py.import("numpy")?;
+    let array = match numpy
+        .getattr("empty")?
+        .call1((n, T::get_dtype(py).typeobj()))
+    {
+        Ok(a) => a,
+        Err(e) if e.is_instance_of::<PyMemoryError>(py) => {
+            return Err(Error::Py(PyMemoryError::new_err(format!(
+                "{context}: cannot allocate {} bytes ({:.3} GB) for the result ({e})",
+                n * std::mem::size_of::<T>(),
+                (n * std::mem::size_of::<T>()) as f64 / 1e9
+            ))))
+        }
+        Err(e) => return Err(e.into()),
+    };
+    Ok(array.cast_into::<PyArray1<T>>().map_err(PyErr::from)?)
+}
+
+/// The first `n` elements of `array` (a view, no copy).
+fn head<'py, T: Element>(array: &Bound<'py, PyArray1<T>>, n: usize) -> PyResult<Bound<'py, PyAny>> {
+    let slice = pyo3::types::PySlice::new(array.py(), 0, n as isize, 1);
+    array.as_any().get_item(slice)
+}
 
 /// Borrow a 1-D numpy array as a slice, copying only if it is not contiguous.
 fn with_slice<T, R>(array: &PyReadonlyArray1<'_, T>, f: impl FnOnce(&[T]) -> R) -> R
@@ -98,5 +183,5 @@ mod _core {
     #[pymodule_export]
     use super::references::{PyCosineReference, PyRampReference, PySampledReference};
     #[pymodule_export]
-    use super::simulation::{PySimulation, PyStepRecord};
+    use super::simulation::{PyRunSummary, PySimulation, PyStepRecord};
 }

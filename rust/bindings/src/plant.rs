@@ -1,10 +1,10 @@
-use numpy::{IntoPyArray, PyReadonlyArray1};
+use numpy::{PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 use crate::BindResult;
 use pyo3::types::PyType;
 
-use super::{with_slice, Array1};
+use super::{empty, head, interruptible, stopped_error, with_slice, Array1};
 use encoder_ctrl::friction::{self, FrictionParams, Ripple};
 use encoder_ctrl::plant::{FlexibleMode, Plant, PlantOptions};
 use encoder_ctrl::preset;
@@ -234,15 +234,22 @@ pub fn friction_torque<'py>(
         ripple_period,
         ripple_phase,
     )?;
-    let out = with_slice(&velocity, |v| {
-        with_slice(&position, |q| {
-            py.detach(|| {
-                let mut out = vec![0.0; v.len()];
-                friction::friction_torque_into(v, q, &params, &ripple, &mut out).map(|_| out)
+    let out = empty::<f64>(py, "friction_torque", velocity.len())?;
+    let (result, raised) = {
+        let mut guard = out.try_readwrite()?;
+        let slots = guard.as_slice_mut()?;
+        with_slice(&velocity, |v| {
+            with_slice(&position, |q| {
+                interruptible(py, |keep_going| {
+                    friction::friction_torque_into_with(v, q, &params, &ripple, slots, keep_going)
+                })
             })
         })
-    })?;
-    Ok(out.into_pyarray(py))
+    };
+    match result {
+        Ok(()) => Ok(out),
+        Err(stopped) => Err(stopped_error(py, stopped, raised, |done| head(&out, done))),
+    }
 }
 
 /// The joint of eq. 13 with exact stick/slip (SPEC sections 3 and 6).
@@ -308,9 +315,29 @@ impl PyPlant {
         torques: PyReadonlyArray1<'py, f64>,
         dt: f64,
     ) -> BindResult<(Array1<'py, f64>, Array1<'py, f64>)> {
-        let plant = &mut self.inner;
-        let (q, v) = with_slice(&torques, |t| py.detach(|| plant.simulate(t, dt)))?;
-        Ok((q.into_pyarray(py), v.into_pyarray(py)))
+        const CTX: &str = "Plant.simulate";
+        let n = torques.len();
+        let positions = empty::<f64>(py, CTX, n)?;
+        let velocities = empty::<f64>(py, CTX, n)?;
+        let (result, raised) = {
+            let mut q = positions.try_readwrite()?;
+            let mut v = velocities.try_readwrite()?;
+            let (qs, vs) = (q.as_slice_mut()?, v.as_slice_mut()?);
+            let plant = &mut self.inner;
+            with_slice(&torques, |t| {
+                interruptible(py, |keep_going| {
+                    plant.simulate_into_with(t, dt, qs, vs, keep_going)
+                })
+            })
+        };
+        match result {
+            Ok(()) => Ok((positions, velocities)),
+            Err(stopped) => Err(stopped_error(py, stopped, raised, |done| {
+                Ok((head(&positions, done)?, head(&velocities, done)?)
+                    .into_pyobject(py)?
+                    .into_any())
+            })),
+        }
     }
 
     /// Put motor and link at ``position`` [rad] with ``velocity`` [rad/s].

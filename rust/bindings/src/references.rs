@@ -1,11 +1,13 @@
-use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1};
+use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 use crate::BindResult;
 
-use super::with_slice;
+use super::{empty, head, interruptible, stopped_error, with_slice};
 use encoder_ctrl::preset as p;
-use encoder_ctrl::references::{CosineReference, RampReference, Reference, SampledReference};
+use encoder_ctrl::references::{
+    checked_at, sample_into_with, CosineReference, RampReference, Reference, SampledReference,
+};
 
 type Samples<'py> = (
     Bound<'py, PyArray1<f64>>,
@@ -16,45 +18,57 @@ type Samples<'py> = (
 fn sample_many<'py>(
     py: Python<'py>,
     reference: &(impl Reference + Sync),
+    context: &'static str,
     times: &PyReadonlyArray1<'py, f64>,
-) -> Samples<'py> {
-    let (q, qd, qdd) = with_slice(times, |t| {
-        py.detach(|| {
-            let mut out = (
-                Vec::with_capacity(t.len()),
-                Vec::with_capacity(t.len()),
-                Vec::with_capacity(t.len()),
-            );
-            for &ti in t {
-                let s = reference.at(ti);
-                out.0.push(s.position);
-                out.1.push(s.velocity);
-                out.2.push(s.acceleration);
-            }
-            out
+) -> BindResult<Samples<'py>> {
+    let n = times.len();
+    let q = empty::<f64>(py, context, n)?;
+    let qd = empty::<f64>(py, context, n)?;
+    let qdd = empty::<f64>(py, context, n)?;
+    let (result, raised) = {
+        let (mut a, mut b, mut c) = (
+            q.try_readwrite()?,
+            qd.try_readwrite()?,
+            qdd.try_readwrite()?,
+        );
+        let out = (a.as_slice_mut()?, b.as_slice_mut()?, c.as_slice_mut()?);
+        with_slice(times, |t| {
+            interruptible(py, |keep_going| {
+                sample_into_with(reference, context, t, out, keep_going)
+            })
         })
-    });
-    (
-        q.into_pyarray(py),
-        qd.into_pyarray(py),
-        qdd.into_pyarray(py),
-    )
+    };
+    match result {
+        Ok(()) => Ok((q, qd, qdd)),
+        Err(stopped) => Err(stopped_error(py, stopped, raised, |done| {
+            Ok((head(&q, done)?, head(&qd, done)?, head(&qdd, done)?)
+                .into_pyobject(py)?
+                .into_any())
+        })),
+    }
 }
 
 /// A `#[pymethods]` block with `at` and `sample` plus the given items.
 macro_rules! reference_methods {
-    ($py_type:ident, { $($extra:tt)* }) => {
+    ($py_type:ident, $name:literal, { $($extra:tt)* }) => {
         #[pymethods]
         impl $py_type {
-        /// ``(q, qd, qdd)`` at time ``t`` [s].
-        fn at(&self, t: f64) -> (f64, f64, f64) {
-            let s = self.inner.at(t);
-            (s.position, s.velocity, s.acceleration)
+        /// ``(q, qd, qdd)`` at time ``t`` [s]; ``t`` must be finite, and a
+        /// non-finite value of the reference is an error, never a result.
+        fn at(&self, t: f64) -> BindResult<(f64, f64, f64)> {
+            let s = checked_at(&self.inner, concat!($name, ".at"), t)?;
+            Ok((s.position, s.velocity, s.acceleration))
         }
 
-        /// ``(q, qd, qdd)`` arrays at each of ``times`` [s].
-        fn sample<'py>(&self, py: Python<'py>, times: PyReadonlyArray1<'py, f64>) -> Samples<'py> {
-            sample_many(py, &self.inner, &times)
+        /// ``(q, qd, qdd)`` arrays at each of ``times`` [s] (finite), in Rust
+        /// without the GIL; Ctrl-C stops it with the samples done as the
+        /// exception's ``partial``.
+        fn sample<'py>(
+            &self,
+            py: Python<'py>,
+            times: PyReadonlyArray1<'py, f64>,
+        ) -> BindResult<Samples<'py>> {
+            sample_many(py, &self.inner, concat!($name, ".sample"), &times)
         }
 
         $($extra)*
@@ -73,7 +87,7 @@ pub struct PyCosineReference {
     pub(crate) inner: CosineReference,
 }
 
-reference_methods!(PyCosineReference, {
+reference_methods!(PyCosineReference, "CosineReference", {
     #[new]
     #[pyo3(signature = (amplitude = p::REFERENCE_AMPLITUDE, angular_frequency = p::REFERENCE_ANGULAR_FREQUENCY))]
     fn new(amplitude: f64, angular_frequency: f64) -> BindResult<Self> {
@@ -104,7 +118,7 @@ pub struct PyRampReference {
     pub(crate) inner: RampReference,
 }
 
-reference_methods!(PyRampReference, {
+reference_methods!(PyRampReference, "RampReference", {
     #[new]
     #[pyo3(signature = (velocity, *, start = 0.0))]
     fn new(velocity: f64, start: f64) -> BindResult<Self> {
@@ -136,7 +150,7 @@ pub struct PySampledReference {
     pub(crate) inner: SampledReference,
 }
 
-reference_methods!(PySampledReference, {
+reference_methods!(PySampledReference, "SampledReference", {
     #[new]
     fn new(
         position: PyReadonlyArray1<'_, f64>,

@@ -2,9 +2,17 @@ use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use std::sync::{Mutex, MutexGuard, TryLockError};
+
+use pyo3::exceptions::PyRuntimeError;
+
 use super::config::to_config;
-use crate::BindResult;
-use encoder_ctrl::simulation::{Column, Simulation, StepRecord};
+use super::{interruptible, stopped_error};
+use crate::{BindResult, Error};
+use encoder_ctrl::chunks::Stopped;
+use encoder_ctrl::error::CoreError;
+use encoder_ctrl::simulation::{Column, Recording, RunOutput, Simulation, StepRecord};
+use encoder_ctrl::summary::Summary;
 
 /// How a record field prints in `StepRecord.__repr__`.
 trait ReprValue {
@@ -53,12 +61,91 @@ macro_rules! py_step_record {
 
 encoder_ctrl::step_columns!(py_step_record);
 
+/// The summary of a run: every metric over all its steps, whatever was
+/// recorded (``SimResult.metrics()`` reads it).
+#[pyclass(name = "RunSummary", module = "encoder_ctrl._core", frozen)]
+pub struct PyRunSummary {
+    inner: Summary,
+    resolution: f64,
+}
+
+#[pymethods]
+impl PyRunSummary {
+    /// Steps summarised.
+    #[getter]
+    fn steps(&self) -> u64 {
+        self.inner.steps
+    }
+
+    /// The summary of this run followed by ``later``, the next steps of the
+    /// same simulation.
+    fn then(&self, later: &PyRunSummary) -> PyRunSummary {
+        PyRunSummary {
+            inner: self.inner.then(&later.inner),
+            resolution: self.resolution,
+        }
+    }
+
+    /// The metrics by name (``SimResult.metrics()``), or ``None`` for no steps.
+    fn metrics<'py>(&self, py: Python<'py>) -> BindResult<Option<Bound<'py, PyDict>>> {
+        match self.inner.metrics(self.resolution) {
+            None => Ok(None),
+            Some(items) => {
+                let d = PyDict::new(py);
+                for (name, value) in items {
+                    d.set_item(name, value)?;
+                }
+                Ok(Some(d))
+            }
+        }
+    }
+}
+
+/// ``{"columns": {name: array}, "summary": RunSummary}`` of a run's output.
+fn run_dict<'py>(py: Python<'py>, out: RunOutput, resolution: f64) -> PyResult<Bound<'py, PyAny>> {
+    let columns = PyDict::new(py);
+    for (name, column) in out.records.into_columns() {
+        match column {
+            Column::F64(v) => columns.set_item(name, v.into_pyarray(py))?,
+            Column::I64(v) => columns.set_item(name, v.into_pyarray(py))?,
+            Column::Bool(v) => columns.set_item(name, v.into_pyarray(py))?,
+        }
+    }
+    let d = PyDict::new(py);
+    d.set_item("columns", columns)?;
+    let summary = PyRunSummary {
+        inner: out.summary,
+        resolution,
+    };
+    d.set_item("summary", Bound::new(py, summary)?)?;
+    Ok(d.into_any())
+}
+
 /// The closed loop: encoder -> estimator -> controller -> plant (SPEC
 /// section 6), built in the core from one configuration dict (the tree of
 /// ``SimConfig.to_dict()``; missing keys take the paper preset).
-#[pyclass(name = "Simulation", module = "encoder_ctrl._core", subclass)]
+///
+/// One thread at a time: a call while a ``run()`` or ``step()`` is in
+/// progress in another thread raises ``RuntimeError`` (busy); ``period``
+/// and ``resolution`` stay readable.
+#[pyclass(name = "Simulation", module = "encoder_ctrl._core", subclass, frozen)]
 pub struct PySimulation {
-    inner: Simulation,
+    inner: Mutex<Simulation>,
+    period: f64,
+    resolution: f64,
+}
+
+impl PySimulation {
+    fn lock(&self) -> BindResult<MutexGuard<'_, Simulation>> {
+        match self.inner.try_lock() {
+            Ok(guard) => Ok(guard),
+            Err(TryLockError::Poisoned(p)) => Ok(p.into_inner()),
+            Err(TryLockError::WouldBlock) => Err(Error::Py(PyRuntimeError::new_err(
+                "Simulation: busy in another thread (a run() or step() is in progress \
+                 there); wait for it to end, or give each thread its own Simulation",
+            ))),
+        }
+    }
 }
 
 #[pymethods]
@@ -66,31 +153,61 @@ impl PySimulation {
     #[new]
     fn new(config: &Bound<'_, PyAny>) -> BindResult<Self> {
         let config = to_config(config)?;
+        let sim = Simulation::from_config(&config)?;
         Ok(PySimulation {
-            inner: Simulation::from_config(&config)?,
+            period: sim.period(),
+            resolution: sim.encoder().resolution(),
+            inner: Mutex::new(sim),
         })
     }
 
     /// One control step.
-    fn step(&mut self) -> BindResult<PyStepRecord> {
-        Ok(self.inner.step()?.into())
+    fn step(&self) -> BindResult<PyStepRecord> {
+        Ok(self.lock()?.step()?.into())
     }
 
-    /// ``steps`` control steps in Rust with the GIL released; the step
-    /// columns by name (``step_columns()``) as numpy arrays, handed over
-    /// without copies.
-    fn _run<'py>(&mut self, py: Python<'py>, steps: u64) -> BindResult<Bound<'py, PyDict>> {
-        let sim = &mut self.inner;
-        let records = py.detach(|| sim.run(steps))?;
-        let out = PyDict::new(py);
-        for (name, column) in records.into_columns() {
-            match column {
-                Column::F64(v) => out.set_item(name, v.into_pyarray(py))?,
-                Column::I64(v) => out.set_item(name, v.into_pyarray(py))?,
-                Column::Bool(v) => out.set_item(name, v.into_pyarray(py))?,
+    /// ``steps`` control steps in Rust with the GIL released, recording
+    /// every step (``every = 1``), every ``every``-th, or none (``0``);
+    /// every metric is summarised over all steps either way. Returns
+    /// ``{"columns": {name: array}, "summary": RunSummary}``. Ctrl-C stops
+    /// it within about a millisecond; on any stop the exception's
+    /// ``partial`` is that dict for the steps done, and ``step_index``
+    /// counts them.
+    fn _run<'py>(&self, py: Python<'py>, steps: i64, every: i64) -> BindResult<Bound<'py, PyAny>> {
+        let steps = Simulation::checked_steps(steps)?;
+        let recording = match every {
+            0 => Recording::None,
+            1 => Recording::All,
+            n if n > 1 => Recording::Every(n as u64),
+            n => {
+                return Err(CoreError::invalid(
+                    "Simulation.run",
+                    "record",
+                    "\"all\", \"none\" or an integer >= 1",
+                    n,
+                )
+                .into())
+            }
+        };
+        let mut sim = self.lock()?;
+        let sim = &mut *sim;
+        let (result, raised) =
+            interruptible(py, |keep_going| sim.run_with(steps, recording, keep_going));
+        let resolution = self.resolution;
+        match result {
+            Ok(out) => Ok(run_dict(py, out, resolution)?),
+            Err(failure) => {
+                let failure = *failure;
+                let stopped = Stopped {
+                    done: failure.output.summary.steps as usize,
+                    error: failure.error,
+                };
+                let output = failure.output;
+                Err(stopped_error(py, stopped, raised, move |_| {
+                    run_dict(py, output, resolution)
+                }))
             }
         }
-        Ok(out)
     }
 
     /// ``steps`` checked by the core: an integer in ``[0, 10**9]``.
@@ -101,30 +218,30 @@ impl PySimulation {
 
     /// Steps for ``seconds`` of simulated time: ``round(seconds / period)``.
     fn _steps_for(&self, seconds: f64) -> BindResult<u64> {
-        Ok(self.inner.steps_for(seconds)?)
+        Ok(self.lock()?.steps_for(seconds)?)
     }
 
     /// Time of the next step [s].
     #[getter]
-    fn time(&self) -> f64 {
-        self.inner.time()
+    fn time(&self) -> BindResult<f64> {
+        Ok(self.lock()?.time())
     }
 
     /// Index of the next step.
     #[getter]
-    fn step_index(&self) -> u64 {
-        self.inner.step_index()
+    fn step_index(&self) -> BindResult<u64> {
+        Ok(self.lock()?.step_index())
     }
 
     /// Control period ``T`` [s].
     #[getter]
     fn period(&self) -> f64 {
-        self.inner.period()
+        self.period
     }
 
     /// Encoder resolution ``R`` [rad].
     #[getter]
     fn resolution(&self) -> f64 {
-        self.inner.encoder().resolution()
+        self.resolution
     }
 }

@@ -9,7 +9,8 @@
 use nalgebra::Vector4;
 
 use crate::error::{
-    require_nonnegative, require_positive_finite, require_positive_or_none, CoreResult,
+    require_finite, require_nonnegative, require_positive_finite, require_positive_or_none,
+    CoreError, CoreResult,
 };
 use crate::friction::FrictionParams;
 use crate::references::RefSample;
@@ -143,6 +144,42 @@ pub trait Controller {
     fn update(&mut self, position: f64, velocity: f64, reference: &RefSample) -> f64;
     /// Forget all state (the adaptive integral).
     fn reset(&mut self);
+    /// Whether the internal state is finite (the adaptive integral).
+    fn state_is_finite(&self) -> bool {
+        true
+    }
+}
+
+/// [`Controller::update`] for callers outside the loop: non-finite inputs
+/// are refused, and an update whose torque or state would not be finite
+/// (the law overflowed) is refused too; either way the controller is left
+/// exactly as it was.
+pub fn checked_update<C: Controller + Clone>(
+    controller: &mut C,
+    context: &'static str,
+    position: f64,
+    velocity: f64,
+    reference: &RefSample,
+) -> CoreResult<f64> {
+    require_finite(context, "position", position)?;
+    require_finite(context, "velocity", velocity)?;
+    require_finite(context, "ref_position", reference.position)?;
+    require_finite(context, "ref_velocity", reference.velocity)?;
+    require_finite(context, "ref_acceleration", reference.acceleration)?;
+    let mut next = controller.clone();
+    let torque = next.update(position, velocity, reference);
+    if torque.is_finite() && next.state_is_finite() {
+        *controller = next;
+        Ok(torque)
+    } else {
+        Err(CoreError::Numerical {
+            context,
+            message: format!(
+                "the law gave a non-finite torque or state ({torque}) for these inputs; \
+                 the controller is unchanged"
+            ),
+        })
+    }
 }
 
 /// The terms of the last decomposition update, for analysis.
@@ -276,6 +313,11 @@ impl Controller for DecompositionController {
             terms.nominal + terms.adaptive + terms.parametric_robust + terms.nonparametric_robust,
             g.torque_limit,
         )
+    }
+
+    fn state_is_finite(&self) -> bool {
+        self.integral.iter().all(|x| x.is_finite())
+            && self.adaptive_estimate.iter().all(|x| x.is_finite())
     }
 
     fn reset(&mut self) {

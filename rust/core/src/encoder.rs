@@ -7,7 +7,8 @@
 //! `(seed, i)` (a SplitMix64 hash), so no table of edges is stored and any
 //! edge index costs the same.
 
-use crate::error::{require_in_half_open, require_int_at_least, CoreError, CoreResult};
+use crate::chunks::{in_chunks, try_filled, Stopped, CHUNK};
+use crate::error::{require_in_half_open, require_int_at_least, CoreError, CoreResult, Real};
 
 /// Largest `|q / R|` accepted, so that counts and their differences stay far
 /// inside `i64` and `q / R` still resolves fractions of a count (2^52: the
@@ -146,19 +147,43 @@ impl Encoder {
 
     /// Counts of many positions, written into `out` (same length).
     pub fn count_into(&self, positions: &[f64], out: &mut [i64]) -> CoreResult<()> {
+        self.count_into_with(positions, out, &mut || true)
+            .map_err(|s| s.error)
+    }
+
+    /// [`Encoder::count_into`] in chunks, asking `keep_going` between them;
+    /// stops at the first bad position (its index in the message).
+    pub fn count_into_with(
+        &self,
+        positions: &[f64],
+        out: &mut [i64],
+        keep_going: &mut dyn FnMut() -> bool,
+    ) -> Result<(), Stopped> {
         debug_assert_eq!(positions.len(), out.len());
-        for (i, (q, c)) in positions.iter().zip(out.iter_mut()).enumerate() {
-            *c = self.count(*q).map_err(|e| match e {
-                CoreError::InvalidParameter { expected, .. } => CoreError::invalid(
-                    "Encoder.counts",
-                    "positions",
-                    expected,
-                    format!("{q} at index {i}"),
-                ),
-                other => other,
-            })?;
-        }
-        Ok(())
+        in_chunks(
+            positions.len(),
+            CHUNK,
+            "Encoder.counts",
+            keep_going,
+            |range| {
+                for i in range {
+                    let q = positions[i];
+                    out[i] = self.count(q).map_err(|e| Stopped {
+                        done: i,
+                        error: match e {
+                            CoreError::InvalidParameter { expected, .. } => CoreError::invalid(
+                                "Encoder.counts",
+                                "positions",
+                                expected,
+                                format!("{} at index {i}", Real(q)),
+                            ),
+                            other => other,
+                        },
+                    })?;
+                }
+                Ok(())
+            },
+        )
     }
 
     /// Counts of many positions.
@@ -176,39 +201,76 @@ impl Encoder {
 /// consecutive samples; the first reading is kept as it is. Each difference is
 /// taken modulo `2^bits` into `[-2^(bits-1), 2^(bits-1))` and accumulated.
 pub fn unwrap_counts(raw: &[i64], bits: i64) -> CoreResult<Vec<i64>> {
-    const CTX: &str = "unwrap_counts";
+    unwrap_counts_with(raw, bits, &mut || true).map_err(|s| s.error)
+}
+
+/// [`unwrap_counts`] in chunks, asking `keep_going` between them; the
+/// output is allocated fallibly ([`CoreError::OutOfMemory`]).
+pub fn unwrap_counts_with(
+    raw: &[i64],
+    bits: i64,
+    keep_going: &mut dyn FnMut() -> bool,
+) -> Result<Vec<i64>, Stopped> {
+    let stop = |done, error| Stopped { done, error };
     if !matches!(bits, 8 | 16 | 32) {
-        return Err(CoreError::invalid(CTX, "bits", "one of 8, 16, 32", bits));
+        let e = CoreError::invalid("unwrap_counts", "bits", "one of 8, 16, 32", bits);
+        return Err(stop(0, e));
     }
+    let mut out = try_filled("unwrap_counts", raw.len(), 0i64).map_err(|e| stop(0, e))?;
+    let mut state = None;
+    in_chunks(raw.len(), CHUNK, "unwrap_counts", keep_going, |range| {
+        unwrap_range(raw, bits, range, &mut state, &mut out)
+    })?;
+    Ok(out)
+}
+
+fn unwrap_range(
+    raw: &[i64],
+    bits: i64,
+    range: std::ops::Range<usize>,
+    state: &mut Option<(i64, i64)>,
+    out: &mut [i64],
+) -> Result<(), Stopped> {
+    const CTX: &str = "unwrap_counts";
+    let fail = |done, error| Stopped { done, error };
     let modulus: i64 = 1 << bits;
     let half: i64 = modulus / 2;
     let (lo, hi) = (-half, modulus - 1);
-    let mut out = Vec::with_capacity(raw.len());
-    let mut prev: Option<i64> = None;
-    let mut acc: i64 = 0;
-    for (k, &r) in raw.iter().enumerate() {
+    for k in range {
+        let r = raw[k];
         if r < lo || r > hi {
-            return Err(CoreError::invalid(
-                CTX,
-                "raw",
-                format!("readings of a {bits}-bit counter, in [{lo}, {hi}]"),
-                format!("{r} at index {k}"),
+            return Err(fail(
+                k,
+                CoreError::invalid(
+                    CTX,
+                    "raw",
+                    format!("readings of a {bits}-bit counter, in [{lo}, {hi}]"),
+                    format!("{r} at index {k}"),
+                ),
             ));
         }
-        acc = match prev {
+        let acc = match *state {
             None => r,
-            Some(p) => {
+            Some((p, acc)) => {
                 let d = (r - p).rem_euclid(modulus);
                 let d = if d >= half { d - modulus } else { d };
                 acc.checked_add(d).ok_or_else(|| {
-                    CoreError::invalid(CTX, "raw", "a run whose unwrapped counts fit in int64", r)
+                    fail(
+                        k,
+                        CoreError::invalid(
+                            CTX,
+                            "raw",
+                            "a run whose unwrapped counts fit in int64",
+                            r,
+                        ),
+                    )
                 })?
             }
         };
-        prev = Some(r);
-        out.push(acc);
+        *state = Some((r, acc));
+        out[k] = acc;
     }
-    Ok(out)
+    Ok(())
 }
 
 #[cfg(test)]

@@ -28,6 +28,10 @@ pub enum CoreError {
         context: &'static str,
         message: String,
     },
+    /// Stopped on request (Ctrl-C) after `done` items of work.
+    Interrupted { context: &'static str, done: u64 },
+    /// An allocation of `bytes` failed (mapped to `MemoryError`).
+    OutOfMemory { context: &'static str, bytes: u128 },
     /// A configuration value outside its range, named by its field path
     /// (`plant.friction.coulomb`).
     InvalidField {
@@ -69,7 +73,20 @@ impl CoreError {
     /// True for errors caused by invalid input (mapped to `ValueError`, or
     /// `TypeError` when [`CoreError::is_wrong_type`]).
     pub fn is_invalid_input(&self) -> bool {
-        !matches!(self, CoreError::Numerical { .. })
+        matches!(
+            self,
+            CoreError::InvalidParameter { .. }
+                | CoreError::InvalidField { .. }
+                | CoreError::Schema { .. }
+        )
+    }
+
+    /// Shorthand for [`CoreError::OutOfMemory`] of `count` items of `T`.
+    pub fn out_of_memory<T>(context: &'static str, count: usize) -> Self {
+        CoreError::OutOfMemory {
+            context,
+            bytes: count as u128 * std::mem::size_of::<T>() as u128,
+        }
     }
 
     /// True when the input has the wrong type rather than a wrong value.
@@ -142,6 +159,14 @@ impl fmt::Display for CoreError {
                 got,
             } => write!(f, "{context}: {name} must be {expected}, got {got}"),
             CoreError::Numerical { context, message } => write!(f, "{context}: {message}"),
+            CoreError::Interrupted { context, done } => {
+                write!(f, "{context}: interrupted after {done} items")
+            }
+            CoreError::OutOfMemory { context, bytes } => write!(
+                f,
+                "{context}: cannot allocate {bytes} bytes ({:.3} GB) for the result",
+                *bytes as f64 / 1e9
+            ),
             CoreError::InvalidField {
                 path,
                 expected,
@@ -153,6 +178,18 @@ impl fmt::Display for CoreError {
 }
 
 impl std::error::Error for CoreError {}
+
+/// An `f64` shown as Python's `repr` would, near enough: the shortest
+/// round-trip digits, exponent notation for large and small values
+/// (`1e308`, not 309 digits).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Real(pub f64);
+
+impl fmt::Display for Real {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{:?}", self.0)
+    }
+}
 
 /// Result alias used across the core.
 pub type CoreResult<T> = Result<T, CoreError>;
@@ -170,7 +207,7 @@ pub fn require_positive_finite(
             context,
             name,
             "a finite number > 0",
-            value,
+            Real(value),
         ))
     }
 }
@@ -180,7 +217,12 @@ pub fn require_finite(context: &'static str, name: &'static str, value: f64) -> 
     if value.is_finite() {
         Ok(value)
     } else {
-        Err(CoreError::invalid(context, name, "a finite number", value))
+        Err(CoreError::invalid(
+            context,
+            name,
+            "a finite number",
+            Real(value),
+        ))
     }
 }
 
@@ -197,7 +239,7 @@ pub fn require_nonnegative(
             context,
             name,
             "a finite number >= 0",
-            value,
+            Real(value),
         ))
     }
 }
@@ -217,7 +259,7 @@ pub fn require_in_half_open(
             context,
             name,
             format!("in [{lo}, {hi})"),
-            value,
+            Real(value),
         ))
     }
 }
@@ -237,7 +279,7 @@ pub fn require_in_open(
             context,
             name,
             format!("in ({lo}, {hi})"),
-            value,
+            Real(value),
         ))
     }
 }
@@ -296,7 +338,7 @@ pub fn require_in_open_closed(
             context,
             name,
             format!("in ({lo}, {hi}]"),
-            value,
+            Real(value),
         ))
     }
 }
@@ -380,7 +422,7 @@ mod tests {
             require_in_open_closed("BackwardDifference", "rel_accuracy", 0.0, 0.0, 2.0)
                 .unwrap_err()
                 .to_string(),
-            "BackwardDifference: rel_accuracy must be in (0, 2], got 0"
+            "BackwardDifference: rel_accuracy must be in (0, 2], got 0.0"
         );
 
         assert_eq!(require_positive_or_none("f", "l", None), Ok(None));

@@ -13,6 +13,7 @@
 //! the friction at rest `Fc + Fs + w sin(2 pi q / L + phi)`; the
 //! [`Plant`](crate::plant::Plant) decides stick and slip with that bound.
 
+use crate::chunks::{in_chunks, Stopped, CHUNK};
 use crate::error::{
     require_all_finite, require_finite, require_nonnegative, require_positive_finite, CoreError,
     CoreResult,
@@ -256,22 +257,38 @@ pub fn friction_torque_into(
     ripple: &Ripple,
     out: &mut [f64],
 ) -> CoreResult<()> {
+    friction_torque_into_with(velocities, positions, params, ripple, out, &mut || true)
+        .map_err(|s| s.error)
+}
+
+/// [`friction_torque_into`] in chunks, asking `keep_going` between them.
+pub fn friction_torque_into_with(
+    velocities: &[f64],
+    positions: &[f64],
+    params: &FrictionParams,
+    ripple: &Ripple,
+    out: &mut [f64],
+    keep_going: &mut dyn FnMut() -> bool,
+) -> Result<(), Stopped> {
     const CTX: &str = "friction_torque";
-    ripple.check_against(params, CTX)?;
+    let refuse = |error| Stopped { done: 0, error };
+    ripple.check_against(params, CTX).map_err(refuse)?;
     if velocities.len() != positions.len() || velocities.len() != out.len() {
-        return Err(CoreError::invalid(
+        return Err(refuse(CoreError::invalid(
             CTX,
             "position",
             format!("the same length as velocity ({})", velocities.len()),
             format!("length {}", positions.len()),
-        ));
+        )));
     }
-    require_all_finite(CTX, "velocity", velocities)?;
-    require_all_finite(CTX, "position", positions)?;
-    for ((&v, &q), f) in velocities.iter().zip(positions).zip(out.iter_mut()) {
-        *f = friction_torque(v, q, params, ripple);
-    }
-    Ok(())
+    require_all_finite(CTX, "velocity", velocities).map_err(refuse)?;
+    require_all_finite(CTX, "position", positions).map_err(refuse)?;
+    in_chunks(velocities.len(), CHUNK, CTX, keep_going, |range| {
+        for i in range {
+            out[i] = friction_torque(velocities[i], positions[i], params, ripple);
+        }
+        Ok(())
+    })
 }
 
 #[cfg(test)]
@@ -311,7 +328,7 @@ mod tests {
         let e = FrictionParams::new(-1.0, 0.0, 0.0, 0.0).unwrap_err();
         assert_eq!(
             e.to_string(),
-            "FrictionParams: viscous must be a finite number >= 0, got -1"
+            "FrictionParams: viscous must be a finite number >= 0, got -1.0"
         );
         assert!(FrictionParams::new(0.0, f64::NAN, 0.0, 0.0).is_err());
         let e = FrictionParams::new(0.0, 0.0, -2.0, 0.0).unwrap_err();

@@ -14,6 +14,7 @@
 //! * [`friction`] — the friction model of eq. 13 and its position-dependent term.
 //! * [`plant`] — the joint: exact stick, breakaway and reversal under RK4.
 
+pub mod chunks;
 pub mod config;
 pub mod controllers;
 pub mod encoder;
@@ -24,6 +25,7 @@ pub mod plant;
 pub mod preset;
 pub mod references;
 pub mod simulation;
+pub mod summary;
 
 pub use encoder::{unwrap_counts, Encoder};
 pub use error::{CoreError, CoreResult};

@@ -1,7 +1,8 @@
 //! Reference trajectories `q_ref(t)`, `q_ref'(t)`, `q_ref''(t)` (SPEC section 5).
 
+use crate::chunks::{in_chunks, Stopped, CHUNK};
 use crate::error::{
-    require_all_finite, require_finite, require_positive_finite, CoreError, CoreResult,
+    require_all_finite, require_finite, require_positive_finite, CoreError, CoreResult, Real,
 };
 
 /// One sample of a reference: position [rad], velocity [rad/s], acceleration [rad/s^2].
@@ -16,6 +17,52 @@ pub struct RefSample {
 pub trait Reference {
     /// The reference at time `t` [s].
     fn at(&self, t: f64) -> RefSample;
+}
+
+/// The reference at `t`, checked: `t` must be finite, and so must every
+/// value of the sample (else an error, never a NaN or inf result).
+pub fn checked_at<R: Reference + ?Sized>(
+    reference: &R,
+    context: &'static str,
+    t: f64,
+) -> CoreResult<RefSample> {
+    require_finite(context, "t", t)?;
+    let s = reference.at(t);
+    if s.position.is_finite() && s.velocity.is_finite() && s.acceleration.is_finite() {
+        Ok(s)
+    } else {
+        Err(CoreError::Numerical {
+            context,
+            message: format!(
+                "the reference is not finite at t = {}: ({}, {}, {})",
+                Real(t),
+                Real(s.position),
+                Real(s.velocity),
+                Real(s.acceleration)
+            ),
+        })
+    }
+}
+
+/// The reference at each of `times`, written into `q`, `qd`, `qdd` (same
+/// lengths), in chunks, asking `keep_going` between them.
+pub fn sample_into_with<R: Reference + ?Sized>(
+    reference: &R,
+    context: &'static str,
+    times: &[f64],
+    out: (&mut [f64], &mut [f64], &mut [f64]),
+    keep_going: &mut dyn FnMut() -> bool,
+) -> Result<(), Stopped> {
+    let (q, qd, qdd) = out;
+    require_all_finite(context, "times", times).map_err(|error| Stopped { done: 0, error })?;
+    in_chunks(times.len(), CHUNK, context, keep_going, |range| {
+        for i in range {
+            let s = checked_at(reference, context, times[i])
+                .map_err(|error| Stopped { done: i, error })?;
+            (q[i], qd[i], qdd[i]) = (s.position, s.velocity, s.acceleration);
+        }
+        Ok(())
+    })
 }
 
 /// The paper's reference (section 4, Fig. 5): `q = A (1 - cos(w t))`,

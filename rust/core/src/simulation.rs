@@ -16,6 +16,7 @@ use crate::error::{
 use crate::estimators::VelocityEstimator;
 use crate::plant::Plant;
 use crate::references::Reference;
+use crate::summary::Summary;
 
 /// The step-record columns, written once: each column's doc, name and
 /// type. `step_columns!(callback)` hands the list to `callback!`, which
@@ -134,6 +135,11 @@ macro_rules! define_records {
                 $( self.$name.push(r.$name); )*
             }
 
+            fn try_reserve_columns(&mut self, n: usize) -> Result<(), std::collections::TryReserveError> {
+                $( self.$name.try_reserve_exact(n)?; )*
+                Ok(())
+            }
+
             /// The columns by name, in [`STEP_COLUMNS`] order.
             pub fn into_columns(self) -> Vec<(&'static str, Column)> {
                 vec![$( (stringify!($name), Column::from(self.$name)) ),*]
@@ -149,9 +155,49 @@ impl Records {
         self.t.len()
     }
 
+    /// Room for `n` more records, or [`CoreError::OutOfMemory`] (nothing is
+    /// half-reserved that matters: the records stay empty and valid).
+    pub fn try_reserve(&mut self, n: usize) -> CoreResult<()> {
+        let bytes_per_record = std::mem::size_of::<StepRecord>();
+        self.try_reserve_columns(n)
+            .map_err(|_| CoreError::OutOfMemory {
+                context: "Simulation.run",
+                bytes: n as u128 * bytes_per_record as u128,
+            })
+    }
+
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()
     }
+}
+
+/// Steps between two `keep_going` checks of [`Simulation::run_with`]
+/// (about 0.4 ms of the paper loop).
+pub const CHECK_EVERY: u64 = 1024;
+
+/// Which steps a run records (every step is summarised either way).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Recording {
+    /// Every step.
+    All,
+    /// No step: only the summary (constant memory).
+    None,
+    /// Steps `0, n, 2n, ...` of the run.
+    Every(u64),
+}
+
+/// What a run produced: its records and the summary of all its steps.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RunOutput {
+    pub records: Records,
+    pub summary: Summary,
+}
+
+/// A run that stopped early: why, and what it completed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunFailure {
+    pub output: RunOutput,
+    pub error: CoreError,
 }
 
 /// Largest number of steps one `run` accepts (10^9: 11.6 days at 1 kHz and
@@ -343,11 +389,72 @@ impl Simulation {
     /// their records. Stops at the first failing step with its error (the
     /// steps before it stay done).
     pub fn run(&mut self, steps: u64) -> CoreResult<Records> {
-        let steps = Self::checked_steps(steps.min(i64::MAX as u64) as i64)?;
-        let mut out = Records::with_capacity(steps as usize);
-        for _ in 0..steps {
-            let r = self.step()?;
-            out.push(&r);
+        self.run_with(steps, Recording::All, &mut || true)
+            .map(|out| out.records)
+            .map_err(|failure| failure.error)
+    }
+
+    /// `steps` control steps recording as `recording` says, with every
+    /// metric summarised over all of them whatever is recorded (constant
+    /// memory with [`Recording::None`]). `keep_going` is asked between
+    /// chunks of [`CHECK_EVERY`] steps (a Python caller checks for Ctrl-C
+    /// there); when it says no, the run stops with
+    /// [`CoreError::Interrupted`].
+    ///
+    /// On any failure (a refused request, no memory for the records, a
+    /// numerical failure, an interruption) the error comes with what was
+    /// completed: the records and summary of the steps done, and the
+    /// simulation stands after the last of them (`step_index` counts them).
+    pub fn run_with(
+        &mut self,
+        steps: u64,
+        recording: Recording,
+        keep_going: &mut dyn FnMut() -> bool,
+    ) -> Result<RunOutput, Box<RunFailure>> {
+        let mut out = RunOutput::default();
+        let fail = |out: RunOutput, error: CoreError| Box::new(RunFailure { output: out, error });
+        let steps = match Self::checked_steps(steps.min(i64::MAX as u64) as i64) {
+            Ok(n) => n,
+            Err(e) => return Err(fail(out, e)),
+        };
+        let every = match recording {
+            Recording::All => Some(1),
+            Recording::None => None,
+            Recording::Every(n) if n >= 1 => Some(n),
+            Recording::Every(n) => {
+                let e = CoreError::invalid("Simulation.run", "record", "an integer >= 1", n);
+                return Err(fail(out, e));
+            }
+        };
+        if let Some(n) = every {
+            let kept = steps.div_ceil(n) as usize;
+            if let Err(e) = out.records.try_reserve(kept) {
+                return Err(fail(out, e));
+            }
+        }
+        let mut done = 0u64;
+        while done < steps {
+            if done > 0 && !keep_going() {
+                let e = CoreError::Interrupted {
+                    context: "Simulation.run",
+                    done,
+                };
+                return Err(fail(out, e));
+            }
+            let chunk_end = (done + CHECK_EVERY).min(steps);
+            while done < chunk_end {
+                let r = match self.step() {
+                    Ok(r) => r,
+                    Err(e) => return Err(fail(out, e)),
+                };
+                out.summary.add(&r);
+                if let Some(n) = every {
+                    if done % n == 0 {
+                        out.records.push(&r);
+                    }
+                }
+                done += 1;
+            }
         }
         Ok(out)
     }

@@ -36,11 +36,11 @@ fn range_errors_name_the_field_path() {
     let cases = [
         (
             r#"{"plant": {"friction": {"coulomb": -1.0}}}"#,
-            "plant.friction.coulomb: must be a finite number >= 0, got -1",
+            "plant.friction.coulomb: must be a finite number >= 0, got -1.0",
         ),
         (
             r#"{"plant": {"inertia": 0.0}}"#,
-            "plant.inertia: must be a finite number > 0, got 0",
+            "plant.inertia: must be a finite number > 0, got 0.0",
         ),
         (
             r#"{"plant": {"flexible": {"link_fraction": 1.0}}}"#,
@@ -48,7 +48,7 @@ fn range_errors_name_the_field_path() {
         ),
         (
             r#"{"plant": {"ripple_period": 0.0}}"#,
-            "plant.ripple_period: must be a finite number > 0, got 0",
+            "plant.ripple_period: must be a finite number > 0, got 0.0",
         ),
         (
             r#"{"encoder": {"pulses_per_rev": 0}}"#,
@@ -68,7 +68,7 @@ fn range_errors_name_the_field_path() {
         ),
         (
             r#"{"controller": {"kind": "pd", "error_pole": -5.0}}"#,
-            "controller.error_pole: must be a finite number > 0, got -5",
+            "controller.error_pole: must be a finite number > 0, got -5.0",
         ),
         (
             r#"{"reference": {"kind": "sampled"}}"#,
@@ -76,11 +76,11 @@ fn range_errors_name_the_field_path() {
         ),
         (
             r#"{"period": 0.0}"#,
-            "period: must be a finite number > 0, got 0",
+            "period: must be a finite number > 0, got 0.0",
         ),
         (
             r#"{"duration": -1.0}"#,
-            "duration: must be a finite number >= 0, got -1",
+            "duration: must be a finite number >= 0, got -1.0",
         ),
     ];
     for (text, want) in cases {

@@ -142,6 +142,31 @@ pub trait VelocityEstimator {
         }
     }
 
+    /// [`VelocityEstimator::process_into_slices`] in chunks, asking
+    /// `keep_going` between them. When it says no, the estimates of the
+    /// samples done are in the slices and the state has advanced by exactly
+    /// those samples (`Stopped::done`), as if `update` had been called on
+    /// each of them.
+    fn process_into_slices_with(
+        &mut self,
+        counts: &[i64],
+        velocity: &mut [f64],
+        window: &mut [i64],
+        bound: &mut [f64],
+        keep_going: &mut dyn FnMut() -> bool,
+    ) -> Result<(), crate::chunks::Stopped> {
+        let n = counts.len();
+        crate::chunks::in_chunks(n, crate::chunks::CHUNK, "process", keep_going, |r| {
+            self.process_into_slices(
+                &counts[r.clone()],
+                &mut velocity[r.clone()],
+                &mut window[r.clone()],
+                &mut bound[r],
+            );
+            Ok(())
+        })
+    }
+
     /// Estimates of `counts`, continuing from the present state.
     fn process(&mut self, counts: &[i64]) -> Estimates {
         let mut out = Estimates::with_capacity(counts.len());

@@ -74,6 +74,7 @@ mod tests;
 
 pub use flexible::FlexibleMode;
 
+use crate::chunks::{in_chunks, Stopped, PLANT_CHUNK};
 use crate::error::{
     require_all_finite, require_finite, require_int_in, require_positive_finite, CoreError,
     CoreResult,
@@ -263,23 +264,44 @@ impl Plant {
         positions: &mut [f64],
         velocities: &mut [f64],
     ) -> CoreResult<()> {
+        self.simulate_into_with(torques, dt, positions, velocities, &mut || true)
+            .map_err(|s| s.error)
+    }
+
+    /// [`Plant::simulate_into`] in chunks, asking `keep_going` between them.
+    /// Bad input is refused before the first step (the plant untouched);
+    /// after an interruption or a numerical failure the outputs hold the
+    /// `Stopped::done` completed steps and the plant stands after the last
+    /// of them.
+    pub fn simulate_into_with(
+        &mut self,
+        torques: &[f64],
+        dt: f64,
+        positions: &mut [f64],
+        velocities: &mut [f64],
+        keep_going: &mut dyn FnMut() -> bool,
+    ) -> Result<(), Stopped> {
         const CTX: &str = "Plant.simulate";
-        self.check_dt(CTX, dt)?;
+        let refuse = |error| Stopped { done: 0, error };
+        self.check_dt(CTX, dt).map_err(refuse)?;
         if positions.len() != torques.len() || velocities.len() != torques.len() {
-            return Err(CoreError::invalid(
+            return Err(refuse(CoreError::invalid(
                 CTX,
                 "positions/velocities",
                 format!("of the length of torques ({})", torques.len()),
                 format!("lengths {} and {}", positions.len(), velocities.len()),
-            ));
+            )));
         }
-        require_all_finite(CTX, "torques", torques)?;
-        for ((&tau, q), v) in torques.iter().zip(positions).zip(velocities) {
-            self.step_checked(CTX, tau, dt)?;
-            *q = self.state.y[0];
-            *v = self.state.y[1];
-        }
-        Ok(())
+        require_all_finite(CTX, "torques", torques).map_err(refuse)?;
+        in_chunks(torques.len(), PLANT_CHUNK, CTX, keep_going, |range| {
+            for i in range {
+                self.step_checked(CTX, torques[i], dt)
+                    .map_err(|error| Stopped { done: i, error })?;
+                positions[i] = self.state.y[0];
+                velocities[i] = self.state.y[1];
+            }
+            Ok(())
+        })
     }
 
     /// `dt` finite and `> 0`; with a flexible mode also small enough for

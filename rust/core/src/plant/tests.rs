@@ -12,7 +12,7 @@ fn bad_input() {
     let e = Plant::new(-1.0, f, PlantOptions::default()).unwrap_err();
     assert_eq!(
         e.to_string(),
-        "Plant: inertia must be a finite number > 0, got -1"
+        "Plant: inertia must be a finite number > 0, got -1.0"
     );
     let o = PlantOptions {
         substeps: 0,

@@ -1,0 +1,259 @@
+//! Metrics of a closed-loop run accumulated step by step, in constant
+//! memory, whatever is recorded: a run of 10^9 steps that keeps no record
+//! still reports every metric over all its steps.
+//!
+//! Sums of squares use Neumaier's compensated summation, so a long run's
+//! RMS does not drift with its length (a plain running sum of 10^9 terms
+//! loses about 9 digits in the worst case; the compensated one stays within
+//! a few ulps of the exact sum).
+
+use crate::simulation::StepRecord;
+
+/// A compensated running sum (Neumaier).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Sum {
+    sum: f64,
+    compensation: f64,
+}
+
+impl Sum {
+    #[inline]
+    pub fn add(&mut self, x: f64) {
+        let t = self.sum + x;
+        if self.sum.abs() >= x.abs() {
+            self.compensation += (self.sum - t) + x;
+        } else {
+            self.compensation += (x - t) + self.sum;
+        }
+        self.sum = t;
+    }
+
+    /// The sum.
+    pub fn value(&self) -> f64 {
+        self.sum + self.compensation
+    }
+
+    fn merged(&self, other: &Sum) -> Sum {
+        let mut s = *self;
+        s.add(other.sum);
+        s.add(other.compensation);
+        s
+    }
+}
+
+/// Everything the metrics of a run need, over every step of it.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Summary {
+    /// Steps summarised.
+    pub steps: u64,
+    /// Sum of `(q - q_ref)^2` [rad^2] (the true tracking error).
+    pub sum_sq_error: Sum,
+    /// Largest `|q - q_ref|` [rad].
+    pub max_abs_error: f64,
+    /// Sum of `(theta - q_ref)^2` [rad^2] (the error the controller sees).
+    pub sum_sq_measured_error: Sum,
+    /// Largest `|theta - q_ref|` [rad].
+    pub max_abs_measured_error: f64,
+    /// Sum of `(v - qd)^2` [rad^2/s^2] (estimate against the true velocity).
+    pub sum_sq_velocity_error: Sum,
+    /// Sum of `(tau(k) - tau(k-1))^2` [N^2 m^2] over consecutive steps.
+    pub sum_sq_torque_step: Sum,
+    /// Torque of the first and the last step [N m].
+    pub first_torque: f64,
+    pub last_torque: f64,
+    /// Steps with the joint stuck.
+    pub stuck_steps: u64,
+    /// Stuck -> sliding changes between consecutive steps.
+    pub stick_slip_transitions: u64,
+    /// Whether the first and the last step were stuck.
+    pub first_stuck: bool,
+    pub last_stuck: bool,
+    /// Sum of `(link - motor position)^2` [rad^2].
+    pub sum_sq_link_deflection: Sum,
+}
+
+impl Summary {
+    /// Add the next step.
+    #[inline]
+    pub fn add(&mut self, r: &StepRecord) {
+        let true_error = r.position - r.ref_position;
+        self.sum_sq_error.add(true_error * true_error);
+        self.max_abs_error = self.max_abs_error.max(true_error.abs());
+        self.sum_sq_measured_error.add(r.error * r.error);
+        self.max_abs_measured_error = self.max_abs_measured_error.max(r.error.abs());
+        let dv = r.velocity_estimate - r.velocity;
+        self.sum_sq_velocity_error.add(dv * dv);
+        let deflection = r.link_position - r.position;
+        self.sum_sq_link_deflection.add(deflection * deflection);
+        if self.steps == 0 {
+            self.first_torque = r.torque;
+            self.first_stuck = r.stuck;
+        } else {
+            let d = r.torque - self.last_torque;
+            self.sum_sq_torque_step.add(d * d);
+            if self.last_stuck && !r.stuck {
+                self.stick_slip_transitions += 1;
+            }
+        }
+        self.last_torque = r.torque;
+        self.last_stuck = r.stuck;
+        self.stuck_steps += r.stuck as u64;
+        self.steps += 1;
+    }
+
+    /// The summary of this run followed by `later` (the next steps of the
+    /// same simulation): the step between them counts too.
+    pub fn then(&self, later: &Summary) -> Summary {
+        if self.steps == 0 {
+            return *later;
+        }
+        if later.steps == 0 {
+            return *self;
+        }
+        let mut torque_step = self.sum_sq_torque_step.merged(&later.sum_sq_torque_step);
+        let d = later.first_torque - self.last_torque;
+        torque_step.add(d * d);
+        Summary {
+            steps: self.steps + later.steps,
+            sum_sq_error: self.sum_sq_error.merged(&later.sum_sq_error),
+            max_abs_error: self.max_abs_error.max(later.max_abs_error),
+            sum_sq_measured_error: self
+                .sum_sq_measured_error
+                .merged(&later.sum_sq_measured_error),
+            max_abs_measured_error: self
+                .max_abs_measured_error
+                .max(later.max_abs_measured_error),
+            sum_sq_velocity_error: self
+                .sum_sq_velocity_error
+                .merged(&later.sum_sq_velocity_error),
+            sum_sq_torque_step: torque_step,
+            first_torque: self.first_torque,
+            last_torque: later.last_torque,
+            stuck_steps: self.stuck_steps + later.stuck_steps,
+            stick_slip_transitions: self.stick_slip_transitions
+                + later.stick_slip_transitions
+                + (self.last_stuck && !later.first_stuck) as u64,
+            first_stuck: self.first_stuck,
+            last_stuck: later.last_stuck,
+            sum_sq_link_deflection: self
+                .sum_sq_link_deflection
+                .merged(&later.sum_sq_link_deflection),
+        }
+    }
+
+    /// The metrics of `SimResult.metrics()`, by name, for encoder
+    /// resolution `R` [rad]; `None` when no step was summarised.
+    pub fn metrics(&self, resolution: f64) -> Option<Vec<(&'static str, f64)>> {
+        if self.steps == 0 {
+            return None;
+        }
+        let n = self.steps as f64;
+        let rms = |s: &Sum| (s.value() / n).sqrt();
+        let torque_steps = (self.steps - 1) as f64;
+        let rms_torque_step = if self.steps > 1 {
+            (self.sum_sq_torque_step.value() / torque_steps).sqrt()
+        } else {
+            0.0
+        };
+        Some(vec![
+            ("rms_error_rad", rms(&self.sum_sq_error)),
+            ("max_error_rad", self.max_abs_error),
+            ("rms_error_counts", rms(&self.sum_sq_error) / resolution),
+            ("max_error_counts", self.max_abs_error / resolution),
+            (
+                "rms_measured_error_counts",
+                rms(&self.sum_sq_measured_error) / resolution,
+            ),
+            (
+                "max_measured_error_counts",
+                self.max_abs_measured_error / resolution,
+            ),
+            ("rms_velocity_error", rms(&self.sum_sq_velocity_error)),
+            ("rms_torque_step", rms_torque_step),
+            ("fraction_stuck", self.stuck_steps as f64 / n),
+            ("stick_slip_transitions", self.stick_slip_transitions as f64),
+            ("rms_link_deflection", rms(&self.sum_sq_link_deflection)),
+        ])
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn record(k: usize) -> StepRecord {
+        let x = k as f64;
+        StepRecord {
+            t: x * 1e-3,
+            position: (0.37 * x).sin() * 1e-3,
+            velocity: (0.11 * x).cos(),
+            count: k as i64,
+            velocity_estimate: (0.11 * x).cos() + 1e-3 * (0.5 * x).sin(),
+            window: 1,
+            torque: (0.23 * x).sin() * 5.0,
+            ref_position: 1e-3 * (0.2 * x).sin(),
+            ref_velocity: 0.0,
+            error: 1e-4 * (0.3 * x).cos(),
+            stuck: k % 7 < 3,
+            link_position: (0.37 * x).sin() * 1e-3 + 1e-6 * x.sin(),
+            link_velocity: 0.0,
+        }
+    }
+
+    #[test]
+    fn summary_equals_a_direct_evaluation_and_splits_anywhere() {
+        let records: Vec<StepRecord> = (0..1000).map(record).collect();
+        let mut whole = Summary::default();
+        records.iter().for_each(|r| whole.add(r));
+        // Direct evaluation of each metric over the list.
+        let n = records.len() as f64;
+        let rms = |f: &dyn Fn(&StepRecord) -> f64| {
+            (records.iter().map(|r| f(r) * f(r)).sum::<f64>() / n).sqrt()
+        };
+        let m = whole.metrics(1.0).unwrap();
+        let get = |k: &str| m.iter().find(|(n, _)| *n == k).unwrap().1;
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-13 * b.abs().max(1e-300);
+        assert!(close(
+            get("rms_error_rad"),
+            rms(&|r| r.position - r.ref_position)
+        ));
+        assert!(close(
+            get("rms_velocity_error"),
+            rms(&|r| r.velocity_estimate - r.velocity)
+        ));
+        let steps: f64 = records
+            .windows(2)
+            .map(|w| (w[1].torque - w[0].torque).powi(2))
+            .sum();
+        assert!(close(get("rms_torque_step"), (steps / (n - 1.0)).sqrt()));
+        let transitions = records
+            .windows(2)
+            .filter(|w| w[0].stuck && !w[1].stuck)
+            .count();
+        assert_eq!(get("stick_slip_transitions"), transitions as f64);
+        let stuck = records.iter().filter(|r| r.stuck).count() as f64;
+        assert_eq!(get("fraction_stuck"), stuck / n);
+        for cut in [0, 1, 499, 999, 1000] {
+            let (mut a, mut b) = (Summary::default(), Summary::default());
+            records[..cut].iter().for_each(|r| a.add(r));
+            records[cut..].iter().for_each(|r| b.add(r));
+            let joined = a.then(&b).metrics(1.0).unwrap();
+            for ((name, x), (_, y)) in joined.iter().zip(&m) {
+                assert!(close(*x, *y) || x == y, "cut {cut}: {name} {x} vs {y}");
+            }
+        }
+        assert!(Summary::default().metrics(1.0).is_none());
+    }
+
+    #[test]
+    fn compensated_sum_is_exact_where_a_plain_one_drifts() {
+        let mut s = Sum::default();
+        let mut plain = 0.0f64;
+        for _ in 0..10_000_000 {
+            s.add(0.1);
+            plain += 0.1;
+        }
+        assert!((s.value() - 1e6).abs() <= 1e-9, "{}", s.value());
+        assert!((plain - 1e6).abs() > 1e-6, "{plain}");
+    }
+}
