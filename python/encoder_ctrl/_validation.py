@@ -20,6 +20,7 @@ def as_counts(values: Any, context: str, name: str = "counts") -> npt.NDArray[np
     ValueError
         If it is not one-dimensional, or holds uint64 values beyond int64.
     """
+    _refuse_masked(values, context, name)
     arr = np.asarray(values)
     if arr.dtype.kind == "f" and arr.size == 0:
         arr = arr.astype(np.int64)
@@ -38,10 +39,29 @@ def as_counts(values: Any, context: str, name: str = "counts") -> npt.NDArray[np
 
 
 def as_positions(values: Any, context: str, name: str = "positions") -> npt.NDArray[np.float64]:
-    """Return ``values`` as a contiguous float64 array (any shape) or raise TypeError."""
+    """Return ``values`` as a contiguous float64 array of the same shape (a
+    scalar gives a 0-d array) or raise TypeError (bools, complex, objects and
+    masked arrays are refused: their meaning as positions is not defined)."""
+    _refuse_masked(values, context, name)
     arr = np.asarray(values)
     if arr.dtype.kind not in "fiu":
         raise TypeError(
             f"{context}: {name} must be an array of real numbers, got dtype {arr.dtype}"
         )
-    return np.ascontiguousarray(arr, dtype=np.float64)
+    return np.require(arr, dtype=np.float64, requirements="C")
+
+
+def as_vector(values: Any, context: str, name: str) -> npt.NDArray[np.float64]:
+    """``as_positions``, and one-dimensional (ValueError otherwise: never flattened)."""
+    arr = as_positions(values, context, name)
+    if arr.ndim != 1:
+        raise ValueError(f"{context}: {name} must be one-dimensional, got shape {arr.shape}")
+    return arr
+
+
+def _refuse_masked(values: Any, context: str, name: str) -> None:
+    if isinstance(values, np.ma.MaskedArray):
+        raise TypeError(
+            f"{context}: {name} must be a plain array; a masked array's mask would be "
+            "ignored (fill it or drop the masked entries first)"
+        )

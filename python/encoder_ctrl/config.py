@@ -26,6 +26,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
 import tomli_w
 
 from encoder_ctrl import _core
@@ -89,8 +90,19 @@ class _Section:
         return dataclasses.replace(self, **changes)  # type: ignore[type-var]
 
     def to_dict(self) -> dict[str, Any]:
-        """The section as the core reads it: nested dicts, plain numbers and lists."""
-        return {f.name: _export(getattr(self, f.name)) for f in _fields(self, self._field_names())}
+        """The section as the core reads it: nested dicts, plain numbers and lists.
+
+        A value of the wrong kind (a bool for a number, a section of another
+        type, a dict for a section) is refused here with ``TypeError`` naming
+        its field; ranges are the core's to check.
+        """
+        return self._export_fields(self._path)
+
+    def _export_fields(self, path: str) -> dict[str, Any]:
+        return {
+            f.name: _export(getattr(self, f.name), str(f.type), f"{path}{f.name}")
+            for f in _fields(self, self._field_names())
+        }
 
     def _field_names(self) -> list[str]:
         return [f.name for f in dataclasses.fields(self)]  # type: ignore[arg-type]
@@ -115,9 +127,23 @@ def _fields(obj: Any, names: list[str]) -> list[dataclasses.Field[Any]]:
     return [by_name[n] for n in names]
 
 
-def _export(value: Any) -> Any:
-    if isinstance(value, _Section):
-        return value.to_dict()
+def _export(value: Any, annotation: str, path: str) -> Any:
+    """``value`` of the field at ``path`` (annotated ``annotation``) as the core reads it."""
+    optional = annotation.endswith(" | None")
+    base = annotation.removesuffix(" | None")
+    if value is None and optional:
+        return None
+    if base in _CLASSES:
+        if not isinstance(value, _CLASSES[base]) or not isinstance(value, _Section):
+            raise TypeError(f"{path}: must be a {base}, got {type(value).__name__}")
+        return value._export_fields(f"{path}.")
+    if base in ("float", "int", "tuple[float, ...]"):
+        items = value if base.startswith("tuple") and isinstance(value, (tuple, list)) else [value]
+        for item in items:
+            if isinstance(item, (bool, np.bool_)):
+                raise TypeError(f"{path}: must be a number, not a bool, got {item!r}")
+            if isinstance(item, (complex, np.complexfloating)):
+                raise TypeError(f"{path}: must be a real number, got {item!r}")
     return _plain(value)
 
 

@@ -12,7 +12,7 @@ import numpy as np
 import numpy.typing as npt
 
 from encoder_ctrl import _core
-from encoder_ctrl._validation import as_positions
+from encoder_ctrl._validation import as_positions, as_vector
 
 __all__ = ["CosineReference", "RampReference", "SampledReference"]
 
@@ -21,9 +21,14 @@ _Arrays = tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np
 
 class _Sample:
     def sample(self, times: Any) -> _Arrays:
-        """``(q, qd, qdd)`` arrays at each of ``times`` [s] (1-D)."""
-        t = as_positions(times, f"{type(self).__name__}.sample", "times").reshape(-1)
-        return super().sample(t)  # type: ignore[misc, no-any-return]
+        """``(q, qd, qdd)`` arrays at each of ``times`` [s], of the shape of ``times``.
+
+        Times must be finite. Runs in Rust without the GIL; Ctrl-C stops it
+        with the samples done (flat) as ``err.partial``.
+        """
+        t = as_positions(times, f"{type(self).__name__}.sample", "times")
+        q, qd, qdd = super().sample(t.reshape(-1))  # type: ignore[misc]
+        return q.reshape(t.shape), qd.reshape(t.shape), qdd.reshape(t.shape)
 
 
 class CosineReference(_Sample, _core.CosineReference):
@@ -70,7 +75,7 @@ class SampledReference(_Sample, _core.SampledReference):
         cls, position: Any, velocity: Any, acceleration: Any, period: float
     ) -> SampledReference:
         arrays = [
-            as_positions(a, "SampledReference", name).reshape(-1)
+            as_vector(a, "SampledReference", name)
             for a, name in (
                 (position, "position"),
                 (velocity, "velocity"),

@@ -108,7 +108,11 @@ class Simulation(_core.Simulation):
                 raise TypeError(f"Simulation.run: steps must be an int, got {steps!r}")
             n = self._steps(int(steps))  # the core checks the range
         else:
-            n = self._steps_for(float(cast(float, seconds)))
+            if not isinstance(seconds, (int, float, np.integer, np.floating)) or isinstance(
+                seconds, (bool, np.bool_)
+            ):
+                raise TypeError(f"Simulation.run: seconds must be a real number, got {seconds!r}")
+            n = self._steps_for(float(seconds))
         every = _every(record)
         try:
             out = self._run(n, every)

@@ -1,6 +1,7 @@
 use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
+use crate::args::Int;
 use crate::BindResult;
 
 use super::{empty, head, interruptible, stopped_error, with_slice, Array1};
@@ -21,9 +22,9 @@ pub struct PyEncoder {
 impl PyEncoder {
     #[new]
     #[pyo3(signature = (pulses_per_rev, *, phase=0.0, edge_tolerance=0.0, seed=0))]
-    fn new(pulses_per_rev: i64, phase: f64, edge_tolerance: f64, seed: i64) -> BindResult<Self> {
+    fn new(pulses_per_rev: Int, phase: f64, edge_tolerance: f64, seed: i64) -> BindResult<Self> {
         Ok(PyEncoder {
-            inner: Encoder::new(pulses_per_rev, phase, edge_tolerance, seed)?,
+            inner: Encoder::new(pulses_per_rev.0, phase, edge_tolerance, seed)?,
         })
     }
 
@@ -61,8 +62,8 @@ impl PyEncoder {
     }
 
     /// Position [rad] of edge ``index``: ``(index + phase + d_index) R``.
-    fn edge_position(&self, index: i64) -> f64 {
-        self.inner.edge_position(index)
+    fn edge_position(&self, index: Int) -> f64 {
+        self.inner.edge_position(index.0)
     }
 
     /// Count of one position [rad].
@@ -111,8 +112,9 @@ impl PyEncoder {
 pub fn unwrap_counts<'py>(
     py: Python<'py>,
     raw: PyReadonlyArray1<'py, i64>,
-    bits: i64,
+    bits: Int,
 ) -> BindResult<Array1<'py, i64>> {
+    let bits = bits.0;
     let (result, raised) = with_slice(&raw, |r| {
         interruptible(py, |keep_going| {
             encoder::unwrap_counts_with(r, bits, keep_going)

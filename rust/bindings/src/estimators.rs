@@ -1,6 +1,7 @@
 use numpy::{PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
+use crate::args::Int;
 use crate::BindResult;
 
 use super::{empty, head, interruptible, stopped_error, with_slice, Array1};
@@ -16,8 +17,8 @@ macro_rules! estimator_methods {
         #[pymethods]
         impl $py_type {
             /// Feed the next count ``c(k)``; returns the estimate [rad/s].
-            fn update(&mut self, count: i64) -> f64 {
-                self.inner.update(count)
+            fn update(&mut self, count: Int) -> f64 {
+                self.inner.update(count.0)
             }
 
             /// Estimates of a 1-D int64 array of counts, equal to calling
@@ -122,16 +123,16 @@ estimator_methods!(PyBackwardDifference, BackwardDifference, {
         resolution: f64,
         period: f64,
         rel_accuracy: Option<f64>,
-        min_pulses: Option<i64>,
-        max_steps: i64,
+        min_pulses: Option<Int>,
+        max_steps: Int,
     ) -> BindResult<Self> {
         Ok(PyBackwardDifference {
             inner: BackwardDifference::from_options(
                 resolution,
                 period,
                 rel_accuracy,
-                min_pulses,
-                max_steps,
+                min_pulses.map(|s| s.0),
+                max_steps.0,
             )?,
         })
     }
@@ -198,9 +199,9 @@ pub struct PyFixedWindow {
 
 estimator_methods!(PyFixedWindow, FixedWindow, {
     #[new]
-    fn new(resolution: f64, period: f64, steps: i64) -> BindResult<Self> {
+    fn new(resolution: f64, period: f64, steps: Int) -> BindResult<Self> {
         Ok(PyFixedWindow {
-            inner: FixedWindow::new(resolution, period, steps)?,
+            inner: FixedWindow::new(resolution, period, steps.0)?,
         })
     }
 

@@ -17,6 +17,7 @@ use pyo3::prelude::*;
 use encoder_ctrl::chunks::Stopped;
 use encoder_ctrl::error::CoreError;
 
+mod args;
 mod config;
 mod controllers;
 mod encoder;

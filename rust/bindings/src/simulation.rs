@@ -8,6 +8,7 @@ use pyo3::exceptions::PyRuntimeError;
 
 use super::config::to_config;
 use super::{interruptible, stopped_error};
+use crate::args::Int;
 use crate::{BindResult, Error};
 use encoder_ctrl::chunks::Stopped;
 use encoder_ctrl::error::CoreError;
@@ -173,8 +174,9 @@ impl PySimulation {
     /// it within about a millisecond; on any stop the exception's
     /// ``partial`` is that dict for the steps done, and ``step_index``
     /// counts them.
-    fn _run<'py>(&self, py: Python<'py>, steps: i64, every: i64) -> BindResult<Bound<'py, PyAny>> {
-        let steps = Simulation::checked_steps(steps)?;
+    fn _run<'py>(&self, py: Python<'py>, steps: Int, every: Int) -> BindResult<Bound<'py, PyAny>> {
+        let steps = Simulation::checked_steps(steps.0)?;
+        let every = every.0;
         let recording = match every {
             0 => Recording::None,
             1 => Recording::All,
@@ -212,8 +214,8 @@ impl PySimulation {
 
     /// ``steps`` checked by the core: an integer in ``[0, 10**9]``.
     #[staticmethod]
-    fn _steps(steps: i64) -> BindResult<u64> {
-        Ok(Simulation::checked_steps(steps)?)
+    fn _steps(steps: Int) -> BindResult<u64> {
+        Ok(Simulation::checked_steps(steps.0)?)
     }
 
     /// Steps for ``seconds`` of simulated time: ``round(seconds / period)``.

@@ -16,7 +16,7 @@
 use crate::chunks::{in_chunks, Stopped, CHUNK};
 use crate::error::{
     require_all_finite, require_finite, require_nonnegative, require_positive_finite, CoreError,
-    CoreResult,
+    CoreResult, Real,
 };
 use crate::preset;
 
@@ -43,11 +43,24 @@ impl FrictionParams {
         stribeck: f64,
     ) -> CoreResult<Self> {
         const CTX: &str = "FrictionParams";
+        let capped = |name, value: f64| {
+            require_nonnegative(CTX, name, value)?;
+            if value <= MAX_COEFFICIENT {
+                Ok(value)
+            } else {
+                Err(CoreError::invalid(
+                    CTX,
+                    name,
+                    format!("a finite number in [0, {MAX_COEFFICIENT:e}]"),
+                    Real(value),
+                ))
+            }
+        };
         Ok(FrictionParams {
-            viscous: require_nonnegative(CTX, "viscous", viscous)?,
-            coulomb: require_nonnegative(CTX, "coulomb", coulomb)?,
-            static_friction: require_nonnegative(CTX, "static", static_friction)?,
-            stribeck: require_nonnegative(CTX, "stribeck", stribeck)?,
+            viscous: capped("viscous", viscous)?,
+            coulomb: capped("coulomb", coulomb)?,
+            static_friction: capped("static", static_friction)?,
+            stribeck: capped("stribeck", stribeck)?,
         })
     }
 
@@ -109,6 +122,11 @@ impl FrictionParams {
         self.viscous * velocity + self.dry_magnitude(velocity) * sgn(velocity)
     }
 }
+
+/// Largest friction coefficient accepted (any unit of eq. 13): far above
+/// any joint's, and low enough that every sum and product of the friction
+/// law (the breakaway `Fc + Fs`, `B v` at the plant's speeds) stays finite.
+pub const MAX_COEFFICIENT: f64 = 1e15;
 
 /// `sgn(x)` of eq. 14: 1, 0, -1 for `x > 0`, `= 0`, `< 0` (and 0 for NaN).
 #[inline(always)]

@@ -12,7 +12,7 @@
 //! implementing [`VelocityEstimator`], plus one `mod` and one `pub use` line
 //! below.
 
-use crate::error::{require_int_in, require_positive_finite, CoreResult};
+use crate::error::{require_int_in, require_positive_finite, CoreError, CoreResult, Real};
 
 mod backward;
 mod deque;
@@ -175,9 +175,35 @@ pub trait VelocityEstimator {
     }
 }
 
-fn check_common(context: &'static str, resolution: f64, period: f64) -> CoreResult<()> {
+/// Shortest sampling period accepted [s]: 1 ns. With counts of 64 bits
+/// and `R <= 2 pi` every estimate and bound stays finite down to it.
+pub const MIN_PERIOD: f64 = 1e-9;
+/// Longest sampling period accepted [s]: 10^4 s (2.8 hours), so that the
+/// sample times `k T` of any run stay finite.
+pub const MAX_PERIOD: f64 = 1e4;
+
+/// `R` in `(0, 2 pi]` (one count's angle; a value above is almost always a
+/// pulse count given where the resolution belongs) and `T` in
+/// `[MIN_PERIOD, MAX_PERIOD]`.
+pub(crate) fn check_common(context: &'static str, resolution: f64, period: f64) -> CoreResult<()> {
     require_positive_finite(context, "resolution", resolution)?;
-    require_positive_finite(context, "period", period)?;
+    if resolution > std::f64::consts::TAU {
+        return Err(CoreError::invalid(
+            context,
+            "resolution",
+            "the angle of one count in (0, 2 pi] rad (did you pass pulses per revolution? \
+             use Encoder(N).resolution)",
+            Real(resolution),
+        ));
+    }
+    if !(MIN_PERIOD..=MAX_PERIOD).contains(&period) {
+        return Err(CoreError::invalid(
+            context,
+            "period",
+            format!("in [{MIN_PERIOD:e}, {MAX_PERIOD:e}] s"),
+            Real(period),
+        ));
+    }
     Ok(())
 }
 
