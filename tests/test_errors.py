@@ -40,7 +40,11 @@ CASES = [
     (lambda: Encoder(100).counts(["a"]), TypeError, ["positions"]),
     (lambda: BackwardDifference(0.0, T, min_pulses=1, max_steps=1), ValueError, ["resolution"]),
     (lambda: BackwardDifference(-R, T, min_pulses=1, max_steps=1), ValueError, ["resolution"]),
-    (lambda: BackwardDifference(R, 0.0, min_pulses=1, max_steps=1), ValueError, ["period", "in [1e-9, 1e4] s", "got 0.0"]),
+    (
+        lambda: BackwardDifference(R, 0.0, min_pulses=1, max_steps=1),
+        ValueError,
+        ["period", "in [1e-9, 1e4] s", "got 0.0"],
+    ),
     (lambda: BackwardDifference(R, math.inf, min_pulses=1, max_steps=1), ValueError, ["period"]),
     (lambda: BackwardDifference(R, T, min_pulses=1, max_steps=0), ValueError, ["max_steps"]),
     (lambda: BackwardDifference(R, T, min_pulses=1, max_steps=-3), ValueError, ["max_steps"]),

@@ -137,6 +137,13 @@ def _export(value: Any, annotation: str, path: str) -> Any:
         if not isinstance(value, _CLASSES[base]) or not isinstance(value, _Section):
             raise TypeError(f"{path}: must be a {base}, got {type(value).__name__}")
         return value._export_fields(f"{path}.")
+    _check_scalar(base, value, path)
+    return _plain(value)
+
+
+def _check_scalar(base: str, value: Any, path: str) -> None:
+    """Refuse what the core's conversion would take too loosely: a bool for a
+    number, a complex number, a non-bool for a bool."""
     if base in ("float", "int", "tuple[float, ...]"):
         items = value if base.startswith("tuple") and isinstance(value, (tuple, list)) else [value]
         for item in items:
@@ -144,7 +151,25 @@ def _export(value: Any, annotation: str, path: str) -> Any:
                 raise TypeError(f"{path}: must be a number, not a bool, got {item!r}")
             if isinstance(item, (complex, np.complexfloating)):
                 raise TypeError(f"{path}: must be a real number, got {item!r}")
-    return _plain(value)
+    elif base == "bool" and not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{path}: must be true or false, got {value!r}")
+
+
+def _check_raw(cls: type, data: Mapping[str, Any], path: str) -> None:
+    """``_check_scalar`` over a raw table (a TOML document) for ``cls``."""
+    hints = {f.name: str(f.type) for f in dataclasses.fields(cls)}
+    for key, value in data.items():
+        annotation = hints.get(key)
+        if annotation is None:
+            continue  # the core names an unknown key
+        base = annotation.removesuffix(" | None")
+        if value is None and annotation.endswith(" | None"):
+            continue
+        if base in _CLASSES:
+            if isinstance(value, Mapping):
+                _check_raw(_CLASSES[base], value, f"{path}{key}.")
+            continue
+        _check_scalar(base, value, f"{path}{key}")
 
 
 _PY_TYPES = {"f64": "float", "i64": "int", "bool": "bool", "String": "str"}
@@ -289,6 +314,7 @@ class _SimConfigMethods(_Section):
                 f"SimConfig.from_dict: data must be a mapping, got {type(data).__name__}"
             )
         data = _upgrade(data)
+        _check_raw(cls, data, "")
         core_view, others = _split_kinds(data)
         normalized = _core.normalize_config(core_view)
         for group, fields in others.items():

@@ -1,6 +1,7 @@
 use numpy::{PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
+use crate::args::Int;
 use crate::BindResult;
 use pyo3::types::PyType;
 
@@ -270,7 +271,7 @@ impl PyPlant {
         ripple_amplitude = 0.0,
         ripple_period = preset::RIPPLE_PERIOD,
         ripple_phase = preset::RIPPLE_PHASE,
-        substeps = preset::SUBSTEPS as i64,
+        substeps = Int(preset::SUBSTEPS as i64),
         position = 0.0,
         velocity = 0.0,
         flexible = None,
@@ -282,14 +283,14 @@ impl PyPlant {
         ripple_amplitude: f64,
         ripple_period: f64,
         ripple_phase: f64,
-        substeps: i64,
+        substeps: Int,
         position: f64,
         velocity: f64,
         flexible: Option<Bound<'_, PyFlexibleMode>>,
     ) -> BindResult<Self> {
         let options = PlantOptions {
             ripple: Ripple::new_in("Plant", ripple_amplitude, ripple_period, ripple_phase)?,
-            substeps,
+            substeps: substeps.0,
             position,
             velocity,
             flexible: flexible.as_ref().map(|f| f.get().inner),
