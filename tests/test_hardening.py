@@ -268,3 +268,27 @@ def test_out_of_memory_is_a_memory_error_and_the_process_lives() -> None:
     for name in ("run", "simulate", "process", "counts", "sample", "unwrap"):
         assert f"{name} MemoryError True" in lines, out.stdout + out.stderr
     assert "alive 10" in lines
+
+
+def test_a_simulation_busy_in_another_thread_says_so() -> None:
+    import threading
+
+    sim = Simulation(SimConfig.paper())
+    started = threading.Event()
+    result: dict[str, Any] = {}
+
+    def long_run() -> None:
+        started.set()
+        result["r"] = sim.run(steps=3_000_000, record="none")
+
+    th = threading.Thread(target=long_run)
+    th.start()
+    started.wait()
+    import time
+
+    time.sleep(0.05)
+    assert sim.period == 1e-3 and sim.resolution > 0  # readable meanwhile
+    with pytest.raises(RuntimeError, match="busy in another thread"):
+        sim.step()
+    th.join()
+    assert result["r"].steps == 3_000_000 and sim.step_index == 3_000_000
