@@ -328,3 +328,17 @@ def test_replay_micromouse_logs(micromouse_logs) -> None:
             assert np.all(est.velocity[at_rest] == 0.0)
             assert np.all(est.window[at_rest] == m)
             assert np.any(est.velocity != 0.0), path
+
+
+@pytest.mark.parametrize("steps", [1, 2, 3, 7, 50])
+def test_fixed_window_bound_is_2r_over_jt(steps: int) -> None:
+    """``bound = 2R/(jT)`` with ``j = min(k, n)``, ``inf`` at ``k = 0``, to the
+    last bit (the core forms it as ``2 R (1/(jT))``)."""
+    R, T = 2 * math.pi / 4096, 1e-3
+    est = FixedWindow(R, T, steps)
+    counts = np.arange(3 * steps + 2, dtype=np.int64) * 3
+    out = est.process(counts)
+    for k in range(len(counts)):
+        j = min(k, steps)
+        assert out.window[k] == j
+        assert out.bound[k] == (math.inf if j == 0 else 2 * R * (1 / (j * T))), k

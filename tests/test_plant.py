@@ -460,3 +460,28 @@ def test_overflowing_state_is_a_runtime_error_not_a_panic():
         for _ in range(100):
             plant.step(1e308, 1.0)
     assert math.isfinite(plant.position)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    viscous=st.floats(0.0, 10.0),
+    coulomb=st.floats(1e-3, 10.0),
+    static=st.floats(0.0, 10.0),
+    stribeck=st.floats(0.0, 100.0),
+    sign=st.sampled_from([1.0, -1.0]),
+    ripple=st.booleans(),
+)
+def test_exactly_at_breakaway_the_joint_holds(viscous, coulomb, static, stribeck, sign, ripple):
+    """At rest under exactly +-(Fc + Fs + ripple) the joint sticks (the rule is
+    ``|tau| <= rest``, SPEC section 6): no motion at all, ``stuck`` true. At
+    q = 0 with phase 0 the ripple term is exactly 0, so ``Fc + Fs`` is the
+    friction at rest to the last bit, as the core computes it."""
+    friction = ec.FrictionParams(viscous, coulomb, static, stribeck)
+    kwargs = {"ripple_amplitude": 0.5 * coulomb, "ripple_phase": 0.0} if ripple else {}
+    plant = ec.Plant(M, friction, **kwargs)
+    tau = sign * (coulomb + static)
+    q, v = plant.simulate(np.full(50, tau), DT)
+    assert np.all(q == 0.0) and np.all(v == 0.0)
+    assert plant.stuck and plant.friction == tau
+    plant.step(tau, DT)
+    assert plant.stuck and plant.velocity == 0.0
