@@ -217,7 +217,8 @@ except KeyboardInterrupt as err:
     ("data", "call"),
     [
         ("None", "sim.run(steps=2 * 10**7)"),
-        ("np.full(10**8, 9.0)", "Plant(0.76, FrictionParams.paper(), velocity=0.5).simulate(data, 1e-3)"),
+        ("np.full(10**8, 9.0)",
+         "Plant(0.76, FrictionParams.paper(), velocity=0.5).simulate(data, 1e-3)"),
         ("np.arange(10**8) // 3",
          "BackwardDifference(1e-3, 1e-3, min_pulses=100, max_steps=1000).process(data)"),
         ("np.linspace(0, 1, 10**8)", "Encoder(1000).counts(data)"),
