@@ -95,10 +95,10 @@ def test_stdout_when_no_output(capsys: pytest.CaptureFixture[str]) -> None:
     "change, words",
     [
         ({"--column": "nope"}, ["column", "nope", "count"]),
-        ({"--column": "velocity"}, ["integer counts"]),
-        ({"--period": "0"}, ["period"]),
+        ({"--column": "velocity"}, ["paper_motion.csv, line 2, column 'velocity'", "integer"]),
+        ({"--period": "0"}, ["--period", "period"]),
         ({"--pulses-per-rev": "0"}, ["--pulses-per-rev", ">= 1"]),
-        ({"--max-steps": "0"}, ["max_steps"]),
+        ({"--max-steps": "0"}, ["--max-steps", "max_steps"]),
         ({"--rel-accuracy": "3"}, ["rel_accuracy", "(0, 2]"]),
         ({"LOG": "/nonexistent/log.csv"}, ["cannot read", "/nonexistent/log.csv"]),
     ],

@@ -31,6 +31,7 @@ __all__ = [
     "normalize_config",
     "paper_preset",
     "preset_docs",
+    "read_integer_column",
     "step_columns",
     "unwrap_counts",
     "validate_config",
@@ -65,6 +66,7 @@ class Encoder:
     def counts(self, positions: _F64) -> _I64: ...
 
 def unwrap_counts(raw: _I64, bits: int) -> _I64: ...
+def read_integer_column(text: bytes, column: str) -> _I64: ...
 
 class _Estimator:
     def update(self, count: int) -> float: ...

@@ -10,14 +10,21 @@ in the Rust core; this module parses arguments and files.
 from __future__ import annotations
 
 import argparse
+import io
+import math
+import os
+import stat
 import sys
-from collections.abc import Sequence
+import tempfile
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager, nullcontext, suppress
 from pathlib import Path
 from typing import TextIO
 
 import numpy as np
 import numpy.typing as npt
 
+from encoder_ctrl import _core
 from encoder_ctrl.encoder import Encoder, unwrap_counts
 from encoder_ctrl.estimators import BackwardDifference, Estimates
 
@@ -29,31 +36,30 @@ class CliError(Exception):
 
 
 def read_counts(path: str | Path, column: str) -> npt.NDArray[np.int64]:
-    """Read one integer column of a CSV log (header row of names, comma separated).
+    """Read one integer column of a CSV log, strictly.
 
-    Whitespace around names and values is ignored. Raises ``ValueError`` for a
-    missing file or column, or a column that does not hold integers.
+    The log is UTF-8 text (a leading byte-order mark is allowed): a header row
+    of distinct, comma-separated column names, then one row per sample with
+    exactly one value per name. Spaces and tabs around names and values are
+    ignored; lines end in LF or CRLF, the last one with or without. Nothing is
+    skipped, since a dropped line would shift the time of every later sample:
+    a blank line, a ``#`` comment, a missing or extra value, or a value of
+    ``column`` that is not an integer in the int64 range raises
+    ``ValueError`` naming the file, the line and the column
+    (``log.csv, line 4, column 'count': expected an integer, got '2.5'``), as
+    do a file that cannot be read, text that is not UTF-8, a header with an
+    empty or repeated name or without ``column``, and a header without
+    samples. The parsing runs in the Rust core.
     """
     path = Path(path)
     try:
-        with path.open() as f:
-            header = f.readline()
+        data = path.read_bytes()
     except OSError as e:
         raise ValueError(f"read_counts: cannot read log {str(path)!r}: {e.strerror}") from None
-    names = [name.strip() for name in header.strip().split(",")]
-    if column not in names:
-        raise ValueError(
-            f"read_counts: column must be one of the log's columns {names}, got {column!r}"
-        )
     try:
-        data = np.loadtxt(
-            path, delimiter=",", skiprows=1, usecols=names.index(column), dtype=np.int64, ndmin=1
-        )
+        return _core.read_integer_column(data, column)
     except ValueError as e:
-        raise ValueError(
-            f"read_counts: column {column!r} of {str(path)!r} must hold integer counts: {e}"
-        ) from None
-    return np.ascontiguousarray(data, dtype=np.int64)
+        raise ValueError(f"{path}, {e}") from None
 
 
 def _write_csv(out: TextIO, period: float, counts: npt.NDArray[np.int64], est: Estimates) -> None:
@@ -98,29 +104,167 @@ def _summary(counts: npt.NDArray[np.int64], est: Estimates, estimator: BackwardD
     )
 
 
+#: The option of each parameter of the estimator, for messages.
+_OPTIONS = {
+    "period": "--period",
+    "rel_accuracy": "--rel-accuracy",
+    "min_pulses": "--min-pulses",
+    "max_steps": "--max-steps",
+}
+_INT64 = (-(2**63), 2**63 - 1)
+
+
+def _int64(option: str, value: int | None) -> None:
+    """Refuse an integer option that does not fit the core's int64."""
+    if value is not None and not _INT64[0] <= value <= _INT64[1]:
+        text = str(value)
+        shown = text if len(text) <= 30 else f"an integer of {len(text.lstrip('-'))} digits"
+        raise CliError(f"{option}: must be an integer in [{_INT64[0]}, {_INT64[1]}], got {shown}")
+
+
+def _option_error(e: Exception) -> CliError:
+    """The estimator's error, prefixed with the option of the parameter it names."""
+    message = str(e)
+    for name, option in _OPTIONS.items():
+        if f" {name} must" in message:
+            return CliError(f"{option}: {message}")
+    return CliError(message)
+
+
+def _first_non_finite(values: npt.NDArray[np.float64]) -> int | None:
+    bad = np.flatnonzero(~np.isfinite(values))
+    return int(bad[0]) if len(bad) else None
+
+
+def _check_finite(period: float, n: int, est: Estimates) -> None:
+    """Refuse a period that makes the output non-finite (``inf`` times or velocities)."""
+    if n > 1 and not math.isfinite((n - 1) * period):
+        raise CliError(
+            f"--period: T = {period:g} s is too large for {n} samples: "
+            f"the time of the last one, {n - 1} T, is not a finite number"
+        )
+    # The bound of the first sample is inf by design: no estimate yet.
+    for name, values, start in (("velocity", est.velocity, 0), ("bound", est.bound, 1)):
+        k = _first_non_finite(values[start:])
+        if k is not None:
+            k += start
+            raise CliError(
+                f"--period: T = {period:g} s is too small for these counts: the {name} of "
+                f"sample {k} (line {k + 2} of the log) is {values[k]} rad/s"
+            )
+
+
+def _output_target(path: str) -> str | None:
+    """Where ``-o`` writes through a temporary file (a regular file or a new one),
+    or ``None`` to write directly (a device or a pipe, e.g. ``/dev/null``)."""
+    if path == "":
+        raise CliError("-o/--output: expected a file name, got ''")
+    if os.path.isdir(path):
+        raise CliError(f"-o/--output: {path!r} is a directory, expected a file")
+    if path.endswith(("/", os.sep)):
+        raise CliError(f"-o/--output: {path!r} names a directory (it ends in '/'), expected a file")
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        mode = None
+    except OSError as e:
+        raise CliError(f"-o/--output: cannot write {path!r}: {e.strerror}") from None
+    if mode is not None and not stat.S_ISREG(mode):
+        return None
+    return os.path.realpath(path)
+
+
+@contextmanager
+def _output(path: str) -> Iterator[TextIO]:
+    """A text file for ``-o PATH`` that appears complete or not at all.
+
+    A regular file is written to a temporary file in its directory, renamed
+    over ``PATH`` only when every byte is written; on any failure the temporary
+    file is removed and an existing ``PATH`` is left as it was. A device or a
+    pipe is written directly. ``OSError`` becomes a message naming the option.
+    """
+    target = _output_target(path)
+    try:
+        if target is None:
+            with open(path, "w", newline="", encoding="utf-8") as f:
+                yield f
+            return
+        old = os.stat(target).st_mode if os.path.exists(target) else None
+        fd, tmp = tempfile.mkstemp(
+            dir=os.path.dirname(target), prefix=f".{os.path.basename(target)}.", suffix=".tmp"
+        )
+    except OSError as e:
+        raise CliError(f"-o/--output: cannot write {path!r}: {e.strerror}") from None
+    try:
+        if old is not None:
+            os.chmod(tmp, stat.S_IMODE(old))
+        else:  # as open() would create it
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(tmp, 0o666 & ~umask)
+        with os.fdopen(fd, "w", newline="", encoding="utf-8") as f:
+            yield f
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, target)
+    except BaseException as e:
+        with suppress(OSError):
+            os.unlink(tmp)
+        if isinstance(e, OSError):
+            raise CliError(f"-o/--output: cannot write {path!r}: {e.strerror}") from None
+        raise
+
+
+def _write_stdout(period: float, counts: npt.NDArray[np.int64], est: Estimates) -> None:
+    try:
+        _write_csv(sys.stdout, period, counts, est)
+        sys.stdout.flush()
+    except OSError as e:
+        # What is still buffered goes nowhere, not into an error at exit.
+        with suppress(OSError, ValueError, AttributeError, io.UnsupportedOperation):
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            os.close(devnull)
+        raise CliError(f"cannot write to standard output: {e.strerror}") from None
+
+
 def _cmd_estimate(args: argparse.Namespace) -> int:
+    for option, value in (
+        ("--pulses-per-rev", args.pulses_per_rev),
+        ("--min-pulses", args.min_pulses),
+        ("--max-steps", args.max_steps),
+    ):
+        _int64(option, value)
     try:  # the core checks N; the message names the option
         resolution = Encoder(args.pulses_per_rev).resolution
     except (ValueError, OverflowError) as e:
         raise CliError(f"--pulses-per-rev: {e}") from None
-    counts = read_counts(args.log, args.column)
-    if args.wrap_bits is not None:
-        counts = unwrap_counts(counts, args.wrap_bits)
-    estimator = BackwardDifference(
-        resolution,
-        args.period,
-        rel_accuracy=args.rel_accuracy,
-        min_pulses=args.min_pulses,
-        max_steps=args.max_steps,
-    )
-    est = estimator.process(counts)
-    if args.output is None or args.output == "-":
-        _write_csv(sys.stdout, args.period, counts, est)
-    else:
-        with open(args.output, "w", newline="") as f:
-            _write_csv(f, args.period, counts, est)
+    try:  # the core checks T, r, s and m
+        estimator = BackwardDifference(
+            resolution,
+            args.period,
+            rel_accuracy=args.rel_accuracy,
+            min_pulses=args.min_pulses,
+            max_steps=args.max_steps,
+        )
+    except (ValueError, OverflowError, TypeError) as e:
+        raise _option_error(e) from None
+    to_file = args.output not in (None, "-")
+    with _output(args.output) if to_file else nullcontext(None) as out:
+        counts = read_counts(args.log, args.column)
+        if args.wrap_bits is not None:
+            try:
+                counts = unwrap_counts(counts, args.wrap_bits)
+            except ValueError as e:
+                raise CliError(f"--wrap-bits: {args.log}: {e}") from None
+        est = estimator.process(counts)
+        _check_finite(args.period, len(counts), est)
+        if out is None:
+            _write_stdout(args.period, counts, est)
+        else:
+            _write_csv(out, args.period, counts, est)
     print(_summary(counts, est, estimator), file=sys.stderr)
-    if args.output not in (None, "-"):
+    if to_file:
         print(f"  wrote {args.output}", file=sys.stderr)
     return 0
 
@@ -128,7 +272,21 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from encoder_ctrl.reproduce import reproduce
 
-    reproduce(args.out, quick=args.quick, progress=not args.no_progress)
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise CliError(f"--out: {args.out!r} exists and is not a directory")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise CliError(f"--out: cannot create the directory {args.out!r}: {e.strerror}") from None
+    try:
+        reproduce(out, quick=args.quick, progress=not args.no_progress)
+    except OSError as e:
+        where = e.filename if e.filename is not None else args.out
+        raise CliError(
+            f"--out: cannot write {str(where)!r}: {e.strerror}; "
+            f"the files in {args.out!r} are incomplete"
+        ) from None
     return 0
 
 
@@ -188,8 +346,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args))
-    except (CliError, ValueError, TypeError) as e:
+    except (CliError, ValueError, TypeError, OverflowError, RuntimeError) as e:
         parser.exit(2, f"encoder-ctrl: error: {e}\n")
+    except MemoryError as e:
+        parser.exit(2, f"encoder-ctrl: error: out of memory{f': {e}' if str(e) else ''}\n")
+    except KeyboardInterrupt:
+        parser.exit(130, "encoder-ctrl: interrupted\n")
     return 2  # unreachable: parser.exit raises SystemExit
 
 

@@ -21,6 +21,7 @@ flat in ``[plant]`` and ``[controller]``, still load.
 from __future__ import annotations
 
 import dataclasses
+import os
 import sys
 from collections.abc import Mapping
 from pathlib import Path
@@ -240,15 +241,47 @@ class _SimConfigMethods(_Section):
         """
         return tomli_w.dumps(_toml_table(self))
 
-    def save_toml(self, path: str | Path) -> None:
-        Path(path).write_text(self.to_toml())
+    def save_toml(self, path: str | os.PathLike[str]) -> None:
+        """Write :meth:`to_toml` to the file ``path`` (UTF-8), which
+        :meth:`from_toml` reads back."""
+        path = _toml_path("SimConfig.save_toml", path)
+        Path(path).write_text(self.to_toml(), encoding="utf-8")
 
     @classmethod
-    def from_toml(cls, path: str | Path) -> Any:
-        """Read a configuration written by :meth:`to_toml` (missing keys take defaults)."""
-        with open(path, "rb") as f:
-            data = tomllib.load(f)
-        return cls.from_dict(data)
+    def from_toml(cls, path: str | os.PathLike[str]) -> Any:
+        """Read a configuration written by :meth:`to_toml` (missing keys take defaults).
+
+        ``path`` is a file name (``str`` or ``os.PathLike``; anything else is
+        a ``TypeError``, so a file descriptor is never read). A file that
+        cannot be read raises its ``OSError`` (``FileNotFoundError``,
+        ``IsADirectoryError``...) with a message naming the path; text that is
+        not TOML, or a value the core refuses, raises ``ValueError`` (or
+        ``TypeError``) prefixed with the path.
+        """
+        path = _toml_path("SimConfig.from_toml", path)
+        try:
+            with open(path, "rb") as f:
+                raw = f.read()
+        except OSError as e:
+            raise type(e)(
+                e.errno, f"SimConfig.from_toml: cannot read {path!r}: {e.strerror}"
+            ) from None
+        try:
+            data = tomllib.loads(raw.decode("utf-8"))
+        except UnicodeDecodeError as e:
+            line = raw[: e.start].count(b"\n") + 1
+            raise ValueError(
+                f"SimConfig.from_toml: {path!r} is not UTF-8 text "
+                f"(byte 0x{raw[e.start]:02x} on line {line})"
+            ) from None
+        except tomllib.TOMLDecodeError as e:
+            raise ValueError(f"SimConfig.from_toml: {path!r} is not valid TOML: {e}") from None
+        try:
+            return cls.from_dict(data)
+        except (ValueError, TypeError) as e:
+            if type(e) not in (ValueError, TypeError):
+                raise
+            raise type(e)(f"{path}: {e}") from None
 
     @classmethod
     def from_toml_string(cls, text: str) -> Any:
@@ -268,6 +301,17 @@ class _SimConfigMethods(_Section):
         for group, fields in others.items():
             normalized[group].update(fields)
         return _from_dict(cls, normalized, "")
+
+
+def _toml_path(context: str, path: object) -> str:
+    """``path`` as a file name; an int (a file descriptor) or any other type is refused."""
+    if isinstance(path, os.PathLike):
+        path = os.fspath(path)
+    if not isinstance(path, str):
+        raise TypeError(
+            f"{context}: path must be a str or os.PathLike file name, got {type(path).__name__}"
+        )
+    return path
 
 
 def _toml_table(section: Any) -> dict[str, Any]:

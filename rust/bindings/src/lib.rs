@@ -15,6 +15,7 @@ mod config;
 mod controllers;
 mod encoder;
 mod estimators;
+mod logs;
 mod plant;
 mod references;
 mod simulation;
@@ -93,6 +94,8 @@ mod _core {
     use super::encoder::{unwrap_counts, PyEncoder};
     #[pymodule_export]
     use super::estimators::{PyBackwardDifference, PyDifferentiator, PyEuler, PyFixedWindow};
+    #[pymodule_export]
+    use super::logs::read_integer_column;
     #[pymodule_export]
     use super::plant::{friction_torque, PyFlexibleMode, PyFrictionParams, PyPlant};
     #[pymodule_export]

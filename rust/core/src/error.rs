@@ -48,6 +48,17 @@ pub enum CoreError {
         /// Whether the value has the wrong type (`TypeError` in Python).
         wrong_type: bool,
     },
+    /// A text file (a CSV log) that does not have the expected format,
+    /// located by its line and, where one is concerned, its column. The
+    /// caller adds the file's name (`log.csv, line 4, column 'count': ...`).
+    Format {
+        /// Line number, from 1 (the header is line 1).
+        line: usize,
+        /// The column's name, when the error concerns one value.
+        column: Option<String>,
+        /// What is wrong, with the offending text quoted.
+        message: String,
+    },
 }
 
 impl CoreError {
@@ -148,11 +159,63 @@ impl fmt::Display for CoreError {
                 got,
             } => write!(f, "{path}: must be {expected}, got {got}"),
             CoreError::Schema { path, message, .. } => write!(f, "{path}: {message}"),
+            CoreError::Format {
+                line,
+                column: Some(column),
+                message,
+            } => write!(f, "line {line}, column {}: {message}", quoted(column)),
+            CoreError::Format {
+                line,
+                column: None,
+                message,
+            } => write!(f, "line {line}: {message}"),
         }
     }
 }
 
 impl std::error::Error for CoreError {}
+
+/// Longest text [`quoted`] shows in full; longer text is cut with `...`.
+const QUOTE_MAX_CHARS: usize = 40;
+
+/// `text` in single quotes as Python's `repr` shows a string: quotes,
+/// backslashes and control characters escaped, cut after 40 characters.
+pub fn quoted(text: &str) -> String {
+    let mut out = String::with_capacity(text.len().min(4 * QUOTE_MAX_CHARS) + 2);
+    out.push('\'');
+    for (i, c) in text.chars().enumerate() {
+        if i == QUOTE_MAX_CHARS {
+            out.push_str("...");
+            break;
+        }
+        match c {
+            '\'' => out.push_str("\\'"),
+            '\\' => out.push_str("\\\\"),
+            '\t' => out.push_str("\\t"),
+            '\r' => out.push_str("\\r"),
+            '\n' => out.push_str("\\n"),
+            c if c.is_control() || is_invisible(c) => {
+                let code = c as u32;
+                out.push_str(&if code <= 0xff {
+                    format!("\\x{code:02x}")
+                } else {
+                    format!("\\u{code:04x}")
+                });
+            }
+            c => out.push(c),
+        }
+    }
+    out.push('\'');
+    out
+}
+
+/// Characters that print as nothing or as a plain space (shown escaped).
+fn is_invisible(c: char) -> bool {
+    matches!(
+        c,
+        '\u{a0}' | '\u{200b}'..='\u{200f}' | '\u{2028}' | '\u{2029}' | '\u{feff}'
+    )
+}
 
 /// Result alias used across the core.
 pub type CoreResult<T> = Result<T, CoreError>;
@@ -409,6 +472,43 @@ mod tests {
                 .to_string(),
             "Plant.simulate: torques must be finite everywhere, got inf at index 1"
         );
+    }
+
+    #[test]
+    fn format_errors_give_line_and_column() {
+        let e = CoreError::Format {
+            line: 4,
+            column: Some("count".into()),
+            message: "expected an integer, got '2.5'".into(),
+        };
+        assert_eq!(
+            e.to_string(),
+            "line 4, column 'count': expected an integer, got '2.5'"
+        );
+        assert!(e.is_invalid_input() && !e.is_wrong_type());
+        assert_eq!(e.clone().at("plant"), e);
+        let e = CoreError::Format {
+            line: 1,
+            column: None,
+            message: "m".into(),
+        };
+        assert_eq!(e.to_string(), "line 1: m");
+    }
+
+    #[test]
+    fn quoted_escapes_like_python_repr() {
+        assert_eq!(quoted("2.5"), "'2.5'");
+        assert_eq!(quoted(""), "''");
+        assert_eq!(quoted("it's"), "'it\\'s'");
+        assert_eq!(quoted("a\\b\tc\r\n"), "'a\\\\b\\tc\\r\\n'");
+        assert_eq!(
+            quoted("\u{0}\u{a0}\u{feff}\u{2028}"),
+            "'\\x00\\xa0\\ufeff\\u2028'"
+        );
+        assert_eq!(quoted("z\u{e4}hler \u{3bc}"), "'z\u{e4}hler \u{3bc}'");
+        let long = "x".repeat(41);
+        assert_eq!(quoted(&long), format!("'{}...'", "x".repeat(40)));
+        assert_eq!(quoted(&long[..40]), format!("'{}'", "x".repeat(40)));
     }
 
     #[test]

@@ -13,6 +13,7 @@
 //! * [`preset`] — the paper preset, the single source of every default.
 //! * [`friction`] — the friction model of eq. 13 and its position-dependent term.
 //! * [`plant`] — the joint: exact stick, breakaway and reversal under RK4.
+//! * [`logs`] — the strict reader of CSV logs of encoder counts.
 
 pub mod config;
 pub mod controllers;
@@ -20,6 +21,7 @@ pub mod encoder;
 pub mod error;
 pub mod estimators;
 pub mod friction;
+pub mod logs;
 pub mod plant;
 pub mod preset;
 pub mod references;

@@ -1,0 +1,440 @@
+//! A strict reader of CSV logs of encoder counts (`encoder-ctrl estimate`).
+//!
+//! A log is UTF-8 text (a leading byte-order mark is allowed): a header row
+//! of distinct, non-empty column names, then one row per sample with exactly
+//! as many comma-separated values as the header has names. Spaces and tabs
+//! around names and values are ignored; lines end in LF or CRLF, the last one
+//! with or without. Nothing is skipped: a blank line, a `#` comment, a
+//! missing or extra value, or a value of the chosen column that is not a
+//! decimal integer in the `i64` range is an error that gives the line, the
+//! column and the text found ([`CoreError::Format`]), since dropping a line
+//! would shift the time axis of every later sample. Only the chosen column's
+//! values are parsed; the other columns may hold anything without a comma.
+
+use std::num::IntErrorKind;
+
+use crate::error::{quoted, CoreError, CoreResult};
+
+/// Most names a message lists before cutting the list with `...`.
+const MAX_LISTED_NAMES: usize = 20;
+
+fn format_error(line: usize, column: Option<&str>, message: String) -> CoreError {
+    CoreError::Format {
+        line,
+        column: column.map(str::to_string),
+        message,
+    }
+}
+
+/// `text` without the spaces and tabs around it.
+fn trim(text: &str) -> &str {
+    text.trim_matches(|c| c == ' ' || c == '\t')
+}
+
+/// `['a', 'b']`, as Python prints a list of names (cut after 20).
+fn name_list(names: &[&str]) -> String {
+    let mut parts: Vec<String> = names
+        .iter()
+        .take(MAX_LISTED_NAMES)
+        .map(|n| quoted(n))
+        .collect();
+    if names.len() > MAX_LISTED_NAMES {
+        parts.push(format!("... ({} names)", names.len()));
+    }
+    format!("[{}]", parts.join(", "))
+}
+
+fn plural(n: usize, word: &str) -> String {
+    if n == 1 {
+        format!("{n} {word}")
+    } else {
+        format!("{n} {word}s")
+    }
+}
+
+/// The text as `&str`, or an error at the line of the first byte that is
+/// not UTF-8.
+fn decode(text: &[u8]) -> CoreResult<&str> {
+    if text.starts_with(&[0xff, 0xfe]) || text.starts_with(&[0xfe, 0xff]) {
+        return Err(format_error(
+            1,
+            None,
+            format!(
+                "the log is UTF-16 text (byte-order mark 0x{:02x} 0x{:02x}); save it as UTF-8",
+                text[0], text[1]
+            ),
+        ));
+    }
+    std::str::from_utf8(text).map_err(|e| {
+        let at = e.valid_up_to();
+        let before = &text[..at];
+        let line = 1 + before.iter().filter(|&&b| b == b'\n').count();
+        let line_start = before
+            .iter()
+            .rposition(|&b| b == b'\n')
+            .map_or(0, |i| i + 1);
+        format_error(
+            line,
+            None,
+            format!(
+                "not UTF-8 text: byte 0x{:02x} at byte {} of the line; the log must be UTF-8 \
+                 (or ASCII) text",
+                text[at],
+                at - line_start + 1
+            ),
+        )
+    })
+}
+
+/// The header's names (trimmed), refused if one is empty or repeated.
+fn header_names(header: &str) -> CoreResult<Vec<&str>> {
+    if trim(header).is_empty() {
+        return Err(format_error(
+            1,
+            None,
+            "expected a header row of column names, got an empty line".to_string(),
+        ));
+    }
+    let names: Vec<&str> = header.split(',').map(trim).collect();
+    for (i, name) in names.iter().enumerate() {
+        if name.is_empty() {
+            return Err(format_error(
+                1,
+                None,
+                format!(
+                    "column {} of the header has no name; every column needs a distinct name",
+                    i + 1
+                ),
+            ));
+        }
+        if let Some(first) = names[..i].iter().position(|n| n == name) {
+            return Err(format_error(
+                1,
+                None,
+                format!(
+                    "column name {} appears twice (columns {} and {}); names must be distinct",
+                    quoted(name),
+                    first + 1,
+                    i + 1
+                ),
+            ));
+        }
+    }
+    Ok(names)
+}
+
+/// One value of the chosen column as `i64`.
+fn parse_count(line: usize, column: &str, raw: &str) -> CoreResult<i64> {
+    let value = trim(raw);
+    value.parse::<i64>().map_err(|e| {
+        // `parse` reports an overflow as soon as the digits so far overflow,
+        // even if a non-digit follows: only all-digit text is out of range.
+        let digits = value.strip_prefix(['+', '-']).unwrap_or(value);
+        let all_digits = digits.bytes().all(|b| b.is_ascii_digit());
+        let message = match e.kind() {
+            IntErrorKind::Empty => "expected an integer, got an empty value".to_string(),
+            IntErrorKind::PosOverflow | IntErrorKind::NegOverflow if all_digits => format!(
+                "expected an integer in the int64 range [{}, {}], got {}",
+                i64::MIN,
+                i64::MAX,
+                quoted(value)
+            ),
+            _ => format!("expected an integer, got {}", quoted(value)),
+        };
+        format_error(line, Some(column), message)
+    })
+}
+
+/// Read the integer column `column` of the CSV log `text` (see the module
+/// doc for the format). Returns one value per line after the header.
+///
+/// # Errors
+///
+/// [`CoreError::Format`] with the line (from 1, the header) and the column
+/// for text that is not UTF-8, a header with an empty or repeated name, a
+/// `column` the header does not name, a header without samples, a blank
+/// line, a line with a missing or an extra value, a carriage return inside
+/// a line, or a value of `column` that is not an integer in the `i64` range.
+pub fn read_integer_column(text: &[u8], column: &str) -> CoreResult<Vec<i64>> {
+    let text = decode(text)?;
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let body = text.strip_suffix('\n').unwrap_or(text);
+    let mut lines = body.split('\n').enumerate().map(|(i, raw)| {
+        let number = i + 1;
+        let line = raw.strip_suffix('\r').unwrap_or(raw);
+        if line.contains('\r') {
+            Err(format_error(
+                number,
+                None,
+                "a carriage return inside the line; lines must end in LF or CRLF".to_string(),
+            ))
+        } else {
+            Ok((number, line))
+        }
+    });
+
+    let (_, header) = lines.next().unwrap_or(Ok((1, "")))?;
+    let names = header_names(header)?;
+    let n = names.len();
+    let index = names
+        .iter()
+        .position(|&name| name == column)
+        .ok_or_else(|| {
+            format_error(
+                1,
+                None,
+                format!(
+                    "column must be one of the header's names {}, got {}",
+                    name_list(&names),
+                    quoted(column)
+                ),
+            )
+        })?;
+
+    let mut counts = Vec::with_capacity(body.bytes().filter(|&b| b == b'\n').count());
+    for item in lines {
+        let (number, line) = item?;
+        if trim(line).is_empty() {
+            return Err(format_error(
+                number,
+                None,
+                if n == 1 {
+                    "blank line; expected a value".to_string()
+                } else {
+                    format!("blank line; expected {n} comma-separated values, as in the header")
+                },
+            ));
+        }
+        let mut found = 0;
+        let mut value = None;
+        for (j, field) in line.split(',').enumerate() {
+            if j == index {
+                value = Some(field);
+            }
+            found = j + 1;
+        }
+        if found < n {
+            return Err(format_error(
+                number,
+                Some(names[found]),
+                format!(
+                    "missing value; the line has {found} of the header's {}",
+                    plural(n, "value")
+                ),
+            ));
+        }
+        if found > n {
+            let extra = line.split(',').nth(n).map_or("", trim);
+            return Err(format_error(
+                number,
+                None,
+                format!(
+                    "extra value {} in column {}; the header names {}",
+                    quoted(extra),
+                    n + 1,
+                    plural(n, "column")
+                ),
+            ));
+        }
+        counts.push(parse_count(number, column, value.unwrap_or(""))?);
+    }
+    if counts.is_empty() {
+        return Err(format_error(
+            2,
+            None,
+            "no samples; the log has a header row only".to_string(),
+        ));
+    }
+    Ok(counts)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn read(text: &str, column: &str) -> CoreResult<Vec<i64>> {
+        read_integer_column(text.as_bytes(), column)
+    }
+
+    fn message(text: &[u8], column: &str) -> String {
+        read_integer_column(text, column).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn reads_the_chosen_column() {
+        assert_eq!(read("t,c\n0.0,5\n0.1,-7\n", "c"), Ok(vec![5, -7]));
+        assert_eq!(read("t,c\n0.0,5\n0.1,-7\n", "c").unwrap().len(), 2);
+        assert_eq!(read("c\n1", "c"), Ok(vec![1])); // no final newline
+        assert_eq!(read("c\n+3\n-0\n007\n", "c"), Ok(vec![3, 0, 7]));
+        // the other columns are not parsed
+        assert_eq!(read("a,c,b\nx, 1 ,\ny,2,z\n", "c"), Ok(vec![1, 2]));
+    }
+
+    #[test]
+    fn spaces_crlf_and_bom_are_fine() {
+        let text = "\u{feff} time ,\tcount \r\n0.0 ,  12\t\r\n0.1, -3\r\n";
+        assert_eq!(read(text, "count"), Ok(vec![12, -3]));
+        assert_eq!(read("\u{feff}c\r\n1\r\n2", "c"), Ok(vec![1, 2]));
+        // the micromouse logs: spaces after the commas, no final newline
+        let mouse = "time,  leftEncoder,  rightEncoder\n7170,  0,  0\n7175,  -1,  2";
+        assert_eq!(read(mouse, "leftEncoder"), Ok(vec![0, -1]));
+        assert_eq!(read(mouse, "rightEncoder"), Ok(vec![0, 2]));
+    }
+
+    #[test]
+    fn int64_limits() {
+        let text = format!("c\n{}\n{}\n", i64::MAX, i64::MIN);
+        assert_eq!(read(&text, "c"), Ok(vec![i64::MAX, i64::MIN]));
+        assert_eq!(
+            message(b"c\n1\n9223372036854775808\n", "c"),
+            "line 3, column 'c': expected an integer in the int64 range \
+             [-9223372036854775808, 9223372036854775807], got '9223372036854775808'"
+        );
+        assert!(message(b"c\n-9223372036854775809\n", "c").contains("int64 range"));
+    }
+
+    #[test]
+    fn non_integers_name_line_column_and_text() {
+        let log = b"t,count\n0,1\n1,2\n2,2.5\n";
+        assert_eq!(
+            message(log, "count"),
+            "line 4, column 'count': expected an integer, got '2.5'"
+        );
+        for (bad, shown) in [
+            ("1 # x", "'1 # x'"),
+            ("1e3", "'1e3'"),
+            ("0x10", "'0x10'"),
+            ("1_000", "'1_000'"),
+            ("nan", "'nan'"),
+            ("--1", "'--1'"),
+            ("+", "'+'"),
+            ("\"3\"", "'\"3\"'"),
+            ("1\u{a0}", "'1\\xa0'"),
+            ("٣", "'٣'"),
+        ] {
+            let text = format!("c\n0\n{bad}\n");
+            assert_eq!(
+                message(text.as_bytes(), "c"),
+                format!("line 3, column 'c': expected an integer, got {shown}"),
+                "{bad}"
+            );
+        }
+        assert_eq!(
+            message(b"a,c\n1, \n", "c"),
+            "line 2, column 'c': expected an integer, got an empty value"
+        );
+    }
+
+    #[test]
+    fn blank_comment_missing_and_extra_lines_are_refused() {
+        assert_eq!(
+            message(b"c\n0\n\n2\n3\n", "c"),
+            "line 3: blank line; expected a value"
+        );
+        assert_eq!(
+            message(b"a,c\n0,1\n  \t\n", "c"),
+            "line 3: blank line; expected 2 comma-separated values, as in the header"
+        );
+        assert!(message(b"c\n0\n1\n\n", "c").starts_with("line 4: blank line"));
+        assert_eq!(
+            message(b"c\n# comment\n1\n", "c"),
+            "line 2, column 'c': expected an integer, got '# comment'"
+        );
+        assert_eq!(
+            message(b"a,b,c\n1,2,3\n1,2\n", "a"),
+            "line 3, column 'c': missing value; the line has 2 of the header's 3 values"
+        );
+        assert_eq!(
+            message(b"a,b,c\n1,2,3\n1,2,3,4\n", "a"),
+            "line 3: extra value '4' in column 4; the header names 3 columns"
+        );
+        assert_eq!(
+            message(b"c\n1,\n", "c"),
+            "line 2: extra value '' in column 2; the header names 1 column"
+        );
+    }
+
+    #[test]
+    fn header_is_checked() {
+        assert_eq!(
+            message(b"a,c,a\n1,2,3\n", "c"),
+            "line 1: column name 'a' appears twice (columns 1 and 3); names must be distinct"
+        );
+        assert!(message(b"c , c\n1,2\n", "c").contains("appears twice (columns 1 and 2)"));
+        assert_eq!(
+            message(b"a,,c\n1,2,3\n", "c"),
+            "line 1: column 2 of the header has no name; every column needs a distinct name"
+        );
+        assert_eq!(
+            message(b"time,count\n0,1\n", "cnt"),
+            "line 1: column must be one of the header's names ['time', 'count'], got 'cnt'"
+        );
+        assert!(message(b"count\n1\n", "count ").contains("got 'count '"));
+        let many: Vec<String> = (0..30).map(|i| format!("n{i}")).collect();
+        let text = format!("{}\n", many.join(","));
+        assert!(message(text.as_bytes(), "x").contains("'n19', ... (30 names)]"));
+    }
+
+    #[test]
+    fn empty_and_header_only_logs_are_errors() {
+        for empty in [&b""[..], b"\n", b"\xef\xbb\xbf", b"  \r\n"] {
+            assert_eq!(
+                message(empty, "c"),
+                "line 1: expected a header row of column names, got an empty line",
+                "{empty:?}"
+            );
+        }
+        for header_only in [&b"c"[..], b"c\n", b"t,c\r\n"] {
+            assert_eq!(
+                message(header_only, "c"),
+                "line 2: no samples; the log has a header row only"
+            );
+        }
+    }
+
+    #[test]
+    fn encoding_errors_give_the_line() {
+        assert_eq!(
+            message(b"c\n1\n2\xe9\n", "c"),
+            "line 3: not UTF-8 text: byte 0xe9 at byte 2 of the line; the log must be UTF-8 \
+             (or ASCII) text"
+        );
+        assert!(message(b"\xff\xfec\x00\n\x00", "c").contains("UTF-16"));
+        assert!(message(b"\xfe\xff\x00c", "c").contains("UTF-16"));
+        // a latin-1 header
+        assert!(message(b"z\xe4hler\n1\n", "c").starts_with("line 1: not UTF-8"));
+    }
+
+    #[test]
+    fn stray_carriage_returns_and_control_characters() {
+        assert_eq!(
+            message(b"c\r1\r2\r", "c"),
+            "line 1: a carriage return inside the line; lines must end in LF or CRLF"
+        );
+        assert_eq!(
+            message(b"c\n1\x00\n", "c"),
+            "line 2, column 'c': expected an integer, got '1\\x00'"
+        );
+        // a second byte-order mark (two files joined) is shown, not hidden
+        assert_eq!(
+            message("c\n1\n\u{feff}2\n".as_bytes(), "c"),
+            "line 3, column 'c': expected an integer, got '\\ufeff2'"
+        );
+    }
+
+    #[test]
+    fn long_values_are_cut_in_messages() {
+        let text = format!("c\n{}x\n", "9".repeat(1000));
+        let msg = message(text.as_bytes(), "c");
+        assert!(msg.contains("expected an integer, got '99"), "{msg}");
+        assert!(msg.ends_with("...'"), "{msg}");
+        assert!(msg.len() < 120, "{msg}");
+    }
+
+    #[test]
+    fn errors_are_invalid_input() {
+        let e = read("c\nx\n", "c").unwrap_err();
+        assert!(e.is_invalid_input() && !e.is_wrong_type());
+        assert!(matches!(e, CoreError::Format { line: 2, .. }));
+    }
+}
