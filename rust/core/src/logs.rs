@@ -159,23 +159,15 @@ pub fn read_integer_column(text: &[u8], column: &str) -> CoreResult<Vec<i64>> {
     let text = decode(text)?;
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let body = text.strip_suffix('\n').unwrap_or(text);
-    let mut lines = body.split('\n').enumerate().map(|(i, raw)| {
-        let number = i + 1;
-        let line = raw.strip_suffix('\r').unwrap_or(raw);
-        if line.contains('\r') {
-            Err(format_error(
-                number,
-                None,
-                "a carriage return inside the line; lines must end in LF or CRLF".to_string(),
-            ))
-        } else {
-            Ok((number, line))
-        }
-    });
-
-    let (_, header) = lines.next().unwrap_or(Ok((1, "")))?;
+    let (header, rest) = match body.split_once('\n') {
+        Some((header, rest)) => (header, Some(rest)),
+        None => (body, None),
+    };
+    let header = header.strip_suffix('\r').unwrap_or(header);
+    if header.contains('\r') {
+        return Err(carriage_return(1));
+    }
     let names = header_names(header)?;
-    let n = names.len();
     let index = names
         .iter()
         .position(|&name| name == column)
@@ -190,10 +182,167 @@ pub fn read_integer_column(text: &[u8], column: &str) -> CoreResult<Vec<i64>> {
                 ),
             )
         })?;
+    let Some(rest) = rest else {
+        return Err(format_error(
+            2,
+            None,
+            "no samples; the log has a header row only".to_string(),
+        ));
+    };
+    let layout = Layout {
+        names: &names,
+        index,
+    };
 
-    let mut counts = Vec::with_capacity(body.bytes().filter(|&b| b == b'\n').count());
-    for item in lines {
-        let (number, line) = item?;
+    // One pass over the bytes: the commas of each line locate the chosen
+    // value; a line that is not plainly right (as many values as names, no
+    // stray carriage return, a plain integer) goes to `Layout::value`, which
+    // finds and words its error.
+    let bytes = rest.as_bytes();
+    let mut counts = Vec::new();
+    let mut line = Line::at(2, 0);
+    for (i, &b) in bytes.iter().enumerate() {
+        match b {
+            b',' => line.comma(i, index),
+            b'\r' => line.carriage_return(bytes.get(i + 1)),
+            b'\n' => {
+                counts.push(layout.finish(&line, i, rest, column)?);
+                line = Line::at(line.number + 1, i + 1);
+            }
+            _ => {}
+        }
+    }
+    counts.push(layout.finish(&line, bytes.len(), rest, column)?);
+    Ok(counts)
+}
+
+/// What the scan knows of the data line being read.
+struct Line {
+    /// Line number in the file.
+    number: usize,
+    /// Offset of its first byte.
+    start: usize,
+    /// Fields seen so far, less one (the commas).
+    commas: usize,
+    /// Offset of the current field.
+    field_start: usize,
+    /// Offsets of the chosen value, once its comma is seen.
+    value: (usize, usize),
+    /// The line ends in CR LF (or in a CR at the end of the text).
+    ends_cr: bool,
+    /// A carriage return that does not end the line.
+    stray_cr: bool,
+}
+
+impl Line {
+    #[inline]
+    fn at(number: usize, start: usize) -> Self {
+        Line {
+            number,
+            start,
+            commas: 0,
+            field_start: start,
+            value: (start, start),
+            ends_cr: false,
+            stray_cr: false,
+        }
+    }
+
+    #[inline]
+    fn comma(&mut self, at: usize, index: usize) {
+        if self.commas == index {
+            self.value = (self.field_start, at);
+        }
+        self.commas += 1;
+        self.field_start = at + 1;
+    }
+
+    #[inline]
+    fn carriage_return(&mut self, next: Option<&u8>) {
+        if matches!(next, None | Some(b'\n')) {
+            self.ends_cr = true;
+        } else {
+            self.stray_cr = true;
+        }
+    }
+}
+
+fn carriage_return(line: usize) -> CoreError {
+    format_error(
+        line,
+        None,
+        "a carriage return inside the line; lines must end in LF or CRLF".to_string(),
+    )
+}
+
+/// A plain decimal integer (optional sign, at most 19 digits, spaces and
+/// tabs around it) that fits `i64`; `None` for anything else, which
+/// [`parse_count`] then reads or refuses with its reason.
+#[inline]
+fn parse_plain(text: &[u8]) -> Option<i64> {
+    let mut text = text;
+    while let [b' ' | b'\t', tail @ ..] = text {
+        text = tail;
+    }
+    while let [head @ .., b' ' | b'\t'] = text {
+        text = head;
+    }
+    let (negative, digits) = match text {
+        [b'-', digits @ ..] => (true, digits),
+        [b'+', digits @ ..] => (false, digits),
+        digits => (false, digits),
+    };
+    if digits.is_empty() || digits.len() > 19 {
+        return None;
+    }
+    // Accumulated negative, so that i64::MIN fits.
+    let mut value: i64 = 0;
+    for &d in digits {
+        let digit = d.wrapping_sub(b'0');
+        if digit > 9 {
+            return None;
+        }
+        value = value.checked_mul(10)?.checked_sub(i64::from(digit))?;
+    }
+    if negative {
+        Some(value)
+    } else {
+        value.checked_neg()
+    }
+}
+
+/// The header's names and the chosen column, for reading one line slowly.
+struct Layout<'a> {
+    names: &'a [&'a str],
+    index: usize,
+}
+
+impl Layout<'_> {
+    /// The chosen value of `line`, which ends at offset `end` of `rest`.
+    #[inline]
+    fn finish(&self, line: &Line, end: usize, rest: &str, column: &str) -> CoreResult<i64> {
+        let content_end = if line.ends_cr { end - 1 } else { end };
+        let value = if line.commas == self.index {
+            (line.field_start, content_end)
+        } else {
+            line.value
+        };
+        let plain = !line.stray_cr && line.commas + 1 == self.names.len();
+        match plain.then(|| parse_plain(&rest.as_bytes()[value.0..value.1])) {
+            Some(Some(count)) => Ok(count),
+            _ => self.value(line.number, &rest[line.start..content_end], column),
+        }
+    }
+
+    /// The chosen value of data line `number` (without its LF, with the CR
+    /// of a CRLF removed), or the error of the line: a stray carriage
+    /// return, a blank line, a missing or extra value, or a value that is
+    /// not an integer in the `i64` range.
+    fn value(&self, number: usize, line: &str, column: &str) -> CoreResult<i64> {
+        let n = self.names.len();
+        if line.contains('\r') {
+            return Err(carriage_return(number));
+        }
         if trim(line).is_empty() {
             return Err(format_error(
                 number,
@@ -205,18 +354,11 @@ pub fn read_integer_column(text: &[u8], column: &str) -> CoreResult<Vec<i64>> {
                 },
             ));
         }
-        let mut found = 0;
-        let mut value = None;
-        for (j, field) in line.split(',').enumerate() {
-            if j == index {
-                value = Some(field);
-            }
-            found = j + 1;
-        }
+        let found = line.split(',').count();
         if found < n {
             return Err(format_error(
                 number,
-                Some(names[found]),
+                Some(self.names[found]),
                 format!(
                     "missing value; the line has {found} of the header's {}",
                     plural(n, "value")
@@ -236,16 +378,9 @@ pub fn read_integer_column(text: &[u8], column: &str) -> CoreResult<Vec<i64>> {
                 ),
             ));
         }
-        counts.push(parse_count(number, column, value.unwrap_or(""))?);
+        let raw = line.split(',').nth(self.index).unwrap_or("");
+        parse_count(number, column, raw)
     }
-    if counts.is_empty() {
-        return Err(format_error(
-            2,
-            None,
-            "no samples; the log has a header row only".to_string(),
-        ));
-    }
-    Ok(counts)
 }
 
 #[cfg(test)]
@@ -279,6 +414,43 @@ mod tests {
         let mouse = "time,  leftEncoder,  rightEncoder\n7170,  0,  0\n7175,  -1,  2";
         assert_eq!(read(mouse, "leftEncoder"), Ok(vec![0, -1]));
         assert_eq!(read(mouse, "rightEncoder"), Ok(vec![0, 2]));
+    }
+
+    #[test]
+    fn slow_path_reads_what_the_fast_path_leaves() {
+        // more than 19 digits, but an i64 all the same
+        assert_eq!(read("c\n00000000000000000000042\n", "c"), Ok(vec![42]));
+        assert_eq!(read("c\n-000000000000000000009\n", "c"), Ok(vec![-9]));
+        // a CR at the very end of the text ends the last line
+        assert_eq!(read("c\n1\r\n2\r", "c"), Ok(vec![1, 2]));
+        // a CR inside another column, or before a comma, is refused
+        assert!(message(b"a,c\nx\ry,1\n", "c").starts_with("line 2: a carriage return"));
+        assert!(message(b"a,c\n0\r,1\n", "c").starts_with("line 2: a carriage return"));
+        // every position of the chosen column
+        let text = "a,b,c\n1,2,3\n4,5,6";
+        assert_eq!(read(text, "a"), Ok(vec![1, 4]));
+        assert_eq!(read(text, "b"), Ok(vec![2, 5]));
+        assert_eq!(read(text, "c"), Ok(vec![3, 6]));
+        for (good, value) in [
+            ("1", 1),
+            ("+1", 1),
+            (" \t-12\t ", -12),
+            ("9223372036854775807", i64::MAX),
+        ] {
+            assert_eq!(parse_plain(good.as_bytes()), Some(value), "{good}");
+        }
+        for other in [
+            "",
+            "+",
+            "-",
+            "1 2",
+            "1.0",
+            "9223372036854775808",
+            "00000000000000000001",
+        ] {
+            assert_eq!(parse_plain(other.as_bytes()), None, "{other}");
+        }
+        assert_eq!(parse_plain(b"-9223372036854775808"), Some(i64::MIN));
     }
 
     #[test]
