@@ -183,6 +183,23 @@ def test_unreadable_log(
     assert_refused(code, err, words)
 
 
+@pytest.mark.parametrize(
+    "change, words",
+    [
+        ({"LOG": "log\x00.csv"}, ["cannot read log", "null byte"]),
+        ({"-o": "out\x00.csv"}, ["-o/--output", "null byte"]),
+        ({"--column": "\udce9"}, ["log.csv", "column must be UTF-8", "locale"]),
+        ({"--column": "c\x00"}, ["log.csv, line 1", "got 'c\\x00'"]),
+    ],
+)
+def test_odd_strings_in_arguments(
+    good_log: Path, capsys: pytest.CaptureFixture[str], change: dict[str, str], words: list[str]
+) -> None:
+    log = good_log.parent / change.pop("LOG") if "LOG" in change else good_log
+    code, _, err = run_main(argv_for(log, **change), capsys)
+    assert_refused(code, err, words)
+
+
 def test_unwrap_error_names_wrap_bits(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     log = tmp_path / "w.csv"
     log.write_text("c\n0\n70000\n")
@@ -387,6 +404,56 @@ def test_output_through_a_symlink_keeps_the_link(
 def test_output_to_a_device(good_log: Path, capsys: pytest.CaptureFixture[str]) -> None:
     code, _, err = run_main(argv_for(good_log, **{"-o": os.devnull}), capsys)
     assert code == 0, err
+    # an error of the log is the log's, not the output's
+    good_log.write_text("c\n1\nx\n")
+    code, _, err = run_main(argv_for(good_log, **{"-o": os.devnull}), capsys)
+    assert (
+        err
+        == f"encoder-ctrl: error: {good_log}, line 3, column 'c': expected an integer, got 'x'\n"
+    )
+
+
+@pytest.mark.parametrize("exists", [True, False])
+def test_no_temporary_file_allowed(
+    good_log: Path,
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+    exists: bool,
+) -> None:
+    """A directory that takes no new file: an existing file is written in
+    place, a new one is refused naming the option."""
+
+    def locked(*args: object, **kwargs: object) -> None:
+        raise PermissionError(errno.EACCES, os.strerror(errno.EACCES))
+
+    monkeypatch.setattr(cli_module.tempfile, "mkstemp", locked)
+    out = good_log.parent / "o.csv"
+    if exists:
+        out.write_text("old\n")
+    code, _, err = run_main(argv_for(good_log, **{"-o": str(out)}), capsys)
+    if exists:
+        assert code == 0, err
+        assert out.read_text().startswith("time,")
+    else:
+        assert_refused(code, err, ["-o/--output", "o.csv", "Permission denied"])
+        assert not out.exists()
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes anywhere")
+def test_writable_file_in_a_locked_directory_is_written_in_place(
+    good_log: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    locked = good_log.parent / "locked"
+    locked.mkdir()
+    out = locked / "o.csv"
+    out.write_text("old\n")
+    locked.chmod(0o500)
+    try:
+        code, _, err = run_main(argv_for(good_log, **{"-o": str(out)}), capsys)
+    finally:
+        locked.chmod(0o700)
+    assert code == 0, err
+    assert out.read_text().startswith("time,")
 
 
 @pytest.mark.parametrize(
@@ -394,6 +461,7 @@ def test_output_to_a_device(good_log: Path, capsys: pytest.CaptureFixture[str]) 
     [
         ("{tmp}/log.csv", ["--out", "log.csv", "exists and is not a directory"]),
         ("{tmp}/log.csv/sub", ["--out", "Not a directory"]),
+        ("", ["--out", "expected a directory name"]),
     ],
 )
 def test_reproduce_bad_out(
@@ -474,6 +542,22 @@ def test_subprocess_dev_full(good_log: Path) -> None:
     assert run.returncode == 2
     assert "cannot write to standard output" in run.stderr
     assert "Traceback" not in run.stderr and "Exception ignored" not in run.stderr
+
+
+def test_subprocess_closed_stdout_and_undecodable_column(good_log: Path) -> None:
+    cmd = " ".join([sys.executable, "-m", "encoder_ctrl", *argv_for(good_log)])
+    run = subprocess.run(["sh", "-c", cmd + " >&-"], capture_output=True, text=True, check=False)
+    assert run.returncode == 2
+    assert "cannot write to standard output" in run.stderr and "Traceback" not in run.stderr
+    argv = [os.fsencode(a) for a in argv_for(good_log, **{"--column": "x"})]
+    argv[argv.index(b"x")] = b"\xe9"
+    run = subprocess.run(
+        [os.fsencode(sys.executable), b"-m", b"encoder_ctrl", *argv],
+        capture_output=True,
+        check=False,
+    )
+    assert run.returncode == 2
+    assert b"column must be UTF-8" in run.stderr and b"Traceback" not in run.stderr
 
 
 def test_subprocess_bad_values(good_log: Path, tmp_path: Path) -> None:

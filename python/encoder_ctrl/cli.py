@@ -54,12 +54,24 @@ def read_counts(path: str | Path, column: str) -> npt.NDArray[np.int64]:
     path = Path(path)
     try:
         data = path.read_bytes()
-    except OSError as e:
-        raise ValueError(f"read_counts: cannot read log {str(path)!r}: {e.strerror}") from None
+    except (OSError, ValueError) as e:  # ValueError: a NUL in the name
+        raise ValueError(f"read_counts: cannot read log {str(path)!r}: {_reason(e)}") from None
+    if isinstance(column, str) and not column.isascii():
+        try:  # a name from undecodable command-line bytes
+            column.encode("utf-8")
+        except UnicodeEncodeError:
+            raise ValueError(
+                f"{path}: column must be UTF-8 text, got {column!r} (check the locale)"
+            ) from None
     try:
         return _core.read_integer_column(data, column)
     except ValueError as e:
         raise ValueError(f"{path}, {e}") from None
+
+
+def _reason(e: Exception) -> str:
+    """Why a file operation failed: the OS's words, or the exception's."""
+    return getattr(e, "strerror", None) or str(e)
 
 
 def _write_csv(out: TextIO, period: float, counts: npt.NDArray[np.int64], est: Estimates) -> None:
@@ -167,8 +179,8 @@ def _output_target(path: str) -> str | None:
         mode = os.stat(path).st_mode
     except FileNotFoundError:
         mode = None
-    except OSError as e:
-        raise CliError(f"-o/--output: cannot write {path!r}: {e.strerror}") from None
+    except (OSError, ValueError) as e:  # ValueError: a NUL in the name
+        raise CliError(f"-o/--output: cannot write {path!r}: {_reason(e)}") from None
     if mode is not None and not stat.S_ISREG(mode):
         return None
     return os.path.realpath(path)
@@ -181,20 +193,38 @@ def _output(path: str) -> Iterator[TextIO]:
     A regular file is written to a temporary file in its directory, renamed
     over ``PATH`` only when every byte is written; on any failure the temporary
     file is removed and an existing ``PATH`` is left as it was. A device or a
-    pipe is written directly. ``OSError`` becomes a message naming the option.
+    pipe (or a writable file in a directory that is not) is written directly.
+    ``OSError`` while opening or writing becomes a message naming the option.
     """
+
+    def refused(e: Exception, note: str = "") -> CliError:
+        return CliError(f"-o/--output: cannot write {path!r}: {_reason(e)}{note}")
+
     target = _output_target(path)
-    try:
-        if target is None:
-            with open(path, "w", newline="", encoding="utf-8") as f:
+    tmp = None
+    if target is not None:
+        try:
+            old = os.stat(target).st_mode if os.path.exists(target) else None
+            fd, tmp = tempfile.mkstemp(
+                dir=os.path.dirname(target), prefix=f".{os.path.basename(target)}.", suffix=".tmp"
+            )
+        except PermissionError as e:
+            if not os.access(target, os.W_OK):
+                raise refused(e) from None
+        except (OSError, ValueError) as e:
+            raise refused(e) from None
+    if tmp is None:  # directly
+        note = "; the file is incomplete" if target is not None else ""
+        try:
+            f = open(path, "w", newline="", encoding="utf-8")
+        except (OSError, ValueError) as e:
+            raise refused(e) from None
+        try:
+            with f:
                 yield f
-            return
-        old = os.stat(target).st_mode if os.path.exists(target) else None
-        fd, tmp = tempfile.mkstemp(
-            dir=os.path.dirname(target), prefix=f".{os.path.basename(target)}.", suffix=".tmp"
-        )
-    except OSError as e:
-        raise CliError(f"-o/--output: cannot write {path!r}: {e.strerror}") from None
+        except OSError as e:  # the only OSError of the body: a write
+            raise refused(e, note) from None
+        return
     try:
         if old is not None:
             os.chmod(tmp, stat.S_IMODE(old))
@@ -206,16 +236,19 @@ def _output(path: str) -> Iterator[TextIO]:
             yield f
             f.flush()
             os.fsync(f.fileno())
+        assert target is not None  # a temporary file is made only for a target
         os.replace(tmp, target)
     except BaseException as e:
         with suppress(OSError):
             os.unlink(tmp)
         if isinstance(e, OSError):
-            raise CliError(f"-o/--output: cannot write {path!r}: {e.strerror}") from None
+            raise refused(e) from None
         raise
 
 
 def _write_stdout(period: float, counts: npt.NDArray[np.int64], est: Estimates) -> None:
+    if sys.stdout is None:  # started with standard output closed
+        raise CliError("cannot write to standard output: it is closed; give -o OUT.csv")
     try:
         _write_csv(sys.stdout, period, counts, est)
         sys.stdout.flush()
@@ -225,7 +258,7 @@ def _write_stdout(period: float, counts: npt.NDArray[np.int64], est: Estimates) 
             devnull = os.open(os.devnull, os.O_WRONLY)
             os.dup2(devnull, sys.stdout.fileno())
             os.close(devnull)
-        raise CliError(f"cannot write to standard output: {e.strerror}") from None
+        raise CliError(f"cannot write to standard output: {_reason(e)}") from None
 
 
 def _cmd_estimate(args: argparse.Namespace) -> int:
@@ -272,19 +305,21 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from encoder_ctrl.reproduce import reproduce
 
+    if args.out == "":
+        raise CliError("--out: expected a directory name, got ''")
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise CliError(f"--out: {args.out!r} exists and is not a directory")
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
-        raise CliError(f"--out: cannot create the directory {args.out!r}: {e.strerror}") from None
+        raise CliError(f"--out: cannot create the directory {args.out!r}: {_reason(e)}") from None
     try:
         reproduce(out, quick=args.quick, progress=not args.no_progress)
     except OSError as e:
         where = e.filename if e.filename is not None else args.out
         raise CliError(
-            f"--out: cannot write {str(where)!r}: {e.strerror}; "
+            f"--out: cannot write {str(where)!r}: {_reason(e)}; "
             f"the files in {args.out!r} are incomplete"
         ) from None
     return 0
