@@ -230,6 +230,19 @@ real_param("SampledReference", lambda v: SampledReference([0.0], [0.0], [0.0], v
            POSITIVE[:5])  # fmt: skip
 
 # --- the configuration (field paths)
+
+
+def with_field(path: str, value: Any) -> Any:
+    """A simulation of the configuration whose field at dotted ``path`` is ``value``."""
+    data: dict[str, Any] = {}
+    node = data
+    *parents, leaf = path.split(".")
+    for part in parents:
+        node = node.setdefault(part, {})
+    node[leaf] = value
+    return Simulation(SimConfig.from_dict(data))
+
+
 for path, bad in [
     ("period", [0.0, -1.0, NAN, INF]),
     ("duration", [-1.0, NAN, INF]),
@@ -248,17 +261,8 @@ for path, bad in [
     ("reference.amplitude", [NAN]),
 ]:
     for value in bad:
-
-        def build(v: Any = value, p: str = path) -> Any:
-            data: dict[str, Any] = {}
-            node = data
-            *parents, leaf = p.split(".")
-            for part in parents:
-                node = node.setdefault(part, {})
-            node[leaf] = v
-            return Simulation(SimConfig.from_dict(data))
-
-        case(f"config {path}={value!r}", build, ValueError, f"{path}: must be")
+        case(f"config {path}={value!r}", lambda p=path, v=value: with_field(p, v), ValueError,
+             f"{path}: must be")  # fmt: skip
 for path, value in [
     ("period", True),
     ("seed", 1.5),
@@ -267,17 +271,7 @@ for path, value in [
     ("plant.friction.coulomb", [1.0]),
     ("controller.adaptive", [True]),
 ]:
-
-    def build_t(v: Any = value, p: str = path) -> Any:
-        data: dict[str, Any] = {}
-        node = data
-        *parents, leaf = p.split(".")
-        for part in parents:
-            node = node.setdefault(part, {})
-        node[leaf] = v
-        return Simulation(SimConfig.from_dict(data))
-
-    case(f"config {path}={value!r}", build_t, TypeError, path)
+    case(f"config {path}={value!r}", lambda p=path, v=value: with_field(p, v), TypeError, path)
 case("config unknown key", lambda: SimConfig.from_dict({"plant": {"mass": 1}}), ValueError,
      "plant.mass")  # fmt: skip
 case("config unknown kind", lambda: SimConfig.from_dict({"estimator": {"kind": "x"}}),
