@@ -24,5 +24,12 @@ step "mypy (package) and stubtest (extension stubs)"
 "$PY" -m mypy python/encoder_ctrl
 "$PY" -m mypy.stubtest encoder_ctrl._core
 
+# The release as a user gets it (scripts/test-wheel.sh, about 6-10 minutes):
+# the manylinux2014 wheel and the sdist built afresh, each installed into a
+# fresh venv away from the source tree and tested there. Before the in-tree
+# pytest so that the log closes on the main suite's summary.
+step "wheel and sdist, tested as installed (scripts/test-wheel.sh)"
+PYTHON="$PY" bash scripts/test-wheel.sh
+
 step "pytest"
 "$PY" -m pytest

@@ -4,6 +4,8 @@ Velocity from encoder counts (the adaptive backward difference of Liu,
 Goldenberg & Zhang 2004 and its peers), with a Rust core.
 """
 
+from importlib.metadata import version as _dist_version
+
 from encoder_ctrl.controllers import (
     ControlTerms,
     DecompositionController,
@@ -69,4 +71,5 @@ __all__ = [
     "unwrap_counts",
 ]
 
-__version__ = "0.1.0"
+# The installed distribution's version: the one in Cargo.toml ([workspace.package]).
+__version__: str = _dist_version("encoder_ctrl")

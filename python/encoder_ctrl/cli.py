@@ -137,6 +137,9 @@ def build_parser() -> argparse.ArgumentParser:
         prog="encoder-ctrl",
         description="Velocity estimation from encoder counts (Liu, Goldenberg & Zhang 2004).",
     )
+    from encoder_ctrl import __version__
+
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser(
         "estimate",
