@@ -35,6 +35,7 @@ from encoder_ctrl.simulation import (
     StepRecord,
     simulate,
 )
+from encoder_ctrl.sweeps import metric_names, random_design, sweep
 
 __all__ = [
     "BackwardDifference",
@@ -58,6 +59,9 @@ __all__ = [
     "Simulation",
     "StepRecord",
     "simulate",
+    "sweep",
+    "random_design",
+    "metric_names",
     "Encoder",
     "Estimates",
     "Euler",

@@ -1,5 +1,5 @@
 # Hand-written stub of the Rust extension module, checked by mypy.stubtest.
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, final
 
 import numpy as np
@@ -400,3 +400,10 @@ def preset_docs() -> dict[str, str]: ...
 def step_columns() -> list[tuple[str, str, str]]: ...
 
 # --- end closed loop ---
+def batch_metric_names() -> list[str]: ...
+def validate_configs(configs: list[Any], threads: int | None = None) -> None: ...
+def run_batch(
+    configs: list[Any],
+    threads: int | None = None,
+    progress: Callable[[int], object] | None = None,
+) -> dict[str, Any]: ...

@@ -18,6 +18,7 @@ use encoder_ctrl::chunks::Stopped;
 use encoder_ctrl::error::CoreError;
 
 mod args;
+mod batch;
 mod config;
 mod controllers;
 mod encoder;
@@ -169,6 +170,8 @@ type Array1<'py, T> = Bound<'py, PyArray1<T>>;
 
 #[pymodule(name = "_core")]
 mod _core {
+    #[pymodule_export]
+    use super::batch::{batch_metric_names, run_batch, validate_configs};
     #[pymodule_export]
     use super::config::{
         config_schema, normalize_config, paper_preset, preset_docs, step_columns, validate_config,

@@ -14,6 +14,7 @@
 //! * [`friction`] — the friction model of eq. 13 and its position-dependent term.
 //! * [`plant`] — the joint: exact stick, breakaway and reversal under RK4.
 
+pub mod batch;
 pub mod chunks;
 pub mod config;
 pub mod controllers;

@@ -1,0 +1,573 @@
+"""Sweeps: many closed-loop runs in one call, on every core or on a Dask cluster.
+
+:func:`sweep` varies fields of a base :class:`~encoder_ctrl.SimConfig` by
+their dotted names (``controller.error_pole``, ``plant.friction.coulomb``)
+over a Cartesian ``grid``, a list of ``samples`` (or a
+:func:`random_design`) and encoder ``seeds``, runs every configuration in
+the Rust core for its ``duration`` keeping no step record, and returns one
+row per run: the varied fields, then every metric of
+:meth:`SimResult.metrics`, ``steps`` and ``error``.
+
+* Every name, type and value is checked before anything runs: an unknown
+  field or a value out of range is refused (``ValueError``/``TypeError``)
+  naming the field and the run.
+* A run that fails (the loop went unstable) fails its own row only: NaN
+  metrics, its message in ``error``.
+* Deterministic: a run depends on its configuration only, so its metrics are
+  bit-identical whatever the thread count, the order, or the executor.
+* ``executor=None`` runs in this process on a rayon pool (``threads``, default
+  every core) with the GIL released; a ``dask.distributed.Client`` sends
+  chunks of configurations to its workers, each running the same batch call,
+  and gathers the same frame (``pip install 'encoder_ctrl[dask]'``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+import re
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from encoder_ctrl import _core
+from encoder_ctrl.config import _CLASSES, KINDS, SimConfig, _Section
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+__all__ = ["metric_names", "random_design", "sweep"]
+
+Progress = Callable[[int], object]
+
+
+def metric_names() -> list[str]:
+    """The metric columns of a sweep, in order (those of :meth:`SimResult.metrics`)."""
+    return list(_core.batch_metric_names())
+
+
+# ---------------------------------------------------------------- dotted fields
+
+
+def _replace_path(config: Any, path: str, value: Any) -> Any:
+    """``config`` with the field at dotted ``path`` replaced by ``value``.
+
+    An unknown name is refused with ``ValueError`` naming the path and the
+    section's fields; an unset optional section on the way
+    (``plant.flexible``) starts from its default.
+    """
+    if not isinstance(path, str) or not path:
+        raise TypeError(f"sweep: field names must be dotted strings, got {path!r}")
+    parts = path.split(".")
+
+    def go(section: Any, i: int) -> Any:
+        name = parts[i]
+        fields = {f.name: f for f in dataclasses.fields(section)}
+        where = ".".join(parts[:i]) or "the configuration"
+        if name not in fields:
+            raise ValueError(
+                f"sweep: unknown field {path!r}: {where} has no field {name!r} "
+                f"(its fields: {', '.join(fields)})"
+            )
+        if i == len(parts) - 1:
+            return dataclasses.replace(section, **{name: _value(value)})
+        child = getattr(section, name)
+        if child is None:  # an optional section left unset: its default
+            cls = _CLASSES.get(str(fields[name].type).removesuffix(" | None"))
+            child = cls() if cls is not None else None
+        if not isinstance(child, _Section):
+            raise ValueError(
+                f"sweep: unknown field {path!r}: {'.'.join(parts[: i + 1])} is a value, "
+                "not a section"
+            )
+        return dataclasses.replace(section, **{name: go(child, i + 1)})
+
+    return go(config, 0)
+
+
+def _value(value: Any) -> Any:
+    """Numpy scalars as Python numbers, lists and arrays as tuples."""
+    if isinstance(value, np.ndarray):
+        return tuple(value.tolist())
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, list):
+        return tuple(value)
+    return value
+
+
+def _check_kinds(config: Any, paths: Iterable[str]) -> None:
+    """Refuse a varied field that the chosen kind of its section does not use."""
+    for path in paths:
+        parts = path.split(".")
+        if parts[0] in KINDS and len(parts) > 1 and parts[1] != "kind":
+            kind = getattr(config, parts[0]).kind
+            spec = KINDS[parts[0]].get(kind)
+            if spec is None:
+                continue  # the core names the unknown kind
+            own = [f["name"] for f in spec["section"]["fields"]]
+            if parts[1] not in own:
+                raise ValueError(
+                    f"sweep: field {path!r} is not used by {parts[0]} kind {kind!r} "
+                    f"(its fields: {', '.join(own)})"
+                )
+
+
+def _get_path(config: Any, path: str) -> Any:
+    value = config
+    for name in path.split("."):
+        value = getattr(value, name, None)
+    return _plain(value)
+
+
+def _plain(value: Any) -> Any:
+    return list(value) if isinstance(value, tuple) else value
+
+
+# ---------------------------------------------------------------- designs
+
+
+def random_design(
+    ranges: Mapping[str, tuple[float, float]],
+    n: int,
+    *,
+    seed: int | np.random.SeedSequence = 0,
+    log: Iterable[str] = (),
+) -> list[dict[str, float]]:
+    """``n`` samples drawn uniformly within ``ranges`` (``{field: (low, high)}``),
+    for ``sweep(samples=...)``; fields named in ``log`` are drawn uniformly in
+    their logarithm (``0 < low``).
+
+    Reproducible: the draws come from ``numpy.random.default_rng`` seeded by
+    ``seed`` (an int or a ``numpy.random.SeedSequence``; pass
+    ``SeedSequence(entropy).spawn(k)[i]`` for independent designs).
+    """
+    if not isinstance(ranges, Mapping) or not ranges:
+        raise TypeError(f"random_design: ranges must be a non-empty mapping, got {ranges!r}")
+    if not isinstance(n, (int, np.integer)) or isinstance(n, bool) or n < 1:
+        raise ValueError(f"random_design: n must be an integer >= 1, got {n!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer, np.random.SeedSequence)):
+        raise TypeError(f"random_design: seed must be an int or a SeedSequence, got {seed!r}")
+    logs = set(log)
+    unknown = logs - set(ranges)
+    if unknown:
+        raise ValueError(f"random_design: log names fields not in ranges: {sorted(unknown)}")
+    lows, highs = [], []
+    for name, bounds in ranges.items():
+        try:
+            low, high = (float(b) for b in bounds)
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"random_design: ranges[{name!r}] must be (low, high), got {bounds!r}"
+            ) from None
+        if not (math.isfinite(low) and math.isfinite(high) and low <= high):
+            raise ValueError(
+                f"random_design: ranges[{name!r}] must be finite with low <= high, "
+                f"got {bounds!r}"
+            )
+        if name in logs:
+            if low <= 0:
+                raise ValueError(
+                    f"random_design: ranges[{name!r}] must be > 0 to draw in log, got {bounds!r}"
+                )
+            low, high = math.log(low), math.log(high)
+        lows.append(low)
+        highs.append(high)
+    ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(int(seed))
+    u = np.random.default_rng(ss).random((int(n), len(lows)))
+    values = np.asarray(lows) + u * (np.asarray(highs) - np.asarray(lows))
+    is_log = np.array([name in logs for name in ranges])
+    values[:, is_log] = np.exp(values[:, is_log])
+    names = list(ranges)
+    return [dict(zip(names, row)) for row in values.tolist()]
+
+
+def _design(
+    grid: Mapping[str, Sequence[Any]] | None,
+    samples: Sequence[Mapping[str, Any]] | pd.DataFrame | None,
+    seeds: int | Sequence[int] | None,
+) -> tuple[list[str], list[dict[str, Any]], list[str]]:
+    """The varied names, one dict of changes per run, and the grid's names."""
+    grid_rows: list[dict[str, Any]] = [{}]
+    grid_names: list[str] = []
+    if grid is not None:
+        if not isinstance(grid, Mapping):
+            raise TypeError(f"sweep: grid must be a mapping of field -> values, got {grid!r}")
+        axes = []
+        for name, values in grid.items():
+            if isinstance(values, np.ndarray):
+                values = values.tolist()
+            if isinstance(values, (str, bytes)) or not isinstance(values, Sequence):
+                raise TypeError(f"sweep: grid[{name!r}] must be a list of values, got {values!r}")
+            if len(values) == 0:
+                raise ValueError(f"sweep: grid[{name!r}] must hold at least one value")
+            axes.append(list(values))
+            grid_names.append(name)
+        grid_rows = [dict(zip(grid_names, combo)) for combo in itertools.product(*axes)]
+    sample_rows: list[dict[str, Any]] = [{}]
+    if samples is not None:
+        if hasattr(samples, "to_dict") and hasattr(samples, "columns"):
+            samples = samples.to_dict("records")
+        if isinstance(samples, (str, bytes, Mapping)) or not isinstance(samples, Sequence):
+            raise TypeError(
+                f"sweep: samples must be a list of dicts (see random_design), got {samples!r}"
+            )
+        if len(samples) == 0:
+            raise ValueError("sweep: samples must hold at least one sample")
+        for i, s in enumerate(samples):
+            if not isinstance(s, Mapping):
+                raise TypeError(f"sweep: samples[{i}] must be a dict of field -> value, got {s!r}")
+        sample_rows = [dict(s) for s in samples]
+    seed_rows: list[dict[str, Any]] = [{}]
+    if seeds is not None:
+        if isinstance(seeds, (int, np.integer)) and not isinstance(seeds, bool):
+            if seeds < 1:
+                raise ValueError(f"sweep: seeds must be >= 1 or a list of ints, got {seeds!r}")
+            seeds = range(int(seeds))
+        if isinstance(seeds, np.ndarray):
+            seeds = seeds.tolist()
+        if isinstance(seeds, (str, bytes, bool)) or not isinstance(seeds, Sequence) or not seeds:
+            raise TypeError(f"sweep: seeds must be an int n or a list of ints, got {seeds!r}")
+        for s in seeds:
+            if isinstance(s, bool) or not isinstance(s, (int, np.integer)):
+                raise TypeError(f"sweep: seeds must be integers, got {s!r}")
+        seed_rows = [{"seed": int(s)} for s in seeds]
+    rows = [
+        {**g, **s, **e} for g, s, e in itertools.product(grid_rows, sample_rows, seed_rows)
+    ]
+    names: list[str] = list(dict.fromkeys(k for r in (grid_rows[0], *sample_rows) for k in r))
+    if seeds is not None:
+        if "seed" in names:
+            raise ValueError("sweep: give the seed in seeds or as a varied field, not both")
+        names.append("seed")
+    return names, rows, grid_names
+
+
+def _configs(base: Any, rows: list[dict[str, Any]]) -> tuple[list[Any], list[dict[str, Any]]]:
+    """Each run's configuration and its dict for the core, checked by name and type."""
+    configs, dicts = [], []
+    checked: set[tuple[str, ...]] = set()
+    for row in rows:
+        config = base
+        for path, value in row.items():
+            config = _replace_path(config, path, value)
+        kinds = tuple(getattr(config, g).kind for g in KINDS)
+        key = (*kinds, *row)
+        if key not in checked:
+            _check_kinds(config, row)
+            checked.add(key)
+        configs.append(config)
+        dicts.append(config.to_dict())
+    return configs, dicts
+
+
+# ---------------------------------------------------------------- executors
+
+
+def _run_local(dicts: list[dict[str, Any]], threads: int | None, progress: Progress) -> Any:
+    return _core.run_batch(dicts, threads=threads, progress=progress)
+
+
+def _run_chunk(dicts: list[dict[str, Any]], threads: int) -> dict[str, Any]:
+    """One chunk on a Dask worker: the same batch call as a local sweep."""
+    from encoder_ctrl import _core as core
+
+    out: dict[str, Any] = core.run_batch(dicts, threads=threads)
+    return out
+
+
+def _is_dask_client(executor: object) -> bool:
+    cls = type(executor)
+    return cls.__module__.split(".")[0] == "distributed" and hasattr(executor, "map")
+
+
+def _run_dask(
+    client: Any,
+    dicts: list[dict[str, Any]],
+    threads: int | None,
+    progress: Progress,
+    chunk_size: int | None,
+) -> dict[str, Any]:
+    from distributed import as_completed
+
+    slots = max(1, sum(client.nthreads().values()))
+    if chunk_size is None:  # about four chunks per worker thread
+        chunk_size = max(1, math.ceil(len(dicts) / (4 * slots)))
+    chunks = [dicts[i : i + chunk_size] for i in range(0, len(dicts), chunk_size)]
+    futures = client.map(_run_chunk, chunks, threads=1 if threads is None else threads, pure=False)
+    sizes = {f.key: len(c) for f, c in zip(futures, chunks)}
+    try:
+        done = 0
+        progress(done)
+        for future in as_completed(futures):
+            done += sizes[future.key]
+            progress(done)
+        parts = client.gather(futures)
+    except BaseException:
+        client.cancel(futures)
+        raise
+    return {
+        "names": parts[0]["names"],
+        "metrics": np.concatenate([p["metrics"] for p in parts]),
+        "steps": np.concatenate([p["steps"] for p in parts]),
+        "errors": [e for p in parts for e in p["errors"]],
+    }
+
+
+# ---------------------------------------------------------------- the sweep
+
+
+def sweep(
+    base: SimConfig | None = None,
+    grid: Mapping[str, Sequence[Any]] | None = None,
+    samples: Sequence[Mapping[str, Any]] | pd.DataFrame | None = None,
+    seeds: int | Sequence[int] | None = None,
+    executor: Any = None,
+    threads: int | None = None,
+    *,
+    progress: bool | Progress = False,
+    chunk_size: int | None = None,
+) -> pd.DataFrame:
+    """Run ``base`` (default: the paper preset) with its fields varied; one row per run.
+
+    Parameters
+    ----------
+    base
+        The configuration every run starts from; each runs for ``duration``.
+    grid
+        ``{field: [values]}`` by dotted name: every combination runs (the
+        first field varies slowest).
+    samples
+        A list of ``{field: value}`` (e.g. :func:`random_design`) or a
+        DataFrame of them; combined with the grid, every sample at every
+        grid point.
+    seeds
+        Run each configuration once per seed (``SimConfig.seed``: the
+        encoder's edge errors): a list of ints, or ``n`` for ``0..n-1``.
+    executor
+        ``None`` (in this process, rayon) or a ``dask.distributed.Client``.
+    threads
+        Threads of the local pool (default: every core); with Dask, threads
+        of each chunk's batch call on its worker (default 1: a worker runs
+        one chunk per worker thread).
+    progress
+        ``True`` for a tqdm bar over runs, or a callable ``progress(done)``.
+    chunk_size
+        Configurations per Dask task (default: about four tasks per worker
+        thread).
+
+    Returns
+    -------
+    pandas.DataFrame
+        The varied fields (dotted names, plus ``seed``), every metric of
+        :func:`metric_names`, ``steps`` and ``error`` (``None``, or why the
+        run failed; its metrics are then NaN or those of the steps done).
+    """
+    try:
+        import pandas as pd
+    except ImportError:  # pragma: no cover - pandas is in the sweep extra
+        raise ImportError(
+            "encoder_ctrl.sweep needs pandas: pip install 'encoder_ctrl[sweep]'"
+        ) from None
+    base = SimConfig.paper() if base is None else base
+    if not isinstance(base, SimConfig):
+        raise TypeError(f"sweep: base must be a SimConfig, got {type(base).__name__}")
+    if threads is not None and (
+        isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1
+    ):
+        raise ValueError(f"sweep: threads must be an integer >= 1 or None, got {threads!r}")
+    if chunk_size is not None and (
+        isinstance(chunk_size, bool) or not isinstance(chunk_size, (int, np.integer))
+    ):
+        raise TypeError(f"sweep: chunk_size must be an integer >= 1, got {chunk_size!r}")
+    if chunk_size is not None and chunk_size < 1:
+        raise ValueError(f"sweep: chunk_size must be an integer >= 1, got {chunk_size!r}")
+    dask = executor is not None and _is_dask_client(executor)
+    if executor is not None and not dask:
+        raise TypeError(
+            "sweep: executor must be None (in-process) or a dask.distributed.Client, "
+            f"got {type(executor).__name__}"
+        )
+    names, rows, _ = _design(grid, samples, seeds)
+    configs, dicts = _configs(base, rows)
+    try:
+        _core.validate_configs(dicts, threads=threads)
+    except (ValueError, TypeError) as e:
+        raise _at_run(e, rows) from None
+
+    bar = None
+    if callable(progress):
+        report: Progress = progress
+    else:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(dicts), unit="run", desc="sweep", disable=not progress)
+
+        def report(done: int) -> None:
+            bar.update(done - bar.n)
+
+    try:
+        if dask:
+            out = _run_dask(executor, dicts, threads, report, chunk_size)
+        else:
+            out = _run_local(dicts, None if threads is None else int(threads), report)
+    finally:
+        if bar is not None:
+            bar.close()
+    columns: dict[str, Any] = {
+        name: [row[name] if name in row else _get_path(c, name) for row, c in zip(rows, configs)]
+        for name in names
+    }
+    frame = pd.DataFrame(columns)
+    metrics = pd.DataFrame(out["metrics"], columns=list(out["names"]))
+    frame = pd.concat([frame, metrics], axis=1)
+    frame["steps"] = out["steps"]
+    frame["error"] = pd.Series(out["errors"], dtype=object)
+    return frame
+
+
+def _at_run(err: Exception, rows: list[dict[str, Any]]) -> Exception:
+    """The core's ``configs[i]: field: ...`` as ``sweep: run i (field=value, ...): ...``."""
+    message = str(err)
+    m = re.match(r"configs\[(\d+)\]: (.*)", message, re.S)
+    if m is None:
+        return type(err)(f"sweep: {message}")
+    i = int(m.group(1))
+    varied = ", ".join(f"{k}={v!r}" for k, v in rows[i].items())
+    return type(err)(f"sweep: run {i} ({varied}): {m.group(2)}")
+
+
+# ---------------------------------------------------------------- sweep files
+
+_FILE_KEYS = ("base", "base_file", "grid", "samples", "design", "seeds", "metric")
+
+
+def _flatten(table: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """``{"controller": {"error_pole": [...]}}`` as ``{"controller.error_pole": [...]}``."""
+    out: dict[str, Any] = {}
+    for key, value in table.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            out.update(_flatten(value, f"{name}."))
+        else:
+            out[name] = value
+    return out
+
+
+@dataclasses.dataclass(frozen=True)
+class SweepSpec:
+    """A sweep read from a ``SWEEP.toml`` (see :func:`load_sweep`)."""
+
+    base: SimConfig
+    grid: dict[str, list[Any]] | None
+    samples: list[dict[str, Any]] | None
+    seeds: int | list[int] | None
+    metric: str
+
+    def run(self, **kwargs: Any) -> pd.DataFrame:
+        """:func:`sweep` of this spec (``executor``, ``threads``, ``progress``)."""
+        return sweep(self.base, self.grid, self.samples, self.seeds, **kwargs)
+
+
+def load_sweep(path: Any) -> SweepSpec:
+    """Read a sweep file: a base configuration and a grid or design.
+
+    Keys (all optional): ``[base]`` (a :class:`SimConfig` table; default the
+    paper preset) or ``base_file`` (a configuration TOML, relative to the
+    sweep file); ``[grid]`` (``"controller.error_pole" = [...]`` or nested
+    tables); ``[[samples]]`` (one table per run); ``[design]`` (a
+    :func:`random_design`: ``n``, ``seed``, ``log``, ``[design.ranges]``);
+    ``seeds`` (an int or a list); ``metric`` (the plotted metric, default
+    ``rms_error_counts``). Unknown keys are refused by name.
+    """
+    import sys
+    from pathlib import Path
+
+    if sys.version_info >= (3, 11):
+        import tomllib
+    else:  # pragma: no cover
+        import tomli as tomllib
+
+    path = Path(path)
+    try:
+        with path.open("rb") as f:
+            data = tomllib.load(f)
+    except OSError as e:
+        raise ValueError(f"sweep file {str(path)!r}: cannot read: {e.strerror}") from None
+    except tomllib.TOMLDecodeError as e:
+        raise ValueError(f"sweep file {str(path)!r}: not valid TOML: {e}") from None
+    unknown = [k for k in data if k not in _FILE_KEYS]
+    if unknown:
+        raise ValueError(
+            f"sweep file {str(path)!r}: unknown key {unknown[0]!r} (keys: {', '.join(_FILE_KEYS)})"
+        )
+    if "base" in data and "base_file" in data:
+        raise ValueError(f"sweep file {str(path)!r}: give base or base_file, not both")
+    if "base_file" in data:
+        base = SimConfig.from_toml(path.parent / str(data["base_file"]))
+    elif "base" in data:
+        if not isinstance(data["base"], Mapping):
+            raise ValueError(f"sweep file {str(path)!r}: base must be a table")
+        base = SimConfig.from_dict(data["base"])
+    else:
+        base = SimConfig.paper()
+    grid = _flatten(data["grid"]) if isinstance(data.get("grid"), Mapping) else data.get("grid")
+    samples = data.get("samples")
+    if isinstance(samples, list):
+        samples = [_flatten(s) if isinstance(s, Mapping) else s for s in samples]
+    if "design" in data:
+        design = data["design"]
+        if not isinstance(design, Mapping):
+            raise ValueError(f"sweep file {str(path)!r}: design must be a table")
+        extra = [k for k in design if k not in ("n", "seed", "log", "ranges")]
+        if extra:
+            raise ValueError(
+                f"sweep file {str(path)!r}: unknown key design.{extra[0]} (n, seed, log, ranges)"
+            )
+        if samples is not None:
+            raise ValueError(f"sweep file {str(path)!r}: give samples or design, not both")
+        samples = random_design(
+            _flatten(design.get("ranges", {})),
+            design.get("n", 0),
+            seed=design.get("seed", 0),
+            log=design.get("log", ()),
+        )
+    metric = data.get("metric", "rms_error_counts")
+    if metric not in metric_names():
+        raise ValueError(
+            f"sweep file {str(path)!r}: metric must be one of {', '.join(metric_names())}, "
+            f"got {metric!r}"
+        )
+    return SweepSpec(base, grid, samples, data.get("seeds"), metric)
+
+
+def plot_sweep(frame: pd.DataFrame, grid: Sequence[str], metric: str, path: Any) -> bool:
+    """A line plot (one grid field) or heat map (two) of ``metric``, averaged
+    over seeds, saved to ``path``; ``False`` (nothing written) otherwise."""
+    if len(grid) not in (1, 2):
+        return False
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    mean = frame.groupby(list(grid), sort=False)[metric].mean()
+    fig, ax = plt.subplots(figsize=(6, 4.5), layout="constrained")
+    if len(grid) == 1:
+        ax.plot(mean.index, mean.to_numpy(), marker="o")
+        ax.set_xlabel(grid[0])
+        ax.set_ylabel(metric)
+    else:
+        table = mean.unstack(grid[1])
+        image = ax.imshow(table.to_numpy(), origin="lower", aspect="auto", cmap="viridis")
+        ax.set_xticks(range(table.shape[1]), [f"{v:g}" for v in table.columns])
+        ax.set_yticks(range(table.shape[0]), [f"{v:g}" for v in table.index])
+        ax.set_xlabel(grid[1])
+        ax.set_ylabel(grid[0])
+        fig.colorbar(image, ax=ax, label=metric)
+    ax.set_title(f"{metric} over {' x '.join(grid)}")
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return True

@@ -1,0 +1,270 @@
+//! Many closed-loop runs in one call: each configuration runs for its
+//! `duration` on a thread of an explicit rayon pool, keeping no step
+//! record, and gives the metrics of [`Summary::metrics`].
+//!
+//! * Results come back in input order, one row per configuration.
+//! * A configuration that cannot be built or whose run fails (the loop went
+//!   unstable) gives an error in its own row; the others still run.
+//! * Deterministic: a run depends on its configuration only (every random
+//!   element is seeded by `Config::seed`), so its metrics are bit-identical
+//!   whatever the thread count, the order or the other configurations.
+//! * The caller's `progress(done)` is asked on the calling thread every few
+//!   milliseconds while the pool works (a Python caller checks for Ctrl-C
+//!   there and draws a progress bar); when it says no, every worker stops
+//!   within one check of its run ([`CHECK_EVERY`] steps) and the call
+//!   returns [`CoreError::Interrupted`] with the runs completed.
+
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::mpsc;
+use std::time::Duration;
+
+use rayon::prelude::*;
+
+use crate::config::Config;
+use crate::error::{CoreError, CoreResult};
+pub use crate::simulation::CHECK_EVERY;
+use crate::simulation::{Recording, Simulation};
+use crate::summary::Summary;
+
+/// What one run of a batch gave.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BatchRow {
+    /// Steps run (all of `duration`, or those before a failure).
+    pub steps: u64,
+    /// The metrics in [`metric_names`] order; `None` when no step ran.
+    pub metrics: Option<Vec<f64>>,
+    /// Why the configuration could not be built or its run failed.
+    pub error: Option<CoreError>,
+}
+
+/// The metric names of every row, in column order.
+pub fn metric_names() -> Vec<&'static str> {
+    let mut s = Summary::default();
+    s.steps = 1;
+    s.metrics(1.0)
+        .expect("one step has metrics")
+        .into_iter()
+        .map(|(name, _)| name)
+        .collect()
+}
+
+/// How often `progress` is asked while the pool works.
+const POLL: Duration = Duration::from_millis(5);
+
+/// Check every configuration, in parallel on `threads` threads, before any
+/// runs; the first invalid one (lowest index) as `(index, error)`.
+pub fn validate(configs: &[Config], threads: usize) -> CoreResult<Result<(), (usize, CoreError)>> {
+    let pool = pool(threads)?;
+    let first = pool.install(|| {
+        configs
+            .par_iter()
+            .enumerate()
+            .filter_map(|(i, c)| c.validate().err().map(|e| (i, e)))
+            .min_by_key(|(i, _)| *i)
+    });
+    Ok(first.map_or(Ok(()), Err))
+}
+
+/// Run every configuration on a pool of `threads` threads (>= 1). Returns
+/// one row per configuration in input order, or [`CoreError::Interrupted`]
+/// (with the runs completed) when `progress` said stop.
+pub fn run_batch(
+    configs: &[Config],
+    threads: usize,
+    progress: &mut dyn FnMut(usize) -> bool,
+) -> CoreResult<Vec<BatchRow>> {
+    let pool = pool(threads)?;
+    let stop = AtomicBool::new(false);
+    let done = AtomicUsize::new(0);
+    let (finished_tx, finished) = mpsc::channel::<Vec<Option<BatchRow>>>();
+    let rows = std::thread::scope(|scope| {
+        let (stop, done) = (&stop, &done);
+        scope.spawn(move || {
+            let rows = pool.install(|| {
+                configs
+                    .par_iter()
+                    .map(|config| {
+                        if stop.load(Ordering::Relaxed) {
+                            return None;
+                        }
+                        let row = run_one(config, &mut || !stop.load(Ordering::Relaxed));
+                        done.fetch_add(1, Ordering::Relaxed);
+                        row
+                    })
+                    .collect()
+            });
+            // The receiver waits for this; it cannot be gone.
+            let _ = finished_tx.send(rows);
+        });
+        loop {
+            match finished.recv_timeout(POLL) {
+                Ok(rows) => break rows,
+                Err(mpsc::RecvTimeoutError::Timeout) => {
+                    if !stop.load(Ordering::Relaxed) && !progress(done.load(Ordering::Relaxed)) {
+                        stop.store(true, Ordering::Relaxed);
+                    }
+                }
+                Err(mpsc::RecvTimeoutError::Disconnected) => {
+                    unreachable!("the batch thread sends before it ends")
+                }
+            }
+        }
+    });
+    let completed = rows.iter().filter(|r| r.is_some()).count();
+    if stop.load(Ordering::Relaxed) {
+        return Err(CoreError::Interrupted {
+            context: "run_batch",
+            done: completed as u64,
+        });
+    }
+    progress(completed);
+    Ok(rows
+        .into_iter()
+        .map(|r| r.expect("every run completed"))
+        .collect())
+}
+
+/// One configuration run for its duration; `None` when interrupted.
+fn run_one(config: &Config, keep_going: &mut dyn FnMut() -> bool) -> Option<BatchRow> {
+    let failed = |error| BatchRow {
+        steps: 0,
+        metrics: None,
+        error: Some(error),
+    };
+    let mut sim = match Simulation::from_config(config) {
+        Ok(sim) => sim,
+        Err(e) => return Some(failed(e)),
+    };
+    let resolution = sim.encoder().resolution();
+    let steps = match sim.steps_for(config.duration) {
+        Ok(n) => n,
+        Err(e) => return Some(failed(e)),
+    };
+    let metrics = |s: &Summary| {
+        s.metrics(resolution)
+            .map(|m| m.into_iter().map(|(_, v)| v).collect())
+    };
+    Some(match sim.run_with(steps, Recording::None, keep_going) {
+        Ok(out) => BatchRow {
+            steps: out.summary.steps,
+            metrics: metrics(&out.summary),
+            error: None,
+        },
+        Err(failure) if matches!(failure.error, CoreError::Interrupted { .. }) => return None,
+        Err(failure) => BatchRow {
+            steps: failure.output.summary.steps,
+            metrics: metrics(&failure.output.summary),
+            error: Some(failure.error),
+        },
+    })
+}
+
+/// A pool of exactly `threads` threads.
+fn pool(threads: usize) -> CoreResult<rayon::ThreadPool> {
+    if threads == 0 {
+        return Err(CoreError::invalid(
+            "run_batch",
+            "threads",
+            "an integer >= 1",
+            threads,
+        ));
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .thread_name(|i| format!("encoder_ctrl-batch-{i}"))
+        .build()
+        .map_err(|e| CoreError::Numerical {
+            context: "run_batch",
+            message: format!("cannot start {threads} threads: {e}"),
+        })
+}
+
+/// Threads of the machine (the default pool size).
+pub fn available_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn configs(n: usize) -> Vec<Config> {
+        (0..n)
+            .map(|i| {
+                let mut c = Config::paper();
+                c.duration = 0.2;
+                c.seed = i as i64;
+                if let crate::config::ControllerConfig::Decomposition(d) = &mut c.controller {
+                    d.error_pole = 10.0 + i as f64;
+                }
+                c
+            })
+            .collect()
+    }
+
+    #[test]
+    fn rows_in_order_and_bit_identical_whatever_the_threads_or_order() {
+        let cs = configs(9);
+        let one = run_batch(&cs, 1, &mut |_| true).unwrap();
+        let two = run_batch(&cs, 2, &mut |_| true).unwrap();
+        let mut reversed = cs.clone();
+        reversed.reverse();
+        let mut back = run_batch(&reversed, 3, &mut |_| true).unwrap();
+        back.reverse();
+        assert_eq!(one.len(), 9);
+        for ((a, b), c) in one.iter().zip(&two).zip(&back) {
+            let bits = |r: &BatchRow| {
+                r.metrics
+                    .as_ref()
+                    .unwrap()
+                    .iter()
+                    .map(|v| v.to_bits())
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(bits(a), bits(b));
+            assert_eq!(bits(a), bits(c));
+            assert_eq!(a.steps, 200);
+            assert!(a.error.is_none());
+        }
+        // Each row is its own configuration's run, as a single run gives it.
+        let mut sim = Simulation::from_config(&cs[4]).unwrap();
+        let out = sim.run_with(200, Recording::None, &mut || true).unwrap();
+        let single: Vec<f64> = out
+            .summary
+            .metrics(sim.encoder().resolution())
+            .unwrap()
+            .into_iter()
+            .map(|(_, v)| v)
+            .collect();
+        assert_eq!(one[4].metrics.as_ref().unwrap(), &single);
+        assert_ne!(one[3].metrics, one[4].metrics);
+        assert_eq!(metric_names().len(), single.len());
+    }
+
+    #[test]
+    fn a_failing_configuration_fails_its_row_only() {
+        let mut cs = configs(3);
+        cs[1].period = -1.0;
+        let rows = run_batch(&cs, 2, &mut |_| true).unwrap();
+        assert!(rows[0].error.is_none() && rows[2].error.is_none());
+        let e = rows[1].error.as_ref().unwrap();
+        assert!(e.to_string().contains("period"), "{e}");
+        assert_eq!(rows[1].metrics, None);
+        assert_eq!(validate(&cs, 2).unwrap().unwrap_err().0, 1);
+        assert!(validate(&configs(3), 1).unwrap().is_ok());
+    }
+
+    #[test]
+    fn stops_when_asked_and_refuses_no_threads() {
+        let mut cs = configs(4);
+        for c in &mut cs {
+            c.duration = 1e5; // 10^8 steps: far longer than the test
+        }
+        let t = std::time::Instant::now();
+        let e = run_batch(&cs, 2, &mut |_| false).unwrap_err();
+        assert!(matches!(e, CoreError::Interrupted { done: 0, .. }), "{e}");
+        assert!(t.elapsed() < Duration::from_secs(5));
+        let e = run_batch(&cs, 0, &mut |_| true).unwrap_err();
+        assert!(e.to_string().contains("threads"), "{e}");
+    }
+}
