@@ -1,4 +1,4 @@
-"""Command line: ``encoder-ctrl reproduce`` and ``encoder-ctrl estimate``.
+"""Command line: ``encoder-ctrl reproduce``, ``estimate`` and ``sweep``.
 
 ``reproduce`` runs the paper's experiments in simulation (see
 :mod:`encoder_ctrl.reproduce`). ``estimate LOG.csv ...`` reads a CSV log of
@@ -132,6 +132,61 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from encoder_ctrl.sweeps import load_sweep, plot_sweep
+
+    spec = load_sweep(args.sweep)
+    out = Path(args.out)
+    if out.suffix not in (".csv", ".parquet"):
+        raise CliError(f"--out: must end in .csv or .parquet, got {str(out)!r}")
+    if args.scheduler is not None and args.workers is not None:
+        raise CliError("--scheduler and --workers: give one (a running cluster or a local one)")
+    if args.workers is not None and args.workers < 1:
+        raise CliError(f"--workers: must be >= 1, got {args.workers}")
+    if out.suffix == ".parquet":
+        try:
+            import pyarrow  # noqa: F401
+        except ImportError:
+            raise CliError(
+                "--out: writing parquet needs pyarrow (pip install 'encoder_ctrl[sweep]'); "
+                "or write .csv"
+            ) from None
+    run = {"threads": args.threads, "progress": not args.no_progress}
+    if args.scheduler is None and args.workers is None:
+        frame = spec.run(**run)
+    else:
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise CliError(
+                "--scheduler/--workers need Dask: pip install 'encoder_ctrl[dask]'"
+            ) from None
+        if args.scheduler is not None:
+            with Client(args.scheduler) as client:
+                frame = spec.run(executor=client, **run)
+        else:
+            with (
+                LocalCluster(
+                    n_workers=args.workers, threads_per_worker=1, dashboard_address=None
+                ) as cluster,
+                Client(cluster) as client,
+            ):
+                frame = spec.run(executor=client, **run)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    if out.suffix == ".parquet":
+        frame.to_parquet(out, index=False)
+    else:
+        frame.to_csv(out, index=False, float_format="%.17g")
+    failed = int(frame["error"].notna().sum())
+    print(f"{len(frame)} runs, {failed} failed; wrote {out}", file=sys.stderr)
+    grid = list(spec.grid or {})
+    if not args.no_plot and spec.samples is None:
+        plot = out.with_suffix(".png")
+        if plot_sweep(frame, grid, spec.metric, plot):
+            print(f"  {spec.metric} plotted in {plot}", file=sys.stderr)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="encoder-ctrl",
@@ -179,6 +234,26 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--quick", action="store_true", help="shorter runs through the same code")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
     r.set_defaults(func=_cmd_reproduce)
+
+    w = sub.add_parser(
+        "sweep",
+        help="run many closed-loop configurations (a grid or a random design) in parallel",
+        description=(
+            "Run the sweep of SWEEP.toml (a base configuration and a grid, samples or design) "
+            "on every core, or on a Dask cluster; write one row per run and, for a grid of one "
+            "or two fields, a line plot or heat map of the chosen metric beside it (.png)."
+        ),
+    )
+    w.add_argument(
+        "sweep", metavar="SWEEP.toml", help="the sweep: base, grid/samples/design, seeds"
+    )
+    w.add_argument("--out", default="results.csv", help="results.csv or .parquet (%(default)s)")
+    w.add_argument("--scheduler", help="address of a running Dask scheduler (tcp://HOST:PORT)")
+    w.add_argument("--workers", type=int, help="start a local Dask cluster of N worker processes")
+    w.add_argument("--threads", type=int, help="threads of the in-process pool (default: all)")
+    w.add_argument("--no-progress", action="store_true", help="no progress bar")
+    w.add_argument("--no-plot", action="store_true", help="no plot of the grid")
+    w.set_defaults(func=_cmd_sweep)
     return parser
 
 

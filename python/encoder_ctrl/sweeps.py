@@ -164,8 +164,7 @@ def random_design(
             ) from None
         if not (math.isfinite(low) and math.isfinite(high) and low <= high):
             raise ValueError(
-                f"random_design: ranges[{name!r}] must be finite with low <= high, "
-                f"got {bounds!r}"
+                f"random_design: ranges[{name!r}] must be finite with low <= high, got {bounds!r}"
             )
         if name in logs:
             if low <= 0:
@@ -234,9 +233,7 @@ def _design(
             if isinstance(s, bool) or not isinstance(s, (int, np.integer)):
                 raise TypeError(f"sweep: seeds must be integers, got {s!r}")
         seed_rows = [{"seed": int(s)} for s in seeds]
-    rows = [
-        {**g, **s, **e} for g, s, e in itertools.product(grid_rows, sample_rows, seed_rows)
-    ]
+    rows = [{**g, **s, **e} for g, s, e in itertools.product(grid_rows, sample_rows, seed_rows)]
     names: list[str] = list(dict.fromkeys(k for r in (grid_rows[0], *sample_rows) for k in r))
     if seeds is not None:
         if "seed" in names:
@@ -567,7 +564,7 @@ def plot_sweep(frame: pd.DataFrame, grid: Sequence[str], metric: str, path: Any)
         ax.set_xlabel(grid[1])
         ax.set_ylabel(grid[0])
         fig.colorbar(image, ax=ax, label=metric)
-    ax.set_title(f"{metric} over {' x '.join(grid)}")
+    ax.set_title(f"{metric} over {' x '.join(grid)}", fontsize=9)
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return True
