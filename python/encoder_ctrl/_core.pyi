@@ -27,14 +27,17 @@ __all__ = [
     "SampledReference",
     "Simulation",
     "StepRecord",
+    "batch_metric_names",
     "config_schema",
     "friction_torque",
     "normalize_config",
     "paper_preset",
     "preset_docs",
+    "run_batch",
     "step_columns",
     "unwrap_counts",
     "validate_config",
+    "validate_configs",
 ]
 
 # --- encoder and estimators (issue 2) ---
@@ -400,6 +403,8 @@ def preset_docs() -> dict[str, str]: ...
 def step_columns() -> list[tuple[str, str, str]]: ...
 
 # --- end closed loop ---
+# --- batch runs (issue 11) ---
+
 def batch_metric_names() -> list[str]: ...
 def validate_configs(configs: list[Any], threads: int | None = None) -> None: ...
 def run_batch(

@@ -1,0 +1,103 @@
+"""Sweeps at scale: 256 paper runs through the core's batch call and ``sweep``.
+
+Reports ratios measured in one run (a benchmark, not a timed test):
+
+* ``speedup_2_vs_1``: the batch of 256 runs on 1 thread over 2 threads
+  (wanted >= 1.8 on a 2-core machine; other processes loading the machine
+  lower it: the load average is printed with it);
+* ``batch_vs_single``: the 1-thread batch over 256 times one run's cost
+  (wanted <= 1.10);
+* ``batch_vs_single_cpu``: the same in CPU seconds (the batch's own cost,
+  whatever share of the cores other processes leave);
+* ``dask_overhead``: ``sweep(executor=Client(LocalCluster(2 workers)))``
+  over ``sweep(threads=2)``, minus 1 (wanted < 0.20).
+
+Each time is the median of ``--repeat`` interleaved repetitions. Usage:
+``python benches/bench_sweep.py [--runs 256] [--repeat 5] [--no-dask]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import time
+from collections.abc import Callable
+
+import encoder_ctrl as ec
+from encoder_ctrl import _core
+
+
+def timed(f: Callable[[], object]) -> float:
+    t0 = time.perf_counter()
+    f()
+    return time.perf_counter() - t0
+
+
+def cpu(f: Callable[[], object]) -> float:
+    """CPU seconds of this process (every thread) spent in ``f``."""
+    t0 = time.process_time()
+    f()
+    return time.process_time() - t0
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--runs", type=int, default=256)
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--no-dask", action="store_true")
+    args = parser.parse_args()
+    n = args.runs
+    base = ec.SimConfig.paper()
+    configs = [base.replace(seed=i).to_dict() for i in range(n)]
+
+    _core.run_batch(configs[:4], threads=2)  # warm up
+    single = statistics.median(
+        timed(lambda: _core.run_batch(configs[:1], threads=1)) for _ in range(32)
+    )
+    single_cpu = statistics.median(
+        cpu(lambda: _core.run_batch(configs[:1], threads=1)) for _ in range(32)
+    )
+    one, two, one_cpu = [], [], []
+    for _ in range(args.repeat):
+        one.append(timed(lambda: _core.run_batch(configs, threads=1)))
+        two.append(timed(lambda: _core.run_batch(configs, threads=2)))
+        one_cpu.append(cpu(lambda: _core.run_batch(configs, threads=1)))
+    t1, t2 = statistics.median(one), statistics.median(two)
+    report: dict[str, float | int | str] = {
+        "runs": n,
+        "cores": os.cpu_count() or 1,
+        "load_average_1min": os.getloadavg()[0],
+        "single_run_s": single,
+        "batch_1_thread_s": t1,
+        "batch_2_threads_s": t2,
+        "speedup_2_vs_1": t1 / t2,
+        "batch_vs_single": t1 / (n * single),
+        # The same in CPU seconds: what the batch costs beyond its runs,
+        # whatever share of the cores other processes leave us.
+        "single_run_cpu_s": single_cpu,
+        "batch_1_thread_cpu_s": statistics.median(one_cpu),
+        "batch_vs_single_cpu": statistics.median(one_cpu) / (n * single_cpu),
+    }
+    if not args.no_dask:
+        from distributed import Client, LocalCluster
+
+        cluster = LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        )
+        with cluster, Client(cluster) as client:
+            samples = [{"seed": i} for i in range(n)]
+            ec.sweep(base, samples=samples[:8], executor=client)  # warm the workers
+            local, dask = [], []
+            for _ in range(args.repeat):
+                local.append(timed(lambda: ec.sweep(base, samples=samples, threads=2)))
+                dask.append(timed(lambda: ec.sweep(base, samples=samples, executor=client)))
+        tl, td = statistics.median(local), statistics.median(dask)
+        report.update({"sweep_local_s": tl, "sweep_dask_s": td, "dask_overhead": td / tl - 1})
+    report["load_average_after"] = os.getloadavg()[0]
+    print(json.dumps(report, indent=2))
+
+
+if __name__ == "__main__":
+    main()
