@@ -53,12 +53,13 @@ def main() -> None:
     configs = [base.replace(seed=i).to_dict() for i in range(n)]
 
     _core.run_batch(configs[:4], threads=2)  # warm up
-    single = statistics.median(
-        timed(lambda: _core.run_batch(configs[:1], threads=1)) for _ in range(32)
-    )
-    single_cpu = statistics.median(
-        cpu(lambda: _core.run_batch(configs[:1], threads=1)) for _ in range(32)
-    )
+    steps = round(base.duration / base.period)
+
+    def one_run() -> None:  # a single run in Rust, no records: its metrics only
+        ec.Simulation(base)._run(steps, 0)
+
+    single = statistics.median(timed(one_run) for _ in range(32))
+    single_cpu = statistics.median(cpu(one_run) for _ in range(32))
     one, two, one_cpu = [], [], []
     for _ in range(args.repeat):
         one.append(timed(lambda: _core.run_batch(configs, threads=1)))

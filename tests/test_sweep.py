@@ -287,3 +287,16 @@ def test_cli_sweep_random_design(tmp_path: Path) -> None:
     assert table["controller.error_pole"].tolist() == [d["controller.error_pole"] for d in design]
     assert not out.with_suffix(".png").exists()
     assert math.isfinite(table["rms_error_counts"].sum())
+
+
+def test_the_readme_sweep_file_loads(tmp_path: Path) -> None:
+    from conftest import REPO
+    from encoder_ctrl.sweeps import load_sweep
+
+    readme = (REPO / "README.md").read_text()
+    block = readme.split("```toml\n", 1)[1].split("```", 1)[0]
+    spec_file = tmp_path / "sweep.toml"
+    spec_file.write_text(block)
+    spec = load_sweep(spec_file)
+    assert list(spec.grid or {}) == ["controller.error_pole", "controller.adaptation_gain"]
+    assert spec.seeds == 4 and spec.metric == "rms_error_counts"
