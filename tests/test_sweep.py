@@ -300,3 +300,20 @@ def test_the_readme_sweep_file_loads(tmp_path: Path) -> None:
     spec = load_sweep(spec_file)
     assert list(spec.grid or {}) == ["controller.error_pole", "controller.adaptation_gain"]
     assert spec.seeds == 4 and spec.metric == "rms_error_counts"
+
+
+def test_the_fast_dicts_equal_the_dataclass_route() -> None:
+    from encoder_ctrl.sweeps import _dicts, _slow_dict
+
+    flexible = BASE.replace(plant=BASE.plant.replace(flexible=ec.FlexibleConfig()))
+    rows = [
+        {"controller.error_pole": 150, "plant.friction.coulomb": np.float64(2.5)},
+        {"controller.param_boundary_layers": [0.1, 0.1, 0.1, 0.1], "seed": 3},
+        {"plant.flexible.frequency_hz": 25.0},
+        {"controller.torque_limit": None, "estimator.max_steps": 50},
+        {"controller.kind": "pd", "controller.error_pole": 90.0},
+    ]
+    for base in (BASE, flexible):
+        assert _dicts(base, rows * 2) == [_slow_dict(base, r, set()) for r in rows * 2]
+    with pytest.raises(TypeError, match="estimator.max_steps"):
+        _dicts(BASE, [{"estimator.max_steps": 5}, {"estimator.max_steps": True}])

@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from encoder_ctrl import _core
-from encoder_ctrl.config import _CLASSES, KINDS, SimConfig, _Section
+from encoder_ctrl.config import _CLASSES, KINDS, SimConfig, _export, _Section
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -242,22 +242,76 @@ def _design(
     return names, rows, grid_names
 
 
-def _configs(base: Any, rows: list[dict[str, Any]]) -> tuple[list[Any], list[dict[str, Any]]]:
-    """Each run's configuration and its dict for the core, checked by name and type."""
-    configs, dicts = [], []
+def _slow_dict(base: Any, row: Mapping[str, Any], checked: set[tuple[str, ...]]) -> Any:
+    """The dict of ``base`` with ``row`` applied through the dataclasses
+    (names, types and kinds checked)."""
+    config = base
+    for path, value in row.items():
+        config = _replace_path(config, path, value)
+    key = (*(getattr(config, g).kind for g in KINDS), *row)
+    if key not in checked:
+        _check_kinds(config, row)
+        checked.add(key)
+    return config.to_dict()
+
+
+def _annotation(base: Any, path: str) -> str | None:
+    """The annotation of the field at ``path``, or ``None`` if the path does
+    not lead through sections to a plain value (then the slow path decides)."""
+    section = base
+    parts = path.split(".")
+    for i, name in enumerate(parts):
+        if not isinstance(section, _Section) or name == "kind":
+            return None
+        by_name = {f.name: f for f in dataclasses.fields(section)}  # type: ignore[arg-type]
+        if name not in by_name:
+            return None
+        if i == len(parts) - 1:
+            annotation = str(by_name[name].type)
+            return None if annotation.removesuffix(" | None") in _CLASSES else annotation
+        section = getattr(section, name)
+    return None
+
+
+def _dicts(base: Any, rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Each run's dict for the core, checked by name and type.
+
+    Runs that only change plain values the base's dict already holds (no
+    ``kind``, no unset section) are written into a copy of that dict along
+    each changed path, as ``to_dict`` would write them; the others go
+    through the dataclasses.
+    """
     checked: set[tuple[str, ...]] = set()
+    base_dict = base.to_dict()
+    plans: dict[str, tuple[list[str], str] | None] = {}
+
+    def plan(path: str) -> tuple[list[str], str] | None:
+        if path not in plans:
+            annotation = _annotation(base, path)
+            parts = path.split(".")
+            node: Any = base_dict
+            for name in parts[:-1]:
+                node = node.get(name) if isinstance(node, dict) else None
+            fits = isinstance(node, dict) and parts[-1] in node
+            plans[path] = (parts, annotation) if annotation is not None and fits else None
+        return plans[path]
+
+    kinds = tuple(getattr(base, g).kind for g in KINDS)
+    dicts = []
     for row in rows:
-        config = base
-        for path, value in row.items():
-            config = _replace_path(config, path, value)
-        kinds = tuple(getattr(config, g).kind for g in KINDS)
-        key = (*kinds, *row)
-        if key not in checked:
-            _check_kinds(config, row)
-            checked.add(key)
-        configs.append(config)
-        dicts.append(config.to_dict())
-    return configs, dicts
+        steps = [plan(path) for path in row]
+        if not row or any(p is None for p in steps) or (*kinds, *row) not in checked:
+            dicts.append(_slow_dict(base, row, checked))
+            continue
+        d = dict(base_dict)
+        for (parts, annotation), (path, value) in zip(steps, row.items()):  # type: ignore[misc]
+            node = d
+            for name in parts[:-1]:
+                node[name] = dict(node[name])
+                node = node[name]
+            node[parts[-1]] = _export(_value(value), annotation, path)
+        dicts.append(d)
+    return dicts
 
 
 # ---------------------------------------------------------------- executors
@@ -388,7 +442,7 @@ def sweep(
             f"got {type(executor).__name__}"
         )
     names, rows, _ = _design(grid, samples, seeds)
-    configs, dicts = _configs(base, rows)
+    dicts = _dicts(base, rows)
     try:
         _core.validate_configs(dicts, threads=threads)
     except (ValueError, TypeError) as e:
@@ -414,7 +468,7 @@ def sweep(
         if bar is not None:
             bar.close()
     columns: dict[str, Any] = {
-        name: [row[name] if name in row else _get_path(c, name) for row, c in zip(rows, configs)]
+        name: [row[name] if name in row else _get_path(base, name) for row in rows]
         for name in names
     }
     frame = pd.DataFrame(columns)

@@ -39,8 +39,10 @@ pub struct BatchRow {
 
 /// The metric names of every row, in column order.
 pub fn metric_names() -> Vec<&'static str> {
-    let mut s = Summary::default();
-    s.steps = 1;
+    let s = Summary {
+        steps: 1,
+        ..Summary::default()
+    };
     s.metrics(1.0)
         .expect("one step has metrics")
         .into_iter()
