@@ -175,7 +175,7 @@ def client() -> Any:
             pytest.fail("dask.distributed is missing: pip install '.[test]'")
         pytest.skip("dask.distributed is not installed")
     cluster = LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0"
     )
     client = Client(cluster)
     yield client
@@ -317,3 +317,12 @@ def test_the_fast_dicts_equal_the_dataclass_route() -> None:
         assert _dicts(base, rows * 2) == [_slow_dict(base, r, set()) for r in rows * 2]
     with pytest.raises(TypeError, match="estimator.max_steps"):
         _dicts(BASE, [{"estimator.max_steps": 5}, {"estimator.max_steps": True}])
+
+
+def test_cli_sweep_on_its_own_local_cluster(tmp_path: Path) -> None:
+    spec = tmp_path / "sweep.toml"
+    spec.write_text('[base]\nduration = 0.1\n[grid]\n"controller.error_pole" = [100.0, 200.0]\n')
+    out, local = tmp_path / "w.csv", tmp_path / "l.csv"
+    assert main(["sweep", str(spec), "--out", str(out), "--workers", "1", "--no-progress"]) == 0
+    assert main(["sweep", str(spec), "--out", str(local), "--no-progress", "--no-plot"]) == 0
+    pd.testing.assert_frame_equal(pd.read_csv(out), pd.read_csv(local), check_exact=True)

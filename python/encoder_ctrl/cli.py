@@ -167,7 +167,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         else:
             with (
                 LocalCluster(
-                    n_workers=args.workers, threads_per_worker=1, dashboard_address=None
+                    n_workers=args.workers, threads_per_worker=1, dashboard_address=":0"
                 ) as cluster,
                 Client(cluster) as client,
             ):
