@@ -5,6 +5,9 @@ from __future__ import annotations
 
 import math
 import os
+import subprocess
+import sys
+import textwrap
 import time
 from pathlib import Path
 from typing import Any
@@ -326,3 +329,28 @@ def test_cli_sweep_on_its_own_local_cluster(tmp_path: Path) -> None:
     assert main(["sweep", str(spec), "--out", str(out), "--workers", "1", "--no-progress"]) == 0
     assert main(["sweep", str(spec), "--out", str(local), "--no-progress", "--no-plot"]) == 0
     pd.testing.assert_frame_equal(pd.read_csv(out), pd.read_csv(local), check_exact=True)
+
+
+def test_a_real_ctrl_c_stops_a_sweep_within_a_second() -> None:
+    code = textwrap.dedent(
+        """
+        import os, signal, threading, time
+        import encoder_ctrl as ec
+        start = {}
+        def fire():
+            time.sleep(0.5)
+            start["t"] = time.perf_counter()
+            os.kill(os.getpid(), signal.SIGINT)
+        threading.Thread(target=fire, daemon=True).start()
+        try:
+            ec.sweep(ec.SimConfig.paper().replace(duration=1e4), seeds=4, threads=2)
+            print("FINISHED")
+        except KeyboardInterrupt:
+            print(f"INTERRUPTED {time.perf_counter() - start['t']:.4f}")
+        """
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=False
+    )
+    assert "INTERRUPTED" in out.stdout, out.stdout + out.stderr
+    assert float(out.stdout.split()[1]) < 1.0
