@@ -1,5 +1,5 @@
 # Hand-written stub of the Rust extension module, checked by mypy.stubtest.
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any, final
 
 import numpy as np
@@ -27,15 +27,18 @@ __all__ = [
     "SampledReference",
     "Simulation",
     "StepRecord",
+    "batch_metric_names",
     "config_schema",
     "friction_torque",
     "normalize_config",
     "paper_preset",
     "preset_docs",
     "read_integer_column",
+    "run_batch",
     "step_columns",
     "unwrap_counts",
     "validate_config",
+    "validate_configs",
 ]
 
 # --- encoder and estimators (issue 2) ---
@@ -402,3 +405,12 @@ def preset_docs() -> dict[str, str]: ...
 def step_columns() -> list[tuple[str, str, str]]: ...
 
 # --- end closed loop ---
+# --- batch runs (issue 11) ---
+
+def batch_metric_names() -> list[str]: ...
+def validate_configs(configs: list[Any], threads: int | None = None) -> None: ...
+def run_batch(
+    configs: list[Any],
+    threads: int | None = None,
+    progress: Callable[[int], object] | None = None,
+) -> dict[str, Any]: ...

@@ -15,6 +15,7 @@
 //! * [`plant`] — the joint: exact stick, breakaway and reversal under RK4.
 //! * [`logs`] — the strict reader of CSV logs of encoder counts.
 
+pub mod batch;
 pub mod chunks;
 pub mod config;
 pub mod controllers;
