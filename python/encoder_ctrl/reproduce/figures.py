@@ -28,6 +28,7 @@ __all__ = [
     "fig6_tracking_error",
     "fig7_velocity_during_tracking",
     "save",
+    "subplots",
     "fig_vibration",
     "write_figures",
 ]
@@ -54,6 +55,10 @@ def _subplots(nrows: int = 1, ncols: int = 1, **kwargs: Any) -> tuple[Figure, An
     import matplotlib.pyplot as plt
 
     return plt.subplots(nrows, ncols, **kwargs)
+
+
+#: A figure and its axes with the Agg backend (for figures drawn elsewhere).
+subplots = _subplots
 
 
 def save(fig: Figure, path: Path) -> Path:

@@ -1,0 +1,57 @@
+"""Friction identification: from a joint's data to the controller's nominal parameters.
+
+The decomposition controller needs the nominal ``M, B, Fc, Fs, Ft`` of the
+joint it drives (SPEC sections 3 and 4); the paper identified them off line
+(Table 1). This package runs the identification experiments on the simulated
+joint (:func:`run_experiments`) and fits the models to data from any joint:
+
+* :func:`fit_friction`: the static map of eq. 13,
+  ``tau(v) = B v + (Fc + Fs exp(-Ft v^2)) sgn(v)``, by bounded robust least
+  squares with standard errors from the Jacobian, per direction on request;
+* :func:`fit_ripple`: the position-dependent friction ``w sin(2 pi q/L + phi)``;
+* :func:`fit_inertia`: ``M`` from the response to torque steps while sliding.
+
+``FrictionFit.to_toml()`` writes ``[controller]`` / ``[controller.nominal]``,
+which ``SimConfig.from_toml`` loads. Needs scipy (``pip install
+'encoder_ctrl[identify]'``).
+
+Example::
+
+    from encoder_ctrl.identify import run_experiments
+    ident = run_experiments().fit()
+    print(ident.report())
+    config = SimConfig.from_toml_string(ident.to_toml())
+"""
+
+from __future__ import annotations
+
+from encoder_ctrl.identify._common import IdentificationWarning
+from encoder_ctrl.identify.dynamics import InertiaFit, RippleFit, fit_inertia, fit_ripple
+from encoder_ctrl.identify.experiments import IdentificationData, run_experiments
+from encoder_ctrl.identify.friction import PARAM_NAMES, PARAM_UNITS, FrictionFit, fit_friction
+from encoder_ctrl.identify.result import (
+    OUTPUTS,
+    Identification,
+    from_samples,
+    identify,
+    stribeck_figure,
+)
+
+__all__ = [
+    "OUTPUTS",
+    "PARAM_NAMES",
+    "PARAM_UNITS",
+    "FrictionFit",
+    "Identification",
+    "IdentificationData",
+    "IdentificationWarning",
+    "InertiaFit",
+    "RippleFit",
+    "fit_friction",
+    "fit_inertia",
+    "fit_ripple",
+    "from_samples",
+    "identify",
+    "run_experiments",
+    "stribeck_figure",
+]

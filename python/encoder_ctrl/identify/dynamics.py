@@ -1,0 +1,293 @@
+"""Fits of the position-dependent friction (ripple) and of the inertia.
+
+Ripple: ``sgn(v) tau = c_dir + w sin(2 pi q / L + phi)`` over samples at
+constant speed, by linear least squares on sine and cosine for each period
+``L`` of a scan (log-spaced, then refined around the best); the period is the
+one with the least residual.
+
+Inertia: from torque steps while sliding, the momentum balance
+``M (v(t) - v(t_a)) = int_{t_a}^{t} (tau - tau_a) - (F(v) - F(v(t_a))) dt``
+from a steady state at ``t_a`` just before each step, with ``v`` the central
+difference of the positions over ``2h`` samples (off line, so no delay) and
+``F`` the fitted friction map: ``M`` by least squares through the origin.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import warnings
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from encoder_ctrl.friction import FrictionParams, friction_torque
+from encoder_ctrl.identify._common import Array, IdentificationWarning, finite_array
+
+__all__ = ["InertiaFit", "RippleFit", "fit_inertia", "fit_ripple"]
+
+
+@dc.dataclass(frozen=True)
+class RippleFit:
+    """``w sin(2 pi q / L + phi) sgn(v)``: amplitude [N m], period [rad], phase [rad].
+
+    ``detected`` is False when the amplitude is within three standard errors
+    of zero; ``periods``/``rss`` hold the scan (residual sum of squares).
+    """
+
+    amplitude: float
+    period: float
+    phase: float
+    amplitude_stderr: float
+    residual_rms: float
+    detected: bool
+    periods: Array = dc.field(repr=False)
+    rss: Array = dc.field(repr=False)
+
+    def report(self) -> str:
+        state = "" if self.detected else " (not detected: within 3 standard errors of 0)"
+        return (
+            f"ripple: w = {self.amplitude:.4g} +- {self.amplitude_stderr:.2g} N m, "
+            f"L = {self.period:.5g} rad, phi = {self.phase:.3f} rad{state}; "
+            f"residual RMS {self.residual_rms:.3g} N m"
+        )
+
+
+@dc.dataclass(frozen=True)
+class InertiaFit:
+    """``M`` [kg m^2] with its standard error (from the scatter of the steps)."""
+
+    inertia: float
+    stderr: float
+    residual_rms: float
+    n_steps: int
+
+    def report(self) -> str:
+        return (
+            f"inertia: M = {self.inertia:.5g} +- {self.stderr:.2g} kg m^2 from "
+            f"{self.n_steps} torque steps; residual RMS {self.residual_rms:.3g} N m s"
+        )
+
+
+def _ripple_rss(
+    q: Array, y: Array, groups: Array, periods: Array, chunk: int = 64
+) -> tuple[Array, Array, Array]:
+    """Residual sum of squares of the sine/cosine fit at each period.
+
+    One level per group, then ``sin``, ``cos``: the normal equations of all
+    periods of a chunk are built from sums and solved as one batch.
+    Returns the RSS, the coefficients and their covariances, per period.
+    """
+    gm = np.column_stack([groups == g for g in np.unique(groups)]).astype(np.float64)
+    k = gm.shape[1] + 2
+    rss = np.empty(periods.size)
+    coefs = np.empty((periods.size, k))
+    covs = np.empty((periods.size, k, k))
+    yy = float(y @ y)
+    for lo in range(0, periods.size, chunk):
+        ls = periods[lo : lo + chunk]
+        ang = np.multiply.outer(2 * np.pi * q, 1 / ls)
+        sn, cs = np.sin(ang), np.cos(ang)
+        ata = np.empty((ls.size, k, k))
+        ata[:, :-2, :-2] = gm.T @ gm
+        ata[:, :-2, -2] = ata[:, -2, :-2] = np.einsum("ig,ij->jg", gm, sn)
+        ata[:, :-2, -1] = ata[:, -1, :-2] = np.einsum("ig,ij->jg", gm, cs)
+        ata[:, -2, -2] = np.einsum("ij,ij->j", sn, sn)
+        ata[:, -1, -1] = np.einsum("ij,ij->j", cs, cs)
+        ata[:, -2, -1] = ata[:, -1, -2] = np.einsum("ij,ij->j", sn, cs)
+        aty = np.empty((ls.size, k))
+        aty[:, :-2] = gm.T @ y
+        aty[:, -2] = np.einsum("i,ij->j", y, sn)
+        aty[:, -1] = np.einsum("i,ij->j", y, cs)
+        inv = np.linalg.pinv(ata)
+        c = np.einsum("lij,lj->li", inv, aty)
+        r = np.maximum(yy - np.einsum("li,li->l", c, aty), 0.0)
+        rss[lo : lo + ls.size] = r
+        coefs[lo : lo + ls.size] = c
+        covs[lo : lo + ls.size] = inv * (r / max(y.size - k, 1))[:, None, None]
+    return rss, coefs, covs
+
+
+def _group_means(y: Array, groups: Array) -> Array:
+    out = np.empty_like(y)
+    for g in np.unique(groups):
+        sel = groups == g
+        out[sel] = np.mean(y[sel])
+    return out
+
+
+def _spectral_peak(q: Array, y: Array, step: float, lo: float, hi: float, span: float) -> float:
+    """Spatial frequency [1/rad] of the largest spectral line with period in [lo, hi]."""
+    dq = max(step, span / 2**16)
+    idx = np.floor((q - np.min(q)) / dq).astype(np.int64)
+    n = int(idx.max()) + 1
+    total = np.bincount(idx, weights=y, minlength=n)
+    count = np.bincount(idx, minlength=n)
+    binned = np.where(count > 0, total / np.maximum(count, 1), 0.0)
+    nfft = 1 << int(np.ceil(np.log2(4 * n)))
+    power = np.abs(np.fft.rfft(binned, nfft)) ** 2
+    freq = np.fft.rfftfreq(nfft, dq)
+    band = (freq >= 1 / hi) & (freq <= 1 / lo)
+    if not np.any(band):
+        return float(2 / span)
+    return float(freq[band][np.argmax(power[band])])
+
+
+def fit_ripple(
+    position: Any,
+    torque: Any,
+    velocity: Any,
+    *,
+    min_period: float | None = None,
+    max_period: float | None = None,
+) -> RippleFit:
+    """Fit ``w sin(2 pi q / L + phi) sgn(v)`` to torque against position.
+
+    Parameters
+    ----------
+    position, torque, velocity : array_like of float
+        Samples at constant speed [rad], [N m], [rad/s] (the velocity only
+        gives the direction; each direction gets its own mean level).
+    min_period, max_period : float, optional
+        Scanned periods [rad]; default from 4 times the median position step
+        per sample up to half the span of the positions.
+
+    The scan is located by the peak of the spectrum of the torque binned on
+    a uniform grid of positions (zero-padded FFT), then the periods within
+    two resolution cells ``1 / span`` of it are scanned by least squares.
+    """
+    q = finite_array(position, "fit_ripple", "position")
+    tau = finite_array(torque, "fit_ripple", "torque")
+    v = finite_array(velocity, "fit_ripple", "velocity")
+    if not q.size == tau.size == v.size:
+        raise ValueError(
+            f"fit_ripple: position, torque and velocity must have the same length, "
+            f"got {q.size}, {tau.size}, {v.size}"
+        )
+    keep = v != 0
+    q, tau, s = q[keep], tau[keep], np.sign(v[keep])
+    span = float(np.ptp(q)) if q.size else 0.0
+    steps = np.abs(np.diff(q))
+    step = float(np.median(steps[steps > 0])) if np.any(steps > 0) else 0.0
+    lo = 4 * step if min_period is None else float(min_period)
+    hi = span / 2 if max_period is None else float(max_period)
+    if q.size < 8 or not 0 < lo < hi:
+        raise ValueError(
+            f"fit_ripple: the ripple cannot be identified: {q.size} moving samples over "
+            f"{span:.3g} rad; need a scan covering at least two periods of "
+            f"{lo:.3g} rad or more"
+        )
+    y = s * tau
+    f0 = _spectral_peak(q, y - _group_means(y, s), step, lo, hi, span)
+    df = 1.0 / span  # the frequency resolution of the scan's span
+    fine = 1.0 / np.linspace(f0 + 2 * df, max(f0 - 2 * df, 1 / hi), 201)
+    frss, coefs, covs = _ripple_rss(q, y, s, fine)
+    j = int(np.argmin(frss))
+    c, cov = coefs[j], covs[j]
+    a, b = float(c[-2]), float(c[-1])
+    w, phi = float(np.hypot(a, b)), float(np.arctan2(b, a))
+    grad = np.array([a, b]) / w if w > 0 else np.array([1.0, 0.0])
+    w_err = float(np.sqrt(max(grad @ cov[-2:, -2:] @ grad, 0.0)))
+    detected = w > 3 * w_err
+    if not detected:
+        warnings.warn(
+            f"fit_ripple: ripple amplitude not identified (w = {w:.3g} +- {w_err:.2g} N m)",
+            IdentificationWarning,
+            stacklevel=2,
+        )
+    return RippleFit(
+        amplitude=w,
+        period=float(fine[j]),
+        phase=phi,
+        amplitude_stderr=w_err,
+        residual_rms=float(np.sqrt(frss[j] / y.size)),
+        detected=bool(detected),
+        periods=fine,
+        rss=frss,
+    )
+
+
+def _as_runs(value: Any, name: str) -> list[Array]:
+    if isinstance(value, np.ndarray) and value.ndim == 1:
+        return [finite_array(value, "fit_inertia", name)]
+    if isinstance(value, Sequence) and value and not np.isscalar(value[0]):
+        return [finite_array(x, "fit_inertia", f"{name}[{i}]") for i, x in enumerate(value)]
+    return [finite_array(value, "fit_inertia", name)]
+
+
+def fit_inertia(
+    position: Any,
+    torque: Any,
+    period: float,
+    friction: FrictionParams,
+    *,
+    half_window: int = 10,
+) -> InertiaFit:
+    """Fit ``M`` from the response to torque steps while sliding.
+
+    Parameters
+    ----------
+    position, torque : array_like of float, or sequences of them (one per run)
+        ``q(t_k)`` [rad] and the torque ``tau_k`` [N m] held over
+        ``[t_k, t_{k+1})``. Each step must start from steady sliding and the
+        joint must not stop during the response.
+    period : float
+        Sample period ``T`` [s].
+    friction : FrictionParams
+        The friction map (a :func:`fit_friction` result's ``params``).
+    half_window : int
+        ``h``: the velocity is the central difference over ``2h`` samples.
+
+    Raises
+    ------
+    ValueError
+        NaN samples, mismatched lengths, or no usable torque step.
+    """
+    qs, taus = _as_runs(position, "position"), _as_runs(torque, "torque")
+    if len(qs) != len(taus) or any(a.size != b.size for a, b in zip(qs, taus)):
+        raise ValueError("fit_inertia: position and torque must have matching lengths")
+    if not period > 0:
+        raise ValueError(f"fit_inertia: period must be > 0, got {period!r}")
+    h, T = int(half_window), float(period)
+    per_step: list[tuple[Array, Array]] = []
+    for q, tau in zip(qs, taus):
+        n = q.size
+        if n < 4 * h + 2:
+            continue
+        vc = np.full(n, np.nan)
+        vc[h : n - h] = (q[2 * h :] - q[: n - 2 * h]) / (2 * h * T)
+        steps = np.flatnonzero(np.diff(tau) != 0) + 1
+        ends = np.append(steps[1:], n)
+        for s, e in zip(steps, ends):
+            a, stop = s - h, min(e - h, n - h) - 1
+            if a < h or stop <= s + h:
+                continue
+            vm = 0.5 * (vc[a:stop] + vc[a + 1 : stop + 1])
+            if np.any(vm == 0) or np.any(np.sign(vm) != np.sign(vc[a])):
+                continue  # stopped or reversed: the map does not hold
+            f = friction_torque(vm, friction)
+            f0 = friction_torque(vc[a], friction)
+            y = T * np.cumsum((tau[a:stop] - tau[s - 1]) - (f - f0))
+            x = vc[a + 1 : stop + 1] - vc[a]
+            per_step.append((x, y))
+    if not per_step:
+        raise ValueError(
+            "fit_inertia: no torque step from steady sliding long enough to use "
+            f"(each needs more than {2 * h} samples before and after, without stopping)"
+        )
+    x = np.concatenate([p[0] for p in per_step])
+    y = np.concatenate([p[1] for p in per_step])
+    if not np.any(x != 0):
+        raise ValueError("fit_inertia: the velocity does not change: inertia not identified")
+    m = float(x @ y / (x @ x))
+    each = [float(px @ py / (px @ px)) for px, py in per_step if np.any(px != 0)]
+    if len(each) >= 2:
+        err = float(np.std(each, ddof=1) / np.sqrt(len(each)))
+    else:
+        err = float(np.sqrt(np.sum((y - m * x) ** 2) / max(x.size - 1, 1) / (x @ x)))
+    return InertiaFit(
+        inertia=m,
+        stderr=err,
+        residual_rms=float(np.sqrt(np.mean((y - m * x) ** 2))),
+        n_steps=len(per_step),
+    )

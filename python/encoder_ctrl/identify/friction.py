@@ -1,0 +1,336 @@
+"""Fit of the static friction map of eq. 13 to (velocity, torque) data.
+
+``tau(v) = B v + (Fc + Fs exp(-Ft v^2)) sgn(v)`` is fitted with
+``scipy.optimize.least_squares`` (bounds ``>= 0``, robust ``soft_l1`` loss
+scaled to the residuals of a first, plain fit); the standard errors come from
+the Jacobian at the solution, ``s^2 (J^T J)^-1`` with ``s^2`` the residual
+variance. Samples at zero velocity say nothing about sliding friction and are
+left out; breakaway torques, if given, enter as the map's limit at ``v -> 0``
+(``Fc + Fs``).
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import warnings
+from typing import Any
+
+import numpy as np
+import tomli_w
+
+from encoder_ctrl.friction import FrictionParams
+from encoder_ctrl.identify._common import (
+    Array,
+    IdentificationWarning,
+    finite_array,
+    least_squares,
+)
+
+__all__ = ["PARAM_NAMES", "PARAM_UNITS", "FrictionFit", "count_speeds", "fit_friction"]
+
+#: The fitted coefficients, in the order of :class:`FrictionParams`.
+PARAM_NAMES = ("viscous", "coulomb", "static", "stribeck")
+#: Their units.
+PARAM_UNITS = {
+    "viscous": "N m s/rad",
+    "coulomb": "N m",
+    "static": "N m",
+    "stribeck": "s^2/rad^2",
+}
+_SYMBOLS = {"viscous": "B", "coulomb": "Fc", "static": "Fs", "stribeck": "Ft"}
+#: Fewer distinct speeds than this and the Stribeck part is not identified.
+MIN_SPEEDS_STRIBECK = 4
+#: A parameter whose standard error exceeds this fraction of its value is
+#: reported as poorly identified.
+POOR_RELATIVE_STDERR = 0.25
+
+
+@dc.dataclass(frozen=True)
+class FrictionFit:
+    """The fitted friction map and how well the data determine it.
+
+    Attributes
+    ----------
+    params : FrictionParams
+        ``B, Fc, Fs, Ft``.
+    stderr : dict
+        Standard error of each coefficient (``inf`` where not identified).
+    residual_rms : float
+        RMS of ``tau - tau_fit`` over the samples [N m].
+    n_samples, n_speeds : int
+        Samples used and distinct speeds among them (2 % bins of ``|v|``).
+    direction : str
+        ``"both"``, ``"positive"`` or ``"negative"``: the data fitted.
+    identified : tuple of str
+        The coefficients the data determine (the others are held at 0).
+    warnings : tuple of str
+        What the data could not determine, in words.
+    by_direction : dict
+        With ``separate=True``, a fit per direction present.
+    inertia : float or None
+        ``M`` [kg m^2] when known (an :func:`~encoder_ctrl.identify.fit_inertia`
+        result attached by :meth:`with_inertia`), written by :meth:`to_toml`.
+    """
+
+    params: FrictionParams
+    stderr: dict[str, float]
+    residual_rms: float
+    n_samples: int
+    n_speeds: int
+    direction: str
+    identified: tuple[str, ...]
+    warnings: tuple[str, ...] = ()
+    by_direction: dict[str, FrictionFit] = dc.field(default_factory=dict)
+    inertia: float | None = None
+
+    def predict(self, velocity: Any) -> Array:
+        """The fitted map at ``velocity`` [rad/s] (0 where ``v = 0``)."""
+        v = np.asarray(velocity, dtype=np.float64)
+        return _model(self.params, v)
+
+    def with_inertia(self, inertia: float | None) -> FrictionFit:
+        """A copy carrying the inertia ``M`` [kg m^2] for :meth:`to_toml`."""
+        return dc.replace(self, inertia=None if inertia is None else float(inertia))
+
+    def values(self) -> dict[str, float]:
+        """The coefficients by name (``viscous, coulomb, static, stribeck``)."""
+        return {n: float(getattr(self.params, n)) for n in PARAM_NAMES}
+
+    def to_toml(self) -> str:
+        """The controller's nominal parameters as TOML.
+
+        ``[controller.nominal]`` with ``viscous, coulomb, static, stribeck``,
+        and ``[controller] inertia`` when known; ``SimConfig.from_toml_string``
+        (or ``from_toml``) loads it, every other field taking its default.
+        """
+        controller: dict[str, Any] = {}
+        if self.inertia is not None:
+            controller["inertia"] = self.inertia
+        controller["nominal"] = self.values()
+        return tomli_w.dumps({"controller": controller})
+
+    def report(self) -> str:
+        """A short plain-text table: each coefficient with its standard error."""
+        lines = [
+            f"friction fit ({self.direction} direction{'s' if self.direction == 'both' else ''}, "
+            f"{self.n_samples} samples, {self.n_speeds} distinct speeds): "
+            f"residual RMS {self.residual_rms:.3g} N m",
+        ]
+        if self.inertia is not None:
+            lines.append(f"  M  = {self.inertia:.6g} kg m^2")
+        for name in PARAM_NAMES:
+            value, err = getattr(self.params, name), self.stderr[name]
+            note = "" if name in self.identified else "  (not identified)"
+            lines.append(
+                f"  {_SYMBOLS[name]:2s} = {value:.6g} +- {err:.2g} {PARAM_UNITS[name]}{note}"
+            )
+        for key, sub in self.by_direction.items():
+            vals = ", ".join(f"{_SYMBOLS[n]} = {getattr(sub.params, n):.4g}" for n in PARAM_NAMES)
+            lines.append(f"  {key} direction alone: {vals}")
+        lines += [f"  warning: {w}" for w in self.warnings]
+        return "\n".join(lines)
+
+
+def _model(p: FrictionParams, v: Array) -> Array:
+    ex = p.static * np.exp(-p.stribeck * v * v)
+    out: Array = p.viscous * v + (p.coulomb + ex) * np.sign(v)
+    return out
+
+
+def count_speeds(speed: Array) -> int:
+    """Distinct speeds among ``|v|`` (bins 2 % wide on a log scale; 0 is one)."""
+    u = np.abs(speed)
+    pos = u[u > 0]
+    bins = np.unique(np.floor(np.log(pos) / np.log(1.02))) if pos.size else np.empty(0)
+    return int(bins.size + (1 if np.any(u == 0) else 0))
+
+
+def _initial(u: Array, y: Array) -> Array:
+    """A starting point: line through the fastest 40 % of speeds, then the
+    excess at the slowest speed and where it halves."""
+    order = np.argsort(u)
+    u, y = u[order], y[order]
+    fast = u >= np.quantile(u, 0.6)
+    if np.ptp(u[fast]) > 0:
+        slope, icpt = np.polyfit(u[fast], y[fast], 1)
+    else:
+        slope, icpt = 0.0, float(np.mean(y[fast]))
+    b0, fc0 = max(float(slope), 0.0), max(float(icpt), 1e-6)
+    excess = y - (b0 * u + fc0)
+    fs0 = max(float(np.max(excess)), 1e-3 * fc0)
+    half = u[excess < 0.5 * fs0]
+    u_half = float(half[0]) if half.size and half[0] > 0 else float(np.median(u[u > 0]))
+    return np.array([b0, fc0, fs0, np.log(2) / max(u_half, 1e-12) ** 2])
+
+
+def _jac(x: Array, u: Array) -> Array:
+    ex = np.exp(-x[3] * u * u)
+    return np.column_stack([u, np.ones_like(u), ex, -x[2] * u * u * ex])
+
+
+def _fit_speeds(
+    u: Array, y: Array, free: tuple[bool, ...], loss: str
+) -> tuple[Array, Array, float]:
+    """Bounded robust least squares of ``y = B u + Fc + Fs exp(-Ft u^2)``.
+
+    Returns the coefficients, their standard errors and the residual RMS.
+    """
+    x0 = _initial(u, y)
+    mask = np.array(free)
+    if not mask[2]:
+        x0[2:] = 0.0
+
+    def full(z: Array) -> Array:
+        x = x0.copy()
+        x[mask] = z
+        return x
+
+    def resid(z: Array) -> Array:
+        x = full(z)
+        out: Array = x[0] * u + x[1] + x[2] * np.exp(-x[3] * u * u) - y
+        return out
+
+    def jac(z: Array) -> Array:
+        out: Array = _jac(full(z), u)[:, mask]
+        return out
+
+    z0 = x0[mask]
+    bounds = (np.zeros(z0.size), np.full(z0.size, np.inf))
+    first = least_squares(resid, z0, jac=jac, bounds=bounds, x_scale="jac")
+    z = first.x
+    if loss != "linear":
+        r = resid(z)
+        scale = 1.4826 * float(np.median(np.abs(r - np.median(r))))
+        scale = max(scale, 1e-9 * max(float(np.max(np.abs(y))), 1e-300))
+        z = least_squares(
+            resid, z, jac=jac, bounds=bounds, x_scale="jac", loss=loss, f_scale=scale
+        ).x
+    r = resid(z)
+    dof = max(u.size - z.size, 1)
+    s2 = float(np.sum(r * r)) / dof
+    jm = jac(z)
+    cov = s2 * np.linalg.pinv(jm.T @ jm)
+    err = np.full(4, np.inf)
+    err[mask] = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    return full(z), err, float(np.sqrt(np.mean(r * r)))
+
+
+def fit_friction(
+    velocity: Any,
+    torque: Any,
+    *,
+    breakaway: Any = None,
+    separate: bool = False,
+    loss: str = "soft_l1",
+) -> FrictionFit:
+    """Fit ``tau(v) = B v + (Fc + Fs exp(-Ft v^2)) sgn(v)`` (eq. 13).
+
+    Parameters
+    ----------
+    velocity, torque : array_like of float
+        Matching samples [rad/s], [N m]: per-speed means of constant-velocity
+        runs, or raw samples of a log. Samples with ``v = 0`` are left out.
+    breakaway : array_like of float, optional
+        Measured breakaway torques [N m], signed by direction; each is a
+        sample of the map's limit ``(Fc + Fs) sgn`` at ``v -> 0``.
+    separate : bool
+        Also fit each direction present on its own (``by_direction``),
+        for asymmetric friction. ``params`` stays the fit of both.
+    loss : str
+        ``least_squares`` loss (default ``"soft_l1"``, scaled to the
+        residuals of a plain first fit; ``"linear"`` for none).
+
+    Raises
+    ------
+    ValueError
+        NaN or infinite samples (the index is named), mismatched lengths, no
+        sample at nonzero velocity, zero torque everywhere, or fewer than two
+        distinct speeds.
+
+    Warns
+    -----
+    IdentificationWarning
+        Naming what cannot be identified: ``static`` and ``stribeck`` from
+        fewer than four speeds (held at 0), a direction with no data,
+        coefficients whose standard error exceeds 25 % of their value.
+    """
+    v = finite_array(velocity, "fit_friction", "velocity")
+    tau = finite_array(torque, "fit_friction", "torque")
+    if v.size != tau.size:
+        raise ValueError(
+            f"fit_friction: velocity and torque must have the same length, "
+            f"got {v.size} and {tau.size}"
+        )
+    brk = np.empty(0) if breakaway is None else finite_array(breakaway, "fit_friction", "breakaway")
+    moving = v != 0
+    if not np.any(moving):
+        raise ValueError(
+            "fit_friction: no sample has a nonzero velocity (all zeros?): "
+            "sliding friction cannot be identified from a joint at rest"
+        )
+    if not np.any(tau[moving] != 0) and not np.any(brk != 0):
+        raise ValueError(
+            "fit_friction: the torque is zero at every moving sample: "
+            "there is no friction to identify (wrong torque column?)"
+        )
+    fit = _fit(v[moving], tau[moving], brk, loss, "both")
+    if not separate:
+        return fit
+    subs = {}
+    for key, sign in (("positive", 1.0), ("negative", -1.0)):
+        sel = np.sign(v[moving]) == sign
+        if np.any(sel):
+            subs[key] = _fit(v[moving][sel], tau[moving][sel], brk[np.sign(brk) == sign], loss, key)
+    return dc.replace(fit, by_direction=subs)
+
+
+def _fit(v: Array, tau: Array, brk: Array, loss: str, direction: str) -> FrictionFit:
+    s = np.sign(v)
+    u = np.concatenate([np.abs(v), np.zeros(brk.size)])
+    y = np.concatenate([s * tau, np.abs(brk)])
+    notes: list[str] = []
+    present = {key for key, sign in (("positive", 1), ("negative", -1)) if np.any(s == sign)}
+    if direction == "both" and len(present) == 1:
+        (only,) = present
+        other = "negative" if only == "positive" else "positive"
+        notes.append(
+            f"only {only} velocities: friction in the {other} direction is not "
+            "identified (the fit assumes it is symmetric)"
+        )
+    n_speeds = count_speeds(u)
+    if n_speeds < 2:
+        raise ValueError(
+            f"fit_friction ({direction}): viscous and coulomb need at least 2 distinct "
+            f"speeds, got {n_speeds}"
+        )
+    free = (True, True, True, True)
+    if n_speeds < MIN_SPEEDS_STRIBECK:
+        free = (True, True, False, False)
+        notes.append(
+            f"static and stribeck cannot be identified from {n_speeds} distinct speeds "
+            f"(need >= {MIN_SPEEDS_STRIBECK}); held at 0"
+        )
+    x, err, rms = _fit_speeds(u, y, free, loss)
+    identified = tuple(n for n, f in zip(PARAM_NAMES, free) if f)
+    poor = [
+        n
+        for n, xi, ei in zip(PARAM_NAMES, x, err)
+        if n in identified and (not np.isfinite(ei) or ei > POOR_RELATIVE_STDERR * abs(xi))
+    ]
+    if poor:
+        notes.append(
+            f"{', '.join(poor)} poorly identified (standard error above "
+            f"{100 * POOR_RELATIVE_STDERR:g} % of the value): the speeds do not span the curve"
+        )
+    for note in notes:
+        warnings.warn(f"fit_friction: {note}", IdentificationWarning, stacklevel=3)
+    return FrictionFit(
+        params=FrictionParams(*(float(xi) for xi in x)),
+        stderr={n: float(e) for n, e in zip(PARAM_NAMES, err)},
+        residual_rms=rms,
+        n_samples=int(u.size),
+        n_speeds=n_speeds,
+        direction=direction,
+        identified=identified,
+        warnings=tuple(notes),
+    )

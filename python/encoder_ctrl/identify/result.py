@@ -1,0 +1,207 @@
+"""The whole identification: fits of the experiments, report, TOML and Stribeck plot."""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import warnings
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from encoder_ctrl.identify._common import Array, IdentificationWarning
+from encoder_ctrl.identify.dynamics import InertiaFit, RippleFit, fit_inertia, fit_ripple
+from encoder_ctrl.identify.experiments import IdentificationData
+from encoder_ctrl.identify.friction import PARAM_NAMES, FrictionFit, fit_friction
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+__all__ = ["Identification", "identify", "stribeck_figure"]
+
+#: Files :meth:`Identification.write` puts in its directory.
+OUTPUTS = ("nominal.toml", "stribeck.png", "report.txt")
+_TABLE = ("inertia", *PARAM_NAMES)
+_LABELS = {
+    "inertia": "M [kg m^2]",
+    "viscous": "B [N m s/rad]",
+    "coulomb": "Fc [N m]",
+    "static": "Fs [N m]",
+    "stribeck": "Ft [s^2/rad^2]",
+}
+
+
+@dc.dataclass(frozen=True)
+class Identification:
+    """Friction (with ``M`` attached when measured), ripple and inertia fits,
+    and the ``(velocity, torque)`` samples the friction was fitted to."""
+
+    friction: FrictionFit
+    velocity: Array
+    torque: Array
+    ripple: RippleFit | None = None
+    inertia: InertiaFit | None = None
+    breakaway: Array = dc.field(default_factory=lambda: np.empty(0))
+    truth: dict[str, float] | None = None
+
+    def to_toml(self) -> str:
+        """The controller's nominal parameters (``FrictionFit.to_toml``)."""
+        return self.friction.to_toml()
+
+    def values(self) -> dict[str, float]:
+        """``inertia`` (when measured) and the four friction coefficients."""
+        out = self.friction.values()
+        if self.friction.inertia is not None:
+            out = {"inertia": self.friction.inertia, **out}
+        return out
+
+    def relative_errors(self, truth: dict[str, float] | None = None) -> dict[str, float]:
+        """``fitted / true - 1`` of each value present in both."""
+        truth = self.truth if truth is None else truth
+        if truth is None:
+            raise ValueError("Identification.relative_errors: the true values are not known")
+        return {k: v / truth[k] - 1 for k, v in self.values().items() if truth.get(k)}
+
+    def table(self, paper: dict[str, float] | None = None) -> list[tuple[str, ...]]:
+        """Rows ``(name, fitted, +-stderr[, true][, paper])`` as strings."""
+        rows = []
+        for k in _TABLE:
+            if k == "inertia":
+                if self.inertia is None:
+                    continue
+                value, err = self.inertia.inertia, self.inertia.stderr
+            else:
+                value, err = getattr(self.friction.params, k), self.friction.stderr[k]
+            row = [_LABELS[k], f"{value:.4g}", f"{err:.2g}"]
+            if self.truth is not None:
+                row.append(f"{self.truth[k]:.4g}")
+            if paper is not None:
+                row.append(f"{paper[k]:.4g}")
+            rows.append(tuple(row))
+        return rows
+
+    def report(self) -> str:
+        """A short plain-text report: the fits, their errors, the warnings."""
+        parts = [self.friction.report()]
+        if self.breakaway.size:
+            b = np.abs(self.breakaway[np.isfinite(self.breakaway)])
+            if b.size:
+                parts.append(
+                    f"breakaway: mean |tau| {np.mean(b):.4g} N m over {b.size} ramps "
+                    f"(fit Fc + Fs = {self.friction.params.breakaway:.4g} N m)"
+                )
+        if self.inertia is not None:
+            parts.append(self.inertia.report())
+        if self.ripple is not None:
+            parts.append(self.ripple.report())
+        if self.truth is not None:
+            errs = self.relative_errors()
+            parts.append(
+                "against the simulated plant: "
+                + ", ".join(f"{k} {100 * e:+.2f} %" for k, e in errs.items())
+            )
+        return "\n".join(parts) + "\n"
+
+    def write(self, out_dir: str | Path) -> list[Path]:
+        """Write ``nominal.toml``, ``stribeck.png`` and ``report.txt`` into ``out_dir``."""
+        from encoder_ctrl.reproduce.figures import save
+
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        paths = [out / name for name in OUTPUTS]
+        paths[0].write_text(self.to_toml())
+        save(stribeck_figure(self), paths[1])
+        paths[2].write_text(self.report())
+        return paths
+
+
+def identify(data: IdentificationData, *, separate: bool = True) -> Identification:
+    """Fit friction (with the breakaway torques), inertia and ripple to ``data``."""
+    brk = data.breakaway[np.isfinite(data.breakaway)]
+    if data.breakaway.size and brk.size < data.breakaway.size:
+        warnings.warn(
+            f"identify: {data.breakaway.size - brk.size} breakaway ramps never moved the joint",
+            IdentificationWarning,
+            stacklevel=2,
+        )
+    fit = fit_friction(data.velocity, data.torque, breakaway=brk, separate=separate)
+    inertia = None
+    if data.step_position:
+        inertia = fit_inertia(data.step_position, data.step_torque, data.period, fit.params)
+        fit = fit.with_inertia(inertia.inertia)
+    ripple = None
+    if data.ripple_position.size:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", IdentificationWarning)
+            try:
+                ripple = fit_ripple(
+                    data.ripple_position,
+                    data.ripple_torque,
+                    data.ripple_velocity,
+                    max_period=min(float(np.ptp(data.ripple_position)) / 2, 0.05),
+                )
+            except ValueError:
+                ripple = None
+    return Identification(
+        friction=fit,
+        velocity=data.velocity,
+        torque=data.torque,
+        ripple=ripple,
+        inertia=inertia,
+        breakaway=data.breakaway,
+        truth=dict(data.truth),
+    )
+
+
+def draw_stribeck(ax: Axes, ident: Identification, *, max_points: int = 5000) -> None:
+    """Data and fit of both directions on ``ax``: ``|tau|`` against ``|v|``, log speed."""
+    v, tau = ident.velocity, ident.torque
+    moving = v != 0
+    v, tau = v[moving], tau[moving]
+    if v.size > max_points:
+        pick = np.linspace(0, v.size - 1, max_points).astype(int)
+        v, tau = v[pick], tau[pick]
+    u = np.abs(v)
+    lo, hi = max(float(np.min(u)), 1e-9) / 2, float(np.max(u)) * 1.5
+    grid = np.geomspace(lo, hi, 300)
+    for sign, name, colour in ((1.0, "positive", "C0"), (-1.0, "negative", "C1")):
+        sel = np.sign(v) == sign
+        if np.any(sel):
+            ax.plot(u[sel], sign * tau[sel], "o", ms=3, color=colour, label=f"data, {name}")
+        sub = ident.friction.by_direction.get(name)
+        if sub is not None:
+            ax.plot(grid, sign * sub.predict(sign * grid), "--", lw=1, color=colour,
+                    label=f"fit, {name} only")
+    ax.plot(grid, ident.friction.predict(grid), "-", color="k", lw=1.5, label="fit, both")
+    brk = np.abs(ident.breakaway[np.isfinite(ident.breakaway)])
+    if brk.size:
+        ax.plot(np.full(brk.size, lo), brk, "k^", ms=5, label="breakaway (at left edge)")
+    ax.set_xscale("log")
+    ax.set(xlabel="speed |v| [rad/s]", ylabel="friction torque |tau| [N m]")
+    ax.legend(fontsize=8)
+
+
+def stribeck_figure(ident: Identification, title: str | None = None) -> Figure:
+    """The Stribeck plot of an identification, as a matplotlib figure."""
+    from encoder_ctrl.reproduce.figures import subplots
+
+    fig, ax = subplots(figsize=(7, 4.5))
+    draw_stribeck(ax, ident)
+    p = ident.friction.params
+    ax.set_title(
+        title
+        or f"Stribeck map: B = {p.viscous:.3g}, Fc = {p.coulomb:.3g}, Fs = {p.static:.3g}, "
+        f"Ft = {p.stribeck:.3g}"
+    )
+    return fig
+
+
+def from_samples(velocity: Any, torque: Any, *, separate: bool = True) -> Identification:
+    """Identification of friction alone from raw samples (a log)."""
+    fit = fit_friction(velocity, torque, separate=separate)
+    return Identification(
+        friction=fit,
+        velocity=np.asarray(velocity, dtype=np.float64),
+        torque=np.asarray(torque, dtype=np.float64),
+    )
