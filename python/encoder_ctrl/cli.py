@@ -1,4 +1,4 @@
-"""Command line: ``encoder-ctrl reproduce`` and ``encoder-ctrl estimate``.
+"""Command line: ``encoder-ctrl reproduce``, ``estimate`` and ``identify``.
 
 ``reproduce`` runs the paper's experiments in simulation (see
 :mod:`encoder_ctrl.reproduce`). ``estimate LOG.csv ...`` reads a CSV log of
@@ -125,6 +125,12 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_identify(args: argparse.Namespace) -> int:
+    from encoder_ctrl.identify.cli import run_identify
+
+    return run_identify(args, CliError)
+
+
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from encoder_ctrl.reproduce import reproduce
 
@@ -166,6 +172,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("-o", "--output", help="output CSV (default: standard output)")
     p.set_defaults(func=_cmd_estimate)
+
+    from encoder_ctrl.identify.cli import add_identify_parser
+
+    add_identify_parser(sub, _cmd_identify)
 
     r = sub.add_parser(
         "reproduce",

@@ -41,7 +41,7 @@ def finite_array(value: Any, func: str, name: str) -> Array:
     if bad.size:
         i = int(bad[0])
         raise ValueError(
-            f"{func}: {name}[{i}] is {arr[i]!r} ({bad.size} non-finite samples); "
+            f"{func}: {name}[{i}] is {float(arr[i])} ({bad.size} non-finite samples); "
             "remove or fill them before identifying"
         )
     return arr

@@ -108,29 +108,43 @@ def _ripple_rss(
     return rss, coefs, covs
 
 
-def _group_means(y: Array, groups: Array) -> Array:
-    out = np.empty_like(y)
-    for g in np.unique(groups):
-        sel = groups == g
-        out[sel] = np.mean(y[sel])
-    return out
+def _spectral_peak(
+    q: Array, y: Array, runs: Array, step: float, lo: float, hi: float, span: float
+) -> float:
+    """Spatial frequency [1/rad] of the strongest line, period in [lo, hi], common to every run.
 
-
-def _spectral_peak(q: Array, y: Array, step: float, lo: float, hi: float, span: float) -> float:
-    """Spatial frequency [1/rad] of the largest spectral line with period in [lo, hi]."""
+    Each run (a value of ``runs``) is binned on one uniform grid of positions
+    and its zero-padded spectrum normalised; the line taken is the largest
+    of their minimum, so a line must be in every run: a ripple, fixed in
+    position, is; a stick-slip cycle, fixed in time, moves with the speed.
+    """
     dq = max(step, span / 2**16)
-    idx = np.floor((q - np.min(q)) / dq).astype(np.int64)
-    n = int(idx.max()) + 1
-    total = np.bincount(idx, weights=y, minlength=n)
-    count = np.bincount(idx, minlength=n)
-    binned = np.where(count > 0, total / np.maximum(count, 1), 0.0)
-    nfft = 1 << int(np.ceil(np.log2(4 * n)))
-    power = np.abs(np.fft.rfft(binned, nfft)) ** 2
+    nfft = 1 << int(np.ceil(np.log2(4 * (span / dq + 1))))
     freq = np.fft.rfftfreq(nfft, dq)
     band = (freq >= 1 / hi) & (freq <= 1 / lo)
     if not np.any(band):
         return float(2 / span)
-    return float(freq[band][np.argmax(power[band])])
+    common = np.full(int(np.count_nonzero(band)), np.inf)
+    for run in np.unique(runs):
+        sel = runs == run
+        idx = np.floor((q[sel] - np.min(q[sel])) / dq).astype(np.int64)
+        n = int(idx.max()) + 1
+        total = np.bincount(idx, weights=y[sel] - np.mean(y[sel]), minlength=n)
+        count = np.bincount(idx, minlength=n)
+        binned = np.where(count > 0, total / np.maximum(count, 1), 0.0)
+        power = np.abs(np.fft.rfft(binned, nfft))[band] ** 2
+        common = np.minimum(common, power / max(float(np.max(power)), 1e-300))
+    return float(freq[band][np.argmax(common)])
+
+
+def _best_period(
+    q: Array, y: Array, v: Array, f0: float, span: float, hi: float
+) -> tuple[float, Array, Array, Array, Array]:
+    """Least-squares scan of the periods within two resolution cells of ``1/f0``."""
+    df = 1.0 / span  # the frequency resolution of the scan's span
+    fine = 1.0 / np.linspace(f0 + 2 * df, max(f0 - 2 * df, 1 / hi), 201)
+    rss, coefs, covs = _ripple_rss(q, y, v, fine)
+    return float(fine[int(np.argmin(rss))]), fine, rss, coefs, covs
 
 
 def fit_ripple(
@@ -146,15 +160,19 @@ def fit_ripple(
     Parameters
     ----------
     position, torque, velocity : array_like of float
-        Samples at constant speed [rad], [N m], [rad/s] (the velocity only
-        gives the direction; each direction gets its own mean level).
+        Samples at constant speed [rad], [N m], [rad/s]. The velocity gives
+        the direction, and each distinct velocity (a run) its own mean level.
+        With runs at two or more speeds, the line must be present at each:
+        the ripple is fixed in position, while a loop's stick-slip cycle is
+        fixed in time and moves with the speed.
     min_period, max_period : float, optional
         Scanned periods [rad]; default from 4 times the median position step
         per sample up to half the span of the positions.
 
-    The scan is located by the peak of the spectrum of the torque binned on
-    a uniform grid of positions (zero-padded FFT), then the periods within
-    two resolution cells ``1 / span`` of it are scanned by least squares.
+    The scan is located by the peak of the spectra of the torque binned on
+    a uniform grid of positions (zero-padded FFT, the minimum over speeds),
+    then the periods within two resolution cells ``1 / span`` of it are
+    scanned by least squares.
     """
     q = finite_array(position, "fit_ripple", "position")
     tau = finite_array(torque, "fit_ripple", "torque")
@@ -165,7 +183,7 @@ def fit_ripple(
             f"got {q.size}, {tau.size}, {v.size}"
         )
     keep = v != 0
-    q, tau, s = q[keep], tau[keep], np.sign(v[keep])
+    q, tau, v = q[keep], tau[keep], v[keep]
     span = float(np.ptp(q)) if q.size else 0.0
     steps = np.abs(np.diff(q))
     step = float(np.median(steps[steps > 0])) if np.any(steps > 0) else 0.0
@@ -177,19 +195,33 @@ def fit_ripple(
             f"{span:.3g} rad; need a scan covering at least two periods of "
             f"{lo:.3g} rad or more"
         )
-    y = s * tau
-    f0 = _spectral_peak(q, y - _group_means(y, s), step, lo, hi, span)
-    df = 1.0 / span  # the frequency resolution of the scan's span
-    fine = 1.0 / np.linspace(f0 + 2 * df, max(f0 - 2 * df, 1 / hi), 201)
-    frss, coefs, covs = _ripple_rss(q, y, s, fine)
+    y = np.sign(v) * tau
+    speeds = np.abs(v)
+    f0 = _spectral_peak(q, y, speeds, step, lo, hi, span)
+    period, fine, frss, coefs, covs = _best_period(q, y, v, f0, span, hi)
     j = int(np.argmin(frss))
+    # At the period found, each speed on its own must show the same ripple.
+    agree = True
+    for speed in np.unique(speeds) if np.unique(speeds).size > 1 else []:
+        sel = speeds == speed
+        _, sub_c, sub_cov = _ripple_rss(q[sel], y[sel], v[sel], np.array([period]))
+        ws = float(np.hypot(sub_c[0, -2], sub_c[0, -1]))
+        agree &= ws > 3 * float(np.sqrt(max(np.trace(sub_cov[0, -2:, -2:]) / 2, 0.0)))
     c, cov = coefs[j], covs[j]
     a, b = float(c[-2]), float(c[-1])
     w, phi = float(np.hypot(a, b)), float(np.arctan2(b, a))
     grad = np.array([a, b]) / w if w > 0 else np.array([1.0, 0.0])
     w_err = float(np.sqrt(max(grad @ cov[-2:, -2:] @ grad, 0.0)))
-    detected = w > 3 * w_err
-    if not detected:
+    detected = bool(w > 3 * w_err and agree)
+    if not agree:
+        warnings.warn(
+            f"fit_ripple: ripple not identified: the line at L = {period:.4g} rad is not "
+            "significant at every scan speed (an oscillation fixed in time, such as a "
+            "stick-slip cycle of the loop, rather than in position?)",
+            IdentificationWarning,
+            stacklevel=2,
+        )
+    elif not detected:
         warnings.warn(
             f"fit_ripple: ripple amplitude not identified (w = {w:.3g} +- {w_err:.2g} N m)",
             IdentificationWarning,

@@ -4,7 +4,7 @@ Every experiment uses the loop's own ``Plant``, encoder and estimator (from
 one :class:`SimConfig`), so the data carry the counts' quantisation and the
 estimator's delay; every run is one call into the Rust core.
 
-* Ripple scan: a slow constant speed in each direction under a stiff PD
+* Ripple scan: two slow constant speeds in each direction under a stiff PD
   velocity loop; torque against the encoder position.
 * Constant velocity: log-spaced speeds in both directions under a PD loop on
   a ramp reference; once settled, the mean torque and the mean estimated
@@ -44,6 +44,8 @@ __all__ = ["IdentificationData", "plant_of", "run_experiments"]
 
 #: Gains ``lambda`` [1/s] of the PD velocity loop, tried in turn at each speed.
 LOOP_GAINS = (30.0, 100.0, 15.0, 60.0)
+#: The shorter experiments of ``run_experiments(quick=True)``.
+QUICK = {"n_speeds": 8, "measure_s": 0.3, "scan_s": 1.0}
 #: A run is smooth when the mean estimate is within this of the command ...
 SMOOTH_MEAN = 0.03
 #: ... and the estimate's standard deviation below this fraction of it.
@@ -187,14 +189,16 @@ def _constant_velocity(
     return best
 
 
-def _ripple_scan(config: SimConfig, speed: float, seconds: float) -> tuple[Array, Array, Array]:
-    """Encoder position, torque and commanded velocity at ``+-speed``, settled."""
+def _ripple_scan(config: SimConfig, seconds: float) -> tuple[Array, Array, Array]:
+    """Encoder position, torque and commanded velocity, settled, at 0.5 and
+    0.35 counts per sample in each direction, the same distance each."""
     T, R = config.period, 2 * np.pi / config.encoder.pulses_per_rev
     qs, taus, vs = [], [], []
-    for v in (speed, -speed):
+    for cps in (0.5, 0.35, -0.5, -0.35):
+        v = cps * R / T
         sim = _loop(config, v, 100.0)
         sim.run(steps=int(0.5 / T), record="none")
-        r = sim.run(steps=int(round(seconds / T)))
+        r = sim.run(steps=int(round(seconds * 0.5 / abs(cps) / T)))
         qs.append(r.count * R)
         taus.append(r.torque)
         vs.append(np.full(len(r.torque), v))
@@ -265,6 +269,7 @@ def run_experiments(
     scan_s: float = 4.0,
     breakaway: bool = True,
     inertia: bool = True,
+    quick: bool = False,
 ) -> IdentificationData:
     """Run the identification experiments on a simulated joint.
 
@@ -279,16 +284,22 @@ def run_experiments(
     settle_s, measure_s : float
         Settling time and least averaging time of each constant-velocity run [s].
     scan_s : float
-        Length of the ripple scan in each direction [s].
+        Length of the ripple scan at 0.5 counts per sample, each direction [s]
+        (the scan at 0.35 covers the same distance).
     breakaway, inertia : bool
         Run the breakaway ramps and the torque steps.
+    quick : bool
+        Shorter experiments (``QUICK``: 8 speeds, 0.3 s averages, 1 s scans)
+        for tests and a first look; the explicit arguments above are ignored.
     """
+    if quick:
+        n_speeds, measure_s, scan_s = QUICK["n_speeds"], QUICK["measure_s"], QUICK["scan_s"]
     config = _config_of(config_or_plant)
     T, R = config.period, 2 * np.pi / config.encoder.pulses_per_rev
     cps = np.geomspace(0.5, 100.0, n_speeds) if speeds is None else np.asarray(speeds, float)
     if cps.ndim != 1 or cps.size == 0 or not np.all(np.isfinite(cps) & (cps > 0)):
         raise ValueError(f"run_experiments: speeds must be positive counts per sample, got {cps}")
-    rq, rt, rv = _ripple_scan(config, 0.5 * R / T, scan_s)
+    rq, rt, rv = _ripple_scan(config, scan_s)
     try:
         rip = fit_ripple(rq, rt, rv, max_period=min(float(np.ptp(rq)) / 2, 0.05))
         ripple = rip.period if rip.detected else None
@@ -300,7 +311,7 @@ def run_experiments(
     smooth = smooth.astype(bool)
     peak = float(np.max(np.abs(tq))) if tq.size else 1.0
     brk = _breakaway(config, ripple, peak) if breakaway else np.empty(0)
-    fast = 0.5 * float(np.max(np.abs(vel[smooth]))) if np.any(smooth) else 0.0
+    fast = float(np.max(np.abs(vel[smooth]))) if np.any(smooth) else 0.0
     steps = (
         _torque_steps(config, vel[smooth], tq[smooth], fast) if inertia and fast else ([], [])
     )

@@ -4,7 +4,7 @@
 ``scipy.optimize.least_squares`` (bounds ``>= 0``, robust ``soft_l1`` loss
 scaled to the residuals of a first, plain fit); the standard errors come from
 the Jacobian at the solution, ``s^2 (J^T J)^-1`` with ``s^2`` the residual
-variance. Samples at zero velocity say nothing about sliding friction and are
+variance (at least ``(1e-3 RMS torque)^2``). Samples at zero velocity say nothing about sliding friction and are
 left out; breakaway torques, if given, enter as the map's limit at ``v -> 0``
 (``Fc + Fs``).
 """
@@ -40,6 +40,9 @@ PARAM_UNITS = {
 _SYMBOLS = {"viscous": "B", "coulomb": "Fc", "static": "Fs", "stribeck": "Ft"}
 #: Fewer distinct speeds than this and the Stribeck part is not identified.
 MIN_SPEEDS_STRIBECK = 4
+#: The residual scale behind the standard errors is at least this fraction of
+#: the RMS torque, so that exact (synthetic) data do not claim infinite precision.
+NOISE_FLOOR = 1e-3
 #: A parameter whose standard error exceeds this fraction of its value is
 #: reported as poorly identified.
 POOR_RELATIVE_STDERR = 0.25
@@ -207,7 +210,8 @@ def _fit_speeds(
         ).x
     r = resid(z)
     dof = max(u.size - z.size, 1)
-    s2 = float(np.sum(r * r)) / dof
+    floor = NOISE_FLOOR * float(np.sqrt(np.mean(y * y)))
+    s2 = max(float(np.sum(r * r)) / dof, floor * floor)
     jm = jac(z)
     cov = s2 * np.linalg.pinv(jm.T @ jm)
     err = np.full(4, np.inf)

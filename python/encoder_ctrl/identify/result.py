@@ -117,7 +117,7 @@ class Identification:
 
 
 def identify(data: IdentificationData, *, separate: bool = True) -> Identification:
-    """Fit friction (with the breakaway torques), inertia and ripple to ``data``."""
+    """Fit friction, inertia and ripple to ``data`` (breakaway torques: a check)."""
     brk = data.breakaway[np.isfinite(data.breakaway)]
     if data.breakaway.size and brk.size < data.breakaway.size:
         warnings.warn(
@@ -125,7 +125,9 @@ def identify(data: IdentificationData, *, separate: bool = True) -> Identificati
             IdentificationWarning,
             stacklevel=2,
         )
-    fit = fit_friction(data.velocity, data.torque, breakaway=brk, separate=separate)
+    # The breakaway torques are a check, not data of the fit: they carry the
+    # ripple at the rest position and the ramp's detection lag.
+    fit = fit_friction(data.velocity, data.torque, separate=separate)
     inertia = None
     if data.step_position:
         inertia = fit_inertia(data.step_position, data.step_torque, data.period, fit.params)
@@ -165,10 +167,11 @@ def draw_stribeck(ax: Axes, ident: Identification, *, max_points: int = 5000) ->
     u = np.abs(v)
     lo, hi = max(float(np.min(u)), 1e-9) / 2, float(np.max(u)) * 1.5
     grid = np.geomspace(lo, hi, 300)
-    for sign, name, colour in ((1.0, "positive", "C0"), (-1.0, "negative", "C1")):
+    for sign, name, colour, mark in ((1.0, "positive", "C0", "o"), (-1.0, "negative", "C1", "x")):
         sel = np.sign(v) == sign
         if np.any(sel):
-            ax.plot(u[sel], sign * tau[sel], "o", ms=3, color=colour, label=f"data, {name}")
+            ax.plot(u[sel], sign * tau[sel], mark, ms=5, mfc="none", color=colour,
+                    label=f"data, {name}")
         sub = ident.friction.by_direction.get(name)
         if sub is not None:
             ax.plot(grid, sign * sub.predict(sign * grid), "--", lw=1, color=colour,
