@@ -289,6 +289,8 @@ def test_cli_identify_simulate_with_config(tmp_path: Path) -> None:
     path = tmp_path / "plant.toml"
     cfg.save_toml(path)
     out = tmp_path / "sim"
-    assert main(["identify", "--simulate", "--quick", "--config", str(path), "--out", str(out)]) == 0
+    assert (
+        main(["identify", "--simulate", "--quick", "--config", str(path), "--out", str(out)]) == 0
+    )
     loaded = SimConfig.from_toml(out / "nominal.toml")
     assert loaded.controller.inertia == pytest.approx(1.1, rel=0.03)

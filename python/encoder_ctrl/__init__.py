@@ -4,6 +4,8 @@ Velocity from encoder counts (the adaptive backward difference of Liu,
 Goldenberg & Zhang 2004 and its peers), with a Rust core.
 """
 
+# The identification package (issue 12); scipy is imported only when fitting.
+from encoder_ctrl import identify
 from encoder_ctrl.controllers import (
     ControlTerms,
     DecompositionController,
@@ -66,6 +68,7 @@ __all__ = [
     "FrictionParams",
     "Plant",
     "friction_torque",
+    "identify",
     "unwrap_counts",
 ]
 

@@ -70,8 +70,10 @@ def _from_log(args: argparse.Namespace, error: type[Exception]) -> Any:
     if args.torque is None:
         raise error("identify LOG.csv: --torque COL is required")
     if args.velocity is None and args.counts is None:
-        raise error("identify LOG.csv: give --velocity COL, or --counts COL with "
-                    "--pulses-per-rev N and --period T")
+        raise error(
+            "identify LOG.csv: give --velocity COL, or --counts COL with "
+            "--pulses-per-rev N and --period T"
+        )
     if args.velocity is not None:
         cols = read_float_columns(args.log, [args.velocity, args.torque])
         velocity, torque = cols[args.velocity], cols[args.torque]

@@ -45,7 +45,7 @@ __all__ = ["IdentificationData", "plant_of", "run_experiments"]
 #: Gains ``lambda`` [1/s] of the PD velocity loop, tried in turn at each speed.
 LOOP_GAINS = (30.0, 100.0, 15.0, 60.0)
 #: The shorter experiments of ``run_experiments(quick=True)``.
-QUICK = {"n_speeds": 8, "measure_s": 0.3, "scan_s": 1.0}
+QUICK_SPEEDS, QUICK_MEASURE_S, QUICK_SCAN_S = 8, 0.3, 1.0
 #: A run is smooth when the mean estimate is within this of the command ...
 SMOOTH_MEAN = 0.03
 #: ... and the estimate's standard deviation below this fraction of it.
@@ -254,7 +254,7 @@ def _torque_steps(
             plant = plant_of(config, velocity=v0)
             pos, _ = plant.simulate(tau, T)
             q = np.concatenate([[0.0], pos[:-1]])
-            qs.append(enc.counts(q) * enc.resolution)
+            qs.append((enc.counts(q) * enc.resolution).astype(np.float64))
             taus.append(tau)
     return qs, taus
 
@@ -289,11 +289,11 @@ def run_experiments(
     breakaway, inertia : bool
         Run the breakaway ramps and the torque steps.
     quick : bool
-        Shorter experiments (``QUICK``: 8 speeds, 0.3 s averages, 1 s scans)
+        Shorter experiments (``QUICK_*``: 8 speeds, 0.3 s averages, 1 s scans)
         for tests and a first look; the explicit arguments above are ignored.
     """
     if quick:
-        n_speeds, measure_s, scan_s = QUICK["n_speeds"], QUICK["measure_s"], QUICK["scan_s"]
+        n_speeds, measure_s, scan_s = QUICK_SPEEDS, QUICK_MEASURE_S, QUICK_SCAN_S
     config = _config_of(config_or_plant)
     T, R = config.period, 2 * np.pi / config.encoder.pulses_per_rev
     cps = np.geomspace(0.5, 100.0, n_speeds) if speeds is None else np.asarray(speeds, float)
@@ -312,9 +312,7 @@ def run_experiments(
     peak = float(np.max(np.abs(tq))) if tq.size else 1.0
     brk = _breakaway(config, ripple, peak) if breakaway else np.empty(0)
     fast = float(np.max(np.abs(vel[smooth]))) if np.any(smooth) else 0.0
-    steps = (
-        _torque_steps(config, vel[smooth], tq[smooth], fast) if inertia and fast else ([], [])
-    )
+    steps = _torque_steps(config, vel[smooth], tq[smooth], fast) if inertia and fast else ([], [])
     p = config.plant
     truth = {
         "inertia": p.inertia,

@@ -4,9 +4,9 @@
 ``scipy.optimize.least_squares`` (bounds ``>= 0``, robust ``soft_l1`` loss
 scaled to the residuals of a first, plain fit); the standard errors come from
 the Jacobian at the solution, ``s^2 (J^T J)^-1`` with ``s^2`` the residual
-variance (at least ``(1e-3 RMS torque)^2``). Samples at zero velocity say nothing about sliding friction and are
-left out; breakaway torques, if given, enter as the map's limit at ``v -> 0``
-(``Fc + Fs``).
+variance (at least ``(1e-3 RMS torque)^2``). Samples at zero velocity say
+nothing about sliding friction and are left out; breakaway torques, if
+given, enter as the map's limit at ``v -> 0`` (``Fc + Fs``).
 """
 
 from __future__ import annotations

@@ -170,12 +170,19 @@ def draw_stribeck(ax: Axes, ident: Identification, *, max_points: int = 5000) ->
     for sign, name, colour, mark in ((1.0, "positive", "C0", "o"), (-1.0, "negative", "C1", "x")):
         sel = np.sign(v) == sign
         if np.any(sel):
-            ax.plot(u[sel], sign * tau[sel], mark, ms=5, mfc="none", color=colour,
-                    label=f"data, {name}")
+            ax.plot(
+                u[sel], sign * tau[sel], mark, ms=5, mfc="none", color=colour, label=f"data, {name}"
+            )
         sub = ident.friction.by_direction.get(name)
         if sub is not None:
-            ax.plot(grid, sign * sub.predict(sign * grid), "--", lw=1, color=colour,
-                    label=f"fit, {name} only")
+            ax.plot(
+                grid,
+                sign * sub.predict(sign * grid),
+                "--",
+                lw=1,
+                color=colour,
+                label=f"fit, {name} only",
+            )
     ax.plot(grid, ident.friction.predict(grid), "-", color="k", lw=1.5, label="fit, both")
     brk = np.abs(ident.breakaway[np.isfinite(ident.breakaway)])
     if brk.size:

@@ -11,7 +11,10 @@
 * the vibration experiment: the same Table 2 gains with the backward
   estimator, Euler and the differentiator on the plant with the flexible mode;
 * the estimator's delay at several constant speeds against ``jT/2``;
-* a PD baseline (the same lambda-law without friction terms).
+* a PD baseline (the same lambda-law without friction terms);
+* identification: Table 1 fitted from simulated experiments on the paper's
+  plant (constant velocities, ripple scan, breakaway, torque steps), shown
+  beside the paper's, and the paper run with the identified parameters.
 
 It writes PNG figures, ``report.md`` and ``metrics.json`` to DIR and returns
 the metrics. Every verdict is computed from the runs; where the simulation
@@ -42,6 +45,7 @@ from encoder_ctrl.reproduce.studies import (
     delay_vs_speed,
     est_min_pulses,
     estimation,
+    identification,
     measure_delay,
     paper_config,
     paper_run,
@@ -65,7 +69,7 @@ __all__ = [
     "roughness",
 ]
 
-_TASKS = 7
+_TASKS = 8
 
 
 def reproduce(
@@ -117,6 +121,9 @@ def reproduce(
         bar.set_postfix_str("delay versus speed")
         speed = delay_vs_speed(speeds_in_vr, speed_duration)
         bar.update()
+        bar.set_postfix_str("identification")
+        ident = identification(base, paper, quick)
+        bar.update()
         runs = {
             "paper_backward": run_metrics(paper, SETTLE_S),
             "pd_baseline": run_metrics(pd_run, SETTLE_S),
@@ -132,10 +139,11 @@ def reproduce(
             "relative_accuracy": rel["summary"],
             "delay_vs_speed": speed["summary"],
             "bound_check": bound,
+            "identification": ident["summary"],
             "claims": all_claims(runs, rel["summary"], speed["summary"], bound),
         }
         bar.set_postfix_str("figures")
-        write_figures(out, paper, est, rel, vib, speed)
+        write_figures(out, paper, est, rel, vib, speed, ident["ident"])
         bar.update()
     metrics["elapsed_s"] = time.perf_counter() - started
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float) + "\n")

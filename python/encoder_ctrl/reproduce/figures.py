@@ -22,6 +22,7 @@ if TYPE_CHECKING:
 __all__ = [
     "FIGURES",
     "fig_delay_vs_speed",
+    "fig_identification",
     "fig3_velocity_estimation",
     "fig4_relative_accuracy",
     "fig5_reference",
@@ -42,6 +43,7 @@ FIGURES = (
     "fig7_velocity_during_tracking.png",
     "vibration.png",
     "delay_vs_speed.png",
+    "identification_stribeck.png",
 )
 
 _MRAD = 1e3
@@ -227,6 +229,14 @@ def fig_delay_vs_speed(out: Path, speed: Mapping[str, Any]) -> Path:
     return save(fig, out / FIGURES[6])
 
 
+def fig_identification(out: Path, ident: Any) -> Path:
+    """The Stribeck map identified from simulated experiments, data and fit."""
+    from encoder_ctrl.identify.result import stribeck_figure
+
+    fig = stribeck_figure(ident, "Identification - Table 1 from simulated experiments")
+    return save(fig, out / FIGURES[7])
+
+
 def write_figures(
     out: Path,
     paper: SimResult,
@@ -234,6 +244,7 @@ def write_figures(
     rel: Mapping[str, Any],
     vib: Mapping[str, SimResult],
     speed: Mapping[str, Any],
+    ident: Any = None,
 ) -> list[Path]:
     """Every figure of :data:`FIGURES` into ``out``, in that order."""
     return [
@@ -244,4 +255,5 @@ def write_figures(
         fig7_velocity_during_tracking(out, paper),
         fig_vibration(out, vib),
         fig_delay_vs_speed(out, speed),
+        *([] if ident is None else [fig_identification(out, ident)]),
     ]

@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from encoder_ctrl.preset import PAPER
 from encoder_ctrl.reproduce.figures import FIGURES
 
 __all__ = ["render_report", "render_summary"]
@@ -94,6 +95,7 @@ def render_report(metrics: dict[str, Any]) -> str:
             f"| {r['speed']:.3e} | {r['speed_in_vR']:g} "
             f"| {r['measured_delay_s'] * 1e3:.2f} | {r['predicted_delay_s'] * 1e3:.2f} |"
         )
+    lines += _identification_section(metrics.get("identification"))
     lines += ["", "## The paper's claims", ""]
     for c in metrics["claims"]:
         lines += [
@@ -106,6 +108,56 @@ def render_report(metrics: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+_ID_LABELS = {
+    "inertia": "M [kg m^2]",
+    "viscous": "B [N m s/rad]",
+    "coulomb": "Fc [N m]",
+    "static": "Fs [N m]",
+    "stribeck": "Ft [s^2/rad^2]",
+}
+
+
+def _identification_section(ident: dict[str, Any] | None) -> list[str]:
+    """Table 1 fitted from simulated experiments, beside the paper's."""
+    if ident is None:
+        return []
+    lines = [
+        "",
+        "## Identification (Table 1 from simulated experiments)",
+        "",
+        "The paper's plant, encoder and estimator: constant velocities at "
+        f"{ident['speeds']} distinct speeds in both directions under a PD velocity "
+        "loop, a ripple scan, torque steps and (in the full run) breakaway ramps "
+        "(`encoder_ctrl.identify`), fitted by bounded robust least squares.",
+        "",
+        "| parameter | identified | standard error | Table 1 | relative error |",
+        "|---|---|---|---|---|",
+    ]
+    for k, v in ident["fitted"].items():
+        lines.append(
+            f"| {_ID_LABELS.get(k, k)} | {v:.4g} | {ident['stderr'][k]:.2g} "
+            f"| {ident['table_1'][k]:g} | {100 * ident['relative_error'][k]:+.2f} % |"
+        )
+    rip = ident.get("ripple")
+    if rip is not None:
+        lines += [
+            "",
+            f"Ripple: w = {rip['amplitude']:.3g} N m, L = {rip['period']:.4g} rad, "
+            f"phi = {rip['phase']:.2f} rad (preset: {PAPER['ripple_amplitude']:g} N m, "
+            f"{PAPER['ripple_period']:g} rad, {PAPER['ripple_phase']:g})"
+            + ("" if rip["detected"] else " - not detected")
+            + ".",
+        ]
+    lines += [
+        "",
+        f"The paper run with the identified nominal parameters: RMS error "
+        f"{ident['rms_error_identified']:.3e} rad against {ident['rms_error_true']:.3e} rad "
+        f"with Table 1 (ratio {ident['rms_ratio']:.3f}).",
+    ]
+    lines += [f"Warning: {w}" for w in ident.get("warnings", [])]
+    return lines
+
+
 def render_summary(metrics: dict[str, Any], out: Path) -> str:
     """The table of runs and the verdicts, printed when a run ends."""
     rows = [
@@ -116,6 +168,13 @@ def render_summary(metrics: dict[str, Any], out: Path) -> str:
         rows.append(
             f"{name:26s} {r['rms_error_counts']:9.2f} {r['max_error_counts']:9.1f} "
             f"{r['torque_chatter']:9.3f} {r['link_vibration'] * 1e6:10.3f}"
+        )
+    ident = metrics.get("identification")
+    if ident is not None:
+        worst = max(ident["relative_error"].items(), key=lambda kv: abs(kv[1]))
+        rows.append(
+            f"\nidentification: worst {worst[0]} {100 * worst[1]:+.2f} % against Table 1; "
+            f"closed loop with it {ident['rms_ratio']:.3f} x the RMS error"
         )
     rows.append("")
     for c in metrics["claims"]:

@@ -1,7 +1,9 @@
 """The experiments of the reproduction and the measures taken on them.
 
 Closed loop (:func:`simulate` on the paper preset): the paper's tracking run,
-the vibration runs on the flexible plant, the PD baseline. Open loop (the
+the vibration runs on the flexible plant, the PD baseline. Identification:
+Table 1 from simulated experiments on the paper's plant, and the paper run
+again with the identified nominal parameters. Open loop (the
 estimators on counts of a known motion): Fig. 3 estimation, Fig. 4 relative
 accuracy, delay versus speed. Every function returns data; nothing here
 plots, judges or writes.
@@ -39,6 +41,7 @@ __all__ = [
     "delay_vs_speed",
     "est_min_pulses",
     "estimation",
+    "identification",
     "measure_delay",
     "paper_config",
     "paper_run",
@@ -332,3 +335,58 @@ def delay_vs_speed(speeds_in_vr: Iterable[float], duration: float) -> dict[str, 
             }
         )
     return {"summary": rows}
+
+
+# ------------------------------------------------------------ identification
+
+#: Table 1 (SPEC section 3) by the names of the fitted values.
+TABLE_1 = {
+    "inertia": PAPER["inertia"],
+    "viscous": PAPER["viscous_friction"],
+    "coulomb": PAPER["coulomb_friction"],
+    "static": PAPER["static_friction"],
+    "stribeck": PAPER["stribeck"],
+}
+
+
+def identification(base: SimConfig, paper: SimResult, quick: bool) -> dict[str, Any]:
+    """Table 1 identified from simulated experiments on the paper's plant.
+
+    The experiments of :func:`encoder_ctrl.identify.run_experiments` (quick:
+    the short ones, without breakaway ramps), fitted; then ``base`` run with
+    the identified nominal parameters, its RMS error against ``paper``'s.
+    """
+    from encoder_ctrl.identify import run_experiments
+
+    ident = run_experiments(base, quick=quick, breakaway=not quick).fit()
+    loaded = SimConfig.from_toml_string(ident.to_toml()).controller
+    fitted = base.replace(
+        controller=base.controller.replace(inertia=loaded.inertia, nominal=loaded.nominal)
+    )
+    rms = simulate(fitted).metrics()["rms_error_rad"]
+    rms_true = paper.metrics()["rms_error_rad"]
+    values = ident.values()
+    stderr = {"inertia": ident.inertia.stderr if ident.inertia else float("nan")}
+    stderr.update(ident.friction.stderr)
+    return {
+        "ident": ident,
+        "summary": {
+            "fitted": values,
+            "stderr": {k: stderr[k] for k in values},
+            "table_1": {k: TABLE_1[k] for k in values},
+            "relative_error": {k: values[k] / TABLE_1[k] - 1 for k in values},
+            "ripple": None
+            if ident.ripple is None
+            else {
+                "amplitude": ident.ripple.amplitude,
+                "period": ident.ripple.period,
+                "phase": ident.ripple.phase,
+                "detected": ident.ripple.detected,
+            },
+            "speeds": int(ident.friction.n_speeds),
+            "rms_error_identified": rms,
+            "rms_error_true": rms_true,
+            "rms_ratio": rms / rms_true,
+            "warnings": list(ident.friction.warnings),
+        },
+    }
