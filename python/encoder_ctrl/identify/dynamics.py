@@ -140,10 +140,25 @@ def _spectral_peak(
 def _best_period(
     q: Array, y: Array, v: Array, f0: float, span: float, hi: float
 ) -> tuple[float, Array, Array, Array, Array]:
-    """Least-squares scan of the periods within two resolution cells of ``1/f0``."""
+    """Least-squares scan of the periods within two resolution cells of ``1/f0``.
+
+    The grid's best point is refined by the vertex of the parabola through
+    it and its neighbours (in frequency), appended to the scan if better.
+    """
     df = 1.0 / span  # the frequency resolution of the scan's span
-    fine = 1.0 / np.linspace(f0 + 2 * df, max(f0 - 2 * df, 1 / hi), 201)
-    rss, coefs, covs = _ripple_rss(q, y, v, fine)
+    freq = np.linspace(f0 + 2 * df, max(f0 - 2 * df, 1 / hi), 101)
+    rss, coefs, covs = _ripple_rss(q, y, v, 1.0 / freq)
+    j = int(np.argmin(rss))
+    if 0 < j < freq.size - 1:
+        r0, r1, r2 = rss[j - 1 : j + 2]
+        curv = r0 - 2 * r1 + r2
+        if curv > 0:
+            f = freq[j] + 0.5 * (r0 - r2) / curv * (freq[j + 1] - freq[j])
+            r, c, cv = _ripple_rss(q, y, v, np.array([1.0 / f]))
+            if r[0] < r1:
+                freq, rss = np.append(freq, f), np.append(rss, r)
+                coefs, covs = np.concatenate([coefs, c]), np.concatenate([covs, cv])
+    fine = 1.0 / freq
     return float(fine[int(np.argmin(rss))]), fine, rss, coefs, covs
 
 

@@ -21,14 +21,15 @@ estimator's delay; every run is one call into the Rust core.
 from __future__ import annotations
 
 import dataclasses as dc
+import warnings
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from encoder_ctrl.encoder import Encoder
-from encoder_ctrl.identify._common import Array
-from encoder_ctrl.identify.dynamics import fit_ripple
+from encoder_ctrl.identify._common import Array, IdentificationWarning
+from encoder_ctrl.identify.dynamics import RippleFit, fit_ripple
 from encoder_ctrl.plant import FlexibleMode, Plant
 from encoder_ctrl.simulation import (
     ControllerConfig,
@@ -61,7 +62,8 @@ class IdentificationData:
     commanded velocities of all runs and ``smooth`` which were kept;
     ``breakaway`` signed breakaway torques; ``ripple_*`` the scan samples;
     ``step_position``/``step_torque`` the torque-step runs (encoder positions);
-    ``truth`` the simulated plant's values, for comparison only.
+    ``truth`` the simulated plant's values, for comparison only; ``ripple``
+    the fit of the scan that set the averaging windows (None if it failed).
     """
 
     config: SimConfig
@@ -77,6 +79,7 @@ class IdentificationData:
     step_position: list[Array]
     step_torque: list[Array]
     truth: dict[str, float]
+    ripple: RippleFit | None = None
 
     @property
     def period(self) -> float:
@@ -300,11 +303,14 @@ def run_experiments(
     if cps.ndim != 1 or cps.size == 0 or not np.all(np.isfinite(cps) & (cps > 0)):
         raise ValueError(f"run_experiments: speeds must be positive counts per sample, got {cps}")
     rq, rt, rv = _ripple_scan(config, scan_s)
+    rip: RippleFit | None
     try:
-        rip = fit_ripple(rq, rt, rv, max_period=min(float(np.ptp(rq)) / 2, 0.05))
-        ripple = rip.period if rip.detected else None
+        with warnings.catch_warnings():  # identify() says so if it is not detected
+            warnings.simplefilter("ignore", IdentificationWarning)
+            rip = fit_ripple(rq, rt, rv, max_period=min(float(np.ptp(rq)) / 2, 0.05))
     except ValueError:
-        ripple = None
+        rip = None
+    ripple = rip.period if rip is not None and rip.detected else None
     command = np.concatenate([cps, -cps]) * R / T
     runs = [_constant_velocity(config, float(v), ripple, settle_s, measure_s) for v in command]
     vel, tq, gains, smooth = (np.array(x) for x in zip(*runs))
@@ -335,4 +341,5 @@ def run_experiments(
         step_position=steps[0],
         step_torque=steps[1],
         truth=truth,
+        ripple=rip,
     )

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from encoder_ctrl.identify._common import Array, IdentificationWarning
-from encoder_ctrl.identify.dynamics import InertiaFit, RippleFit, fit_inertia, fit_ripple
+from encoder_ctrl.identify.dynamics import InertiaFit, RippleFit, fit_inertia
 from encoder_ctrl.identify.experiments import IdentificationData
 from encoder_ctrl.identify.friction import PARAM_NAMES, FrictionFit, fit_friction
 
@@ -132,19 +132,14 @@ def identify(data: IdentificationData, *, separate: bool = True) -> Identificati
     if data.step_position:
         inertia = fit_inertia(data.step_position, data.step_torque, data.period, fit.params)
         fit = fit.with_inertia(inertia.inertia)
-    ripple = None
-    if data.ripple_position.size:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", IdentificationWarning)
-            try:
-                ripple = fit_ripple(
-                    data.ripple_position,
-                    data.ripple_torque,
-                    data.ripple_velocity,
-                    max_period=min(float(np.ptp(data.ripple_position)) / 2, 0.05),
-                )
-            except ValueError:
-                ripple = None
+    ripple = data.ripple
+    if ripple is not None and not ripple.detected:
+        warnings.warn(
+            "identify: the ripple (position-dependent friction) is not identified: "
+            + ripple.report(),
+            IdentificationWarning,
+            stacklevel=2,
+        )
     return Identification(
         friction=fit,
         velocity=data.velocity,
