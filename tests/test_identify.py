@@ -81,15 +81,30 @@ def test_twenty_random_plants_within_tolerance() -> None:
     """B, Fc, Fs, Ft, w each within +-50 % of Table 1, the paper's encoder.
 
     Short experiments without the breakaway ramps (a check only, not fitted).
+    Each plant also runs the paper's closed loop (4 s) with its true and its
+    identified nominal parameters: RMS errors within 10 % of each other.
     """
     rng = np.random.default_rng(12)
     worst: dict[str, float] = {}
     for _ in range(20):
+        cfg = _random_plant(rng)
         with warnings.catch_warnings():
             warnings.simplefilter("error", IdentificationWarning)  # everything identified
-            ident = run_experiments(_random_plant(rng), quick=True, breakaway=False).fit()
+            ident = run_experiments(cfg, quick=True, breakaway=False).fit()
         for k, e in ident.relative_errors().items():
             worst[k] = max(worst.get(k, 0.0), abs(e))
+        true = cfg.replace(
+            duration=4.0,
+            controller=cfg.controller.replace(
+                inertia=cfg.plant.inertia, nominal=cfg.plant.friction
+            ),
+        )
+        loaded = SimConfig.from_toml_string(ident.to_toml()).controller
+        fitted = true.replace(
+            controller=true.controller.replace(inertia=loaded.inertia, nominal=loaded.nominal)
+        )
+        rms = [simulate(c).metrics()["rms_error_rad"] for c in (true, fitted)]
+        assert rms[1] == pytest.approx(rms[0], rel=0.10)
         period = ident.ripple.period / ident.truth["ripple_period"] - 1
         worst["ripple_period"] = max(worst.get("ripple_period", 0.0), abs(period))
     _check(worst)
