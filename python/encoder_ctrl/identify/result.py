@@ -35,7 +35,9 @@ _LABELS = {
 @dc.dataclass(frozen=True)
 class Identification:
     """Friction (with ``M`` attached when measured), ripple and inertia fits,
-    and the ``(velocity, torque)`` samples the friction was fitted to."""
+    and the ``(velocity, torque)`` samples the friction was fitted to; from
+    experiments also the commanded velocities of the ``runs`` and those
+    ``dropped`` as not smooth."""
 
     friction: FrictionFit
     velocity: Array
@@ -44,6 +46,8 @@ class Identification:
     inertia: InertiaFit | None = None
     breakaway: Array = dc.field(default_factory=lambda: np.empty(0))
     truth: dict[str, float] | None = None
+    dropped: Array = dc.field(default_factory=lambda: np.empty(0))
+    runs: int = 0
 
     def to_toml(self) -> str:
         """The controller's nominal parameters (``FrictionFit.to_toml``)."""
@@ -84,6 +88,15 @@ class Identification:
     def report(self) -> str:
         """A short plain-text report: the fits, their errors, the warnings."""
         parts = [self.friction.report()]
+        if self.runs:
+            line = f"constant-velocity runs: {self.runs - self.dropped.size} of {self.runs} smooth"
+            if self.dropped.size:
+                line += (
+                    "; dropped (the velocity loop stick-slips): "
+                    + ", ".join(f"{v:.3g}" for v in self.dropped)
+                    + " rad/s"
+                )
+            parts.append(line)
         if self.breakaway.size:
             b = np.abs(self.breakaway[np.isfinite(self.breakaway)])
             if b.size:
@@ -148,6 +161,8 @@ def identify(data: IdentificationData, *, separate: bool = True) -> Identificati
         inertia=inertia,
         breakaway=data.breakaway,
         truth=dict(data.truth),
+        dropped=data.command[~data.smooth],
+        runs=int(data.command.size),
     )
 
 
