@@ -6,6 +6,8 @@ Goldenberg & Zhang 2004 and its peers), with a Rust core.
 
 from importlib.metadata import version as _dist_version
 
+# The identification package (issue 12); scipy is imported only when fitting.
+from encoder_ctrl import identify
 from encoder_ctrl.controllers import (
     ControlTerms,
     DecompositionController,
@@ -72,6 +74,7 @@ __all__ = [
     "FrictionParams",
     "Plant",
     "friction_torque",
+    "identify",
     "unwrap_counts",
 ]
 

@@ -1,4 +1,4 @@
-"""Command line: ``encoder-ctrl reproduce``, ``estimate`` and ``sweep``.
+"""Command line: ``encoder-ctrl reproduce``, ``estimate``, ``sweep`` and ``identify``.
 
 ``reproduce`` runs the paper's experiments in simulation (see
 :mod:`encoder_ctrl.reproduce`). ``estimate LOG.csv ...`` reads a CSV log of
@@ -302,6 +302,12 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_identify(args: argparse.Namespace) -> int:
+    from encoder_ctrl.identify.cli import run_identify
+
+    return run_identify(args, CliError)
+
+
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from encoder_ctrl.reproduce import reproduce
 
@@ -417,6 +423,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("-o", "--output", help="output CSV (default: standard output)")
     p.set_defaults(func=_cmd_estimate)
+
+    from encoder_ctrl.identify.cli import add_identify_parser
+
+    add_identify_parser(sub, _cmd_identify)
 
     r = sub.add_parser(
         "reproduce",
