@@ -25,6 +25,7 @@ __all__ = [
     "RampReference",
     "RunSummary",
     "SampledReference",
+    "SineReference",
     "Simulation",
     "StepRecord",
     "config_schema",
@@ -206,6 +207,20 @@ class CosineReference(_Reference):
     def amplitude(self) -> float: ...
     @property
     def angular_frequency(self) -> float: ...
+
+@disjoint_base
+class SineReference(_Reference):
+    def __new__(
+        cls, amplitude: float, frequency_hz: float, phase: float = 0.0, offset: float = 0.0
+    ) -> SineReference: ...
+    @property
+    def amplitude(self) -> float: ...
+    @property
+    def frequency_hz(self) -> float: ...
+    @property
+    def phase(self) -> float: ...
+    @property
+    def offset(self) -> float: ...
 
 @disjoint_base
 class RampReference(_Reference):

@@ -182,7 +182,9 @@ mod _core {
     #[pymodule_export]
     use super::plant::{friction_torque, PyFlexibleMode, PyFrictionParams, PyPlant};
     #[pymodule_export]
-    use super::references::{PyCosineReference, PyRampReference, PySampledReference};
+    use super::references::{
+        PyCosineReference, PyRampReference, PySampledReference, PySineReference,
+    };
     #[pymodule_export]
     use super::simulation::{PyRunSummary, PySimulation, PyStepRecord};
 }

@@ -7,6 +7,7 @@ use super::{empty, head, interruptible, stopped_error, with_slice};
 use encoder_ctrl::preset as p;
 use encoder_ctrl::references::{
     checked_at, sample_into_with, CosineReference, RampReference, Reference, SampledReference,
+    SineReference,
 };
 
 type Samples<'py> = (
@@ -107,6 +108,58 @@ reference_methods!(PyCosineReference, "CosineReference", {
     }
 });
 
+/// A general sinusoid ``q = offset + amplitude sin(2 pi frequency_hz t + phase)``.
+///
+/// Parameters
+/// ----------
+/// amplitude : float
+///     Amplitude [rad], finite.
+/// frequency_hz : float
+///     Frequency [Hz], finite and >= 0.
+/// phase : float
+///     Phase at ``t = 0`` [rad], finite. Default 0.
+/// offset : float
+///     Offset added to the position [rad], finite. Default 0.
+#[pyclass(
+    name = "SineReference",
+    module = "encoder_ctrl._core",
+    subclass,
+    frozen
+)]
+pub struct PySineReference {
+    pub(crate) inner: SineReference,
+}
+
+reference_methods!(PySineReference, "SineReference", {
+    #[new]
+    #[pyo3(signature = (amplitude, frequency_hz, phase = 0.0, offset = 0.0))]
+    fn new(amplitude: f64, frequency_hz: f64, phase: f64, offset: f64) -> BindResult<Self> {
+        Ok(PySineReference {
+            inner: SineReference::new(amplitude, frequency_hz, phase, offset)?,
+        })
+    }
+
+    #[getter]
+    fn amplitude(&self) -> f64 {
+        self.inner.amplitude()
+    }
+
+    #[getter]
+    fn frequency_hz(&self) -> f64 {
+        self.inner.frequency_hz()
+    }
+
+    #[getter]
+    fn phase(&self) -> f64 {
+        self.inner.phase()
+    }
+
+    #[getter]
+    fn offset(&self) -> f64 {
+        self.inner.offset()
+    }
+});
+
 /// Constant speed: ``q = start + velocity t``.
 #[pyclass(
     name = "RampReference",
@@ -139,7 +192,8 @@ reference_methods!(PyRampReference, "RampReference", {
 });
 
 /// A reference from arrays sampled every ``period`` (linear interpolation
-/// between samples, held outside them).
+/// between samples; outside them a standstill: the first or last position
+/// with zero velocity and acceleration).
 #[pyclass(
     name = "SampledReference",
     module = "encoder_ctrl._core",

@@ -2,7 +2,8 @@
 
 use crate::chunks::{in_chunks, Stopped, CHUNK};
 use crate::error::{
-    require_all_finite, require_finite, require_positive_finite, CoreError, CoreResult, Real,
+    require_all_finite, require_finite, require_nonnegative, require_positive_finite, CoreError,
+    CoreResult, Real,
 };
 
 /// One sample of a reference: position [rad], velocity [rad/s], acceleration [rad/s^2].
@@ -114,6 +115,63 @@ impl Reference for CosineReference {
     }
 }
 
+/// A general sinusoid `q = offset + A sin(2 pi f t + phase)`,
+/// `q' = A w cos(w t + phase)`, `q'' = -A w^2 sin(w t + phase)` with
+/// `w = 2 pi f`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SineReference {
+    amplitude: f64,
+    frequency_hz: f64,
+    phase: f64,
+    offset: f64,
+}
+
+impl SineReference {
+    /// * `amplitude` — `A` [rad], finite.
+    /// * `frequency_hz` — `f` [Hz], finite and >= 0.
+    /// * `phase` — [rad], finite.
+    /// * `offset` — [rad], finite.
+    pub fn new(amplitude: f64, frequency_hz: f64, phase: f64, offset: f64) -> CoreResult<Self> {
+        const CTX: &str = "SineReference";
+        Ok(SineReference {
+            amplitude: require_finite(CTX, "amplitude", amplitude)?,
+            frequency_hz: require_nonnegative(CTX, "frequency_hz", frequency_hz)?,
+            phase: require_finite(CTX, "phase", phase)?,
+            offset: require_finite(CTX, "offset", offset)?,
+        })
+    }
+
+    pub fn amplitude(&self) -> f64 {
+        self.amplitude
+    }
+
+    pub fn frequency_hz(&self) -> f64 {
+        self.frequency_hz
+    }
+
+    pub fn phase(&self) -> f64 {
+        self.phase
+    }
+
+    pub fn offset(&self) -> f64 {
+        self.offset
+    }
+}
+
+impl Reference for SineReference {
+    #[inline]
+    fn at(&self, t: f64) -> RefSample {
+        let a = self.amplitude;
+        let w = 2.0 * std::f64::consts::PI * self.frequency_hz;
+        let (s, c) = (w * t + self.phase).sin_cos();
+        RefSample {
+            position: self.offset + a * s,
+            velocity: a * w * c,
+            acceleration: -a * w * w * s,
+        }
+    }
+}
+
 /// Constant speed from a start position: `q = q0 + v t`, `q' = v`, `q'' = 0`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RampReference {
@@ -153,8 +211,12 @@ impl Reference for RampReference {
 }
 
 /// A reference given as arrays sampled every `period`: sample `i` holds at
-/// `t = i * period`; between samples each quantity is interpolated linearly,
-/// before the first and after the last it is held.
+/// `t = i * period`; between samples each quantity is interpolated linearly.
+/// Outside the samples the reference is a consistent standstill: before the
+/// first it holds the first position, after the last the last position,
+/// both with zero velocity and zero acceleration (so a run longer than the
+/// samples asks the joint to stop and stay, never to move at a held speed
+/// while the position stays put).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SampledReference {
     position: Vec<f64>,
@@ -239,11 +301,19 @@ impl Reference for SampledReference {
             velocity: self.velocity[i],
             acceleration: self.acceleration[i],
         };
-        // NaN or before the start: hold the first sample.
-        if x.is_nan() || x <= 0.0 {
-            return sample(0);
+        let hold = |i: usize| RefSample {
+            position: self.position[i],
+            velocity: 0.0,
+            acceleration: 0.0,
+        };
+        // NaN or before the start: hold the first position at rest.
+        if x.is_nan() || x < 0.0 {
+            return hold(0);
         }
-        if x >= last as f64 {
+        if x > last as f64 {
+            return hold(last);
+        }
+        if x == last as f64 {
             return sample(last);
         }
         let i = x.floor() as usize;
@@ -289,10 +359,31 @@ mod tests {
         assert_eq!(r.at(-1.0).position, 0.0);
         assert_eq!(r.at(9.0).position, 3.0);
         assert_eq!(r.at(f64::NAN).position, 0.0);
+        // Past the end (and before the start): a standstill, consistent.
+        assert_eq!(r.at(1.0).velocity, 2.0);
+        assert_eq!(r.at(9.0).velocity, 0.0);
+        assert_eq!(r.at(9.0).acceleration, 0.0);
+        assert_eq!(r.at(-1.0).velocity, 0.0);
         assert!(SampledReference::new(vec![], vec![], vec![], 1.0).is_err());
         assert!(SampledReference::new(vec![0.0], vec![], vec![0.0], 1.0).is_err());
         assert!(SampledReference::new(vec![f64::NAN], vec![0.0], vec![0.0], 1.0).is_err());
         assert!(SampledReference::new(vec![0.0], vec![0.0], vec![0.0], 0.0).is_err());
+    }
+
+    #[test]
+    fn sine_matches_its_closed_form_and_derivatives() {
+        let r = SineReference::new(0.02, 0.2, 0.3, -0.1).unwrap();
+        let w = 2.0 * std::f64::consts::PI * 0.2;
+        let h = 1e-6;
+        for &t in &[0.0, 0.3, 1.0, 2.5, 7.9] {
+            let s = r.at(t);
+            assert!((s.position - (-0.1 + 0.02 * (w * t + 0.3).sin())).abs() < 1e-15);
+            let (a, b) = (r.at(t - h), r.at(t + h));
+            assert!(((b.position - a.position) / (2.0 * h) - s.velocity).abs() < 1e-9);
+            assert!(((b.velocity - a.velocity) / (2.0 * h) - s.acceleration).abs() < 1e-9);
+        }
+        assert!(SineReference::new(0.02, -1.0, 0.0, 0.0).is_err());
+        assert!(SineReference::new(f64::NAN, 1.0, 0.0, 0.0).is_err());
     }
 
     #[test]

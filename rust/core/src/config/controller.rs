@@ -23,10 +23,11 @@ kinds! {
 section! {
     /// The decomposition law with its nominal model (Table 2 gains).
     DecompositionConfig {
-        /// The controller's nominal inertia `M` [kg m^2], > 0.
-        inertia: f64 = p::INERTIA,
-        /// The nominal friction `Bb, Fcb, Fsb, Ftb` the law is built on.
-        nominal: FrictionConfig = FrictionConfig::default(),
+        /// The controller's nominal inertia `M` [kg m^2], > 0; none: the plant's.
+        inertia: Option<f64> = None,
+        /// The nominal friction `Bb, Fcb, Fsb, Ftb` the law is built on;
+        /// none: the plant's friction.
+        nominal: Option<FrictionConfig> = None,
         /// Error pole `lambda` [1/s], > 0 (eq. 23).
         error_pole: f64 = p::ERROR_POLE,
         /// Adaptation gain `kappa`, >= 0 (eq. 25).
@@ -52,7 +53,7 @@ section! {
 impl Build for DecompositionConfig {
     type Output = DecompositionController;
     fn build(&self, c: &BuildContext, path: &str) -> CoreResult<DecompositionController> {
-        let nominal = self.nominal.build(&format!("{path}.nominal"))?;
+        let nominal = c.nominal_friction(self.nominal.as_ref(), &format!("{path}.nominal"))?;
         let gains = DecompositionGains {
             error_pole: self.error_pole,
             adaptation_gain: self.adaptation_gain,
@@ -64,15 +65,16 @@ impl Build for DecompositionConfig {
             adaptive: self.adaptive,
             robust: self.robust,
         };
-        DecompositionController::new(self.inertia, nominal, c.period, gains).map_err(|e| e.at(path))
+        DecompositionController::new(c.nominal_inertia(self.inertia), nominal, c.period, gains)
+            .map_err(|e| e.at(path))
     }
 }
 
 section! {
     /// The PD baseline.
     PdConfig {
-        /// Nominal inertia `M` [kg m^2], > 0.
-        inertia: f64 = p::INERTIA,
+        /// Nominal inertia `M` [kg m^2], > 0; none: the plant's.
+        inertia: Option<f64> = None,
         /// Error pole `lambda` [1/s], > 0.
         error_pole: f64 = p::ERROR_POLE,
         /// Clip `|tau|` to this [N m], > 0; none: no limit.
@@ -82,18 +84,23 @@ section! {
 
 impl Build for PdConfig {
     type Output = PdController;
-    fn build(&self, _: &BuildContext, path: &str) -> CoreResult<PdController> {
-        PdController::new(self.inertia, self.error_pole, self.torque_limit).map_err(|e| e.at(path))
+    fn build(&self, c: &BuildContext, path: &str) -> CoreResult<PdController> {
+        PdController::new(
+            c.nominal_inertia(self.inertia),
+            self.error_pole,
+            self.torque_limit,
+        )
+        .map_err(|e| e.at(path))
     }
 }
 
 section! {
     /// The nominal-feedforward baseline.
     NominalConfig {
-        /// Nominal inertia `M` [kg m^2], > 0.
-        inertia: f64 = p::INERTIA,
-        /// Nominal friction `Bb, Fcb, Fsb, Ftb`.
-        nominal: FrictionConfig = FrictionConfig::default(),
+        /// Nominal inertia `M` [kg m^2], > 0; none: the plant's.
+        inertia: Option<f64> = None,
+        /// Nominal friction `Bb, Fcb, Fsb, Ftb`; none: the plant's friction.
+        nominal: Option<FrictionConfig> = None,
         /// Error pole `lambda` [1/s], > 0.
         error_pole: f64 = p::ERROR_POLE,
         /// Clip `|tau|` to this [N m], > 0; none: no limit.
@@ -103,10 +110,15 @@ section! {
 
 impl Build for NominalConfig {
     type Output = NominalController;
-    fn build(&self, _: &BuildContext, path: &str) -> CoreResult<NominalController> {
-        let nominal = self.nominal.build(&format!("{path}.nominal"))?;
-        NominalController::new(self.inertia, nominal, self.error_pole, self.torque_limit)
-            .map_err(|e| e.at(path))
+    fn build(&self, c: &BuildContext, path: &str) -> CoreResult<NominalController> {
+        let nominal = c.nominal_friction(self.nominal.as_ref(), &format!("{path}.nominal"))?;
+        NominalController::new(
+            c.nominal_inertia(self.inertia),
+            nominal,
+            self.error_pole,
+            self.torque_limit,
+        )
+        .map_err(|e| e.at(path))
     }
 }
 

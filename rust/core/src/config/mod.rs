@@ -72,6 +72,32 @@ pub struct BuildContext {
     pub resolution: f64,
     /// Control period `T` [s].
     pub period: f64,
+    /// The plant's inertia `M` [kg m^2]: a controller's nominal inertia
+    /// when its section gives none.
+    pub plant_inertia: f64,
+    /// The plant's friction: a controller's nominal friction when its
+    /// section gives none.
+    pub plant_friction: FrictionParams,
+}
+
+impl BuildContext {
+    /// The nominal inertia: `given`, or the plant's when none.
+    pub fn nominal_inertia(&self, given: Option<f64>) -> f64 {
+        given.unwrap_or(self.plant_inertia)
+    }
+
+    /// The nominal friction: `given` (built, errors at `path`), or the
+    /// plant's when none.
+    pub fn nominal_friction(
+        &self,
+        given: Option<&FrictionConfig>,
+        path: &str,
+    ) -> CoreResult<FrictionParams> {
+        match given {
+            Some(f) => f.build(path),
+            None => Ok(self.plant_friction),
+        }
+    }
 }
 
 /// The build arm of a kind: its section builds the object.
@@ -162,8 +188,11 @@ section! {
         /// The true friction `B, Fc, Fs, Ft`.
         friction: FrictionConfig = FrictionConfig::default(),
         /// Amplitude `w` [N m] of the position-dependent friction
-        /// `w sin(2 pi q / L + phi) sgn(qd)`; 0 or `|w| < Fc`.
-        ripple_amplitude: f64 = p::RIPPLE_AMPLITUDE,
+        /// `w sin(2 pi q / L + phi) sgn(qd)`; 0 or `|w| < Fc`. None: the
+        /// paper preset's 0.1 N m if `friction` is the paper's (Table 1),
+        /// else 0, so a joint with its own friction has no ripple unless
+        /// asked for.
+        ripple_amplitude: Option<f64> = None,
         /// Spatial period `L` [rad] of the position-dependent friction, > 0.
         ripple_period: f64 = p::RIPPLE_PERIOD,
         /// Phase `phi` [rad] of the position-dependent friction.
@@ -180,6 +209,16 @@ section! {
 }
 
 impl PlantConfig {
+    /// The ripple amplitude in force: the given one, else the paper's for
+    /// the paper's friction and 0 for any other.
+    pub fn effective_ripple_amplitude(&self) -> f64 {
+        match self.ripple_amplitude {
+            Some(w) => w,
+            None if self.friction == FrictionConfig::default() => p::RIPPLE_AMPLITUDE,
+            None => 0.0,
+        }
+    }
+
     pub fn build(&self, path: &str) -> CoreResult<Plant> {
         let friction = self.friction.build(&format!("{path}.friction"))?;
         let flexible = match &self.flexible {
@@ -189,7 +228,7 @@ impl PlantConfig {
         let options = PlantOptions {
             ripple: Ripple::new_in(
                 "Plant",
-                self.ripple_amplitude,
+                self.effective_ripple_amplitude(),
                 self.ripple_period,
                 self.ripple_phase,
             )
@@ -302,19 +341,25 @@ impl Config {
     }
 
     /// Build every part of the loop, each from its section, in the order
-    /// encoder, estimator, plant, controller, reference. The first invalid
+    /// encoder, plant, estimator, controller, reference. The first invalid
     /// value is refused with its field path.
+    ///
+    /// A controller whose `inertia` or `nominal` friction is none takes the
+    /// plant's: the joint is described once, in `plant`.
     pub fn build(&self) -> CoreResult<Parts> {
         require_positive_finite("Config", "period", self.period).map_err(|e| e.at(""))?;
         require_nonnegative("Config", "duration", self.duration).map_err(|e| e.at(""))?;
         let encoder = self.encoder.build(self.seed, "encoder")?;
+        let plant = self.plant.build("plant")?;
         let context = BuildContext {
             resolution: encoder.resolution(),
             period: self.period,
+            plant_inertia: self.plant.inertia,
+            plant_friction: self.plant.friction.build("plant.friction")?,
         };
         Ok(Parts {
             estimator: self.estimator.build(&context, "estimator")?,
-            plant: self.plant.build("plant")?,
+            plant,
             controller: self.controller.build(&context, "controller")?,
             reference: self.reference.build(&context, "reference")?,
             encoder,

@@ -3,7 +3,9 @@
 use super::{Build, BuildContext};
 use crate::error::CoreResult;
 use crate::preset as p;
-use crate::references::{CosineReference, RampReference, RefSample, Reference, SampledReference};
+use crate::references::{
+    CosineReference, RampReference, RefSample, Reference, SampledReference, SineReference,
+};
 
 kinds! {
     $
@@ -11,9 +13,12 @@ kinds! {
     config ReferenceConfig, built AnyReference, dispatch each_reference, default Cosine;
     /// The paper's `q = A (1 - cos(w t))` (section 4, Fig. 5).
     "cosine" => Cosine(CosineConfig, CosineReference),
+    /// A general sinusoid `q = offset + A sin(2 pi f t + phase)`.
+    "sine" => Sine(SineConfig, SineReference),
     /// Constant speed `q = start + velocity t`.
     "ramp" => Ramp(RampConfig, RampReference),
-    /// Arrays sampled every `sampled_period`, interpolated linearly.
+    /// Arrays sampled every `sampled_period`, interpolated linearly; past
+    /// the last sample the last position is held at rest.
     "sampled" => Sampled(SampledConfig, SampledReference),
 }
 
@@ -31,6 +36,28 @@ impl Build for CosineConfig {
     type Output = CosineReference;
     fn build(&self, _: &BuildContext, path: &str) -> CoreResult<CosineReference> {
         CosineReference::new(self.amplitude, self.angular_frequency).map_err(|e| e.at(path))
+    }
+}
+
+section! {
+    /// A general sinusoid `q = offset + A sin(2 pi f t + phase)`.
+    SineConfig {
+        /// Amplitude `A` [rad].
+        amplitude: f64 = p::REFERENCE_AMPLITUDE,
+        /// Frequency `f` [Hz], >= 0 (default: the paper's, `w / (2 pi)`).
+        frequency_hz: f64 = p::REFERENCE_ANGULAR_FREQUENCY / std::f64::consts::TAU,
+        /// Phase at `t = 0` [rad].
+        phase: f64 = 0.0,
+        /// Offset added to the position [rad].
+        offset: f64 = 0.0,
+    }
+}
+
+impl Build for SineConfig {
+    type Output = SineReference;
+    fn build(&self, _: &BuildContext, path: &str) -> CoreResult<SineReference> {
+        SineReference::new(self.amplitude, self.frequency_hz, self.phase, self.offset)
+            .map_err(|e| e.at(path))
     }
 }
 
@@ -53,7 +80,8 @@ impl Build for RampConfig {
 
 section! {
     /// A reference from arrays: sample `i` holds at `t = i sampled_period`,
-    /// linear in between, held outside.
+    /// linear in between; outside the samples a standstill (the first or
+    /// last position, zero velocity and acceleration).
     SampledConfig {
         /// Positions [rad].
         sampled_position: Vec<f64> = Vec::new(),

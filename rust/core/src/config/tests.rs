@@ -1,7 +1,7 @@
 use super::*;
 use crate::controllers::{DecompositionController, DecompositionGains};
 use crate::estimators::BackwardDifference;
-use crate::references::CosineReference;
+use crate::references::{CosineReference, Reference};
 use crate::simulation::Simulation;
 
 fn from_json(text: &str) -> CoreResult<Config> {
@@ -236,4 +236,62 @@ fn paper_config_builds_the_preset_experiment() {
         }
         other => panic!("{other:?}"),
     }
+}
+
+fn decomposition(parts: &Parts) -> &DecompositionController {
+    match &parts.controller {
+        AnyController::Decomposition(c) => c,
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn the_nominal_model_defaults_to_the_plant() {
+    let own = r#"{"plant": {"inertia": 0.05, "friction":
+        {"viscous": 0.02, "coulomb": 0.3, "static": 0.15, "stribeck": 200.0}}}"#;
+    let parts = from_json(own).unwrap().build().unwrap();
+    let c = decomposition(&parts);
+    assert_eq!(c.inertia(), 0.05);
+    assert_eq!(
+        *c.nominal(),
+        FrictionParams::new(0.02, 0.3, 0.15, 200.0).unwrap()
+    );
+    // Given, the model is the user's, not the plant's.
+    let given = r#"{"plant": {"inertia": 0.05}, "controller":
+        {"kind": "decomposition", "inertia": 0.06, "nominal": {"coulomb": 0.2}}}"#;
+    let parts = from_json(given).unwrap().build().unwrap();
+    let c = decomposition(&parts);
+    assert_eq!(c.inertia(), 0.06);
+    assert_eq!(c.nominal().coulomb(), 0.2);
+    assert_eq!(c.nominal().viscous(), p::VISCOUS_FRICTION);
+    // A bad nominal value is named at the controller's path.
+    let e = error(r#"{"controller": {"kind": "pd", "inertia": -1.0}}"#);
+    assert!(e.starts_with("controller.inertia: "), "{e}");
+}
+
+#[test]
+fn own_friction_has_no_ripple_unless_asked() {
+    let ripple = |text: &str| {
+        let parts = from_json(text).unwrap().build().unwrap();
+        parts.plant.ripple().amplitude()
+    };
+    assert_eq!(ripple("{}"), p::RIPPLE_AMPLITUDE);
+    assert_eq!(ripple(r#"{"plant": {"friction": {"coulomb": 0.3}}}"#), 0.0);
+    assert_eq!(
+        ripple(r#"{"plant": {"friction": {"coulomb": 0.3}, "ripple_amplitude": 0.05}}"#),
+        0.05
+    );
+    assert_eq!(ripple(r#"{"plant": {"ripple_amplitude": 0.0}}"#), 0.0);
+}
+
+#[test]
+fn sine_kind_builds_with_field_paths() {
+    let c = from_json(r#"{"reference": {"kind": "sine", "amplitude": 0.02, "frequency_hz": 0.2}}"#)
+        .unwrap();
+    let parts = c.build().unwrap();
+    let s = parts.reference.at(1.25);
+    let w = 2.0 * std::f64::consts::PI * 0.2;
+    assert!((s.position - 0.02 * (w * 1.25).sin()).abs() < 1e-15);
+    let e = error(r#"{"reference": {"kind": "sine", "frequency_hz": -1.0}}"#);
+    assert!(e.starts_with("reference.frequency_hz: "), "{e}");
 }

@@ -4,16 +4,25 @@ use super::deque::{History, MonotoneDeque};
 use super::{
     backward_velocity, check_common, check_window, inverse_window_time, VelocityEstimator,
 };
-use crate::error::{require_in_open_closed, require_int_at_least, CoreError, CoreResult};
+use crate::error::{require_int_at_least, CoreError, CoreResult, Real};
 
 /// Pulses `s = ceil(2 / r)` needed for a relative accuracy `r` (SPEC section 2,
-/// step 3), with `r` in `(0, 2]`.
+/// step 3), with `r` a fraction in `(0, 1]` (0.02 for 2 %; above 1 the
+/// bound `2/s` says nothing, and a value such as 2 is nearly always meant
+/// as a percentage).
 ///
 /// `2 / r` is rounded to the nearest integer first when it is within a few
 /// ulps of it, so that decimal inputs such as `r = 0.02` give exactly `100`
 /// rather than `101` from floating-point noise.
 pub fn min_pulses_for(rel_accuracy: f64) -> CoreResult<u64> {
-    require_in_open_closed("BackwardDifference", "rel_accuracy", rel_accuracy, 0.0, 2.0)?;
+    if !(rel_accuracy.is_finite() && rel_accuracy > 0.0 && rel_accuracy <= 1.0) {
+        return Err(CoreError::invalid(
+            "BackwardDifference",
+            "rel_accuracy",
+            "a fraction in (0, 1] (0.02 means 2 %; did you pass a percentage?)",
+            Real(rel_accuracy),
+        ));
+    }
     let x = 2.0 / rel_accuracy;
     let nearest = x.round();
     let s = if (x - nearest).abs() <= 4.0 * f64::EPSILON * nearest {
@@ -464,10 +473,10 @@ mod tests {
         assert_eq!(min_pulses_for(0.05).unwrap(), 40);
         assert_eq!(min_pulses_for(0.01).unwrap(), 200);
         assert_eq!(min_pulses_for(0.03).unwrap(), 67);
-        assert_eq!(min_pulses_for(2.0).unwrap(), 1);
-        assert_eq!(min_pulses_for(1.5).unwrap(), 2);
+        assert_eq!(min_pulses_for(1.0).unwrap(), 2);
+        assert_eq!(min_pulses_for(0.7).unwrap(), 3);
         assert_eq!(min_pulses_for(1e-300).unwrap(), u64::MAX);
-        for bad in [0.0, -0.1, 2.0000001, f64::NAN, f64::INFINITY] {
+        for bad in [0.0, -0.1, 1.0000001, 2.0, f64::NAN, f64::INFINITY] {
             assert!(min_pulses_for(bad).is_err(), "{bad}");
         }
         assert!(resolve_min_pulses(None, None).is_err());
