@@ -20,9 +20,16 @@ from encoder_ctrl.estimators import (
 )
 from encoder_ctrl.friction import FrictionParams, friction_torque
 from encoder_ctrl.plant import FlexibleMode, Plant
-from encoder_ctrl.references import CosineReference, RampReference, SampledReference
+from encoder_ctrl.guidance import EstimatorSuggestion, scaled_gains, suggest_estimator
+from encoder_ctrl.references import (
+    CosineReference,
+    RampReference,
+    SampledReference,
+    SineReference,
+)
 from encoder_ctrl.simulation import (
     ControllerConfig,
+    DivergenceError,
     EncoderConfig,
     EstimatorConfig,
     FlexibleConfig,
@@ -41,6 +48,8 @@ __all__ = [
     "ControlTerms",
     "ControllerConfig",
     "CosineReference",
+    "DivergenceError",
+    "EstimatorSuggestion",
     "DecompositionController",
     "Differentiator",
     "EncoderConfig",
@@ -53,11 +62,14 @@ __all__ = [
     "RampReference",
     "ReferenceConfig",
     "SampledReference",
+    "SineReference",
     "SimConfig",
     "SimResult",
     "Simulation",
     "StepRecord",
+    "scaled_gains",
     "simulate",
+    "suggest_estimator",
     "Encoder",
     "Estimates",
     "Euler",

@@ -16,6 +16,11 @@ wrong type or a value out of range with the field's path
 
 TOML files written by earlier versions, with the friction coefficients
 flat in ``[plant]`` and ``[controller]``, still load.
+
+:meth:`SimConfig.save_toml` keeps a sampled reference's arrays out of the
+TOML: they go to a side file ``<name>.samples.npz`` next to it, named in
+``[reference]`` as ``sampled_file`` (a path relative to the TOML file),
+which :meth:`SimConfig.from_toml` reads back.
 """
 
 from __future__ import annotations
@@ -89,6 +94,25 @@ class _Section:
         """A copy with fields replaced (``dataclasses.replace``)."""
         return dataclasses.replace(self, **changes)  # type: ignore[type-var]
 
+    def update(self, changes: Mapping[str, Any]) -> Any:
+        """A copy with fields replaced by dotted path, at any depth.
+
+        ``cfg.update({"plant.friction.coulomb": 0.4, "period": 5e-4})``. An
+        unknown path is refused with ``KeyError`` naming it (and the fields
+        there, or the path meant when only the section was left out). A
+        section that is none (``controller.nominal``, ``plant.flexible``)
+        starts from its default, the controller's nominal friction from the
+        plant's. Types are checked here, ranges by ``validate()`` or the run.
+        """
+        if not isinstance(changes, Mapping):
+            raise TypeError(f"update: changes must be a mapping, got {type(changes).__name__}")
+        out: Any = self
+        for path, value in changes.items():
+            if not isinstance(path, str) or not path:
+                raise TypeError(f"update: paths must be non-empty strings, got {path!r}")
+            out = _set_path(out, out, path.split("."), value, self._path)
+        return out
+
     def to_dict(self) -> dict[str, Any]:
         """The section as the core reads it: nested dicts, plain numbers and lists.
 
@@ -120,6 +144,52 @@ class _KindSection(_Section):
         if spec is None:  # the core names the unknown kind
             return ["kind"]
         return ["kind", *(f["name"] for f in spec["section"]["fields"])]
+
+
+def _leaf_paths(section: type, prefix: str = "") -> list[str]:
+    out: list[str] = []
+    for f in dataclasses.fields(section):
+        base = str(f.type).removesuffix(" | None")
+        out.append(prefix + f.name)
+        if base in _CLASSES:
+            out.extend(_leaf_paths(_CLASSES[base], f"{prefix}{f.name}."))
+    return out
+
+
+def _set_path(root: Any, section: Any, keys: list[str], value: Any, done: str) -> Any:
+    """``section`` with the field at ``keys`` set to ``value`` (``root`` is the
+    whole configuration, for the defaults of none sections)."""
+    head, rest = keys[0], keys[1:]
+    hints = {f.name: str(f.type) for f in dataclasses.fields(section)}
+    path = f"{done}{head}"
+    if head not in hints:
+        full = f"{done}{'.'.join(keys)}"
+        candidates = [
+            p for p in _leaf_paths(type(section), done) if p.endswith("." + ".".join(keys))
+        ]
+        hint = (
+            f"did you mean {' or '.join(candidates)}?"
+            if candidates
+            else f"fields of {done.rstrip('.') or 'the configuration'}: {', '.join(hints)}"
+        )
+        raise KeyError(f"update: unknown path {full!r}; {hint}")
+    annotation = hints[head]
+    base = annotation.removesuffix(" | None")
+    if not rest:
+        if isinstance(value, list):
+            value = tuple(value)
+        _export(value, annotation, path)  # type check only; the core checks ranges
+        return dataclasses.replace(section, **{head: value})
+    if base not in _CLASSES:
+        raise KeyError(f"update: unknown path {done}{'.'.join(keys)!r}; {path} is a {base}")
+    current = getattr(section, head)
+    if current is None:
+        if path == "controller.nominal" and isinstance(root, _SimConfigMethods):
+            current = root.plant.friction
+        else:
+            current = _CLASSES[base]()
+    new = _set_path(root, current, rest, value, f"{path}.")
+    return dataclasses.replace(section, **{head: new})
 
 
 def _fields(obj: Any, names: list[str]) -> list[dataclasses.Field[Any]]:
@@ -292,18 +362,35 @@ class _SimConfigMethods(_Section):
         return tomli_w.dumps(_toml_table(self))
 
     def save_toml(self, path: str | Path) -> None:
-        Path(path).write_text(self.to_toml())
+        """Write :meth:`to_toml` to ``path``, with any sampled reference's arrays
+        in a side file ``<stem>.samples.npz`` next to it (``sampled_file`` in
+        ``[reference]``, relative to the TOML file); :meth:`from_toml` reads
+        both back exactly."""
+        path = Path(path)
+        table = _toml_table(self)
+        ref = table.get("reference", {})
+        if any(len(ref.get(k, ())) for k in _SAMPLED):
+            side = path.with_name(f"{path.stem}.samples.npz")
+            np.savez_compressed(
+                side,
+                **{k.removeprefix("sampled_"): np.asarray(ref.pop(k), dtype=float) for k in _SAMPLED},
+            )
+            ref[_SIDE_FILE] = side.name
+        path.write_text(tomli_w.dumps(table))
 
     @classmethod
     def from_toml(cls, path: str | Path) -> Any:
-        """Read a configuration written by :meth:`to_toml` (missing keys take defaults)."""
+        """Read a configuration written by :meth:`to_toml` or :meth:`save_toml`
+        (missing keys take defaults; ``sampled_file`` is read relative to ``path``)."""
         with open(path, "rb") as f:
             data = tomllib.load(f)
-        return cls.from_dict(data)
+        return cls.from_dict(_read_side_file(data, Path(path).parent))
 
     @classmethod
-    def from_toml_string(cls, text: str) -> Any:
-        return cls.from_dict(tomllib.loads(text))
+    def from_toml_string(cls, text: str, base: str | Path | None = None) -> Any:
+        """As :meth:`from_toml` from a string; ``sampled_file`` relative to
+        ``base`` (default the working directory)."""
+        return cls.from_dict(_read_side_file(tomllib.loads(text), Path(base or ".")))
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> Any:
@@ -320,6 +407,37 @@ class _SimConfigMethods(_Section):
         for group, fields in others.items():
             normalized[group].update(fields)
         return _from_dict(cls, normalized, "")
+
+
+_SAMPLED = ("sampled_position", "sampled_velocity", "sampled_acceleration")
+#: The key of ``[reference]`` naming the side file of a sampled reference.
+_SIDE_FILE = "sampled_file"
+
+
+def _read_side_file(data: dict[str, Any], base: Path) -> dict[str, Any]:
+    """``data`` with ``reference.sampled_file`` replaced by the arrays it holds."""
+    ref = data.get("reference")
+    if not isinstance(ref, Mapping) or _SIDE_FILE not in ref:
+        return data
+    ref = dict(ref)
+    name = ref.pop(_SIDE_FILE)
+    if not isinstance(name, str):
+        raise TypeError(f"reference.{_SIDE_FILE}: must be a path string, got {name!r}")
+    if any(k in ref for k in _SAMPLED):
+        raise ValueError(
+            f"reference.{_SIDE_FILE}: give the arrays either in the side file or inline, not both"
+        )
+    path = base / name
+    try:
+        with np.load(path) as arrays:
+            for key in _SAMPLED:
+                short = key.removeprefix("sampled_")
+                if short not in arrays:
+                    raise ValueError(f"reference.{_SIDE_FILE}: {path} has no array {short!r}")
+                ref[key] = arrays[short].astype(float).tolist()
+    except OSError as err:
+        raise ValueError(f"reference.{_SIDE_FILE}: cannot read {path}: {err}") from err
+    return {**data, "reference": ref}
 
 
 def _toml_table(section: Any) -> dict[str, Any]:

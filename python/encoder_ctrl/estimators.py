@@ -56,6 +56,50 @@ class Estimates:
 
         return pd.DataFrame({"velocity": self.velocity, "window": self.window, "bound": self.bound})
 
+    def plot(
+        self, *, period: float | None = None, true_velocity: Any = None, axes: Any = None
+    ) -> Any:
+        """Plot the estimate with its bound band, and the window.
+
+        Parameters
+        ----------
+        period : float, optional
+            ``T`` [s]: the x axis in seconds; default the sample index.
+        true_velocity : array_like, optional
+            The true velocity [rad/s] to draw for comparison (a simulation's).
+        axes : sequence of 2 matplotlib Axes, optional
+            Where to draw; default a new figure.
+
+        Returns
+        -------
+        numpy.ndarray of matplotlib.axes.Axes
+            The two axes: velocity [rad/s] and window [samples].
+        """
+        import matplotlib.pyplot as plt
+
+        if axes is None:
+            _, axes = plt.subplots(2, 1, sharex=True, figsize=(7.0, 5.0), layout="constrained")
+        axes = np.asarray(axes).ravel()
+        if axes.size != 2:
+            raise ValueError(f"Estimates.plot: axes must be 2 Axes, got {axes.size}")
+        n = len(self)
+        x = np.arange(n) * period if period is not None else np.arange(n)
+        finite = np.isfinite(self.bound)
+        lo = np.where(finite, self.velocity - self.bound, np.nan)
+        hi = np.where(finite, self.velocity + self.bound, np.nan)
+        axes[0].fill_between(x, lo, hi, alpha=0.25, lw=0, label="bound 2R/(jT)")
+        axes[0].plot(x, self.velocity, lw=0.8, label="estimate")
+        if true_velocity is not None:
+            axes[0].plot(x, np.asarray(true_velocity, dtype=float), "k--", lw=1, label="true")
+        axes[0].set_ylabel("velocity [rad/s]")
+        axes[0].legend(loc="best", fontsize="small")
+        axes[1].plot(x, self.window, lw=0.8)
+        axes[1].set_ylabel("window j [samples]")
+        axes[1].set_xlabel("time [s]" if period is not None else "sample")
+        for a in axes:
+            a.grid(True, alpha=0.3)
+        return axes
+
 
 class _Bulk:
     """``process`` returning :class:`Estimates`, shared by every estimator."""

@@ -14,7 +14,7 @@ import numpy.typing as npt
 from encoder_ctrl import _core
 from encoder_ctrl._validation import as_positions, as_vector
 
-__all__ = ["CosineReference", "RampReference", "SampledReference"]
+__all__ = ["CosineReference", "RampReference", "SampledReference", "SineReference"]
 
 _Arrays = tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]
 
@@ -45,6 +45,34 @@ class CosineReference(_Sample, _core.CosineReference):
     """
 
 
+class SineReference(_Sample, _core.SineReference):
+    """A general sinusoid.
+
+    ``q = offset + A sin(w t + phase)``, ``qd = A w cos(w t + phase)``,
+    ``qdd = -A w^2 sin(w t + phase)``, with ``w = 2 pi frequency_hz``.
+    In a configuration: ``ReferenceConfig(kind="sine", amplitude=...,
+    frequency_hz=..., phase=..., offset=...)``.
+
+    Parameters
+    ----------
+    amplitude : float
+        ``A`` [rad], finite.
+    frequency_hz : float
+        Frequency [Hz], finite and >= 0.
+    phase : float
+        Phase at ``t = 0`` [rad]. Default 0.
+    offset : float
+        Added to the position [rad]. Default 0.
+
+    Examples
+    --------
+    >>> from encoder_ctrl import SineReference
+    >>> q, qd, qdd = SineReference(0.02, 0.2).at(1.25)
+    >>> round(q, 6), round(qd, 6)
+    (0.02, 0.0)
+    """
+
+
 class RampReference(_Sample, _core.RampReference):
     """Constant speed ``q = start + velocity t`` (delay-versus-speed studies).
 
@@ -61,7 +89,12 @@ class SampledReference(_Sample, _core.SampledReference):
     """A reference from user arrays sampled every ``period``.
 
     Sample ``i`` holds at ``t = i period``; between samples each quantity is
-    interpolated linearly, before the first and after the last it is held.
+    interpolated linearly. Outside the samples the reference is a
+    standstill: before the first sample the first position, after the last
+    the last position, each with zero velocity and zero acceleration. A run
+    longer than the samples therefore asks the joint to stop at the last
+    position and stay there (never to hold a speed while the position is
+    frozen, which is inconsistent and makes the loop diverge).
 
     Parameters
     ----------

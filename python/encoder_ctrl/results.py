@@ -32,9 +32,19 @@ def _rms(x: npt.ArrayLike) -> float:
 class SimResult:
     """Columns of a closed-loop run, one entry per control step.
 
-    ``position``/``velocity`` are the true plant state at ``t_k``; ``error``
-    is ``theta - q_ref`` as the controller sees it (``theta = c R``). Also
-    ``resolution`` (``R`` [rad]) and ``period`` (``T`` [s]). Immutable.
+    ``position``/``velocity`` are the true plant state at ``t_k``. Two
+    tracking errors, named so they cannot be confused:
+
+    * ``true_error = position - ref_position`` [rad] (and
+      ``true_error_counts``, in counts of ``R``): what the joint really did;
+      the ``*_error_*`` metrics without ``measured`` are of this one;
+    * ``measured_error = theta - ref_position`` [rad] (and
+      ``measured_error_counts``), ``theta = c R``: what the controller sees,
+      quantized to the encoder. The column ``error`` is this one (kept for
+      old code; prefer ``measured_error``).
+
+    Also ``resolution`` (``R`` [rad]) and ``period`` (``T`` [s]). Immutable.
+    ``plot()`` draws the run (matplotlib).
     """
 
     # The columns' static types; the names and order are the core's list
@@ -98,6 +108,74 @@ class SimResult:
         return (
             f"SimResult({len(self)} steps, period={self.period!r}, resolution={self.resolution!r})"
         )
+
+    @property
+    def true_error(self) -> npt.NDArray[np.float64]:
+        """``position - ref_position`` [rad]: the joint's real tracking error."""
+        return np.asarray(self.position - self.ref_position)
+
+    @property
+    def true_error_counts(self) -> npt.NDArray[np.float64]:
+        """:attr:`true_error` in counts (units of ``R``)."""
+        return np.asarray(self.true_error / self.resolution)
+
+    @property
+    def measured_error(self) -> npt.NDArray[np.float64]:
+        """``theta - ref_position`` [rad], ``theta = c R``: the error the controller sees."""
+        return self.error
+
+    @property
+    def measured_error_counts(self) -> npt.NDArray[np.float64]:
+        """:attr:`measured_error` in counts (units of ``R``)."""
+        return np.asarray(self.error / self.resolution)
+
+    def plot(self, *, axes: Any = None, counts: bool = True) -> Any:
+        """Plot the run: position and reference, tracking error, velocity, torque.
+
+        Parameters
+        ----------
+        axes : sequence of 4 matplotlib Axes, optional
+            Where to draw; default a new figure with four rows sharing ``t``.
+        counts : bool
+            Error in counts (default) or in rad.
+
+        Returns
+        -------
+        numpy.ndarray of matplotlib.axes.Axes
+            The four axes (the figure is ``axes[0].figure``).
+        """
+        import matplotlib.pyplot as plt
+
+        if axes is None:
+            fig, axes = plt.subplots(4, 1, sharex=True, figsize=(7.0, 8.0), layout="constrained")
+        axes = np.asarray(axes).ravel()
+        if axes.size != 4:
+            raise ValueError(f"SimResult.plot: axes must be 4 Axes, got {axes.size}")
+        t = self.t
+        ax = axes[0]
+        ax.plot(t, self.ref_position, "k--", lw=1, label="reference")
+        ax.plot(t, self.position, lw=1, label="position (true)")
+        ax.set_ylabel("position [rad]")
+        ax.legend(loc="best", fontsize="small")
+        ax = axes[1]
+        scale, unit = (1.0 / self.resolution, "counts") if counts else (1.0, "rad")
+        ax.plot(t, self.measured_error * scale, lw=0.8, label="measured (controller)")
+        ax.plot(t, self.true_error * scale, lw=1, label="true")
+        ax.set_ylabel(f"tracking error [{unit}]")
+        ax.legend(loc="best", fontsize="small")
+        ax = axes[2]
+        ax.plot(t, self.velocity_estimate, lw=0.8, label="estimate")
+        ax.plot(t, self.velocity, lw=1, label="true")
+        ax.plot(t, self.ref_velocity, "k--", lw=1, label="reference")
+        ax.set_ylabel("velocity [rad/s]")
+        ax.legend(loc="best", fontsize="small")
+        ax = axes[3]
+        ax.plot(t, self.torque, lw=0.8)
+        ax.set_ylabel("torque [N m]")
+        ax.set_xlabel("time [s]")
+        for a in axes:
+            a.grid(True, alpha=0.3)
+        return axes
 
     def columns(self) -> dict[str, np.ndarray]:
         """The columns by name, in record order."""

@@ -14,6 +14,7 @@ The configuration lives in :mod:`encoder_ctrl.config` and the results in
 
 from __future__ import annotations
 
+import warnings
 from typing import Any, cast
 
 import numpy as np
@@ -33,6 +34,7 @@ from encoder_ctrl.results import SimResult
 
 __all__ = [
     "ControllerConfig",
+    "DivergenceError",
     "EncoderConfig",
     "EstimatorConfig",
     "FlexibleConfig",
@@ -43,10 +45,81 @@ __all__ = [
     "SimResult",
     "Simulation",
     "StepRecord",
+    "WindowAtCapWarning",
     "simulate",
 ]
 
 StepRecord = _core.StepRecord
+
+#: Share of a run's recorded steps above which the estimator's window at its
+#: cap ``m`` draws a :class:`WindowAtCapWarning`.
+WINDOW_AT_CAP_WARN = 0.5
+
+
+class DivergenceError(RuntimeError):
+    """The closed loop went numerically unstable (a non-finite or runaway state).
+
+    The message names the likely cause among the error pole times the
+    period ``lambda T``, the adaptation gain ``kappa``, the boundary layers
+    ``eps`` and the period ``T``, with their values. ``partial`` is a
+    :class:`SimResult` of the steps completed before the failure, and
+    ``cause`` a short tag of the likeliest cause (``"error_pole"``,
+    ``"adaptation_gain"``, ``"boundary_layer"`` or ``"period"``).
+    """
+
+    partial: SimResult | None
+    cause: str
+
+    def __init__(self, message: str, partial: SimResult | None = None, cause: str = "") -> None:
+        super().__init__(message)
+        self.partial = partial
+        self.cause = cause
+
+
+class WindowAtCapWarning(UserWarning):
+    """The backward difference's window sat at its cap ``m`` for most of a run:
+    there the relative bound ``2/s`` does not hold, only ``2R/(mT)``."""
+
+
+def _likely_cause(config: SimConfig) -> tuple[str, str]:
+    """The likeliest cause of a divergence of ``config``, as (tag, sentence)."""
+    from encoder_ctrl.guidance import scaled_gains
+
+    c, T = config.controller, config.period
+    inertia = c.inertia if c.inertia is not None else config.plant.inertia
+    lam_t = c.error_pole * T
+    parts = [
+        f"lambda T = {lam_t:.3g} (error_pole {c.error_pole:g} 1/s x period {T:g} s; "
+        "keep lambda near 200 1/s and lambda T at 0.2 or below)"
+    ]
+    scores = {"error_pole": lam_t / 0.2}
+    try:
+        ref: dict[str, Any] | None = scaled_gains(inertia, T)
+    except (TypeError, ValueError):  # pragma: no cover - the core refused them first
+        ref = None
+    if ref is not None:
+        scores["error_pole"] = max(scores["error_pole"], c.error_pole / ref["error_pole"])
+        if c.kind == "decomposition":
+                scores["adaptation_gain"] = c.adaptation_gain / ref["adaptation_gain"]
+                scores["boundary_layer"] = ref["boundary_layer"] / max(c.boundary_layer, 1e-300)
+                parts.append(
+                    f"kappa = {c.adaptation_gain:g} (about {ref['adaptation_gain']:.3g} for this "
+                    f"inertia and period), eps = {c.boundary_layer:g} (about "
+                    f"{ref['boundary_layer']:.3g}; a thinner layer makes the robust term chatter)"
+                )
+    scores["period"] = T / 2e-3
+    parts.append(f"the period T = {T:g} s")
+    tag = max(scores, key=lambda k: scores[k])
+    name = {
+        "error_pole": "lambda T too large",
+        "adaptation_gain": "kappa too large",
+        "boundary_layer": "eps too small",
+        "period": "the period too long",
+    }[tag]
+    return tag, (
+        f"likely cause: {name}. Check {'; '.join(parts)}. "
+        "encoder_ctrl.scaled_gains(inertia, period) scales the paper's gains to this joint."
+    )
 
 
 class Simulation(_core.Simulation):
@@ -92,8 +165,12 @@ class Simulation(_core.Simulation):
         :meth:`SimResult.metrics` is accumulated over all steps whatever is
         recorded.
 
+        A backward-difference window at its cap ``m`` in more than half the
+        recorded steps draws a :class:`WindowAtCapWarning`.
+
         Ctrl-C stops the run within about a millisecond with
-        ``KeyboardInterrupt``; that, a numerical failure (``RuntimeError``)
+        ``KeyboardInterrupt``; that, a numerical failure
+        (:class:`DivergenceError`, a ``RuntimeError`` naming the likely cause)
         or too little memory for the records (``MemoryError``, raised before
         any step runs) carries the completed steps as ``err.partial`` (a
         :class:`SimResult`), and ``step_index`` counts exactly those.
@@ -119,12 +196,36 @@ class Simulation(_core.Simulation):
         except BaseException as err:
             partial = getattr(err, "partial", None)
             if isinstance(partial, dict):
-                err.partial = self._result(partial)  # type: ignore[attr-defined]
+                result = self._result(partial)
+                if type(err) is RuntimeError:
+                    tag, hint = _likely_cause(self._config)
+                    raise DivergenceError(f"{err}; {hint}", result, tag) from err
+                err.partial = result  # type: ignore[attr-defined]
             raise
-        return self._result(out)
+        result = self._result(out)
+        _warn_window_at_cap(self._config, result)
+        return result
 
     def _result(self, out: dict[str, Any]) -> SimResult:
         return SimResult(out["columns"], self.resolution, self.period, summary=out["summary"])
+
+
+def _warn_window_at_cap(config: SimConfig, result: SimResult) -> None:
+    """Warn when the backward difference sat at its cap for most recorded steps."""
+    est = config.estimator
+    if est.kind != "backward" or len(result) == 0:
+        return
+    at_cap = float(np.mean(result.window == est.max_steps))
+    if at_cap > WINDOW_AT_CAP_WARN:
+        warnings.warn(
+            f"the estimator's window sat at its cap m = {est.max_steps} in "
+            f"{100 * at_cap:.0f} % of the steps: there the relative bound 2/s does not hold, "
+            f"only 2R/(mT). Lower min_pulses (or raise rel_accuracy) or raise max_steps; "
+            "encoder_ctrl.suggest_estimator(resolution, period, min_speed, max_delay) "
+            "chooses both",
+            WindowAtCapWarning,
+            stacklevel=3,
+        )
 
 
 def _every(record: object) -> int:
