@@ -18,11 +18,14 @@ step "cargo test (workspace)"
 cargo test --workspace
 
 step "ruff"
-"$PY" -m ruff check python tests scripts benches
-"$PY" -m ruff format --check python tests scripts benches
+"$PY" -m ruff check python tests scripts benches docs
+"$PY" -m ruff format --check python tests scripts benches docs
 step "mypy (package) and stubtest (extension stubs)"
 "$PY" -m mypy python/encoder_ctrl
 "$PY" -m mypy.stubtest encoder_ctrl._core
 
 step "pytest"
 "$PY" -m pytest
+
+step "docs (Sphinx, warnings as errors; runs every example in docs/examples)"
+"$PY" -m sphinx -W --keep-going -q -b html docs docs/_build/html

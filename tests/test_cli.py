@@ -99,7 +99,7 @@ def test_stdout_when_no_output(capsys: pytest.CaptureFixture[str]) -> None:
         ({"--period": "0"}, ["period"]),
         ({"--pulses-per-rev": "0"}, ["--pulses-per-rev", ">= 1"]),
         ({"--max-steps": "0"}, ["max_steps"]),
-        ({"--rel-accuracy": "3"}, ["rel_accuracy", "(0, 2]"]),
+        ({"--rel-accuracy": "3"}, ["rel_accuracy", "(0, 1]", "percentage"]),
         ({"LOG": "/nonexistent/log.csv"}, ["cannot read", "/nonexistent/log.csv"]),
     ],
 )

@@ -65,7 +65,9 @@ def test_every_python_default_is_the_core_preset() -> None:
     assert c.estimator.steps == PAPER["fixed_window_steps"]
     assert c.estimator.cutoff_hz == PAPER["differentiator_cutoff_hz"]
     assert c.estimator.min_pulses is None and c.estimator.rel_accuracy is None
-    for friction in (c.plant.friction, c.controller.nominal):
+    # The controller's model is the plant's unless given (none).
+    assert c.controller.nominal is None and c.controller.inertia is None
+    for friction in (c.plant.friction,):
         assert (friction.viscous, friction.coulomb, friction.static, friction.stribeck) == (
             PAPER["viscous_friction"],
             PAPER["coulomb_friction"],
@@ -74,8 +76,9 @@ def test_every_python_default_is_the_core_preset() -> None:
         )
     p = c.plant
     assert (p.inertia, p.substeps) == (PAPER["inertia"], PAPER["substeps"])
+    # None: the paper's ripple for the paper's friction (the core's rule).
     assert (p.ripple_amplitude, p.ripple_period, p.ripple_phase) == (
-        PAPER["ripple_amplitude"],
+        None,
         PAPER["ripple_period"],
         PAPER["ripple_phase"],
     )
@@ -89,7 +92,7 @@ def test_every_python_default_is_the_core_preset() -> None:
     k = c.controller
     assert (k.kind, k.inertia, k.error_pole, k.adaptation_gain, k.boundary_layer) == (
         "decomposition",
-        PAPER["inertia"],
+        None,
         PAPER["error_pole"],
         PAPER["adaptation_gain"],
         PAPER["boundary_layer"],
@@ -238,7 +241,10 @@ def test_toml_of_earlier_versions_still_loads() -> None:
 
 
 def test_toml_is_written_by_tomli_w_with_nested_tables() -> None:
-    text = SimConfig(plant=PlantConfig(flexible=FlexibleConfig())).to_toml()
+    text = SimConfig(
+        plant=PlantConfig(flexible=FlexibleConfig()),
+        controller=ControllerConfig(nominal=FrictionConfig()),
+    ).to_toml()
     assert "[plant.friction]" in text and "[plant.flexible]" in text
     assert "[controller.nominal]" in text
     assert "None" not in text and "np." not in text

@@ -56,7 +56,7 @@ CASES = [
     (
         lambda: BackwardDifference(R, T, rel_accuracy=0.0, max_steps=5),
         ValueError,
-        ["rel_accuracy", "(0, 2]"],
+        ["rel_accuracy", "(0, 1]"],
     ),
     (lambda: BackwardDifference(R, T, rel_accuracy=2.5, max_steps=5), ValueError, ["rel_accuracy"]),
     (

@@ -261,7 +261,7 @@ def test_streaming_equals_bulk_and_reset(make) -> None:
 
 
 def test_rel_accuracy_gives_paper_pulse_counts() -> None:
-    for r, s in [(0.02, 100), (0.1, 20), (0.05, 40), (0.01, 200), (0.03, 67), (2.0, 1)]:
+    for r, s in [(0.02, 100), (0.1, 20), (0.05, 40), (0.01, 200), (0.03, 67), (1.0, 2)]:
         est = BackwardDifference(1e-3, 1e-3, rel_accuracy=r, max_steps=5)
         assert est.min_pulses == s
         assert est.rel_accuracy == pytest.approx(2 / s)

@@ -297,7 +297,7 @@ def test_divergence_names_the_cause_and_keeps_the_steps() -> None:
     err = info.value
     assert isinstance(err, RuntimeError)
     assert err.cause == "error_pole"
-    assert "likely cause: lambda T too large" in str(err)
+    assert "likely cause: the error pole lambda too large" in str(err)
     assert isinstance(err.partial, ec.SimResult) and len(err.partial) > 0
     assert np.all(np.isfinite(err.partial.torque))
 

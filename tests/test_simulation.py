@@ -26,6 +26,7 @@ from encoder_ctrl import (
     simulate,
 )
 from encoder_ctrl.config import FrictionConfig
+from encoder_ctrl.preset import PAPER
 from encoder_ctrl.results import COLUMNS
 
 FIELDS = [name for name, _, _ in COLUMNS]
@@ -87,7 +88,8 @@ def test_euler_chatters_several_times_more(paper_run: SimResult) -> None:
 
 
 def test_adaptation_lowers_error_under_mismatch() -> None:
-    """Plant friction +30 % off the controller's nominal values: with the
+    """Plant friction +30 % off the controller's nominal values (given
+    explicitly: by default the model is the plant's), ripple kept: with the
     adaptive term the RMS error is lower than without it (measured: 11.0
     against 14.4 counts), the paper's claim that the constant part of the
     uncertainty does not set the error bound."""
@@ -95,10 +97,10 @@ def test_adaptation_lowers_error_under_mismatch() -> None:
     f = base.plant.friction
     friction = dc.replace(f, viscous=1.3 * f.viscous, coulomb=1.3 * f.coulomb,
                           static=1.3 * f.static, stribeck=1.3 * f.stribeck)  # fmt: skip
-    plant = dc.replace(base.plant, friction=friction)
+    plant = dc.replace(base.plant, friction=friction, ripple_amplitude=PAPER["ripple_amplitude"])
     rms = {}
     for adaptive in (True, False):
-        controller = dc.replace(base.controller, adaptive=adaptive)
+        controller = dc.replace(base.controller, adaptive=adaptive, nominal=f)
         config = base.replace(plant=plant, controller=controller)
         rms[adaptive] = simulate(config).metrics()["rms_error_counts"]
     assert rms[True] < 0.9 * rms[False], rms

@@ -19,8 +19,8 @@ from encoder_ctrl.estimators import (
     FixedWindow,
 )
 from encoder_ctrl.friction import FrictionParams, friction_torque
-from encoder_ctrl.plant import FlexibleMode, Plant
 from encoder_ctrl.guidance import EstimatorSuggestion, scaled_gains, suggest_estimator
+from encoder_ctrl.plant import FlexibleMode, Plant
 from encoder_ctrl.references import (
     CosineReference,
     RampReference,

@@ -154,7 +154,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     acc = p.add_mutually_exclusive_group(required=True)
     acc.add_argument(
-        "--rel-accuracy", type=float, help="wanted relative accuracy r in (0, 2]; s = ceil(2/r)"
+        "--rel-accuracy",
+        type=float,
+        help="wanted relative accuracy r, a fraction in (0, 1] (0.02 = 2 %%); s = ceil(2/r)",
     )
     acc.add_argument("--min-pulses", type=int, help="pulse threshold s >= 1")
     p.add_argument("--max-steps", type=int, required=True, help="largest window m [samples]")

@@ -185,7 +185,7 @@ def _set_path(root: Any, section: Any, keys: list[str], value: Any, done: str) -
     current = getattr(section, head)
     if current is None:
         if path == "controller.nominal" and isinstance(root, _SimConfigMethods):
-            current = root.plant.friction
+            current = root.plant.friction  # type: ignore[attr-defined]
         else:
             current = _CLASSES[base]()
     new = _set_path(root, current, rest, value, f"{path}.")
@@ -371,10 +371,8 @@ class _SimConfigMethods(_Section):
         ref = table.get("reference", {})
         if any(len(ref.get(k, ())) for k in _SAMPLED):
             side = path.with_name(f"{path.stem}.samples.npz")
-            np.savez_compressed(
-                side,
-                **{k.removeprefix("sampled_"): np.asarray(ref.pop(k), dtype=float) for k in _SAMPLED},
-            )
+            arrays = {k.removeprefix("sampled_"): np.asarray(ref.pop(k), float) for k in _SAMPLED}
+            np.savez_compressed(side, **arrays)  # type: ignore[arg-type]
             ref[_SIDE_FILE] = side.name
         path.write_text(tomli_w.dumps(table))
 

@@ -142,7 +142,7 @@ class BackwardDifference(_Bulk, _core.BackwardDifference):  # type: ignore[misc]
     period : float
         Sampling period ``T`` [s], > 0.
     rel_accuracy : float, optional
-        Wanted relative accuracy ``r`` in ``(0, 2]``; then
+        Wanted relative accuracy ``r``, a fraction in ``(0, 1]`` (0.02 for 2 %); then
         ``min_pulses = ceil(2/r)`` (0.02 gives 100).
     min_pulses : int, optional
         Pulse threshold ``s >= 1``. Give exactly one of ``rel_accuracy`` and

@@ -21,9 +21,7 @@ __all__ = ["EstimatorSuggestion", "scaled_gains", "suggest_estimator"]
 
 
 def _positive(context: str, name: str, value: Any, unit: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) and not hasattr(
-        value, "__float__"
-    ):
+    if isinstance(value, (bool, complex)) or not hasattr(value, "__float__"):
         raise TypeError(f"{context}: {name} must be a real number [{unit}], got {value!r}")
     x = float(value)
     if not (math.isfinite(x) and x > 0.0):
@@ -235,7 +233,5 @@ def scaled_gains(inertia: float, period: float) -> dict[str, Any]:
         "error_pole": lam,
         "adaptation_gain": kappa0 * (m / m0) * (lam / lam0) ** 2,
         "boundary_layer": float(PAPER["boundary_layer"]) * damping,
-        "param_boundary_layers": tuple(
-            float(e) * damping for e in PAPER["param_boundary_layers"]
-        ),
+        "param_boundary_layers": tuple(float(e) * damping for e in PAPER["param_boundary_layers"]),
     }

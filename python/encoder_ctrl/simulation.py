@@ -100,18 +100,18 @@ def _likely_cause(config: SimConfig) -> tuple[str, str]:
     if ref is not None:
         scores["error_pole"] = max(scores["error_pole"], c.error_pole / ref["error_pole"])
         if c.kind == "decomposition":
-                scores["adaptation_gain"] = c.adaptation_gain / ref["adaptation_gain"]
-                scores["boundary_layer"] = ref["boundary_layer"] / max(c.boundary_layer, 1e-300)
-                parts.append(
-                    f"kappa = {c.adaptation_gain:g} (about {ref['adaptation_gain']:.3g} for this "
-                    f"inertia and period), eps = {c.boundary_layer:g} (about "
-                    f"{ref['boundary_layer']:.3g}; a thinner layer makes the robust term chatter)"
-                )
+            scores["adaptation_gain"] = c.adaptation_gain / ref["adaptation_gain"]
+            scores["boundary_layer"] = ref["boundary_layer"] / max(c.boundary_layer, 1e-300)
+            parts.append(
+                f"kappa = {c.adaptation_gain:g} (about {ref['adaptation_gain']:.3g} for this "
+                f"inertia and period), eps = {c.boundary_layer:g} (about "
+                f"{ref['boundary_layer']:.3g}; a thinner layer makes the robust term chatter)"
+            )
     scores["period"] = T / 2e-3
     parts.append(f"the period T = {T:g} s")
     tag = max(scores, key=lambda k: scores[k])
     name = {
-        "error_pole": "lambda T too large",
+        "error_pole": "the error pole lambda too large",
         "adaptation_gain": "kappa too large",
         "boundary_layer": "eps too small",
         "period": "the period too long",

@@ -27,7 +27,7 @@ section! {
     BackwardConfig {
         /// Pulse threshold `s >= 1` that ends the backward search.
         min_pulses: Option<i64> = None,
-        /// Relative accuracy `r` in `(0, 2]`; then `s = ceil(2/r)` (eq. 12).
+        /// Relative accuracy `r`, a fraction in `(0, 1]` (0.02 for 2 %); then `s = ceil(2/r)` (eq. 12).
         /// Exclusive with `min_pulses`.
         rel_accuracy: Option<f64> = None,
         /// Largest window `m` [samples], in `[1, 2^20]`.
