@@ -169,6 +169,8 @@ def test_dotted_updates() -> None:
     assert nominal == cfg.plant.friction.replace(static=0.2)  # from the plant's
     flex = cfg.update({"plant.flexible.frequency_hz": 50.0}).plant.flexible
     assert flex is not None and flex.frequency_hz == 50.0
+    arr = cfg.update({"reference.sampled_position": np.zeros(3)}).reference.sampled_position
+    assert arr == (0.0, 0.0, 0.0)
     with pytest.raises(KeyError, match=r"'plant.coulomb'.*did you mean plant.friction.coulomb"):
         cfg.update({"plant.coulomb": 0.4})
     with pytest.raises(KeyError, match="'plant.friction.colomb'.*fields of plant.friction"):

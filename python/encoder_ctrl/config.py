@@ -176,8 +176,8 @@ def _set_path(root: Any, section: Any, keys: list[str], value: Any, done: str) -
     annotation = hints[head]
     base = annotation.removesuffix(" | None")
     if not rest:
-        if isinstance(value, list):
-            value = tuple(value)
+        if isinstance(value, list) or (base.startswith("tuple") and isinstance(value, np.ndarray)):
+            value = tuple(_plain(value))
         _export(value, annotation, path)  # type check only; the core checks ranges
         return dataclasses.replace(section, **{head: value})
     if base not in _CLASSES:
