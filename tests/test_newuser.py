@@ -318,3 +318,13 @@ def test_walkthrough_runs(tmp_path: Path) -> None:
     assert out["pd_metrics"]["rms_error_counts"] > out["metrics"]["rms_error_counts"]
     for name in ("walkthrough_run.png", "walkthrough_estimate.png", "walkthrough.toml"):
         assert (tmp_path / name).stat().st_size > 0
+
+
+def test_docstring_examples_hold() -> None:
+    import doctest
+
+    from encoder_ctrl import guidance, references
+
+    for module in (guidance, references):
+        failures, tried = doctest.testmod(module, raise_on_error=False)
+        assert tried > 0 and failures == 0, module.__name__
