@@ -87,10 +87,18 @@ class Estimates:
         finite = np.isfinite(self.bound)
         lo = np.where(finite, self.velocity - self.bound, np.nan)
         hi = np.where(finite, self.velocity + self.bound, np.nan)
-        axes[0].fill_between(x, lo, hi, alpha=0.25, lw=0, label="bound 2R/(jT)")
-        axes[0].plot(x, self.velocity, lw=0.8, label="estimate")
         if true_velocity is not None:
-            axes[0].plot(x, np.asarray(true_velocity, dtype=float), "k--", lw=1, label="true")
+            tv = np.asarray(true_velocity, dtype=float)
+            axes[0].plot(x, tv, color="0.6", lw=0.6, label="true")
+        axes[0].fill_between(x, lo, hi, alpha=0.3, lw=0, label="bound 2R/(jT)")
+        axes[0].plot(x, self.velocity, lw=1.0, label="estimate")
+        if np.any(finite):  # frame the estimate, not the wide bounds of the first samples
+            pad = float(np.median(self.bound[finite]))
+            lo_v, hi_v = float(np.min(self.velocity)), float(np.max(self.velocity))
+            if true_velocity is not None:
+                lo_v, hi_v = min(lo_v, float(np.min(tv))), max(hi_v, float(np.max(tv)))
+            if np.isfinite(pad) and hi_v + pad > lo_v - pad:
+                axes[0].set_ylim(lo_v - pad, hi_v + pad)
         axes[0].set_ylabel("velocity [rad/s]")
         axes[0].legend(loc="best", fontsize="small")
         axes[1].plot(x, self.window, lw=0.8)
