@@ -23,10 +23,17 @@ from encoder_ctrl.estimators import (
     FixedWindow,
 )
 from encoder_ctrl.friction import FrictionParams, friction_torque
+from encoder_ctrl.guidance import EstimatorSuggestion, scaled_gains, suggest_estimator
 from encoder_ctrl.plant import FlexibleMode, Plant
-from encoder_ctrl.references import CosineReference, RampReference, SampledReference
+from encoder_ctrl.references import (
+    CosineReference,
+    RampReference,
+    SampledReference,
+    SineReference,
+)
 from encoder_ctrl.simulation import (
     ControllerConfig,
+    DivergenceError,
     EncoderConfig,
     EstimatorConfig,
     FlexibleConfig,
@@ -46,6 +53,8 @@ __all__ = [
     "ControlTerms",
     "ControllerConfig",
     "CosineReference",
+    "DivergenceError",
+    "EstimatorSuggestion",
     "DecompositionController",
     "Differentiator",
     "EncoderConfig",
@@ -58,14 +67,17 @@ __all__ = [
     "RampReference",
     "ReferenceConfig",
     "SampledReference",
+    "SineReference",
     "SimConfig",
     "SimResult",
     "Simulation",
     "StepRecord",
+    "scaled_gains",
     "simulate",
     "sweep",
     "random_design",
     "metric_names",
+    "suggest_estimator",
     "Encoder",
     "Estimates",
     "Euler",

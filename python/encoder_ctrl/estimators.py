@@ -56,6 +56,58 @@ class Estimates:
 
         return pd.DataFrame({"velocity": self.velocity, "window": self.window, "bound": self.bound})
 
+    def plot(
+        self, *, period: float | None = None, true_velocity: Any = None, axes: Any = None
+    ) -> Any:
+        """Plot the estimate with its bound band, and the window.
+
+        Parameters
+        ----------
+        period : float, optional
+            ``T`` [s]: the x axis in seconds; default the sample index.
+        true_velocity : array_like, optional
+            The true velocity [rad/s] to draw for comparison (a simulation's).
+        axes : sequence of 2 matplotlib Axes, optional
+            Where to draw; default a new figure.
+
+        Returns
+        -------
+        numpy.ndarray of matplotlib.axes.Axes
+            The two axes: velocity [rad/s] and window [samples].
+        """
+        import matplotlib.pyplot as plt
+
+        if axes is None:
+            _, axes = plt.subplots(2, 1, sharex=True, figsize=(7.0, 5.0), layout="constrained")
+        axes = np.asarray(axes).ravel()
+        if axes.size != 2:
+            raise ValueError(f"Estimates.plot: axes must be 2 Axes, got {axes.size}")
+        n = len(self)
+        x = np.arange(n) * period if period is not None else np.arange(n)
+        finite = np.isfinite(self.bound)
+        lo = np.where(finite, self.velocity - self.bound, np.nan)
+        hi = np.where(finite, self.velocity + self.bound, np.nan)
+        if true_velocity is not None:
+            tv = np.asarray(true_velocity, dtype=float)
+            axes[0].plot(x, tv, color="0.6", lw=0.6, label="true")
+        axes[0].fill_between(x, lo, hi, alpha=0.3, lw=0, label="bound 2R/(jT)")
+        axes[0].plot(x, self.velocity, lw=1.0, label="estimate")
+        if np.any(finite):  # frame the estimate, not the wide bounds of the first samples
+            pad = float(np.median(self.bound[finite]))
+            lo_v, hi_v = float(np.min(self.velocity)), float(np.max(self.velocity))
+            if true_velocity is not None:
+                lo_v, hi_v = min(lo_v, float(np.min(tv))), max(hi_v, float(np.max(tv)))
+            if np.isfinite(pad) and hi_v + pad > lo_v - pad:
+                axes[0].set_ylim(lo_v - pad, hi_v + pad)
+        axes[0].set_ylabel("velocity [rad/s]")
+        axes[0].legend(loc="best", fontsize="small")
+        axes[1].plot(x, self.window, lw=0.8)
+        axes[1].set_ylabel("window j [samples]")
+        axes[1].set_xlabel("time [s]" if period is not None else "sample")
+        for a in axes:
+            a.grid(True, alpha=0.3)
+        return axes
+
 
 class _Bulk:
     """``process`` returning :class:`Estimates`, shared by every estimator."""
@@ -98,7 +150,7 @@ class BackwardDifference(_Bulk, _core.BackwardDifference):  # type: ignore[misc]
     period : float
         Sampling period ``T`` [s], > 0.
     rel_accuracy : float, optional
-        Wanted relative accuracy ``r`` in ``(0, 2]``; then
+        Wanted relative accuracy ``r``, a fraction in ``(0, 1]`` (0.02 for 2 %); then
         ``min_pulses = ceil(2/r)`` (0.02 gives 100).
     min_pulses : int, optional
         Pulse threshold ``s >= 1``. Give exactly one of ``rel_accuracy`` and
