@@ -243,7 +243,7 @@ BAD_OPTIONS: list[tuple[str, dict[str, str | None], list[str]]] = [
     (
         "rel-accuracy 3",
         {"--min-pulses": None, "--rel-accuracy": "3"},
-        ["--rel-accuracy", "rel_accuracy", "(0, 2]"],
+        ["--rel-accuracy", "rel_accuracy", "(0, 1]"],
     ),
     (
         "rel-accuracy 0",

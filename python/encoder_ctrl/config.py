@@ -447,6 +447,7 @@ def _toml_path(context: str, path: object) -> str:
         )
     return path
 
+
 _SAMPLED = ("sampled_position", "sampled_velocity", "sampled_acceleration")
 #: The key of ``[reference]`` naming the side file of a sampled reference.
 _SIDE_FILE = "sampled_file"

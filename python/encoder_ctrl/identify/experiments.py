@@ -31,6 +31,7 @@ from encoder_ctrl.encoder import Encoder
 from encoder_ctrl.identify._common import Array, IdentificationWarning
 from encoder_ctrl.identify.dynamics import RippleFit, fit_ripple
 from encoder_ctrl.plant import FlexibleMode, Plant
+from encoder_ctrl.preset import PAPER
 from encoder_ctrl.simulation import (
     ControllerConfig,
     FlexibleConfig,
@@ -39,6 +40,7 @@ from encoder_ctrl.simulation import (
     ReferenceConfig,
     SimConfig,
     Simulation,
+    WindowAtCapWarning,
 )
 
 __all__ = ["IdentificationData", "plant_of", "run_experiments"]
@@ -132,6 +134,15 @@ def _config_of(config_or_plant: SimConfig | Plant | None) -> SimConfig:
     )
 
 
+def ripple_amplitude_of(p: PlantConfig) -> float:
+    """The ripple amplitude in force, as the core resolves ``None``
+    (``PlantConfig::effective_ripple_amplitude``): the paper's for the
+    paper's friction, 0 for any other."""
+    if p.ripple_amplitude is not None:
+        return float(p.ripple_amplitude)
+    return float(PAPER["ripple_amplitude"]) if p.friction == FrictionConfig() else 0.0
+
+
 def plant_of(config: SimConfig, *, position: float = 0.0, velocity: float = 0.0) -> Plant:
     """A fresh :class:`Plant` of ``config.plant`` in the given state."""
     p = config.plant
@@ -139,7 +150,7 @@ def plant_of(config: SimConfig, *, position: float = 0.0, velocity: float = 0.0)
     return Plant(
         p.inertia,
         p.friction.params(),
-        ripple_amplitude=p.ripple_amplitude,
+        ripple_amplitude=ripple_amplitude_of(p),
         ripple_period=p.ripple_period,
         ripple_phase=p.ripple_phase,
         substeps=p.substeps,
@@ -262,6 +273,22 @@ def _torque_steps(
     return qs, taus
 
 
+def _quiet_windows(fn: Any) -> Any:
+    """The experiments run slowly on purpose (down to 0.5 counts per sample),
+    where the estimator's window sits at its cap: that is the data, not a
+    mistake, so ``WindowAtCapWarning`` is not shown for them."""
+    import functools
+
+    @functools.wraps(fn)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", WindowAtCapWarning)
+            return fn(*args, **kwargs)
+
+    return wrapper
+
+
+@_quiet_windows
 def run_experiments(
     config_or_plant: SimConfig | Plant | None = None,
     *,
@@ -323,7 +350,7 @@ def run_experiments(
     truth = {
         "inertia": p.inertia,
         **{k: float(getattr(p.friction, k)) for k in ("viscous", "coulomb", "static", "stribeck")},
-        "ripple_amplitude": p.ripple_amplitude,
+        "ripple_amplitude": ripple_amplitude_of(p),
         "ripple_period": p.ripple_period,
         "ripple_phase": p.ripple_phase,
     }
