@@ -65,6 +65,11 @@ def test_every_python_default_is_the_core_preset() -> None:
     assert c.estimator.steps == PAPER["fixed_window_steps"]
     assert c.estimator.cutoff_hz == PAPER["differentiator_cutoff_hz"]
     assert c.estimator.min_pulses is None and c.estimator.rel_accuracy is None
+    assert (c.estimator.noise_band, c.estimator.fit) == (PAPER["foaw_noise_band"], "end")
+    assert c.estimator.accel_noise == PAPER["kalman_accel_noise"]
+    assert c.estimator.meas_var is None and c.estimator.init_vel_var is None
+    assert c.estimator.bandwidth_hz == PAPER["tracking_bandwidth_hz"]
+    assert c.estimator.snap_to_zero is False
     for friction in (c.plant.friction, c.controller.nominal):
         assert (friction.viscous, friction.coulomb, friction.static, friction.stribeck) == (
             PAPER["viscous_friction"],
@@ -304,6 +309,21 @@ def test_other_kinds_fields_are_kept_and_checked() -> None:
          ValueError, "reference.sampled_velocity: must be as long as position"),
         ({"encoder": {"edge_tolerance": 0.5}}, ValueError, "encoder.edge_tolerance: must be"),
         ({"period": -1.0}, ValueError, "period: must be a finite number > 0, got -1"),
+        ({"estimator": {"kind": "foaw", "noise_band": -1.0}}, ValueError,
+         "estimator.noise_band: must be a finite number >= 0, got -1"),
+        ({"estimator": {"kind": "foaw", "fit": "least"}}, ValueError,
+         'estimator.fit: must be one of "end", "best", got "least"'),
+        ({"estimator": {"kind": "foaw", "max_steps": 0}}, ValueError,
+         "estimator.max_steps: must be an integer in [1, 1048576], got 0"),
+        ({"estimator": {"kind": "foaw", "fit": 3}}, TypeError, "estimator.fit: "),
+        ({"estimator": {"kind": "kalman", "accel_noise": 0.0}}, ValueError,
+         "estimator.accel_noise: must be a finite number > 0, got 0"),
+        ({"estimator": {"kind": "kalman", "meas_var": -1.0}}, ValueError,
+         "estimator.meas_var: must be a finite number > 0, got -1"),
+        ({"estimator": {"kind": "kalman", "init_vel_var": -1.0}}, ValueError,
+         "estimator.init_vel_var: must be a finite number >= 0, got -1"),
+        ({"estimator": {"kind": "tracking_loop", "bandwidth_hz": 500.0}}, ValueError,
+         "estimator.bandwidth_hz: must be in (0, 131.8"),
     ],
 )  # fmt: skip
 def test_errors_name_the_field_path(data: dict[str, Any], exc: type, message: str) -> None:

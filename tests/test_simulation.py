@@ -248,8 +248,8 @@ def test_partial_toml_takes_defaults() -> None:
         (SimConfig(encoder=EncoderConfig(pulses_per_rev=0)), ValueError,
          ["encoder.pulses_per_rev: must be an integer >= 1, got 0"]),
         (SimConfig(encoder=EncoderConfig(phase=1.5)), ValueError, ["encoder.phase: must be"]),
-        (SimConfig(estimator=EstimatorConfig(kind="kalman")), ValueError,
-         ["estimator.kind: unknown variant `kalman`", "`backward`"]),
+        (SimConfig(estimator=EstimatorConfig(kind="lms")), ValueError,
+         ["estimator.kind: unknown variant `lms`", "`backward`", "`kalman`"]),
         (SimConfig(estimator=EstimatorConfig(max_steps=0)), ValueError,
          ["estimator.max_steps: must be an integer in [1, 1048576], got 0"]),
         (SimConfig(estimator=EstimatorConfig(max_steps="x")), TypeError,  # type: ignore[arg-type]

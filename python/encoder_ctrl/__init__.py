@@ -17,6 +17,9 @@ from encoder_ctrl.estimators import (
     Estimates,
     Euler,
     FixedWindow,
+    Foaw,
+    KalmanFilter,
+    TrackingLoop,
 )
 from encoder_ctrl.friction import FrictionParams, friction_torque
 from encoder_ctrl.plant import FlexibleMode, Plant
@@ -63,6 +66,9 @@ __all__ = [
     "Euler",
     "FixedWindow",
     "FlexibleMode",
+    "Foaw",
+    "KalmanFilter",
+    "TrackingLoop",
     "FrictionParams",
     "Plant",
     "friction_torque",

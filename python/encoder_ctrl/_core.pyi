@@ -18,7 +18,9 @@ __all__ = [
     "Euler",
     "FixedWindow",
     "FlexibleMode",
+    "Foaw",
     "FrictionParams",
+    "KalmanFilter",
     "NominalController",
     "PDController",
     "Plant",
@@ -26,6 +28,7 @@ __all__ = [
     "SampledReference",
     "Simulation",
     "StepRecord",
+    "TrackingLoop",
     "config_schema",
     "friction_torque",
     "normalize_config",
@@ -116,6 +119,59 @@ class Differentiator(_Estimator):
     ) -> Differentiator: ...
     @property
     def cutoff_hz(self) -> float: ...
+
+@disjoint_base
+class Foaw(_Estimator):
+    def __new__(
+        cls,
+        resolution: float,
+        period: float,
+        max_steps: int,
+        noise_band: float = ...,
+        fit: str = "end",
+    ) -> Foaw: ...
+    @property
+    def max_steps(self) -> int: ...
+    @property
+    def noise_band(self) -> float: ...
+    @property
+    def fit(self) -> str: ...
+
+@disjoint_base
+class KalmanFilter(_Estimator):
+    def __new__(
+        cls,
+        resolution: float,
+        period: float,
+        accel_noise: float,
+        meas_var: float | None = None,
+        init_vel_var: float | None = None,
+    ) -> KalmanFilter: ...
+    @property
+    def accel_noise(self) -> float: ...
+    @property
+    def meas_var(self) -> float: ...
+    @property
+    def init_vel_var(self) -> float: ...
+    @property
+    def covariance(self) -> tuple[tuple[float, float], tuple[float, float]]: ...
+    def steady_state_gains(self) -> tuple[float, float]: ...
+
+@disjoint_base
+class TrackingLoop(_Estimator):
+    def __new__(
+        cls, resolution: float, period: float, bandwidth_hz: float, snap_to_zero: bool = False
+    ) -> TrackingLoop: ...
+    @property
+    def bandwidth_hz(self) -> float: ...
+    @property
+    def snap_to_zero(self) -> bool: ...
+    @property
+    def kp(self) -> float: ...
+    @property
+    def ki(self) -> float: ...
+    @staticmethod
+    def max_bandwidth_hz(period: float) -> float: ...
 
 def paper_preset() -> dict[str, Any]: ...
 

@@ -1,4 +1,4 @@
-"""Velocity estimators on encoder counts (SPEC sections 2 and 6).
+"""Velocity estimators on encoder counts (SPEC sections 2, 6 and 8).
 
 All estimators share one interface:
 
@@ -9,6 +9,13 @@ All estimators share one interface:
 * ``process(counts) -> Estimates`` — bulk, equal to ``update`` on each element
   in turn, continuing from the present state; runs in Rust without the GIL;
 * ``reset()``.
+
+The paper's adaptive backward difference and its simple peers (Euler, the
+fixed window, the drive's differentiator), and the estimators practitioners
+use instead (SPEC section 8): first-order adaptive windowing
+(:class:`Foaw`), the Kalman filter (:class:`KalmanFilter`) and the
+ODrive/moteus tracking loop (:class:`TrackingLoop`). Their docs live in the
+Rust binding (numpydoc), shown here as ``__doc__``.
 """
 
 from __future__ import annotations
@@ -25,7 +32,16 @@ from encoder_ctrl._validation import as_counts
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["BackwardDifference", "Differentiator", "Estimates", "Euler", "FixedWindow"]
+__all__ = [
+    "BackwardDifference",
+    "Differentiator",
+    "Estimates",
+    "Euler",
+    "FixedWindow",
+    "Foaw",
+    "KalmanFilter",
+    "TrackingLoop",
+]
 
 
 @dataclass(frozen=True)
@@ -155,3 +171,15 @@ class Differentiator(_Bulk, _core.Differentiator):  # type: ignore[misc]
     cutoff_hz : float
         Cut-off ``fc`` [Hz], > 0. Default 100 Hz (SPEC section 7).
     """
+
+
+class Foaw(_Bulk, _core.Foaw):  # type: ignore[misc]
+    __doc__ = _core.Foaw.__doc__
+
+
+class KalmanFilter(_Bulk, _core.KalmanFilter):  # type: ignore[misc]
+    __doc__ = _core.KalmanFilter.__doc__
+
+
+class TrackingLoop(_Bulk, _core.TrackingLoop):  # type: ignore[misc]
+    __doc__ = _core.TrackingLoop.__doc__

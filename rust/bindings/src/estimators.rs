@@ -5,8 +5,10 @@ use crate::BindResult;
 
 use super::{with_slice, Array1};
 use encoder_ctrl::estimators::{
-    BackwardDifference, Differentiator, Euler, FixedWindow, VelocityEstimator,
+    BackwardDifference, Differentiator, Euler, FixedWindow, Foaw, KalmanFilter, TrackingLoop,
+    VelocityEstimator,
 };
+use encoder_ctrl::preset;
 
 type EstimateArrays<'py> = (Array1<'py, f64>, Array1<'py, i64>, Array1<'py, f64>);
 
@@ -236,6 +238,275 @@ estimator_methods!(PyDifferentiator, Differentiator, {
             self.inner.resolution(),
             self.inner.period(),
             self.inner.cutoff_hz()
+        )
+    }
+});
+
+/// First-order adaptive windowing, FOAW (Janabi-Sharifi, Hayward & Chen
+/// 2000; SPEC section 8).
+///
+/// With ``h = min(k, max_steps)`` and ``D_j = c(k) - c(k-j)``, window ``n``
+/// (``1..h``) has the slope ``b_n``: ``D_n / n`` for ``fit="end"``,
+/// ``6 S_n / N_n`` for ``fit="best"`` (least squares over the ``n + 1``
+/// samples, ``S_n = sum_l (n - 2l) c(k-l)``, ``N_n = n (n+1) (n+2)``). It is
+/// accepted when every ``j < n`` has ``|D_j - b_n j| <= noise_band``; the
+/// search stops at the first rejected ``n`` and the estimate is
+/// ``b_n R / T`` of the last accepted one, whose ``n`` is ``window``. The
+/// tests are decided on integers (``|n D_j - j D_n| <= n delta``), so no
+/// rounding picks a window.
+///
+/// Parameters
+/// ----------
+/// resolution : float
+///     Encoder resolution ``R`` [rad], > 0.
+/// period : float
+///     Sampling period ``T`` [s], > 0.
+/// max_steps : int
+///     Largest window ``m`` [samples], in ``[1, 2**20]``.
+/// noise_band : float
+///     Noise band ``delta`` [counts], finite, >= 0. Default 1, the
+///     quantisation step.
+/// fit : {"end", "best"}
+///     The line through the window: through its two ends, or least squares.
+///
+/// Notes
+/// -----
+/// The slopes that keep the samples inside the band form an interval that
+/// narrows as the window grows; keeping its two binding samples makes a
+/// window ``O(1)`` and a sample ``O(window)``, at most ``O(m)``, ending at
+/// the first rejected window. A standstill is ``O(1)``. Best-fit costs the
+/// same order (``S_n`` is updated in ``O(1)`` per window, about twice the
+/// arithmetic). ``bound`` is ``2R/(nT)`` for end-fit (its estimate is the
+/// ``n``-step backward difference, eq. 6) and ``inf`` for best-fit.
+#[pyclass(name = "Foaw", module = "encoder_ctrl._core", subclass)]
+pub struct PyFoaw {
+    pub(crate) inner: Foaw,
+}
+
+estimator_methods!(PyFoaw, Foaw, {
+    #[new]
+    #[pyo3(signature = (resolution, period, max_steps, noise_band = preset::FOAW_NOISE_BAND, fit = "end"))]
+    fn new(
+        resolution: f64,
+        period: f64,
+        max_steps: i64,
+        noise_band: f64,
+        fit: &str,
+    ) -> BindResult<Self> {
+        Ok(PyFoaw {
+            inner: Foaw::with_fit_name(resolution, period, max_steps, noise_band, fit)?,
+        })
+    }
+
+    /// Largest window ``m`` [samples].
+    #[getter]
+    fn max_steps(&self) -> usize {
+        self.inner.max_steps()
+    }
+
+    /// Noise band ``delta`` [counts].
+    #[getter]
+    fn noise_band(&self) -> f64 {
+        self.inner.noise_band()
+    }
+
+    /// ``"end"`` or ``"best"``.
+    #[getter]
+    fn fit(&self) -> &'static str {
+        self.inner.fit().name()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Foaw(resolution={:?}, period={:?}, max_steps={}, noise_band={:?}, fit='{}')",
+            self.inner.resolution(),
+            self.inner.period(),
+            self.inner.max_steps(),
+            self.inner.noise_band(),
+            self.inner.fit().name()
+        )
+    }
+});
+
+/// Kalman filter of the positions (Belanger 1992; SPEC section 8): constant
+/// velocity driven by white-noise acceleration.
+///
+/// State ``x = (p, v)`` on ``theta(k) = (c(k) - c(0)) R``. At ``k = 0``:
+/// ``x = (theta(0), 0)``, ``P = diag(r, p0)``. At ``k >= 1``:
+/// ``x- = (p + T v, v)``, ``P- = F P F^T + q [[T^3/3, T^2/2], [T^2/2, T]]``,
+/// ``e = theta(k) - p-``, ``S = P-_11 + r``, ``K = (P-_11, P-_21) / S``,
+/// ``x = x- + K e``, ``P_ij = P-_ij - K_i P-_1j``. The estimate is ``v``.
+///
+/// Parameters
+/// ----------
+/// resolution : float
+///     Encoder resolution ``R`` [rad], > 0.
+/// period : float
+///     Sampling period ``T`` [s], > 0.
+/// accel_noise : float
+///     Acceleration noise density ``q`` [rad^2/s^3], finite, > 0: the knob
+///     (larger is faster and noisier).
+/// meas_var : float, optional
+///     Measurement variance ``r`` [rad^2], > 0. Default ``R^2/12``, the
+///     quantisation noise.
+/// init_vel_var : float, optional
+///     Initial velocity variance ``p0`` [rad^2/s^2], >= 0. Default ``(R/T)^2``.
+///
+/// Notes
+/// -----
+/// ``O(1)`` per sample. No certified bound (``bound`` is ``inf``);
+/// ``window`` is 1 (0 on the first sample). ``steady_state_gains()`` gives
+/// the equivalent alpha-beta filter, the limit of the gain.
+#[pyclass(name = "KalmanFilter", module = "encoder_ctrl._core", subclass)]
+pub struct PyKalmanFilter {
+    pub(crate) inner: KalmanFilter,
+}
+
+estimator_methods!(PyKalmanFilter, KalmanFilter, {
+    #[new]
+    #[pyo3(signature = (resolution, period, accel_noise, meas_var = None, init_vel_var = None))]
+    fn new(
+        resolution: f64,
+        period: f64,
+        accel_noise: f64,
+        meas_var: Option<f64>,
+        init_vel_var: Option<f64>,
+    ) -> BindResult<Self> {
+        Ok(PyKalmanFilter {
+            inner: KalmanFilter::new(resolution, period, accel_noise, meas_var, init_vel_var)?,
+        })
+    }
+
+    /// Acceleration noise density ``q`` [rad^2/s^3].
+    #[getter]
+    fn accel_noise(&self) -> f64 {
+        self.inner.accel_noise()
+    }
+
+    /// Measurement variance ``r`` [rad^2] in use.
+    #[getter]
+    fn meas_var(&self) -> f64 {
+        self.inner.meas_var()
+    }
+
+    /// Initial velocity variance ``p0`` [rad^2/s^2] in use.
+    #[getter]
+    fn init_vel_var(&self) -> f64 {
+        self.inner.init_vel_var()
+    }
+
+    /// The covariance ``P`` after the last update, as ``((P11, P12), (P21, P22))``.
+    #[getter]
+    fn covariance(&self) -> ((f64, f64), (f64, f64)) {
+        let p = self.inner.covariance();
+        ((p[0][0], p[0][1]), (p[1][0], p[1][1]))
+    }
+
+    /// ``(alpha, beta)`` of the equivalent alpha-beta filter: the
+    /// steady-state gain is ``K = (alpha, beta / T)`` (from the filter's
+    /// discrete algebraic Riccati equation).
+    fn steady_state_gains(&self) -> (f64, f64) {
+        self.inner.steady_state_gains()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "KalmanFilter(resolution={:?}, period={:?}, accel_noise={:?}, meas_var={:?}, init_vel_var={:?})",
+            self.inner.resolution(),
+            self.inner.period(),
+            self.inner.accel_noise(),
+            self.inner.meas_var(),
+            self.inner.init_vel_var()
+        )
+    }
+});
+
+/// The tracking loop (PLL) of ODrive and moteus firmware (SPEC section 8).
+///
+/// ``w = 2 pi bandwidth_hz``, ``kp = 2 w``, ``ki = w^2`` (critically
+/// damped). At ``k = 0``: ``p = theta(0)``, ``v = 0``. At ``k >= 1``:
+/// ``p- = p + T v``, ``e = theta(k) - p-``, ``p = p- + T kp e``,
+/// ``v = v + T ki e``; with ``snap_to_zero``, ``v = 0`` when
+/// ``|v| < 0.5 T ki R``. The estimate is ``v``.
+///
+/// Parameters
+/// ----------
+/// resolution : float
+///     Encoder resolution ``R`` [rad], > 0.
+/// period : float
+///     Sampling period ``T`` [s], > 0.
+/// bandwidth_hz : float
+///     Loop bandwidth ``f_bw`` [Hz], > 0 and below the stability limit
+///     ``(sqrt(2) - 1) / (pi T)`` (``w T < 2 (sqrt(2) - 1)``; 131.85 Hz at
+///     1 kHz). A larger one raises ``ValueError`` stating the limit.
+/// snap_to_zero : bool
+///     ODrive's snap of small velocities to exactly 0. Default False.
+///
+/// Notes
+/// -----
+/// The loop is the alpha-beta filter with ``alpha = 2 w T`` and
+/// ``beta = (w T)^2``; ``O(1)`` per sample. No certified bound (``bound``
+/// is ``inf``); ``window`` is 1 (0 on the first sample).
+#[pyclass(name = "TrackingLoop", module = "encoder_ctrl._core", subclass)]
+pub struct PyTrackingLoop {
+    pub(crate) inner: TrackingLoop,
+}
+
+estimator_methods!(PyTrackingLoop, TrackingLoop, {
+    #[new]
+    #[pyo3(signature = (resolution, period, bandwidth_hz, snap_to_zero = false))]
+    fn new(
+        resolution: f64,
+        period: f64,
+        bandwidth_hz: f64,
+        snap_to_zero: bool,
+    ) -> BindResult<Self> {
+        Ok(PyTrackingLoop {
+            inner: TrackingLoop::new(resolution, period, bandwidth_hz, snap_to_zero)?,
+        })
+    }
+
+    /// Loop bandwidth ``f_bw`` [Hz].
+    #[getter]
+    fn bandwidth_hz(&self) -> f64 {
+        self.inner.bandwidth_hz()
+    }
+
+    /// Whether small velocities snap to 0.
+    #[getter]
+    fn snap_to_zero(&self) -> bool {
+        self.inner.snap_to_zero()
+    }
+
+    /// Proportional gain ``kp = 2 w`` [1/s].
+    #[getter]
+    fn kp(&self) -> f64 {
+        self.inner.kp()
+    }
+
+    /// Integral gain ``ki = w^2`` [1/s^2].
+    #[getter]
+    fn ki(&self) -> f64 {
+        self.inner.ki()
+    }
+
+    /// Largest stable bandwidth [Hz] at ``period``: ``(sqrt(2) - 1) / (pi period)``.
+    #[staticmethod]
+    fn max_bandwidth_hz(period: f64) -> BindResult<f64> {
+        Ok(TrackingLoop::checked_max_bandwidth_hz(period)?)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "TrackingLoop(resolution={:?}, period={:?}, bandwidth_hz={:?}, snap_to_zero={})",
+            self.inner.resolution(),
+            self.inner.period(),
+            self.inner.bandwidth_hz(),
+            if self.inner.snap_to_zero() {
+                "True"
+            } else {
+                "False"
+            }
         )
     }
 });

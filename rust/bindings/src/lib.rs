@@ -92,7 +92,10 @@ mod _core {
     #[pymodule_export]
     use super::encoder::{unwrap_counts, PyEncoder};
     #[pymodule_export]
-    use super::estimators::{PyBackwardDifference, PyDifferentiator, PyEuler, PyFixedWindow};
+    use super::estimators::{
+        PyBackwardDifference, PyDifferentiator, PyEuler, PyFixedWindow, PyFoaw, PyKalmanFilter,
+        PyTrackingLoop,
+    };
     #[pymodule_export]
     use super::plant::{friction_torque, PyFlexibleMode, PyFrictionParams, PyPlant};
     #[pymodule_export]

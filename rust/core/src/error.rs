@@ -318,6 +318,24 @@ pub fn require_positive_or_none(
     }
 }
 
+/// Check that `value` is one of `choices`; returns its index.
+pub fn require_one_of(
+    context: &'static str,
+    name: &'static str,
+    value: &str,
+    choices: &[&str],
+) -> CoreResult<usize> {
+    choices.iter().position(|c| *c == value).ok_or_else(|| {
+        let list: Vec<String> = choices.iter().map(|c| format!("{c:?}")).collect();
+        CoreError::invalid(
+            context,
+            name,
+            format!("one of {}", list.join(", ")),
+            format!("{value:?}"),
+        )
+    })
+}
+
 /// Check that every element of `values` is finite; the error names the
 /// first one that is not and its index.
 pub fn require_all_finite(
@@ -408,6 +426,17 @@ mod tests {
                 .unwrap_err()
                 .to_string(),
             "Plant.simulate: torques must be finite everywhere, got inf at index 1"
+        );
+    }
+
+    #[test]
+    fn one_of_names_the_choices() {
+        assert_eq!(require_one_of("f", "fit", "best", &["end", "best"]), Ok(1));
+        assert_eq!(
+            require_one_of("Foaw", "fit", "bst", &["end", "best"])
+                .unwrap_err()
+                .to_string(),
+            "Foaw: fit must be one of \"end\", \"best\", got \"bst\""
         );
     }
 

@@ -153,6 +153,20 @@ DIFFERENTIATOR_CUTOFF_HZ: f64 = 100.0;
 
 /// Project choice: window `n` [steps] of the fixed-window difference.
 FIXED_WINDOW_STEPS: usize = 3;
+
+/// FOAW noise band `delta` [counts]: one count, the quantisation step
+/// (SPEC section 8's default).
+FOAW_NOISE_BAND: f64 = 1.0;
+/// Project choice: Kalman acceleration noise density `q` [rad^2/s^3], with
+/// the default `r = R^2/12`: a delay of 18 ms on the paper's slow motion
+/// (SPEC section 8 measure), the class of FOAW's 24 ms at `m = 200`,
+/// `delta = 1` (`encoder-ctrl compare` sweeps it).
+KALMAN_ACCEL_NOISE: f64 = 1e-7;
+/// Project choice: tracking-loop bandwidth `f_bw` [Hz]: a delay of about
+/// 20 ms on the paper's slow motion, as the Kalman default (ODrive and
+/// moteus run faster loops on coarser encoders; the limit at 1 kHz is
+/// 131.85 Hz).
+TRACKING_BANDWIDTH_HZ: f64 = 15.0;
 }
 
 #[cfg(test)]
@@ -170,7 +184,7 @@ mod tests {
     #[test]
     fn entries_list_every_constant_once() {
         let e = entries();
-        assert_eq!(e.len(), 30);
+        assert_eq!(e.len(), 33);
         assert_eq!(e[0].key(), "pulses_per_rev");
         assert_eq!(e[0].value, PresetValue::Int(PULSES_PER_REV));
         let mut keys: Vec<String> = e.iter().map(PresetEntry::key).collect();

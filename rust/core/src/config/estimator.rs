@@ -3,7 +3,8 @@
 use super::{Build, BuildContext};
 use crate::error::CoreResult;
 use crate::estimators::{
-    BackwardDifference, Differentiator, Euler, FixedWindow, VelocityEstimator,
+    BackwardDifference, Differentiator, Euler, FixedWindow, Foaw, KalmanFilter, TrackingLoop,
+    VelocityEstimator,
 };
 use crate::preset as p;
 
@@ -19,6 +20,12 @@ kinds! {
     "fixed" => Fixed(FixedConfig, FixedWindow),
     /// The drive's filtered derivative (SPEC section 6).
     "differentiator" => Differentiator(DifferentiatorConfig, Differentiator),
+    /// First-order adaptive windowing (SPEC section 8).
+    "foaw" => Foaw(FoawConfig, Foaw),
+    /// Kalman filter, constant velocity and white-noise acceleration (SPEC section 8).
+    "kalman" => Kalman(KalmanConfig, KalmanFilter),
+    /// The ODrive/moteus tracking loop (SPEC section 8).
+    "tracking_loop" => TrackingLoop(TrackingLoopConfig, TrackingLoop),
 }
 
 section! {
@@ -92,6 +99,79 @@ impl Build for DifferentiatorConfig {
     type Output = Differentiator;
     fn build(&self, c: &BuildContext, path: &str) -> CoreResult<Differentiator> {
         Differentiator::new(c.resolution, c.period, self.cutoff_hz).map_err(|e| e.at(path))
+    }
+}
+
+section! {
+    /// First-order adaptive windowing: the longest window whose samples lie
+    /// within the noise band of a line through the newest one.
+    FoawConfig {
+        /// Largest window `m` [samples], in `[1, 2^20]`.
+        max_steps: i64 = p::MAX_STEPS as i64,
+        /// Noise band `delta` [counts], >= 0 (1 is the quantisation step).
+        noise_band: f64 = p::FOAW_NOISE_BAND,
+        /// The fitted line: `"end"` (through the window's ends) or `"best"`
+        /// (least squares).
+        fit: String = String::from("end"),
+    }
+}
+
+impl Build for FoawConfig {
+    type Output = Foaw;
+    fn build(&self, c: &BuildContext, path: &str) -> CoreResult<Foaw> {
+        Foaw::with_fit_name(
+            c.resolution,
+            c.period,
+            self.max_steps,
+            self.noise_band,
+            &self.fit,
+        )
+        .map_err(|e| e.at(path))
+    }
+}
+
+section! {
+    /// Kalman filter of the positions.
+    KalmanConfig {
+        /// Acceleration noise density `q` [rad^2/s^3], > 0.
+        accel_noise: f64 = p::KALMAN_ACCEL_NOISE,
+        /// Measurement variance `r` [rad^2], > 0; none for `R^2/12`.
+        meas_var: Option<f64> = None,
+        /// Initial velocity variance `p0` [rad^2/s^2], >= 0; none for `(R/T)^2`.
+        init_vel_var: Option<f64> = None,
+    }
+}
+
+impl Build for KalmanConfig {
+    type Output = KalmanFilter;
+    fn build(&self, c: &BuildContext, path: &str) -> CoreResult<KalmanFilter> {
+        KalmanFilter::new(
+            c.resolution,
+            c.period,
+            self.accel_noise,
+            self.meas_var,
+            self.init_vel_var,
+        )
+        .map_err(|e| e.at(path))
+    }
+}
+
+section! {
+    /// The tracking loop (PLL) of ODrive and moteus.
+    TrackingLoopConfig {
+        /// Bandwidth `f_bw` [Hz], > 0 and below `(sqrt 2 - 1)/(pi T)`
+        /// (131.85 Hz at 1 kHz), the stability limit.
+        bandwidth_hz: f64 = p::TRACKING_BANDWIDTH_HZ,
+        /// ODrive's snap to zero: `v = 0` when `|v| < 0.5 T ki R`.
+        snap_to_zero: bool = false,
+    }
+}
+
+impl Build for TrackingLoopConfig {
+    type Output = TrackingLoop;
+    fn build(&self, c: &BuildContext, path: &str) -> CoreResult<TrackingLoop> {
+        TrackingLoop::new(c.resolution, c.period, self.bandwidth_hz, self.snap_to_zero)
+            .map_err(|e| e.at(path))
     }
 }
 

@@ -63,6 +63,22 @@ fn range_errors_name_the_field_path() {
             "estimator.steps: must be an integer in [1, 1048576], got -2",
         ),
         (
+            r#"{"estimator": {"kind": "foaw", "fit": "least"}}"#,
+            "estimator.fit: must be one of \"end\", \"best\", got \"least\"",
+        ),
+        (
+            r#"{"estimator": {"kind": "foaw", "noise_band": -1.0}}"#,
+            "estimator.noise_band: must be a finite number >= 0, got -1",
+        ),
+        (
+            r#"{"estimator": {"kind": "kalman", "accel_noise": 0.0}}"#,
+            "estimator.accel_noise: must be a finite number > 0, got 0",
+        ),
+        (
+            r#"{"estimator": {"kind": "tracking_loop", "bandwidth_hz": 200.0}}"#,
+            "estimator.bandwidth_hz: must be in (0, 131.84",
+        ),
+        (
             r#"{"controller": {"kind": "decomposition", "nominal": {"stribeck": -1.0}}}"#,
             "controller.nominal.stribeck: must be a finite number >= 0",
         ),

@@ -1,4 +1,4 @@
-//! Velocity estimators working on encoder counts (SPEC sections 2 and 6).
+//! Velocity estimators working on encoder counts (SPEC sections 2, 6 and 8).
 //!
 //! All estimators share the [`VelocityEstimator`] interface: one `update` per
 //! sample (streaming, inside a real-time loop) or `process` over a whole slice
@@ -16,12 +16,18 @@ use crate::error::{require_int_in, require_positive_finite, CoreResult};
 
 mod backward;
 mod deque;
+mod foaw;
+mod kalman;
 mod simple;
+mod tracking;
 
 pub use backward::{
     min_pulses_for, resolve_min_pulses, BackwardDifference, NaiveBackwardDifference,
 };
+pub use foaw::{Foaw, FoawFit, NaiveFoaw};
+pub use kalman::KalmanFilter;
 pub use simple::{Differentiator, Euler, FixedWindow};
+pub use tracking::TrackingLoop;
 
 /// Largest window (`max_steps`, `steps`) accepted: 2^20 samples (17 min at
 /// 1 kHz), about 80 MB of state at worst. Larger windows are refused, not

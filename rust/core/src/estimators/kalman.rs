@@ -1,0 +1,303 @@
+//! Kalman filtering of positions (Belanger 1992; SPEC section 8): constant
+//! velocity driven by white-noise acceleration.
+
+use nalgebra::Matrix2;
+
+use super::{check_common, VelocityEstimator};
+use crate::error::{require_nonnegative, require_positive_finite, CoreError, CoreResult};
+
+/// Kalman filter of the positions `theta(k) = (c(k) - c(0)) R` with state
+/// `x = (p, v)`, constant velocity and white-noise acceleration of density
+/// `q` (SPEC section 8).
+///
+/// At `k = 0`: `x = (theta(0), 0)`, `P = diag(r, p0)`. At `k >= 1`:
+/// `x- = (p + T v, v)`, `P- = F P F^T + q [[T^3/3, T^2/2], [T^2/2, T]]`,
+/// `e = theta(k) - p-`, `S = P-_11 + r`, `K = (P-_11, P-_21) / S`,
+/// `x = x- + K e`, `P_ij = P-_ij - K_i P-_1j`. The estimate is `v`.
+///
+/// No certified bound (`bound` is `inf`); `window` is 1 (0 on the first
+/// sample). `O(1)` per sample.
+#[derive(Debug, Clone)]
+pub struct KalmanFilter {
+    resolution: f64,
+    period: f64,
+    accel_noise: f64,
+    meas_var: f64,
+    init_vel_var: f64,
+    /// `q T^3/3`, `q T^2/2`, `q T`.
+    q11: f64,
+    q12: f64,
+    q22: f64,
+    origin: i64,
+    started: bool,
+    p: f64,
+    v: f64,
+    cov: [[f64; 2]; 2],
+    window: usize,
+}
+
+impl KalmanFilter {
+    /// * `accel_noise` — `q` [rad^2/s^3], finite, > 0.
+    /// * `meas_var` — `r` [rad^2], finite, > 0; `None` for `R^2/12` (quantisation).
+    /// * `init_vel_var` — `p0` [rad^2/s^2], finite, >= 0; `None` for `(R/T)^2`.
+    pub fn new(
+        resolution: f64,
+        period: f64,
+        accel_noise: f64,
+        meas_var: Option<f64>,
+        init_vel_var: Option<f64>,
+    ) -> CoreResult<Self> {
+        const CTX: &str = "KalmanFilter";
+        check_common(CTX, resolution, period)?;
+        require_positive_finite(CTX, "accel_noise", accel_noise)?;
+        let meas_var = match meas_var {
+            Some(r) => require_positive_finite(CTX, "meas_var", r)?,
+            None => resolution * resolution / 12.0,
+        };
+        let init_vel_var = match init_vel_var {
+            Some(p0) => require_nonnegative(CTX, "init_vel_var", p0)?,
+            None => (resolution / period) * (resolution / period),
+        };
+        let t = period;
+        let filter = KalmanFilter {
+            resolution,
+            period,
+            accel_noise,
+            meas_var,
+            init_vel_var,
+            q11: accel_noise * t * t * t / 3.0,
+            q12: accel_noise * t * t / 2.0,
+            q22: accel_noise * t,
+            origin: 0,
+            started: false,
+            p: 0.0,
+            v: 0.0,
+            cov: [[meas_var, 0.0], [0.0, init_vel_var]],
+            window: 0,
+        };
+        // Variances beyond 1e150 would overflow the covariance update.
+        let huge = |x: f64| x >= 1e150;
+        if huge(filter.q11) || huge(filter.q22) {
+            return Err(CoreError::invalid(
+                CTX,
+                "accel_noise",
+                "small enough that q T^3/3 and q T stay below 1e150",
+                accel_noise,
+            ));
+        }
+        if huge(meas_var) || huge(init_vel_var) {
+            let (name, value) = if huge(meas_var) {
+                ("meas_var", meas_var)
+            } else {
+                ("init_vel_var", init_vel_var)
+            };
+            return Err(CoreError::invalid(CTX, name, "below 1e150", value));
+        }
+        Ok(filter)
+    }
+
+    pub fn accel_noise(&self) -> f64 {
+        self.accel_noise
+    }
+
+    /// Measurement variance `r` [rad^2] in use.
+    pub fn meas_var(&self) -> f64 {
+        self.meas_var
+    }
+
+    /// Initial velocity variance `p0` [rad^2/s^2] in use.
+    pub fn init_vel_var(&self) -> f64 {
+        self.init_vel_var
+    }
+
+    /// The present covariance `P` (after the last update).
+    pub fn covariance(&self) -> [[f64; 2]; 2] {
+        self.cov
+    }
+
+    /// The gains `(alpha, beta)` of the equivalent alpha-beta filter: the
+    /// steady-state Kalman gain is `K = (alpha, beta / T)`.
+    ///
+    /// From the stabilising solution `M` of the filter's discrete algebraic
+    /// Riccati equation for the prior covariance,
+    /// `M = F (M - M H^T (H M H^T + r)^-1 H M) F^T + Q`, by the doubling
+    /// algorithm (quadratic convergence), `K = M H^T / (M_11 + r)`.
+    pub fn steady_state_gains(&self) -> (f64, f64) {
+        let m = self.steady_state_prior();
+        let s = m[(0, 0)] + self.meas_var;
+        (m[(0, 0)] / s, m[(1, 0)] / s * self.period)
+    }
+
+    /// Stabilising solution of `X = A^T X (I + G X)^-1 A + Q` with
+    /// `A = F^T`, `G = H^T H / r` (the prior covariance), by the
+    /// structure-preserving doubling algorithm.
+    fn steady_state_prior(&self) -> Matrix2<f64> {
+        let t = self.period;
+        let mut a = Matrix2::new(1.0, 0.0, t, 1.0); // F^T
+        let mut g = Matrix2::new(1.0 / self.meas_var, 0.0, 0.0, 0.0);
+        let mut h = Matrix2::new(self.q11, self.q12, self.q12, self.q22);
+        let eye = Matrix2::identity();
+        for _ in 0..200 {
+            let Some(w) = (eye + g * h).try_inverse() else {
+                break;
+            };
+            let aw = a * w;
+            let h_next = h + a.transpose() * h * w * a;
+            let g_next = g + aw * g * a.transpose();
+            let a_next = aw * a;
+            let change = (h_next - h).abs().max() / h_next.abs().max();
+            h = (h_next + h_next.transpose()) * 0.5;
+            g = (g_next + g_next.transpose()) * 0.5;
+            a = a_next;
+            if change <= 1e-16 {
+                break;
+            }
+        }
+        h
+    }
+}
+
+impl VelocityEstimator for KalmanFilter {
+    #[inline]
+    fn update(&mut self, count: i64) -> f64 {
+        if !self.started {
+            self.started = true;
+            self.origin = count;
+            self.p = 0.0;
+            self.v = 0.0;
+            self.cov = [[self.meas_var, 0.0], [0.0, self.init_vel_var]];
+            self.window = 0;
+            return self.v;
+        }
+        let t = self.period;
+        let theta = (count as i128 - self.origin as i128) as f64 * self.resolution;
+        // Predict.
+        let xp = self.p + t * self.v;
+        let vp = self.v;
+        let c = self.cov;
+        let fp = [
+            [c[0][0] + t * c[1][0], c[0][1] + t * c[1][1]],
+            [c[1][0], c[1][1]],
+        ];
+        let pm = [
+            [fp[0][0] + t * fp[0][1] + self.q11, fp[0][1] + self.q12],
+            [fp[1][0] + t * fp[1][1] + self.q12, fp[1][1] + self.q22],
+        ];
+        // Update.
+        let e = theta - xp;
+        let s = pm[0][0] + self.meas_var;
+        let k = [pm[0][0] / s, pm[1][0] / s];
+        self.p = xp + k[0] * e;
+        self.v = vp + k[1] * e;
+        self.cov = [
+            [pm[0][0] - k[0] * pm[0][0], pm[0][1] - k[0] * pm[0][1]],
+            [pm[1][0] - k[1] * pm[0][0], pm[1][1] - k[1] * pm[0][1]],
+        ];
+        self.window = 1;
+        self.v
+    }
+    fn velocity(&self) -> f64 {
+        self.v
+    }
+    fn window(&self) -> usize {
+        self.window
+    }
+    fn resolution(&self) -> f64 {
+        self.resolution
+    }
+    fn period(&self) -> f64 {
+        self.period
+    }
+    fn bound(&self) -> f64 {
+        f64::INFINITY
+    }
+    fn reset(&mut self) {
+        self.started = false;
+        self.p = 0.0;
+        self.v = 0.0;
+        self.cov = [[self.meas_var, 0.0], [0.0, self.init_vel_var]];
+        self.window = 0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::estimators::tests::{random_counts, Rng, R, T};
+
+    #[test]
+    fn first_sample_and_origin() {
+        let mut f = KalmanFilter::new(R, T, 1.0, None, None).unwrap();
+        assert_eq!(f.update(1 << 50), 0.0);
+        assert_eq!((f.window(), f.bound()), (0, f64::INFINITY));
+        assert_eq!(
+            f.covariance(),
+            [[R * R / 12.0, 0.0], [0.0, (R / T) * (R / T)]]
+        );
+        // Counts relative to the first: a huge offset changes nothing.
+        let mut g = KalmanFilter::new(R, T, 1.0, None, None).unwrap();
+        g.update(0);
+        for c in 1..50i64 {
+            let a = f.update((1 << 50) + 3 * c);
+            let b = g.update(3 * c);
+            assert_eq!(a, b);
+            assert_eq!(f.window(), 1);
+        }
+        f.reset();
+        assert_eq!(f.update(7), 0.0);
+    }
+
+    #[test]
+    fn gain_converges_to_the_steady_state() {
+        for (q, r) in [
+            (1e-3, None),
+            (10.0, Some(1e-8)),
+            (1e3, None),
+            (1e-9, Some(1e-7)),
+        ] {
+            let mut f = KalmanFilter::new(R, T, q, r, None).unwrap();
+            let (alpha, beta) = f.steady_state_gains();
+            assert!(
+                alpha > 0.0 && alpha < 1.0 && beta > 0.0 && beta < 2.0,
+                "{alpha} {beta}"
+            );
+            let mut rng = Rng(5);
+            let counts = random_counts(&mut rng, 200_000, 0);
+            let mut k1 = 0.0;
+            for &c in &counts {
+                f.update(c);
+                let p = f.covariance();
+                // The gain of the next update: K = P-_1 / (P-_11 + r).
+                let pm11 = p[0][0] + 2.0 * T * p[0][1] + T * T * p[1][1] + q * T * T * T / 3.0;
+                k1 = pm11 / (pm11 + f.meas_var());
+            }
+            assert!((k1 - alpha).abs() <= 1e-9 * alpha, "q {q}: {k1} vs {alpha}");
+        }
+    }
+
+    #[test]
+    fn ramps_are_followed_without_lag() {
+        let mut f = KalmanFilter::new(R, T, 1e-2, None, None).unwrap();
+        let mut v = 0.0;
+        for k in 0..20_000i64 {
+            v = f.update(4 * k);
+        }
+        assert!((v - 4.0 * R / T).abs() < 1e-9 * v, "{v}");
+    }
+
+    #[test]
+    fn bad_parameters() {
+        assert!(KalmanFilter::new(R, T, 0.0, None, None).is_err());
+        assert!(KalmanFilter::new(R, T, f64::NAN, None, None).is_err());
+        assert!(KalmanFilter::new(R, T, 1.0, Some(0.0), None).is_err());
+        assert!(KalmanFilter::new(R, T, 1.0, None, Some(-1.0)).is_err());
+        assert!(KalmanFilter::new(R, T, 1.0, None, Some(0.0)).is_ok());
+        assert!(KalmanFilter::new(R, T, 1e300, None, None).is_err());
+        assert_eq!(
+            KalmanFilter::new(R, T, -2.0, None, None)
+                .unwrap_err()
+                .to_string(),
+            "KalmanFilter: accel_noise must be a finite number > 0, got -2"
+        );
+    }
+}
