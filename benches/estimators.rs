@@ -6,17 +6,28 @@
 //! steps (or `m`), at 10 pulses per sample 10. Each case runs for the fast
 //! deque search and for the naive scan, `s = 100` (the paper's `r = 2 %`).
 //!
+//! The peers of SPEC section 8 run the same three motions at `m = 10^3` and
+//! `10^4` (the window cap of FOAW; the Kalman filter and the tracking loop
+//! have no window and run the same motions once per `m` for the table):
+//! FOAW end-fit and best-fit with `delta = 1`, the literal `O(n^2)` FOAW
+//! (`naive_foaw`) at `m = 10^3`, the Kalman filter at the preset's `q`, the
+//! tracking loop at the preset's bandwidth.
+//!
 //! Run with `cargo bench --bench estimators`.
 
 use divan::{black_box, Bencher};
 use encoder_ctrl::estimators::{
-    BackwardDifference, Euler, FixedWindow, NaiveBackwardDifference, VelocityEstimator,
+    BackwardDifference, Euler, FixedWindow, Foaw, FoawFit, KalmanFilter, NaiveBackwardDifference,
+    NaiveFoaw, TrackingLoop, VelocityEstimator,
 };
+use encoder_ctrl::preset;
 
 const R: f64 = std::f64::consts::TAU / 1_024_000.0;
 const T: f64 = 1e-3;
 const S: i64 = 100;
 const M: &[i64] = &[10, 100, 1000, 10_000];
+/// Window caps of the peer table.
+const PEER_M: &[i64] = &[1000, 10_000];
 
 fn main() {
     divan::main();
@@ -114,6 +125,75 @@ mod peers {
     #[divan::bench]
     fn fixed_window_3(b: Bencher) {
         run(b, FixedWindow::new(R, T, 3).unwrap(), SLOW, 10);
+    }
+}
+
+/// The three motions of the table for one estimator kind, `m` in [`PEER_M`].
+macro_rules! peer_benches {
+    ($name:ident, |$m:ident| $make:expr) => {
+        mod $name {
+            use super::*;
+
+            #[divan::bench(args = PEER_M)]
+            fn standstill(b: Bencher, $m: i64) {
+                run(b, $make, STANDSTILL, $m);
+            }
+
+            #[divan::bench(args = PEER_M)]
+            fn pulses_0_3_per_sample(b: Bencher, $m: i64) {
+                run(b, $make, SLOW, $m);
+            }
+
+            #[divan::bench(args = PEER_M)]
+            fn pulses_10_per_sample(b: Bencher, $m: i64) {
+                run(b, $make, FAST, $m);
+            }
+        }
+    };
+}
+
+peer_benches!(foaw_end, |m| Foaw::new(R, T, m, 1.0, FoawFit::End).unwrap());
+peer_benches!(foaw_best, |m| Foaw::new(R, T, m, 1.0, FoawFit::Best)
+    .unwrap());
+peer_benches!(kalman, |_m| KalmanFilter::new(
+    R,
+    T,
+    preset::KALMAN_ACCEL_NOISE,
+    None,
+    None
+)
+.unwrap());
+peer_benches!(tracking_loop, |_m| TrackingLoop::new(
+    R,
+    T,
+    preset::TRACKING_BANDWIDTH_HZ,
+    false
+)
+.unwrap());
+
+/// The literal rule, `O(n^2)` per sample: only at `m = 10^3`, and only at
+/// 10 pulses per sample and at 0.3 (the standstill costs `m^2/2` tests).
+mod naive_foaw {
+    use super::*;
+
+    #[divan::bench(args = [1000], sample_count = 5, sample_size = 2)]
+    fn pulses_0_3_per_sample(b: Bencher, m: i64) {
+        run(
+            b,
+            NaiveFoaw::new(R, T, m, 1.0, FoawFit::End).unwrap(),
+            SLOW,
+            m,
+        );
+    }
+
+    #[divan::bench(args = [1000], sample_count = 5, sample_size = 2)]
+    fn standstill(b: Bencher, m: i64) {
+        run(
+            b,
+            NaiveFoaw::new(R, T, m, 1.0, FoawFit::End).unwrap(),
+            STANDSTILL,
+            m,
+        );
     }
 }
 

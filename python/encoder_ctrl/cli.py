@@ -1,7 +1,8 @@
-"""Command line: ``encoder-ctrl reproduce`` and ``encoder-ctrl estimate``.
+"""Command line: ``encoder-ctrl reproduce``, ``compare`` and ``estimate``.
 
 ``reproduce`` runs the paper's experiments in simulation (see
-:mod:`encoder_ctrl.reproduce`). ``estimate LOG.csv ...`` reads a CSV log of
+:mod:`encoder_ctrl.reproduce`); ``compare`` puts the estimators side by side
+(see :mod:`encoder_ctrl.compare`). ``estimate LOG.csv ...`` reads a CSV log of
 encoder counts, estimates velocity with the paper's backward difference, and
 writes ``time, count, velocity, window, bound`` as CSV. All numeric work runs
 in the Rust core; this module parses arguments and files.
@@ -132,6 +133,35 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from encoder_ctrl.compare import compare
+
+    if args.log:
+        missing = [
+            opt
+            for opt, value in (
+                ("--column", args.column),
+                ("--period", args.period),
+                ("--pulses-per-rev", args.pulses_per_rev),
+            )
+            if value is None
+        ]
+        if missing:
+            raise CliError(f"--log needs {', '.join(missing)}")
+    compare(
+        args.out,
+        motion=args.motion,
+        logs=args.log or (),
+        column=args.column,
+        period=args.period,
+        pulses_per_rev=args.pulses_per_rev,
+        estimators=args.estimators,
+        quick=args.quick,
+        progress=not args.no_progress,
+    )
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="encoder-ctrl",
@@ -179,6 +209,43 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--quick", action="store_true", help="shorter runs through the same code")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
     r.set_defaults(func=_cmd_reproduce)
+
+    from encoder_ctrl.compare.catalog import NAMES
+    from encoder_ctrl.compare.motions import MOTIONS
+
+    c = sub.add_parser(
+        "compare",
+        help="the velocity estimators side by side, tuned fairly (tables and figures)",
+        description=(
+            "Compare the estimators (the paper's backward difference, FOAW, the Kalman filter, "
+            "the tracking loop, the drive's differentiator, fixed window, Euler): open loop on "
+            "known motions with the SPEC section 8 measures, noise against delay over each "
+            "knob (Pareto), the paper's closed loop, frequency responses; or, with --log, on "
+            "real logs against a smoothed reference (no truth). Writes compare.md, "
+            "compare.json and figures into --out."
+        ),
+    )
+    source = c.add_mutually_exclusive_group()
+    source.add_argument(
+        "--motion", choices=MOTIONS, help="only this known motion in the open-loop table"
+    )
+    source.add_argument(
+        "--log",
+        action="append",
+        metavar="FILE.csv",
+        help="compare on this CSV log of counts instead (repeatable; no truth)",
+    )
+    c.add_argument("--column", help="the log's column of counts")
+    c.add_argument("--period", type=float, help="the log's sampling period T [s]")
+    c.add_argument("--pulses-per-rev", type=int, help="the log's counts per revolution N")
+    c.add_argument(
+        "--estimators",
+        help=f"comma-separated subset of {','.join(NAMES)} (default: all)",
+    )
+    c.add_argument("--out", default="comparison", help="output directory (default: %(default)s)")
+    c.add_argument("--quick", action="store_true", help="shorter motions, thinner sweeps")
+    c.add_argument("--no-progress", action="store_true", help="no progress bar")
+    c.set_defaults(func=_cmd_compare)
     return parser
 
 

@@ -1,0 +1,287 @@
+"""The estimators practitioners use, side by side on the same counts, tuned fairly.
+
+``encoder-ctrl compare`` and :func:`compare` run, on the known motions
+(the paper's Fig. 5 motion, constant-speed ramps of 0.1 to 30 counts per
+sample, a sine sweep; the paper's encoder at 1 kHz):
+
+* **fair tuning**: each estimator's knob swept on the paper motion and its
+  noise drawn against its delay (a Pareto plot); the comparison at equal
+  delay (20 ms and 100 ms) names the least noisy;
+* **open loop**: each estimator at its stated tuning (its least noisy with
+  at most 20 ms of delay) on every motion, with the measures of SPEC
+  section 8 and the bound check where the estimator certifies one;
+* **closed loop**: each at that tuning in the paper's loop, rigid and with
+  the flexible mode;
+* **frequency response** of each at that tuning, analytic and measured;
+
+or, with ``logs``, the same sweeps on real logs against a zero-phase
+smoothed reference (no truth there; see :mod:`encoder_ctrl.compare.logs`).
+It writes ``compare.md``, ``compare.json`` and the figures into the output
+directory and returns the results.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, TextIO
+
+import numpy as np
+from tqdm import tqdm
+
+from encoder_ctrl.cli import read_counts
+from encoder_ctrl.compare.catalog import NAMES, parse_estimators
+from encoder_ctrl.compare.closedloop import closed_loop
+from encoder_ctrl.compare.figures import (
+    FIGURES,
+    LOG_FIGURES,
+    fig_frequency_response,
+    fig_log,
+    fig_pareto,
+    fig_time,
+)
+from encoder_ctrl.compare.frequency import (
+    FINE_PULSES_PER_REV,
+    analytic_response,
+    frequencies,
+    measured_response,
+)
+from encoder_ctrl.compare.logs import LOG_LAG_SAMPLES, SMOOTH_S, compare_log, smoothed_reference
+from encoder_ctrl.compare.motions import MOTIONS, known_motions, paper_motion
+from encoder_ctrl.compare.openloop import (
+    DELAY_TARGETS_S,
+    TUNING_DELAY_S,
+    best_at,
+    open_loop,
+    run_estimator,
+    stated_tunings,
+    sweep,
+)
+from encoder_ctrl.compare.report import pareto_sentences, render_markdown
+from encoder_ctrl.preset import PAPER
+
+__all__ = ["FIGURES", "LOG_FIGURES", "MOTIONS", "NAMES", "compare"]
+
+#: Amplitude of the measured responses of the adaptive windows [counts of
+#: the paper encoder]; the linear estimators are measured on a fine encoder.
+_FR_AMPLITUDE_COUNTS = 100
+
+
+def _frequency_response(
+    names: Sequence[str], tunings: dict[str, Any], quick: bool, tick: Any
+) -> dict[str, Any]:
+    motion_R = 2 * np.pi / PAPER["pulses_per_rev"]
+    T = PAPER["period"]
+    fine_R = 2 * np.pi / FINE_PULSES_PER_REV
+    f = frequencies(T, 6 if quick else 14)
+    dense = frequencies(T, 200)
+    out: dict[str, Any] = {}
+    for name in names:
+        tuning = dict(tunings[name]["tuning"])
+        if name == "kalman":  # the stated r, not the fine encoder's R^2/12
+            tuning["meas_var"] = motion_R**2 / 12
+        analytic = analytic_response(name, tuning, fine_R, T, f)
+        if analytic is None:  # adaptive: its response depends on the amplitude
+            R, amplitude = motion_R, _FR_AMPLITUDE_COUNTS * motion_R
+        else:
+            R, amplitude = fine_R, 1e-2
+        measured = np.array([measured_response(name, tuning, R, T, x, amplitude) for x in f])
+        entry: dict[str, Any] = {"measured": [measured.real.tolist(), measured.imag.tolist()]}
+        if analytic is not None:
+            curve = analytic_response(name, tuning, fine_R, T, dense)
+            assert curve is not None
+            entry["analytic"] = [curve.real.tolist(), curve.imag.tolist()]
+            # Relative to |H| where |H| is above 1e-3 of the derivative's (not in a notch).
+            keep = np.abs(analytic) > 1e-3 * 2 * np.pi * f
+            rel = np.abs(measured / analytic - 1)[keep]
+            entry["max_error_vs_analytic"] = float(np.max(rel))
+        out[name] = entry
+        tick(f"frequency response {name}")
+    note = (
+        "1 kHz; the linear estimators measured on a fine encoder (R = 2 pi / 2^40) against "
+        "their analytic discrete transfer functions (lines), the adaptive windows, which have "
+        f"none, measured on the paper encoder at {_FR_AMPLITUDE_COUNTS} counts of amplitude"
+    )
+    return {
+        "frequencies_hz": f.tolist(),
+        "analytic_frequencies_hz": dense.tolist(),
+        "estimators": out,
+        "note": note,
+    }
+
+
+def _known(
+    out: Path, names: list[str], motions: tuple[str, ...], quick: bool, tick: Any
+) -> dict[str, Any]:
+    paper = paper_motion(quick)
+    sweeps = sweep(paper, names, quick, tick)
+    tunings = stated_tunings(sweeps, TUNING_DELAY_S)
+    bests = [best_at(sweeps, d) for d in DELAY_TARGETS_S]
+    duration = 2.5 if quick else 8.0
+    results: dict[str, Any] = {
+        "mode": "known",
+        "tuning_rule": f"Each estimator at its least noisy swept tuning with a delay of at most "
+        f"{TUNING_DELAY_S * 1e3:.0f} ms on the paper motion.",
+        "tunings": tunings,
+        "pareto": {
+            "motion": paper.name,
+            "max_lag_s": paper.max_lag * paper.period,
+            "sweeps": sweeps,
+            "best_at": bests,
+            "verdict": pareto_sentences(bests),
+        },
+        "open_loop": open_loop(known_motions(motions, quick), tunings, tick),
+        "closed_loop": closed_loop(tunings, duration, tick),
+        "closed_loop_duration_s": duration,
+        "frequency_response": _frequency_response(names, tunings, quick, tick),
+    }
+    floor = float(np.sqrt(np.mean(np.diff(paper.vbar[paper.skip :]) ** 2)))
+    results["pareto"]["truth_noise"] = floor
+    fig_pareto(out, sweeps, tunings, DELAY_TARGETS_S, floor=floor)
+    fig_frequency_response(out, results["frequency_response"])
+    estimates = {
+        n: run_estimator(
+            n, tunings[n]["tuning"], paper.counts, paper.resolution, paper.period
+        ).velocity
+        for n in names
+    }
+    fig_time(out, paper.t, paper.vbar, estimates, 4.0)
+    tick("figures")
+    return results
+
+
+def _logs(
+    out: Path,
+    names: list[str],
+    logs: Sequence[str | Path],
+    column: str,
+    period: float,
+    pulses_per_rev: int,
+    quick: bool,
+    tick: Any,
+) -> dict[str, Any]:
+    runs = []
+    for path in logs:
+        counts = read_counts(path, column)
+        runs.append(compare_log(path, counts, period, pulses_per_rev, names, quick, tick))
+    first = runs[0]
+    counts = read_counts(logs[0], column)
+    R = first["resolution"]
+    fig_pareto(
+        out,
+        first["sweeps"],
+        first["chosen"],
+        [LOG_LAG_SAMPLES * period],
+        name=LOG_FIGURES[0],
+        xlabel="lag behind the smoothed reference [ms]",
+        title=f"{Path(logs[0]).name}: noise against lag behind the smoothed reference",
+    )
+    estimates = {
+        n: run_estimator(n, first["chosen"][n]["tuning"], counts, R, period).velocity for n in names
+    }
+    t = np.arange(len(counts)) * period
+    fig_log(
+        out,
+        t,
+        smoothed_reference(counts, R, period),
+        estimates,
+        f"{Path(logs[0]).name}: each estimator at {LOG_LAG_SAMPLES} samples of lag (no truth)",
+    )
+    tick("figures")
+    note = (
+        "These logs have no truth. Each estimator's knob is swept on the log and measured "
+        "against a zero-phase smoothed reference, the first derivative of a cubic "
+        f"Savitzky-Golay fit of the counts over {SMOOTH_S * 1e3:.0f} ms "
+        "(scipy.signal.savgol_filter): the lag behind it, the RMS difference from it and the "
+        "noise. The reference is itself an estimate that looks ahead, so agreement with it "
+        "is agreement, not accuracy. Each row is the estimator's least noisy tuning with at "
+        f"most {LOG_LAG_SAMPLES} samples of lag."
+    )
+    return {"mode": "logs", "logs": runs, "reference_note": note}
+
+
+def compare(
+    out_dir: str | Path = "comparison",
+    *,
+    motion: str | None = None,
+    logs: Sequence[str | Path] = (),
+    column: str | None = None,
+    period: float | None = None,
+    pulses_per_rev: int | None = None,
+    estimators: str | Sequence[str] | None = None,
+    quick: bool = False,
+    progress: bool = True,
+    stream: TextIO | None = None,
+) -> dict[str, Any]:
+    """Compare the velocity estimators; write ``compare.md``, ``compare.json``
+    and the figures into ``out_dir``; return the results.
+
+    Parameters
+    ----------
+    out_dir : path
+        Output directory (created).
+    motion : {"paper", "ramps", "sine"}, optional
+        Only this known motion in the open-loop table (default: all three).
+        The sweeps, the closed loop and the frequency response always run.
+    logs : sequence of paths, optional
+        CSV logs of counts to compare on instead of the known motions
+        (needs ``column``, ``period`` and ``pulses_per_rev``); no truth.
+    column, period, pulses_per_rev
+        The logs' count column, sampling period ``T`` [s] and counts per
+        revolution ``N``.
+    estimators : str or sequence of str, optional
+        Names from :data:`NAMES` (comma-separated in a string); default all.
+    quick : bool
+        Shorter motions and thinner sweeps (tests, a first look).
+    progress : bool
+        Show a progress bar on standard error.
+    stream : file, optional
+        Where to print the summary (default standard output).
+    """
+    started = time.perf_counter()
+    names = parse_estimators(estimators)
+    if motion is not None and logs:
+        raise ValueError("compare: give motion or logs, not both")
+    if logs and (column is None or period is None or pulses_per_rev is None):
+        raise ValueError("compare: logs need column, period and pulses_per_rev")
+    motions = MOTIONS if motion is None else (motion,)
+    if motion is not None and motion not in MOTIONS:
+        raise ValueError(f"compare: motion must be one of {', '.join(MOTIONS)}, got {motion!r}")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    if logs:
+        total = len(logs) * len(names) + 1
+    else:
+        total = 3 * len(names) + 1 + len(motions) + (5 if "ramps" in motions else 0) + 1
+    with tqdm(
+        total=total, desc="compare", unit="step", file=sys.stderr, disable=not progress
+    ) as bar:
+
+        def tick(label: str) -> None:
+            bar.set_postfix_str(label)
+            bar.update()
+
+        if logs:
+            assert column is not None and period is not None and pulses_per_rev is not None
+            results = _logs(out, names, logs, column, period, pulses_per_rev, quick, tick)
+        else:
+            results = _known(out, names, motions, quick, tick)
+    results = {"estimators": names, "quick": quick, **results}
+    results["elapsed_s"] = time.perf_counter() - started
+    (out / "compare.json").write_text(json.dumps(results, indent=1, default=float) + "\n")
+    (out / "compare.md").write_text(render_markdown(results))
+    summary = (
+        results["pareto"]["verdict"]
+        if results["mode"] == "known"
+        else f"compared {len(names)} estimators on {len(logs)} log(s) against a smoothed reference"
+    )
+    files = FIGURES if results["mode"] == "known" else LOG_FIGURES
+    print(
+        f"{summary}\nwrote {out}/compare.md, compare.json and {len(files)} figures "
+        f"in {results['elapsed_s']:.1f} s",
+        file=stream or sys.stdout,
+    )
+    return results

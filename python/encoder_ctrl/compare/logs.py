@@ -1,0 +1,98 @@
+"""Real encoder logs, which have no truth.
+
+Each estimator's knob is swept on the log's counts as on a known motion,
+but measured against a zero-phase smoothed reference, the derivative of a
+Savitzky-Golay fit of the counts (``scipy.signal.savgol_filter``, cubic,
+:data:`SMOOTH_S` wide): the lag behind that reference and the RMS
+difference from it, beside the noise (the RMS sample-to-sample change).
+The reference is itself an estimate (it looks ahead, so no causal
+estimator can follow it without lag), so agreement with it is agreement,
+not accuracy.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from encoder_ctrl.compare.catalog import CATALOG
+from encoder_ctrl.compare.measures import lowest_noise_within, measures, pareto_front
+from encoder_ctrl.encoder import Encoder
+
+__all__ = ["LOG_LAG_SAMPLES", "LOG_MAX_LAG", "SMOOTH_S", "compare_log", "smoothed_reference"]
+
+#: Width of the Savitzky-Golay window of the reference [s] (rounded to an odd
+#: number of samples, at least 5).
+SMOOTH_S = 0.05
+#: Largest lag tried against the reference [samples].
+LOG_MAX_LAG = 20
+#: Each estimator's tuning on a log: its lowest-noise one with at most this
+#: lag behind the reference [samples].
+LOG_LAG_SAMPLES = 2
+
+
+def _window(period: float) -> int:
+    """The reference's window [samples]: :data:`SMOOTH_S`, odd, at least 5."""
+    return max(5, int(round(SMOOTH_S / period)) | 1)
+
+
+def smoothed_reference(
+    counts: npt.NDArray[np.int64], resolution: float, period: float
+) -> npt.NDArray[np.float64]:
+    """The zero-phase reference velocity [rad/s]: the first derivative of a
+    cubic Savitzky-Golay fit of the counts over :data:`SMOOTH_S`."""
+    try:
+        from scipy.signal import savgol_filter
+    except ImportError:  # pragma: no cover - scipy is a test and compare extra
+        raise ValueError(
+            "compare: the real-log comparison needs scipy (pip install 'encoder_ctrl[compare]')"
+        ) from None
+    window = _window(period)
+    if window > len(counts):
+        raise ValueError(f"compare: the log needs at least {window} samples, got {len(counts)}")
+    smooth = savgol_filter(counts.astype(np.float64), window, 3, deriv=1, delta=period)
+    return np.asarray(smooth * resolution, dtype=np.float64)
+
+
+def compare_log(
+    path: str | Path,
+    counts: npt.NDArray[np.int64],
+    period: float,
+    pulses_per_rev: int,
+    names: Sequence[str],
+    quick: bool,
+    tick: Callable[[str], None],
+) -> dict[str, Any]:
+    """Every estimator's sweep on one log against the smoothed reference,
+    its Pareto front (noise against lag) and its tuning at
+    :data:`LOG_LAG_SAMPLES` of lag."""
+    resolution = Encoder(pulses_per_rev).resolution
+    reference = smoothed_reference(counts, resolution, period)
+    sweeps: dict[str, Any] = {}
+    chosen: dict[str, Any] = {}
+    for name in names:
+        kind = CATALOG[name]
+        points: list[dict[str, Any]] = []
+        for tuning in kind.grid(resolution, period, quick):
+            v = kind.make(resolution, period, tuning).process(counts).velocity
+            m = measures(v, reference, period, LOG_MAX_LAG, LOG_MAX_LAG)
+            points.append({"tuning": tuning, **m, "finite": bool(np.all(np.isfinite(v)))})
+        sweeps[name] = {"points": points, "front": pareto_front(points)}
+        best = points[lowest_noise_within(points, LOG_LAG_SAMPLES * period)]
+        chosen[name] = {**best, "described": kind.describe(best["tuning"])}
+        tick(f"log {Path(path).name} {name}")
+    return {
+        "path": str(path),
+        "samples": len(counts),
+        "period": period,
+        "pulses_per_rev": pulses_per_rev,
+        "resolution": resolution,
+        "reference": f"savgol_filter(counts, {_window(period)}, 3, deriv=1, delta=T) * R",
+        "reference_noise": float(np.sqrt(np.mean(np.diff(reference) ** 2))),
+        "sweeps": sweeps,
+        "chosen": chosen,
+    }
