@@ -45,13 +45,18 @@ def test_metrics_hold_every_field(quick: tuple[Path, dict[str, Any]]) -> None:
     _, m = quick
     assert m["quick"] is True
     expected_runs = {"paper_backward", "pd_baseline", "vibration_backward", "vibration_euler",
-                     "vibration_differentiator"}  # fmt: skip
+                     "vibration_differentiator", "vibration_foaw", "vibration_kalman"}  # fmt: skip
     assert expected_runs <= set(m["runs"])
     for name, run in m["runs"].items():
         for field in RUN_FIELDS:
             assert field in run and np.isfinite(run[field]), (name, field)
     assert m["runs"]["paper_backward"]["link_vibration"] == 0.0  # rigid plant
     assert m["runs"]["vibration_backward"]["link_vibration"] > 0.0
+    # The paper's named alternatives in the slow-motion study, measured as the others.
+    assert {"backward", "differentiator", "euler", "foaw", "kalman"} == set(m["estimation"])
+    for name, s in m["estimation"].items():
+        assert all(np.isfinite(v) for v in s.values()), name
+    assert 0 < m["estimation"]["kalman"]["delay_s"] < m["estimation"]["backward"]["delay_s"]
     assert [r["rel_accuracy"] for r in m["relative_accuracy"]] == [0.10, 0.05, 0.02, 0.01]
     assert [r["min_pulses"] for r in m["relative_accuracy"]] == [20, 40, 100, 200]
     assert len(m["delay_vs_speed"]) >= 3

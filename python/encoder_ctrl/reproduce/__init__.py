@@ -9,7 +9,9 @@
 * the reference (Fig. 5), tracking error (Fig. 6), velocity during tracking
   (Fig. 7);
 * the vibration experiment: the same Table 2 gains with the backward
-  estimator, Euler and the differentiator on the plant with the flexible mode;
+  estimator, Euler and the differentiator on the plant with the flexible mode,
+  and with the alternatives the paper names, FOAW and the Kalman filter
+  (SPEC section 8, at their defaults; also in Fig. 3);
 * the estimator's delay at several constant speeds against ``jT/2``;
 * a PD baseline (the same lambda-law without friction terms).
 

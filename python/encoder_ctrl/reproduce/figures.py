@@ -91,8 +91,12 @@ def fig3_velocity_estimation(out: Path, estimation: Mapping[str, Any]) -> Path:
     for name, lw, alpha in (
         ("euler", 0.4, 0.5),
         ("differentiator", 0.6, 0.8),
+        ("foaw", 0.9, 0.9),
+        ("kalman", 0.9, 0.9),
         ("backward", 1.5, 1),
     ):
+        if name not in estimation["estimates"]:
+            continue
         s = estimation["summary"][name]
         ax.plot(
             tm[sel],
@@ -188,7 +192,7 @@ def fig7_velocity_during_tracking(out: Path, paper: SimResult) -> Path:
 
 def fig_vibration(out: Path, vib: Mapping[str, SimResult]) -> Path:
     """Tracking error, torque and link deflection of each vibration run."""
-    fig, axes = _subplots(3, 3, figsize=(12, 7), sharex=True, sharey="row")
+    fig, axes = _subplots(3, len(vib), figsize=(2.6 * len(vib) + 2, 7), sharex=True, sharey="row")
     for col, (name, r) in enumerate(vib.items()):
         axes[0, col].plot(r.t, (r.position - r.ref_position) * 1e6, lw=0.6)
         axes[1, col].plot(r.t, r.torque, lw=0.6)

@@ -52,7 +52,10 @@ def render_report(metrics: dict[str, Any]) -> str:
         "truth is the true mean velocity over the last period (the laser calibrator). "
         "Delay: the lag that best aligns estimate and truth; residual: the RMS "
         "difference left at that lag; noise: the RMS sample-to-sample change of the "
-        "estimate.",
+        "estimate. FOAW (end-fit, m = 200, delta = 1 count) and the Kalman filter (the "
+        "preset's q, r = R^2/12) are the alternatives the paper names (SPEC section 8), at "
+        "their configuration defaults; they run in the vibration experiment too "
+        "(`encoder-ctrl compare` tunes every estimator fairly).",
         "",
         "| estimator | delay [ms] | noise [rad/s] | residual [rad/s] | RMS error [rad/s] |",
         "|---|---|---|---|---|",

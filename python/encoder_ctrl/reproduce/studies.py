@@ -17,7 +17,13 @@ import numpy as np
 import numpy.typing as npt
 
 from encoder_ctrl.encoder import Encoder
-from encoder_ctrl.estimators import BackwardDifference, Differentiator, Euler
+from encoder_ctrl.estimators import (
+    BackwardDifference,
+    Differentiator,
+    Euler,
+    Foaw,
+    KalmanFilter,
+)
 from encoder_ctrl.preset import PAPER
 from encoder_ctrl.simulation import (
     ControllerConfig,
@@ -69,8 +75,11 @@ RUN_FIELDS = (
 #: The relative accuracies ``r`` of Fig. 4.
 REL_ACCURACIES = (0.10, 0.05, 0.02, 0.01)
 
-#: The estimators of the vibration experiment, in the order they are run.
-VIBRATION_ESTIMATORS = ("backward", "euler", "differentiator")
+#: The estimators of the vibration experiment, in the order they are run:
+#: the paper's, the two it names as vibrating, and the two alternatives it
+#: names (adaptive windowing, Kalman filtering; SPEC section 8), each at its
+#: configuration default.
+VIBRATION_ESTIMATORS = ("backward", "euler", "differentiator", "foaw", "kalman")
 
 #: Start of the closed-loop runs left out of the delay measurement [s].
 SETTLE_S = 0.5
@@ -240,7 +249,10 @@ def slow_motion(duration: float) -> dict[str, Array]:
 
 def estimation(motion: dict[str, Array]) -> dict[str, Any]:
     """Fig. 3: the estimators at slow motion against the "laser calibrator",
-    the true mean velocity over the last period."""
+    the true mean velocity over the last period: the paper's backward
+    difference, the drive's differentiator and Euler, and the alternatives
+    the paper names, FOAW (end-fit, ``m = 200``, ``delta = 1``) and the
+    Kalman filter (the preset's ``q``, ``r = R^2/12``)."""
     T, R = PAPER["period"], float(motion["resolution"])
     t, counts = motion["t"], motion["count"]
     truth = np.concatenate([[0.0], np.diff(motion["position"]) / T])
@@ -254,6 +266,9 @@ def estimation(motion: dict[str, Array]) -> dict[str, Any]:
         .process(counts)
         .velocity,
         "euler": Euler(R, T).process(counts).velocity,
+        # The paper's named alternatives (SPEC section 8) at their defaults.
+        "foaw": Foaw(R, T, PAPER["max_steps"], PAPER["foaw_noise_band"]).process(counts).velocity,
+        "kalman": KalmanFilter(R, T, PAPER["kalman_accel_noise"]).process(counts).velocity,
     }
     summary = {}
     for name, v in est.items():
