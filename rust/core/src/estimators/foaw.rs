@@ -28,12 +28,12 @@
 //!
 //! End-fit: `O(window)` per sample; the rounding case needs
 //! `n^2 delta >= 2^51`, i.e. never for `delta < 2048` at `m <= 2^20`.
-//! Best-fit: the same `O(window)` with `S_n` updated in `O(1)` per window
-//! (about twice the arithmetic of end-fit, in `i128`); with `delta` an
-//! integer or a short binary fraction the product `N_n delta` is exact and
-//! nothing is rescanned; for other `delta` windows beyond
-//! `n ~ (2^51 / delta)^(1/4)` (about 6,000 for `delta = 1`) whose product
-//! rounds are rescanned, `O(n)` each, so the worst case there is `O(m^2)`.
+//! Best-fit: the same `O(window)`, `S_n` updated in `O(1)` per window, in
+//! `i128`: about 1.2x the time of end-fit (benches). Windows are rescanned
+//! only where `fl(fl(N_n) delta)` rounds across an integer beyond the
+//! crossing-free range: from `n = 262,145` for `delta = 1`, 7,533 for
+//! `delta = 0.7`, 75,022 for `delta = 3.7`; there a sample can cost up to
+//! `O(m^2)`.
 
 use super::deque::History;
 use super::{absolute_bound, check_common, check_window, inverse_window_time, VelocityEstimator};
@@ -267,10 +267,59 @@ impl Foaw {
         (1..n).all(|j| (norm * self.diff(k, j, count) - j as i128 * slope).abs() <= band)
     }
 
+    /// End-fit's search in `i64` arithmetic, the same steps as
+    /// [`Foaw::search`]: exact while every `|D_j| <= 2^40` (the products
+    /// stay below `2^61` for `n <= 2^20`); `None` as soon as one is not.
+    #[inline]
+    fn search_end_i64(&self, k: u64, h: u64, count: i64) -> Option<(u64, i128)> {
+        const LIMIT: u64 = 1 << 40;
+        let diff = |j: u64| {
+            count
+                .checked_sub(self.history.get(k - j))
+                .filter(|d| d.unsigned_abs() <= LIMIT)
+        };
+        let r = self.run;
+        let mut n = r.max(1);
+        let d_n = if r == 0 { diff(1)? } else { 0 };
+        let (mut lo, mut d_lo, mut hi, mut d_hi) = (n as i64, d_n, n as i64, d_n);
+        let mut last = d_n;
+        let (band, gap) = (&self.band, &self.gap);
+        while n < h {
+            let cand = n + 1;
+            let d_c = diff(cand)?;
+            let c = cand as i64;
+            let f = band[cand as usize];
+            let accepted = if f == SCAN {
+                self.scan(k, cand, count, d_c as i128, c as i128)
+            } else {
+                ((c * d_lo - lo * d_c) as i128) <= f && ((hi * d_c - c * d_hi) as i128) <= f
+            };
+            if !accepted {
+                break;
+            }
+            n = cand;
+            last = d_c;
+            if ((c * d_lo - lo * d_c) as i128) <= gap[(c - lo) as usize] {
+                lo = c;
+                d_lo = d_c;
+            }
+            if ((hi * d_c - c * d_hi) as i128) <= gap[(c - hi) as usize] {
+                hi = c;
+                d_hi = d_c;
+            }
+        }
+        Some((n, last as i128))
+    }
+
     /// The accepted window and its slope numerator (`D_n`, or `6 S_n`), for
     /// a sample with `h` samples behind it, not all equal to it.
     #[inline]
     fn search(&self, k: u64, h: u64, count: i64) -> (u64, i128) {
+        if self.fit == FoawFit::End {
+            if let Some(found) = self.search_end_i64(k, h, count) {
+                return found;
+            }
+        }
         // Windows 1..=r lie on the flat run: all accepted, slope 0; the
         // binding samples of the samples 1..=r are both r (the band +-delta
         // narrows with j). Without a run, window 1 is accepted as it is.
@@ -581,6 +630,21 @@ mod tests {
         let mut slow = NaiveFoaw::new(R, T, 10, 0.7, FoawFit::End).unwrap();
         equal_to_naive(&mut fast, &mut slow, &counts, "delta 0.7");
         assert_eq!(fast.window(), 10);
+    }
+
+    #[test]
+    fn rescans_only_where_documented() {
+        let first = |delta: f64, fit: FoawFit, m: usize| {
+            let e = Foaw::from_parts(R, T, m, delta, fit, false);
+            e.band.iter().position(|&b| b == SCAN)
+        };
+        assert_eq!(first(1.0, FoawFit::End, 1 << 20), None);
+        assert_eq!(first(0.7, FoawFit::End, 1 << 20), None);
+        assert_eq!(first(2047.3, FoawFit::End, 1 << 20), None);
+        assert_eq!(first(1.0, FoawFit::Best, 200_000), None);
+        assert_eq!(first(0.7, FoawFit::Best, 10_000), Some(7533));
+        assert_eq!(first(3.7, FoawFit::Best, 80_000), Some(75_022));
+        assert_eq!(first(1.0, FoawFit::Best, 270_000), Some(262_145));
     }
 
     #[test]
