@@ -99,3 +99,18 @@ def test_returned_and_public_classes_are_one() -> None:
 def test_value_classes_still_pickle(value: object) -> None:
     again = pickle.loads(pickle.dumps(value))
     assert again == value and type(again) is type(value)
+
+
+@pytest.mark.parametrize("name", ["Foaw", "KalmanFilter", "TrackingLoop"])
+def test_peer_estimator_docs_come_from_the_binding(name: str) -> None:
+    """The SPEC section 8 estimators: Python adds only ``process`` returning
+    ``Estimates``; their numpydoc is the Rust doc comment, every constructor
+    parameter documented."""
+    cls = getattr(ec, name)
+    assert issubclass(cls, getattr(_core, name))
+    assert cls.__doc__ == getattr(_core, name).__doc__
+    section = parameters_section(cls.__doc__)
+    for p in inspect.signature(cls).parameters:
+        assert re.search(rf"^{p} : \S", section, re.M), f"{name}: {p} not in\n{section}"
+    assert "SPEC section 8" in cls.__doc__
+    assert "Notes\n-----" in cls.__doc__
