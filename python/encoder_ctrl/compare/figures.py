@@ -115,10 +115,20 @@ def fig_time(out: Path, t: Any, truth: Any, estimates: Mapping[str, Any], second
     """The estimates at the stated tunings against the truth on the paper motion."""
     fig, ax = _subplots(figsize=(10, 5))
     sel = t <= seconds
-    ax.plot(t[sel], truth[sel] * _MRAD, color="0.6", lw=2.5, label="true mean velocity")
     colors = _colors(list(estimates))
-    for est, v in estimates.items():
-        ax.plot(t[sel], v[sel] * _MRAD, lw=0.8, color=colors[est], label=CATALOG[est].label)
+    for est, v in estimates.items():  # Euler's jumps of one v_R would hide the rest: faint
+        faint = est == "euler"
+        ax.plot(
+            t[sel],
+            v[sel] * _MRAD,
+            lw=0.5 if faint else 0.9,
+            alpha=0.25 if faint else 1.0,
+            color=colors[est],
+            label=CATALOG[est].label,
+        )
+    ax.plot(t[sel], truth[sel] * _MRAD, color="k", lw=1.2, ls="--", label="true mean velocity")
+    top = 1.3 * float(np.max(np.abs(truth[sel]))) * _MRAD
+    ax.set_ylim(-top, top)
     ax.set(
         xlabel="time [s]",
         ylabel="velocity [mrad/s]",
@@ -131,10 +141,14 @@ def fig_time(out: Path, t: Any, truth: Any, estimates: Mapping[str, Any], second
 def fig_log(out: Path, t: Any, reference: Any, estimates: Mapping[str, Any], title: str) -> Path:
     """The estimates on a real log against the smoothed reference (not a truth)."""
     fig, ax = _subplots(figsize=(10, 5))
-    ax.plot(t, reference, color="0.6", lw=2.5, label="smoothed reference (Savitzky-Golay)")
     colors = _colors(list(estimates))
     for est, v in estimates.items():
-        ax.plot(t, v, lw=0.8, color=colors[est], label=CATALOG[est].label)
+        faint = est == "euler"
+        ax.plot(
+            t, v, lw=0.5 if faint else 0.8, alpha=0.4 if faint else 1.0, color=colors[est],
+            label=CATALOG[est].label,
+        )  # fmt: skip
+    ax.plot(t, reference, color="k", lw=1.2, ls="--", label="smoothed reference (Savitzky-Golay)")
     ax.set(xlabel="time [s]", ylabel="velocity [rad/s]", title=title)
     ax.legend(fontsize=7, ncol=2)
     return save(fig, out / LOG_FIGURES[1])

@@ -275,7 +275,7 @@ estimator_methods!(PyDifferentiator, Differentiator, {
 /// narrows as the window grows; keeping its two binding samples makes a
 /// window ``O(1)`` and a sample ``O(window)``, at most ``O(m)``, ending at
 /// the first rejected window. A standstill is ``O(1)``. Best-fit costs the
-/// same order (``S_n`` is updated in ``O(1)`` per window; about 1.2x the
+/// same order (``S_n`` is updated in ``O(1)`` per window; about twice the
 /// time of end-fit), except that windows whose ``N_n delta`` rounds across
 /// an integer are rescanned in ``O(n)`` beyond the range where the interval
 /// decides them (from ``n = 262,145`` for ``delta = 1``, 7,533 for

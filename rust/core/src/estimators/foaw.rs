@@ -29,7 +29,7 @@
 //! End-fit: `O(window)` per sample; the rounding case needs
 //! `n^2 delta >= 2^51`, i.e. never for `delta < 2048` at `m <= 2^20`.
 //! Best-fit: the same `O(window)`, `S_n` updated in `O(1)` per window, in
-//! `i128`: about 1.2x the time of end-fit (benches). Windows are rescanned
+//! `i128`: about twice the time of end-fit (benches). Windows are rescanned
 //! only where `fl(fl(N_n) delta)` rounds across an integer beyond the
 //! crossing-free range: from `n = 262,145` for `delta = 1`, 7,533 for
 //! `delta = 0.7`, 75,022 for `delta = 3.7`; there a sample can cost up to
