@@ -167,3 +167,12 @@ def test_bad_arguments_exit_2(
     err = capsys.readouterr().err
     for word in words:
         assert word in err, err
+
+
+def test_the_function_is_the_package_attribute() -> None:
+    import encoder_ctrl
+
+    assert encoder_ctrl.compare is compare and "compare" in encoder_ctrl.__all__
+    import encoder_ctrl.compare.logs  # the package's modules stay importable
+
+    assert encoder_ctrl.compare is compare

@@ -4,6 +4,10 @@ Velocity from encoder counts (the adaptive backward difference of Liu,
 Goldenberg & Zhang 2004 and its peers), with a Rust core.
 """
 
+# The comparison of the estimators (``encoder-ctrl compare``): the function,
+# so that ``encoder_ctrl.compare(...)`` runs it; its package stays importable
+# as ``encoder_ctrl.compare.<module>``.
+from encoder_ctrl.compare import compare
 from encoder_ctrl.controllers import (
     ControlTerms,
     DecompositionController,
@@ -40,6 +44,7 @@ from encoder_ctrl.simulation import (
 )
 
 __all__ = [
+    "compare",
     "BackwardDifference",
     "ControlTerms",
     "ControllerConfig",
