@@ -8,6 +8,11 @@ from importlib.metadata import version as _dist_version
 
 # The identification package (issue 12); scipy is imported only when fitting.
 from encoder_ctrl import identify
+
+# The comparison of the estimators (``encoder-ctrl compare``): the function,
+# so that ``encoder_ctrl.compare(...)`` runs it; its package stays importable
+# as ``encoder_ctrl.compare.<module>``.
+from encoder_ctrl.compare import compare
 from encoder_ctrl.controllers import (
     ControlTerms,
     DecompositionController,
@@ -21,6 +26,9 @@ from encoder_ctrl.estimators import (
     Estimates,
     Euler,
     FixedWindow,
+    Foaw,
+    KalmanFilter,
+    TrackingLoop,
 )
 from encoder_ctrl.friction import FrictionParams, friction_torque
 from encoder_ctrl.guidance import EstimatorSuggestion, scaled_gains, suggest_estimator
@@ -49,6 +57,7 @@ from encoder_ctrl.simulation import (
 from encoder_ctrl.sweeps import metric_names, random_design, sweep
 
 __all__ = [
+    "compare",
     "BackwardDifference",
     "ControlTerms",
     "ControllerConfig",
@@ -83,6 +92,9 @@ __all__ = [
     "Euler",
     "FixedWindow",
     "FlexibleMode",
+    "Foaw",
+    "KalmanFilter",
+    "TrackingLoop",
     "FrictionParams",
     "Plant",
     "friction_torque",

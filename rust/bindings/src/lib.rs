@@ -182,7 +182,10 @@ mod _core {
     #[pymodule_export]
     use super::encoder::{unwrap_counts, PyEncoder};
     #[pymodule_export]
-    use super::estimators::{PyBackwardDifference, PyDifferentiator, PyEuler, PyFixedWindow};
+    use super::estimators::{
+        PyBackwardDifference, PyDifferentiator, PyEuler, PyFixedWindow, PyFoaw, PyKalmanFilter,
+        PyTrackingLoop,
+    };
     #[pymodule_export]
     use super::logs::read_integer_column;
     #[pymodule_export]
