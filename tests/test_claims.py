@@ -14,6 +14,12 @@ from encoder_ctrl.reproduce.claims import (
     relative_accuracy_claim,
     tracking_claim,
     vibration_claim,
+    vibration_map,
+)
+from encoder_ctrl.reproduce.experiment_claims import (
+    gains_claim,
+    high_speed_claim,
+    mismatch_claim,
 )
 
 SPAN = 2 * PAPER["reference_amplitude"]  # the motion's range [rad]
@@ -32,6 +38,39 @@ def test_bound_fails_with_one_violation() -> None:
     c = bound_claim(samples=3000.0, violations=1.0, max_error_over_bound=1.01)
     assert c["verdict"] == "does not hold"
     assert "1 violations" in c["evidence"]
+
+
+def _uneven(widened_violations: float, ideal_violations: float = 5.0) -> dict[str, object]:
+    return {
+        "0.2": {
+            "ideal_bound": {
+                "samples": 100.0,
+                "violations": ideal_violations,
+                "max_error_over_bound": 1.1,
+            },  # fmt: skip
+            "widened_bound": {
+                "samples": 100.0,
+                "violations": widened_violations,
+                "max_error_over_bound": 0.8,
+            },  # fmt: skip
+        }
+    }
+
+
+def test_bound_with_uneven_edges_holds_within_the_widened_bound() -> None:
+    c = bound_claim(3000.0, 0.0, 0.75, _uneven(0.0))  # type: ignore[arg-type]
+    assert c["verdict"] == "holds"
+    assert (
+        "by construction" in c["evidence"] and "5 of 100 samples outside 2R/(jT)" in c["evidence"]
+    )
+
+
+@pytest.mark.parametrize(("ideal", "widened"), [(0.0, 1.0), (1.0, 0.0)])
+def test_bound_needs_both_the_ideal_runs_and_the_widened_bound(
+    ideal: float, widened: float
+) -> None:
+    c = bound_claim(3000.0, ideal, 0.75, _uneven(widened))  # type: ignore[arg-type]
+    assert c["verdict"] == "does not hold"
 
 
 # (2) delay versus speed
@@ -69,6 +108,21 @@ def _rel_rows(noise: list[float], delay: list[float]) -> list[dict[str, float]]:
         {"rel_accuracy": r, "noise": n, "delay_s": d, "residual": 1e-4}
         for r, n, d in zip((0.10, 0.05, 0.02), noise, delay)
     ]
+
+
+@pytest.mark.parametrize(
+    ("quiet", "verdict"),
+    [([3.0, 2.0, 1.0], "holds"), ([1.0, 2.0, 3.0], "partly holds")],
+)
+def test_relative_accuracy_noise_must_fall_with_and_without_the_jumps(
+    quiet: list[float], verdict: str
+) -> None:
+    rows = _rel_rows([3.0, 2.0, 1.0], [0.1, 0.2, 0.3])
+    for r, q in zip(rows, quiet):
+        r["noise_without_reversal_jumps"] = q * 1e-6
+    c = relative_accuracy_claim(rows)
+    assert c["verdict"] == verdict
+    assert "without them" in c["evidence"] and f"{quiet[0]:.2f}" in c["evidence"]
 
 
 @pytest.mark.parametrize(
@@ -118,6 +172,45 @@ def test_vibration_evidence_gives_the_ratios() -> None:
     assert "torque chatter 2.0x and 1.5x" in c["evidence"]
 
 
+def _points(euler: list[float], diff: list[float]) -> list[dict[str, object]]:
+    out: list[dict[str, object]] = []
+    for value, e, d in zip((40.0, 80.0, 160.0), euler, diff):
+        for kind, r in (("euler", e), ("differentiator", d)):
+            out.append({"field": "plant.flexible.frequency_hz", "value": value,
+                        "estimator": kind, "deflection_ratio": r})  # fmt: skip
+    return out
+
+
+@pytest.mark.parametrize(
+    ("euler", "diff", "verdict"),
+    [
+        ([1.5, 1.5, 1.5], [1.3, 1.3, 1.3], "holds across the map"),
+        ([1.5, 1.5, 1.5], [0.5, 0.5, 1.3], "holds in part of the map (1 of 3 points)"),
+        ([1.5, 1.5, 1.5], [0.5, 0.5, 0.5], "does not hold anywhere in the map"),  # Euler only
+        ([0.9, 0.9, 0.9], [1.3, 1.3, 1.3], "does not hold anywhere in the map"),  # diff. only
+    ],
+)
+def test_vibration_map_needs_both_estimators_at_a_point(
+    euler: list[float], diff: list[float], verdict: str
+) -> None:
+    link = {"backward": 1.0, "euler": 1.5, "differentiator": 1.3}
+    c = vibration_claim(link, link, points=_points(euler, diff))
+    assert c["verdict"] == verdict
+
+
+def test_vibration_map_says_where() -> None:
+    m = vibration_map(_points([1.5, 1.5, 1.5], [0.5, 0.5, 1.3]))
+    assert m["holds"] == ["f = 160 Hz"]
+    assert m["fails"][0] == "f = 40 Hz (euler 1.50x, differentiator 0.50x)"
+    c = vibration_claim(
+        {"backward": 1.0, "euler": 1.5, "differentiator": 1.3},
+        {"backward": 1.0, "euler": 1.5, "differentiator": 1.3},
+        measures={"euler": {"whole_run": 1.41, "sliding_only": 3.97, "peak": 2.0}},
+        points=_points([1.5, 1.5, 1.5], [0.5, 0.5, 1.3]),
+    )
+    assert "sliding_only 3.97x" in c["evidence"] and "not at f = 40 Hz" in c["evidence"]
+
+
 # (5) precise tracking: small error, well under PD, and friction >> inertia
 
 
@@ -129,6 +222,21 @@ def test_tracking_holds_when_small_and_well_under_pd() -> None:
     c = tracking_claim(_run(0.01 * SPAN), _run(0.05 * SPAN))
     assert c["id"] == 5 and c["verdict"] == "holds"
     assert "1406x the peak inertial" in c["evidence"]
+
+
+def test_tracking_holds_for_rms_only_when_its_max_error_is_worse_than_pd() -> None:
+    paper = {**_run(0.01 * SPAN), "max_error_rad": 318e-6}
+    pd = {**_run(0.05 * SPAN), "max_error_rad": 293e-6}
+    c = tracking_claim(paper, pd)
+    assert c["verdict"] == "holds for the RMS error only"
+    assert "318 urad against PD's 293 urad (worse)" in c["evidence"]
+    assert "this project's derivation" in c["evidence"]
+    paper["max_error_rad"] = 200e-6
+    assert tracking_claim(paper, pd)["verdict"] == "holds"
+    # a max error better than PD's does not rescue an imprecise RMS error
+    assert tracking_claim({**paper, "rms_error_rad": 0.03 * SPAN}, pd)["verdict"] == (
+        "does not hold"
+    )
 
 
 def test_tracking_fails_when_small_but_not_under_a_third_of_pd() -> None:
@@ -174,3 +282,80 @@ def test_all_claims_in_order_from_the_metrics() -> None:
         "holds for Euler only",
         "holds",
     ]
+
+
+# (6) reduced gains, (7) high speed, (8) friction mismatch
+
+
+def _gain_rows(euler: list[float], diff: list[float]) -> list[dict[str, object]]:
+    rows: list[dict[str, object]] = []
+    for g, i in ((1.0, 0), (0.5, 1), (0.25, 2)):
+        rows.append({"estimator.kind": "backward", "gain_scale": g,
+                     "rms_link_deflection": 1.0, "rms_error_rad": 1e-5 / g})  # fmt: skip
+        rows.append({"estimator.kind": "euler", "gain_scale": g,
+                     "rms_link_deflection": euler[i], "rms_error_rad": 2e-5 / g})  # fmt: skip
+        rows.append({"estimator.kind": "differentiator", "gain_scale": g,
+                     "rms_link_deflection": diff[i], "rms_error_rad": 3e-5 / g})  # fmt: skip
+    return rows
+
+
+@pytest.mark.parametrize(
+    ("euler", "diff", "verdict"),
+    [
+        ([2.0, 1.0, 0.5], [2.0, 2.0, 1.0], "holds"),
+        ([2.0, 1.0, 0.5], [0.5, 0.5, 0.5], "holds for Euler only"),
+        ([1.0, 1.0, 0.5], [2.0, 1.0, 0.5], "holds for the differentiator only"),
+        ([1.0, 1.0, 1.0], [0.5, 0.5, 0.5], "does not hold"),
+        ([3.0, 3.0, 3.0], [3.0, 3.0, 3.0], "holds"),  # never stops: needs lower gains still
+    ],
+)
+def test_gains_verdict(euler: list[float], diff: list[float], verdict: str) -> None:
+    c = gains_claim(_gain_rows(euler, diff))
+    assert c["id"] == 6 and c["verdict"] == verdict
+
+
+def test_gains_evidence_gives_the_cost() -> None:
+    c = gains_claim(_gain_rows([2.0, 1.0, 0.5], [2.0, 2.0, 1.0]))
+    assert "euler stops vibrating at gain scale 0.5 with RMS error 40.0 urad (4.0x" in c["evidence"]
+
+
+@pytest.mark.parametrize(
+    ("diff", "verdict"),
+    [
+        (1.4e-5, "holds"),
+        (0.2e-5, "holds"),
+        (1.6e-5, "does not hold"),
+        (float("nan"), "does not hold"),
+    ],  # fmt: skip
+)
+def test_high_speed_verdict(diff: float, verdict: str) -> None:
+    rows = [{"estimator.kind": "backward", "rms_error_rad": 1e-5},
+            {"estimator.kind": "differentiator", "rms_error_rad": diff},
+            {"estimator.kind": "kalman", "rms_error_rad": 3e6}]  # fmt: skip
+    c = high_speed_claim(rows, 0.3)
+    assert c["id"] == 7 and c["verdict"] == verdict
+    assert "kalman diverged" in c["evidence"]
+
+
+def _mismatch_rows(no_adaptive: float, no_robust: float) -> list[dict[str, object]]:
+    rows: list[dict[str, object]] = []
+    for s in (0.7, 1.0, 1.3):
+        for a, r, e in ((True, True, 1.0), (False, True, no_adaptive), (True, False, no_robust)):
+            rows.append({"friction_scale": s, "controller.adaptive": a,
+                         "controller.robust": r, "rms_error_rad": e * 1e-5})  # fmt: skip
+    return rows
+
+
+@pytest.mark.parametrize(
+    ("no_adaptive", "no_robust", "verdict"),
+    [
+        (2.0, 1.1, "holds"),
+        (2.0, 0.9, "partly holds"),
+        (0.9, 1.1, "partly holds"),
+        (0.9, 1.0, "does not hold"),
+    ],  # fmt: skip
+)
+def test_mismatch_needs_both_terms(no_adaptive: float, no_robust: float, verdict: str) -> None:
+    c = mismatch_claim(_mismatch_rows(no_adaptive, no_robust))
+    assert c["id"] == 8 and c["verdict"] == verdict
+    assert "friction 70 %" in c["evidence"] and "friction 130 %" in c["evidence"]

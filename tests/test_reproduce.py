@@ -35,7 +35,7 @@ def test_every_artefact_is_written(quick: tuple[Path, dict[str, Any]]) -> None:
     for name in FIGURES:
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
     report = (out / "report.md").read_text()
-    for c in range(1, 6):
+    for c in range(1, 9):
         assert f"### ({c})" in report
     for name in FIGURES:
         assert name in report
@@ -60,7 +60,22 @@ def test_metrics_hold_every_field(quick: tuple[Path, dict[str, Any]]) -> None:
     assert [r["rel_accuracy"] for r in m["relative_accuracy"]] == [0.10, 0.05, 0.02, 0.01]
     assert [r["min_pulses"] for r in m["relative_accuracy"]] == [20, 40, 100, 200]
     assert len(m["delay_vs_speed"]) >= 3
-    assert {c["id"] for c in m["claims"]} == {1, 2, 3, 4, 5}
+    assert {c["id"] for c in m["claims"]} == {1, 2, 3, 4, 5, 6, 7, 8}
+    # The batch experiments: sub-steps, the vibration map, (a)-(d).
+    assert {r["plant.substeps"] for r in m["substeps"]["rows"]} == {5, 10, 20}
+    fields = {p["field"] for p in m["sensitivity"]["points"]}
+    assert {"plant.flexible.frequency_hz", "plant.flexible.damping_ratio",
+            "plant.flexible.link_fraction", "estimator.max_steps",
+            "estimator.cutoff_hz"} == fields  # fmt: skip
+    assert set(m["vibration_measures"]["euler"]) >= {"whole_run", "sliding_only", "peak"}
+    assert {r["gain_scale"] for r in m["reduced_gains"]["rows"]} >= {1.0, 0.5}
+    assert {r["estimator.kind"] for r in m["high_speed"]["rows"]} >= {"foaw", "kalman"}
+    assert {r["friction_scale"] for r in m["mismatch"]["rows"]} == {0.7, 1.0, 1.3}
+    assert set(m["uneven_encoder"]) == {"0.2", "0.45"}
+    for name, run in m["runs"].items():
+        assert run["closed_loop_delay_s"] == run["delay_s"], name
+    for s in m["estimation"].values():
+        assert s["noise_without_reversal_jumps"] <= s["noise"]
     for c in m["claims"]:
         assert c["claim"] and c["evidence"] and c["verdict"]
 
@@ -69,28 +84,41 @@ def test_verdicts_follow_from_the_numbers(quick: tuple[Path, dict[str, Any]]) ->
     """Recompute each verdict from the measured numbers in metrics.json."""
     _, m = quick
     verdict = {c["id"]: c["verdict"] for c in m["claims"]}
-    assert (verdict[1] == "holds") == (m["bound_check"]["violations"] == 0)
+    widened = all(u["widened_bound"]["violations"] == 0 for u in m["uneven_encoder"].values())
+    assert (verdict[1] == "holds") == (m["bound_check"]["violations"] == 0 and widened)
     assert m["bound_check"]["samples"] > 1000
     delays = [r["measured_delay_s"] for r in m["delay_vs_speed"]]
     assert (verdict[2] == "holds") == all(a > b for a, b in zip(delays, delays[1:]))
     rel = m["relative_accuracy"]
     smoother = all(a["noise"] > b["noise"] for a, b in zip(rel, rel[1:]))
     later = all(a["delay_s"] < b["delay_s"] for a, b in zip(rel, rel[1:]))
-    assert (verdict[3] == "holds") == (smoother and later)
+    quiet = [r["noise_without_reversal_jumps"] for r in rel]
+    smoother_quiet = all(a > b for a, b in zip(quiet, quiet[1:]))
+    assert (verdict[3] == "holds") == (smoother and later and smoother_quiet)
     runs = m["runs"]
     base = runs["vibration_backward"]["link_vibration"]
     ratio = {
         k: runs[f"vibration_{k}"]["link_vibration"] / base for k in ("euler", "differentiator")
     }
-    both = ratio["euler"] > 1.2 and ratio["differentiator"] > 1.2
-    assert (verdict[4] == "holds") == both
-    if not both:
-        assert verdict[4] != "holds"
     assert f"{ratio['euler']:.2f}x" in next(c["evidence"] for c in m["claims"] if c["id"] == 4)
+    points: dict[tuple[str, float], bool] = {}
+    for p in m["sensitivity"]["points"]:
+        key = (p["field"], p["value"])
+        points[key] = points.get(key, True) and p["deflection_ratio"] > 1.2
+    held = sum(points.values())
+    if held == len(points):
+        assert verdict[4] == "holds across the map"
+    elif held == 0:
+        assert verdict[4] == "does not hold anywhere in the map"
+    else:
+        assert verdict[4] == f"holds in part of the map ({held} of {len(points)} points)"
     p, pd = runs["paper_backward"], runs["pd_baseline"]
     precise = (p["rms_error_rad"] < 0.02 * 2 * PAPER["reference_amplitude"]
                and p["rms_error_rad"] < pd["rms_error_rad"] / 3)  # fmt: skip
-    assert (verdict[5] == "holds") == precise
+    assert verdict[5].startswith("holds") == precise
+    if precise:
+        worse = p["max_error_rad"] > pd["max_error_rad"]
+        assert (verdict[5] == "holds for the RMS error only") == worse
 
 
 def test_delay_measurement_recovers_a_known_lag() -> None:

@@ -14,6 +14,10 @@
   (SPEC section 8, at their defaults; also in Fig. 3);
 * the estimator's delay at several constant speeds against ``jT/2``;
 * a PD baseline (the same lambda-law without friction terms);
+* the experiments as batches (:mod:`.experiments`): 5, 10 and 20 RK4
+  sub-steps; the vibration sensitivity map over f, zeta, beta, m and the
+  differentiator's cut-off; reduced gains; high speed; plant friction +-30 %
+  with the adaptive and the robust term each off; uneven encoder edges;
 * identification: Table 1 fitted from simulated experiments on the paper's
   plant (constant velocities, ripple scan, breakaway, torque steps), shown
   beside the paper's, and the paper run with the identified parameters.
@@ -34,7 +38,13 @@ from typing import Any, TextIO
 from tqdm import tqdm
 
 from encoder_ctrl.preset import PAPER
+from encoder_ctrl.reproduce import experiments as ex
 from encoder_ctrl.reproduce.claims import all_claims
+from encoder_ctrl.reproduce.experiment_claims import (
+    gains_claim,
+    high_speed_claim,
+    mismatch_claim,
+)
 from encoder_ctrl.reproduce.figures import FIGURES, write_figures
 from encoder_ctrl.reproduce.report import render_report, render_summary
 from encoder_ctrl.reproduce.studies import (
@@ -71,7 +81,7 @@ __all__ = [
     "roughness",
 ]
 
-_TASKS = 8
+_TASKS = 9
 
 
 def reproduce(
@@ -123,6 +133,17 @@ def reproduce(
         bar.set_postfix_str("delay versus speed")
         speed = delay_vs_speed(speeds_in_vr, speed_duration)
         bar.update()
+        bar.set_postfix_str("experiments (batches)")
+        extra = {
+            "substeps": ex.substep_study(base),
+            "sensitivity": ex.sensitivity(base),
+            "vibration_measures": ex.sliding_and_peak(vib),
+            "reduced_gains": ex.reduced_gains(base),
+            "high_speed": ex.high_speed(base),
+            "mismatch": ex.mismatch(base),
+            "uneven_encoder": ex.uneven_encoder(base),
+        }
+        bar.update()
         bar.set_postfix_str("identification")
         ident = identification(base, paper, quick)
         bar.update()
@@ -131,7 +152,12 @@ def reproduce(
             "pd_baseline": run_metrics(pd_run, SETTLE_S),
             **{f"vibration_{k}": run_metrics(r, SETTLE_S) for k, r in vib.items()},
         }
+        runs.update({f"uneven_edges_{k}": u["run"] for k, u in extra["uneven_encoder"].items()})
         bound = bound_check((paper, vib["backward"], pd_run))
+        uneven = {
+            k: {"ideal_bound": u["ideal_bound"], "widened_bound": u["widened_bound"]}
+            for k, u in extra["uneven_encoder"].items()
+        }
         metrics: dict[str, Any] = {
             "quick": quick,
             "duration_s": duration,
@@ -142,10 +168,24 @@ def reproduce(
             "delay_vs_speed": speed["summary"],
             "bound_check": bound,
             "identification": ident["summary"],
-            "claims": all_claims(runs, rel["summary"], speed["summary"], bound),
+            **extra,
+            "claims": [
+                *all_claims(
+                    runs,
+                    rel["summary"],
+                    speed["summary"],
+                    bound,
+                    uneven,
+                    extra["vibration_measures"],
+                    extra["sensitivity"]["points"],
+                ),
+                gains_claim(extra["reduced_gains"]["rows"]),
+                high_speed_claim(extra["high_speed"]["rows"], extra["high_speed"]["amplitude"]),
+                mismatch_claim(extra["mismatch"]["rows"]),
+            ],
         }
         bar.set_postfix_str("figures")
-        write_figures(out, paper, est, rel, vib, speed, ident["ident"])
+        write_figures(out, paper, est, rel, vib, speed, ident["ident"], metrics)
         bar.update()
     metrics["elapsed_s"] = time.perf_counter() - started
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float) + "\n")

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from encoder_ctrl.preset import PAPER
-from encoder_ctrl.reproduce.studies import Array
+from encoder_ctrl.reproduce.measures import Array
 from encoder_ctrl.simulation import SimResult
 
 if TYPE_CHECKING:
@@ -85,7 +85,7 @@ def save(fig: Figure, path: Path) -> Path:
 
 def fig3_velocity_estimation(out: Path, estimation: Mapping[str, Any]) -> Path:
     """The estimators at slow motion against the true mean velocity (first 2 s)."""
-    fig, ax = _subplots(figsize=(9, 4.5))
+    fig, ax = _subplots(figsize=(9, 6))
     tm = estimation["t"]
     sel = tm <= min(2.0, tm[-1])
     ax.plot(
@@ -118,14 +118,15 @@ def fig3_velocity_estimation(out: Path, estimation: Mapping[str, Any]) -> Path:
         ylabel="velocity [mrad/s]",
         title="Fig. 3 - slow-motion velocity estimation (the Fig. 5 motion, 1,024,000 ppr)",
     )
-    ax.legend(fontsize=8)
+    # Below the axes, out of the data.
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.15), ncol=2)
     return save(fig, out / FIGURES[0])
 
 
 def fig4_relative_accuracy(out: Path, rel: Mapping[str, Any]) -> Path:
     """The backward estimator at each relative accuracy, one panel per r."""
     rows = rel["summary"]
-    fig, axes = _subplots(len(rows), 1, figsize=(9, 8), sharex=True)
+    fig, axes = _subplots(len(rows), 1, figsize=(10, 8), sharex=True)
     tm = rel["t"]
     for ax, row in zip(axes, rows):
         r = row["rel_accuracy"]
@@ -133,14 +134,15 @@ def fig4_relative_accuracy(out: Path, rel: Mapping[str, Any]) -> Path:
         ax.plot(tm, rel["estimates"][r] * _MRAD, lw=1, label=f"backward, r = {100 * r:g} %")
         ax.set_ylabel("[mrad/s]")
         ax.text(
-            0.01,
-            0.05,
-            f"s = {row['min_pulses']}: delay {row['delay_s'] * 1e3:.1f} ms, "
-            f"noise {row['noise'] * 1e6:.2f} urad/s per sample",
+            1.01,
+            0.5,
+            f"s = {row['min_pulses']}\ndelay {row['delay_s'] * 1e3:.1f} ms\n"
+            f"noise {row['noise'] * 1e6:.2f}\nurad/s per sample",
             transform=ax.transAxes,
             fontsize=8,
+            va="center",
         )
-        ax.legend(fontsize=7, loc="upper right")
+        ax.legend(fontsize=7, loc="lower left")
     axes[0].set_title("Fig. 4 - relative accuracy: smoother but later as r shrinks (m = 1000)")
     axes[-1].set_xlabel("time [s]")
     return save(fig, out / FIGURES[1])
@@ -180,25 +182,39 @@ def fig6_tracking_error(out: Path, paper: SimResult) -> Path:
 
 
 def fig7_velocity_during_tracking(out: Path, paper: SimResult) -> Path:
-    """True and estimated velocity of the paper run, reversals dotted."""
+    """Reference, true and estimated velocity of the paper run (reversals
+    dotted, stuck samples shaded); below, a +-10 mrad/s zoom with the
+    estimate drawn on top."""
     t = paper.t
-    fig, ax = _subplots(figsize=(8, 4))
-    ax.plot(t, paper.velocity * _MRAD, color="0.6", lw=2, label="true velocity")
-    ax.plot(t, paper.velocity_estimate * _MRAD, lw=0.8, label="backward estimate")
+    fig, (ax, zoom) = _subplots(2, 1, figsize=(9, 7), sharex=True)
     period = 2 * np.pi / PAPER["reference_angular_frequency"]
-    for k in range(1, int(t[-1] / (period / 2)) + 1):
-        ax.axvline(k * period / 2, color="r", lw=0.5, ls=":")
+    stuck = np.asarray(paper.stuck, dtype=bool)
+    for a in (ax, zoom):
+        a.plot(t, paper.velocity * _MRAD, color="0.6", lw=1.5, label="true velocity", zorder=1)
+        a.plot(t, paper.ref_velocity * _MRAD, "k--", lw=1, label="reference velocity", zorder=2)
+        a.plot(t, paper.velocity_estimate * _MRAD, "C0", lw=0.9, label="backward estimate",
+               zorder=3)  # fmt: skip
+        a.fill_between(t, 0, 1, where=stuck, color="C3", alpha=0.12, lw=0,
+                       transform=a.get_xaxis_transform(), label="stuck")  # fmt: skip
+        for k in range(1, int(t[-1] / (period / 2)) + 1):
+            a.axvline(k * period / 2, color="r", lw=0.5, ls=":")
     ax.set(
-        xlabel="time [s]",
         ylabel="velocity [mrad/s]",
-        title="Fig. 7 - estimated velocity during tracking (dotted: reversals)",
+        title=f"Fig. 7 - velocity during tracking (dotted: reversals; shaded: stuck, "
+        f"{100 * np.mean(stuck):.0f} % of the time)",
     )
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper right")
+    zoom.set(xlabel="time [s]", ylabel="velocity [mrad/s]", ylim=(-10, 10),
+             title="zoom to +-10 mrad/s")  # fmt: skip
     return save(fig, out / FIGURES[4])
 
 
-def fig_vibration(out: Path, vib: Mapping[str, SimResult]) -> Path:
-    """Tracking error, torque and link deflection of each vibration run."""
+def fig_vibration(
+    out: Path, vib: Mapping[str, SimResult], ratios: Mapping[str, Mapping[str, float]] | None = None
+) -> Path:
+    """Tracking error, torque and link deflection of each vibration run, with
+    the ratios to the backward estimator (whole run, sliding only, peak,
+    chatter) printed in each column."""
     fig, axes = _subplots(3, len(vib), figsize=(2.6 * len(vib) + 2, 7), sharex=True, sharey="row")
     for col, (name, r) in enumerate(vib.items()):
         axes[0, col].plot(r.t, (r.position - r.ref_position) * 1e6, lw=0.6)
@@ -206,6 +222,18 @@ def fig_vibration(out: Path, vib: Mapping[str, SimResult]) -> Path:
         axes[2, col].plot(r.t, (r.link_position - r.position) * 1e6, lw=0.6)
         axes[0, col].set_title(name)
         axes[2, col].set_xlabel("time [s]")
+        if ratios and name in ratios:
+            rr = ratios[name]
+            axes[2, col].text(
+                0.02,
+                0.97,
+                "/ backward:\n"
+                + "\n".join(f"{k.replace('_', ' ')} {v:.2f}x" for k, v in rr.items()),
+                transform=axes[2, col].transAxes,
+                fontsize=7,
+                va="top",
+                bbox={"facecolor": "white", "alpha": 0.8, "lw": 0},
+            )
     axes[0, 0].set_ylabel("tracking error [urad]")
     axes[1, 0].set_ylabel("torque [N m]")
     axes[2, 0].set_ylabel("link deflection [urad]")
@@ -249,6 +277,7 @@ def write_figures(
     vib: Mapping[str, SimResult],
     speed: Mapping[str, Any],
     ident: Any = None,
+    metrics: Mapping[str, Any] | None = None,
 ) -> list[Path]:
     """Every figure of :data:`FIGURES` into ``out``, in that order."""
     return [
@@ -257,7 +286,7 @@ def write_figures(
         fig5_reference(out, paper),
         fig6_tracking_error(out, paper),
         fig7_velocity_during_tracking(out, paper),
-        fig_vibration(out, vib),
+        fig_vibration(out, vib, (metrics or {}).get("vibration_measures")),
         fig_delay_vs_speed(out, speed),
         *([] if ident is None else [fig_identification(out, ident)]),
     ]

@@ -16,7 +16,6 @@ from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
-import numpy.typing as npt
 
 from encoder_ctrl.encoder import Encoder
 from encoder_ctrl.estimators import (
@@ -27,6 +26,15 @@ from encoder_ctrl.estimators import (
     KalmanFilter,
 )
 from encoder_ctrl.preset import PAPER
+from encoder_ctrl.reproduce.measures import (
+    Array,
+    bound_check,
+    measure_delay,
+    noise_without_jumps,
+    rms,
+    roughness,
+    run_metrics,
+)
 from encoder_ctrl.simulation import (
     ControllerConfig,
     EstimatorConfig,
@@ -56,11 +64,10 @@ __all__ = [
     "roughness",
     "run_duration",
     "run_metrics",
+    "reversals",
     "slow_motion",
     "vibration_runs",
 ]
-
-Array = npt.NDArray[np.float64]
 
 #: Fields every run carries in ``metrics.json``.
 RUN_FIELDS = (
@@ -88,113 +95,6 @@ VIBRATION_ESTIMATORS = ("backward", "euler", "differentiator", "foaw", "kalman")
 SETTLE_S = 0.5
 
 _QUICK_DURATION_S = 2.5
-
-
-# ----------------------------------------------------------------- measures
-
-
-def _rms(x: npt.ArrayLike) -> float:
-    return float(np.sqrt(np.mean(np.square(x))))
-
-
-def measure_delay(
-    t: Array, estimate: Array, truth: Array, max_lag: float, period: float
-) -> tuple[float, float]:
-    """Delay of ``estimate`` behind ``truth`` and the residual that remains.
-
-    The delay is the lag ``d`` in ``[0, max_lag]`` that minimises
-    ``RMS(estimate(t) - truth(t - d))`` (truth interpolated linearly), found
-    on a grid of ``period`` and refined on a grid of ``period / 20``, over the
-    samples at least ``max_lag`` after the start; the residual is that
-    minimum RMS [same unit as the velocities].
-    """
-
-    # Compare only where every lag tried has truth to look back on.
-    valid = t >= t[0] + max_lag + period
-    if np.count_nonzero(valid) < 10:
-        valid = np.ones_like(t, dtype=bool)
-    tv, ev = t[valid], estimate[valid]
-
-    def cost(d: float) -> float:
-        return _rms(ev - np.interp(tv - d, t, truth))
-
-    coarse = np.arange(0.0, max_lag + period, period)
-    best = coarse[int(np.argmin([cost(d) for d in coarse]))]
-    fine = np.arange(max(0.0, best - period), best + period, period / 20)
-    costs = [cost(d) for d in fine]
-    i = int(np.argmin(costs))
-    return float(fine[i]), float(costs[i])
-
-
-def roughness(estimate: Array) -> float:
-    """Noise of an estimate: the RMS of its sample-to-sample change [rad/s].
-
-    What "smoother" means for a controller that differentiates nothing but
-    feeds the estimate straight into the torque; unlike an error against the
-    truth it does not mix in the lag or the window's averaging of a curving
-    velocity (reported separately as the residual).
-    """
-    return _rms(np.diff(estimate)) if len(estimate) > 1 else 0.0
-
-
-def run_metrics(result: SimResult, settle: float) -> dict[str, float]:
-    """The per-run figures of the report.
-
-    The delay is that of the velocity estimate behind the reference velocity
-    (after ``settle`` seconds): in closed loop the true velocity is a train
-    of stick-slip bursts, while "the estimate follows the reference with a
-    delay" is the paper's statement (section 4).
-    """
-    m = result.metrics()
-    keep = result.t >= settle
-    delay, _ = measure_delay(
-        result.t[keep],
-        result.velocity_estimate[keep],
-        result.ref_velocity[keep],
-        0.5,
-        result.period,
-    )
-    deflection = result.link_position - result.position
-    link_acc = np.diff(result.link_velocity) / result.period
-    return {
-        "rms_error_rad": m["rms_error_rad"],
-        "max_error_rad": m["max_error_rad"],
-        "rms_error_counts": m["rms_error_counts"],
-        "max_error_counts": m["max_error_counts"],
-        "rms_velocity_error": m["rms_velocity_error"],
-        "delay_s": delay,
-        "torque_chatter": m["rms_torque_step"],
-        "link_vibration": _rms(deflection),
-        "link_acceleration_rms": _rms(link_acc) if len(link_acc) else 0.0,
-        "time_stuck": m["fraction_stuck"],
-        "stick_slip_transitions": m["stick_slip_transitions"],
-    }
-
-
-def _bound_check_run(result: SimResult) -> dict[str, float]:
-    """eq. 6 at every sample of a backward-estimator run, from the true positions."""
-    k = np.arange(1, len(result))
-    j = result.window[1:]
-    T, R = result.period, result.resolution
-    vbar = (result.position[k] - result.position[k - j]) / (j * T)
-    err = np.abs(vbar - result.velocity_estimate[1:])
-    bound = 2 * R / (j * T)
-    return {
-        "samples": float(len(k)),
-        "violations": float(np.count_nonzero(err > bound)),
-        "max_error_over_bound": float(np.max(err / bound)),
-    }
-
-
-def bound_check(results: Iterable[SimResult]) -> dict[str, float]:
-    """eq. 6 over several backward-estimator runs: samples and violations
-    summed, the largest error as a fraction of the bound."""
-    bound = [_bound_check_run(r) for r in results]
-    return {
-        "samples": sum(b["samples"] for b in bound),
-        "violations": sum(b["violations"] for b in bound),
-        "max_error_over_bound": max(b["max_error_over_bound"] for b in bound),
-    }
 
 
 # --------------------------------------------------------------- closed loop
@@ -250,6 +150,11 @@ def slow_motion(duration: float) -> dict[str, Array]:
     }
 
 
+def reversals(t: Array) -> int:
+    """Reversals of the Fig. 5 motion (velocity ``a w sin(w t)``) within ``t``."""
+    return int(t[-1] * PAPER["reference_angular_frequency"] / np.pi - 1e-9)
+
+
 def estimation(motion: dict[str, Array]) -> dict[str, Any]:
     """Fig. 3: the estimators at slow motion against the "laser calibrator",
     the true mean velocity over the last period: the paper's backward
@@ -278,9 +183,11 @@ def estimation(motion: dict[str, Array]) -> dict[str, Any]:
         delay, residual = measure_delay(t, v, truth, 0.5, T)
         summary[name] = {
             "delay_s": delay,
+            "delay_vs_truth_s": delay,
             "noise": roughness(v),
+            "noise_without_reversal_jumps": noise_without_jumps(v, reversals(t)),
             "residual": residual,
-            "rms_error": _rms(v - truth),
+            "rms_error": rms(v - truth),
         }
     return {"t": t, "truth": truth, "estimates": est, "summary": summary}
 
@@ -301,6 +208,7 @@ def relative_accuracy(motion: dict[str, Array]) -> dict[str, Any]:
                 "min_pulses": est_min_pulses(r),
                 "delay_s": delay,
                 "noise": roughness(est.velocity),
+                "noise_without_reversal_jumps": noise_without_jumps(est.velocity, reversals(t)),
                 "residual": residual,
                 "mean_window": float(np.mean(est.window)),
             }
