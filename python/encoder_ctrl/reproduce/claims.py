@@ -156,26 +156,26 @@ def _point_name(field: str, value: float) -> str:
     return f"{name} = {value:g}" + (f" {unit}" if unit else "")
 
 
-def vibration_map(points: Sequence[Mapping[str, Any]]) -> dict[str, list[str]]:
+def vibration_map(
+    points: Sequence[Mapping[str, Any]], measure: str = "deflection_ratio"
+) -> dict[str, list[str]]:
     """Where in the sensitivity map the claim holds: ``points`` each with
     ``field``, ``value``, ``estimator`` and ``deflection_ratio``; a point holds
     when every estimator run there vibrates (ratio above
     :data:`VIBRATION_RATIO`). Returns the point names that hold and those
-    that do not (with their ratios)."""
+    that do not (with their ratios); ``measure`` picks another ratio of the
+    points (``sliding_ratio``, ``peak_ratio``)."""
     by_point: dict[tuple[str, float], list[Mapping[str, Any]]] = {}
     for p in points:
         by_point.setdefault((p["field"], p["value"]), []).append(p)
     held, failed = [], []
     for (field, value), ps in by_point.items():
         name = _point_name(field, value)
-        if all(p["deflection_ratio"] > VIBRATION_RATIO for p in ps):
+        if all(p[measure] > VIBRATION_RATIO for p in ps):
             held.append(name)
         else:
             failed.append(
-                name
-                + " ("
-                + ", ".join(f"{p['estimator']} {p['deflection_ratio']:.2f}x" for p in ps)
-                + ")"
+                name + " (" + ", ".join(f"{p['estimator']} {p[measure]:.2f}x" for p in ps) + ")"
             )
     return {"holds": held, "fails": failed}
 
@@ -224,6 +224,13 @@ def vibration_claim(
             f" Sensitivity map (one field at a time, whole-run deflection): holds at "
             f"{', '.join(m['holds']) or 'no point'}; not at {', '.join(m['fails']) or 'no point'}."
         )
+        for measure, label in (("sliding_ratio", "sliding-only"), ("peak_ratio", "peak")):
+            if all(measure in p for p in points):
+                alt = vibration_map(points, measure)
+                where += (
+                    f" By {label} deflection it would hold at {len(alt['holds'])} of "
+                    f"{total} points ({', '.join(alt['holds']) or 'none'})."
+                )
     extra = ""
     for k, by in (measures or {}).items():
         extra += f" {k}: " + ", ".join(f"{name} {v:.2f}x" for name, v in by.items()) + "."

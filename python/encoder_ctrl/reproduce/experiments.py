@@ -8,6 +8,7 @@ switched off, and an encoder with uneven edges. Every function returns data.
 from __future__ import annotations
 
 import dataclasses as dc
+import warnings
 from typing import Any
 
 import numpy as np
@@ -21,6 +22,7 @@ from encoder_ctrl.simulation import (
     FrictionConfig,
     SimConfig,
     SimResult,
+    WindowAtCapWarning,
     simulate,
 )
 from encoder_ctrl.sweeps import sweep
@@ -117,7 +119,8 @@ def sensitivity(base: SimConfig) -> dict[str, Any]:
     link deflection and torque chatter to the backward estimator's at the
     same point. An estimator's own field moves only that estimator (``m``
     the backward one, the cut-off the differentiator); the others stay at
-    the preset."""
+    the preset. The sweep carries no records, so the sliding-only and peak
+    deflection of each point come from recorded runs of the same configs."""
     flex = flexible(base)
     preset = sweep(flex, grid={"estimator.kind": list(_KINDS)}).set_index("estimator.kind")
     own = {"estimator.max_steps": "backward", "estimator.cutoff_hz": "differentiator"}
@@ -131,6 +134,10 @@ def sensitivity(base: SimConfig) -> dict[str, Any]:
             for kind in kinds:
                 at.loc[kind, varied.columns.intersection(at.columns)] = varied.loc[kind]
             ref = at.loc["backward"]
+            with warnings.catch_warnings():
+                # m = 50 sits at its cap: that is the point of the map.
+                warnings.simplefilter("ignore", WindowAtCapWarning)
+                rec = _recorded(flex, field, value, kinds)
             for kind in ("euler", "differentiator"):
                 points.append(
                     {
@@ -143,9 +150,26 @@ def sensitivity(base: SimConfig) -> dict[str, Any]:
                         "chatter_ratio": float(
                             at.loc[kind, "rms_torque_step"] / ref["rms_torque_step"]
                         ),
+                        "sliding_ratio": rec[kind]["sliding_link_vibration"]
+                        / rec["backward"]["sliding_link_vibration"],
+                        "peak_ratio": rec[kind]["peak_link_deflection"]
+                        / rec["backward"]["peak_link_deflection"],
                     }
                 )
     return {"points": points}
+
+
+def _recorded(
+    flex: SimConfig, field: str, value: float, kinds: list[str]
+) -> dict[str, dict[str, float]]:
+    """Recorded-run metrics of each estimator at one point of the map."""
+    return {
+        k: run_metrics(
+            simulate(flex.update({"estimator.kind": k, **({field: value} if k in kinds else {})})),
+            0.5,
+        )
+        for k in _KINDS
+    }
 
 
 def sliding_and_peak(vib: dict[str, SimResult]) -> dict[str, dict[str, float]]:

@@ -25,6 +25,10 @@ __all__ = [
 
 Array = npt.NDArray[np.float64]
 
+#: Length of a breakaway burst after the start and each reversal [s] (the
+#: backward window caps at m = 200 steps, the joint breaks away 0.2-0.5 s on).
+_BURST_S = 0.5
+
 
 # ----------------------------------------------------------------- measures
 
@@ -124,15 +128,15 @@ def run_metrics(result: SimResult, settle: float) -> dict[str, float]:
 def sliding_metrics(result: SimResult) -> dict[str, float]:
     """Link deflection and torque chatter over the sliding samples only (the
     joint not stuck), and the share of the whole-run deflection's mean square
-    that falls in the breakaway bursts (the first 0.1 s after each reversal of
-    the reference velocity)."""
+    that falls in the breakaway bursts (the first ``_BURST_S`` after the start
+    and after each reversal of the reference velocity)."""
     deflection = result.link_position - result.position
     sliding = ~np.asarray(result.stuck, dtype=bool)
     steps = np.concatenate([[0.0], np.diff(result.torque)])
     rev = np.flatnonzero(np.diff(np.sign(result.ref_velocity)) != 0)
     burst = np.zeros(len(result.t), dtype=bool)
     for i in rev:
-        burst |= (result.t >= result.t[i]) & (result.t < result.t[i] + 0.1)
+        burst |= (result.t >= result.t[i]) & (result.t < result.t[i] + _BURST_S)
     total = float(np.sum(np.square(deflection)))
     return {
         "sliding_link_vibration": rms(deflection[sliding]) if sliding.any() else 0.0,

@@ -11,6 +11,7 @@ from typing import Any
 
 from encoder_ctrl.preset import PAPER
 from encoder_ctrl.reproduce.figures import FIGURES
+from encoder_ctrl.reproduce.report_experiments import experiment_sections, stick_slip_section
 
 __all__ = ["render_report", "render_summary"]
 
@@ -28,9 +29,9 @@ def render_report(metrics: dict[str, Any]) -> str:
         "## Runs",
         "",
         "| run | RMS error [counts] | max error [counts] | RMS error [rad] | max error [rad] "
-        "| RMS velocity error [rad/s] | delay [ms] | torque chatter [N m] "
-        "| link vibration [rad] | time stuck |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| RMS velocity error [rad/s] | closed-loop delay [ms] | torque chatter [N m] "
+        "| link vibration [rad] | time stuck | stick-slip transitions |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name, r in runs.items():
         lines.append(
@@ -38,14 +39,15 @@ def render_report(metrics: dict[str, Any]) -> str:
             f"| {r['rms_error_rad']:.3e} | {r['max_error_rad']:.3e} "
             f"| {r['rms_velocity_error']:.3e} | {r['delay_s'] * 1e3:.1f} "
             f"| {r['torque_chatter']:.3f} | {r['link_vibration']:.3e} "
-            f"| {100 * r['time_stuck']:.1f} % |"
+            f"| {100 * r['time_stuck']:.1f} % | {r.get('stick_slip_transitions', 0):.0f} |"
         )
     lines += [
         "",
         "Torque chatter is the RMS torque step between control periods; link "
-        "vibration the RMS spring deflection (0 on the rigid plant); the delay the lag "
-        "that best aligns the velocity estimate with the reference velocity (the true "
-        "velocity in closed loop is a train of stick-slip bursts).",
+        "vibration the RMS spring deflection (0 on the rigid plant); the closed-loop "
+        "delay the lag that best aligns the velocity estimate with the reference "
+        "velocity (the true velocity in closed loop is a train of stick-slip bursts) - "
+        "a different measure from Fig. 3's delay against the true velocity.",
         "",
         "## Velocity estimation at slow motion (Fig. 3)",
         "",
@@ -58,12 +60,14 @@ def render_report(metrics: dict[str, Any]) -> str:
         "their configuration defaults; they run in the vibration experiment too "
         "(`encoder-ctrl compare` tunes every estimator fairly).",
         "",
-        "| estimator | delay [ms] | noise [rad/s] | residual [rad/s] | RMS error [rad/s] |",
-        "|---|---|---|---|---|",
+        "| estimator | delay against the truth [ms] | noise [rad/s] "
+        "| noise without the reversal jumps [rad/s] | residual [rad/s] | RMS error [rad/s] |",
+        "|---|---|---|---|---|---|",
     ]
     for name, s in metrics["estimation"].items():
         lines.append(
             f"| {name} | {s['delay_s'] * 1e3:.1f} | {s['noise']:.3e} "
+            f"| {s.get('noise_without_reversal_jumps', float('nan')):.3e} "
             f"| {s['residual']:.3e} | {s['rms_error']:.3e} |"
         )
     lines += [
@@ -72,14 +76,20 @@ def render_report(metrics: dict[str, Any]) -> str:
         "",
         "The same slow motion, m = 1000, against the true velocity.",
         "",
-        "| r | s | mean window | delay [ms] | noise [rad/s] | residual [rad/s] |",
-        "|---|---|---|---|---|---|",
+        "The noise of a capped window is dominated by the jump at each reversal, where "
+        "the window restarts; the second noise column leaves out the largest step per "
+        "reversal.",
+        "",
+        "| r | s | mean window | delay against the truth [ms] | noise [rad/s] "
+        "| noise without the reversal jumps [rad/s] | residual [rad/s] |",
+        "|---|---|---|---|---|---|---|",
     ]
     for r in metrics["relative_accuracy"]:
         lines.append(
             f"| {100 * r['rel_accuracy']:g} % | {r['min_pulses']} "
             f"| {r['mean_window']:.0f} | {r['delay_s'] * 1e3:.1f} "
-            f"| {r['noise']:.3e} | {r['residual']:.3e} |"
+            f"| {r['noise']:.3e} | {r.get('noise_without_reversal_jumps', float('nan')):.3e} "
+            f"| {r['residual']:.3e} |"
         )
     lines += [
         "",
@@ -98,6 +108,8 @@ def render_report(metrics: dict[str, Any]) -> str:
             f"| {r['speed']:.3e} | {r['speed_in_vR']:g} "
             f"| {r['measured_delay_s'] * 1e3:.2f} | {r['predicted_delay_s'] * 1e3:.2f} |"
         )
+    lines += stick_slip_section(metrics)
+    lines += experiment_sections(metrics)
     lines += _identification_section(metrics.get("identification"))
     lines += ["", "## The paper's claims", ""]
     for c in metrics["claims"]:
