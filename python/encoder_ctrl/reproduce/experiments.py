@@ -183,7 +183,8 @@ def sliding_and_peak(vib: dict[str, SimResult]) -> dict[str, dict[str, float]]:
             "peak": m[k]["peak_link_deflection"] / ref["peak_link_deflection"],
             "torque_chatter": m[k]["torque_chatter"] / ref["torque_chatter"],
         }
-        for k in ("euler", "differentiator")
+        for k in m
+        if k != "backward"
     }
 
 

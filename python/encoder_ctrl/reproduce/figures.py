@@ -137,7 +137,9 @@ def fig4_relative_accuracy(out: Path, rel: Mapping[str, Any]) -> Path:
             1.01,
             0.5,
             f"s = {row['min_pulses']}\ndelay {row['delay_s'] * 1e3:.1f} ms\n"
-            f"noise {row['noise'] * 1e6:.2f}\nurad/s per sample",
+            f"noise {row['noise'] * 1e6:.2f}\n"
+            f"({row.get('noise_without_reversal_jumps', float('nan')) * 1e6:.2f}\n"
+            "without the\nreversal jumps)\nurad/s per sample",
             transform=ax.transAxes,
             fontsize=8,
             va="center",
@@ -224,15 +226,11 @@ def fig_vibration(
         axes[2, col].set_xlabel("time [s]")
         if ratios and name in ratios:
             rr = ratios[name]
-            axes[2, col].text(
-                0.02,
-                0.97,
-                "/ backward:\n"
-                + "\n".join(f"{k.replace('_', ' ')} {v:.2f}x" for k, v in rr.items()),
-                transform=axes[2, col].transAxes,
-                fontsize=7,
-                va="top",
-                bbox={"facecolor": "white", "alpha": 0.8, "lw": 0},
+            axes[0, col].set_title(
+                f"{name}\nto backward: whole run {rr['whole_run']:.2f}x, "
+                f"sliding {rr['sliding_only']:.2f}x\npeak {rr['peak']:.2f}x, "
+                f"torque chatter {rr['torque_chatter']:.2f}x",
+                fontsize=8,
             )
     axes[0, 0].set_ylabel("tracking error [urad]")
     axes[1, 0].set_ylabel("torque [N m]")
