@@ -82,6 +82,7 @@ def high_speed_claim(rows: Sequence[Mapping[str, Any]], amplitude: float) -> Cla
         for k, v in by.items()
     ]
     ok = _finite(by["differentiator"]) and by["differentiator"] <= COMPARABLE * ref
+    best = min((k for k, v in by.items() if _finite(v)), key=lambda k: by[k])
     return {
         "id": 7,
         "claim": "At high speed the drive's differentiator is comparable to the backward "
@@ -89,7 +90,8 @@ def high_speed_claim(rows: Sequence[Mapping[str, Any]], amplitude: float) -> Cla
         "evidence": f"the Fig. 5 motion at amplitude {amplitude:g} rad (peak "
         f"{amplitude * 1.5708:.2f} rad/s), rigid plant, Table 2 gains; RMS tracking error: "
         + ", ".join(parts)
-        + f". Comparable means at most {COMPARABLE}x the backward estimator's.",
+        + f". Comparable means at most {COMPARABLE}x the backward estimator's; the "
+        f"smallest error here is {best}'s.",
         "verdict": "holds" if ok else "does not hold",
     }
 

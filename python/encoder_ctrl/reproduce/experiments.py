@@ -201,10 +201,11 @@ def gain_sample(scale: float) -> dict[str, Any]:
 
 
 def reduced_gains(base: SimConfig) -> dict[str, Any]:
-    """(a) Each estimator on the flexible plant at each of :data:`GAIN_SCALES`."""
+    """(a) Each estimator (FOAW and Kalman too) on the flexible plant at each
+    of :data:`GAIN_SCALES`."""
     frame = sweep(
         flexible(base),
-        grid={"estimator.kind": list(_KINDS)},
+        grid={"estimator.kind": list(_ALL_KINDS)},
         samples=[gain_sample(g) for g in GAIN_SCALES],
     )
     frame["gain_scale"] = frame["controller.error_pole"] / PAPER["error_pole"]
