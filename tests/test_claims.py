@@ -209,6 +209,12 @@ def test_vibration_map_says_where() -> None:
         points=_points([1.5, 1.5, 1.5], [0.5, 0.5, 1.3]),
     )
     assert "sliding_only 3.97x" in c["evidence"] and "not at f = 40 Hz" in c["evidence"]
+    chatty = [{**p, "chatter_ratio": 2.0} for p in _points([1.5] * 3, [0.5, 0.5, 1.3])]
+    c = vibration_claim({"backward": 1.0, "euler": 1.5, "differentiator": 1.3},
+                        {"backward": 1.0, "euler": 1.5, "differentiator": 1.3},
+                        points=chatty)  # fmt: skip
+    assert "By torque chatter it would hold at 3 of 3 points" in c["evidence"]
+    assert c["verdict"] == "holds in part of the map (1 of 3 points)"  # chatter does not decide
 
 
 # (5) precise tracking: small error, well under PD, and friction >> inertia

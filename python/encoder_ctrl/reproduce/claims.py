@@ -224,11 +224,15 @@ def vibration_claim(
             f" Sensitivity map (one field at a time, whole-run deflection): holds at "
             f"{', '.join(m['holds']) or 'no point'}; not at {', '.join(m['fails']) or 'no point'}."
         )
-        for measure, label in (("sliding_ratio", "sliding-only"), ("peak_ratio", "peak")):
+        for measure, label in (
+            ("sliding_ratio", "sliding-only deflection"),
+            ("peak_ratio", "peak deflection"),
+            ("chatter_ratio", "torque chatter"),
+        ):
             if all(measure in p for p in points):
                 alt = vibration_map(points, measure)
                 where += (
-                    f" By {label} deflection it would hold at {len(alt['holds'])} of "
+                    f" By {label} it would hold at {len(alt['holds'])} of "
                     f"{total} points ({', '.join(alt['holds']) or 'none'})."
                 )
     extra = ""
