@@ -12,7 +12,7 @@ fn main() {
 }
 
 fn paper(substeps: i64) -> Simulation {
-    Simulation::paper(substeps).unwrap()
+    Simulation::paper_rk4(substeps).unwrap()
 }
 
 /// One step of the paper's loop, cycling through the 8 s experiment (the

@@ -133,14 +133,15 @@ class FlexibleSinusoid:
     def torques(self):
         return 10.0 * np.sin(2 * np.pi * np.arange(N_STEPS) * DT)
 
-    def run(self, substeps, position=0.0):
-        """Motor and link positions and stuck flags after each step."""
+    def run(self, integrator, position=0.0):
+        """Motor and link positions and stuck flags after each step, with the
+        plant options ``integrator`` (e.g. ``{"integrator": "taylor"}``)."""
         plant = ec.Plant(
             PAPER["inertia"],
             ec.FrictionParams.paper(),
             flexible=ec.FlexibleMode.paper(),
-            substeps=substeps,
             position=position,
+            **integrator,
         )
         out = np.empty((N_STEPS, 2))
         stuck = np.empty(N_STEPS, dtype=bool)
@@ -168,10 +169,18 @@ class FlexibleSinusoid:
 
 
 SCENARIO = FlexibleSinusoid()
-#: Cheapest sub-step count within the tolerance here (``benches/bench_plant.py
+#: Cheapest RK4 sub-step count within the tolerance here (``benches/bench_plant.py
 #: --study``: 4 sub-steps give 1.8e-3 count, 5 give 8.7e-4); the rigid cases
 #: of test_plant_reference.py need only 3.
 CHEAPEST_EXACT_SUBSTEPS = 5
+#: The integrators compared: the default (Taylor series at the preset
+#: tolerance), RK4 at the preset's (SPEC's) sub-steps, and RK4 at the
+#: cheapest exact count.
+INTEGRATORS = {
+    "taylor": {"integrator": "taylor", "tolerance": PAPER["tolerance"]},
+    "rk4_preset": {"integrator": "rk4", "substeps": PAPER["substeps"]},
+    "rk4_cheapest": {"integrator": "rk4", "substeps": CHEAPEST_EXACT_SUBSTEPS},
+}
 
 
 @pytest.fixture(scope="module")
@@ -179,10 +188,10 @@ def reference():
     return SCENARIO.reference()
 
 
-@pytest.mark.parametrize("substeps", [PAPER["substeps"], CHEAPEST_EXACT_SUBSTEPS])
-def test_flexible_plant_agrees_with_reference(reference, substeps):
+@pytest.mark.parametrize("integrator", sorted(INTEGRATORS))
+def test_flexible_plant_agrees_with_reference(reference, integrator):
     q_ref, stuck_ref = reference
-    q, stuck = SCENARIO.run(substeps)
+    q, stuck = SCENARIO.run(INTEGRATORS[integrator])
     transitions = int(np.count_nonzero(np.diff(stuck_ref.astype(np.int8))))
     assert transitions >= 20 and np.ptp(q_ref[:, 0]) > 1e-2
     # Breakaways below the rigid breakaway torque: the link did it.
@@ -197,6 +206,6 @@ def test_flexible_plant_agrees_with_reference(reference, substeps):
 
 
 def test_flexible_case_is_well_conditioned():
-    q0, _ = SCENARIO.run(PAPER["substeps"])
-    q1, _ = SCENARIO.run(PAPER["substeps"], position=1e-12)
+    q0, _ = SCENARIO.run(INTEGRATORS["taylor"])
+    q1, _ = SCENARIO.run(INTEGRATORS["taylor"], position=1e-12)
     assert np.max(np.abs(q1 - q0)) / 1e-12 < 1e4

@@ -8,9 +8,13 @@ by scipy's root finder on the dense output, and the same stick/slip rule
 direction of ``tau``). Between events the sign of the velocity is constant, so
 the right-hand side DOP853 sees is smooth.
 
-Agreement required (ISSUE 3): the largest position difference over the run
-below 1e-3 of an encoder count at 1,024,000 pulses/rev (6.1e-9 rad), and the
-stick phases beginning and ending at the same control steps.
+Agreement required (issues 3 and 14): the largest position difference over
+the run below 1e-3 of an encoder count at 1,024,000 pulses/rev (6.1e-9 rad),
+and the stuck flags equal at every control step. Checked for each integrator:
+the default Taylor series at the preset tolerance and RK4 at the preset's
+(SPEC's) and at the cheapest exact sub-step count. The cases are the
+reference scenarios below and the torque sequence of the paper's closed-loop
+run driving the plant open loop (issue 14).
 
 The reference is also imported by ``benches/bench_plant.py`` for the
 sub-step study.
@@ -130,9 +134,10 @@ class Sinusoid:
         t = np.arange(N_STEPS) * DT
         return self.amplitude * np.sin(2 * np.pi * self.frequency_hz * t)
 
-    def run(self, substeps, position=0.0):
+    def run(self, integrator, position=0.0):
+        """Positions and stuck flags with the plant options ``integrator``."""
         m, p = paper_joint_args()
-        plant = ec.Plant(m, p, substeps=substeps, position=position, **ripple_kwargs(self.ripple))
+        plant = ec.Plant(m, p, position=position, **integrator, **ripple_kwargs(self.ripple))
         q, v = plant.simulate(self.torques(), DT)
         return q, v == 0.0
 
@@ -155,9 +160,9 @@ class Spring:
     def __init__(self, stiffness, pull_speed, ripple):
         self.stiffness, self.pull_speed, self.ripple = stiffness, pull_speed, ripple
 
-    def run(self, substeps, position=0.0):
+    def run(self, integrator, position=0.0):
         m, p = paper_joint_args()
-        plant = ec.Plant(m, p, substeps=substeps, position=position, **ripple_kwargs(self.ripple))
+        plant = ec.Plant(m, p, position=position, **integrator, **ripple_kwargs(self.ripple))
         q = np.empty(N_STEPS)
         stuck = np.empty(N_STEPS, dtype=bool)
         for k in range(N_STEPS):
@@ -174,6 +179,37 @@ class Spring:
         stuck = np.empty(N_STEPS, dtype=bool)
         for k in range(N_STEPS):
             stuck[k] = ref.step(self.stiffness * (self.pull_speed * k * DT - ref.q), DT)
+            q[k] = ref.q
+        return q, stuck
+
+
+class PaperTorques(Sinusoid):
+    """Case (c): the torques of the paper's closed-loop run (SPEC section 7
+    preset, 8 s, recorded with RK4 on 10 sub-steps), held open loop on the
+    paper plant with its ripple: slow motion below 0.07 rad/s, 213 stick/slip
+    transitions and as many stops."""
+
+    ripple = PAPER_RIPPLE
+
+    def __init__(self):
+        self._torques = None
+
+    def torques(self):
+        if self._torques is None:
+            config = ec.SimConfig.paper().replace(
+                plant=ec.PlantConfig(integrator="rk4", substeps=10)
+            )
+            self._torques = ec.Simulation(config).run(steps=8000).torque.copy()
+        return self._torques
+
+    def reference(self):
+        m, p = paper_joint_args()
+        ref = ReferenceJoint(m, p.viscous, p.coulomb, p.static, p.stribeck, self.ripple)
+        torques = self.torques()
+        q = np.empty(len(torques))
+        stuck = np.empty(len(torques), dtype=bool)
+        for k, tau in enumerate(torques):
+            stuck[k] = ref.step(tau, DT)
             q[k] = ref.q
         return q, stuck
 
@@ -196,6 +232,8 @@ CASES = {
     "spring_400_ripple": Spring(400.0, 0.05, PAPER_RIPPLE),
     # (b2) 2000 N m/rad at 0.02 rad/s: 59 transitions.
     "spring_2000_ripple": Spring(2000.0, 0.02, PAPER_RIPPLE),
+    # (c) the paper run's torques, open loop.
+    "paper_torques": PaperTorques(),
 }
 CONDITION_LIMIT = 1e4
 
@@ -212,17 +250,24 @@ def case(request):
     return request.param, scenario, q_ref, stuck_ref
 
 
-#: The cheapest sub-step count found by ``benches/bench_plant.py --study`` to
-#: stay within the tolerance on every rigid case (2 sub-steps give 2.5e-3
-#: count on spring_400_ripple); checked here next to the default. The
+#: The cheapest RK4 sub-step count found by ``benches/bench_plant.py --study``
+#: to stay within the tolerance on every rigid case (2 sub-steps give 2.5e-3
+#: count on spring_400_ripple); checked here next to the preset's. The
 #: flexible joint needs 5 (test_plant_flexible_reference.py).
 CHEAPEST_EXACT_SUBSTEPS = 3
 
+#: The integrators compared (plant options).
+INTEGRATORS = {
+    "taylor": {"integrator": "taylor", "tolerance": PAPER["tolerance"]},
+    "rk4_preset": {"integrator": "rk4", "substeps": PAPER["substeps"]},
+    "rk4_cheapest": {"integrator": "rk4", "substeps": CHEAPEST_EXACT_SUBSTEPS},
+}
 
-@pytest.mark.parametrize("substeps", [PAPER["substeps"], CHEAPEST_EXACT_SUBSTEPS])
-def test_substeps_agree_with_reference(case, substeps):
+
+@pytest.mark.parametrize("integrator", sorted(INTEGRATORS))
+def test_integrators_agree_with_reference(case, integrator):
     name, scenario, q_ref, stuck_ref = case
-    q, stuck = scenario.run(substeps)
+    q, stuck = scenario.run(INTEGRATORS[integrator])
     # The scenario must really alternate stick and slip (else the test is void).
     assert stick_transitions(stuck_ref) >= 6, name
     assert np.ptp(q_ref) > 1e-3, name
@@ -237,15 +282,16 @@ def test_substeps_agree_with_reference(case, substeps):
 def test_cases_are_well_conditioned(case):
     # Precondition of the comparison above (see CASES).
     name, scenario, _, _ = case
-    q0, _ = scenario.run(PAPER["substeps"])
-    q1, _ = scenario.run(PAPER["substeps"], position=1e-12)
+    q0, _ = scenario.run(INTEGRATORS["taylor"])
+    q1, _ = scenario.run(INTEGRATORS["taylor"], position=1e-12)
     growth = np.max(np.abs(q1 - q0)) / 1e-12
     assert growth < CONDITION_LIMIT, f"{name}: perturbation grows {growth:.1e}x"
 
 
-def test_stuck_positions_are_exactly_constant(case):
+@pytest.mark.parametrize("integrator", ["taylor", "rk4_preset"])
+def test_stuck_positions_are_exactly_constant(case, integrator):
     name, scenario, _, _ = case
-    q, stuck = scenario.run(PAPER["substeps"])
+    q, stuck = scenario.run(INTEGRATORS[integrator])
     # Inside a stick phase the position does not change by a single bit.
     both = stuck[1:] & stuck[:-1]
     assert np.count_nonzero(both) > 100, name

@@ -288,7 +288,9 @@ class Plant:
         ripple_amplitude: float = 0.0,
         ripple_period: float = ...,
         ripple_phase: float = ...,
+        integrator: str = ...,
         substeps: int = ...,
+        tolerance: float = ...,
         position: float = 0.0,
         velocity: float = 0.0,
         flexible: FlexibleMode | None = None,
@@ -331,7 +333,11 @@ class Plant:
     @property
     def ripple_phase(self) -> float: ...
     @property
+    def integrator(self) -> str: ...
+    @property
     def substeps(self) -> int: ...
+    @property
+    def tolerance(self) -> float: ...
 
 # --- end plant ---
 

@@ -51,6 +51,7 @@ pub fn paper_preset(py: Python<'_>) -> BindResult<Bound<'_, PyDict>> {
             PresetValue::Float(v) => d.set_item(key, v)?,
             PresetValue::Int(v) => d.set_item(key, v)?,
             PresetValue::Floats(v) => d.set_item(key, v)?,
+            PresetValue::Str(v) => d.set_item(key, v)?,
         }
     }
     Ok(d)

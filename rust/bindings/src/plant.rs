@@ -6,7 +6,7 @@ use pyo3::types::PyType;
 
 use super::{with_slice, Array1};
 use encoder_ctrl::friction::{self, FrictionParams, Ripple};
-use encoder_ctrl::plant::{FlexibleMode, Plant, PlantOptions};
+use encoder_ctrl::plant::{FlexibleMode, Integrator, Plant, PlantOptions};
 use encoder_ctrl::preset;
 
 /// Hash of finite floats consistent with `==` (`-0.0` hashes as `0.0`).
@@ -263,7 +263,9 @@ impl PyPlant {
         ripple_amplitude = 0.0,
         ripple_period = preset::RIPPLE_PERIOD,
         ripple_phase = preset::RIPPLE_PHASE,
+        integrator = preset::INTEGRATOR.name(),
         substeps = preset::SUBSTEPS as i64,
+        tolerance = preset::TOLERANCE,
         position = 0.0,
         velocity = 0.0,
         flexible = None,
@@ -275,14 +277,18 @@ impl PyPlant {
         ripple_amplitude: f64,
         ripple_period: f64,
         ripple_phase: f64,
+        integrator: &str,
         substeps: i64,
+        tolerance: f64,
         position: f64,
         velocity: f64,
         flexible: Option<Bound<'_, PyFlexibleMode>>,
     ) -> BindResult<Self> {
         let options = PlantOptions {
             ripple: Ripple::new_in("Plant", ripple_amplitude, ripple_period, ripple_phase)?,
+            integrator: Integrator::from_name("Plant", integrator)?,
             substeps,
+            tolerance,
             position,
             velocity,
             flexible: flexible.as_ref().map(|f| f.get().inner),
@@ -420,10 +426,22 @@ impl PyPlant {
         self.inner.ripple().phase()
     }
 
-    /// RK4 sub-steps per step.
+    /// The integrator: ``"taylor"`` or ``"rk4"``.
+    #[getter]
+    fn integrator(&self) -> &'static str {
+        self.inner.integrator().name()
+    }
+
+    /// RK4 sub-steps per step (used with ``integrator="rk4"``).
     #[getter]
     fn substeps(&self) -> usize {
         self.inner.substeps()
+    }
+
+    /// Local error allowed per Taylor step [rad] (used with ``integrator="taylor"``).
+    #[getter]
+    fn tolerance(&self) -> f64 {
+        self.inner.tolerance()
     }
 
     fn __repr__(&self, py: Python<'_>) -> String {
@@ -434,13 +452,16 @@ impl PyPlant {
         };
         format!(
             "Plant(inertia={:?}, friction={}, ripple_amplitude={:?}, ripple_period={:?}, \
-             ripple_phase={:?}, substeps={}, flexible={}; position={:?}, velocity={:?})",
+             ripple_phase={:?}, integrator={:?}, substeps={}, tolerance={:?}, flexible={}; \
+             position={:?}, velocity={:?})",
             p.inertia(),
             self.friction_params.bind(py).get().__repr__(),
             p.ripple().amplitude(),
             p.ripple().period(),
             p.ripple().phase(),
+            p.integrator().name(),
             p.substeps(),
+            p.tolerance(),
             flex,
             p.position(),
             p.velocity()

@@ -281,6 +281,26 @@ pub fn require_int_at_least(
     }
 }
 
+/// Check that `lo <= value <= hi` (finite).
+pub fn require_in_closed(
+    context: &'static str,
+    name: &'static str,
+    value: f64,
+    lo: f64,
+    hi: f64,
+) -> CoreResult<f64> {
+    if value.is_finite() && value >= lo && value <= hi {
+        Ok(value)
+    } else {
+        Err(CoreError::invalid(
+            context,
+            name,
+            format!("in [{lo:e}, {hi:e}]"),
+            value,
+        ))
+    }
+}
+
 /// Check that `lo < value <= hi` (finite).
 pub fn require_in_open_closed(
     context: &'static str,

@@ -14,6 +14,8 @@ pub enum PresetValue {
     Float(f64),
     Int(u64),
     Floats(Vec<f64>),
+    /// A name (the integrator).
+    Str(&'static str),
 }
 
 impl From<f64> for PresetValue {
@@ -29,6 +31,11 @@ impl From<u64> for PresetValue {
 impl From<usize> for PresetValue {
     fn from(v: usize) -> Self {
         PresetValue::Int(v as u64)
+    }
+}
+impl From<crate::plant::Integrator> for PresetValue {
+    fn from(v: crate::plant::Integrator) -> Self {
+        PresetValue::Str(v.name())
     }
 }
 impl From<[f64; 4]> for PresetValue {
@@ -132,14 +139,34 @@ ENCODER_PHASE: f64 = 0.0;
 /// Project choice: encoder edge tolerance (ideal encoder).
 EDGE_TOLERANCE: f64 = 0.0;
 
-/// RK4 sub-steps per control period: 5.
+/// Project choice: the plant's integrator, the error-controlled Taylor
+/// series (`plant/taylor.rs`, issue 14).
 ///
-/// SPEC section 7 lists 10; the plant issue asks for the cheapest setting
-/// that still agrees with the high-accuracy reference to 1e-3 encoder count,
-/// and that is 5 (3 for a rigid joint, 5 with the flexible mode; 4 misses
-/// with 2e-3 count). In the paper's closed loop 5 and 10 give the same
-/// counts at every step (positions within 7e-8 count). Benchmarks run both.
-SUBSTEPS: usize = 5;
+/// SPEC section 6 integrates with classical RK4 on sub-steps; that stays
+/// available as `"rk4"` with [`SUBSTEPS`]. The Taylor integrator keeps
+/// every other rule of section 6 (exact stick and slip, located sign
+/// changes) and is both more exact (within 1e-8 count of the DOP853
+/// reference on the paper's run, RK4 with 10 sub-steps within 1e-6) and
+/// several times cheaper: one step per period while the motion is smooth.
+INTEGRATOR: crate::plant::Integrator = crate::plant::Integrator::Taylor;
+/// Project choice: local error allowed per Taylor step, 1e-13 rad
+/// (1.6e-8 of a count of the paper's encoder).
+///
+/// The largest power of ten with which every DOP853 reference case of the
+/// plant (rigid and flexible) and the paper's torque sequence stays below
+/// 1e-4 count, a tenth of the requirement (issue 14; the margins are in
+/// `tests/test_plant_reference.py`).
+TOLERANCE: f64 = 1e-13;
+/// RK4 sub-steps per control period with `integrator = "rk4"`: 10 (SPEC
+/// section 7).
+///
+/// Before issue 14 RK4 was the only integrator and the preset used 5, the
+/// cheapest count within 1e-3 count of the reference (3 for a rigid joint,
+/// 5 with the flexible mode); with the Taylor integrator the default, RK4 is
+/// the SPEC's semantics and takes the SPEC's value. The earlier default is
+/// `integrator = "rk4", substeps = 5` (the paper run: 10.28 counts RMS, as
+/// with 10 and with the Taylor integrator).
+SUBSTEPS: usize = 10;
 
 /// Project choice (vibration experiment only): link fraction `beta`.
 LINK_FRACTION: f64 = 0.5;
@@ -170,7 +197,7 @@ mod tests {
     #[test]
     fn entries_list_every_constant_once() {
         let e = entries();
-        assert_eq!(e.len(), 30);
+        assert_eq!(e.len(), 32);
         assert_eq!(e[0].key(), "pulses_per_rev");
         assert_eq!(e[0].value, PresetValue::Int(PULSES_PER_REV));
         let mut keys: Vec<String> = e.iter().map(PresetEntry::key).collect();

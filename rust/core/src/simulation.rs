@@ -239,10 +239,17 @@ impl Simulation {
         )
     }
 
-    /// The paper's experiment ([`Config::paper`]) with `substeps` RK4
-    /// sub-steps per period.
-    pub fn paper(substeps: i64) -> CoreResult<Self> {
+    /// The paper's experiment ([`Config::paper`]), with the preset's
+    /// integrator.
+    pub fn paper() -> CoreResult<Self> {
+        Simulation::from_config(&Config::paper())
+    }
+
+    /// The paper's experiment with RK4 on `substeps` sub-steps per period
+    /// (SPEC section 6).
+    pub fn paper_rk4(substeps: i64) -> CoreResult<Self> {
         let mut config = Config::paper();
+        config.plant.integrator = "rk4".to_string();
         config.plant.substeps = substeps;
         Simulation::from_config(&config)
     }
@@ -384,7 +391,7 @@ mod tests {
     use crate::references::RampReference;
 
     fn paper() -> Simulation {
-        Simulation::paper(p::SUBSTEPS as i64).unwrap()
+        Simulation::paper().unwrap()
     }
 
     #[test]

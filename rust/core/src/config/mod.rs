@@ -29,7 +29,7 @@ use serde::{Deserializer, Serialize};
 use crate::encoder::Encoder;
 use crate::error::{require_nonnegative, require_positive_finite, CoreError, CoreResult};
 use crate::friction::{FrictionParams, Ripple};
-use crate::plant::{FlexibleMode, Plant, PlantOptions};
+use crate::plant::{FlexibleMode, Integrator, Plant, PlantOptions};
 use crate::preset as p;
 
 pub use controller::{AnyController, ControllerConfig};
@@ -168,8 +168,15 @@ section! {
         ripple_period: f64 = p::RIPPLE_PERIOD,
         /// Phase `phi` [rad] of the position-dependent friction.
         ripple_phase: f64 = p::RIPPLE_PHASE,
-        /// RK4 sub-steps per control period, >= 1.
+        /// The integrator: `"taylor"` (error-controlled Taylor series, one
+        /// step per period while the motion is smooth) or `"rk4"` (classical
+        /// RK4 on `substeps` sub-steps, SPEC section 6).
+        integrator: String = p::INTEGRATOR.name().to_string(),
+        /// RK4 sub-steps per control period, >= 1 (`integrator = "rk4"`).
         substeps: i64 = p::SUBSTEPS as i64,
+        /// Local error allowed per Taylor step [rad], in [1e-16, 1e-6]
+        /// (`integrator = "taylor"`).
+        tolerance: f64 = p::TOLERANCE,
         /// Initial position [rad].
         position: f64 = 0.0,
         /// Initial velocity [rad/s].
@@ -194,7 +201,9 @@ impl PlantConfig {
                 self.ripple_phase,
             )
             .map_err(|e| e.at(path))?,
+            integrator: Integrator::from_name("Plant", &self.integrator).map_err(|e| e.at(path))?,
             substeps: self.substeps,
+            tolerance: self.tolerance,
             position: self.position,
             velocity: self.velocity,
             flexible,

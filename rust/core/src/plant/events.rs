@@ -9,7 +9,7 @@ use crate::error::CoreError;
 pub(super) const MAX_EVENTS_PER_SUBSTEP: u32 = 1000;
 
 /// Relative tolerances of the event location (see the module docs).
-const EVENT_VELOCITY_RTOL: f64 = 1e-12;
+pub(super) const EVENT_VELOCITY_RTOL: f64 = 1e-12;
 pub(super) const EVENT_TIME_RTOL: f64 = 1e-12;
 
 /// Illinois regula falsi for the first event on `(a, b]`.

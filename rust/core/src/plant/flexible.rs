@@ -121,7 +121,7 @@ impl Model {
 
     /// Motor-side net torque `tau - tau_s` while the motor is stuck at `qm`.
     #[inline(always)]
-    fn stuck_net(&self, qm: f64, ql: f64, vl: f64, tau: f64) -> f64 {
+    pub(super) fn stuck_net(&self, qm: f64, ql: f64, vl: f64, tau: f64) -> f64 {
         tau - (self.stiffness * (qm - ql) - self.damping * vl)
     }
 
@@ -257,6 +257,7 @@ impl Plant {
             stuck,
             friction,
             rest,
+            anchor: None,
         })
     }
 }

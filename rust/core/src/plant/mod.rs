@@ -69,14 +69,16 @@ mod events;
 mod flexible;
 mod model;
 mod rigid;
+mod taylor;
+mod taylor_flexible;
 #[cfg(test)]
 mod tests;
 
 pub use flexible::FlexibleMode;
 
 use crate::error::{
-    require_all_finite, require_finite, require_int_in, require_positive_finite, CoreError,
-    CoreResult,
+    require_all_finite, require_finite, require_in_closed, require_int_in, require_positive_finite,
+    CoreError, CoreResult,
 };
 use crate::friction::{friction_torque, FrictionParams, Ripple};
 use crate::preset;
@@ -89,13 +91,67 @@ pub const MAX_SUBSTEPS: i64 = 1 << 20;
 /// Largest `omega h` accepted with a flexible mode (see `Plant::check_dt`).
 const MAX_FLEX_OMEGA_H: f64 = 2.0;
 
+/// Smallest and largest [`PlantOptions::tolerance`] accepted [rad].
+pub const TOLERANCE_RANGE: (f64, f64) = (1e-16, 1e-6);
+
+/// How the plant integrates eq. 13 while sliding (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Integrator {
+    /// Error-controlled Taylor series: one step per period while the motion
+    /// is smooth, its local error below [`PlantOptions::tolerance`].
+    Taylor,
+    /// Classical RK4 on [`PlantOptions::substeps`] equal sub-steps (SPEC
+    /// section 6).
+    Rk4,
+}
+
+impl Integrator {
+    /// Every integrator, by its name.
+    pub const ALL: [(&'static str, Integrator); 2] =
+        [("taylor", Integrator::Taylor), ("rk4", Integrator::Rk4)];
+
+    /// The integrator's name (`"taylor"`, `"rk4"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Integrator::Taylor => "taylor",
+            Integrator::Rk4 => "rk4",
+        }
+    }
+
+    /// The integrator called `name`; an error names `context.integrator`.
+    pub fn from_name(context: &'static str, name: &str) -> CoreResult<Self> {
+        Integrator::ALL
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, i)| *i)
+            .ok_or_else(|| {
+                let names: Vec<String> = Integrator::ALL
+                    .iter()
+                    .map(|(n, _)| format!("{n:?}"))
+                    .collect();
+                CoreError::invalid(
+                    context,
+                    "integrator",
+                    format!("one of {}", names.join(", ")),
+                    format!("{name:?}"),
+                )
+            })
+    }
+}
+
 /// Options of [`Plant::new`] beyond inertia and friction.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlantOptions {
     /// Position-dependent friction (default: none).
     pub ripple: Ripple,
-    /// RK4 sub-steps per step, `>= 1` (default: the preset).
+    /// The integrator (default: the preset's).
+    pub integrator: Integrator,
+    /// RK4 sub-steps per step, `>= 1` (default: the preset); used by
+    /// [`Integrator::Rk4`] only.
     pub substeps: i64,
+    /// Local error allowed per step of [`Integrator::Taylor`] [rad], in
+    /// [`TOLERANCE_RANGE`] (default: the preset).
+    pub tolerance: f64,
     /// Initial position [rad] (motor and link).
     pub position: f64,
     /// Initial velocity [rad/s] (motor and link).
@@ -108,7 +164,9 @@ impl Default for PlantOptions {
     fn default() -> Self {
         PlantOptions {
             ripple: Ripple::none(),
+            integrator: preset::INTEGRATOR,
             substeps: preset::SUBSTEPS as i64,
+            tolerance: preset::TOLERANCE,
             position: 0.0,
             velocity: 0.0,
             flexible: None,
@@ -127,6 +185,17 @@ struct State {
     /// Friction at rest at `y[0]` while `y[1] == 0` (NaN otherwise), kept so
     /// that a stuck step costs a comparison.
     rest: f64,
+    /// The transcendentals at `(y[0], y[1])` while sliding, left by a Taylor
+    /// step for the next one (`None`: to be computed).
+    anchor: Option<Anchor>,
+}
+
+/// `(sin, cos)(2 pi q/L + phi)` and `exp(-Ft v^2)` at a state `(q, v)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Anchor {
+    sin: f64,
+    cos: f64,
+    stribeck_exp: f64,
 }
 
 /// The joint of eq. 13 (optionally with a flexible mode), integrated with
@@ -136,7 +205,9 @@ pub struct Plant {
     inertia: f64,
     params: FrictionParams,
     ripple: Ripple,
+    integrator: Integrator,
     substeps: usize,
+    tolerance: f64,
     flex: Option<Flex>,
     model: Model,
     state: State,
@@ -150,6 +221,8 @@ impl Plant {
         require_positive_finite(CTX, "inertia", inertia)?;
         options.ripple.check_against(&params, CTX)?;
         let substeps = require_int_in(CTX, "substeps", options.substeps, 1, MAX_SUBSTEPS)?;
+        let (lo, hi) = TOLERANCE_RANGE;
+        let tolerance = require_in_closed(CTX, "tolerance", options.tolerance, lo, hi)?;
         let flex = options.flexible.map(|mode| {
             let link_inertia = mode.link_fraction * inertia;
             let omega = std::f64::consts::TAU * mode.frequency_hz;
@@ -179,7 +252,9 @@ impl Plant {
             inertia,
             params,
             ripple: options.ripple,
+            integrator: options.integrator,
             substeps,
+            tolerance,
             flex,
             model,
             state: State {
@@ -187,6 +262,7 @@ impl Plant {
                 stuck: true,
                 friction: 0.0,
                 rest: f64::NAN,
+                anchor: None,
             },
         };
         plant.set_state(options.position, options.velocity)?;
@@ -209,6 +285,7 @@ impl Plant {
             } else {
                 f64::NAN
             },
+            anchor: None,
         };
         Ok(())
     }
@@ -288,7 +365,7 @@ impl Plant {
     /// an undamped oscillator up to `omega h = 2.83`).
     fn check_dt(&self, context: &'static str, dt: f64) -> CoreResult<()> {
         require_positive_finite(context, "dt", dt)?;
-        if let Some(f) = &self.flex {
+        if let (Some(f), Integrator::Rk4) = (&self.flex, self.integrator) {
             let omega = std::f64::consts::TAU * f.mode.free_frequency_hz();
             let max_dt = MAX_FLEX_OMEGA_H * self.substeps as f64 / omega;
             if dt > max_dt {
@@ -309,11 +386,17 @@ impl Plant {
 
     /// The state after holding `tau` over `dt`.
     fn advance(&self, tau: f64, dt: f64) -> CoreResult<State> {
-        let h = dt / self.substeps as f64;
-        if self.flex.is_some() {
-            self.advance_flex(tau, h)
-        } else {
-            self.advance_rigid(tau, h)
+        match (self.integrator, self.flex.is_some()) {
+            (Integrator::Taylor, false) => self.advance_rigid_taylor(tau, dt),
+            (Integrator::Taylor, true) => self.advance_flex_taylor(tau, dt),
+            (Integrator::Rk4, flex) => {
+                let h = dt / self.substeps as f64;
+                if flex {
+                    self.advance_flex(tau, h)
+                } else {
+                    self.advance_rigid(tau, h)
+                }
+            }
         }
     }
 
@@ -332,9 +415,19 @@ impl Plant {
         &self.ripple
     }
 
-    /// RK4 sub-steps per step.
+    /// The integrator.
+    pub fn integrator(&self) -> Integrator {
+        self.integrator
+    }
+
+    /// RK4 sub-steps per step (used by [`Integrator::Rk4`]).
     pub fn substeps(&self) -> usize {
         self.substeps
+    }
+
+    /// Local error allowed per step of [`Integrator::Taylor`] [rad].
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance
     }
 
     /// The flexible mode, if any.

@@ -178,14 +178,14 @@ struct Point {
 
 /// Largest `|x|` for [`exp_series`] (`2^-8`): the first omitted term,
 /// `x^6/720 < 4.9e-18`, is below a twentieth of an ulp of the result.
-const EXP_SERIES_MAX: f64 = 1.0 / 256.0;
+pub(super) const EXP_SERIES_MAX: f64 = 1.0 / 256.0;
 /// Largest `|e|` for [`sin_cos_series`] (`2^-6`): the first omitted terms,
 /// `e^9/9! < 1.6e-22` and `e^8/8! < 9.0e-20`, are far below an ulp.
-const ROTATION_SERIES_MAX: f64 = 1.0 / 64.0;
+pub(super) const ROTATION_SERIES_MAX: f64 = 1.0 / 64.0;
 
 /// `exp(x)` for `|x| <= EXP_SERIES_MAX`: Taylor polynomial of degree 5.
 #[inline(always)]
-fn exp_series(x: f64) -> f64 {
+pub(super) fn exp_series(x: f64) -> f64 {
     // Estrin: (1 + x) + x^2 (1/2 + x/6) + x^4 (1/24 + x/120).
     let x2 = x * x;
     (1.0 + x) + x2 * ((0.5 + x * (1.0 / 6.0)) + x2 * (1.0 / 24.0 + x * (1.0 / 120.0)))
@@ -194,7 +194,7 @@ fn exp_series(x: f64) -> f64 {
 /// `(sin e, cos e)` for `|e| <= ROTATION_SERIES_MAX`: Taylor polynomials of
 /// degree 7 and 6.
 #[inline(always)]
-fn sin_cos_series(e: f64) -> (f64, f64) {
+pub(super) fn sin_cos_series(e: f64) -> (f64, f64) {
     let e2 = e * e;
     let s = e * (1.0 + e2 * (-1.0 / 6.0 + e2 * (1.0 / 120.0 - e2 * (1.0 / 5040.0))));
     let c = 1.0 + e2 * (-0.5 + e2 * (1.0 / 24.0 - e2 * (1.0 / 720.0)));
@@ -215,6 +215,7 @@ impl Plant {
                 stuck: true,
                 friction: tau,
                 rest,
+                anchor: None,
             });
         }
         // Transcendentals at (q, v), computed once sliding starts.
@@ -294,6 +295,7 @@ impl Plant {
             stuck,
             friction,
             rest,
+            anchor: None,
         })
     }
 }

@@ -1,0 +1,614 @@
+//! The error-controlled Taylor-series integrator (see the `plant` module
+//! docs, "Integration"): the expansion of the rigid joint's motion in time,
+//! its error control, and the step of a rigid joint with it.
+//!
+//! While the joint slides with sign `s` (frozen) under the held torque,
+//! eq. 13 is the analytic system
+//!
+//! ```text
+//! q' = v,   v' = a - b v - g E - c S,   E = exp(-Ft v^2),   S = sin(k q + phi)
+//! ```
+//!
+//! with `a = (tau - s Fc)/M`, `b = B/M`, `g = s Fs/M`, `c = s w/M`,
+//! `k = 2 pi/L`. Its Taylor coefficients at the start of a step follow from
+//! the classical recurrences of automatic differentiation: with scaled
+//! coefficients `X_n = x^(n)(0) h^n / n!` (so `x(theta h) = sum X_n theta^n`),
+//!
+//! ```text
+//! Q_{n+1} = h V_n / (n+1)
+//! V_{n+1} = h (a [n = 0] - b V_n - g E_n - c S_n) / (n+1)
+//! U_n     = -Ft sum_{j=0..n} V_j V_{n-j}                 (U = -Ft v^2)
+//! n E_n   = sum_{j=1..n} j U_j E_{n-j}                    (E' = U' E)
+//! n S_n   = k h sum_{j=1..n} V_{j-1} C_{n-j}              (S' = k v C)
+//! n C_n   = -k h sum_{j=1..n} V_{j-1} S_{n-j}             (C' = -k v S)
+//! ```
+//!
+//! so a step costs a few multiply-adds per term and no transcendental
+//! beyond `E_0, S_0, C_0`, which the previous step leaves behind.
+//!
+//! **Error control.** The expansion is accepted when its last two velocity
+//! terms are small, `h (|V_{n-1}| + |V_n|) <= tolerance`: a bound on the
+//! position the next terms could still move in the step (position terms
+//! are `h V_n / (n+1)`, smaller still). First [`FAST_ORDER`] terms are
+//! computed with every index known at compile time (straight-line code,
+//! no arrays in memory); if they do not meet the tolerance the expansion is
+//! recomputed term by term up to [`MAX_ORDER`], and if even that does not,
+//! the step is shortened by the factor `sigma` that brings the last two
+//! terms under the tolerance, which costs no new evaluation: term `n` of the
+//! shorter step is `sigma^n` times term `n` of the longer one. A smooth
+//! period is thus one step, whatever its length.
+//!
+//! **Events.** The expansion is its own dense output, as accurate inside the
+//! step as at its end: a stop (velocity sign change) is located on the
+//! velocity polynomial by the same Illinois iteration as under RK4, and the
+//! position there is the position polynomial's value.
+
+use super::events::{locate, EVENT_TIME_RTOL, EVENT_VELOCITY_RTOL};
+use super::model::Model;
+use super::{Anchor, Plant, State};
+use crate::error::{CoreError, CoreResult};
+use crate::friction::sgn;
+
+/// Most velocity terms of the fast expansion (degree 8 in time, position 9).
+pub(super) const FAST_ORDER: usize = 8;
+/// Fewest velocity terms of the fast expansion.
+const FAST_MIN_ORDER: usize = 6;
+/// Fewest velocity terms of the term-by-term expansion.
+pub(super) const MIN_ORDER: usize = 3;
+/// Most velocity terms of an expansion; beyond that the step is shortened.
+pub(super) const MAX_ORDER: usize = 20;
+/// Array lengths: position terms `0..=order + 1`.
+const FAST: usize = FAST_ORDER + 2;
+pub(super) const FULL: usize = MAX_ORDER + 2;
+
+/// Steps and stick/slip events allowed inside one period before the step is
+/// refused (never reached by a physical motion: a smooth period is one step,
+/// and each event is followed by a stick or by a slip that lasts).
+pub(super) const MAX_PIECES_PER_PERIOD: u32 = 10_000;
+
+/// `1/n` for `n < FULL + 1`.
+pub(super) const INV: [f64; FULL + 1] = {
+    let mut t = [0.0; FULL + 1];
+    let mut n = 1;
+    while n < FULL + 1 {
+        t[n] = 1.0 / n as f64;
+        n += 1;
+    }
+    t
+};
+
+/// The motion over one step as polynomials in `theta = t / h`, `theta` in
+/// `[0, 1]`: position terms `q[0..N]`, velocity terms `v[0..N-1]`; terms
+/// beyond the expansion's order are zero (and add nothing).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Expansion<const N: usize> {
+    q: [f64; N],
+    v: [f64; N],
+    /// Step length [s].
+    pub(super) h: f64,
+}
+
+impl<const N: usize> Expansion<N> {
+    /// Position at `theta` (Horner).
+    #[inline(always)]
+    pub(super) fn position(&self, theta: f64) -> f64 {
+        let mut p = self.q[N - 1];
+        for i in (0..N - 1).rev() {
+            p = p * theta + self.q[i];
+        }
+        p
+    }
+
+    /// Velocity at `theta` (Horner).
+    #[inline(always)]
+    pub(super) fn velocity(&self, theta: f64) -> f64 {
+        let mut p = self.v[N - 2];
+        for i in (0..N - 2).rev() {
+            p = p * theta + self.v[i];
+        }
+        p
+    }
+
+    /// Position and velocity at the end of the step (`theta = 1`): the
+    /// sums of the terms, smallest first.
+    #[inline(always)]
+    pub(super) fn end(&self) -> (f64, f64) {
+        let mut q = 0.0;
+        let mut v = 0.0;
+        for i in (1..N).rev() {
+            q += self.q[i];
+            v += self.v[i];
+        }
+        (self.q[0] + q, self.v[0] + v)
+    }
+
+    /// Whether the velocity may reach zero inside the step. Not when both
+    /// ends are on the side `s` by more than twice `r = sum_{n >= 2} |V_n|`:
+    /// the velocity stays within `r` of the line `V_0 + V_1 theta`, so then
+    /// `s v(theta) >= min(s v(0), s v(1)) - 2 r > 0` on the whole step.
+    #[inline(always)]
+    pub(super) fn may_stop(&self, s: f64, v1: f64) -> bool {
+        let mut r = 0.0;
+        for i in 2..N {
+            r += self.v[i].abs();
+        }
+        let low = (s * self.v[0]).min(s * v1);
+        !(low > 2.0 * r)
+    }
+}
+
+impl Model {
+    /// `(sin, cos)(2 pi q/L + phi)` and `exp(-Ft v^2)` at `(q, v)` by libm.
+    #[inline(always)]
+    pub(super) fn anchor(&self, q: f64, v: f64) -> Anchor {
+        let (sin, cos) = if self.ripple_amplitude == 0.0 {
+            (0.0, 1.0)
+        } else {
+            (self.wavenumber * q + self.ripple_phase).sin_cos()
+        };
+        let stribeck_exp = if self.static_friction == 0.0 {
+            0.0
+        } else {
+            (-self.stribeck * v * v).exp()
+        };
+        Anchor {
+            sin,
+            cos,
+            stribeck_exp,
+        }
+    }
+
+    /// Sliding friction at `v != 0` from the anchor at `(q, v)`.
+    #[inline(always)]
+    pub(super) fn friction_at(&self, v: f64, a: &Anchor) -> f64 {
+        self.viscous * v
+            + sgn(v)
+                * (self.coulomb
+                    + self.static_friction * a.stribeck_exp
+                    + self.ripple_amplitude * a.sin)
+    }
+
+    /// The expansion of [`FAST_ORDER`] terms of the rigid joint sliding
+    /// with sign `s` under `tau` from `(q0, v0)` with transcendentals `a`,
+    /// over `h`; `None` if it does not meet `tol`. Straight-line code: the
+    /// recurrences of [`Recurrence::term`] with every index a constant.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments, unused_assignments)]
+    fn expand_fast(
+        &self,
+        q0: f64,
+        v0: f64,
+        a: &Anchor,
+        s: f64,
+        tau: f64,
+        h: f64,
+        tol: f64,
+    ) -> Option<Expansion<FAST>> {
+        let inv = self.inv_motor;
+        let accel0 = (tau - s * self.coulomb) * inv;
+        let bm = self.viscous * inv;
+        let gm = s * self.static_friction * inv;
+        let cm = s * self.ripple_amplitude * inv;
+        let ft = self.stribeck;
+        let kh = self.wavenumber * h;
+        let mut v = [0.0; FAST];
+        let mut q = [0.0; FAST];
+        let mut w = [0.0; FAST];
+        let mut e = [0.0; FAST];
+        let mut sn = [0.0; FAST];
+        let mut cn = [0.0; FAST];
+        v[0] = v0;
+        q[0] = q0;
+        e[0] = a.stribeck_exp;
+        sn[0] = a.sin;
+        cn[0] = a.cos;
+        v[1] = h * (accel0 - bm * v0 - gm * e[0] - cm * sn[0]);
+        q[1] = h * v0;
+        macro_rules! term {
+            ($n:expr) => {{
+                let n: usize = $n;
+                let mut p = 0.0;
+                for j in 1..=(n - 1) / 2 {
+                    p += v[j] * v[n - j];
+                }
+                p += p;
+                if n % 2 == 0 {
+                    p += v[n / 2] * v[n / 2];
+                }
+                let u = -ft * (p + 2.0 * v[0] * v[n]);
+                let mut pe = 0.0;
+                for j in 1..n {
+                    pe += w[j] * e[n - j];
+                }
+                w[n] = n as f64 * u;
+                e[n] = pe * INV[n] + u * e[0];
+                let mut ps = 0.0;
+                let mut pc = 0.0;
+                for j in 1..n {
+                    ps += v[j - 1] * cn[n - j];
+                    pc += v[j - 1] * sn[n - j];
+                }
+                let r = v[n - 1];
+                sn[n] = kh * (ps + r * cn[0]) * INV[n];
+                cn[n] = -kh * (pc + r * sn[0]) * INV[n];
+                let c = h * INV[n + 1];
+                v[n + 1] = -c * (bm * v[n] + gm * e[n] + cm * sn[n]);
+                q[n + 1] = c * v[n];
+            }};
+        }
+        macro_rules! done {
+            ($n:expr) => {{
+                let n: usize = $n;
+                if h * (v[n - 1].abs() + v[n].abs()) <= tol {
+                    q[n + 1] = h * INV[n + 1] * v[n];
+                    return Some(Expansion { q, v, h });
+                }
+            }};
+        }
+        term!(1);
+        term!(2);
+        term!(3);
+        term!(4);
+        term!(5);
+        const _: () = assert!(FAST_MIN_ORDER == 6 && FAST_ORDER == 8);
+        done!(6);
+        term!(6);
+        done!(7);
+        term!(7);
+        done!(8);
+        None
+    }
+
+    /// The expansion term by term up to [`MAX_ORDER`] (at least
+    /// [`MIN_ORDER`]); over `h` if it meets `tol` by then, else over the
+    /// shorter step that does.
+    #[inline(never)]
+    #[allow(clippy::too_many_arguments)]
+    fn expand_full(
+        &self,
+        q0: f64,
+        v0: f64,
+        a: &Anchor,
+        s: f64,
+        tau: f64,
+        h: f64,
+        tol: f64,
+    ) -> Expansion<FULL> {
+        let mut r = Recurrence::<FULL>::new(self, q0, v0, a, s, tau, h);
+        let mut n = 1;
+        loop {
+            r.term(n);
+            n += 1;
+            if n >= MIN_ORDER && r.converged(n, tol) {
+                return r.finish(n);
+            }
+            if n == MAX_ORDER {
+                r.shorten(tol);
+                return r.finish(n);
+            }
+        }
+    }
+}
+
+/// The Taylor recurrences of the rigid joint (see the module docs), with
+/// arrays of `N` terms.
+struct Recurrence<const N: usize> {
+    x: Expansion<N>,
+    /// `W_n = n U_n`, `U = -Ft v^2`.
+    w: [f64; N],
+    /// `E = exp(-Ft v^2)`.
+    e: [f64; N],
+    /// `S, C = (sin, cos)(k q + phi)`.
+    sn: [f64; N],
+    cn: [f64; N],
+    bm: f64,
+    gm: f64,
+    cm: f64,
+    ft: f64,
+    kh: f64,
+    stribeck: bool,
+    ripple: bool,
+}
+
+impl<const N: usize> Recurrence<N> {
+    #[inline(always)]
+    fn new(m: &Model, q0: f64, v0: f64, a: &Anchor, s: f64, tau: f64, h: f64) -> Self {
+        let inv = m.inv_motor;
+        let accel0 = (tau - s * m.coulomb) * inv;
+        let mut r = Recurrence {
+            x: Expansion {
+                q: [0.0; N],
+                v: [0.0; N],
+                h,
+            },
+            w: [0.0; N],
+            e: [0.0; N],
+            sn: [0.0; N],
+            cn: [0.0; N],
+            bm: m.viscous * inv,
+            gm: s * m.static_friction * inv,
+            cm: s * m.ripple_amplitude * inv,
+            ft: m.stribeck,
+            kh: m.wavenumber * h,
+            stribeck: m.static_friction != 0.0,
+            ripple: m.ripple_amplitude != 0.0,
+        };
+        r.x.v[0] = v0;
+        r.x.q[0] = q0;
+        r.e[0] = a.stribeck_exp;
+        r.sn[0] = a.sin;
+        r.cn[0] = a.cos;
+        r.x.v[1] = h * (accel0 - r.bm * v0 - r.gm * r.e[0] - r.cm * r.sn[0]);
+        r.x.q[1] = h * v0;
+        r
+    }
+
+    /// With `V_0..=V_n` known: `E_n, S_n, C_n`, then `V_{n+1}, Q_{n+1}`.
+    #[inline(always)]
+    fn term(&mut self, n: usize) {
+        let v = &mut self.x.v;
+        let (e, w, sn, cn) = (&mut self.e, &mut self.w, &mut self.sn, &mut self.cn);
+        if self.stribeck {
+            // U_n = -Ft sum_j V_j V_{n-j}, older products first.
+            let mut p = 0.0;
+            for j in 1..=(n - 1) / 2 {
+                p += v[j] * v[n - j];
+            }
+            p += p;
+            if n % 2 == 0 {
+                p += v[n / 2] * v[n / 2];
+            }
+            let u = -self.ft * (p + 2.0 * v[0] * v[n]);
+            // n E_n = sum_{j=1..n} W_j E_{n-j}.
+            let mut pe = 0.0;
+            for j in 1..n {
+                pe += w[j] * e[n - j];
+            }
+            w[n] = n as f64 * u;
+            e[n] = pe * INV[n] + u * e[0];
+        }
+        if self.ripple {
+            // n S_n = k h sum_{j=1..n} V_{j-1} C_{n-j}, and C likewise.
+            let mut ps = 0.0;
+            let mut pc = 0.0;
+            for j in 1..n {
+                ps += v[j - 1] * cn[n - j];
+                pc += v[j - 1] * sn[n - j];
+            }
+            let r = v[n - 1];
+            sn[n] = self.kh * (ps + r * cn[0]) * INV[n];
+            cn[n] = -self.kh * (pc + r * sn[0]) * INV[n];
+        }
+        let c = self.x.h * INV[n + 1];
+        v[n + 1] = -c * (self.bm * v[n] + self.gm * e[n] + self.cm * sn[n]);
+        self.x.q[n + 1] = c * v[n];
+    }
+
+    /// The last two velocity terms move the position by at most `tol`.
+    #[inline(always)]
+    fn converged(&self, n: usize, tol: f64) -> bool {
+        self.x.h * (self.x.v[n - 1].abs() + self.x.v[n].abs()) <= tol
+    }
+
+    /// Shorten the step so that the last two of `MAX_ORDER` terms fall below
+    /// `tol`: term `i` of the shorter step is `sigma^i` times term `i` here.
+    fn shorten(&mut self, tol: f64) {
+        let n = MAX_ORDER;
+        let x = &mut self.x;
+        let last = x.h * (x.v[n - 1].abs() + x.v[n].abs());
+        let sigma = 0.8 * (tol / last).powf(1.0 / n as f64);
+        let mut f = 1.0;
+        for i in 1..=n {
+            f *= sigma;
+            x.v[i] *= f;
+            x.q[i] *= f;
+        }
+        x.h *= sigma;
+    }
+
+    /// The expansion with velocity terms `0..=n` (position `0..=n + 1`).
+    #[inline(always)]
+    fn finish(mut self, n: usize) -> Expansion<N> {
+        self.x.q[n + 1] = self.x.h * INV[n + 1] * self.x.v[n];
+        self.x
+    }
+}
+
+/// Points at which an expansion is sampled for an event when its bound
+/// does not rule one out (`theta = k / EVENT_SAMPLES`).
+pub(super) const EVENT_SAMPLES: u32 = 8;
+
+/// The first event on `(0, 1]` of `phi(theta)` (`eval` gives `phi` and the
+/// state), `phi(0) = f0 >= 0`: an event has happened where `phi <= 0`
+/// (`strict`: `phi < 0`). `phi` is sampled at [`EVENT_SAMPLES`] points; the
+/// first bracket found is refined by the Illinois iteration (as under RK4:
+/// to `1e-12` of the change of `phi` over the bracket or `1e-12` of the
+/// step). A start at `phi = 0` (slip from rest) is moved to the latest
+/// point before the bracket where `phi > 0`. `None`: no sample has an event.
+pub(super) fn first_event<Y: Copy>(
+    eval: impl Fn(f64) -> (f64, Y),
+    strict: bool,
+    f0: f64,
+    f1: f64,
+    y1: Y,
+) -> Option<(f64, Y)> {
+    let event = |f: f64| if strict { f < 0.0 } else { f <= 0.0 };
+    let mut a = 0.0;
+    let mut fa = f0;
+    let mut found = None;
+    for k in 1..=EVENT_SAMPLES {
+        let theta = k as f64 / EVENT_SAMPLES as f64;
+        let (f, y) = if k == EVENT_SAMPLES {
+            (f1, y1)
+        } else {
+            eval(theta)
+        };
+        if event(f) {
+            found = Some((theta, f, y));
+            break;
+        }
+        (a, fa) = (theta, f);
+    }
+    let (b, fb, yb) = found?;
+    if fb == 0.0 {
+        return Some((b, yb));
+    }
+    if !(fa > 0.0) {
+        // From phi = 0 at the start: find a time before b with phi > 0.
+        let mut t = 0.5 * b;
+        let mut moved = false;
+        for _ in 0..64 {
+            let (ft, _) = eval(t);
+            if ft > 0.0 {
+                (a, fa) = (t, ft);
+                moved = true;
+                break;
+            }
+            t *= 0.5;
+        }
+        if !moved {
+            return Some((b, yb));
+        }
+    }
+    let tol_f = if strict {
+        0.0
+    } else {
+        EVENT_VELOCITY_RTOL * (fa - fb)
+    };
+    Some(locate(
+        eval,
+        strict,
+        a,
+        fa,
+        b,
+        fb,
+        yb,
+        EVENT_TIME_RTOL,
+        tol_f,
+    ))
+}
+
+/// What one piece of a period did.
+struct Piece {
+    q: f64,
+    /// The velocity at the end; 0 at a located stop.
+    v: f64,
+    /// Its length [s].
+    length: f64,
+    stopped: bool,
+}
+
+/// End the piece of expansion `x` (from velocity `v0`, sliding with sign
+/// `s`): the full step, or the located stop inside it.
+#[inline(always)]
+fn piece<const N: usize>(x: &Expansion<N>, s: f64, v0: f64) -> Piece {
+    let (q1, v1) = x.end();
+    if x.may_stop(s, v1) {
+        let eval = |theta: f64| (s * x.velocity(theta), x.position(theta));
+        if let Some((theta, q)) = first_event(eval, false, s * v0, s * v1, q1) {
+            return Piece {
+                q,
+                v: 0.0,
+                length: theta * x.h,
+                stopped: true,
+            };
+        }
+    }
+    Piece {
+        q: q1,
+        v: v1,
+        length: x.h,
+        stopped: false,
+    }
+}
+
+impl Plant {
+    /// One period of the rigid joint by the Taylor integrator.
+    pub(super) fn advance_rigid_taylor(&self, tau: f64, dt: f64) -> CoreResult<State> {
+        let m = &self.model;
+        let tol = self.tolerance;
+        let [mut q, mut v, _, _] = self.state.y;
+        let mut rest = self.state.rest;
+        if v == 0.0 && tau.abs() <= rest {
+            // Stuck and held for the whole period (see advance_rigid).
+            return Ok(State {
+                y: [q, v, q, v],
+                stuck: true,
+                friction: tau,
+                rest,
+                anchor: None,
+            });
+        }
+        let mut anchor = self.state.anchor;
+        let mut left = dt;
+        let mut pieces = 0u32;
+        while left > 0.0 {
+            let s = if v == 0.0 {
+                if tau.abs() <= rest {
+                    break;
+                }
+                sgn(tau)
+            } else {
+                sgn(v)
+            };
+            let a0 = match anchor {
+                Some(a) => a,
+                None => m.anchor(q, v),
+            };
+            let p = match m.expand_fast(q, v, &a0, s, tau, left, tol) {
+                Some(x) => piece(&x, s, v),
+                None => piece(&m.expand_full(q, v, &a0, s, tau, left, tol), s, v),
+            };
+            (q, v) = (p.q, p.v);
+            anchor = None;
+            if p.stopped {
+                rest = m.rest(q);
+                left -= p.length;
+            } else {
+                left = if p.length == left {
+                    0.0
+                } else {
+                    left - p.length
+                };
+            }
+            pieces += 1;
+            if pieces >= MAX_PIECES_PER_PERIOD {
+                return Err(too_many_pieces());
+            }
+        }
+        if v == 0.0 {
+            let (stuck, friction) = if tau.abs() <= rest {
+                (true, tau)
+            } else {
+                (false, sgn(tau) * rest)
+            };
+            return Ok(State {
+                y: [q, v, q, v],
+                stuck,
+                friction,
+                rest,
+                anchor: None,
+            });
+        }
+        // The transcendentals at the end give the friction reported now and
+        // start the next step's expansion.
+        let a = m.anchor(q, v);
+        Ok(State {
+            y: [q, v, q, v],
+            stuck: false,
+            friction: m.friction_at(v, &a),
+            rest: f64::NAN,
+            anchor: Some(a),
+        })
+    }
+}
+
+pub(super) fn too_many_pieces() -> CoreError {
+    CoreError::Numerical {
+        context: "Plant.step",
+        message: format!(
+            "more than {MAX_PIECES_PER_PERIOD} steps and stick/slip events in one period \
+             (Zeno-like motion, or a tolerance too tight for the motion)"
+        ),
+    }
+}
