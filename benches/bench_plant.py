@@ -10,11 +10,12 @@ Timings: ``Plant.simulate`` of 10^6 steps (GIL released, all in Rust) and one
 and a 10 N m, 1 Hz sinusoid (stick, slip and reversals), with the paper's
 friction and ripple. Best of ``--repeat`` runs.
 
-Study: for each sub-step count, the largest position difference (in encoder
-counts of the paper's 1,024,000-pulse encoder) against the DOP853 references of
-``tests/test_plant_reference.py`` (four rigid cases) and
-``tests/test_plant_flexible_reference.py`` (the flexible joint), and whether the
-stick phases begin and end at the same control steps (``*`` and ``inf`` if not).
+Study: for each integrator setting (RK4 sub-step counts, Taylor tolerances),
+the largest position difference (in encoder counts of the paper's
+1,024,000-pulse encoder) against the DOP853 references of
+``tests/test_plant_reference.py`` (four rigid cases and the paper run's torques)
+and ``tests/test_plant_flexible_reference.py`` (the flexible joint), and whether
+the stuck flags agree at every control step (``*`` and ``inf`` if not).
 Requirement: below 1e-3 count.
 """
 
@@ -67,23 +68,23 @@ def best_of(repeat, fn):
     return best
 
 
-def bench_simulate(n, repeat, substeps):
-    print(f"Plant.simulate, {n} steps, {substeps} sub-steps (ns per step):")
+def bench_simulate(n, repeat, options):
+    print(f"Plant.simulate, {n} steps, {options} (ns per step):")
     for name, (kwargs, torques) in cases(n).items():
 
         def run(kwargs=kwargs, torques=torques):
-            paper_plant(substeps=substeps, **kwargs).simulate(torques, DT)
+            paper_plant(**options, **kwargs).simulate(torques, DT)
 
         print(f"  {name:22s} {best_of(repeat, run) / n * 1e9:8.1f}")
 
 
-def bench_step_calls(n, repeat, substeps):
-    print(f"Plant.step from a Python loop, {n} calls, {substeps} sub-steps (ns per call):")
+def bench_step_calls(n, repeat, options):
+    print(f"Plant.step from a Python loop, {n} calls, {options} (ns per call):")
     for name, (kwargs, torques) in cases(n).items():
         values = torques.tolist()
 
         def run(kwargs=kwargs, values=values):
-            plant = paper_plant(substeps=substeps, **kwargs)
+            plant = paper_plant(**options, **kwargs)
             step = plant.step
             for tau in values:
                 step(tau, DT)
@@ -99,31 +100,32 @@ def load_test_module(name):
     return module
 
 
-def substep_study(substeps_list):
+def integrator_study(settings):
+    """``settings``: column label -> plant options."""
     rigid = load_test_module("test_plant_reference")
     flexible = load_test_module("test_plant_flexible_reference")
     cases = {**rigid.CASES, "flexible_sinusoid_10Nm": flexible.SCENARIO}
-    print("Sub-steps vs the DOP853 reference: max |q - q_ref| in counts (* = stick phases differ)")
-    print(f"  {'case':24s}" + "".join(f"{n:>10d}" for n in substeps_list))
-    worst = {"rigid": dict.fromkeys(substeps_list, 0.0), "all": dict.fromkeys(substeps_list, 0.0)}
+    print("Integrators vs the DOP853 reference: max |q - q_ref| in counts (* = stuck flags differ)")
+    print(f"  {'case':24s}" + "".join(f"{label:>11s}" for label in settings))
+    worst = {g: dict.fromkeys(settings, 0.0) for g in ("rigid", "all")}
     for name, scenario in cases.items():
         q_ref, stuck_ref = scenario.reference()
         row = f"  {name:24s}"
-        for n in substeps_list:
-            q, stuck = scenario.run(n)
+        for label, options in settings.items():
+            q, stuck = scenario.run(options)
             # Motor (and for the flexible case link) positions.
             err = np.max(np.abs(q - q_ref)) / rigid.COUNT
             match = bool(np.all(stuck == stuck_ref))
             if not match:
                 err = np.inf
             for group in ("rigid", "all") if name in rigid.CASES else ("all",):
-                worst[group][n] = max(worst[group][n], err)
-            row += f"{err:9.1e}{' ' if match else '*'}"
+                worst[group][label] = max(worst[group][label], err)
+            row += f"{err:10.1e}{' ' if match else '*'}"
         print(row)
     for group, label in (("rigid", "worst rigid"), ("all", "worst incl. flexible")):
-        print(f"  {label:24s}" + "".join(f"{worst[group][n]:9.1e} " for n in substeps_list))
-        ok = [n for n in substeps_list if worst[group][n] < 1e-3]
-        print(f"  cheapest exact to 1e-3 count ({group}): {min(ok) if ok else 'none'} sub-steps")
+        print(f"  {label:24s}" + "".join(f"{worst[group][s]:10.1e} " for s in settings))
+        ok = [s for s in settings if worst[group][s] < 1e-3]
+        print(f"  exact to 1e-3 count ({group}): {', '.join(ok) or 'none'}")
 
 
 def main():
@@ -131,13 +133,18 @@ def main():
     parser.add_argument("--steps", type=int, default=1_000_000)
     parser.add_argument("--calls", type=int, default=100_000)
     parser.add_argument("--repeat", type=int, default=3)
-    parser.add_argument("--substeps", type=int, default=PAPER["substeps"])
-    parser.add_argument("--study", action="store_true", help="run the sub-step study")
+    parser.add_argument("--study", action="store_true", help="run the integrator study")
     args = parser.parse_args()
-    bench_simulate(args.steps, args.repeat, args.substeps)
-    bench_step_calls(args.calls, args.repeat, args.substeps)
+    for options in ({}, {"integrator": "rk4", "substeps": PAPER["substeps"]}):
+        bench_simulate(args.steps, args.repeat, options)
+        bench_step_calls(args.calls, args.repeat, options)
     if args.study:
-        substep_study([1, 2, 3, 4, 5, 6, 8, 10, 20])
+        settings = {f"rk4/{n}": {"integrator": "rk4", "substeps": n} for n in (1, 2, 3, 5, 10)}
+        settings.update(
+            {f"taylor/{t:.0e}": {"integrator": "taylor", "tolerance": t} for t in (1e-11, 1e-12)}
+        )
+        settings[f"taylor/{PAPER['tolerance']:.0e}"] = {"integrator": "taylor"}
+        integrator_study(settings)
 
 
 if __name__ == "__main__":

@@ -258,6 +258,7 @@ def test_stick_slip_rule_under_arbitrary_torques(
     v0=st.floats(-1.0, 1.0),
     q0=st.floats(-1.0, 1.0),
     torque_pulse=st.floats(-20.0, 20.0),
+    integrator=st.sampled_from(["rk4", "taylor"]),
 )
 def test_flexible_total_energy_never_increases_without_actuation(
     params,
@@ -270,6 +271,7 @@ def test_flexible_total_energy_never_increases_without_actuation(
     v0,
     q0,
     torque_pulse,
+    integrator,
 ):
     mode = ec.FlexibleMode(link_fraction, frequency_hz, damping_ratio)
     # Explicit RK4 is stable (and dissipative) on the spring only for
@@ -280,11 +282,13 @@ def test_flexible_total_energy_never_increases_without_actuation(
         inertia,
         params,
         ripple_amplitude=ripple_fraction * params.coulomb,
+        integrator=integrator,
         substeps=substeps,
         position=q0,
         velocity=v0,
         flexible=mode,
     )
+    tol = plant.tolerance
     plant.step(torque_pulse, dt)  # wind the spring up, then let go
     jm, jl, k = plant.motor_inertia, plant.link_inertia, plant.stiffness
     assert jm == pytest.approx((1 - link_fraction) * inertia)
@@ -315,8 +319,20 @@ def test_flexible_total_energy_never_increases_without_actuation(
         # signed, so that much is allowed too (2.6e-4 per sub-step at the
         # omega h = 0.5 used here; 8e-8 at 0.1; the paper preset has 0.07).
         # Measured: at most 7e-5 of the energy in one 3-sub-step step.
-        truncation = substeps * (omega * dt / substeps) ** 5 / 120
-        assert e <= e_prev * (1 + 1e-13 + truncation) + rounding + 1e-300
+        if integrator == "rk4":
+            truncation = substeps * (omega * dt / substeps) ** 5 / 120
+            assert e <= e_prev * (1 + 1e-13 + truncation) + rounding + 1e-300
+        else:
+            # The Taylor series is not dissipative by construction: its
+            # error control keeps each step's position error below `tol`
+            # and its velocity error below `tol / dt` (the last two velocity
+            # terms times the step), which change the energy by at most
+            # dE/dq tol + dE/dv tol / dt; allowed with a factor 10 (several
+            # pieces in a step when a stop or breakaway is located).
+            stretch = abs(plant.position - plant.link_position)
+            speeds = jm * abs(plant.velocity) + jl * abs(plant.link_velocity)
+            truncation = 10 * tol * (2 * k * stretch + speeds / dt)
+            assert e <= e_prev * (1 + 1e-13) + truncation + rounding + 1e-300
         e_prev = e
 
 
@@ -366,7 +382,37 @@ BAD_PLANT = [
     ({"ripple_phase": math.nan}, "ripple_phase"),
     ({"position": math.inf}, "position"),
     ({"velocity": math.nan}, "velocity"),
+    ({"integrator": "euler"}, "integrator"),
+    ({"integrator": "RK4"}, "integrator"),
+    ({"tolerance": 0.0}, "tolerance"),
+    ({"tolerance": 1e-17}, "tolerance"),
+    ({"tolerance": 1e-5}, "tolerance"),
+    ({"tolerance": math.nan}, "tolerance"),
 ]
+
+
+def test_integrator_defaults_are_the_preset():
+    plant = ec.Plant(M, ec.FrictionParams.paper())
+    assert plant.integrator == PAPER["integrator"] == "taylor"
+    assert plant.tolerance == PAPER["tolerance"]
+    assert plant.substeps == PAPER["substeps"] == 10
+    assert ec.Plant(M, ec.FrictionParams.paper(), integrator="rk4").integrator == "rk4"
+
+
+def test_integrators_agree_on_a_stick_slip_run():
+    # Both integrators on the same 2 s of slow stick-slip on the ripple
+    # hills (the well-conditioned case (a2) of test_plant_reference.py, which
+    # compares each with DOP853 to 1e-3 count; here they must agree with each
+    # other to twice that, and stick at the same steps).
+    torques = 8.2 * np.sin(2 * np.pi * np.arange(2000) * DT)
+    runs = {}
+    for integrator in ("taylor", "rk4"):
+        plant = paper_plant(integrator=integrator, **paper_ripple_kwargs())
+        runs[integrator] = plant.simulate(torques, DT)
+    (qt, vt), (qr, vr) = runs["taylor"], runs["rk4"]
+    assert np.count_nonzero(vt == 0.0) > 100
+    assert np.array_equal(vt == 0.0, vr == 0.0)
+    assert np.max(np.abs(qt - qr)) < 2e-3 * 2 * math.pi / PAPER["pulses_per_rev"]
 
 
 @pytest.mark.parametrize(("kwargs", "name"), BAD_PLANT)
@@ -421,13 +467,18 @@ def test_bad_dt(dt):
 def test_flexible_dt_beyond_rk4_stability_is_refused():
     # Explicit RK4 on the spring needs 2 pi f_free dt / substeps <= 2.
     mode = ec.FlexibleMode.paper()
-    plant = paper_plant(flexible=mode, substeps=1)
+    plant = paper_plant(flexible=mode, integrator="rk4", substeps=1)
     max_dt = 2.0 / (2 * math.pi * mode.free_frequency_hz)
     plant.step(0.0, 0.99 * max_dt)
     with pytest.raises(ValueError, match=r"^Plant.step: dt must be <= .* with this flexible mode"):
         plant.step(0.0, 1.01 * max_dt)
     with pytest.raises(ValueError, match=r"^Plant.simulate: dt must be <="):
         plant.simulate(np.zeros(3), 1.01 * max_dt)
+    # The Taylor integrator controls its error and shortens its steps
+    # itself: no such limit.
+    taylor = paper_plant(flexible=mode, integrator="taylor", substeps=1, velocity=0.1)
+    taylor.simulate(np.zeros(3), 10 * max_dt)
+    assert np.isfinite(taylor.position) and np.isfinite(taylor.link_position)
 
 
 @pytest.mark.parametrize("tau", [math.nan, math.inf, -math.inf])

@@ -63,10 +63,31 @@ def rk4_oscillator_bound(amplitude, omega, zeta, h, duration):
     return 4 * amplitude * growth * (omega * h) ** 5 / 120
 
 
-def test_flexible_free_response_matches_two_mass_solution():
+def taylor_oscillator_bound(omega, h, n, tolerance):
+    """Error bound after ``n`` Taylor steps of length ``h`` on a damped
+    oscillator: each step's error control keeps the position error below
+    ``tolerance`` and the velocity error below ``tolerance / h`` (the last two
+    velocity terms times the step, the omitted tail being smaller still as
+    the terms fall factorially), i.e. ``tolerance (1 + 1/(omega h))`` in the
+    energy norm (position and velocity / omega), which the damped oscillator
+    does not amplify; ``n`` steps add at most ``n`` times that (a factor 2
+    for the two masses' shares of the stretch)."""
+    return 2 * n * tolerance * (1 + 1 / (omega * h))
+
+
+def oscillator_bound(plant, amplitude, omega, zeta, n):
+    if plant.integrator == "rk4":
+        return rk4_oscillator_bound(amplitude, omega, zeta, DT / plant.substeps, n * DT)
+    return taylor_oscillator_bound(omega, DT, n, plant.tolerance)
+
+
+@pytest.mark.parametrize("integrator", ["taylor", "rk4"])
+def test_flexible_free_response_matches_two_mass_solution(integrator):
     mode = ec.FlexibleMode.paper()
     beta, f, zeta = mode.link_fraction, mode.frequency_hz, mode.damping_ratio
-    plant = ec.Plant(M, ec.FrictionParams(0.0, 0.0, 0.0, 0.0), flexible=mode)
+    plant = ec.Plant(
+        M, ec.FrictionParams(0.0, 0.0, 0.0, 0.0), flexible=mode, integrator=integrator
+    )
     plant.step(1.0, DT)  # a 1 ms torque pulse on the motor side, then free
     jm, jl = (1 - beta) * M, beta * M
     k = jl * (2 * math.pi * f) ** 2
@@ -91,7 +112,7 @@ def test_flexible_free_response_matches_two_mass_solution():
     q_cm = (jm * qm0 + jl * ql0) / M + (jm * vm0 + jl * vl0) / M * t
     x = two_mass_free_response(t, qm0 - ql0, vm0 - vl0, omega_ff, zeta_ff)
     amplitude = math.hypot(qm0 - ql0, (vm0 - vl0) / omega_ff)
-    tol = rk4_oscillator_bound(amplitude, omega_ff, zeta_ff, DT / plant.substeps, n * DT)
+    tol = oscillator_bound(plant, amplitude, omega_ff, zeta_ff, n)
     assert tol < 1e-3 * COUNT
     assert np.max(np.abs(qm - (q_cm + jl / M * x))) < tol
     assert np.max(np.abs(ql - (q_cm - jm / M * x))) < tol
@@ -99,10 +120,11 @@ def test_flexible_free_response_matches_two_mass_solution():
     assert np.ptp(qm - ql) > 100 * tol
 
 
-def test_flexible_stuck_motor_link_rings_at_locked_rotor_frequency():
+@pytest.mark.parametrize("integrator", ["taylor", "rk4"])
+def test_flexible_stuck_motor_link_rings_at_locked_rotor_frequency(integrator):
     mode = ec.FlexibleMode.paper()
     f, zeta = mode.frequency_hz, mode.damping_ratio
-    plant = paper_plant(velocity=0.01, flexible=mode)
+    plant = paper_plant(velocity=0.01, flexible=mode, integrator=integrator)
     # The motor side stops within a few ms (friction 7.9 N m on Jm = 0.38);
     # the link overshoots and rings against it.
     for _ in range(20):
@@ -124,7 +146,7 @@ def test_flexible_stuck_motor_link_rings_at_locked_rotor_frequency():
     omega = 2 * math.pi * f
     x = two_mass_free_response(t, x0, xd0, omega, zeta)
     amplitude = math.hypot(x0, xd0 / omega)
-    tol = rk4_oscillator_bound(amplitude, omega, zeta, DT / plant.substeps, n * DT)
+    tol = oscillator_bound(plant, amplitude, omega, zeta, n)
     assert np.max(np.abs(ql - qm - x)) < tol
     assert np.ptp(ql) > 100 * tol
 

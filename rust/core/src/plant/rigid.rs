@@ -305,7 +305,7 @@ mod tests {
     use super::*;
     use crate::friction::FrictionParams;
     use crate::plant::tests::paper_plant;
-    use crate::plant::PlantOptions;
+    use crate::plant::{Integrator, PlantOptions};
 
     #[test]
     fn series_match_libm_to_a_few_ulps() {
@@ -332,34 +332,47 @@ mod tests {
         let (m, b, fc) = (0.76, 3.67, 2.64);
         let params = FrictionParams::new(b, fc, 0.0, 0.0).unwrap();
         let v0 = 0.5;
-        let mut p = Plant::new(
-            m,
-            params,
-            PlantOptions {
-                velocity: v0,
-                ..PlantOptions::default()
-            },
-        )
-        .unwrap();
-        let tau_m = m / b;
-        let t_stop = tau_m * (1.0 + b * v0 / fc).ln();
-        let q_stop = tau_m * v0 - fc / b * t_stop;
-        for _ in 0..1000 {
-            p.step(0.0, 1e-3).unwrap();
+        for integrator in [Integrator::Rk4, Integrator::Taylor] {
+            let mut p = Plant::new(
+                m,
+                params,
+                PlantOptions {
+                    velocity: v0,
+                    integrator,
+                    ..PlantOptions::default()
+                },
+            )
+            .unwrap();
+            let tau_m = m / b;
+            let t_stop = tau_m * (1.0 + b * v0 / fc).ln();
+            let q_stop = tau_m * v0 - fc / b * t_stop;
+            for _ in 0..1000 {
+                p.step(0.0, 1e-3).unwrap();
+            }
+            assert!(p.stuck());
+            assert_eq!(p.velocity(), 0.0);
+            // RK4 with 10 sub-steps: 7e-14 rad; Taylor at 1e-13 per step.
+            assert!(
+                (p.position() - q_stop).abs() < 1e-12,
+                "{integrator:?}: {}",
+                p.position() - q_stop
+            );
+            assert!(t_stop < 1.0);
         }
-        assert!(p.stuck());
-        assert_eq!(p.velocity(), 0.0);
-        assert!(
-            (p.position() - q_stop).abs() < 1e-12,
-            "{}",
-            p.position() - q_stop
-        );
-        assert!(t_stop < 1.0);
     }
 
     #[test]
     fn below_breakaway_no_motion_above_moves_at_once() {
-        let mut p = paper_plant(PlantOptions::default());
+        for integrator in [Integrator::Rk4, Integrator::Taylor] {
+            below_breakaway(integrator);
+        }
+    }
+
+    fn below_breakaway(integrator: Integrator) {
+        let mut p = paper_plant(PlantOptions {
+            integrator,
+            ..PlantOptions::default()
+        });
         let fb = FrictionParams::paper().breakaway();
         p.step(0.999_999 * fb, 1e-3).unwrap();
         assert_eq!((p.position(), p.velocity()), (0.0, 0.0));
@@ -372,11 +385,14 @@ mod tests {
 
     #[test]
     fn reversal_within_a_step() {
-        let mut p = paper_plant(PlantOptions {
-            velocity: 1e-3,
-            ..PlantOptions::default()
-        });
-        p.step(-20.0, 1e-3).unwrap();
-        assert!(p.velocity() < 0.0);
+        for integrator in [Integrator::Rk4, Integrator::Taylor] {
+            let mut p = paper_plant(PlantOptions {
+                velocity: 1e-3,
+                integrator,
+                ..PlantOptions::default()
+            });
+            p.step(-20.0, 1e-3).unwrap();
+            assert!(p.velocity() < 0.0);
+        }
     }
 }
