@@ -23,6 +23,7 @@ pub mod friction;
 pub mod plant;
 pub mod preset;
 pub mod references;
+pub mod series;
 pub mod simulation;
 
 pub use encoder::{unwrap_counts, Encoder};

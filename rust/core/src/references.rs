@@ -54,16 +54,47 @@ impl CosineReference {
     }
 }
 
-impl Reference for CosineReference {
+impl CosineReference {
+    /// The reference at `t` from `origin = (w t0, sin, cos)`, libm's values
+    /// at an earlier angle: rotated by `e = w t - w t0` with the series of
+    /// [`crate::series`] when `|e| <= 1/2` (a few ulps from libm, never
+    /// compounded), else by libm, and `origin` moves there. The closed loop
+    /// uses this to call libm once per `1 / (2 w T)` steps (318 at the paper's
+    /// 1 kHz and `0.5 pi` rad/s) instead of at every step.
     #[inline]
-    fn at(&self, t: f64) -> RefSample {
+    pub fn at_from(&self, t: f64, origin: &mut Option<(f64, f64, f64)>) -> RefSample {
+        use crate::series::{sin_cos_wide, ROTATION_WIDE_MAX};
+        let theta = self.angular_frequency * t;
+        let (s, c) = match *origin {
+            Some((theta0, s0, c0)) if (theta - theta0).abs() <= ROTATION_WIDE_MAX => {
+                let (se, ce) = sin_cos_wide(theta - theta0);
+                (s0 * ce + c0 * se, c0 * ce - s0 * se)
+            }
+            _ => {
+                let (s, c) = theta.sin_cos();
+                *origin = Some((theta, s, c));
+                (s, c)
+            }
+        };
+        self.sample(s, c)
+    }
+
+    #[inline(always)]
+    fn sample(&self, s: f64, c: f64) -> RefSample {
         let (a, w) = (self.amplitude, self.angular_frequency);
-        let (s, c) = (w * t).sin_cos();
         RefSample {
             position: a * (1.0 - c),
             velocity: a * w * s,
             acceleration: a * w * w * c,
         }
+    }
+}
+
+impl Reference for CosineReference {
+    #[inline]
+    fn at(&self, t: f64) -> RefSample {
+        let (s, c) = (self.angular_frequency * t).sin_cos();
+        self.sample(s, c)
     }
 }
 
@@ -216,6 +247,33 @@ impl Reference for SampledReference {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn cosine_from_an_origin_equals_libm_to_a_few_ulps() {
+        let r = CosineReference::paper();
+        let mut origin = None;
+        let mut calls = 0;
+        for k in 0..20_000 {
+            let t = k as f64 * 1e-3;
+            let before = origin;
+            let (a, b) = (r.at_from(t, &mut origin), r.at(t));
+            calls += usize::from(origin != before);
+            let scale = r.amplitude() * r.angular_frequency().powi(2);
+            for (x, y, s) in [
+                (a.position, b.position, r.amplitude()),
+                (
+                    a.velocity,
+                    b.velocity,
+                    r.amplitude() * r.angular_frequency(),
+                ),
+                (a.acceleration, b.acceleration, scale),
+            ] {
+                assert!((x - y).abs() <= 4.0 * f64::EPSILON * s, "t {t}: {x} {y}");
+            }
+        }
+        // One libm call per 1/(2 w T) = 318 steps.
+        assert!(calls <= 20_000 / 300, "{calls}");
+    }
 
     #[test]
     fn cosine_is_consistent() {

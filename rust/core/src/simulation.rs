@@ -170,6 +170,9 @@ pub struct Simulation {
     step: u64,
     /// Set when a step failed; the loop does not go on after it.
     failed: Option<String>,
+    /// The cosine reference's last libm angle and values
+    /// ([`CosineReference::at_from`](crate::references::CosineReference::at_from)).
+    reference_origin: Option<(f64, f64, f64)>,
 }
 
 impl Simulation {
@@ -221,6 +224,7 @@ impl Simulation {
             period,
             step: 0,
             failed: None,
+            reference_origin: None,
         })
     }
 
@@ -310,7 +314,10 @@ impl Simulation {
             (self.plant.link_position(), self.plant.link_velocity());
         let theta = count as f64 * self.encoder.resolution();
         let v = self.estimator.update(count);
-        let reference = self.reference.at(t);
+        let reference = match &self.reference {
+            AnyReference::Cosine(c) => c.at_from(t, &mut self.reference_origin),
+            other => other.at(t),
+        };
         let torque = self.controller.update(theta, v, &reference);
         let stepped = if torque.is_finite() {
             self.plant.step(torque, self.period)

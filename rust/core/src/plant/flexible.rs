@@ -258,6 +258,7 @@ impl Plant {
             friction,
             rest,
             anchor: None,
+            origin: None,
         })
     }
 }

@@ -188,6 +188,9 @@ struct State {
     /// The transcendentals at `(y[0], y[1])` while sliding, left by a Taylor
     /// step for the next one (`None`: to be computed).
     anchor: Option<Anchor>,
+    /// The last state where they were computed by libm, and their values
+    /// there: later anchors are one short series away from it.
+    origin: Option<(f64, f64, Anchor)>,
 }
 
 /// `(sin, cos)(2 pi q/L + phi)` and `exp(-Ft v^2)` at a state `(q, v)`.
@@ -263,6 +266,7 @@ impl Plant {
                 friction: 0.0,
                 rest: f64::NAN,
                 anchor: None,
+                origin: None,
             },
         };
         plant.set_state(options.position, options.velocity)?;
@@ -286,6 +290,7 @@ impl Plant {
                 f64::NAN
             },
             anchor: None,
+            origin: None,
         };
         Ok(())
     }

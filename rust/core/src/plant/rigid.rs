@@ -216,6 +216,7 @@ impl Plant {
                 friction: tau,
                 rest,
                 anchor: None,
+                origin: None,
             });
         }
         // Transcendentals at (q, v), computed once sliding starts.
@@ -296,6 +297,7 @@ impl Plant {
             friction,
             rest,
             anchor: None,
+            origin: None,
         })
     }
 }

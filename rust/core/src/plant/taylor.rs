@@ -48,6 +48,7 @@ use super::model::Model;
 use super::{Anchor, Plant, State};
 use crate::error::{CoreError, CoreResult};
 use crate::friction::sgn;
+use crate::series::{exp_wide, sin_cos_wide, EXP_WIDE_MAX, ROTATION_WIDE_MAX};
 
 /// Most velocity terms of the fast expansion (degree 8 in time, position 9).
 pub(super) const FAST_ORDER: usize = 8;
@@ -156,6 +157,43 @@ impl Model {
             cos,
             stribeck_exp,
         }
+    }
+
+    /// The anchor at `(q, v)` from the libm values at the origin
+    /// `(q0, v0)`: the ripple angle rotated by `e = k (q - q0)` and the
+    /// Stribeck factor times `exp(-Ft (v - v0)(v + v0))`, each by a short
+    /// series exact to rounding for `|e| <= 1/2` and an exponent `<= 1/16`
+    /// (a few ulps in all, and never compounded: always one series away
+    /// from libm). `None` outside those ranges.
+    #[inline(always)]
+    pub(super) fn anchor_from(
+        &self,
+        origin: &(f64, f64, Anchor),
+        q: f64,
+        v: f64,
+    ) -> Option<Anchor> {
+        let (q0, v0, a0) = origin;
+        let e = self.wavenumber * (q - q0);
+        let dx = -self.stribeck * (v - v0) * (v + v0);
+        if !(e.abs() <= ROTATION_WIDE_MAX && dx.abs() <= EXP_WIDE_MAX) {
+            return None;
+        }
+        let (sin, cos) = if self.ripple_amplitude == 0.0 {
+            (0.0, 1.0)
+        } else {
+            let (se, ce) = sin_cos_wide(e);
+            (a0.sin * ce + a0.cos * se, a0.cos * ce - a0.sin * se)
+        };
+        let stribeck_exp = if self.static_friction == 0.0 {
+            0.0
+        } else {
+            a0.stribeck_exp * exp_wide(dx)
+        };
+        Some(Anchor {
+            sin,
+            cos,
+            stribeck_exp,
+        })
     }
 
     /// Sliding friction at `v != 0` from the anchor at `(q, v)`.
@@ -537,6 +575,7 @@ impl Plant {
                 friction: tau,
                 rest,
                 anchor: None,
+                origin: self.state.origin,
             });
         }
         let mut anchor = self.state.anchor;
@@ -588,17 +627,26 @@ impl Plant {
                 friction,
                 rest,
                 anchor: None,
+                origin: self.state.origin,
             });
         }
         // The transcendentals at the end give the friction reported now and
         // start the next step's expansion.
-        let a = m.anchor(q, v);
+        let near = self
+            .state
+            .origin
+            .and_then(|o| Some((m.anchor_from(&o, q, v)?, o)));
+        let (a, origin) = near.unwrap_or_else(|| {
+            let a = m.anchor(q, v);
+            (a, (q, v, a))
+        });
         Ok(State {
             y: [q, v, q, v],
             stuck: false,
             friction: m.friction_at(v, &a),
             rest: f64::NAN,
             anchor: Some(a),
+            origin: Some(origin),
         })
     }
 }

@@ -302,6 +302,7 @@ impl Plant {
             friction,
             rest,
             anchor: None,
+            origin: None,
         })
     }
 }

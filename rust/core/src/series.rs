@@ -1,0 +1,95 @@
+//! Short Taylor series for `sin, cos` and `exp` of small arguments, exact to
+//! rounding in the ranges where they are used (the first omitted term far
+//! below an ulp; a couple of ulps of evaluation rounding). The plant and the
+//! cosine reference use them to move from a libm value at a nearby argument
+//! instead of calling libm at every step: always one series away from a libm
+//! value, so the error never compounds.
+
+/// Largest `|e|` for [`sin_cos_wide`] (1/2): the first omitted terms,
+/// `e^17/17! < 2.1e-20` and `e^18/18! < 5.9e-22`, are far below an ulp.
+pub const ROTATION_WIDE_MAX: f64 = 0.5;
+/// Largest `|x|` for [`exp_wide`] (1/16): the first omitted term,
+/// `x^10/10! < 2.6e-19`, is below a four-hundredth of an ulp of the result.
+pub const EXP_WIDE_MAX: f64 = 1.0 / 16.0;
+
+/// `(sin e, cos e)` for `|e| <= 1/2`: Taylor polynomials of degree 15 and 16.
+#[inline(always)]
+pub fn sin_cos_wide(e: f64) -> (f64, f64) {
+    const S: [f64; 8] = [
+        1.0,
+        -1.0 / 6.0,
+        1.0 / 120.0,
+        -1.0 / 5040.0,
+        1.0 / 362_880.0,
+        -1.0 / 39_916_800.0,
+        1.0 / 6_227_020_800.0,
+        -1.0 / 1_307_674_368_000.0,
+    ];
+    const C: [f64; 9] = [
+        1.0,
+        -0.5,
+        1.0 / 24.0,
+        -1.0 / 720.0,
+        1.0 / 40_320.0,
+        -1.0 / 3_628_800.0,
+        1.0 / 479_001_600.0,
+        -1.0 / 87_178_291_200.0,
+        1.0 / 20_922_789_888_000.0,
+    ];
+    let x = e * e;
+    let mut s = S[7];
+    for k in (0..7).rev() {
+        s = s * x + S[k];
+    }
+    let mut c = C[8];
+    for k in (0..8).rev() {
+        c = c * x + C[k];
+    }
+    (e * s, c)
+}
+
+/// `exp(x)` for `|x| <= 1/16`: Taylor polynomial of degree 9.
+#[inline(always)]
+pub fn exp_wide(x: f64) -> f64 {
+    const E: [f64; 10] = [
+        1.0,
+        1.0,
+        0.5,
+        1.0 / 6.0,
+        1.0 / 24.0,
+        1.0 / 120.0,
+        1.0 / 720.0,
+        1.0 / 5040.0,
+        1.0 / 40_320.0,
+        1.0 / 362_880.0,
+    ];
+    let mut p = E[9];
+    for k in (0..9).rev() {
+        p = p * x + E[k];
+    }
+    p
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wide_series_match_libm_to_a_few_ulps() {
+        for i in -1000..=1000 {
+            let e = ROTATION_WIDE_MAX * i as f64 / 1000.0;
+            let (s, c) = sin_cos_wide(e);
+            assert!(
+                (s - e.sin()).abs() <= 2.0 * f64::EPSILON * e.abs(),
+                "sin {e}"
+            );
+            assert!((c - e.cos()).abs() <= 2.0 * f64::EPSILON, "cos {e}");
+            let x = EXP_WIDE_MAX * i as f64 / 1000.0;
+            let ex = x.exp();
+            assert!(
+                (exp_wide(x) - ex).abs() <= 2.0 * f64::EPSILON * ex,
+                "exp {x}"
+            );
+        }
+    }
+}
