@@ -1,5 +1,6 @@
 //! Cost of one plant step (dt = 1 ms), in ns per step (divan prints time per
-//! iteration; one iteration is one `step`).
+//! iteration; one iteration is one `step`), per integrator: the default
+//! Taylor series (`taylor`) and RK4 on 3, 5 and 10 sub-steps (`rk4/N`).
 //!
 //! * `sliding` — steady sliding at 0.5 rad/s (torque = friction there), paper
 //!   friction and ripple: every sub-step pays the RK4 stages (exp and sin).
@@ -17,26 +18,37 @@
 
 use divan::{black_box, Bencher};
 use encoder_ctrl::friction::{friction_torque, FrictionParams, Ripple};
-use encoder_ctrl::plant::{FlexibleMode, Plant, PlantOptions};
+use encoder_ctrl::plant::{FlexibleMode, Integrator, Plant, PlantOptions};
 use encoder_ctrl::preset;
 
 const DT: f64 = preset::PERIOD;
-const SUBSTEPS: &[i64] = &[3, 5, 10];
+const SUBSTEPS: &[&str] = &["taylor", "rk4/3", "rk4/5", "rk4/10"];
 
 fn main() {
     divan::main();
 }
 
-fn plant(velocity: f64, substeps: i64, flexible: Option<FlexibleMode>) -> Plant {
+/// Plant options of an integrator label: `taylor` or `rk4/N`.
+fn options(integrator: &str) -> PlantOptions {
+    match integrator.split_once('/') {
+        Some((_, n)) => PlantOptions {
+            integrator: Integrator::Rk4,
+            substeps: n.parse().unwrap(),
+            ..PlantOptions::default()
+        },
+        None => PlantOptions::default(),
+    }
+}
+
+fn plant(velocity: f64, integrator: &str, flexible: Option<FlexibleMode>) -> Plant {
     Plant::new(
         preset::INERTIA,
         FrictionParams::paper(),
         PlantOptions {
             ripple: Ripple::paper(),
-            substeps,
             velocity,
             flexible,
-            ..PlantOptions::default()
+            ..options(integrator)
         },
     )
     .unwrap()
@@ -47,8 +59,8 @@ fn steady_torque(v: f64) -> f64 {
     friction_torque(v, 0.0, &FrictionParams::paper(), &Ripple::none())
 }
 
-fn run_steady(b: Bencher, v: f64, substeps: i64, flexible: Option<FlexibleMode>) {
-    let mut p = plant(v, substeps, flexible);
+fn run_steady(b: Bencher, v: f64, integrator: &str, flexible: Option<FlexibleMode>) {
+    let mut p = plant(v, integrator, flexible);
     let tau = steady_torque(v);
     b.bench_local(move || {
         p.step(black_box(tau), DT).unwrap();
@@ -57,19 +69,18 @@ fn run_steady(b: Bencher, v: f64, substeps: i64, flexible: Option<FlexibleMode>)
 }
 
 #[divan::bench(args = SUBSTEPS)]
-fn sliding(b: Bencher, substeps: i64) {
-    run_steady(b, 0.5, substeps, None);
+fn sliding(b: Bencher, integrator: &str) {
+    run_steady(b, 0.5, integrator, None);
 }
 
 #[divan::bench(args = SUBSTEPS)]
-fn sliding_slow_no_ripple(b: Bencher, substeps: i64) {
+fn sliding_slow_no_ripple(b: Bencher, integrator: &str) {
     let mut p = Plant::new(
         preset::INERTIA,
         FrictionParams::paper(),
         PlantOptions {
-            substeps,
             velocity: 5e-3,
-            ..PlantOptions::default()
+            ..options(integrator)
         },
     )
     .unwrap();
@@ -81,8 +92,8 @@ fn sliding_slow_no_ripple(b: Bencher, substeps: i64) {
 }
 
 #[divan::bench(args = SUBSTEPS)]
-fn stuck(b: Bencher, substeps: i64) {
-    let mut p = plant(0.0, substeps, None);
+fn stuck(b: Bencher, integrator: &str) {
+    let mut p = plant(0.0, integrator, None);
     b.bench_local(move || {
         p.step(black_box(5.0), DT).unwrap();
         p.position()
@@ -90,8 +101,8 @@ fn stuck(b: Bencher, substeps: i64) {
 }
 
 #[divan::bench(args = SUBSTEPS)]
-fn reversal(b: Bencher, substeps: i64) {
-    let mut p = plant(1e-3, substeps, None);
+fn reversal(b: Bencher, integrator: &str) {
+    let mut p = plant(1e-3, integrator, None);
     b.bench_local(move || {
         p.set_state(0.0, 1e-3).unwrap();
         p.step(black_box(-20.0), DT).unwrap();
@@ -102,22 +113,22 @@ fn reversal(b: Bencher, substeps: i64) {
 /// `set_state` alone, to subtract from `reversal`.
 #[divan::bench]
 fn set_state_only(b: Bencher) {
-    let mut p = plant(1e-3, 10, None);
+    let mut p = plant(1e-3, "rk4/10", None);
     b.bench_local(move || {
         p.set_state(black_box(0.0), 1e-3).unwrap();
         p.velocity()
     });
 }
 
-#[divan::bench]
-fn flexible_sliding(b: Bencher) {
-    run_steady(b, 0.5, preset::SUBSTEPS as i64, Some(FlexibleMode::paper()));
+#[divan::bench(args = ["taylor", "rk4/10"])]
+fn flexible_sliding(b: Bencher, integrator: &str) {
+    run_steady(b, 0.5, integrator, Some(FlexibleMode::paper()));
 }
 
-#[divan::bench]
-fn flexible_stuck(b: Bencher) {
+#[divan::bench(args = ["taylor", "rk4/10"])]
+fn flexible_stuck(b: Bencher, integrator: &str) {
     // The link rings (and decays) against the stuck motor side.
-    let mut p = plant(0.01, preset::SUBSTEPS as i64, Some(FlexibleMode::paper()));
+    let mut p = plant(0.01, integrator, Some(FlexibleMode::paper()));
     b.bench_local(move || {
         p.step(black_box(0.0), DT).unwrap();
         p.link_position()
@@ -126,13 +137,13 @@ fn flexible_stuck(b: Bencher) {
 
 /// 10^6 steps of a 10 N m, 1 Hz sinusoid (stick, slip and reversals): the
 /// Rust side of the Python `simulate()` target.
-#[divan::bench(sample_count = 5, sample_size = 1)]
-fn simulate_sinusoid_1e6(b: Bencher) {
+#[divan::bench(sample_count = 5, sample_size = 1, args = ["taylor", "rk4/10"])]
+fn simulate_sinusoid_1e6(b: Bencher, integrator: &str) {
     let torques: Vec<f64> = (0..1_000_000)
         .map(|k| 10.0 * (std::f64::consts::TAU * k as f64 * DT).sin())
         .collect();
     b.bench_local(|| {
-        let mut p = plant(0.0, preset::SUBSTEPS as i64, None);
+        let mut p = plant(0.0, integrator, None);
         p.simulate(black_box(&torques), DT).unwrap()
     });
 }

@@ -1,38 +1,160 @@
-//! Cost of one closed-loop control step (encoder, backward search with
-//! s = 100 and m = 200, the decomposition law, the plant's RK4 sub-steps with
-//! located stops), in ns per step: one divan iteration is one step of the
-//! paper's experiment. Run with `cargo bench --bench simulation`.
+//! Cost of the closed loop of the paper's experiment (encoder, backward
+//! search with s = 100 and m = 200, the decomposition law, the plant), per
+//! integrator: the default Taylor series (`taylor`), RK4 on SPEC's 10
+//! sub-steps (`rk4/10`) and on the former default 5 (`rk4/5`). Run with
+//! `cargo bench --bench simulation`.
+//!
+//! * `paper_run_8s` — the whole 8 s experiment through `run`, records
+//!   included: divide by 8000 for ns per step (the figure).
+//! * `paper_step` — one `step` per iteration (no records), cycling through
+//!   the experiment.
+//! * `split::*` — the cost split of one 8 s run (divide by 8000): each part
+//!   replays what it did in the closed loop on its own: `plant` the run's
+//!   torques, `estimator` its counts, `controller` its positions and
+//!   estimates against the reference (reference included), `encoder` its
+//!   positions, `recording` its 8000 records pushed into fresh columns.
+//!   The parts add up to about `paper_run_8s` (the loop itself is the rest).
 
-use divan::Bencher;
-use encoder_ctrl::preset as p;
-use encoder_ctrl::simulation::Simulation;
+use divan::{black_box, Bencher};
+use encoder_ctrl::config::Config;
+use encoder_ctrl::controllers::Controller;
+use encoder_ctrl::estimators::VelocityEstimator;
+use encoder_ctrl::references::Reference;
+use encoder_ctrl::simulation::{Records, Simulation, StepRecord};
+
+const INTEGRATORS: &[&str] = &["taylor", "rk4/10", "rk4/5"];
+const STEPS: u64 = 8000;
 
 fn main() {
     divan::main();
 }
 
-fn paper(substeps: i64) -> Simulation {
-    Simulation::paper_rk4(substeps).unwrap()
+fn config(integrator: &str) -> Config {
+    let mut config = Config::paper();
+    match integrator.split_once('/') {
+        Some((name, substeps)) => {
+            config.plant.integrator = name.to_string();
+            config.plant.substeps = substeps.parse().unwrap();
+        }
+        None => config.plant.integrator = integrator.to_string(),
+    }
+    config
+}
+
+fn paper(integrator: &str) -> Simulation {
+    Simulation::from_config(&config(integrator)).unwrap()
+}
+
+/// The whole 8 s experiment through `run`, records included.
+#[divan::bench(sample_count = 40, args = INTEGRATORS)]
+fn paper_run_8s(b: Bencher, integrator: &str) {
+    let fresh = paper(integrator);
+    b.bench_local(|| fresh.clone().run(STEPS).unwrap());
 }
 
 /// One step of the paper's loop, cycling through the 8 s experiment (the
 /// simulation restarts every 8000 steps so every phase of the motion counts).
-#[divan::bench(args = [10, 5, 3])]
-fn paper_step(b: Bencher, substeps: i64) {
-    let fresh = paper(substeps);
+#[divan::bench(args = INTEGRATORS)]
+fn paper_step(b: Bencher, integrator: &str) {
+    let fresh = paper(integrator);
     let mut sim = fresh.clone();
     b.bench_local(move || {
-        if sim.step_index() == 8000 {
+        if sim.step_index() == STEPS {
             sim = fresh.clone();
         }
         sim.step().unwrap()
     });
 }
 
-/// The whole 8 s experiment through `run`, records included (divide by
-/// 8000 for ns per step), at the default and at 10 sub-steps.
-#[divan::bench(sample_count = 20, args = [p::SUBSTEPS as i64, 10])]
-fn paper_run_8s(b: Bencher, substeps: i64) {
-    let fresh = paper(substeps);
-    b.bench_local(|| fresh.clone().run(8000).unwrap());
+mod split {
+    use super::*;
+
+    /// The run's records, and the parts it was built from.
+    fn recorded(integrator: &str) -> (Records, encoder_ctrl::config::Parts) {
+        let c = config(integrator);
+        let records = Simulation::from_config(&c).unwrap().run(STEPS).unwrap();
+        (records, c.build().unwrap())
+    }
+
+    #[divan::bench(sample_count = 40, args = INTEGRATORS)]
+    fn plant(b: Bencher, integrator: &str) {
+        let (rec, parts) = recorded(integrator);
+        b.bench_local(|| {
+            let mut p = parts.plant.clone();
+            for &tau in &rec.torque {
+                p.step(tau, parts.period).unwrap();
+            }
+            p.position()
+        });
+    }
+
+    #[divan::bench(sample_count = 40)]
+    fn estimator(b: Bencher) {
+        let (rec, parts) = recorded("taylor");
+        b.bench_local(|| {
+            let mut e = parts.estimator.clone();
+            for &c in &rec.count {
+                black_box(e.update(c));
+                black_box(e.window());
+            }
+        });
+    }
+
+    #[divan::bench(sample_count = 40)]
+    fn controller(b: Bencher) {
+        let (rec, parts) = recorded("taylor");
+        let resolution = parts.encoder.resolution();
+        b.bench_local(|| {
+            let mut c = parts.controller.clone();
+            let mut origin = None;
+            for k in 0..STEPS as usize {
+                let t = k as f64 * parts.period;
+                let reference = match &parts.reference {
+                    encoder_ctrl::config::AnyReference::Cosine(r) => r.at_from(t, &mut origin),
+                    other => other.at(t),
+                };
+                let theta = rec.count[k] as f64 * resolution;
+                black_box(c.update(theta, rec.velocity_estimate[k], &reference));
+            }
+        });
+    }
+
+    #[divan::bench(sample_count = 40)]
+    fn encoder(b: Bencher) {
+        let (rec, parts) = recorded("taylor");
+        b.bench_local(|| {
+            for &q in &rec.position {
+                black_box(parts.encoder.count(black_box(q)).unwrap());
+            }
+        });
+    }
+
+    #[divan::bench(sample_count = 40)]
+    fn recording(b: Bencher) {
+        let (rec, _) = recorded("taylor");
+        let rows: Vec<StepRecord> = (0..rec.len())
+            .map(|k| StepRecord {
+                t: rec.t[k],
+                position: rec.position[k],
+                velocity: rec.velocity[k],
+                count: rec.count[k],
+                velocity_estimate: rec.velocity_estimate[k],
+                window: rec.window[k],
+                torque: rec.torque[k],
+                ref_position: rec.ref_position[k],
+                ref_velocity: rec.ref_velocity[k],
+                error: rec.error[k],
+                stuck: rec.stuck[k],
+                link_position: rec.link_position[k],
+                link_velocity: rec.link_velocity[k],
+            })
+            .collect();
+        b.bench_local(|| {
+            let mut out = Records::with_capacity(rows.len());
+            for r in &rows {
+                out.push(black_box(r));
+            }
+            out
+        });
+    }
 }

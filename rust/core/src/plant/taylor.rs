@@ -134,7 +134,7 @@ impl<const N: usize> Expansion<N> {
             r += self.v[i].abs();
         }
         let low = (s * self.v[0]).min(s * v1);
-        !(low > 2.0 * r)
+        low <= 2.0 * r
     }
 }
 
@@ -491,7 +491,7 @@ pub(super) fn first_event<Y: Copy>(
     if fb == 0.0 {
         return Some((b, yb));
     }
-    if !(fa > 0.0) {
+    if fa <= 0.0 {
         // From phi = 0 at the start: find a time before b with phi > 0.
         let mut t = 0.5 * b;
         let mut moved = false;

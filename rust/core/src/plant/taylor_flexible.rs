@@ -260,7 +260,7 @@ impl Plant {
             let x = m.expand_flex_sliding(&y, &a0, s, tau, left, tol);
             let y1 = x.end();
             let low = (s * y[1]).min(s * y1[1]);
-            let event = if !(low > 2.0 * x.curvature(1)) {
+            let event = if low <= 2.0 * x.curvature(1) {
                 let eval = |theta: f64| {
                     let z = x.at(theta);
                     (s * z[1], z)
