@@ -85,9 +85,7 @@ def oscillator_bound(plant, amplitude, omega, zeta, n):
 def test_flexible_free_response_matches_two_mass_solution(integrator):
     mode = ec.FlexibleMode.paper()
     beta, f, zeta = mode.link_fraction, mode.frequency_hz, mode.damping_ratio
-    plant = ec.Plant(
-        M, ec.FrictionParams(0.0, 0.0, 0.0, 0.0), flexible=mode, integrator=integrator
-    )
+    plant = ec.Plant(M, ec.FrictionParams(0.0, 0.0, 0.0, 0.0), flexible=mode, integrator=integrator)
     plant.step(1.0, DT)  # a 1 ms torque pulse on the motor side, then free
     jm, jl = (1 - beta) * M, beta * M
     k = jl * (2 * math.pi * f) ** 2

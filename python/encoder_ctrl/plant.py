@@ -6,12 +6,15 @@ The joint obeys eq. 13,
 
 with ``Fq = w sin(2 pi q / L + phi) sgn(qd)`` (section 6, ``|w| <= rho`` of
 eq. 15), simulated in Rust with the discrete-time semantics of SPEC section 6:
-the torque is held over each step (zero-order hold) and integrated by
-classical RK4 on ``substeps`` equal sub-steps while sliding; a velocity sign
-change inside a sub-step is located (regula falsi on the sub-step length),
-never stepped over; at zero velocity the joint sticks while the torque it must
-hold is within the friction at rest ``Fc + Fs + w sin(2 pi q / L + phi)`` and
-slips in the direction of the net torque otherwise. While stuck, position and
+the torque is held over each step (zero-order hold) and, while sliding,
+integrated by the error-controlled Taylor series (``integrator="taylor"``,
+the default: one step per period while the motion is smooth, local error
+below ``tolerance``) or by classical RK4 on ``substeps`` equal sub-steps
+(``integrator="rk4"``, SPEC's own); a velocity sign change inside a step is
+located (regula falsi), never stepped over; at zero velocity the joint
+sticks while the torque it must hold is within the friction at rest
+``Fc + Fs + w sin(2 pi q / L + phi)`` and slips in the direction of the net
+torque otherwise. While stuck, position and
 velocity are exactly constant.
 """
 
@@ -48,8 +51,15 @@ class Plant(_core.Plant):
         Spatial period ``L`` [rad], > 0.
     ripple_phase : float, default preset ``phi``
         Phase ``phi`` [rad].
-    substeps : int, default preset
-        RK4 sub-steps per step, >= 1.
+    integrator : {"taylor", "rk4"}, default preset ("taylor")
+        ``"taylor"``: error-controlled Taylor series, one step per period
+        while the motion is smooth; ``"rk4"``: classical RK4 on ``substeps``
+        sub-steps (SPEC section 6).
+    substeps : int, default preset (10)
+        RK4 sub-steps per step, >= 1 (``integrator="rk4"``).
+    tolerance : float, default preset (1e-13)
+        Local error allowed per Taylor step [rad], in ``[1e-16, 1e-6]``
+        (``integrator="taylor"``).
     position, velocity : float, default 0.0
         Initial state [rad, rad/s] (motor and link, spring relaxed).
     flexible : FlexibleMode, optional
@@ -74,7 +84,17 @@ class Plant(_core.Plant):
 
     Notes
     -----
-    Sliding: classical RK4 with ``sgn(qd)`` frozen over the sub-step. If the
+    Sliding, ``integrator="taylor"``: the Taylor series of the motion with
+    ``sgn(qd)`` frozen, from the recurrences of automatic differentiation
+    (no transcendental inside a step); terms are added until the last two
+    velocity terms times the step are below ``tolerance``, else the step is
+    shortened. A velocity sign change is looked for on the step's velocity
+    polynomial (8 samples when a bound does not rule it out) and located by
+    the Illinois regula falsi to the same tolerances as under RK4. No step
+    limit with a flexible mode: the error control shortens the steps.
+
+    Sliding, ``integrator="rk4"``: classical RK4 with ``sgn(qd)`` frozen over
+    the sub-step. If the
     velocity changes sign inside a sub-step (end or RK4 stages), the instant is
     found by the Illinois regula falsi on the sub-step length, to ``1e-12`` of
     the velocity change or ``1e-12`` of the sub-step; the joint is put there at

@@ -145,17 +145,20 @@ EDGE_TOLERANCE: f64 = 0.0;
 /// SPEC section 6 integrates with classical RK4 on sub-steps; that stays
 /// available as `"rk4"` with [`SUBSTEPS`]. The Taylor integrator keeps
 /// every other rule of section 6 (exact stick and slip, located sign
-/// changes) and is both more exact (within 1e-8 count of the DOP853
-/// reference on the paper's run, RK4 with 10 sub-steps within 1e-6) and
-/// several times cheaper: one step per period while the motion is smooth.
+/// changes) and is as exact (the paper run's torques open loop: within
+/// 1.2e-8 count of the DOP853 reference, RK4 with 10 sub-steps 4.6e-9; every
+/// reference case below 2e-5 count) and several times cheaper: one step per
+/// period while the motion is smooth. In the paper's closed loop it gives
+/// the counts of RK4 with 10 sub-steps at every step.
 INTEGRATOR: crate::plant::Integrator = crate::plant::Integrator::Taylor;
 /// Project choice: local error allowed per Taylor step, 1e-13 rad
 /// (1.6e-8 of a count of the paper's encoder).
 ///
 /// The largest power of ten with which every DOP853 reference case of the
 /// plant (rigid and flexible) and the paper's torque sequence stays below
-/// 1e-4 count, a tenth of the requirement (issue 14; the margins are in
-/// `tests/test_plant_reference.py`).
+/// 1e-4 count, a tenth of the requirement (worst: 1.8e-5 count; 1e-12 gives
+/// 8.5e-5, 1e-11 8.7e-4), and the paper's closed loop the same counts as
+/// RK4 with 10 sub-steps (`benches/bench_plant.py --study`, issue 14).
 TOLERANCE: f64 = 1e-13;
 /// RK4 sub-steps per control period with `integrator = "rk4"`: 10 (SPEC
 /// section 7).

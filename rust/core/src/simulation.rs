@@ -188,6 +188,13 @@ impl Simulation {
     ) -> CoreResult<Self> {
         const CTX: &str = "Simulation";
         require_positive_finite(CTX, "period", period)?;
+        // Every step holds the torque over the period: checked once here.
+        plant.check_period(CTX, period).map_err(|e| match e {
+            CoreError::InvalidParameter { expected, got, .. } => {
+                CoreError::invalid(CTX, "period", expected, got)
+            }
+            other => other,
+        })?;
         let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(b.abs());
         if !close(estimator.resolution(), encoder.resolution()) {
             return Err(CoreError::invalid(
@@ -320,7 +327,7 @@ impl Simulation {
         };
         let torque = self.controller.update(theta, v, &reference);
         let stepped = if torque.is_finite() {
-            self.plant.step(torque, self.period)
+            self.plant.step_in_loop(torque, self.period)
         } else {
             Err(CoreError::Numerical {
                 context: "Simulation.step",

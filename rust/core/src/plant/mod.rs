@@ -7,7 +7,20 @@
 //!
 //! # Integration
 //!
-//! The torque is held over each step `dt` (zero-order hold) and the step is
+//! The torque is held over each step `dt` (zero-order hold). Two integrators
+//! ([`Integrator`], option `integrator`) share everything below but the
+//! sliding motion:
+//!
+//! * `"taylor"` (the default, `taylor.rs`, `taylor_flexible.rs`): the Taylor
+//!   series of the motion in time, by the recurrences of automatic
+//!   differentiation, with its local error below `tolerance` (rad) per step:
+//!   one step per period while the motion is smooth, shorter steps where it
+//!   is not, no transcendental inside a step. The expansion is its own
+//!   dense output: a stop is located on its velocity polynomial, sampled at
+//!   8 points and refined by the same Illinois iteration as below.
+//! * `"rk4"` (SPEC section 6, `rigid.rs`, `flexible.rs`), described here.
+//!
+//! With RK4 the step is
 //! cut into `substeps` equal sub-steps `h`. While the joint slides with
 //! velocity sign `s`, the right-hand side is integrated by classical RK4 with
 //! `sgn(qd)` *frozen at `s`*: the frozen vector field is smooth, so RK4 keeps
@@ -304,6 +317,19 @@ impl Plant {
         self.check_dt(CTX, dt)?;
         require_finite(CTX, "torque", torque)?;
         self.step_checked(CTX, torque, dt)
+    }
+
+    /// [`Plant::step`] for a caller that has checked `dt` once with
+    /// [`Plant::check_period`] and the torque itself (the closed loop).
+    #[inline]
+    pub(crate) fn step_in_loop(&mut self, torque: f64, dt: f64) -> CoreResult<()> {
+        debug_assert!(torque.is_finite() && self.check_dt("Plant.step", dt).is_ok());
+        self.step_checked("Plant.step", torque, dt)
+    }
+
+    /// Check once that every step of length `dt` will be accepted.
+    pub(crate) fn check_period(&self, context: &'static str, dt: f64) -> CoreResult<()> {
+        self.check_dt(context, dt)
     }
 
     /// Step after validation; refuses a non-finite result.
