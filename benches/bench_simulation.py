@@ -28,9 +28,11 @@ def best_of(fn, repeats: int) -> float:
     return best
 
 
-def bench(substeps: int) -> None:
-    config = SimConfig.paper().replace(plant=PlantConfig(substeps=substeps))
-    tag = f"substeps={substeps:2d}"
+def bench(plant: PlantConfig) -> None:
+    config = SimConfig.paper().replace(plant=plant)
+    tag = f"{plant.integrator:6s}" + (
+        f" {plant.substeps:2d}" if plant.integrator == "rk4" else "   "
+    )
     s = best_of(lambda: Simulation(config).run(steps=8000), 20)
     print(
         f"{tag}  run() 8 s (8000 steps):        {s * 1e3:8.2f} ms = {s / 8000 * 1e9:6.0f} ns/step"
@@ -53,8 +55,13 @@ def bench(substeps: int) -> None:
 
 
 def main() -> None:
-    for substeps in (PAPER["substeps"], 10):
-        bench(substeps)
+    # The default (Taylor), RK4 on the preset's (SPEC's) 10 and the former 5.
+    for plant in (
+        PlantConfig(),
+        PlantConfig(integrator="rk4", substeps=PAPER["substeps"]),
+        PlantConfig(integrator="rk4", substeps=5),
+    ):
+        bench(plant)
 
 
 if __name__ == "__main__":

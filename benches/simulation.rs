@@ -100,17 +100,22 @@ mod split {
         });
     }
 
-    #[divan::bench(sample_count = 40)]
-    fn controller(b: Bencher) {
+    /// The reference by the wide series from a libm origin (`series`, the
+    /// loop since issue 14) or by libm at every step (`libm`, before).
+    #[divan::bench(sample_count = 40, args = ["series", "libm"])]
+    fn controller(b: Bencher, reference: &str) {
         let (rec, parts) = recorded("taylor");
         let resolution = parts.encoder.resolution();
+        let series = reference == "series";
         b.bench_local(|| {
             let mut c = parts.controller.clone();
             let mut origin = None;
             for k in 0..STEPS as usize {
                 let t = k as f64 * parts.period;
                 let reference = match &parts.reference {
-                    encoder_ctrl::config::AnyReference::Cosine(r) => r.at_from(t, &mut origin),
+                    encoder_ctrl::config::AnyReference::Cosine(r) if series => {
+                        r.at_from(t, &mut origin)
+                    }
                     other => other.at(t),
                 };
                 let theta = rec.count[k] as f64 * resolution;

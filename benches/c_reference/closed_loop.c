@@ -9,8 +9,10 @@
  *   section 6.
  *
  * It runs the 8 s experiment (cosine reference, 1 kHz) repeatedly and prints
- * ns per step and the RMS tracking error in counts, which must come out at
- * about 10 (the same semantics as the Rust loop).
+ * ns per step, the fastest run and the mean of all (compare the fastest with
+ * divan's "fastest", the mean with its "mean": the machine is shared), and
+ * the RMS tracking error in counts, which must come out at about 10 (the same
+ * semantics as the Rust loop).
  *
  * Build and run: benches/c_reference/run.sh closed-loop [substeps ...]
  */
@@ -98,10 +100,11 @@ int main(int argc, char **argv) {
     const int repeats = 200, steps = 8000;
     for (int a = 1; a < argc || a == 1; a++) {
         int n = argc > 1 ? atoi(argv[a]) : 10;
-        double sq = 0.0;
-        struct timespec t0, t1;
+        double sq = 0.0, best = 1e300;
+        struct timespec t0, t1, r0, r1;
         clock_gettime(CLOCK_MONOTONIC, &t0);
         for (int rep = 0; rep < repeats; rep++) {
+            clock_gettime(CLOCK_MONOTONIC, &r0);
             plant p = {0.0, 0.0, 1};
             long hist[M_STEPS];
             double integral[4] = {0, 0, 0, 0};
@@ -136,11 +139,14 @@ int main(int argc, char **argv) {
                 sq += (p.q - qr) * (p.q - qr);
                 plant_step(&p, tau, n);
             }
+            clock_gettime(CLOCK_MONOTONIC, &r1);
+            double run = (r1.tv_sec - r0.tv_sec) * 1e9 + (r1.tv_nsec - r0.tv_nsec);
+            if (run < best) best = run;
         }
         clock_gettime(CLOCK_MONOTONIC, &t1);
         double ns = ((t1.tv_sec - t0.tv_sec) * 1e9 + (t1.tv_nsec - t0.tv_nsec)) / ((double)repeats * steps);
-        printf("C closed loop, %2d RK4 sub-steps: %7.1f ns/step (RMS error %.2f counts)\n", n, ns,
-               sqrt(sq / steps) / R);
+        printf("C closed loop, %2d RK4 sub-steps: fastest %7.1f ns/step, mean %7.1f (RMS error %.2f counts)\n",
+               n, best / steps, ns, sqrt(sq / steps) / R);
         if (argc <= 1) break;
     }
     return 0;
