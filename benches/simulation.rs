@@ -5,7 +5,9 @@
 //! `cargo bench --bench simulation`.
 //!
 //! * `paper_run_8s` — the whole 8 s experiment through `run`, records
-//!   included: divide by 8000 for ns per step (the figure).
+//!   included: divide by 8000 for ns per step; `paper_run_block_8s` the same
+//!   through `run_block` (one allocation for the records, what Python's
+//!   `Simulation.run` uses: the figure).
 //! * `paper_step` — one `step` per iteration (no records), cycling through
 //!   the experiment.
 //! * `split::*` — the cost split of one 8 s run (divide by 8000): each part
@@ -50,6 +52,14 @@ fn paper(integrator: &str) -> Simulation {
 fn paper_run_8s(b: Bencher, integrator: &str) {
     let fresh = paper(integrator);
     b.bench_local(|| fresh.clone().run(STEPS).unwrap());
+}
+
+/// The same through `run_block` (one allocation for all columns, as
+/// Python's `Simulation.run`).
+#[divan::bench(sample_count = 40, args = INTEGRATORS)]
+fn paper_run_block_8s(b: Bencher, integrator: &str) {
+    let fresh = paper(integrator);
+    b.bench_local(|| fresh.clone().run_block(STEPS).unwrap());
 }
 
 /// One step of the paper's loop, cycling through the 8 s experiment (the

@@ -1,10 +1,10 @@
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PySlice};
 
 use super::config::to_config;
 use crate::BindResult;
-use encoder_ctrl::simulation::{Column, Simulation, StepRecord};
+use encoder_ctrl::simulation::{Simulation, StepRecord, STEP_COLUMNS};
 
 /// How a record field prints in `StepRecord.__repr__`.
 trait ReprValue {
@@ -79,16 +79,31 @@ impl PySimulation {
     /// ``steps`` control steps in Rust with the GIL released; the step
     /// columns by name (``step_columns()``) as numpy arrays, handed over
     /// without copies.
+    ///
+    /// The columns are views of one block (``RecordBlock``), so that runs of
+    /// the same length reuse their memory; the bool column is a copy.
     fn _run<'py>(&mut self, py: Python<'py>, steps: u64) -> BindResult<Bound<'py, PyDict>> {
         let sim = &mut self.inner;
-        let records = py.detach(|| sim.run(steps))?;
+        let block = py.detach(|| sim.run_block(steps))?;
+        let n = block.steps;
+        let data = block.data.into_pyarray(py);
         let out = PyDict::new(py);
-        for (name, column) in records.into_columns() {
-            match column {
-                Column::F64(v) => out.set_item(name, v.into_pyarray(py))?,
-                Column::I64(v) => out.set_item(name, v.into_pyarray(py))?,
-                Column::Bool(v) => out.set_item(name, v.into_pyarray(py))?,
-            }
+        for (i, column) in STEP_COLUMNS.iter().enumerate() {
+            let slots = data.call_method1(
+                "__getitem__",
+                (PySlice::new(
+                    py,
+                    (i * n) as isize,
+                    ((i + 1) * n) as isize,
+                    1,
+                ),),
+            )?;
+            let array = if column.dtype == "bool" {
+                slots.call_method1("astype", (column.dtype,))?
+            } else {
+                slots.call_method1("view", (column.dtype,))?
+            };
+            out.set_item(column.name, array)?;
         }
         Ok(out)
     }

@@ -87,18 +87,47 @@ pub struct ColumnSchema {
     pub doc: &'static str,
 }
 
-/// numpy dtype name of a column type.
+/// numpy dtype name of a column type, and its value as the 8 bytes of a
+/// [`RecordBlock`] slot.
 pub trait ColumnType {
     const DTYPE: &'static str;
+    fn to_bits(self) -> u64;
 }
 impl ColumnType for f64 {
     const DTYPE: &'static str = "float64";
+    #[inline(always)]
+    fn to_bits(self) -> u64 {
+        f64::to_bits(self)
+    }
 }
 impl ColumnType for i64 {
     const DTYPE: &'static str = "int64";
+    #[inline(always)]
+    fn to_bits(self) -> u64 {
+        self as u64
+    }
 }
 impl ColumnType for bool {
     const DTYPE: &'static str = "bool";
+    #[inline(always)]
+    fn to_bits(self) -> u64 {
+        u64::from(self)
+    }
+}
+
+/// The records of a run in one allocation: column `i` of [`STEP_COLUMNS`]
+/// is `data[i * steps..(i + 1) * steps]`, each value in the 8 bytes of a
+/// slot (`f64` and `i64` as their bit patterns, `bool` as 0 or 1).
+///
+/// One block instead of a vector per column: repeated runs of the same
+/// length then reuse the same memory instead of asking the kernel for fresh
+/// zeroed pages each time (13 separate columns of the paper's 8000 steps
+/// are each small enough for the allocator to hand back to the kernel when
+/// freed, and cost about 160 page faults per run).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordBlock {
+    pub steps: usize,
+    pub data: Vec<u64>,
 }
 
 macro_rules! define_records {
@@ -137,6 +166,23 @@ macro_rules! define_records {
             /// The columns by name, in [`STEP_COLUMNS`] order.
             pub fn into_columns(self) -> Vec<(&'static str, Column)> {
                 vec![$( (stringify!($name), Column::from(self.$name)) ),*]
+            }
+        }
+
+        impl Simulation {
+            /// [`Simulation::run`] into one [`RecordBlock`].
+            pub fn run_block(&mut self, steps: u64) -> CoreResult<RecordBlock> {
+                let n = Self::checked_steps(steps.min(i64::MAX as u64) as i64)? as usize;
+                let mut data = vec![0u64; STEP_COLUMNS.len() * n];
+                if n > 0 {
+                    let mut columns = data.chunks_exact_mut(n);
+                    $( let $name = columns.next().expect("one slot per column"); )*
+                    for k in 0..n {
+                        let r = self.step()?;
+                        $( $name[k] = ColumnType::to_bits(r.$name); )*
+                    }
+                }
+                Ok(RecordBlock { steps: n, data })
             }
         }
     };
@@ -430,6 +476,26 @@ mod tests {
             one.push(&a.step().unwrap());
         }
         assert_eq!(bulk, one);
+    }
+
+    #[test]
+    fn run_block_equals_run() {
+        let mut a = paper();
+        let mut b = paper();
+        let records = a.run(700).unwrap();
+        let block = b.run_block(700).unwrap();
+        assert_eq!(block.steps, 700);
+        let column = |i: usize| &block.data[i * 700..(i + 1) * 700];
+        for (i, (name, values)) in records.into_columns().into_iter().enumerate() {
+            assert_eq!(name, STEP_COLUMNS[i].name);
+            let bits: Vec<u64> = match values {
+                Column::F64(v) => v.iter().map(|x| x.to_bits()).collect(),
+                Column::I64(v) => v.iter().map(|&x| x as u64).collect(),
+                Column::Bool(v) => v.iter().map(|&x| u64::from(x)).collect(),
+            };
+            assert_eq!(bits, column(i), "{name}");
+        }
+        assert_eq!(b.run_block(0).unwrap().data.len(), 0);
     }
 
     #[test]
