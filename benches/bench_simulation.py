@@ -33,7 +33,7 @@ def bench(plant: PlantConfig) -> None:
     tag = f"{plant.integrator:6s}" + (
         f" {plant.substeps:2d}" if plant.integrator == "rk4" else "   "
     )
-    s = best_of(lambda: Simulation(config).run(steps=8000), 20)
+    s = best_of(lambda: Simulation(config).run(steps=8000), 100)
     print(
         f"{tag}  run() 8 s (8000 steps):        {s * 1e3:8.2f} ms = {s / 8000 * 1e9:6.0f} ns/step"
     )

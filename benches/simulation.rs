@@ -22,7 +22,7 @@ use encoder_ctrl::config::Config;
 use encoder_ctrl::controllers::Controller;
 use encoder_ctrl::estimators::VelocityEstimator;
 use encoder_ctrl::references::Reference;
-use encoder_ctrl::simulation::{Records, Simulation, StepRecord};
+use encoder_ctrl::simulation::{Records, Simulation, StepRecord, STEP_COLUMNS};
 
 const INTEGRATORS: &[&str] = &["taylor", "rk4/10", "rk4/5"];
 const STEPS: u64 = 8000;
@@ -144,8 +144,10 @@ mod split {
         });
     }
 
-    #[divan::bench(sample_count = 40)]
-    fn recording(b: Bencher) {
+    /// The 8000 records into 13 fresh column vectors (`columns`, `run`) or
+    /// one fresh block (`block`, `run_block`).
+    #[divan::bench(sample_count = 40, args = ["columns", "block"])]
+    fn recording(b: Bencher, into: &str) {
         let (rec, _) = recorded("taylor");
         let rows: Vec<StepRecord> = (0..rec.len())
             .map(|k| StepRecord {
@@ -164,12 +166,41 @@ mod split {
                 link_velocity: rec.link_velocity[k],
             })
             .collect();
-        b.bench_local(|| {
-            let mut out = Records::with_capacity(rows.len());
-            for r in &rows {
-                out.push(black_box(r));
-            }
-            out
-        });
+        if into == "block" {
+            b.bench_local(|| {
+                let n = rows.len();
+                let mut data = vec![0u64; STEP_COLUMNS.len() * n];
+                let mut columns = data.chunks_exact_mut(n);
+                let mut next = || columns.next().unwrap();
+                let (t, q, v, c, ve, w, tau) =
+                    (next(), next(), next(), next(), next(), next(), next());
+                let (rp, rv, e, st, lq, lv) = (next(), next(), next(), next(), next(), next());
+                for (k, r) in rows.iter().enumerate() {
+                    let r = black_box(r);
+                    t[k] = r.t.to_bits();
+                    q[k] = r.position.to_bits();
+                    v[k] = r.velocity.to_bits();
+                    c[k] = r.count as u64;
+                    ve[k] = r.velocity_estimate.to_bits();
+                    w[k] = r.window as u64;
+                    tau[k] = r.torque.to_bits();
+                    rp[k] = r.ref_position.to_bits();
+                    rv[k] = r.ref_velocity.to_bits();
+                    e[k] = r.error.to_bits();
+                    st[k] = u64::from(r.stuck);
+                    lq[k] = r.link_position.to_bits();
+                    lv[k] = r.link_velocity.to_bits();
+                }
+                data
+            });
+        } else {
+            b.bench_local(|| {
+                let mut out = Records::with_capacity(rows.len());
+                for r in &rows {
+                    out.push(black_box(r));
+                }
+                out
+            });
+        }
     }
 }
