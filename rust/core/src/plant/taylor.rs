@@ -63,9 +63,11 @@ const FAST: usize = FAST_ORDER + 2;
 pub(super) const FULL: usize = MAX_ORDER + 2;
 
 /// Steps and stick/slip events allowed inside one period before the step is
-/// refused (never reached by a physical motion: a smooth period is one step,
-/// and each event is followed by a stick or by a slip that lasts).
-pub(super) const MAX_PIECES_PER_PERIOD: u32 = 10_000;
+/// refused. A smooth period is one step and each event is followed by a
+/// stick or by a slip that lasts; what takes many steps is a fast crossing
+/// of the ripple, a few radians of ripple phase per step: 10^5 steps cover
+/// `2 pi v T / L` up to about 3e5 (80 rad/s with the paper's ripple).
+pub(super) const MAX_PIECES_PER_PERIOD: u32 = 100_000;
 
 /// `1/n` for `n < FULL + 1`.
 pub(super) const INV: [f64; FULL + 1] = {
