@@ -154,11 +154,14 @@ INTEGRATOR: crate::plant::Integrator = crate::plant::Integrator::Taylor;
 /// Project choice: local error allowed per Taylor step, 1e-13 rad
 /// (1.6e-8 of a count of the paper's encoder).
 ///
-/// The largest power of ten with which every DOP853 reference case of the
-/// plant (rigid and flexible) and the paper's torque sequence stays below
-/// 1e-4 count, a tenth of the requirement (worst: 1.8e-5 count; 1e-12 gives
-/// 8.5e-5, 1e-11 8.7e-4), and the paper's closed loop the same counts as
-/// RK4 with 10 sub-steps (`benches/bench_plant.py --study`, issue 14).
+/// With it every DOP853 reference case of the plant (rigid and flexible)
+/// and the paper run's torques stay below 2e-5 count (worst:
+/// `spring_400_ripple`), and the paper's closed loop gives the counts of RK4
+/// with 10 sub-steps at every step. 1e-12 would still keep the cases below
+/// 1e-4 count (8.5e-5), 1e-11 below 1e-3 (8.7e-4), but from 1e-12 on the
+/// closed loop's counts differ from RK4's at a few hundred steps (metrics
+/// within 1e-5); 1e-13 costs about 4 ns per step more than 1e-12
+/// (`benches/bench_plant.py --study`, issue 14).
 TOLERANCE: f64 = 1e-13;
 /// RK4 sub-steps per control period with `integrator = "rk4"`: 10 (SPEC
 /// section 7).
