@@ -389,6 +389,20 @@ mod tests {
 
     #[test]
     fn added_helpers_accept_and_refuse_their_ranges() {
+        assert_eq!(require_in_closed("f", "t", 1e-16, 1e-16, 1e-6), Ok(1e-16));
+        assert_eq!(require_in_closed("f", "t", 1e-6, 1e-16, 1e-6), Ok(1e-6));
+        for bad in [0.0, 1e-17, 2e-6, f64::NAN, f64::INFINITY] {
+            assert!(
+                require_in_closed("f", "t", bad, 1e-16, 1e-6).is_err(),
+                "{bad}"
+            );
+        }
+        assert_eq!(
+            require_in_closed("Plant", "tolerance", 0.0, 1e-16, 1e-6)
+                .unwrap_err()
+                .to_string(),
+            "Plant: tolerance must be in [1e-16, 1e-6], got 0"
+        );
         assert_eq!(require_in_open_closed("f", "r", 2.0, 0.0, 2.0), Ok(2.0));
         for bad in [0.0, 2.5, -0.1, f64::NAN, f64::INFINITY] {
             assert!(
