@@ -120,7 +120,7 @@ def test_bad_input_is_refused_before_anything_runs(
 def test_a_failing_run_fails_its_own_row_only() -> None:
     frame = ec.sweep(BASE, grid={"controller.error_pole": [200.0, 1e6, 100.0]}, threads=2)
     assert frame["error"].isna().tolist() == [True, False, True]
-    assert "left the encoder's range" in frame["error"][1]
+    assert "the simulation cannot go on" in frame["error"][1]  # unstable: the loop stops
     assert frame["steps"][1] < 300 and frame["steps"][0] == 300
     assert np.isfinite(frame.loc[[0, 2], ec.metric_names()].to_numpy()).all()
 

@@ -27,6 +27,7 @@ pub mod logs;
 pub mod plant;
 pub mod preset;
 pub mod references;
+pub mod series;
 pub mod simulation;
 pub mod summary;
 

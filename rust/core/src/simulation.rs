@@ -88,18 +88,47 @@ pub struct ColumnSchema {
     pub doc: &'static str,
 }
 
-/// numpy dtype name of a column type.
+/// numpy dtype name of a column type, and its value as the 8 bytes of a
+/// [`RecordBlock`] slot.
 pub trait ColumnType {
     const DTYPE: &'static str;
+    fn to_bits(self) -> u64;
 }
 impl ColumnType for f64 {
     const DTYPE: &'static str = "float64";
+    #[inline(always)]
+    fn to_bits(self) -> u64 {
+        f64::to_bits(self)
+    }
 }
 impl ColumnType for i64 {
     const DTYPE: &'static str = "int64";
+    #[inline(always)]
+    fn to_bits(self) -> u64 {
+        self as u64
+    }
 }
 impl ColumnType for bool {
     const DTYPE: &'static str = "bool";
+    #[inline(always)]
+    fn to_bits(self) -> u64 {
+        u64::from(self)
+    }
+}
+
+/// The records of a run in one allocation: column `i` of [`STEP_COLUMNS`]
+/// is `data[i * steps..(i + 1) * steps]`, each value in the 8 bytes of a
+/// slot (`f64` and `i64` as their bit patterns, `bool` as 0 or 1).
+///
+/// One block instead of a vector per column: repeated runs of the same
+/// length then reuse the same memory instead of asking the kernel for fresh
+/// zeroed pages each time (13 separate columns of the paper's 8000 steps
+/// are each small enough for the allocator to hand back to the kernel when
+/// freed, and cost about 160 page faults per run).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordBlock {
+    pub steps: usize,
+    pub data: Vec<u64>,
 }
 
 macro_rules! define_records {
@@ -143,6 +172,23 @@ macro_rules! define_records {
             /// The columns by name, in [`STEP_COLUMNS`] order.
             pub fn into_columns(self) -> Vec<(&'static str, Column)> {
                 vec![$( (stringify!($name), Column::from(self.$name)) ),*]
+            }
+        }
+
+        impl Simulation {
+            /// [`Simulation::run`] into one [`RecordBlock`].
+            pub fn run_block(&mut self, steps: u64) -> CoreResult<RecordBlock> {
+                let n = Self::checked_steps(steps.min(i64::MAX as u64) as i64)? as usize;
+                let mut data = vec![0u64; STEP_COLUMNS.len() * n];
+                if n > 0 {
+                    let mut columns = data.chunks_exact_mut(n);
+                    $( let $name = columns.next().expect("one slot per column"); )*
+                    for k in 0..n {
+                        let r = self.step()?;
+                        $( $name[k] = ColumnType::to_bits(r.$name); )*
+                    }
+                }
+                Ok(RecordBlock { steps: n, data })
             }
         }
     };
@@ -216,6 +262,9 @@ pub struct Simulation {
     step: u64,
     /// Set when a step failed; the loop does not go on after it.
     failed: Option<String>,
+    /// The cosine reference's last libm angle and values
+    /// ([`CosineReference::at_from`](crate::references::CosineReference::at_from)).
+    reference_origin: Option<(f64, f64, f64)>,
 }
 
 impl Simulation {
@@ -231,6 +280,13 @@ impl Simulation {
     ) -> CoreResult<Self> {
         const CTX: &str = "Simulation";
         require_positive_finite(CTX, "period", period)?;
+        // Every step holds the torque over the period: checked once here.
+        plant.check_period(CTX, period).map_err(|e| match e {
+            CoreError::InvalidParameter { expected, got, .. } => {
+                CoreError::invalid(CTX, "period", expected, got)
+            }
+            other => other,
+        })?;
         let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(b.abs());
         if !close(estimator.resolution(), encoder.resolution()) {
             return Err(CoreError::invalid(
@@ -267,6 +323,7 @@ impl Simulation {
             period,
             step: 0,
             failed: None,
+            reference_origin: None,
         })
     }
 
@@ -285,10 +342,17 @@ impl Simulation {
         )
     }
 
-    /// The paper's experiment ([`Config::paper`]) with `substeps` RK4
-    /// sub-steps per period.
-    pub fn paper(substeps: i64) -> CoreResult<Self> {
+    /// The paper's experiment ([`Config::paper`]), with the preset's
+    /// integrator.
+    pub fn paper() -> CoreResult<Self> {
+        Simulation::from_config(&Config::paper())
+    }
+
+    /// The paper's experiment with RK4 on `substeps` sub-steps per period
+    /// (SPEC section 6).
+    pub fn paper_rk4(substeps: i64) -> CoreResult<Self> {
         let mut config = Config::paper();
+        config.plant.integrator = "rk4".to_string();
         config.plant.substeps = substeps;
         Simulation::from_config(&config)
     }
@@ -349,10 +413,13 @@ impl Simulation {
             (self.plant.link_position(), self.plant.link_velocity());
         let theta = count as f64 * self.encoder.resolution();
         let v = self.estimator.update(count);
-        let reference = self.reference.at(t);
+        let reference = match &self.reference {
+            AnyReference::Cosine(c) => c.at_from(t, &mut self.reference_origin),
+            other => other.at(t),
+        };
         let torque = self.controller.update(theta, v, &reference);
         let stepped = if torque.is_finite() {
-            self.plant.step(torque, self.period)
+            self.plant.step_in_loop(torque, self.period)
         } else {
             Err(CoreError::Numerical {
                 context: "Simulation.step",
@@ -491,7 +558,7 @@ mod tests {
     use crate::references::RampReference;
 
     fn paper() -> Simulation {
-        Simulation::paper(p::SUBSTEPS as i64).unwrap()
+        Simulation::paper().unwrap()
     }
 
     #[test]
@@ -516,6 +583,26 @@ mod tests {
             one.push(&a.step().unwrap());
         }
         assert_eq!(bulk, one);
+    }
+
+    #[test]
+    fn run_block_equals_run() {
+        let mut a = paper();
+        let mut b = paper();
+        let records = a.run(700).unwrap();
+        let block = b.run_block(700).unwrap();
+        assert_eq!(block.steps, 700);
+        let column = |i: usize| &block.data[i * 700..(i + 1) * 700];
+        for (i, (name, values)) in records.into_columns().into_iter().enumerate() {
+            assert_eq!(name, STEP_COLUMNS[i].name);
+            let bits: Vec<u64> = match values {
+                Column::F64(v) => v.iter().map(|x| x.to_bits()).collect(),
+                Column::I64(v) => v.iter().map(|&x| x as u64).collect(),
+                Column::Bool(v) => v.iter().map(|&x| u64::from(x)).collect(),
+            };
+            assert_eq!(bits, column(i), "{name}");
+        }
+        assert_eq!(b.run_block(0).unwrap().data.len(), 0);
     }
 
     #[test]

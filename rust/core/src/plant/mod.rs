@@ -7,7 +7,20 @@
 //!
 //! # Integration
 //!
-//! The torque is held over each step `dt` (zero-order hold) and the step is
+//! The torque is held over each step `dt` (zero-order hold). Two integrators
+//! ([`Integrator`], option `integrator`) share everything below but the
+//! sliding motion:
+//!
+//! * `"taylor"` (the default, `taylor.rs`, `taylor_flexible.rs`): the Taylor
+//!   series of the motion in time, by the recurrences of automatic
+//!   differentiation, with its local error below `tolerance` (rad) per step:
+//!   one step per period while the motion is smooth, shorter steps where it
+//!   is not, no transcendental inside a step. The expansion is its own
+//!   dense output: a stop is located on its velocity polynomial, sampled at
+//!   8 points and refined by the same Illinois iteration as below.
+//! * `"rk4"` (SPEC section 6, `rigid.rs`, `flexible.rs`), described here.
+//!
+//! With RK4 the step is
 //! cut into `substeps` equal sub-steps `h`. While the joint slides with
 //! velocity sign `s`, the right-hand side is integrated by classical RK4 with
 //! `sgn(qd)` *frozen at `s`*: the frozen vector field is smooth, so RK4 keeps
@@ -69,6 +82,8 @@ mod events;
 mod flexible;
 mod model;
 mod rigid;
+mod taylor;
+mod taylor_flexible;
 #[cfg(test)]
 mod tests;
 
@@ -76,8 +91,8 @@ pub use flexible::FlexibleMode;
 
 use crate::chunks::{in_chunks, Stopped, PLANT_CHUNK};
 use crate::error::{
-    require_all_finite, require_finite, require_int_in, require_positive_finite, CoreError,
-    CoreResult,
+    require_all_finite, require_finite, require_in_closed, require_int_in, require_positive_finite,
+    CoreError, CoreResult,
 };
 use crate::friction::{friction_torque, FrictionParams, Ripple};
 use crate::preset;
@@ -90,13 +105,67 @@ pub const MAX_SUBSTEPS: i64 = 1 << 20;
 /// Largest `omega h` accepted with a flexible mode (see `Plant::check_dt`).
 const MAX_FLEX_OMEGA_H: f64 = 2.0;
 
+/// Smallest and largest [`PlantOptions::tolerance`] accepted [rad].
+pub const TOLERANCE_RANGE: (f64, f64) = (1e-16, 1e-6);
+
+/// How the plant integrates eq. 13 while sliding (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Integrator {
+    /// Error-controlled Taylor series: one step per period while the motion
+    /// is smooth, its local error below [`PlantOptions::tolerance`].
+    Taylor,
+    /// Classical RK4 on [`PlantOptions::substeps`] equal sub-steps (SPEC
+    /// section 6).
+    Rk4,
+}
+
+impl Integrator {
+    /// Every integrator, by its name.
+    pub const ALL: [(&'static str, Integrator); 2] =
+        [("taylor", Integrator::Taylor), ("rk4", Integrator::Rk4)];
+
+    /// The integrator's name (`"taylor"`, `"rk4"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Integrator::Taylor => "taylor",
+            Integrator::Rk4 => "rk4",
+        }
+    }
+
+    /// The integrator called `name`; an error names `context.integrator`.
+    pub fn from_name(context: &'static str, name: &str) -> CoreResult<Self> {
+        Integrator::ALL
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, i)| *i)
+            .ok_or_else(|| {
+                let names: Vec<String> = Integrator::ALL
+                    .iter()
+                    .map(|(n, _)| format!("{n:?}"))
+                    .collect();
+                CoreError::invalid(
+                    context,
+                    "integrator",
+                    format!("one of {}", names.join(", ")),
+                    format!("{name:?}"),
+                )
+            })
+    }
+}
+
 /// Options of [`Plant::new`] beyond inertia and friction.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlantOptions {
     /// Position-dependent friction (default: none).
     pub ripple: Ripple,
-    /// RK4 sub-steps per step, `>= 1` (default: the preset).
+    /// The integrator (default: the preset's).
+    pub integrator: Integrator,
+    /// RK4 sub-steps per step, `>= 1` (default: the preset); used by
+    /// [`Integrator::Rk4`] only.
     pub substeps: i64,
+    /// Local error allowed per step of [`Integrator::Taylor`] [rad], in
+    /// [`TOLERANCE_RANGE`] (default: the preset).
+    pub tolerance: f64,
     /// Initial position [rad] (motor and link).
     pub position: f64,
     /// Initial velocity [rad/s] (motor and link).
@@ -109,7 +178,9 @@ impl Default for PlantOptions {
     fn default() -> Self {
         PlantOptions {
             ripple: Ripple::none(),
+            integrator: preset::INTEGRATOR,
             substeps: preset::SUBSTEPS as i64,
+            tolerance: preset::TOLERANCE,
             position: 0.0,
             velocity: 0.0,
             flexible: None,
@@ -128,6 +199,20 @@ struct State {
     /// Friction at rest at `y[0]` while `y[1] == 0` (NaN otherwise), kept so
     /// that a stuck step costs a comparison.
     rest: f64,
+    /// The transcendentals at `(y[0], y[1])` while sliding, left by a Taylor
+    /// step for the next one (`None`: to be computed).
+    anchor: Option<Anchor>,
+    /// The last state where they were computed by libm, and their values
+    /// there: later anchors are one short series away from it.
+    origin: Option<(f64, f64, Anchor)>,
+}
+
+/// `(sin, cos)(2 pi q/L + phi)` and `exp(-Ft v^2)` at a state `(q, v)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Anchor {
+    sin: f64,
+    cos: f64,
+    stribeck_exp: f64,
 }
 
 /// The joint of eq. 13 (optionally with a flexible mode), integrated with
@@ -137,7 +222,9 @@ pub struct Plant {
     inertia: f64,
     params: FrictionParams,
     ripple: Ripple,
+    integrator: Integrator,
     substeps: usize,
+    tolerance: f64,
     flex: Option<Flex>,
     model: Model,
     state: State,
@@ -151,6 +238,8 @@ impl Plant {
         require_positive_finite(CTX, "inertia", inertia)?;
         options.ripple.check_against(&params, CTX)?;
         let substeps = require_int_in(CTX, "substeps", options.substeps, 1, MAX_SUBSTEPS)?;
+        let (lo, hi) = TOLERANCE_RANGE;
+        let tolerance = require_in_closed(CTX, "tolerance", options.tolerance, lo, hi)?;
         let flex = options.flexible.map(|mode| {
             let link_inertia = mode.link_fraction * inertia;
             let omega = std::f64::consts::TAU * mode.frequency_hz;
@@ -180,7 +269,9 @@ impl Plant {
             inertia,
             params,
             ripple: options.ripple,
+            integrator: options.integrator,
             substeps,
+            tolerance,
             flex,
             model,
             state: State {
@@ -188,6 +279,8 @@ impl Plant {
                 stuck: true,
                 friction: 0.0,
                 rest: f64::NAN,
+                anchor: None,
+                origin: None,
             },
         };
         plant.set_state(options.position, options.velocity)?;
@@ -210,6 +303,8 @@ impl Plant {
             } else {
                 f64::NAN
             },
+            anchor: None,
+            origin: None,
         };
         Ok(())
     }
@@ -223,6 +318,19 @@ impl Plant {
         self.check_dt(CTX, dt)?;
         require_finite(CTX, "torque", torque)?;
         self.step_checked(CTX, torque, dt)
+    }
+
+    /// [`Plant::step`] for a caller that has checked `dt` once with
+    /// [`Plant::check_period`] and the torque itself (the closed loop).
+    #[inline]
+    pub(crate) fn step_in_loop(&mut self, torque: f64, dt: f64) -> CoreResult<()> {
+        debug_assert!(torque.is_finite() && self.check_dt("Plant.step", dt).is_ok());
+        self.step_checked("Plant.step", torque, dt)
+    }
+
+    /// Check once that every step of length `dt` will be accepted.
+    pub(crate) fn check_period(&self, context: &'static str, dt: f64) -> CoreResult<()> {
+        self.check_dt(context, dt)
     }
 
     /// Step after validation; refuses a non-finite result.
@@ -310,7 +418,7 @@ impl Plant {
     /// an undamped oscillator up to `omega h = 2.83`).
     fn check_dt(&self, context: &'static str, dt: f64) -> CoreResult<()> {
         require_positive_finite(context, "dt", dt)?;
-        if let Some(f) = &self.flex {
+        if let (Some(f), Integrator::Rk4) = (&self.flex, self.integrator) {
             let omega = std::f64::consts::TAU * f.mode.free_frequency_hz();
             let max_dt = MAX_FLEX_OMEGA_H * self.substeps as f64 / omega;
             if dt > max_dt {
@@ -331,11 +439,17 @@ impl Plant {
 
     /// The state after holding `tau` over `dt`.
     fn advance(&self, tau: f64, dt: f64) -> CoreResult<State> {
-        let h = dt / self.substeps as f64;
-        if self.flex.is_some() {
-            self.advance_flex(tau, h)
-        } else {
-            self.advance_rigid(tau, h)
+        match (self.integrator, self.flex.is_some()) {
+            (Integrator::Taylor, false) => self.advance_rigid_taylor(tau, dt),
+            (Integrator::Taylor, true) => self.advance_flex_taylor(tau, dt),
+            (Integrator::Rk4, flex) => {
+                let h = dt / self.substeps as f64;
+                if flex {
+                    self.advance_flex(tau, h)
+                } else {
+                    self.advance_rigid(tau, h)
+                }
+            }
         }
     }
 
@@ -354,9 +468,19 @@ impl Plant {
         &self.ripple
     }
 
-    /// RK4 sub-steps per step.
+    /// The integrator.
+    pub fn integrator(&self) -> Integrator {
+        self.integrator
+    }
+
+    /// RK4 sub-steps per step (used by [`Integrator::Rk4`]).
     pub fn substeps(&self) -> usize {
         self.substeps
+    }
+
+    /// Local error allowed per step of [`Integrator::Taylor`] [rad].
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance
     }
 
     /// The flexible mode, if any.

@@ -178,14 +178,14 @@ struct Point {
 
 /// Largest `|x|` for [`exp_series`] (`2^-8`): the first omitted term,
 /// `x^6/720 < 4.9e-18`, is below a twentieth of an ulp of the result.
-const EXP_SERIES_MAX: f64 = 1.0 / 256.0;
+pub(super) const EXP_SERIES_MAX: f64 = 1.0 / 256.0;
 /// Largest `|e|` for [`sin_cos_series`] (`2^-6`): the first omitted terms,
 /// `e^9/9! < 1.6e-22` and `e^8/8! < 9.0e-20`, are far below an ulp.
-const ROTATION_SERIES_MAX: f64 = 1.0 / 64.0;
+pub(super) const ROTATION_SERIES_MAX: f64 = 1.0 / 64.0;
 
 /// `exp(x)` for `|x| <= EXP_SERIES_MAX`: Taylor polynomial of degree 5.
 #[inline(always)]
-fn exp_series(x: f64) -> f64 {
+pub(super) fn exp_series(x: f64) -> f64 {
     // Estrin: (1 + x) + x^2 (1/2 + x/6) + x^4 (1/24 + x/120).
     let x2 = x * x;
     (1.0 + x) + x2 * ((0.5 + x * (1.0 / 6.0)) + x2 * (1.0 / 24.0 + x * (1.0 / 120.0)))
@@ -194,7 +194,7 @@ fn exp_series(x: f64) -> f64 {
 /// `(sin e, cos e)` for `|e| <= ROTATION_SERIES_MAX`: Taylor polynomials of
 /// degree 7 and 6.
 #[inline(always)]
-fn sin_cos_series(e: f64) -> (f64, f64) {
+pub(super) fn sin_cos_series(e: f64) -> (f64, f64) {
     let e2 = e * e;
     let s = e * (1.0 + e2 * (-1.0 / 6.0 + e2 * (1.0 / 120.0 - e2 * (1.0 / 5040.0))));
     let c = 1.0 + e2 * (-0.5 + e2 * (1.0 / 24.0 - e2 * (1.0 / 720.0)));
@@ -215,6 +215,8 @@ impl Plant {
                 stuck: true,
                 friction: tau,
                 rest,
+                anchor: None,
+                origin: None,
             });
         }
         // Transcendentals at (q, v), computed once sliding starts.
@@ -294,6 +296,8 @@ impl Plant {
             stuck,
             friction,
             rest,
+            anchor: None,
+            origin: None,
         })
     }
 }
@@ -303,7 +307,7 @@ mod tests {
     use super::*;
     use crate::friction::FrictionParams;
     use crate::plant::tests::paper_plant;
-    use crate::plant::PlantOptions;
+    use crate::plant::{Integrator, PlantOptions};
 
     #[test]
     fn series_match_libm_to_a_few_ulps() {
@@ -330,34 +334,47 @@ mod tests {
         let (m, b, fc) = (0.76, 3.67, 2.64);
         let params = FrictionParams::new(b, fc, 0.0, 0.0).unwrap();
         let v0 = 0.5;
-        let mut p = Plant::new(
-            m,
-            params,
-            PlantOptions {
-                velocity: v0,
-                ..PlantOptions::default()
-            },
-        )
-        .unwrap();
-        let tau_m = m / b;
-        let t_stop = tau_m * (1.0 + b * v0 / fc).ln();
-        let q_stop = tau_m * v0 - fc / b * t_stop;
-        for _ in 0..1000 {
-            p.step(0.0, 1e-3).unwrap();
+        for integrator in [Integrator::Rk4, Integrator::Taylor] {
+            let mut p = Plant::new(
+                m,
+                params,
+                PlantOptions {
+                    velocity: v0,
+                    integrator,
+                    ..PlantOptions::default()
+                },
+            )
+            .unwrap();
+            let tau_m = m / b;
+            let t_stop = tau_m * (1.0 + b * v0 / fc).ln();
+            let q_stop = tau_m * v0 - fc / b * t_stop;
+            for _ in 0..1000 {
+                p.step(0.0, 1e-3).unwrap();
+            }
+            assert!(p.stuck());
+            assert_eq!(p.velocity(), 0.0);
+            // RK4 with 10 sub-steps: 7e-14 rad; Taylor at 1e-13 per step.
+            assert!(
+                (p.position() - q_stop).abs() < 1e-12,
+                "{integrator:?}: {}",
+                p.position() - q_stop
+            );
+            assert!(t_stop < 1.0);
         }
-        assert!(p.stuck());
-        assert_eq!(p.velocity(), 0.0);
-        assert!(
-            (p.position() - q_stop).abs() < 1e-12,
-            "{}",
-            p.position() - q_stop
-        );
-        assert!(t_stop < 1.0);
     }
 
     #[test]
     fn below_breakaway_no_motion_above_moves_at_once() {
-        let mut p = paper_plant(PlantOptions::default());
+        for integrator in [Integrator::Rk4, Integrator::Taylor] {
+            below_breakaway(integrator);
+        }
+    }
+
+    fn below_breakaway(integrator: Integrator) {
+        let mut p = paper_plant(PlantOptions {
+            integrator,
+            ..PlantOptions::default()
+        });
         let fb = FrictionParams::paper().breakaway();
         p.step(0.999_999 * fb, 1e-3).unwrap();
         assert_eq!((p.position(), p.velocity()), (0.0, 0.0));
@@ -370,11 +387,14 @@ mod tests {
 
     #[test]
     fn reversal_within_a_step() {
-        let mut p = paper_plant(PlantOptions {
-            velocity: 1e-3,
-            ..PlantOptions::default()
-        });
-        p.step(-20.0, 1e-3).unwrap();
-        assert!(p.velocity() < 0.0);
+        for integrator in [Integrator::Rk4, Integrator::Taylor] {
+            let mut p = paper_plant(PlantOptions {
+                velocity: 1e-3,
+                integrator,
+                ..PlantOptions::default()
+            });
+            p.step(-20.0, 1e-3).unwrap();
+            assert!(p.velocity() < 0.0);
+        }
     }
 }
