@@ -294,7 +294,7 @@ def test_cli_sweep_random_design(tmp_path: Path) -> None:
 
 def test_the_readme_sweep_file_loads(tmp_path: Path) -> None:
     from conftest import REPO
-    from encoder_ctrl.sweeps import load_sweep
+    from encoder_ctrl.sweep_files import load_sweep
 
     readme = (REPO / "README.md").read_text()
     block = readme.split("```toml\n", 1)[1].split("```", 1)[0]

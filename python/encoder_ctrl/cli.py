@@ -334,7 +334,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from encoder_ctrl.sweeps import load_sweep, plot_sweep
+    from encoder_ctrl.sweep_files import load_sweep, plot_sweep
 
     spec = load_sweep(args.sweep)
     out = Path(args.out)

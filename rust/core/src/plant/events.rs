@@ -137,3 +137,77 @@ pub(super) fn zeno_error() -> CoreError {
         ),
     }
 }
+
+/// Points at which an expansion is sampled for an event when its bound
+/// does not rule one out (`theta = k / EVENT_SAMPLES`).
+pub(super) const EVENT_SAMPLES: u32 = 8;
+
+/// The first event on `(0, 1]` of `phi(theta)` (`eval` gives `phi` and the
+/// state), `phi(0) = f0 >= 0`: an event has happened where `phi <= 0`
+/// (`strict`: `phi < 0`). `phi` is sampled at [`EVENT_SAMPLES`] points; the
+/// first bracket found is refined by the Illinois iteration (as under RK4:
+/// to `1e-12` of the change of `phi` over the bracket or `1e-12` of the
+/// step). A start at `phi = 0` (slip from rest) is moved to the latest
+/// point before the bracket where `phi > 0`. `None`: no sample has an event.
+pub(super) fn first_event<Y: Copy>(
+    eval: impl Fn(f64) -> (f64, Y),
+    strict: bool,
+    f0: f64,
+    f1: f64,
+    y1: Y,
+) -> Option<(f64, Y)> {
+    let event = |f: f64| if strict { f < 0.0 } else { f <= 0.0 };
+    let mut a = 0.0;
+    let mut fa = f0;
+    let mut found = None;
+    for k in 1..=EVENT_SAMPLES {
+        let theta = k as f64 / EVENT_SAMPLES as f64;
+        let (f, y) = if k == EVENT_SAMPLES {
+            (f1, y1)
+        } else {
+            eval(theta)
+        };
+        if event(f) {
+            found = Some((theta, f, y));
+            break;
+        }
+        (a, fa) = (theta, f);
+    }
+    let (b, fb, yb) = found?;
+    if fb == 0.0 {
+        return Some((b, yb));
+    }
+    if fa <= 0.0 {
+        // From phi = 0 at the start: find a time before b with phi > 0.
+        let mut t = 0.5 * b;
+        let mut moved = false;
+        for _ in 0..64 {
+            let (ft, _) = eval(t);
+            if ft > 0.0 {
+                (a, fa) = (t, ft);
+                moved = true;
+                break;
+            }
+            t *= 0.5;
+        }
+        if !moved {
+            return Some((b, yb));
+        }
+    }
+    let tol_f = if strict {
+        0.0
+    } else {
+        EVENT_VELOCITY_RTOL * (fa - fb)
+    };
+    Some(locate(
+        eval,
+        strict,
+        a,
+        fa,
+        b,
+        fb,
+        yb,
+        EVENT_TIME_RTOL,
+        tol_f,
+    ))
+}

@@ -43,7 +43,7 @@
 //! velocity polynomial by the same Illinois iteration as under RK4, and the
 //! position there is the position polynomial's value.
 
-use super::events::{locate, EVENT_TIME_RTOL, EVENT_VELOCITY_RTOL};
+pub(super) use super::events::first_event;
 use super::model::Model;
 use super::{Anchor, Plant, State};
 use crate::error::{CoreError, CoreResult};
@@ -454,80 +454,6 @@ impl<const N: usize> Recurrence<N> {
     }
 }
 
-/// Points at which an expansion is sampled for an event when its bound
-/// does not rule one out (`theta = k / EVENT_SAMPLES`).
-pub(super) const EVENT_SAMPLES: u32 = 8;
-
-/// The first event on `(0, 1]` of `phi(theta)` (`eval` gives `phi` and the
-/// state), `phi(0) = f0 >= 0`: an event has happened where `phi <= 0`
-/// (`strict`: `phi < 0`). `phi` is sampled at [`EVENT_SAMPLES`] points; the
-/// first bracket found is refined by the Illinois iteration (as under RK4:
-/// to `1e-12` of the change of `phi` over the bracket or `1e-12` of the
-/// step). A start at `phi = 0` (slip from rest) is moved to the latest
-/// point before the bracket where `phi > 0`. `None`: no sample has an event.
-pub(super) fn first_event<Y: Copy>(
-    eval: impl Fn(f64) -> (f64, Y),
-    strict: bool,
-    f0: f64,
-    f1: f64,
-    y1: Y,
-) -> Option<(f64, Y)> {
-    let event = |f: f64| if strict { f < 0.0 } else { f <= 0.0 };
-    let mut a = 0.0;
-    let mut fa = f0;
-    let mut found = None;
-    for k in 1..=EVENT_SAMPLES {
-        let theta = k as f64 / EVENT_SAMPLES as f64;
-        let (f, y) = if k == EVENT_SAMPLES {
-            (f1, y1)
-        } else {
-            eval(theta)
-        };
-        if event(f) {
-            found = Some((theta, f, y));
-            break;
-        }
-        (a, fa) = (theta, f);
-    }
-    let (b, fb, yb) = found?;
-    if fb == 0.0 {
-        return Some((b, yb));
-    }
-    if fa <= 0.0 {
-        // From phi = 0 at the start: find a time before b with phi > 0.
-        let mut t = 0.5 * b;
-        let mut moved = false;
-        for _ in 0..64 {
-            let (ft, _) = eval(t);
-            if ft > 0.0 {
-                (a, fa) = (t, ft);
-                moved = true;
-                break;
-            }
-            t *= 0.5;
-        }
-        if !moved {
-            return Some((b, yb));
-        }
-    }
-    let tol_f = if strict {
-        0.0
-    } else {
-        EVENT_VELOCITY_RTOL * (fa - fb)
-    };
-    Some(locate(
-        eval,
-        strict,
-        a,
-        fa,
-        b,
-        fb,
-        yb,
-        EVENT_TIME_RTOL,
-        tol_f,
-    ))
-}
-
 /// What one piece of a period did.
 struct Piece {
     q: f64,
@@ -664,89 +590,5 @@ pub(super) fn too_many_pieces() -> CoreError {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::friction::{FrictionParams, Ripple};
-    use crate::plant::{Integrator, PlantOptions};
-
-    fn model(params: FrictionParams, ripple: Ripple) -> Model {
-        Plant::new(
-            0.76,
-            params,
-            PlantOptions {
-                ripple,
-                integrator: Integrator::Taylor,
-                ..PlantOptions::default()
-            },
-        )
-        .unwrap()
-        .model
-    }
-
-    #[test]
-    fn linear_joint_matches_the_exponential() {
-        // M v' = tau - B v (no dry friction): v = v_inf + (v0 - v_inf) e^{-t/T}.
-        let params = FrictionParams::new(3.67, 0.0, 0.0, 0.0).unwrap();
-        let m = model(params, Ripple::none());
-        let (tau, v0, h) = (2.0, 0.3, 1e-3);
-        let a = m.anchor(0.0, v0);
-        let x = m.expand_fast(0.0, v0, &a, 1.0, tau, h, 1e-13).unwrap();
-        let (tm, v_inf) = (0.76 / 3.67, tau / 3.67);
-        let decay = (-h / tm).exp();
-        let v = v_inf + (v0 - v_inf) * decay;
-        // 1 - e^{-h/T} without cancellation.
-        let q = v_inf * h - (v0 - v_inf) * tm * (-h / tm).exp_m1();
-        let (q1, v1) = x.end();
-        assert!((v1 - v).abs() < 4.0 * f64::EPSILON * v.abs(), "{v1} {v}");
-        assert!((q1 - q).abs() < 4.0 * f64::EPSILON * q.abs(), "{q1} {q}");
-    }
-
-    #[test]
-    fn series_reproduce_stribeck_and_ripple() {
-        // The expansions of E = exp(-Ft v^2) and (S, C) = (sin, cos)(k q)
-        // enter the velocity; compare one step of the full model with a
-        // much finer one (the same recurrences at a hundredth of the step,
-        // a hundred times): the truncation falls as h^8, the rest is
-        // rounding.
-        let m = model(FrictionParams::paper(), Ripple::paper());
-        let (q0, v0, tau, h) = (1.3e-4, 0.02, 8.5, 1e-3);
-        let a = m.anchor(q0, v0);
-        let coarse = m.expand_fast(q0, v0, &a, 1.0, tau, h, 1e-13).unwrap().end();
-        let (mut q, mut v) = (q0, v0);
-        for _ in 0..100 {
-            let a = m.anchor(q, v);
-            (q, v) = m
-                .expand_fast(q, v, &a, 1.0, tau, h / 100.0, 1e-13)
-                .unwrap()
-                .end();
-        }
-        assert!((coarse.0 - q).abs() < 1e-15, "{} {q}", coarse.0);
-        assert!((coarse.1 - v).abs() < 1e-13, "{} {v}", coarse.1);
-    }
-
-    #[test]
-    fn a_long_step_is_shortened_not_inaccurate() {
-        // 0.5 rad/s across a 1e-3 rad ripple: 80 ripple periods in 0.1 s.
-        let m = model(FrictionParams::paper(), Ripple::paper());
-        let a = m.anchor(0.0, 0.5);
-        let x = m.expand_full(0.0, 0.5, &a, 1.0, 8.0, 0.1, 1e-13);
-        assert!(x.h < 0.1 && x.h > 0.0);
-    }
-
-    #[test]
-    fn stops_are_found_inside_the_step() {
-        // Decelerating from 1e-3 rad/s under -20 N m: stops after ~ 3e-5 s.
-        let m = model(FrictionParams::paper(), Ripple::none());
-        let a = m.anchor(0.0, 1e-3);
-        let x = m.expand_full(0.0, 1e-3, &a, 1.0, -20.0, 1e-3, 1e-13);
-        let p = piece(&x, 1.0, 1e-3);
-        assert!(p.stopped && p.v == 0.0);
-        let t_stop = 1e-3 * 0.76 / (20.0 + 7.91);
-        assert!(
-            (p.length - t_stop).abs() < 1e-3 * t_stop,
-            "{} {t_stop}",
-            p.length
-        );
-        assert!(x.velocity(p.length / x.h) <= 1e-12);
-    }
-}
+#[path = "taylor_tests.rs"]
+mod tests;

@@ -1,0 +1,154 @@
+//! Unit tests of `error.rs`.
+
+use super::*;
+
+#[test]
+fn message_names_context_parameter_and_value() {
+    let e = CoreError::invalid("Encoder", "pulses_per_rev", "an integer >= 1", 0);
+    assert_eq!(
+        e.to_string(),
+        "Encoder: pulses_per_rev must be an integer >= 1, got 0"
+    );
+    assert!(e.is_invalid_input());
+}
+
+#[test]
+fn positive_finite_rejects_zero_nan_inf() {
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        assert!(require_positive_finite("f", "period", bad).is_err());
+    }
+    assert_eq!(require_positive_finite("f", "period", 1e-3), Ok(1e-3));
+    assert!(require_finite("f", "x", f64::NEG_INFINITY).is_err());
+    assert_eq!(require_nonnegative("f", "x", 0.0), Ok(0.0));
+    assert!(require_nonnegative("f", "x", -1e-300).is_err());
+    assert!(require_in_half_open("f", "x", 1.0, 0.0, 1.0).is_err());
+    assert!(require_in_open("f", "x", 0.0, 0.0, 1.0).is_err());
+    assert_eq!(require_int_in("f", "n", 3, 1, 3), Ok(3));
+    assert!(require_int_in("f", "n", 4, 1, 3).is_err());
+    assert_eq!(require_int_at_least("f", "n", 1, 1), Ok(1));
+    assert!(require_int_at_least("f", "n", 0, 1).is_err());
+}
+
+#[test]
+fn added_helpers_accept_and_refuse_their_ranges() {
+    assert_eq!(require_in_closed("f", "t", 1e-16, 1e-16, 1e-6), Ok(1e-16));
+    assert_eq!(require_in_closed("f", "t", 1e-6, 1e-16, 1e-6), Ok(1e-6));
+    for bad in [0.0, 1e-17, 2e-6, f64::NAN, f64::INFINITY] {
+        assert!(
+            require_in_closed("f", "t", bad, 1e-16, 1e-6).is_err(),
+            "{bad}"
+        );
+    }
+    assert_eq!(
+        require_in_closed("Plant", "tolerance", 0.0, 1e-16, 1e-6)
+            .unwrap_err()
+            .to_string(),
+        "Plant: tolerance must be in [1e-16, 1e-6], got 0"
+    );
+    assert_eq!(require_in_open_closed("f", "r", 2.0, 0.0, 2.0), Ok(2.0));
+    for bad in [0.0, 2.5, -0.1, f64::NAN, f64::INFINITY] {
+        assert!(
+            require_in_open_closed("f", "r", bad, 0.0, 2.0).is_err(),
+            "{bad}"
+        );
+    }
+    assert_eq!(
+        require_in_open_closed("BackwardDifference", "rel_accuracy", 0.0, 0.0, 2.0)
+            .unwrap_err()
+            .to_string(),
+        "BackwardDifference: rel_accuracy must be in (0, 2], got 0.0"
+    );
+
+    assert_eq!(require_positive_or_none("f", "l", None), Ok(None));
+    assert_eq!(
+        require_positive_or_none("f", "l", Some(f64::INFINITY)),
+        Ok(Some(f64::INFINITY))
+    );
+    for bad in [0.0, -1.0, f64::NAN, f64::NEG_INFINITY] {
+        assert!(
+            require_positive_or_none("f", "l", Some(bad)).is_err(),
+            "{bad}"
+        );
+    }
+    assert_eq!(
+        require_positive_or_none("PDController", "torque_limit", Some(-2.0))
+            .unwrap_err()
+            .to_string(),
+        "PDController: torque_limit must be None or a number > 0 (inf allowed), got -2"
+    );
+
+    assert_eq!(require_all_finite("f", "x", &[]), Ok(()));
+    assert_eq!(require_all_finite("f", "x", &[0.0, -1e300]), Ok(()));
+    assert_eq!(
+        require_all_finite("Plant.simulate", "torques", &[1.0, f64::INFINITY, f64::NAN])
+            .unwrap_err()
+            .to_string(),
+        "Plant.simulate: torques must be finite everywhere, got inf at index 1"
+    );
+}
+
+#[test]
+fn format_errors_give_line_and_column() {
+    let e = CoreError::Format {
+        line: 4,
+        column: Some("count".into()),
+        message: "expected an integer, got '2.5'".into(),
+    };
+    assert_eq!(
+        e.to_string(),
+        "line 4, column 'count': expected an integer, got '2.5'"
+    );
+    assert!(e.is_invalid_input() && !e.is_wrong_type());
+    assert_eq!(e.clone().at("plant"), e);
+    let e = CoreError::Format {
+        line: 1,
+        column: None,
+        message: "m".into(),
+    };
+    assert_eq!(e.to_string(), "line 1: m");
+}
+
+#[test]
+fn quoted_escapes_like_python_repr() {
+    assert_eq!(quoted("2.5"), "'2.5'");
+    assert_eq!(quoted(""), "''");
+    assert_eq!(quoted("it's"), "'it\\'s'");
+    assert_eq!(quoted("a\\b\tc\r\n"), "'a\\\\b\\tc\\r\\n'");
+    assert_eq!(
+        quoted("\u{0}\u{a0}\u{feff}\u{2028}"),
+        "'\\x00\\xa0\\ufeff\\u2028'"
+    );
+    assert_eq!(quoted("z\u{e4}hler \u{3bc}"), "'z\u{e4}hler \u{3bc}'");
+    let long = "x".repeat(41);
+    assert_eq!(quoted(&long), format!("'{}...'", "x".repeat(40)));
+    assert_eq!(quoted(&long[..40]), format!("'{}'", "x".repeat(40)));
+}
+
+#[test]
+fn one_of_names_the_choices() {
+    assert_eq!(require_one_of("f", "fit", "best", &["end", "best"]), Ok(1));
+    assert_eq!(
+        require_one_of("Foaw", "fit", "bst", &["end", "best"])
+            .unwrap_err()
+            .to_string(),
+        "Foaw: fit must be one of \"end\", \"best\", got \"bst\""
+    );
+}
+
+#[test]
+fn constructor_errors_become_field_paths() {
+    let e = CoreError::invalid("FrictionParams", "coulomb", "a finite number >= 0", -1.0)
+        .at("friction")
+        .at("plant");
+    assert_eq!(
+        e.to_string(),
+        "plant.friction.coulomb: must be a finite number >= 0, got -1"
+    );
+    let e = CoreError::invalid("SampledReference", "position", "finite everywhere", "nan")
+        .at_renamed("reference", &[("position", "sampled_position")]);
+    assert_eq!(
+        e.to_string(),
+        "reference.sampled_position: must be finite everywhere, got nan"
+    );
+    assert!(e.is_invalid_input() && !e.is_wrong_type());
+}
