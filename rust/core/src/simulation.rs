@@ -500,6 +500,8 @@ impl Simulation {
             }
         }
         let mut done = 0u64;
+        // Steps until the next kept record: a countdown, not a division per step.
+        let mut until_record = 0u64;
         while done < steps {
             if done > 0 && !keep_going() {
                 let e = CoreError::Interrupted {
@@ -516,9 +518,11 @@ impl Simulation {
                 };
                 out.summary.add(&r);
                 if let Some(n) = every {
-                    if done % n == 0 {
+                    if until_record == 0 {
                         out.records.push(&r);
+                        until_record = n;
                     }
+                    until_record -= 1;
                 }
                 done += 1;
             }
