@@ -8,6 +8,8 @@ from pathlib import Path
 import pytest
 from hypothesis import settings
 
+import cli_common
+
 # Hypothesis draws new examples on every run by default. In CI the draws are
 # derandomised so that a submission's result does not depend on luck; locally
 # they stay random, which is how new failures are found.
@@ -33,3 +35,11 @@ def micromouse_logs() -> list[Path]:
             pytest.fail(f"micromouse logs not found in {MICROMOUSE}")
         pytest.skip(f"micromouse logs not found in {MICROMOUSE}")
     return logs
+
+
+@pytest.fixture
+def good_log(tmp_path: Path) -> Path:
+    """A small valid counts log for the CLI tests (``cli_common.GOOD_LOG``)."""
+    path = tmp_path / "log.csv"
+    path.write_bytes(cli_common.GOOD_LOG)
+    return path
