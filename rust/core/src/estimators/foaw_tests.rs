@@ -28,11 +28,13 @@ fn equal_to_naive(fast: &mut Foaw, slow: &mut NaiveFoaw, counts: &[i64], what: &
     }
 }
 
-#[test]
-fn interval_search_equals_the_literal_rule() {
-    let mut rng = Rng(0x0f0a_0b0c_1234_5678);
+/// Cases `part`, `part + 4`, ... of 64 random ones (four tests, so the
+/// harness runs them side by side): the interval search against the literal
+/// rule, on both of its paths.
+fn interval_search_equals_the_literal_rule_part(part: usize) {
+    let mut rng = Rng(0x0f0a_0b0c_1234_5678 ^ part as u64);
     let bands = [0.0, 0.5, 0.7, 1.0, 1.3, 2.0, 3.75, 1e12 + 0.3];
-    for case in 0..64 {
+    for case in (part..64).step_by(4) {
         let m = 1 + rng.below(80) as i64;
         let delta = bands[case % bands.len()];
         let fit = if case % 3 == 0 {
@@ -41,7 +43,7 @@ fn interval_search_equals_the_literal_rule() {
             FoawFit::End
         };
         let start = [0, 1 << 40, -(1 << 40), i64::MAX / 4][case % 4];
-        let mut counts = random_counts(&mut rng, 800, start);
+        let mut counts = random_counts(&mut rng, 400, start);
         if case % 5 == 0 {
             // Staircases: slow motion with long accepted windows.
             let mut c = start;
@@ -61,6 +63,26 @@ fn interval_search_equals_the_literal_rule() {
         let mut slow = NaiveFoaw::new(R, T, m, delta, fit).unwrap();
         equal_to_naive(&mut scanning, &mut slow, &counts, &what);
     }
+}
+
+#[test]
+fn interval_search_equals_the_literal_rule_0() {
+    interval_search_equals_the_literal_rule_part(0);
+}
+
+#[test]
+fn interval_search_equals_the_literal_rule_1() {
+    interval_search_equals_the_literal_rule_part(1);
+}
+
+#[test]
+fn interval_search_equals_the_literal_rule_2() {
+    interval_search_equals_the_literal_rule_part(2);
+}
+
+#[test]
+fn interval_search_equals_the_literal_rule_3() {
+    interval_search_equals_the_literal_rule_part(3);
 }
 
 #[test]

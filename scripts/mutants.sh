@@ -1,0 +1,90 @@
+#!/usr/bin/env bash
+# Mutation testing of the core crate with cargo-mutants, as a habit.
+#
+#   scripts/mutants.sh                   mutants on the lines changed since origin/main
+#   scripts/mutants.sh --base REV        ... since REV (e.g. HEAD~3)
+#   scripts/mutants.sh --file PATH ...   every mutant of these files (globs allowed)
+#   scripts/mutants.sh --scope           every mutant of the modules the score is
+#                                        kept for: estimators, encoder, friction,
+#                                        plant, controllers, references, simulation
+#   scripts/mutants.sh --all             every mutant of the core crate
+#   ... --shard K/N                      only shard K of N (round-robin), so a full
+#                                        run can be split across sessions
+#   ... --jobs J                         J builds in parallel (default 1)
+#   ... --out DIR                        results (default target/mutants/<mode>)
+#
+# Each mutant is one source change (an operator swapped, a return value
+# replaced, a match arm deleted...). The crate is rebuilt and its unit tests
+# run (`cargo test --lib`, see .cargo/mutants.toml); a mutant the tests do not
+# catch is "missed". Mutants argued equivalent (no behaviour changes) are
+# listed with the argument in scripts/mutants-equivalent.txt and are not
+# counted against the score. The summary prints the score over the others:
+#   killed / (killed + missed - equivalent), timeouts counted as killed.
+#
+# Cost on the 2-core machines: about 3 s per mutant with --jobs 1 (1 s build,
+# 1 s tests, the rest cargo), so a change touching 30 lines takes a minute or
+# two; the whole crate (about 3,800 mutants) about 3 hours, which is why a
+# full run is split into shards and kept out of .ci/run.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+mode=diff base=origin/main jobs=1 shard="" out="" files=()
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --base) base="$2"; shift 2 ;;
+    --file) mode=files; shift; while [[ $# -gt 0 && "$1" != --* ]]; do files+=("$1"); shift; done ;;
+    --scope) mode=scope; shift ;;
+    --all) mode=all; shift ;;
+    --shard) shard="$2"; shift 2 ;;
+    --jobs) jobs="$2"; shift 2 ;;
+    --out) out="$2"; shift 2 ;;
+    -h|--help) sed -n '2,28p' "$0"; exit 0 ;;
+    *) echo "mutants.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
+  esac
+done
+
+if ! cargo mutants --version >/dev/null 2>&1; then
+  echo "mutants.sh: cargo-mutants is not installed; run: cargo install --locked cargo-mutants" >&2
+  exit 2
+fi
+
+args=(-p encoder_ctrl --jobs "$jobs" --no-shuffle)
+case "$mode" in
+  diff)
+    if ! git rev-parse --verify -q "$base" >/dev/null; then
+      echo "mutants.sh: no revision '$base' to diff against (use --base REV)" >&2
+      exit 2
+    fi
+    diff_file="$(mktemp)"
+    trap 'rm -f "$diff_file"' EXIT
+    git diff "$base" -- rust/core/src >"$diff_file"
+    if [[ ! -s "$diff_file" ]]; then
+      echo "mutants.sh: no change to rust/core/src since $base: nothing to mutate"
+      exit 0
+    fi
+    args+=(--in-diff "$diff_file")
+    ;;
+  files) for f in "${files[@]}"; do args+=(--file "$f"); done ;;
+  scope)
+    for f in estimators/*.rs encoder.rs friction.rs plant/*.rs controllers.rs references.rs simulation.rs; do
+      args+=(--file "rust/core/src/$f")
+    done
+    ;;
+  all) ;;
+esac
+[[ -n "$shard" ]] && args+=(--shard "$shard" --sharding round-robin)
+out="${out:-target/mutants/$mode${shard:+-${shard/\//of}}}"
+mkdir -p "$out"
+args+=(--output "$out")
+
+start=$(date +%s)
+status=0
+cargo mutants "${args[@]}" || status=$?
+# cargo-mutants exits 2 when mutants were missed, 3 on timeouts: the summary
+# below is the verdict; other codes (1: bad usage, 4: the tree does not build
+# or its tests fail unmutated) are errors.
+if [[ $status -ne 0 && $status -ne 2 && $status -ne 3 ]]; then
+  echo "mutants.sh: cargo mutants failed (exit $status)" >&2
+  exit "$status"
+fi
+python3 scripts/mutants_score.py "$out/mutants.out" --seconds "$(($(date +%s) - start))"
