@@ -204,6 +204,40 @@ def test_dask_keeps_failed_rows(client: Any) -> None:
     assert frame["error"].notna().tolist() == [True, False]
 
 
+def test_dask_default_chunks(client: Any) -> None:
+    # Runs of the same steps: one task per worker thread (a progress call each).
+    calls = Calls()
+    ec.sweep(BASE, seeds=6, executor=client, progress=calls)
+    assert calls.calls == [0, 3, 6]
+    # Runs of different lengths: about four tasks per worker thread.
+    calls = Calls()
+    frame = ec.sweep(BASE, grid={"duration": [0.1, 0.2]}, seeds=4, executor=client, progress=calls)
+    assert calls.calls == list(range(9))
+    assert frame["steps"].tolist() == [100] * 4 + [200] * 4
+
+
+def test_dask_interrupt_cancels_the_tasks(client: Any) -> None:
+    long = BASE.replace(duration=2e3)  # 2 * 10^6 steps a run
+
+    def stop(done: int) -> None:
+        raise KeyboardInterrupt
+
+    def tasks(dask_scheduler: Any) -> int:
+        return len(dask_scheduler.tasks)
+
+    with pytest.raises(KeyboardInterrupt) as raised:
+        ec.sweep(long, seeds=2, executor=client, progress=stop)
+    # Its traceback still holds the futures: only cancelling them lets the
+    # scheduler forget the tasks.
+    assert raised.traceback
+    for _ in range(200):
+        if client.run_on_scheduler(tasks) == 0:
+            break
+        time.sleep(0.05)
+    assert client.run_on_scheduler(tasks) == 0
+    del raised
+
+
 # ---------------------------------------------------------------- CLI
 
 

@@ -26,6 +26,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+import pickle
 import re
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
@@ -321,17 +322,34 @@ def _run_local(dicts: list[dict[str, Any]], threads: int | None, progress: Progr
     return _core.run_batch(dicts, threads=threads, progress=progress)
 
 
-def _run_chunk(dicts: list[dict[str, Any]], threads: int) -> dict[str, Any]:
-    """One chunk on a Dask worker: the same batch call as a local sweep."""
+def _run_chunk(payload: bytes, threads: int) -> dict[str, Any]:
+    """One chunk on a Dask worker: the same batch call as a local sweep.
+
+    ``payload`` is the chunk's list of dicts pickled on the client (see
+    :func:`_run_dask`).
+    """
     from encoder_ctrl import _core as core
 
-    out: dict[str, Any] = core.run_batch(dicts, threads=threads)
+    out: dict[str, Any] = core.run_batch(pickle.loads(payload), threads=threads)
     return out
 
 
 def _is_dask_client(executor: object) -> bool:
     cls = type(executor)
     return cls.__module__.split(".")[0] == "distributed" and hasattr(executor, "map")
+
+
+def _chunks_per_thread(dicts: list[dict[str, Any]]) -> int:
+    """Default Dask tasks per worker thread: one when every run takes the
+    same steps (then they cost about the same, and each task more costs the
+    client, scheduler and worker a few milliseconds), else four, so that a
+    worker done early takes more."""
+    first = dicts[0]
+    same = all(
+        d.get("duration") == first.get("duration") and d.get("period") == first.get("period")
+        for d in dicts
+    )
+    return 1 if same else 4
 
 
 def _run_dask(
@@ -341,21 +359,33 @@ def _run_dask(
     progress: Progress,
     chunk_size: int | None,
 ) -> dict[str, Any]:
+    """The batch call on Dask workers, one task per chunk of ``dicts``.
+
+    Each chunk crosses as one pickled ``bytes``: Dask walks a task's
+    arguments looking for futures, on the client and again on the scheduler,
+    and every value of 256 nested dicts cost it more than the pickle; the
+    pickle also writes each sub-dict the runs share with the base once per
+    chunk, not once per run. Results are fetched as their task ends.
+    """
     from distributed import as_completed
 
     slots = max(1, sum(client.nthreads().values()))
-    if chunk_size is None:  # about four chunks per worker thread
-        chunk_size = max(1, math.ceil(len(dicts) / (4 * slots)))
-    chunks = [dicts[i : i + chunk_size] for i in range(0, len(dicts), chunk_size)]
-    futures = client.map(_run_chunk, chunks, threads=1 if threads is None else threads, pure=False)
-    sizes = {f.key: len(c) for f, c in zip(futures, chunks)}
+    if chunk_size is None:
+        chunk_size = max(1, math.ceil(len(dicts) / (_chunks_per_thread(dicts) * slots)))
+    starts = range(0, len(dicts), chunk_size)
+    payloads = [pickle.dumps(dicts[i : i + chunk_size], protocol=5) for i in starts]
+    futures = client.map(
+        _run_chunk, payloads, threads=1 if threads is None else threads, pure=False
+    )
+    index = {f.key: i for i, f in enumerate(futures)}
+    parts: list[Any] = [None] * len(futures)
     try:
         done = 0
         progress(done)
-        for future in as_completed(futures):
-            done += sizes[future.key]
+        for future, part in as_completed(futures, with_results=True):
+            parts[index[future.key]] = part
+            done += len(part["errors"])
             progress(done)
-        parts = client.gather(futures)
     except BaseException:
         client.cancel(futures)
         raise
@@ -406,8 +436,8 @@ def sweep(
     progress
         ``True`` for a tqdm bar over runs, or a callable ``progress(done)``.
     chunk_size
-        Configurations per Dask task (default: about four tasks per worker
-        thread).
+        Configurations per Dask task (default: one task per worker thread
+        when every run takes the same steps, else about four).
 
     Returns
     -------
