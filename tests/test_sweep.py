@@ -222,19 +222,12 @@ def test_dask_interrupt_cancels_the_tasks(client: Any) -> None:
     def stop(done: int) -> None:
         raise KeyboardInterrupt
 
-    def tasks(dask_scheduler: Any) -> int:
-        return len(dask_scheduler.tasks)
-
     with pytest.raises(KeyboardInterrupt) as raised:
         ec.sweep(long, seeds=2, executor=client, progress=stop)
-    # Its traceback still holds the futures: only cancelling them lets the
-    # scheduler forget the tasks.
+    # Its traceback still holds the futures: the client forgot them only
+    # because the sweep cancelled them.
     assert raised.traceback
-    for _ in range(200):
-        if client.run_on_scheduler(tasks) == 0:
-            break
-        time.sleep(0.05)
-    assert client.run_on_scheduler(tasks) == 0
+    assert not client.futures
     del raised
 
 
