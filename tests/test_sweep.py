@@ -17,7 +17,7 @@ import pandas as pd
 import pytest
 
 import encoder_ctrl as ec
-from encoder_ctrl import _core
+from encoder_ctrl import _core, sweeps
 from encoder_ctrl.cli import main
 
 BASE = ec.SimConfig.paper().replace(duration=0.3)
@@ -214,6 +214,10 @@ def test_dask_default_chunks(client: Any) -> None:
     frame = ec.sweep(BASE, grid={"duration": [0.1, 0.2]}, seeds=4, executor=client, progress=calls)
     assert calls.calls == list(range(9))
     assert frame["steps"].tolist() == [100] * 4 + [200] * 4
+    # A long sweep: four tasks per thread, for the progress bar.
+    paper = ec.SimConfig.paper().to_dict()  # 8000 steps a run
+    assert sweeps._chunks_per_thread([paper] * 5000, 2) == 1
+    assert sweeps._chunks_per_thread([paper] * 5001, 2) == 4
 
 
 def test_dask_interrupt_cancels_the_tasks(client: Any) -> None:

@@ -339,17 +339,23 @@ def _is_dask_client(executor: object) -> bool:
     return cls.__module__.split(".")[0] == "distributed" and hasattr(executor, "map")
 
 
-def _chunks_per_thread(dicts: list[dict[str, Any]]) -> int:
-    """Default Dask tasks per worker thread: one when every run takes the
-    same steps (then they cost about the same, and each task more costs the
-    client, scheduler and worker a few milliseconds), else four, so that a
-    worker done early takes more."""
+#: Steps a worker thread takes at most for a sweep of runs of the same
+#: steps to go as one task per thread (about 3 s of the paper's runs).
+_ONE_TASK_STEPS = 2e7
+
+
+def _chunks_per_thread(dicts: list[dict[str, Any]], slots: int) -> int:
+    """Default Dask tasks per worker thread.
+
+    One when every run takes the same steps (then they cost about the same)
+    and the sweep is short: a task costs the client, the scheduler and a
+    worker a few milliseconds. Else four, so that a worker done early takes
+    more and the progress bar moves during a long sweep.
+    """
     first = dicts[0]
-    same = all(
-        d.get("duration") == first.get("duration") and d.get("period") == first.get("period")
-        for d in dicts
-    )
-    return 1 if same else 4
+    same = all(d["duration"] == first["duration"] and d["period"] == first["period"] for d in dicts)
+    steps = len(dicts) * float(first["duration"]) / float(first["period"]) / slots
+    return 1 if same and steps <= _ONE_TASK_STEPS else 4
 
 
 def _run_dask(
@@ -371,7 +377,7 @@ def _run_dask(
 
     slots = max(1, sum(client.nthreads().values()))
     if chunk_size is None:
-        chunk_size = max(1, math.ceil(len(dicts) / (_chunks_per_thread(dicts) * slots)))
+        chunk_size = max(1, math.ceil(len(dicts) / (_chunks_per_thread(dicts, slots) * slots)))
     starts = range(0, len(dicts), chunk_size)
     payloads = [pickle.dumps(dicts[i : i + chunk_size], protocol=5) for i in starts]
     futures = client.map(
@@ -437,7 +443,8 @@ def sweep(
         ``True`` for a tqdm bar over runs, or a callable ``progress(done)``.
     chunk_size
         Configurations per Dask task (default: one task per worker thread
-        when every run takes the same steps, else about four).
+        when every run takes the same steps and a thread's share is short,
+        under about 2e7 steps; else about four).
 
     Returns
     -------
