@@ -10,7 +10,11 @@ Reports ratios measured in one run (a benchmark, not a timed test):
 * ``batch_vs_single_cpu``: the same in CPU seconds (the batch's own cost,
   whatever share of the cores other processes leave);
 * ``dask_overhead``: ``sweep(executor=Client(LocalCluster(2 workers)))``
-  over ``sweep(threads=2)``, minus 1 (wanted < 0.20).
+  over ``sweep(threads=2)``, minus 1 (wanted < 0.20);
+* ``dask_overhead_cpu``: the same in CPU seconds, those of this process (the
+  client and the scheduler) and of both workers over those of this process
+  for the local sweep: what Dask costs beyond the runs whatever share of the
+  cores other processes leave (the workers' idle background included).
 
 Each time is the median of ``--repeat`` interleaved repetitions. Usage:
 ``python benches/bench_sweep.py [--runs 256] [--repeat 5] [--no-dask]``.
@@ -82,6 +86,7 @@ def main() -> None:
         "batch_vs_single_cpu": statistics.median(one_cpu) / (n * single_cpu),
     }
     if not args.no_dask:
+        import psutil  # a dependency of distributed
         from distributed import Client, LocalCluster
 
         cluster = LocalCluster(
@@ -90,12 +95,36 @@ def main() -> None:
         with cluster, Client(cluster) as client:
             samples = [{"seed": i} for i in range(n)]
             ec.sweep(base, samples=samples[:8], executor=client)  # warm the workers
-            local, dask = [], []
+            processes = [psutil.Process()]
+            processes += [psutil.Process(pid) for pid in client.run(os.getpid).values()]
+
+            def cluster_cpu(f: Callable[[], object]) -> float:
+                """CPU seconds of this process and the workers spent in ``f``."""
+                t0 = [sum(p.cpu_times()[:2]) for p in processes]
+                f()
+                return sum(sum(p.cpu_times()[:2]) - t for p, t in zip(processes, t0))
+
+            local, dask, local_cpu, dask_cpu = [], [], [], []
             for _ in range(args.repeat):
                 local.append(timed(lambda: ec.sweep(base, samples=samples, threads=2)))
                 dask.append(timed(lambda: ec.sweep(base, samples=samples, executor=client)))
+                local_cpu.append(cpu(lambda: ec.sweep(base, samples=samples, threads=2)))
+                dask_cpu.append(
+                    cluster_cpu(lambda: ec.sweep(base, samples=samples, executor=client))
+                )
         tl, td = statistics.median(local), statistics.median(dask)
-        report.update({"sweep_local_s": tl, "sweep_dask_s": td, "dask_overhead": td / tl - 1})
+        # Means: the workers' CPU times come in clock ticks (10 ms).
+        cl, cd = statistics.fmean(local_cpu), statistics.fmean(dask_cpu)
+        report.update(
+            {
+                "sweep_local_s": tl,
+                "sweep_dask_s": td,
+                "dask_overhead": td / tl - 1,
+                "sweep_local_cpu_s": cl,
+                "sweep_dask_cpu_s": cd,
+                "dask_overhead_cpu": cd / cl - 1,
+            }
+        )
     report["load_average_after"] = os.getloadavg()[0]
     print(json.dumps(report, indent=2))
 
