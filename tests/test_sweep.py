@@ -17,7 +17,7 @@ import pandas as pd
 import pytest
 
 import encoder_ctrl as ec
-from encoder_ctrl import _core
+from encoder_ctrl import _core, sweeps
 from encoder_ctrl.cli import main
 
 BASE = ec.SimConfig.paper().replace(duration=0.3)
@@ -202,6 +202,37 @@ def test_dask_gives_the_same_frame_bit_for_bit(client: Any) -> None:
 def test_dask_keeps_failed_rows(client: Any) -> None:
     frame = ec.sweep(BASE, grid={"controller.error_pole": [1e6, 200.0]}, executor=client)
     assert frame["error"].notna().tolist() == [True, False]
+
+
+def test_dask_default_chunks(client: Any) -> None:
+    # Runs of the same steps: one task per worker thread (a progress call each).
+    calls = Calls()
+    ec.sweep(BASE, seeds=6, executor=client, progress=calls)
+    assert calls.calls == [0, 3, 6]
+    # Runs of different lengths: about four tasks per worker thread.
+    calls = Calls()
+    frame = ec.sweep(BASE, grid={"duration": [0.1, 0.2]}, seeds=4, executor=client, progress=calls)
+    assert calls.calls == list(range(9))
+    assert frame["steps"].tolist() == [100] * 4 + [200] * 4
+    # A long sweep: four tasks per thread, for the progress bar.
+    paper = ec.SimConfig.paper().to_dict()  # 8000 steps a run
+    assert sweeps._chunks_per_thread([paper] * 5000, 2) == 1
+    assert sweeps._chunks_per_thread([paper] * 5001, 2) == 4
+
+
+def test_dask_interrupt_cancels_the_tasks(client: Any) -> None:
+    long = BASE.replace(duration=2e3)  # 2 * 10^6 steps a run
+
+    def stop(done: int) -> None:
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt) as raised:
+        ec.sweep(long, seeds=2, executor=client, progress=stop)
+    # Its traceback still holds the futures: the client forgot them only
+    # because the sweep cancelled them.
+    assert raised.traceback
+    assert not client.futures
+    del raised
 
 
 # ---------------------------------------------------------------- CLI
