@@ -55,22 +55,31 @@ def test_coulomb_viscous_deceleration_matches_closed_form(v0):
     assert plant.stuck
 
 
-def test_reversal_inside_a_step_matches_closed_form():
-    # From v0 > 0 under a constant -6 N m: decelerate with friction -Fc,
-    # stop at t1 (located inside the step), then slip back with +Fc.
+@pytest.mark.parametrize("integrator", ["taylor", "rk4"])
+@pytest.mark.parametrize(("v0", "tau"), [(0.01, -6.0), (0.001, -3.0), (0.02, -20.0), (-0.01, 6.0)])
+def test_reversal_inside_a_step_matches_closed_form(v0, tau, integrator):
+    # From v0 under a constant tau against it: decelerate with friction
+    # -Fc sgn(v0), stop at t1 (located inside the step), then slip back.
     b, fc = PAPER["viscous_friction"], PAPER["coulomb_friction"]
     params = ec.FrictionParams(b, fc, 0.0, 0.0)
-    v0, tau = 0.01, -6.0
-    v_inf = (tau - fc) / b
+    s = math.copysign(1.0, v0)
+    v_inf = (tau - s * fc) / b
     t1 = (M / b) * math.log((v0 - v_inf) / -v_inf)
     assert 0 < t1 < DT
-    q1, _ = coulomb_viscous(t1, v0, tau, b, fc, M, 1.0)
-    dq, v_end = coulomb_viscous(DT - t1, 0.0, tau, b, fc, M, -1.0)
-    plant = ec.Plant(M, params, velocity=v0)
+    q1, _ = coulomb_viscous(t1, v0, tau, b, fc, M, s)
+    dq, v_end = coulomb_viscous(DT - t1, 0.0, tau, b, fc, M, -s)
+    plant = ec.Plant(M, params, velocity=v0, integrator=integrator)
     plant.step(tau, DT)
-    assert abs(plant.position - (q1 + dq)) < CLOSED_FORM_TOL
-    assert abs(plant.velocity - v_end) < CLOSED_FORM_TOL / DT
-    assert plant.velocity < 0 and not plant.stuck
+    # What the method achieves: the stop is located to 1e-12 of the
+    # 1e-4 s sub-step, so the velocity after it is off by at most that
+    # time times the acceleration |tau| + Fc over M (1e-15 to 3e-15 rad/s
+    # here; measured 2e-17 to 7e-16). The position barely moves in that
+    # time: measured 1e-17 to 3e-17 rad against 2e-16. A search stopped at
+    # 1e-4 instead of 1e-12 is off by 2e-11 rad/s and 2e-15 rad.
+    v_tol = 1e-12 * (DT / 10) * (abs(tau) + fc) / M + 1e-15
+    assert abs(plant.position - (q1 + dq)) < 2e-16
+    assert abs(plant.velocity - v_end) < v_tol
+    assert math.copysign(1.0, plant.velocity) == -s and not plant.stuck
 
 
 @pytest.mark.parametrize("sign", [1.0, -1.0])

@@ -342,6 +342,75 @@ mod tests {
     }
 
     #[test]
+    fn ripple_parts_and_value_at_a_phase() {
+        use std::f64::consts::TAU;
+        let w = Ripple::new(0.3, 0.5, 0.2).unwrap();
+        assert_eq!(
+            (w.amplitude(), w.period(), w.phase(), w.wavenumber()),
+            (0.3, 0.5, 0.2, TAU / 0.5)
+        );
+        for q in [-0.7, 0.0, 0.1, 0.37, 2.0] {
+            let expect = 0.3 * (TAU * q / 0.5 + 0.2).sin();
+            assert!((w.value(q) - expect).abs() < 1e-15, "q {q}");
+        }
+        let none = Ripple::none();
+        assert_eq!(
+            (none.amplitude(), none.period(), none.phase()),
+            (0.0, preset::RIPPLE_PERIOD, preset::RIPPLE_PHASE)
+        );
+        assert_eq!(none.wavenumber(), TAU / preset::RIPPLE_PERIOD);
+        assert_eq!(none.value(0.25e-3), 0.0);
+        let paper = Ripple::paper();
+        assert_eq!(
+            (paper.amplitude(), paper.period(), paper.phase()),
+            (
+                preset::RIPPLE_AMPLITUDE,
+                preset::RIPPLE_PERIOD,
+                preset::RIPPLE_PHASE
+            )
+        );
+        assert_eq!(paper.wavenumber(), TAU / preset::RIPPLE_PERIOD);
+    }
+
+    #[test]
+    fn friction_of_many_pairs_is_the_pointwise_one() {
+        let p = FrictionParams::new(0.7, 1.0, 0.5, 3.0).unwrap();
+        let w = Ripple::new(0.4, 0.3, 0.1).unwrap();
+        let v = [-2.0, -0.1, 0.0, 0.2, 1.5];
+        let q = [0.05, 1.0, 0.3, -0.4, 0.0];
+        let mut out = [f64::NAN; 5];
+        friction_torque_into(&v, &q, &p, &w, &mut out).unwrap();
+        for i in 0..5 {
+            assert_eq!(out[i], friction_torque(v[i], q[i], &p, &w), "{i}");
+        }
+        // Lengths must agree, pairwise.
+        let mut short = [0.0; 4];
+        assert!(friction_torque_into(&v, &q, &p, &w, &mut short).is_err());
+        assert!(friction_torque_into(&v, &q[..4], &p, &w, &mut out).is_err());
+        assert!(friction_torque_into(&v[..4], &q[..4], &p, &w, &mut out).is_err());
+        // A ripple as large as coulomb is refused before anything is written.
+        let big = Ripple::new(1.0, 0.3, 0.0).unwrap();
+        let mut untouched = [7.0; 5];
+        let e = friction_torque_into(&v, &q, &p, &big, &mut untouched).unwrap_err();
+        assert!(e.to_string().contains("ripple_amplitude"), "{e}");
+        assert_eq!(untouched, [7.0; 5]);
+        // Non-finite inputs are refused, naming which.
+        let e = friction_torque_into(&[0.0, f64::NAN], &[0.0, 0.0], &p, &w, &mut [0.0; 2]);
+        assert!(e.unwrap_err().to_string().contains("velocity"));
+        let e = friction_torque_into(&[0.0, 0.0], &[f64::INFINITY, 0.0], &p, &w, &mut [0.0; 2]);
+        assert!(e.unwrap_err().to_string().contains("position"));
+        // Stopped between chunks: the first chunk is done, the rest untouched.
+        let n = CHUNK + 3;
+        let (vs, qs) = (vec![0.5; n], vec![0.0; n]);
+        let mut out = vec![0.0; n];
+        let stopped =
+            friction_torque_into_with(&vs, &qs, &p, &w, &mut out, &mut || false).unwrap_err();
+        assert_eq!(stopped.done, CHUNK);
+        assert_eq!(out[CHUNK - 1], friction_torque(0.5, 0.0, &p, &w));
+        assert_eq!(out[CHUNK], 0.0);
+    }
+
+    #[test]
     fn bad_parameters_name_themselves() {
         let e = FrictionParams::new(-1.0, 0.0, 0.0, 0.0).unwrap_err();
         assert_eq!(

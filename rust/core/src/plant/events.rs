@@ -211,3 +211,7 @@ pub(super) fn first_event<Y: Copy>(
         tol_f,
     ))
 }
+
+#[cfg(test)]
+#[path = "events_tests.rs"]
+mod tests;
