@@ -183,3 +183,50 @@ fn checked_update_needs_a_finite_torque_and_a_finite_state() {
     assert!(n.state_is_finite());
     assert!(checked_update(&mut n, "t", 1e-3, 0.0, &rf).is_ok());
 }
+
+#[test]
+fn adaptive_state_finiteness_and_reset() {
+    let mut c = DecompositionController::paper();
+    assert!(c.state_is_finite());
+    let rf = reference(0.0, 0.0, 0.0);
+    c.update(1e-3, 2e-3, &rf);
+    assert!(c.state_is_finite() && c.adaptive_estimate() != Vector4::zeros());
+    // reset forgets the integral: the next update is the first one again.
+    let mut fresh = DecompositionController::paper();
+    c.reset();
+    assert_eq!(c.adaptive_estimate(), Vector4::zeros());
+    assert_eq!(c.terms(), Terms::default());
+    assert_eq!(c.update(1e-3, 2e-3, &rf), fresh.update(1e-3, 2e-3, &rf));
+    // An overflowing update (unchecked) leaves a non-finite state, which
+    // the controller reports: the integral overflows first (1e300 * 1e300
+    // * T), then the estimate from it.
+    let mut big = DecompositionController::paper();
+    big.update(1e300, 1e300, &rf);
+    assert!(!big.state_is_finite());
+    assert!(!big.adaptive_estimate().iter().all(|x| x.is_finite()));
+    // A finite integral whose estimate overflows (gain 1e300) is not finite
+    // either: both parts of the state must be.
+    let mut gains = DecompositionGains::paper();
+    gains.adaptation_gain = 1e300;
+    let mut c = DecompositionController::new(0.76, FrictionParams::paper(), 1e-3, gains).unwrap();
+    c.update(0.0, 1e6, &rf); // f = v r = 1e12, integral 1e9, estimate -1e309
+    assert!(!c.adaptive_estimate()[0].is_finite());
+    assert!(!c.state_is_finite());
+}
+
+#[test]
+fn nominal_law_is_inertia_times_acceleration_plus_sliding_friction() {
+    let p = FrictionParams::paper();
+    let mut n = NominalController::new(0.76, p, 200.0, None).unwrap();
+    let (q, v) = (1e-4, 2e-3);
+    let rf = reference(0.0, 1e-3, 0.5);
+    let (e, ed) = (q - rf.position, v - rf.velocity);
+    let a = rf.acceleration - 2.0 * 200.0 * ed - 200.0 * 200.0 * e;
+    let expect = 0.76 * a + p.sliding(v);
+    let tau = n.update(q, v, &rf);
+    assert!(
+        (tau - expect).abs() <= 1e-15 * expect.abs(),
+        "{tau} vs {expect}"
+    );
+    assert!(p.sliding(v) > 1.0);
+}

@@ -278,6 +278,29 @@ mod tests {
     use super::*;
 
     #[test]
+    fn splitmix64_is_the_published_generator() {
+        // Vigna's splitmix64.c from state 1234567: the state advances by
+        // the golden gamma and each output is the finaliser of the state.
+        let expect: [u64; 5] = [
+            6457827717110365317,
+            3203168211198807973,
+            9817491932198370423,
+            4593380528125082431,
+            16408922859458223821,
+        ];
+        let mut x: u64 = 1234567;
+        for e in expect {
+            assert_eq!(splitmix64(x), e);
+            x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        }
+        // So a seed's edges stay the same from version to version
+        // (the values of a transcription of the rule in Python).
+        assert_eq!(edge_uniform(0, 0), 0.6524484863740322);
+        assert_eq!(edge_uniform(42, -1), 0.7976691066913028);
+        assert_eq!(edge_uniform(7, 123456789), 0.3304357143372547);
+    }
+
+    #[test]
     fn ideal_count_is_floor() {
         let enc = Encoder::ideal(1000).unwrap();
         let r = enc.resolution();
