@@ -8,6 +8,8 @@
 #                                        kept for: estimators, encoder, friction,
 #                                        plant, controllers, references, simulation
 #   scripts/mutants.sh --all             every mutant of the core crate
+#   scripts/mutants.sh --survivors DIR   only the mutants DIR's run missed, e.g.
+#                                        again after writing tests that kill them
 #   ... --shard K/N                      only shard K of N (round-robin), so a full
 #                                        run can be split across sessions
 #   ... --jobs J                         J builds in parallel (default 1)
@@ -35,6 +37,7 @@ while [[ $# -gt 0 ]]; do
     --file) mode=files; shift; while [[ $# -gt 0 && "$1" != --* ]]; do files+=("$1"); shift; done ;;
     --scope) mode=scope; shift ;;
     --all) mode=all; shift ;;
+    --survivors) mode=survivors; survivors="$2"; shift 2 ;;
     --shard) shard="$2"; shift 2 ;;
     --jobs) jobs="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
@@ -71,6 +74,17 @@ case "$mode" in
     done
     ;;
   all) ;;
+  survivors)
+    missed="$survivors/mutants.out/missed.txt"
+    if [[ ! -s "$missed" ]]; then
+      echo "mutants.sh: no survivors listed in $missed" >&2
+      exit 2
+    fi
+    # Each name exactly (cargo-mutants matches --re against the names it lists).
+    while IFS= read -r name; do
+      args+=(--re "^$(printf '%s' "$name" | sed 's/[][\\.^$*+?(){}|]/\\&/g')\$")
+    done <"$missed"
+    ;;
 esac
 [[ -n "$shard" ]] && args+=(--shard "$shard" --sharding round-robin)
 out="${out:-target/mutants/$mode${shard:+-${shard/\//of}}}"

@@ -1,7 +1,9 @@
 """The mutation score of a cargo-mutants run, with the argued equivalents set aside.
 
 Usage: ``python scripts/mutants_score.py DIR/mutants.out [more.out ...] [--seconds S]``
-(several outputs, e.g. the shards of a full run, are added up).
+(several outputs, e.g. the shards of a full run, are added up; a mutant in
+more than one, e.g. a survivor tested again after a new test, counts with
+its last outcome).
 
 A mutant is *killed* when the tests fail (or time out) with it in place,
 *missed* when they pass, *unviable* when it does not build (not counted).
@@ -53,8 +55,7 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=None)
     args = parser.parse_args()
     equal = equivalents(EQUIVALENT)
-    counts: dict[str, collections.Counter[str]] = collections.defaultdict(collections.Counter)
-    survivors: list[str] = []
+    last: dict[str, tuple[str, str]] = {}  # name -> (file, outcome), the last run's
     for out in args.outputs:
         data = json.loads((out / "outcomes.json").read_text())
         for outcome in data["outcomes"]:
@@ -62,18 +63,21 @@ def main() -> None:
             if not isinstance(scenario, dict):  # the baseline
                 continue
             mutant = scenario["Mutant"]
-            name, file = mutant["name"], mutant["file"]
-            kind = {
-                "CaughtMutant": "killed",
-                "Timeout": "killed",
-                "MissedMutant": "missed",
-                "Unviable": "unviable",
-            }.get(outcome["summary"], "other")
-            if kind == "missed" and (name in equal or unplaced(name) in equal):
-                kind = "equivalent"
-            counts[file][kind] += 1
-            if kind == "missed":
-                survivors.append(name)
+            last[mutant["name"]] = (mutant["file"], outcome["summary"])
+    counts: dict[str, collections.Counter[str]] = collections.defaultdict(collections.Counter)
+    survivors: list[str] = []
+    for name, (file, summary) in last.items():
+        kind = {
+            "CaughtMutant": "killed",
+            "Timeout": "killed",
+            "MissedMutant": "missed",
+            "Unviable": "unviable",
+        }.get(summary, "other")
+        if kind == "missed" and (name in equal or unplaced(name) in equal):
+            kind = "equivalent"
+        counts[file][kind] += 1
+        if kind == "missed":
+            survivors.append(name)
     total: collections.Counter[str] = collections.Counter()
     print(f"{'file':44} {'killed':>6} {'missed':>6} {'equiv':>5} {'unviable':>8} {'score':>7}")
     for file in sorted(counts):

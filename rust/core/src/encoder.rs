@@ -278,6 +278,25 @@ mod tests {
     use super::*;
 
     #[test]
+    fn parts_and_the_effective_resolution_of_remark_3() {
+        let e = Encoder::new(2000, 0.25, 0.1, -5).unwrap();
+        let r = std::f64::consts::TAU / 2000.0;
+        assert_eq!(e.pulses_per_rev(), 2000);
+        assert_eq!(e.resolution(), r);
+        assert_eq!((e.phase(), e.edge_tolerance(), e.seed()), (0.25, 0.1, -5));
+        // R_w = (1 + 2 tol) R.
+        assert!((e.effective_resolution() - 1.2 * r).abs() <= 1e-18);
+        let ideal = Encoder::ideal(7).unwrap();
+        assert_eq!(ideal.effective_resolution(), ideal.resolution());
+        // d_i = tol (2 u_i - 1) from the seed's uniform of edge i.
+        for i in [-3, 0, 11] {
+            let expect = 0.1 * (2.0 * edge_uniform(-5i64 as u64, i) - 1.0);
+            assert_eq!(e.edge_offset(i), expect);
+        }
+        assert_eq!(ideal.edge_offset(3), 0.0);
+    }
+
+    #[test]
     fn splitmix64_is_the_published_generator() {
         // Vigna's splitmix64.c from state 1234567: the state advances by
         // the golden gamma and each output is the finaliser of the state.
