@@ -83,15 +83,20 @@ def main() -> None:
     for file in sorted(counts):
         c = counts[file]
         total.update(c)
-        print(f"{file:44} {c['killed']:6} {c['missed']:6} {c['equivalent']:5} {c['unviable']:8}"
-              f" {score(c):>7}")
-    print(f"{'all':44} {total['killed']:6} {total['missed']:6} {total['equivalent']:5}"
-          f" {total['unviable']:8} {score(total):>7}")
+        print(
+            f"{file:44} {c['killed']:6} {c['missed']:6} {c['equivalent']:5} {c['unviable']:8}"
+            f" {score(c):>7}"
+        )
+    print(
+        f"{'all':44} {total['killed']:6} {total['missed']:6} {total['equivalent']:5}"
+        f" {total['unviable']:8} {score(total):>7}"
+    )
     if total["other"]:
         print(f"{total['other']} mutants had another outcome (see the logs)")
     if args.seconds is not None:
         tested = sum(total.values())
-        print(f"{tested} mutants in {args.seconds:.0f} s ({args.seconds / max(tested, 1):.1f} s each)")
+        each = args.seconds / max(tested, 1)
+        print(f"{tested} mutants in {args.seconds:.0f} s ({each:.1f} s each)")
     if survivors:
         print("\nmissed (kill each with a test, or argue it in scripts/mutants-equivalent.txt):")
         for name in survivors:
