@@ -278,6 +278,51 @@ mod tests {
     use super::*;
 
     #[test]
+    fn counts_up_to_2_pow_52_and_many_at_once() {
+        let e = Encoder::ideal(1000).unwrap();
+        let r = e.resolution();
+        // |x| < 2^52 counts: the last count is 2^52 - 1, 2^52 is refused.
+        assert_eq!(
+            e.count((MAX_ABS_COUNT - 1.0) * r).unwrap(),
+            (1i64 << 52) - 1
+        );
+        assert_eq!(MAX_ABS_COUNT * r / r, MAX_ABS_COUNT);
+        assert!(e.count(MAX_ABS_COUNT * r).is_err());
+        assert!(e.count(-MAX_ABS_COUNT * r).is_err());
+        let uneven = Encoder::new(1000, 0.3, 0.2, 9).unwrap();
+        let q: Vec<f64> = (0..50).map(|i| (i as f64 - 20.0) * 0.37 * r).collect();
+        let mut out = vec![i64::MIN; q.len()];
+        uneven.count_into(&q, &mut out).unwrap();
+        for (c, &p) in out.iter().zip(&q) {
+            assert_eq!(*c, uneven.count(p).unwrap());
+        }
+    }
+
+    #[test]
+    fn unwrap_takes_every_reading_of_the_counter_and_no_other() {
+        for bits in [8i64, 16, 32] {
+            let m = 1i64 << bits;
+            // Signed or unsigned readings: [-2^(bits-1), 2^bits - 1].
+            let ends = [-m / 2, m - 1];
+            assert!(unwrap_counts(&ends, bits).is_ok(), "{bits}");
+            for bad in [-m / 2 - 1, m] {
+                let e = unwrap_counts(&[0, bad], bits).unwrap_err();
+                assert!(e.to_string().contains("index 1"), "{bits}: {e}");
+            }
+        }
+        // A wrap either way, and a move of just under half a wrap.
+        assert_eq!(
+            unwrap_counts(&[254, 1, 255], 8).unwrap(),
+            vec![254, 257, 255]
+        );
+        assert_eq!(
+            unwrap_counts(&[0, 127, 0, -128], 8).unwrap(),
+            vec![0, 127, 0, -128]
+        );
+        assert_eq!(unwrap_counts(&[0, 128], 8).unwrap(), vec![0, -128]);
+    }
+
+    #[test]
     fn parts_and_the_effective_resolution_of_remark_3() {
         let e = Encoder::new(2000, 0.25, 0.1, -5).unwrap();
         let r = std::f64::consts::TAU / 2000.0;

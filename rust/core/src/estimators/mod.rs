@@ -288,4 +288,20 @@ mod tests {
         assert_eq!(v, streamed);
         assert_eq!(*w.last().unwrap(), a.window() as i64);
     }
+
+    #[test]
+    fn estimates_and_backward_velocity_beyond_i64_differences() {
+        let mut e = Estimates::with_capacity(3);
+        assert!(e.is_empty() && e.len() == 0 && e.velocity.capacity() >= 3);
+        assert!(e.window.capacity() >= 3 && e.bound.capacity() >= 3);
+        e.velocity.push(1.0);
+        assert!(!e.is_empty() && e.len() == 1);
+        // (c_now - c_old) R / (jT), exact in the count difference, also
+        // where the difference does not fit in i64 (2^64 - 1 counts).
+        assert_eq!(backward_velocity(7, 3, 0.5, 0.25), 0.5);
+        assert_eq!(backward_velocity(3, 7, 0.5, 0.25), -0.5);
+        let wide = backward_velocity(i64::MAX, i64::MIN, 1.0, 1.0);
+        assert_eq!(wide, 18_446_744_073_709_551_615.0);
+        assert_eq!(backward_velocity(i64::MIN, i64::MAX, 2.0, 1.0), -2.0 * wide);
+    }
 }
