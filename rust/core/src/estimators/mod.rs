@@ -304,4 +304,45 @@ mod tests {
         assert_eq!(wide, 18_446_744_073_709_551_615.0);
         assert_eq!(backward_velocity(i64::MIN, i64::MAX, 2.0, 1.0), -2.0 * wide);
     }
+
+    #[test]
+    fn bound_slices_in_chunks_and_the_common_ranges() {
+        let mut rng = Rng(5);
+        let n = crate::chunks::CHUNK + 100;
+        let counts = random_counts(&mut rng, n, 0);
+        let mut a = BackwardDifference::new(R, T, 3, 30).unwrap();
+        let mut b = a.clone();
+        let whole = a.process(&counts);
+        // The default bound is 2R/(jT) of the last window (`inf` before one).
+        let mut fixed = FixedWindow::new(R, T, 4).unwrap();
+        assert_eq!(fixed.bound(), f64::INFINITY);
+        fixed.process(&counts[..10]);
+        assert_eq!(fixed.window(), 4);
+        assert_eq!(fixed.bound(), 2.0 * R * (1.0 / (4.0 * T)));
+        let (mut v, mut w, mut bd) = (vec![0.0; n], vec![0; n], vec![0.0; n]);
+        b.process_into_slices_with(&counts, &mut v, &mut w, &mut bd, &mut || true)
+            .unwrap();
+        assert_eq!((v, w, bd), (whole.velocity, whole.window, whole.bound));
+        // Stopped after the first chunk: that chunk's estimates, and the
+        // state advanced by exactly them.
+        let mut c = BackwardDifference::new(R, T, 3, 30).unwrap();
+        let (mut v, mut w, mut bd) = (vec![0.0; n], vec![0; n], vec![0.0; n]);
+        let stopped = c
+            .process_into_slices_with(&counts, &mut v, &mut w, &mut bd, &mut || false)
+            .unwrap_err();
+        assert_eq!(stopped.done, crate::chunks::CHUNK);
+        let mut d = BackwardDifference::new(R, T, 3, 30).unwrap();
+        d.process(&counts[..crate::chunks::CHUNK]);
+        assert_eq!((c.velocity(), c.window()), (d.velocity(), d.window()));
+        assert_eq!(v[crate::chunks::CHUNK], 0.0);
+        // R in (0, 2 pi], T in [1 ns, 1e4 s], both ends included.
+        let tau = std::f64::consts::TAU;
+        assert!(check_common("t", tau, T).is_ok());
+        assert!(check_common("t", tau * (1.0 + f64::EPSILON), T).is_err());
+        assert!(
+            check_common("t", R, MIN_PERIOD).is_ok() && check_common("t", R, MAX_PERIOD).is_ok()
+        );
+        assert!(check_common("t", R, MIN_PERIOD * 0.999).is_err());
+        assert!(check_common("t", R, MAX_PERIOD * 1.001).is_err());
+    }
 }
