@@ -292,7 +292,8 @@ mod tests {
     #[test]
     fn estimates_and_backward_velocity_beyond_i64_differences() {
         let mut e = Estimates::with_capacity(3);
-        assert!(e.is_empty() && e.len() == 0 && e.velocity.capacity() >= 3);
+        assert!(e.is_empty() && e.velocity.capacity() >= 3);
+        assert_eq!(e.len(), 0);
         assert!(e.window.capacity() >= 3 && e.bound.capacity() >= 3);
         e.velocity.push(1.0);
         assert!(!e.is_empty() && e.len() == 1);
