@@ -457,4 +457,92 @@ mod tests {
         );
         assert!(RampReference::new(f64::INFINITY, 0.0).is_err());
     }
+
+    #[test]
+    fn parts_of_every_reference() {
+        let c = CosineReference::new(0.002, 3.0).unwrap();
+        assert_eq!((c.amplitude(), c.angular_frequency()), (0.002, 3.0));
+        let p = CosineReference::paper();
+        assert_eq!(
+            (p.amplitude(), p.angular_frequency()),
+            (
+                crate::preset::REFERENCE_AMPLITUDE,
+                crate::preset::REFERENCE_ANGULAR_FREQUENCY
+            )
+        );
+        let s = SineReference::new(0.5, 2.0, 0.3, -0.1).unwrap();
+        assert_eq!(
+            (s.amplitude(), s.frequency_hz(), s.phase(), s.offset()),
+            (0.5, 2.0, 0.3, -0.1)
+        );
+        let r = RampReference::new(0.02, 1.5).unwrap();
+        assert_eq!((r.velocity(), r.start()), (0.02, 1.5));
+        let q = SampledReference::new(vec![1.0, 2.0], vec![3.0, 4.0], vec![5.0, 6.0], 0.1).unwrap();
+        assert_eq!((q.len(), q.is_empty(), q.period()), (2, false, 0.1));
+        assert_eq!(
+            (q.position(), q.velocity(), q.acceleration()),
+            (&[1.0, 2.0][..], &[3.0, 4.0][..], &[5.0, 6.0][..])
+        );
+    }
+
+    /// A reference that returns one sample whatever the time.
+    struct Fixed(RefSample);
+    impl Reference for Fixed {
+        fn at(&self, _: f64) -> RefSample {
+            self.0
+        }
+    }
+
+    #[test]
+    fn checked_needs_all_three_values_finite() {
+        let good = RefSample {
+            position: 1.0,
+            velocity: 2.0,
+            acceleration: 3.0,
+        };
+        assert_eq!(checked_at(&Fixed(good), "t", 0.5).unwrap(), good);
+        assert!(checked_at(&Fixed(good), "t", f64::NAN).is_err());
+        for bad in [
+            RefSample {
+                position: f64::NAN,
+                ..good
+            },
+            RefSample {
+                velocity: f64::INFINITY,
+                ..good
+            },
+            RefSample {
+                acceleration: f64::NEG_INFINITY,
+                ..good
+            },
+        ] {
+            let e = checked_at(&Fixed(bad), "t", 0.5).unwrap_err();
+            assert!(matches!(e, CoreError::Numerical { .. }), "{bad:?}");
+        }
+    }
+
+    #[test]
+    fn samples_in_chunks_are_the_pointwise_ones() {
+        let r = SineReference::new(0.5, 2.0, 0.3, -0.1).unwrap();
+        let n = CHUNK + 5;
+        let times: Vec<f64> = (0..n).map(|i| i as f64 * 1e-4).collect();
+        let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        sample_into_with(&r, "t", &times, (&mut q, &mut qd, &mut qdd), &mut || true).unwrap();
+        for i in [0, 1, CHUNK, n - 1] {
+            let s = r.at(times[i]);
+            assert_eq!(
+                (q[i], qd[i], qdd[i]),
+                (s.position, s.velocity, s.acceleration)
+            );
+        }
+        // Stopped after the first chunk, and non-finite times refused.
+        let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let out = (&mut q[..], &mut qd[..], &mut qdd[..]);
+        let stopped = sample_into_with(&r, "t", &times, out, &mut || false).unwrap_err();
+        assert_eq!(stopped.done, CHUNK);
+        assert_eq!(q[CHUNK - 1], r.at(times[CHUNK - 1]).position);
+        assert_eq!(q[CHUNK], 0.0);
+        let out = (&mut q[..2], &mut qd[..2], &mut qdd[..2]);
+        assert!(sample_into_with(&r, "t", &[0.0, f64::NAN], out, &mut || true).is_err());
+    }
 }
