@@ -483,6 +483,14 @@ mod tests {
             (q.position(), q.velocity(), q.acceleration()),
             (&[1.0, 2.0][..], &[3.0, 4.0][..], &[5.0, 6.0][..])
         );
+        // At t = 0 the first sample itself (before it: held at rest).
+        let first = RefSample {
+            position: 1.0,
+            velocity: 3.0,
+            acceleration: 5.0,
+        };
+        assert_eq!(q.at(0.0), first);
+        assert_eq!(q.at(-1e-9).velocity, 0.0);
     }
 
     /// A reference that returns one sample whatever the time.

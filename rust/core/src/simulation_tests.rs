@@ -72,3 +72,76 @@ fn mismatched_period_is_refused() {
     .unwrap_err();
     assert!(e.to_string().contains("estimator.period"), "{e}");
 }
+
+#[test]
+fn records_are_at_k_t_against_the_reference_there() {
+    let mut sim = paper();
+    assert_eq!(
+        (sim.step_index(), sim.time(), sim.period()),
+        (0, 0.0, p::PERIOD)
+    );
+    let rec = sim.run(600).unwrap();
+    let reference = crate::references::CosineReference::paper();
+    for k in [0usize, 1, 317, 318, 599] {
+        let t = k as f64 * p::PERIOD;
+        assert_eq!(rec.t[k], t);
+        let r = reference.at(t);
+        // The loop rotates libm's values by a series: a few ulps of A.
+        assert!((rec.ref_position[k] - r.position).abs() <= 1e-18, "{k}");
+        assert!((rec.ref_velocity[k] - r.velocity).abs() <= 1e-18, "{k}");
+    }
+    assert_eq!(sim.step_index(), 600);
+    assert_eq!(sim.time(), 600.0 * p::PERIOD);
+}
+
+#[test]
+fn recording_every_n_and_the_first_chunk_without_asking() {
+    let mut all = paper();
+    let every = all.run(10).unwrap();
+    let mut thinned = paper();
+    let out = thinned
+        .run_with(10, Recording::Every(3), &mut || true)
+        .unwrap();
+    assert_eq!(
+        out.records.t,
+        vec![every.t[0], every.t[3], every.t[6], every.t[9]]
+    );
+    let mut summary = Summary::default();
+    let mut again = paper();
+    (0..10).for_each(|_| summary.add(&again.step().unwrap()));
+    assert_eq!(out.summary, summary);
+    let e = paper()
+        .run_with(10, Recording::Every(0), &mut || true)
+        .unwrap_err();
+    assert!(e.error.to_string().contains("record"), "{}", e.error);
+    // keep_going is asked between chunks only: a run of one chunk ends
+    // even if it would say no, a longer one stops after its first chunk.
+    let mut short = paper();
+    let out = short
+        .run_with(CHECK_EVERY, Recording::All, &mut || false)
+        .unwrap();
+    assert_eq!(out.records.len() as u64, CHECK_EVERY);
+    let mut long = paper();
+    let stopped = long
+        .run_with(CHECK_EVERY + 1, Recording::None, &mut || false)
+        .unwrap_err();
+    assert!(matches!(stopped.error, CoreError::Interrupted { done, .. } if done == CHECK_EVERY));
+    assert!(stopped.output.records.is_empty());
+    assert_eq!(long.step_index(), CHECK_EVERY);
+}
+
+#[test]
+fn records_too_large_to_reserve_are_out_of_memory_with_their_size() {
+    let mut r = Records::default();
+    assert!(r.is_empty());
+    let n = usize::MAX / 64;
+    match r.try_reserve(n) {
+        Err(CoreError::OutOfMemory { bytes, .. }) => {
+            assert_eq!(bytes, n as u128 * std::mem::size_of::<StepRecord>() as u128)
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(r.is_empty());
+    r.push(&paper().step().unwrap());
+    assert!(!r.is_empty() && r.len() == 1);
+}
