@@ -433,6 +433,57 @@ mod tests {
     }
 
     #[test]
+    fn slowing_down_after_fast_motion_equals_naive_scan() {
+        // Fast stretches (the plain scan finds the window) followed by slow
+        // ones (the deques are rebuilt from the history), with windows just
+        // above the plain scan's reach and long after the start.
+        let mut rng = Rng(0x5eed_0f_de9e);
+        for case in 0..120 {
+            // Every fifth a power of two: the deques' buffers are then
+            // exactly one longer than the window's m + 1 entries need.
+            let m = if case % 5 == 0 {
+                1 << (4 + case / 5 % 4)
+            } else {
+                LINEAR_SCAN as i64 + 1 + rng.below(48) as i64
+            };
+            let s = 2 + rng.below(40) as i64;
+            let mut fast = BackwardDifference::new(R, T, s, m).unwrap();
+            let mut slow = NaiveBackwardDifference::new(R, T, s, m).unwrap();
+            let mut c = rng.below(1000) as i64 - 500;
+            for k in 0..3000 {
+                let phase = (k / (50 + case)) % 3;
+                c += match phase {
+                    0 => rng.below(2 * s as u64 + 1) as i64 - s / 2,
+                    1 => i64::from(rng.below(9) == 0),
+                    _ => -i64::from(rng.below(5) == 0),
+                };
+                let (a, b) = (fast.update(c), slow.update(c));
+                assert_eq!(a.to_bits(), b.to_bits(), "case {case} k {k} s {s} m {m}");
+                assert_eq!(fast.window(), slow.window(), "case {case} k {k}");
+            }
+        }
+    }
+
+    #[test]
+    fn ramps_that_fill_the_deques_equal_naive_scan() {
+        // One count per sample, up then down, with s never reached inside
+        // the window: every sample stays in one deque or the other, which
+        // then holds the m + 1 entries it has room for.
+        for m in [16i64, 17, 32, 64, 100] {
+            for s in [m / 2, m + 5] {
+                let mut fast = BackwardDifference::new(R, T, s, m).unwrap();
+                let mut slow = NaiveBackwardDifference::new(R, T, s, m).unwrap();
+                let ramp = (0..4 * m).chain((0..4 * m).rev()).chain(0..4 * m);
+                for (k, c) in ramp.enumerate() {
+                    let (a, b) = (fast.update(c), slow.update(c));
+                    assert_eq!(a.to_bits(), b.to_bits(), "m {m} s {s} k {k}");
+                    assert_eq!(fast.window(), slow.window(), "m {m} s {s} k {k}");
+                }
+            }
+        }
+    }
+
+    #[test]
     fn extreme_counts_do_not_overflow() {
         let mut e = BackwardDifference::new(R, T, 2, 3).unwrap();
         let mut n = NaiveBackwardDifference::new(R, T, 2, 3).unwrap();
@@ -476,6 +527,13 @@ mod tests {
         assert_eq!(min_pulses_for(1.0).unwrap(), 2);
         assert_eq!(min_pulses_for(0.7).unwrap(), 3);
         assert_eq!(min_pulses_for(1e-300).unwrap(), u64::MAX);
+        // 2 / (2/49) is 49 and 2 ulps in f64: the nearest integer, not 50;
+        // 2 / 0.06 = 33.3...: rounded up to 34, never down.
+        assert_eq!(2.0 / (2.0 / 49.0), 49.00000000000001);
+        assert_eq!(min_pulses_for(2.0 / 49.0).unwrap(), 49);
+        assert_eq!(min_pulses_for(0.06).unwrap(), 34);
+        let e = BackwardDifference::with_rel_accuracy(R, T, 0.06, 10).unwrap();
+        assert_eq!((e.min_pulses(), e.rel_accuracy()), (34, 2.0 / 34.0));
         for bad in [0.0, -0.1, 1.0000001, 2.0, f64::NAN, f64::INFINITY] {
             assert!(min_pulses_for(bad).is_err(), "{bad}");
         }
