@@ -437,7 +437,7 @@ mod tests {
         // Fast stretches (the plain scan finds the window) followed by slow
         // ones (the deques are rebuilt from the history), with windows just
         // above the plain scan's reach and long after the start.
-        let mut rng = Rng(0x5eed_0f_de9e);
+        let mut rng = Rng(0x5eed_0fde9e);
         for case in 0..120 {
             // Every fifth a power of two: the deques' buffers are then
             // exactly one longer than the window's m + 1 entries need.
