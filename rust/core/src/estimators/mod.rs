@@ -346,4 +346,63 @@ mod tests {
         assert!(check_common("t", R, MIN_PERIOD * 0.999).is_err());
         assert!(check_common("t", R, MAX_PERIOD * 1.001).is_err());
     }
+
+    /// One of every estimator, the naive references included.
+    fn every_estimator() -> Vec<(&'static str, Box<dyn VelocityEstimator>)> {
+        vec![
+            (
+                "backward",
+                Box::new(BackwardDifference::new(R, T, 5, 30).unwrap()),
+            ),
+            (
+                "naive backward",
+                Box::new(NaiveBackwardDifference::new(R, T, 5, 30).unwrap()),
+            ),
+            (
+                "foaw",
+                Box::new(Foaw::new(R, T, 20, 1.0, FoawFit::End).unwrap()),
+            ),
+            (
+                "naive foaw",
+                Box::new(NaiveFoaw::new(R, T, 20, 1.0, FoawFit::Best).unwrap()),
+            ),
+            (
+                "kalman",
+                Box::new(KalmanFilter::new(R, T, 50.0, None, None).unwrap()),
+            ),
+            ("fixed", Box::new(FixedWindow::new(R, T, 4).unwrap())),
+            ("euler", Box::new(Euler::new(R, T).unwrap())),
+            (
+                "differentiator",
+                Box::new(Differentiator::new(R, T, 5.0).unwrap()),
+            ),
+            (
+                "tracking",
+                Box::new(TrackingLoop::new(R, T, 5.0, false).unwrap()),
+            ),
+        ]
+    }
+
+    #[test]
+    fn every_estimator_keeps_the_common_contract() {
+        let counts: Vec<i64> = (0..80).map(|k| (33 * k) / 10).collect();
+        for (name, mut e) in every_estimator() {
+            assert_eq!((e.velocity(), e.window()), (0.0, 0), "{name}");
+            assert_eq!((e.resolution(), e.period()), (R, T), "{name}");
+            let first: Vec<f64> = counts.iter().map(|&c| e.update(c)).collect();
+            let last = *first.last().unwrap();
+            assert_eq!(e.velocity(), last, "{name}");
+            // About 3 counts a sample: 0.3 rad/s.
+            assert!(
+                (last - 3.0 * R / T).abs() < 0.2 * 3.0 * R / T,
+                "{name}: {last}"
+            );
+            assert!(e.bound() > 0.0, "{name}");
+            e.reset();
+            assert_eq!((e.velocity(), e.window()), (0.0, 0), "{name}");
+            let again: Vec<f64> = counts.iter().map(|&c| e.update(c)).collect();
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&again), bits(&first), "{name}: reset is a fresh start");
+        }
+    }
 }
