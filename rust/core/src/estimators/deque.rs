@@ -168,3 +168,7 @@ impl<const MAX: bool> MonotoneDeque<MAX> {
         Some(self.get(lo).index)
     }
 }
+
+#[cfg(test)]
+#[path = "deque_tests.rs"]
+mod tests;
