@@ -16,6 +16,28 @@ fn floor_times_is_exact() {
     let n = best_fit_norm(1 << 20) as u128;
     assert_eq!(floor_times(n, 1.0), n as i128);
     assert_eq!(floor_times(n, 2.5), (n * 5 / 2) as i128);
+    // delta >= 2^52 (the mantissa shifted left): exact integers.
+    assert_eq!(floor_times(3, 2f64.powi(60)), 3 << 60);
+    assert_eq!(floor_times(5, 2f64.powi(53) + 2.0), 5 * ((1 << 53) + 2));
+    assert_eq!(floor_times(1 << 70, 2f64.powi(60)), BAND_MAX);
+    // Subnormal delta: a * M * 2^-1074.
+    assert_eq!(floor_times(1 << 100, 5e-324), 0);
+    assert_eq!(floor_times(u128::MAX >> 12, f64::MIN_POSITIVE), 0);
+}
+
+#[test]
+fn fit_names_parse_both_ways() {
+    for (fit, name) in [(FoawFit::End, "end"), (FoawFit::Best, "best")] {
+        assert_eq!(fit.name(), name);
+        assert_eq!(FoawFit::parse("t", name).unwrap(), fit);
+    }
+    let e = FoawFit::parse("t", "least-squares")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("fit") && e.contains("end") && e.contains("best"),
+        "{e}"
+    );
 }
 
 fn equal_to_naive(fast: &mut Foaw, slow: &mut NaiveFoaw, counts: &[i64], what: &str) {
