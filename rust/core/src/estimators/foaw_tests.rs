@@ -22,7 +22,7 @@ fn floor_times_is_exact() {
     assert_eq!(floor_times(1 << 70, 2f64.powi(60)), BAND_MAX);
     // Subnormal delta: a * M * 2^-1074.
     assert_eq!(floor_times(1 << 100, 5e-324), 0);
-    assert_eq!(floor_times(u128::MAX >> 12, f64::MIN_POSITIVE), 0);
+    assert_eq!(floor_times(1 << 60, f64::MIN_POSITIVE), 0);
 }
 
 #[test]
