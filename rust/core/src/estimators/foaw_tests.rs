@@ -194,3 +194,34 @@ fn bad_parameters() {
         "Foaw: noise_band must be a finite number >= 0, got -1.0"
     );
 }
+
+#[test]
+fn parts_and_differences_beyond_2_pow_40_equal_the_literal_rule() {
+    let e = Foaw::new(R, T, 30, 1.5, FoawFit::End).unwrap();
+    assert_eq!(
+        (e.max_steps(), e.noise_band(), e.fit()),
+        (30, 1.5, FoawFit::End)
+    );
+    // Steps of 2^41 to 2^58 counts leave the i64 search for the i128 one
+    // (the i64 products would overflow); both fits against the literal rule.
+    let mut rng = Rng(77);
+    for fit in [FoawFit::End, FoawFit::Best] {
+        for shift in [41u32, 50, 58] {
+            let mut fast = Foaw::new(R, T, 12, 1.0, fit).unwrap();
+            let mut slow = NaiveFoaw::new(R, T, 12, 1.0, fit).unwrap();
+            let mut c = 0i64;
+            let counts: Vec<i64> = (0..200)
+                .map(|k| {
+                    c += match k % 40 {
+                        0..=9 => 1i64 << shift,
+                        10..=19 => rng.below(3) as i64 - 1,
+                        20..=29 => -(1i64 << shift),
+                        _ => 3,
+                    };
+                    c
+                })
+                .collect();
+            equal_to_naive(&mut fast, &mut slow, &counts, &format!("{fit:?} 2^{shift}"));
+        }
+    }
+}
