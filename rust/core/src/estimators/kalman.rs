@@ -263,16 +263,45 @@ mod tests {
             );
             let mut rng = Rng(5);
             let counts = random_counts(&mut rng, 200_000, 0);
-            let mut k1 = 0.0;
+            let (mut k1, mut k2) = (0.0, 0.0);
             for &c in &counts {
                 f.update(c);
                 let p = f.covariance();
-                // The gain of the next update: K = P-_1 / (P-_11 + r).
+                // The gain of the next update: K = P-_1 / (P-_11 + r), with
+                // the prior P- = F P F^T + Q; both gains agree with the
+                // Riccati solution to 1e-12 (measured: 1e-15 to 1e-13).
                 let pm11 = p[0][0] + 2.0 * T * p[0][1] + T * T * p[1][1] + q * T * T * T / 3.0;
+                let pm21 = p[1][0] + T * p[1][1] + q * T * T / 2.0;
                 k1 = pm11 / (pm11 + f.meas_var());
+                k2 = pm21 / (pm11 + f.meas_var());
             }
-            assert!((k1 - alpha).abs() <= 1e-9 * alpha, "q {q}: {k1} vs {alpha}");
+            assert!(
+                (k1 - alpha).abs() <= 1e-12 * alpha,
+                "q {q}: {k1} vs {alpha}"
+            );
+            assert!(
+                (k2 * T - beta).abs() <= 1e-12 * beta,
+                "q {q}: {} vs {beta}",
+                k2 * T
+            );
         }
+    }
+
+    #[test]
+    fn parts_and_their_defaults() {
+        let f = KalmanFilter::new(R, T, 3.0, Some(2e-7), Some(0.5)).unwrap();
+        assert_eq!(
+            (f.accel_noise(), f.meas_var(), f.init_vel_var()),
+            (3.0, 2e-7, 0.5)
+        );
+        // r = R^2 / 12 (quantisation), p0 = (R/T)^2 by default.
+        let d = KalmanFilter::new(R, T, 3.0, None, None).unwrap();
+        assert_eq!(d.meas_var(), R * R / 12.0);
+        assert_eq!(d.init_vel_var(), (R / T) * (R / T));
+        assert_eq!(
+            d.covariance(),
+            [[R * R / 12.0, 0.0], [0.0, (R / T) * (R / T)]]
+        );
     }
 
     #[test]
