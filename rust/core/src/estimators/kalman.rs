@@ -269,7 +269,7 @@ mod tests {
                 let p = f.covariance();
                 // The gain of the next update: K = P-_1 / (P-_11 + r), with
                 // the prior P- = F P F^T + Q; both gains agree with the
-                // Riccati solution to 1e-12 (measured: 1e-15 to 1e-13).
+                // Riccati solution to 1e-12 (measured: 0 to 1.7e-14).
                 let pm11 = p[0][0] + 2.0 * T * p[0][1] + T * T * p[1][1] + q * T * T * T / 3.0;
                 let pm21 = p[1][0] + T * p[1][1] + q * T * T / 2.0;
                 k1 = pm11 / (pm11 + f.meas_var());
