@@ -364,6 +364,14 @@ mod tests {
             ),
             (
                 "naive foaw",
+                Box::new(NaiveFoaw::new(R, T, 20, 1.0, FoawFit::End).unwrap()),
+            ),
+            (
+                "foaw best",
+                Box::new(Foaw::new(R, T, 20, 1.0, FoawFit::Best).unwrap()),
+            ),
+            (
+                "naive foaw best",
                 Box::new(NaiveFoaw::new(R, T, 20, 1.0, FoawFit::Best).unwrap()),
             ),
             (
@@ -398,6 +406,15 @@ mod tests {
                 "{name}: {last}"
             );
             assert!(e.bound() > 0.0, "{name}");
+            if name.ends_with("best") {
+                // No certified bound for the least-squares line.
+                assert_eq!(e.bound(), f64::INFINITY, "{name}");
+            } else if !matches!(name, "kalman" | "differentiator" | "tracking") {
+                // The window estimators' certified bound 2R/(jT) (eq. 6).
+                let j = e.window() as f64;
+                let want = 2.0 * R / (j * T);
+                assert!((e.bound() - want).abs() <= 1e-15 * want, "{name}: j {j}");
+            }
             e.reset();
             assert_eq!((e.velocity(), e.window()), (0.0, 0), "{name}");
             let again: Vec<f64> = counts.iter().map(|&c| e.update(c)).collect();
