@@ -422,4 +422,24 @@ mod tests {
             assert_eq!(bits(&again), bits(&first), "{name}: reset is a fresh start");
         }
     }
+
+    #[test]
+    fn parts_of_each_kind() {
+        assert_eq!(FixedWindow::new(R, T, 7).unwrap().steps(), 7);
+        let mut d = Differentiator::new(R, T, 5.0).unwrap();
+        assert_eq!(d.cutoff_hz(), 5.0);
+        // a = exp(-2 pi fc T).
+        assert_eq!(d.alpha(), (-std::f64::consts::TAU * 5.0 * T).exp());
+        d.update(0);
+        assert_eq!(d.window(), 0);
+        let v = d.update(2);
+        assert_eq!(d.window(), 1);
+        assert_eq!(v, (1.0 - d.alpha()) * 2.0 * R * (1.0 / T));
+        for snap in [false, true] {
+            let t = TrackingLoop::new(R, T, 5.0, snap).unwrap();
+            assert_eq!((t.bandwidth_hz(), t.snap_to_zero()), (5.0, snap));
+            let w = std::f64::consts::TAU * 5.0;
+            assert_eq!((t.kp(), t.ki()), (2.0 * w, w * w));
+        }
+    }
 }
