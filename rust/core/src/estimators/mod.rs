@@ -434,7 +434,7 @@ mod tests {
         assert_eq!(d.window(), 0);
         let v = d.update(2);
         assert_eq!(d.window(), 1);
-        assert_eq!(v, (1.0 - d.alpha()) * 2.0 * R * (1.0 / T));
+        assert_eq!(v, (1.0 - d.alpha()) * (2.0 * R * (1.0 / T)));
         for snap in [false, true] {
             let t = TrackingLoop::new(R, T, 5.0, snap).unwrap();
             assert_eq!((t.bandwidth_hz(), t.snap_to_zero()), (5.0, snap));
