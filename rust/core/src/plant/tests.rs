@@ -81,6 +81,16 @@ fn parts_of_a_rigid_and_a_flexible_plant() {
     )
     .unwrap();
     assert_eq!(flex.flexible(), Some(&mode));
+    assert_eq!(
+        (
+            mode.link_fraction(),
+            mode.frequency_hz(),
+            mode.damping_ratio()
+        ),
+        (0.25, 40.0, 0.1)
+    );
+    // The free-free frequency f / sqrt(1 - beta).
+    assert!((mode.free_frequency_hz() - 40.0 / 0.75f64.sqrt()).abs() < 1e-12);
     let (jm, jl) = (0.75 * 0.8, 0.25 * 0.8);
     let k = jl * (std::f64::consts::TAU * 40.0).powi(2);
     let d = 2.0 * 0.1 * (k * jl).sqrt();
@@ -143,4 +153,94 @@ fn rk4_with_a_flexible_mode_takes_dt_up_to_its_stability_limit() {
         ..PlantOptions::default()
     });
     assert!(t.check_dt("t", 10.0 * max_dt).is_ok());
+}
+
+/// The two-mass joint without friction under a constant motor torque `tau`,
+/// from rest with the spring relaxed, in closed form: the centre of mass
+/// accelerates at `tau / M`; the deflection `d = qm - ql` obeys
+/// `d'' + c d' + w^2 d = tau / Jm` with `w^2 = K (1/Jm + 1/Jl)`,
+/// `c = D (1/Jm + 1/Jl)`, so `d = d_inf (1 - e^{-a t} (cos(w_d t) +
+/// (a / w_d) sin(w_d t)))`, `a = c / 2`, `w_d = sqrt(w^2 - a^2)`,
+/// `d_inf = tau / (Jm w^2)`. Returns `(qm, vm, ql, vl)` at `t`.
+fn two_mass(jm: f64, jl: f64, k: f64, d: f64, tau: f64, v0: f64, t: f64) -> [f64; 4] {
+    let m = jm + jl;
+    let inv = 1.0 / jm + 1.0 / jl;
+    let (w2, a) = (k * inv, 0.5 * d * inv);
+    let wd = (w2 - a * a).sqrt();
+    let d_inf = tau / (jm * w2);
+    let (e, c, s) = ((-a * t).exp(), (wd * t).cos(), (wd * t).sin());
+    let defl = d_inf * (1.0 - e * (c + a / wd * s));
+    // d' = d_inf e^{-a t} (a^2 + w_d^2) / w_d sin(w_d t)
+    let defl_rate = d_inf * e * (a * a + wd * wd) / wd * s;
+    let (x, xv) = (v0 * t + 0.5 * tau / m * t * t, v0 + tau / m * t);
+    [
+        x + jl / m * defl,
+        xv + jl / m * defl_rate,
+        x - jm / m * defl,
+        xv - jm / m * defl_rate,
+    ]
+}
+
+#[test]
+fn flexible_joint_without_friction_matches_the_two_mass_closed_form() {
+    let none = FrictionParams::new(0.0, 0.0, 0.0, 0.0).unwrap();
+    for (zeta, integrator) in [
+        (0.0, Integrator::Rk4),
+        (0.05, Integrator::Rk4),
+        (0.0, Integrator::Taylor),
+        (0.05, Integrator::Taylor),
+    ] {
+        let mode = FlexibleMode::new(0.3, 40.0, zeta).unwrap();
+        let mut p = Plant::new(
+            0.76,
+            none,
+            PlantOptions {
+                flexible: Some(mode),
+                integrator,
+                velocity: 0.5,
+                ..PlantOptions::default()
+            },
+        )
+        .unwrap();
+        let (jm, jl, k, d) = (
+            p.motor_inertia(),
+            p.link_inertia(),
+            p.stiffness(),
+            p.damping(),
+        );
+        let tau = 2.0;
+        for step in 1..=200 {
+            p.step(tau, 1e-3).unwrap();
+            let want = two_mass(jm, jl, k, d, tau, 0.5, step as f64 * 1e-3);
+            let got = [
+                p.position(),
+                p.velocity(),
+                p.link_position(),
+                p.link_velocity(),
+            ];
+            // Measured over the 0.2 s: RK4 on 10 sub-steps of 1e-4 s
+            // (w h = 0.03) up to 1.1e-11 rad and 3.5e-9 rad/s, Taylor at
+            // 1e-13 a step up to 6e-15 rad and 1.7e-12 rad/s; the bounds are
+            // about three times those.
+            let (q_tol, v_tol) = match integrator {
+                Integrator::Rk4 => (3e-11, 1e-8),
+                Integrator::Taylor => (3e-14, 1e-11),
+            };
+            for (i, tol) in [(0, q_tol), (1, v_tol), (2, q_tol), (3, v_tol)] {
+                assert!(
+                    (got[i] - want[i]).abs() <= tol,
+                    "{integrator:?} zeta {zeta} step {step} y{i}: {:e}",
+                    got[i] - want[i]
+                );
+            }
+            let spring = k * (want[0] - want[2]) + d * (want[1] - want[3]);
+            // K times the position tolerances plus D times the velocity ones.
+            let spring_tol = 2.0 * q_tol * k + 2.0 * v_tol * d;
+            assert!(
+                (p.spring_torque() - spring).abs() <= spring_tol,
+                "{integrator:?} {step}: {:e}",
+                p.spring_torque() - spring
+            );
+        }
+    }
 }
