@@ -244,3 +244,79 @@ fn flexible_joint_without_friction_matches_the_two_mass_closed_form() {
         }
     }
 }
+
+#[test]
+fn a_stuck_motor_holds_while_the_link_rings_as_a_damped_oscillator() {
+    // From 0.01 rad/s the motor stops within a few steps (Fc = Fs = 5 N m);
+    // the spring torque (under 1 N m) stays within the friction at rest, so
+    // it then holds while the link rings about it:
+    // x = ql - qm, x'' + 2 a x' + (K / Jl) x = 0, a = D / (2 Jl).
+    let f = FrictionParams::new(0.0, 5.0, 5.0, 0.0).unwrap();
+    for (zeta, integrator) in [
+        (0.0, Integrator::Rk4),
+        (0.1, Integrator::Rk4),
+        (0.0, Integrator::Taylor),
+        (0.1, Integrator::Taylor),
+    ] {
+        let mut p = Plant::new(
+            0.76,
+            f,
+            PlantOptions {
+                flexible: Some(FlexibleMode::new(0.3, 40.0, zeta).unwrap()),
+                integrator,
+                velocity: 0.01,
+                ..PlantOptions::default()
+            },
+        )
+        .unwrap();
+        let mut steps = 0;
+        while !p.stuck() {
+            p.step(0.0, 1e-3).unwrap();
+            steps += 1;
+            assert!(steps < 20, "{integrator:?}: the motor never stopped");
+        }
+        let (jl, k, d) = (p.link_inertia(), p.stiffness(), p.damping());
+        let (qm, x0, v0) = (
+            p.position(),
+            p.link_position() - p.position(),
+            p.link_velocity(),
+        );
+        assert!(
+            x0.abs() > 1e-7 || v0.abs() > 1e-5,
+            "the link must be ringing"
+        );
+        let a = d / (2.0 * jl);
+        let wd = (k / jl - a * a).sqrt();
+        let mut worst = (0.0f64, 0.0f64);
+        for n in 1..=300 {
+            p.step(0.0, 1e-3).unwrap();
+            let t = n as f64 * 1e-3;
+            let (e, c, s) = ((-a * t).exp(), (wd * t).cos(), (wd * t).sin());
+            let x = e * (x0 * c + (v0 + a * x0) / wd * s);
+            let xv = e * (v0 * c - (a * v0 + k / jl * x0) / wd * s);
+            assert!(
+                p.stuck() && p.position() == qm && p.velocity() == 0.0,
+                "{integrator:?} {n}"
+            );
+            worst.0 = worst.0.max((p.link_position() - qm - x).abs());
+            worst.1 = worst.1.max((p.link_velocity() - xv).abs());
+            // Holding: the friction is the net torque 0 - tau_s.
+            let spring = k * (qm - p.link_position()) - d * p.link_velocity();
+            assert!(
+                (p.friction() - (0.0 - spring)).abs() <= 1e-9,
+                "{integrator:?} {n}"
+            );
+        }
+        // Measured over 0.3 s of a 4e-5 rad ringing: RK4 (10 sub-steps)
+        // up to 9.9e-12 rad and 2.4e-9 rad/s, Taylor 1.6e-14 rad and
+        // 4e-12 rad/s; the bounds are about three times those.
+        let (q_tol, v_tol) = match integrator {
+            Integrator::Rk4 => (3e-11, 8e-9),
+            Integrator::Taylor => (5e-14, 1.2e-11),
+        };
+        assert!(
+            worst.0 <= q_tol && worst.1 <= v_tol,
+            "{integrator:?} zeta {zeta}: {worst:?}"
+        );
+    }
+}
