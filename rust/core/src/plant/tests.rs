@@ -320,3 +320,66 @@ fn a_stuck_motor_holds_while_the_link_rings_as_a_damped_oscillator() {
         );
     }
 }
+
+#[test]
+fn a_ringing_link_breaks_the_motor_away_in_the_step_the_closed_form_says() {
+    // Stuck as above, then a torque of 9.7 N m against a friction at rest
+    // of 10 N m: the motor breaks away at the first t where
+    // tau - tau_s = tau + K x + D x' exceeds 10, x the damped ringing.
+    let f = FrictionParams::new(0.0, 5.0, 5.0, 0.0).unwrap();
+    for integrator in [Integrator::Rk4, Integrator::Taylor] {
+        let mut p = Plant::new(
+            0.76,
+            f,
+            PlantOptions {
+                flexible: Some(FlexibleMode::new(0.3, 40.0, 0.02).unwrap()),
+                integrator,
+                velocity: 0.01,
+                ..PlantOptions::default()
+            },
+        )
+        .unwrap();
+        while !p.stuck() {
+            p.step(0.0, 1e-3).unwrap();
+        }
+        let (jl, k, d) = (p.link_inertia(), p.stiffness(), p.damping());
+        let (x0, v0) = (p.link_position() - p.position(), p.link_velocity());
+        let (a, tau) = (d / (2.0 * jl), 9.7);
+        let wd = (k / jl - a * a).sqrt();
+        let net = |t: f64| {
+            let (e, c, s) = ((-a * t).exp(), (wd * t).cos(), (wd * t).sin());
+            let x = e * (x0 * c + (v0 + a * x0) / wd * s);
+            let xv = e * (v0 * c - (a * v0 + k / jl * x0) / wd * s);
+            tau + k * x + d * xv
+        };
+        // The first crossing of 10 N m, on a 1 us grid then by bisection.
+        let mut t = 0.0;
+        while net(t + 1e-6) <= 10.0 {
+            t += 1e-6;
+            assert!(t < 0.1, "no breakaway");
+        }
+        let (mut lo, mut hi) = (t, t + 1e-6);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if net(mid) <= 10.0 {
+                lo = mid
+            } else {
+                hi = mid
+            }
+        }
+        let step_of_breakaway = (hi / 1e-3).floor() as usize;
+        // Not within 1e-6 of a step boundary, so the step is unambiguous.
+        let frac = hi / 1e-3 - step_of_breakaway as f64;
+        assert!(frac > 1e-3 && frac < 1.0 - 1e-3, "{frac}");
+        for n in 0..=step_of_breakaway {
+            p.step(tau, 1e-3).unwrap();
+            let held = n < step_of_breakaway;
+            assert_eq!(
+                p.stuck(),
+                held,
+                "{integrator:?} step {n} (breakaway at {hi:e} s)"
+            );
+        }
+        assert!(p.velocity() > 0.0, "{integrator:?}: slips forward");
+    }
+}
