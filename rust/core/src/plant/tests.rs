@@ -339,9 +339,12 @@ fn a_ringing_link_breaks_the_motor_away_in_the_step_the_closed_form_says() {
             },
         )
         .unwrap();
-        while !p.stuck() {
-            p.step(0.0, 1e-3).unwrap();
+        for _ in 0..20 {
+            if !p.stuck() {
+                p.step(0.0, 1e-3).unwrap();
+            }
         }
+        assert!(p.stuck(), "{integrator:?}: the motor never stopped");
         let (jl, k, d) = (p.link_inertia(), p.stiffness(), p.damping());
         let (x0, v0) = (p.link_position() - p.position(), p.link_velocity());
         let (a, tau) = (d / (2.0 * jl), 9.7);
@@ -381,5 +384,151 @@ fn a_ringing_link_breaks_the_motor_away_in_the_step_the_closed_form_says() {
             );
         }
         assert!(p.velocity() > 0.0, "{integrator:?}: slips forward");
+    }
+}
+
+/// `M v' = tau - friction_torque(v, q)` (eq. 13 as `friction.rs` writes it)
+/// by classical RK4 on steps of `h`, for a motion that keeps sliding: the
+/// independent reference of the plant's own friction evaluation.
+fn sliding_reference(
+    params: &FrictionParams,
+    ripple: &Ripple,
+    (q0, v0): (f64, f64),
+    tau: f64,
+    t_end: f64,
+    h: f64,
+) -> (f64, f64) {
+    let m = 0.76;
+    let accel = |q: f64, v: f64| (tau - friction_torque(v, q, params, ripple)) / m;
+    let (mut q, mut v) = (q0, v0);
+    let n = (t_end / h).round() as usize;
+    for _ in 0..n {
+        let (k1q, k1v) = (v, accel(q, v));
+        let (k2q, k2v) = (
+            v + 0.5 * h * k1v,
+            accel(q + 0.5 * h * k1q, v + 0.5 * h * k1v),
+        );
+        let (k3q, k3v) = (
+            v + 0.5 * h * k2v,
+            accel(q + 0.5 * h * k2q, v + 0.5 * h * k2v),
+        );
+        let (k4q, k4v) = (v + h * k3v, accel(q + h * k3q, v + h * k3v));
+        q += h / 6.0 * (k1q + 2.0 * (k2q + k3q) + k4q);
+        v += h / 6.0 * (k1v + 2.0 * (k2v + k3v) + k4v);
+    }
+    (q, v)
+}
+
+#[test]
+fn sliding_with_stribeck_and_ripple_matches_a_fine_rk4_reference() {
+    let params = FrictionParams::paper();
+    let ripple = Ripple::new(0.1, 1e-3, 0.3).unwrap();
+    for (v0, tau) in [(0.05, 8.5), (-0.05, -8.5), (0.2, 6.0), (-0.02, -9.0)] {
+        for integrator in [Integrator::Rk4, Integrator::Taylor] {
+            let mut p = Plant::new(
+                0.76,
+                params,
+                PlantOptions {
+                    ripple,
+                    integrator,
+                    velocity: v0,
+                    position: 0.0123,
+                    ..PlantOptions::default()
+                },
+            )
+            .unwrap();
+            let mut state = (0.0123, v0);
+            let mut worst = (0.0f64, 0.0f64);
+            for _ in 0..40 {
+                p.step(tau, 1e-3).unwrap();
+                state = sliding_reference(&params, &ripple, state, tau, 1e-3, 1e-6);
+                assert!(!p.stuck() && p.velocity() * v0 > 0.0, "keeps sliding");
+                worst.0 = worst.0.max((p.position() - state.0).abs());
+                worst.1 = worst.1.max((p.velocity() - state.1).abs());
+                // The friction reported is eq. 13 at the state reached.
+                let f = friction_torque(p.velocity(), p.position(), &params, &ripple);
+                assert!((p.friction() - f).abs() <= 1e-12, "{integrator:?}");
+            }
+            eprintln!("SLIDE {integrator:?} {v0} {tau} {worst:?}");
+            assert!(
+                worst.0 <= 1e-12 && worst.1 <= 1e-9,
+                "{integrator:?} {v0}: {worst:?}"
+            );
+        }
+    }
+}
+
+/// The flexible joint sliding with friction (eq. 13 on the motor side), by
+/// classical RK4 on steps of `h`: `y = (qm, vm, ql, vl)`.
+fn flexible_sliding_reference(p: &Plant, y0: [f64; 4], tau: f64, t_end: f64, h: f64) -> [f64; 4] {
+    let (jm, jl, k, d) = (
+        p.motor_inertia(),
+        p.link_inertia(),
+        p.stiffness(),
+        p.damping(),
+    );
+    let (params, ripple) = (*p.friction_params(), *p.ripple());
+    let deriv = |y: [f64; 4]| {
+        let spring = k * (y[0] - y[2]) + d * (y[1] - y[3]);
+        let f = friction_torque(y[1], y[0], &params, &ripple);
+        [y[1], (tau - f - spring) / jm, y[3], spring / jl]
+    };
+    let add = |y: [f64; 4], s: f64, k: [f64; 4]| std::array::from_fn(|i| y[i] + s * k[i]);
+    let mut y = y0;
+    for _ in 0..(t_end / h).round() as usize {
+        let k1 = deriv(y);
+        let k2 = deriv(add(y, 0.5 * h, k1));
+        let k3 = deriv(add(y, 0.5 * h, k2));
+        let k4 = deriv(add(y, h, k3));
+        y = std::array::from_fn(|i| y[i] + h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]));
+    }
+    y
+}
+
+#[test]
+fn flexible_sliding_with_stribeck_and_ripple_matches_a_fine_rk4_reference() {
+    let params = FrictionParams::paper();
+    let ripple = Ripple::new(0.1, 1e-3, 0.3).unwrap();
+    for (v0, tau) in [(0.05, 8.5), (-0.05, -8.5)] {
+        for integrator in [Integrator::Rk4, Integrator::Taylor] {
+            let mut p = Plant::new(
+                0.76,
+                params,
+                PlantOptions {
+                    ripple,
+                    integrator,
+                    velocity: v0,
+                    position: 0.0123,
+                    flexible: Some(FlexibleMode::new(0.3, 40.0, 0.05).unwrap()),
+                    ..PlantOptions::default()
+                },
+            )
+            .unwrap();
+            let mut y = [0.0123, v0, 0.0123, v0];
+            let mut worst = [0.0f64; 4];
+            for _ in 0..40 {
+                p.step(tau, 1e-3).unwrap();
+                y = flexible_sliding_reference(&p, y, tau, 1e-3, 1e-6);
+                assert!(!p.stuck() && p.velocity() * v0 > 0.0, "keeps sliding");
+                let got = [
+                    p.position(),
+                    p.velocity(),
+                    p.link_position(),
+                    p.link_velocity(),
+                ];
+                for i in 0..4 {
+                    worst[i] = worst[i].max((got[i] - y[i]).abs());
+                }
+            }
+            // Measured over the 40 ms: RK4 (10 sub-steps, w h = 0.03) up to
+            // 7.0e-13 rad and 2.1e-10 rad/s, Taylor 5.0e-14 rad and
+            // 2.5e-12 rad/s; the bounds are about three times those.
+            let (q_tol, v_tol) = match integrator {
+                Integrator::Rk4 => (2e-12, 6e-10),
+                Integrator::Taylor => (1.5e-13, 8e-12),
+            };
+            let within = worst[0].max(worst[2]) <= q_tol && worst[1].max(worst[3]) <= v_tol;
+            assert!(within, "{integrator:?} {v0}: {worst:?}");
+        }
     }
 }
