@@ -532,3 +532,104 @@ fn flexible_sliding_with_stribeck_and_ripple_matches_a_fine_rk4_reference() {
         }
     }
 }
+
+#[test]
+fn exactly_at_the_friction_at_rest_the_joint_holds_and_just_above_it_slips() {
+    // |tau| <= Fc + Fs + w sin(2 pi q / L + phi) holds (SPEC section 6),
+    // at the limit itself too, at any position.
+    let params = FrictionParams::paper();
+    let ripple = Ripple::new(0.4, 1e-3, 0.3).unwrap();
+    for integrator in [Integrator::Rk4, Integrator::Taylor] {
+        for q in [0.0, 1.3e-4, 0.77e-3, -2.2e-3] {
+            let rest = params.breakaway() + ripple.value(q);
+            for sign in [1.0, -1.0] {
+                let mut p = Plant::new(
+                    0.76,
+                    params,
+                    PlantOptions {
+                        ripple,
+                        integrator,
+                        position: q,
+                        ..PlantOptions::default()
+                    },
+                )
+                .unwrap();
+                for _ in 0..3 {
+                    p.step(sign * rest, 1e-3).unwrap();
+                    assert_eq!(
+                        (p.position(), p.velocity()),
+                        (q, 0.0),
+                        "{integrator:?} q {q}"
+                    );
+                    assert!(p.stuck() && p.friction() == sign * rest);
+                }
+                p.step(sign * rest * (1.0 + 1e-9), 1e-3).unwrap();
+                assert!(
+                    !p.stuck() && sign * p.velocity() > 0.0,
+                    "{integrator:?} q {q}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_stop_with_stribeck_and_ripple_lands_where_a_fine_reference_stops() {
+    // Coasting (tau = 0) from 0.02 rad/s against Stribeck friction and a
+    // ripple: the stop position against RK4 on 1e-7 s steps, the last one
+    // cut at the sign change by linear interpolation (error ~ a h^2).
+    let params = FrictionParams::paper();
+    let ripple = Ripple::new(0.4, 1e-3, 0.3).unwrap();
+    for v0 in [0.02f64, -0.015] {
+        let (mut q, mut v, h) = (0.0, v0, 1e-7);
+        // Eq. 13 with sgn(v) frozen at sgn(v0) until the stop, so that
+        // the stages near it do not flip the friction.
+        let s = v0.signum();
+        let accel = |q: f64, v: f64| {
+            -(params.viscous() * v + s * (params.dry_magnitude(v) + ripple.value(q))) / 0.76
+        };
+        let q_stop = loop {
+            let (k1q, k1v) = (v, accel(q, v));
+            let (k2q, k2v) = (
+                v + 0.5 * h * k1v,
+                accel(q + 0.5 * h * k1q, v + 0.5 * h * k1v),
+            );
+            let (k3q, k3v) = (
+                v + 0.5 * h * k2v,
+                accel(q + 0.5 * h * k2q, v + 0.5 * h * k2v),
+            );
+            let (k4q, k4v) = (v + h * k3v, accel(q + h * k3q, v + h * k3v));
+            let q1 = q + h / 6.0 * (k1q + 2.0 * (k2q + k3q) + k4q);
+            let v1 = v + h / 6.0 * (k1v + 2.0 * (k2v + k3v) + k4v);
+            if v1 * v0 <= 0.0 {
+                break q + (q1 - q) * v / (v - v1);
+            }
+            (q, v) = (q1, v1);
+        };
+        for integrator in [Integrator::Rk4, Integrator::Taylor] {
+            let mut p = Plant::new(
+                0.76,
+                params,
+                PlantOptions {
+                    ripple,
+                    integrator,
+                    velocity: v0,
+                    ..PlantOptions::default()
+                },
+            )
+            .unwrap();
+            for _ in 0..10 {
+                p.step(0.0, 1e-3).unwrap();
+            }
+            assert!(p.stuck() && p.velocity() == 0.0 && p.friction() == 0.0);
+            // Measured: 4e-15 to 1.4e-14 rad, the two integrators within
+            // 1e-15 of each other (the rest is the reference's rounding over
+            // its 20,000 steps); the bound is 5e-14.
+            assert!(
+                (p.position() - q_stop).abs() <= 5e-14,
+                "{integrator:?} {v0}: {:e}",
+                p.position() - q_stop
+            );
+        }
+    }
+}
