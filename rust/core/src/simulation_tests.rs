@@ -145,3 +145,16 @@ fn records_too_large_to_reserve_are_out_of_memory_with_their_size() {
     r.push(&paper().step().unwrap());
     assert!(!r.is_empty() && r.len() == 1);
 }
+
+#[test]
+fn seconds_to_steps_up_to_the_longest_run() {
+    let sim = paper();
+    assert_eq!(sim.steps_for(0.0).unwrap(), 0);
+    assert_eq!(sim.steps_for(8.0).unwrap(), 8000);
+    assert_eq!(sim.steps_for(1.0004).unwrap(), 1000);
+    // Exactly MAX_RUN_STEPS steps is accepted, one more refused.
+    let longest = MAX_RUN_STEPS as f64 * p::PERIOD;
+    assert_eq!(sim.steps_for(longest).unwrap(), MAX_RUN_STEPS);
+    assert!(sim.steps_for(longest + 2.0 * p::PERIOD).is_err());
+    assert!(sim.steps_for(1e30).is_err() && sim.steps_for(-1.0).is_err());
+}
