@@ -440,6 +440,12 @@ mod tests {
             assert_eq!((t.bandwidth_hz(), t.snap_to_zero()), (5.0, snap));
             let w = std::f64::consts::TAU * 5.0;
             assert_eq!((t.kp(), t.ki()), (2.0 * w, w * w));
+            // Window 0 on the first sample, 1 after.
+            let mut t = t;
+            t.update(10);
+            assert_eq!(t.window(), 0);
+            t.update(12);
+            assert_eq!(t.window(), 1);
         }
     }
 }
