@@ -177,3 +177,41 @@ fn illinois_halves_the_stalled_side_of_a_strongly_curved_phi() {
         assert!(evals.get() < 40, "{name}: {} evaluations", evals.get());
     }
 }
+
+#[test]
+fn a_stop_soon_after_a_slip_from_rest_needs_the_halving_search() {
+    // f(0) = 0, > 0 until 0.3 h, then < 0: the first try at h / 2 is past
+    // the stop, so the search halves to h / 4 before bracketing.
+    let h = 1e-4;
+    let f = |t: f64| t * (0.3 * h - t);
+    let (t, _) = locate_stop(|t| (f(t), t), 0.0, h, f(h), h).unwrap();
+    assert!((t - 0.3 * h).abs() <= 2e-12 * h, "{:e}", t - 0.3 * h);
+    // The same for a breakaway found by first_event (theta in (0, 1]):
+    // inside the first of its 8 samples, at 0.05, below its first try
+    // 1/16.
+    let phi = |th: f64| th * (0.05 - th);
+    for strict in [false, true] {
+        let (th, _) = first_event(|t| (phi(t), t), strict, 0.0, phi(1.0), 1.0).unwrap();
+        assert!((th - 0.05).abs() <= 2e-12, "strict {strict}: {th}");
+    }
+}
+
+#[test]
+fn a_step_like_phi_is_bisected_where_the_secant_lands_on_the_end() {
+    // phi = 1 before 0.3, -1e-300 after: the secant from (a, 1) to
+    // (b, -1e-300) rounds to b itself, so the search must bisect.
+    let phi = |t: f64| if t < 0.3 { 1.0 } else { -1e-300 };
+    let (b, y) = locate(
+        |t| (phi(t), t),
+        false,
+        0.0,
+        1.0,
+        1.0,
+        -1e-300,
+        1.0,
+        1e-12,
+        0.0,
+    );
+    assert!(phi(b) <= 0.0 && y == b);
+    assert!((b - 0.3).abs() <= 2e-12, "{b}");
+}
