@@ -387,6 +387,24 @@ fn a_ringing_link_breaks_the_motor_away_in_the_step_the_closed_form_says() {
     }
 }
 
+/// One classical RK4 step of `q' = v`, `v' = accel(q, v)` of length `h`.
+fn rk4_step(q: f64, v: f64, h: f64, accel: &dyn Fn(f64, f64) -> f64) -> (f64, f64) {
+    let (k1q, k1v) = (v, accel(q, v));
+    let (k2q, k2v) = (
+        v + 0.5 * h * k1v,
+        accel(q + 0.5 * h * k1q, v + 0.5 * h * k1v),
+    );
+    let (k3q, k3v) = (
+        v + 0.5 * h * k2v,
+        accel(q + 0.5 * h * k2q, v + 0.5 * h * k2v),
+    );
+    let (k4q, k4v) = (v + h * k3v, accel(q + h * k3q, v + h * k3v));
+    (
+        q + h / 6.0 * (k1q + 2.0 * (k2q + k3q) + k4q),
+        v + h / 6.0 * (k1v + 2.0 * (k2v + k3v) + k4v),
+    )
+}
+
 /// `M v' = tau - friction_torque(v, q)` (eq. 13 as `friction.rs` writes it)
 /// by classical RK4 on steps of `h`, for a motion that keeps sliding: the
 /// independent reference of the plant's own friction evaluation.
@@ -403,18 +421,7 @@ fn sliding_reference(
     let (mut q, mut v) = (q0, v0);
     let n = (t_end / h).round() as usize;
     for _ in 0..n {
-        let (k1q, k1v) = (v, accel(q, v));
-        let (k2q, k2v) = (
-            v + 0.5 * h * k1v,
-            accel(q + 0.5 * h * k1q, v + 0.5 * h * k1v),
-        );
-        let (k3q, k3v) = (
-            v + 0.5 * h * k2v,
-            accel(q + 0.5 * h * k2q, v + 0.5 * h * k2v),
-        );
-        let (k4q, k4v) = (v + h * k3v, accel(q + h * k3q, v + h * k3v));
-        q += h / 6.0 * (k1q + 2.0 * (k2q + k3q) + k4q);
-        v += h / 6.0 * (k1v + 2.0 * (k2v + k3v) + k4v);
+        (q, v) = rk4_step(q, v, h, &accel);
     }
     (q, v)
 }
@@ -589,18 +596,7 @@ fn a_stop_with_stribeck_and_ripple_lands_where_a_fine_reference_stops() {
             -(params.viscous() * v + s * (params.dry_magnitude(v) + ripple.value(q))) / 0.76
         };
         let q_stop = loop {
-            let (k1q, k1v) = (v, accel(q, v));
-            let (k2q, k2v) = (
-                v + 0.5 * h * k1v,
-                accel(q + 0.5 * h * k1q, v + 0.5 * h * k1v),
-            );
-            let (k3q, k3v) = (
-                v + 0.5 * h * k2v,
-                accel(q + 0.5 * h * k2q, v + 0.5 * h * k2v),
-            );
-            let (k4q, k4v) = (v + h * k3v, accel(q + h * k3q, v + h * k3v));
-            let q1 = q + h / 6.0 * (k1q + 2.0 * (k2q + k3q) + k4q);
-            let v1 = v + h / 6.0 * (k1v + 2.0 * (k2v + k3v) + k4v);
+            let (q1, v1) = rk4_step(q, v, h, &accel);
             if v1 * v0 <= 0.0 {
                 break q + (q1 - q) * v / (v - v1);
             }
