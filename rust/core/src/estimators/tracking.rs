@@ -185,6 +185,25 @@ mod tests {
     }
 
     #[test]
+    fn snap_is_strict_at_the_threshold() {
+        // ODrive snaps |v| < 0.5 T ki R to 0, strictly. Dyadic parameters make
+        // every operation exact: T = 1/16 s, w = 8 rad/s (T kp = 1, T ki = 4),
+        // R = 2^-10 rad, so the threshold is 2 R rad/s. Counts 0, 2, 1 give
+        // v = 8 R, then 8 R + 4 (R - 2.5 R) = 2 R: exactly at the threshold,
+        // which is kept; one sample later at 1 count v = 2 R + 4 (R - 1.125 R)
+        // = 1.5 R, below it, which snaps.
+        let (r, t) = (2f64.powi(-10), 0.0625);
+        let f = 8.0 / std::f64::consts::TAU;
+        assert_eq!(std::f64::consts::TAU * f, 8.0);
+        let mut l = TrackingLoop::new(r, t, f, true).unwrap();
+        assert_eq!((l.t_kp, l.t_ki, l.snap), (1.0, 4.0, 2.0 * r));
+        assert_eq!(l.update(0), 0.0);
+        assert_eq!(l.update(2), 8.0 * r);
+        assert_eq!(l.update(1), 2.0 * r);
+        assert_eq!(l.update(1), 0.0);
+    }
+
+    #[test]
     fn ramps_settle_to_the_exact_speed() {
         let mut l = TrackingLoop::new(R, T, 10.0, false).unwrap();
         let mut v = 0.0;
