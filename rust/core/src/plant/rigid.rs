@@ -303,6 +303,10 @@ impl Plant {
 }
 
 #[cfg(test)]
+#[path = "rigid_tests.rs"]
+mod reference_tests;
+
+#[cfg(test)]
 mod tests {
     use super::*;
     use crate::friction::FrictionParams;

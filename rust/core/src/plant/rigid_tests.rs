@@ -1,0 +1,336 @@
+//! The rigid joint's sub-step against a plain transcription of RK4 with the
+//! transcendentals from libm, the carried transcendentals against libm, and
+//! stops that land exactly on a sub-step's end.
+
+use super::*;
+use crate::friction::FrictionParams;
+use crate::plant::{Integrator, PlantOptions};
+
+/// Deterministic numbers in `[0, 1)` (splitmix64).
+struct Numbers(u64);
+
+impl Numbers {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Log-uniform in `[lo, hi]`.
+    fn log(&mut self, lo: f64, hi: f64) -> f64 {
+        lo * (hi / lo).powf(self.next())
+    }
+    fn sign(&mut self) -> f64 {
+        if self.next() < 0.5 {
+            -1.0
+        } else {
+            1.0
+        }
+    }
+    fn pick(&mut self, values: &[f64]) -> f64 {
+        values[((self.next() * values.len() as f64) as usize).min(values.len() - 1)]
+    }
+}
+
+fn model(m: f64, b: f64, fc: f64, fs: f64, ft: f64, w: f64, k: f64, phi: f64) -> Model {
+    Model {
+        viscous: b,
+        coulomb: fc,
+        static_friction: fs,
+        stribeck: ft,
+        ripple_amplitude: w,
+        wavenumber: k,
+        ripple_phase: phi,
+        inv_motor: 1.0 / m,
+        inv_link: 0.0,
+        stiffness: 0.0,
+        damping: 0.0,
+    }
+}
+
+/// A random model over the ranges the sub-step's shortcuts switch in:
+/// ripple angles per sub-step from 1e-9 to 1e3 rad (series and libm),
+/// Stribeck exponent changes from 0 to far past `EXP_SERIES_MAX`.
+fn random_model(n: &mut Numbers) -> Model {
+    let fc = n.log(0.1, 3.0);
+    let fs = n.log(0.1, 3.0);
+    let fs = n.pick(&[0.0, fs]);
+    let w = n.sign() * n.next() * 0.9 * fc;
+    let w = n.pick(&[0.0, w]);
+    let mass = n.log(0.05, 2.0);
+    let b = n.log(0.01, 50.0);
+    let b = n.pick(&[0.0, b]);
+    model(
+        mass,
+        b,
+        fc,
+        fs,
+        n.log(1e-3, 1e6),
+        w,
+        n.log(1e-4, 1e4),
+        n.sign() * n.next() * 4.0,
+    )
+}
+
+/// Plain RK4 on `M v' = tau - B v - s (Fc + Fs exp(-Ft v^2) + w sin(k q +
+/// phi))` (eq. 13 with `sgn(v)` frozen), libm for every transcendental.
+/// Returns the end `(q, v)` and the stage velocities `v2, v3, v4`.
+fn reference_rk4(m: &Model, q: f64, v: f64, s: f64, tau: f64, h: f64) -> ([f64; 2], [f64; 3]) {
+    let accel = |q: f64, v: f64| {
+        (tau - m.viscous * v
+            - s * (m.coulomb
+                + m.static_friction * (-m.stribeck * v * v).exp()
+                + m.ripple_amplitude * (m.wavenumber * q + m.ripple_phase).sin()))
+            * m.inv_motor
+    };
+    let a1 = accel(q, v);
+    let (q2, v2) = (q + 0.5 * h * v, v + 0.5 * h * a1);
+    let a2 = accel(q2, v2);
+    let (q3, v3) = (q + 0.5 * h * v2, v + 0.5 * h * a2);
+    let a3 = accel(q3, v3);
+    let (q4, v4) = (q + h * v3, v + h * a3);
+    let a4 = accel(q4, v4);
+    (
+        [
+            q + h / 6.0 * (v + 2.0 * v2 + 2.0 * v3 + v4),
+            v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4),
+        ],
+        [v2, v3, v4],
+    )
+}
+
+/// Scale of the accelerations of `m` at velocities up to `v`, for the
+/// rounding bounds below.
+fn accel_scale(m: &Model, tau: f64, v: f64, theta: f64) -> f64 {
+    (tau.abs()
+        + m.viscous * v
+        + m.coulomb
+        + m.static_friction * (1.0 + m.stribeck * v * v)
+        + m.ripple_amplitude.abs() * (1.0 + theta.abs()))
+        * m.inv_motor
+}
+
+#[test]
+fn sub_step_equals_plain_rk4_with_libm() {
+    // Over 4000 random models and states the carried transcendentals
+    // (series rotations, exp from the previous stage) give the plain RK4's
+    // end state and the same stage-crossing flag. Bound: a few rounding
+    // errors of each term, 64 eps times its scale; the series are exact to
+    // rounding (EXP_SERIES_MAX, ROTATION_SERIES_MAX), libm is used beyond,
+    // and the ripple angle's rounding is eps |k q + phi| (in accel_scale).
+    // Measured: the largest error is under 3 % of the bound.
+    let eps = f64::EPSILON;
+    let mut n = Numbers(20261216);
+    let mut patterns = [0usize; 8];
+    let mut worst = 0.0f64;
+    for case in 0..4000 {
+        let m = random_model(&mut n);
+        let h = n.log(1e-6, 0.1);
+        let q = n.sign() * n.log(1e-3, 10.0);
+        let v = n.sign() * n.log(1e-5, 30.0);
+        let s = if n.next() < 0.9 { sgn(v) } else { -sgn(v) };
+        let tau = n.sign() * n.log(1e-2, 30.0);
+        let p0 = m.point(q, v);
+        let (end, stage) = m.rk4_rigid(&p0, s, tau, h);
+        let ([q1, v1], stages) = reference_rk4(&m, q, v, s, tau, h);
+        let vmax = stages
+            .iter()
+            .fold(v.abs().max(v1.abs()), |a, x| a.max(x.abs()));
+        let theta = m.wavenumber * (q.abs() + h * vmax) + m.ripple_phase.abs();
+        let a = accel_scale(&m, tau, vmax, theta);
+        let tol_v = 64.0 * eps * (v.abs() + h * a);
+        let tol_q = 64.0 * eps * (q.abs() + h * vmax + h * h * a);
+        let ctx = format!("case {case}: {m:?} q {q} v {v} s {s} tau {tau} h {h}");
+        assert!((end.v - v1).abs() <= tol_v, "{ctx}: v {} vs {v1}", end.v);
+        assert!((end.q - q1).abs() <= tol_q, "{ctx}: q {} vs {q1}", end.q);
+        worst = worst.max((end.v - v1).abs() / tol_v);
+        // The end point's transcendentals, carried for the next sub-step.
+        let at = m.point(end.q, end.v);
+        let theta1 = (m.wavenumber * end.q + m.ripple_phase).abs();
+        let tol_angle = 16.0 * eps * (1.0 + theta + theta1);
+        assert!((end.sin - at.sin).abs() <= tol_angle, "{ctx}: sin");
+        assert!((end.cos - at.cos).abs() <= tol_angle, "{ctx}: cos");
+        let tol_exp = 32.0 * eps * (1.0 + m.stribeck * vmax * vmax) * at.stribeck_exp + 1e-300;
+        assert!(
+            (end.stribeck_exp - at.stribeck_exp).abs() <= tol_exp,
+            "{ctx}: exp {} vs {}",
+            end.stribeck_exp,
+            at.stribeck_exp
+        );
+        // The flag: a stage velocity strictly on the other side of zero.
+        // Cases with a stage within rounding of 0 are not compared.
+        if stages.iter().all(|x| x.abs() > tol_v) {
+            let crossed = stages.map(|x| s * x < 0.0);
+            assert_eq!(stage, crossed.iter().any(|&c| c), "{ctx}: {stages:?}");
+            let i = crossed[0] as usize | (crossed[1] as usize) << 1 | (crossed[2] as usize) << 2;
+            patterns[i] += 1;
+        }
+    }
+    // Every combination of crossing stages occurred, including a stage alone.
+    assert!(patterns.iter().all(|&c| c > 0), "{patterns:?}");
+    assert!(worst < 1.0, "{worst}");
+}
+
+#[test]
+fn stribeck_exp_and_rotation_near_a_point_equal_libm() {
+    // `stribeck_exp_near` and `rotate_to` against libm at the new point,
+    // from a point a little or far away (series and libm branches both),
+    // to a few ulps of the result plus the rounding of libm's own argument
+    // (eps Ft v^2, eps |k q + phi|).
+    let eps = f64::EPSILON;
+    let mut n = Numbers(7);
+    let (mut series, mut far) = ([0usize; 2], [0usize; 2]);
+    for case in 0..20000 {
+        let ft = n.log(1e-3, 1e6);
+        let k = n.log(1e-4, 1e4);
+        let m = model(1.0, 0.0, 1.0, 1.0, ft, 0.5, k, n.sign() * n.next() * 4.0);
+        let qp = n.sign() * n.log(1e-3, 10.0);
+        let vp = n.sign() * n.log(1e-6, 30.0);
+        let dv = n.sign() * n.log(1e-12, 60.0);
+        let dq = n.sign() * n.log(1e-12, 60.0);
+        let (q, v) = (qp + dq, vp + dv);
+        let p = m.point(qp, vp);
+        let at = m.point(q, v);
+        let near = m.stribeck_exp_near(&p, v);
+        let x = ft * v * v;
+        let tol = 8.0 * eps * (1.0 + x) * at.stribeck_exp + 1e-300;
+        assert!(
+            (near - at.stribeck_exp).abs() <= tol,
+            "case {case}: Ft {ft} from {vp} to {v}: {near} vs {}",
+            at.stribeck_exp
+        );
+        let dx = (-ft * (v - vp) * (v + vp)).abs();
+        series[(dx <= EXP_SERIES_MAX) as usize] += 1;
+        let e = k * (q - qp);
+        let (sin, cos) = m.rotate_to(p.sin, p.cos, e, q);
+        let theta = (k * q + m.ripple_phase).abs() + (k * qp + m.ripple_phase).abs();
+        let tol = 8.0 * eps * (1.0 + theta);
+        assert!(
+            (sin - at.sin).abs() <= tol,
+            "case {case}: sin k {k} {qp} -> {q}"
+        );
+        assert!(
+            (cos - at.cos).abs() <= tol,
+            "case {case}: cos k {k} {qp} -> {q}"
+        );
+        far[(e.abs() <= ROTATION_SERIES_MAX) as usize] += 1;
+    }
+    // Both branches of each were taken many times.
+    assert!(
+        series.iter().chain(&far).all(|&c| c > 1000),
+        "{series:?} {far:?}"
+    );
+}
+
+#[test]
+fn stage_flag_is_strict() {
+    // Constant deceleration, dyadic numbers, every operation exact:
+    // M = 1, no viscous, Stribeck or ripple, a = tau - Fc = -2^11 rad/s^2,
+    // h = 2^-10 s, v = 1 rad/s. Stages: v2 = v3 = 1 + 2^-11 a = 0 and
+    // v4 = 1 + 2^-10 a = -1 (crossed). With v = 2 the stage-4 velocity is
+    // exactly 0 (touched, not crossed) and v2 = v3 = 1.
+    let m = model(1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0);
+    let (tau, h) = (1.0 - 2048.0, 2f64.powi(-10));
+    let (_, stage) = m.rk4_rigid(&m.point(0.0, 1.0), 1.0, tau, h);
+    assert!(stage);
+    let (end, stage) = m.rk4_rigid(&m.point(0.0, 2.0), 1.0, tau, h);
+    assert!(!stage, "a stage at exactly 0 has not crossed");
+    assert_eq!(end.v, 0.0);
+    // Sliding backwards (s = -1) with all stages negative has not crossed.
+    let (end, stage) = m.rk4_rigid(&m.point(0.0, -2.0), -1.0, -tau, h);
+    assert!(!stage);
+    assert_eq!(end.v, 0.0);
+    let (end, stage) = m.rk4_rigid(&m.point(0.0, -3.0), -1.0, -tau, h);
+    assert!(!stage);
+    assert_eq!(end.v, -1.0);
+}
+
+/// A rigid plant `M = 1`, Coulomb `Fc = 1` only, one sub-step per step.
+fn coulomb_plant(velocity: f64, integrator: Integrator) -> Plant {
+    let params = FrictionParams::new(0.0, 1.0, 0.0, 0.0).unwrap();
+    Plant::new(
+        1.0,
+        params,
+        PlantOptions {
+            velocity,
+            substeps: 1,
+            integrator,
+            ..PlantOptions::default()
+        },
+    )
+    .unwrap()
+}
+
+#[test]
+fn stop_exactly_at_the_sub_step_end_then_stick_or_slip() {
+    // Under constant deceleration a = tau - Fc, RK4's end velocity is
+    // v0 + (h/6)(6a); with v0 = -(h/6)(6a) it is exactly 0 at the end of
+    // the sub-step: the stop is the sub-step's end, and the rest of the
+    // step is empty. Then the joint holds (|tau| <= Fc) or slips back
+    // (|tau| > Fc) from rest at q = v0 h + a h^2/2 in the next step.
+    let h = 1e-3;
+    for (tau, holds) in [(0.5, true), (-3.0, false)] {
+        let a = tau - 1.0;
+        let v0 = -(h / 6.0) * (6.0 * a);
+        let mut p = coulomb_plant(v0, Integrator::Rk4);
+        p.step(tau, h).unwrap();
+        let q_stop = v0 * h + 0.5 * a * h * h;
+        assert_eq!(p.velocity(), 0.0, "tau {tau}");
+        assert!(
+            (p.position() - q_stop).abs() <= 4.0 * f64::EPSILON * q_stop,
+            "tau {tau}"
+        );
+        assert_eq!(p.stuck(), holds, "tau {tau}");
+        assert_eq!(p.friction(), if holds { tau } else { -1.0 }, "tau {tau}");
+        // The next step: held in place, or sliding back at (tau + Fc) / M.
+        p.step(tau, h).unwrap();
+        if holds {
+            assert_eq!((p.position(), p.velocity()), (q_stop, 0.0));
+        } else {
+            let v = (tau + 1.0) * h;
+            assert!((p.velocity() - v).abs() <= 8.0 * f64::EPSILON * v.abs());
+            assert!((p.position() - (q_stop + 0.5 * v * h)).abs() <= 8.0 * f64::EPSILON * q_stop);
+        }
+    }
+}
+
+#[test]
+fn a_stop_rk4_stages_alone_see_is_found() {
+    // A stiff viscous joint: h B / M = 3 on the sub-step, past RK4's
+    // stability limit on the real axis (2.79). Without torque, from
+    // v0 = Fc / B towards v_inf = -Fc / B (u = v0 - v_inf = 2 Fc / B) the
+    // exact motion stops at t = (M/B) ln 2 = 0.23 h and holds. RK4 over the
+    // whole sub-step ends at v_inf + u P(3) = 1.75 v0 (P the degree-4
+    // Taylor polynomial of exp(-x)), the wrong side, but its stages go
+    // negative and its value at h/2 is v_inf + u P(1.5) = -0.45 v0: the stop
+    // is located there and the joint held, short of v0 h.
+    let (m, b, fc) = (1.0, 3e4, 1.0);
+    let (h, v0) = (1e-4, fc / b);
+    let mm = model(m, b, fc, 0.0, 1.0, 0.0, 1.0, 0.0);
+    let (end, stage) = mm.rk4_rigid(&mm.point(0.0, v0), 1.0, 0.0, h);
+    assert!(stage && (end.v - 1.75 * v0).abs() < 1e-12 * v0, "{end:?}");
+    let (mid, _) = mm.rk4_rigid(&mm.point(0.0, v0), 1.0, 0.0, 0.5 * h);
+    assert!(mid.v < 0.0, "{mid:?}");
+    let params = FrictionParams::new(b, fc, 0.0, 0.0).unwrap();
+    for integrator in [Integrator::Rk4, Integrator::Taylor] {
+        let mut p = Plant::new(
+            m,
+            params,
+            PlantOptions {
+                velocity: v0,
+                substeps: 1,
+                integrator,
+                ..PlantOptions::default()
+            },
+        )
+        .unwrap();
+        p.step(0.0, h).unwrap();
+        assert_eq!(p.velocity(), 0.0, "{integrator:?}: located, not slid past");
+        assert!(p.stuck(), "{integrator:?}");
+        assert!(
+            p.position() > 0.0 && p.position() < v0 * h,
+            "{integrator:?}"
+        );
+    }
+}
