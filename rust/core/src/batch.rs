@@ -257,6 +257,34 @@ mod tests {
     }
 
     #[test]
+    fn a_run_that_fails_midway_keeps_its_steps_and_error() {
+        // error_pole 1e6 is far past what the 1 kHz loop holds: the run goes
+        // unstable and stops with a numerical error after some steps; the
+        // other rows run to the end (200 steps).
+        let mut cs = configs(3);
+        if let crate::config::ControllerConfig::Decomposition(d) = &mut cs[1].controller {
+            d.error_pole = 1e6;
+        }
+        let rows = run_batch(&cs, 2, &mut |_| true).unwrap();
+        assert_eq!((rows[0].steps, rows[2].steps), (200, 200));
+        assert!(rows[0].error.is_none() && rows[2].error.is_none());
+        let e = rows[1].error.as_ref().expect("the unstable run fails");
+        assert!(matches!(e, CoreError::Numerical { .. }), "{e}");
+        assert!(
+            rows[1].steps > 0 && rows[1].steps < 200,
+            "{}",
+            rows[1].steps
+        );
+    }
+
+    #[test]
+    fn the_default_pool_is_the_machines_parallelism() {
+        let n = std::thread::available_parallelism().map(|n| n.get());
+        assert_eq!(available_threads(), n.unwrap_or(1));
+        assert!(available_threads() >= 1);
+    }
+
+    #[test]
     fn stops_when_asked_and_refuses_no_threads() {
         let mut cs = configs(4);
         for c in &mut cs {

@@ -152,3 +152,75 @@ fn constructor_errors_become_field_paths() {
     );
     assert!(e.is_invalid_input() && !e.is_wrong_type());
 }
+
+#[test]
+fn each_kind_maps_to_its_python_class() {
+    // (error, is_invalid_input, is_wrong_type): ValueError for the four
+    // input kinds, TypeError only for a schema type error; the others are
+    // RuntimeError / KeyboardInterrupt / MemoryError in the binding.
+    let schema = |wrong_type| CoreError::Schema {
+        path: "plant".into(),
+        message: "m".into(),
+        wrong_type,
+    };
+    let table = [
+        (CoreError::invalid("c", "n", "x", 1), true, false),
+        (
+            CoreError::InvalidField {
+                path: "plant.inertia".into(),
+                expected: "x".into(),
+                got: "1".into(),
+            },
+            true,
+            false,
+        ),
+        (schema(false), true, false),
+        (schema(true), true, true),
+        (
+            CoreError::Format {
+                line: 2,
+                column: None,
+                message: "m".into(),
+            },
+            true,
+            false,
+        ),
+        (
+            CoreError::Numerical {
+                context: "c",
+                message: "m".into(),
+            },
+            false,
+            false,
+        ),
+        (
+            CoreError::Interrupted {
+                context: "c",
+                done: 3,
+            },
+            false,
+            false,
+        ),
+        (CoreError::out_of_memory::<u8>("c", 1), false, false),
+    ];
+    for (e, invalid, wrong_type) in table {
+        assert_eq!(e.is_invalid_input(), invalid, "{e:?}");
+        assert_eq!(e.is_wrong_type(), wrong_type, "{e:?}");
+    }
+}
+
+#[test]
+fn out_of_memory_counts_bytes() {
+    // count items of size_of::<T>() bytes, in u128 so that no count
+    // overflows: 3 x 8 = 24, and usize::MAX x 24 exactly.
+    let bytes = |e| match e {
+        CoreError::OutOfMemory { bytes, .. } => bytes,
+        other => panic!("{other:?}"),
+    };
+    assert_eq!(bytes(CoreError::out_of_memory::<u64>("c", 3)), 24);
+    assert_eq!(bytes(CoreError::out_of_memory::<[u64; 3]>("c", 5)), 120);
+    assert_eq!(
+        bytes(CoreError::out_of_memory::<[u64; 3]>("c", usize::MAX)),
+        usize::MAX as u128 * 24
+    );
+}

@@ -224,3 +224,20 @@ fn errors_are_invalid_input() {
     assert!(e.is_invalid_input() && !e.is_wrong_type());
     assert!(matches!(e, CoreError::Format { line: 2, .. }));
 }
+
+#[test]
+fn header_names_are_listed_up_to_twenty() {
+    let names: Vec<String> = (0..21).map(|i| format!("n{i}")).collect();
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    let twenty = name_list(&names[..20]);
+    assert!(
+        twenty.ends_with("'n19']") && !twenty.contains("..."),
+        "{twenty}"
+    );
+    let cut = name_list(&names);
+    assert!(
+        cut.ends_with("'n19', ... (21 names)]") && !cut.contains("n20"),
+        "{cut}"
+    );
+    assert_eq!(name_list(&[]), "[]");
+}

@@ -149,17 +149,6 @@ impl FrictionConfig {
     }
 }
 
-impl From<&FrictionParams> for FrictionConfig {
-    fn from(f: &FrictionParams) -> Self {
-        FrictionConfig {
-            viscous: f.viscous(),
-            coulomb: f.coulomb(),
-            r#static: f.static_friction(),
-            stribeck: f.stribeck(),
-        }
-    }
-}
-
 section! {
     /// Unmodelled two-mass dynamics (SPEC section 6): the link takes a
     /// fraction `beta` of `M`, joined by a spring and damper.
