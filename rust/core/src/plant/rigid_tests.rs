@@ -111,65 +111,103 @@ fn accel_scale(m: &Model, tau: f64, v: f64, theta: f64) -> f64 {
         * m.inv_motor
 }
 
+/// One sub-step of `rk4_rigid` against [`reference_rk4`]: the end state,
+/// the end point's transcendentals and the stage-crossing flag. Returns the
+/// error in `v` over its bound and, when no stage velocity is within
+/// rounding of zero, which stages crossed (bit i for stage i + 2).
+///
+/// Bound: a few rounding errors of each term, 64 eps times its scale; the
+/// series are exact to rounding (EXP_SERIES_MAX, ROTATION_SERIES_MAX), libm
+/// is used beyond, and the ripple angle's rounding is eps |k q + phi| (in
+/// accel_scale).
+fn check_sub_step(m: &Model, q: f64, v: f64, s: f64, tau: f64, h: f64) -> (f64, Option<usize>) {
+    let eps = f64::EPSILON;
+    let p0 = m.point(q, v);
+    let (end, stage) = m.rk4_rigid(&p0, s, tau, h);
+    let ([q1, v1], stages) = reference_rk4(m, q, v, s, tau, h);
+    let vmax = stages
+        .iter()
+        .fold(v.abs().max(v1.abs()), |a, x| a.max(x.abs()));
+    let theta = m.wavenumber * (q.abs() + h * vmax) + m.ripple_phase.abs();
+    let a = accel_scale(m, tau, vmax, theta);
+    let tol_v = 64.0 * eps * (v.abs() + h * a);
+    let tol_q = 64.0 * eps * (q.abs() + h * vmax + h * h * a);
+    let ctx = format!("{m:?} q {q} v {v} s {s} tau {tau} h {h}");
+    assert!((end.v - v1).abs() <= tol_v, "{ctx}: v {} vs {v1}", end.v);
+    assert!((end.q - q1).abs() <= tol_q, "{ctx}: q {} vs {q1}", end.q);
+    // The end point's transcendentals, carried for the next sub-step.
+    let at = m.point(end.q, end.v);
+    let theta1 = (m.wavenumber * end.q + m.ripple_phase).abs();
+    let tol_angle = 16.0 * eps * (1.0 + theta + theta1);
+    assert!((end.sin - at.sin).abs() <= tol_angle, "{ctx}: sin");
+    assert!((end.cos - at.cos).abs() <= tol_angle, "{ctx}: cos");
+    let tol_exp = 32.0 * eps * (1.0 + m.stribeck * vmax * vmax) * at.stribeck_exp + 1e-300;
+    assert!(
+        (end.stribeck_exp - at.stribeck_exp).abs() <= tol_exp,
+        "{ctx}: exp {} vs {}",
+        end.stribeck_exp,
+        at.stribeck_exp
+    );
+    // The flag: a stage velocity strictly on the other side of zero.
+    // Cases with a stage within rounding of 0 are not compared.
+    let pattern = stages.iter().all(|x| x.abs() > tol_v).then(|| {
+        let crossed = stages.map(|x| s * x < 0.0);
+        assert_eq!(stage, crossed.iter().any(|&c| c), "{ctx}: {stages:?}");
+        crossed[0] as usize | (crossed[1] as usize) << 1 | (crossed[2] as usize) << 2
+    });
+    ((end.v - v1).abs() / tol_v, pattern)
+}
+
 #[test]
 fn sub_step_equals_plain_rk4_with_libm() {
     // Over 4000 random models and states the carried transcendentals
     // (series rotations, exp from the previous stage) give the plain RK4's
-    // end state and the same stage-crossing flag. Bound: a few rounding
-    // errors of each term, 64 eps times its scale; the series are exact to
-    // rounding (EXP_SERIES_MAX, ROTATION_SERIES_MAX), libm is used beyond,
-    // and the ripple angle's rounding is eps |k q + phi| (in accel_scale).
-    // Measured: the largest error is under 3 % of the bound.
-    let eps = f64::EPSILON;
+    // end state and the same stage-crossing flag (check_sub_step).
     let mut n = Numbers(20261216);
     let mut patterns = [0usize; 8];
     let mut worst = 0.0f64;
-    for case in 0..4000 {
+    for _ in 0..4000 {
         let m = random_model(&mut n);
         let h = n.log(1e-6, 0.1);
         let q = n.sign() * n.log(1e-3, 10.0);
         let v = n.sign() * n.log(1e-5, 30.0);
         let s = if n.next() < 0.9 { sgn(v) } else { -sgn(v) };
         let tau = n.sign() * n.log(1e-2, 30.0);
-        let p0 = m.point(q, v);
-        let (end, stage) = m.rk4_rigid(&p0, s, tau, h);
-        let ([q1, v1], stages) = reference_rk4(&m, q, v, s, tau, h);
-        let vmax = stages
-            .iter()
-            .fold(v.abs().max(v1.abs()), |a, x| a.max(x.abs()));
-        let theta = m.wavenumber * (q.abs() + h * vmax) + m.ripple_phase.abs();
-        let a = accel_scale(&m, tau, vmax, theta);
-        let tol_v = 64.0 * eps * (v.abs() + h * a);
-        let tol_q = 64.0 * eps * (q.abs() + h * vmax + h * h * a);
-        let ctx = format!("case {case}: {m:?} q {q} v {v} s {s} tau {tau} h {h}");
-        assert!((end.v - v1).abs() <= tol_v, "{ctx}: v {} vs {v1}", end.v);
-        assert!((end.q - q1).abs() <= tol_q, "{ctx}: q {} vs {q1}", end.q);
-        worst = worst.max((end.v - v1).abs() / tol_v);
-        // The end point's transcendentals, carried for the next sub-step.
-        let at = m.point(end.q, end.v);
-        let theta1 = (m.wavenumber * end.q + m.ripple_phase).abs();
-        let tol_angle = 16.0 * eps * (1.0 + theta + theta1);
-        assert!((end.sin - at.sin).abs() <= tol_angle, "{ctx}: sin");
-        assert!((end.cos - at.cos).abs() <= tol_angle, "{ctx}: cos");
-        let tol_exp = 32.0 * eps * (1.0 + m.stribeck * vmax * vmax) * at.stribeck_exp + 1e-300;
-        assert!(
-            (end.stribeck_exp - at.stribeck_exp).abs() <= tol_exp,
-            "{ctx}: exp {} vs {}",
-            end.stribeck_exp,
-            at.stribeck_exp
-        );
-        // The flag: a stage velocity strictly on the other side of zero.
-        // Cases with a stage within rounding of 0 are not compared.
-        if stages.iter().all(|x| x.abs() > tol_v) {
-            let crossed = stages.map(|x| s * x < 0.0);
-            assert_eq!(stage, crossed.iter().any(|&c| c), "{ctx}: {stages:?}");
-            let i = crossed[0] as usize | (crossed[1] as usize) << 1 | (crossed[2] as usize) << 2;
+        let (err, pattern) = check_sub_step(&m, q, v, s, tau, h);
+        worst = worst.max(err);
+        if let Some(i) = pattern {
             patterns[i] += 1;
         }
     }
     // Every combination of crossing stages occurred, including a stage alone.
     assert!(patterns.iter().all(|&c| c > 0), "{patterns:?}");
     assert!(worst < 1.0, "{worst}");
+}
+
+#[test]
+fn sub_step_with_half_step_angles_near_one_and_two() {
+    // The half-step ripple angle e = k (h/2) v is large (libm), while the
+    // stage-4 and end rotations from theta0 + 2e stay small (series): e
+    // around 1 and 2, where a wrong combination of the two (2 / e, 2 + e
+    // for 2 e) would also land in the series range by accident.
+    let m = model(0.5, 0.3, 1.0, 0.5, 10.0, 0.8, 1000.0, 0.3);
+    let h = 1e-3;
+    for e in [
+        0.5,
+        1.0,
+        1.003,
+        1.006,
+        2.0,
+        2.0 + 1.0 / 128.0,
+        2.0 - 1.0 / 128.0,
+        3.0,
+    ] {
+        let v = e / (m.wavenumber * 0.5 * h);
+        for tau in [-3.0, 0.2, 3.0] {
+            check_sub_step(&m, 0.7, v, 1.0, tau, h);
+            check_sub_step(&m, -0.7, -v, -1.0, tau, h);
+        }
+    }
 }
 
 #[test]
