@@ -188,12 +188,14 @@ fn sub_step_equals_plain_rk4_with_libm() {
 fn sub_step_with_half_step_angles_near_one_and_two() {
     // The half-step ripple angle e = k (h/2) v is large (libm), while the
     // stage-4 and end rotations from theta0 + 2e stay small (series): e
-    // around 1 and 2, where a wrong combination of the two (2 / e, 2 + e
-    // for 2 e) would also land in the series range by accident.
+    // around 2/3, 1 and 2, where a wrong stage-4 angle (k (q4 - q) - 2 / e
+    // or - 2 + e for - 2 e) would also land in the series range.
     let m = model(0.5, 0.3, 1.0, 0.5, 10.0, 0.8, 1000.0, 0.3);
     let h = 1e-3;
     for e in [
         0.5,
+        0.665,
+        0.668,
         1.0,
         1.003,
         1.006,
