@@ -256,4 +256,34 @@ mod tests {
         assert!((s.value() - 1e6).abs() <= 1e-9, "{}", s.value());
         assert!((plain - 1e6).abs() > 1e-6, "{plain}");
     }
+
+    #[test]
+    fn compensated_sum_keeps_the_small_terms_a_large_one_swamps() {
+        // Neumaier's example: 1 + 1e100 + 1 - 1e100 = 2 exactly (a plain sum
+        // and Kahan's give 0); the first 1 is kept when the larger 1e100
+        // arrives (the branch |sum| < |x|).
+        let mut s = Sum::default();
+        for x in [1.0, 1e100, 1.0, -1e100] {
+            s.add(x);
+        }
+        assert_eq!(s.value(), 2.0);
+        // Terms k 2^-60 and alternating +-2^(k mod 13) with an exact i128 sum
+        // (in units of 2^-60): the compensated sum equals it to an ulp of the
+        // result, whichever of the two is larger at each addition.
+        let (mut s, mut exact) = (Sum::default(), 0i128);
+        for k in 1..=60i32 {
+            let small = k as f64 * 2f64.powi(-60);
+            let big = if k % 2 == 0 { 1.0 } else { -1.0 } * 2f64.powi(k % 13);
+            for x in [small, big] {
+                s.add(x);
+                exact += (x * 2f64.powi(60)) as i128;
+            }
+        }
+        let exact = exact as f64 * 2f64.powi(-60);
+        assert!(
+            (s.value() - exact).abs() <= f64::EPSILON * exact.abs(),
+            "{} {exact}",
+            s.value()
+        );
+    }
 }
