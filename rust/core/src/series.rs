@@ -15,27 +15,8 @@ pub const EXP_WIDE_MAX: f64 = 1.0 / 16.0;
 /// `(sin e, cos e)` for `|e| <= 1/2`: Taylor polynomials of degree 15 and 16.
 #[inline(always)]
 pub fn sin_cos_wide(e: f64) -> (f64, f64) {
-    const S: [f64; 8] = [
-        1.0,
-        -1.0 / 6.0,
-        1.0 / 120.0,
-        -1.0 / 5040.0,
-        1.0 / 362_880.0,
-        -1.0 / 39_916_800.0,
-        1.0 / 6_227_020_800.0,
-        -1.0 / 1_307_674_368_000.0,
-    ];
-    const C: [f64; 9] = [
-        1.0,
-        -0.5,
-        1.0 / 24.0,
-        -1.0 / 720.0,
-        1.0 / 40_320.0,
-        -1.0 / 3_628_800.0,
-        1.0 / 479_001_600.0,
-        -1.0 / 87_178_291_200.0,
-        1.0 / 20_922_789_888_000.0,
-    ];
+    const S: [f64; 8] = SIN_COEFFICIENTS;
+    const C: [f64; 9] = COS_COEFFICIENTS;
     let x = e * e;
     let mut s = S[7];
     for k in (0..7).rev() {
@@ -48,21 +29,34 @@ pub fn sin_cos_wide(e: f64) -> (f64, f64) {
     (e * s, c)
 }
 
+/// `(-1)^k / (2k + 1)!`, k = 0..7: the sine's series in `e^2`, times `e`.
+const SIN_COEFFICIENTS: [f64; 8] = [
+    1.0,
+    -1.0 / 6.0,
+    1.0 / 120.0,
+    -1.0 / 5040.0,
+    1.0 / 362_880.0,
+    -1.0 / 39_916_800.0,
+    1.0 / 6_227_020_800.0,
+    -1.0 / 1_307_674_368_000.0,
+];
+/// `(-1)^k / (2k)!`, k = 0..8: the cosine's series in `e^2`.
+const COS_COEFFICIENTS: [f64; 9] = [
+    1.0,
+    -0.5,
+    1.0 / 24.0,
+    -1.0 / 720.0,
+    1.0 / 40_320.0,
+    -1.0 / 3_628_800.0,
+    1.0 / 479_001_600.0,
+    -1.0 / 87_178_291_200.0,
+    1.0 / 20_922_789_888_000.0,
+];
+
 /// `exp(x)` for `|x| <= 1/16`: Taylor polynomial of degree 9.
 #[inline(always)]
 pub fn exp_wide(x: f64) -> f64 {
-    const E: [f64; 10] = [
-        1.0,
-        1.0,
-        0.5,
-        1.0 / 6.0,
-        1.0 / 24.0,
-        1.0 / 120.0,
-        1.0 / 720.0,
-        1.0 / 5040.0,
-        1.0 / 40_320.0,
-        1.0 / 362_880.0,
-    ];
+    const E: [f64; 10] = EXP_COEFFICIENTS;
     let mut p = E[9];
     for k in (0..9).rev() {
         p = p * x + E[k];
@@ -70,9 +64,40 @@ pub fn exp_wide(x: f64) -> f64 {
     p
 }
 
+/// `1 / k!`, k = 0..9.
+const EXP_COEFFICIENTS: [f64; 10] = [
+    1.0,
+    1.0,
+    0.5,
+    1.0 / 6.0,
+    1.0 / 24.0,
+    1.0 / 120.0,
+    1.0 / 720.0,
+    1.0 / 5040.0,
+    1.0 / 40_320.0,
+    1.0 / 362_880.0,
+];
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn coefficients_are_the_taylor_ones() {
+        // 1/n! with n! exact in f64 (n <= 22): the same one rounding as the
+        // written constants.
+        let factorial = |n: u32| (1..=n).map(f64::from).product::<f64>();
+        let sign = |k: usize| if k % 2 == 0 { 1.0 } else { -1.0 };
+        for (k, c) in SIN_COEFFICIENTS.iter().enumerate() {
+            assert_eq!(*c, sign(k) / factorial(2 * k as u32 + 1), "sin {k}");
+        }
+        for (k, c) in COS_COEFFICIENTS.iter().enumerate() {
+            assert_eq!(*c, sign(k) / factorial(2 * k as u32), "cos {k}");
+        }
+        for (k, c) in EXP_COEFFICIENTS.iter().enumerate() {
+            assert_eq!(*c, 1.0 / factorial(k as u32), "exp {k}");
+        }
+    }
 
     #[test]
     fn wide_series_match_libm_to_a_few_ulps() {
