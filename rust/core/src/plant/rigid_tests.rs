@@ -33,6 +33,8 @@ impl Numbers {
     }
 }
 
+/// A model from `M, B, Fc, Fs, Ft, w, k = 2 pi / L, phi`.
+#[allow(clippy::too_many_arguments)]
 fn model(m: f64, b: f64, fc: f64, fs: f64, ft: f64, w: f64, k: f64, phi: f64) -> Model {
     Model {
         viscous: b,
