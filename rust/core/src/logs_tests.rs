@@ -241,3 +241,11 @@ fn header_names_are_listed_up_to_twenty() {
     );
     assert_eq!(name_list(&[]), "[]");
 }
+
+#[test]
+fn empty_first_fields_and_a_comma_first_in_the_data() {
+    // The data's first byte a comma (an empty first field), and empty fields
+    // elsewhere in the columns that are not read.
+    assert_eq!(read("a,c\n,5\n,-6", "c"), Ok(vec![5, -6]));
+    assert_eq!(read("a,c,b\n,7,\n,8,x\n", "c"), Ok(vec![7, 8]));
+}
