@@ -233,6 +233,27 @@ mod tests {
         assert_eq!(get("stick_slip_transitions"), transitions as f64);
         let stuck = records.iter().filter(|r| r.stuck).count() as f64;
         assert_eq!(get("fraction_stuck"), stuck / n);
+        let max =
+            |f: &dyn Fn(&StepRecord) -> f64| records.iter().map(|r| f(r).abs()).fold(0.0, f64::max);
+        let true_error = |r: &StepRecord| r.position - r.ref_position;
+        let measured = |r: &StepRecord| r.error;
+        assert_eq!(get("max_error_rad"), max(&true_error));
+        assert!(close(
+            get("rms_link_deflection"),
+            rms(&|r| r.link_position - r.position)
+        ));
+        // The count metrics divide by the resolution R.
+        let r = 2f64.powi(-10);
+        let counts = whole.metrics(r).unwrap();
+        let get_counts = |k: &str| counts.iter().find(|(n, _)| *n == k).unwrap().1;
+        assert!(close(get_counts("rms_error_counts"), rms(&true_error) / r));
+        assert_eq!(get_counts("max_error_counts"), max(&true_error) / r);
+        assert!(close(
+            get_counts("rms_measured_error_counts"),
+            rms(&measured) / r
+        ));
+        assert_eq!(get_counts("max_measured_error_counts"), max(&measured) / r);
+        assert_eq!(counts.len(), m.len());
         for cut in [0, 1, 499, 999, 1000] {
             let (mut a, mut b) = (Summary::default(), Summary::default());
             records[..cut].iter().for_each(|r| a.add(r));
