@@ -376,3 +376,24 @@ fn a_stop_rk4_stages_alone_see_is_found() {
         );
     }
 }
+
+#[test]
+fn a_stop_rounding_hides_from_the_stages_is_found() {
+    // Under constant deceleration a = -Fc / M = -1 from v0 = h the stage-4
+    // velocity v0 + h a is exactly 0 (not crossed), but RK4's weighted end
+    // v0 + (h/6)(6a) rounds to -1.1e-19: the end alone says the joint
+    // stopped. This h was found by a search for that rounding; the test
+    // checks it. The stop must be located (at h, to rounding) and the
+    // joint held (|tau| = 0 <= Fc), not left sliding at -1e-19 rad/s.
+    let h = 0.000_748_735_706_474_149_8;
+    let m = model(1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0);
+    let (end, stage) = m.rk4_rigid(&m.point(0.0, h), 1.0, 0.0, h);
+    assert!(!stage && end.v < 0.0, "{end:?}");
+    let mut p = coulomb_plant(h, Integrator::Rk4);
+    p.step(0.0, h).unwrap();
+    assert_eq!(p.velocity(), 0.0);
+    assert!(p.stuck());
+    assert_eq!(p.friction(), 0.0);
+    // Stopped at q = h^2 / 2 (the exact stop time is h).
+    assert!((p.position() - 0.5 * h * h).abs() <= 4.0 * f64::EPSILON * h * h);
+}
