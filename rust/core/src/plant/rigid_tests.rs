@@ -288,9 +288,10 @@ fn stage_flag_is_strict() {
     assert_eq!(end.v, -1.0);
 }
 
-/// A rigid plant `M = 1`, Coulomb `Fc = 1` only, one sub-step per step.
-fn coulomb_plant(velocity: f64, integrator: Integrator) -> Plant {
-    let params = FrictionParams::new(0.0, 1.0, 0.0, 0.0).unwrap();
+/// A rigid plant `M = 1` with Coulomb friction `fc` only, one sub-step per
+/// step.
+fn coulomb_plant(fc: f64, velocity: f64, integrator: Integrator) -> Plant {
+    let params = FrictionParams::new(0.0, fc, 0.0, 0.0).unwrap();
     Plant::new(
         1.0,
         params,
@@ -306,16 +307,17 @@ fn coulomb_plant(velocity: f64, integrator: Integrator) -> Plant {
 
 #[test]
 fn stop_exactly_at_the_sub_step_end_then_stick_or_slip() {
-    // Under constant deceleration a = tau - Fc, RK4's end velocity is
-    // v0 + (h/6)(6a); with v0 = -(h/6)(6a) it is exactly 0 at the end of
-    // the sub-step: the stop is the sub-step's end, and the rest of the
-    // step is empty. Then the joint holds (|tau| <= Fc) or slips back
-    // (|tau| > Fc) from rest at q = v0 h + a h^2/2 in the next step.
-    let h = 1e-3;
-    for (tau, holds) in [(0.5, true), (-3.0, false)] {
-        let a = tau - 1.0;
+    // Under constant deceleration a = tau - Fc (M = 1, Fc = 2), RK4's end
+    // velocity is v0 + (h/6)(6a); with v0 = -(h/6)(6a) it is exactly 0 at
+    // the end of the sub-step: the stop is the sub-step's end, and the rest
+    // of the step is empty. The joint then holds (|tau| <= Fc, friction
+    // tau) or slips back (|tau| > Fc, friction sgn(tau) Fc) from rest at
+    // q = v0 h + a h^2/2, and in the next step slides back at (tau + Fc) h.
+    let (h, fc) = (1e-3, 2.0);
+    for (tau, holds) in [(1.0, true), (-5.0, false)] {
+        let a = tau - fc;
         let v0 = -(h / 6.0) * (6.0 * a);
-        let mut p = coulomb_plant(v0, Integrator::Rk4);
+        let mut p = coulomb_plant(fc, v0, Integrator::Rk4);
         p.step(tau, h).unwrap();
         let q_stop = v0 * h + 0.5 * a * h * h;
         assert_eq!(p.velocity(), 0.0, "tau {tau}");
@@ -324,16 +326,37 @@ fn stop_exactly_at_the_sub_step_end_then_stick_or_slip() {
             "tau {tau}"
         );
         assert_eq!(p.stuck(), holds, "tau {tau}");
-        assert_eq!(p.friction(), if holds { tau } else { -1.0 }, "tau {tau}");
-        // The next step: held in place, or sliding back at (tau + Fc) / M.
+        assert_eq!(p.friction(), if holds { tau } else { -fc }, "tau {tau}");
         p.step(tau, h).unwrap();
         if holds {
             assert_eq!((p.position(), p.velocity()), (q_stop, 0.0));
         } else {
-            let v = (tau + 1.0) * h;
+            let v = (tau + fc) * h;
             assert!((p.velocity() - v).abs() <= 8.0 * f64::EPSILON * v.abs());
             assert!((p.position() - (q_stop + 0.5 * v * h)).abs() <= 8.0 * f64::EPSILON * q_stop);
         }
+    }
+}
+
+#[test]
+fn a_slow_stop_is_located_to_its_relative_tolerance() {
+    // From v0 = 1e-9 rad/s under a Coulomb deceleration of v0 / (0.6 h)
+    // (no torque) the joint stops at t = 0.6 h, at q = 0.3 v0 h, and holds.
+    // RK4 is exact for a constant deceleration and the stop's velocity
+    // tolerance is relative (1e-12 of the velocities at the bracket's ends,
+    // 1e-21 rad/s here), so the position is exact to rounding: 16 eps
+    // relative. An absolute 1e-12 rad/s would leave the stop up to 6e-7 s
+    // late, 1e-6 of the position.
+    let (h, v0) = (1e-3, 1e-9);
+    let fc = v0 / (0.6 * h);
+    for integrator in [Integrator::Rk4, Integrator::Taylor] {
+        let mut p = coulomb_plant(fc, v0, integrator);
+        p.step(0.0, h).unwrap();
+        let q_stop = v0 * v0 / (2.0 * fc);
+        assert_eq!(p.velocity(), 0.0, "{integrator:?}");
+        assert!(p.stuck(), "{integrator:?}");
+        let err = (p.position() - q_stop).abs() / q_stop;
+        assert!(err <= 16.0 * f64::EPSILON, "{integrator:?}: {err:e}");
     }
 }
 
@@ -389,7 +412,7 @@ fn a_stop_rounding_hides_from_the_stages_is_found() {
     let m = model(1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0);
     let (end, stage) = m.rk4_rigid(&m.point(0.0, h), 1.0, 0.0, h);
     assert!(!stage && end.v < 0.0, "{end:?}");
-    let mut p = coulomb_plant(h, Integrator::Rk4);
+    let mut p = coulomb_plant(1.0, h, Integrator::Rk4);
     p.step(0.0, h).unwrap();
     assert_eq!(p.velocity(), 0.0);
     assert!(p.stuck());
