@@ -420,3 +420,58 @@ fn a_stop_rounding_hides_from_the_stages_is_found() {
     // Stopped at q = h^2 / 2 (the exact stop time is h).
     assert!((p.position() - 0.5 * h * h).abs() <= 4.0 * f64::EPSILON * h * h);
 }
+
+/// The first `t` in `(0, h]` where the velocity of [`reference_rk4`] over
+/// `t` reaches zero, by bisection to the last bit.
+fn reference_stop(m: &Model, v: f64, s: f64, tau: f64, h: f64) -> f64 {
+    let (mut a, mut b) = (0.0, h);
+    assert!(s * reference_rk4(m, 0.0, v, s, tau, h).0[1] <= 0.0);
+    loop {
+        let t = 0.5 * (a + b);
+        if t <= a || t >= b {
+            return b;
+        }
+        if s * reference_rk4(m, 0.0, v, s, tau, t).0[1] <= 0.0 {
+            b = t;
+        } else {
+            a = t;
+        }
+    }
+}
+
+#[test]
+fn a_slow_reversal_is_timed_to_its_relative_tolerance() {
+    // From v0 = 1e-9 rad/s against viscous friction (B h / M = 0.1, so the
+    // velocity is curved over the sub-step) and a torque twice Coulomb's,
+    // the joint stops at about 0.6 h and slides back. The end velocity
+    // depends on the stop time: against the bisected zero of a plain RK4
+    // over the first piece, then a plain RK4 from rest backwards over the
+    // rest, it agrees to 1e-9 relative (measured 2.2e-13). The stop's
+    // velocity tolerance is 1e-12 of the bracket's velocities (a time error
+    // of about 1e-12 h, 3e-12 of the end velocity); an absolute 1e-12 rad/s
+    // gives 2.3e-5.
+    let (h, v0, b) = (1e-3, 1e-9, 100.0);
+    let fc = v0 / (1.8 * h);
+    let tau = -2.0 * fc;
+    let m = model(1.0, b, fc, 0.0, 1.0, 0.0, 1.0, 0.0);
+    let t_stop = reference_stop(&m, v0, 1.0, tau, h);
+    assert!(t_stop > 0.5 * h && t_stop < 0.7 * h, "{t_stop}");
+    let ([q_stop, _], _) = reference_rk4(&m, 0.0, v0, 1.0, tau, t_stop);
+    let ([q1, v1], _) = reference_rk4(&m, q_stop, 0.0, -1.0, tau, h - t_stop);
+    let params = FrictionParams::new(b, fc, 0.0, 0.0).unwrap();
+    let mut p = Plant::new(
+        1.0,
+        params,
+        PlantOptions {
+            velocity: v0,
+            substeps: 1,
+            integrator: Integrator::Rk4,
+            ..PlantOptions::default()
+        },
+    )
+    .unwrap();
+    p.step(tau, h).unwrap();
+    let err = (p.velocity() - v1).abs() / v1.abs();
+    assert!(err <= 1e-9, "{err:e}");
+    assert!((p.position() - q1).abs() <= 1e-9 * q1.abs());
+}
