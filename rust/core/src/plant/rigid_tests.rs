@@ -345,8 +345,8 @@ fn a_slow_stop_is_located_to_its_relative_tolerance() {
     // RK4 is exact for a constant deceleration and the stop's velocity
     // tolerance is relative (1e-12 of the velocities at the bracket's ends,
     // 1e-21 rad/s here), so the position is exact to rounding: 16 eps
-    // relative. An absolute 1e-12 rad/s would leave the stop up to 6e-7 s
-    // late, 1e-6 of the position.
+    // relative. (Near the stop the position hardly depends on its time; the
+    // time is checked by a_slow_reversal_is_timed_to_its_relative_tolerance.)
     let (h, v0) = (1e-3, 1e-9);
     let fc = v0 / (0.6 * h);
     for integrator in [Integrator::Rk4, Integrator::Taylor] {
