@@ -254,7 +254,10 @@ mod tests {
         ));
         assert_eq!(get_counts("max_measured_error_counts"), max(&measured) / r);
         assert_eq!(counts.len(), m.len());
-        for cut in [0, 1, 499, 999, 1000] {
+        // Cuts anywhere, including at a stick -> slip change (3, 500: record
+        // k is stuck for k mod 7 < 3), which counts once across the cut.
+        assert!(records[2].stuck && !records[3].stuck && !records[500].stuck);
+        for cut in [0, 1, 3, 499, 500, 999, 1000] {
             let (mut a, mut b) = (Summary::default(), Summary::default());
             records[..cut].iter().for_each(|r| a.add(r));
             records[cut..].iter().for_each(|r| b.add(r));
@@ -264,6 +267,15 @@ mod tests {
             }
         }
         assert!(Summary::default().metrics(1.0).is_none());
+        // One step: no torque step to average, 0 rather than 0/0.
+        let mut one = Summary::default();
+        one.add(&records[5]);
+        let m = one.metrics(1.0).unwrap();
+        assert_eq!(
+            m.iter().find(|(n, _)| *n == "rms_torque_step").unwrap().1,
+            0.0
+        );
+        assert!(m.iter().all(|(_, x)| x.is_finite()));
     }
 
     #[test]

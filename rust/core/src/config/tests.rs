@@ -311,3 +311,93 @@ fn sine_kind_builds_with_field_paths() {
     let e = error(r#"{"reference": {"kind": "sine", "frequency_hz": -1.0}}"#);
     assert!(e.starts_with("reference.frequency_hz: "), "{e}");
 }
+
+#[test]
+fn built_kinds_are_their_estimator_and_controller() {
+    // AnyEstimator / AnyController only dispatch: every method of each
+    // built kind gives what the estimator or controller inside gives, over
+    // counts that move fast, slowly and stand still, and reset starts the
+    // kind afresh.
+    use crate::controllers::Controller;
+    use crate::estimators::VelocityEstimator;
+    use crate::references::RefSample;
+    let counts: Vec<i64> = (0..400i64)
+        .map(|k| {
+            if k < 200 {
+                k * k / 40
+            } else {
+                1000 - (k - 200) / 7
+            }
+        })
+        .collect();
+    for kind in EstimatorConfig::KINDS {
+        let config = from_json(&format!(r#"{{"estimator": {{"kind": "{kind}"}}}}"#)).unwrap();
+        let mut any = config.build().unwrap().estimator;
+        let mut inner: Box<dyn VelocityEstimator> = match any.clone() {
+            AnyEstimator::Backward(e) => Box::new(e),
+            AnyEstimator::Euler(e) => Box::new(e),
+            AnyEstimator::Fixed(e) => Box::new(e),
+            AnyEstimator::Differentiator(e) => Box::new(e),
+            AnyEstimator::Foaw(e) => Box::new(e),
+            AnyEstimator::Kalman(e) => Box::new(e),
+            AnyEstimator::TrackingLoop(e) => Box::new(e),
+        };
+        let (mut windows, mut velocities) = (Vec::new(), Vec::new());
+        for &c in &counts {
+            let v = any.update(c);
+            assert_eq!(v.to_bits(), inner.update(c).to_bits(), "{kind}");
+            assert_eq!(any.velocity().to_bits(), v.to_bits(), "{kind}");
+            assert_eq!(
+                any.velocity().to_bits(),
+                inner.velocity().to_bits(),
+                "{kind}"
+            );
+            assert_eq!(any.window(), inner.window(), "{kind}");
+            assert_eq!(any.bound().to_bits(), inner.bound().to_bits(), "{kind}");
+            windows.push(any.window());
+            velocities.push(v);
+        }
+        assert_eq!(any.resolution(), inner.resolution(), "{kind}");
+        assert_eq!(any.period(), inner.period(), "{kind}");
+        // The sequence exercises more than the trivial values.
+        assert!(
+            velocities.iter().any(|v| *v != 0.0 && v.abs() != 1.0),
+            "{kind}"
+        );
+        if !matches!(
+            *kind,
+            "euler" | "differentiator" | "kalman" | "tracking_loop"
+        ) {
+            assert!(windows.iter().any(|&w| w > 1), "{kind}");
+            assert!(any.bound() > 0.0 && any.bound().is_finite(), "{kind}");
+        }
+        any.reset();
+        let mut fresh = config.build().unwrap().estimator;
+        for &c in &counts[..50] {
+            assert_eq!(
+                any.update(c).to_bits(),
+                fresh.update(c).to_bits(),
+                "{kind} reset"
+            );
+        }
+    }
+    let rf = RefSample {
+        position: 1e-3,
+        velocity: 2e-3,
+        acceleration: 0.0,
+    };
+    for kind in ControllerConfig::KINDS {
+        let config = from_json(&format!(r#"{{"controller": {{"kind": "{kind}"}}}}"#)).unwrap();
+        let mut any = config.build().unwrap().controller;
+        let first = any.update(0.0, 0.0, &rf);
+        for k in 1..20 {
+            any.update(1e-5 * k as f64, 1e-3, &rf);
+        }
+        any.reset();
+        assert_eq!(
+            any.update(0.0, 0.0, &rf).to_bits(),
+            first.to_bits(),
+            "{kind}"
+        );
+    }
+}
