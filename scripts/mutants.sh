@@ -10,6 +10,8 @@
 #   scripts/mutants.sh --all             every mutant of the core crate
 #   scripts/mutants.sh --survivors DIR   only the mutants DIR's run missed, e.g.
 #                                        again after writing tests that kill them
+#   scripts/mutants.sh --names FILE      only the mutants named in FILE, one per
+#                                        line (e.g. mutants_score.py --pending)
 #   ... --shard K/N                      only shard K of N (round-robin), so a full
 #                                        run can be split across sessions
 #   ... --jobs J                         J builds in parallel (default 1)
@@ -37,11 +39,12 @@ while [[ $# -gt 0 ]]; do
     --file) mode=files; shift; while [[ $# -gt 0 && "$1" != --* ]]; do files+=("$1"); shift; done ;;
     --scope) mode=scope; shift ;;
     --all) mode=all; shift ;;
-    --survivors) mode=survivors; survivors="$2"; shift 2 ;;
+    --survivors) mode=survivors; missed="$2/mutants.out/missed.txt"; shift 2 ;;
+    --names) mode=survivors; missed="$2"; shift 2 ;;
     --shard) shard="$2"; shift 2 ;;
     --jobs) jobs="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
-    -h|--help) sed -n '2,28p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,30p' "$0"; exit 0 ;;
     *) echo "mutants.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -75,7 +78,6 @@ case "$mode" in
     ;;
   all) ;;
   survivors)
-    missed="$survivors/mutants.out/missed.txt"
     if [[ ! -s "$missed" ]]; then
       echo "mutants.sh: no survivors listed in $missed" >&2
       exit 2

@@ -13,6 +13,14 @@ behaviour, one per line as ``FILE: DESCRIPTION -- WHY`` (the position
 wherever it sits in the file). The score is killed / (killed + missed -
 equivalent), per file and in all; the survivors are printed in full.
 Exits 1 when an equivalence line has no argument after ``--``.
+
+With ``--current LIST`` (the names ``cargo mutants --list`` gives for the
+source as it is now) outcomes of names no longer listed are dropped as
+stale (the code moved or changed since), and listed names without an
+outcome are counted as *untested*; ``--pending FILE`` writes the untested
+and the missed (not equivalent) names, one per line, for
+``scripts/mutants.sh --names FILE``. A score over the whole source is
+complete when nothing is untested.
 """
 
 from __future__ import annotations
@@ -53,6 +61,8 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("outputs", nargs="+", type=Path)
     parser.add_argument("--seconds", type=float, default=None)
+    parser.add_argument("--current", type=Path, default=None)
+    parser.add_argument("--pending", type=Path, default=None)
     args = parser.parse_args()
     equal = equivalents(EQUIVALENT)
     last: dict[str, tuple[str, str]] = {}  # name -> (file, outcome), the last run's
@@ -64,6 +74,12 @@ def main() -> None:
                 continue
             mutant = scenario["Mutant"]
             last[mutant["name"]] = (mutant["file"], outcome["summary"])
+    untested: list[str] = []
+    if args.current is not None:
+        current = [n.strip() for n in args.current.read_text().splitlines() if n.strip()]
+        listed = set(current)
+        last = {name: v for name, v in last.items() if name in listed}
+        untested = [n for n in current if n not in last]
     counts: dict[str, collections.Counter[str]] = collections.defaultdict(collections.Counter)
     survivors: list[str] = []
     for name, (file, summary) in last.items():
@@ -97,6 +113,10 @@ def main() -> None:
         tested = sum(total.values())
         each = args.seconds / max(tested, 1)
         print(f"{tested} mutants in {args.seconds:.0f} s ({each:.1f} s each)")
+    if args.current is not None:
+        print(f"{len(untested)} of the {len(last) + len(untested)} current mutants untested")
+    if args.pending is not None:
+        args.pending.write_text("".join(f"{n}\n" for n in untested + survivors))
     if survivors:
         print("\nmissed (kill each with a test, or argue it in scripts/mutants-equivalent.txt):")
         for name in survivors:

@@ -23,7 +23,7 @@ def outcomes(directory: Path, results: list[tuple[str, str]]) -> Path:
 
 
 def score(
-    *outputs: Path, equivalent: str | None = None, tmp: Path
+    *outputs: Path, equivalent: str | None = None, tmp: Path, extra: tuple[str, ...] = ()
 ) -> subprocess.CompletedProcess[str]:
     script = SCRIPT
     if equivalent is not None:  # a copy of the script beside its own equivalents list
@@ -31,7 +31,7 @@ def score(
         script.write_text(SCRIPT.read_text())
         (tmp / "mutants-equivalent.txt").write_text(equivalent)
     return subprocess.run(
-        [sys.executable, str(script), *map(str, outputs)], capture_output=True, text=True
+        [sys.executable, str(script), *map(str, outputs), *extra], capture_output=True, text=True
     )
 
 
@@ -86,3 +86,30 @@ def test_a_mutant_tested_again_counts_with_its_last_outcome(tmp_path: Path) -> N
     run = score(first, again, tmp=tmp_path)
     assert run.stdout.splitlines()[2].split() == ["all", "1", "0", "0", "0", "100.0%"]
     assert "missed (kill" not in run.stdout
+
+
+def test_current_names_drop_stale_outcomes_and_count_the_untested(tmp_path: Path) -> None:
+    out = outcomes(
+        tmp_path / "a",
+        [
+            ("src/a.rs:1:1: replace f with 0", "CaughtMutant"),
+            ("src/a.rs:2:1: replace + with -", "MissedMutant"),  # the line moved since
+            ("src/a.rs:3:1: replace g with ()", "MissedMutant"),
+        ],
+    )
+    current = tmp_path / "current.txt"
+    current.write_text(
+        "src/a.rs:1:1: replace f with 0\n"
+        "src/a.rs:3:1: replace g with ()\n"
+        "src/a.rs:4:1: replace + with -\n"
+    )
+    pending = tmp_path / "pending.txt"
+    run = score(out, tmp=tmp_path, extra=("--current", str(current), "--pending", str(pending)))
+    assert run.returncode == 0, run.stderr
+    lines = run.stdout.splitlines()
+    assert lines[2].split() == ["all", "1", "1", "0", "0", "50.0%"]
+    assert "1 of the 3 current mutants untested" in lines
+    assert pending.read_text().splitlines() == [
+        "src/a.rs:4:1: replace + with -",
+        "src/a.rs:3:1: replace g with ()",
+    ]
