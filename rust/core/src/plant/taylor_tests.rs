@@ -84,3 +84,461 @@ fn stops_are_found_inside_the_step() {
     );
     assert!(x.velocity(p.length / x.h) <= 1e-12);
 }
+
+// ---------------------------------------------------------------------
+// Contracts of the pieces of the integrator, on crafted inputs, and the
+// plant's period against closed forms and a fine reference integration.
+// ---------------------------------------------------------------------
+
+use crate::friction::friction_torque;
+
+/// `sum_i c_i theta^i` by powers (an evaluation independent of Horner).
+fn poly(c: &[f64], theta: f64) -> f64 {
+    c.iter()
+        .enumerate()
+        .map(|(i, ci)| ci * theta.powi(i as i32))
+        .sum()
+}
+
+/// An expansion with velocity terms `v` (the rest zero) and the position
+/// terms that go with them, `Q_0 = q0`, `Q_{i+1} = h V_i / (i + 1)`.
+fn crafted<const N: usize>(q0: f64, v: &[f64], h: f64) -> Expansion<N> {
+    let mut x = Expansion {
+        q: [0.0; N],
+        v: [0.0; N],
+        h,
+    };
+    x.q[0] = q0;
+    for (i, vi) in v.iter().enumerate() {
+        x.v[i] = *vi;
+        x.q[i + 1] = h * vi / (i + 1) as f64;
+    }
+    x
+}
+
+#[test]
+fn position_and_velocity_are_the_polynomials_of_every_term() {
+    // Every term non-zero (velocity terms 0..=N-2, position 0..=N-1, as an
+    // expansion of the largest order has them), both array sizes.
+    fn check<const N: usize>() {
+        let mut x = Expansion::<N> {
+            q: [0.0; N],
+            v: [0.0; N],
+            h: 1.0,
+        };
+        for i in 0..N {
+            x.q[i] = (-1.0f64).powi(i as i32) * (1.0 + i as f64).recip();
+            if i + 1 < N {
+                x.v[i] = 0.5 + 0.1 * i as f64;
+            }
+        }
+        for theta in [0.3, 0.77, 1.0] {
+            let (p, v) = (poly(&x.q, theta), poly(&x.v[..N - 1], theta));
+            // Horner and powers both round about once per term: 4 N ulps
+            // of the sum of the terms' magnitudes (below 3 and 30 here).
+            let ulps = 4.0 * N as f64 * f64::EPSILON;
+            assert!((x.position(theta) - p).abs() <= ulps * 3.0, "{N} {theta}");
+            assert!((x.velocity(theta) - v).abs() <= ulps * 30.0, "{N} {theta}");
+        }
+        let (q1, v1) = x.end();
+        assert!((q1 - poly(&x.q, 1.0)).abs() <= 4.0 * N as f64 * f64::EPSILON * 3.0);
+        assert!((v1 - poly(&x.v, 1.0)).abs() <= 4.0 * N as f64 * f64::EPSILON * 30.0);
+    }
+    check::<FAST>();
+    check::<FULL>();
+}
+
+/// The order of an expansion: its last non-zero velocity term.
+fn order<const N: usize>(x: &Expansion<N>) -> usize {
+    (0..N).rev().find(|&i| x.v[i] != 0.0).unwrap()
+}
+
+/// The position terms are `Q_{i+1} = h V_i / (i + 1)` up to one past the
+/// order and zero beyond (module docs), to 8 ulps: `h INV[i] V` rounds
+/// three times against two here, and a shortened series scales `Q_i` and
+/// `V_{i-1}` by powers of sigma built one rounding apart.
+fn assert_position_terms<const N: usize>(x: &Expansion<N>) {
+    let n = order(x);
+    for i in 1..=n + 1 {
+        let want = x.h * x.v[i - 1] / i as f64;
+        assert!(
+            (x.q[i] - want).abs() <= 8.0 * f64::EPSILON * want.abs(),
+            "Q_{i} = {} vs h V_{}/{i} = {want} (order {n})",
+            x.q[i],
+            i - 1
+        );
+    }
+    assert!(x.q[n + 2..].iter().all(|&t| t == 0.0));
+}
+
+#[test]
+fn position_terms_follow_the_recurrence_converged_or_shortened() {
+    let m = model(FrictionParams::paper(), Ripple::paper());
+    // (v0, h): a fast expansion that converges, a full one that converges
+    // above the fast order, and one that reaches MAX_ORDER and is shortened.
+    let a = m.anchor(1e-4, 0.02);
+    let fast = m
+        .expand_fast(1e-4, 0.02, &a, 1.0, 8.5, 1e-4, 1e-13)
+        .unwrap();
+    assert_position_terms(&fast);
+    let mut seen = [false; 2];
+    for h in [2e-4, 5e-4, 1e-3, 3e-3, 1e-2] {
+        let a = m.anchor(1e-4, 0.5);
+        let x = m.expand_full(1e-4, 0.5, &a, 1.0, 8.0, h, 1e-13);
+        assert_position_terms(&x);
+        let shortened = x.h < h;
+        seen[shortened as usize] = true;
+        if shortened {
+            assert_eq!(order(&x), MAX_ORDER);
+            // Shortened so that the last two terms meet the tolerance.
+            assert!(x.h * (x.v[MAX_ORDER - 1].abs() + x.v[MAX_ORDER].abs()) <= 1e-13);
+        } else {
+            assert!(order(&x) < MAX_ORDER, "{h}");
+        }
+    }
+    assert_eq!(seen, [true, true]);
+}
+
+#[test]
+fn a_shortened_series_is_the_series_of_the_shorter_step() {
+    // Term i of the series over sigma h is sigma^i times term i over h:
+    // the expansion shortened from 10 ms equals the one computed afresh
+    // over its step, and its end the motion there (fine RK4 reference).
+    let m = model(FrictionParams::paper(), Ripple::paper());
+    let (q0, v0, tau, tol) = (1e-4, 0.5, 8.0, 1e-13);
+    let a = m.anchor(q0, v0);
+    let x = m.expand_full(q0, v0, &a, 1.0, tau, 1e-2, tol);
+    assert!(x.h < 1e-2 && x.h > 1e-4);
+    let mut r = Recurrence::<FULL>::new(&m, q0, v0, &a, 1.0, tau, x.h);
+    for n in 1..MAX_ORDER {
+        r.term(n);
+    }
+    let fresh = r.finish(MAX_ORDER);
+    let scale = x.v.iter().map(|t| t.abs()).fold(0.0, f64::max);
+    for i in 0..=MAX_ORDER {
+        // Both are rounded once per product of the recurrences, some 3 i
+        // of them per term, against the largest term: 1e-14 of it.
+        assert!(
+            (x.v[i] - fresh.v[i]).abs() <= 1e-14 * scale,
+            "V_{i}: {} {}",
+            x.v[i],
+            fresh.v[i]
+        );
+        assert!(
+            (x.q[i + 1] - fresh.q[i + 1]).abs() <= 1e-14 * scale * x.h,
+            "Q_{}",
+            i + 1
+        );
+    }
+    let (q1, v1) = x.end();
+    let (qr, vr) = rk4_reference(&m, q0, v0, tau, x.h, 2000);
+    // The step's error is held to tol in position; the velocity's is that
+    // over the step, tol / h (1.2e-10 here), and the reference's own error
+    // at 2000 steps is below 1e-16 rad (ripple phase 5e-3 rad per step).
+    assert!((q1 - qr).abs() <= tol, "{:e}", q1 - qr);
+    assert!((v1 - vr).abs() <= tol / x.h, "{:e}", v1 - vr);
+}
+
+/// Eq. 13 as `friction_torque` writes it, by classical RK4 with `steps`
+/// equal steps over `t` from `(q0, v0)` (sliding throughout).
+fn rk4_reference(m: &Model, q0: f64, v0: f64, tau: f64, t: f64, steps: usize) -> (f64, f64) {
+    let params = FrictionParams::new(m.viscous, m.coulomb, m.static_friction, m.stribeck).unwrap();
+    let ripple = if m.ripple_amplitude == 0.0 {
+        Ripple::none()
+    } else {
+        Ripple::new(
+            m.ripple_amplitude,
+            std::f64::consts::TAU / m.wavenumber,
+            m.ripple_phase,
+        )
+        .unwrap()
+    };
+    let accel = |q: f64, v: f64| (tau - friction_torque(v, q, &params, &ripple)) * m.inv_motor;
+    let h = t / steps as f64;
+    let (mut q, mut v) = (q0, v0);
+    for _ in 0..steps {
+        let (k1q, k1v) = (v, accel(q, v));
+        let (k2q, k2v) = (
+            v + 0.5 * h * k1v,
+            accel(q + 0.5 * h * k1q, v + 0.5 * h * k1v),
+        );
+        let (k3q, k3v) = (
+            v + 0.5 * h * k2v,
+            accel(q + 0.5 * h * k2q, v + 0.5 * h * k2v),
+        );
+        let (k4q, k4v) = (v + h * k3v, accel(q + h * k3q, v + h * k3v));
+        q += h / 6.0 * (k1q + 2.0 * (k2q + k3q) + k4q);
+        v += h / 6.0 * (k1v + 2.0 * (k2v + k3v) + k4v);
+    }
+    (q, v)
+}
+
+#[test]
+fn shortening_brings_the_last_two_terms_under_the_tolerance() {
+    // Crafted last terms (a series is whatever the motion makes it): large
+    // over a long step, small, and a vanishing last term. The shortened
+    // series must scale term i by sigma^i, sigma = h'/h in (0, 1), and
+    // meet the tolerance.
+    let m = model(FrictionParams::paper(), Ripple::paper());
+    let a = m.anchor(0.0, 0.5);
+    let tol = 1e-13;
+    for (h, v19, v20) in [(1e3, 1e6, -1e6), (1.0, 1e-3, 1e-3), (1.0, 1.0, 0.0)] {
+        let mut r = Recurrence::<FULL>::new(&m, 0.0, 0.5, &a, 1.0, 8.0, h);
+        for i in 2..=MAX_ORDER {
+            r.x.v[i] = if i == 19 {
+                v19
+            } else if i == 20 {
+                v20
+            } else {
+                1e-3 / i as f64
+            };
+        }
+        for i in 1..=MAX_ORDER {
+            r.x.q[i] = h * r.x.v[i - 1] / i as f64;
+        }
+        let before = r.x;
+        r.shorten(tol);
+        let x = r.finish(MAX_ORDER);
+        let sigma = x.h / h;
+        assert!(sigma > 0.0 && sigma < 1.0, "{sigma}");
+        for i in 1..=MAX_ORDER {
+            // sigma^i by i products, against powi: 2 i ulps of rounding.
+            let f = sigma.powi(i as i32);
+            let ulps = 2.0 * i as f64 * f64::EPSILON;
+            assert!((x.v[i] - before.v[i] * f).abs() <= ulps * (before.v[i] * f).abs());
+            assert!((x.q[i] - before.q[i] * f).abs() <= ulps * (before.q[i] * f).abs());
+        }
+        assert_position_terms(&x);
+        let last = x.h * (x.v[19].abs() + x.v[20].abs());
+        assert!(last <= tol, "{h} {v19} {v20}: {last:e}");
+    }
+}
+
+/// Whether `c_0 + c_1 theta + ...` has `s p(theta) <= 0` somewhere on
+/// `(0, 1]` (a dense grid of direct evaluations).
+fn reaches_zero(c: &[f64], s: f64) -> bool {
+    (1..=4096).any(|k| s * poly(c, k as f64 / 4096.0) <= 0.0)
+}
+
+#[test]
+fn may_stop_never_rules_out_a_zero_and_rules_out_what_its_bound_does() {
+    // Velocities that dip through zero inside the step: one ending far on
+    // its side (a small start), one starting far on it (a last term of
+    // degree 20 pulling the end back up), one scaled up a hundredfold.
+    let dips: [&[f64]; 3] = [
+        &[0.1, -1.0, 1.0],
+        &[10.0, -100.0, 100.0],
+        &[
+            2.05, -2.0, -0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+            0.0, 0.0, 0.0, 0.5,
+        ],
+    ];
+    // Both ends on their side by more than twice r = sum_{n >= 2} |V_n|
+    // (r = 1, ends 2.5): documented to need no search.
+    let clear: [&[f64]; 1] = [&[2.5, 0.0, -0.5, 0.5]];
+    for s in [1.0, -1.0] {
+        for (c, dip) in dips
+            .iter()
+            .map(|c| (c, true))
+            .chain(clear.iter().map(|c| (c, false)))
+        {
+            let c: Vec<f64> = c.iter().map(|t| s * t).collect();
+            assert_eq!(reaches_zero(&c, s), dip);
+            let (may, v1) = if c.len() < FAST {
+                let x = crafted::<FAST>(0.0, &c, 1e-3);
+                (x.may_stop(s, x.end().1), x.end().1)
+            } else {
+                let x = crafted::<FULL>(0.0, &c, 1e-3);
+                (x.may_stop(s, x.end().1), x.end().1)
+            };
+            assert_eq!(may, dip, "s {s} {c:?} (v1 {v1})");
+        }
+    }
+}
+
+#[test]
+fn anchor_from_is_libm_inside_its_ranges_and_none_outside() {
+    // Documented: within |k (q - q0)| <= 1/2 and |Ft (v^2 - v0^2)| <= 1/16
+    // the anchor is one short series from the origin's libm values, a few
+    // ulps from libm at (q, v); outside them, None.
+    let m = model(FrictionParams::paper(), Ripple::paper());
+    // Ripple angles below 1 rad, so that libm's own rounding of its argument
+    // k q + phi stays below an ulp of the result; q0 != 0 and v0 != 0 so
+    // that the origin enters the differences.
+    let (q0, v0) = (3e-5, 0.1);
+    let origin = (q0, v0, m.anchor(q0, v0));
+    let (de, dx) = (0.5 / m.wavenumber, 1.0 / 16.0 / m.stribeck);
+    let mut inside = 0;
+    for i in -12i32..=12 {
+        for j in -12i32..=12 {
+            // Up to 0.98 of either range inside, 1.1 and 1.2 of it outside
+            // (off the edges, where rounding decides).
+            let frac = |k: i32| k as f64 / 10.0 * if k.abs() <= 10 { 0.98 } else { 1.0 };
+            let q = q0 + de * frac(i);
+            let v = (v0 * v0 + dx * frac(j)).sqrt();
+            let got = m.anchor_from(&origin, q, v);
+            if i.abs() > 10 || j.abs() > 10 {
+                assert!(got.is_none(), "{i} {j}");
+                continue;
+            }
+            inside += 1;
+            let a = got.unwrap_or_else(|| panic!("{i} {j}"));
+            let libm = m.anchor(q, v);
+            // "A few ulps": the series' own error (below an ulp), the
+            // rotation's products and sum (an ulp or two) and libm's (under
+            // an ulp), 4 ulps of 1 for sin and cos (magnitude <= 1) and 4
+            // ulps of the Stribeck factor (seen: 0.5 and 0.8).
+            let e = f64::EPSILON;
+            assert!((a.sin - libm.sin).abs() <= 4.0 * e, "{i} {j} sin");
+            assert!((a.cos - libm.cos).abs() <= 4.0 * e, "{i} {j} cos");
+            assert!(
+                (a.stribeck_exp - libm.stribeck_exp).abs() <= 4.0 * e * libm.stribeck_exp,
+                "{i} {j} exp"
+            );
+        }
+    }
+    assert_eq!(inside, 21 * 21);
+}
+
+#[test]
+fn a_stop_is_located_to_its_tolerance_at_any_velocity_scale() {
+    // v = lambda (c - theta): the stop at theta = c, in the first eighth,
+    // the middle and the last eighth of the step, at the scale of a joint
+    // in motion and at 1e-12 rad/s (the search's tolerances are relative:
+    // 1e-12 of the step, or of the velocity change over its bracket).
+    let h = 1e-3;
+    for lambda in [1.0, 1e-12] {
+        for c in [0.05, 0.3, 0.95] {
+            let v = [lambda * c, -lambda];
+            let x = crafted::<FAST>(0.2, &v, h);
+            let p = piece(&x, 1.0, v[0]);
+            assert!(p.stopped && p.v == 0.0);
+            // Time to 1e-12 of the step plus a few ulps of theta.
+            let theta = p.length / h;
+            assert!((theta - c).abs() <= 2e-12, "{lambda} {c}: {:e}", theta - c);
+            // The position there, q0 + h lambda (c theta - theta^2 / 2):
+            // to its rounding, plus the time error times the (vanishing)
+            // velocity near the stop.
+            let q = 0.2 + h * lambda * (c * c - 0.5 * c * c);
+            assert!((p.q - q).abs() <= 4.0 * f64::EPSILON * 0.2, "{lambda} {c}");
+            // Backwards, sliding with s = -1.
+            let xn = crafted::<FAST>(0.2, &[-v[0], -v[1]], h);
+            let pn = piece(&xn, -1.0, -v[0]);
+            assert!(pn.stopped && (pn.length / h - c).abs() <= 2e-12);
+        }
+    }
+}
+
+/// A Taylor plant of inertia `inertia` with `params`, no ripple, at
+/// velocity `v0`.
+fn plant(inertia: f64, params: FrictionParams, v0: f64) -> Plant {
+    Plant::new(
+        inertia,
+        params,
+        PlantOptions {
+            velocity: v0,
+            integrator: Integrator::Taylor,
+            ..PlantOptions::default()
+        },
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_stop_and_a_slip_back_in_one_period_match_the_closed_form() {
+    // M v' = tau - B v - Fc sgn(v) from v0 > 0 under tau < -Fc: decays to
+    // v = 0 at t1 = T ln((v0 - u1) / -u1), u1 = (tau - Fc)/B, T = M/B, then
+    // slips back, v = u2 (1 - e^{-(t - t1)/T}), u2 = (tau + Fc)/B.
+    let (m, b, fc, tau, v0, dt) = (0.76, 3.67, 2.64, -20.0, 1e-2, 1e-3);
+    let mut p = plant(m, FrictionParams::new(b, fc, 0.0, 0.0).unwrap(), v0);
+    let t = m / b;
+    let (u1, u2) = ((tau - fc) / b, (tau + fc) / b);
+    let t1 = t * ((v0 - u1) / -u1).ln();
+    assert!(t1 > 0.0 && t1 < dt);
+    let q1 = u1 * t1 + (v0 - u1) * t * -(-t1 / t).exp_m1();
+    let r = dt - t1;
+    let v = u2 * -(-r / t).exp_m1();
+    let q = q1 + u2 * r + u2 * t * (-r / t).exp_m1();
+    p.step(tau, dt).unwrap();
+    // Position: the tolerance 1e-13 per piece (two pieces) and the stop
+    // time's error (1e-12 of the step, 1e-15 s) times velocities below
+    // 2e-2 rad/s; velocity: the time error times the acceleration (26
+    // rad/s^2) and the series' velocity error, tol over the piece.
+    assert!((p.position() - q).abs() <= 3e-13, "{:e}", p.position() - q);
+    assert!((p.velocity() - v).abs() <= 1e-12, "{:e}", p.velocity() - v);
+    assert!(!p.stuck());
+    let friction = b * p.velocity() - fc;
+    assert!((p.friction() - friction).abs() <= 1e-14 * fc);
+}
+
+#[test]
+fn a_stop_that_sticks_holds_the_torque_from_that_period_on() {
+    // M v' = -B v - Fc from v0 = 0.1: stops at t1 = T ln(1 + B v0/Fc) (38
+    // ms) at q1 = T v0 - Fc t1/B, inside the first period of 0.1 s, and
+    // holds there: stuck, the friction the torque it holds.
+    let (m, b, fc, v0) = (0.76, 3.67, 2.64, 0.1);
+    let mut p = plant(m, FrictionParams::new(b, fc, 0.0, 0.0).unwrap(), v0);
+    let t = m / b;
+    let t1 = t * (b * v0 / fc).ln_1p();
+    let q1 = t * v0 - fc / b * t1;
+    for tau in [0.0, 1.5] {
+        p.step(tau, 0.1).unwrap();
+        assert!(p.stuck() && p.velocity() == 0.0);
+        assert_eq!(p.friction(), tau);
+        // The tolerance on each of a few pieces, and the stop time's error
+        // times the velocity near the stop.
+        assert!(
+            (p.position() - q1).abs() <= 1e-12,
+            "{:e}",
+            p.position() - q1
+        );
+    }
+}
+
+#[test]
+fn a_stop_at_the_very_end_of_the_period_is_about_to_slip() {
+    // M v' = tau - Fc (no viscous friction) with every number a power of
+    // two: v = v0 + (tau - Fc) t / M reaches 0 exactly at dt = 1/16, where
+    // |tau| > Fc: the joint is at rest, not stuck, and the friction is the
+    // friction at rest in the direction it is about to slip, -Fc.
+    let (m, fc, tau, v0, dt) = (1.0, 4.0, -12.0, 1.0, 0.0625);
+    let mut p = plant(m, FrictionParams::new(0.0, fc, 0.0, 0.0).unwrap(), v0);
+    p.step(tau, dt).unwrap();
+    assert_eq!(p.velocity(), 0.0);
+    assert_eq!(p.position(), v0 * dt + 0.5 * (tau - fc) / m * dt * dt);
+    assert!(!p.stuck());
+    assert_eq!(p.friction(), -fc);
+    // The next period slips backwards from there.
+    p.step(tau, dt).unwrap();
+    assert!(p.velocity() < 0.0 && !p.stuck());
+}
+
+#[test]
+fn a_long_period_across_the_ripple_matches_a_fine_reference() {
+    // 0.5 to 1.1 rad/s for 10 ms across the paper's ripple (1e-3 rad): some
+    // 50 radians of ripple phase, many shortened steps in one period.
+    let mut p = Plant::new(
+        0.76,
+        FrictionParams::paper(),
+        PlantOptions {
+            ripple: Ripple::paper(),
+            velocity: 0.5,
+            integrator: Integrator::Taylor,
+            ..PlantOptions::default()
+        },
+    )
+    .unwrap();
+    let (tau, dt) = (8.0, 1e-2);
+    let m = p.model;
+    let (q, v) = rk4_reference(&m, 0.0, 0.5, tau, dt, 20_000);
+    // The reference at half its steps agrees to 1e-15 rad and 1e-12 rad/s
+    // (ripple phase 3e-3 rad per step): converged far below what follows.
+    let (qh, vh) = rk4_reference(&m, 0.0, 0.5, tau, dt, 10_000);
+    assert!((q - qh).abs() <= 1e-15 && (v - vh).abs() <= 1e-12);
+    p.step(tau, dt).unwrap();
+    // At most some 50 pieces (shortened to below a millisecond), each
+    // within the tolerance 1e-13 rad in position and tol / h (h above
+    // 5e-4 s) in velocity: 5e-12 rad and 1e-8 rad/s; seen 3e-16 and 6e-13.
+    assert!((p.position() - q).abs() <= 5e-12, "{:e}", p.position() - q);
+    assert!((p.velocity() - v).abs() <= 1e-8, "{:e}", p.velocity() - v);
+}
