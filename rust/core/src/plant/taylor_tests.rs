@@ -132,17 +132,19 @@ fn position_and_velocity_are_the_polynomials_of_every_term() {
                 x.v[i] = 0.5 + 0.1 * i as f64;
             }
         }
+        // Horner, the sums of end() and the powers here each round about
+        // once per term: 4 N ulps of the sum of the terms' magnitudes.
+        let ulps = 4.0 * N as f64 * f64::EPSILON;
+        let mag = |c: &[f64]| c.iter().map(|t| t.abs()).sum::<f64>();
+        let (eq, ev) = (ulps * mag(&x.q), ulps * mag(&x.v));
         for theta in [0.3, 0.77, 1.0] {
             let (p, v) = (poly(&x.q, theta), poly(&x.v[..N - 1], theta));
-            // Horner and powers both round about once per term: 4 N ulps
-            // of the sum of the terms' magnitudes (below 3 and 30 here).
-            let ulps = 4.0 * N as f64 * f64::EPSILON;
-            assert!((x.position(theta) - p).abs() <= ulps * 3.0, "{N} {theta}");
-            assert!((x.velocity(theta) - v).abs() <= ulps * 30.0, "{N} {theta}");
+            assert!((x.position(theta) - p).abs() <= eq, "{N} {theta}");
+            assert!((x.velocity(theta) - v).abs() <= ev, "{N} {theta}");
         }
         let (q1, v1) = x.end();
-        assert!((q1 - poly(&x.q, 1.0)).abs() <= 4.0 * N as f64 * f64::EPSILON * 3.0);
-        assert!((v1 - poly(&x.v, 1.0)).abs() <= 4.0 * N as f64 * f64::EPSILON * 30.0);
+        assert!((q1 - poly(&x.q, 1.0)).abs() <= eq);
+        assert!((v1 - poly(&x.v, 1.0)).abs() <= ev);
     }
     check::<FAST>();
     check::<FULL>();
@@ -460,12 +462,13 @@ fn a_stop_and_a_slip_back_in_one_period_match_the_closed_form() {
     let v = u2 * -(-r / t).exp_m1();
     let q = q1 + u2 * r + u2 * t * (-r / t).exp_m1();
     p.step(tau, dt).unwrap();
-    // Position: the tolerance 1e-13 per piece (two pieces) and the stop
-    // time's error (1e-12 of the step, 1e-15 s) times velocities below
-    // 2e-2 rad/s; velocity: the time error times the acceleration (26
-    // rad/s^2) and the series' velocity error, tol over the piece.
-    assert!((p.position() - q).abs() <= 3e-13, "{:e}", p.position() - q);
-    assert!((p.velocity() - v).abs() <= 1e-12, "{:e}", p.velocity() - v);
+    // Linear motion: the series' terms fall as (dt/T)^n / n!, dt/T = 5e-3,
+    // so both pieces are exact to rounding, and what is left is the stop
+    // time's error, 1e-12 of the step (1e-15 s): times the velocities
+    // (below 2e-2 rad/s) 2e-17 rad, times the acceleration (below 30
+    // rad/s^2) 3e-14 rad/s. Seen: 1e-19 and 2e-16.
+    assert!((p.position() - q).abs() <= 1e-16, "{:e}", p.position() - q);
+    assert!((p.velocity() - v).abs() <= 5e-14, "{:e}", p.velocity() - v);
     assert!(!p.stuck());
     let friction = b * p.velocity() - fc;
     assert!((p.friction() - friction).abs() <= 1e-14 * fc);
@@ -473,7 +476,7 @@ fn a_stop_and_a_slip_back_in_one_period_match_the_closed_form() {
 
 #[test]
 fn a_stop_that_sticks_holds_the_torque_from_that_period_on() {
-    // M v' = -B v - Fc from v0 = 0.1: stops at t1 = T ln(1 + B v0/Fc) (38
+    // M v' = -B v - Fc from v0 = 0.1: stops at t1 = T ln(1 + B v0/Fc) (27
     // ms) at q1 = T v0 - Fc t1/B, inside the first period of 0.1 s, and
     // holds there: stuck, the friction the torque it holds.
     let (m, b, fc, v0) = (0.76, 3.67, 2.64, 0.1);
@@ -485,8 +488,9 @@ fn a_stop_that_sticks_holds_the_torque_from_that_period_on() {
         p.step(tau, 0.1).unwrap();
         assert!(p.stuck() && p.velocity() == 0.0);
         assert_eq!(p.friction(), tau);
-        // The tolerance on each of a few pieces, and the stop time's error
-        // times the velocity near the stop.
+        // The documented local error, tol = 1e-13 on each of a few pieces
+        // (the stop time's error, 1e-12 of a piece, meets a velocity near
+        // zero and adds less); seen 1.5e-18.
         assert!(
             (p.position() - q1).abs() <= 1e-12,
             "{:e}",
