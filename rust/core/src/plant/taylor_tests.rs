@@ -546,3 +546,30 @@ fn a_long_period_across_the_ripple_matches_a_fine_reference() {
     assert!((p.position() - q).abs() <= 5e-12, "{:e}", p.position() - q);
     assert!((p.velocity() - v).abs() <= 1e-8, "{:e}", p.velocity() - v);
 }
+
+#[test]
+fn a_period_of_too_many_pieces_is_refused_and_leaves_the_state() {
+    // 1 kN m for 1 s across the paper ripple (L = 1e-3 rad): the joint
+    // reaches ~1e3 rad/s and each Taylor step covers a fraction of a ripple
+    // period, far more than MAX_PIECES_PER_PERIOD pieces in the period. It
+    // is refused with the documented error, and the plant keeps its state.
+    let mut p = crate::plant::tests::paper_plant(PlantOptions {
+        integrator: Integrator::Taylor,
+        ripple: Ripple::new(
+            crate::preset::RIPPLE_AMPLITUDE,
+            crate::preset::RIPPLE_PERIOD,
+            crate::preset::RIPPLE_PHASE,
+        )
+        .unwrap(),
+        ..PlantOptions::default()
+    });
+    p.step(1.0, 1e-3).unwrap();
+    let before = (p.position(), p.velocity(), p.stuck(), p.friction());
+    let e = p.step(1e3, 1.0).unwrap_err();
+    assert_eq!(e, too_many_pieces());
+    assert!(e.to_string().contains("more than 100000 steps"), "{e}");
+    assert_eq!(
+        (p.position(), p.velocity(), p.stuck(), p.friction()),
+        before
+    );
+}
