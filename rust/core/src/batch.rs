@@ -259,12 +259,15 @@ mod tests {
     #[test]
     fn a_run_that_fails_midway_keeps_its_steps_and_error() {
         // error_pole 1e6 is far past what the 1 kHz loop holds: the run goes
-        // unstable and stops with a numerical error after some steps; the
+        // unstable and stops with a numerical error after some steps (the
+        // RK4 plant: the joint leaves the encoder's range in 4 steps, where
+        // the Taylor plant would first work through its 10^5 pieces); the
         // other rows run to the end (200 steps).
         let mut cs = configs(3);
         if let crate::config::ControllerConfig::Decomposition(d) = &mut cs[1].controller {
             d.error_pole = 1e6;
         }
+        cs[1].plant.integrator = "rk4".into();
         let rows = run_batch(&cs, 2, &mut |_| true).unwrap();
         assert_eq!((rows[0].steps, rows[2].steps), (200, 200));
         assert!(rows[0].error.is_none() && rows[2].error.is_none());
