@@ -306,3 +306,7 @@ impl Plant {
         })
     }
 }
+
+#[cfg(test)]
+#[path = "taylor_flexible_tests.rs"]
+mod tests;
