@@ -147,8 +147,8 @@ pub(super) const EVENT_SAMPLES: u32 = 8;
 /// (`strict`: `phi < 0`). `phi` is sampled at [`EVENT_SAMPLES`] points; the
 /// first bracket found is refined by the Illinois iteration (as under RK4:
 /// to `1e-12` of the change of `phi` over the bracket or `1e-12` of the
-/// step). A start at `phi = 0` (slip from rest) is moved to the latest
-/// point before the bracket where `phi > 0`. `None`: no sample has an event.
+/// step). A start at `phi = 0` (slip from rest; not `strict`, where it is no
+/// event) is moved to the last point before the bracket where `phi > 0`.
 pub(super) fn first_event<Y: Copy>(
     eval: impl Fn(f64) -> (f64, Y),
     strict: bool,
@@ -173,12 +173,12 @@ pub(super) fn first_event<Y: Copy>(
         }
         (a, fa) = (theta, f);
     }
-    let (b, fb, yb) = found?;
+    let (b, fb, yb) = found?; // None: no sample has an event.
     if fb == 0.0 {
         return Some((b, yb));
     }
-    if fa <= 0.0 {
-        // From phi = 0 at the start: find a time before b with phi > 0.
+    if !strict && fa <= 0.0 {
+        // From phi = 0 at the start (a bracket as it is when strict): a time before b with phi > 0.
         let mut t = 0.5 * b;
         let mut moved = false;
         for _ in 0..64 {

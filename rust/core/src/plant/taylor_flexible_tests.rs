@@ -58,9 +58,7 @@ fn at_is_the_polynomial_of_every_term() {
     for theta in [0.0, 0.3, 0.77, 1.0] {
         let got = x.at(theta);
         for c in 0..4 {
-            let want: f64 = (0..FULL)
-                .map(|i| x.y[c][i] * theta.powi(i as i32))
-                .sum();
+            let want: f64 = (0..FULL).map(|i| x.y[c][i] * theta.powi(i as i32)).sum();
             assert!(
                 (got[c] - want).abs() <= 1e-14,
                 "theta {theta} component {c}: {} {want}",
@@ -152,6 +150,15 @@ fn shorten_scales_term_i_by_sigma_to_the_i_until_both_velocities_meet_tol() {
         }
     }
     check_shorten(big, 1e-13);
+    // A period of 1000 s whose last two velocity terms are about 1e6: the
+    // tail h (|V19| + |V20|) is 1e9 rad, far more than h + |V19| + |V20|.
+    let mut long = crafted(1e3);
+    for c in 0..4 {
+        for i in 0..FULL {
+            long.y[c][i] *= 1e9;
+        }
+    }
+    check_shorten(long, 1e-13);
     // Only the link velocity is large: it sets sigma.
     let mut link = crafted(1e-3);
     for i in 1..FULL {
@@ -371,19 +378,21 @@ fn reference(p: &Plant, y0: [f64; 4], tau: f64, t_end: f64, h: f64) -> [f64; 4] 
 
 #[test]
 fn a_stop_inside_a_long_expansion_whose_ends_slide_fast_is_found() {
-    // Coulomb and viscous friction of the paper, its static friction with
-    // a mild Stribeck shape (Ft = 0.1 s^2/rad^2, see the report on Ft = 40
-    // from 5 rad/s) and a stiff 400 Hz spring (w = 3550 rad/s free free).
+    // The paper's viscous friction and its breakaway 7.91 N m as Coulomb
+    // friction (no Stribeck term: its series over a velocity swing of
+    // 10 rad/s would cut the step short) and a stiff 400 Hz spring
+    // (w = 3550 rad/s free free).
     // The motor at 5 rad/s with the link behind it by 5.6e-3 rad: the
     // spring pulls the motor back, its velocity about 5 - 10 sin(w t)
-    // dips to -5 rad/s and is back above 3 rad/s 0.85 ms later. At the
-    // tolerance 1e-6 that ms is one expansion whose ends both slide
-    // faster than 2 rad/s, with two stops inside (each followed by a slip
+    // dips to -5 rad/s and is back above 3 rad/s 0.85 ms later. That
+    // period is one expansion whose ends both slide
+    // faster than 2 rad/s (its 20 terms of w h = 3 are 1e-11 rad, within
+    // the tolerance 1e-9), with two stops inside (each followed by a slip
     // the other way, the spring torque being far above the friction at
     // rest). Reference: the fine integration with the stick/slip rules.
-    let params = FrictionParams::new(3.67, 2.64, 5.27, 0.1).unwrap();
+    let params = FrictionParams::new(3.67, 7.91, 0.0, 0.0).unwrap();
     let mode = FlexibleMode::new(0.5, 400.0, 0.0).unwrap();
-    let mut p = plant(params, mode, 1e-6);
+    let mut p = plant(params, mode, 1e-9);
     let w = std::f64::consts::TAU * mode.free_frequency_hz();
     let d0 = 2.0 * 10.0 / w;
     let y0 = [0.0, 5.0, -d0, 5.0];
@@ -393,14 +402,16 @@ fn a_stop_inside_a_long_expansion_whose_ends_slide_fast_is_found() {
     let want = reference(&p, y0, 0.0, dt, dt / 20000.0);
     let got = state(&p);
     assert!(got[1] > 2.0 && got[3] > 2.0, "{got:?}");
-    // Each piece within 1e-6 rad (module docs): measured 6e-9 rad, and
-    // the reference (RK4 steps of 4e-8 s) agrees with the integrator to
-    // 1e-14 rad at the tolerance 1e-13. The velocity bound is w times the
-    // positions' 1e-6 and three times more. Sliding through the stops
-    // instead, against a friction of the wrong sign for about 0.5 ms, is
-    // 2 (Fc + Fs) / Jm 0.5 ms = 0.04 rad/s and 1e-5 rad off.
+    // Each of the three pieces (to the first stop, back to the second,
+    // on to the end) within 1e-9 rad (module docs): 3e-9 rad; the
+    // velocities w times that (the motion is a 3550 rad/s ringing).
+    // Measured 1.3e-13 rad and 5e-9 rad/s; the reference (RK4 steps of
+    // 4e-8 s) agrees with the integrator to 5e-15 rad and 1.2e-11 rad/s
+    // at the tolerance 1e-13. Sliding through the stops instead, against a
+    // friction of the wrong sign for about 0.5 ms, is some 1e-2 rad/s
+    // and 1e-6 rad off.
     for i in 0..4 {
-        let tol = if i % 2 == 0 { 1e-6 } else { 1e-2 };
+        let tol = if i % 2 == 0 { 3e-9 } else { 1e-5 };
         assert!(
             (got[i] - want[i]).abs() <= tol,
             "y{i}: {} {} ({:e})",
@@ -414,34 +425,38 @@ fn a_stop_inside_a_long_expansion_whose_ends_slide_fast_is_found() {
 #[test]
 fn a_breakaway_inside_a_long_step_lands_where_the_fine_reference_breaks_away() {
     // Stuck under 7 N m (friction at rest 7.91 N m) with the link 1e-4 rad
-    // ahead: the spring torque -1.4 N m swings back through +1 N m half a
-    // ring period (12 ms) later and the motor breaks away inside the one
-    // period of 30 ms, slips forward and sticks again. The damper (zeta
-    // 0.1) adds to the spring's part of the swing.
+    // behind: the spring torque 1.4 N m against the torque swings to
+    // -1 N m or so (with it) half a ring period (12 ms) later and the motor
+    // breaks away inside the one period of 30 ms, slips forward and may
+    // stick again. Undamped, and with a damper (zeta 0.1) adding to the
+    // spring's part of the swing.
     let params = FrictionParams::paper();
-    let mode = FlexibleMode::new(0.3, 40.0, 0.1).unwrap();
-    let mut p = plant(params, mode, 1e-13);
-    let y0 = [0.0, 0.0, 1e-4, 0.0];
-    put(&mut p, y0);
-    let tau = 7.0;
-    p.step(tau, 0.03).unwrap();
-    let got = state(&p);
-    let want = reference(&p, y0, tau, 0.03, 1e-6);
-    // It slips by 5.2e-6 rad and holds again.
-    assert!(want[0] > 1e-6 && p.stuck(), "the reference breaks away: {want:?}");
-    // Measured within 3e-17 rad and 7e-14 rad/s; the bounds are a
-    // thousand times those, far below a breakaway a fraction of a ring
-    // period early or late (1e-8 rad, 1e-3 rad/s). The reference: RK4 steps of 1e-6 s on a 250 rad/s ringing,
-    // events to 1e-15 s.
-    for i in 0..4 {
-        let tol = if i % 2 == 0 { 1e-13 } else { 1e-10 };
-        assert!(
-            (got[i] - want[i]).abs() <= tol,
-            "y{i}: {} {} ({:e})",
-            got[i],
-            want[i],
-            got[i] - want[i]
-        );
+    for zeta in [0.0, 0.1] {
+        let mode = FlexibleMode::new(0.3, 40.0, zeta).unwrap();
+        let mut p = plant(params, mode, 1e-13);
+        let y0 = [0.0, 0.0, -1e-4, 0.0];
+        put(&mut p, y0);
+        let tau = 7.0;
+        assert!((tau - p.model.spring(&y0)).abs() < params.breakaway());
+        p.step(tau, 0.03).unwrap();
+        let got = state(&p);
+        let want = reference(&p, y0, tau, 0.03, 1e-6);
+        assert!(want[0] > 1e-6, "the reference breaks away: {want:?}");
+        // Measured within 1.2e-16 rad and 7e-14 rad/s; the bounds are a
+        // thousand times those, far below a breakaway a fraction of a
+        // ring period early or late (1e-8 rad, 1e-3 rad/s). The
+        // reference: RK4 steps of 1e-6 s on a 250 rad/s ringing, events
+        // to 1e-15 s.
+        for i in 0..4 {
+            let tol = if i % 2 == 0 { 1e-13 } else { 1e-10 };
+            assert!(
+                (got[i] - want[i]).abs() <= tol,
+                "zeta {zeta} y{i}: {} {} ({:e})",
+                got[i],
+                want[i],
+                got[i] - want[i]
+            );
+        }
     }
 }
 
@@ -455,6 +470,81 @@ fn too_many_pieces_in_one_period_is_refused() {
     put(&mut p, [0.0, 0.0, 1e-7, 0.0]);
     let before = state(&p);
     let r = p.step(0.0, 100.0);
-    assert!(matches!(r, Err(crate::error::CoreError::Numerical { .. })), "{r:?}");
+    assert!(
+        matches!(r, Err(crate::error::CoreError::Numerical { .. })),
+        "{r:?}"
+    );
     assert_eq!(state(&p), before);
+}
+
+#[test]
+fn a_period_ending_at_a_stop_about_to_slip_reports_the_friction_at_rest() {
+    // Plant::friction at zero velocity about to slip is the friction at
+    // rest in the direction of the net torque. The spring-driven stop of
+    // the test above (5 rad/s pulled back, 0.15 ms in) with the period
+    // ending at the stop: its length is found by halving between a period
+    // still sliding forward at its end and one past the stop (slipping
+    // back); a stop located at the very end leaves the motor at rest.
+    let params = FrictionParams::new(3.67, 7.91, 0.0, 0.0).unwrap();
+    let mode = FlexibleMode::new(0.5, 400.0, 0.0).unwrap();
+    let w = std::f64::consts::TAU * mode.free_frequency_hz();
+    let y0 = [0.0, 5.0, -20.0 / w, 5.0];
+    let run = |dt: f64| {
+        let mut p = plant(params, mode, 1e-13);
+        put(&mut p, y0);
+        p.step(0.0, dt).unwrap();
+        p
+    };
+    let (mut lo, mut hi) = (1e-4, 2e-4);
+    assert!(run(lo).velocity() > 0.0 && run(hi).velocity() < 0.0);
+    let mut at_rest = None;
+    for _ in 0..80 {
+        let mid = 0.5 * (lo + hi);
+        let p = run(mid);
+        if p.velocity() == 0.0 {
+            at_rest = Some(p);
+            break;
+        } else if p.velocity() > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let p = at_rest.expect("a period ending exactly at the stop");
+    let net = 0.0 - p.spring_torque();
+    assert!(net.abs() > 7.91 && !p.stuck());
+    assert_eq!(p.friction(), net.signum() * 7.91);
+}
+
+#[test]
+fn a_breakaway_from_exactly_the_friction_at_rest_is_at_once() {
+    // Held at exactly the friction at rest (tau = Fc + Fs, the spring
+    // relaxed) while the link moves ahead at 1e-3 rad/s: the spring adds
+    // to the torque from the first instant, so the motor breaks away at
+    // once (|tau - tau_s| > rest right after 0), as the fine reference
+    // and the RK4 integrator have it. Located at the first of the eight
+    // samples instead (1/8 of the period held), the motor is 2e-7 rad/s
+    // (1.5 %) slow at the end of the 1 ms.
+    let params = FrictionParams::paper();
+    let mode = FlexibleMode::new(0.3, 40.0, 0.0).unwrap();
+    let mut p = plant(params, mode, 1e-13);
+    let y0 = [0.0, 0.0, 0.0, 1e-3];
+    put(&mut p, y0);
+    let tau = params.breakaway();
+    assert_eq!((tau - p.model.spring(&y0)).abs(), p.model.rest(0.0));
+    p.step(tau, 1e-3).unwrap();
+    let got = state(&p);
+    let want = reference(&p, y0, tau, 1e-3, 1e-7);
+    // RK4 with 10 sub-steps agrees with the reference to 2e-15 rad and
+    // 4e-13 rad/s; the bounds are 1e-13 rad and 1e-10 rad/s as above.
+    for i in 0..4 {
+        let tol = if i % 2 == 0 { 1e-13 } else { 1e-10 };
+        assert!(
+            (got[i] - want[i]).abs() <= tol,
+            "y{i}: {} {} ({:e})",
+            got[i],
+            want[i],
+            got[i] - want[i]
+        );
+    }
 }
