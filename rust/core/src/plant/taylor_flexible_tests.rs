@@ -57,12 +57,11 @@ fn at_is_the_polynomial_of_every_term() {
     let x = crafted(1e-3);
     for theta in [0.0, 0.3, 0.77, 1.0] {
         let got = x.at(theta);
-        for c in 0..4 {
-            let want: f64 = (0..FULL).map(|i| x.y[c][i] * theta.powi(i as i32)).sum();
+        for (c, (g, terms)) in got.iter().zip(&x.y).enumerate() {
+            let want: f64 = (0..FULL).map(|i| terms[i] * theta.powi(i as i32)).sum();
             assert!(
-                (got[c] - want).abs() <= 1e-14,
-                "theta {theta} component {c}: {} {want}",
-                got[c]
+                (g - want).abs() <= 1e-14,
+                "theta {theta} component {c}: {g} {want}"
             );
         }
     }
