@@ -547,3 +547,78 @@ fn a_breakaway_from_exactly_the_friction_at_rest_is_at_once() {
         );
     }
 }
+
+#[test]
+fn a_breakaway_driven_by_spring_and_damper_together_is_found() {
+    // Critically damped link (zeta 1) moving at 1e-2 rad/s with the
+    // deflection chosen so that its acceleration is K vl / D: the spring
+    // and damper torques K vl and D al then change at the same rate, the
+    // net torque rises at 2 K vl = 288 N m/s from 0.06 N m below the
+    // friction at rest, and the motor breaks away 0.2 ms into the period
+    // of 0.5 ms.
+    let params = FrictionParams::paper();
+    let mode = FlexibleMode::new(0.3, 40.0, 1.0).unwrap();
+    let mut p = plant(params, mode, 1e-13);
+    let (k, d, jl) = (p.stiffness(), p.damping(), p.link_inertia());
+    let vl = 1e-2;
+    // Jl al = K (qm - ql) - D vl = K vl Jl / D, qm = 0.
+    let ql = -(vl * jl / d + d * vl / k);
+    let y0 = [0.0, 0.0, ql, vl];
+    let rest = params.breakaway();
+    let tau = rest - 0.06 + p.model.spring(&y0);
+    put(&mut p, y0);
+    p.step(tau, 5e-4).unwrap();
+    let got = state(&p);
+    let want = reference(&p, y0, tau, 5e-4, 1e-7);
+    assert!(
+        want[0] > 0.0 && want[1] > 0.0,
+        "the reference slips: {want:?}"
+    );
+    // The bounds of the breakaway tests above; missing the breakaway
+    // leaves the motor at rest for the whole period instead.
+    for i in 0..4 {
+        let tol = if i % 2 == 0 { 1e-13 } else { 1e-10 };
+        assert!(
+            (got[i] - want[i]).abs() <= tol,
+            "y{i}: {} {} ({:e})",
+            got[i],
+            want[i],
+            got[i] - want[i]
+        );
+    }
+}
+
+#[test]
+fn a_breakaway_of_an_undamped_link_moving_fast_is_found() {
+    // Undamped link at 0.1 rad/s, deflected by Jl vl (its acceleration
+    // -K vl = -1440 rad/s^2): the net torque K (ql - qm) + tau rises by
+    // K (vl t - 720 t^2) from 0.03 N m below the friction at rest, a
+    // breakaway 26 us into the period of 50 us (the net torque's first
+    // two terms K h vl = 0.072 N m and -0.026 N m).
+    let params = FrictionParams::paper();
+    let mode = FlexibleMode::new(0.3, 40.0, 0.0).unwrap();
+    let mut p = plant(params, mode, 1e-13);
+    let (vl, jl) = (0.1, p.link_inertia());
+    let y0 = [0.0, 0.0, jl * vl, vl];
+    let rest = params.breakaway();
+    let tau = rest - 0.03 + p.model.spring(&y0);
+    put(&mut p, y0);
+    p.step(tau, 5e-5).unwrap();
+    let got = state(&p);
+    let want = reference(&p, y0, tau, 5e-5, 1e-8);
+    assert!(
+        want[0] > 0.0 && want[1] > 0.0,
+        "the reference slips: {want:?}"
+    );
+    // As above.
+    for i in 0..4 {
+        let tol = if i % 2 == 0 { 1e-13 } else { 1e-10 };
+        assert!(
+            (got[i] - want[i]).abs() <= tol,
+            "y{i}: {} {} ({:e})",
+            got[i],
+            want[i],
+            got[i] - want[i]
+        );
+    }
+}
