@@ -622,3 +622,50 @@ fn a_breakaway_of_an_undamped_link_moving_fast_is_found() {
         );
     }
 }
+
+#[test]
+fn a_stop_just_before_the_end_of_the_period_is_located_to_its_tolerance() {
+    // The spring-driven stop above (0.15 ms into the period) with the
+    // period a hundred-millionth longer than the one ending exactly at
+    // the stop: the motor's velocity at the end is only -5e-8 rad/s, the
+    // stop is in the last of the eight samples and the rest of the period
+    // is a slip back of 1.5 ps. Reference: the fine integration.
+    let params = FrictionParams::new(3.67, 7.91, 0.0, 0.0).unwrap();
+    let mode = FlexibleMode::new(0.5, 400.0, 0.0).unwrap();
+    let w = std::f64::consts::TAU * mode.free_frequency_hz();
+    let y0 = [0.0, 5.0, -20.0 / w, 5.0];
+    let run = |dt: f64| {
+        let mut p = plant(params, mode, 1e-13);
+        put(&mut p, y0);
+        p.step(0.0, dt).unwrap();
+        p
+    };
+    let (mut lo, mut hi) = (1e-4, 2e-4);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if run(mid).velocity() > 0.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let dt = hi * (1.0 + 1e-8);
+    let p = run(dt);
+    let got = state(&p);
+    let want = reference(&p, y0, 0.0, dt, dt / 20000.0);
+    // Measured 1.3e-17 rad and 2e-11 rad/s (the velocity's error is the
+    // located stop's, 1e-12 of the velocity change over the bracket, 0.5
+    // rad/s, times the slope ratio); the bounds are 1e-13 rad and 1e-10
+    // rad/s. A stop located only to 1e-12 of 1/|v(1)| (a bracket value
+    // of s/v) is 1.5e-9 rad/s off.
+    for i in 0..4 {
+        let tol = if i % 2 == 0 { 1e-13 } else { 1e-10 };
+        assert!(
+            (got[i] - want[i]).abs() <= tol,
+            "y{i}: {} {} ({:e})",
+            got[i],
+            want[i],
+            got[i] - want[i]
+        );
+    }
+}
