@@ -669,3 +669,37 @@ fn a_stop_just_before_the_end_of_the_period_is_located_to_its_tolerance() {
         );
     }
 }
+
+#[test]
+fn a_slow_stop_early_in_an_expansion_is_timed_to_its_relative_tolerance() {
+    // The motor at v0 = 1e-6 rad/s (spring relaxed, link along) under a
+    // torque of -2 Fc with Fc = 2e-3 N m: it stops at about 0.06 ms, in the
+    // first eighth of the period's one expansion, and slips back for the
+    // rest of the 1 ms period. The end velocity, -5e-6 rad/s, carries the
+    // stop's time: against the fine reference (RK4 on 5e-8 s, the stop
+    // bisected to 1e-15 s) it agrees to 1e-13 rad/s. The stop's velocity
+    // tolerance is relative, 1e-12 of the bracket's velocities (~1e-18
+    // rad/s); one relative to 1/|v0| instead (1e6) is 1e-6 rad/s, the size
+    // of the motion itself.
+    let params = FrictionParams::new(0.0, 2e-3, 0.0, 0.0).unwrap();
+    let mode = FlexibleMode::new(0.5, 400.0, 0.2).unwrap();
+    let (v0, tau, dt) = (1e-6, -4e-3, 1e-3);
+    let y0 = [0.0, v0, 0.0, v0];
+    let mut p = plant(params, mode, 1e-16);
+    put(&mut p, y0);
+    p.step(tau, dt).unwrap();
+    let got = state(&p);
+    let want = reference(&p, y0, tau, dt, dt / 20000.0);
+    assert!(got[1] < -1e-6, "slides back: {got:?}");
+    eprintln!("DIFF {:e} {:e} {:e} {:e}", got[0] - want[0], got[1] - want[1], got[2] - want[2], got[3] - want[3]);
+    for i in 0..4 {
+        let tol = if i % 2 == 0 { 1e-16 } else { 1e-13 };
+        assert!(
+            (got[i] - want[i]).abs() <= tol,
+            "y{i}: {} {} ({:e})",
+            got[i],
+            want[i],
+            got[i] - want[i]
+        );
+    }
+}
