@@ -675,12 +675,13 @@ fn a_slow_stop_early_in_an_expansion_is_timed_to_its_relative_tolerance() {
     // The motor at v0 = 1e-6 rad/s (spring relaxed, link along) under a
     // torque of -2 Fc with Fc = 2e-3 N m: it stops at about 0.06 ms, in the
     // first eighth of the period's one expansion, and slips back for the
-    // rest of the 1 ms period. The end velocity, -5e-6 rad/s, carries the
-    // stop's time: against the fine reference (RK4 on 5e-8 s, the stop
-    // bisected to 1e-15 s) it agrees to 1e-13 rad/s. The stop's velocity
-    // tolerance is relative, 1e-12 of the bracket's velocities (~1e-18
-    // rad/s); one relative to 1/|v0| instead (1e6) is 1e-6 rad/s, the size
-    // of the motion itself.
+    // rest of the 1 ms period. The end state carries the stop's time:
+    // against the fine reference (RK4 on 5e-8 s, the stop bisected to
+    // 1e-15 s) measured 4e-20 rad and 1e-15 rad/s; the bounds are 1e-18 rad
+    // and 2e-14 rad/s. The stop's velocity tolerance is relative, 1e-12 of
+    // the bracket's velocities (~1e-18 rad/s); an absolute 1e-12 rad/s (a
+    // start value 1 + v0) gives 1.2e-16 rad and 1.7e-13 rad/s, one relative
+    // to 1/|v0| = 1e6 gives 5e-11 rad and 7e-8 rad/s.
     let params = FrictionParams::new(0.0, 2e-3, 0.0, 0.0).unwrap();
     let mode = FlexibleMode::new(0.5, 400.0, 0.2).unwrap();
     let (v0, tau, dt) = (1e-6, -4e-3, 1e-3);
@@ -691,9 +692,8 @@ fn a_slow_stop_early_in_an_expansion_is_timed_to_its_relative_tolerance() {
     let got = state(&p);
     let want = reference(&p, y0, tau, dt, dt / 20000.0);
     assert!(got[1] < -1e-6, "slides back: {got:?}");
-    eprintln!("DIFF {:e} {:e} {:e} {:e}", got[0] - want[0], got[1] - want[1], got[2] - want[2], got[3] - want[3]);
     for i in 0..4 {
-        let tol = if i % 2 == 0 { 1e-16 } else { 1e-13 };
+        let tol = if i % 2 == 0 { 1e-18 } else { 2e-14 };
         assert!(
             (got[i] - want[i]).abs() <= tol,
             "y{i}: {} {} ({:e})",
