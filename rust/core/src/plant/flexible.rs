@@ -94,7 +94,10 @@ impl Model {
         ]
     }
 
-    /// One RK4 step of the flexible joint with the motor sliding with sign `s`.
+    /// One RK4 step of the flexible joint with the motor sliding with sign `s`;
+    /// returns the state and whether a stage velocity (`y2`, `y3`, `y4`, the
+    /// points where `k2`, `k3`, `k4` are taken) has crossed zero, strictly:
+    /// `s v < 0` (a stage exactly at zero has not crossed).
     fn rk4_flex(&self, y: &[f64; 4], s: f64, tau: f64, h: f64) -> ([f64; 4], bool) {
         let hh = 0.5 * h;
         let k1 = self.flex_deriv(y, s, tau);
@@ -262,6 +265,10 @@ impl Plant {
         })
     }
 }
+
+#[cfg(test)]
+#[path = "flexible_tests.rs"]
+mod more_tests;
 
 #[cfg(test)]
 mod tests {
