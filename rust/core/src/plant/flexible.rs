@@ -94,10 +94,7 @@ impl Model {
         ]
     }
 
-    /// One RK4 step of the flexible joint with the motor sliding with sign `s`;
-    /// returns the state and whether a stage velocity (`y2`, `y3`, `y4`, the
-    /// points where `k2`, `k3`, `k4` are taken) has crossed zero, strictly:
-    /// `s v < 0` (a stage exactly at zero has not crossed).
+    /// One RK4 step of the flexible joint with the motor sliding with sign `s`.
     fn rk4_flex(&self, y: &[f64; 4], s: f64, tau: f64, h: f64) -> ([f64; 4], bool) {
         let hh = 0.5 * h;
         let k1 = self.flex_deriv(y, s, tau);
@@ -267,10 +264,6 @@ impl Plant {
 }
 
 #[cfg(test)]
-#[path = "flexible_tests.rs"]
-mod more_tests;
-
-#[cfg(test)]
 mod tests {
     use super::*;
     use crate::plant::tests::paper_plant;
@@ -297,3 +290,7 @@ mod tests {
         assert!(moved);
     }
 }
+
+#[cfg(test)]
+#[path = "flexible_tests.rs"]
+mod more_tests;
