@@ -59,7 +59,8 @@ fn the_stage_flag_says_whether_a_stage_velocity_crossed_zero() {
     // `s + v` for `s v`, or `<=` for `<`, gives another answer. Found by
     // a search over dyadic values; the signs are checked below on the
     // transcription, not taken from the code under test.
-    let cases: [(f64, f64, [f64; 4], f64, f64, [i8; 3]); 7] = [
+    type Case = (f64, f64, [f64; 4], f64, f64, [i8; 3]);
+    let cases: [Case; 7] = [
         (0.0, 1.0, [0.0, 0.0, 0.5, 1.625], -1.125, 1.0, [-1, 1, 1]),
         (0.75, 0.0, [0.0, -2.9375, 0.0, 0.0], 4.0, 1.0, [1, -1, 1]),
         (0.25, 0.0, [0.0, 0.0625, 0.0, 0.0], -0.0625, 1.0, [1, 1, -1]),
@@ -266,14 +267,23 @@ fn a_ringing_link_breaks_the_motor_away_where_the_closed_form_says() {
     let f = FrictionParams::new(0.0, 5.0, 5.0, 0.0).unwrap();
     let mode = FlexibleMode::new(0.3, 40.0, 0.02).unwrap();
     let (x0, tau, rest) = (-6e-4, 2.05, 10.0);
-    // (sub-step h, fraction of the third sub-step, steps, reference steps
-    // per step; position and velocity tolerances, see below).
+    // (sub-step h, fraction of the third sub-step where t_b falls, steps,
+    // reference steps per step, tolerances on qm, vm, ql, vl). Measured
+    // differences from the reference: with h = 1e-4 (w h = 0.03) up to
+    // 2.8e-13 rad and 1.5e-10 rad/s on the motor, 3.8e-12 rad and
+    // 1.4e-9 rad/s on the link (RK4's error on the ringing); with
+    // h = 5e-7, 1.9e-25 rad and 2.1e-20 rad/s (motor speeds of 1e-11
+    // rad/s), 3.3e-19 rad and 2.1e-17 rad/s (the rounding of ql ~ 6e-4).
+    // The bounds are about three to five times those. A breakaway moved
+    // to the end of its sub-step leaves the motor at rest there instead
+    // (1e-6 rad/s with h = 1e-4); the small sub-step is where a time
+    // tolerance of 1e-12 / h instead of 1e-12 h would be the whole step.
     let runs = [
-        (1e-4, 0.3, 120, 100, 1e-12, 5e-10),
-        (1e-4, 0.8, 120, 100, 1e-12, 5e-10),
-        (5e-7, 0.6, 12, 20, 1e-24, 1e-19),
+        (1e-4, 0.3, 120, 100, [1e-12, 5e-10, 1.2e-11, 4.5e-9]),
+        (1e-4, 0.8, 120, 100, [1e-12, 5e-10, 1.2e-11, 4.5e-9]),
+        (5e-7, 0.6, 12, 20, [1e-24, 1e-19, 1e-18, 7e-17]),
     ];
-    for (h, frac, steps, fine, q_tol, v_tol) in runs {
+    for (h, frac, steps, fine, tol) in runs {
         let mut p = rk4_plant(0.76, f, mode, 1);
         let (k, d) = (p.stiffness(), p.damping());
         let net = |t: f64| {
@@ -299,7 +309,6 @@ fn a_ringing_link_breaks_the_motor_away_where_the_closed_form_says() {
         let start = [0.0, 0.0, x, xv];
         p.state.y = start;
         let mut want = start;
-        let mut worst = (0.0f64, 0.0f64);
         let (mut changes, mut was_stuck) = (0, true);
         for n in 0..steps {
             p.step(tau, h).unwrap();
@@ -325,18 +334,150 @@ fn a_ringing_link_breaks_the_motor_away_where_the_closed_form_says() {
             if n < 2 {
                 assert!(stuck && got[0] == 0.0 && got[1] == 0.0, "held before");
             }
-            worst.0 = worst.0.max((got[0] - want[0]).abs());
-            worst.1 = worst.1.max((got[1] - want[1]).abs());
-            assert!(
-                (got[0] - want[0]).abs() <= q_tol && (got[1] - want[1]).abs() <= v_tol,
-                "h {h} frac {frac} step {n}: {:e} {:e}",
-                got[0] - want[0],
-                got[1] - want[1]
-            );
-            for i in [2, 3] {
-                assert!((got[i] - want[i]).abs() <= 1e3 * v_tol, "link {i} step {n}");
+            for i in 0..4 {
+                assert!(
+                    (got[i] - want[i]).abs() <= tol[i],
+                    "h {h} frac {frac} step {n} y{i}: {:e}",
+                    got[i] - want[i]
+                );
             }
         }
-        eprintln!("BREAK h {h} frac {frac} {worst:?} {changes}");
+        // The run covers the breakaway and a stop (stuck -> sliding ->
+        // stuck) with h = 1e-4, the breakaway with h = 5e-7.
+        assert!(changes >= if h < 1e-6 { 1 } else { 2 }, "{changes}");
+    }
+}
+
+/// `K x + D x'` of `ringing`: the spring and damper torque's swing, whose
+/// first maximum after `t = 0` (half a period on) is found by bisection on
+/// its derivative `K x' + D x''`, `x'' = -2 a x' - (K / Jl) x`.
+fn first_peak(p: &Plant, x0: f64) -> f64 {
+    let (jl, k, d) = (p.link_inertia(), p.stiffness(), p.damping());
+    let a = d / (2.0 * jl);
+    let period = std::f64::consts::TAU / (k / jl - a * a).sqrt();
+    let slope = |t: f64| {
+        let (x, xv) = ringing(p, x0, t);
+        k * xv + d * (-2.0 * a * xv - k / jl * x)
+    };
+    let (mut lo, mut hi) = (0.25 * period, 0.75 * period);
+    assert!(slope(lo) > 0.0 && slope(hi) < 0.0);
+    for _ in 0..80 {
+        let mid = 0.5 * (lo + hi);
+        if slope(mid) > 0.0 {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    lo
+}
+
+#[test]
+fn a_brief_excursion_over_the_friction_at_rest_inside_a_sub_step_still_breaks_away() {
+    // The ringing link of the test above, the torque set so that
+    // tau - tau_s peaks 3e-4 N m over the friction at rest (10 N m) at
+    // the middle of a sub-step of 1e-4 s, and is back below it at both
+    // ends (closed form): the excursion, about 7e-5 s wide, is seen only
+    // inside the sub-step. By SPEC section 6 the motor slips while
+    // |tau - tau_s| > rest: it creeps forward and stops again. Checked
+    // against the fine reference (1e-6 s steps see the whole excursion).
+    let f = FrictionParams::new(0.0, 5.0, 5.0, 0.0).unwrap();
+    let mode = FlexibleMode::new(0.3, 40.0, 0.02).unwrap();
+    let (x0, rest, h, excess) = (-6e-4, 10.0, 1e-4, 3e-4);
+    let mut p = rk4_plant(0.76, f, mode, 1);
+    let (k, d) = (p.stiffness(), p.damping());
+    let tp = first_peak(&p, x0);
+    let swing = |t: f64| {
+        let (x, xv) = ringing(&p, x0, t);
+        k * x + d * xv
+    };
+    let tau = rest + excess - swing(tp);
+    let t0 = tp - 0.5 * h;
+    assert!(tau + swing(t0) < rest && tau + swing(t0 + h) < rest);
+    let (x, xv) = ringing(&p, x0, t0);
+    let start = [0.0, 0.0, x, xv];
+    p.state.y = start;
+    let mut want = start;
+    for n in 0..3 {
+        p.step(tau, h).unwrap();
+        let stuck;
+        (want, stuck) = fine_reference(&p, want, tau, h, 100);
+        if n == 0 {
+            assert!(want[0] > 0.0, "the reference slips: {want:?}");
+        }
+        assert_eq!((p.stuck(), p.velocity() == 0.0), (stuck, want[1] == 0.0));
+        // The creep is 1.5e-12 rad, at up to 2.1e-8 rad/s; measured
+        // differences from the reference up to 4.8e-16 rad (3e-4 of it),
+        // 3.1e-12 rad/s, and 7.7e-15 rad, 2.3e-11 rad/s on the link; the
+        // bounds are about three to ten times those. Missing the
+        // excursion (no creep at all) is off by the whole creep.
+        assert!(
+            (p.position() - want[0]).abs() <= 3e-3 * want[0].abs(),
+            "step {n}: {:e} vs {:e}",
+            p.position(),
+            want[0]
+        );
+        assert!((p.velocity() - want[1]).abs() <= 3e-11, "step {n}");
+        assert!((p.link_position() - want[2]).abs() <= 3e-14, "step {n}");
+        assert!((p.link_velocity() - want[3]).abs() <= 1e-10, "step {n}");
+    }
+}
+
+#[test]
+fn a_dip_of_the_motor_velocity_through_zero_inside_a_sub_step_is_a_stop() {
+    // The motor slides forward slowly (Fc = 0.1 N m, tau = 0) while the
+    // link, 0.1 rad/s faster, slackens the spring: the motor's velocity
+    // has a trough at the middle of the sub-step, 1e-6 rad/s below zero,
+    // and is positive at both ends. It must stop there (SPEC section 6),
+    // stick while |tau - tau_s| <= Fc, and slip forward again when the
+    // spring has slackened past -Fc: at the end of the sub-step its
+    // velocity is about 1e-6 rad/s above what sliding through the trough
+    // would give. Compared with the fine reference.
+    let f = FrictionParams::new(0.0, 0.1, 0.0, 0.0).unwrap();
+    let mode = FlexibleMode::new(0.3, 40.0, 0.02).unwrap();
+    let mut p = rk4_plant(0.76, f, mode, 1);
+    let (jm, k, d) = (p.motor_inertia(), p.stiffness(), p.damping());
+    let (h, vl, v_min, tau, fc) = (1e-4, 0.1, -1e-6, 0.0, 0.1);
+    // v(t) ~ v_min + c (t - h/2)^2 with c = K (vl - vm) / (2 Jm); the
+    // spring torque reaches tau - Fc at t = h/2.
+    let c = k * vl / (2.0 * jm);
+    let v0 = v_min + c * 0.25 * h * h;
+    let ts0 = tau - fc + k * (vl - v0) * 0.5 * h;
+    let ql = -(ts0 - d * (v0 - vl)) / k;
+    let start = [0.0, v0, ql, vl];
+    // The scenario, on the reference in steps of h / 100: the motor is at
+    // rest somewhere inside the first sub-step, moving at both ends.
+    let mut y = start;
+    let mut rested = false;
+    for _ in 0..100 {
+        y = fine_reference(&p, y, tau, 0.01 * h, 1).0;
+        rested |= y[1] == 0.0;
+    }
+    assert!(rested && y[1] > 0.0, "{y:?}");
+    p.state.y = start;
+    let mut want = start;
+    for n in 0..5 {
+        p.step(tau, h).unwrap();
+        let stuck;
+        (want, stuck) = fine_reference(&p, want, tau, h, 100);
+        assert_eq!((p.stuck(), p.velocity() == 0.0), (stuck, want[1] == 0.0));
+        // Measured differences from the reference over the five steps
+        // (the motor speeding up to 2.7e-4 rad/s): up to 8.0e-14 rad and
+        // 5.4e-12 rad/s, the link 1.9e-13 rad and 1.3e-11 rad/s; the bounds
+        // are about three times those, far below the 1e-6 rad/s of
+        // sliding through the trough.
+        let got = [
+            p.position(),
+            p.velocity(),
+            p.link_position(),
+            p.link_velocity(),
+        ];
+        for (i, tol) in [(0, 2.5e-13), (1, 1.6e-11), (2, 6e-13), (3, 4e-11)] {
+            assert!(
+                (got[i] - want[i]).abs() <= tol,
+                "step {n} y{i}: {:e}",
+                got[i] - want[i]
+            );
+        }
     }
 }
