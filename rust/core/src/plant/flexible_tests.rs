@@ -481,3 +481,48 @@ fn a_dip_of_the_motor_velocity_through_zero_inside_a_sub_step_is_a_stop() {
         }
     }
 }
+
+#[test]
+fn a_peak_just_below_the_friction_at_rest_inside_a_sub_step_holds() {
+    // As above with tau - tau_s peaking 1e-4 N m *below* the friction at
+    // rest at the middle of the sub-step (closed form): the motor must
+    // hold (SPEC section 6), however an RK4 stage estimates the net torque
+    // on the way (the Euler half step overshoots the link's position at a
+    // peak by about K (h/2)^2 |x''| / 2 ~ 7e-4 N m). The link rings on as
+    // the damped oscillator of the closed form.
+    let f = FrictionParams::new(0.0, 5.0, 5.0, 0.0).unwrap();
+    let mode = FlexibleMode::new(0.3, 40.0, 0.02).unwrap();
+    let (x0, rest, h, excess) = (-6e-4, 10.0, 1e-4, -1e-4);
+    let mut p = rk4_plant(0.76, f, mode, 1);
+    let (k, d) = (p.stiffness(), p.damping());
+    let tp = first_peak(&p, x0);
+    let swing = |t: f64| {
+        let (x, xv) = ringing(&p, x0, t);
+        k * x + d * xv
+    };
+    let tau = rest + excess - swing(tp);
+    let t0 = tp - 0.5 * h;
+    let (x, xv) = ringing(&p, x0, t0);
+    p.state.y = [0.0, 0.0, x, xv];
+    for n in 1..=3 {
+        p.step(tau, h).unwrap();
+        assert!(p.stuck() && p.position() == 0.0 && p.velocity() == 0.0);
+        let (x, xv) = ringing(&p, x0, t0 + n as f64 * h);
+        // RK4 on the ringing (w h = 0.025; x ~ 6e-4 rad, x' up to
+        // 0.15 rad/s): measured after steps 1, 2, 3 1.5e-15, 5.3e-15,
+        // 1.2e-14 rad and 1.2e-11, 2.4e-11, 3.5e-11 rad/s, about linear in
+        // n; the bounds are three times 1.2e-14 n / 3 rad and 1.2e-11 n
+        // rad/s.
+        let (q_tol, v_tol) = (1.2e-14 * n as f64, 3.6e-11 * n as f64);
+        assert!(
+            (p.link_position() - x).abs() <= q_tol,
+            "{n}: {:e}",
+            p.link_position() - x
+        );
+        assert!(
+            (p.link_velocity() - xv).abs() <= v_tol,
+            "{n}: {:e}",
+            p.link_velocity() - xv
+        );
+    }
+}
