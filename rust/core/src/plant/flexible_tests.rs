@@ -526,3 +526,71 @@ fn a_peak_just_below_the_friction_at_rest_inside_a_sub_step_holds() {
         );
     }
 }
+
+#[test]
+fn a_stop_that_only_the_end_of_the_sub_step_shows_is_a_stop() {
+    // The motor slides forward into a stop just before the end of the
+    // sub-step (Fc = 5 N m, the spring at -1.4 N m, the link nearly at
+    // rest): one RK4 step ends 4e-10 rad/s past zero while its stages y2,
+    // y3, y4 all stay forward (y4 by about 8e-10 rad/s: a stage is only an
+    // estimate; such a window was found by a search over start states).
+    // The stop is real (the end has crossed), and there
+    // |tau - tau_s| ~ 1.4 N m <= Fc: the motor sticks, velocity exactly 0
+    // (SPEC section 6), as the fine reference says.
+    let f = FrictionParams::new(0.0, 5.0, 0.0, 0.0).unwrap();
+    let mode = FlexibleMode::new(0.3, 40.0, 0.02).unwrap();
+    let mut p = rk4_plant(0.76, f, mode, 1);
+    let (jm, jl, k, d) = (
+        p.motor_inertia(),
+        p.link_inertia(),
+        p.stiffness(),
+        p.damping(),
+    );
+    let (h, vl, ts0, tau) = (1e-4, 0.01, -1.4, 0.0);
+    let start = |v0: f64| [0.0, v0, -(ts0 - d * (v0 - vl)) / k, vl];
+    // RK4 with the friction frozen forward, transcribed: the stage
+    // velocities and the end velocity.
+    let frozen = |y: [f64; 4]| {
+        let f = |y: [f64; 4]| {
+            let spring = k * (y[0] - y[2]) + d * (y[1] - y[3]);
+            [y[1], (tau - 5.0 - spring) / jm, y[3], spring / jl]
+        };
+        let at = |c: f64, dy: [f64; 4]| std::array::from_fn::<f64, 4, _>(|i| y[i] + c * dy[i]);
+        let y2 = at(0.5 * h, f(y));
+        let y3 = at(0.5 * h, f(y2));
+        let y4 = at(h, f(y3));
+        ([y2[1], y3[1], y4[1]], rk4(y, h, f)[1])
+    };
+    // The start speed where that step ends at -4e-10 rad/s, by bisection
+    // (the end velocity grows with the start one).
+    let (mut lo, mut hi) = (0.0, 1e-3);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if frozen(start(mid)).1 < -4e-10 {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    let y0 = start(hi);
+    let (stages, end) = frozen(y0);
+    assert!(
+        stages.iter().all(|&v| v > 0.0) && end < 0.0,
+        "{stages:?} {end:e}"
+    );
+    let (want, stuck) = fine_reference(&p, y0, tau, h, 100);
+    assert!(stuck && want[1] == 0.0, "{want:?}");
+    p.state.y = y0;
+    p.step(tau, h).unwrap();
+    assert!(p.stuck() && p.velocity() == 0.0, "{}", p.velocity());
+    // The motor moves 3.4e-8 rad, the link 1e-4 rad; measured differences
+    // from the reference 1.9e-15 rad, 4.5e-15 rad and 1.6e-13 rad/s on the
+    // link; the bounds are about three times those.
+    assert!(
+        (p.position() - want[0]).abs() <= 6e-15,
+        "{:e}",
+        p.position() - want[0]
+    );
+    assert!((p.link_position() - want[2]).abs() <= 1.5e-14);
+    assert!((p.link_velocity() - want[3]).abs() <= 5e-13);
+}
