@@ -375,51 +375,60 @@ fn first_peak(p: &Plant, x0: f64) -> f64 {
 #[test]
 fn a_brief_excursion_over_the_friction_at_rest_inside_a_sub_step_still_breaks_away() {
     // The ringing link of the test above, the torque set so that
-    // tau - tau_s peaks 3e-4 N m over the friction at rest (10 N m) at
-    // the middle of a sub-step of 1e-4 s, and is back below it at both
-    // ends (closed form): the excursion, about 7e-5 s wide, is seen only
-    // inside the sub-step. By SPEC section 6 the motor slips while
+    // tau - tau_s peaks 3e-4 N m (3e-5, 3e-6) over the friction at rest
+    // (10 N m) at the middle of a sub-step of 1e-4 s, and is back below it
+    // at both ends (closed form): the excursion, about 7e-5 s (2e-5,
+    // 7e-6) wide, is seen only inside the sub-step. By SPEC section 6 the motor slips while
     // |tau - tau_s| > rest: it creeps forward and stops again. Checked
     // against the fine reference (1e-6 s steps see the whole excursion).
     let f = FrictionParams::new(0.0, 5.0, 5.0, 0.0).unwrap();
     let mode = FlexibleMode::new(0.3, 40.0, 0.02).unwrap();
-    let (x0, rest, h, excess) = (-6e-4, 10.0, 1e-4, 3e-4);
-    let mut p = rk4_plant(0.76, f, mode, 1);
-    let (k, d) = (p.stiffness(), p.damping());
-    let tp = first_peak(&p, x0);
-    let swing = |t: f64| {
-        let (x, xv) = ringing(&p, x0, t);
-        k * x + d * xv
-    };
-    let tau = rest + excess - swing(tp);
-    let t0 = tp - 0.5 * h;
-    assert!(tau + swing(t0) < rest && tau + swing(t0 + h) < rest);
-    let (x, xv) = ringing(&p, x0, t0);
-    let start = [0.0, 0.0, x, xv];
-    p.state.y = start;
-    let mut want = start;
-    for n in 0..3 {
-        p.step(tau, h).unwrap();
-        let stuck;
-        (want, stuck) = fine_reference(&p, want, tau, h, 100);
-        if n == 0 {
-            assert!(want[0] > 0.0, "the reference slips: {want:?}");
+    let (x0, rest, h) = (-6e-4, 10.0, 1e-4);
+    for excess in [3e-4, 3e-5, 3e-6] {
+        let mut p = rk4_plant(0.76, f, mode, 1);
+        let (k, d) = (p.stiffness(), p.damping());
+        let tp = first_peak(&p, x0);
+        let swing = |t: f64| {
+            let (x, xv) = ringing(&p, x0, t);
+            k * x + d * xv
+        };
+        let tau = rest + excess - swing(tp);
+        let t0 = tp - 0.5 * h;
+        assert!(tau + swing(t0) < rest && tau + swing(t0 + h) < rest);
+        let (x, xv) = ringing(&p, x0, t0);
+        let start = [0.0, 0.0, x, xv];
+        p.state.y = start;
+        let mut want = start;
+        for n in 0..3 {
+            p.step(tau, h).unwrap();
+            let stuck;
+            (want, stuck) = fine_reference(&p, want, tau, h, 100);
+            if n == 0 {
+                assert!(want[0] > 0.0, "the reference slips: {want:?}");
+            }
+            eprintln!(
+                "EXC {excess} {n} {:e} {:e} {:e} {:e} | {want:?}",
+                p.position() - want[0],
+                p.velocity() - want[1],
+                p.link_position() - want[2],
+                p.link_velocity() - want[3]
+            );
+            assert_eq!((p.stuck(), p.velocity() == 0.0), (stuck, want[1] == 0.0));
+            // The creep is 1.5e-12 rad, at up to 2.1e-8 rad/s; measured
+            // differences from the reference up to 4.8e-16 rad (3e-4 of it),
+            // 3.1e-12 rad/s, and 7.7e-15 rad, 2.3e-11 rad/s on the link; the
+            // bounds are about three to ten times those. Missing the
+            // excursion (no creep at all) is off by the whole creep.
+            assert!(
+                (p.position() - want[0]).abs() <= 3e-3 * want[0].abs(),
+                "step {n}: {:e} vs {:e}",
+                p.position(),
+                want[0]
+            );
+            assert!((p.velocity() - want[1]).abs() <= 3e-11, "step {n}");
+            assert!((p.link_position() - want[2]).abs() <= 3e-14, "step {n}");
+            assert!((p.link_velocity() - want[3]).abs() <= 1e-10, "step {n}");
         }
-        assert_eq!((p.stuck(), p.velocity() == 0.0), (stuck, want[1] == 0.0));
-        // The creep is 1.5e-12 rad, at up to 2.1e-8 rad/s; measured
-        // differences from the reference up to 4.8e-16 rad (3e-4 of it),
-        // 3.1e-12 rad/s, and 7.7e-15 rad, 2.3e-11 rad/s on the link; the
-        // bounds are about three to ten times those. Missing the
-        // excursion (no creep at all) is off by the whole creep.
-        assert!(
-            (p.position() - want[0]).abs() <= 3e-3 * want[0].abs(),
-            "step {n}: {:e} vs {:e}",
-            p.position(),
-            want[0]
-        );
-        assert!((p.velocity() - want[1]).abs() <= 3e-11, "step {n}");
-        assert!((p.link_position() - want[2]).abs() <= 3e-14, "step {n}");
-        assert!((p.link_velocity() - want[3]).abs() <= 1e-10, "step {n}");
     }
 }
 
