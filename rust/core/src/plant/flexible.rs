@@ -290,3 +290,7 @@ mod tests {
         assert!(moved);
     }
 }
+
+#[cfg(test)]
+#[path = "flexible_tests.rs"]
+mod more_tests;
