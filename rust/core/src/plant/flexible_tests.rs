@@ -603,3 +603,55 @@ fn a_stop_that_only_the_end_of_the_sub_step_shows_is_a_stop() {
     assert!((p.link_position() - want[2]).abs() <= 1.5e-14);
     assert!((p.link_velocity() - want[3]).abs() <= 5e-13);
 }
+
+#[test]
+fn a_slow_reversal_is_timed_to_its_relative_tolerance() {
+    // The motor at v0 = 1e-9 rad/s with the link along (spring relaxed,
+    // 20 Hz), Coulomb Fc such that -2 Fc of torque stops it at about 0.6 h,
+    // then slides it back; one sub-step of h = 1 ms. The spring curves the
+    // velocity over the sub-step. Reference: the same classical RK4 step
+    // transcribed here (`rk4`, eq. 13 with the two masses), its stop
+    // bisected to the last bit, then RK4 from rest backwards over the rest.
+    // Measured below 1e-12 of the end velocity; the bound is 1e-9. The
+    // stop's velocity tolerance is relative (1e-12 of the bracket's
+    // velocities, 1e-21 rad/s here); an absolute 1e-12 rad/s (a start value
+    // s + v0) leaves it up to 1e-7 s off.
+    let (h, v0) = (1e-3, 1e-9);
+    let jm = 0.38;
+    let fc = v0 * jm / (3.0 * 0.6 * h);
+    let f = FrictionParams::new(0.0, fc, 0.0, 0.0).unwrap();
+    let mut p = rk4_plant(0.76, f, FlexibleMode::new(0.5, 20.0, 0.1).unwrap(), 1);
+    let tau = -2.0 * fc;
+    let y0 = [0.0, v0, 0.0, v0];
+    p.state.y = y0;
+    let (k, d, jl) = (p.stiffness(), p.damping(), p.link_inertia());
+    assert_eq!(p.motor_inertia(), jm);
+    let deriv = |s: f64| {
+        move |y: [f64; 4]| {
+            let spring = k * (y[0] - y[2]) + d * (y[1] - y[3]);
+            [y[1], (tau - s * fc - spring) / jm, y[3], spring / jl]
+        }
+    };
+    let (mut lo, mut hi) = (0.0, h);
+    assert!(rk4(y0, h, deriv(1.0))[1] < 0.0);
+    loop {
+        let t = 0.5 * (lo + hi);
+        if t <= lo || t >= hi {
+            break;
+        }
+        if rk4(y0, t, deriv(1.0))[1] <= 0.0 {
+            hi = t;
+        } else {
+            lo = t;
+        }
+    }
+    assert!(hi > 0.5 * h && hi < 0.7 * h, "{hi}");
+    let mut y_stop = rk4(y0, hi, deriv(1.0));
+    y_stop[1] = 0.0;
+    let want = rk4(y_stop, h - hi, deriv(-1.0));
+    p.step(tau, h).unwrap();
+    let got = [p.position(), p.velocity(), p.link_position(), p.link_velocity()];
+    let err = (got[1] - want[1]).abs() / want[1].abs();
+    eprintln!("ERR {err:e} {:?}", [got[0]-want[0], got[2]-want[2], got[3]-want[3]]);
+    assert!(err <= 1e-9, "{err:e}: {got:?} {want:?}");
+}
