@@ -612,10 +612,10 @@ fn a_slow_reversal_is_timed_to_its_relative_tolerance() {
     // velocity over the sub-step. Reference: the same classical RK4 step
     // transcribed here (`rk4`, eq. 13 with the two masses), its stop
     // bisected to the last bit, then RK4 from rest backwards over the rest.
-    // Measured below 1e-12 of the end velocity; the bound is 1e-9. The
-    // stop's velocity tolerance is relative (1e-12 of the bracket's
-    // velocities, 1e-21 rad/s here); an absolute 1e-12 rad/s (a start value
-    // s + v0) leaves it up to 1e-7 s off.
+    // Measured: bit-equal (the same operations); the bound is 1e-9 of the
+    // end velocity, for the stop's time tolerance. The stop's velocity
+    // tolerance is relative (1e-12 of the bracket's velocities, 1e-21 rad/s
+    // here); an absolute 1e-12 rad/s (a start value s + v0) gives 1.2e-5.
     let (h, v0) = (1e-3, 1e-9);
     let jm = 0.38;
     let fc = v0 * jm / (3.0 * 0.6 * h);
@@ -650,8 +650,12 @@ fn a_slow_reversal_is_timed_to_its_relative_tolerance() {
     y_stop[1] = 0.0;
     let want = rk4(y_stop, h - hi, deriv(-1.0));
     p.step(tau, h).unwrap();
-    let got = [p.position(), p.velocity(), p.link_position(), p.link_velocity()];
+    let got = [
+        p.position(),
+        p.velocity(),
+        p.link_position(),
+        p.link_velocity(),
+    ];
     let err = (got[1] - want[1]).abs() / want[1].abs();
-    eprintln!("ERR {err:e} {:?}", [got[0]-want[0], got[2]-want[2], got[3]-want[3]]);
     assert!(err <= 1e-9, "{err:e}: {got:?} {want:?}");
 }
