@@ -38,6 +38,28 @@
 //! shorter step is `sigma^n` times term `n` of the longer one. A smooth
 //! period is thus one step, whatever its length.
 //!
+//! The velocity terms alone do not see the Stribeck factor when it starts
+//! negligible and rises within the step: the terms of `E = E_0 exp(U - U_0)`
+//! grow like those of `exp(x)`, `x^n / n!`, up to order `|x|`, so from
+//! `E_0` tiny (or underflowed to 0, above 4.3 rad/s with the paper's
+//! `Ft = 40`) they stay tiny up to order 20 even where `E` rises to 1 in the
+//! step (a slowdown of more than some 1000 rad/s^2 to near rest). So, with
+//! the Stribeck term on, an expansion of order `n` is accepted only if the
+//! exponent's change over the step, bounded by `D = Ft S (2 |V_0| + S)`
+//! with `S = sum_{i=1..=n} |V_i|` (as `|v - v0| <= S` and
+//! `|v + v0| <= 2 |v0| + S`), is at most `n / 4`
+//! ([`STRIBECK_SWING_PER_ORDER`]): past order
+//! `4 |x|` the terms of `exp(x)` fall by at least 4 per order, so the last
+//! ones bound the rest, as the velocity test assumes. Or if `E` stays below
+//! `e^-40` over the step, `Ft V_0^2 - D >= 40` ([`STRIBECK_NEGLIGIBLE`]),
+//! whatever its series. Else the expansion goes on to [`MAX_ORDER`] and the
+//! step is shortened as above, by the smaller of the velocity's `sigma` and
+//! the largest that brings `D` of the shorter step (its `S` is `sum |V_i|
+//! sigma^i`) within 0.8 of the larger of those two limits, found by
+//! bisection. Where the rule holds, as in slow motion (`D` some 1e-7 at
+//! 1e-3 rad/s), it costs a sum of `n` magnitudes and a few multiplies at
+//! acceptance.
+//!
 //! **Events.** The expansion is its own dense output, as accurate inside the
 //! step as at its end: a stop (velocity sign change) is located on the
 //! velocity polynomial by the same Illinois iteration as under RK4, and the
@@ -58,6 +80,15 @@ const FAST_MIN_ORDER: usize = 6;
 pub(super) const MIN_ORDER: usize = 3;
 /// Most velocity terms of an expansion; beyond that the step is shortened.
 pub(super) const MAX_ORDER: usize = 20;
+/// Largest change of the Stribeck exponent `-Ft v^2` over a step, per
+/// velocity term of the expansion (module docs, "Error control"): past
+/// order `4 |x|` the terms of `exp(x)` fall by a factor 4 or more per
+/// order, so the last two bound the rest.
+pub(super) const STRIBECK_SWING_PER_ORDER: f64 = 0.25;
+/// A Stribeck exponent below `-40` all over the step leaves the Stribeck
+/// torque under `e^-40 Fs = 4e-18 Fs`, a 50th of an ulp of the friction at
+/// rest: its series may then be as truncated as it likes.
+pub(super) const STRIBECK_NEGLIGIBLE: f64 = 40.0;
 /// Array lengths: position terms `0..=order + 1`.
 const FAST: usize = FAST_ORDER + 2;
 pub(super) const FULL: usize = MAX_ORDER + 2;
@@ -89,6 +120,71 @@ pub(super) struct Expansion<const N: usize> {
     v: [f64; N],
     /// Step length [s].
     pub(super) h: f64,
+}
+
+/// The bound `D = Ft S (2 |V_0| + S)`, `S = sum_{i=1..=n} |V_i|`, on the
+/// change of the Stribeck exponent `-Ft v^2` over a step of velocity terms
+/// `v` (module docs, "Error control").
+#[inline(always)]
+pub(super) fn stribeck_swing(ft: f64, v: &[f64], n: usize) -> f64 {
+    let mut s = 0.0;
+    for t in &v[1..=n] {
+        s += t.abs();
+    }
+    ft * s * (2.0 * v[0].abs() + s)
+}
+
+/// The largest swing `D` an expansion of order `n` from `v0` accepts:
+/// `n / 4`, or up to where `E` stays below `e^-40`.
+#[inline(always)]
+pub(super) fn stribeck_room(ft: f64, v0: f64, n: usize) -> f64 {
+    (STRIBECK_SWING_PER_ORDER * n as f64).max(ft * v0 * v0 - STRIBECK_NEGLIGIBLE)
+}
+
+/// Whether the series of `E` is resolved by an expansion of order `n` with
+/// velocity terms `v`: the swing within [`stribeck_room`].
+#[inline(always)]
+pub(super) fn stribeck_resolved(ft: f64, v: &[f64], n: usize) -> bool {
+    let d = stribeck_swing(ft, v, n);
+    d <= STRIBECK_SWING_PER_ORDER * n as f64 || ft * v[0] * v[0] - d >= STRIBECK_NEGLIGIBLE
+}
+
+/// The factor `sigma < 1` by which a step of [`MAX_ORDER`] velocity terms
+/// `v` is to be shortened for the series of `E` to be resolved, or infinity
+/// if it is. The shorter step's `S(sigma) = sum |V_i| sigma^i` is to meet
+/// `Ft S (2 |V_0| + S) <= 0.8 room`; as `S(sigma) <= sigma S`, `sigma =
+/// target / S` does, and bisection (on `log sigma`) from there finds the
+/// largest that does to 1e-6 or so: a step whose high terms dominate `S`
+/// (the series far from converged) need not be shortened in proportion.
+#[inline(never)]
+pub(super) fn stribeck_sigma(ft: f64, v: &[f64]) -> f64 {
+    let n = MAX_ORDER;
+    let d = stribeck_swing(ft, v, n);
+    let v0 = v[0].abs();
+    let room = stribeck_room(ft, v0, n);
+    if d <= room {
+        return f64::INFINITY;
+    }
+    // The root of S^2 + 2 v0 S = r, without cancellation.
+    let r = 0.8 * room / ft;
+    let target = r / (v0 + (v0 * v0 + r).sqrt());
+    let swing = |sigma: f64| {
+        let mut p = 0.0;
+        for i in (1..=n).rev() {
+            p = (p + v[i].abs()) * sigma;
+        }
+        p
+    };
+    let (mut lo, mut hi) = ((target / swing(1.0)).min(1.0), 1.0f64);
+    for _ in 0..24 {
+        let mid = (lo * hi).sqrt();
+        if swing(mid) <= target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
 }
 
 impl<const N: usize> Expansion<N> {
@@ -279,7 +375,9 @@ impl Model {
         macro_rules! done {
             ($n:expr) => {{
                 let n: usize = $n;
-                if h * (v[n - 1].abs() + v[n].abs()) <= tol {
+                if h * (v[n - 1].abs() + v[n].abs()) <= tol
+                    && (gm == 0.0 || stribeck_resolved(ft, &v, n))
+                {
                     q[n + 1] = h * INV[n + 1] * v[n];
                     return Some(Expansion { q, v, h });
                 }
@@ -424,19 +522,27 @@ impl<const N: usize> Recurrence<N> {
         self.x.q[n + 1] = c * v[n];
     }
 
-    /// The last two velocity terms move the position by at most `tol`.
+    /// The last two velocity terms move the position by at most `tol`, and
+    /// the series of the Stribeck factor is resolved (module docs).
     #[inline(always)]
     fn converged(&self, n: usize, tol: f64) -> bool {
         self.x.h * (self.x.v[n - 1].abs() + self.x.v[n].abs()) <= tol
+            && (!self.stribeck || stribeck_resolved(self.ft, &self.x.v, n))
     }
 
     /// Shorten the step so that the last two of `MAX_ORDER` terms fall below
-    /// `tol`: term `i` of the shorter step is `sigma^i` times term `i` here.
+    /// `tol` and the Stribeck factor's series is resolved: term `i` of the
+    /// shorter step is `sigma^i` times term `i` here.
     fn shorten(&mut self, tol: f64) {
         let n = MAX_ORDER;
+        let cap = if self.stribeck {
+            stribeck_sigma(self.ft, &self.x.v)
+        } else {
+            f64::INFINITY
+        };
         let x = &mut self.x;
         let last = x.h * (x.v[n - 1].abs() + x.v[n].abs());
-        let sigma = 0.8 * (tol / last).powf(1.0 / n as f64);
+        let sigma = (0.8 * (tol / last).powf(1.0 / n as f64)).min(cap);
         let mut f = 1.0;
         for i in 1..=n {
             f *= sigma;

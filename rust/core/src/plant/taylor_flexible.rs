@@ -13,11 +13,13 @@
 //! Stuck: `VL_{n+1} = h (K (qm [n = 0] - QL_n) - D VL_n)/Jl / (n+1)`, and the
 //! breakaway is the first instant where `|tau - tau_s| > rest`, located on
 //! the polynomial `tau_s(theta)`. The error control is that of the rigid
-//! joint on both velocities.
+//! joint on both velocities, and its rule for the Stribeck factor on the
+//! motor's.
 
 use super::model::Model;
 use super::taylor::{
-    first_event, too_many_pieces, FULL, INV, MAX_ORDER, MAX_PIECES_PER_PERIOD, MIN_ORDER,
+    first_event, stribeck_resolved, stribeck_sigma, too_many_pieces, FULL, INV, MAX_ORDER,
+    MAX_PIECES_PER_PERIOD, MIN_ORDER,
 };
 use super::{Anchor, Plant, State};
 use crate::error::CoreResult;
@@ -64,12 +66,18 @@ impl FlexExpansion {
     /// Shorten the step of `MAX_ORDER` terms until the last two of every
     /// velocity meet `tol` (term `i` scales by `sigma^i`).
     fn shorten(&mut self, tol: f64) {
+        self.shorten_capped(tol, f64::INFINITY);
+    }
+
+    /// [`Self::shorten`], by a factor `sigma` of at most `cap` (that of
+    /// the Stribeck rule, `stribeck_sigma`).
+    fn shorten_capped(&mut self, tol: f64, cap: f64) {
         let n = MAX_ORDER;
         let last = [1, 3]
             .iter()
             .map(|&i| self.h * (self.y[i][n - 1].abs() + self.y[i][n].abs()))
             .fold(0.0, f64::max);
-        let sigma = 0.8 * (tol / last).powf(1.0 / n as f64);
+        let sigma = (0.8 * (tol / last).powf(1.0 / n as f64)).min(cap);
         let mut f = 1.0;
         for i in 1..FULL {
             f *= sigma;
@@ -103,6 +111,7 @@ impl Model {
         let (km, dm) = (self.stiffness * inv, self.damping * inv);
         let (kl, dl) = (self.stiffness * self.inv_link, self.damping * self.inv_link);
         let (ft, kh) = (self.stribeck, self.wavenumber * h);
+        let stribeck = self.static_friction != 0.0;
         let mut x = FlexExpansion {
             y: [[0.0; FULL]; 4],
             h,
@@ -149,11 +158,20 @@ impl Model {
             qm[n + 1] = c * vm[n];
             ql[n + 1] = c * vl[n];
             n += 1;
-            if n >= MIN_ORDER && converged(h, n, tol, vl) && converged(h, n, tol, vm) {
+            if n >= MIN_ORDER
+                && converged(h, n, tol, vl)
+                && converged(h, n, tol, vm)
+                && (!stribeck || stribeck_resolved(ft, vm, n))
+            {
                 break;
             }
             if n == MAX_ORDER {
-                x.shorten(tol);
+                let cap = if stribeck {
+                    stribeck_sigma(ft, vm)
+                } else {
+                    f64::INFINITY
+                };
+                x.shorten_capped(tol, cap);
                 break;
             }
         }

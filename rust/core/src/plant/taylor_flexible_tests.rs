@@ -669,3 +669,48 @@ fn a_stop_just_before_the_end_of_the_period_is_located_to_its_tolerance() {
         );
     }
 }
+
+#[test]
+fn a_spring_driven_stop_from_fast_sliding_sees_the_stribeck_rise() {
+    // The spring-driven stop above (the motor at 5 rad/s pulled back by a
+    // stiff 400 Hz spring, stopping 0.15 ms in and slipping back) with the
+    // paper's friction and its Stribeck term: at 5 rad/s exp(-Ft v^2)
+    // underflows to 0, so the series of E over the expansion from there is
+    // all zeros, yet E rises to 1 as the motor stops (about -3e4 rad/s^2).
+    // Missed, the Stribeck torque of up to 5.27 N m over the last few
+    // microseconds before the stop is some 5e-5 rad/s and 2e-8 rad.
+    // Reference: the fine integration (RK4 steps of 1e-8 s on a motion of
+    // 3550 rad/s and a Stribeck factor that changes over 0.1 rad/s, 3 us:
+    // converged to 1e-14 rad and 1e-11 rad/s, as halving its step shows).
+    // Bounds: each of the some tens of pieces meets `tol` in position
+    // (module docs), the velocities w = 3550 rad/s times that, plus the
+    // stop's location (1e-12 of the velocity change over the bracket).
+    // Measured (motor) 3.9e-12 rad, 8.9e-8 rad/s at 1e-9 and 8.5e-16 rad,
+    // 1.7e-11 rad/s at 1e-13; blind to E, 3.5e-9 rad and 6.2e-5 rad/s at
+    // both.
+    let params = FrictionParams::paper();
+    let mode = FlexibleMode::new(0.5, 400.0, 0.0).unwrap();
+    let w = std::f64::consts::TAU * mode.free_frequency_hz();
+    let y0 = [0.0, 5.0, -20.0 / w, 5.0];
+    let dt = 2e-4;
+    let mut worst = [[0.0f64; 4]; 2];
+    for (k, tol) in [1e-9, 1e-13].into_iter().enumerate() {
+        let mut p = plant(params, mode, tol);
+        put(&mut p, y0);
+        p.step(0.0, dt).unwrap();
+        let got = state(&p);
+        let want = reference(&p, y0, 0.0, dt, dt / 20000.0);
+        assert!(want[1] < 0.0, "the reference slips back: {want:?}");
+        for i in 0..4 {
+            worst[k][i] = (got[i] - want[i]).abs();
+        }
+        let q_tol = 100.0 * tol + 1e-14;
+        assert!(
+            worst[k][0].max(worst[k][2]) <= q_tol && worst[k][1].max(worst[k][3]) <= 1e4 * q_tol,
+            "tol {tol:e}: {:?}",
+            worst[k]
+        );
+    }
+    // The error falls with the tolerance.
+    assert!(worst[1][1] < worst[0][1].max(1e-11), "{worst:?}");
+}

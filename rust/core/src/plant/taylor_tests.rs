@@ -573,3 +573,57 @@ fn a_period_of_too_many_pieces_is_refused_and_leaves_the_state() {
         before
     );
 }
+
+/// The rigid joint braked by `tau` from `v0` for `dt` (one period, the
+/// paper's friction with its Stribeck term, no ripple) by the Taylor plant
+/// at `tol`: its error against the fine RK4 reference of eq. 13.
+fn braking_error(tau: f64, v0: f64, dt: f64, tol: f64) -> (f64, f64) {
+    let mut p = Plant::new(
+        0.76,
+        FrictionParams::paper(),
+        PlantOptions {
+            velocity: v0,
+            tolerance: tol,
+            integrator: Integrator::Taylor,
+            ..PlantOptions::default()
+        },
+    )
+    .unwrap();
+    let m = p.model;
+    p.step(tau, dt).unwrap();
+    let (q, v) = rk4_reference(&m, 0.0, v0, tau, dt, 40_000);
+    assert!(p.velocity() > 0.0 && v > 0.0 && v < 0.05, "{v}");
+    (p.position() - q, p.velocity() - v)
+}
+
+#[test]
+fn a_hard_braking_from_fast_sliding_sees_the_stribeck_rise() {
+    // -900 N m from 5 rad/s: about -1200 rad/s^2, to 0.02 rad/s in 4.1 ms.
+    // At 5 rad/s exp(-Ft v^2) = exp(-1000) underflows to 0, so the series
+    // of E over a step from there is all zeros, yet E rises to ~1 below
+    // 0.2 rad/s: a Stribeck torque of up to Fs = 5.27 N m for the last
+    // 0.2 ms, some 1e-3 rad/s and 1e-7 rad if it is missed. The
+    // reference: RK4 steps of 1e-7 s (the Stribeck factor changes over
+    // 0.1 rad/s, 8e-5 s; its error ~ (1e-7/8e-5)^4 of the motion, far
+    // below what follows). Each of the pieces of the period meets `tol`
+    // in position and tol / h in velocity; the period is some tens of
+    // pieces of at least ~1e-5 s: 100 tol in position, 1e7 tol in
+    // velocity, plus the rounding of a 1e-2 rad position (1e-17) and of
+    // the velocity's fall of 5 rad/s (1e-15 per piece). Measured 1.2e-12
+    // rad, 1.3e-7 rad/s at 1e-9 and 2e-17 rad, 1.3e-11 rad/s at 1e-13;
+    // blind to E (E's series all zeros from 5 rad/s), 4.8e-8 rad and
+    // 7.0e-4 rad/s at both.
+    let (tau, v0, dt) = (-900.0, 5.0, 4.15e-3);
+    let mut errs = [(0.0, 0.0); 2];
+    for (k, tol) in [1e-9, 1e-13].into_iter().enumerate() {
+        let (eq, ev) = braking_error(tau, v0, dt, tol);
+        errs[k] = (eq, ev);
+        assert!(
+            eq.abs() <= 100.0 * tol + 1e-16 && ev.abs() <= 1e7 * tol + 1e-13,
+            "tol {tol:e}: {eq:e} rad {ev:e} rad/s"
+        );
+    }
+    // The error falls with the tolerance (a blind spot of the error
+    // control would leave it the same at both).
+    assert!(errs[1].0.abs() < errs[0].0.abs().max(1e-15), "{errs:?}");
+}
