@@ -627,3 +627,41 @@ fn a_hard_braking_from_fast_sliding_sees_the_stribeck_rise() {
     // control would leave it the same at both).
     assert!(errs[1].0.abs() < errs[0].0.abs().max(1e-15), "{errs:?}");
 }
+
+#[test]
+fn the_stribeck_sigma_brings_the_swing_within_its_room_and_no_further() {
+    // Documented: sigma < 1 with Ft S(sigma) (2 |V_0| + S(sigma)) within
+    // 0.8 of the room, S(sigma) = sum |V_i| sigma^i, the largest such to
+    // the bisection's 1e-6 or so; infinity if the swing is within the room.
+    // Velocity terms dominated by the first (a near-linear slowdown from
+    // 5 rad/s, and from 1 rad/s where the room is n/4), by the last (a
+    // series far from converged), and a swing within the room.
+    let ft = 40.0;
+    let swing = |v: &[f64], sigma: f64| {
+        let s: f64 = (1..=MAX_ORDER)
+            .map(|i| v[i].abs() * sigma.powi(i as i32))
+            .sum();
+        ft * s * (2.0 * v[0].abs() + s)
+    };
+    let mut cases = Vec::new();
+    for (v0, v1, v20) in [(5.0, -5.0, 1e-9), (1.0, -1.0, 0.0), (1.0, 0.01, 1e6)] {
+        let mut v = [0.0; FULL];
+        v[0] = v0;
+        v[1] = v1;
+        v[2] = 1e-3;
+        v[MAX_ORDER] = v20;
+        cases.push(v);
+    }
+    for v in &cases {
+        let room = stribeck_room(ft, v[0], MAX_ORDER);
+        assert!(swing(v, 1.0) > room);
+        let sigma = stribeck_sigma(ft, v);
+        assert!(sigma > 0.0 && sigma < 1.0, "{sigma}");
+        // Rounding of the sums: a few ulps of the bound.
+        assert!(swing(v, sigma) <= 0.8 * room * (1.0 + 1e-12), "{v:?}");
+        assert!(swing(v, sigma * 1.001) > 0.8 * room, "{v:?} {sigma}");
+    }
+    let mut slow = [0.0; FULL];
+    (slow[0], slow[1], slow[2]) = (1e-3, 1e-4, 1e-6);
+    assert_eq!(stribeck_sigma(ft, &slow), f64::INFINITY);
+}
