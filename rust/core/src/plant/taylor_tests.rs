@@ -665,3 +665,80 @@ fn the_stribeck_sigma_brings_the_swing_within_its_room_and_no_further() {
     (slow[0], slow[1], slow[2]) = (1e-3, 1e-4, 1e-6);
     assert_eq!(stribeck_sigma(ft, &slow), f64::INFINITY);
 }
+
+/// The rigid joint under `tau` from `v0` for `t` with the stick/slip rules
+/// (no ripple), integrated independently: classical RK4 on a grid of `h`
+/// with the friction's sign `s` frozen while sliding, a stop (`s v <= 0`
+/// at the end of a grid step) bisected on the step length to 1e-15 s, then
+/// a slip the way of the torque if it exceeds the friction at rest.
+fn rk4_stick_slip(p: &FrictionParams, m: f64, tau: f64, v0: f64, t: f64, h: f64) -> (f64, f64) {
+    let accel = |v: f64, s: f64| (tau - p.viscous() * v - s * p.dry_magnitude(v)) / m;
+    let rk4 = |(q, v): (f64, f64), s: f64, h: f64| {
+        let k1 = accel(v, s);
+        let k2 = accel(v + 0.5 * h * k1, s);
+        let k3 = accel(v + 0.5 * h * k2, s);
+        let k4 = accel(v + h * k3, s);
+        let dq = h * (v + h / 6.0 * (k1 + k2 + k3));
+        (q + dq, v + h / 6.0 * (k1 + 2.0 * (k2 + k3) + k4))
+    };
+    let mut y = (0.0, v0);
+    for _ in 0..(t / h).round() as usize {
+        let mut left = h;
+        while left > 0.0 {
+            let s = if y.1 != 0.0 {
+                y.1.signum()
+            } else if tau.abs() > p.breakaway() {
+                tau.signum()
+            } else {
+                return y;
+            };
+            let y1 = rk4(y, s, left);
+            if s * y1.1 > 0.0 {
+                y = y1;
+                break;
+            }
+            let (mut lo, mut hi) = (0.0, left);
+            while hi - lo > 1e-15 {
+                let mid = 0.5 * (lo + hi);
+                if s * rk4(y, s, mid).1 <= 0.0 {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            y = (rk4(y, s, hi).0, 0.0);
+            left -= hi;
+        }
+    }
+    y
+}
+
+#[test]
+fn a_hard_braking_through_a_stop_and_a_slip_back_matches_a_fine_reference() {
+    // The braking above for 5 ms: from 5 rad/s to a stop at 4.17 ms (the
+    // Stribeck factor from exp(-1000) = 0 to 1 within the expansion that
+    // ends there), then, 900 N m being far above the friction at rest, a
+    // slip back to about -1 rad/s (E from 1 to 4e-18). Reference: RK4
+    // steps of 1e-7 s as above, the stop to 1e-15 s. Bounds as above for
+    // the pieces, plus the stop's location (1e-12 of a piece of ~1e-5 s,
+    // times the acceleration 1200 rad/s^2: 1e-14 rad/s). Measured 1.1e-11
+    // rad, 1.7e-8 rad/s at 1e-9 and 3e-16 rad, 4.3e-13 rad/s at 1e-13;
+    // blind to E, 7.3e-7 rad and 8.1e-4 rad/s.
+    let params = FrictionParams::paper();
+    let (tau, v0, dt) = (-900.0, 5.0, 5e-3);
+    let (q, v) = rk4_stick_slip(&params, 0.76, tau, v0, dt, 1e-7);
+    assert!(v < -0.5, "{v}");
+    let mut errs = [(0.0f64, 0.0f64); 2];
+    for (k, tol) in [1e-9, 1e-13].into_iter().enumerate() {
+        let mut p = plant(0.76, params, v0);
+        p.tolerance = tol;
+        p.step(tau, dt).unwrap();
+        errs[k] = (p.position() - q, p.velocity() - v);
+        let (eq, ev) = errs[k];
+        assert!(
+            eq.abs() <= 100.0 * tol + 1e-16 && ev.abs() <= 1e7 * tol + 1e-12,
+            "tol {tol:e}: {eq:e} rad {ev:e} rad/s"
+        );
+    }
+    assert!(errs[1].0.abs() < errs[0].0.abs().max(1e-15), "{errs:?}");
+}
