@@ -48,9 +48,9 @@
 //! exponent's change over the step, bounded by `D = Ft S (2 |V_0| + S)`
 //! with `S = sum_{i=1..=n} |V_i|` (as `|v - v0| <= S` and
 //! `|v + v0| <= 2 |v0| + S`), is at most `n / 4`
-//! ([`STRIBECK_SWING_PER_ORDER`]): past order
-//! `4 |x|` the terms of `exp(x)` fall by at least 4 per order, so the last
-//! ones bound the rest, as the velocity test assumes. Or if `E` stays below
+//! ([`STRIBECK_SWING_PER_ORDER`]): past order `4 |x|` the terms of `exp(x)`
+//! fall by a factor 4 or more per order, so the last ones bound the rest,
+//! as the velocity test assumes. Or if `E` stays below
 //! `e^-40` over the step, `Ft V_0^2 - D >= 40` ([`STRIBECK_NEGLIGIBLE`]),
 //! whatever its series. Else the expansion goes on to [`MAX_ORDER`] and the
 //! step is shortened as above, by the smaller of the velocity's `sigma` and
@@ -153,9 +153,10 @@ pub(super) fn stribeck_resolved(ft: f64, v: &[f64], n: usize) -> bool {
 /// `v` is to be shortened for the series of `E` to be resolved, or infinity
 /// if it is. The shorter step's `S(sigma) = sum |V_i| sigma^i` is to meet
 /// `Ft S (2 |V_0| + S) <= 0.8 room`; as `S(sigma) <= sigma S`, `sigma =
-/// target / S` does, and bisection (on `log sigma`) from there finds the
-/// largest that does to 1e-6 or so: a step whose high terms dominate `S`
-/// (the series far from converged) need not be shortened in proportion.
+/// target / S` does, and bisection (on `log sigma`, 24 halvings) from
+/// there finds the largest that does to 1e-4 or better: a step whose high
+/// terms dominate `S` (the series far from converged) need not be
+/// shortened in proportion.
 #[inline(never)]
 pub(super) fn stribeck_sigma(ft: f64, v: &[f64]) -> f64 {
     let n = MAX_ORDER;
