@@ -573,3 +573,172 @@ fn a_period_of_too_many_pieces_is_refused_and_leaves_the_state() {
         before
     );
 }
+
+/// The rigid joint braked by `tau` from `v0` for `dt` (one period, the
+/// paper's friction with its Stribeck term, no ripple) by the Taylor plant
+/// at `tol`: its error against the fine RK4 reference of eq. 13.
+fn braking_error(tau: f64, v0: f64, dt: f64, tol: f64) -> (f64, f64) {
+    let mut p = Plant::new(
+        0.76,
+        FrictionParams::paper(),
+        PlantOptions {
+            velocity: v0,
+            tolerance: tol,
+            integrator: Integrator::Taylor,
+            ..PlantOptions::default()
+        },
+    )
+    .unwrap();
+    let m = p.model;
+    p.step(tau, dt).unwrap();
+    let (q, v) = rk4_reference(&m, 0.0, v0, tau, dt, 40_000);
+    assert!(p.velocity() > 0.0 && v > 0.0 && v < 0.05, "{v}");
+    (p.position() - q, p.velocity() - v)
+}
+
+#[test]
+fn a_hard_braking_from_fast_sliding_sees_the_stribeck_rise() {
+    // -900 N m from 5 rad/s: about -1200 rad/s^2, to 0.02 rad/s in 4.1 ms.
+    // At 5 rad/s exp(-Ft v^2) = exp(-1000) underflows to 0, so the series
+    // of E over a step from there is all zeros, yet E rises to ~1 below
+    // 0.2 rad/s: a Stribeck torque of up to Fs = 5.27 N m for the last
+    // 0.2 ms, some 1e-3 rad/s and 1e-7 rad if it is missed. The
+    // reference: RK4 steps of 1e-7 s (the Stribeck factor changes over
+    // 0.1 rad/s, 8e-5 s; its error ~ (1e-7/8e-5)^4 of the motion, far
+    // below what follows). Each of the pieces of the period meets `tol`
+    // in position and tol / h in velocity; the period is some tens of
+    // pieces of at least ~1e-5 s: 100 tol in position, 1e7 tol in
+    // velocity, plus the rounding of a 1e-2 rad position (1e-17) and of
+    // the velocity's fall of 5 rad/s (1e-15 per piece). Measured 1.2e-12
+    // rad, 1.3e-7 rad/s at 1e-9 and 2e-17 rad, 1.3e-11 rad/s at 1e-13;
+    // blind to E (E's series all zeros from 5 rad/s), 4.8e-8 rad and
+    // 7.0e-4 rad/s at both.
+    let (tau, v0, dt) = (-900.0, 5.0, 4.15e-3);
+    let mut errs = [(0.0, 0.0); 2];
+    for (k, tol) in [1e-9, 1e-13].into_iter().enumerate() {
+        let (eq, ev) = braking_error(tau, v0, dt, tol);
+        errs[k] = (eq, ev);
+        assert!(
+            eq.abs() <= 100.0 * tol + 1e-16 && ev.abs() <= 1e7 * tol + 1e-13,
+            "tol {tol:e}: {eq:e} rad {ev:e} rad/s"
+        );
+    }
+    // The error falls with the tolerance (a blind spot of the error
+    // control would leave it the same at both).
+    assert!(errs[1].0.abs() < errs[0].0.abs().max(1e-15), "{errs:?}");
+}
+
+#[test]
+fn the_stribeck_sigma_brings_the_swing_within_its_room_and_no_further() {
+    // Documented: sigma < 1 with Ft S(sigma) (2 |V_0| + S(sigma)) within
+    // 0.8 of the room, S(sigma) = sum |V_i| sigma^i, the largest such to
+    // the bisection's 1e-6 or so; infinity if the swing is within the room.
+    // Velocity terms dominated by the first (a near-linear slowdown from
+    // 5 rad/s, and from 1 rad/s where the room is n/4), by the last (a
+    // series far from converged), and a swing within the room.
+    let ft = 40.0;
+    let swing = |v: &[f64], sigma: f64| {
+        let s: f64 = (1..=MAX_ORDER)
+            .map(|i| v[i].abs() * sigma.powi(i as i32))
+            .sum();
+        ft * s * (2.0 * v[0].abs() + s)
+    };
+    let mut cases = Vec::new();
+    for (v0, v1, v20) in [(5.0, -5.0, 1e-9), (1.0, -1.0, 0.0), (1.0, 0.01, 1e6)] {
+        let mut v = [0.0; FULL];
+        v[0] = v0;
+        v[1] = v1;
+        v[2] = 1e-3;
+        v[MAX_ORDER] = v20;
+        cases.push(v);
+    }
+    for v in &cases {
+        let room = stribeck_room(ft, v[0], MAX_ORDER);
+        assert!(swing(v, 1.0) > room);
+        let sigma = stribeck_sigma(ft, v);
+        assert!(sigma > 0.0 && sigma < 1.0, "{sigma}");
+        // Rounding of the sums: a few ulps of the bound.
+        assert!(swing(v, sigma) <= 0.8 * room * (1.0 + 1e-12), "{v:?}");
+        assert!(swing(v, sigma * 1.001) > 0.8 * room, "{v:?} {sigma}");
+    }
+    let mut slow = [0.0; FULL];
+    (slow[0], slow[1], slow[2]) = (1e-3, 1e-4, 1e-6);
+    assert_eq!(stribeck_sigma(ft, &slow), f64::INFINITY);
+}
+
+/// The rigid joint under `tau` from `v0` for `t` with the stick/slip rules
+/// (no ripple), integrated independently: classical RK4 on a grid of `h`
+/// with the friction's sign `s` frozen while sliding, a stop (`s v <= 0`
+/// at the end of a grid step) bisected on the step length to 1e-15 s, then
+/// a slip the way of the torque if it exceeds the friction at rest.
+fn rk4_stick_slip(p: &FrictionParams, m: f64, tau: f64, v0: f64, t: f64, h: f64) -> (f64, f64) {
+    let accel = |v: f64, s: f64| (tau - p.viscous() * v - s * p.dry_magnitude(v)) / m;
+    let rk4 = |(q, v): (f64, f64), s: f64, h: f64| {
+        let k1 = accel(v, s);
+        let k2 = accel(v + 0.5 * h * k1, s);
+        let k3 = accel(v + 0.5 * h * k2, s);
+        let k4 = accel(v + h * k3, s);
+        let dq = h * (v + h / 6.0 * (k1 + k2 + k3));
+        (q + dq, v + h / 6.0 * (k1 + 2.0 * (k2 + k3) + k4))
+    };
+    let mut y = (0.0, v0);
+    for _ in 0..(t / h).round() as usize {
+        let mut left = h;
+        while left > 0.0 {
+            let s = if y.1 != 0.0 {
+                y.1.signum()
+            } else if tau.abs() > p.breakaway() {
+                tau.signum()
+            } else {
+                return y;
+            };
+            let y1 = rk4(y, s, left);
+            if s * y1.1 > 0.0 {
+                y = y1;
+                break;
+            }
+            let (mut lo, mut hi) = (0.0, left);
+            while hi - lo > 1e-15 {
+                let mid = 0.5 * (lo + hi);
+                if s * rk4(y, s, mid).1 <= 0.0 {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            y = (rk4(y, s, hi).0, 0.0);
+            left -= hi;
+        }
+    }
+    y
+}
+
+#[test]
+fn a_hard_braking_through_a_stop_and_a_slip_back_matches_a_fine_reference() {
+    // The braking above for 5 ms: from 5 rad/s to a stop at 4.17 ms (the
+    // Stribeck factor from exp(-1000) = 0 to 1 within the expansion that
+    // ends there), then, 900 N m being far above the friction at rest, a
+    // slip back to about -1 rad/s (E from 1 to 4e-18). Reference: RK4
+    // steps of 1e-7 s as above, the stop to 1e-15 s. Bounds as above for
+    // the pieces, plus the stop's location (1e-12 of a piece of ~1e-5 s,
+    // times the acceleration 1200 rad/s^2: 1e-14 rad/s). Measured 1.1e-11
+    // rad, 1.7e-8 rad/s at 1e-9 and 3e-16 rad, 4.3e-13 rad/s at 1e-13;
+    // blind to E, 7.3e-7 rad and 8.1e-4 rad/s.
+    let params = FrictionParams::paper();
+    let (tau, v0, dt) = (-900.0, 5.0, 5e-3);
+    let (q, v) = rk4_stick_slip(&params, 0.76, tau, v0, dt, 1e-7);
+    assert!(v < -0.5, "{v}");
+    let mut errs = [(0.0f64, 0.0f64); 2];
+    for (k, tol) in [1e-9, 1e-13].into_iter().enumerate() {
+        let mut p = plant(0.76, params, v0);
+        p.tolerance = tol;
+        p.step(tau, dt).unwrap();
+        errs[k] = (p.position() - q, p.velocity() - v);
+        let (eq, ev) = errs[k];
+        assert!(
+            eq.abs() <= 100.0 * tol + 1e-16 && ev.abs() <= 1e7 * tol + 1e-12,
+            "tol {tol:e}: {eq:e} rad {ev:e} rad/s"
+        );
+    }
+    assert!(errs[1].0.abs() < errs[0].0.abs().max(1e-15), "{errs:?}");
+}
