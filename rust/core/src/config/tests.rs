@@ -387,17 +387,19 @@ fn built_kinds_are_their_estimator_and_controller() {
         acceleration: 0.0,
     };
     for kind in ControllerConfig::KINDS {
+        // The probe moves (the regressor, hence the adaptive term, is 0 at
+        // rest); the decomposition law's integral changes it, and reset
+        // forgets it.
+        let probe = |c: &mut AnyController| c.update(1e-3, 2e-3, &rf).to_bits();
         let config = from_json(&format!(r#"{{"controller": {{"kind": "{kind}"}}}}"#)).unwrap();
         let mut any = config.build().unwrap().controller;
-        let first = any.update(0.0, 0.0, &rf);
+        let first = probe(&mut any.clone());
         for k in 1..20 {
-            any.update(1e-5 * k as f64, 1e-3, &rf);
+            any.update(1e-2 * k as f64, 0.5, &rf);
         }
+        let kept = probe(&mut any.clone());
+        assert_eq!(kept != first, *kind == "decomposition", "{kind}");
         any.reset();
-        assert_eq!(
-            any.update(0.0, 0.0, &rf).to_bits(),
-            first.to_bits(),
-            "{kind}"
-        );
+        assert_eq!(probe(&mut any), first, "{kind}");
     }
 }
