@@ -145,8 +145,8 @@ pub(super) fn stribeck_room(ft: f64, v0: f64, n: usize) -> f64 {
 /// velocity terms `v`: the swing within [`stribeck_room`].
 #[inline(always)]
 pub(super) fn stribeck_resolved(ft: f64, v: &[f64], n: usize) -> bool {
-    let d = stribeck_swing(ft, v, n);
-    d <= STRIBECK_SWING_PER_ORDER * n as f64 || ft * v[0] * v[0] - d >= STRIBECK_NEGLIGIBLE
+    let swing = stribeck_swing(ft, v, n);
+    swing <= stribeck_room(ft, v[0], n)
 }
 
 /// The factor `sigma < 1` by which a step of [`MAX_ORDER`] velocity terms

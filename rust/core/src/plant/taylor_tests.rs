@@ -742,3 +742,72 @@ fn a_hard_braking_through_a_stop_and_a_slip_back_matches_a_fine_reference() {
     }
     assert!(errs[1].0.abs() < errs[0].0.abs().max(1e-15), "{errs:?}");
 }
+
+#[test]
+fn the_stribeck_swing_bounds_the_exponents_change_and_is_tight() {
+    // D = Ft S (2 |V_0| + S), S = sum_{i=1..=n} |V_i| bounds
+    // |Ft (v(theta)^2 - v0^2)| over theta in [0, 1] for v(theta) = sum V_i
+    // theta^i (|v - v0| <= S, |v + v0| <= 2 |v0| + S), and equals it at
+    // theta = 1 when every term has v0's sign. Terms past n do not count.
+    let ft = 40.0;
+    let mut v = [0.0; FULL];
+    for (i, t) in v.iter_mut().enumerate().take(9) {
+        *t = if i % 3 == 1 { -1.0 } else { 0.5 } / (i + 1) as f64;
+    }
+    for n in [1, 4, 8] {
+        let s: f64 = v[1..=n].iter().map(|x| x.abs()).sum();
+        let d = stribeck_swing(ft, &v, n);
+        assert!(
+            (d - ft * s * (2.0 * v[0].abs() + s)).abs() <= 4.0 * f64::EPSILON * d,
+            "{n}"
+        );
+        for k in 0..=100 {
+            let theta = k as f64 / 100.0;
+            let vt: f64 = (0..=n).rev().fold(0.0, |p, i| p * theta + v[i]);
+            assert!(
+                ft * (vt * vt - v[0] * v[0]).abs() <= d * (1.0 + 1e-12),
+                "{n} {theta}"
+            );
+        }
+    }
+    let same_sign = [2.0, 0.5, 0.25, 0.125];
+    let end: f64 = same_sign.iter().sum();
+    assert_eq!(
+        stribeck_swing(ft, &same_sign, 3),
+        ft * (end * end - 4.0),
+        "tight at theta = 1"
+    );
+    assert_eq!(stribeck_swing(ft, &[-2.0, -0.5, 9.0], 1), ft * 0.5 * 4.5);
+}
+
+#[test]
+fn the_stribeck_room_is_a_quarter_per_order_or_up_to_a_negligible_factor() {
+    // n / 4, or Ft v0^2 - 40 where E = exp(-Ft v^2) stays below e^-40 over
+    // any swing up to it; the larger of the two. resolved: swing <= room.
+    let ft = 40.0;
+    for n in [3, 8, 20] {
+        assert_eq!(stribeck_room(ft, 0.0, n), n as f64 / 4.0);
+        assert_eq!(stribeck_room(ft, -0.5, n), n as f64 / 4.0);
+    }
+    // Ft v0^2 = 1000 at 5 rad/s: the room is 960.
+    assert_eq!(stribeck_room(ft, 5.0, 20), 960.0);
+    assert_eq!(stribeck_room(ft, -5.0, 8), 960.0);
+    // Ft v0^2 = 42.5 (v0^2 = 1.0625): 2.5, below a quarter of 20, above 3/4.
+    assert_eq!(stribeck_room(ft, 1.030_776_406_404_415, 20), 5.0);
+    let r = stribeck_room(ft, 1.030_776_406_404_415, 3);
+    assert!((r - 2.5).abs() < 1e-12, "{r}");
+    // Resolved exactly up to the room, from either limit.
+    let v = |v0: f64, v1: f64| {
+        let mut v = [0.0; FULL];
+        (v[0], v[1]) = (v0, v1);
+        v
+    };
+    // v0 = 0, v1 = 0.25: D = Ft v1^2 = 2.5, over 8/4, exactly 10/4.
+    assert!(!stribeck_resolved(ft, &v(0.0, 0.25), 8));
+    assert!(stribeck_resolved(ft, &v(0.0, 0.25), 10));
+    assert!(stribeck_resolved(ft, &v(0.0, 0.125), 3));
+    // From 5 rad/s a swing of about 959 is within the room, 961 is not.
+    let s_for = |d: f64| -5.0 + (25.0 + d / ft).sqrt();
+    assert!(stribeck_resolved(ft, &v(5.0, -s_for(959.0)), 20));
+    assert!(!stribeck_resolved(ft, &v(5.0, -s_for(961.0)), 20));
+}
