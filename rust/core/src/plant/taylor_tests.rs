@@ -281,10 +281,17 @@ fn shortening_brings_the_last_two_terms_under_the_tolerance() {
     // over a long step, small, and a vanishing last term. The shortened
     // series must scale term i by sigma^i, sigma = h'/h in (0, 1), and
     // meet the tolerance.
-    let m = model(FrictionParams::paper(), Ripple::paper());
-    let a = m.anchor(0.0, 0.5);
+    // The factor is the documented one, 0.8 (tol / last)^(1/20), or the
+    // Stribeck rule's if smaller (paper friction; without the Stribeck term
+    // the velocity's alone).
+    let no_stribeck = FrictionParams::new(3.67, 2.64, 0.0, 0.0).unwrap();
     let tol = 1e-13;
-    for (h, v19, v20) in [(1e3, 1e6, -1e6), (1.0, 1e-3, 1e-3), (1.0, 1.0, 0.0)] {
+    for (params, (h, v19, v20)) in [FrictionParams::paper(), no_stribeck]
+        .into_iter()
+        .flat_map(|p| [(1e3, 1e6, -1e6), (1.0, 1e-3, 1e-3), (1.0, 1.0, 0.0)].map(|c| (p, c)))
+    {
+        let m = model(params, Ripple::paper());
+        let a = m.anchor(0.0, 0.5);
         let mut r = Recurrence::<FULL>::new(&m, 0.0, 0.5, &a, 1.0, 8.0, h);
         for i in 2..=MAX_ORDER {
             r.x.v[i] = if i == 19 {
@@ -299,10 +306,19 @@ fn shortening_brings_the_last_two_terms_under_the_tolerance() {
             r.x.q[i] = h * r.x.v[i - 1] / i as f64;
         }
         let before = r.x;
+        let last = h * (before.v[19].abs() + before.v[20].abs());
+        let mut want = 0.8 * (tol / last).powf(1.0 / 20.0);
+        if params.static_friction() != 0.0 {
+            want = want.min(stribeck_sigma(m.stribeck, &before.v));
+        }
         r.shorten(tol);
         let x = r.finish(MAX_ORDER);
         let sigma = x.h / h;
         assert!(sigma > 0.0 && sigma < 1.0, "{sigma}");
+        assert!(
+            (sigma - want).abs() <= 4.0 * f64::EPSILON * want,
+            "{sigma} {want}"
+        );
         for i in 1..=MAX_ORDER {
             // sigma^i by i products, against powi: 2 i ulps of rounding.
             let f = sigma.powi(i as i32);
