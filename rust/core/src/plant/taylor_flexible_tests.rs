@@ -33,6 +33,21 @@ fn state(p: &Plant) -> [f64; 4] {
     p.state.y
 }
 
+/// `got` within `tol_q` of `want` in the positions (`y[0]`, `y[2]`) and
+/// within `tol_v` in the velocities (`y[1]`, `y[3]`).
+fn assert_near(got: &[f64; 4], want: &[f64; 4], tol_q: f64, tol_v: f64, what: &str) {
+    for i in 0..4 {
+        let tol = if i % 2 == 0 { tol_q } else { tol_v };
+        assert!(
+            (got[i] - want[i]).abs() <= tol,
+            "{what} y{i}: {} {} ({:e})",
+            got[i],
+            want[i],
+            got[i] - want[i]
+        );
+    }
+}
+
 /// Terms that are all non-zero and of mixed signs and sizes.
 fn crafted(h: f64) -> FlexExpansion {
     let mut x = FlexExpansion {
@@ -409,16 +424,7 @@ fn a_stop_inside_a_long_expansion_whose_ends_slide_fast_is_found() {
     // at the tolerance 1e-13. Sliding through the stops instead, against a
     // friction of the wrong sign for about 0.5 ms, is some 1e-2 rad/s
     // and 1e-6 rad off.
-    for i in 0..4 {
-        let tol = if i % 2 == 0 { 3e-9 } else { 1e-5 };
-        assert!(
-            (got[i] - want[i]).abs() <= tol,
-            "y{i}: {} {} ({:e})",
-            got[i],
-            want[i],
-            got[i] - want[i]
-        );
-    }
+    assert_near(&got, &want, 3e-9, 1e-5, "");
 }
 
 #[test]
@@ -446,16 +452,7 @@ fn a_breakaway_inside_a_long_step_lands_where_the_fine_reference_breaks_away() {
         // ring period early or late (1e-8 rad, 1e-3 rad/s). The
         // reference: RK4 steps of 1e-6 s on a 250 rad/s ringing, events
         // to 1e-15 s.
-        for i in 0..4 {
-            let tol = if i % 2 == 0 { 1e-13 } else { 1e-10 };
-            assert!(
-                (got[i] - want[i]).abs() <= tol,
-                "zeta {zeta} y{i}: {} {} ({:e})",
-                got[i],
-                want[i],
-                got[i] - want[i]
-            );
-        }
+        assert_near(&got, &want, 1e-13, 1e-10, &format!("zeta {zeta}"));
     }
 }
 
@@ -536,16 +533,7 @@ fn a_breakaway_from_exactly_the_friction_at_rest_is_at_once() {
     let want = reference(&p, y0, tau, 1e-3, 1e-7);
     // RK4 with 10 sub-steps agrees with the reference to 2e-15 rad and
     // 4e-13 rad/s; the bounds are 1e-13 rad and 1e-10 rad/s as above.
-    for i in 0..4 {
-        let tol = if i % 2 == 0 { 1e-13 } else { 1e-10 };
-        assert!(
-            (got[i] - want[i]).abs() <= tol,
-            "y{i}: {} {} ({:e})",
-            got[i],
-            want[i],
-            got[i] - want[i]
-        );
-    }
+    assert_near(&got, &want, 1e-13, 1e-10, "");
 }
 
 #[test]
@@ -576,16 +564,7 @@ fn a_breakaway_driven_by_spring_and_damper_together_is_found() {
     );
     // The bounds of the breakaway tests above; missing the breakaway
     // leaves the motor at rest for the whole period instead.
-    for i in 0..4 {
-        let tol = if i % 2 == 0 { 1e-13 } else { 1e-10 };
-        assert!(
-            (got[i] - want[i]).abs() <= tol,
-            "y{i}: {} {} ({:e})",
-            got[i],
-            want[i],
-            got[i] - want[i]
-        );
-    }
+    assert_near(&got, &want, 1e-13, 1e-10, "");
 }
 
 #[test]
@@ -611,16 +590,7 @@ fn a_breakaway_of_an_undamped_link_moving_fast_is_found() {
         "the reference slips: {want:?}"
     );
     // As above.
-    for i in 0..4 {
-        let tol = if i % 2 == 0 { 1e-13 } else { 1e-10 };
-        assert!(
-            (got[i] - want[i]).abs() <= tol,
-            "y{i}: {} {} ({:e})",
-            got[i],
-            want[i],
-            got[i] - want[i]
-        );
-    }
+    assert_near(&got, &want, 1e-13, 1e-10, "");
 }
 
 #[test]
@@ -658,16 +628,7 @@ fn a_stop_just_before_the_end_of_the_period_is_located_to_its_tolerance() {
     // rad/s, times the slope ratio); the bounds are 1e-13 rad and 1e-10
     // rad/s. A stop located only to 1e-12 of 1/|v(1)| (a bracket value
     // of s/v) is 1.5e-9 rad/s off.
-    for i in 0..4 {
-        let tol = if i % 2 == 0 { 1e-13 } else { 1e-10 };
-        assert!(
-            (got[i] - want[i]).abs() <= tol,
-            "y{i}: {} {} ({:e})",
-            got[i],
-            want[i],
-            got[i] - want[i]
-        );
-    }
+    assert_near(&got, &want, 1e-13, 1e-10, "");
 }
 
 #[test]
@@ -692,16 +653,7 @@ fn a_slow_stop_early_in_an_expansion_is_timed_to_its_relative_tolerance() {
     let got = state(&p);
     let want = reference(&p, y0, tau, dt, dt / 20000.0);
     assert!(got[1] < -1e-6, "slides back: {got:?}");
-    for i in 0..4 {
-        let tol = if i % 2 == 0 { 1e-18 } else { 2e-14 };
-        assert!(
-            (got[i] - want[i]).abs() <= tol,
-            "y{i}: {} {} ({:e})",
-            got[i],
-            want[i],
-            got[i] - want[i]
-        );
-    }
+    assert_near(&got, &want, 1e-18, 2e-14, "");
 }
 
 #[test]
