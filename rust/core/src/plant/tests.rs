@@ -46,18 +46,13 @@ fn huge_torque_is_a_numerical_error_not_a_panic() {
 fn parts_of_a_rigid_and_a_flexible_plant() {
     let f = FrictionParams::paper();
     let ripple = Ripple::new(0.2, 1e-3, 0.1).unwrap();
-    let rigid = Plant::new(
-        0.76,
-        f,
-        PlantOptions {
-            ripple,
-            integrator: Integrator::Rk4,
-            substeps: 7,
-            tolerance: 3e-12,
-            ..PlantOptions::default()
-        },
-    )
-    .unwrap();
+    let rigid = paper_plant(PlantOptions {
+        ripple,
+        integrator: Integrator::Rk4,
+        substeps: 7,
+        tolerance: 3e-12,
+        ..PlantOptions::default()
+    });
     assert_eq!(rigid.inertia(), 0.76);
     assert_eq!(rigid.friction_params(), &f);
     assert_eq!(rigid.ripple().amplitude(), 0.2);
@@ -432,18 +427,13 @@ fn sliding_with_stribeck_and_ripple_matches_a_fine_rk4_reference() {
     let ripple = Ripple::new(0.1, 1e-3, 0.3).unwrap();
     for (v0, tau) in [(0.05, 8.5), (-0.05, -8.5), (0.2, 6.0), (-0.02, -9.0)] {
         for integrator in [Integrator::Rk4, Integrator::Taylor] {
-            let mut p = Plant::new(
-                0.76,
-                params,
-                PlantOptions {
-                    ripple,
-                    integrator,
-                    velocity: v0,
-                    position: 0.0123,
-                    ..PlantOptions::default()
-                },
-            )
-            .unwrap();
+            let mut p = paper_plant(PlantOptions {
+                ripple,
+                integrator,
+                velocity: v0,
+                position: 0.0123,
+                ..PlantOptions::default()
+            });
             let mut state = (0.0123, v0);
             let mut worst = (0.0f64, 0.0f64);
             for _ in 0..40 {
@@ -494,23 +484,17 @@ fn flexible_sliding_reference(p: &Plant, y0: [f64; 4], tau: f64, t_end: f64, h: 
 
 #[test]
 fn flexible_sliding_with_stribeck_and_ripple_matches_a_fine_rk4_reference() {
-    let params = FrictionParams::paper();
     let ripple = Ripple::new(0.1, 1e-3, 0.3).unwrap();
     for (v0, tau) in [(0.05, 8.5), (-0.05, -8.5)] {
         for integrator in [Integrator::Rk4, Integrator::Taylor] {
-            let mut p = Plant::new(
-                0.76,
-                params,
-                PlantOptions {
-                    ripple,
-                    integrator,
-                    velocity: v0,
-                    position: 0.0123,
-                    flexible: Some(FlexibleMode::new(0.3, 40.0, 0.05).unwrap()),
-                    ..PlantOptions::default()
-                },
-            )
-            .unwrap();
+            let mut p = paper_plant(PlantOptions {
+                ripple,
+                integrator,
+                velocity: v0,
+                position: 0.0123,
+                flexible: Some(FlexibleMode::new(0.3, 40.0, 0.05).unwrap()),
+                ..PlantOptions::default()
+            });
             let mut y = [0.0123, v0, 0.0123, v0];
             let mut worst = [0.0f64; 4];
             for _ in 0..40 {
@@ -550,17 +534,12 @@ fn exactly_at_the_friction_at_rest_the_joint_holds_and_just_above_it_slips() {
         for q in [0.0, 1.3e-4, 0.77e-3, -2.2e-3] {
             let rest = params.breakaway() + ripple.value(q);
             for sign in [1.0, -1.0] {
-                let mut p = Plant::new(
-                    0.76,
-                    params,
-                    PlantOptions {
-                        ripple,
-                        integrator,
-                        position: q,
-                        ..PlantOptions::default()
-                    },
-                )
-                .unwrap();
+                let mut p = paper_plant(PlantOptions {
+                    ripple,
+                    integrator,
+                    position: q,
+                    ..PlantOptions::default()
+                });
                 for _ in 0..3 {
                     p.step(sign * rest, 1e-3).unwrap();
                     assert_eq!(
@@ -603,17 +582,12 @@ fn a_stop_with_stribeck_and_ripple_lands_where_a_fine_reference_stops() {
             (q, v) = (q1, v1);
         };
         for integrator in [Integrator::Rk4, Integrator::Taylor] {
-            let mut p = Plant::new(
-                0.76,
-                params,
-                PlantOptions {
-                    ripple,
-                    integrator,
-                    velocity: v0,
-                    ..PlantOptions::default()
-                },
-            )
-            .unwrap();
+            let mut p = paper_plant(PlantOptions {
+                ripple,
+                integrator,
+                velocity: v0,
+                ..PlantOptions::default()
+            });
             for _ in 0..10 {
                 p.step(0.0, 1e-3).unwrap();
             }
