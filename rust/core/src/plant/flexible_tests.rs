@@ -5,6 +5,7 @@
 
 use super::*;
 use crate::friction::FrictionParams;
+use crate::plant::tests::rk4;
 use crate::plant::{Integrator, PlantOptions};
 
 /// A model with the sliding acceleration `(tau - B v - K (qm - ql)) / 1`
@@ -226,15 +227,6 @@ fn fine_reference(p: &Plant, y0: [f64; 4], tau: f64, t_end: f64, n: usize) -> ([
     }
     let stuck = y[1] == 0.0 && net(&y).abs() <= rest(y[0]);
     (y, stuck)
-}
-
-fn rk4(y: [f64; 4], h: f64, f: impl Fn([f64; 4]) -> [f64; 4]) -> [f64; 4] {
-    let add = |c: f64, d: [f64; 4]| std::array::from_fn::<f64, 4, _>(|i| y[i] + c * d[i]);
-    let k1 = f(y);
-    let k2 = f(add(0.5 * h, k1));
-    let k3 = f(add(0.5 * h, k2));
-    let k4 = f(add(h, k3));
-    std::array::from_fn(|i| y[i] + h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]))
 }
 
 /// The link ringing against the held motor at `qm = 0` from

@@ -4,6 +4,7 @@
 
 use super::*;
 use crate::friction::FrictionParams;
+use crate::plant::tests::rk4;
 use crate::plant::{FlexibleMode, Integrator, PlantOptions};
 
 /// A flexible Taylor plant of total inertia 0.76 with `params`, `mode`.
@@ -336,14 +337,8 @@ fn reference(p: &Plant, y0: [f64; 4], tau: f64, t_end: f64, h: f64) -> [f64; 4] 
         };
         [y[1], am, y[3], ts / jl]
     };
-    let rk4 = |y: &[f64; 4], s: f64, h: f64| -> [f64; 4] {
-        let add = |y: &[f64; 4], c: f64, k: &[f64; 4]| std::array::from_fn(|i| y[i] + c * k[i]);
-        let k1 = deriv(y, s);
-        let k2 = deriv(&add(y, 0.5 * h, &k1), s);
-        let k3 = deriv(&add(y, 0.5 * h, &k2), s);
-        let k4 = deriv(&add(y, h, &k3), s);
-        std::array::from_fn(|i| y[i] + h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]))
-    };
+    // One RK4 step with the friction's sign frozen at s.
+    let frozen = |y: &[f64; 4], s: f64, h: f64| rk4(*y, h, |z| deriv(&z, s));
     let mut y = y0;
     for _ in 0..(t_end / h).round() as usize {
         let mut left = h;
@@ -366,7 +361,7 @@ fn reference(p: &Plant, y0: [f64; 4], tau: f64, t_end: f64, h: f64) -> [f64; 4] 
                     s * z[1] <= 0.0
                 }
             };
-            let y1 = rk4(&y, s, left);
+            let y1 = frozen(&y, s, left);
             if !event(&y1) {
                 y = y1;
                 break;
@@ -374,13 +369,13 @@ fn reference(p: &Plant, y0: [f64; 4], tau: f64, t_end: f64, h: f64) -> [f64; 4] 
             let (mut lo, mut hi) = (0.0, left);
             while hi - lo > 1e-15 {
                 let mid = 0.5 * (lo + hi);
-                if event(&rk4(&y, s, mid)) {
+                if event(&frozen(&y, s, mid)) {
                     hi = mid;
                 } else {
                     lo = mid;
                 }
             }
-            y = rk4(&y, s, hi);
+            y = frozen(&y, s, hi);
             if s != 0.0 {
                 y[1] = 0.0;
             }

@@ -2,6 +2,7 @@
 
 use super::*;
 use crate::friction::{FrictionParams, Ripple};
+use crate::plant::tests::rk4;
 use crate::plant::{Integrator, PlantOptions};
 
 fn model(params: FrictionParams, ripple: Ripple) -> Model {
@@ -259,18 +260,7 @@ fn rk4_reference(m: &Model, q0: f64, v0: f64, tau: f64, t: f64, steps: usize) ->
     let h = t / steps as f64;
     let (mut q, mut v) = (q0, v0);
     for _ in 0..steps {
-        let (k1q, k1v) = (v, accel(q, v));
-        let (k2q, k2v) = (
-            v + 0.5 * h * k1v,
-            accel(q + 0.5 * h * k1q, v + 0.5 * h * k1v),
-        );
-        let (k3q, k3v) = (
-            v + 0.5 * h * k2v,
-            accel(q + 0.5 * h * k2q, v + 0.5 * h * k2v),
-        );
-        let (k4q, k4v) = (v + h * k3v, accel(q + h * k3q, v + h * k3v));
-        q += h / 6.0 * (k1q + 2.0 * (k2q + k3q) + k4q);
-        v += h / 6.0 * (k1v + 2.0 * (k2v + k3v) + k4v);
+        [q, v] = rk4([q, v], h, |[q, v]| [v, accel(q, v)]);
     }
     (q, v)
 }
@@ -689,13 +679,10 @@ fn the_stribeck_sigma_brings_the_swing_within_its_room_and_no_further() {
 /// a slip the way of the torque if it exceeds the friction at rest.
 fn rk4_stick_slip(p: &FrictionParams, m: f64, tau: f64, v0: f64, t: f64, h: f64) -> (f64, f64) {
     let accel = |v: f64, s: f64| (tau - p.viscous() * v - s * p.dry_magnitude(v)) / m;
-    let rk4 = |(q, v): (f64, f64), s: f64, h: f64| {
-        let k1 = accel(v, s);
-        let k2 = accel(v + 0.5 * h * k1, s);
-        let k3 = accel(v + 0.5 * h * k2, s);
-        let k4 = accel(v + h * k3, s);
-        let dq = h * (v + h / 6.0 * (k1 + k2 + k3));
-        (q + dq, v + h / 6.0 * (k1 + 2.0 * (k2 + k3) + k4))
+    // One RK4 step with the friction's sign frozen at s.
+    let frozen = |(q, v): (f64, f64), s: f64, h: f64| {
+        let [q1, v1] = rk4([q, v], h, |[_, v]| [v, accel(v, s)]);
+        (q1, v1)
     };
     let mut y = (0.0, v0);
     for _ in 0..(t / h).round() as usize {
@@ -708,7 +695,7 @@ fn rk4_stick_slip(p: &FrictionParams, m: f64, tau: f64, v0: f64, t: f64, h: f64)
             } else {
                 return y;
             };
-            let y1 = rk4(y, s, left);
+            let y1 = frozen(y, s, left);
             if s * y1.1 > 0.0 {
                 y = y1;
                 break;
@@ -716,13 +703,13 @@ fn rk4_stick_slip(p: &FrictionParams, m: f64, tau: f64, v0: f64, t: f64, h: f64)
             let (mut lo, mut hi) = (0.0, left);
             while hi - lo > 1e-15 {
                 let mid = 0.5 * (lo + hi);
-                if s * rk4(y, s, mid).1 <= 0.0 {
+                if s * frozen(y, s, mid).1 <= 0.0 {
                     hi = mid;
                 } else {
                     lo = mid;
                 }
             }
-            y = (rk4(y, s, hi).0, 0.0);
+            y = (frozen(y, s, hi).0, 0.0);
             left -= hi;
         }
     }

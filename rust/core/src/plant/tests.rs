@@ -382,22 +382,25 @@ fn a_ringing_link_breaks_the_motor_away_in_the_step_the_closed_form_says() {
     }
 }
 
+/// One classical RK4 step of length `h` of `y' = f(y)`: the plant tests'
+/// independent reference integrator.
+pub(super) fn rk4<const N: usize>(
+    y: [f64; N],
+    h: f64,
+    f: impl Fn([f64; N]) -> [f64; N],
+) -> [f64; N] {
+    let add = |c: f64, d: [f64; N]| std::array::from_fn::<f64, N, _>(|i| y[i] + c * d[i]);
+    let k1 = f(y);
+    let k2 = f(add(0.5 * h, k1));
+    let k3 = f(add(0.5 * h, k2));
+    let k4 = f(add(h, k3));
+    std::array::from_fn(|i| y[i] + h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]))
+}
+
 /// One classical RK4 step of `q' = v`, `v' = accel(q, v)` of length `h`.
 fn rk4_step(q: f64, v: f64, h: f64, accel: &dyn Fn(f64, f64) -> f64) -> (f64, f64) {
-    let (k1q, k1v) = (v, accel(q, v));
-    let (k2q, k2v) = (
-        v + 0.5 * h * k1v,
-        accel(q + 0.5 * h * k1q, v + 0.5 * h * k1v),
-    );
-    let (k3q, k3v) = (
-        v + 0.5 * h * k2v,
-        accel(q + 0.5 * h * k2q, v + 0.5 * h * k2v),
-    );
-    let (k4q, k4v) = (v + h * k3v, accel(q + h * k3q, v + h * k3v));
-    (
-        q + h / 6.0 * (k1q + 2.0 * (k2q + k3q) + k4q),
-        v + h / 6.0 * (k1v + 2.0 * (k2v + k3v) + k4v),
-    )
+    let [q1, v1] = rk4([q, v], h, |[q, v]| [v, accel(q, v)]);
+    (q1, v1)
 }
 
 /// `M v' = tau - friction_torque(v, q)` (eq. 13 as `friction.rs` writes it)
