@@ -364,6 +364,15 @@ fn first_peak(p: &Plant, x0: f64) -> f64 {
     lo
 }
 
+/// The torque `tau` that brings `tau - tau_s` of the ringing link (from
+/// `x0`) to `peak` at its first maximum, and the start `t0` of a sub-step
+/// of `h` centred on that maximum: `(tau, t0)`.
+fn peak_in_the_middle(p: &Plant, x0: f64, peak: f64, h: f64) -> (f64, f64) {
+    let tp = first_peak(p, x0);
+    let (x, xv) = ringing(p, x0, tp);
+    (peak - (p.stiffness() * x + p.damping() * xv), tp - 0.5 * h)
+}
+
 #[test]
 fn a_brief_excursion_over_the_friction_at_rest_inside_a_sub_step_still_breaks_away() {
     // The ringing link of the test above, the torque set so that
@@ -378,14 +387,11 @@ fn a_brief_excursion_over_the_friction_at_rest_inside_a_sub_step_still_breaks_aw
     let (x0, rest, h) = (-6e-4, 10.0, 1e-4);
     for excess in [3e-4, 3e-5, 3e-6] {
         let mut p = rk4_plant(0.76, f, mode, 1);
-        let (k, d) = (p.stiffness(), p.damping());
-        let tp = first_peak(&p, x0);
+        let (tau, t0) = peak_in_the_middle(&p, x0, rest + excess, h);
         let swing = |t: f64| {
             let (x, xv) = ringing(&p, x0, t);
-            k * x + d * xv
+            p.stiffness() * x + p.damping() * xv
         };
-        let tau = rest + excess - swing(tp);
-        let t0 = tp - 0.5 * h;
         assert!(tau + swing(t0) < rest && tau + swing(t0 + h) < rest);
         let (x, xv) = ringing(&p, x0, t0);
         let start = [0.0, 0.0, x, xv];
@@ -495,14 +501,7 @@ fn a_peak_just_below_the_friction_at_rest_inside_a_sub_step_holds() {
     let mode = FlexibleMode::new(0.3, 40.0, 0.02).unwrap();
     let (x0, rest, h, excess) = (-6e-4, 10.0, 1e-4, -1e-4);
     let mut p = rk4_plant(0.76, f, mode, 1);
-    let (k, d) = (p.stiffness(), p.damping());
-    let tp = first_peak(&p, x0);
-    let swing = |t: f64| {
-        let (x, xv) = ringing(&p, x0, t);
-        k * x + d * xv
-    };
-    let tau = rest + excess - swing(tp);
-    let t0 = tp - 0.5 * h;
+    let (tau, t0) = peak_in_the_middle(&p, x0, rest + excess, h);
     let (x, xv) = ringing(&p, x0, t0);
     p.state.y = [0.0, 0.0, x, xv];
     for n in 1..=3 {
