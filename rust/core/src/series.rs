@@ -15,18 +15,17 @@ pub const EXP_WIDE_MAX: f64 = 1.0 / 16.0;
 /// `(sin e, cos e)` for `|e| <= 1/2`: Taylor polynomials of degree 15 and 16.
 #[inline(always)]
 pub fn sin_cos_wide(e: f64) -> (f64, f64) {
-    const S: [f64; 8] = SIN_COEFFICIENTS;
-    const C: [f64; 9] = COS_COEFFICIENTS;
     let x = e * e;
-    let mut s = S[7];
-    for k in (0..7).rev() {
-        s = s * x + S[k];
-    }
-    let mut c = C[8];
-    for k in (0..8).rev() {
-        c = c * x + C[k];
-    }
-    (e * s, c)
+    (
+        e * horner(&SIN_COEFFICIENTS, x),
+        horner(&COS_COEFFICIENTS, x),
+    )
+}
+
+/// `c[0] + x (c[1] + x (c[2] + ...))`, from the last coefficient in.
+#[inline(always)]
+fn horner(c: &[f64], x: f64) -> f64 {
+    c.iter().rev().fold(0.0, |p, &k| p * x + k)
 }
 
 /// `(-1)^k / (2k + 1)!`, k = 0..7: the sine's series in `e^2`, times `e`.
@@ -56,12 +55,7 @@ const COS_COEFFICIENTS: [f64; 9] = [
 /// `exp(x)` for `|x| <= 1/16`: Taylor polynomial of degree 9.
 #[inline(always)]
 pub fn exp_wide(x: f64) -> f64 {
-    const E: [f64; 10] = EXP_COEFFICIENTS;
-    let mut p = E[9];
-    for k in (0..9).rev() {
-        p = p * x + E[k];
-    }
-    p
+    horner(&EXP_COEFFICIENTS, x)
 }
 
 /// `1 / k!`, k = 0..9.
