@@ -468,6 +468,24 @@ fn too_many_pieces_in_one_period_is_refused() {
     assert_eq!(state(&p), before);
 }
 
+/// The spring-driven stop: the motor at 5 rad/s, the link behind it by
+/// 20 / w rad on a stiff 400 Hz spring (B = 3.67, Fc = 7.91 N m, no
+/// Stribeck term), pulled back to a stop about 0.15 ms in. The start state,
+/// and the plant after a period of `dt` without torque from there.
+fn spring_driven_stop() -> ([f64; 4], impl Fn(f64) -> Plant) {
+    let params = FrictionParams::new(3.67, 7.91, 0.0, 0.0).unwrap();
+    let mode = FlexibleMode::new(0.5, 400.0, 0.0).unwrap();
+    let w = std::f64::consts::TAU * mode.free_frequency_hz();
+    let y0 = [0.0, 5.0, -20.0 / w, 5.0];
+    let run = move |dt: f64| {
+        let mut p = plant(params, mode, 1e-13);
+        put(&mut p, y0);
+        p.step(0.0, dt).unwrap();
+        p
+    };
+    (y0, run)
+}
+
 #[test]
 fn a_period_ending_at_a_stop_about_to_slip_reports_the_friction_at_rest() {
     // Plant::friction at zero velocity about to slip is the friction at
@@ -476,16 +494,7 @@ fn a_period_ending_at_a_stop_about_to_slip_reports_the_friction_at_rest() {
     // ending at the stop: its length is found by halving between a period
     // still sliding forward at its end and one past the stop (slipping
     // back); a stop located at the very end leaves the motor at rest.
-    let params = FrictionParams::new(3.67, 7.91, 0.0, 0.0).unwrap();
-    let mode = FlexibleMode::new(0.5, 400.0, 0.0).unwrap();
-    let w = std::f64::consts::TAU * mode.free_frequency_hz();
-    let y0 = [0.0, 5.0, -20.0 / w, 5.0];
-    let run = |dt: f64| {
-        let mut p = plant(params, mode, 1e-13);
-        put(&mut p, y0);
-        p.step(0.0, dt).unwrap();
-        p
-    };
+    let (_, run) = spring_driven_stop();
     let (mut lo, mut hi) = (1e-4, 2e-4);
     assert!(run(lo).velocity() > 0.0 && run(hi).velocity() < 0.0);
     let mut at_rest = None;
@@ -595,16 +604,7 @@ fn a_stop_just_before_the_end_of_the_period_is_located_to_its_tolerance() {
     // the stop: the motor's velocity at the end is only -5e-8 rad/s, the
     // stop is in the last of the eight samples and the rest of the period
     // is a slip back of 1.5 ps. Reference: the fine integration.
-    let params = FrictionParams::new(3.67, 7.91, 0.0, 0.0).unwrap();
-    let mode = FlexibleMode::new(0.5, 400.0, 0.0).unwrap();
-    let w = std::f64::consts::TAU * mode.free_frequency_hz();
-    let y0 = [0.0, 5.0, -20.0 / w, 5.0];
-    let run = |dt: f64| {
-        let mut p = plant(params, mode, 1e-13);
-        put(&mut p, y0);
-        p.step(0.0, dt).unwrap();
-        p
-    };
+    let (y0, run) = spring_driven_stop();
     let (mut lo, mut hi) = (1e-4, 2e-4);
     for _ in 0..60 {
         let mid = 0.5 * (lo + hi);
