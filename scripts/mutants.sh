@@ -79,7 +79,7 @@ case "$mode" in
   all) ;;
   survivors)
     if [[ ! -s "$missed" ]]; then
-      echo "mutants.sh: no survivors listed in $missed" >&2
+      echo "mutants.sh: no mutant names in $missed (a missing or empty file)" >&2
       exit 2
     fi
     # Each name exactly (cargo-mutants matches --re against the names it lists).

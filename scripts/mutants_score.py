@@ -64,6 +64,11 @@ def main() -> None:
     parser.add_argument("--current", type=Path, default=None)
     parser.add_argument("--pending", type=Path, default=None)
     args = parser.parse_args()
+    if args.current is not None and not args.current.is_file():
+        parser.error(f"--current: no file {args.current}")
+    for out in args.outputs:
+        if not (out / "outcomes.json").is_file():
+            parser.error(f"outputs: no file {out / 'outcomes.json'}")
     equal = equivalents(EQUIVALENT)
     last: dict[str, tuple[str, str]] = {}  # name -> (file, outcome), the last run's
     for out in args.outputs:

@@ -113,3 +113,13 @@ def test_current_names_drop_stale_outcomes_and_count_the_untested(tmp_path: Path
         "src/a.rs:4:1: replace + with -",
         "src/a.rs:3:1: replace g with ()",
     ]
+
+
+def test_missing_inputs_are_refused_by_name(tmp_path: Path) -> None:
+    out = outcomes(tmp_path / "a", [("src/a.rs:1:1: replace f with 0", "CaughtMutant")])
+    missing = tmp_path / "nothing.txt"
+    run = score(out, tmp=tmp_path, extra=("--current", str(missing)))
+    assert run.returncode == 2 and f"--current: no file {missing}" in run.stderr
+    run = score(tmp_path / "b", tmp=tmp_path)
+    assert run.returncode == 2 and "outputs: no file" in run.stderr
+    assert "Traceback" not in run.stderr
