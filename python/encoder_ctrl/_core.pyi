@@ -6,6 +6,13 @@ import numpy as np
 import numpy.typing as npt
 from typing_extensions import Self, disjoint_base
 
+from encoder_ctrl._config_types import (
+    FlexibleConfig,
+    FrictionConfig,
+    IntegratorConfig,
+    PlantConfig,
+)
+
 _F64 = npt.NDArray[np.float64]
 _I64 = npt.NDArray[np.int64]
 
@@ -327,6 +334,9 @@ class FrictionParams:
     def stribeck(self) -> float: ...
     @property
     def breakaway(self) -> float: ...
+    @classmethod
+    def from_config(cls, section: FrictionConfig | Mapping[str, Any]) -> Self: ...
+    def config(self) -> FrictionConfig: ...
     def __getnewargs__(self) -> tuple[float, float, float, float]: ...
 
 @disjoint_base
@@ -344,12 +354,15 @@ class FlexibleMode:
     def damping_ratio(self) -> float: ...
     @property
     def free_frequency_hz(self) -> float: ...
+    @classmethod
+    def from_config(cls, section: FlexibleConfig | Mapping[str, Any]) -> Self: ...
+    def config(self) -> FlexibleConfig: ...
     def __getnewargs__(self) -> tuple[float, float, float]: ...
 
 def friction_torque(
     velocity: _F64,
     position: _F64,
-    params: FrictionParams,
+    params: FrictionParams | FrictionConfig,
     ripple_amplitude: float,
     ripple_period: float,
     ripple_phase: float,
@@ -357,21 +370,10 @@ def friction_torque(
 
 @disjoint_base
 class Plant:
-    def __new__(
-        cls,
-        inertia: float,
-        friction: FrictionParams,
-        *,
-        ripple_amplitude: float = 0.0,
-        ripple_period: float = ...,
-        ripple_phase: float = ...,
-        integrator: str = ...,
-        substeps: int = ...,
-        tolerance: float = ...,
-        position: float = 0.0,
-        velocity: float = 0.0,
-        flexible: FlexibleMode | None = None,
-    ) -> Plant: ...
+    def __new__(cls, config: PlantConfig | Mapping[str, Any]) -> Self: ...
+    @classmethod
+    def from_config(cls, section: PlantConfig | Mapping[str, Any]) -> Self: ...
+    def config(self) -> PlantConfig: ...
     def step(self, torque: float, dt: float) -> None: ...
     def simulate(self, torques: _F64, dt: float) -> tuple[_F64, _F64]: ...
     def set_state(self, position: float, velocity: float) -> None: ...
@@ -410,11 +412,7 @@ class Plant:
     @property
     def ripple_phase(self) -> float: ...
     @property
-    def integrator(self) -> str: ...
-    @property
-    def substeps(self) -> int: ...
-    @property
-    def tolerance(self) -> float: ...
+    def integrator(self) -> IntegratorConfig: ...
 
 # --- end plant ---
 

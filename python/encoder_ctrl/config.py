@@ -44,6 +44,7 @@ if TYPE_CHECKING:  # the dataclasses' static view, checked against the runtime b
         EstimatorConfig,
         FlexibleConfig,
         FrictionConfig,
+        IntegratorConfig,
         PlantConfig,
         ReferenceConfig,
         SimConfig,
@@ -60,6 +61,7 @@ __all__ = [
     "EstimatorConfig",
     "FlexibleConfig",
     "FrictionConfig",
+    "IntegratorConfig",
     "PlantConfig",
     "ReferenceConfig",
     "SimConfig",
@@ -67,12 +69,24 @@ __all__ = [
 
 #: The core's schema: sections, kinds, docs and the paper preset.
 SCHEMA: dict[str, Any] = _core.config_schema()
-#: The kinds of each kind section, by tag: ``KINDS["estimator"]["backward"]``.
+#: The kinds of each kind section, by tag: ``KINDS["estimator"]["backward"]``
+#: (the sections of the configuration chosen by ``kind``).
 KINDS: dict[str, dict[str, dict[str, Any]]] = {
     group: {k["kind"]: k for k in SCHEMA[group]}
     for group in ("estimator", "controller", "reference")
 }
-_FRICTION_KEYS = tuple(f["name"] for f in SCHEMA["friction"]["fields"])
+#: Every kind section, the nested ones (``plant.friction``,
+#: ``plant.integrator``) too.
+_ALL_KINDS: dict[str, dict[str, dict[str, Any]]] = {
+    **KINDS,
+    **{group: {k["kind"]: k for k in SCHEMA[group]} for group in ("friction", "integrator")},
+}
+_FRICTION_KEYS = tuple(
+    dict.fromkeys(f["name"] for k in SCHEMA["friction"] for f in k["section"]["fields"])
+)
+_INTEGRATOR_KEYS = tuple(
+    dict.fromkeys(f["name"] for k in SCHEMA["integrator"] for f in k["section"]["fields"])
+)
 #: Where earlier versions kept the friction coefficients flat.
 _LEGACY_FRICTION = {"plant": "friction", "controller": "nominal"}
 
@@ -90,6 +104,25 @@ class _Section:
     """Methods shared by every configuration dataclass."""
 
     _path: str = ""
+
+    def __post_init__(self) -> None:
+        # A nested section may be given as what it builds (a compiled object
+        # such as FrictionParams, read back through its ``config()``) or, for a
+        # kind section, as a bare kind (``integrator="rk4"``).
+        for f in dataclasses.fields(self):  # type: ignore[arg-type]
+            cls = _CLASSES.get(str(f.type).removesuffix(" | None"))
+            if cls is None:
+                continue
+            value = getattr(self, f.name)
+            if value is None or isinstance(value, cls):
+                continue
+            if isinstance(value, str) and issubclass(cls, _KindSection):
+                object.__setattr__(self, f.name, cls(kind=value))
+            elif type(value).__module__.startswith("encoder_ctrl"):
+                config = getattr(value, "config", None)
+                section = config() if callable(config) else None
+                if isinstance(section, cls):
+                    object.__setattr__(self, f.name, section)
 
     def replace(self, **changes: Any) -> Any:
         """A copy with fields replaced (``dataclasses.replace``)."""
@@ -141,10 +174,30 @@ class _KindSection(_Section):
 
     def _field_names(self) -> list[str]:
         kind = self.kind
-        spec = KINDS[self._group].get(kind)
+        spec = _ALL_KINDS[self._group].get(kind)
         if spec is None:  # the core names the unknown kind
             return ["kind"]
         return ["kind", *(f["name"] for f in spec["section"]["fields"])]
+
+    def _export_fields(self, path: str) -> dict[str, Any]:
+        """The chosen kind's fields; a field of another kind set away from
+        its default is refused naming its path (it would be ignored)."""
+        spec = _ALL_KINDS[self._group].get(self.kind)
+        if spec is not None:
+            own = {f["name"] for f in spec["section"]["fields"]}
+            for f in dataclasses.fields(self):  # type: ignore[arg-type]
+                if f.name == "kind" or f.name in own:
+                    continue
+                if getattr(self, f.name) != _field_default(f):
+                    users = [
+                        k for k, o in _ALL_KINDS[self._group].items() if f.name in o["default"]
+                    ]
+                    raise ValueError(
+                        f"{path}{f.name}: a field of {self._group} kind "
+                        f"{' or '.join(map(repr, users))}, not of {self.kind!r} "
+                        f"(its fields: {', '.join(sorted(own)) or 'none'})"
+                    )
+        return super()._export_fields(path)
 
 
 def _leaf_paths(section: type, prefix: str = "") -> list[str]:
@@ -191,6 +244,20 @@ def _set_path(root: Any, section: Any, keys: list[str], value: Any, done: str) -
             current = _CLASSES[base]()
     new = _set_path(root, current, rest, value, f"{path}.")
     return dataclasses.replace(section, **{head: new})
+
+
+def _field_default(f: dataclasses.Field[Any]) -> Any:
+    if f.default is not dataclasses.MISSING:
+        return f.default
+    if f.default_factory is not dataclasses.MISSING:
+        return f.default_factory()
+    return dataclasses.MISSING
+
+
+def section_from_core(name: str, data: Mapping[str, Any]) -> Any:
+    """The configuration dataclass ``name`` from the core's dict of it (what
+    a compiled object's ``config()`` returns)."""
+    return _from_dict(_CLASSES[name], data, "")
 
 
 def _fields(obj: Any, names: list[str]) -> list[dataclasses.Field[Any]]:
@@ -306,8 +373,10 @@ def _section_spec(schema: Mapping[str, Any], defaults: Mapping[str, Any]) -> lis
     ]
 
 
-def _kind_spec(group: str) -> tuple[str, list[Any]]:
-    """The flat field list of a kind section: ``kind``, then every kind's fields."""
+def _kind_spec(group: str, kind_last: bool = False) -> tuple[str, list[Any]]:
+    """The flat field list of a kind section: ``kind``, then every kind's
+    fields (``kind`` last with ``kind_last``, so that the fields of the
+    first kind can be given by position)."""
     kinds = SCHEMA[group]
     tags = ", ".join(repr(k["kind"]) for k in kinds)
     kind_docs = "\n".join(f"``{k['kind']!r}``: {k['doc'].strip()}" for k in kinds)
@@ -325,10 +394,20 @@ def _kind_spec(group: str) -> tuple[str, list[Any]]:
                     doc,
                     k["default"][f["name"]],
                 )
-    return _KIND_DOCS[group], list(spec.values())
+    fields = list(spec.values())
+    if kind_last:
+        fields = fields[1:] + fields[:1]
+    return _KIND_DOCS[group], fields
 
 
 _KIND_DOCS = {
+    "friction": (
+        "The joint's friction model, chosen by ``kind`` (``'static'``, the default: "
+        "eq. 13 with the coefficients of Table 1). Accepted wherever friction is: "
+        ":class:`~encoder_ctrl.FrictionParams` is built from it and converts back "
+        "(``FrictionParams.config()``)."
+    ),
+    "integrator": "How the plant integrates eq. 13 while sliding, chosen by ``kind``.",
     "estimator": "The velocity estimator, chosen by ``kind``.",
     "controller": "The control law and its model of the joint, chosen by ``kind``.",
     "reference": "The reference trajectory (SPEC section 5), chosen by ``kind``.",
@@ -432,8 +511,11 @@ class _SimConfigMethods(_Section):
         _check_raw(cls, data, "")
         core_view, others = _split_kinds(data)
         normalized = _core.normalize_config(core_view)
-        for group, fields in others.items():
-            normalized[group].update(fields)
+        for keys, fields in others:
+            table = normalized
+            for key in keys:
+                table = table[key]
+            table.update(fields)
         return _from_dict(cls, normalized, "")
 
 
@@ -490,8 +572,19 @@ def _toml_table(section: Any) -> dict[str, Any]:
 
 
 def _upgrade(data: Mapping[str, Any]) -> dict[str, Any]:
-    """Earlier versions' layout: friction coefficients flat in [plant] and [controller]."""
+    """Flat layouts: friction coefficients flat in [plant] and [controller],
+    the integrator as a name with ``substeps``/``tolerance`` flat in [plant]."""
     out = dict(data)
+    plant = out.get("plant")
+    if isinstance(plant, Mapping) and any(k in plant for k in _INTEGRATOR_KEYS):
+        plant = dict(plant)
+        moved = {k: plant.pop(k) for k in _INTEGRATOR_KEYS if k in plant}
+        inner = plant.get("integrator", {})
+        if isinstance(inner, str):
+            inner = {"kind": inner}
+        if isinstance(inner, Mapping):
+            plant["integrator"] = {**inner, **moved}
+        out["plant"] = plant
     for group, nested in _LEGACY_FRICTION.items():
         table = out.get(group)
         if isinstance(table, Mapping) and any(k in table for k in _FRICTION_KEYS):
@@ -503,39 +596,55 @@ def _upgrade(data: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _split_kinds(data: dict[str, Any]) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
-    """The core's view of ``data`` (each kind section with its kind's fields)
-    and the other kinds' fields, each checked by the core as its own kind."""
-    core_view = dict(data)
-    others: dict[str, dict[str, Any]] = {}
-    for group, kinds in KINDS.items():
-        table = data.get(group)
-        if not isinstance(table, Mapping):
-            continue
+_Others = list[tuple[tuple[str, ...], dict[str, Any]]]
+
+
+def _split_kinds(data: Mapping[str, Any]) -> tuple[dict[str, Any], _Others]:
+    """The core's view of ``data`` (each kind section, at any depth, with its
+    kind's fields) and the other kinds' fields by the keys of their section,
+    each checked by the core as its own kind."""
+    others: _Others = []
+    view = _split_section(_CLASSES["SimConfig"], data, (), others)
+    return view, others
+
+
+def _split_section(
+    cls: type, table: Mapping[str, Any], keys: tuple[str, ...], others: _Others
+) -> Any:
+    view = dict(table)
+    if issubclass(cls, _KindSection):
+        group = cls._group
+        kinds = _ALL_KINDS[group]
         kind = table.get("kind", SCHEMA[group][0]["kind"])
         if kind not in kinds:
-            continue  # the core names the unknown kind
+            return view  # the core names the unknown kind
         own = {f["name"] for f in kinds[kind]["section"]["fields"]}
-        core_view[group] = {
+        owned = {k for spec in kinds.values() for k in spec["default"]} - {"kind"}
+        view = {
             "kind": kind,
-            **{
-                k: v for k, v in table.items() if k != "kind" and (k in own or not _owned(group, k))
-            },
+            **{k: v for k, v in table.items() if k != "kind" and (k in own or k not in owned)},
         }
-        foreign = {
-            k: v for k, v in table.items() if k not in own and k != "kind" and _owned(group, k)
-        }
+        foreign = {k: v for k, v in table.items() if k not in own and k in owned}
+        found: dict[str, Any] = {}
         for other, spec in kinds.items():
             mine = {k: v for k, v in foreign.items() if k in spec["default"]}
             if mine:
-                checked = _core.normalize_config({group: {"kind": other, **mine}})[group]
-                others.setdefault(group, {}).update({k: checked[k] for k in mine})
+                wrapped: dict[str, Any] = {"kind": other, **mine}
+                for key in reversed(keys):
+                    wrapped = {key: wrapped}
+                checked = _core.normalize_config(wrapped)
+                for key in keys:
+                    checked = checked[key]
+                found.update({k: checked[k] for k in mine})
                 foreign = {k: v for k, v in foreign.items() if k not in mine}
-    return core_view, others
-
-
-def _owned(group: str, key: str) -> bool:
-    return any(key in spec["default"] for spec in KINDS[group].values())
+        if found:
+            others.append((keys, found))
+    for f in dataclasses.fields(cls):
+        sub = _CLASSES.get(str(f.type).removesuffix(" | None"))
+        value = view.get(f.name)
+        if sub is not None and isinstance(value, Mapping):
+            view[f.name] = _split_section(sub, value, (*keys, f.name), others)
+    return view
 
 
 def _from_dict(cls: type, data: Mapping[str, Any], path: str) -> Any:
@@ -555,8 +664,12 @@ def _from_dict(cls: type, data: Mapping[str, Any], path: str) -> Any:
 if not TYPE_CHECKING:
     FrictionConfig = _make(
         "FrictionConfig",
-        SCHEMA["friction"]["doc"],
-        _section_spec(SCHEMA["friction"], _PAPER["plant"]["friction"]),
+        *_kind_spec("friction", kind_last=True),
+        base=_KindSection,
+        _group="friction",
+    )
+    IntegratorConfig = _make(
+        "IntegratorConfig", *_kind_spec("integrator"), base=_KindSection, _group="integrator"
     )
     FlexibleConfig = _make(
         "FlexibleConfig",

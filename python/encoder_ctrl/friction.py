@@ -45,8 +45,9 @@ def friction_torque(
     ----------
     velocity : float or array_like
         Velocity ``qd`` [rad/s], any shape; finite.
-    params : FrictionParams
-        Coefficients ``B, Fc, Fs, Ft``.
+    params : FrictionParams or FrictionConfig
+        Coefficients ``B, Fc, Fs, Ft`` (a configuration section is built by
+        the core).
     position : float or array_like, default 0.0
         Position ``q`` [rad], broadcast against ``velocity``; only matters
         with ``ripple``.
@@ -67,9 +68,10 @@ def friction_torque(
     TypeError
         Non-numeric input, ``params`` not a ``FrictionParams``.
     """
-    if not isinstance(params, _core.FrictionParams):
+    if not isinstance(params, _core.FrictionParams) and not hasattr(params, "to_dict"):
         raise TypeError(
-            f"friction_torque: params must be a FrictionParams, got {type(params).__name__}"
+            "friction_torque: params must be a FrictionParams or a FrictionConfig, "
+            f"got {type(params).__name__}"
         )
     if ripple is None:
         amplitude, period, phase = 0.0, 1.0, 0.0

@@ -7,10 +7,10 @@ The joint obeys eq. 13,
 with ``Fq = w sin(2 pi q / L + phi) sgn(qd)`` (section 6, ``|w| <= rho`` of
 eq. 15), simulated in Rust with the discrete-time semantics of SPEC section 6:
 the torque is held over each step (zero-order hold) and, while sliding,
-integrated by the error-controlled Taylor series (``integrator="taylor"``,
-the default: one step per period while the motion is smooth, local error
-below ``tolerance``) or by classical RK4 on ``substeps`` equal sub-steps
-(``integrator="rk4"``, SPEC's own); a velocity sign change inside a step is
+integrated by the error-controlled Taylor series (integrator kind
+``"taylor"``, the default: one step per period while the motion is smooth,
+local error below ``tolerance``) or by classical RK4 on ``substeps`` equal
+sub-steps (kind ``"rk4"``); a velocity sign change inside a step is
 located (regula falsi), never stepped over; at zero velocity the joint
 sticks while the torque it must hold is within the friction at rest
 ``Fc + Fs + w sin(2 pi q / L + phi)`` and slips in the direction of the net
@@ -26,6 +26,7 @@ import numpy as np
 import numpy.typing as npt
 
 from encoder_ctrl import _core
+from encoder_ctrl.config import PlantConfig
 
 __all__ = ["FlexibleMode", "Plant"]
 
@@ -37,32 +38,37 @@ FlexibleMode = _core.FlexibleMode
 class Plant(_core.Plant):
     """Direct-drive joint of eq. 13 with exact stick, breakaway and reversal.
 
+    ``Plant(inertia, friction, **fields)`` is
+    ``Plant.from_config(PlantConfig(inertia=inertia, friction=friction, **fields))``:
+    the parameters are the fields of :class:`~encoder_ctrl.PlantConfig`,
+    with its defaults, and the core builds the plant from that section.
+    ``plant.config()`` gives the section back.
+
     Parameters
     ----------
     inertia : float
         ``M`` [kg m^2], finite, > 0.
-    friction : FrictionParams
-        ``B, Fc, Fs, Ft`` of eq. 13.
-    ripple_amplitude : float, default 0.0
+    friction : FrictionParams or FrictionConfig
+        The friction model; ``B, Fc, Fs, Ft`` of eq. 13 for the static kind.
+    ripple_amplitude : float or None, default None
         ``w`` [N m] of the position-dependent friction
         ``w sin(2 pi q / L + phi) sgn(qd)``; 0 (off) or ``|w| < Fc``, so the
-        friction never changes sign.
+        friction never changes sign. ``None``: the paper's 0.1 N m when the
+        friction is Table 1's, else 0 (as in ``PlantConfig``).
     ripple_period : float, default preset ``L``
         Spatial period ``L`` [rad], > 0.
     ripple_phase : float, default preset ``phi``
         Phase ``phi`` [rad].
-    integrator : {"taylor", "rk4"}, default preset ("taylor")
-        ``"taylor"``: error-controlled Taylor series, one step per period
-        while the motion is smooth; ``"rk4"``: classical RK4 on ``substeps``
-        sub-steps (SPEC section 6).
-    substeps : int, default preset (10)
-        RK4 sub-steps per step, >= 1 (``integrator="rk4"``).
-    tolerance : float, default preset (1e-13)
-        Local error allowed per Taylor step [rad], in ``[1e-16, 1e-6]``
-        (``integrator="taylor"``).
+    integrator : IntegratorConfig or {"taylor", "rk4"}, default ``"taylor"``
+        ``IntegratorConfig(kind="taylor", tolerance=...)``: error-controlled
+        Taylor series, one step per period while the motion is smooth, local
+        error below ``tolerance`` [rad] in ``[1e-16, 1e-6]``;
+        ``IntegratorConfig(kind="rk4", substeps=...)``: classical RK4 on
+        ``substeps >= 1`` sub-steps (docs/method.rst, discrete-time
+        semantics). A bare name takes that kind's defaults.
     position, velocity : float, default 0.0
         Initial state [rad, rad/s] (motor and link, spring relaxed).
-    flexible : FlexibleMode, optional
+    flexible : FlexibleMode or FlexibleConfig, optional
         Two-mass joint; ``None`` (default) is the rigid joint of eq. 13.
 
     Attributes
@@ -84,7 +90,7 @@ class Plant(_core.Plant):
 
     Notes
     -----
-    Sliding, ``integrator="taylor"``: the Taylor series of the motion with
+    Sliding, Taylor integrator: the Taylor series of the motion with
     ``sgn(qd)`` frozen, from the recurrences of automatic differentiation
     (no transcendental inside a step); terms are added until the last two
     velocity terms times the step are below ``tolerance``, else the step is
@@ -93,7 +99,7 @@ class Plant(_core.Plant):
     the Illinois regula falsi to the same tolerances as under RK4. No step
     limit with a flexible mode: the error control shortens the steps.
 
-    Sliding, ``integrator="rk4"``: classical RK4 with ``sgn(qd)`` frozen over
+    Sliding, RK4 integrator: classical RK4 with ``sgn(qd)`` frozen over
     the sub-step. If the
     velocity changes sign inside a sub-step (end or RK4 stages), the instant is
     found by the Illinois regula falsi on the sub-step length, to ``1e-12`` of
@@ -110,6 +116,16 @@ class Plant(_core.Plant):
     and rotations (ripple angle) that are exact to rounding where they are
     used, libm elsewhere; one ``sin_cos`` per sub-step at most.
     """
+
+    def __new__(cls, inertia: float, friction: Any, **fields: Any) -> Plant:
+        try:
+            config = PlantConfig(inertia=inertia, friction=friction, **fields)
+        except TypeError as err:  # an unknown keyword
+            raise TypeError(f"Plant: {err}") from None
+        return super().__new__(cls, config)
+
+    def __init__(self, inertia: float, friction: Any, **fields: Any) -> None:
+        pass
 
     def simulate(
         self, torques: Any, dt: float

@@ -27,16 +27,13 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from encoder_ctrl import _core
 from encoder_ctrl.encoder import Encoder
 from encoder_ctrl.identify._common import Array, IdentificationWarning
 from encoder_ctrl.identify.dynamics import RippleFit, fit_ripple
-from encoder_ctrl.plant import FlexibleMode, Plant
-from encoder_ctrl.preset import PAPER
+from encoder_ctrl.plant import Plant
 from encoder_ctrl.simulation import (
     ControllerConfig,
-    FlexibleConfig,
-    FrictionConfig,
-    PlantConfig,
     ReferenceConfig,
     SimConfig,
     Simulation,
@@ -98,68 +95,22 @@ class IdentificationData:
         return identify(self, separate=separate)
 
 
-def _flexible_config(mode: FlexibleMode | None) -> FlexibleConfig | None:
-    if mode is None:
-        return None
-    return FlexibleConfig(
-        link_fraction=mode.link_fraction,
-        frequency_hz=mode.frequency_hz,
-        damping_ratio=mode.damping_ratio,
-    )
-
-
 def _config_of(config_or_plant: SimConfig | Plant | None) -> SimConfig:
     if config_or_plant is None:
         return SimConfig.paper()
     if isinstance(config_or_plant, SimConfig):
         return config_or_plant
-    if isinstance(config_or_plant, Plant):
-        p = config_or_plant
-        f = p.friction_params
-        plant = PlantConfig(
-            inertia=p.inertia,
-            friction=FrictionConfig(
-                viscous=f.viscous, coulomb=f.coulomb, static=f.static, stribeck=f.stribeck
-            ),
-            ripple_amplitude=p.ripple_amplitude,
-            ripple_period=p.ripple_period,
-            ripple_phase=p.ripple_phase,
-            substeps=p.substeps,
-            flexible=_flexible_config(p.flexible),
-        )
-        return SimConfig.paper().replace(plant=plant)
+    if isinstance(config_or_plant, _core.Plant):
+        return SimConfig.paper().replace(plant=config_or_plant.config())
     raise TypeError(
         "run_experiments: config_or_plant must be a SimConfig or a Plant, "
         f"got {type(config_or_plant).__name__}"
     )
 
 
-def ripple_amplitude_of(p: PlantConfig) -> float:
-    """The ripple amplitude in force, as the core resolves ``None``
-    (``PlantConfig::effective_ripple_amplitude``): the paper's for the
-    paper's friction, 0 for any other."""
-    if p.ripple_amplitude is not None:
-        return float(p.ripple_amplitude)
-    return float(PAPER["ripple_amplitude"]) if p.friction == FrictionConfig() else 0.0
-
-
 def plant_of(config: SimConfig, *, position: float = 0.0, velocity: float = 0.0) -> Plant:
     """A fresh :class:`Plant` of ``config.plant`` in the given state."""
-    p = config.plant
-    flex = p.flexible
-    return Plant(
-        p.inertia,
-        p.friction.params(),
-        ripple_amplitude=ripple_amplitude_of(p),
-        ripple_period=p.ripple_period,
-        ripple_phase=p.ripple_phase,
-        substeps=p.substeps,
-        position=position,
-        velocity=velocity,
-        flexible=None
-        if flex is None
-        else FlexibleMode(flex.link_fraction, flex.frequency_hz, flex.damping_ratio),
-    )
+    return Plant.from_config(config.plant.replace(position=position, velocity=velocity))
 
 
 def _loop(config: SimConfig, velocity: float, gain: float) -> Simulation:
@@ -350,7 +301,7 @@ def run_experiments(
     truth = {
         "inertia": p.inertia,
         **{k: float(getattr(p.friction, k)) for k in ("viscous", "coulomb", "static", "stribeck")},
-        "ripple_amplitude": ripple_amplitude_of(p),
+        "ripple_amplitude": float(plant_of(config).ripple_amplitude),
         "ripple_period": p.ripple_period,
         "ripple_phase": p.ripple_phase,
     }

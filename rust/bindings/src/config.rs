@@ -76,3 +76,40 @@ pub fn step_columns(py: Python<'_>) -> BindResult<Bound<'_, PyList>> {
         .collect();
     Ok(PyList::new(py, items)?)
 }
+
+/// A configuration section from Python: a configuration dataclass of
+/// `encoder_ctrl.config` (read through its ``to_dict()``) or a dict. Errors
+/// name the field under `path` (``plant.friction.coulomb``).
+pub fn section_from_py<T>(obj: &Bound<'_, PyAny>, path: &str) -> BindResult<T>
+where
+    T: for<'de> serde::Deserialize<'de>,
+{
+    let data = if obj.is_instance_of::<PyDict>() {
+        obj.clone()
+    } else if obj.hasattr("to_dict")? {
+        obj.call_method0("to_dict")?
+    } else {
+        return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "{}: must be a configuration section or a dict, got {}",
+            if path.is_empty() { "section" } else { path },
+            obj.get_type().name()?
+        ))
+        .into());
+    };
+    Ok(encoder_ctrl::config::deserialize_section(
+        &mut Depythonizer::from_object(&data),
+        path,
+    )?)
+}
+
+/// A configuration section to Python: the dataclass `class_name` of
+/// `encoder_ctrl.config` holding `value`.
+pub fn section_to_py<'py, T: serde::Serialize>(
+    py: Python<'py>,
+    class_name: &str,
+    value: &T,
+) -> BindResult<Bound<'py, PyAny>> {
+    let data = pythonize(py, value).map_err(PyErr::from)?;
+    let module = py.import("encoder_ctrl.config")?;
+    Ok(module.getattr("section_from_core")?.call1((class_name, data))?)
+}

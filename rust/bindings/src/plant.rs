@@ -1,14 +1,14 @@
 use numpy::{PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
-use crate::args::Int;
 use crate::BindResult;
 use pyo3::types::PyType;
 
 use super::{empty, head, interruptible, stopped_error, with_slice, Array1};
 use encoder_ctrl::friction::{self, FrictionParams, Ripple};
-use encoder_ctrl::plant::{FlexibleMode, Integrator, Plant, PlantOptions};
-use encoder_ctrl::preset;
+use crate::config::{section_from_py, section_to_py};
+use encoder_ctrl::config::{FlexibleConfig, FrictionConfig, PlantConfig};
+use encoder_ctrl::plant::{FlexibleMode, Plant};
 
 /// Hash of finite floats consistent with `==` (`-0.0` hashes as `0.0`).
 fn hash_floats(values: &[f64]) -> u64 {
@@ -67,6 +67,24 @@ impl PyFrictionParams {
         Ok(cls.call1((p.viscous(), p.coulomb(), p.static_friction(), p.stribeck()))?)
     }
 
+    /// The coefficients a :class:`~encoder_ctrl.FrictionConfig` (or its dict)
+    /// builds; errors name the field (``coulomb: must be ...``).
+    #[classmethod]
+    fn from_config<'py>(
+        cls: &Bound<'py, PyType>,
+        section: &Bound<'py, PyAny>,
+    ) -> BindResult<Bound<'py, PyAny>> {
+        let p = friction_from_section(section, "")?;
+        Ok(cls.call1((p.viscous(), p.coulomb(), p.static_friction(), p.stribeck()))?)
+    }
+
+    /// The :class:`~encoder_ctrl.FrictionConfig` these coefficients are
+    /// built from: ``FrictionParams.from_config(p.config()) == p``, and it
+    /// goes wherever a configuration takes friction.
+    fn config<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyAny>> {
+        section_to_py(py, "FrictionConfig", &self.inner.config())
+    }
+
     /// Viscous coefficient ``B`` [N m s/rad].
     #[getter]
     fn viscous(&self) -> f64 {
@@ -119,6 +137,30 @@ impl PyFrictionParams {
     }
 }
 
+/// The static friction map of a friction section (a FrictionConfig or its
+/// dict), errors at `path` (empty: named by field).
+fn friction_from_section(section: &Bound<'_, PyAny>, path: &str) -> BindResult<FrictionParams> {
+    let config: FrictionConfig = section_from_py(section, path)?;
+    let at = if path.is_empty() { "friction" } else { path };
+    Ok(config.params(at)?)
+}
+
+/// A friction argument: a FrictionParams, or a FrictionConfig (or its dict)
+/// built by the core. Anything else is a ``TypeError`` naming `name`.
+pub(crate) fn friction_arg(obj: &Bound<'_, PyAny>, context: &str) -> BindResult<FrictionParams> {
+    if let Ok(p) = obj.cast::<PyFrictionParams>() {
+        return Ok(p.get().inner);
+    }
+    if obj.hasattr("to_dict")? {
+        return friction_from_section(obj, "");
+    }
+    Err(pyo3::exceptions::PyTypeError::new_err(format!(
+        "{context}: friction must be a FrictionParams or a FrictionConfig, got {}",
+        obj.get_type().name()?
+    ))
+    .into())
+}
+
 /// Unmodelled higher-order dynamics: a two-mass joint (SPEC section 6).
 ///
 /// The inertia ``M`` splits into a motor side ``Jm = (1 - beta) M`` (encoder,
@@ -163,11 +205,27 @@ impl PyFlexibleMode {
         })
     }
 
-    /// The project's vibration-experiment preset (SPEC section 7).
+    /// The project's vibration-experiment preset (docs/method.rst).
     #[classmethod]
     fn paper<'py>(cls: &Bound<'py, PyType>) -> BindResult<Bound<'py, PyAny>> {
         let f = FlexibleMode::paper();
         Ok(cls.call1((f.link_fraction(), f.frequency_hz(), f.damping_ratio()))?)
+    }
+
+    /// The mode a :class:`~encoder_ctrl.FlexibleConfig` (or its dict) builds.
+    #[classmethod]
+    fn from_config<'py>(
+        cls: &Bound<'py, PyType>,
+        section: &Bound<'py, PyAny>,
+    ) -> BindResult<Bound<'py, PyAny>> {
+        let config: FlexibleConfig = section_from_py(section, "")?;
+        let f = config.build("")?;
+        Ok(cls.call1((f.link_fraction(), f.frequency_hz(), f.damping_ratio()))?)
+    }
+
+    /// The :class:`~encoder_ctrl.FlexibleConfig` this mode is built from.
+    fn config<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyAny>> {
+        section_to_py(py, "FlexibleConfig", &self.inner.config())
     }
 
     /// Link fraction ``beta`` of the total inertia, in (0, 1).
@@ -223,12 +281,12 @@ pub fn friction_torque<'py>(
     py: Python<'py>,
     velocity: PyReadonlyArray1<'py, f64>,
     position: PyReadonlyArray1<'py, f64>,
-    params: PyRef<'py, PyFrictionParams>,
+    params: &Bound<'py, PyAny>,
     ripple_amplitude: f64,
     ripple_period: f64,
     ripple_phase: f64,
 ) -> BindResult<Array1<'py, f64>> {
-    let params = params.inner;
+    let params = friction_arg(params, "friction_torque")?;
     let ripple = Ripple::new_in(
         "friction_torque",
         ripple_amplitude,
@@ -253,60 +311,42 @@ pub fn friction_torque<'py>(
     }
 }
 
-/// The joint of eq. 13 with exact stick/slip (SPEC sections 3 and 6).
+/// The joint of eq. 13 with exact stick/slip, built from its
+/// :class:`~encoder_ctrl.PlantConfig` by the core.
 #[pyclass(name = "Plant", module = "encoder_ctrl._core", subclass)]
 pub struct PyPlant {
     pub(crate) inner: Plant,
-    friction_params: Py<PyFrictionParams>,
-    flexible: Option<Py<PyFlexibleMode>>,
 }
 
 #[pymethods]
 impl PyPlant {
+    /// The plant a :class:`~encoder_ctrl.PlantConfig` (or its dict)
+    /// builds; errors name the parameter (``Plant: inertia must be ...``).
     #[new]
-    #[pyo3(signature = (
-        inertia,
-        friction,
-        *,
-        ripple_amplitude = 0.0,
-        ripple_period = preset::RIPPLE_PERIOD,
-        ripple_phase = preset::RIPPLE_PHASE,
-        integrator = preset::INTEGRATOR.name(),
-        substeps = Int(preset::SUBSTEPS as i64),
-        tolerance = preset::TOLERANCE,
-        position = 0.0,
-        velocity = 0.0,
-        flexible = None,
-    ))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        inertia: f64,
-        friction: Bound<'_, PyFrictionParams>,
-        ripple_amplitude: f64,
-        ripple_period: f64,
-        ripple_phase: f64,
-        integrator: &str,
-        substeps: Int,
-        tolerance: f64,
-        position: f64,
-        velocity: f64,
-        flexible: Option<Bound<'_, PyFlexibleMode>>,
-    ) -> BindResult<Self> {
-        let options = PlantOptions {
-            ripple: Ripple::new_in("Plant", ripple_amplitude, ripple_period, ripple_phase)?,
-            integrator: Integrator::from_name("Plant", integrator)?,
-            substeps: substeps.0,
-            tolerance,
-            position,
-            velocity,
-            flexible: flexible.as_ref().map(|f| f.get().inner),
-        };
-        let inner = Plant::new(inertia, friction.get().inner, options)?;
+    fn new(config: &Bound<'_, PyAny>) -> BindResult<Self> {
+        let config: PlantConfig = section_from_py(config, "")?;
         Ok(PyPlant {
-            inner,
-            friction_params: friction.unbind(),
-            flexible: flexible.map(Bound::unbind),
+            inner: config.build("")?,
         })
+    }
+
+    /// The plant a :class:`~encoder_ctrl.PlantConfig` (or its dict) builds.
+    #[classmethod]
+    fn from_config<'py>(
+        cls: &Bound<'py, PyType>,
+        section: &Bound<'py, PyAny>,
+    ) -> BindResult<Bound<'py, PyAny>> {
+        // ``Plant.__new__(cls, section)``: an instance of ``cls``, a Python
+        // subclass too, built by the one constructor.
+        let base = cls.py().get_type::<PyPlant>();
+        Ok(base.call_method1("__new__", (cls, section))?)
+    }
+
+    /// The :class:`~encoder_ctrl.PlantConfig` this plant was built from (its
+    /// initial state; the ripple amplitude in force):
+    /// ``Plant.from_config(p.config())`` behaves exactly as ``p`` did.
+    fn config<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyAny>> {
+        section_to_py(py, "PlantConfig", &self.inner.config())
     }
 
     /// Hold ``torque`` [N m] over ``dt`` [s].
@@ -424,16 +464,20 @@ impl PyPlant {
         self.inner.damping()
     }
 
-    /// The friction coefficients given at construction.
+    /// The friction coefficients (the static map of the friction model).
     #[getter]
-    fn friction_params(&self, py: Python<'_>) -> Py<PyFrictionParams> {
-        self.friction_params.clone_ref(py)
+    fn friction_params(&self) -> PyFrictionParams {
+        PyFrictionParams {
+            inner: *self.inner.friction_params(),
+        }
     }
 
-    /// The flexible mode given at construction, or ``None``.
+    /// The flexible mode, or ``None``.
     #[getter]
-    fn flexible(&self, py: Python<'_>) -> Option<Py<PyFlexibleMode>> {
-        self.flexible.as_ref().map(|f| f.clone_ref(py))
+    fn flexible(&self) -> Option<PyFlexibleMode> {
+        self.inner
+            .flexible()
+            .map(|f| PyFlexibleMode { inner: *f })
     }
 
     /// Position-dependent friction amplitude ``w`` [N m].
@@ -454,45 +498,20 @@ impl PyPlant {
         self.inner.ripple().phase()
     }
 
-    /// The integrator: ``"taylor"`` or ``"rk4"``.
+    /// The integrator, an :class:`~encoder_ctrl.IntegratorConfig`
+    /// (``kind`` ``"taylor"`` with ``tolerance``, or ``"rk4"`` with ``substeps``).
     #[getter]
-    fn integrator(&self) -> &'static str {
-        self.inner.integrator().name()
+    fn integrator<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyAny>> {
+        section_to_py(py, "IntegratorConfig", &self.inner.config().integrator)
     }
 
-    /// RK4 sub-steps per step (used with ``integrator="rk4"``).
-    #[getter]
-    fn substeps(&self) -> usize {
-        self.inner.substeps()
-    }
-
-    /// Local error allowed per Taylor step [rad] (used with ``integrator="taylor"``).
-    #[getter]
-    fn tolerance(&self) -> f64 {
-        self.inner.tolerance()
-    }
-
-    fn __repr__(&self, py: Python<'_>) -> String {
+    fn __repr__(&self, py: Python<'_>) -> BindResult<String> {
+        let config = self.config(py)?.repr()?;
         let p = &self.inner;
-        let flex = match &self.flexible {
-            Some(f) => f.get().__repr__(),
-            None => "None".to_string(),
-        };
-        format!(
-            "Plant(inertia={:?}, friction={}, ripple_amplitude={:?}, ripple_period={:?}, \
-             ripple_phase={:?}, integrator={:?}, substeps={}, tolerance={:?}, flexible={}; \
-             position={:?}, velocity={:?})",
-            p.inertia(),
-            self.friction_params.bind(py).get().__repr__(),
-            p.ripple().amplitude(),
-            p.ripple().period(),
-            p.ripple().phase(),
-            p.integrator().name(),
-            p.substeps(),
-            p.tolerance(),
-            flex,
+        Ok(format!(
+            "Plant.from_config({config}); position={:?}, velocity={:?}",
             p.position(),
             p.velocity()
-        )
+        ))
     }
 }

@@ -267,7 +267,7 @@ mod tests {
         if let crate::config::ControllerConfig::Decomposition(d) = &mut cs[1].controller {
             d.error_pole = 1e6;
         }
-        cs[1].plant.integrator = "rk4".into();
+        cs[1].plant.integrator = crate::config::IntegratorConfig::Rk4(Default::default());
         let rows = run_batch(&cs, 2, &mut |_| true).unwrap();
         assert_eq!((rows[0].steps, rows[2].steps), (200, 200));
         assert!(rows[0].error.is_none() && rows[2].error.is_none());

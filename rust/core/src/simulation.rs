@@ -6,7 +6,7 @@
 //! `qd = v` against the reference at `t_k`, then hold `tau` over
 //! `[t_k, t_k + T)` while the plant integrates.
 
-use crate::config::Config;
+use crate::config::{Config, IntegratorConfig, Rk4Config};
 pub use crate::config::{AnyController, AnyEstimator, AnyReference};
 use crate::controllers::Controller;
 use crate::encoder::Encoder;
@@ -352,8 +352,7 @@ impl Simulation {
     /// (SPEC section 6).
     pub fn paper_rk4(substeps: i64) -> CoreResult<Self> {
         let mut config = Config::paper();
-        config.plant.integrator = "rk4".to_string();
-        config.plant.substeps = substeps;
+        config.plant.integrator = IntegratorConfig::Rk4(Rk4Config { substeps });
         Simulation::from_config(&config)
     }
 

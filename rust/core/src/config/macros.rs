@@ -67,10 +67,13 @@ macro_rules! section {
 /// path (`estimator.max_steps`); without a leading `kind` the table is read
 /// as the default kind. (Python's layer always writes `kind` first.)
 macro_rules! kinds {
+    (@context) => { $crate::config::BuildContext };
+    (@context $ctx:ty) => { $ctx };
     (
         $d:tt
         $(#[doc = $edoc:literal])*
-        config $config:ident, built $built:ident, dispatch $dispatch:ident, default $default:ident;
+        config $config:ident, built $built:ident, dispatch $dispatch:ident, default $default:ident
+        $(, context $ctx:ty)?;
         $(
             $(#[doc = $vdoc:literal])*
             $tag:literal => $variant:ident($section:ty, $object:ty)
@@ -91,6 +94,7 @@ macro_rules! kinds {
         }
 
         /// `match` over every built kind with the same body.
+        #[allow(unused_macros)]
         macro_rules! $dispatch {
             ($d value:expr, $d e:ident => $d body:expr) => {
                 match $d value {
@@ -134,7 +138,7 @@ macro_rules! kinds {
             /// Build the configured object; errors name the field under `path`.
             pub fn build(
                 &self,
-                context: &$crate::config::BuildContext,
+                context: &kinds!(@context $($ctx)?),
                 path: &str,
             ) -> $crate::error::CoreResult<$built> {
                 use $crate::config::Build;
@@ -151,6 +155,13 @@ macro_rules! kinds {
                     type Value = $config;
                     fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
                         write!(f, "a table with `kind` (one of {:?}) and its fields", $config::KINDS)
+                    }
+                    // A bare tag is that kind with every default: `integrator = "rk4"`.
+                    fn visit_str<E: serde::de::Error>(self, tag: &str) -> Result<$config, E> {
+                        match tag {
+                            $( $tag => Ok($config::$variant(<$section>::default())), )*
+                            other => Err(E::unknown_variant(other, $config::KINDS)),
+                        }
                     }
                     fn visit_map<A: serde::de::MapAccess<'de>>(
                         self,
@@ -172,7 +183,7 @@ macro_rules! kinds {
                         }
                     }
                 }
-                d.deserialize_map(KindVisitor)
+                d.deserialize_any(KindVisitor)
             }
         }
     };

@@ -21,6 +21,7 @@
 mod macros;
 pub mod controller;
 pub mod estimator;
+pub mod plant;
 pub mod reference;
 
 use serde::de::{DeserializeSeed, IntoDeserializer, MapAccess};
@@ -28,12 +29,16 @@ use serde::{Deserializer, Serialize};
 
 use crate::encoder::Encoder;
 use crate::error::{require_nonnegative, require_positive_finite, CoreError, CoreResult};
-use crate::friction::{FrictionParams, Ripple};
-use crate::plant::{FlexibleMode, Integrator, Plant, PlantOptions};
+use crate::friction::FrictionParams;
+use crate::plant::Plant;
 use crate::preset as p;
 
 pub use controller::{AnyController, ControllerConfig};
 pub use estimator::{AnyEstimator, EstimatorConfig};
+pub use plant::{
+    AnyFriction, AnyIntegrator, FlexibleConfig, FrictionConfig, IntegratorConfig, PlantConfig,
+    Rk4Config, StaticFrictionConfig, TaylorConfig,
+};
 pub use reference::{AnyReference, ReferenceConfig};
 
 /// One field of a section: its name, its Rust type and its doc.
@@ -94,17 +99,38 @@ impl BuildContext {
         path: &str,
     ) -> CoreResult<FrictionParams> {
         match given {
-            Some(f) => f.build(path),
+            Some(f) => f.params(path),
             None => Ok(self.plant_friction),
         }
     }
 }
 
-/// The build arm of a kind: its section builds the object.
-pub trait Build {
+/// `error` located at the field path `path`; with an empty path (an object
+/// built directly, not from a configuration) it keeps naming the
+/// constructor's parameter: `Plant: inertia must be ...`.
+pub fn locate(error: CoreError, path: &str) -> CoreError {
+    if path.is_empty() {
+        error
+    } else {
+        error.at(path)
+    }
+}
+
+/// `path.name`, or empty under an empty `path` (see [`locate`]).
+pub fn subpath(path: &str, name: &str) -> String {
+    if path.is_empty() {
+        String::new()
+    } else {
+        format!("{path}.{name}")
+    }
+}
+
+/// The build arm of a kind: its section builds the object from what it
+/// needs besides (`C`: the [`BuildContext`] of the loop, or nothing).
+pub trait Build<C = BuildContext> {
     type Output;
     /// Build the object; errors name the field under `path`.
-    fn build(&self, context: &BuildContext, path: &str) -> CoreResult<Self::Output>;
+    fn build(&self, context: &C, path: &str) -> CoreResult<Self::Output>;
 }
 
 section! {
@@ -124,119 +150,6 @@ impl EncoderConfig {
     pub fn build(&self, seed: i64, path: &str) -> CoreResult<Encoder> {
         Encoder::new(self.pulses_per_rev, self.phase, self.edge_tolerance, seed)
             .map_err(|e| e.at(path))
-    }
-}
-
-section! {
-    /// Friction coefficients of eq. 13, `B qd + (Fc + Fs exp(-Ft qd^2)) sgn(qd)`
-    /// (Table 1 by default).
-    FrictionConfig {
-        /// Viscous coefficient `B` [N m s/rad], >= 0.
-        viscous: f64 = p::VISCOUS_FRICTION,
-        /// Coulomb friction `Fc` [N m], >= 0.
-        coulomb: f64 = p::COULOMB_FRICTION,
-        /// Static friction `Fs` [N m], >= 0: the breakaway excess over `Fc`.
-        r#static: f64 = p::STATIC_FRICTION,
-        /// Stribeck shape `Ft` [s^2/rad^2], >= 0.
-        stribeck: f64 = p::STRIBECK,
-    }
-}
-
-impl FrictionConfig {
-    pub fn build(&self, path: &str) -> CoreResult<FrictionParams> {
-        FrictionParams::new(self.viscous, self.coulomb, self.r#static, self.stribeck)
-            .map_err(|e| e.at(path))
-    }
-}
-
-section! {
-    /// Unmodelled two-mass dynamics (SPEC section 6): the link takes a
-    /// fraction `beta` of `M`, joined by a spring and damper.
-    FlexibleConfig {
-        /// Link fraction `beta` of the total inertia, in `(0, 1)`.
-        link_fraction: f64 = p::LINK_FRACTION,
-        /// Locked-rotor frequency `f` [Hz], > 0.
-        frequency_hz: f64 = p::FLEX_FREQUENCY_HZ,
-        /// Damping ratio `zeta` of the locked-rotor mode, >= 0.
-        damping_ratio: f64 = p::FLEX_DAMPING_RATIO,
-    }
-}
-
-impl FlexibleConfig {
-    pub fn build(&self, path: &str) -> CoreResult<FlexibleMode> {
-        FlexibleMode::new(self.link_fraction, self.frequency_hz, self.damping_ratio)
-            .map_err(|e| e.at(path))
-    }
-}
-
-section! {
-    /// The true joint of eq. 13, which may differ from the controller's model.
-    PlantConfig {
-        /// Inertia `M` [kg m^2], > 0.
-        inertia: f64 = p::INERTIA,
-        /// The true friction `B, Fc, Fs, Ft`.
-        friction: FrictionConfig = FrictionConfig::default(),
-        /// Amplitude `w` [N m] of the position-dependent friction
-        /// `w sin(2 pi q / L + phi) sgn(qd)`; 0 or `|w| < Fc`. None: the
-        /// paper preset's 0.1 N m if `friction` is the paper's (Table 1),
-        /// else 0, so a joint with its own friction has no ripple unless
-        /// asked for.
-        ripple_amplitude: Option<f64> = None,
-        /// Spatial period `L` [rad] of the position-dependent friction, > 0.
-        ripple_period: f64 = p::RIPPLE_PERIOD,
-        /// Phase `phi` [rad] of the position-dependent friction.
-        ripple_phase: f64 = p::RIPPLE_PHASE,
-        /// The integrator: `"taylor"` (error-controlled Taylor series, one
-        /// step per period while the motion is smooth) or `"rk4"` (classical
-        /// RK4 on `substeps` sub-steps, SPEC section 6).
-        integrator: String = p::INTEGRATOR.name().to_string(),
-        /// RK4 sub-steps per control period, >= 1 (`integrator = "rk4"`).
-        substeps: i64 = p::SUBSTEPS as i64,
-        /// Local error allowed per Taylor step [rad], in [1e-16, 1e-6]
-        /// (`integrator = "taylor"`).
-        tolerance: f64 = p::TOLERANCE,
-        /// Initial position [rad].
-        position: f64 = 0.0,
-        /// Initial velocity [rad/s].
-        velocity: f64 = 0.0,
-        /// The flexible mode; none for a rigid joint.
-        flexible: Option<FlexibleConfig> = None,
-    }
-}
-
-impl PlantConfig {
-    /// The ripple amplitude in force: the given one, else the paper's for
-    /// the paper's friction and 0 for any other.
-    pub fn effective_ripple_amplitude(&self) -> f64 {
-        match self.ripple_amplitude {
-            Some(w) => w,
-            None if self.friction == FrictionConfig::default() => p::RIPPLE_AMPLITUDE,
-            None => 0.0,
-        }
-    }
-
-    pub fn build(&self, path: &str) -> CoreResult<Plant> {
-        let friction = self.friction.build(&format!("{path}.friction"))?;
-        let flexible = match &self.flexible {
-            Some(f) => Some(f.build(&format!("{path}.flexible"))?),
-            None => None,
-        };
-        let options = PlantOptions {
-            ripple: Ripple::new_in(
-                "Plant",
-                self.effective_ripple_amplitude(),
-                self.ripple_period,
-                self.ripple_phase,
-            )
-            .map_err(|e| e.at(path))?,
-            integrator: Integrator::from_name("Plant", &self.integrator).map_err(|e| e.at(path))?,
-            substeps: self.substeps,
-            tolerance: self.tolerance,
-            position: self.position,
-            velocity: self.velocity,
-            flexible,
-        };
-        Plant::new(self.inertia, friction, options).map_err(|e| e.at(path))
     }
 }
 
@@ -281,7 +194,8 @@ pub struct Parts {
 pub struct ConfigSchema {
     pub config: SectionSchema,
     pub encoder: SectionSchema,
-    pub friction: SectionSchema,
+    pub friction: Vec<KindSchema<FrictionConfig>>,
+    pub integrator: Vec<KindSchema<IntegratorConfig>>,
     pub flexible: SectionSchema,
     pub plant: SectionSchema,
     pub estimator: Vec<KindSchema<EstimatorConfig>>,
@@ -309,28 +223,7 @@ impl Config {
     /// fields, unknown kinds and wrong types are refused with the field path.
     /// Ranges are checked by [`Config::validate`].
     pub fn deserialize<'de, D: Deserializer<'de>>(deserializer: D) -> CoreResult<Config> {
-        serde_path_to_error::deserialize(deserializer).map_err(|e| {
-            let message = e.inner().to_string();
-            // serde says "invalid type: ..."; a Python source says
-            // "TypeError: ..." or "unexpected type: ..." / "unsupported type ...".
-            let wrong_type = [
-                "invalid type",
-                "TypeError",
-                "unexpected type",
-                "unsupported type",
-            ]
-            .iter()
-            .any(|p| message.starts_with(p));
-            let message = message
-                .strip_prefix("TypeError: ")
-                .unwrap_or(&message)
-                .to_string();
-            CoreError::Schema {
-                path: e.path().to_string(),
-                wrong_type,
-                message,
-            }
-        })
+        deserialize_section(deserializer, "")
     }
 
     /// Check every value by building every part; the first error names its field.
@@ -353,7 +246,7 @@ impl Config {
             resolution: encoder.resolution(),
             period: self.period,
             plant_inertia: self.plant.inertia,
-            plant_friction: self.plant.friction.build("plant.friction")?,
+            plant_friction: self.plant.friction.params("plant.friction")?,
         };
         Ok(Parts {
             estimator: self.estimator.build(&context, "estimator")?,
@@ -371,8 +264,9 @@ impl Config {
             config: <Config as Section>::schema(),
             encoder: EncoderConfig::schema(),
             friction: FrictionConfig::schema(),
+            integrator: IntegratorConfig::schema(),
             flexible: FlexibleConfig::schema(),
-            plant: PlantConfig::schema(),
+            plant: <PlantConfig as Section>::schema(),
             estimator: EstimatorConfig::schema(),
             controller: ControllerConfig::schema(),
             reference: ReferenceConfig::schema(),
@@ -380,6 +274,45 @@ impl Config {
             flexible_default: FlexibleConfig::default(),
         }
     }
+}
+
+/// Read any section from a serde deserializer (a Python dict, a TOML or
+/// JSON table): missing fields take their defaults; unknown fields, unknown
+/// kinds and wrong types are refused with the field path under `prefix`
+/// (`plant` for a [`PlantConfig`] read alone).
+pub fn deserialize_section<'de, T, D>(deserializer: D, prefix: &str) -> CoreResult<T>
+where
+    T: serde::Deserialize<'de>,
+    D: Deserializer<'de>,
+{
+    serde_path_to_error::deserialize(deserializer).map_err(|e| {
+        let message = e.inner().to_string();
+        // serde says "invalid type: ..."; a Python source says
+        // "TypeError: ..." or "unexpected type: ..." / "unsupported type ...".
+        let wrong_type = [
+            "invalid type",
+            "TypeError",
+            "unexpected type",
+            "unsupported type",
+        ]
+        .iter()
+        .any(|p| message.starts_with(p));
+        let message = message
+            .strip_prefix("TypeError: ")
+            .unwrap_or(&message)
+            .to_string();
+        let inner = e.path().to_string();
+        let path = match (prefix, inner.as_str()) {
+            ("", inner) => inner.to_string(),
+            (prefix, ".") => prefix.to_string(),
+            (prefix, inner) => format!("{prefix}.{inner}"),
+        };
+        CoreError::Schema {
+            path,
+            wrong_type,
+            message,
+        }
+    })
 }
 
 /// Reads a `kind` tag and refuses one that is not registered, so the error

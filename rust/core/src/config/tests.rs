@@ -170,12 +170,22 @@ fn schema_lists_every_kind_with_docs() {
         s.estimator.iter().map(|k| k.kind).collect::<Vec<_>>(),
         EstimatorConfig::KINDS
     );
-    assert_eq!(s.friction.fields[2].name, "static");
+    assert_eq!(s.friction[0].kind, "static");
+    assert_eq!(s.friction[0].section.fields[2].name, "static");
+    assert_eq!(
+        s.integrator.iter().map(|k| k.kind).collect::<Vec<_>>(),
+        ["taylor", "rk4"]
+    );
     for kind in &s.estimator {
         assert_eq!(kind.default.kind(), kind.kind);
         assert!(!kind.doc.trim().is_empty());
     }
-    for section in [&s.config, &s.encoder, &s.friction, &s.flexible, &s.plant] {
+    let kinds = s.friction.iter().map(|k| &k.section);
+    let kinds = kinds.chain(s.integrator.iter().map(|k| &k.section));
+    for section in [&s.config, &s.encoder, &s.flexible, &s.plant]
+        .into_iter()
+        .chain(kinds)
+    {
         assert!(section.fields.iter().all(|f| !f.doc.trim().is_empty()));
     }
     // A field shared by several kinds has one default (Python's flat view).
@@ -214,10 +224,11 @@ fn paper_by_hand() -> Simulation {
     let plant = Plant::new(
         p::INERTIA,
         friction,
-        PlantOptions {
-            ripple: Ripple::new(p::RIPPLE_AMPLITUDE, p::RIPPLE_PERIOD, p::RIPPLE_PHASE).unwrap(),
+        crate::PlantOptions {
+            ripple: crate::Ripple::new(p::RIPPLE_AMPLITUDE, p::RIPPLE_PERIOD, p::RIPPLE_PHASE)
+                .unwrap(),
             substeps: p::SUBSTEPS as i64,
-            ..PlantOptions::default()
+            ..crate::PlantOptions::default()
         },
     )
     .unwrap();
@@ -401,5 +412,87 @@ fn built_kinds_are_their_estimator_and_controller() {
         assert_eq!(kept != first, *kind == "decomposition", "{kind}");
         any.reset();
         assert_eq!(probe(&mut any), first, "{kind}");
+    }
+}
+
+#[test]
+fn the_integrator_is_a_kind_whose_other_fields_are_refused_at_their_path() {
+    let c = from_json(r#"{"plant": {"integrator": {"kind": "rk4", "substeps": 7}}}"#).unwrap();
+    assert_eq!(c.plant.integrator, IntegratorConfig::Rk4(Rk4Config { substeps: 7 }));
+    assert_eq!(c.build().unwrap().plant.substeps(), 7);
+    // A field of the other kind is refused, never ignored.
+    let e = error(r#"{"plant": {"integrator": {"kind": "taylor", "substeps": 5}}}"#);
+    assert!(e.starts_with("plant.integrator.substeps: unknown field"), "{e}");
+    let e = error(r#"{"plant": {"integrator": {"kind": "rk4", "tolerance": 1e-9}}}"#);
+    assert!(e.starts_with("plant.integrator.tolerance: unknown field"), "{e}");
+    // A bare tag is the kind with its defaults; an unknown tag is named.
+    let c = from_json(r#"{"plant": {"integrator": "rk4"}}"#).unwrap();
+    assert_eq!(c.plant.integrator, IntegratorConfig::Rk4(Rk4Config::default()));
+    let e = error(r#"{"plant": {"integrator": "euler"}}"#);
+    assert!(e.starts_with("plant.integrator: unknown variant `euler`"), "{e}");
+    // Ranges are checked at the integrator's own path.
+    let e = error(r#"{"plant": {"integrator": {"kind": "rk4", "substeps": 0}}}"#);
+    assert!(e.starts_with("plant.integrator.substeps: must be"), "{e}");
+    let e = error(r#"{"plant": {"integrator": {"kind": "taylor", "tolerance": 1e-3}}}"#);
+    assert!(e.starts_with("plant.integrator.tolerance: must be"), "{e}");
+}
+
+#[test]
+fn friction_is_a_kind_defaulting_to_the_static_map_of_table_1() {
+    let c = from_json(r#"{"plant": {"friction": {"coulomb": 2.0}}}"#).unwrap();
+    let friction = c.plant.friction.params("plant.friction").unwrap();
+    assert_eq!(friction.coulomb(), 2.0);
+    assert_eq!(friction.viscous(), p::VISCOUS_FRICTION);
+    let c = from_json(r#"{"plant": {"friction": {"kind": "static", "stribeck": 3.0}}}"#).unwrap();
+    assert_eq!(c.plant.friction.kind(), "static");
+    let e = error(r#"{"plant": {"friction": {"kind": "lumped"}}}"#);
+    assert!(e.starts_with("plant.friction.kind: unknown variant `lumped`"), "{e}");
+    let e = error(r#"{"plant": {"friction": {"coulomb": -1.0}}}"#);
+    assert!(e.starts_with("plant.friction.coulomb: must be"), "{e}");
+    let e = error(r#"{"controller": {"nominal": {"static": -1.0}}}"#);
+    assert!(e.starts_with("controller.nominal.static: must be"), "{e}");
+    assert_eq!(
+        FrictionParams::paper().config(),
+        FrictionConfig::default(),
+        "Table 1 is the default"
+    );
+}
+
+#[test]
+fn a_plant_says_what_it_is_built_from() {
+    for text in [
+        r#"{}"#,
+        r#"{"plant": {"integrator": {"kind": "rk4", "substeps": 3}, "position": 0.5}}"#,
+        r#"{"plant": {"friction": {"coulomb": 1.0}, "ripple_amplitude": 0.25,
+             "ripple_phase": 0.3, "velocity": -0.2,
+             "flexible": {"link_fraction": 0.4, "frequency_hz": 30.0}}}"#,
+    ] {
+        let config = from_json(text).unwrap().plant;
+        let mut a = config.build("plant").unwrap();
+        let described = a.config();
+        // The ripple in force is written out; every other field as given.
+        assert_eq!(
+            described.ripple_amplitude,
+            Some(config.effective_ripple_amplitude())
+        );
+        assert_eq!(
+            PlantConfig {
+                ripple_amplitude: config.ripple_amplitude,
+                ..described.clone()
+            },
+            config
+        );
+        let mut b = described.build("plant").unwrap();
+        for k in 0..400 {
+            let torque = 9.0 * (k as f64 * 0.02).sin();
+            a.step(torque, 1e-3).unwrap();
+            b.step(torque, 1e-3).unwrap();
+            assert_eq!(
+                (a.position(), a.velocity(), a.friction()),
+                (b.position(), b.velocity(), b.friction())
+            );
+        }
+        // As built, not as it stands now.
+        assert_eq!(a.config(), described);
     }
 }

@@ -94,6 +94,7 @@ use crate::error::{
     require_all_finite, require_finite, require_in_closed, require_int_in, require_positive_finite,
     CoreError, CoreResult,
 };
+use crate::config::AnyFriction;
 use crate::friction::{friction_torque, FrictionParams, Ripple};
 use crate::preset;
 use flexible::Flex;
@@ -220,6 +221,8 @@ struct Anchor {
 #[derive(Debug, Clone)]
 pub struct Plant {
     inertia: f64,
+    /// The friction model (its kind); `params` is its static map.
+    friction_model: AnyFriction,
     params: FrictionParams,
     ripple: Ripple,
     integrator: Integrator,
@@ -228,13 +231,26 @@ pub struct Plant {
     flex: Option<Flex>,
     model: Model,
     state: State,
+    /// Position and velocity the plant was built at.
+    initial: (f64, f64),
 }
 
 impl Plant {
     /// Build a plant of inertia `M` [kg m^2] (finite, `> 0`) with friction
     /// `params` and `options`.
     pub fn new(inertia: f64, params: FrictionParams, options: PlantOptions) -> CoreResult<Self> {
+        Plant::with_friction(inertia, AnyFriction::Static(params), options)
+    }
+
+    /// [`Plant::new`] with any friction model (a built
+    /// [`FrictionConfig`](crate::config::FrictionConfig) kind).
+    pub fn with_friction(
+        inertia: f64,
+        friction: AnyFriction,
+        options: PlantOptions,
+    ) -> CoreResult<Self> {
         const CTX: &str = "Plant";
+        let params = friction.static_map();
         require_positive_finite(CTX, "inertia", inertia)?;
         options.ripple.check_against(&params, CTX)?;
         let substeps = require_int_in(CTX, "substeps", options.substeps, 1, MAX_SUBSTEPS)?;
@@ -267,6 +283,7 @@ impl Plant {
         };
         let mut plant = Plant {
             inertia,
+            friction_model: friction,
             params,
             ripple: options.ripple,
             integrator: options.integrator,
@@ -282,6 +299,7 @@ impl Plant {
                 anchor: None,
                 origin: None,
             },
+            initial: (options.position, options.velocity),
         };
         plant.set_state(options.position, options.velocity)?;
         Ok(plant)
@@ -437,8 +455,18 @@ impl Plant {
         Ok(())
     }
 
-    /// The state after holding `tau` over `dt`.
+    /// The state after holding `tau` over `dt`: the friction model's own
+    /// step (a model with internal state brings its own), then the
+    /// integrator.
     fn advance(&self, tau: f64, dt: f64) -> CoreResult<State> {
+        match self.friction_model {
+            AnyFriction::Static(_) => self.advance_static(tau, dt),
+        }
+    }
+
+    /// The state after holding `tau` over `dt` under the static friction
+    /// map of eq. 13, with exact stick and slip.
+    fn advance_static(&self, tau: f64, dt: f64) -> CoreResult<State> {
         match (self.integrator, self.flex.is_some()) {
             (Integrator::Taylor, false) => self.advance_rigid_taylor(tau, dt),
             (Integrator::Taylor, true) => self.advance_flex_taylor(tau, dt),
@@ -453,12 +481,22 @@ impl Plant {
         }
     }
 
+    /// Position [rad] and velocity [rad/s] the plant was built at.
+    pub fn initial_state(&self) -> (f64, f64) {
+        self.initial
+    }
+
     /// Total inertia `M` [kg m^2].
     pub fn inertia(&self) -> f64 {
         self.inertia
     }
 
-    /// Friction coefficients.
+    /// The friction model.
+    pub fn friction_model(&self) -> &AnyFriction {
+        &self.friction_model
+    }
+
+    /// Friction coefficients (the static map of the friction model).
     pub fn friction_params(&self) -> &FrictionParams {
         &self.params
     }

@@ -1,0 +1,287 @@
+//! The plant's sections: the joint, its friction (a kind), its integrator
+//! (a kind) and its optional flexible mode.
+//!
+//! A new friction model is its section, its built type and one line in the
+//! `kinds!` registration of [`FrictionConfig`]; the plant dispatches its
+//! step on [`AnyFriction`] (the seam for a model with internal state).
+
+use super::{locate, subpath, Build};
+use crate::error::{require_in_closed, require_int_in, CoreResult};
+use crate::friction::{FrictionParams, Ripple};
+use crate::plant::{FlexibleMode, Integrator, Plant, PlantOptions, MAX_SUBSTEPS, TOLERANCE_RANGE};
+use crate::preset as p;
+
+kinds! {
+    $
+    /// The joint's friction model, chosen by `kind`.
+    config FrictionConfig, built AnyFriction, dispatch each_friction, default Static, context ();
+    /// The static map of eq. 13, `B qd + (Fc + Fs exp(-Ft qd^2)) sgn(qd)`,
+    /// with exact stick below the friction at rest (Table 1 by default).
+    "static" => Static(StaticFrictionConfig, FrictionParams),
+}
+
+section! {
+    /// Friction coefficients of eq. 13, `B qd + (Fc + Fs exp(-Ft qd^2)) sgn(qd)`
+    /// (Table 1 by default).
+    StaticFrictionConfig {
+        /// Viscous coefficient `B` [N m s/rad], >= 0.
+        viscous: f64 = p::VISCOUS_FRICTION,
+        /// Coulomb friction `Fc` [N m], >= 0.
+        coulomb: f64 = p::COULOMB_FRICTION,
+        /// Static friction `Fs` [N m], >= 0: the breakaway excess over `Fc`.
+        r#static: f64 = p::STATIC_FRICTION,
+        /// Stribeck shape `Ft` [s^2/rad^2], >= 0.
+        stribeck: f64 = p::STRIBECK,
+    }
+}
+
+impl Build<()> for StaticFrictionConfig {
+    type Output = FrictionParams;
+    fn build(&self, _: &(), path: &str) -> CoreResult<FrictionParams> {
+        FrictionParams::new(self.viscous, self.coulomb, self.r#static, self.stribeck)
+            .map_err(|e| locate(e, path))
+    }
+}
+
+impl FrictionConfig {
+    /// The section of given static coefficients.
+    pub fn from_params(params: &FrictionParams) -> Self {
+        FrictionConfig::Static(StaticFrictionConfig {
+            viscous: params.viscous(),
+            coulomb: params.coulomb(),
+            r#static: params.static_friction(),
+            stribeck: params.stribeck(),
+        })
+    }
+
+    /// The static coefficients of eq. 13 this model is built on (the
+    /// controller's nominal model and the plant's friction at rest), checked;
+    /// errors name the field under `path`.
+    pub fn params(&self, path: &str) -> CoreResult<FrictionParams> {
+        self.build(&(), path).map(|f| f.static_map())
+    }
+}
+
+impl AnyFriction {
+    /// The configuration section this model is built from.
+    pub fn config(&self) -> FrictionConfig {
+        match self {
+            AnyFriction::Static(params) => FrictionConfig::from_params(params),
+        }
+    }
+
+    /// The static map of eq. 13 of this model.
+    pub fn static_map(&self) -> FrictionParams {
+        match self {
+            AnyFriction::Static(params) => *params,
+        }
+    }
+}
+
+impl FrictionParams {
+    /// The configuration section these coefficients are built from.
+    pub fn config(&self) -> FrictionConfig {
+        FrictionConfig::from_params(self)
+    }
+}
+
+kinds! {
+    $
+    /// How the plant integrates eq. 13 while sliding, chosen by `kind`.
+    config IntegratorConfig, built AnyIntegrator, dispatch each_integrator, default Taylor, context ();
+    /// Error-controlled Taylor series: one step per period while the motion
+    /// is smooth, shorter steps where it is not, its local error below
+    /// `tolerance`.
+    "taylor" => Taylor(TaylorConfig, TaylorIntegrator),
+    /// Classical RK4 on `substeps` equal sub-steps per period, with
+    /// `sgn(qd)` frozen over each and every stop located (the method's
+    /// discrete-time semantics, docs/method.rst).
+    "rk4" => Rk4(Rk4Config, Rk4Integrator),
+}
+
+section! {
+    /// The error-controlled Taylor integrator.
+    TaylorConfig {
+        /// Local error allowed per step [rad], in [1e-16, 1e-6].
+        tolerance: f64 = p::TOLERANCE,
+    }
+}
+
+section! {
+    /// Classical RK4 on equal sub-steps.
+    Rk4Config {
+        /// Sub-steps per control period, in [1, 2^20].
+        substeps: i64 = p::SUBSTEPS as i64,
+    }
+}
+
+/// The Taylor integrator's checked settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TaylorIntegrator {
+    /// Local error allowed per step [rad].
+    pub tolerance: f64,
+}
+
+/// The RK4 integrator's checked settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rk4Integrator {
+    /// Sub-steps per step.
+    pub substeps: usize,
+}
+
+impl Build<()> for TaylorConfig {
+    type Output = TaylorIntegrator;
+    fn build(&self, _: &(), path: &str) -> CoreResult<TaylorIntegrator> {
+        let (lo, hi) = TOLERANCE_RANGE;
+        let tolerance = require_in_closed("Plant", "tolerance", self.tolerance, lo, hi)
+            .map_err(|e| locate(e, path))?;
+        Ok(TaylorIntegrator { tolerance })
+    }
+}
+
+impl Build<()> for Rk4Config {
+    type Output = Rk4Integrator;
+    fn build(&self, _: &(), path: &str) -> CoreResult<Rk4Integrator> {
+        let substeps = require_int_in("Plant", "substeps", self.substeps, 1, MAX_SUBSTEPS)
+            .map_err(|e| locate(e, path))?;
+        Ok(Rk4Integrator { substeps })
+    }
+}
+
+section! {
+    /// Unmodelled two-mass dynamics: the link takes a fraction `beta` of
+    /// `M`, joined by a spring and damper.
+    FlexibleConfig {
+        /// Link fraction `beta` of the total inertia, in `(0, 1)`.
+        link_fraction: f64 = p::LINK_FRACTION,
+        /// Locked-rotor frequency `f` [Hz], > 0.
+        frequency_hz: f64 = p::FLEX_FREQUENCY_HZ,
+        /// Damping ratio `zeta` of the locked-rotor mode, >= 0.
+        damping_ratio: f64 = p::FLEX_DAMPING_RATIO,
+    }
+}
+
+impl FlexibleConfig {
+    pub fn build(&self, path: &str) -> CoreResult<FlexibleMode> {
+        FlexibleMode::new(self.link_fraction, self.frequency_hz, self.damping_ratio)
+            .map_err(|e| locate(e, path))
+    }
+}
+
+impl FlexibleMode {
+    /// The configuration section this mode is built from.
+    pub fn config(&self) -> FlexibleConfig {
+        FlexibleConfig {
+            link_fraction: self.link_fraction(),
+            frequency_hz: self.frequency_hz(),
+            damping_ratio: self.damping_ratio(),
+        }
+    }
+}
+
+section! {
+    /// The true joint of eq. 13, which may differ from the controller's model.
+    PlantConfig {
+        /// Inertia `M` [kg m^2], > 0.
+        inertia: f64 = p::INERTIA,
+        /// The true friction (a kind; `"static"`: `B, Fc, Fs, Ft` of eq. 13).
+        friction: FrictionConfig = FrictionConfig::default(),
+        /// Amplitude `w` [N m] of the position-dependent friction
+        /// `w sin(2 pi q / L + phi) sgn(qd)`; 0 or `|w| < Fc`. None: the
+        /// paper preset's 0.1 N m if `friction` is the paper's (Table 1),
+        /// else 0, so a joint with its own friction has no ripple unless
+        /// asked for.
+        ripple_amplitude: Option<f64> = None,
+        /// Spatial period `L` [rad] of the position-dependent friction, > 0.
+        ripple_period: f64 = p::RIPPLE_PERIOD,
+        /// Phase `phi` [rad] of the position-dependent friction.
+        ripple_phase: f64 = p::RIPPLE_PHASE,
+        /// The integrator (a kind): `"taylor"` (error-controlled Taylor
+        /// series, `tolerance`) or `"rk4"` (classical RK4, `substeps`).
+        integrator: IntegratorConfig = IntegratorConfig::default(),
+        /// Initial position [rad].
+        position: f64 = 0.0,
+        /// Initial velocity [rad/s].
+        velocity: f64 = 0.0,
+        /// The flexible mode; none for a rigid joint.
+        flexible: Option<FlexibleConfig> = None,
+    }
+}
+
+impl PlantConfig {
+    /// The ripple amplitude in force: the given one, else the paper's for
+    /// the paper's friction and 0 for any other.
+    pub fn effective_ripple_amplitude(&self) -> f64 {
+        match self.ripple_amplitude {
+            Some(w) => w,
+            None if self.friction == FrictionConfig::default() => p::RIPPLE_AMPLITUDE,
+            None => 0.0,
+        }
+    }
+
+    /// Build the plant; errors name the field under `path` (under an empty
+    /// path, the parameter of the constructor: `Plant: inertia must be ...`).
+    pub fn build(&self, path: &str) -> CoreResult<Plant> {
+        let friction = self.friction.build(&(), &subpath(path, "friction"))?;
+        let integrator = self.integrator.build(&(), &subpath(path, "integrator"))?;
+        let flexible = match &self.flexible {
+            Some(f) => Some(f.build(&subpath(path, "flexible"))?),
+            None => None,
+        };
+        let ripple = Ripple::new_in(
+            "Plant",
+            self.effective_ripple_amplitude(),
+            self.ripple_period,
+            self.ripple_phase,
+        )
+        .map_err(|e| locate(e, path))?;
+        let mut options = PlantOptions {
+            ripple,
+            position: self.position,
+            velocity: self.velocity,
+            flexible,
+            ..PlantOptions::default()
+        };
+        match integrator {
+            AnyIntegrator::Taylor(t) => {
+                options.integrator = Integrator::Taylor;
+                options.tolerance = t.tolerance;
+            }
+            AnyIntegrator::Rk4(r) => {
+                options.integrator = Integrator::Rk4;
+                options.substeps = r.substeps as i64;
+            }
+        }
+        Plant::with_friction(self.inertia, friction, options).map_err(|e| locate(e, path))
+    }
+}
+
+impl Plant {
+    /// The configuration section this plant is built from, as built (its
+    /// initial state; the ripple amplitude in force).
+    /// `PlantConfig::build(&plant.config())` is a plant equal to this one as
+    /// it was built.
+    pub fn config(&self) -> PlantConfig {
+        let integrator = match self.integrator() {
+            Integrator::Taylor => IntegratorConfig::Taylor(TaylorConfig {
+                tolerance: self.tolerance(),
+            }),
+            Integrator::Rk4 => IntegratorConfig::Rk4(Rk4Config {
+                substeps: self.substeps() as i64,
+            }),
+        };
+        let ripple = self.ripple();
+        let (position, velocity) = self.initial_state();
+        PlantConfig {
+            inertia: self.inertia(),
+            friction: self.friction_model().config(),
+            ripple_amplitude: Some(ripple.amplitude()),
+            ripple_period: ripple.period(),
+            ripple_phase: ripple.phase(),
+            integrator,
+            position,
+            velocity,
+            flexible: self.flexible().map(FlexibleMode::config),
+        }
+    }
+}
