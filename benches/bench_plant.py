@@ -135,13 +135,22 @@ def main():
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--study", action="store_true", help="run the integrator study")
     args = parser.parse_args()
-    for options in ({}, {"integrator": "rk4", "substeps": PAPER["substeps"]}):
+    for options in (
+        {},
+        {"integrator": ec.IntegratorConfig(kind="rk4", substeps=PAPER["substeps"])},
+    ):
         bench_simulate(args.steps, args.repeat, options)
         bench_step_calls(args.calls, args.repeat, options)
     if args.study:
-        settings = {f"rk4/{n}": {"integrator": "rk4", "substeps": n} for n in (1, 2, 3, 5, 10)}
+        settings = {
+            f"rk4/{n}": {"integrator": ec.IntegratorConfig(kind="rk4", substeps=n)}
+            for n in (1, 2, 3, 5, 10)
+        }
         settings.update(
-            {f"taylor/{t:.0e}": {"integrator": "taylor", "tolerance": t} for t in (1e-11, 1e-12)}
+            {
+                f"taylor/{t:.0e}": {"integrator": ec.IntegratorConfig(kind="taylor", tolerance=t)}
+                for t in (1e-11, 1e-12)
+            }
         )
         settings[f"taylor/{PAPER['tolerance']:.0e}"] = {"integrator": "taylor"}
         integrator_study(settings)

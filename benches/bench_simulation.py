@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 import time
 
-from encoder_ctrl import PlantConfig, SimConfig, Simulation
+from encoder_ctrl import IntegratorConfig, PlantConfig, SimConfig, Simulation
 from encoder_ctrl.preset import PAPER
 
 
@@ -30,8 +30,8 @@ def best_of(fn, repeats: int) -> float:
 
 def bench(plant: PlantConfig) -> None:
     config = SimConfig.paper().replace(plant=plant)
-    tag = f"{plant.integrator:6s}" + (
-        f" {plant.substeps:2d}" if plant.integrator == "rk4" else "   "
+    tag = f"{plant.integrator.kind:6s}" + (
+        f" {plant.integrator.substeps:2d}" if plant.integrator.kind == "rk4" else "   "
     )
     s = best_of(lambda: Simulation(config).run(steps=8000), 100)
     print(
@@ -58,8 +58,8 @@ def main() -> None:
     # The default (Taylor), RK4 on the preset's (SPEC's) 10 and the former 5.
     for plant in (
         PlantConfig(),
-        PlantConfig(integrator="rk4", substeps=PAPER["substeps"]),
-        PlantConfig(integrator="rk4", substeps=5),
+        PlantConfig(integrator=IntegratorConfig(kind="rk4", substeps=PAPER["substeps"])),
+        PlantConfig(integrator=IntegratorConfig(kind="rk4", substeps=5)),
     ):
         bench(plant)
 

@@ -18,7 +18,7 @@
 //!   The parts add up to about `paper_run_8s` (the loop itself is the rest).
 
 use divan::{black_box, Bencher};
-use encoder_ctrl::config::Config;
+use encoder_ctrl::config::{Config, IntegratorConfig, Rk4Config};
 use encoder_ctrl::controllers::Controller;
 use encoder_ctrl::estimators::VelocityEstimator;
 use encoder_ctrl::references::Reference;
@@ -33,13 +33,12 @@ fn main() {
 
 fn config(integrator: &str) -> Config {
     let mut config = Config::paper();
-    match integrator.split_once('/') {
-        Some((name, substeps)) => {
-            config.plant.integrator = name.to_string();
-            config.plant.substeps = substeps.parse().unwrap();
-        }
-        None => config.plant.integrator = integrator.to_string(),
-    }
+    config.plant.integrator = match integrator.split_once('/') {
+        Some(("rk4", substeps)) => IntegratorConfig::Rk4(Rk4Config {
+            substeps: substeps.parse().unwrap(),
+        }),
+        _ => IntegratorConfig::default(),
+    };
     config
 }
 

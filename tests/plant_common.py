@@ -21,7 +21,21 @@ CLOSED_FORM_TOL = 1e-12
 
 
 def paper_plant(**kwargs):
+    """Table 1's joint, without the position-dependent friction unless asked."""
+    kwargs.setdefault("ripple_amplitude", 0.0)
     return ec.Plant(M, ec.FrictionParams.paper(), **kwargs)
+
+
+def rk4(substeps):
+    """The RK4 integrator on ``substeps`` sub-steps."""
+    return ec.IntegratorConfig(kind="rk4", substeps=substeps)
+
+
+def taylor(tolerance=None):
+    """The Taylor integrator (at the preset's tolerance unless given)."""
+    if tolerance is None:
+        return ec.IntegratorConfig(kind="taylor")
+    return ec.IntegratorConfig(kind="taylor", tolerance=tolerance)
 
 
 def paper_ripple_kwargs():

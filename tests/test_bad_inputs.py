@@ -8,6 +8,7 @@ beyond 64 bits, wrong shape), so that a new parameter is one line here."""
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from typing import Any
@@ -36,6 +37,8 @@ from encoder_ctrl import (
     friction_torque,
     unwrap_counts,
 )
+
+RK4 = functools.partial(ec.IntegratorConfig, kind="rk4")
 
 R, T = 2 * math.pi / 4096, 1e-3
 FP = FrictionParams.paper()
@@ -157,7 +160,8 @@ real_param("Plant", lambda v: Plant(0.76, FP, ripple_period=v), "ripple_period",
 real_param("Plant", lambda v: Plant(0.76, FP, ripple_phase=v), "ripple_phase", NONFINITE)
 real_param("Plant", lambda v: Plant(0.76, FP, position=v), "position", NONFINITE)
 real_param("Plant", lambda v: Plant(0.76, FP, velocity=v), "velocity", NONFINITE)
-int_param("Plant", lambda v: Plant(0.76, FP, substeps=v), "substeps", [0, -1, 2**21, HUGE])
+int_param("Plant", lambda v: Plant(0.76, FP, integrator=RK4(substeps=v)), "substeps",
+          [0, -1, 2**21, HUGE])  # fmt: skip
 real_param("Plant.step", lambda v: Plant(0.76, FP).step(v, T), "torque", NONFINITE)
 real_param("Plant.step", lambda v: Plant(0.76, FP).step(1.0, v), "dt", POSITIVE[:5])
 case("Plant.simulate(nan)", lambda: Plant(0.76, FP).simulate([0.0, NAN], T), ValueError,
@@ -253,7 +257,7 @@ for path, bad in [
     ("plant.inertia", [0.0, -1.0, NAN]),
     ("plant.friction.coulomb", [-1.0, INF]),
     ("plant.friction.stribeck", [-2.0]),
-    ("plant.substeps", [0]),
+    ("plant.integrator.tolerance", [0.0]),
     ("plant.ripple_period", [0.0]),
     ("controller.error_pole", [0.0, NAN]),
     ("controller.adaptation_gain", [-1.0]),

@@ -21,13 +21,14 @@ from encoder_ctrl import (
     EstimatorConfig,
     FlexibleConfig,
     FrictionConfig,
+    IntegratorConfig,
     PlantConfig,
     ReferenceConfig,
     SimConfig,
     Simulation,
     _core,
 )
-from encoder_ctrl.config import KINDS, SCHEMA
+from encoder_ctrl.config import _ALL_KINDS, KINDS, SCHEMA
 from encoder_ctrl.preset import PAPER
 from encoder_ctrl.results import COLUMNS, SimResult
 
@@ -80,7 +81,7 @@ def test_every_python_default_is_the_core_preset() -> None:
             PAPER["stribeck"],
         )
     p = c.plant
-    assert (p.inertia, p.substeps) == (PAPER["inertia"], PAPER["substeps"])
+    assert (p.inertia, p.integrator.substeps) == (PAPER["inertia"], PAPER["substeps"])
     # None: the paper's ripple for the paper's friction (the core's rule).
     assert (p.ripple_amplitude, p.ripple_period, p.ripple_phase) == (
         None,
@@ -123,8 +124,12 @@ def test_compiled_constructor_defaults_are_the_preset() -> None:
     """The compiled classes' default arguments (pyo3 reads them from
     ``rust/core/src/preset.rs``) are the preset too, seen through what they build."""
     assert _core.Differentiator(1e-3, 1e-3).cutoff_hz == PAPER["differentiator_cutoff_hz"]
-    plant = _core.Plant(1.0, _core.FrictionParams.paper())
-    assert (plant.substeps, plant.ripple_period) == (PAPER["substeps"], PAPER["ripple_period"])
+    plant = _core.Plant({"inertia": 1.0})
+    assert (plant.integrator.kind, plant.integrator.tolerance, plant.ripple_period) == (
+        PAPER["integrator"],
+        PAPER["tolerance"],
+        PAPER["ripple_period"],
+    )
     ref = _core.CosineReference()
     assert (ref.amplitude, ref.angular_frequency) == (
         PAPER["reference_amplitude"],
@@ -172,7 +177,6 @@ def test_dataclass_fields_are_the_core_schema() -> None:
     sections = {
         SimConfig: SCHEMA["config"],
         EncoderConfig: SCHEMA["encoder"],
-        FrictionConfig: SCHEMA["friction"],
         FlexibleConfig: SCHEMA["flexible"],
         PlantConfig: SCHEMA["plant"],
     }
@@ -184,12 +188,15 @@ def test_dataclass_fields_are_the_core_schema() -> None:
         (EstimatorConfig, "estimator"),
         (ControllerConfig, "controller"),
         (ReferenceConfig, "reference"),
+        (FrictionConfig, "friction"),
+        (IntegratorConfig, "integrator"),
     ]:
         names = [f.name for f in dc.fields(cls)]
-        assert names[0] == "kind"
+        # Friction's kind comes last, so Table 1's four coefficients go by position.
+        assert names[-1 if group == "friction" else 0] == "kind"
         union = {f["name"] for k in SCHEMA[group] for f in k["section"]["fields"]}
-        assert set(names[1:]) == union
-        assert [k["kind"] for k in SCHEMA[group]] == list(KINDS[group])
+        assert set(names) - {"kind"} == union and len(names) == len(union) + 1
+        assert [k["kind"] for k in SCHEMA[group]] == list(_ALL_KINDS[group])
 
 
 def test_static_stub_matches_the_runtime_classes() -> None:
@@ -233,11 +240,14 @@ def test_result_columns_are_the_core_list() -> None:
 
 
 def test_toml_of_earlier_versions_still_loads() -> None:
-    """A file in the 0.1 layout (friction flat in [plant] and [controller])."""
+    """A file in the 0.1 layout (friction flat in [plant] and [controller],
+    ``substeps`` flat in [plant])."""
     config = SimConfig.from_toml(DATA / "legacy_v0_1.toml")
     assert config.plant.friction == FrictionConfig(3.0, 2.0, 4.0, 30.0)
     assert config.controller.nominal == FrictionConfig()
     assert config.plant.flexible == FlexibleConfig(0.3, 60.0, 0.05)
+    # That layout had one integrator, RK4 on `substeps`.
+    assert config.plant.integrator == IntegratorConfig(kind="rk4", substeps=5)
     assert config.estimator.rel_accuracy == 0.05 and config.estimator.steps == 3
     assert config.controller.param_variation_bounds == (0.1, 0.2, 0.3, 0.4)
     assert (config.period, config.duration, config.seed) == (5e-4, 2.5, 7)

@@ -16,7 +16,16 @@ from hypothesis import strategies as st
 
 import encoder_ctrl as ec
 from encoder_ctrl.preset import PAPER
-from plant_common import BREAKAWAY, CLOSED_FORM_TOL, DT, M, paper_plant, paper_ripple_kwargs
+from plant_common import (
+    BREAKAWAY,
+    CLOSED_FORM_TOL,
+    DT,
+    M,
+    paper_plant,
+    paper_ripple_kwargs,
+    rk4,
+    taylor,
+)
 
 # --- analytic references -------------------------------------------------------
 
@@ -163,12 +172,13 @@ friction_params = st.builds(
     ripple_period=st.floats(1e-4, 1e-1),
     ripple_phase=st.floats(-math.pi, math.pi),
     substeps=st.integers(1, 12),
+    kind=st.sampled_from(["rk4", "taylor"]),
     dt=st.floats(1e-4, 1e-2),
     q0=st.floats(-1.0, 1.0),
     v0=st.floats(-2.0, 2.0),
 )
 def test_kinetic_energy_never_increases_without_actuation(
-    params, inertia, ripple_fraction, ripple_period, ripple_phase, substeps, dt, q0, v0
+    params, inertia, ripple_fraction, ripple_period, ripple_phase, substeps, kind, dt, q0, v0
 ):
     plant = ec.Plant(
         inertia,
@@ -176,7 +186,7 @@ def test_kinetic_energy_never_increases_without_actuation(
         ripple_amplitude=ripple_fraction * params.coulomb,
         ripple_period=ripple_period,
         ripple_phase=ripple_phase,
-        substeps=substeps,
+        integrator=rk4(substeps) if kind == "rk4" else taylor(),
         position=q0,
         velocity=v0,
     )
@@ -196,11 +206,12 @@ def test_kinetic_energy_never_increases_without_actuation(
     ripple_fraction=st.floats(-0.9, 0.9),
     ripple_period=st.floats(1e-3, 1e-1),
     substeps=st.integers(1, 12),
+    kind=st.sampled_from(["rk4", "taylor"]),
     dt=st.floats(1e-4, 1e-2),
     torques=st.lists(st.floats(-20.0, 20.0), min_size=1, max_size=60),
 )
 def test_stick_slip_rule_under_arbitrary_torques(
-    params, inertia, ripple_fraction, ripple_period, substeps, dt, torques
+    params, inertia, ripple_fraction, ripple_period, substeps, kind, dt, torques
 ):
     w = ripple_fraction * params.coulomb
     plant = ec.Plant(
@@ -209,7 +220,7 @@ def test_stick_slip_rule_under_arbitrary_torques(
         ripple_amplitude=w,
         ripple_period=ripple_period,
         ripple_phase=0.0,
-        substeps=substeps,
+        integrator=rk4(substeps) if kind == "rk4" else taylor(),
     )
 
     def rest(q):
@@ -267,13 +278,12 @@ def test_flexible_total_energy_never_increases_without_actuation(
         inertia,
         params,
         ripple_amplitude=ripple_fraction * params.coulomb,
-        integrator=integrator,
-        substeps=substeps,
+        integrator=rk4(substeps) if integrator == "rk4" else taylor(),
         position=q0,
         velocity=v0,
         flexible=mode,
     )
-    tol = plant.tolerance
+    tol = plant.integrator.tolerance
     plant.step(torque_pulse, dt)  # wind the spring up, then let go
     jm, jl, k = plant.motor_inertia, plant.link_inertia, plant.stiffness
     assert jm == pytest.approx((1 - link_fraction) * inertia)
@@ -339,11 +349,11 @@ def test_properties_and_repr():
     plant = paper_plant(flexible=ec.FlexibleMode.paper())
     assert isinstance(plant.friction_params, ec.FrictionParams)
     assert isinstance(plant.flexible, ec.FlexibleMode)
-    assert plant.substeps == PAPER["substeps"]
+    assert plant.integrator == taylor()
     assert plant.ripple_period == PAPER["ripple_period"]
     assert plant.inertia == M
     assert plant.motor_inertia + plant.link_inertia == pytest.approx(M)
-    assert "Plant(inertia=0.76" in repr(plant)
+    assert "inertia=0.76" in repr(plant) and repr(plant).startswith("Plant.from_config(")
     rigid = paper_plant()
     assert rigid.flexible is None and rigid.stiffness == 0.0
     assert rigid.link_position == rigid.position
@@ -358,8 +368,8 @@ BAD_PLANT = [
     ({"inertia": 0.0}, "inertia"),
     ({"inertia": -1.0}, "inertia"),
     ({"inertia": math.nan}, "inertia"),
-    ({"substeps": 0}, "substeps"),
-    ({"substeps": -3}, "substeps"),
+    ({"integrator": rk4(0)}, "substeps"),
+    ({"integrator": rk4(-3)}, "substeps"),
     ({"ripple_amplitude": PAPER["coulomb_friction"]}, "ripple_amplitude"),
     ({"ripple_amplitude": -3.0}, "ripple_amplitude"),
     ({"ripple_amplitude": math.inf}, "ripple_amplitude"),
@@ -367,21 +377,37 @@ BAD_PLANT = [
     ({"ripple_phase": math.nan}, "ripple_phase"),
     ({"position": math.inf}, "position"),
     ({"velocity": math.nan}, "velocity"),
-    ({"integrator": "euler"}, "integrator"),
-    ({"integrator": "RK4"}, "integrator"),
-    ({"tolerance": 0.0}, "tolerance"),
-    ({"tolerance": 1e-17}, "tolerance"),
-    ({"tolerance": 1e-5}, "tolerance"),
-    ({"tolerance": math.nan}, "tolerance"),
+    ({"integrator": taylor(0.0)}, "tolerance"),
+    ({"integrator": taylor(1e-17)}, "tolerance"),
+    ({"integrator": taylor(1e-5)}, "tolerance"),
+    ({"integrator": taylor(math.nan)}, "tolerance"),
 ]
+
+
+@pytest.mark.parametrize("name", ["euler", "RK4"])
+def test_an_unknown_integrator_is_refused_naming_the_kinds(name):
+    with pytest.raises(
+        ValueError,
+        match=r"^integrator\.kind: unknown variant `[a-zA-Z0-9]+`, expected `taylor` or `rk4`",
+    ):
+        ec.Plant(M, ec.FrictionParams.paper(), integrator=name)
+
+
+def test_a_field_of_the_other_integrator_is_refused_not_ignored():
+    with pytest.raises(
+        ValueError, match=r"^integrator\.substeps: a field of integrator kind 'rk4'"
+    ):
+        ec.Plant(M, ec.FrictionParams.paper(), integrator=ec.IntegratorConfig(substeps=5))
+    with pytest.raises(TypeError, match=r"unexpected keyword argument 'substeps'"):
+        ec.Plant(M, ec.FrictionParams.paper(), substeps=5)
 
 
 def test_integrator_defaults_are_the_preset():
     plant = ec.Plant(M, ec.FrictionParams.paper())
-    assert plant.integrator == PAPER["integrator"] == "taylor"
-    assert plant.tolerance == PAPER["tolerance"]
-    assert plant.substeps == PAPER["substeps"] == 10
-    assert ec.Plant(M, ec.FrictionParams.paper(), integrator="rk4").integrator == "rk4"
+    assert plant.integrator.kind == PAPER["integrator"] == "taylor"
+    assert plant.integrator.tolerance == PAPER["tolerance"]
+    rk = ec.Plant(M, ec.FrictionParams.paper(), integrator="rk4").integrator
+    assert (rk.kind, rk.substeps) == ("rk4", PAPER["substeps"]) == ("rk4", 10)
 
 
 def test_integrators_agree_on_a_stick_slip_run():
@@ -452,7 +478,7 @@ def test_bad_dt(dt):
 def test_flexible_dt_beyond_rk4_stability_is_refused():
     # Explicit RK4 on the spring needs 2 pi f_free dt / substeps <= 2.
     mode = ec.FlexibleMode.paper()
-    plant = paper_plant(flexible=mode, integrator="rk4", substeps=1)
+    plant = paper_plant(flexible=mode, integrator=rk4(1))
     max_dt = 2.0 / (2 * math.pi * mode.free_frequency_hz)
     plant.step(0.0, 0.99 * max_dt)
     with pytest.raises(ValueError, match=r"^Plant.step: dt must be <= .* with this flexible mode"):
@@ -461,9 +487,9 @@ def test_flexible_dt_beyond_rk4_stability_is_refused():
         plant.simulate(np.zeros(3), 1.01 * max_dt)
     # The Taylor integrator controls its error and shortens its steps
     # itself: no such limit.
-    taylor = paper_plant(flexible=mode, integrator="taylor", substeps=1, velocity=0.1)
-    taylor.simulate(np.zeros(3), 10 * max_dt)
-    assert np.isfinite(taylor.position) and np.isfinite(taylor.link_position)
+    series = paper_plant(flexible=mode, integrator=taylor(), velocity=0.1)
+    series.simulate(np.zeros(3), 10 * max_dt)
+    assert np.isfinite(series.position) and np.isfinite(series.link_position)
 
 
 @pytest.mark.parametrize("tau", [math.nan, math.inf, -math.inf])
@@ -479,6 +505,9 @@ def test_non_finite_torque(tau):
 
 def test_wrong_types_raise_type_error():
     with pytest.raises(TypeError):
+        ec.Plant(M, 3.0)
+    # A string is a friction kind: an unknown one is named.
+    with pytest.raises(ValueError, match=r"^friction\.kind: unknown variant `paper`"):
         ec.Plant(M, "paper")
     with pytest.raises(TypeError):
         ec.Plant(M, ec.FrictionParams.paper(), flexible=0.5)

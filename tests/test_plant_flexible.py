@@ -51,9 +51,9 @@ def taylor_oscillator_bound(omega, h, n, tolerance):
 
 
 def oscillator_bound(plant, amplitude, omega, zeta, n):
-    if plant.integrator == "rk4":
-        return rk4_oscillator_bound(amplitude, omega, zeta, DT / plant.substeps, n * DT)
-    return taylor_oscillator_bound(omega, DT, n, plant.tolerance)
+    if plant.integrator.kind == "rk4":
+        return rk4_oscillator_bound(amplitude, omega, zeta, DT / plant.integrator.substeps, n * DT)
+    return taylor_oscillator_bound(omega, DT, n, plant.integrator.tolerance)
 
 
 @pytest.mark.parametrize("integrator", ["taylor", "rk4"])

@@ -135,11 +135,12 @@ class FlexibleSinusoid:
 
     def run(self, integrator, position=0.0):
         """Motor and link positions and stuck flags after each step, with the
-        plant options ``integrator`` (e.g. ``{"integrator": "taylor"}``)."""
+        plant options ``integrator`` (e.g. ``{"integrator": "rk4"}``)."""
         plant = ec.Plant(
             PAPER["inertia"],
             ec.FrictionParams.paper(),
             flexible=ec.FlexibleMode.paper(),
+            ripple_amplitude=0.0,
             position=position,
             **integrator,
         )
@@ -177,9 +178,11 @@ CHEAPEST_EXACT_SUBSTEPS = 5
 #: tolerance), RK4 at the preset's (SPEC's) sub-steps, and RK4 at the
 #: cheapest exact count.
 INTEGRATORS = {
-    "taylor": {"integrator": "taylor", "tolerance": PAPER["tolerance"]},
-    "rk4_preset": {"integrator": "rk4", "substeps": PAPER["substeps"]},
-    "rk4_cheapest": {"integrator": "rk4", "substeps": CHEAPEST_EXACT_SUBSTEPS},
+    "taylor": {"integrator": ec.IntegratorConfig(kind="taylor", tolerance=PAPER["tolerance"])},
+    "rk4_preset": {"integrator": ec.IntegratorConfig(kind="rk4", substeps=PAPER["substeps"])},
+    "rk4_cheapest": {
+        "integrator": ec.IntegratorConfig(kind="rk4", substeps=CHEAPEST_EXACT_SUBSTEPS)
+    },
 }
 
 

@@ -197,7 +197,7 @@ class PaperTorques(Sinusoid):
     def torques(self):
         if self._torques is None:
             config = ec.SimConfig.paper().replace(
-                plant=ec.PlantConfig(integrator="rk4", substeps=10)
+                plant=ec.PlantConfig(integrator=ec.IntegratorConfig(kind="rk4", substeps=10))
             )
             self._torques = ec.Simulation(config).run(steps=8000).torque.copy()
         return self._torques
@@ -258,9 +258,11 @@ CHEAPEST_EXACT_SUBSTEPS = 3
 
 #: The integrators compared (plant options).
 INTEGRATORS = {
-    "taylor": {"integrator": "taylor", "tolerance": PAPER["tolerance"]},
-    "rk4_preset": {"integrator": "rk4", "substeps": PAPER["substeps"]},
-    "rk4_cheapest": {"integrator": "rk4", "substeps": CHEAPEST_EXACT_SUBSTEPS},
+    "taylor": {"integrator": ec.IntegratorConfig(kind="taylor", tolerance=PAPER["tolerance"])},
+    "rk4_preset": {"integrator": ec.IntegratorConfig(kind="rk4", substeps=PAPER["substeps"])},
+    "rk4_cheapest": {
+        "integrator": ec.IntegratorConfig(kind="rk4", substeps=CHEAPEST_EXACT_SUBSTEPS)
+    },
 }
 
 

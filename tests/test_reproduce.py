@@ -62,7 +62,7 @@ def test_metrics_hold_every_field(quick: tuple[Path, dict[str, Any]]) -> None:
     assert len(m["delay_vs_speed"]) >= 3
     assert {c["id"] for c in m["claims"]} == {1, 2, 3, 4, 5, 6, 7, 8}
     # The batch experiments: sub-steps, the vibration map, (a)-(d).
-    assert {r["plant.substeps"] for r in m["substeps"]["rows"]} == {5, 10, 20}
+    assert {r["plant.integrator.substeps"] for r in m["substeps"]["rows"]} == {5, 10, 20}
     fields = {p["field"] for p in m["sensitivity"]["points"]}
     assert {"plant.flexible.frequency_hz", "plant.flexible.damping_ratio",
             "plant.flexible.link_fraction", "estimator.max_steps",

@@ -17,6 +17,7 @@ from encoder_ctrl import (
     EncoderConfig,
     EstimatorConfig,
     FlexibleConfig,
+    IntegratorConfig,
     PlantConfig,
     ReferenceConfig,
     SimConfig,
@@ -88,10 +89,12 @@ def test_default_integrator_keeps_the_paper_metrics(paper_run: SimResult) -> Non
     positions within 1.3e-8 count, every metric equal to 1e-10 relative; the
     former default, RK4 on 5 sub-steps, is held to the same bound."""
     m = paper_run.metrics()
-    assert SimConfig.paper().plant.integrator == "taylor"
+    assert SimConfig.paper().plant.integrator.kind == "taylor"
     for substeps in (10, 5):
         rk4 = simulate(
-            SimConfig.paper().replace(plant=PlantConfig(integrator="rk4", substeps=substeps))
+            SimConfig.paper().replace(
+                plant=PlantConfig(integrator=IntegratorConfig(kind="rk4", substeps=substeps))
+            )
         )
         r = rk4.metrics()
         assert set(r) == set(m)
@@ -99,7 +102,11 @@ def test_default_integrator_keeps_the_paper_metrics(paper_run: SimResult) -> Non
             # Exact zeros (no link deflection on a rigid joint) stay zero.
             assert abs(m[key] - value) <= 0.01 * abs(value), (substeps, key, m[key], value)
         assert 10.2 < r["rms_error_counts"] < 10.4  # 10.28, as before issue 14
-    rk4 = simulate(SimConfig.paper().replace(plant=PlantConfig(integrator="rk4", substeps=10)))
+    rk4 = simulate(
+        SimConfig.paper().replace(
+            plant=PlantConfig(integrator=IntegratorConfig(kind="rk4", substeps=10))
+        )
+    )
     np.testing.assert_array_equal(paper_run.count, rk4.count)
     count = paper_run.resolution
     assert np.max(np.abs(paper_run.position - rk4.position)) < 1e-6 * count
@@ -287,10 +294,14 @@ def test_partial_toml_takes_defaults() -> None:
         (SimConfig(plant=PlantConfig(inertia=-1.0)), ValueError, ["plant.inertia: must be"]),
         (SimConfig(plant=PlantConfig(friction=FrictionConfig(coulomb=-1.0))), ValueError,
          ["plant.friction.coulomb: must be a finite number >= 0, got -1"]),
-        (SimConfig(plant=PlantConfig(substeps=0)), ValueError, ["plant.substeps: must be"]),
+        (SimConfig(plant=PlantConfig(integrator=IntegratorConfig(kind="rk4", substeps=0))),
+         ValueError, ["plant.integrator.substeps: must be"]),
+        (SimConfig(plant=PlantConfig(integrator=IntegratorConfig(substeps=5))), ValueError,
+         ["plant.integrator.substeps: a field of integrator kind 'rk4', not of 'taylor'"]),
         (SimConfig(plant=PlantConfig(integrator="euler")), ValueError,
-         ["plant.integrator: must be one of \"taylor\", \"rk4\""]),
-        (SimConfig(plant=PlantConfig(tolerance=0.0)), ValueError, ["plant.tolerance: must be in"]),
+         ["plant.integrator.kind: unknown variant `euler`, expected `taylor` or `rk4`"]),
+        (SimConfig(plant=PlantConfig(integrator=IntegratorConfig(tolerance=0.0))), ValueError,
+         ["plant.integrator.tolerance: must be in"]),
         (SimConfig(plant=PlantConfig(ripple_amplitude=3.0)), ValueError,
          ["plant.ripple_amplitude: must be", "coulomb"]),
         (SimConfig(plant=PlantConfig(flexible=FlexibleConfig(link_fraction=1.0))), ValueError,

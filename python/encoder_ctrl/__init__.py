@@ -13,6 +13,7 @@ from encoder_ctrl import identify
 # so that ``encoder_ctrl.compare(...)`` runs it; its package stays importable
 # as ``encoder_ctrl.compare.<module>``.
 from encoder_ctrl.compare import compare
+from encoder_ctrl.config import IntegratorConfig
 from encoder_ctrl.controllers import (
     ControlTerms,
     DecompositionController,
@@ -70,6 +71,7 @@ __all__ = [
     "EstimatorConfig",
     "FlexibleConfig",
     "FrictionConfig",
+    "IntegratorConfig",
     "NominalController",
     "PDController",
     "PlantConfig",

@@ -30,7 +30,7 @@ import os
 import sys
 from collections.abc import Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 import tomli_w
@@ -106,22 +106,12 @@ class _Section:
     _path: str = ""
 
     def __post_init__(self) -> None:
-        # A nested section may be given as what it builds (a compiled object
-        # such as FrictionParams, read back through its ``config()``) or, for a
-        # kind section, as a bare kind (``integrator="rk4"``).
         for f in dataclasses.fields(self):  # type: ignore[arg-type]
             cls = _CLASSES.get(str(f.type).removesuffix(" | None"))
-            if cls is None:
-                continue
-            value = getattr(self, f.name)
-            if value is None or isinstance(value, cls):
-                continue
-            if isinstance(value, str) and issubclass(cls, _KindSection):
-                object.__setattr__(self, f.name, cls(kind=value))
-            elif type(value).__module__.startswith("encoder_ctrl"):
-                config = getattr(value, "config", None)
-                section = config() if callable(config) else None
-                if isinstance(section, cls):
+            if cls is not None:
+                value = getattr(self, f.name)
+                section = _as_section(cls, value)
+                if section is not value:
                     object.__setattr__(self, f.name, section)
 
     def replace(self, **changes: Any) -> Any:
@@ -180,10 +170,13 @@ class _KindSection(_Section):
         return ["kind", *(f["name"] for f in spec["section"]["fields"])]
 
     def _export_fields(self, path: str) -> dict[str, Any]:
-        """The chosen kind's fields; a field of another kind set away from
-        its default is refused naming its path (it would be ignored)."""
+        """The chosen kind's fields. In the plant's kind sections (friction,
+        integrator) a field of another kind set away from its default is
+        refused naming its path, since it would be ignored; the estimator,
+        controller and reference carry the other kinds' fields, so that a
+        change of kind keeps the values that kind shares."""
         spec = _ALL_KINDS[self._group].get(self.kind)
-        if spec is not None:
+        if spec is not None and self._group in _STRICT_GROUPS:
             own = {f["name"] for f in spec["section"]["fields"]}
             for f in dataclasses.fields(self):  # type: ignore[arg-type]
                 if f.name == "kind" or f.name in own:
@@ -246,6 +239,27 @@ def _set_path(root: Any, section: Any, keys: list[str], value: Any, done: str) -
     return dataclasses.replace(section, **{head: new})
 
 
+def _as_section(cls: type, value: Any) -> Any:
+    """``value`` as a section of ``cls`` where it stands for one: a compiled
+    object (``FrictionParams``, ``FlexibleMode``, ``Plant``) read back through
+    its ``config()``, or, for a kind section, a bare kind (``"rk4"``).
+    Anything else is returned as it is (the type check names it)."""
+    if value is None or isinstance(value, cls):
+        return value
+    if isinstance(value, str) and issubclass(cls, _KindSection):
+        return cast(Any, cls)(kind=value)
+    if type(value).__module__.startswith("encoder_ctrl"):
+        config = getattr(value, "config", None)
+        section = config() if callable(config) else None
+        if isinstance(section, cls):
+            return section
+    return value
+
+
+#: Kind sections where a field of another kind is refused, not carried.
+_STRICT_GROUPS = ("friction", "integrator")
+
+
 def _field_default(f: dataclasses.Field[Any]) -> Any:
     if f.default is not dataclasses.MISSING:
         return f.default
@@ -272,6 +286,7 @@ def _export(value: Any, annotation: str, path: str) -> Any:
     if value is None and optional:
         return None
     if base in _CLASSES:
+        value = _as_section(_CLASSES[base], value)
         if not isinstance(value, _CLASSES[base]) or not isinstance(value, _Section):
             raise TypeError(f"{path}: must be a {base}, got {type(value).__name__}")
         return value._export_fields(f"{path}.")
@@ -572,18 +587,24 @@ def _toml_table(section: Any) -> dict[str, Any]:
 
 
 def _upgrade(data: Mapping[str, Any]) -> dict[str, Any]:
-    """Flat layouts: friction coefficients flat in [plant] and [controller],
-    the integrator as a name with ``substeps``/``tolerance`` flat in [plant]."""
+    """Flat layouts: friction coefficients flat in [plant] and [controller];
+    the integrator as a name with ``substeps``/``tolerance`` flat in [plant],
+    or only ``substeps`` (RK4, the one integrator of that layout)."""
     out = dict(data)
     plant = out.get("plant")
     if isinstance(plant, Mapping) and any(k in plant for k in _INTEGRATOR_KEYS):
         plant = dict(plant)
-        moved = {k: plant.pop(k) for k in _INTEGRATOR_KEYS if k in plant}
-        inner = plant.get("integrator", {})
+        flat = {k: plant.pop(k) for k in _INTEGRATOR_KEYS if k in plant}
+        # Before the integrator could be chosen it was RK4 on ``substeps``.
+        inner = plant.get("integrator", "rk4" if "substeps" in flat else {})
         if isinstance(inner, str):
             inner = {"kind": inner}
         if isinstance(inner, Mapping):
-            plant["integrator"] = {**inner, **moved}
+            kind = inner.get("kind", SCHEMA["integrator"][0]["kind"])
+            spec = _ALL_KINDS["integrator"].get(kind)
+            # The flat layout ignored the other integrator's field: so does this.
+            own = flat if spec is None else {k: v for k, v in flat.items() if k in spec["default"]}
+            plant["integrator"] = {**inner, **own}
         out["plant"] = plant
     for group, nested in _LEGACY_FRICTION.items():
         table = out.get(group)

@@ -91,20 +91,18 @@ def substep_study(base: SimConfig) -> dict[str, Any]:
     """Every reported metric at 5, 10 and 20 RK4 sub-steps: the paper run
     (rigid) and the vibration runs (flexible), and on the flexible Euler run
     where the counts of 5 and 10 sub-steps part."""
-    rigid = sweep(base, grid={"plant.substeps": list(SUBSTEPS)})
+    key = "plant.integrator.substeps"
+    base = base.update({"plant.integrator.kind": "rk4"})
+    rigid = sweep(base, grid={key: list(SUBSTEPS)})
     rigid["estimator.kind"] = "backward"
     rigid["plant"] = "rigid"
-    flex = sweep(
-        flexible(base), grid={"estimator.kind": list(_KINDS), "plant.substeps": [*SUBSTEPS]}
-    )
+    flex = sweep(flexible(base), grid={"estimator.kind": list(_KINDS), key: [*SUBSTEPS]})
     flex["plant"] = "flexible"
-    rows = _rows(rigid, ("plant", "estimator.kind", "plant.substeps")) + _rows(
-        flex, ("plant", "estimator.kind", "plant.substeps")
+    rows = _rows(rigid, ("plant", "estimator.kind", key)) + _rows(
+        flex, ("plant", "estimator.kind", key)
     )
     euler = flexible(base).replace(estimator=EstimatorConfig(kind="euler"))
-    counts = [
-        simulate(euler.replace(plant=dc.replace(euler.plant, substeps=n))).count for n in (5, 10)
-    ]
+    counts = [simulate(euler.update({key: n})).count for n in (5, 10)]
     differ = np.flatnonzero(counts[0] != counts[1])
     return {
         "rows": rows,

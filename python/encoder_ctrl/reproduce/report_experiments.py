@@ -58,20 +58,28 @@ def _substeps(sub: dict[str, Any]) -> list[str]:
         "",
         "## RK4 sub-steps: 5, 10 and 20",
         "",
-        "SPEC section 7 lists 10 RK4 sub-steps; the preset uses 5 (left as it is here: an "
-        "error-controlled integrator is being made the default elsewhere). On the rigid "
-        "plant 5 and 10 give the same run. On the flexible plant they do not: the Euler "
-        f"run's counts part from t = {sub['euler_counts_first_differ_s']} s on, in "
-        f"{sub['euler_counts_differ']} samples. A stick-slip closed loop amplifies any "
-        "difference, so some divergence is expected; the table shows how much each "
-        "reported metric moves (largest relative change over 5, 10, 20).",
+        "The preset integrates the joint by the error-controlled Taylor series; these "
+        "runs use RK4 (the method's own integrator, docs/method.rst) on 5, 10 and 20 "
+        "sub-steps per period. "
+        + (
+            f"On the flexible plant the Euler run's counts at 5 and 10 sub-steps part from "
+            f"t = {sub['euler_counts_first_differ_s']:.3f} s on, in "
+            f"{sub['euler_counts_differ']} samples. "
+            if sub["euler_counts_first_differ_s"] is not None
+            else "On the flexible plant the Euler run's counts at 5 and 10 sub-steps are "
+            "identical at every sample. "
+        )
+        + "A stick-slip closed loop amplifies any difference, so some divergence is "
+        "expected; the table shows how much each reported metric moves (largest relative "
+        "change over 5, 10, 20).",
         "",
         "| run | metric | 5 | 10 | 20 | moves by |",
         "|---|---|---|---|---|---|",
     ]
     groups: dict[tuple[str, str], dict[int, dict[str, Any]]] = {}
     for r in rows:
-        groups.setdefault((r["plant"], r["estimator.kind"]), {})[int(r["plant.substeps"])] = r
+        n = int(r["plant.integrator.substeps"])
+        groups.setdefault((r["plant"], r["estimator.kind"]), {})[n] = r
     for (plant, kind), by in groups.items():
         for key, label in _METRICS:
             vals = [float(by[n][key]) for n in sorted(by)]

@@ -111,5 +111,7 @@ pub fn section_to_py<'py, T: serde::Serialize>(
 ) -> BindResult<Bound<'py, PyAny>> {
     let data = pythonize(py, value).map_err(PyErr::from)?;
     let module = py.import("encoder_ctrl.config")?;
-    Ok(module.getattr("section_from_core")?.call1((class_name, data))?)
+    Ok(module
+        .getattr("section_from_core")?
+        .call1((class_name, data))?)
 }

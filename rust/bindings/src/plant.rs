@@ -5,9 +5,9 @@ use crate::BindResult;
 use pyo3::types::PyType;
 
 use super::{empty, head, interruptible, stopped_error, with_slice, Array1};
-use encoder_ctrl::friction::{self, FrictionParams, Ripple};
 use crate::config::{section_from_py, section_to_py};
 use encoder_ctrl::config::{FlexibleConfig, FrictionConfig, PlantConfig};
+use encoder_ctrl::friction::{self, FrictionParams, Ripple};
 use encoder_ctrl::plant::{FlexibleMode, Plant};
 
 /// Hash of finite floats consistent with `==` (`-0.0` hashes as `0.0`).
@@ -141,8 +141,7 @@ impl PyFrictionParams {
 /// dict), errors at `path` (empty: named by field).
 fn friction_from_section(section: &Bound<'_, PyAny>, path: &str) -> BindResult<FrictionParams> {
     let config: FrictionConfig = section_from_py(section, path)?;
-    let at = if path.is_empty() { "friction" } else { path };
-    Ok(config.params(at)?)
+    Ok(config.params(path)?)
 }
 
 /// A friction argument: a FrictionParams, or a FrictionConfig (or its dict)
@@ -475,9 +474,7 @@ impl PyPlant {
     /// The flexible mode, or ``None``.
     #[getter]
     fn flexible(&self) -> Option<PyFlexibleMode> {
-        self.inner
-            .flexible()
-            .map(|f| PyFlexibleMode { inner: *f })
+        self.inner.flexible().map(|f| PyFlexibleMode { inner: *f })
     }
 
     /// Position-dependent friction amplitude ``w`` [N m].

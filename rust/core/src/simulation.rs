@@ -6,8 +6,8 @@
 //! `qd = v` against the reference at `t_k`, then hold `tau` over
 //! `[t_k, t_k + T)` while the plant integrates.
 
-use crate::config::{Config, IntegratorConfig, Rk4Config};
 pub use crate::config::{AnyController, AnyEstimator, AnyReference};
+use crate::config::{Config, IntegratorConfig, Rk4Config};
 use crate::controllers::Controller;
 use crate::encoder::Encoder;
 use crate::error::{

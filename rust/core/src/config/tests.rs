@@ -418,18 +418,33 @@ fn built_kinds_are_their_estimator_and_controller() {
 #[test]
 fn the_integrator_is_a_kind_whose_other_fields_are_refused_at_their_path() {
     let c = from_json(r#"{"plant": {"integrator": {"kind": "rk4", "substeps": 7}}}"#).unwrap();
-    assert_eq!(c.plant.integrator, IntegratorConfig::Rk4(Rk4Config { substeps: 7 }));
+    assert_eq!(
+        c.plant.integrator,
+        IntegratorConfig::Rk4(Rk4Config { substeps: 7 })
+    );
     assert_eq!(c.build().unwrap().plant.substeps(), 7);
     // A field of the other kind is refused, never ignored.
     let e = error(r#"{"plant": {"integrator": {"kind": "taylor", "substeps": 5}}}"#);
-    assert!(e.starts_with("plant.integrator.substeps: unknown field"), "{e}");
+    assert!(
+        e.starts_with("plant.integrator.substeps: unknown field"),
+        "{e}"
+    );
     let e = error(r#"{"plant": {"integrator": {"kind": "rk4", "tolerance": 1e-9}}}"#);
-    assert!(e.starts_with("plant.integrator.tolerance: unknown field"), "{e}");
+    assert!(
+        e.starts_with("plant.integrator.tolerance: unknown field"),
+        "{e}"
+    );
     // A bare tag is the kind with its defaults; an unknown tag is named.
     let c = from_json(r#"{"plant": {"integrator": "rk4"}}"#).unwrap();
-    assert_eq!(c.plant.integrator, IntegratorConfig::Rk4(Rk4Config::default()));
+    assert_eq!(
+        c.plant.integrator,
+        IntegratorConfig::Rk4(Rk4Config::default())
+    );
     let e = error(r#"{"plant": {"integrator": "euler"}}"#);
-    assert!(e.starts_with("plant.integrator: unknown variant `euler`"), "{e}");
+    assert!(
+        e.starts_with("plant.integrator: unknown variant `euler`"),
+        "{e}"
+    );
     // Ranges are checked at the integrator's own path.
     let e = error(r#"{"plant": {"integrator": {"kind": "rk4", "substeps": 0}}}"#);
     assert!(e.starts_with("plant.integrator.substeps: must be"), "{e}");
@@ -446,7 +461,10 @@ fn friction_is_a_kind_defaulting_to_the_static_map_of_table_1() {
     let c = from_json(r#"{"plant": {"friction": {"kind": "static", "stribeck": 3.0}}}"#).unwrap();
     assert_eq!(c.plant.friction.kind(), "static");
     let e = error(r#"{"plant": {"friction": {"kind": "lumped"}}}"#);
-    assert!(e.starts_with("plant.friction.kind: unknown variant `lumped`"), "{e}");
+    assert!(
+        e.starts_with("plant.friction.kind: unknown variant `lumped`"),
+        "{e}"
+    );
     let e = error(r#"{"plant": {"friction": {"coulomb": -1.0}}}"#);
     assert!(e.starts_with("plant.friction.coulomb: must be"), "{e}");
     let e = error(r#"{"controller": {"nominal": {"static": -1.0}}}"#);

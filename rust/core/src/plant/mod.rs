@@ -90,11 +90,11 @@ mod tests;
 pub use flexible::FlexibleMode;
 
 use crate::chunks::{in_chunks, Stopped, PLANT_CHUNK};
+use crate::config::AnyFriction;
 use crate::error::{
     require_all_finite, require_finite, require_in_closed, require_int_in, require_positive_finite,
     CoreError, CoreResult,
 };
-use crate::config::AnyFriction;
 use crate::friction::{friction_torque, FrictionParams, Ripple};
 use crate::preset;
 use flexible::Flex;
