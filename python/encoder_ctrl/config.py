@@ -1,21 +1,33 @@
 """The configuration of a closed-loop experiment, as the user sees it.
 
 The core owns the configuration (``rust/core/src/config``): every field's
-name, type, default (the paper preset, SPEC section 7) and doc is written
-there once. This module builds the frozen dataclasses from that schema at
-import time, so nothing here repeats a field or a number; ``config.pyi``
-declares them for type checkers (stubtest checks it against the runtime).
+name, type, default (the paper preset) and doc is written there once. This
+module builds the frozen dataclasses from that schema at import time, so
+nothing here repeats a field or a number; ``_config_types.pyi`` declares
+them for type checkers (tests/test_config.py checks it against the runtime
+classes).
 
-An estimator, controller or reference is chosen by ``kind``; its dataclass
-holds the fields of every kind (each kind uses its own), so
-``EstimatorConfig(kind="fixed", steps=5)`` reads as before. The
+An estimator, controller, reference, friction model or integrator is chosen
+by ``kind``; its dataclass holds the fields of every kind (each kind uses its
+own), so ``EstimatorConfig(kind="fixed", steps=5)`` reads naturally. A bare
+kind stands for that kind with its defaults (``PlantConfig(integrator="rk4")``).
+In the plant's kind sections (friction, integrator) a field of another kind
+set away from its default is refused with its path; the estimator,
+controller and reference carry the other kinds' fields, so a change of kind
+keeps the values the kinds share.
+
+Every compiled object is built from its section by the core and gives it
+back (``Plant.from_config(section)``, ``plant.config()``), and a section
+field takes the compiled object too: ``PlantConfig(friction=FrictionParams(...))``
+holds its ``FrictionConfig``. The
 configuration crosses to Rust once, as the dict of :meth:`SimConfig.to_dict`
 with only the chosen kind's fields; the core refuses an unknown key, a
 wrong type or a value out of range with the field's path
 (``plant.friction.coulomb: must be a finite number >= 0, got -1``).
 
-TOML files written by earlier versions, with the friction coefficients
-flat in ``[plant]`` and ``[controller]``, still load.
+TOML files in the flat layout, with the friction coefficients flat in
+``[plant]`` and ``[controller]`` and the integrator's fields flat in
+``[plant]``, load too.
 
 :meth:`SimConfig.save_toml` keeps a sampled reference's arrays out of the
 TOML: they go to a side file ``<name>.samples.npz`` next to it, named in
@@ -87,7 +99,7 @@ _FRICTION_KEYS = tuple(
 _INTEGRATOR_KEYS = tuple(
     dict.fromkeys(f["name"] for k in SCHEMA["integrator"] for f in k["section"]["fields"])
 )
-#: Where earlier versions kept the friction coefficients flat.
+#: Where the flat layout keeps the friction coefficients.
 _LEGACY_FRICTION = {"plant": "friction", "controller": "nominal"}
 
 
@@ -425,7 +437,7 @@ _KIND_DOCS = {
     "integrator": "How the plant integrates eq. 13 while sliding, chosen by ``kind``.",
     "estimator": "The velocity estimator, chosen by ``kind``.",
     "controller": "The control law and its model of the joint, chosen by ``kind``.",
-    "reference": "The reference trajectory (SPEC section 5), chosen by ``kind``.",
+    "reference": "The reference trajectory (the paper's section 4), chosen by ``kind``.",
 }
 
 
@@ -440,7 +452,7 @@ def _params(self: Any) -> Any:
 class _SimConfigMethods(_Section):
     @classmethod
     def paper(cls) -> Any:
-        """The paper's experiment with the SPEC section 7 preset (every default)."""
+        """The paper's experiment with the paper preset (every default)."""
         return cls()
 
     def validate(self) -> None:

@@ -1,4 +1,4 @@
-"""Joint friction of the paper's plant (SPEC section 3, eq. 13-15; section 6).
+"""Joint friction of the paper's plant (eq. 13-15; docs/method.rst).
 
 While sliding at velocity ``v != 0`` and position ``q`` the friction torque is
 
@@ -54,7 +54,7 @@ def friction_torque(
     ripple : (float, float, float), optional
         Position-dependent friction ``(w, L, phi)``: amplitude [N m] with
         ``|w| < Fc`` (or 0), spatial period ``L > 0`` [rad], phase [rad]
-        (SPEC section 6). ``None`` turns it off.
+        (docs/method.rst). ``None`` turns it off.
 
     Returns
     -------

@@ -1,4 +1,4 @@
-"""The paper preset (SPEC section 7).
+"""The paper preset.
 
 The values live in the Rust core (``rust/preset.rs``), the project's single
 source of truth; this module only exposes them read-only.

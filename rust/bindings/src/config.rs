@@ -40,7 +40,7 @@ pub fn config_schema(py: Python<'_>) -> BindResult<Bound<'_, PyAny>> {
     Ok(pythonize(py, &Config::full_schema()).map_err(PyErr::from)?)
 }
 
-/// The paper preset (SPEC section 7) as a dict keyed by the constants'
+/// The paper preset as a dict keyed by the constants'
 /// names in lower case, read from the core's one list.
 #[pyfunction]
 pub fn paper_preset(py: Python<'_>) -> BindResult<Bound<'_, PyDict>> {

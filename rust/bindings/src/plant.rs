@@ -160,7 +160,7 @@ pub(crate) fn friction_arg(obj: &Bound<'_, PyAny>, context: &str) -> BindResult<
     .into())
 }
 
-/// Unmodelled higher-order dynamics: a two-mass joint (SPEC section 6).
+/// Unmodelled higher-order dynamics: a two-mass joint (docs/method.rst).
 ///
 /// The inertia ``M`` splits into a motor side ``Jm = (1 - beta) M`` (encoder,
 /// actuator torque and joint friction) and a link ``Jl = beta M``, joined by a
@@ -182,7 +182,7 @@ pub(crate) fn friction_arg(obj: &Bound<'_, PyAny>, context: &str) -> BindResult<
 /// Notes
 /// -----
 /// ``FlexibleMode.paper()`` is the project's vibration-experiment preset
-/// (SPEC section 7), read from the Rust core.
+/// (the paper preset), read from the Rust core.
 #[pyclass(
     name = "FlexibleMode",
     module = "encoder_ctrl._core",

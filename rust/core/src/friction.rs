@@ -1,4 +1,4 @@
-//! Joint friction (SPEC section 3, eq. 13-15, and the position-dependent
+//! Joint friction (the paper's eq. 13-15, and the position-dependent
 //! term of section 6).
 //!
 //! The sliding friction torque at velocity `v != 0` and position `q` is
@@ -140,8 +140,8 @@ pub fn sgn(x: f64) -> f64 {
     }
 }
 
-/// Position-dependent friction `w sin(2 pi q / L + phi) sgn(v)` (SPEC
-/// section 6; part of `Fq` in eq. 13, bounded by `|w| <= rho`, eq. 15).
+/// Position-dependent friction `w sin(2 pi q / L + phi) sgn(v)`
+/// (docs/method.rst; part of `Fq` in eq. 13, bounded by `|w| <= rho`, eq. 15).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ripple {
     amplitude: f64,
@@ -185,7 +185,7 @@ impl Ripple {
         }
     }
 
-    /// The project's preset `w, L, phi` (SPEC section 7).
+    /// The project's preset `w, L, phi` (see [`preset`]).
     pub fn paper() -> Self {
         Ripple {
             amplitude: preset::RIPPLE_AMPLITUDE,

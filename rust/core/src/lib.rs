@@ -12,7 +12,10 @@
 //! * [`estimators`] — the adaptive backward difference and its peers.
 //! * [`preset`] — the paper preset, the single source of every default.
 //! * [`friction`] — the friction model of eq. 13 and its position-dependent term.
-//! * [`plant`] — the joint: exact stick, breakaway and reversal under RK4.
+//! * [`plant`] — the joint: exact stick, breakaway and reversal, integrated
+//!   by the error-controlled Taylor series or RK4 (an integrator kind).
+//! * [`config`] — the configuration: one section per part, each kind
+//!   registered once; every object is built from its section.
 //! * [`logs`] — the strict reader of CSV logs of encoder counts.
 
 pub mod batch;

@@ -1,4 +1,4 @@
-//! The paper preset (SPEC section 7): the single source of truth for every
+//! The paper preset: the single source of truth for every
 //! default that reproduces section 4 of Liu, Goldenberg & Zhang (2004).
 //!
 //! Values the paper gives are used as given; the others are this project's
@@ -140,12 +140,12 @@ ENCODER_PHASE: f64 = 0.0;
 EDGE_TOLERANCE: f64 = 0.0;
 
 /// Project choice: the plant's integrator, the error-controlled Taylor
-/// series (`plant/taylor.rs`, issue 14).
+/// series (`plant/taylor.rs`).
 ///
-/// SPEC section 6 integrates with classical RK4 on sub-steps; that stays
-/// available as `"rk4"` with [`SUBSTEPS`]. The Taylor integrator keeps
-/// every other rule of section 6 (exact stick and slip, located sign
-/// changes) and is as exact (the paper run's torques open loop: within
+/// The method's discrete-time semantics (docs/method.rst) integrate with
+/// classical RK4 on sub-steps; that is the integrator kind `"rk4"` with
+/// [`SUBSTEPS`]. The Taylor integrator keeps every other rule of those
+/// semantics (exact stick and slip, located sign changes) and is as exact (the paper run's torques open loop: within
 /// 1.2e-8 count of the DOP853 reference, RK4 with 10 sub-steps 4.6e-9; every
 /// reference case below 2e-5 count) and several times cheaper: one step per
 /// period while the motion is smooth. In the paper's closed loop it gives
@@ -161,17 +161,14 @@ INTEGRATOR: crate::plant::Integrator = crate::plant::Integrator::Taylor;
 /// 1e-4 count (8.5e-5), 1e-11 below 1e-3 (8.7e-4), but from 1e-12 on the
 /// closed loop's counts differ from RK4's at a few hundred steps (metrics
 /// within 1e-5); 1e-13 costs about 4 ns per step more than 1e-12
-/// (`benches/bench_plant.py --study`, issue 14).
+/// (`benches/bench_plant.py --study`).
 TOLERANCE: f64 = 1e-13;
-/// RK4 sub-steps per control period with `integrator = "rk4"`: 10 (SPEC
-/// section 7).
+/// RK4 sub-steps per control period for the integrator kind `"rk4"`: 10,
+/// the value the method's discrete-time semantics fix (docs/method.rst).
 ///
-/// Before issue 14 RK4 was the only integrator and the preset used 5, the
-/// cheapest count within 1e-3 count of the reference (3 for a rigid joint,
-/// 5 with the flexible mode); with the Taylor integrator the default, RK4 is
-/// the SPEC's semantics and takes the SPEC's value. The earlier default is
-/// `integrator = "rk4", substeps = 5` (the paper run: 10.28 counts RMS, as
-/// with 10 and with the Taylor integrator).
+/// The cheapest count within 1e-3 count of the reference is 3 for a rigid
+/// joint and 5 with the flexible mode; the paper run gives 10.28 counts RMS
+/// with 5, with 10 and with the Taylor integrator.
 SUBSTEPS: usize = 10;
 
 /// Project choice (vibration experiment only): link fraction `beta`.
@@ -188,11 +185,11 @@ DIFFERENTIATOR_CUTOFF_HZ: f64 = 100.0;
 FIXED_WINDOW_STEPS: usize = 3;
 
 /// FOAW noise band `delta` [counts]: one count, the quantisation step
-/// (SPEC section 8's default).
+/// (the default of the peer estimators' semantics, docs/method.rst).
 FOAW_NOISE_BAND: f64 = 1.0;
 /// Project choice: Kalman acceleration noise density `q` [rad^2/s^3], with
 /// the default `r = R^2/12`: a delay of 18 ms on the paper's slow motion
-/// (SPEC section 8 measure), the class of FOAW's 24 ms at `m = 200`,
+/// (the delay measure of docs/method.rst), the class of FOAW's 24 ms at `m = 200`,
 /// `delta = 1` (`encoder-ctrl compare` sweeps it).
 KALMAN_ACCEL_NOISE: f64 = 1e-7;
 /// Project choice: tracking-loop bandwidth `f_bw` [Hz]: a delay of about

@@ -134,7 +134,7 @@ pub trait Build<C = BuildContext> {
 }
 
 section! {
-    /// The incremental encoder (SPEC sections 1 and 6). Uneven edges draw on
+    /// The incremental encoder (the paper's eq. 1; docs/method.rst). Uneven edges draw on
     /// the configuration's `seed`.
     EncoderConfig {
         /// Pulses per revolution `N`; resolution `R = 2 pi / N` rad (eq. 1).
@@ -154,8 +154,8 @@ impl EncoderConfig {
 }
 
 section! {
-    /// A whole closed-loop experiment: the loop of SPEC section 6 with one
-    /// section per part. The defaults are the paper preset (SPEC section 7).
+    /// A whole closed-loop experiment: the loop of docs/method.rst with one
+    /// section per part. The defaults are the paper preset.
     Config {
         /// The encoder.
         encoder: EncoderConfig = EncoderConfig::default(),
@@ -209,7 +209,7 @@ pub struct ConfigSchema {
 }
 
 impl Config {
-    /// The paper's experiment with the SPEC section 7 preset: decomposition
+    /// The paper's experiment with the paper preset: decomposition
     /// controller, backward estimator with `s = 100`, `m = 200`, the Table 1
     /// plant with the position-dependent friction, the cosine reference,
     /// 8 s at 1 kHz. The one place it is assembled: every default of every

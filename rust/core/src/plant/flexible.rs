@@ -8,7 +8,7 @@ use crate::error::{require_in_open, require_nonnegative, require_positive_finite
 use crate::friction::{friction_torque, sgn};
 use crate::preset;
 
-/// Optional unmodelled higher-order dynamics (SPEC section 6): the inertia
+/// Optional unmodelled higher-order dynamics (docs/method.rst): the inertia
 /// `M` split into a motor side `Jm = (1 - beta) M` and a link `Jl = beta M`
 /// joined by a spring `K = Jl (2 pi f)^2` and damper `D = 2 zeta sqrt(K Jl)`;
 /// `f` is the locked-rotor frequency, the free-free one is
@@ -35,7 +35,7 @@ impl FlexibleMode {
         })
     }
 
-    /// The project's vibration-experiment preset (SPEC section 7).
+    /// The project's vibration-experiment preset (see [`crate::preset`]).
     pub fn paper() -> Self {
         FlexibleMode {
             link_fraction: preset::LINK_FRACTION,

@@ -1,5 +1,6 @@
-//! The single joint of SPEC section 3 with the discrete-time semantics of
-//! section 6: exact stick, exact breakaway, no chattering through zero.
+//! The single joint of the paper's eq. 13 with the discrete-time semantics
+//! of docs/method.rst: exact stick, exact breakaway, no chattering through
+//! zero.
 //!
 //! ```text
 //! M qdd + B qd + (Fc + Fs exp(-Ft qd^2)) sgn(qd) + w sin(2 pi q/L + phi) sgn(qd) = tau   (eq. 13)
@@ -18,7 +19,7 @@
 //!   is not, no transcendental inside a step. The expansion is its own
 //!   dense output: a stop is located on its velocity polynomial, sampled at
 //!   8 points and refined by the same Illinois iteration as below.
-//! * `"rk4"` (SPEC section 6, `rigid.rs`, `flexible.rs`), described here.
+//! * `"rk4"` (the method's own, `rigid.rs`, `flexible.rs`), described here.
 //!
 //! With RK4 the step is
 //! cut into `substeps` equal sub-steps `h`. While the joint slides with
@@ -115,8 +116,8 @@ pub enum Integrator {
     /// Error-controlled Taylor series: one step per period while the motion
     /// is smooth, its local error below [`PlantOptions::tolerance`].
     Taylor,
-    /// Classical RK4 on [`PlantOptions::substeps`] equal sub-steps (SPEC
-    /// section 6).
+    /// Classical RK4 on [`PlantOptions::substeps`] equal sub-steps (the
+    /// method's own integrator).
     Rk4,
 }
 
@@ -217,7 +218,7 @@ struct Anchor {
 }
 
 /// The joint of eq. 13 (optionally with a flexible mode), integrated with
-/// the stick/slip semantics of SPEC section 6 (see the module docs).
+/// the stick/slip semantics of docs/method.rst (see the module docs).
 #[derive(Debug, Clone)]
 pub struct Plant {
     inertia: f64,
