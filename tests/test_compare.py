@@ -15,9 +15,9 @@ import pytest
 
 from encoder_ctrl import Foaw, KalmanFilter, TrackingLoop
 from encoder_ctrl.cli import main, read_counts
-from encoder_ctrl.compare import FIGURES, LOG_FIGURES, NAMES, compare
-from encoder_ctrl.compare.motions import RAMP_SPEEDS, paper_motion
-from encoder_ctrl.compare.openloop import TUNING_DELAY_S
+from encoder_ctrl.comparison import FIGURES, LOG_FIGURES, NAMES, compare
+from encoder_ctrl.comparison.motions import RAMP_SPEEDS, paper_motion
+from encoder_ctrl.comparison.openloop import TUNING_DELAY_S
 
 BOUNDED = {"backward", "foaw", "fixed", "euler"}
 
@@ -173,6 +173,6 @@ def test_the_function_is_the_package_attribute() -> None:
     import encoder_ctrl
 
     assert encoder_ctrl.compare is compare and "compare" in encoder_ctrl.__all__
-    import encoder_ctrl.compare.logs  # the package's modules stay importable
+    import encoder_ctrl.comparison.logs  # the package's modules stay importable
 
     assert encoder_ctrl.compare is compare

@@ -8,6 +8,7 @@ import ast
 import dataclasses as dc
 import inspect
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -32,16 +33,19 @@ from encoder_ctrl.preset import PAPER
 from encoder_ctrl.results import COLUMNS, SimResult
 
 DATA = Path(__file__).parent / "data"
-CLASSES = {
-    "SimConfig": SimConfig,
-    "EncoderConfig": EncoderConfig,
-    "EstimatorConfig": EstimatorConfig,
-    "FrictionConfig": FrictionConfig,
-    "FlexibleConfig": FlexibleConfig,
-    "PlantConfig": PlantConfig,
-    "ControllerConfig": ControllerConfig,
-    "ReferenceConfig": ReferenceConfig,
-}
+#: Read-only, so that no test can empty it for the tests after it.
+CLASSES = MappingProxyType(
+    {
+        "SimConfig": SimConfig,
+        "EncoderConfig": EncoderConfig,
+        "EstimatorConfig": EstimatorConfig,
+        "FrictionConfig": FrictionConfig,
+        "FlexibleConfig": FlexibleConfig,
+        "PlantConfig": PlantConfig,
+        "ControllerConfig": ControllerConfig,
+        "ReferenceConfig": ReferenceConfig,
+    }
+)
 
 
 # ----------------------------------------------------- defaults = the preset
@@ -51,15 +55,15 @@ def test_every_python_default_is_the_core_preset() -> None:
     """Value by value against ``PAPER`` (the preset's own list), so a default
     typed anywhere else, or a wrong one, fails here."""
     c = SimConfig()
-    expected = {
-        c.period: PAPER["period"],
-        c.duration: PAPER["duration"],
-        c.encoder.pulses_per_rev: PAPER["pulses_per_rev"],
-        c.encoder.phase: PAPER["encoder_phase"],
-        c.encoder.edge_tolerance: PAPER["edge_tolerance"],
-    }
-    for got, want in expected.items():
-        assert got == want
+    rows = [
+        ("period", c.period, PAPER["period"]),
+        ("duration", c.duration, PAPER["duration"]),
+        ("encoder.pulses_per_rev", c.encoder.pulses_per_rev, PAPER["pulses_per_rev"]),
+        ("encoder.phase", c.encoder.phase, PAPER["encoder_phase"]),
+        ("encoder.edge_tolerance", c.encoder.edge_tolerance, PAPER["edge_tolerance"]),
+    ]
+    for name, got, want in rows:
+        assert got == want, f"{name}: default {got!r}, preset {want!r}"
     assert c.seed == 0
     assert (c.estimator.kind, c.estimator.max_steps) == ("backward", PAPER["max_steps"])
     assert c.estimator.steps == PAPER["fixed_window_steps"]
@@ -196,6 +200,7 @@ def test_static_stub_matches_the_runtime_classes() -> None:
     """``_config_types.pyi`` (what mypy sees) lists every runtime field, in order."""
     stub = Path(_core.__file__).parent / "_config_types.pyi"
     tree = ast.parse(stub.read_text())
+    checked = set()
     for node in tree.body:
         if isinstance(node, ast.ClassDef) and node.name in CLASSES:
             declared = [
@@ -205,8 +210,9 @@ def test_static_stub_matches_the_runtime_classes() -> None:
             ]
             runtime = [f.name for f in dc.fields(CLASSES[node.name])]
             assert declared == runtime, node.name
-            CLASSES.pop(node.name)
-    assert not CLASSES, f"not in the stub: {sorted(CLASSES)}"
+            checked.add(node.name)
+    missing = sorted(set(CLASSES) - checked)
+    assert not missing, f"not in the stub: {missing}"
 
 
 def test_result_columns_are_the_core_list() -> None:

@@ -146,7 +146,8 @@ def test_reproduce_in_process_writes_into_new_directory(tmp_path: Path) -> None:
 
 def test_figures_need_a_unit_on_every_axis_label(tmp_path: Path) -> None:
     """The one save helper refuses a figure with a unitless axis label."""
-    from encoder_ctrl.reproduce.figures import _subplots, save
+    from encoder_ctrl._plotting import save
+    from encoder_ctrl._plotting import subplots as _subplots
 
     fig, ax = _subplots()
     ax.set(xlabel="time [s]", ylabel="velocity")

@@ -4,15 +4,12 @@ Velocity from encoder counts (the adaptive backward difference of Liu,
 Goldenberg & Zhang 2004 and its peers), with a Rust core.
 """
 
+from __future__ import annotations
+
+import importlib as _importlib
 from importlib.metadata import version as _dist_version
+from typing import TYPE_CHECKING, Any
 
-# The identification package (issue 12); scipy is imported only when fitting.
-from encoder_ctrl import identify
-
-# The comparison of the estimators (``encoder-ctrl compare``): the function,
-# so that ``encoder_ctrl.compare(...)`` runs it; its package stays importable
-# as ``encoder_ctrl.compare.<module>``.
-from encoder_ctrl.compare import compare
 from encoder_ctrl.controllers import (
     ControlTerms,
     DecompositionController,
@@ -101,6 +98,30 @@ __all__ = [
     "identify",
     "unwrap_counts",
 ]
+
+if TYPE_CHECKING:
+    from encoder_ctrl import identify
+    from encoder_ctrl.comparison import compare
+
+
+def __getattr__(name: str) -> Any:
+    """``compare`` (the function of :mod:`encoder_ctrl.comparison`) and the
+    package ``identify``, imported on first use: ``import encoder_ctrl``
+    loads neither they nor what they need (tqdm, scipy, argparse)."""
+    value: Any
+    if name == "compare":
+        from encoder_ctrl.comparison import compare as value
+    elif name == "identify":
+        value = _importlib.import_module("encoder_ctrl.identify")
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})
+
 
 # The installed distribution's version: the one in Cargo.toml ([workspace.package]).
 __version__: str = _dist_version("encoder_ctrl")

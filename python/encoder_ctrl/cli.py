@@ -3,7 +3,7 @@
 
 ``reproduce`` runs the paper's experiments in simulation (see
 :mod:`encoder_ctrl.reproduce`); ``compare`` puts the estimators side by side
-(see :mod:`encoder_ctrl.compare`). ``estimate LOG.csv ...`` reads a CSV log of
+(see :mod:`encoder_ctrl.comparison`). ``estimate LOG.csv ...`` reads a CSV log of
 encoder counts, estimates velocity with the paper's backward difference, and
 writes ``time, count, velocity, window, bound`` as CSV. All numeric work runs
 in the Rust core; this module parses arguments and files.
@@ -26,49 +26,15 @@ from typing import TextIO
 import numpy as np
 import numpy.typing as npt
 
-from encoder_ctrl import _core
 from encoder_ctrl.encoder import Encoder, unwrap_counts
 from encoder_ctrl.estimators import BackwardDifference, Estimates
+from encoder_ctrl.logs import read_counts
 
-__all__ = ["main", "read_counts"]
+__all__ = ["main"]
 
 
 class CliError(Exception):
     """A user error reported as ``encoder-ctrl: error: ...`` with exit code 2."""
-
-
-def read_counts(path: str | Path, column: str) -> npt.NDArray[np.int64]:
-    """Read one integer column of a CSV log, strictly.
-
-    The log is UTF-8 text (a leading byte-order mark is allowed): a header row
-    of distinct, comma-separated column names, then one row per sample with
-    exactly one value per name. Spaces and tabs around names and values are
-    ignored; lines end in LF or CRLF, the last one with or without. Nothing is
-    skipped, since a dropped line would shift the time of every later sample:
-    a blank line, a ``#`` comment, a missing or extra value, or a value of
-    ``column`` that is not an integer in the int64 range raises
-    ``ValueError`` naming the file, the line and the column
-    (``log.csv, line 4, column 'count': expected an integer, got '2.5'``), as
-    do a file that cannot be read, text that is not UTF-8, a header with an
-    empty or repeated name or without ``column``, and a header without
-    samples. The parsing runs in the Rust core.
-    """
-    path = Path(path)
-    try:
-        data = path.read_bytes()
-    except (OSError, ValueError) as e:  # ValueError: a NUL in the name
-        raise ValueError(f"read_counts: cannot read log {str(path)!r}: {_reason(e)}") from None
-    if isinstance(column, str) and not column.isascii():
-        try:  # a name from undecodable command-line bytes
-            column.encode("utf-8")
-        except UnicodeEncodeError:
-            raise ValueError(
-                f"{path}: column must be UTF-8 text, got {column!r} (check the locale)"
-            ) from None
-    try:
-        return _core.read_integer_column(data, column)
-    except ValueError as e:
-        raise ValueError(f"{path}, {e}") from None
 
 
 def _reason(e: Exception) -> str:
@@ -389,7 +355,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from encoder_ctrl.compare import compare
+    from encoder_ctrl.comparison import compare
 
     if args.log:
         missing = [
@@ -493,8 +459,8 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--no-progress", action="store_true", help="no progress bar")
     w.add_argument("--no-plot", action="store_true", help="no plot of the grid")
     w.set_defaults(func=_cmd_sweep)
-    from encoder_ctrl.compare.catalog import NAMES
-    from encoder_ctrl.compare.motions import MOTIONS
+    from encoder_ctrl.comparison.catalog import NAMES
+    from encoder_ctrl.comparison.motions import MOTIONS
 
     c = sub.add_parser(
         "compare",

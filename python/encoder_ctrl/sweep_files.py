@@ -126,13 +126,10 @@ def plot_sweep(frame: pd.DataFrame, grid: Sequence[str], metric: str, path: Any)
     over seeds, saved to ``path``; ``False`` (nothing written) otherwise."""
     if len(grid) not in (1, 2):
         return False
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from encoder_ctrl._plotting import subplots
 
     mean = frame.groupby(list(grid), sort=False)[metric].mean()
-    fig, ax = plt.subplots(figsize=(6, 4.5), layout="constrained")
+    fig, ax = subplots(figsize=(6, 4.5), layout="constrained")
     if len(grid) == 1:
         ax.plot(mean.index, mean.to_numpy(), marker="o")
         ax.set_xlabel(grid[0])
@@ -147,5 +144,4 @@ def plot_sweep(frame: pd.DataFrame, grid: Sequence[str], metric: str, path: Any)
         fig.colorbar(image, ax=ax, label=metric)
     ax.set_title(f"{metric} over {' x '.join(grid)}", fontsize=9)
     fig.savefig(path, dpi=120)
-    plt.close(fig)
     return True

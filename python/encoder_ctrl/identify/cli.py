@@ -64,8 +64,8 @@ def add_identify_parser(sub: Any, func: Any) -> None:
 
 
 def _from_log(args: argparse.Namespace, error: type[Exception]) -> Any:
-    from encoder_ctrl.identify.log import read_float_columns
     from encoder_ctrl.identify.result import from_samples
+    from encoder_ctrl.logs import read_counts, read_float_columns
 
     if args.torque is None:
         raise error("identify LOG.csv: --torque COL is required")
@@ -80,7 +80,6 @@ def _from_log(args: argparse.Namespace, error: type[Exception]) -> Any:
     else:
         if args.pulses_per_rev is None or args.period is None:
             raise error("identify --counts: --pulses-per-rev N and --period T are required")
-        from encoder_ctrl.cli import read_counts
         from encoder_ctrl.encoder import Encoder
         from encoder_ctrl.estimators import BackwardDifference
 

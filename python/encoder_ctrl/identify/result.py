@@ -118,7 +118,7 @@ class Identification:
 
     def write(self, out_dir: str | Path) -> list[Path]:
         """Write ``nominal.toml``, ``stribeck.png`` and ``report.txt`` into ``out_dir``."""
-        from encoder_ctrl.reproduce.figures import save
+        from encoder_ctrl._plotting import save
 
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
@@ -204,7 +204,7 @@ def draw_stribeck(ax: Axes, ident: Identification, *, max_points: int = 5000) ->
 
 def stribeck_figure(ident: Identification, title: str | None = None) -> Figure:
     """The Stribeck plot of an identification, as a matplotlib figure."""
-    from encoder_ctrl.reproduce.figures import subplots
+    from encoder_ctrl._plotting import subplots
 
     fig, ax = subplots(figsize=(7, 4.5))
     draw_stribeck(ax, ident)

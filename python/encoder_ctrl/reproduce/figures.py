@@ -1,23 +1,19 @@
-"""The reproduction's figures, one function each, all saved through :func:`save`.
-
-matplotlib is imported (with the Agg backend) only when a figure is drawn.
-"""
+"""The reproduction's figures, one function each, all saved through
+:func:`encoder_ctrl._plotting.save` (drawn without pyplot; matplotlib is
+imported only when a figure is drawn)."""
 
 from __future__ import annotations
 
-import re
 from collections.abc import Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
+from encoder_ctrl._plotting import save, subplots
 from encoder_ctrl.preset import PAPER
 from encoder_ctrl.reproduce.measures import Array
 from encoder_ctrl.simulation import SimResult
-
-if TYPE_CHECKING:
-    from matplotlib.figure import Figure
 
 __all__ = [
     "FIGURES",
@@ -28,8 +24,6 @@ __all__ = [
     "fig5_reference",
     "fig6_tracking_error",
     "fig7_velocity_during_tracking",
-    "save",
-    "subplots",
     "fig_vibration",
     "write_figures",
 ]
@@ -47,45 +41,11 @@ FIGURES = (
 )
 
 _MRAD = 1e3
-_UNIT = re.compile(r"\[[^\]]+\]")
-
-
-def _subplots(nrows: int = 1, ncols: int = 1, **kwargs: Any) -> tuple[Figure, Any]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt.subplots(nrows, ncols, **kwargs)
-
-
-#: A figure and its axes with the Agg backend (for figures drawn elsewhere).
-subplots = _subplots
-
-
-def save(fig: Figure, path: Path) -> Path:
-    """Lay out ``fig``, write it to ``path`` (PNG, 110 dpi) and close it.
-
-    Raises ``ValueError`` (and writes nothing) if an axis label has no unit
-    in brackets or the figure labels no x or no y axis.
-    """
-    import matplotlib.pyplot as plt
-
-    axes = [a for ax in fig.axes for a in (ax, *ax.child_axes)]
-    labels = [(a.get_xlabel(), a.get_ylabel()) for a in axes]
-    missing = [s for pair in labels for s in pair if s and not _UNIT.search(s)]
-    if missing or not any(x for x, _ in labels) or not any(y for _, y in labels):
-        plt.close(fig)
-        raise ValueError(f"{path.name}: every axis needs a label with a [unit], got {labels}")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
 
 
 def fig3_velocity_estimation(out: Path, estimation: Mapping[str, Any]) -> Path:
     """The estimators at slow motion against the true mean velocity (first 2 s)."""
-    fig, ax = _subplots(figsize=(9, 6))
+    fig, ax = subplots(figsize=(9, 6))
     tm = estimation["t"]
     sel = tm <= min(2.0, tm[-1])
     ax.plot(
@@ -126,7 +86,7 @@ def fig3_velocity_estimation(out: Path, estimation: Mapping[str, Any]) -> Path:
 def fig4_relative_accuracy(out: Path, rel: Mapping[str, Any]) -> Path:
     """The backward estimator at each relative accuracy, one panel per r."""
     rows = rel["summary"]
-    fig, axes = _subplots(len(rows), 1, figsize=(10, 8), sharex=True)
+    fig, axes = subplots(len(rows), 1, figsize=(10, 8), sharex=True)
     tm = rel["t"]
     for ax, row in zip(axes, rows):
         r = row["rel_accuracy"]
@@ -152,7 +112,7 @@ def fig4_relative_accuracy(out: Path, rel: Mapping[str, Any]) -> Path:
 
 def fig5_reference(out: Path, paper: SimResult) -> Path:
     """The commanded position and velocity."""
-    fig, (a1, a2) = _subplots(2, 1, figsize=(8, 5), sharex=True)
+    fig, (a1, a2) = subplots(2, 1, figsize=(8, 5), sharex=True)
     a1.plot(paper.t, paper.ref_position * _MRAD)
     a1.set(ylabel="position [mrad]", title="Fig. 5 - commanded position and velocity")
     a2.plot(paper.t, paper.ref_velocity * _MRAD)
@@ -163,7 +123,7 @@ def fig5_reference(out: Path, paper: SimResult) -> Path:
 def fig6_tracking_error(out: Path, paper: SimResult) -> Path:
     """The position tracking error of the paper run, in urad and counts."""
     counts_per_rad = 1 / paper.resolution
-    fig, ax = _subplots(figsize=(8, 4))
+    fig, ax = subplots(figsize=(8, 4))
     err = paper.position - paper.ref_position
     ax.plot(paper.t, err * 1e6, lw=0.8)
     ax.set(
@@ -188,7 +148,7 @@ def fig7_velocity_during_tracking(out: Path, paper: SimResult) -> Path:
     dotted, stuck samples shaded); below, a +-10 mrad/s zoom with the
     estimate drawn on top."""
     t = paper.t
-    fig, (ax, zoom) = _subplots(2, 1, figsize=(9, 7), sharex=True)
+    fig, (ax, zoom) = subplots(2, 1, figsize=(9, 7), sharex=True)
     period = 2 * np.pi / PAPER["reference_angular_frequency"]
     stuck = np.asarray(paper.stuck, dtype=bool)
     for a in (ax, zoom):
@@ -217,7 +177,7 @@ def fig_vibration(
     """Tracking error, torque and link deflection of each vibration run, with
     the ratios to the backward estimator (whole run, sliding only, peak,
     chatter) printed in each column."""
-    fig, axes = _subplots(3, len(vib), figsize=(2.6 * len(vib) + 2, 7), sharex=True, sharey="row")
+    fig, axes = subplots(3, len(vib), figsize=(2.6 * len(vib) + 2, 7), sharex=True, sharey="row")
     for col, (name, r) in enumerate(vib.items()):
         axes[0, col].plot(r.t, (r.position - r.ref_position) * 1e6, lw=0.6)
         axes[1, col].plot(r.t, r.torque, lw=0.6)
@@ -242,7 +202,7 @@ def fig_vibration(
 def fig_delay_vs_speed(out: Path, speed: Mapping[str, Any]) -> Path:
     """Measured delay against jT/2 and sR/(2v), log-log."""
     rows = speed["summary"]
-    fig, ax = _subplots(figsize=(7, 4.5))
+    fig, ax = subplots(figsize=(7, 4.5))
     v: Array = np.array([r["speed"] for r in rows])
     ax.loglog(v * _MRAD, [r["measured_delay_s"] * 1e3 for r in rows], "o", label="measured")
     ax.loglog(

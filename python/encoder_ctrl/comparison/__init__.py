@@ -15,7 +15,7 @@ sample, a sine sweep; the paper's encoder at 1 kHz):
 * **frequency response** of each at that tuning, analytic and measured;
 
 or, with ``logs``, the same sweeps on real logs against a zero-phase
-smoothed reference (no truth there; see :mod:`encoder_ctrl.compare.logs`).
+smoothed reference (no truth there; see :mod:`encoder_ctrl.comparison.logs`).
 It writes ``compare.md``, ``compare.json`` and the figures into the output
 directory and returns the results.
 """
@@ -32,10 +32,9 @@ from typing import Any, TextIO
 import numpy as np
 from tqdm import tqdm
 
-from encoder_ctrl.cli import read_counts
-from encoder_ctrl.compare.catalog import NAMES, parse_estimators
-from encoder_ctrl.compare.closedloop import closed_loop
-from encoder_ctrl.compare.figures import (
+from encoder_ctrl.comparison.catalog import NAMES, parse_estimators
+from encoder_ctrl.comparison.closedloop import closed_loop
+from encoder_ctrl.comparison.figures import (
     FIGURES,
     LOG_FIGURES,
     fig_frequency_response,
@@ -43,15 +42,15 @@ from encoder_ctrl.compare.figures import (
     fig_pareto,
     fig_time,
 )
-from encoder_ctrl.compare.frequency import (
+from encoder_ctrl.comparison.frequency import (
     FINE_PULSES_PER_REV,
     analytic_response,
     frequencies,
     measured_response,
 )
-from encoder_ctrl.compare.logs import LOG_LAG_SAMPLES, SMOOTH_S, compare_log, smoothed_reference
-from encoder_ctrl.compare.motions import MOTIONS, known_motions, paper_motion
-from encoder_ctrl.compare.openloop import (
+from encoder_ctrl.comparison.logs import LOG_LAG_SAMPLES, SMOOTH_S, compare_log, smoothed_reference
+from encoder_ctrl.comparison.motions import MOTIONS, known_motions, paper_motion
+from encoder_ctrl.comparison.openloop import (
     DELAY_TARGETS_S,
     TUNING_DELAY_S,
     best_at,
@@ -60,7 +59,8 @@ from encoder_ctrl.compare.openloop import (
     stated_tunings,
     sweep,
 )
-from encoder_ctrl.compare.report import pareto_sentences, render_markdown
+from encoder_ctrl.comparison.report import pareto_sentences, render_markdown
+from encoder_ctrl.logs import read_counts
 from encoder_ctrl.preset import PAPER
 
 __all__ = ["FIGURES", "LOG_FIGURES", "MOTIONS", "NAMES", "compare"]

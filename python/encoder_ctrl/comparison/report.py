@@ -5,8 +5,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from encoder_ctrl.compare.catalog import CATALOG
-from encoder_ctrl.compare.figures import FIGURES, LOG_FIGURES
+from encoder_ctrl.comparison.catalog import CATALOG
+from encoder_ctrl.comparison.figures import FIGURES, LOG_FIGURES
 
 __all__ = ["pareto_sentences", "render_markdown"]
 

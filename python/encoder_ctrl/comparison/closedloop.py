@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from encoder_ctrl.compare.catalog import CATALOG, PAPER_BACKWARD
+from encoder_ctrl.comparison.catalog import CATALOG, PAPER_BACKWARD
 from encoder_ctrl.simulation import EstimatorConfig, FlexibleConfig, SimConfig, SimResult, simulate
 
 __all__ = ["closed_loop"]

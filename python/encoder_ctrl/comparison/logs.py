@@ -19,8 +19,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from encoder_ctrl.compare.catalog import CATALOG
-from encoder_ctrl.compare.measures import lowest_noise_within, measures, pareto_front
+from encoder_ctrl.comparison.catalog import CATALOG
+from encoder_ctrl.comparison.measures import lowest_noise_within, measures, pareto_front
 from encoder_ctrl.encoder import Encoder
 
 __all__ = ["LOG_LAG_SAMPLES", "LOG_MAX_LAG", "SMOOTH_S", "compare_log", "smoothed_reference"]

@@ -8,15 +8,15 @@ from typing import Any
 
 import numpy as np
 
-from encoder_ctrl.compare.catalog import CATALOG, Tuning
-from encoder_ctrl.compare.measures import (
+from encoder_ctrl.comparison.catalog import CATALOG, Tuning
+from encoder_ctrl.comparison.measures import (
     at_delay,
     bound_check,
     lowest_noise_within,
     measures,
     pareto_front,
 )
-from encoder_ctrl.compare.motions import Motion
+from encoder_ctrl.comparison.motions import Motion
 
 __all__ = [
     "DELAY_TARGETS_S",

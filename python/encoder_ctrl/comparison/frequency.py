@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from encoder_ctrl.compare.catalog import CATALOG, Tuning
+from encoder_ctrl.comparison.catalog import CATALOG, Tuning
 from encoder_ctrl.estimators import KalmanFilter
 
 __all__ = [

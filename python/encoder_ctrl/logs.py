@@ -1,4 +1,10 @@
-"""Reading a joint's own log for identification: float columns of a CSV file."""
+"""Reading CSV logs: the integer count column (parsed by the Rust core) and float columns.
+
+:func:`read_counts` reads one column of encoder counts strictly through the
+core's log reader; :func:`read_float_columns` reads columns of real numbers
+(velocity, torque) for identification. Both raise ``ValueError`` naming the
+file and the line of the first bad value.
+"""
 
 from __future__ import annotations
 
@@ -7,10 +13,52 @@ import warnings
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 
-from encoder_ctrl.identify._common import Array
+from encoder_ctrl import _core
 
-__all__ = ["read_float_columns"]
+__all__ = ["read_counts", "read_float_columns"]
+
+Array = npt.NDArray[np.float64]
+
+
+def read_counts(path: str | Path, column: str) -> npt.NDArray[np.int64]:
+    """Read one integer column of a CSV log, strictly.
+
+    The log is UTF-8 text (a leading byte-order mark is allowed): a header row
+    of distinct, comma-separated column names, then one row per sample with
+    exactly one value per name. Spaces and tabs around names and values are
+    ignored; lines end in LF or CRLF, the last one with or without. Nothing is
+    skipped, since a dropped line would shift the time of every later sample:
+    a blank line, a ``#`` comment, a missing or extra value, or a value of
+    ``column`` that is not an integer in the int64 range raises
+    ``ValueError`` naming the file, the line and the column
+    (``log.csv, line 4, column 'count': expected an integer, got '2.5'``), as
+    do a file that cannot be read, text that is not UTF-8, a header with an
+    empty or repeated name or without ``column``, and a header without
+    samples. The parsing runs in the Rust core.
+    """
+    path = Path(path)
+    try:
+        data = path.read_bytes()
+    except (OSError, ValueError) as e:  # ValueError: a NUL in the name
+        raise ValueError(f"read_counts: cannot read log {str(path)!r}: {_reason(e)}") from None
+    if isinstance(column, str) and not column.isascii():
+        try:  # a name from undecodable command-line bytes
+            column.encode("utf-8")
+        except UnicodeEncodeError:
+            raise ValueError(
+                f"{path}: column must be UTF-8 text, got {column!r} (check the locale)"
+            ) from None
+    try:
+        return _core.read_integer_column(data, column)
+    except ValueError as e:
+        raise ValueError(f"{path}, {e}") from None
+
+
+def _reason(e: Exception) -> str:
+    """Why a file operation failed: the OS's words, or the exception's."""
+    return getattr(e, "strerror", None) or str(e)
 
 
 def read_float_columns(path: str | Path, columns: list[str]) -> dict[str, Array]:

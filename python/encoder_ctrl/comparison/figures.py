@@ -1,20 +1,17 @@
-"""The comparison's figures, one function each, saved through the
-reproduction's one :func:`~encoder_ctrl.reproduce.figures.save` helper
-(which refuses an axis label without a unit)."""
+"""The comparison's figures, one function each, saved through
+:func:`encoder_ctrl._plotting.save` (which refuses an axis label without a
+unit; the figures are drawn without pyplot)."""
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
-from encoder_ctrl.compare.catalog import CATALOG
-from encoder_ctrl.reproduce.figures import save
-
-if TYPE_CHECKING:
-    from matplotlib.figure import Figure
+from encoder_ctrl._plotting import palette, save, subplots
+from encoder_ctrl.comparison.catalog import CATALOG
 
 __all__ = ["FIGURES", "LOG_FIGURES", "fig_frequency_response", "fig_log", "fig_pareto", "fig_time"]
 
@@ -24,22 +21,6 @@ FIGURES = ("pareto.png", "frequency_response.png", "time.png")
 LOG_FIGURES = ("pareto_log.png", "time_log.png")
 
 _MRAD = 1e3
-
-
-def _subplots(nrows: int = 1, ncols: int = 1, **kwargs: Any) -> tuple[Figure, Any]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt.subplots(nrows, ncols, **kwargs)
-
-
-def _colors(names: Sequence[str]) -> dict[str, Any]:
-    import matplotlib
-
-    cmap = matplotlib.colormaps["tab10"]
-    return {n: cmap(i % 10) for i, n in enumerate(names)}
 
 
 def fig_pareto(
@@ -56,8 +37,8 @@ def fig_pareto(
     front as a line, its stated tuning ringed, the compared delays dotted,
     and (``floor``) the noise of the truth itself, below which no faithful
     estimate can go."""
-    fig, ax = _subplots(figsize=(9, 5.5))
-    colors = _colors(list(sweeps))
+    fig, ax = subplots(figsize=(9, 5.5))
+    colors = palette(list(sweeps))
     for est, s in sweeps.items():
         pts = s["points"]
         d = np.array([p["delay_s"] for p in pts]) * 1e3
@@ -84,8 +65,8 @@ def fig_pareto(
 def fig_frequency_response(out: Path, response: Mapping[str, Any]) -> Path:
     """Gain against the ideal derivative and phase lag of each estimator at
     its stated tuning: analytic lines (the linear ones), measured markers."""
-    fig, (a1, a2) = _subplots(2, 1, figsize=(9, 7), sharex=True)
-    colors = _colors(list(response["estimators"]))
+    fig, (a1, a2) = subplots(2, 1, figsize=(9, 7), sharex=True)
+    colors = palette(list(response["estimators"]))
     grids = {
         "analytic": np.asarray(response["analytic_frequencies_hz"]),
         "measured": np.asarray(response["frequencies_hz"]),
@@ -113,9 +94,9 @@ def fig_frequency_response(out: Path, response: Mapping[str, Any]) -> Path:
 
 def fig_time(out: Path, t: Any, truth: Any, estimates: Mapping[str, Any], seconds: float) -> Path:
     """The estimates at the stated tunings against the truth on the paper motion."""
-    fig, ax = _subplots(figsize=(10, 5))
+    fig, ax = subplots(figsize=(10, 5))
     sel = t <= seconds
-    colors = _colors(list(estimates))
+    colors = palette(list(estimates))
     for est, v in estimates.items():  # Euler's jumps of one v_R would hide the rest: faint
         faint = est == "euler"
         ax.plot(
@@ -140,8 +121,8 @@ def fig_time(out: Path, t: Any, truth: Any, estimates: Mapping[str, Any], second
 
 def fig_log(out: Path, t: Any, reference: Any, estimates: Mapping[str, Any], title: str) -> Path:
     """The estimates on a real log against the smoothed reference (not a truth)."""
-    fig, ax = _subplots(figsize=(10, 5))
-    colors = _colors(list(estimates))
+    fig, ax = subplots(figsize=(10, 5))
+    colors = palette(list(estimates))
     for est, v in estimates.items():
         faint = est == "euler"
         ax.plot(
