@@ -132,12 +132,12 @@ EOF
     )
 
     step "$label: the test suite against the installed package"
-    # The declared extras (test, pandas), read from the installed metadata.
+    # The declared test extra, read from the installed metadata.
     mapfile -t extras < <("$venv/bin/python" - <<'EOF'
 from importlib import metadata
 for req in metadata.requires("encoder_ctrl") or []:
     spec, _, marker = req.partition(";")
-    if any(f"extra == {q}{x}{q}" in marker for x in ("test", "pandas") for q in "'\""):
+    if any(f"extra == {q}{x}{q}" in marker for x in ("test",) for q in "'\""):
         print(spec.strip())
 EOF
     )

@@ -47,7 +47,7 @@ def test_every_artefact_is_written(quick: tuple[Path, dict[str, Any]]) -> None:
 
 
 def _delay(v: np.ndarray, vbar: np.ndarray, skip: int, max_lag: int) -> tuple[int, float, float]:
-    """SPEC section 8, again: the whole-sample lag minimising the RMS
+    """The delay of docs/method.rst, again: the whole-sample lag minimising the RMS
     difference from the lagged truth, that minimum, and the noise."""
     n = len(v)
     best = min(

@@ -397,7 +397,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="estimate velocity from a CSV log of encoder counts",
         description=(
             "Read a CSV log of encoder counts and write time, count, velocity, window, bound "
-            "(the adaptive backward difference of the paper, SPEC section 6)."
+            "(the adaptive backward difference of the paper's section 2; docs/method.rst)."
         ),
     )
     p.add_argument("log", metavar="LOG.csv", help="CSV log with a header row of column names")
@@ -468,7 +468,8 @@ def build_parser() -> argparse.ArgumentParser:
         description=(
             "Compare the estimators (the paper's backward difference, FOAW, the Kalman filter, "
             "the tracking loop, the drive's differentiator, fixed window, Euler): open loop on "
-            "known motions with the SPEC section 8 measures, noise against delay over each "
+            "known motions with the delay, residual and noise of docs/method.rst, noise against "
+            "delay over each "
             "knob (Pareto), the paper's closed loop, frequency responses; or, with --log, on "
             "real logs against a smoothed reference (no truth). Writes compare.md, "
             "compare.json and figures into --out."

@@ -8,8 +8,9 @@ sample, a sine sweep; the paper's encoder at 1 kHz):
   noise drawn against its delay (a Pareto plot); the comparison at equal
   delay (20 ms and 100 ms) names the least noisy;
 * **open loop**: each estimator at its stated tuning (its least noisy with
-  at most 20 ms of delay) on every motion, with the measures of SPEC
-  section 8 and the bound check where the estimator certifies one;
+  at most 20 ms of delay) on every motion, with the measures of
+  ``docs/method.rst`` (*Comparison measures*) and the bound check where the
+  estimator certifies one;
 * **closed loop**: each at that tuning in the paper's loop, rigid and with
   the flexible mode;
 * **frequency response** of each at that tuning, analytic and measured;

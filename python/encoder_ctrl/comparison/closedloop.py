@@ -1,5 +1,5 @@
 """Closed loop: each estimator, at its stated tuning, in the paper's loop
-(SPEC section 6 timing, the decomposition controller with the Table 2
+(the timing of ``docs/method.rst``, the decomposition controller with the Table 2
 gains), on the rigid joint and on the joint with the flexible mode."""
 
 from __future__ import annotations

@@ -45,12 +45,8 @@ def smoothed_reference(
 ) -> npt.NDArray[np.float64]:
     """The zero-phase reference velocity [rad/s]: the first derivative of a
     cubic Savitzky-Golay fit of the counts over :data:`SMOOTH_S`."""
-    try:
-        from scipy.signal import savgol_filter
-    except ImportError:  # pragma: no cover - scipy is a test and compare extra
-        raise ValueError(
-            "compare: the real-log comparison needs scipy (pip install 'encoder_ctrl[compare]')"
-        ) from None
+    from scipy.signal import savgol_filter
+
     window = _window(period)
     if window > len(counts):
         raise ValueError(f"compare: the log needs at least {window} samples, got {len(counts)}")

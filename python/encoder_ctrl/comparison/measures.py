@@ -1,4 +1,5 @@
-"""The comparison measures of SPEC section 8 and the selection of tunings.
+"""The comparison measures (``docs/method.rst``, *Comparison measures*) and
+the selection of tunings.
 
 Open loop, where the true position is known: the delay is the lag (whole
 samples, 0 up to a stated maximum) that minimises the RMS difference

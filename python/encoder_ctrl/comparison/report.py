@@ -61,7 +61,7 @@ def _known(r: dict[str, Any]) -> list[str]:
     lines = [
         "## Fair tuning: noise against delay on the paper motion",
         "",
-        f"Each estimator's knob swept ({knobs}); measures of SPEC section 8 against the "
+        f"Each estimator's knob swept ({knobs}); measures of docs/method.rst against the "
         "true mean velocity over the last period, "
         f"delays in whole samples up to {r['pareto']['max_lag_s'] * 1e3:.0f} ms, "
         "noise = RMS sample-to-sample change. Figure: `pareto.png`.",
@@ -132,7 +132,8 @@ def _known(r: dict[str, Any]) -> list[str]:
         "## Closed loop in the paper's loop",
         "",
         f"SimConfig.paper(), {r['closed_loop_duration_s']:g} s, the estimator replaced; link "
-        "vibration (RMS spring deflection) on the plant with the flexible mode (SPEC section 7).",
+        "vibration (RMS spring deflection) on the plant with the flexible mode of the paper preset "
+        "(docs/method.rst).",
         "",
         "| estimator | tuning | RMS error [counts] | max error [counts] | torque chatter [N m] "
         "| flexible: RMS error [counts] | link vibration [rad] | flexible: chatter [N m] |",

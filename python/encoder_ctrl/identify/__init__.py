@@ -1,7 +1,8 @@
 """Friction identification: from a joint's data to the controller's nominal parameters.
 
 The decomposition controller needs the nominal ``M, B, Fc, Fs, Ft`` of the
-joint it drives (SPEC sections 3 and 4); the paper identified them off line
+joint it drives (the paper's section 3, ``docs/method.rst``); the paper
+identified them off line
 (Table 1). This package runs the identification experiments on the simulated
 joint (:func:`run_experiments`) and fits the models to data from any joint:
 
@@ -12,8 +13,8 @@ joint (:func:`run_experiments`) and fits the models to data from any joint:
 * :func:`fit_inertia`: ``M`` from the response to torque steps while sliding.
 
 ``FrictionFit.to_toml()`` writes ``[controller]`` / ``[controller.nominal]``,
-which ``SimConfig.from_toml`` loads. Needs scipy (``pip install
-'encoder_ctrl[identify]'``).
+which ``SimConfig.from_toml`` loads. The fits run on scipy, imported when
+a fit runs.
 
 Example::
 

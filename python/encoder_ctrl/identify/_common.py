@@ -1,4 +1,4 @@
-"""Shared helpers of the identification package: scipy import, input checks."""
+"""Shared helpers of the identification package: the least-squares solver, input checks."""
 
 from __future__ import annotations
 
@@ -17,13 +17,9 @@ class IdentificationWarning(UserWarning):
 
 
 def least_squares(*args: Any, **kwargs: Any) -> Any:
-    """``scipy.optimize.least_squares``, or an ImportError naming the extra."""
-    try:
-        from scipy.optimize import least_squares as ls
-    except ImportError as exc:  # pragma: no cover - exercised without scipy only
-        raise ImportError(
-            "encoder_ctrl.identify needs scipy: pip install 'encoder_ctrl[identify]'"
-        ) from exc
+    """``scipy.optimize.least_squares``, imported on the first fit."""
+    from scipy.optimize import least_squares as ls
+
     return ls(*args, **kwargs)
 
 

@@ -1,7 +1,7 @@
 """Reproduce section 4 of the paper in simulation: figures, report, verdicts.
 
 ``encoder-ctrl reproduce [--out DIR] [--quick]`` runs, on the paper preset
-(SPEC section 7):
+(``docs/method.rst``, *The paper preset*):
 
 * the paper's tracking experiment (decomposition controller + backward
   estimator, 8 s, 1 kHz) and, on its counts, the drive's differentiator and
@@ -11,7 +11,7 @@
 * the vibration experiment: the same Table 2 gains with the backward
   estimator, Euler and the differentiator on the plant with the flexible mode,
   and with the alternatives the paper names, FOAW and the Kalman filter
-  (SPEC section 8, at their defaults; also in Fig. 3);
+  (at their defaults; also in Fig. 3);
 * the estimator's delay at several constant speeds against ``jT/2``;
 * a PD baseline (the same lambda-law without friction terms);
 * the experiments as batches (:mod:`.experiments`): 5, 10 and 20 RK4

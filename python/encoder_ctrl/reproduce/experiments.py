@@ -91,6 +91,7 @@ def substep_study(base: SimConfig) -> dict[str, Any]:
     """Every reported metric at 5, 10 and 20 RK4 sub-steps: the paper run
     (rigid) and the vibration runs (flexible), and on the flexible Euler run
     where the counts of 5 and 10 sub-steps part."""
+    base = base.update({"plant.integrator": "rk4"})
     rigid = sweep(base, grid={"plant.substeps": list(SUBSTEPS)})
     rigid["estimator.kind"] = "backward"
     rigid["plant"] = "rigid"

@@ -22,7 +22,8 @@ def render_report(metrics: dict[str, Any]) -> str:
     lines = [
         "# Reproduction of Liu, Goldenberg & Zhang (2004), section 4, in simulation",
         "",
-        f"Paper preset (SPEC section 7), {metrics['duration_s']:g} s runs at 1 kHz"
+        "Paper preset (docs/method.rst, *The paper preset*), "
+        f"{metrics['duration_s']:g} s runs at 1 kHz"
         + (" (--quick: shortened runs)" if metrics["quick"] else "")
         + ".",
         "",
@@ -56,7 +57,7 @@ def render_report(metrics: dict[str, Any]) -> str:
         "Delay: the lag that best aligns estimate and truth; residual: the RMS "
         "difference left at that lag; noise: the RMS sample-to-sample change of the "
         "estimate. FOAW (end-fit, m = 200, delta = 1 count) and the Kalman filter (the "
-        "preset's q, r = R^2/12) are the alternatives the paper names (SPEC section 8), at "
+        "preset's q, r = R^2/12) are the alternatives the paper names (docs/method.rst), at "
         "their configuration defaults; they run in the vibration experiment too "
         "(`encoder-ctrl compare` tunes every estimator fairly).",
         "",

@@ -58,11 +58,17 @@ def _substeps(sub: dict[str, Any]) -> list[str]:
         "",
         "## RK4 sub-steps: 5, 10 and 20",
         "",
-        "SPEC section 7 lists 10 RK4 sub-steps; the preset uses 5 (left as it is here: an "
-        "error-controlled integrator is being made the default elsewhere). On the rigid "
-        "plant 5 and 10 give the same run. On the flexible plant they do not: the Euler "
-        f"run's counts part from t = {sub['euler_counts_first_differ_s']} s on, in "
-        f"{sub['euler_counts_differ']} samples. A stick-slip closed loop amplifies any "
+        "The paper preset's RK4 takes 10 sub-steps (docs/method.rst; the default "
+        "integrator is the Taylor series; these runs take RK4). On the rigid plant 5 and "
+        "10 give the same run. "
+        + (
+            "On the flexible plant they do not: the Euler run's counts part from "
+            f"t = {sub['euler_counts_first_differ_s']} s on, in "
+            f"{sub['euler_counts_differ']} samples. "
+            if sub["euler_counts_differ"]
+            else "On the flexible plant the Euler run's counts are the same too. "
+        )
+        + "A stick-slip closed loop amplifies any "
         "difference, so some divergence is expected; the table shows how much each "
         "reported metric moves (largest relative change over 5, 10, 20).",
         "",

@@ -87,7 +87,8 @@ REL_ACCURACIES = (0.10, 0.05, 0.02, 0.01)
 
 #: The estimators of the vibration experiment, in the order they are run:
 #: the paper's, the two it names as vibrating, and the two alternatives it
-#: names (adaptive windowing, Kalman filtering; SPEC section 8), each at its
+#: names (adaptive windowing, Kalman filtering; ``docs/method.rst``, *Peer
+#: estimators*), each at its
 #: configuration default.
 VIBRATION_ESTIMATORS = ("backward", "euler", "differentiator", "foaw", "kalman")
 
@@ -174,7 +175,7 @@ def estimation(motion: dict[str, Array]) -> dict[str, Any]:
         .process(counts)
         .velocity,
         "euler": Euler(R, T).process(counts).velocity,
-        # The paper's named alternatives (SPEC section 8) at their defaults.
+        # The paper's named alternatives (FOAW, Kalman) at their defaults.
         "foaw": Foaw(R, T, PAPER["max_steps"], PAPER["foaw_noise_band"]).process(counts).velocity,
         "kalman": KalmanFilter(R, T, PAPER["kalman_accel_noise"]).process(counts).velocity,
     }
@@ -262,7 +263,8 @@ def delay_vs_speed(speeds_in_vr: Iterable[float], duration: float) -> dict[str, 
 
 # ------------------------------------------------------------ identification
 
-#: Table 1 (SPEC section 3) by the names of the fitted values.
+#: The paper's Table 1 (the friction of eq. 13 and M) by the names of the
+#: fitted values.
 TABLE_1 = {
     "inertia": PAPER["inertia"],
     "viscous": PAPER["viscous_friction"],
