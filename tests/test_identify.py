@@ -225,9 +225,9 @@ def test_fit_inertia_refuses_no_steps() -> None:
         fit_inertia(np.full(200, np.nan), np.ones(200), 1e-3, PAPER_FRICTION)
 
 
-def test_missing_scipy_names_the_extra(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_missing_scipy_names_the_dependency(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setitem(sys.modules, "scipy.optimize", None)
-    with pytest.raises(ImportError, match=r"encoder_ctrl\[identify\]"):
+    with pytest.raises(ImportError, match=r"needs scipy.*pip install scipy"):
         fit_friction(_speeds(), friction_torque(_speeds(), PAPER_FRICTION))
 
 

@@ -17,9 +17,14 @@ class IdentificationWarning(UserWarning):
 
 
 def least_squares(*args: Any, **kwargs: Any) -> Any:
-    """``scipy.optimize.least_squares``, imported on the first fit."""
-    from scipy.optimize import least_squares as ls
-
+    """``scipy.optimize.least_squares``, imported on the first fit; an
+    ImportError naming the dependency if scipy cannot be imported."""
+    try:
+        from scipy.optimize import least_squares as ls
+    except ImportError as exc:
+        raise ImportError(
+            "encoder_ctrl.identify needs scipy, a dependency of encoder_ctrl: pip install scipy"
+        ) from exc
     return ls(*args, **kwargs)
 
 
