@@ -1,5 +1,5 @@
 """Closed loop: each estimator, at its stated tuning, in the paper's loop
-(SPEC section 6 timing, the decomposition controller with the Table 2
+(the timing of ``docs/method.rst``, the decomposition controller with the Table 2
 gains), on the rigid joint and on the joint with the flexible mode."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from encoder_ctrl.compare.catalog import CATALOG, PAPER_BACKWARD
+from encoder_ctrl.comparison.catalog import CATALOG, PAPER_BACKWARD
 from encoder_ctrl.simulation import EstimatorConfig, FlexibleConfig, SimConfig, SimResult, simulate
 
 __all__ = ["closed_loop"]

@@ -19,8 +19,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from encoder_ctrl.compare.catalog import CATALOG
-from encoder_ctrl.compare.measures import lowest_noise_within, measures, pareto_front
+from encoder_ctrl.comparison.catalog import CATALOG
+from encoder_ctrl.comparison.measures import lowest_noise_within, measures, pareto_front
 from encoder_ctrl.encoder import Encoder
 
 __all__ = ["LOG_LAG_SAMPLES", "LOG_MAX_LAG", "SMOOTH_S", "compare_log", "smoothed_reference"]
@@ -45,12 +45,8 @@ def smoothed_reference(
 ) -> npt.NDArray[np.float64]:
     """The zero-phase reference velocity [rad/s]: the first derivative of a
     cubic Savitzky-Golay fit of the counts over :data:`SMOOTH_S`."""
-    try:
-        from scipy.signal import savgol_filter
-    except ImportError:  # pragma: no cover - scipy is a test and compare extra
-        raise ValueError(
-            "compare: the real-log comparison needs scipy (pip install 'encoder_ctrl[compare]')"
-        ) from None
+    from scipy.signal import savgol_filter
+
     window = _window(period)
     if window > len(counts):
         raise ValueError(f"compare: the log needs at least {window} samples, got {len(counts)}")
