@@ -217,7 +217,8 @@ def test_bad_input(call, words) -> None:
 def test_nominal_of_wrong_type() -> None:
     with pytest.raises(TypeError) as info:
         DecompositionController(M, object(), T)
-    assert "nominal" in " ".join(getattr(info.value, "__notes__", []))
+    message = str(info.value)
+    assert "nominal" in message and "FrictionParams or a FrictionConfig" in message, message
     c = DecompositionController(M, FrictionParams(1.0, 2.0, 3.0, 4.0), T)
     assert c.nominal == FrictionParams(1.0, 2.0, 3.0, 4.0)
     np.testing.assert_allclose(c.param_variation_bounds, [0.1, 0.2, 0.3, 0.4])

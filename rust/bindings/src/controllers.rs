@@ -1,14 +1,19 @@
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
+use pyo3::types::PyType;
+use pyo3::PyTypeInfo;
 
+use crate::config::{section_from_py, section_to_py};
+use crate::estimators::{fields_of, require_kind};
 use crate::BindResult;
 
-use super::plant::PyFrictionParams;
+use super::plant::{friction_arg, PyFrictionParams};
+use encoder_ctrl::config::controller::{DecompositionConfig, NominalConfig, PdConfig};
+use encoder_ctrl::config::{Build, BuildContext, ControllerConfig, FrictionConfig};
 use encoder_ctrl::controllers::{
-    checked_update, Controller, DecompositionController, DecompositionGains, NominalController,
-    PdController,
+    checked_update, Controller, DecompositionController, NominalController, PdController,
 };
-use encoder_ctrl::preset as p;
+use encoder_ctrl::friction::FrictionParams;
 use encoder_ctrl::references::RefSample;
 
 fn reference(position: f64, velocity: f64, acceleration: f64) -> RefSample {
@@ -19,12 +24,88 @@ fn reference(position: f64, velocity: f64, acceleration: f64) -> RefSample {
     }
 }
 
-/// A `#[pymethods]` block with the shared `update` and `reset` plus the
-/// given items.
+/// The controller of class `T` (`name`, built from kind `kind`) a section
+/// builds, as an instance of `cls`: the section is built by the core at
+/// ``controller`` (the plant's model from `inertia`/`friction` where it
+/// leaves its own unset) and handed, written out, to the class's one
+/// constructor (with the period where it takes one).
+#[allow(clippy::too_many_arguments)]
+fn controller_from_config<'py, T: PyTypeInfo>(
+    cls: &Bound<'py, PyType>,
+    section: &Bound<'py, PyAny>,
+    kind: &str,
+    name: &str,
+    period: f64,
+    inertia: Option<f64>,
+    friction: Option<&Bound<'py, PyAny>>,
+    takes_period: bool,
+) -> BindResult<Bound<'py, PyAny>> {
+    let py = cls.py();
+    let config: ControllerConfig = section_from_py(section, "controller")?;
+    require_kind(config.kind(), kind, name, "controller")?;
+    let friction = match friction {
+        Some(f) => Some(friction_arg(f, &format!("{name}.from_config"))?),
+        None => None,
+    };
+    let written = config
+        .build_alone(period, inertia, friction, "controller")?
+        .config();
+    let fields = fields_of(py, &written)?;
+    let nominal = match &written {
+        ControllerConfig::Decomposition(c) => c.nominal.as_ref(),
+        ControllerConfig::Nominal(c) => c.nominal.as_ref(),
+        ControllerConfig::Pd(_) => None,
+    };
+    if let Some(nominal) = nominal {
+        fields.set_item("nominal", section_to_py(py, "FrictionConfig", nominal)?)?;
+    }
+    if takes_period {
+        fields.set_item("period", period)?;
+    }
+    let base = py.get_type::<T>();
+    Ok(base.getattr("__new__")?.call((cls,), Some(&fields))?)
+}
+
+/// A `#[pymethods]` block with the shared `from_config`, `config`, `update`
+/// and `reset` plus the given items (`$kind`: the configuration kind the
+/// class is built from; `$takes_period`: whether its constructor takes the
+/// period).
 macro_rules! controller_methods {
-    ($py_type:ident, $name:literal, { $($extra:tt)* }) => {
+    ($py_type:ident, $name:literal, $kind:literal, $takes_period:literal, { $($extra:tt)* }) => {
         #[pymethods]
         impl $py_type {
+            /// The law a :class:`~encoder_ctrl.ControllerConfig` of this
+            /// class's kind (or its dict) builds at the control period
+            /// ``period`` [s].
+            ///
+            /// ``inertia`` [kg m^2] and ``friction`` (a FrictionParams or a
+            /// FrictionConfig) stand for the plant's: they are the model
+            /// where the section leaves ``inertia`` or ``nominal`` unset
+            /// (``None``), and a model given by neither is refused naming
+            /// the field (``controller.inertia``). Another kind is refused
+            /// naming ``controller.kind``. ``x.config()`` writes the model
+            /// out, so ``X.from_config(x.config(), period=T)`` behaves
+            /// exactly as ``x`` did when built.
+            #[classmethod]
+            #[pyo3(signature = (section, *, period, inertia = None, friction = None))]
+            fn from_config<'py>(
+                cls: &Bound<'py, PyType>,
+                section: &Bound<'py, PyAny>,
+                period: f64,
+                inertia: Option<f64>,
+                friction: Option<&Bound<'py, PyAny>>,
+            ) -> BindResult<Bound<'py, PyAny>> {
+                controller_from_config::<$py_type>(
+                    cls, section, $kind, $name, period, inertia, friction, $takes_period,
+                )
+            }
+
+            /// The :class:`~encoder_ctrl.ControllerConfig` this law is built
+            /// from, its model (``inertia``, ``nominal``) written out.
+            fn config<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyAny>> {
+                section_to_py(py, "ControllerConfig", &self.inner.config())
+            }
+
             /// Torque [N m] for the measured position [rad] and estimated
             /// velocity [rad/s] against the reference at the present sample.
             /// Non-finite inputs, or an update whose torque or state would
@@ -57,9 +138,9 @@ macro_rules! controller_methods {
     };
 }
 
-/// The paper's decomposition-based friction compensation (SPEC section 4,
-/// eq. 24-29; discrete semantics of section 6), built on the nominal
-/// friction ``nominal``.
+/// The paper's decomposition-based friction compensation (section 3 of the
+/// paper, eq. 24-29; the discrete semantics of docs/method.rst), built on
+/// the nominal friction ``nominal``.
 #[pyclass(
     name = "DecompositionController",
     module = "encoder_ctrl._core",
@@ -69,84 +150,94 @@ pub struct PyDecompositionController {
     pub(crate) inner: DecompositionController,
 }
 
-controller_methods!(PyDecompositionController, "DecompositionController", {
-    #[new]
-    #[pyo3(signature = (
-        inertia, nominal, period, *,
-        error_pole = p::ERROR_POLE,
-        adaptation_gain = p::ADAPTATION_GAIN,
-        boundary_layer = p::BOUNDARY_LAYER,
-        param_boundary_layers = p::PARAM_BOUNDARY_LAYERS,
-        nonparametric_bound = p::NONPARAMETRIC_BOUND,
-        param_variation_bounds = None,
-        torque_limit = None,
-        adaptive = true,
-        robust = true,
-    ))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        inertia: f64,
-        nominal: PyRef<'_, PyFrictionParams>,
-        period: f64,
-        error_pole: f64,
-        adaptation_gain: f64,
-        boundary_layer: f64,
-        param_boundary_layers: [f64; 4],
-        nonparametric_bound: f64,
-        param_variation_bounds: Option<[f64; 4]>,
-        torque_limit: Option<f64>,
-        adaptive: bool,
-        robust: bool,
-    ) -> BindResult<Self> {
-        let gains = DecompositionGains {
-            error_pole,
-            adaptation_gain,
-            boundary_layer,
-            param_boundary_layers,
-            nonparametric_bound,
-            param_variation_bounds,
-            torque_limit,
-            adaptive,
-            robust,
-        };
-        Ok(PyDecompositionController {
-            inner: DecompositionController::new(inertia, nominal.inner, period, gains)?,
-        })
-    }
+controller_methods!(
+    PyDecompositionController,
+    "DecompositionController",
+    "decomposition",
+    true,
+    {
+        #[new]
+        #[pyo3(signature = (
+            inertia, nominal, period, *,
+            error_pole = DecompositionConfig::default().error_pole,
+            adaptation_gain = DecompositionConfig::default().adaptation_gain,
+            boundary_layer = DecompositionConfig::default().boundary_layer,
+            param_boundary_layers = DecompositionConfig::default().param_boundary_layers,
+            nonparametric_bound = DecompositionConfig::default().nonparametric_bound,
+            param_variation_bounds = None,
+            torque_limit = None,
+            adaptive = DecompositionConfig::default().adaptive,
+            robust = DecompositionConfig::default().robust,
+        ))]
+        #[allow(clippy::too_many_arguments)]
+        fn new(
+            inertia: f64,
+            nominal: &Bound<'_, PyAny>,
+            period: f64,
+            error_pole: f64,
+            adaptation_gain: f64,
+            boundary_layer: f64,
+            param_boundary_layers: [f64; 4],
+            nonparametric_bound: f64,
+            param_variation_bounds: Option<[f64; 4]>,
+            torque_limit: Option<f64>,
+            adaptive: bool,
+            robust: bool,
+        ) -> BindResult<Self> {
+            let nominal = friction_arg(nominal, "DecompositionController (nominal)")?;
+            let section = DecompositionConfig {
+                inertia: Some(inertia),
+                nominal: Some(FrictionConfig::from_params(&nominal)),
+                error_pole,
+                adaptation_gain,
+                boundary_layer,
+                param_boundary_layers,
+                nonparametric_bound,
+                param_variation_bounds,
+                torque_limit,
+                adaptive,
+                robust,
+            };
+            let context = BuildContext::for_controller(period, inertia, nominal);
+            Ok(PyDecompositionController {
+                inner: section.build(&context, "")?,
+            })
+        }
 
-    /// ``u_pc`` (eq. 25), the 4-vector adaptive estimate.
-    #[getter]
-    fn adaptive_estimate<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let u = self.inner.adaptive_estimate();
-        vec![u[0], u[1], u[2], u[3]].into_pyarray(py)
-    }
+        /// ``u_pc`` (eq. 25), the 4-vector adaptive estimate.
+        #[getter]
+        fn adaptive_estimate<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+            let u = self.inner.adaptive_estimate();
+            vec![u[0], u[1], u[2], u[3]].into_pyarray(py)
+        }
 
-    /// ``(tau0, Y u_pc, Y u_pv, u_u)`` of the last update.
-    #[getter]
-    fn terms(&self) -> (f64, f64, f64, f64) {
-        let t = self.inner.terms();
-        (
-            t.nominal,
-            t.adaptive,
-            t.parametric_robust,
-            t.nonparametric_robust,
-        )
-    }
+        /// ``(tau0, Y u_pc, Y u_pv, u_u)`` of the last update.
+        #[getter]
+        fn terms(&self) -> (f64, f64, f64, f64) {
+            let t = self.inner.terms();
+            (
+                t.nominal,
+                t.adaptive,
+                t.parametric_robust,
+                t.nonparametric_robust,
+            )
+        }
 
-    /// ``rho_1..4`` in force.
-    #[getter]
-    fn param_variation_bounds(&self) -> [f64; 4] {
-        self.inner.variation_bounds()
-    }
+        /// ``rho_1..4`` in force.
+        #[getter]
+        fn param_variation_bounds(&self) -> [f64; 4] {
+            self.inner.variation_bounds()
+        }
 
-    /// The nominal friction the law is built on.
-    #[getter]
-    fn nominal(&self) -> PyFrictionParams {
-        PyFrictionParams {
-            inner: *self.inner.nominal(),
+        /// The nominal friction the law is built on.
+        #[getter]
+        fn nominal(&self) -> PyFrictionParams {
+            PyFrictionParams {
+                inner: *self.inner.nominal(),
+            }
         }
     }
-});
+);
 
 /// Baseline: the same ``lambda``-based law with no friction terms, ``tau = M a``.
 ///
@@ -163,12 +254,19 @@ pub struct PyPdController {
     pub(crate) inner: PdController,
 }
 
-controller_methods!(PyPdController, "PDController", {
+controller_methods!(PyPdController, "PDController", "pd", false, {
     #[new]
-    #[pyo3(signature = (inertia, *, error_pole = p::ERROR_POLE, torque_limit = None))]
+    #[pyo3(signature = (inertia, *, error_pole = PdConfig::default().error_pole, torque_limit = None))]
     fn new(inertia: f64, error_pole: f64, torque_limit: Option<f64>) -> BindResult<Self> {
+        let section = PdConfig {
+            inertia: Some(inertia),
+            error_pole,
+            torque_limit,
+        };
+        // The law reads neither a period nor a friction model.
+        let context = BuildContext::for_controller(f64::NAN, inertia, FrictionParams::paper());
         Ok(PyPdController {
-            inner: PdController::new(inertia, error_pole, torque_limit)?,
+            inner: section.build(&context, "")?,
         })
     }
 });
@@ -190,19 +288,42 @@ pub struct PyNominalController {
     pub(crate) inner: NominalController,
 }
 
-controller_methods!(PyNominalController, "NominalController", {
-    #[new]
-    #[pyo3(signature = (
-        inertia, nominal, *, error_pole = p::ERROR_POLE, torque_limit = None,
-    ))]
-    fn new(
-        inertia: f64,
-        nominal: PyRef<'_, PyFrictionParams>,
-        error_pole: f64,
-        torque_limit: Option<f64>,
-    ) -> BindResult<Self> {
-        Ok(PyNominalController {
-            inner: NominalController::new(inertia, nominal.inner, error_pole, torque_limit)?,
-        })
+controller_methods!(
+    PyNominalController,
+    "NominalController",
+    "nominal",
+    false,
+    {
+        #[new]
+        #[pyo3(signature = (
+            inertia, nominal, *, error_pole = NominalConfig::default().error_pole, torque_limit = None,
+        ))]
+        fn new(
+            inertia: f64,
+            nominal: &Bound<'_, PyAny>,
+            error_pole: f64,
+            torque_limit: Option<f64>,
+        ) -> BindResult<Self> {
+            let nominal = friction_arg(nominal, "NominalController (nominal)")?;
+            let section = NominalConfig {
+                inertia: Some(inertia),
+                nominal: Some(FrictionConfig::from_params(&nominal)),
+                error_pole,
+                torque_limit,
+            };
+            // The law reads no period.
+            let context = BuildContext::for_controller(f64::NAN, inertia, nominal);
+            Ok(PyNominalController {
+                inner: section.build(&context, "")?,
+            })
+        }
+
+        /// The nominal friction the law is built on.
+        #[getter]
+        fn nominal(&self) -> PyFrictionParams {
+            PyFrictionParams {
+                inner: *self.inner.nominal(),
+            }
+        }
     }
-});
+);

@@ -1,13 +1,18 @@
 use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
+use pyo3::types::PyType;
+
 use crate::args::Int;
+use crate::config::{section_from_py, section_to_py};
+use crate::estimators::fields_of;
 use crate::BindResult;
 
 use super::{empty, head, interruptible, stopped_error, with_slice, Array1};
+use encoder_ctrl::config::EncoderConfig;
 use encoder_ctrl::encoder::{self, Encoder};
 
-/// Incremental encoder (SPEC sections 1 and 6).
+/// Incremental encoder (eq. 1 and Remark 3 of the paper; docs/method.rst).
 ///
 /// Edge ``i`` sits at ``(i + phase + d_i) * R`` with resolution
 /// ``R = 2*pi/pulses_per_rev`` (eq. 1) and ``d_i`` in
@@ -21,11 +26,43 @@ pub struct PyEncoder {
 #[pymethods]
 impl PyEncoder {
     #[new]
-    #[pyo3(signature = (pulses_per_rev, *, phase=0.0, edge_tolerance=0.0, seed=0))]
+    #[pyo3(signature = (
+        pulses_per_rev, *,
+        phase = EncoderConfig::default().phase,
+        edge_tolerance = EncoderConfig::default().edge_tolerance,
+        seed = 0,
+    ))]
     fn new(pulses_per_rev: Int, phase: f64, edge_tolerance: f64, seed: i64) -> BindResult<Self> {
+        // The constructor the section's build calls; built directly, its
+        // errors name the parameter (``Encoder: pulses_per_rev must be ...``).
         Ok(PyEncoder {
             inner: Encoder::new(pulses_per_rev.0, phase, edge_tolerance, seed)?,
         })
+    }
+
+    /// The encoder an :class:`~encoder_ctrl.EncoderConfig` (or its dict)
+    /// builds with the edge errors of ``seed`` (the configuration's seed);
+    /// a bad value is refused naming its field (``encoder.phase``).
+    /// ``Encoder.from_config(e.config(), seed=e.seed)`` has the same edges.
+    #[classmethod]
+    #[pyo3(signature = (section, *, seed = 0))]
+    fn from_config<'py>(
+        cls: &Bound<'py, PyType>,
+        section: &Bound<'py, PyAny>,
+        seed: i64,
+    ) -> BindResult<Bound<'py, PyAny>> {
+        let py = cls.py();
+        let config: EncoderConfig = section_from_py(section, "encoder")?;
+        let fields = fields_of(py, &config.build(seed, "encoder")?.config())?;
+        fields.set_item("seed", seed)?;
+        let base = py.get_type::<PyEncoder>();
+        Ok(base.getattr("__new__")?.call((cls,), Some(&fields))?)
+    }
+
+    /// The :class:`~encoder_ctrl.EncoderConfig` this encoder is built from
+    /// (its ``seed`` is the configuration's).
+    fn config<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyAny>> {
+        section_to_py(py, "EncoderConfig", &self.inner.config())
     }
 
     /// Pulses per revolution ``N``.
@@ -46,16 +83,19 @@ impl PyEncoder {
         self.inner.effective_resolution()
     }
 
+    /// Offset of edge 0 [counts], in ``[0, 1)``.
     #[getter]
     fn phase(&self) -> f64 {
         self.inner.phase()
     }
 
+    /// Bound of each edge's error [counts], in ``[0, 0.5)`` (Remark 3).
     #[getter]
     fn edge_tolerance(&self) -> f64 {
         self.inner.edge_tolerance()
     }
 
+    /// The seed of the edge errors.
     #[getter]
     fn seed(&self) -> i64 {
         self.inner.seed()

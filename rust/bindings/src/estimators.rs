@@ -1,23 +1,107 @@
 use numpy::{PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyType};
+use pythonize::pythonize;
 
 use crate::args::Int;
+use crate::config::{section_from_py, section_to_py};
 use crate::BindResult;
 
 use super::{empty, head, interruptible, stopped_error, with_slice, Array1};
+use encoder_ctrl::config::estimator::{
+    BackwardConfig, DifferentiatorConfig, EulerConfig, FixedConfig, FoawConfig, KalmanConfig,
+    TrackingLoopConfig,
+};
+use encoder_ctrl::config::{Build, BuildContext, EstimatorConfig};
+use encoder_ctrl::error::CoreError;
 use encoder_ctrl::estimators::{
     BackwardDifference, Differentiator, Euler, FixedWindow, Foaw, KalmanFilter, TrackingLoop,
     VelocityEstimator,
 };
-use encoder_ctrl::preset;
+
+/// A section of kind `got` handed to the class `class`, which is built
+/// from kind `want`: refused at `{path}.kind`.
+pub(crate) fn require_kind(got: &str, want: &str, class: &str, path: &str) -> BindResult<()> {
+    if got == want {
+        Ok(())
+    } else {
+        Err(wrong_kind(got, want, class, path))
+    }
+}
+
+/// The error of a section of kind `got` for a class built from kind `want`.
+pub(crate) fn wrong_kind(got: &str, want: &str, class: &str, path: &str) -> crate::Error {
+    CoreError::Schema {
+        path: format!("{path}.kind"),
+        message: format!("{class} is built from kind '{want}', got '{got}'"),
+        wrong_type: false,
+    }
+    .into()
+}
+
+/// The fields of a kind's section as keyword arguments (its `kind` tag left out).
+pub(crate) fn fields_of<'py, T: serde::Serialize>(
+    py: Python<'py>,
+    section: &T,
+) -> BindResult<Bound<'py, PyDict>> {
+    let fields = pythonize(py, section)
+        .map_err(PyErr::from)?
+        .cast_into::<PyDict>()
+        .map_err(PyErr::from)?;
+    if fields.contains("kind")? {
+        fields.del_item("kind")?;
+    }
+    Ok(fields)
+}
 
 type EstimateArrays<'py> = (Array1<'py, f64>, Array1<'py, i64>, Array1<'py, f64>);
 
-/// The methods every estimator class shares, generated for each core type.
+/// The methods every estimator class shares, generated for each core type
+/// (`$kind`: the configuration kind it is built from).
 macro_rules! estimator_methods {
-    ($py_type:ident, $core:ty, { $($extra:tt)* }) => {
+    ($py_type:ident, $core:ty, $kind:literal, { $($extra:tt)* }) => {
         #[pymethods]
         impl $py_type {
+            /// The estimator a section builds at ``resolution`` ``R`` [rad]
+            /// and ``period`` ``T`` [s] (what the section does not hold).
+            ///
+            /// ``section`` is an :class:`~encoder_ctrl.EstimatorConfig` (or
+            /// its dict) of this class's kind; another kind is refused naming
+            /// ``estimator.kind``, a bad value naming its field
+            /// (``estimator.max_steps: must be ...``).
+            /// ``X.from_config(x.config(), resolution=x.resolution,
+            /// period=x.period)`` behaves exactly as ``x`` did when built.
+            #[classmethod]
+            #[pyo3(signature = (section, *, resolution, period))]
+            fn from_config<'py>(
+                cls: &Bound<'py, PyType>,
+                section: &Bound<'py, PyAny>,
+                resolution: f64,
+                period: f64,
+            ) -> BindResult<Bound<'py, PyAny>> {
+                const NAME: &str = stringify!($core);
+                let config: EstimatorConfig = section_from_py(section, "estimator")?;
+                require_kind(config.kind(), $kind, NAME, "estimator")?;
+                let built = config.build_alone(resolution, period, "estimator")?;
+                // ``__new__`` of the compiled class: an instance of ``cls``
+                // (a Python subclass too) built by the one constructor from
+                // the section written out.
+                let py = cls.py();
+                let fields = fields_of(py, &built.config())?;
+                let base = py.get_type::<$py_type>();
+                Ok(base
+                    .getattr("__new__")?
+                    .call((cls, resolution, period), Some(&fields))?)
+            }
+
+            /// The :class:`~encoder_ctrl.EstimatorConfig` this estimator is
+            /// built from, every choice of the build written out; with its
+            /// ``resolution`` and ``period`` it builds an estimator that
+            /// behaves exactly as this one did when built.
+            fn config<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyAny>> {
+                section_to_py(py, "EstimatorConfig", &self.inner.config())
+            }
+
             /// Feed the next count ``c(k)``; returns the estimate [rad/s].
             fn update(&mut self, count: Int) -> f64 {
                 self.inner.update(count.0)
@@ -118,7 +202,7 @@ pub struct PyBackwardDifference {
     pub(crate) inner: BackwardDifference,
 }
 
-estimator_methods!(PyBackwardDifference, BackwardDifference, {
+estimator_methods!(PyBackwardDifference, BackwardDifference, "backward", {
     #[new]
     #[pyo3(signature = (resolution, period, *, rel_accuracy=None, min_pulses=None, max_steps))]
     fn new(
@@ -128,14 +212,10 @@ estimator_methods!(PyBackwardDifference, BackwardDifference, {
         min_pulses: Option<Int>,
         max_steps: Int,
     ) -> BindResult<Self> {
+        let section =
+            BackwardConfig::of_arguments(rel_accuracy, min_pulses.map(|s| s.0), max_steps.0)?;
         Ok(PyBackwardDifference {
-            inner: BackwardDifference::from_options(
-                resolution,
-                period,
-                rel_accuracy,
-                min_pulses.map(|s| s.0),
-                max_steps.0,
-            )?,
+            inner: section.build(&BuildContext::for_estimator(resolution, period), "")?,
         })
     }
 
@@ -176,11 +256,11 @@ pub struct PyEuler {
     pub(crate) inner: Euler,
 }
 
-estimator_methods!(PyEuler, Euler, {
+estimator_methods!(PyEuler, Euler, "euler", {
     #[new]
     fn new(resolution: f64, period: f64) -> BindResult<Self> {
         Ok(PyEuler {
-            inner: Euler::new(resolution, period)?,
+            inner: EulerConfig {}.build(&BuildContext::for_estimator(resolution, period), "")?,
         })
     }
 
@@ -199,11 +279,12 @@ pub struct PyFixedWindow {
     pub(crate) inner: FixedWindow,
 }
 
-estimator_methods!(PyFixedWindow, FixedWindow, {
+estimator_methods!(PyFixedWindow, FixedWindow, "fixed", {
     #[new]
     fn new(resolution: f64, period: f64, steps: Int) -> BindResult<Self> {
+        let section = FixedConfig { steps: steps.0 };
         Ok(PyFixedWindow {
-            inner: FixedWindow::new(resolution, period, steps.0)?,
+            inner: section.build(&BuildContext::for_estimator(resolution, period), "")?,
         })
     }
 
@@ -231,12 +312,13 @@ pub struct PyDifferentiator {
     pub(crate) inner: Differentiator,
 }
 
-estimator_methods!(PyDifferentiator, Differentiator, {
+estimator_methods!(PyDifferentiator, Differentiator, "differentiator", {
     #[new]
-    #[pyo3(signature = (resolution, period, cutoff_hz = encoder_ctrl::preset::DIFFERENTIATOR_CUTOFF_HZ))]
+    #[pyo3(signature = (resolution, period, cutoff_hz = DifferentiatorConfig::default().cutoff_hz))]
     fn new(resolution: f64, period: f64, cutoff_hz: f64) -> BindResult<Self> {
+        let section = DifferentiatorConfig { cutoff_hz };
         Ok(PyDifferentiator {
-            inner: Differentiator::new(resolution, period, cutoff_hz)?,
+            inner: section.build(&BuildContext::for_estimator(resolution, period), "")?,
         })
     }
 
@@ -300,18 +382,27 @@ pub struct PyFoaw {
     pub(crate) inner: Foaw,
 }
 
-estimator_methods!(PyFoaw, Foaw, {
+estimator_methods!(PyFoaw, Foaw, "foaw", {
     #[new]
-    #[pyo3(signature = (resolution, period, max_steps, noise_band = preset::FOAW_NOISE_BAND, fit = "end"))]
+    #[pyo3(signature = (
+        resolution, period, max_steps,
+        noise_band = FoawConfig::default().noise_band,
+        fit = FoawConfig::default().fit,
+    ))]
     fn new(
         resolution: f64,
         period: f64,
         max_steps: i64,
         noise_band: f64,
-        fit: &str,
+        fit: String,
     ) -> BindResult<Self> {
+        let section = FoawConfig {
+            max_steps,
+            noise_band,
+            fit,
+        };
         Ok(PyFoaw {
-            inner: Foaw::with_fit_name(resolution, period, max_steps, noise_band, fit)?,
+            inner: section.build(&BuildContext::for_estimator(resolution, period), "")?,
         })
     }
 
@@ -379,7 +470,7 @@ pub struct PyKalmanFilter {
     pub(crate) inner: KalmanFilter,
 }
 
-estimator_methods!(PyKalmanFilter, KalmanFilter, {
+estimator_methods!(PyKalmanFilter, KalmanFilter, "kalman", {
     #[new]
     #[pyo3(signature = (resolution, period, accel_noise, meas_var = None, init_vel_var = None))]
     fn new(
@@ -389,8 +480,13 @@ estimator_methods!(PyKalmanFilter, KalmanFilter, {
         meas_var: Option<f64>,
         init_vel_var: Option<f64>,
     ) -> BindResult<Self> {
+        let section = KalmanConfig {
+            accel_noise,
+            meas_var,
+            init_vel_var,
+        };
         Ok(PyKalmanFilter {
-            inner: KalmanFilter::new(resolution, period, accel_noise, meas_var, init_vel_var)?,
+            inner: section.build(&BuildContext::for_estimator(resolution, period), "")?,
         })
     }
 
@@ -469,17 +565,24 @@ pub struct PyTrackingLoop {
     pub(crate) inner: TrackingLoop,
 }
 
-estimator_methods!(PyTrackingLoop, TrackingLoop, {
+estimator_methods!(PyTrackingLoop, TrackingLoop, "tracking_loop", {
     #[new]
-    #[pyo3(signature = (resolution, period, bandwidth_hz, snap_to_zero = false))]
+    #[pyo3(signature = (
+        resolution, period, bandwidth_hz,
+        snap_to_zero = TrackingLoopConfig::default().snap_to_zero,
+    ))]
     fn new(
         resolution: f64,
         period: f64,
         bandwidth_hz: f64,
         snap_to_zero: bool,
     ) -> BindResult<Self> {
+        let section = TrackingLoopConfig {
+            bandwidth_hz,
+            snap_to_zero,
+        };
         Ok(PyTrackingLoop {
-            inner: TrackingLoop::new(resolution, period, bandwidth_hz, snap_to_zero)?,
+            inner: section.build(&BuildContext::for_estimator(resolution, period), "")?,
         })
     }
 

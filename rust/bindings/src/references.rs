@@ -1,14 +1,52 @@
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyType};
 
+use crate::config::{section_from_py, section_to_py};
+use crate::estimators::{fields_of, require_kind, wrong_kind};
 use crate::BindResult;
 
 use super::{empty, head, interruptible, stopped_error, with_slice};
-use encoder_ctrl::preset as p;
+use encoder_ctrl::config::reference::{CosineConfig, RampConfig, SampledConfig, SineConfig};
+use encoder_ctrl::config::{AnyReference, Build, BuildContext, ReferenceConfig};
+use encoder_ctrl::friction::FrictionParams;
 use encoder_ctrl::references::{
     checked_at, sample_into_with, CosineReference, RampReference, Reference, SampledReference,
     SineReference,
 };
+
+/// The reference a section builds (at ``reference``), if of kind `kind`
+/// (the class `name`'s).
+fn built_from<'py>(
+    section: &Bound<'py, PyAny>,
+    kind: &str,
+    name: &str,
+) -> BindResult<AnyReference> {
+    let config: ReferenceConfig = section_from_py(section, "reference")?;
+    require_kind(config.kind(), kind, name, "reference")?;
+    Ok(config.build_alone("reference")?)
+}
+
+/// An instance of `cls` built by the compiled class `T`'s one constructor
+/// from keyword arguments.
+fn construct<'py, T: pyo3::PyTypeInfo>(
+    cls: &Bound<'py, PyType>,
+    fields: &Bound<'py, PyDict>,
+) -> BindResult<Bound<'py, PyAny>> {
+    let base = cls.py().get_type::<T>();
+    Ok(base.getattr("__new__")?.call((cls,), Some(fields))?)
+}
+
+/// The context of a reference built directly (a reference reads nothing of
+/// the loop).
+fn direct() -> BuildContext {
+    BuildContext {
+        resolution: f64::NAN,
+        period: f64::NAN,
+        plant_inertia: f64::NAN,
+        plant_friction: FrictionParams::paper(),
+    }
+}
 
 type Samples<'py> = (
     Bound<'py, PyArray1<f64>>,
@@ -49,11 +87,18 @@ fn sample_many<'py>(
     }
 }
 
-/// A `#[pymethods]` block with `at` and `sample` plus the given items.
+/// A `#[pymethods]` block with `config`, `at` and `sample` plus the given
+/// items.
 macro_rules! reference_methods {
     ($py_type:ident, $name:literal, { $($extra:tt)* }) => {
         #[pymethods]
         impl $py_type {
+        /// The :class:`~encoder_ctrl.ReferenceConfig` this reference is
+        /// built from: ``X.from_config(x.config())`` is the same trajectory.
+        fn config<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyAny>> {
+            section_to_py(py, "ReferenceConfig", &self.inner.config())
+        }
+
         /// ``(q, qd, qdd)`` at time ``t`` [s]; ``t`` must be finite, and a
         /// non-finite value of the reference is an error, never a result.
         fn at(&self, t: f64) -> BindResult<(f64, f64, f64)> {
@@ -78,6 +123,13 @@ macro_rules! reference_methods {
 }
 
 /// The paper's reference ``q = A (1 - cos(w t))`` (section 4, Fig. 5).
+///
+/// Parameters
+/// ----------
+/// amplitude : float
+///     ``A`` [rad], finite. Default: the paper's.
+/// angular_frequency : float
+///     ``w`` [rad/s], finite. Default: the paper's.
 #[pyclass(
     name = "CosineReference",
     module = "encoder_ctrl._core",
@@ -90,11 +142,30 @@ pub struct PyCosineReference {
 
 reference_methods!(PyCosineReference, "CosineReference", {
     #[new]
-    #[pyo3(signature = (amplitude = p::REFERENCE_AMPLITUDE, angular_frequency = p::REFERENCE_ANGULAR_FREQUENCY))]
+    #[pyo3(signature = (
+        amplitude = CosineConfig::default().amplitude,
+        angular_frequency = CosineConfig::default().angular_frequency,
+    ))]
     fn new(amplitude: f64, angular_frequency: f64) -> BindResult<Self> {
+        let section = CosineConfig {
+            amplitude,
+            angular_frequency,
+        };
         Ok(PyCosineReference {
-            inner: CosineReference::new(amplitude, angular_frequency)?,
+            inner: section.build(&direct(), "")?,
         })
+    }
+
+    /// The reference a :class:`~encoder_ctrl.ReferenceConfig` of this
+    /// class's kind (or its dict) builds; another kind is refused naming
+    /// ``reference.kind``, a bad value naming its field.
+    #[classmethod]
+    fn from_config<'py>(
+        cls: &Bound<'py, PyType>,
+        section: &Bound<'py, PyAny>,
+    ) -> BindResult<Bound<'py, PyAny>> {
+        let built = built_from(section, "cosine", "CosineReference")?;
+        construct::<Self>(cls, &fields_of(cls.py(), &built.config())?)
     }
 
     #[getter]
@@ -132,11 +203,33 @@ pub struct PySineReference {
 
 reference_methods!(PySineReference, "SineReference", {
     #[new]
-    #[pyo3(signature = (amplitude, frequency_hz, phase = 0.0, offset = 0.0))]
+    #[pyo3(signature = (
+        amplitude, frequency_hz,
+        phase = SineConfig::default().phase,
+        offset = SineConfig::default().offset,
+    ))]
     fn new(amplitude: f64, frequency_hz: f64, phase: f64, offset: f64) -> BindResult<Self> {
+        let section = SineConfig {
+            amplitude,
+            frequency_hz,
+            phase,
+            offset,
+        };
         Ok(PySineReference {
-            inner: SineReference::new(amplitude, frequency_hz, phase, offset)?,
+            inner: section.build(&direct(), "")?,
         })
+    }
+
+    /// The reference a :class:`~encoder_ctrl.ReferenceConfig` of this
+    /// class's kind (or its dict) builds; another kind is refused naming
+    /// ``reference.kind``, a bad value naming its field.
+    #[classmethod]
+    fn from_config<'py>(
+        cls: &Bound<'py, PyType>,
+        section: &Bound<'py, PyAny>,
+    ) -> BindResult<Bound<'py, PyAny>> {
+        let built = built_from(section, "sine", "SineReference")?;
+        construct::<Self>(cls, &fields_of(cls.py(), &built.config())?)
     }
 
     #[getter]
@@ -161,6 +254,13 @@ reference_methods!(PySineReference, "SineReference", {
 });
 
 /// Constant speed: ``q = start + velocity t``.
+///
+/// Parameters
+/// ----------
+/// velocity : float
+///     Speed [rad/s], finite.
+/// start : float
+///     Position at ``t = 0`` [rad], finite. Default 0.
 #[pyclass(
     name = "RampReference",
     module = "encoder_ctrl._core",
@@ -173,11 +273,24 @@ pub struct PyRampReference {
 
 reference_methods!(PyRampReference, "RampReference", {
     #[new]
-    #[pyo3(signature = (velocity, *, start = 0.0))]
+    #[pyo3(signature = (velocity, *, start = RampConfig::default().start))]
     fn new(velocity: f64, start: f64) -> BindResult<Self> {
+        let section = RampConfig { velocity, start };
         Ok(PyRampReference {
-            inner: RampReference::new(velocity, start)?,
+            inner: section.build(&direct(), "")?,
         })
+    }
+
+    /// The reference a :class:`~encoder_ctrl.ReferenceConfig` of this
+    /// class's kind (or its dict) builds; another kind is refused naming
+    /// ``reference.kind``, a bad value naming its field.
+    #[classmethod]
+    fn from_config<'py>(
+        cls: &Bound<'py, PyType>,
+        section: &Bound<'py, PyAny>,
+    ) -> BindResult<Bound<'py, PyAny>> {
+        let built = built_from(section, "ramp", "RampReference")?;
+        construct::<Self>(cls, &fields_of(cls.py(), &built.config())?)
     }
 
     #[getter]
@@ -194,6 +307,15 @@ reference_methods!(PyRampReference, "RampReference", {
 /// A reference from arrays sampled every ``period`` (linear interpolation
 /// between samples; outside them a standstill: the first or last position
 /// with zero velocity and acceleration).
+///
+/// Parameters
+/// ----------
+/// position, velocity, acceleration : numpy.ndarray of float64
+///     Equal-length 1-D arrays [rad, rad/s, rad/s^2], finite, not empty.
+/// period : float
+///     Sample spacing [s], > 0. In a :class:`~encoder_ctrl.ReferenceConfig`
+///     the fields are ``sampled_position``, ``sampled_velocity``,
+///     ``sampled_acceleration`` and ``sampled_period``.
 #[pyclass(
     name = "SampledReference",
     module = "encoder_ctrl._core",
@@ -213,9 +335,47 @@ reference_methods!(PySampledReference, "SampledReference", {
         period: f64,
     ) -> BindResult<Self> {
         let v = |a: &PyReadonlyArray1<'_, f64>| with_slice(a, |s| s.to_vec());
+        let section = SampledConfig {
+            sampled_position: v(&position),
+            sampled_velocity: v(&velocity),
+            sampled_acceleration: v(&acceleration),
+            sampled_period: period,
+        };
         Ok(PySampledReference {
-            inner: SampledReference::new(v(&position), v(&velocity), v(&acceleration), period)?,
+            inner: section.build(&direct(), "")?,
         })
+    }
+
+    /// The reference a :class:`~encoder_ctrl.ReferenceConfig` of kind
+    /// ``"sampled"`` (or its dict) builds; another kind is refused naming
+    /// ``reference.kind``, a bad value naming its field
+    /// (``reference.sampled_velocity``).
+    #[classmethod]
+    fn from_config<'py>(
+        cls: &Bound<'py, PyType>,
+        section: &Bound<'py, PyAny>,
+    ) -> BindResult<Bound<'py, PyAny>> {
+        let py = cls.py();
+        let built = match section_from_py(section, "reference")? {
+            ReferenceConfig::Sampled(c) => c.build(&direct(), "reference")?,
+            other => {
+                return Err(wrong_kind(
+                    other.kind(),
+                    "sampled",
+                    "SampledReference",
+                    "reference",
+                ))
+            }
+        };
+        let fields = PyDict::new(py);
+        fields.set_item("position", built.position().to_vec().into_pyarray(py))?;
+        fields.set_item("velocity", built.velocity().to_vec().into_pyarray(py))?;
+        fields.set_item(
+            "acceleration",
+            built.acceleration().to_vec().into_pyarray(py),
+        )?;
+        fields.set_item("period", built.period())?;
+        construct::<Self>(cls, &fields)
     }
 
     #[getter]

@@ -1,5 +1,7 @@
-//! Decomposition-based friction compensation (SPEC section 4, discretised as
-//! section 6 says) and plain baselines with the same interface.
+//! Decomposition-based friction compensation (section 3 of the paper, eq.
+//! 22-29, discretised as docs/method.rst says) and plain baselines with the
+//! same interface. Each law is built from its configuration section
+//! ([`crate::config::controller`]), the one declaration of its gains.
 //!
 //! Paper symbols: `lambda` error pole, `kappa` adaptation gain, `eps` and
 //! `eps_p1..4` boundary layers, `rho` and `rho_1..4` bounds, `Y(qd)` the
@@ -8,6 +10,8 @@
 
 use nalgebra::Vector4;
 
+use crate::config::controller::DecompositionConfig;
+use crate::config::FrictionConfig;
 use crate::error::{
     require_finite, require_nonnegative, require_positive_finite, require_positive_or_none,
     CoreError, CoreResult,
@@ -33,7 +37,7 @@ pub fn regressor(nominal: &FrictionParams, velocity: f64) -> Vector4<f64> {
 }
 
 /// 10 % of the magnitudes `|Bb|, |Fcb|, |Fsb|, |Ftb|`: the default variation
-/// bounds `rho_1..4` (SPEC section 7).
+/// bounds `rho_1..4` of the paper preset.
 pub fn default_variation_bounds(nominal: &FrictionParams) -> [f64; 4] {
     [
         0.1 * nominal.viscous().abs(),
@@ -43,61 +47,21 @@ pub fn default_variation_bounds(nominal: &FrictionParams) -> [f64; 4] {
     ]
 }
 
-/// Gains of the decomposition law (Table 2 and the SPEC section 7 choices).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DecompositionGains {
-    /// `lambda` [1/s], > 0 (eq. 23).
-    pub error_pole: f64,
-    /// `kappa` >= 0 (eq. 25).
-    pub adaptation_gain: f64,
-    /// `eps` > 0 (eq. 27).
-    pub boundary_layer: f64,
-    /// `eps_p1..4` > 0 (eq. 26).
-    pub param_boundary_layers: [f64; 4],
-    /// `rho` [N m] >= 0 (eq. 15, 27).
-    pub nonparametric_bound: f64,
-    /// `rho_1..4` >= 0 (eq. 21, 26); `None`: 10 % of the nominal magnitudes
-    /// `|Bb|, |Fcb|, |Fsb|, |Ftb|` (SPEC section 7).
-    pub param_variation_bounds: Option<[f64; 4]>,
-    /// Clip `|tau|` to this [N m] if set (> 0).
-    pub torque_limit: Option<f64>,
-    /// Use the adaptive term `Y u_pc`.
-    pub adaptive: bool,
-    /// Use the robust terms `Y u_pv` and `u_u`.
-    pub robust: bool,
-}
-
-impl DecompositionGains {
-    /// Table 2 with the project's `rho`, `rho_i` (SPEC section 7).
-    pub fn paper() -> Self {
-        use crate::preset as p;
-        DecompositionGains {
-            error_pole: p::ERROR_POLE,
-            adaptation_gain: p::ADAPTATION_GAIN,
-            boundary_layer: p::BOUNDARY_LAYER,
-            param_boundary_layers: p::PARAM_BOUNDARY_LAYERS,
-            nonparametric_bound: p::NONPARAMETRIC_BOUND,
-            param_variation_bounds: None,
-            torque_limit: None,
-            adaptive: true,
-            robust: true,
-        }
+/// Check the gains of a decomposition section (the fields other than the
+/// model `inertia` and `nominal`); errors name the parameter under `context`.
+fn validate_gains(context: &'static str, g: &DecompositionConfig) -> CoreResult<()> {
+    require_positive_finite(context, "error_pole", g.error_pole)?;
+    require_nonnegative(context, "adaptation_gain", g.adaptation_gain)?;
+    require_positive_finite(context, "boundary_layer", g.boundary_layer)?;
+    for v in g.param_boundary_layers {
+        require_positive_finite(context, "param_boundary_layers", v)?;
     }
-
-    fn validate(&self, context: &'static str) -> CoreResult<()> {
-        require_positive_finite(context, "error_pole", self.error_pole)?;
-        require_nonnegative(context, "adaptation_gain", self.adaptation_gain)?;
-        require_positive_finite(context, "boundary_layer", self.boundary_layer)?;
-        for v in self.param_boundary_layers {
-            require_positive_finite(context, "param_boundary_layers", v)?;
-        }
-        require_nonnegative(context, "nonparametric_bound", self.nonparametric_bound)?;
-        for v in self.param_variation_bounds.into_iter().flatten() {
-            require_nonnegative(context, "param_variation_bounds", v)?;
-        }
-        require_positive_or_none(context, "torque_limit", self.torque_limit)?;
-        Ok(())
+    require_nonnegative(context, "nonparametric_bound", g.nonparametric_bound)?;
+    for v in g.param_variation_bounds.into_iter().flatten() {
+        require_nonnegative(context, "param_variation_bounds", v)?;
     }
+    require_positive_or_none(context, "torque_limit", g.torque_limit)?;
+    Ok(())
 }
 
 #[inline]
@@ -199,13 +163,14 @@ pub struct Terms {
 ///
 /// `tau = tau0 + Y(qd) (u_pc + u_pv) + u_u`, with the adaptive integral by
 /// the rectangle rule including the present sample:
-/// `I(k) = I(k-1) + T Y(v)^T r`, `u_pc(k) = -kappa I(k)` (SPEC section 6).
+/// `I(k) = I(k-1) + T Y(v)^T r`, `u_pc(k) = -kappa I(k)` (docs/method.rst).
 #[derive(Debug, Clone)]
 pub struct DecompositionController {
     inertia: f64,
     nominal: FrictionParams,
     period: f64,
-    gains: DecompositionGains,
+    /// The section the law is built from, its model written out.
+    gains: DecompositionConfig,
     /// `rho_1..4` in force (the given ones or the nominal-based default).
     variation_bounds: [f64; 4],
     integral: Vector4<f64>,
@@ -214,16 +179,24 @@ pub struct DecompositionController {
 }
 
 impl DecompositionController {
+    /// The law with the gains of `gains` on the model `inertia` `M`
+    /// [kg m^2] and `nominal` friction, at the control period `period` [s].
+    ///
+    /// The model replaces the section's `inertia` and `nominal` (its build
+    /// arm resolves them, from the plant where the section gives none), so
+    /// that [`DecompositionController::gains`] is the section written out.
+    /// Errors name the parameter (`DecompositionController: error_pole must
+    /// be ...`).
     pub fn new(
         inertia: f64,
         nominal: FrictionParams,
         period: f64,
-        gains: DecompositionGains,
+        gains: DecompositionConfig,
     ) -> CoreResult<Self> {
         const CTX: &str = "DecompositionController";
         require_positive_finite(CTX, "inertia", inertia)?;
         require_positive_finite(CTX, "period", period)?;
-        gains.validate(CTX)?;
+        validate_gains(CTX, &gains)?;
         let variation_bounds = gains
             .param_variation_bounds
             .unwrap_or_else(|| default_variation_bounds(&nominal));
@@ -231,7 +204,11 @@ impl DecompositionController {
             inertia,
             nominal,
             period,
-            gains,
+            gains: DecompositionConfig {
+                inertia: Some(inertia),
+                nominal: Some(FrictionConfig::from_params(&nominal)),
+                ..gains
+            },
             variation_bounds,
             integral: Vector4::zeros(),
             adaptive_estimate: Vector4::zeros(),
@@ -245,7 +222,7 @@ impl DecompositionController {
             crate::preset::INERTIA,
             FrictionParams::paper(),
             crate::preset::PERIOD,
-            DecompositionGains::paper(),
+            DecompositionConfig::default(),
         )
         .expect("the paper preset is valid")
     }
@@ -259,7 +236,8 @@ impl DecompositionController {
         self.terms
     }
 
-    pub fn gains(&self) -> &DecompositionGains {
+    /// The section the law is built from, with its model written out.
+    pub fn gains(&self) -> &DecompositionConfig {
         &self.gains
     }
 
@@ -347,6 +325,21 @@ impl PdController {
             torque_limit,
         })
     }
+
+    /// Nominal inertia `M` [kg m^2].
+    pub fn inertia(&self) -> f64 {
+        self.inertia
+    }
+
+    /// Error pole `lambda` [1/s].
+    pub fn error_pole(&self) -> f64 {
+        self.error_pole
+    }
+
+    /// The torque limit [N m], if any.
+    pub fn torque_limit(&self) -> Option<f64> {
+        self.torque_limit
+    }
 }
 
 impl Controller for PdController {
@@ -385,6 +378,26 @@ impl NominalController {
             error_pole,
             torque_limit,
         })
+    }
+
+    /// Nominal inertia `M` [kg m^2].
+    pub fn inertia(&self) -> f64 {
+        self.inertia
+    }
+
+    /// The nominal friction `Bb, Fcb, Fsb, Ftb`.
+    pub fn nominal(&self) -> &FrictionParams {
+        &self.nominal
+    }
+
+    /// Error pole `lambda` [1/s].
+    pub fn error_pole(&self) -> f64 {
+        self.error_pole
+    }
+
+    /// The torque limit [N m], if any.
+    pub fn torque_limit(&self) -> Option<f64> {
+        self.torque_limit
     }
 }
 

@@ -1,6 +1,7 @@
 //! The feedback laws against hand computation.
 
 use super::*;
+use crate::config::controller::DecompositionConfig;
 
 fn reference(q: f64, qd: f64, qdd: f64) -> RefSample {
     RefSample {
@@ -75,10 +76,12 @@ fn hand_computed_step() {
 
 #[test]
 fn switches_and_limit() {
-    let mut gains = DecompositionGains::paper();
-    gains.adaptive = false;
-    gains.robust = false;
-    gains.torque_limit = Some(1.0);
+    let gains = DecompositionConfig {
+        adaptive: false,
+        robust: false,
+        torque_limit: Some(1.0),
+        ..DecompositionConfig::default()
+    };
     let mut c = DecompositionController::new(0.76, FrictionParams::paper(), 1e-3, gains).unwrap();
     let mut n = NominalController::new(0.76, FrictionParams::paper(), 200.0, None).unwrap();
     let rf = reference(0.01, 0.0, 0.0);
@@ -91,12 +94,16 @@ fn switches_and_limit() {
 
 #[test]
 fn bad_gains() {
-    let mut g = DecompositionGains::paper();
-    g.boundary_layer = 0.0;
+    let g = DecompositionConfig {
+        boundary_layer: 0.0,
+        ..DecompositionConfig::default()
+    };
     let err = DecompositionController::new(0.76, FrictionParams::paper(), 1e-3, g);
     assert!(err.unwrap_err().to_string().contains("boundary_layer"));
-    let mut g = DecompositionGains::paper();
-    g.torque_limit = Some(-1.0);
+    let g = DecompositionConfig {
+        torque_limit: Some(-1.0),
+        ..DecompositionConfig::default()
+    };
     assert!(DecompositionController::new(0.76, FrictionParams::paper(), 1e-3, g).is_err());
     assert!(PdController::new(0.0, 200.0, None).is_err());
 }
@@ -206,8 +213,10 @@ fn adaptive_state_finiteness_and_reset() {
     assert!(!big.adaptive_estimate().iter().all(|x| x.is_finite()));
     // A finite integral whose estimate overflows (gain 1e300) is not finite
     // either: both parts of the state must be.
-    let mut gains = DecompositionGains::paper();
-    gains.adaptation_gain = 1e300;
+    let gains = DecompositionConfig {
+        adaptation_gain: 1e300,
+        ..DecompositionConfig::default()
+    };
     let mut c = DecompositionController::new(0.76, FrictionParams::paper(), 1e-3, gains).unwrap();
     c.update(0.0, 1e6, &rf); // f = v r = 1e12, integral 1e9, estimate -1e309
     assert!(!c.adaptive_estimate()[0].is_finite());

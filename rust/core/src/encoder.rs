@@ -100,6 +100,16 @@ impl Encoder {
         self.seed as i64
     }
 
+    /// The configuration section this encoder is built from; the seed is
+    /// the configuration's ([`Encoder::seed`]).
+    pub fn config(&self) -> crate::config::EncoderConfig {
+        crate::config::EncoderConfig {
+            pulses_per_rev: self.pulses_per_rev as i64,
+            phase: self.phase,
+            edge_tolerance: self.edge_tolerance,
+        }
+    }
+
     /// Displacement `d_i` of edge `i`, in counts, in `[-tol, tol)`.
     #[inline]
     pub fn edge_offset(&self, index: i64) -> f64 {
@@ -276,6 +286,28 @@ fn unwrap_range(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_section_given_back_builds_the_same_edges() {
+        let section = crate::config::EncoderConfig {
+            pulses_per_rev: 4096,
+            phase: 0.25,
+            edge_tolerance: 0.125,
+        };
+        let e = section.build(7, "encoder").unwrap();
+        assert_eq!(e.config(), section);
+        let again = e.config().build(e.seed(), "").unwrap();
+        for i in -50..50 {
+            assert_eq!(
+                e.edge_position(i).to_bits(),
+                again.edge_position(i).to_bits()
+            );
+        }
+        assert_ne!(
+            e.edge_position(3),
+            Encoder::ideal(4096).unwrap().edge_position(3)
+        );
+    }
 
     #[test]
     fn counts_up_to_2_pow_52_and_many_at_once() {

@@ -1,5 +1,6 @@
 use super::*;
-use crate::controllers::{DecompositionController, DecompositionGains};
+use crate::config::controller::DecompositionConfig;
+use crate::controllers::DecompositionController;
 use crate::estimators::BackwardDifference;
 use crate::references::{CosineReference, Reference};
 use crate::simulation::Simulation;
@@ -232,9 +233,13 @@ fn paper_by_hand() -> Simulation {
         },
     )
     .unwrap();
-    let controller =
-        DecompositionController::new(p::INERTIA, friction, p::PERIOD, DecompositionGains::paper())
-            .unwrap();
+    let controller = DecompositionController::new(
+        p::INERTIA,
+        friction,
+        p::PERIOD,
+        DecompositionConfig::default(),
+    )
+    .unwrap();
     let reference =
         CosineReference::new(p::REFERENCE_AMPLITUDE, p::REFERENCE_ANGULAR_FREQUENCY).unwrap();
     Simulation::new(
