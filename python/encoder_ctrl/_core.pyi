@@ -7,10 +7,14 @@ import numpy.typing as npt
 from typing_extensions import Self, disjoint_base
 
 from encoder_ctrl._config_types import (
+    ControllerConfig,
+    EncoderConfig,
+    EstimatorConfig,
     FlexibleConfig,
     FrictionConfig,
     IntegratorConfig,
     PlantConfig,
+    ReferenceConfig,
 )
 
 _F64 = npt.NDArray[np.float64]
@@ -52,7 +56,7 @@ __all__ = [
     "validate_configs",
 ]
 
-# --- encoder and estimators (issue 2) ---
+# --- encoder and estimators ---
 
 @disjoint_base
 class Encoder:
@@ -60,10 +64,13 @@ class Encoder:
         cls,
         pulses_per_rev: int,
         *,
-        phase: float = 0.0,
-        edge_tolerance: float = 0.0,
+        phase: float = ...,
+        edge_tolerance: float = ...,
         seed: int = 0,
     ) -> Encoder: ...
+    @classmethod
+    def from_config(cls, section: EncoderConfig | Mapping[str, Any], *, seed: int = 0) -> Self: ...
+    def config(self) -> EncoderConfig: ...
     @property
     def pulses_per_rev(self) -> int: ...
     @property
@@ -84,6 +91,12 @@ def unwrap_counts(raw: _I64, bits: int) -> _I64: ...
 def read_integer_column(text: bytes, column: str) -> _I64: ...
 
 class _Estimator:
+    KIND: str
+    @classmethod
+    def from_config(
+        cls, section: EstimatorConfig | Mapping[str, Any], *, resolution: float, period: float
+    ) -> Self: ...
+    def config(self) -> EstimatorConfig: ...
     def update(self, count: int) -> float: ...
     def process(self, counts: _I64) -> tuple[_F64, _I64, _F64]: ...
     def reset(self) -> None: ...
@@ -142,7 +155,7 @@ class Foaw(_Estimator):
         period: float,
         max_steps: int,
         noise_band: float = ...,
-        fit: str = "end",
+        fit: str = ...,
     ) -> Foaw: ...
     @property
     def max_steps(self) -> int: ...
@@ -174,7 +187,7 @@ class KalmanFilter(_Estimator):
 @disjoint_base
 class TrackingLoop(_Estimator):
     def __new__(
-        cls, resolution: float, period: float, bandwidth_hz: float, snap_to_zero: bool = False
+        cls, resolution: float, period: float, bandwidth_hz: float, snap_to_zero: bool = ...
     ) -> TrackingLoop: ...
     @property
     def bandwidth_hz(self) -> float: ...
@@ -191,14 +204,25 @@ def paper_preset() -> dict[str, Any]: ...
 
 # --- end estimators ---
 
-# --- controllers and references (issue 4) ---
+# --- controllers and references ---
 
 @disjoint_base
 class DecompositionController:
+    KIND: str
+    @classmethod
+    def from_config(
+        cls,
+        section: ControllerConfig | Mapping[str, Any],
+        *,
+        period: float,
+        inertia: float | None = None,
+        friction: FrictionParams | FrictionConfig | None = None,
+    ) -> Self: ...
+    def config(self) -> ControllerConfig: ...
     def __new__(
         cls,
         inertia: float,
-        nominal: FrictionParams,
+        nominal: FrictionParams | FrictionConfig,
         period: float,
         *,
         error_pole: float = ...,
@@ -208,8 +232,8 @@ class DecompositionController:
         nonparametric_bound: float = ...,
         param_variation_bounds: Sequence[float] | None = None,
         torque_limit: float | None = None,
-        adaptive: bool = True,
-        robust: bool = True,
+        adaptive: bool = ...,
+        robust: bool = ...,
     ) -> DecompositionController: ...
     def update(
         self,
@@ -231,6 +255,17 @@ class DecompositionController:
 
 @disjoint_base
 class PDController:
+    KIND: str
+    @classmethod
+    def from_config(
+        cls,
+        section: ControllerConfig | Mapping[str, Any],
+        *,
+        period: float,
+        inertia: float | None = None,
+        friction: FrictionParams | FrictionConfig | None = None,
+    ) -> Self: ...
+    def config(self) -> ControllerConfig: ...
     def __new__(
         cls, inertia: float, *, error_pole: float = ..., torque_limit: float | None = None
     ) -> PDController: ...
@@ -246,14 +281,27 @@ class PDController:
 
 @disjoint_base
 class NominalController:
+    KIND: str
+    @classmethod
+    def from_config(
+        cls,
+        section: ControllerConfig | Mapping[str, Any],
+        *,
+        period: float,
+        inertia: float | None = None,
+        friction: FrictionParams | FrictionConfig | None = None,
+    ) -> Self: ...
+    def config(self) -> ControllerConfig: ...
     def __new__(
         cls,
         inertia: float,
-        nominal: FrictionParams,
+        nominal: FrictionParams | FrictionConfig,
         *,
         error_pole: float = ...,
         torque_limit: float | None = None,
     ) -> NominalController: ...
+    @property
+    def nominal(self) -> FrictionParams: ...
     def update(
         self,
         position: float,
@@ -265,6 +313,10 @@ class NominalController:
     def reset(self) -> None: ...
 
 class _Reference:
+    KIND: str
+    @classmethod
+    def from_config(cls, section: ReferenceConfig | Mapping[str, Any]) -> Self: ...
+    def config(self) -> ReferenceConfig: ...
     def at(self, t: float) -> tuple[float, float, float]: ...
     def sample(self, times: _F64) -> tuple[_F64, _F64, _F64]: ...
 
@@ -279,7 +331,7 @@ class CosineReference(_Reference):
 @disjoint_base
 class SineReference(_Reference):
     def __new__(
-        cls, amplitude: float, frequency_hz: float, phase: float = 0.0, offset: float = 0.0
+        cls, amplitude: float, frequency_hz: float, phase: float = ..., offset: float = ...
     ) -> SineReference: ...
     @property
     def amplitude(self) -> float: ...
@@ -292,7 +344,7 @@ class SineReference(_Reference):
 
 @disjoint_base
 class RampReference(_Reference):
-    def __new__(cls, velocity: float, *, start: float = 0.0) -> RampReference: ...
+    def __new__(cls, velocity: float, *, start: float = ...) -> RampReference: ...
     @property
     def velocity(self) -> float: ...
     @property

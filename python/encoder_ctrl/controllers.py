@@ -1,4 +1,4 @@
-"""Decomposition-based friction compensation and baselines (SPEC section 4).
+"""Decomposition-based friction compensation and baselines (section 3 of the paper).
 
 Paper symbols (section 3 of Liu, Goldenberg & Zhang 2004):
 
@@ -12,9 +12,17 @@ Paper symbols (section 3 of Liu, Goldenberg & Zhang 2004):
   non-parametric robust ``u_u`` with ``rho`` and ``eps`` (eq. 27);
 * ``tau = tau0 + Y (u_pc + u_pv) + u_u`` (eq. 28-29).
 
-Discrete semantics (SPEC section 6): the adaptive integral is the rectangle
+Discrete semantics (docs/method.rst): the adaptive integral is the rectangle
 rule including the present sample, ``I(k) = I(k-1) + T Y(v)^T r``, and an
 optional torque limit clips ``tau``. ``sgn(0) = 0`` (eq. 14).
+
+Each law is built from its configuration section by the core:
+``X.from_config(ControllerConfig(kind=X.KIND, ...), period=T)`` (with
+``inertia=``/``friction=`` for the plant's model where the section leaves its
+own unset), and ``x.config()`` gives the section back with the model written
+out. The direct constructors build the same section from their arguments;
+:class:`~encoder_ctrl.ControllerConfig` is the one declaration of the gains
+and their defaults.
 """
 
 from __future__ import annotations
@@ -54,30 +62,37 @@ class DecompositionController(_core.DecompositionController):
     ----------
     inertia : float
         ``M`` [kg m^2], > 0 (eq. 13).
-    nominal : FrictionParams
+    nominal : FrictionParams or FrictionConfig
         The nominal friction ``Bb, Fcb, Fsb, Ftb`` the law is built on; the
         plant's true values may differ.
     period : float
         Control period ``T`` [s], > 0 (the adaptive integral's step).
     error_pole : float
-        ``lambda`` [1/s], > 0 (eq. 23). Table 2: 200.
+        ``lambda`` [1/s], > 0 (eq. 23). Default: Table 2.
     adaptation_gain : float
-        ``kappa`` >= 0 (eq. 25). Table 2: 160.
+        ``kappa`` >= 0 (eq. 25). Default: Table 2.
     boundary_layer : float
-        ``eps`` > 0 of ``u_u`` (eq. 27). Table 2: 0.1.
+        ``eps`` > 0 of ``u_u`` (eq. 27). Default: Table 2.
     param_boundary_layers : sequence of 4 floats
-        ``eps_p1..4`` > 0 of ``u_pv`` (eq. 26). Table 2: 0.05 each.
+        ``eps_p1..4`` > 0 of ``u_pv`` (eq. 26). Default: Table 2.
     nonparametric_bound : float
-        ``rho`` [N m] >= 0, the bound of ``|Fq|`` (eq. 15). Default 1.0.
+        ``rho`` [N m] >= 0, the bound of ``|Fq|`` (eq. 15). Default: the
+        paper preset.
     param_variation_bounds : sequence of 4 floats, optional
         ``rho_1..4`` >= 0, bounds of the parameter variation ``Pv`` (eq. 21).
-        Default: 10 % of the nominal magnitudes (SPEC section 7).
+        Default: 10 % of the nominal magnitudes (the paper preset).
     torque_limit : float, optional
         Clip ``|tau|`` to this [N m] (> 0).
     adaptive : bool
         Include the adaptive term ``Y u_pc``.
     robust : bool
         Include the robust terms ``Y u_pv`` and ``u_u``.
+
+    Notes
+    -----
+    The defaults are those of ``ControllerConfig(kind="decomposition")``;
+    ``DecompositionController.from_config(c.config(), period=T)`` behaves
+    exactly as ``c`` did when built.
     """
 
     @property

@@ -1,4 +1,4 @@
-"""Incremental encoder model and counter unwrapping (SPEC sections 1 and 6).
+"""Incremental encoder model and counter unwrapping (eq. 1 and Remark 3; docs/method.rst).
 
 An incremental encoder with ``N`` pulses per revolution has resolution
 ``R = 2*pi/N`` rad (paper eq. 1). Edge ``i`` sits at ``(i + phase + d_i) R``;

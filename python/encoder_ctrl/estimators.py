@@ -1,4 +1,4 @@
-"""Velocity estimators on encoder counts (SPEC sections 2, 6 and 8).
+"""Velocity estimators on encoder counts (section 2 of the paper; docs/method.rst).
 
 All estimators share one interface:
 
@@ -12,16 +12,23 @@ All estimators share one interface:
 
 The paper's adaptive backward difference and its simple peers (Euler, the
 fixed window, the drive's differentiator), and the estimators practitioners
-use instead (SPEC section 8): first-order adaptive windowing
+use instead: first-order adaptive windowing
 (:class:`Foaw`), the Kalman filter (:class:`KalmanFilter`) and the
 ODrive/moteus tracking loop (:class:`TrackingLoop`). Their docs live in the
 Rust binding (numpydoc), shown here as ``__doc__``.
+
+Each is built from its configuration section by the core:
+``X.from_config(EstimatorConfig(kind=X.KIND, ...), resolution=R, period=T)``
+(or :func:`estimator_from_config`, which picks the class from the kind), and
+``x.config()`` gives the section back, every choice of the build written
+out; the direct constructors build the same section from their arguments.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -32,6 +39,8 @@ from encoder_ctrl._validation import as_counts
 if TYPE_CHECKING:
     import pandas as pd
 
+    from encoder_ctrl.config import EstimatorConfig
+
 __all__ = [
     "BackwardDifference",
     "Differentiator",
@@ -41,6 +50,7 @@ __all__ = [
     "Foaw",
     "KalmanFilter",
     "TrackingLoop",
+    "estimator_from_config",
 ]
 
 
@@ -213,7 +223,7 @@ class FixedWindow(_Bulk, _core.FixedWindow):  # type: ignore[misc]
 
 
 class Differentiator(_Bulk, _core.Differentiator):  # type: ignore[misc]
-    """The motor drive's electronic differentiator (SPEC section 6).
+    """The motor drive's electronic differentiator.
 
     ``v(k) = a v(k-1) + (1 - a) (theta(k) - theta(k-1)) / T`` with
     ``a = exp(-2 pi fc T)`` and ``v(0) = 0``: the derivative of the quantised
@@ -230,7 +240,7 @@ class Differentiator(_Bulk, _core.Differentiator):  # type: ignore[misc]
     period : float
         Sampling period ``T`` [s], > 0.
     cutoff_hz : float
-        Cut-off ``fc`` [Hz], > 0. Default 100 Hz (SPEC section 7).
+        Cut-off ``fc`` [Hz], > 0. Default: the preset's 100 Hz.
     """
 
 
@@ -244,3 +254,49 @@ class KalmanFilter(_Bulk, _core.KalmanFilter):  # type: ignore[misc]
 
 class TrackingLoop(_Bulk, _core.TrackingLoop):  # type: ignore[misc]
     __doc__ = _core.TrackingLoop.__doc__
+
+
+#: Any estimator of this module.
+Estimator = Union[
+    BackwardDifference, Euler, FixedWindow, Differentiator, Foaw, KalmanFilter, TrackingLoop
+]
+
+_BY_KIND: dict[str, Any] = {
+    cls.KIND: cls
+    for cls in (
+        BackwardDifference,
+        Euler,
+        FixedWindow,
+        Differentiator,
+        Foaw,
+        KalmanFilter,
+        TrackingLoop,
+    )
+}
+
+
+def estimator_from_config(
+    section: EstimatorConfig | Mapping[str, Any], *, resolution: float, period: float
+) -> Estimator:
+    """The estimator a section builds, of the class of its ``kind``.
+
+    Parameters
+    ----------
+    section : EstimatorConfig or dict
+        The estimator's configuration section.
+    resolution : float
+        Encoder resolution ``R`` [rad], > 0.
+    period : float
+        Sampling period ``T`` [s], > 0.
+
+    Returns
+    -------
+    BackwardDifference, Euler, FixedWindow, Differentiator, Foaw, KalmanFilter or TrackingLoop
+        ``X.from_config(section, resolution=resolution, period=period)`` for
+        the class ``X`` of ``section.kind``; the core refuses an unknown kind
+        or a bad value naming its field (``estimator.max_steps``).
+    """
+    kind = section.get("kind") if isinstance(section, Mapping) else section.kind
+    # An unknown kind is the core's to name (``estimator.kind``).
+    cls = _BY_KIND.get(kind, BackwardDifference) if isinstance(kind, str) else BackwardDifference
+    return cls.from_config(section, resolution=resolution, period=period)

@@ -1,4 +1,4 @@
-"""Reference trajectories (SPEC section 5).
+"""Reference trajectories (the experiments of section 4 of the paper).
 
 Each has ``at(t) -> (q, qd, qdd)`` [rad, rad/s, rad/s^2] and
 ``sample(times) -> (q, qd, qdd)`` arrays, evaluated in Rust.

@@ -3,7 +3,8 @@
 Every grid is written in units of the encoder and the period (counts,
 seconds, fractions of a limit), so the same sweep serves the paper's
 1 kHz, 1,024,000-pulse encoder and a 200 Hz micromouse log. A tuning is a
-dict of the estimator's constructor arguments (its configuration fields).
+dict of the estimator's configuration fields; the estimator is built from
+that configuration by the core (:func:`~encoder_ctrl.estimators.estimator_from_config`).
 """
 
 from __future__ import annotations
@@ -14,15 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from encoder_ctrl.estimators import (
-    BackwardDifference,
-    Differentiator,
-    Euler,
-    FixedWindow,
-    Foaw,
-    KalmanFilter,
-    TrackingLoop,
-)
+from encoder_ctrl.estimators import Estimator, TrackingLoop, estimator_from_config
 from encoder_ctrl.preset import PAPER
 from encoder_ctrl.simulation import EstimatorConfig
 
@@ -49,12 +42,16 @@ class Kind:
     kind: str
     knob: str
     grid: Callable[[float, float, bool], list[Tuning]]
-    make: Callable[[float, float, Tuning], Any]
     has_bound: bool
 
     def config(self, tuning: Tuning) -> EstimatorConfig:
         """The configuration of this estimator at ``tuning`` (for the closed loop)."""
         return EstimatorConfig(kind=self.kind, **tuning)
+
+    def make(self, resolution: float, period: float, tuning: Tuning) -> Estimator:
+        """The estimator at ``tuning``, built by the core from :meth:`config`
+        at resolution ``R`` [rad] and period ``T`` [s]."""
+        return estimator_from_config(self.config(tuning), resolution=resolution, period=period)
 
     def describe(self, tuning: Tuning) -> str:
         """The tuning in words, e.g. ``min_pulses=20, max_steps=1000``."""
@@ -125,9 +122,6 @@ CATALOG: dict[str, Kind] = {
             "backward",
             "min_pulses s and max_steps m",
             _backward_grid,
-            lambda R, T, t: BackwardDifference(
-                R, T, min_pulses=t["min_pulses"], max_steps=t["max_steps"]
-            ),
             True,
         ),
         Kind(
@@ -136,7 +130,6 @@ CATALOG: dict[str, Kind] = {
             "foaw",
             "noise_band and max_steps",
             _foaw_grid("end"),
-            lambda R, T, t: Foaw(R, T, t["max_steps"], t["noise_band"], t["fit"]),
             True,
         ),
         Kind(
@@ -145,7 +138,6 @@ CATALOG: dict[str, Kind] = {
             "foaw",
             "noise_band and max_steps",
             _foaw_grid("best"),
-            lambda R, T, t: Foaw(R, T, t["max_steps"], t["noise_band"], t["fit"]),
             False,
         ),
         Kind(
@@ -154,7 +146,6 @@ CATALOG: dict[str, Kind] = {
             "kalman",
             "accel_noise q",
             _kalman_grid,
-            lambda R, T, t: KalmanFilter(R, T, t["accel_noise"], t.get("meas_var")),
             False,
         ),
         Kind(
@@ -163,7 +154,6 @@ CATALOG: dict[str, Kind] = {
             "tracking_loop",
             "bandwidth_hz",
             _loop_grid,
-            lambda R, T, t: TrackingLoop(R, T, t["bandwidth_hz"]),
             False,
         ),
         Kind(
@@ -172,7 +162,6 @@ CATALOG: dict[str, Kind] = {
             "differentiator",
             "cutoff_hz",
             _differentiator_grid,
-            lambda R, T, t: Differentiator(R, T, t["cutoff_hz"]),
             False,
         ),
         Kind(
@@ -181,7 +170,6 @@ CATALOG: dict[str, Kind] = {
             "fixed",
             "steps",
             _fixed_grid,
-            lambda R, T, t: FixedWindow(R, T, t["steps"]),
             True,
         ),
         Kind(
@@ -190,7 +178,6 @@ CATALOG: dict[str, Kind] = {
             "euler",
             "none",
             lambda R, T, quick: [{}],
-            lambda R, T, t: Euler(R, T),
             True,
         ),
     )
@@ -199,7 +186,7 @@ CATALOG: dict[str, Kind] = {
 #: Every estimator's name, in the order of the tables.
 NAMES = tuple(CATALOG)
 
-#: The paper's own tuning of its estimator (SPEC section 7), shown beside the sweep.
+#: The paper's own tuning of its estimator (the paper preset), shown beside the sweep.
 PAPER_BACKWARD: Tuning = {"min_pulses": PAPER["min_pulses"], "max_steps": PAPER["max_steps"]}
 
 

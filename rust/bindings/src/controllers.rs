@@ -74,6 +74,11 @@ macro_rules! controller_methods {
     ($py_type:ident, $name:literal, $kind:literal, $takes_period:literal, { $($extra:tt)* }) => {
         #[pymethods]
         impl $py_type {
+            /// The configuration kind this class is built from
+            /// (``ControllerConfig.kind``).
+            #[classattr]
+            const KIND: &'static str = $kind;
+
             /// The law a :class:`~encoder_ctrl.ControllerConfig` of this
             /// class's kind (or its dict) builds at the control period
             /// ``period`` [s].
@@ -277,7 +282,7 @@ controller_methods!(PyPdController, "PDController", "pd", false, {
 /// ----------
 /// inertia : float
 ///     ``M`` [kg m^2], > 0.
-/// nominal : FrictionParams
+/// nominal : FrictionParams or FrictionConfig
 ///     Nominal friction ``Bb, Fcb, Fsb, Ftb``.
 /// error_pole : float
 ///     ``lambda`` [1/s], > 0. Default: Table 2.

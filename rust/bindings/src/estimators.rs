@@ -62,6 +62,11 @@ macro_rules! estimator_methods {
     ($py_type:ident, $core:ty, $kind:literal, { $($extra:tt)* }) => {
         #[pymethods]
         impl $py_type {
+            /// The configuration kind this class is built from
+            /// (``EstimatorConfig.kind``).
+            #[classattr]
+            const KIND: &'static str = $kind;
+
             /// The estimator a section builds at ``resolution`` ``R`` [rad]
             /// and ``period`` ``T`` [s] (what the section does not hold).
             ///
@@ -81,7 +86,7 @@ macro_rules! estimator_methods {
             ) -> BindResult<Bound<'py, PyAny>> {
                 const NAME: &str = stringify!($core);
                 let config: EstimatorConfig = section_from_py(section, "estimator")?;
-                require_kind(config.kind(), $kind, NAME, "estimator")?;
+                require_kind(config.kind(), Self::KIND, NAME, "estimator")?;
                 let built = config.build_alone(resolution, period, "estimator")?;
                 // ``__new__`` of the compiled class: an instance of ``cls``
                 // (a Python subclass too) built by the one constructor from
@@ -189,7 +194,7 @@ macro_rules! estimator_methods {
     };
 }
 
-/// The paper's adaptive backward difference (SPEC section 2, steps 1-5;
+/// The paper's adaptive backward difference (section 2, steps 1-5, Fig. 1;
 /// discrete rule of section 6).
 ///
 /// At sample ``k`` with ``h = min(k, max_steps)`` samples behind it, the
@@ -304,7 +309,8 @@ estimator_methods!(PyFixedWindow, FixedWindow, "fixed", {
     }
 });
 
-/// The motor drive's electronic differentiator (SPEC section 6):
+/// The motor drive's electronic differentiator (the velocity output the
+/// paper compares against, Fig. 3):
 /// ``v(k) = a v(k-1) + (1 - a) (theta(k) - theta(k-1)) / T``,
 /// ``a = exp(-2 pi cutoff_hz T)``. No certified bound (``bound`` is ``inf``).
 #[pyclass(name = "Differentiator", module = "encoder_ctrl._core", subclass)]
@@ -339,7 +345,7 @@ estimator_methods!(PyDifferentiator, Differentiator, "differentiator", {
 });
 
 /// First-order adaptive windowing, FOAW (Janabi-Sharifi, Hayward & Chen
-/// 2000; SPEC section 8).
+/// 2000).
 ///
 /// With ``h = min(k, max_steps)`` and ``D_j = c(k) - c(k-j)``, window ``n``
 /// (``1..h``) has the slope ``b_n``: ``D_n / n`` for ``fit="end"``,
@@ -436,7 +442,7 @@ estimator_methods!(PyFoaw, Foaw, "foaw", {
     }
 });
 
-/// Kalman filter of the positions (Belanger 1992; SPEC section 8): constant
+/// Kalman filter of the positions (Belanger 1992): constant
 /// velocity driven by white-noise acceleration.
 ///
 /// State ``x = (p, v)`` on ``theta(k) = (c(k) - c(0)) R``. At ``k = 0``:
@@ -534,7 +540,7 @@ estimator_methods!(PyKalmanFilter, KalmanFilter, "kalman", {
     }
 });
 
-/// The tracking loop (PLL) of ODrive and moteus firmware (SPEC section 8).
+/// The tracking loop (PLL) of ODrive and moteus firmware.
 ///
 /// ``w = 2 pi bandwidth_hz``, ``kp = 2 w``, ``ki = w^2`` (critically
 /// damped). At ``k = 0``: ``p = theta(0)``, ``v = 0``. At ``k >= 1``:

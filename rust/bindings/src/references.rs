@@ -90,9 +90,14 @@ fn sample_many<'py>(
 /// A `#[pymethods]` block with `config`, `at` and `sample` plus the given
 /// items.
 macro_rules! reference_methods {
-    ($py_type:ident, $name:literal, { $($extra:tt)* }) => {
+    ($py_type:ident, $name:literal, $kind:literal, { $($extra:tt)* }) => {
         #[pymethods]
         impl $py_type {
+        /// The configuration kind this class is built from
+        /// (``ReferenceConfig.kind``).
+        #[classattr]
+        const KIND: &'static str = $kind;
+
         /// The :class:`~encoder_ctrl.ReferenceConfig` this reference is
         /// built from: ``X.from_config(x.config())`` is the same trajectory.
         fn config<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyAny>> {
@@ -140,7 +145,7 @@ pub struct PyCosineReference {
     pub(crate) inner: CosineReference,
 }
 
-reference_methods!(PyCosineReference, "CosineReference", {
+reference_methods!(PyCosineReference, "CosineReference", "cosine", {
     #[new]
     #[pyo3(signature = (
         amplitude = CosineConfig::default().amplitude,
@@ -164,7 +169,7 @@ reference_methods!(PyCosineReference, "CosineReference", {
         cls: &Bound<'py, PyType>,
         section: &Bound<'py, PyAny>,
     ) -> BindResult<Bound<'py, PyAny>> {
-        let built = built_from(section, "cosine", "CosineReference")?;
+        let built = built_from(section, Self::KIND, "CosineReference")?;
         construct::<Self>(cls, &fields_of(cls.py(), &built.config())?)
     }
 
@@ -201,7 +206,7 @@ pub struct PySineReference {
     pub(crate) inner: SineReference,
 }
 
-reference_methods!(PySineReference, "SineReference", {
+reference_methods!(PySineReference, "SineReference", "sine", {
     #[new]
     #[pyo3(signature = (
         amplitude, frequency_hz,
@@ -228,7 +233,7 @@ reference_methods!(PySineReference, "SineReference", {
         cls: &Bound<'py, PyType>,
         section: &Bound<'py, PyAny>,
     ) -> BindResult<Bound<'py, PyAny>> {
-        let built = built_from(section, "sine", "SineReference")?;
+        let built = built_from(section, Self::KIND, "SineReference")?;
         construct::<Self>(cls, &fields_of(cls.py(), &built.config())?)
     }
 
@@ -271,7 +276,7 @@ pub struct PyRampReference {
     pub(crate) inner: RampReference,
 }
 
-reference_methods!(PyRampReference, "RampReference", {
+reference_methods!(PyRampReference, "RampReference", "ramp", {
     #[new]
     #[pyo3(signature = (velocity, *, start = RampConfig::default().start))]
     fn new(velocity: f64, start: f64) -> BindResult<Self> {
@@ -289,7 +294,7 @@ reference_methods!(PyRampReference, "RampReference", {
         cls: &Bound<'py, PyType>,
         section: &Bound<'py, PyAny>,
     ) -> BindResult<Bound<'py, PyAny>> {
-        let built = built_from(section, "ramp", "RampReference")?;
+        let built = built_from(section, Self::KIND, "RampReference")?;
         construct::<Self>(cls, &fields_of(cls.py(), &built.config())?)
     }
 
@@ -326,7 +331,7 @@ pub struct PySampledReference {
     pub(crate) inner: SampledReference,
 }
 
-reference_methods!(PySampledReference, "SampledReference", {
+reference_methods!(PySampledReference, "SampledReference", "sampled", {
     #[new]
     fn new(
         position: PyReadonlyArray1<'_, f64>,
@@ -361,7 +366,7 @@ reference_methods!(PySampledReference, "SampledReference", {
             other => {
                 return Err(wrong_kind(
                     other.kind(),
-                    "sampled",
+                    Self::KIND,
                     "SampledReference",
                     "reference",
                 ))

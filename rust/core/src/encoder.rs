@@ -1,4 +1,5 @@
-//! Incremental encoder model (SPEC sections 1 and 6) and counter unwrapping.
+//! Incremental encoder model (eq. 1 and Remark 3 of the paper;
+//! docs/method.rst) and counter unwrapping.
 //!
 //! Edge `i` sits at `(i + phase + d_i) * R`, `R = 2 pi / N`. The count of a
 //! position is the index of the last edge at or below it; with ideal edges
@@ -77,7 +78,7 @@ impl Encoder {
         self.pulses_per_rev
     }
 
-    /// Resolution `R = 2 pi / N` [rad] (SPEC eq. 1).
+    /// Resolution `R = 2 pi / N` [rad] (eq. 1).
     pub fn resolution(&self) -> f64 {
         self.resolution
     }

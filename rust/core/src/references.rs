@@ -1,4 +1,5 @@
-//! Reference trajectories `q_ref(t)`, `q_ref'(t)`, `q_ref''(t)` (SPEC section 5).
+//! Reference trajectories `q_ref(t)`, `q_ref'(t)`, `q_ref''(t)` (the
+//! experiments of section 4 of the paper).
 
 use crate::chunks::{in_chunks, Stopped, CHUNK};
 use crate::error::{
@@ -85,7 +86,7 @@ impl CosineReference {
         })
     }
 
-    /// The SPEC section 7 preset.
+    /// The paper's reference (section 4, Fig. 5).
     pub fn paper() -> Self {
         CosineReference {
             amplitude: crate::preset::REFERENCE_AMPLITUDE,
