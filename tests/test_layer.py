@@ -103,7 +103,7 @@ def test_value_classes_still_pickle(value: object) -> None:
 
 @pytest.mark.parametrize("name", ["Foaw", "KalmanFilter", "TrackingLoop"])
 def test_peer_estimator_docs_come_from_the_binding(name: str) -> None:
-    """The SPEC section 8 estimators: Python adds only ``process`` returning
+    """The practitioners' estimators: Python adds only ``process`` returning
     ``Estimates``; their numpydoc is the Rust doc comment, every constructor
     parameter documented."""
     cls = getattr(ec, name)
@@ -112,5 +112,5 @@ def test_peer_estimator_docs_come_from_the_binding(name: str) -> None:
     section = parameters_section(cls.__doc__)
     for p in inspect.signature(cls).parameters:
         assert re.search(rf"^{p} : \S", section, re.M), f"{name}: {p} not in\n{section}"
-    assert "SPEC section 8" in cls.__doc__
+    assert "SPEC" not in cls.__doc__
     assert "Notes\n-----" in cls.__doc__

@@ -37,6 +37,11 @@ class Encoder(_core.Encoder):
     seed : int, default 0
         Selects the reproducible edge errors; any int64.
 
+    See Also
+    --------
+    Encoder.from_config : the encoder of an :class:`~encoder_ctrl.EncoderConfig`
+        and a seed; ``e.config()`` gives the section back.
+
     Notes
     -----
     With uneven edges the count error ``e = q/R - phase - c`` lies in

@@ -1,7 +1,11 @@
 """Reference trajectories (the experiments of section 4 of the paper).
 
 Each has ``at(t) -> (q, qd, qdd)`` [rad, rad/s, rad/s^2] and
-``sample(times) -> (q, qd, qdd)`` arrays, evaluated in Rust.
+``sample(times) -> (q, qd, qdd)`` arrays, evaluated in Rust. Each is built
+from its configuration section by the core,
+``X.from_config(ReferenceConfig(kind=X.KIND, ...))``, and ``x.config()``
+gives the section back; the direct constructors build the same section
+from their arguments.
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@ use pyo3::types::PyType;
 use pyo3::PyTypeInfo;
 
 use crate::config::{section_from_py, section_to_py};
-use crate::estimators::{fields_of, require_kind};
+use crate::estimators::{construct, fields_of, require_kind};
 use crate::BindResult;
 
 use super::plant::{friction_arg, PyFrictionParams};
@@ -62,8 +62,7 @@ fn controller_from_config<'py, T: PyTypeInfo>(
     if takes_period {
         fields.set_item("period", period)?;
     }
-    let base = py.get_type::<T>();
-    Ok(base.getattr("__new__")?.call((cls,), Some(&fields))?)
+    construct::<T>(py, (cls,), &fields)
 }
 
 /// A `#[pymethods]` block with the shared `from_config`, `config`, `update`

@@ -5,7 +5,7 @@ use pyo3::types::PyType;
 
 use crate::args::Int;
 use crate::config::{section_from_py, section_to_py};
-use crate::estimators::fields_of;
+use crate::estimators::{construct, fields_of};
 use crate::BindResult;
 
 use super::{empty, head, interruptible, stopped_error, with_slice, Array1};
@@ -55,8 +55,7 @@ impl PyEncoder {
         let config: EncoderConfig = section_from_py(section, "encoder")?;
         let fields = fields_of(py, &config.build(seed, "encoder")?.config())?;
         fields.set_item("seed", seed)?;
-        let base = py.get_type::<PyEncoder>();
-        Ok(base.getattr("__new__")?.call((cls,), Some(&fields))?)
+        construct::<Self>(py, (cls,), &fields)
     }
 
     /// The :class:`~encoder_ctrl.EncoderConfig` this encoder is built from

@@ -1,7 +1,6 @@
 use numpy::{PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyType};
-use pythonize::pythonize;
+use pyo3::types::PyType;
 
 use crate::args::Int;
 use crate::config::{section_from_py, section_to_py};
@@ -13,48 +12,21 @@ use encoder_ctrl::config::estimator::{
     TrackingLoopConfig,
 };
 use encoder_ctrl::config::{Build, BuildContext, EstimatorConfig};
-use encoder_ctrl::error::CoreError;
 use encoder_ctrl::estimators::{
     BackwardDifference, Differentiator, Euler, FixedWindow, Foaw, KalmanFilter, TrackingLoop,
     VelocityEstimator,
 };
 
-/// A section of kind `got` handed to the class `class`, which is built
-/// from kind `want`: refused at `{path}.kind`.
-pub(crate) fn require_kind(got: &str, want: &str, class: &str, path: &str) -> BindResult<()> {
-    if got == want {
-        Ok(())
-    } else {
-        Err(wrong_kind(got, want, class, path))
-    }
-}
-
-/// The error of a section of kind `got` for a class built from kind `want`.
-pub(crate) fn wrong_kind(got: &str, want: &str, class: &str, path: &str) -> crate::Error {
-    CoreError::Schema {
-        path: format!("{path}.kind"),
-        message: format!("{class} is built from kind '{want}', got '{got}'"),
-        wrong_type: false,
-    }
-    .into()
-}
-
-/// The fields of a kind's section as keyword arguments (its `kind` tag left out).
-pub(crate) fn fields_of<'py, T: serde::Serialize>(
-    py: Python<'py>,
-    section: &T,
-) -> BindResult<Bound<'py, PyDict>> {
-    let fields = pythonize(py, section)
-        .map_err(PyErr::from)?
-        .cast_into::<PyDict>()
-        .map_err(PyErr::from)?;
-    if fields.contains("kind")? {
-        fields.del_item("kind")?;
-    }
-    Ok(fields)
-}
+mod sections;
+pub(crate) use sections::{construct, fields_of, require_kind, wrong_kind};
 
 type EstimateArrays<'py> = (Array1<'py, f64>, Array1<'py, i64>, Array1<'py, f64>);
+
+/// A section's estimator, built alone at resolution `R` and period `T`;
+/// errors name the constructor's parameter.
+fn alone<S: Build>(section: S, resolution: f64, period: f64) -> BindResult<S::Output> {
+    Ok(section.build(&BuildContext::for_estimator(resolution, period), "")?)
+}
 
 /// The methods every estimator class shares, generated for each core type
 /// (`$kind`: the configuration kind it is built from).
@@ -88,21 +60,12 @@ macro_rules! estimator_methods {
                 let config: EstimatorConfig = section_from_py(section, "estimator")?;
                 require_kind(config.kind(), Self::KIND, NAME, "estimator")?;
                 let built = config.build_alone(resolution, period, "estimator")?;
-                // ``__new__`` of the compiled class: an instance of ``cls``
-                // (a Python subclass too) built by the one constructor from
-                // the section written out.
-                let py = cls.py();
-                let fields = fields_of(py, &built.config())?;
-                let base = py.get_type::<$py_type>();
-                Ok(base
-                    .getattr("__new__")?
-                    .call((cls, resolution, period), Some(&fields))?)
+                let fields = fields_of(cls.py(), &built.config())?;
+                construct::<Self>(cls.py(), (cls, resolution, period), &fields)
             }
 
             /// The :class:`~encoder_ctrl.EstimatorConfig` this estimator is
-            /// built from, every choice of the build written out; with its
-            /// ``resolution`` and ``period`` it builds an estimator that
-            /// behaves exactly as this one did when built.
+            /// built from, every choice of the build written out.
             fn config<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyAny>> {
                 section_to_py(py, "EstimatorConfig", &self.inner.config())
             }
@@ -219,9 +182,8 @@ estimator_methods!(PyBackwardDifference, BackwardDifference, "backward", {
     ) -> BindResult<Self> {
         let section =
             BackwardConfig::of_arguments(rel_accuracy, min_pulses.map(|s| s.0), max_steps.0)?;
-        Ok(PyBackwardDifference {
-            inner: section.build(&BuildContext::for_estimator(resolution, period), "")?,
-        })
+        let inner = alone(section, resolution, period)?;
+        Ok(PyBackwardDifference { inner })
     }
 
     /// Pulse threshold ``s`` that ends the backward search.
@@ -264,9 +226,8 @@ pub struct PyEuler {
 estimator_methods!(PyEuler, Euler, "euler", {
     #[new]
     fn new(resolution: f64, period: f64) -> BindResult<Self> {
-        Ok(PyEuler {
-            inner: EulerConfig {}.build(&BuildContext::for_estimator(resolution, period), "")?,
-        })
+        let inner = alone(EulerConfig {}, resolution, period)?;
+        Ok(PyEuler { inner })
     }
 
     fn __repr__(&self) -> String {
@@ -288,9 +249,8 @@ estimator_methods!(PyFixedWindow, FixedWindow, "fixed", {
     #[new]
     fn new(resolution: f64, period: f64, steps: Int) -> BindResult<Self> {
         let section = FixedConfig { steps: steps.0 };
-        Ok(PyFixedWindow {
-            inner: section.build(&BuildContext::for_estimator(resolution, period), "")?,
-        })
+        let inner = alone(section, resolution, period)?;
+        Ok(PyFixedWindow { inner })
     }
 
     /// Window ``n`` [samples].
@@ -323,9 +283,8 @@ estimator_methods!(PyDifferentiator, Differentiator, "differentiator", {
     #[pyo3(signature = (resolution, period, cutoff_hz = DifferentiatorConfig::default().cutoff_hz))]
     fn new(resolution: f64, period: f64, cutoff_hz: f64) -> BindResult<Self> {
         let section = DifferentiatorConfig { cutoff_hz };
-        Ok(PyDifferentiator {
-            inner: section.build(&BuildContext::for_estimator(resolution, period), "")?,
-        })
+        let inner = alone(section, resolution, period)?;
+        Ok(PyDifferentiator { inner })
     }
 
     /// Cut-off ``fc`` [Hz].
@@ -407,9 +366,8 @@ estimator_methods!(PyFoaw, Foaw, "foaw", {
             noise_band,
             fit,
         };
-        Ok(PyFoaw {
-            inner: section.build(&BuildContext::for_estimator(resolution, period), "")?,
-        })
+        let inner = alone(section, resolution, period)?;
+        Ok(PyFoaw { inner })
     }
 
     /// Largest window ``m`` [samples].
@@ -491,9 +449,8 @@ estimator_methods!(PyKalmanFilter, KalmanFilter, "kalman", {
             meas_var,
             init_vel_var,
         };
-        Ok(PyKalmanFilter {
-            inner: section.build(&BuildContext::for_estimator(resolution, period), "")?,
-        })
+        let inner = alone(section, resolution, period)?;
+        Ok(PyKalmanFilter { inner })
     }
 
     /// Acceleration noise density ``q`` [rad^2/s^3].
@@ -587,9 +544,8 @@ estimator_methods!(PyTrackingLoop, TrackingLoop, "tracking_loop", {
             bandwidth_hz,
             snap_to_zero,
         };
-        Ok(PyTrackingLoop {
-            inner: section.build(&BuildContext::for_estimator(resolution, period), "")?,
-        })
+        let inner = alone(section, resolution, period)?;
+        Ok(PyTrackingLoop { inner })
     }
 
     /// Loop bandwidth ``f_bw`` [Hz].

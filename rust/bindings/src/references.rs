@@ -3,7 +3,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyType};
 
 use crate::config::{section_from_py, section_to_py};
-use crate::estimators::{fields_of, require_kind, wrong_kind};
+use crate::estimators::{construct, fields_of, require_kind, wrong_kind};
 use crate::BindResult;
 
 use super::{empty, head, interruptible, stopped_error, with_slice};
@@ -25,16 +25,6 @@ fn built_from<'py>(
     let config: ReferenceConfig = section_from_py(section, "reference")?;
     require_kind(config.kind(), kind, name, "reference")?;
     Ok(config.build_alone("reference")?)
-}
-
-/// An instance of `cls` built by the compiled class `T`'s one constructor
-/// from keyword arguments.
-fn construct<'py, T: pyo3::PyTypeInfo>(
-    cls: &Bound<'py, PyType>,
-    fields: &Bound<'py, PyDict>,
-) -> BindResult<Bound<'py, PyAny>> {
-    let base = cls.py().get_type::<T>();
-    Ok(base.getattr("__new__")?.call((cls,), Some(fields))?)
 }
 
 /// The context of a reference built directly (a reference reads nothing of
@@ -170,7 +160,7 @@ reference_methods!(PyCosineReference, "CosineReference", "cosine", {
         section: &Bound<'py, PyAny>,
     ) -> BindResult<Bound<'py, PyAny>> {
         let built = built_from(section, Self::KIND, "CosineReference")?;
-        construct::<Self>(cls, &fields_of(cls.py(), &built.config())?)
+        construct::<Self>(cls.py(), (cls,), &fields_of(cls.py(), &built.config())?)
     }
 
     #[getter]
@@ -234,7 +224,7 @@ reference_methods!(PySineReference, "SineReference", "sine", {
         section: &Bound<'py, PyAny>,
     ) -> BindResult<Bound<'py, PyAny>> {
         let built = built_from(section, Self::KIND, "SineReference")?;
-        construct::<Self>(cls, &fields_of(cls.py(), &built.config())?)
+        construct::<Self>(cls.py(), (cls,), &fields_of(cls.py(), &built.config())?)
     }
 
     #[getter]
@@ -295,7 +285,7 @@ reference_methods!(PyRampReference, "RampReference", "ramp", {
         section: &Bound<'py, PyAny>,
     ) -> BindResult<Bound<'py, PyAny>> {
         let built = built_from(section, Self::KIND, "RampReference")?;
-        construct::<Self>(cls, &fields_of(cls.py(), &built.config())?)
+        construct::<Self>(cls.py(), (cls,), &fields_of(cls.py(), &built.config())?)
     }
 
     #[getter]
@@ -380,7 +370,7 @@ reference_methods!(PySampledReference, "SampledReference", "sampled", {
             built.acceleration().to_vec().into_pyarray(py),
         )?;
         fields.set_item("period", built.period())?;
-        construct::<Self>(cls, &fields)
+        construct::<Self>(py, (cls,), &fields)
     }
 
     #[getter]
