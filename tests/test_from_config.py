@@ -390,3 +390,22 @@ def test_the_catalog_builds_each_estimator_as_its_constructor_does() -> None:
             made = kind.make(R, T, tuning)
             assert made.KIND == kind.kind
             assert estimates(made) == estimates(by_hand[name](tuning)), (name, tuning)
+
+
+def test_direct_defaults_are_the_sections() -> None:
+    """Every default of a direct constructor is its section's (one declaration)."""
+    m, f = 0.76, FrictionParams.paper()
+    pairs: list[tuple[Any, Any]] = [
+        (Differentiator(R, T), EstimatorConfig(kind="differentiator")),
+        (Foaw(R, T, 200), EstimatorConfig(kind="foaw")),
+        (TrackingLoop(R, T, 15.0), EstimatorConfig(kind="tracking_loop")),
+        (DecompositionController(m, f, T), ControllerConfig(inertia=m, nominal=f.config())),
+        (PDController(m), ControllerConfig(kind="pd", inertia=m)),
+        (NominalController(m, f), ControllerConfig(kind="nominal", inertia=m, nominal=f.config())),
+        (CosineReference(), ReferenceConfig()),
+        (SineReference(0.003, 0.25), ReferenceConfig(kind="sine", frequency_hz=0.25)),
+        (RampReference(0.0), ReferenceConfig(kind="ramp")),
+        (Encoder(1_024_000), EncoderConfig()),
+    ]
+    for built, section in pairs:
+        assert built.config() == section, type(built).__name__
