@@ -121,6 +121,7 @@ def test_peer_estimator_docs_come_from_the_binding(name: str) -> None:
     section = parameters_section(cls.__doc__)
     for p in inspect.signature(cls).parameters:
         assert re.search(rf"^{p} : \S", section, re.M), f"{name}: {p} not in\n{section}"
+    assert "SPEC" not in cls.__doc__
     assert "Notes\n-----" in cls.__doc__
 
 

@@ -1,4 +1,4 @@
-"""Incremental encoder model and counter unwrapping (SPEC sections 1 and 6).
+"""Incremental encoder model and counter unwrapping (eq. 1 and Remark 3; docs/method.rst).
 
 An incremental encoder with ``N`` pulses per revolution has resolution
 ``R = 2*pi/N`` rad (paper eq. 1). Edge ``i`` sits at ``(i + phase + d_i) R``;
@@ -36,6 +36,11 @@ class Encoder(_core.Encoder):
         ``R_w = (1 + 2*edge_tolerance) R``.
     seed : int, default 0
         Selects the reproducible edge errors; any int64.
+
+    See Also
+    --------
+    Encoder.from_config : the encoder of an :class:`~encoder_ctrl.EncoderConfig`
+        and a seed; ``e.config()`` gives the section back.
 
     Notes
     -----

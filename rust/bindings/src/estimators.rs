@@ -1,23 +1,75 @@
 use numpy::{PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::PyType;
 
 use crate::args::Int;
+use crate::config::{section_from_py, section_to_py};
 use crate::BindResult;
 
 use super::{empty, head, interruptible, stopped_error, with_slice, Array1};
+use encoder_ctrl::config::estimator::{
+    BackwardConfig, DifferentiatorConfig, EulerConfig, FixedConfig, FoawConfig, KalmanConfig,
+    TrackingLoopConfig,
+};
+use encoder_ctrl::config::{Build, BuildContext, EstimatorConfig};
 use encoder_ctrl::estimators::{
     BackwardDifference, Differentiator, Euler, FixedWindow, Foaw, KalmanFilter, TrackingLoop,
     VelocityEstimator,
 };
-use encoder_ctrl::preset;
+
+mod sections;
+pub(crate) use sections::{construct, fields_of, require_kind, wrong_kind};
 
 type EstimateArrays<'py> = (Array1<'py, f64>, Array1<'py, i64>, Array1<'py, f64>);
 
-/// The methods every estimator class shares, generated for each core type.
+/// A section's estimator, built alone at resolution `R` and period `T`;
+/// errors name the constructor's parameter.
+fn alone<S: Build>(section: S, resolution: f64, period: f64) -> BindResult<S::Output> {
+    Ok(section.build(&BuildContext::for_estimator(resolution, period), "")?)
+}
+
+/// The methods every estimator class shares, generated for each core type
+/// (`$kind`: the configuration kind it is built from).
 macro_rules! estimator_methods {
-    ($py_type:ident, $core:ty, { $($extra:tt)* }) => {
+    ($py_type:ident, $core:ty, $kind:literal, { $($extra:tt)* }) => {
         #[pymethods]
         impl $py_type {
+            /// The configuration kind this class is built from
+            /// (``EstimatorConfig.kind``).
+            #[classattr]
+            const KIND: &'static str = $kind;
+
+            /// The estimator a section builds at ``resolution`` ``R`` [rad]
+            /// and ``period`` ``T`` [s] (what the section does not hold).
+            ///
+            /// ``section`` is an :class:`~encoder_ctrl.EstimatorConfig` (or
+            /// its dict) of this class's kind; another kind is refused naming
+            /// ``estimator.kind``, a bad value naming its field
+            /// (``estimator.max_steps: must be ...``).
+            /// ``X.from_config(x.config(), resolution=x.resolution,
+            /// period=x.period)`` behaves exactly as ``x`` did when built.
+            #[classmethod]
+            #[pyo3(signature = (section, *, resolution, period))]
+            fn from_config<'py>(
+                cls: &Bound<'py, PyType>,
+                section: &Bound<'py, PyAny>,
+                resolution: f64,
+                period: f64,
+            ) -> BindResult<Bound<'py, PyAny>> {
+                const NAME: &str = stringify!($core);
+                let config: EstimatorConfig = section_from_py(section, "estimator")?;
+                require_kind(config.kind(), Self::KIND, NAME, "estimator")?;
+                let built = config.build_alone(resolution, period, "estimator")?;
+                let fields = fields_of(cls.py(), &built.config())?;
+                construct::<Self>(cls.py(), (cls, resolution, period), &fields)
+            }
+
+            /// The :class:`~encoder_ctrl.EstimatorConfig` this estimator is
+            /// built from, every choice of the build written out.
+            fn config<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyAny>> {
+                section_to_py(py, "EstimatorConfig", &self.inner.config())
+            }
+
             /// Feed the next count ``c(k)``; returns the estimate [rad/s].
             fn update(&mut self, count: Int) -> f64 {
                 self.inner.update(count.0)
@@ -105,7 +157,7 @@ macro_rules! estimator_methods {
     };
 }
 
-/// The paper's adaptive backward difference (SPEC section 2, steps 1-5;
+/// The paper's adaptive backward difference (section 2, steps 1-5, Fig. 1;
 /// discrete rule of section 6).
 ///
 /// At sample ``k`` with ``h = min(k, max_steps)`` samples behind it, the
@@ -118,7 +170,7 @@ pub struct PyBackwardDifference {
     pub(crate) inner: BackwardDifference,
 }
 
-estimator_methods!(PyBackwardDifference, BackwardDifference, {
+estimator_methods!(PyBackwardDifference, BackwardDifference, "backward", {
     #[new]
     #[pyo3(signature = (resolution, period, *, rel_accuracy=None, min_pulses=None, max_steps))]
     fn new(
@@ -128,15 +180,10 @@ estimator_methods!(PyBackwardDifference, BackwardDifference, {
         min_pulses: Option<Int>,
         max_steps: Int,
     ) -> BindResult<Self> {
-        Ok(PyBackwardDifference {
-            inner: BackwardDifference::from_options(
-                resolution,
-                period,
-                rel_accuracy,
-                min_pulses.map(|s| s.0),
-                max_steps.0,
-            )?,
-        })
+        let section =
+            BackwardConfig::of_arguments(rel_accuracy, min_pulses.map(|s| s.0), max_steps.0)?;
+        let inner = alone(section, resolution, period)?;
+        Ok(PyBackwardDifference { inner })
     }
 
     /// Pulse threshold ``s`` that ends the backward search.
@@ -176,12 +223,11 @@ pub struct PyEuler {
     pub(crate) inner: Euler,
 }
 
-estimator_methods!(PyEuler, Euler, {
+estimator_methods!(PyEuler, Euler, "euler", {
     #[new]
     fn new(resolution: f64, period: f64) -> BindResult<Self> {
-        Ok(PyEuler {
-            inner: Euler::new(resolution, period)?,
-        })
+        let inner = alone(EulerConfig {}, resolution, period)?;
+        Ok(PyEuler { inner })
     }
 
     fn __repr__(&self) -> String {
@@ -199,12 +245,12 @@ pub struct PyFixedWindow {
     pub(crate) inner: FixedWindow,
 }
 
-estimator_methods!(PyFixedWindow, FixedWindow, {
+estimator_methods!(PyFixedWindow, FixedWindow, "fixed", {
     #[new]
     fn new(resolution: f64, period: f64, steps: Int) -> BindResult<Self> {
-        Ok(PyFixedWindow {
-            inner: FixedWindow::new(resolution, period, steps.0)?,
-        })
+        let section = FixedConfig { steps: steps.0 };
+        let inner = alone(section, resolution, period)?;
+        Ok(PyFixedWindow { inner })
     }
 
     /// Window ``n`` [samples].
@@ -223,7 +269,8 @@ estimator_methods!(PyFixedWindow, FixedWindow, {
     }
 });
 
-/// The motor drive's electronic differentiator (SPEC section 6):
+/// The motor drive's electronic differentiator (the velocity output the
+/// paper compares against, Fig. 3):
 /// ``v(k) = a v(k-1) + (1 - a) (theta(k) - theta(k-1)) / T``,
 /// ``a = exp(-2 pi cutoff_hz T)``. No certified bound (``bound`` is ``inf``).
 #[pyclass(name = "Differentiator", module = "encoder_ctrl._core", subclass)]
@@ -231,13 +278,13 @@ pub struct PyDifferentiator {
     pub(crate) inner: Differentiator,
 }
 
-estimator_methods!(PyDifferentiator, Differentiator, {
+estimator_methods!(PyDifferentiator, Differentiator, "differentiator", {
     #[new]
-    #[pyo3(signature = (resolution, period, cutoff_hz = encoder_ctrl::preset::DIFFERENTIATOR_CUTOFF_HZ))]
+    #[pyo3(signature = (resolution, period, cutoff_hz = DifferentiatorConfig::default().cutoff_hz))]
     fn new(resolution: f64, period: f64, cutoff_hz: f64) -> BindResult<Self> {
-        Ok(PyDifferentiator {
-            inner: Differentiator::new(resolution, period, cutoff_hz)?,
-        })
+        let section = DifferentiatorConfig { cutoff_hz };
+        let inner = alone(section, resolution, period)?;
+        Ok(PyDifferentiator { inner })
     }
 
     /// Cut-off ``fc`` [Hz].
@@ -257,7 +304,7 @@ estimator_methods!(PyDifferentiator, Differentiator, {
 });
 
 /// First-order adaptive windowing, FOAW (Janabi-Sharifi, Hayward & Chen
-/// 2000; SPEC section 8).
+/// 2000).
 ///
 /// With ``h = min(k, max_steps)`` and ``D_j = c(k) - c(k-j)``, window ``n``
 /// (``1..h``) has the slope ``b_n``: ``D_n / n`` for ``fit="end"``,
@@ -300,19 +347,27 @@ pub struct PyFoaw {
     pub(crate) inner: Foaw,
 }
 
-estimator_methods!(PyFoaw, Foaw, {
+estimator_methods!(PyFoaw, Foaw, "foaw", {
     #[new]
-    #[pyo3(signature = (resolution, period, max_steps, noise_band = preset::FOAW_NOISE_BAND, fit = "end"))]
+    #[pyo3(signature = (
+        resolution, period, max_steps,
+        noise_band = FoawConfig::default().noise_band,
+        fit = FoawConfig::default().fit,
+    ))]
     fn new(
         resolution: f64,
         period: f64,
         max_steps: i64,
         noise_band: f64,
-        fit: &str,
+        fit: String,
     ) -> BindResult<Self> {
-        Ok(PyFoaw {
-            inner: Foaw::with_fit_name(resolution, period, max_steps, noise_band, fit)?,
-        })
+        let section = FoawConfig {
+            max_steps,
+            noise_band,
+            fit,
+        };
+        let inner = alone(section, resolution, period)?;
+        Ok(PyFoaw { inner })
     }
 
     /// Largest window ``m`` [samples].
@@ -345,7 +400,7 @@ estimator_methods!(PyFoaw, Foaw, {
     }
 });
 
-/// Kalman filter of the positions (Belanger 1992; SPEC section 8): constant
+/// Kalman filter of the positions (Belanger 1992): constant
 /// velocity driven by white-noise acceleration.
 ///
 /// State ``x = (p, v)`` on ``theta(k) = (c(k) - c(0)) R``. At ``k = 0``:
@@ -379,7 +434,7 @@ pub struct PyKalmanFilter {
     pub(crate) inner: KalmanFilter,
 }
 
-estimator_methods!(PyKalmanFilter, KalmanFilter, {
+estimator_methods!(PyKalmanFilter, KalmanFilter, "kalman", {
     #[new]
     #[pyo3(signature = (resolution, period, accel_noise, meas_var = None, init_vel_var = None))]
     fn new(
@@ -389,9 +444,13 @@ estimator_methods!(PyKalmanFilter, KalmanFilter, {
         meas_var: Option<f64>,
         init_vel_var: Option<f64>,
     ) -> BindResult<Self> {
-        Ok(PyKalmanFilter {
-            inner: KalmanFilter::new(resolution, period, accel_noise, meas_var, init_vel_var)?,
-        })
+        let section = KalmanConfig {
+            accel_noise,
+            meas_var,
+            init_vel_var,
+        };
+        let inner = alone(section, resolution, period)?;
+        Ok(PyKalmanFilter { inner })
     }
 
     /// Acceleration noise density ``q`` [rad^2/s^3].
@@ -438,7 +497,7 @@ estimator_methods!(PyKalmanFilter, KalmanFilter, {
     }
 });
 
-/// The tracking loop (PLL) of ODrive and moteus firmware (SPEC section 8).
+/// The tracking loop (PLL) of ODrive and moteus firmware.
 ///
 /// ``w = 2 pi bandwidth_hz``, ``kp = 2 w``, ``ki = w^2`` (critically
 /// damped). At ``k = 0``: ``p = theta(0)``, ``v = 0``. At ``k >= 1``:
@@ -469,18 +528,24 @@ pub struct PyTrackingLoop {
     pub(crate) inner: TrackingLoop,
 }
 
-estimator_methods!(PyTrackingLoop, TrackingLoop, {
+estimator_methods!(PyTrackingLoop, TrackingLoop, "tracking_loop", {
     #[new]
-    #[pyo3(signature = (resolution, period, bandwidth_hz, snap_to_zero = false))]
+    #[pyo3(signature = (
+        resolution, period, bandwidth_hz,
+        snap_to_zero = TrackingLoopConfig::default().snap_to_zero,
+    ))]
     fn new(
         resolution: f64,
         period: f64,
         bandwidth_hz: f64,
         snap_to_zero: bool,
     ) -> BindResult<Self> {
-        Ok(PyTrackingLoop {
-            inner: TrackingLoop::new(resolution, period, bandwidth_hz, snap_to_zero)?,
-        })
+        let section = TrackingLoopConfig {
+            bandwidth_hz,
+            snap_to_zero,
+        };
+        let inner = alone(section, resolution, period)?;
+        Ok(PyTrackingLoop { inner })
     }
 
     /// Loop bandwidth ``f_bw`` [Hz].

@@ -1,4 +1,5 @@
-//! Incremental encoder model (SPEC sections 1 and 6) and counter unwrapping.
+//! Incremental encoder model (eq. 1 and Remark 3 of the paper;
+//! docs/method.rst) and counter unwrapping.
 //!
 //! Edge `i` sits at `(i + phase + d_i) * R`, `R = 2 pi / N`. The count of a
 //! position is the index of the last edge at or below it; with ideal edges
@@ -77,7 +78,7 @@ impl Encoder {
         self.pulses_per_rev
     }
 
-    /// Resolution `R = 2 pi / N` [rad] (SPEC eq. 1).
+    /// Resolution `R = 2 pi / N` [rad] (eq. 1).
     pub fn resolution(&self) -> f64 {
         self.resolution
     }
@@ -98,6 +99,16 @@ impl Encoder {
 
     pub fn seed(&self) -> i64 {
         self.seed as i64
+    }
+
+    /// The configuration section this encoder is built from; the seed is
+    /// the configuration's ([`Encoder::seed`]).
+    pub fn config(&self) -> crate::config::EncoderConfig {
+        crate::config::EncoderConfig {
+            pulses_per_rev: self.pulses_per_rev as i64,
+            phase: self.phase,
+            edge_tolerance: self.edge_tolerance,
+        }
     }
 
     /// Displacement `d_i` of edge `i`, in counts, in `[-tol, tol)`.
@@ -276,6 +287,28 @@ fn unwrap_range(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_section_given_back_builds_the_same_edges() {
+        let section = crate::config::EncoderConfig {
+            pulses_per_rev: 4096,
+            phase: 0.25,
+            edge_tolerance: 0.125,
+        };
+        let e = section.build(7, "encoder").unwrap();
+        assert_eq!(e.config(), section);
+        let again = e.config().build(e.seed(), "").unwrap();
+        for i in -50..50 {
+            assert_eq!(
+                e.edge_position(i).to_bits(),
+                again.edge_position(i).to_bits()
+            );
+        }
+        assert_ne!(
+            e.edge_position(3),
+            Encoder::ideal(4096).unwrap().edge_position(3)
+        );
+    }
 
     #[test]
     fn counts_up_to_2_pow_52_and_many_at_once() {
