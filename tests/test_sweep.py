@@ -348,7 +348,9 @@ def test_the_fast_dicts_equal_the_dataclass_route() -> None:
         {"controller.kind": "pd", "controller.error_pole": 90.0},
     ]
     for base in (BASE, flexible):
-        assert _dicts(base, rows * 2) == [_slow_dict(base, r, set()) for r in rows * 2]
+        assert _dicts(base, rows * 2) == [
+            _slow_dict(base, r, set(), i) for i, r in enumerate(rows * 2)
+        ]
     with pytest.raises(TypeError, match="estimator.max_steps"):
         _dicts(BASE, [{"estimator.max_steps": 5}, {"estimator.max_steps": True}])
 

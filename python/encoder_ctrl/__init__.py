@@ -13,6 +13,7 @@ from encoder_ctrl import identify
 # so that ``encoder_ctrl.compare(...)`` runs it; its package stays importable
 # as ``encoder_ctrl.compare.<module>``.
 from encoder_ctrl.compare import compare
+from encoder_ctrl._core import ConfigError, ConfigTypeError, ParameterError
 from encoder_ctrl.controllers import (
     ControlTerms,
     DecompositionController,
@@ -58,6 +59,9 @@ from encoder_ctrl.sweeps import metric_names, random_design, sweep
 
 __all__ = [
     "compare",
+    "ConfigError",
+    "ConfigTypeError",
+    "ParameterError",
     "BackwardDifference",
     "ControlTerms",
     "ControllerConfig",

@@ -43,7 +43,36 @@ __all__ = [
     "unwrap_counts",
     "validate_config",
     "validate_configs",
+    "ConfigError",
+    "ConfigTypeError",
+    "DivergenceError",
+    "ParameterError",
+    "likely_cause",
 ]
+
+# --- errors: raised by the binding from the core's one error type ---
+
+class ConfigError(ValueError):
+    path: str | None
+    expected: str | None
+    got: str | None
+    reason: str | None
+    run: int | None
+
+class ConfigTypeError(ConfigError, TypeError): ...
+
+class ParameterError(ValueError):
+    context: str | None
+    parameter: str | None
+    expected: str | None
+    got: str | None
+    reason: str | None
+
+class DivergenceError(RuntimeError):
+    partial: Any
+    cause: str | None
+
+def likely_cause(config: Any) -> tuple[str, str]: ...
 
 # --- encoder and estimators (issue 2) ---
 

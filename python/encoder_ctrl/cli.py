@@ -138,11 +138,9 @@ def _int64(option: str, value: int | None) -> None:
 
 def _option_error(e: Exception) -> CliError:
     """The estimator's error, prefixed with the option of the parameter it names."""
-    message = str(e)
-    for name, option in _OPTIONS.items():
-        if f" {name} must" in message:
-            return CliError(f"{option}: {message}")
-    return CliError(message)
+    parameter = e.parameter if isinstance(e, _core.ParameterError) else None
+    option = _OPTIONS.get(parameter) if parameter is not None else None
+    return CliError(f"{option}: {e}" if option is not None else str(e))
 
 
 def _first_non_finite(values: npt.NDArray[np.float64]) -> int | None:

@@ -25,6 +25,7 @@ which :meth:`SimConfig.from_toml` reads back.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import os
 import sys
@@ -103,16 +104,22 @@ class _Section:
         there, or the path meant when only the section was left out). A
         section that is none (``controller.nominal``, ``plant.flexible``)
         starts from its default, the controller's nominal friction from the
-        plant's. Types are checked here, ranges by ``validate()`` or the run.
+        plant's friction as this same change set leaves it. The result does
+        not depend on the order of the keys: shallower paths apply first (a
+        whole section, then its fields), and paths into an unset
+        ``controller.nominal`` last. Types are checked here, ranges by
+        ``validate()`` or the run. :func:`~encoder_ctrl.sweep` applies its
+        changes the same way.
         """
         if not isinstance(changes, Mapping):
             raise TypeError(f"update: changes must be a mapping, got {type(changes).__name__}")
-        out: Any = self
-        for path, value in changes.items():
+        for path in changes:
             if not isinstance(path, str) or not path:
                 raise TypeError(f"update: paths must be non-empty strings, got {path!r}")
-            out = _set_path(out, out, path.split("."), value, self._path)
-        return out
+        try:
+            return _apply_paths(self, changes, self._path)
+        except _PathError as e:
+            raise KeyError(e.update_message()) from None
 
     def to_dict(self) -> dict[str, Any]:
         """The section as the core reads it: nested dicts, plain numbers and lists.
@@ -157,6 +164,70 @@ def _leaf_paths(section: type, prefix: str = "") -> list[str]:
     return out
 
 
+class _PathError(Exception):
+    """A dotted path ``full`` that leads to no field: ``keys[0]`` is not a
+    field of the section ``section`` at ``done`` or, when ``annotation`` is
+    given, the field ``done + keys[0]`` is a value of that type, not a
+    section. Each caller words it in its own style."""
+
+    def __init__(self, done: str, keys: list[str], section: Any, annotation: str | None) -> None:
+        self.full = done + ".".join(keys)
+        super().__init__(self.full)
+        self.done, self.keys, self.section, self.annotation = done, keys, section, annotation
+        self.fields = [f.name for f in dataclasses.fields(section)]
+
+    def update_message(self) -> str:
+        if self.annotation is not None:
+            field = self.done + self.keys[0]
+            return f"update: unknown path {self.full!r}; {field} is a {self.annotation}"
+        rest = ".".join(self.keys)
+        candidates = [
+            p for p in _leaf_paths(type(self.section), self.done) if p.endswith("." + rest)
+        ]
+        hint = (
+            f"did you mean {' or '.join(candidates)}?"
+            if candidates
+            else f"fields of {self.done.rstrip('.') or 'the configuration'}: "
+            + ", ".join(self.fields)
+        )
+        return f"update: unknown path {self.full!r}; {hint}"
+
+
+def _value(value: Any) -> Any:
+    """A value as a field holds it: numpy scalars as Python numbers, lists
+    and arrays as tuples."""
+    if isinstance(value, np.ndarray):
+        return value.item() if value.ndim == 0 else tuple(value.tolist())
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, list):
+        return tuple(_plain(value))
+    return value
+
+
+def _apply_paths(config: Any, changes: Mapping[str, Any], done: str = "") -> Any:
+    """``config`` with the field at each dotted path of ``changes`` replaced:
+    the one implementation of :meth:`SimConfig.update` and of the sweep.
+
+    Shallower paths apply first, so the result does not depend on the order
+    of the keys; in a whole configuration, paths into an unset
+    ``controller.nominal`` apply last, so the nominal friction starts from
+    the plant's friction after this change set. Values are type-checked
+    (``TypeError`` naming the path); a path that leads to no field raises
+    :class:`_PathError`.
+    """
+    whole = isinstance(config, _SimConfigMethods)
+
+    def order(path: str) -> tuple[bool, int]:
+        keys = path.split(".")
+        return (whole and keys[:2] == ["controller", "nominal"] and len(keys) > 2, len(keys))
+
+    out = config
+    for path in sorted(changes, key=order):
+        out = _set_path(out, out, path.split("."), changes[path], done)
+    return out
+
+
 def _set_path(root: Any, section: Any, keys: list[str], value: Any, done: str) -> Any:
     """``section`` with the field at ``keys`` set to ``value`` (``root`` is the
     whole configuration, for the defaults of none sections)."""
@@ -164,25 +235,15 @@ def _set_path(root: Any, section: Any, keys: list[str], value: Any, done: str) -
     hints = {f.name: str(f.type) for f in dataclasses.fields(section)}
     path = f"{done}{head}"
     if head not in hints:
-        full = f"{done}{'.'.join(keys)}"
-        candidates = [
-            p for p in _leaf_paths(type(section), done) if p.endswith("." + ".".join(keys))
-        ]
-        hint = (
-            f"did you mean {' or '.join(candidates)}?"
-            if candidates
-            else f"fields of {done.rstrip('.') or 'the configuration'}: {', '.join(hints)}"
-        )
-        raise KeyError(f"update: unknown path {full!r}; {hint}")
+        raise _PathError(done, keys, section, None)
     annotation = hints[head]
     base = annotation.removesuffix(" | None")
     if not rest:
-        if isinstance(value, list) or (base.startswith("tuple") and isinstance(value, np.ndarray)):
-            value = tuple(_plain(value))
+        value = _value(value)
         _export(value, annotation, path)  # type check only; the core checks ranges
         return dataclasses.replace(section, **{head: value})
     if base not in _CLASSES:
-        raise KeyError(f"update: unknown path {done}{'.'.join(keys)!r}; {path} is a {base}")
+        raise _PathError(done, keys, section, base)
     current = getattr(section, head)
     if current is None:
         if path == "controller.nominal" and isinstance(root, _SimConfigMethods):
@@ -409,6 +470,10 @@ class _SimConfigMethods(_Section):
             raise ValueError(f"SimConfig.from_toml: {path!r} is not valid TOML: {e}") from None
         try:
             return cls.from_dict(_read_side_file(data, Path(path).parent))
+        except _core.ConfigError as e:
+            located = copy.copy(e)  # the same class and attributes
+            located.args = (f"{path}: {e}",)
+            raise located from None
         except (ValueError, TypeError) as e:
             if type(e) not in (ValueError, TypeError):
                 raise

@@ -56,70 +56,15 @@ StepRecord = _core.StepRecord
 WINDOW_AT_CAP_WARN = 0.5
 
 
-class DivergenceError(RuntimeError):
-    """The closed loop went numerically unstable (a non-finite or runaway state).
-
-    The message names the likely cause among the error pole times the
-    period ``lambda T``, the adaptation gain ``kappa``, the boundary layers
-    ``eps`` and the period ``T``, with their values. ``partial`` is a
-    :class:`SimResult` of the steps completed before the failure, and
-    ``cause`` a short tag of the likeliest cause (``"error_pole"``,
-    ``"adaptation_gain"``, ``"boundary_layer"`` or ``"period"``).
-    """
-
-    partial: SimResult | None
-    cause: str
-
-    def __init__(self, message: str, partial: SimResult | None = None, cause: str = "") -> None:
-        super().__init__(message)
-        self.partial = partial
-        self.cause = cause
+#: The closed loop went numerically unstable: raised by the core, with the
+#: likely cause in its message and ``cause``, and the steps completed as
+#: ``partial`` (a :class:`SimResult`).
+DivergenceError = _core.DivergenceError
 
 
 class WindowAtCapWarning(UserWarning):
     """The backward difference's window sat at its cap ``m`` for most of a run:
     there the relative bound ``2/s`` does not hold, only ``2R/(mT)``."""
-
-
-def _likely_cause(config: SimConfig) -> tuple[str, str]:
-    """The likeliest cause of a divergence of ``config``, as (tag, sentence)."""
-    from encoder_ctrl.guidance import scaled_gains
-
-    c, T = config.controller, config.period
-    inertia = c.inertia if c.inertia is not None else config.plant.inertia
-    lam_t = c.error_pole * T
-    parts = [
-        f"lambda T = {lam_t:.3g} (error_pole {c.error_pole:g} 1/s x period {T:g} s; "
-        "keep lambda near 200 1/s and lambda T at 0.2 or below)"
-    ]
-    scores = {"error_pole": lam_t / 0.2}
-    try:
-        ref: dict[str, Any] | None = scaled_gains(inertia, T)
-    except (TypeError, ValueError):  # pragma: no cover - the core refused them first
-        ref = None
-    if ref is not None:
-        scores["error_pole"] = max(scores["error_pole"], c.error_pole / ref["error_pole"])
-        if c.kind == "decomposition":
-            scores["adaptation_gain"] = c.adaptation_gain / ref["adaptation_gain"]
-            scores["boundary_layer"] = ref["boundary_layer"] / max(c.boundary_layer, 1e-300)
-            parts.append(
-                f"kappa = {c.adaptation_gain:g} (about {ref['adaptation_gain']:.3g} for this "
-                f"inertia and period), eps = {c.boundary_layer:g} (about "
-                f"{ref['boundary_layer']:.3g}; a thinner layer makes the robust term chatter)"
-            )
-    scores["period"] = T / 2e-3
-    parts.append(f"the period T = {T:g} s")
-    tag = max(scores, key=lambda k: scores[k])
-    name = {
-        "error_pole": "the error pole lambda too large",
-        "adaptation_gain": "kappa too large",
-        "boundary_layer": "eps too small",
-        "period": "the period too long",
-    }[tag]
-    return tag, (
-        f"likely cause: {name}. Check {'; '.join(parts)}. "
-        "encoder_ctrl.scaled_gains(inertia, period) scales the paper's gains to this joint."
-    )
 
 
 class Simulation(_core.Simulation):
@@ -196,11 +141,7 @@ class Simulation(_core.Simulation):
         except BaseException as err:
             partial = getattr(err, "partial", None)
             if isinstance(partial, dict):
-                result = self._result(partial)
-                if type(err) is RuntimeError:
-                    tag, hint = _likely_cause(self._config)
-                    raise DivergenceError(f"{err}; {hint}", result, tag) from err
-                err.partial = result  # type: ignore[attr-defined]
+                err.partial = self._result(partial)  # type: ignore[attr-defined]
             raise
         result = self._result(out)
         _warn_window_at_cap(self._config, result)

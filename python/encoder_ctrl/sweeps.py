@@ -23,18 +23,27 @@ row per run: the varied fields, then every metric of
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import itertools
 import math
 import pickle
-import re
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from encoder_ctrl import _core
-from encoder_ctrl.config import _CLASSES, KINDS, SimConfig, _export, _Section
+from encoder_ctrl.config import (
+    _CLASSES,
+    KINDS,
+    SimConfig,
+    _apply_paths,
+    _export,
+    _PathError,
+    _Section,
+    _value,
+)
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -52,51 +61,27 @@ def metric_names() -> list[str]:
 # ---------------------------------------------------------------- dotted fields
 
 
-def _replace_path(config: Any, path: str, value: Any) -> Any:
-    """``config`` with the field at dotted ``path`` replaced by ``value``.
-
-    An unknown name is refused with ``ValueError`` naming the path and the
-    section's fields; an unset optional section on the way
-    (``plant.flexible``) starts from its default.
-    """
-    if not isinstance(path, str) or not path:
-        raise TypeError(f"sweep: field names must be dotted strings, got {path!r}")
-    parts = path.split(".")
-
-    def go(section: Any, i: int) -> Any:
-        name = parts[i]
-        fields = {f.name: f for f in dataclasses.fields(section)}
-        where = ".".join(parts[:i]) or "the configuration"
-        if name not in fields:
-            raise ValueError(
-                f"sweep: unknown field {path!r}: {where} has no field {name!r} "
-                f"(its fields: {', '.join(fields)})"
+def _apply_row(base: Any, row: Mapping[str, Any], index: int) -> Any:
+    """``base`` with the changes of run ``index`` applied by dotted path, as
+    :meth:`SimConfig.update` applies them. A path that leads to no field is
+    refused with ``ConfigError`` (a ``ValueError``) naming the path, the
+    section's fields and the run."""
+    for path in row:
+        if not isinstance(path, str) or not path:
+            raise TypeError(f"sweep: field names must be dotted strings, got {path!r}")
+    try:
+        return _apply_paths(base, row)
+    except _PathError as e:
+        if e.annotation is not None:
+            reason = f"{e.done}{e.keys[0]} is a value, not a section"
+        else:
+            where = e.done.rstrip(".") or "the configuration"
+            reason = (
+                f"{where} has no field {e.keys[0]!r} (its fields: {', '.join(e.fields)})"
             )
-        if i == len(parts) - 1:
-            return dataclasses.replace(section, **{name: _value(value)})
-        child = getattr(section, name)
-        if child is None:  # an optional section left unset: its default
-            cls = _CLASSES.get(str(fields[name].type).removesuffix(" | None"))
-            child = cls() if cls is not None else None
-        if not isinstance(child, _Section):
-            raise ValueError(
-                f"sweep: unknown field {path!r}: {'.'.join(parts[: i + 1])} is a value, "
-                "not a section"
-            )
-        return dataclasses.replace(section, **{name: go(child, i + 1)})
-
-    return go(config, 0)
-
-
-def _value(value: Any) -> Any:
-    """Numpy scalars as Python numbers, lists and arrays as tuples."""
-    if isinstance(value, np.ndarray):
-        return tuple(value.tolist())
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, list):
-        return tuple(value)
-    return value
+        err = _core.ConfigError(f"sweep: unknown field {e.full!r}: {reason}")
+        err.path, err.reason, err.run = e.full, reason, index
+        raise err from None
 
 
 def _check_kinds(config: Any, paths: Iterable[str]) -> None:
@@ -243,12 +228,12 @@ def _design(
     return names, rows, grid_names
 
 
-def _slow_dict(base: Any, row: Mapping[str, Any], checked: set[tuple[str, ...]]) -> Any:
-    """The dict of ``base`` with ``row`` applied through the dataclasses
-    (names, types and kinds checked)."""
-    config = base
-    for path, value in row.items():
-        config = _replace_path(config, path, value)
+def _slow_dict(
+    base: Any, row: Mapping[str, Any], checked: set[tuple[str, ...]], index: int
+) -> Any:
+    """The dict of ``base`` with run ``index``'s ``row`` applied through the
+    dataclasses (names, types and kinds checked)."""
+    config = _apply_row(base, row, index)
     key = (*(getattr(config, g).kind for g in KINDS), *row)
     if key not in checked:
         _check_kinds(config, row)
@@ -277,10 +262,12 @@ def _annotation(base: Any, path: str) -> str | None:
 def _dicts(base: Any, rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """Each run's dict for the core, checked by name and type.
 
-    Runs that only change plain values the base's dict already holds (no
-    ``kind``, no unset section) are written into a copy of that dict along
-    each changed path, as ``to_dict`` would write them; the others go
-    through the dataclasses.
+    Every run's changes go through :func:`_apply_row`, the path of
+    :meth:`SimConfig.update`, once per set of changed names; after that, a
+    run that only changes plain values the base's dict already holds (no
+    ``kind``, no section, no unset section) has them written into a copy of
+    that dict along each changed path, as ``to_dict`` writes the
+    configuration ``_apply_row`` gives (the tests compare the two).
     """
     checked: set[tuple[str, ...]] = set()
     base_dict = base.to_dict()
@@ -299,10 +286,10 @@ def _dicts(base: Any, rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
     kinds = tuple(getattr(base, g).kind for g in KINDS)
     dicts = []
-    for row in rows:
+    for index, row in enumerate(rows):
         steps = [plan(path) for path in row]
         if not row or any(p is None for p in steps) or (*kinds, *row) not in checked:
-            dicts.append(_slow_dict(base, row, checked))
+            dicts.append(_slow_dict(base, row, checked, index))
             continue
         d = dict(base_dict)
         for (parts, annotation), (path, value) in zip(steps, row.items()):  # type: ignore[misc]
@@ -480,29 +467,27 @@ def sweep(
         )
     names, rows, _ = _design(grid, samples, seeds)
     dicts = _dicts(base, rows)
-    try:
-        _core.validate_configs(dicts, threads=threads)
-    except (ValueError, TypeError) as e:
-        raise _at_run(e, rows) from None
-
-    bar = None
+    bars: list[Any] = []  # the tqdm bar, made when the runs start
     if callable(progress):
         report: Progress = progress
     else:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=len(dicts), unit="run", desc="sweep", disable=not progress)
-
         def report(done: int) -> None:
-            bar.update(done - bar.n)
+            if not bars:
+                bars.append(tqdm(total=len(dicts), unit="run", desc="sweep", disable=not progress))
+            bars[0].update(done - bars[0].n)
 
     try:
-        if dask:
+        if dask:  # checked here, once, before any chunk goes out
+            _core.validate_configs(dicts, threads=threads)
             out = _run_dask(executor, dicts, threads, report, chunk_size)
-        else:
+        else:  # one call: every configuration checked, then run
             out = _run_local(dicts, None if threads is None else int(threads), report)
+    except _core.ConfigError as e:
+        raise _at_run(e, rows) from None
     finally:
-        if bar is not None:
+        for bar in bars:
             bar.close()
     columns: dict[str, Any] = {
         name: [row[name] if name in row else _get_path(base, name) for row in rows]
@@ -516,12 +501,14 @@ def sweep(
     return frame
 
 
-def _at_run(err: Exception, rows: list[dict[str, Any]]) -> Exception:
-    """The core's ``configs[i]: field: ...`` as ``sweep: run i (field=value, ...): ...``."""
-    message = str(err)
-    m = re.match(r"configs\[(\d+)\]: (.*)", message, re.S)
-    if m is None:
-        return type(err)(f"sweep: {message}")
-    i = int(m.group(1))
-    varied = ", ".join(f"{k}={v!r}" for k, v in rows[i].items())
-    return type(err)(f"sweep: run {i} ({varied}): {m.group(2)}")
+def _at_run(err: _core.ConfigError, rows: list[dict[str, Any]]) -> _core.ConfigError:
+    """The core's error of run ``err.run`` as ``sweep: run i (field=value, ...): ...``
+    (the same class and attributes)."""
+    out = copy.copy(err)
+    if err.run is None:
+        out.args = (f"sweep: {err}",)
+        return out
+    varied = ", ".join(f"{k}={v!r}" for k, v in rows[err.run].items())
+    detail = err.reason if err.path is None else f"{err.path}: {err.reason}"
+    out.args = (f"sweep: run {err.run} ({varied}): {detail}",)
+    return out

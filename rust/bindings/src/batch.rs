@@ -11,7 +11,7 @@ use encoder_ctrl::batch::{self, BatchRow};
 use encoder_ctrl::error::CoreError;
 
 /// The configurations of ``configs`` (dicts), the first bad one refused
-/// with its index and field path.
+/// with its index (``ConfigError.run``) and field path.
 fn read_configs(configs: &Bound<'_, PyList>) -> BindResult<Vec<encoder_ctrl::config::Config>> {
     configs
         .iter()
@@ -20,27 +20,10 @@ fn read_configs(configs: &Bound<'_, PyList>) -> BindResult<Vec<encoder_ctrl::con
         .collect()
 }
 
-/// An error of configuration ``i``: its message says which.
+/// An error of configuration ``i``: [`CoreError::InRun`].
 fn at_index(err: Error, i: usize) -> Error {
     match err {
-        Error::Core(CoreError::Schema {
-            path,
-            message,
-            wrong_type,
-        }) => Error::Core(CoreError::Schema {
-            path: format!("configs[{i}]: {path}"),
-            message,
-            wrong_type,
-        }),
-        Error::Core(CoreError::InvalidField {
-            path,
-            expected,
-            got,
-        }) => Error::Core(CoreError::InvalidField {
-            path: format!("configs[{i}]: {path}"),
-            expected,
-            got,
-        }),
+        Error::Core(e) => Error::Core(e.in_run(i)),
         other => other,
     }
 }
@@ -61,25 +44,24 @@ pub fn batch_metric_names() -> Vec<&'static str> {
     batch::metric_names()
 }
 
-/// Check every configuration (dicts) in the core before anything runs;
-/// raises ``ValueError``/``TypeError`` naming the first bad one's index and
-/// field path.
+/// Check every configuration (dicts) in the core, running none; raises
+/// ``ConfigError`` (a ``ConfigTypeError`` for a wrong type) naming the first
+/// bad one's index (``run``) and field path.
 #[pyfunction]
 #[pyo3(signature = (configs, threads=None))]
 pub fn validate_configs(configs: &Bound<'_, PyList>, threads: Option<i64>) -> BindResult<()> {
     let threads = threads_or_all(threads)?;
     let py = configs.py();
     let configs = read_configs(configs)?;
-    let checked = py.detach(|| batch::validate(&configs, threads))?;
-    checked.map_err(|(i, e)| at_index(Error::Core(e), i))
+    Ok(py.detach(|| batch::validate(&configs, threads))?)
 }
 
-/// Run every configuration (dicts) for its ``duration`` on ``threads``
-/// threads (default: every core) with the GIL released, keeping no step
-/// record. Returns ``{"names": [...], "metrics": float64 array (runs x
+/// Check every configuration (dicts) as ``validate_configs`` does, then
+/// run each for its ``duration`` on ``threads`` threads (default: every
+/// core) with the GIL released, keeping no step record; nothing runs when
+/// one is invalid. Returns ``{"names": [...], "metrics": float64 array (runs x
 /// metrics, NaN where a run gave none), "steps": int64 array, "errors":
-/// [str | None]}`` in input order; a configuration that fails fails its row
-/// only. ``progress(done)`` (optional) is called every few milliseconds on
+/// [str | None]}`` in input order; a run that fails fails its row only. ``progress(done)`` (optional) is called every few milliseconds on
 /// this thread; Ctrl-C or an exception it raises stops every run promptly.
 #[pyfunction]
 #[pyo3(signature = (configs, threads=None, progress=None))]

@@ -9,9 +9,7 @@
 //! early raises with what it completed as the exception's `partial`.
 
 use numpy::{Element, PyArray1, PyArrayDescrMethods, PyReadonlyArray1};
-use pyo3::exceptions::{
-    PyKeyboardInterrupt, PyMemoryError, PyRuntimeError, PyTypeError, PyValueError,
-};
+use pyo3::exceptions::PyMemoryError;
 use pyo3::prelude::*;
 
 use encoder_ctrl::chunks::Stopped;
@@ -22,6 +20,7 @@ mod batch;
 mod config;
 mod controllers;
 mod encoder;
+mod errors;
 mod estimators;
 mod logs;
 mod plant;
@@ -29,8 +28,9 @@ mod references;
 mod simulation;
 
 /// The binding's error: a core error or a Python one. `CoreError` becomes
-/// `ValueError` (invalid input) or `RuntimeError` (a failed computation);
-/// this is the one place that mapping is written.
+/// `ConfigError`, `ParameterError` or `ValueError` (invalid input),
+/// `DivergenceError` or `RuntimeError` (a failed computation), with its parts
+/// as attributes; [`errors::to_pyerr`] is the one place that mapping is written.
 pub enum Error {
     Core(CoreError),
     Py(PyErr),
@@ -64,13 +64,7 @@ impl From<Error> for PyErr {
     fn from(err: Error) -> PyErr {
         match err {
             Error::Py(e) => e,
-            Error::Core(e @ CoreError::OutOfMemory { .. }) => PyMemoryError::new_err(e.to_string()),
-            Error::Core(e @ CoreError::Interrupted { .. }) => {
-                PyKeyboardInterrupt::new_err(e.to_string())
-            }
-            Error::Core(e) if e.is_wrong_type() => PyTypeError::new_err(e.to_string()),
-            Error::Core(e) if e.is_invalid_input() => PyValueError::new_err(e.to_string()),
-            Error::Core(e) => PyRuntimeError::new_err(e.to_string()),
+            Error::Core(e) => Python::attach(|py| errors::to_pyerr(py, e)),
         }
     }
 }
@@ -171,6 +165,21 @@ type Array1<'py, T> = Bound<'py, PyArray1<T>>;
 
 #[pymodule(name = "_core")]
 mod _core {
+    use super::errors;
+    use pyo3::prelude::*;
+
+    /// The exception classes (``ConfigError``, ``ConfigTypeError``,
+    /// ``ParameterError``, ``DivergenceError``).
+    #[pymodule_init]
+    fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        let py = m.py();
+        m.add("ConfigError", errors::config_error(py)?)?;
+        m.add("ConfigTypeError", errors::config_type_error(py)?)?;
+        m.add("ParameterError", errors::parameter_error(py)?)?;
+        m.add("DivergenceError", errors::divergence_error(py)?)?;
+        Ok(())
+    }
+
     #[pymodule_export]
     use super::batch::{batch_metric_names, run_batch, validate_configs};
     #[pymodule_export]
@@ -195,5 +204,5 @@ mod _core {
         PyCosineReference, PyRampReference, PySampledReference, PySineReference,
     };
     #[pymodule_export]
-    use super::simulation::{PyRunSummary, PySimulation, PyStepRecord};
+    use super::simulation::{likely_cause, PyRunSummary, PySimulation, PyStepRecord};
 }

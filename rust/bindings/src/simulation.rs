@@ -11,6 +11,7 @@ use super::{interruptible, stopped_error};
 use crate::args::Int;
 use crate::{BindResult, Error};
 use encoder_ctrl::chunks::Stopped;
+use encoder_ctrl::config::Config;
 use encoder_ctrl::error::CoreError;
 use encoder_ctrl::simulation::{Column, Recording, RunOutput, Simulation, StepRecord};
 use encoder_ctrl::summary::Summary;
@@ -132,6 +133,8 @@ fn run_dict<'py>(py: Python<'py>, out: RunOutput, resolution: f64) -> PyResult<B
 #[pyclass(name = "Simulation", module = "encoder_ctrl._core", subclass, frozen)]
 pub struct PySimulation {
     inner: Mutex<Simulation>,
+    /// What the loop was built from: a numerical failure names its likely cause.
+    config: Config,
     period: f64,
     resolution: f64,
 }
@@ -159,12 +162,14 @@ impl PySimulation {
             period: sim.period(),
             resolution: sim.encoder().resolution(),
             inner: Mutex::new(sim),
+            config,
         })
     }
 
-    /// One control step.
+    /// One control step; a numerical failure raises ``DivergenceError``.
     fn step(&self) -> BindResult<PyStepRecord> {
-        Ok(self.lock()?.step()?.into())
+        let record = self.lock()?.step();
+        Ok(record.map_err(|e| self.config.diverged(e))?.into())
     }
 
     /// ``steps`` control steps in Rust with the GIL released, recording
@@ -202,7 +207,7 @@ impl PySimulation {
                 let failure = *failure;
                 let stopped = Stopped {
                     done: failure.output.summary.steps as usize,
-                    error: failure.error,
+                    error: self.config.diverged(failure.error),
                 };
                 let output = failure.output;
                 Err(stopped_error(py, stopped, raised, move |_| {
@@ -246,4 +251,11 @@ impl PySimulation {
     fn resolution(&self) -> f64 {
         self.resolution
     }
+}
+
+/// The likeliest cause of a divergence of the configuration ``config`` (a
+/// dict), as ``(tag, sentence)``: what ``DivergenceError`` says.
+#[pyfunction]
+pub fn likely_cause(config: &Bound<'_, PyAny>) -> BindResult<(&'static str, String)> {
+    Ok(to_config(config)?.likely_cause())
 }

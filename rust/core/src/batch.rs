@@ -2,9 +2,11 @@
 //! `duration` on a thread of an explicit rayon pool, keeping no step
 //! record, and gives the metrics of [`Summary::metrics`].
 //!
+//! * Every configuration is checked before any runs: the first invalid one
+//!   (lowest index) fails the call as [`CoreError::InRun`] naming its index.
 //! * Results come back in input order, one row per configuration.
-//! * A configuration that cannot be built or whose run fails (the loop went
-//!   unstable) gives an error in its own row; the others still run.
+//! * A run that fails (the loop went unstable) gives an error in its own
+//!   row; the others still run.
 //! * Deterministic: a run depends on its configuration only (every random
 //!   element is seeded by `Config::seed`), so its metrics are bit-identical
 //!   whatever the thread count, the order or the other configurations.
@@ -54,9 +56,12 @@ pub fn metric_names() -> Vec<&'static str> {
 const POLL: Duration = Duration::from_millis(5);
 
 /// Check every configuration, in parallel on `threads` threads, before any
-/// runs; the first invalid one (lowest index) as `(index, error)`.
-pub fn validate(configs: &[Config], threads: usize) -> CoreResult<Result<(), (usize, CoreError)>> {
-    let pool = pool(threads)?;
+/// runs; the first invalid one (lowest index) as [`CoreError::InRun`].
+pub fn validate(configs: &[Config], threads: usize) -> CoreResult<()> {
+    check_all(&pool(threads)?, configs)
+}
+
+fn check_all(pool: &rayon::ThreadPool, configs: &[Config]) -> CoreResult<()> {
     let first = pool.install(|| {
         configs
             .par_iter()
@@ -64,18 +69,21 @@ pub fn validate(configs: &[Config], threads: usize) -> CoreResult<Result<(), (us
             .filter_map(|(i, c)| c.validate().err().map(|e| (i, e)))
             .min_by_key(|(i, _)| *i)
     });
-    Ok(first.map_or(Ok(()), Err))
+    first.map_or(Ok(()), |(i, e)| Err(e.in_run(i)))
 }
 
-/// Run every configuration on a pool of `threads` threads (>= 1). Returns
-/// one row per configuration in input order, or [`CoreError::Interrupted`]
-/// (with the runs completed) when `progress` said stop.
+/// Check every configuration ([`validate`]), then run each on a pool of
+/// `threads` threads (>= 1). Returns one row per configuration in input
+/// order, the first invalid configuration as [`CoreError::InRun`] (nothing
+/// ran), or [`CoreError::Interrupted`] (with the runs completed) when
+/// `progress` said stop.
 pub fn run_batch(
     configs: &[Config],
     threads: usize,
     progress: &mut dyn FnMut(usize) -> bool,
 ) -> CoreResult<Vec<BatchRow>> {
     let pool = pool(threads)?;
+    check_all(&pool, configs)?;
     let stop = AtomicBool::new(false);
     let done = AtomicUsize::new(0);
     let (finished_tx, finished) = mpsc::channel::<Vec<Option<BatchRow>>>();
@@ -244,16 +252,33 @@ mod tests {
     }
 
     #[test]
-    fn a_failing_configuration_fails_its_row_only() {
+    fn an_invalid_configuration_is_named_before_anything_runs() {
+        let mut cs = configs(4);
+        cs[3].period = -1.0;
+        cs[1].duration = -1.0;
+        let mut asked = 0;
+        let e = run_batch(&cs, 2, &mut |_| {
+            asked += 1;
+            true
+        })
+        .unwrap_err();
+        assert_eq!(asked, 0);
+        assert_eq!(e.run(), Some(1));
+        assert_eq!(e.path(), Some("duration"));
+        assert!(e.to_string().starts_with("configs[1]: duration: must be"), "{e}");
+        assert_eq!(validate(&cs, 2).unwrap_err(), e);
+        assert!(validate(&configs(3), 1).is_ok());
+    }
+
+    #[test]
+    fn a_run_that_cannot_start_fails_its_row_only() {
+        // Valid, but a duration of more steps than a run may take.
         let mut cs = configs(3);
-        cs[1].period = -1.0;
+        cs[1].duration = 1e300;
         let rows = run_batch(&cs, 2, &mut |_| true).unwrap();
         assert!(rows[0].error.is_none() && rows[2].error.is_none());
-        let e = rows[1].error.as_ref().unwrap();
-        assert!(e.to_string().contains("period"), "{e}");
-        assert_eq!(rows[1].metrics, None);
-        assert_eq!(validate(&cs, 2).unwrap().unwrap_err().0, 1);
-        assert!(validate(&configs(3), 1).unwrap().is_ok());
+        assert!(rows[1].error.is_some());
+        assert_eq!((rows[1].steps, &rows[1].metrics), (0, &None));
     }
 
     #[test]

@@ -1,10 +1,13 @@
 //! The one error type of the core.
 //!
 //! Every fallible function in the core returns [`CoreError`]; the Python binding
-//! converts it into `ValueError` (invalid input) or `RuntimeError` (a failure
-//! of the computation itself). Messages start with the function or class that
-//! refused the input, name the parameter, say what is accepted and show the
-//! value that was given.
+//! converts it into `ValueError` (invalid input: `ConfigError` for a
+//! configuration's field, `ParameterError` for a constructor's parameter),
+//! `DivergenceError` (the closed loop went unstable) or `RuntimeError` (another
+//! failure of the computation itself), with the variant's parts as the
+//! exception's attributes (see [`CoreError::path`] and its neighbours).
+//! Messages start with the function or class that refused the input, name
+//! the parameter, say what is accepted and show the value that was given.
 
 use std::fmt;
 
@@ -63,6 +66,17 @@ pub enum CoreError {
         /// What is wrong, with the offending text quoted.
         message: String,
     },
+    /// The error of configuration `index` of a batch (`configs[3]: ...`).
+    InRun { index: usize, error: Box<CoreError> },
+    /// The closed loop went numerically unstable: the numerical `error`,
+    /// the tag of its likeliest cause (`"error_pole"`, `"adaptation_gain"`,
+    /// `"boundary_layer"` or `"period"`) and a sentence naming it with the
+    /// values to check (see `Config::diverged`).
+    Diverged {
+        error: Box<CoreError>,
+        cause: &'static str,
+        hint: String,
+    },
 }
 
 impl CoreError {
@@ -84,13 +98,16 @@ impl CoreError {
     /// True for errors caused by invalid input (mapped to `ValueError`, or
     /// `TypeError` when [`CoreError::is_wrong_type`]).
     pub fn is_invalid_input(&self) -> bool {
-        matches!(
-            self,
-            CoreError::InvalidParameter { .. }
-                | CoreError::InvalidField { .. }
-                | CoreError::Schema { .. }
-                | CoreError::Format { .. }
-        )
+        match self {
+            CoreError::InRun { error, .. } => error.is_invalid_input(),
+            e => matches!(
+                e,
+                CoreError::InvalidParameter { .. }
+                    | CoreError::InvalidField { .. }
+                    | CoreError::Schema { .. }
+                    | CoreError::Format { .. }
+            ),
+        }
     }
 
     /// Shorthand for [`CoreError::OutOfMemory`] of `count` items of `T`.
@@ -103,13 +120,92 @@ impl CoreError {
 
     /// True when the input has the wrong type rather than a wrong value.
     pub fn is_wrong_type(&self) -> bool {
-        matches!(
-            self,
-            CoreError::Schema {
-                wrong_type: true,
+        match self {
+            CoreError::InRun { error, .. } => error.is_wrong_type(),
+            e => matches!(
+                e,
+                CoreError::Schema {
+                    wrong_type: true,
+                    ..
+                }
+            ),
+        }
+    }
+
+    /// This error as that of configuration `index` of a batch.
+    pub fn in_run(self, index: usize) -> Self {
+        CoreError::InRun {
+            index,
+            error: Box::new(self),
+        }
+    }
+
+    /// The error inside [`CoreError::InRun`], or this one.
+    pub fn innermost(&self) -> &CoreError {
+        match self {
+            CoreError::InRun { error, .. } => error.innermost(),
+            e => e,
+        }
+    }
+
+    /// The index of the configuration in a batch ([`CoreError::InRun`]).
+    pub fn run(&self) -> Option<usize> {
+        match self {
+            CoreError::InRun { index, .. } => Some(*index),
+            _ => None,
+        }
+    }
+
+    /// The dotted field path of a configuration error (`.` for the root).
+    pub fn path(&self) -> Option<&str> {
+        match self.innermost() {
+            CoreError::InvalidField { path, .. } | CoreError::Schema { path, .. } => Some(path),
+            _ => None,
+        }
+    }
+
+    /// The parameter an [`CoreError::InvalidParameter`] names, and the
+    /// function or type that refused it.
+    pub fn parameter(&self) -> Option<(&'static str, &'static str)> {
+        match self.innermost() {
+            CoreError::InvalidParameter { context, name, .. } => Some((context, name)),
+            _ => None,
+        }
+    }
+
+    /// What is accepted and the value given, where the error has them.
+    pub fn expected_got(&self) -> Option<(&str, &str)> {
+        match self.innermost() {
+            CoreError::InvalidParameter { expected, got, .. }
+            | CoreError::InvalidField { expected, got, .. } => Some((expected, got)),
+            _ => None,
+        }
+    }
+
+    /// What is wrong, without the path or the context that locates it
+    /// (`must be a finite number >= 0, got -1`).
+    pub fn reason(&self) -> String {
+        match self.innermost() {
+            CoreError::InvalidParameter {
+                name,
+                expected,
+                got,
                 ..
+            } => format!("{name} must be {expected}, got {got}"),
+            CoreError::InvalidField { expected, got, .. } => {
+                format!("must be {expected}, got {got}")
             }
-        )
+            CoreError::Schema { message, .. } => message.clone(),
+            e => e.to_string(),
+        }
+    }
+
+    /// The tag of the likeliest cause of a [`CoreError::Diverged`].
+    pub fn cause(&self) -> Option<&'static str> {
+        match self.innermost() {
+            CoreError::Diverged { cause, .. } => Some(cause),
+            _ => None,
+        }
     }
 
     /// The error of a constructor called for the configuration section at
@@ -195,6 +291,8 @@ impl fmt::Display for CoreError {
                 column: None,
                 message,
             } => write!(f, "line {line}: {message}"),
+            CoreError::InRun { index, error } => write!(f, "configs[{index}]: {error}"),
+            CoreError::Diverged { error, hint, .. } => write!(f, "{error}; {hint}"),
         }
     }
 }

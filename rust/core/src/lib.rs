@@ -19,6 +19,7 @@ pub mod batch;
 pub mod chunks;
 pub mod config;
 pub mod controllers;
+pub mod divergence;
 pub mod encoder;
 pub mod error;
 pub mod estimators;

@@ -1,0 +1,231 @@
+//! Why a closed loop went unstable: the likeliest cause among the error pole
+//! times the period `lambda T`, the adaptation gain `kappa`, the boundary
+//! layer `eps` and the period `T`, each scored against the paper's gains
+//! scaled to the joint's inertia and period (the rule of
+//! `encoder_ctrl.scaled_gains`, see the user guide's "Choosing the gains").
+
+use crate::config::{Config, ControllerConfig};
+use crate::error::CoreError;
+use crate::preset as p;
+
+/// The paper's error pole, adaptation gain and boundary layer scaled to the
+/// inertia `m` and the period `t` (both finite and > 0): `lambda' = min(lambda,
+/// 0.2 / T')` for a period above the paper's, `kappa' = kappa (M'/M)
+/// (lambda'/lambda)^2`, `eps' = eps (M lambda) / (M' lambda')`.
+pub fn scaled_gains(m: f64, t: f64) -> Option<(f64, f64, f64)> {
+    let positive = |x: f64| x.is_finite() && x > 0.0;
+    if !(positive(m) && positive(t)) {
+        return None;
+    }
+    let (lam0, kappa0, m0, t0) = (p::ERROR_POLE, p::ADAPTATION_GAIN, p::INERTIA, p::PERIOD);
+    let lam = if t > t0 { py_min(lam0, 0.2 / t) } else { lam0 };
+    let damping = (m0 * lam0) / (m * lam);
+    let ratio = lam / lam0;
+    Some((
+        lam,
+        kappa0 * (m / m0) * (ratio * ratio),
+        p::BOUNDARY_LAYER * damping,
+    ))
+}
+
+/// `a` unless `b < a` (Python's `min(a, b)`, NaN included).
+fn py_min(a: f64, b: f64) -> f64 {
+    if b < a {
+        b
+    } else {
+        a
+    }
+}
+
+/// `a` unless `b > a` (Python's `max(a, b)`, NaN included).
+fn py_max(a: f64, b: f64) -> f64 {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
+impl Config {
+    /// The likeliest cause of a divergence of this configuration, as its
+    /// tag and a sentence naming it with the values to check.
+    pub fn likely_cause(&self) -> (&'static str, String) {
+        let (inertia, error_pole) = match &self.controller {
+            ControllerConfig::Decomposition(c) => (c.inertia, c.error_pole),
+            ControllerConfig::Pd(c) => (c.inertia, c.error_pole),
+            ControllerConfig::Nominal(c) => (c.inertia, c.error_pole),
+        };
+        let t = self.period;
+        let inertia = inertia.unwrap_or(self.plant.inertia);
+        let lam_t = error_pole * t;
+        let mut parts = vec![format!(
+            "lambda T = {} (error_pole {} 1/s x period {} s; \
+             keep lambda near 200 1/s and lambda T at 0.2 or below)",
+            py_g(lam_t, 3),
+            py_g(error_pole, 6),
+            py_g(t, 6)
+        )];
+        let mut scores: Vec<(&'static str, f64)> = vec![("error_pole", lam_t / 0.2)];
+        if let Some((lam, kappa, eps)) = scaled_gains(inertia, t) {
+            scores[0].1 = py_max(scores[0].1, error_pole / lam);
+            if let ControllerConfig::Decomposition(c) = &self.controller {
+                scores.push(("adaptation_gain", c.adaptation_gain / kappa));
+                scores.push(("boundary_layer", eps / py_max(c.boundary_layer, 1e-300)));
+                parts.push(format!(
+                    "kappa = {} (about {} for this inertia and period), eps = {} (about {}; \
+                     a thinner layer makes the robust term chatter)",
+                    py_g(c.adaptation_gain, 6),
+                    py_g(kappa, 3),
+                    py_g(c.boundary_layer, 6),
+                    py_g(eps, 3)
+                ));
+            }
+        }
+        scores.push(("period", t / 2e-3));
+        parts.push(format!("the period T = {} s", py_g(t, 6)));
+        let mut tag = scores[0];
+        for s in &scores[1..] {
+            if s.1 > tag.1 {
+                tag = *s;
+            }
+        }
+        let name = match tag.0 {
+            "error_pole" => "the error pole lambda too large",
+            "adaptation_gain" => "kappa too large",
+            "boundary_layer" => "eps too small",
+            _ => "the period too long",
+        };
+        (
+            tag.0,
+            format!(
+                "likely cause: {name}. Check {}. \
+                 encoder_ctrl.scaled_gains(inertia, period) scales the paper's gains to this joint.",
+                parts.join("; ")
+            ),
+        )
+    }
+
+    /// `error` of a closed-loop run of this configuration: a numerical
+    /// failure becomes [`CoreError::Diverged`] with its likely cause; any
+    /// other error is returned as it is.
+    pub fn diverged(&self, error: CoreError) -> CoreError {
+        match error {
+            CoreError::Numerical { .. } => {
+                let (cause, hint) = self.likely_cause();
+                CoreError::Diverged {
+                    error: Box::new(error),
+                    cause,
+                    hint,
+                }
+            }
+            other => other,
+        }
+    }
+}
+
+/// `x` as Python's `format(x, f".{precision}g")` writes it: `precision`
+/// significant digits, fixed notation for exponents in `[-4, precision)`,
+/// else `1.5e-05`; trailing zeros dropped.
+pub fn py_g(x: f64, precision: usize) -> String {
+    if x.is_nan() {
+        return "nan".into();
+    }
+    if x.is_infinite() {
+        return if x > 0.0 { "inf" } else { "-inf" }.into();
+    }
+    let p = precision.max(1);
+    let sci = format!("{:.*e}", p - 1, x);
+    let (mantissa, exp) = sci.split_once('e').expect("exponent notation has an e");
+    let exp: i32 = exp.parse().expect("an integer exponent");
+    if (-4..p as i32).contains(&exp) {
+        let decimals = (p as i32 - 1 - exp) as usize;
+        strip_zeros(&format!("{x:.decimals$}")).to_string()
+    } else {
+        let sign = if exp < 0 { '-' } else { '+' };
+        format!("{}e{sign}{:02}", strip_zeros(mantissa), exp.abs())
+    }
+}
+
+/// `1.500` as `1.5`, `2.000` as `2`; text without a point unchanged.
+fn strip_zeros(text: &str) -> &str {
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        text
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn formats_as_python_g() {
+        // (value, precision, Python's format(value, f".{precision}g"))
+        let table: &[(f64, usize, &str)] = &[
+            (0.0, 6, "0"),
+            (-0.0, 6, "-0"),
+            (200.0, 6, "200"),
+            (1e-3, 6, "0.001"),
+            (1e-5, 6, "1e-05"),
+            (1.5e-5, 6, "1.5e-05"),
+            (2e6, 6, "2e+06"),
+            (123456.0, 6, "123456"),
+            (1234567.0, 6, "1.23457e+06"),
+            (0.2, 3, "0.2"),
+            (2.0, 3, "2"),
+            (0.125, 2, "0.12"),
+            (0.375, 2, "0.38"),
+            (2.5, 1, "2"),
+            (999.5, 3, "1e+03"),
+            (0.00012345, 3, "0.000123"),
+            (1e100, 3, "1e+100"),
+            (-3.14159, 3, "-3.14"),
+            (f64::INFINITY, 3, "inf"),
+            (f64::NEG_INFINITY, 6, "-inf"),
+            (f64::NAN, 6, "nan"),
+        ];
+        for &(x, p, want) in table {
+            assert_eq!(py_g(x, p), want, "{x:?} .{p}g");
+        }
+    }
+
+    #[test]
+    fn the_paper_gains_scale_to_themselves_and_refuse_bad_inputs() {
+        let (lam, kappa, eps) = scaled_gains(p::INERTIA, p::PERIOD).unwrap();
+        assert_eq!((lam, kappa, eps), (200.0, 160.0, 0.1));
+        let (lam, _, _) = scaled_gains(p::INERTIA, 2e-3).unwrap();
+        assert_eq!(lam, 100.0);
+        assert_eq!(scaled_gains(0.0, 1e-3), None);
+        assert_eq!(scaled_gains(1.0, f64::NAN), None);
+    }
+
+    #[test]
+    fn names_the_largest_score() {
+        let mut c = Config::paper();
+        assert_eq!(c.likely_cause().0, "error_pole"); // all at 1: the first
+        if let ControllerConfig::Decomposition(d) = &mut c.controller {
+            d.adaptation_gain = 1e4;
+        }
+        assert_eq!(c.likely_cause().0, "adaptation_gain");
+        if let ControllerConfig::Decomposition(d) = &mut c.controller {
+            d.boundary_layer = 1e-6;
+        }
+        assert_eq!(c.likely_cause().0, "boundary_layer");
+        c.controller = ControllerConfig::Pd(crate::config::controller::PdConfig {
+            error_pole: 0.1,
+            ..Default::default()
+        });
+        c.period = 1.0;
+        assert_eq!(c.likely_cause().0, "period");
+        let numerical = CoreError::Numerical {
+            context: "Simulation",
+            message: "x".into(),
+        };
+        let e = c.diverged(numerical);
+        assert_eq!(e.cause(), Some("period"));
+        assert!(e.to_string().starts_with("Simulation: x; likely cause: the period"));
+        let other = CoreError::invalid("a", "b", "c", 1);
+        assert_eq!(c.diverged(other.clone()), other);
+    }
+}
