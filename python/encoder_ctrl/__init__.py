@@ -8,12 +8,12 @@ from importlib.metadata import version as _dist_version
 
 # The identification package (issue 12); scipy is imported only when fitting.
 from encoder_ctrl import identify
+from encoder_ctrl._core import ConfigError, ConfigTypeError, ParameterError
 
 # The comparison of the estimators (``encoder-ctrl compare``): the function,
 # so that ``encoder_ctrl.compare(...)`` runs it; its package stays importable
 # as ``encoder_ctrl.compare.<module>``.
 from encoder_ctrl.compare import compare
-from encoder_ctrl._core import ConfigError, ConfigTypeError, ParameterError
 from encoder_ctrl.controllers import (
     ControlTerms,
     DecompositionController,

@@ -76,9 +76,7 @@ def _apply_row(base: Any, row: Mapping[str, Any], index: int) -> Any:
             reason = f"{e.done}{e.keys[0]} is a value, not a section"
         else:
             where = e.done.rstrip(".") or "the configuration"
-            reason = (
-                f"{where} has no field {e.keys[0]!r} (its fields: {', '.join(e.fields)})"
-            )
+            reason = f"{where} has no field {e.keys[0]!r} (its fields: {', '.join(e.fields)})"
         err = _core.ConfigError(f"sweep: unknown field {e.full!r}: {reason}")
         err.path, err.reason, err.run = e.full, reason, index
         raise err from None
@@ -228,9 +226,7 @@ def _design(
     return names, rows, grid_names
 
 
-def _slow_dict(
-    base: Any, row: Mapping[str, Any], checked: set[tuple[str, ...]], index: int
-) -> Any:
+def _slow_dict(base: Any, row: Mapping[str, Any], checked: set[tuple[str, ...]], index: int) -> Any:
     """The dict of ``base`` with run ``index``'s ``row`` applied through the
     dataclasses (names, types and kinds checked)."""
     config = _apply_row(base, row, index)

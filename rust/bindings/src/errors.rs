@@ -57,7 +57,8 @@ reason : str or None
     What is wrong, without the context (``\"min_pulses must be ..., got 0\"``).
 ";
 
-const DIVERGENCE_DOC: &str = "The closed loop went numerically unstable (a non-finite or runaway state).
+const DIVERGENCE_DOC: &str =
+    "The closed loop went numerically unstable (a non-finite or runaway state).
 
 The message names the likely cause among the error pole times the period
 ``lambda T``, the adaptation gain ``kappa``, the boundary layers ``eps`` and

@@ -265,7 +265,10 @@ mod tests {
         assert_eq!(asked, 0);
         assert_eq!(e.run(), Some(1));
         assert_eq!(e.path(), Some("duration"));
-        assert!(e.to_string().starts_with("configs[1]: duration: must be"), "{e}");
+        assert!(
+            e.to_string().starts_with("configs[1]: duration: must be"),
+            "{e}"
+        );
         assert_eq!(validate(&cs, 2).unwrap_err(), e);
         assert!(validate(&configs(3), 1).is_ok());
     }

@@ -180,7 +180,7 @@ mod tests {
             (999.5, 3, "1e+03"),
             (0.00012345, 3, "0.000123"),
             (1e100, 3, "1e+100"),
-            (-3.14159, 3, "-3.14"),
+            (-4.56789, 3, "-4.57"),
             (f64::INFINITY, 3, "inf"),
             (f64::NEG_INFINITY, 6, "-inf"),
             (f64::NAN, 6, "nan"),
@@ -224,7 +224,9 @@ mod tests {
         };
         let e = c.diverged(numerical);
         assert_eq!(e.cause(), Some("period"));
-        assert!(e.to_string().starts_with("Simulation: x; likely cause: the period"));
+        assert!(e
+            .to_string()
+            .starts_with("Simulation: x; likely cause: the period"));
         let other = CoreError::invalid("a", "b", "c", 1);
         assert_eq!(c.diverged(other.clone()), other);
     }

@@ -224,3 +224,77 @@ fn out_of_memory_counts_bytes() {
         usize::MAX as u128 * 24
     );
 }
+
+#[test]
+fn the_parts_of_an_error_are_its_own_fields() {
+    let field = CoreError::invalid("Plant", "coulomb", "a finite number >= 0", Real(-1.0))
+        .at("plant.friction");
+    assert_eq!(field.path(), Some("plant.friction.coulomb"));
+    assert_eq!(field.expected_got(), Some(("a finite number >= 0", "-1.0")));
+    assert_eq!(field.reason(), "must be a finite number >= 0, got -1.0");
+    assert_eq!(
+        (field.run(), field.parameter(), field.cause()),
+        (None, None, None)
+    );
+    assert_eq!(
+        field.to_string(),
+        format!("{}: {}", field.path().unwrap(), field.reason())
+    );
+
+    let param = CoreError::invalid("Encoder", "pulses_per_rev", "an integer >= 1", 0);
+    assert_eq!(param.parameter(), Some(("Encoder", "pulses_per_rev")));
+    assert_eq!(param.path(), None);
+    assert_eq!(
+        param.reason(),
+        "pulses_per_rev must be an integer >= 1, got 0"
+    );
+
+    let schema = CoreError::Schema {
+        path: "plant.mass".into(),
+        message: "unknown field `mass`".into(),
+        wrong_type: true,
+    };
+    assert_eq!(schema.path(), Some("plant.mass"));
+    assert_eq!(schema.expected_got(), None);
+    assert_eq!(schema.reason(), "unknown field `mass`");
+}
+
+#[test]
+fn an_error_in_a_run_keeps_its_parts_and_says_which_run() {
+    let inner = CoreError::Schema {
+        path: "period".into(),
+        message: "invalid type: string \"x\", expected f64".into(),
+        wrong_type: true,
+    };
+    let e = inner.clone().in_run(3);
+    assert_eq!(e.to_string(), format!("configs[3]: {inner}"));
+    assert_eq!(e.run(), Some(3));
+    assert_eq!(e.innermost(), &inner);
+    assert_eq!(e.path(), Some("period"));
+    assert!(e.is_wrong_type() && e.is_invalid_input());
+    assert_eq!(e.reason(), inner.reason());
+    let numerical = CoreError::Numerical {
+        context: "run_batch",
+        message: "x".into(),
+    }
+    .in_run(0);
+    assert!(!numerical.is_invalid_input() && !numerical.is_wrong_type());
+}
+
+#[test]
+fn a_divergence_adds_its_hint_and_tag() {
+    let e = CoreError::Diverged {
+        error: Box::new(CoreError::Numerical {
+            context: "Simulation.step",
+            message: "at t = 1 s: not finite".into(),
+        }),
+        cause: "period",
+        hint: "likely cause: the period too long.".into(),
+    };
+    assert_eq!(
+        e.to_string(),
+        "Simulation.step: at t = 1 s: not finite; likely cause: the period too long."
+    );
+    assert_eq!(e.cause(), Some("period"));
+    assert!(!e.is_invalid_input());
+}
