@@ -8,9 +8,14 @@ the Rust core for its ``duration`` keeping no step record, and returns one
 row per run: the varied fields, then every metric of
 :meth:`SimResult.metrics`, ``steps`` and ``error``.
 
-* Every name, type and value is checked before anything runs: an unknown
-  field or a value out of range is refused (``ValueError``/``TypeError``)
-  naming the field and the run.
+* A run's changes apply as :meth:`SimConfig.update` applies them (one
+  implementation): an unset ``controller.nominal`` starts from the plant's
+  friction as the run leaves it, other unset sections from their defaults.
+* Every name, type and value is checked before anything runs, in the same
+  call into the core that runs them: an unknown field or a value out of
+  range is refused with :class:`~encoder_ctrl.ConfigError` (a
+  ``ValueError``) naming the field and the run, also as its ``path`` and
+  ``run``; a value of the wrong type with a ``TypeError`` naming the field.
 * A run that fails (the loop went unstable) fails its own row only: NaN
   metrics, its message in ``error``.
 * Deterministic: a run depends on its configuration only, so its metrics are
