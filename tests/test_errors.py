@@ -15,6 +15,7 @@ from encoder_ctrl import (
     FixedWindow,
     Foaw,
     KalmanFilter,
+    ParameterError,
     TrackingLoop,
     unwrap_counts,
 )
@@ -166,6 +167,37 @@ def test_bad_input_raises_clear_error(call, exc, words) -> None:
     message = " ".join([str(info.value), *getattr(info.value, "__notes__", [])])
     for word in words:
         assert word in message, f"{word!r} not in {message!r}"
+    err = info.value
+    if isinstance(err, ParameterError):  # its parts are those of its message
+        assert str(err) == f"{err.context}: {err.reason}"
+        assert err.reason == f"{err.parameter} must be {err.expected}, got {err.got}"
+
+
+@pytest.mark.parametrize(
+    "call, context, parameter, got",
+    [
+        (lambda: Encoder(0), "Encoder", "pulses_per_rev", "0"),
+        (lambda: Encoder(100, phase=1.0), "Encoder", "phase", "1.0"),
+        (
+            lambda: BackwardDifference(R, 0.0, min_pulses=1, max_steps=1),
+            "BackwardDifference",
+            "period",
+            "0.0",
+        ),
+        (
+            lambda: BackwardDifference(R, T, min_pulses=1, max_steps=0),
+            "BackwardDifference",
+            "max_steps",
+            "0",
+        ),
+    ],
+)
+def test_the_core_names_the_parameter_as_an_attribute(
+    call, context: str, parameter: str, got: str
+) -> None:
+    with pytest.raises(ParameterError) as info:
+        call()
+    assert (info.value.context, info.value.parameter, info.value.got) == (context, parameter, got)
 
 
 def test_estimators_survive_extreme_counts() -> None:
