@@ -9,16 +9,17 @@ use crate::error::CoreError;
 use crate::preset as p;
 
 /// The paper's error pole, adaptation gain and boundary layer scaled to the
-/// inertia `m` and the period `t` (both finite and > 0): `lambda' = min(lambda,
-/// 0.2 / T')` for a period above the paper's, `kappa' = kappa (M'/M)
-/// (lambda'/lambda)^2`, `eps' = eps (M lambda) / (M' lambda')`.
+/// inertia `m` and the period `t` (both finite and > 0; else `None`):
+/// `lambda' = min(lambda, 0.2 / T')` (only a period above the paper's 1 ms
+/// lowers it), `kappa' = kappa (M'/M) (lambda'/lambda)^2`, `eps' = eps (M
+/// lambda) / (M' lambda')`.
 pub fn scaled_gains(m: f64, t: f64) -> Option<(f64, f64, f64)> {
     let positive = |x: f64| x.is_finite() && x > 0.0;
     if !(positive(m) && positive(t)) {
         return None;
     }
-    let (lam0, kappa0, m0, t0) = (p::ERROR_POLE, p::ADAPTATION_GAIN, p::INERTIA, p::PERIOD);
-    let lam = if t > t0 { py_min(lam0, 0.2 / t) } else { lam0 };
+    let (lam0, kappa0, m0) = (p::ERROR_POLE, p::ADAPTATION_GAIN, p::INERTIA);
+    let lam = lam0.min(0.2 / t);
     let damping = (m0 * lam0) / (m * lam);
     let ratio = lam / lam0;
     Some((
@@ -28,28 +29,12 @@ pub fn scaled_gains(m: f64, t: f64) -> Option<(f64, f64, f64)> {
     ))
 }
 
-/// `a` unless `b < a` (Python's `min(a, b)`, NaN included).
-fn py_min(a: f64, b: f64) -> f64 {
-    if b < a {
-        b
-    } else {
-        a
-    }
-}
-
-/// `a` unless `b > a` (Python's `max(a, b)`, NaN included).
-fn py_max(a: f64, b: f64) -> f64 {
-    if b > a {
-        b
-    } else {
-        a
-    }
-}
-
 impl Config {
-    /// The likeliest cause of a divergence of this configuration, as its
-    /// tag and a sentence naming it with the values to check.
-    pub fn likely_cause(&self) -> (&'static str, String) {
+    /// Each cause's score (its gain over the scaled paper gain's, or the
+    /// period over 2 ms), in the order error pole, adaptation gain and
+    /// boundary layer (decomposition only), period; and the sentences
+    /// naming the values to check.
+    fn cause_scores(&self) -> (Vec<(&'static str, f64)>, Vec<String>) {
         let (inertia, error_pole) = match &self.controller {
             ControllerConfig::Decomposition(c) => (c.inertia, c.error_pole),
             ControllerConfig::Pd(c) => (c.inertia, c.error_pole),
@@ -67,10 +52,10 @@ impl Config {
         )];
         let mut scores: Vec<(&'static str, f64)> = vec![("error_pole", lam_t / 0.2)];
         if let Some((lam, kappa, eps)) = scaled_gains(inertia, t) {
-            scores[0].1 = py_max(scores[0].1, error_pole / lam);
+            scores[0].1 = scores[0].1.max(error_pole / lam);
             if let ControllerConfig::Decomposition(c) = &self.controller {
                 scores.push(("adaptation_gain", c.adaptation_gain / kappa));
-                scores.push(("boundary_layer", eps / py_max(c.boundary_layer, 1e-300)));
+                scores.push(("boundary_layer", eps / c.boundary_layer.max(1e-300)));
                 parts.push(format!(
                     "kappa = {} (about {} for this inertia and period), eps = {} (about {}; \
                      a thinner layer makes the robust term chatter)",
@@ -83,6 +68,14 @@ impl Config {
         }
         scores.push(("period", t / 2e-3));
         parts.push(format!("the period T = {} s", py_g(t, 6)));
+        (scores, parts)
+    }
+
+    /// The likeliest cause of a divergence of this configuration, as its
+    /// tag and a sentence naming it with the values to check: the cause of
+    /// the largest score (the first of equal ones).
+    pub fn likely_cause(&self) -> (&'static str, String) {
+        let (scores, parts) = self.cause_scores();
         let mut tag = scores[0];
         for s in &scores[1..] {
             if s.1 > tag.1 {
@@ -131,7 +124,7 @@ pub fn py_g(x: f64, precision: usize) -> String {
         return "nan".into();
     }
     if x.is_infinite() {
-        return if x > 0.0 { "inf" } else { "-inf" }.into();
+        return x.to_string(); // inf, -inf
     }
     let p = precision.max(1);
     let sci = format!("{:.*e}", p - 1, x);
@@ -141,8 +134,7 @@ pub fn py_g(x: f64, precision: usize) -> String {
         let decimals = (p as i32 - 1 - exp) as usize;
         strip_zeros(&format!("{x:.decimals$}")).to_string()
     } else {
-        let sign = if exp < 0 { '-' } else { '+' };
-        format!("{}e{sign}{:02}", strip_zeros(mantissa), exp.abs())
+        format!("{}e{exp:+03}", strip_zeros(mantissa))
     }
 }
 
@@ -196,8 +188,122 @@ mod tests {
         assert_eq!((lam, kappa, eps), (200.0, 160.0, 0.1));
         let (lam, _, _) = scaled_gains(p::INERTIA, 2e-3).unwrap();
         assert_eq!(lam, 100.0);
-        assert_eq!(scaled_gains(0.0, 1e-3), None);
-        assert_eq!(scaled_gains(1.0, f64::NAN), None);
+        for (m, t) in [
+            (0.0, 1e-3),
+            (f64::INFINITY, 1e-3),
+            (1.0, f64::NAN),
+            (1.0, -1e-3),
+        ] {
+            assert_eq!(scaled_gains(m, t), None, "{m} {t}");
+        }
+    }
+
+    /// The paper's configuration with this period, plant inertia and controller.
+    fn with(period: f64, plant_inertia: f64, controller: ControllerConfig) -> Config {
+        let mut c = Config::paper();
+        c.period = period;
+        c.plant.inertia = plant_inertia;
+        c.controller = controller;
+        c
+    }
+
+    fn decomposition(
+        inertia: Option<f64>,
+        error_pole: f64,
+        adaptation_gain: f64,
+        boundary_layer: f64,
+    ) -> ControllerConfig {
+        ControllerConfig::Decomposition(crate::config::controller::DecompositionConfig {
+            inertia,
+            error_pole,
+            adaptation_gain,
+            boundary_layer,
+            ..Default::default()
+        })
+    }
+
+    #[test]
+    fn scores_as_the_python_transcription_computes_them() {
+        // Expected values: the Python layer's transcription (tests/
+        // test_structured_errors.py) on the same configurations, repr'd.
+        use crate::config::controller::{NominalConfig, PdConfig};
+        let pd = ControllerConfig::Pd(PdConfig {
+            inertia: Some(1e6),
+            error_pole: 1e6,
+            ..Default::default()
+        });
+        let nominal = |error_pole| {
+            ControllerConfig::Nominal(NominalConfig {
+                error_pole,
+                ..Default::default()
+            })
+        };
+        let cases: [(Config, &[(&str, f64)]); 5] = [
+            (
+                with(5e-4, 0.76, decomposition(Some(0.05), 2000.0, 10.0, 0.003)),
+                &[
+                    ("error_pole", 10.0),
+                    ("adaptation_gain", 0.9500000000000001),
+                    ("boundary_layer", 506.6666666666667),
+                    ("period", 0.25),
+                ],
+            ),
+            (
+                with(1e-3, 0.76, pd),
+                &[("error_pole", 5000.0), ("period", 0.5)],
+            ),
+            (
+                with(0.01, 3.0, decomposition(None, 200.0, 1234.5, 1e-5)),
+                &[
+                    ("error_pole", 10.0),
+                    ("adaptation_gain", 195.46249999999998),
+                    ("boundary_layer", 25333.333333333332),
+                    ("period", 5.0),
+                ],
+            ),
+            (
+                with(2e-3, 2.0, nominal(150.0)),
+                &[("error_pole", 1.5), ("period", 1.0)],
+            ),
+            // No scaled gains for an inertia of 0: lambda T alone.
+            (
+                with(2e-3, 0.0, decomposition(None, 150.0, 160.0, 0.1)),
+                &[("error_pole", 1.4999999999999998), ("period", 1.0)],
+            ),
+        ];
+        for (config, want) in cases {
+            assert_eq!(config.cause_scores().0, want.to_vec());
+        }
+    }
+
+    #[test]
+    fn the_sentence_is_the_python_layers() {
+        let c = with(5e-4, 0.76, decomposition(Some(0.05), 2000.0, 10.0, 0.003));
+        assert_eq!(
+            c.likely_cause(),
+            (
+                "boundary_layer",
+                "likely cause: eps too small. Check lambda T = 1 (error_pole 2000 1/s x period \
+                 0.0005 s; keep lambda near 200 1/s and lambda T at 0.2 or below); kappa = 10 \
+                 (about 10.5 for this inertia and period), eps = 0.003 (about 1.52; a thinner \
+                 layer makes the robust term chatter); the period T = 0.0005 s. \
+                 encoder_ctrl.scaled_gains(inertia, period) scales the paper's gains to this \
+                 joint."
+                    .to_string()
+            )
+        );
+        let pd = ControllerConfig::Pd(crate::config::controller::PdConfig {
+            inertia: Some(1e6),
+            error_pole: 1e6,
+            ..Default::default()
+        });
+        assert_eq!(
+            with(1e-3, 0.76, pd).likely_cause().1,
+            "likely cause: the error pole lambda too large. Check lambda T = 1e+03 (error_pole \
+             1e+06 1/s x period 0.001 s; keep lambda near 200 1/s and lambda T at 0.2 or below); \
+             the period T = 0.001 s. encoder_ctrl.scaled_gains(inertia, period) scales the \
+             paper's gains to this joint."
+        );
     }
 
     #[test]
