@@ -308,22 +308,28 @@ mod tests {
 
     #[test]
     fn names_the_largest_score() {
+        let named = |c: &Config, tag: &str, name: &str| {
+            let (t, sentence) = c.likely_cause();
+            assert_eq!(t, tag);
+            assert!(sentence.starts_with(&format!("likely cause: {name}. Check ")));
+        };
         let mut c = Config::paper();
-        assert_eq!(c.likely_cause().0, "error_pole"); // all at 1: the first
+        // All at 1: the first.
+        named(&c, "error_pole", "the error pole lambda too large");
         if let ControllerConfig::Decomposition(d) = &mut c.controller {
             d.adaptation_gain = 1e4;
         }
-        assert_eq!(c.likely_cause().0, "adaptation_gain");
+        named(&c, "adaptation_gain", "kappa too large");
         if let ControllerConfig::Decomposition(d) = &mut c.controller {
             d.boundary_layer = 1e-6;
         }
-        assert_eq!(c.likely_cause().0, "boundary_layer");
+        named(&c, "boundary_layer", "eps too small");
         c.controller = ControllerConfig::Pd(crate::config::controller::PdConfig {
             error_pole: 0.1,
             ..Default::default()
         });
         c.period = 1.0;
-        assert_eq!(c.likely_cause().0, "period");
+        named(&c, "period", "the period too long");
         let numerical = CoreError::Numerical {
             context: "Simulation",
             message: "x".into(),
