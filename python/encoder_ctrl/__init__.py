@@ -10,6 +10,7 @@ import importlib as _importlib
 from importlib.metadata import version as _dist_version
 from typing import TYPE_CHECKING, Any
 
+from encoder_ctrl._core import ConfigError, ConfigTypeError, ParameterError
 from encoder_ctrl.config import IntegratorConfig
 from encoder_ctrl.controllers import (
     ControlTerms,
@@ -56,6 +57,9 @@ from encoder_ctrl.sweeps import metric_names, random_design, sweep
 
 __all__ = [
     "compare",
+    "ConfigError",
+    "ConfigTypeError",
+    "ParameterError",
     "BackwardDifference",
     "ControlTerms",
     "ControllerConfig",
