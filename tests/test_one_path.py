@@ -193,3 +193,20 @@ def test_bad_sections_are_refused_naming_the_field() -> None:
 def test_sections_pickle() -> None:
     config = ec.Plant(0.01, SMALL).config()
     assert pickle.loads(pickle.dumps(config)) == config
+
+
+def test_the_python_side_type_checks_are_structured_errors_too() -> None:
+    bad = ec.SimConfig(plant=ec.PlantConfig(inertia=True))  # type: ignore[arg-type]
+    with pytest.raises(ec.ConfigTypeError) as info:
+        bad.validate()
+    assert isinstance(info.value, TypeError)
+    assert (info.value.path, info.value.expected, info.value.got) == (
+        "plant.inertia",
+        "a number, not a bool",
+        "True",
+    )
+    strict = ec.SimConfig(plant=ec.PlantConfig(integrator=ec.IntegratorConfig(substeps=3)))
+    with pytest.raises(ec.ConfigError) as refused:
+        strict.validate()
+    assert refused.value.path == "plant.integrator.substeps"
+    assert str(refused.value) == f"{refused.value.path}: {refused.value.reason}"

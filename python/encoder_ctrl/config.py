@@ -204,11 +204,13 @@ class _KindSection(_Section):
                     users = [
                         k for k, o in _ALL_KINDS[self._group].items() if f.name in o["default"]
                     ]
-                    raise ValueError(
-                        f"{path}{f.name}: a field of {self._group} kind "
-                        f"{' or '.join(map(repr, users))}, not of {self.kind!r} "
-                        f"(its fields: {', '.join(sorted(own)) or 'none'})"
+                    reason = (
+                        f"a field of {self._group} kind {' or '.join(map(repr, users))}, "
+                        f"not of {self.kind!r} (its fields: {', '.join(sorted(own)) or 'none'})"
                     )
+                    error = _core.ConfigError(f"{path}{f.name}: {reason}")
+                    error.path, error.reason = f"{path}{f.name}", reason
+                    raise error
         return super()._export_fields(path)
 
 
@@ -361,10 +363,26 @@ def _export(value: Any, annotation: str, path: str) -> Any:
     if base in _CLASSES:
         value = _as_section(_CLASSES[base], value)
         if not isinstance(value, _CLASSES[base]) or not isinstance(value, _Section):
-            raise TypeError(f"{path}: must be a {base}, got {type(value).__name__}")
+            raise _field_error(
+                _core.ConfigTypeError, path, f"must be a {base}", type(value).__name__
+            )
         return value._export_fields(f"{path}.")
     _check_scalar(base, value, path)
     return _plain(value)
+
+
+def _field_error(cls: type[Exception], path: str, expected: str, got: str) -> Exception:
+    """A :class:`~encoder_ctrl.ConfigError` (or its ``TypeError`` kind) at ``path``,
+    worded as the core words its own: ``path: expected, got got``."""
+    error = cls(f"{path}: {expected}, got {got}")
+    for name, value in (
+        ("path", path),
+        ("expected", expected.removeprefix("must be ")),
+        ("got", got),
+        ("reason", f"{expected}, got {got}"),
+    ):
+        setattr(error, name, value)
+    return error
 
 
 def _check_scalar(base: str, value: Any, path: str) -> None:
@@ -374,11 +392,13 @@ def _check_scalar(base: str, value: Any, path: str) -> None:
         items = value if base.startswith("tuple") and isinstance(value, (tuple, list)) else [value]
         for item in items:
             if isinstance(item, (bool, np.bool_)):
-                raise TypeError(f"{path}: must be a number, not a bool, got {item!r}")
+                raise _field_error(
+                    _core.ConfigTypeError, path, "must be a number, not a bool", repr(item)
+                )
             if isinstance(item, (complex, np.complexfloating)):
-                raise TypeError(f"{path}: must be a real number, got {item!r}")
+                raise _field_error(_core.ConfigTypeError, path, "must be a real number", repr(item))
     elif base == "bool" and not isinstance(value, (bool, np.bool_)):
-        raise TypeError(f"{path}: must be true or false, got {value!r}")
+        raise _field_error(_core.ConfigTypeError, path, "must be true or false", repr(value))
 
 
 def _check_raw(cls: type, data: Mapping[str, Any], path: str) -> None:
