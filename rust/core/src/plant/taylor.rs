@@ -64,6 +64,10 @@
 //! step as at its end: a stop (velocity sign change) is located on the
 //! velocity polynomial by the same Illinois iteration as under RK4, and the
 //! position there is the position polynomial's value.
+//!
+//! The expansion and its error control are in `taylor_series.rs`; here are
+//! the rules they follow, the transcendentals at the start of a step, and
+//! the period of the rigid joint made of pieces.
 
 pub(super) use super::events::first_event;
 use super::model::Model;
@@ -71,6 +75,10 @@ use super::{Anchor, Plant, State};
 use crate::error::{CoreError, CoreResult};
 use crate::friction::sgn;
 use crate::series::{exp_wide, sin_cos_wide, EXP_WIDE_MAX, ROTATION_WIDE_MAX};
+
+#[path = "taylor_series.rs"]
+mod series;
+use series::Expansion;
 
 /// Most velocity terms of the fast expansion (degree 8 in time, position 9).
 pub(super) const FAST_ORDER: usize = 8;
@@ -110,17 +118,6 @@ pub(super) const INV: [f64; FULL + 1] = {
     }
     t
 };
-
-/// The motion over one step as polynomials in `theta = t / h`, `theta` in
-/// `[0, 1]`: position terms `q[0..N]`, velocity terms `v[0..N-1]`; terms
-/// beyond the expansion's order are zero (and add nothing).
-#[derive(Debug, Clone, Copy)]
-pub(super) struct Expansion<const N: usize> {
-    q: [f64; N],
-    v: [f64; N],
-    /// Step length [s].
-    pub(super) h: f64,
-}
 
 /// The bound `D = Ft S (2 |V_0| + S)`, `S = sum_{i=1..=n} |V_i|`, on the
 /// change of the Stribeck exponent `-Ft v^2` over a step of velocity terms
@@ -186,55 +183,6 @@ pub(super) fn stribeck_sigma(ft: f64, v: &[f64]) -> f64 {
         }
     }
     lo
-}
-
-impl<const N: usize> Expansion<N> {
-    /// Position at `theta` (Horner).
-    #[inline(always)]
-    pub(super) fn position(&self, theta: f64) -> f64 {
-        let mut p = self.q[N - 1];
-        for i in (0..N - 1).rev() {
-            p = p * theta + self.q[i];
-        }
-        p
-    }
-
-    /// Velocity at `theta` (Horner).
-    #[inline(always)]
-    pub(super) fn velocity(&self, theta: f64) -> f64 {
-        let mut p = self.v[N - 2];
-        for i in (0..N - 2).rev() {
-            p = p * theta + self.v[i];
-        }
-        p
-    }
-
-    /// Position and velocity at the end of the step (`theta = 1`): the
-    /// sums of the terms, smallest first.
-    #[inline(always)]
-    pub(super) fn end(&self) -> (f64, f64) {
-        let mut q = 0.0;
-        let mut v = 0.0;
-        for i in (1..N).rev() {
-            q += self.q[i];
-            v += self.v[i];
-        }
-        (self.q[0] + q, self.v[0] + v)
-    }
-
-    /// Whether the velocity may reach zero inside the step. Not when both
-    /// ends are on the side `s` by more than twice `r = sum_{n >= 2} |V_n|`:
-    /// the velocity stays within `r` of the line `V_0 + V_1 theta`, so then
-    /// `s v(theta) >= min(s v(0), s v(1)) - 2 r > 0` on the whole step.
-    #[inline(always)]
-    pub(super) fn may_stop(&self, s: f64, v1: f64) -> bool {
-        let mut r = 0.0;
-        for i in 2..N {
-            r += self.v[i].abs();
-        }
-        let low = (s * self.v[0]).min(s * v1);
-        low <= 2.0 * r
-    }
 }
 
 impl Model {
@@ -303,261 +251,6 @@ impl Model {
                 * (self.coulomb
                     + self.static_friction * a.stribeck_exp
                     + self.ripple_amplitude * a.sin)
-    }
-
-    /// The expansion of [`FAST_ORDER`] terms of the rigid joint sliding
-    /// with sign `s` under `tau` from `(q0, v0)` with transcendentals `a`,
-    /// over `h`; `None` if it does not meet `tol`. Straight-line code: the
-    /// recurrences of [`Recurrence::term`] with every index a constant.
-    #[inline(always)]
-    #[allow(clippy::too_many_arguments, unused_assignments)]
-    fn expand_fast(
-        &self,
-        q0: f64,
-        v0: f64,
-        a: &Anchor,
-        s: f64,
-        tau: f64,
-        h: f64,
-        tol: f64,
-    ) -> Option<Expansion<FAST>> {
-        let inv = self.inv_motor;
-        let accel0 = (tau - s * self.coulomb) * inv;
-        let bm = self.viscous * inv;
-        let gm = s * self.static_friction * inv;
-        let cm = s * self.ripple_amplitude * inv;
-        let ft = self.stribeck;
-        let kh = self.wavenumber * h;
-        let mut v = [0.0; FAST];
-        let mut q = [0.0; FAST];
-        let mut w = [0.0; FAST];
-        let mut e = [0.0; FAST];
-        let mut sn = [0.0; FAST];
-        let mut cn = [0.0; FAST];
-        v[0] = v0;
-        q[0] = q0;
-        e[0] = a.stribeck_exp;
-        sn[0] = a.sin;
-        cn[0] = a.cos;
-        v[1] = h * (accel0 - bm * v0 - gm * e[0] - cm * sn[0]);
-        q[1] = h * v0;
-        macro_rules! term {
-            ($n:expr) => {{
-                let n: usize = $n;
-                let mut p = 0.0;
-                for j in 1..=(n - 1) / 2 {
-                    p += v[j] * v[n - j];
-                }
-                p += p;
-                if n % 2 == 0 {
-                    p += v[n / 2] * v[n / 2];
-                }
-                let u = -ft * (p + 2.0 * v[0] * v[n]);
-                let mut pe = 0.0;
-                for j in 1..n {
-                    pe += w[j] * e[n - j];
-                }
-                w[n] = n as f64 * u;
-                e[n] = pe * INV[n] + u * e[0];
-                let mut ps = 0.0;
-                let mut pc = 0.0;
-                for j in 1..n {
-                    ps += v[j - 1] * cn[n - j];
-                    pc += v[j - 1] * sn[n - j];
-                }
-                let r = v[n - 1];
-                sn[n] = kh * (ps + r * cn[0]) * INV[n];
-                cn[n] = -kh * (pc + r * sn[0]) * INV[n];
-                let c = h * INV[n + 1];
-                v[n + 1] = -c * (bm * v[n] + gm * e[n] + cm * sn[n]);
-                q[n + 1] = c * v[n];
-            }};
-        }
-        macro_rules! done {
-            ($n:expr) => {{
-                let n: usize = $n;
-                if h * (v[n - 1].abs() + v[n].abs()) <= tol
-                    && (gm == 0.0 || stribeck_resolved(ft, &v, n))
-                {
-                    q[n + 1] = h * INV[n + 1] * v[n];
-                    return Some(Expansion { q, v, h });
-                }
-            }};
-        }
-        term!(1);
-        term!(2);
-        term!(3);
-        term!(4);
-        term!(5);
-        const _: () = assert!(FAST_MIN_ORDER == 6 && FAST_ORDER == 8);
-        done!(6);
-        term!(6);
-        done!(7);
-        term!(7);
-        done!(8);
-        None
-    }
-
-    /// The expansion term by term up to [`MAX_ORDER`] (at least
-    /// [`MIN_ORDER`]); over `h` if it meets `tol` by then, else over the
-    /// shorter step that does.
-    #[inline(never)]
-    #[allow(clippy::too_many_arguments)]
-    fn expand_full(
-        &self,
-        q0: f64,
-        v0: f64,
-        a: &Anchor,
-        s: f64,
-        tau: f64,
-        h: f64,
-        tol: f64,
-    ) -> Expansion<FULL> {
-        let mut r = Recurrence::<FULL>::new(self, q0, v0, a, s, tau, h);
-        let mut n = 1;
-        loop {
-            r.term(n);
-            n += 1;
-            if n >= MIN_ORDER && r.converged(n, tol) {
-                return r.finish(n);
-            }
-            if n == MAX_ORDER {
-                r.shorten(tol);
-                return r.finish(n);
-            }
-        }
-    }
-}
-
-/// The Taylor recurrences of the rigid joint (see the module docs), with
-/// arrays of `N` terms.
-struct Recurrence<const N: usize> {
-    x: Expansion<N>,
-    /// `W_n = n U_n`, `U = -Ft v^2`.
-    w: [f64; N],
-    /// `E = exp(-Ft v^2)`.
-    e: [f64; N],
-    /// `S, C = (sin, cos)(k q + phi)`.
-    sn: [f64; N],
-    cn: [f64; N],
-    bm: f64,
-    gm: f64,
-    cm: f64,
-    ft: f64,
-    kh: f64,
-    stribeck: bool,
-    ripple: bool,
-}
-
-impl<const N: usize> Recurrence<N> {
-    #[inline(always)]
-    fn new(m: &Model, q0: f64, v0: f64, a: &Anchor, s: f64, tau: f64, h: f64) -> Self {
-        let inv = m.inv_motor;
-        let accel0 = (tau - s * m.coulomb) * inv;
-        let mut r = Recurrence {
-            x: Expansion {
-                q: [0.0; N],
-                v: [0.0; N],
-                h,
-            },
-            w: [0.0; N],
-            e: [0.0; N],
-            sn: [0.0; N],
-            cn: [0.0; N],
-            bm: m.viscous * inv,
-            gm: s * m.static_friction * inv,
-            cm: s * m.ripple_amplitude * inv,
-            ft: m.stribeck,
-            kh: m.wavenumber * h,
-            stribeck: m.static_friction != 0.0,
-            ripple: m.ripple_amplitude != 0.0,
-        };
-        r.x.v[0] = v0;
-        r.x.q[0] = q0;
-        r.e[0] = a.stribeck_exp;
-        r.sn[0] = a.sin;
-        r.cn[0] = a.cos;
-        r.x.v[1] = h * (accel0 - r.bm * v0 - r.gm * r.e[0] - r.cm * r.sn[0]);
-        r.x.q[1] = h * v0;
-        r
-    }
-
-    /// With `V_0..=V_n` known: `E_n, S_n, C_n`, then `V_{n+1}, Q_{n+1}`.
-    #[inline(always)]
-    fn term(&mut self, n: usize) {
-        let v = &mut self.x.v;
-        let (e, w, sn, cn) = (&mut self.e, &mut self.w, &mut self.sn, &mut self.cn);
-        if self.stribeck {
-            // U_n = -Ft sum_j V_j V_{n-j}, older products first.
-            let mut p = 0.0;
-            for j in 1..=(n - 1) / 2 {
-                p += v[j] * v[n - j];
-            }
-            p += p;
-            if n % 2 == 0 {
-                p += v[n / 2] * v[n / 2];
-            }
-            let u = -self.ft * (p + 2.0 * v[0] * v[n]);
-            // n E_n = sum_{j=1..n} W_j E_{n-j}.
-            let mut pe = 0.0;
-            for j in 1..n {
-                pe += w[j] * e[n - j];
-            }
-            w[n] = n as f64 * u;
-            e[n] = pe * INV[n] + u * e[0];
-        }
-        if self.ripple {
-            // n S_n = k h sum_{j=1..n} V_{j-1} C_{n-j}, and C likewise.
-            let mut ps = 0.0;
-            let mut pc = 0.0;
-            for j in 1..n {
-                ps += v[j - 1] * cn[n - j];
-                pc += v[j - 1] * sn[n - j];
-            }
-            let r = v[n - 1];
-            sn[n] = self.kh * (ps + r * cn[0]) * INV[n];
-            cn[n] = -self.kh * (pc + r * sn[0]) * INV[n];
-        }
-        let c = self.x.h * INV[n + 1];
-        v[n + 1] = -c * (self.bm * v[n] + self.gm * e[n] + self.cm * sn[n]);
-        self.x.q[n + 1] = c * v[n];
-    }
-
-    /// The last two velocity terms move the position by at most `tol`, and
-    /// the series of the Stribeck factor is resolved (module docs).
-    #[inline(always)]
-    fn converged(&self, n: usize, tol: f64) -> bool {
-        self.x.h * (self.x.v[n - 1].abs() + self.x.v[n].abs()) <= tol
-            && (!self.stribeck || stribeck_resolved(self.ft, &self.x.v, n))
-    }
-
-    /// Shorten the step so that the last two of `MAX_ORDER` terms fall below
-    /// `tol` and the Stribeck factor's series is resolved: term `i` of the
-    /// shorter step is `sigma^i` times term `i` here.
-    fn shorten(&mut self, tol: f64) {
-        let n = MAX_ORDER;
-        let cap = if self.stribeck {
-            stribeck_sigma(self.ft, &self.x.v)
-        } else {
-            f64::INFINITY
-        };
-        let x = &mut self.x;
-        let last = x.h * (x.v[n - 1].abs() + x.v[n].abs());
-        let sigma = (0.8 * (tol / last).powf(1.0 / n as f64)).min(cap);
-        let mut f = 1.0;
-        for i in 1..=n {
-            f *= sigma;
-            x.v[i] *= f;
-            x.q[i] *= f;
-        }
-        x.h *= sigma;
-    }
-
-    /// The expansion with velocity terms `0..=n` (position `0..=n + 1`).
-    #[inline(always)]
-    fn finish(mut self, n: usize) -> Expansion<N> {
-        self.x.q[n + 1] = self.x.h * INV[n + 1] * self.x.v[n];
-        self.x
     }
 }
 
