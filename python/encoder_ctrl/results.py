@@ -25,10 +25,6 @@ COLUMNS: tuple[tuple[str, str, str], ...] = tuple(tuple(c) for c in _core.step_c
 _NAMES = tuple(name for name, _, _ in COLUMNS)
 
 
-def _rms(x: npt.ArrayLike) -> float:
-    return float(np.sqrt(np.mean(np.square(x))))
-
-
 class SimResult:
     """Columns of a closed-loop run, one entry per control step.
 
@@ -195,11 +191,9 @@ class SimResult:
                     f"(T={p.period!r}, R={p.resolution!r})"
                 )
         cols = {name: np.concatenate([getattr(p, name) for p in parts]) for name in _NAMES}
-        summary = None
-        if all(p.summary is not None for p in parts):
-            summary = parts[0].summary
-            for p in parts[1:]:
-                summary = summary.then(p.summary)  # type: ignore[union-attr, arg-type]
+        summary = parts[0]._summary()
+        for p in parts[1:]:
+            summary = summary.then(p._summary())
         return cls(cols, first.resolution, first.period, summary=summary)
 
     @classmethod
@@ -209,12 +203,20 @@ class SimResult:
         """Build from the columns by name (every name of :data:`COLUMNS`, no other)."""
         return cls(columns, resolution, period)
 
+    def _summary(self) -> _core.RunSummary:
+        """The core's summary of the run: the run's own, or that of the columns."""
+        if self.summary is not None:
+            return self.summary
+        return _core.RunSummary._from_columns(self.columns(), self.resolution)
+
     def metrics(self) -> dict[str, float]:
         """Summary figures of the run, over every step it took.
 
-        With every step recorded they are computed from the arrays; with
-        fewer (``record="none"`` or ``N``), from the core's summary of all
-        steps, which agrees with the arrays to rounding (about 1e-15).
+        They are the core's summary of every step, the same whatever was
+        recorded (``record="all"``, ``"none"`` or ``N``); a result built from
+        columns alone (:meth:`from_columns`) is summarised from them. Sums of
+        squares are compensated (Neumaier), within an ulp or so of the exact
+        sum however long the run.
 
         * ``rms_error_rad``, ``max_error_rad``, ``rms_error_counts``,
           ``max_error_counts``: the true tracking error ``q - q_ref``;
@@ -222,37 +224,17 @@ class SimResult:
           error the controller sees, ``theta - q_ref``;
         * ``rms_velocity_error``: the estimate against the true velocity at
           ``t_k`` [rad/s];
-        * ``rms_torque_step``: RMS of ``tau(k) - tau(k-1)`` [N m] (chatter);
+        * ``rms_torque_step``: RMS of ``tau(k) - tau(k-1)`` over the ``N - 1``
+          consecutive pairs of steps [N m] (chatter; 0 for a single step);
         * ``fraction_stuck``: share of steps with the joint stuck;
         * ``stick_slip_transitions``: number of stuck -> sliding changes;
         * ``rms_link_deflection``: RMS of link minus motor position [rad]
           (0 for a rigid joint).
         """
-        n = len(self)
-        if self.summary is not None and self.summary.steps != n:
-            # Not every step was recorded: the core summarised them all.
-            metrics = self.summary.metrics()
-            if metrics is None:
-                raise ValueError("SimResult.metrics: the run has no steps")
-            return metrics
-        if n == 0:
+        metrics = self._summary().metrics()
+        if metrics is None:
             raise ValueError("SimResult.metrics: the run has no steps")
-        true_error = self.position - self.ref_position
-        torque_step = np.diff(self.torque)
-        stuck = self.stuck.astype(bool)
-        return {
-            "rms_error_rad": _rms(true_error),
-            "max_error_rad": float(np.max(np.abs(true_error))),
-            "rms_error_counts": _rms(true_error) / self.resolution,
-            "max_error_counts": float(np.max(np.abs(true_error))) / self.resolution,
-            "rms_measured_error_counts": _rms(self.error) / self.resolution,
-            "max_measured_error_counts": float(np.max(np.abs(self.error))) / self.resolution,
-            "rms_velocity_error": _rms(self.velocity_estimate - self.velocity),
-            "rms_torque_step": _rms(torque_step) if n > 1 else 0.0,
-            "fraction_stuck": float(np.mean(stuck)),
-            "stick_slip_transitions": float(np.count_nonzero(stuck[:-1] & ~stuck[1:])),
-            "rms_link_deflection": _rms(self.link_position - self.position),
-        }
+        return metrics
 
     def to_pandas(self) -> pd.DataFrame:
         """The columns as a ``pandas.DataFrame`` indexed by ``t`` (needs pandas)."""

@@ -51,7 +51,7 @@ __all__ = [
 
 StepRecord = _core.StepRecord
 
-#: Share of a run's recorded steps above which the estimator's window at its
+#: Share of a run's steps (recorded or not) above which the estimator's window at its
 #: cap ``m`` draws a :class:`WindowAtCapWarning`.
 WINDOW_AT_CAP_WARN = 0.5
 
@@ -166,7 +166,7 @@ class Simulation(_core.Simulation):
         recorded.
 
         A backward-difference window at its cap ``m`` in more than half the
-        recorded steps draws a :class:`WindowAtCapWarning`.
+        steps (recorded or not) draws a :class:`WindowAtCapWarning`.
 
         Ctrl-C stops the run within about a millisecond with
         ``KeyboardInterrupt``; that, a numerical failure
@@ -203,22 +203,22 @@ class Simulation(_core.Simulation):
                 err.partial = result  # type: ignore[attr-defined]
             raise
         result = self._result(out)
-        _warn_window_at_cap(self._config, result)
+        _warn_window_at_cap(result)
         return result
 
     def _result(self, out: dict[str, Any]) -> SimResult:
         return SimResult(out["columns"], self.resolution, self.period, summary=out["summary"])
 
 
-def _warn_window_at_cap(config: SimConfig, result: SimResult) -> None:
-    """Warn when the backward difference sat at its cap for most recorded steps."""
-    est = config.estimator
-    if est.kind != "backward" or len(result) == 0:
+def _warn_window_at_cap(result: SimResult) -> None:
+    """Warn when the backward difference sat at its cap for most of the run's steps."""
+    summary = result.summary
+    if summary is None or summary.window_cap is None or summary.steps == 0:
         return
-    at_cap = float(np.mean(result.window == est.max_steps))
+    at_cap = summary.window_at_cap / summary.steps
     if at_cap > WINDOW_AT_CAP_WARN:
         warnings.warn(
-            f"the estimator's window sat at its cap m = {est.max_steps} in "
+            f"the estimator's window sat at its cap m = {summary.window_cap} in "
             f"{100 * at_cap:.0f} % of the steps: there the relative bound 2/s does not hold, "
             f"only 2R/(mT). Lower min_pulses (or raise rel_accuracy) or raise max_steps; "
             "encoder_ctrl.suggest_estimator(resolution, period, min_speed, max_delay) "

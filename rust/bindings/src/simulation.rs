@@ -1,10 +1,10 @@
-use numpy::IntoPyArray;
+use numpy::{Element, IntoPyArray, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use std::sync::{Mutex, MutexGuard, TryLockError};
 
-use pyo3::exceptions::PyRuntimeError;
+use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 
 use super::config::to_config;
 use super::{interruptible, stopped_error};
@@ -12,7 +12,8 @@ use crate::args::Int;
 use crate::{BindResult, Error};
 use encoder_ctrl::chunks::Stopped;
 use encoder_ctrl::error::CoreError;
-use encoder_ctrl::simulation::{Column, Recording, RunOutput, Simulation, StepRecord};
+use encoder_ctrl::records::{Column, Recording, Records, StepRecord};
+use encoder_ctrl::simulation::{RunOutput, Simulation};
 use encoder_ctrl::summary::Summary;
 
 /// How a record field prints in `StepRecord.__repr__`.
@@ -62,6 +63,39 @@ macro_rules! py_step_record {
 
 encoder_ctrl::step_columns!(py_step_record);
 
+/// Column `name` of `columns` as a vector: a 1-D array of the column's dtype.
+fn column<'py, T: Element + Clone>(
+    columns: &Bound<'py, PyDict>,
+    name: &str,
+    dtype: &str,
+) -> BindResult<Vec<T>> {
+    let Some(item) = columns.get_item(name)? else {
+        return Err(Error::Py(PyValueError::new_err(format!(
+            "SimResult: the column {name} is missing"
+        ))));
+    };
+    let array = item.extract::<PyReadonlyArray1<'py, T>>().map_err(|_| {
+        Error::Py(PyTypeError::new_err(format!(
+            "SimResult: the column {name} must be a 1-D numpy array of {dtype}"
+        )))
+    })?;
+    Ok(array.as_array().to_vec())
+}
+
+/// The core's records of `{name: array}`, every column of the core's list.
+macro_rules! records_of_columns {
+    ($( $(#[doc = $doc:literal])* $name:ident : $ty:ty ),* $(,)?) => {
+        fn records_of(columns: &Bound<'_, PyDict>) -> BindResult<Records> {
+            use encoder_ctrl::records::ColumnType;
+            Ok(Records {
+                $( $name: column::<$ty>(columns, stringify!($name), <$ty as ColumnType>::DTYPE)?, )*
+            })
+        }
+    };
+}
+
+encoder_ctrl::step_columns!(records_of_columns);
+
 /// The summary of a run: every metric over all its steps, whatever was
 /// recorded (``SimResult.metrics()`` reads it).
 #[pyclass(name = "RunSummary", module = "encoder_ctrl._core", frozen)]
@@ -76,6 +110,36 @@ impl PyRunSummary {
     #[getter]
     fn steps(&self) -> u64 {
         self.inner.steps
+    }
+
+    /// The summary of the records ``columns`` (``{name: array}``, every
+    /// column of ``step_columns()``) at encoder resolution ``resolution``
+    /// [rad], the window counted against ``window_cap``.
+    #[staticmethod]
+    #[pyo3(signature = (columns, resolution, window_cap=None))]
+    fn _from_columns(
+        columns: &Bound<'_, PyDict>,
+        resolution: f64,
+        window_cap: Option<i64>,
+    ) -> BindResult<PyRunSummary> {
+        let records = records_of(columns)?;
+        Ok(PyRunSummary {
+            inner: Summary::of_records(&records, window_cap)?,
+            resolution,
+        })
+    }
+
+    /// The estimator's window cap ``m`` the steps are counted against (the
+    /// backward difference's ``max_steps``); ``None`` for other estimators.
+    #[getter]
+    fn window_cap(&self) -> Option<i64> {
+        self.inner.window_cap
+    }
+
+    /// Steps with the estimator's window at its cap ``m``.
+    #[getter]
+    fn window_at_cap(&self) -> u64 {
+        self.inner.window_at_cap
     }
 
     /// The summary of this run followed by ``later``, the next steps of the

@@ -26,6 +26,7 @@ pub mod friction;
 pub mod logs;
 pub mod plant;
 pub mod preset;
+pub mod records;
 pub mod references;
 pub mod series;
 pub mod simulation;

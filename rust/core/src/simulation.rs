@@ -6,6 +6,7 @@
 //! `qd = v` against the reference at `t_k`, then hold `tau` over
 //! `[t_k, t_k + T)` while the plant integrates.
 
+use crate::config::estimator::each_estimator;
 use crate::config::Config;
 pub use crate::config::{AnyController, AnyEstimator, AnyReference};
 use crate::controllers::Controller;
@@ -13,224 +14,18 @@ use crate::encoder::Encoder;
 use crate::error::{
     require_int_in, require_nonnegative, require_positive_finite, CoreError, CoreResult,
 };
-use crate::estimators::VelocityEstimator;
+use crate::estimators::{Sample, VelocityEstimator};
 use crate::plant::Plant;
+pub use crate::records::{
+    Column, ColumnSchema, ColumnType, RecordBlock, Recorder, Recording, Records, StepRecord,
+    STEP_COLUMNS,
+};
 use crate::references::Reference;
 use crate::summary::Summary;
-
-/// The step-record columns, written once: each column's doc, name and
-/// type. `step_columns!(callback)` hands the list to `callback!`, which
-/// defines what it needs from it: [`StepRecord`], [`Records`] and
-/// [`STEP_COLUMNS`] here, the Python `StepRecord` class in the binding.
-#[macro_export]
-macro_rules! step_columns {
-    ($callback:ident) => {
-        $callback! {
-            /// `t_k = k T` [s].
-            t: f64,
-            /// True motor-side position at `t_k` [rad].
-            position: f64,
-            /// True motor-side velocity at `t_k` [rad/s].
-            velocity: f64,
-            /// Encoder count `c(k)`.
-            count: i64,
-            /// Estimated velocity `v(k)` [rad/s].
-            velocity_estimate: f64,
-            /// Estimator window `j` [samples].
-            window: i64,
-            /// Torque held over `[t_k, t_k + T)` [N m].
-            torque: f64,
-            /// `q_ref(t_k)` [rad].
-            ref_position: f64,
-            /// `qd_ref(t_k)` [rad/s].
-            ref_velocity: f64,
-            /// `theta - q_ref` [rad], the tracking error the controller sees (`theta = c R`).
-            error: f64,
-            /// Whether the joint was stuck at `t_k`.
-            stuck: bool,
-            /// Link position at `t_k` [rad] (the position for a rigid joint).
-            link_position: f64,
-            /// Link velocity at `t_k` [rad/s] (the velocity for a rigid joint).
-            link_velocity: f64,
-        }
-    };
-}
-
-/// One column of a run's records.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Column {
-    F64(Vec<f64>),
-    I64(Vec<i64>),
-    Bool(Vec<bool>),
-}
-
-impl From<Vec<f64>> for Column {
-    fn from(v: Vec<f64>) -> Self {
-        Column::F64(v)
-    }
-}
-impl From<Vec<i64>> for Column {
-    fn from(v: Vec<i64>) -> Self {
-        Column::I64(v)
-    }
-}
-impl From<Vec<bool>> for Column {
-    fn from(v: Vec<bool>) -> Self {
-        Column::Bool(v)
-    }
-}
-
-/// A column's name, numpy dtype and doc.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct ColumnSchema {
-    pub name: &'static str,
-    pub dtype: &'static str,
-    pub doc: &'static str,
-}
-
-/// numpy dtype name of a column type, and its value as the 8 bytes of a
-/// [`RecordBlock`] slot.
-pub trait ColumnType {
-    const DTYPE: &'static str;
-    fn to_bits(self) -> u64;
-}
-impl ColumnType for f64 {
-    const DTYPE: &'static str = "float64";
-    #[inline(always)]
-    fn to_bits(self) -> u64 {
-        f64::to_bits(self)
-    }
-}
-impl ColumnType for i64 {
-    const DTYPE: &'static str = "int64";
-    #[inline(always)]
-    fn to_bits(self) -> u64 {
-        self as u64
-    }
-}
-impl ColumnType for bool {
-    const DTYPE: &'static str = "bool";
-    #[inline(always)]
-    fn to_bits(self) -> u64 {
-        u64::from(self)
-    }
-}
-
-/// The records of a run in one allocation: column `i` of [`STEP_COLUMNS`]
-/// is `data[i * steps..(i + 1) * steps]`, each value in the 8 bytes of a
-/// slot (`f64` and `i64` as their bit patterns, `bool` as 0 or 1).
-///
-/// One block instead of a vector per column: repeated runs of the same
-/// length then reuse the same memory instead of asking the kernel for fresh
-/// zeroed pages each time (13 separate columns of the paper's 8000 steps
-/// are each small enough for the allocator to hand back to the kernel when
-/// freed, and cost about 160 page faults per run).
-#[derive(Debug, Clone, PartialEq)]
-pub struct RecordBlock {
-    pub steps: usize,
-    pub data: Vec<u64>,
-}
-
-macro_rules! define_records {
-    ($( $(#[doc = $doc:literal])* $name:ident : $ty:ty ),* $(,)?) => {
-        /// What one control step saw and did.
-        #[derive(Debug, Clone, Copy, Default, PartialEq)]
-        pub struct StepRecord {
-            $( $(#[doc = $doc])* pub $name: $ty, )*
-        }
-
-        /// Columns of a run, one entry per step.
-        #[derive(Debug, Clone, Default, PartialEq)]
-        pub struct Records {
-            $( $(#[doc = $doc])* pub $name: Vec<$ty>, )*
-        }
-
-        /// Every column, in record order.
-        pub const STEP_COLUMNS: &[ColumnSchema] = &[$(
-            ColumnSchema {
-                name: stringify!($name),
-                dtype: <$ty as ColumnType>::DTYPE,
-                doc: concat!($($doc),*),
-            }
-        ),*];
-
-        impl Records {
-            pub fn with_capacity(n: usize) -> Self {
-                Records { $( $name: Vec::with_capacity(n), )* }
-            }
-
-            #[inline]
-            pub fn push(&mut self, r: &StepRecord) {
-                $( self.$name.push(r.$name); )*
-            }
-
-            fn try_reserve_columns(&mut self, n: usize) -> Result<(), std::collections::TryReserveError> {
-                $( self.$name.try_reserve_exact(n)?; )*
-                Ok(())
-            }
-
-            /// The columns by name, in [`STEP_COLUMNS`] order.
-            pub fn into_columns(self) -> Vec<(&'static str, Column)> {
-                vec![$( (stringify!($name), Column::from(self.$name)) ),*]
-            }
-        }
-
-        impl Simulation {
-            /// [`Simulation::run`] into one [`RecordBlock`].
-            pub fn run_block(&mut self, steps: u64) -> CoreResult<RecordBlock> {
-                let n = Self::checked_steps(steps.min(i64::MAX as u64) as i64)? as usize;
-                let mut data = vec![0u64; STEP_COLUMNS.len() * n];
-                if n > 0 {
-                    let mut columns = data.chunks_exact_mut(n);
-                    $( let $name = columns.next().expect("one slot per column"); )*
-                    for k in 0..n {
-                        let r = self.step()?;
-                        $( $name[k] = ColumnType::to_bits(r.$name); )*
-                    }
-                }
-                Ok(RecordBlock { steps: n, data })
-            }
-        }
-    };
-}
-
-step_columns!(define_records);
-
-impl Records {
-    pub fn len(&self) -> usize {
-        self.t.len()
-    }
-
-    /// Room for `n` more records, or [`CoreError::OutOfMemory`] (nothing is
-    /// half-reserved that matters: the records stay empty and valid).
-    pub fn try_reserve(&mut self, n: usize) -> CoreResult<()> {
-        let bytes_per_record = std::mem::size_of::<StepRecord>();
-        self.try_reserve_columns(n)
-            .map_err(|_| CoreError::OutOfMemory {
-                context: "Simulation.run",
-                bytes: n as u128 * bytes_per_record as u128,
-            })
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.t.is_empty()
-    }
-}
 
 /// Steps between two `keep_going` checks of [`Simulation::run_with`]
 /// (about 0.4 ms of the paper loop).
 pub const CHECK_EVERY: u64 = 1024;
-
-/// Which steps a run records (every step is summarised either way).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Recording {
-    /// Every step.
-    All,
-    /// No step: only the summary (constant memory).
-    None,
-    /// Steps `0, n, 2n, ...` of the run.
-    Every(u64),
-}
 
 /// What a run produced: its records and the summary of all its steps.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -412,7 +207,14 @@ impl Simulation {
         let (link_position, link_velocity) =
             (self.plant.link_position(), self.plant.link_velocity());
         let theta = count as f64 * self.encoder.resolution();
-        let v = self.estimator.update(count);
+        // The encoder reads the position at the sample instants only: the
+        // time of an edge inside the period would need the plant's path
+        // over it, so the sample carries the count alone.
+        let sample = Sample {
+            count,
+            edge_time: None,
+        };
+        let v = each_estimator!(&mut self.estimator, e => e.update_sample(&sample));
         let reference = match &self.reference {
             AnyReference::Cosine(c) => c.at_from(t, &mut self.reference_origin),
             other => other.at(t),
@@ -452,6 +254,27 @@ impl Simulation {
         })
     }
 
+    /// [`Simulation::run`] into one [`RecordBlock`].
+    pub fn run_block(&mut self, steps: u64) -> CoreResult<RecordBlock> {
+        let n = Self::checked_steps(steps.min(i64::MAX as u64) as i64)? as usize;
+        RecordBlock::fill(n, || self.step())
+    }
+
+    /// An empty summary of this loop's steps: it counts the steps with the
+    /// backward difference's window at its cap `m` (`max_steps`).
+    pub fn empty_summary(&self) -> Summary {
+        Summary::with_window_cap(self.window_cap())
+    }
+
+    /// The backward difference's window cap `m` [samples] (`max_steps`);
+    /// `None` for the other estimators.
+    pub fn window_cap(&self) -> Option<i64> {
+        match &self.estimator {
+            AnyEstimator::Backward(b) => Some(b.max_steps() as i64),
+            _ => None,
+        }
+    }
+
     /// `steps` control steps, continuing from the present state; returns
     /// their records. Stops at the first failing step with its error (the
     /// steps before it stay done).
@@ -478,56 +301,45 @@ impl Simulation {
         recording: Recording,
         keep_going: &mut dyn FnMut() -> bool,
     ) -> Result<RunOutput, Box<RunFailure>> {
-        let mut out = RunOutput::default();
-        let fail = |out: RunOutput, error: CoreError| Box::new(RunFailure { output: out, error });
+        let mut summary = self.empty_summary();
+        let fail = |records: Records, summary: Summary, error: CoreError| {
+            Box::new(RunFailure {
+                output: RunOutput { records, summary },
+                error,
+            })
+        };
         let steps = match Self::checked_steps(steps.min(i64::MAX as u64) as i64) {
             Ok(n) => n,
-            Err(e) => return Err(fail(out, e)),
+            Err(e) => return Err(fail(Records::default(), summary, e)),
         };
-        let every = match recording {
-            Recording::All => Some(1),
-            Recording::None => None,
-            Recording::Every(n) if n >= 1 => Some(n),
-            Recording::Every(n) => {
-                let e = CoreError::invalid("Simulation.run", "record", "an integer >= 1", n);
-                return Err(fail(out, e));
-            }
+        let mut recorder = match Recorder::new(recording, steps) {
+            Ok(recorder) => recorder,
+            Err(e) => return Err(fail(Records::default(), summary, e)),
         };
-        if let Some(n) = every {
-            let kept = steps.div_ceil(n) as usize;
-            if let Err(e) = out.records.try_reserve(kept) {
-                return Err(fail(out, e));
-            }
-        }
         let mut done = 0u64;
-        // Steps until the next kept record: a countdown, not a division per step.
-        let mut until_record = 0u64;
         while done < steps {
             if done > 0 && !keep_going() {
                 let e = CoreError::Interrupted {
                     context: "Simulation.run",
                     done,
                 };
-                return Err(fail(out, e));
+                return Err(fail(recorder.into_records(), summary, e));
             }
             let chunk_end = (done + CHECK_EVERY).min(steps);
             while done < chunk_end {
                 let r = match self.step() {
                     Ok(r) => r,
-                    Err(e) => return Err(fail(out, e)),
+                    Err(e) => return Err(fail(recorder.into_records(), summary, e)),
                 };
-                out.summary.add(&r);
-                if let Some(n) = every {
-                    if until_record == 0 {
-                        out.records.push(&r);
-                        until_record = n;
-                    }
-                    until_record -= 1;
-                }
+                summary.add(&r);
+                recorder.offer(&r);
                 done += 1;
             }
         }
-        Ok(out)
+        Ok(RunOutput {
+            records: recorder.into_records(),
+            summary,
+        })
     }
 
     /// A step count as the user gave it, checked: in `[0, MAX_RUN_STEPS]`.

@@ -106,10 +106,11 @@ fn recording_every_n_and_the_first_chunk_without_asking() {
         out.records.t,
         vec![every.t[0], every.t[3], every.t[6], every.t[9]]
     );
-    let mut summary = Summary::default();
     let mut again = paper();
+    let mut summary = again.empty_summary();
     (0..10).for_each(|_| summary.add(&again.step().unwrap()));
     assert_eq!(out.summary, summary);
+    assert_eq!(summary.window_cap, Some(p::MAX_STEPS as i64));
     let e = paper()
         .run_with(10, Recording::Every(0), &mut || true)
         .unwrap_err();
@@ -157,4 +158,61 @@ fn seconds_to_steps_up_to_the_longest_run() {
     assert_eq!(sim.steps_for(longest).unwrap(), MAX_RUN_STEPS);
     assert!(sim.steps_for(longest + 2.0 * p::PERIOD).is_err());
     assert!(sim.steps_for(1e30).is_err() && sim.steps_for(-1.0).is_err());
+}
+
+#[test]
+fn the_summary_counts_the_steps_with_the_window_at_its_cap() {
+    // A cap of 12 samples with 100 pulses wanted: the window sits at the
+    // cap whenever the joint moves slowly.
+    let mut config = Config::paper();
+    config.estimator =
+        crate::config::EstimatorConfig::Backward(crate::config::estimator::BackwardConfig {
+            max_steps: 12,
+            ..Default::default()
+        });
+    let mut sim = Simulation::from_config(&config).unwrap();
+    assert_eq!(sim.window_cap(), Some(12));
+    let out = sim.run_with(3000, Recording::All, &mut || true).unwrap();
+    let at_cap = out.records.window.iter().filter(|&&j| j == 12).count() as u64;
+    assert!(at_cap > 100 && at_cap < 3000, "{at_cap}");
+    assert_eq!(out.summary.window_at_cap, at_cap);
+    assert_eq!(
+        out.summary.fraction_window_at_cap(),
+        Some(at_cap as f64 / 3000.0)
+    );
+    // Whatever is recorded.
+    let mut none = Simulation::from_config(&config).unwrap();
+    let quiet = none.run_with(3000, Recording::None, &mut || true).unwrap();
+    assert_eq!(quiet.summary, out.summary);
+    // Another estimator has no cap: nothing is counted.
+    let mut euler = Config::paper();
+    euler.estimator = crate::config::EstimatorConfig::Euler(Default::default());
+    let mut sim = Simulation::from_config(&euler).unwrap();
+    assert_eq!(sim.window_cap(), None);
+    let out = sim.run_with(100, Recording::None, &mut || true).unwrap();
+    assert_eq!(
+        (out.summary.window_cap, out.summary.window_at_cap),
+        (None, 0)
+    );
+    // A refused run still hands back the loop's empty summary.
+    let refused = paper()
+        .run_with(10, Recording::Every(0), &mut || true)
+        .unwrap_err();
+    assert_eq!(refused.output.summary, paper().empty_summary());
+}
+
+#[test]
+fn the_loop_feeds_its_estimator_the_counts_alone() {
+    // The loop's estimates are the backward difference's over the loop's
+    // counts, bit for bit.
+    let mut sim = paper();
+    let rec = sim.run(2000).unwrap();
+    let mut fresh = match Simulation::paper().unwrap().estimator() {
+        AnyEstimator::Backward(b) => b.clone(),
+        other => panic!("{other:?}"),
+    };
+    let again = fresh.process(&rec.count);
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&rec.velocity_estimate), bits(&again.velocity));
+    assert_eq!(rec.window, again.window);
 }

@@ -7,7 +7,8 @@
 //! loses about 9 digits in the worst case; the compensated one stays within
 //! a few ulps of the exact sum).
 
-use crate::simulation::StepRecord;
+use crate::error::{CoreError, CoreResult};
+use crate::records::{Records, StepRecord};
 
 /// A compensated running sum (Neumaier).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -70,12 +71,44 @@ pub struct Summary {
     pub last_stuck: bool,
     /// Sum of `(link - motor position)^2` [rad^2].
     pub sum_sq_link_deflection: Sum,
+    /// The estimator's window cap `m` [samples] the steps are counted
+    /// against (the backward difference's `max_steps`); `None`: not counted.
+    pub window_cap: Option<i64>,
+    /// Steps with the estimator's window `j` at the cap `m`.
+    pub window_at_cap: u64,
 }
 
 impl Summary {
+    /// An empty summary that counts the steps with the window at `cap`
+    /// (`None`: counts none).
+    pub fn with_window_cap(cap: Option<i64>) -> Summary {
+        Summary {
+            window_cap: cap,
+            ..Summary::default()
+        }
+    }
+
+    /// The summary of every record of `records`, the window counted
+    /// against `cap`. Columns of different lengths are refused, naming the
+    /// first that differs from `t`.
+    pub fn of_records(records: &Records, cap: Option<i64>) -> CoreResult<Summary> {
+        if let Some((name, len)) = records.ragged_column() {
+            return Err(CoreError::invalid(
+                "SimResult",
+                name,
+                format!("{} values, as many as t", records.len()),
+                format!("{len} values"),
+            ));
+        }
+        let mut s = Summary::with_window_cap(cap);
+        (0..records.len()).for_each(|k| s.add(&records.record(k)));
+        Ok(s)
+    }
+
     /// Add the next step.
     #[inline]
     pub fn add(&mut self, r: &StepRecord) {
+        self.window_at_cap += (Some(r.window) == self.window_cap) as u64;
         let true_error = r.position - r.ref_position;
         self.sum_sq_error.add(true_error * true_error);
         self.max_abs_error = self.max_abs_error.max(true_error.abs());
@@ -102,7 +135,9 @@ impl Summary {
     }
 
     /// The summary of this run followed by `later` (the next steps of the
-    /// same simulation): the step between them counts too.
+    /// same simulation): the step between them counts too. Steps at the
+    /// window cap add up when both count against the same cap; otherwise
+    /// the join counts none (`window_cap` is `None`).
     pub fn then(&self, later: &Summary) -> Summary {
         if self.steps == 0 {
             return *later;
@@ -110,6 +145,9 @@ impl Summary {
         if later.steps == 0 {
             return *self;
         }
+        let same_cap = self
+            .window_cap
+            .filter(|_| self.window_cap == later.window_cap);
         let mut torque_step = self.sum_sq_torque_step.merged(&later.sum_sq_torque_step);
         let d = later.first_torque - self.last_torque;
         torque_step.add(d * d);
@@ -138,6 +176,21 @@ impl Summary {
             sum_sq_link_deflection: self
                 .sum_sq_link_deflection
                 .merged(&later.sum_sq_link_deflection),
+            window_cap: same_cap,
+            window_at_cap: if same_cap.is_some() {
+                self.window_at_cap + later.window_at_cap
+            } else {
+                0
+            },
+        }
+    }
+
+    /// Share of the steps with the window at its cap; `None` when no step
+    /// was summarised or no cap is counted.
+    pub fn fraction_window_at_cap(&self) -> Option<f64> {
+        match self.window_cap {
+            Some(_) if self.steps > 0 => Some(self.window_at_cap as f64 / self.steps as f64),
+            _ => None,
         }
     }
 
@@ -189,7 +242,7 @@ mod tests {
             velocity: (0.11 * x).cos(),
             count: k as i64,
             velocity_estimate: (0.11 * x).cos() + 1e-3 * (0.5 * x).sin(),
-            window: 1,
+            window: (k % 4) as i64,
             torque: (0.23 * x).sin() * 5.0,
             ref_position: 1e-3 * (0.2 * x).sin(),
             ref_velocity: 0.0,
@@ -276,6 +329,63 @@ mod tests {
             0.0
         );
         assert!(m.iter().all(|(_, x)| x.is_finite()));
+    }
+
+    #[test]
+    fn steps_at_the_window_cap_are_counted_and_join_across_runs() {
+        let records: Vec<StepRecord> = (0..1000).map(record).collect();
+        // Windows 0, 1, 2, 3, 0, ...: a cap of 3 is reached in 250 steps.
+        let of = |cap: Option<i64>, rs: &[StepRecord]| {
+            let mut s = Summary::with_window_cap(cap);
+            rs.iter().for_each(|r| s.add(r));
+            s
+        };
+        let whole = of(Some(3), &records);
+        assert_eq!((whole.window_cap, whole.window_at_cap), (Some(3), 250));
+        assert_eq!(whole.fraction_window_at_cap(), Some(0.25));
+        assert_eq!(of(Some(0), &records[..7]).window_at_cap, 2);
+        // No cap: nothing counted, no share; the other sums as without one.
+        let uncounted = of(None, &records);
+        assert_eq!(
+            (uncounted.window_at_cap, uncounted.fraction_window_at_cap()),
+            (0, None)
+        );
+        assert_eq!(uncounted.metrics(1.0), whole.metrics(1.0));
+        assert_eq!(
+            Summary::with_window_cap(Some(3)).fraction_window_at_cap(),
+            None
+        );
+        let one = of(Some(3), &records[3..4]);
+        assert_eq!(one.fraction_window_at_cap(), Some(1.0));
+        // A join adds up the steps at the same cap; at other caps it counts none.
+        for cut in [0, 1, 3, 4, 500, 1000] {
+            let joined = of(Some(3), &records[..cut]).then(&of(Some(3), &records[cut..]));
+            assert_eq!(
+                (joined.window_cap, joined.window_at_cap),
+                (Some(3), 250),
+                "{cut}"
+            );
+        }
+        let mixed = of(Some(3), &records[..500]).then(&of(Some(2), &records[500..]));
+        assert_eq!((mixed.window_cap, mixed.window_at_cap), (None, 0));
+        let none = of(None, &records[..500]).then(&of(None, &records[500..]));
+        assert_eq!((none.window_cap, none.window_at_cap), (None, 0));
+        // The summary of a run's columns is that of its steps.
+        let mut columns = Records::default();
+        records.iter().for_each(|r| columns.push(r));
+        assert_eq!(Summary::of_records(&columns, Some(3)).unwrap(), whole);
+        assert_eq!(
+            Summary::of_records(&Records::default(), None).unwrap(),
+            Summary::default()
+        );
+        columns.window.pop();
+        let e = Summary::of_records(&columns, Some(3)).unwrap_err();
+        let text = e.to_string();
+        assert!(
+            text.contains("window") && text.contains("999 values"),
+            "{text}"
+        );
+        assert!(text.contains("1000 values, as many as t"), "{text}");
     }
 
     #[test]

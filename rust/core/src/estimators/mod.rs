@@ -3,8 +3,10 @@
 //! All estimators share the [`VelocityEstimator`] interface: one `update` per
 //! sample (streaming, inside a real-time loop) or `process` over a whole slice
 //! (bulk, over logged counts); `process` equals `update` on each element in
-//! turn, continuing from the present state. Memory is bounded by the largest
-//! window, never by the run length.
+//! turn, continuing from the present state. The closed loop feeds each
+//! sample through `update_sample`, whose [`Sample`] can carry the time of
+//! the last encoder edge beside the count (the count estimators ignore it).
+//! Memory is bounded by the largest window, never by the run length.
 //!
 //! This module holds the interface, the shared output type [`Estimates`] and
 //! the shared helpers; each estimator kind lives in its own file (the ring
@@ -94,10 +96,41 @@ fn backward_velocity(c_now: i64, c_old: i64, inv_window_time: f64, resolution: f
     pulses * resolution * inv_window_time
 }
 
+/// One encoder sample as an estimator takes it: the count and, where the
+/// encoder knows it, when the last edge within the period came.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// Count `c(k)`.
+    pub count: i64,
+    /// Time [s] of the last encoder edge in the period `(t_k - T, t_k]`
+    /// that ends at this sample, on the loop's clock (`t_k = k T`); `None`
+    /// when no edge came in it or the encoder does not time its edges.
+    pub edge_time: Option<f64>,
+}
+
+impl Sample {
+    /// A sample of the count alone (no edge time).
+    #[inline]
+    pub fn count(count: i64) -> Sample {
+        Sample {
+            count,
+            edge_time: None,
+        }
+    }
+}
+
 /// Interface shared by every estimator.
 pub trait VelocityEstimator {
     /// Feed the count `c(k)` of the next sample; returns the estimate `vhat(k)` [rad/s].
     fn update(&mut self, count: i64) -> f64;
+    /// Feed the next sample; returns the estimate `vhat(k)` [rad/s]. The
+    /// count estimators take the count alone: the default is
+    /// `update(sample.count)`, whatever the edge time. An estimator that
+    /// uses edge times (a time-stamp estimator) overrides it.
+    #[inline]
+    fn update_sample(&mut self, sample: &Sample) -> f64 {
+        self.update(sample.count)
+    }
     /// The last estimate [rad/s] (0 before any sample).
     fn velocity(&self) -> f64;
     /// Window `j` of the last estimate (0 on the first sample and before any).
@@ -420,6 +453,76 @@ mod tests {
             let again: Vec<f64> = counts.iter().map(|&c| e.update(c)).collect();
             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&again), bits(&first), "{name}: reset is a fresh start");
+        }
+    }
+
+    /// An estimator of its own: the last count times 2, and every count it was fed.
+    struct Echo(Vec<i64>);
+    impl VelocityEstimator for Echo {
+        fn update(&mut self, count: i64) -> f64 {
+            self.0.push(count);
+            2.0 * count as f64
+        }
+        fn velocity(&self) -> f64 {
+            self.0.last().map_or(0.0, |&c| 2.0 * c as f64)
+        }
+        fn window(&self) -> usize {
+            self.0.len().min(1)
+        }
+        fn resolution(&self) -> f64 {
+            R
+        }
+        fn period(&self) -> f64 {
+            T
+        }
+        fn reset(&mut self) {
+            self.0.clear()
+        }
+    }
+
+    #[test]
+    fn a_sample_with_an_edge_time_gives_the_estimate_of_its_count() {
+        // The default `update_sample` is `update(sample.count)`.
+        let mut echo = Echo(Vec::new());
+        assert_eq!(echo.update_sample(&Sample::count(-4)), -8.0);
+        let timed = Sample {
+            count: 9,
+            edge_time: Some(0.0125),
+        };
+        assert_eq!(echo.update_sample(&timed), 18.0);
+        assert_eq!(echo.0, vec![-4, 9]);
+        assert_eq!(
+            Sample::count(5),
+            Sample {
+                count: 5,
+                edge_time: None
+            }
+        );
+        // Every estimator: the same estimates, bit for bit, whatever edge
+        // time comes with each count (none, inside the period, anywhere).
+        let mut rng = Rng(17);
+        let counts = random_counts(&mut rng, 2000, -30);
+        for (name, mut by_count) in every_estimator() {
+            let (_, mut by_sample) = every_estimator()
+                .into_iter()
+                .find(|(n, _)| *n == name)
+                .unwrap();
+            for (k, &count) in counts.iter().enumerate() {
+                let edge_time = match rng.below(3) {
+                    0 => None,
+                    1 => Some(k as f64 * T - 0.5 * T),
+                    _ => Some(f64::from_bits(rng.next())),
+                };
+                let a = by_count.update(count);
+                let b = by_sample.update_sample(&Sample { count, edge_time });
+                assert_eq!(a.to_bits(), b.to_bits(), "{name} at {k}");
+                assert_eq!(by_count.window(), by_sample.window(), "{name} at {k}");
+                assert_eq!(
+                    by_count.bound().to_bits(),
+                    by_sample.bound().to_bits(),
+                    "{name}"
+                );
+            }
         }
     }
 
