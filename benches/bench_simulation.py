@@ -3,7 +3,9 @@
 * ``run()`` of the 8 s paper experiment and of 10^6 steps (1000 s), from
   Python: one call into Rust with the GIL released;
 * ``step()`` called from a Python loop (per-call cost, binding included),
-  against the same steps done by ``run()``.
+  against the same steps done by ``run()``;
+* ``metrics()`` of the 8 s run's result (the core's summary, read through
+  the binding).
 
 Compare with ``cargo bench --bench simulation`` (the pure-Rust loop) in the
 same session: the machine is shared, so ratios within one run are what count.
@@ -47,6 +49,9 @@ def bench(plant: PlantConfig) -> None:
         for _ in range(8000):
             step()
 
+    result = Simulation(config).run(steps=8000)
+    s = best_of(result.metrics, 1000)
+    print(f"{tag}  metrics() of the 8 s run:       {s * 1e6:8.2f} us")
     s_step = best_of(stepping, 10)
     s_run = best_of(lambda: Simulation(config).run(steps=8000), 10)
     over = (s_step - s_run) / 8000 * 1e9

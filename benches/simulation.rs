@@ -21,8 +21,9 @@ use divan::{black_box, Bencher};
 use encoder_ctrl::config::Config;
 use encoder_ctrl::controllers::Controller;
 use encoder_ctrl::estimators::VelocityEstimator;
+use encoder_ctrl::records::{Records, StepRecord, STEP_COLUMNS};
 use encoder_ctrl::references::Reference;
-use encoder_ctrl::simulation::{Records, Simulation, StepRecord, STEP_COLUMNS};
+use encoder_ctrl::simulation::Simulation;
 
 const INTEGRATORS: &[&str] = &["taylor", "rk4/10", "rk4/5"];
 const STEPS: u64 = 8000;

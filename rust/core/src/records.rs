@@ -183,14 +183,13 @@ macro_rules! define_records {
         }
 
         impl RecordBlock {
-            /// `steps` records, each from the next call of `next`, into
-            /// one block; the first error of `next` ends it.
+            /// `n` records, each from the next call of `next`, into one
+            /// block; the first error of `next` ends it.
             #[inline]
             pub fn fill<E>(
-                steps: usize,
+                n: usize,
                 mut next: impl FnMut() -> Result<StepRecord, E>,
             ) -> Result<RecordBlock, E> {
-                let n = steps;
                 let mut data = vec![0u64; STEP_COLUMNS.len() * n];
                 if n > 0 {
                     let mut columns = data.chunks_exact_mut(n);

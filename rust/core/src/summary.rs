@@ -1,6 +1,9 @@
 //! Metrics of a closed-loop run accumulated step by step, in constant
 //! memory, whatever is recorded: a run of 10^9 steps that keeps no record
-//! still reports every metric over all its steps.
+//! still reports every metric over all its steps. It is the one source of
+//! `SimResult.metrics()` and of the batch's metrics, and counts the steps
+//! with the backward difference's window at its cap `m` (Python's
+//! `WindowAtCapWarning`).
 //!
 //! Sums of squares use Neumaier's compensated summation, so a long run's
 //! RMS does not drift with its length (a plain running sum of 10^9 terms
