@@ -17,8 +17,9 @@
 //! straightforward C loop doing the same arithmetic as `sliding`.
 
 use divan::{black_box, Bencher};
+use encoder_ctrl::config::{IntegratorConfig, PlantConfig, Rk4Config};
 use encoder_ctrl::friction::{friction_torque, FrictionParams, Ripple};
-use encoder_ctrl::plant::{FlexibleMode, Integrator, Plant, PlantOptions};
+use encoder_ctrl::plant::{FlexibleMode, Plant};
 use encoder_ctrl::preset;
 
 const DT: f64 = preset::PERIOD;
@@ -28,29 +29,33 @@ fn main() {
     divan::main();
 }
 
-/// Plant options of an integrator label: `taylor` or `rk4/N`.
-fn options(integrator: &str) -> PlantOptions {
-    match integrator.split_once('/') {
-        Some((_, n)) => PlantOptions {
-            integrator: Integrator::Rk4,
+/// The paper's plant section (without its ripple) with the integrator of a
+/// label: `taylor` or `rk4/N`.
+fn options(integrator: &str) -> PlantConfig {
+    let integrator = match integrator.split_once('/') {
+        Some((_, n)) => IntegratorConfig::Rk4(Rk4Config {
             substeps: n.parse().unwrap(),
-            ..PlantOptions::default()
-        },
-        None => PlantOptions::default(),
+        }),
+        None => IntegratorConfig::default(),
+    };
+    PlantConfig {
+        ripple_amplitude: Some(0.0),
+        integrator,
+        ..PlantConfig::default()
     }
 }
 
 fn plant(velocity: f64, integrator: &str, flexible: Option<FlexibleMode>) -> Plant {
-    Plant::new(
-        preset::INERTIA,
-        FrictionParams::paper(),
-        PlantOptions {
-            ripple: Ripple::paper(),
-            velocity,
-            flexible,
-            ..options(integrator)
-        },
-    )
+    let ripple = Ripple::paper();
+    PlantConfig {
+        ripple_amplitude: Some(ripple.amplitude()),
+        ripple_period: ripple.period(),
+        ripple_phase: ripple.phase(),
+        velocity,
+        flexible: flexible.map(|f| f.config()),
+        ..options(integrator)
+    }
+    .build("")
     .unwrap()
 }
 
@@ -75,14 +80,11 @@ fn sliding(b: Bencher, integrator: &str) {
 
 #[divan::bench(args = SUBSTEPS)]
 fn sliding_slow_no_ripple(b: Bencher, integrator: &str) {
-    let mut p = Plant::new(
-        preset::INERTIA,
-        FrictionParams::paper(),
-        PlantOptions {
-            velocity: 5e-3,
-            ..options(integrator)
-        },
-    )
+    let mut p = PlantConfig {
+        velocity: 5e-3,
+        ..options(integrator)
+    }
+    .build("")
     .unwrap();
     let tau = steady_torque(5e-3);
     b.bench_local(move || {

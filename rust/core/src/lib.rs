@@ -43,4 +43,4 @@ pub use estimators::{
     VelocityEstimator,
 };
 pub use friction::{friction_torque, FrictionParams, Ripple};
-pub use plant::{FlexibleMode, Plant, PlantOptions};
+pub use plant::{FlexibleMode, Plant};

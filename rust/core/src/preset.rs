@@ -33,9 +33,9 @@ impl From<usize> for PresetValue {
         PresetValue::Int(v as u64)
     }
 }
-impl From<crate::plant::Integrator> for PresetValue {
-    fn from(v: crate::plant::Integrator) -> Self {
-        PresetValue::Str(v.name())
+impl From<&'static str> for PresetValue {
+    fn from(v: &'static str) -> Self {
+        PresetValue::Str(v)
     }
 }
 impl From<[f64; 4]> for PresetValue {
@@ -150,7 +150,7 @@ EDGE_TOLERANCE: f64 = 0.0;
 /// reference case below 2e-5 count) and several times cheaper: one step per
 /// period while the motion is smooth. In the paper's closed loop it gives
 /// the counts of RK4 with 10 sub-steps at every step.
-INTEGRATOR: crate::plant::Integrator = crate::plant::Integrator::Taylor;
+INTEGRATOR: &str = "taylor";
 /// Project choice: local error allowed per Taylor step, 1e-13 rad
 /// (1.6e-8 of a count of the paper's encoder).
 ///

@@ -1,10 +1,11 @@
 //! Unit tests of `simulation.rs`.
 
 use super::*;
+
 use crate::controllers::PdController;
 use crate::estimators::Euler;
 use crate::friction::FrictionParams;
-use crate::plant::PlantOptions;
+use crate::plant::tests::{build_plant, plant_config};
 use crate::preset as p;
 use crate::references::RampReference;
 
@@ -60,7 +61,7 @@ fn run_block_equals_run() {
 fn mismatched_period_is_refused() {
     let enc = Encoder::ideal(1000).unwrap();
     let est = Euler::new(enc.resolution(), 2e-3).unwrap();
-    let plant = Plant::new(1.0, FrictionParams::paper(), PlantOptions::default()).unwrap();
+    let plant = build_plant(1.0, FrictionParams::paper(), plant_config()).unwrap();
     let e = Simulation::new(
         enc,
         AnyEstimator::Euler(est),

@@ -8,7 +8,7 @@
 use super::{locate, subpath, Build};
 use crate::error::{require_in_closed, require_int_in, CoreResult};
 use crate::friction::{FrictionParams, Ripple};
-use crate::plant::{FlexibleMode, Integrator, Plant, PlantOptions, MAX_SUBSTEPS, TOLERANCE_RANGE};
+use crate::plant::{FlexibleMode, Plant, MAX_SUBSTEPS, TOLERANCE_RANGE};
 use crate::preset as p;
 
 kinds! {
@@ -129,6 +129,20 @@ pub struct Rk4Integrator {
     pub substeps: usize,
 }
 
+impl AnyIntegrator {
+    /// The configuration section this integrator is built from.
+    pub fn config(&self) -> IntegratorConfig {
+        match self {
+            AnyIntegrator::Taylor(t) => IntegratorConfig::Taylor(TaylorConfig {
+                tolerance: t.tolerance,
+            }),
+            AnyIntegrator::Rk4(r) => IntegratorConfig::Rk4(Rk4Config {
+                substeps: r.substeps as i64,
+            }),
+        }
+    }
+}
+
 impl Build<()> for TaylorConfig {
     type Output = TaylorIntegrator;
     fn build(&self, _: &(), path: &str) -> CoreResult<TaylorIntegrator> {
@@ -235,24 +249,15 @@ impl PlantConfig {
             self.ripple_phase,
         )
         .map_err(|e| locate(e, path))?;
-        let mut options = PlantOptions {
+        Plant::from_parts(
+            self.inertia,
+            friction,
             ripple,
-            position: self.position,
-            velocity: self.velocity,
+            integrator,
             flexible,
-            ..PlantOptions::default()
-        };
-        match integrator {
-            AnyIntegrator::Taylor(t) => {
-                options.integrator = Integrator::Taylor;
-                options.tolerance = t.tolerance;
-            }
-            AnyIntegrator::Rk4(r) => {
-                options.integrator = Integrator::Rk4;
-                options.substeps = r.substeps as i64;
-            }
-        }
-        Plant::with_friction(self.inertia, friction, options).map_err(|e| locate(e, path))
+            (self.position, self.velocity),
+        )
+        .map_err(|e| locate(e, path))
     }
 }
 
@@ -262,14 +267,7 @@ impl Plant {
     /// `PlantConfig::build(&plant.config())` is a plant equal to this one as
     /// it was built.
     pub fn config(&self) -> PlantConfig {
-        let integrator = match self.integrator() {
-            Integrator::Taylor => IntegratorConfig::Taylor(TaylorConfig {
-                tolerance: self.tolerance(),
-            }),
-            Integrator::Rk4 => IntegratorConfig::Rk4(Rk4Config {
-                substeps: self.substeps() as i64,
-            }),
-        };
+        let integrator = self.integrator().config();
         let ripple = self.ripple();
         let (position, velocity) = self.initial_state();
         PlantConfig {

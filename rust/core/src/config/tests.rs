@@ -2,6 +2,9 @@ use super::*;
 use crate::config::controller::DecompositionConfig;
 use crate::controllers::DecompositionController;
 use crate::estimators::BackwardDifference;
+use crate::plant::tests::{
+    build_plant, plant_config, taylor_integrator, with_substeps, IntegratorConfig, PlantConfig,
+};
 use crate::references::{CosineReference, Reference};
 use crate::simulation::Simulation;
 
@@ -222,14 +225,31 @@ fn paper_by_hand() -> Simulation {
         p::STRIBECK,
     )
     .unwrap();
-    let plant = Plant::new(
+    let plant = build_plant(
         p::INERTIA,
         friction,
-        crate::PlantOptions {
-            ripple: crate::Ripple::new(p::RIPPLE_AMPLITUDE, p::RIPPLE_PERIOD, p::RIPPLE_PHASE)
-                .unwrap(),
-            substeps: p::SUBSTEPS as i64,
-            ..crate::PlantOptions::default()
+        PlantConfig {
+            integrator: with_substeps(taylor_integrator(), p::SUBSTEPS as i64),
+            ripple_amplitude: Some(
+                crate::Ripple::new(p::RIPPLE_AMPLITUDE, p::RIPPLE_PERIOD, p::RIPPLE_PHASE)
+                    .unwrap()
+                    .amplitude(),
+            ),
+            ripple_period: crate::Ripple::new(
+                p::RIPPLE_AMPLITUDE,
+                p::RIPPLE_PERIOD,
+                p::RIPPLE_PHASE,
+            )
+            .unwrap()
+            .period(),
+            ripple_phase: crate::Ripple::new(
+                p::RIPPLE_AMPLITUDE,
+                p::RIPPLE_PERIOD,
+                p::RIPPLE_PHASE,
+            )
+            .unwrap()
+            .phase(),
+            ..plant_config()
         },
     )
     .unwrap();
@@ -258,7 +278,8 @@ fn paper_config_builds_the_preset_experiment() {
     let mut a = Simulation::from_config(&Config::paper()).unwrap();
     let mut b = paper_by_hand();
     assert_eq!(a.run(3000).unwrap(), b.run(3000).unwrap());
-    assert_eq!(a.plant().substeps(), p::SUBSTEPS);
+    assert_eq!(a.plant().integrator().config(), IntegratorConfig::default());
+    assert_eq!(IntegratorConfig::default().kind(), p::INTEGRATOR);
     match a.estimator() {
         AnyEstimator::Backward(e) => {
             assert_eq!(
@@ -427,7 +448,10 @@ fn the_integrator_is_a_kind_whose_other_fields_are_refused_at_their_path() {
         c.plant.integrator,
         IntegratorConfig::Rk4(Rk4Config { substeps: 7 })
     );
-    assert_eq!(c.build().unwrap().plant.substeps(), 7);
+    assert_eq!(
+        c.build().unwrap().plant.integrator().config(),
+        IntegratorConfig::Rk4(Rk4Config { substeps: 7 })
+    );
     // A field of the other kind is refused, never ignored.
     let e = error(r#"{"plant": {"integrator": {"kind": "taylor", "substeps": 5}}}"#);
     assert!(

@@ -4,6 +4,10 @@
 
 use super::*;
 
+use crate::plant::tests::{
+    build_plant, plant_config, rk4_integrator, taylor_integrator, PlantConfig,
+};
+
 /// The two-mass joint without friction under a constant motor torque `tau`,
 /// from rest with the spring relaxed, in closed form: the centre of mass
 /// accelerates at `tau / M`; the deflection `d = qm - ql` obeys
@@ -34,20 +38,20 @@ fn two_mass(jm: f64, jl: f64, k: f64, d: f64, tau: f64, v0: f64, t: f64) -> [f64
 fn flexible_joint_without_friction_matches_the_two_mass_closed_form() {
     let none = FrictionParams::new(0.0, 0.0, 0.0, 0.0).unwrap();
     for (zeta, integrator) in [
-        (0.0, Integrator::Rk4),
-        (0.05, Integrator::Rk4),
-        (0.0, Integrator::Taylor),
-        (0.05, Integrator::Taylor),
+        (0.0, rk4_integrator()),
+        (0.05, rk4_integrator()),
+        (0.0, taylor_integrator()),
+        (0.05, taylor_integrator()),
     ] {
         let mode = FlexibleMode::new(0.3, 40.0, zeta).unwrap();
-        let mut p = Plant::new(
+        let mut p = build_plant(
             0.76,
             none,
-            PlantOptions {
-                flexible: Some(mode),
-                integrator,
+            PlantConfig {
+                integrator: integrator.clone(),
+                flexible: Some(mode.config()),
                 velocity: 0.5,
-                ..PlantOptions::default()
+                ..plant_config()
             },
         )
         .unwrap();
@@ -72,8 +76,8 @@ fn flexible_joint_without_friction_matches_the_two_mass_closed_form() {
             // 1e-13 a step up to 6e-15 rad and 1.7e-12 rad/s; the bounds are
             // about three times those.
             let (q_tol, v_tol) = match integrator {
-                Integrator::Rk4 => (3e-11, 1e-8),
-                Integrator::Taylor => (3e-14, 1e-11),
+                IntegratorConfig::Rk4(_) => (3e-11, 1e-8),
+                IntegratorConfig::Taylor(_) => (3e-14, 1e-11),
             };
             for (i, tol) in [(0, q_tol), (1, v_tol), (2, q_tol), (3, v_tol)] {
                 assert!(
@@ -102,19 +106,19 @@ fn a_stuck_motor_holds_while_the_link_rings_as_a_damped_oscillator() {
     // x = ql - qm, x'' + 2 a x' + (K / Jl) x = 0, a = D / (2 Jl).
     let f = FrictionParams::new(0.0, 5.0, 5.0, 0.0).unwrap();
     for (zeta, integrator) in [
-        (0.0, Integrator::Rk4),
-        (0.1, Integrator::Rk4),
-        (0.0, Integrator::Taylor),
-        (0.1, Integrator::Taylor),
+        (0.0, rk4_integrator()),
+        (0.1, rk4_integrator()),
+        (0.0, taylor_integrator()),
+        (0.1, taylor_integrator()),
     ] {
-        let mut p = Plant::new(
+        let mut p = build_plant(
             0.76,
             f,
-            PlantOptions {
-                flexible: Some(FlexibleMode::new(0.3, 40.0, zeta).unwrap()),
-                integrator,
+            PlantConfig {
+                integrator: integrator.clone(),
+                flexible: Some(FlexibleMode::new(0.3, 40.0, zeta).unwrap().config()),
                 velocity: 0.01,
-                ..PlantOptions::default()
+                ..plant_config()
             },
         )
         .unwrap();
@@ -160,8 +164,8 @@ fn a_stuck_motor_holds_while_the_link_rings_as_a_damped_oscillator() {
         // up to 9.9e-12 rad and 2.4e-9 rad/s, Taylor 1.6e-14 rad and
         // 4e-12 rad/s; the bounds are about three times those.
         let (q_tol, v_tol) = match integrator {
-            Integrator::Rk4 => (3e-11, 8e-9),
-            Integrator::Taylor => (5e-14, 1.2e-11),
+            IntegratorConfig::Rk4(_) => (3e-11, 8e-9),
+            IntegratorConfig::Taylor(_) => (5e-14, 1.2e-11),
         };
         assert!(
             worst.0 <= q_tol && worst.1 <= v_tol,
@@ -176,15 +180,15 @@ fn a_ringing_link_breaks_the_motor_away_in_the_step_the_closed_form_says() {
     // of 10 N m: the motor breaks away at the first t where
     // tau - tau_s = tau + K x + D x' exceeds 10, x the damped ringing.
     let f = FrictionParams::new(0.0, 5.0, 5.0, 0.0).unwrap();
-    for integrator in [Integrator::Rk4, Integrator::Taylor] {
-        let mut p = Plant::new(
+    for integrator in [rk4_integrator(), taylor_integrator()] {
+        let mut p = build_plant(
             0.76,
             f,
-            PlantOptions {
-                flexible: Some(FlexibleMode::new(0.3, 40.0, 0.02).unwrap()),
-                integrator,
+            PlantConfig {
+                integrator: integrator.clone(),
+                flexible: Some(FlexibleMode::new(0.3, 40.0, 0.02).unwrap().config()),
                 velocity: 0.01,
-                ..PlantOptions::default()
+                ..plant_config()
             },
         )
         .unwrap();

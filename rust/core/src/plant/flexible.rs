@@ -267,14 +267,14 @@ impl Plant {
 mod tests {
     use super::*;
     use crate::plant::tests::paper_plant;
-    use crate::plant::PlantOptions;
+    use crate::plant::tests::{plant_config, PlantConfig};
 
     #[test]
     fn flexible_stuck_motor_link_rings() {
-        let mut p = paper_plant(PlantOptions {
+        let mut p = paper_plant(PlantConfig {
             velocity: 0.01,
-            flexible: Some(FlexibleMode::paper()),
-            ..PlantOptions::default()
+            flexible: Some(FlexibleMode::paper().config()),
+            ..plant_config()
         });
         for _ in 0..5 {
             p.step(0.0, 1e-3).unwrap();

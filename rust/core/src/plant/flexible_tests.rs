@@ -4,9 +4,10 @@
 //! much finer integration with its own stick/slip event handling.
 
 use super::*;
+
 use crate::friction::FrictionParams;
 use crate::plant::tests::rk4;
-use crate::plant::{Integrator, PlantOptions};
+use crate::plant::tests::{build_plant, plant_config, rk4_integrator, with_substeps, PlantConfig};
 
 /// A model with the sliding acceleration `(tau - B v - K (qm - ql)) / 1`
 /// (no dry friction, no damper, `Jm = Jl = 1`): every quantity below is a
@@ -106,14 +107,13 @@ fn the_stage_flag_says_whether_a_stage_velocity_crossed_zero() {
 
 /// A flexible plant integrated by RK4 with `substeps` sub-steps.
 fn rk4_plant(inertia: f64, friction: FrictionParams, mode: FlexibleMode, substeps: i64) -> Plant {
-    Plant::new(
+    build_plant(
         inertia,
         friction,
-        PlantOptions {
-            flexible: Some(mode),
-            integrator: Integrator::Rk4,
-            substeps,
-            ..PlantOptions::default()
+        PlantConfig {
+            integrator: with_substeps(rk4_integrator(), substeps),
+            flexible: Some(mode.config()),
+            ..plant_config()
         },
     )
     .unwrap()

@@ -69,10 +69,16 @@
 //! # Example
 //!
 //! ```
-//! use encoder_ctrl::{preset, FrictionParams, Plant, PlantOptions};
+//! use encoder_ctrl::config::{IntegratorConfig, PlantConfig, Rk4Config};
 //!
-//! let options = PlantOptions::default();
-//! let mut joint = Plant::new(preset::INERTIA, FrictionParams::paper(), options).unwrap();
+//! // The paper's joint (Table 1, with its position-dependent friction),
+//! // built from its section; any field can be given instead of its default.
+//! let mut joint = PlantConfig::default().build("").unwrap();
+//! let rk4 = PlantConfig {
+//!     integrator: IntegratorConfig::Rk4(Rk4Config { substeps: 10 }),
+//!     ..PlantConfig::default()
+//! };
+//! assert_eq!(rk4.build("").unwrap().config(), rk4.build("").unwrap().config());
 //! joint.step(5.0, 1e-3).unwrap(); // below breakaway (Fc + Fs = 7.91 N m): no motion at all
 //! assert!(joint.stuck() && joint.position() == 0.0);
 //! joint.step(9.0, 1e-3).unwrap(); // above: slips at once, forward
@@ -86,15 +92,14 @@ mod rigid;
 mod taylor;
 mod taylor_flexible;
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;
 
 pub use flexible::FlexibleMode;
 
 use crate::chunks::{in_chunks, Stopped, PLANT_CHUNK};
-use crate::config::AnyFriction;
+use crate::config::{AnyFriction, AnyIntegrator};
 use crate::error::{
-    require_all_finite, require_finite, require_in_closed, require_int_in, require_positive_finite,
-    CoreError, CoreResult,
+    require_all_finite, require_finite, require_positive_finite, CoreError, CoreResult,
 };
 use crate::friction::{friction_torque, FrictionParams, Ripple};
 use crate::preset;
@@ -107,88 +112,9 @@ pub const MAX_SUBSTEPS: i64 = 1 << 20;
 /// Largest `omega h` accepted with a flexible mode (see `Plant::check_dt`).
 const MAX_FLEX_OMEGA_H: f64 = 2.0;
 
-/// Smallest and largest [`PlantOptions::tolerance`] accepted [rad].
+/// Smallest and largest Taylor tolerance accepted [rad]
+/// ([`TaylorConfig::tolerance`](crate::config::TaylorConfig::tolerance)).
 pub const TOLERANCE_RANGE: (f64, f64) = (1e-16, 1e-6);
-
-/// How the plant integrates eq. 13 while sliding (see the module docs).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Integrator {
-    /// Error-controlled Taylor series: one step per period while the motion
-    /// is smooth, its local error below [`PlantOptions::tolerance`].
-    Taylor,
-    /// Classical RK4 on [`PlantOptions::substeps`] equal sub-steps (the
-    /// method's own integrator).
-    Rk4,
-}
-
-impl Integrator {
-    /// Every integrator, by its name.
-    pub const ALL: [(&'static str, Integrator); 2] =
-        [("taylor", Integrator::Taylor), ("rk4", Integrator::Rk4)];
-
-    /// The integrator's name (`"taylor"`, `"rk4"`).
-    pub fn name(self) -> &'static str {
-        match self {
-            Integrator::Taylor => "taylor",
-            Integrator::Rk4 => "rk4",
-        }
-    }
-
-    /// The integrator called `name`; an error names `context.integrator`.
-    pub fn from_name(context: &'static str, name: &str) -> CoreResult<Self> {
-        Integrator::ALL
-            .iter()
-            .find(|(n, _)| *n == name)
-            .map(|(_, i)| *i)
-            .ok_or_else(|| {
-                let names: Vec<String> = Integrator::ALL
-                    .iter()
-                    .map(|(n, _)| format!("{n:?}"))
-                    .collect();
-                CoreError::invalid(
-                    context,
-                    "integrator",
-                    format!("one of {}", names.join(", ")),
-                    format!("{name:?}"),
-                )
-            })
-    }
-}
-
-/// Options of [`Plant::new`] beyond inertia and friction.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PlantOptions {
-    /// Position-dependent friction (default: none).
-    pub ripple: Ripple,
-    /// The integrator (default: the preset's).
-    pub integrator: Integrator,
-    /// RK4 sub-steps per step, `>= 1` (default: the preset); used by
-    /// [`Integrator::Rk4`] only.
-    pub substeps: i64,
-    /// Local error allowed per step of [`Integrator::Taylor`] [rad], in
-    /// [`TOLERANCE_RANGE`] (default: the preset).
-    pub tolerance: f64,
-    /// Initial position [rad] (motor and link).
-    pub position: f64,
-    /// Initial velocity [rad/s] (motor and link).
-    pub velocity: f64,
-    /// Optional flexible mode (default: rigid joint).
-    pub flexible: Option<FlexibleMode>,
-}
-
-impl Default for PlantOptions {
-    fn default() -> Self {
-        PlantOptions {
-            ripple: Ripple::none(),
-            integrator: preset::INTEGRATOR,
-            substeps: preset::SUBSTEPS as i64,
-            tolerance: preset::TOLERANCE,
-            position: 0.0,
-            velocity: 0.0,
-            flexible: None,
-        }
-    }
-}
 
 /// Motor and link state.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -226,8 +152,12 @@ pub struct Plant {
     friction_model: AnyFriction,
     params: FrictionParams,
     ripple: Ripple,
-    integrator: Integrator,
+    integrator: AnyIntegrator,
+    /// RK4 sub-steps per step (1 under the Taylor integrator), read in the
+    /// inner loops.
     substeps: usize,
+    /// Local error allowed per Taylor step [rad] (the preset's under RK4),
+    /// read in the inner loops.
     tolerance: f64,
     flex: Option<Flex>,
     model: Model,
@@ -237,27 +167,28 @@ pub struct Plant {
 }
 
 impl Plant {
-    /// Build a plant of inertia `M` [kg m^2] (finite, `> 0`) with friction
-    /// `params` and `options`.
-    pub fn new(inertia: f64, params: FrictionParams, options: PlantOptions) -> CoreResult<Self> {
-        Plant::with_friction(inertia, AnyFriction::Static(params), options)
-    }
-
-    /// [`Plant::new`] with any friction model (a built
-    /// [`FrictionConfig`](crate::config::FrictionConfig) kind).
-    pub fn with_friction(
+    /// The plant of its built parts: inertia `M` [kg m^2] (finite, `> 0`),
+    /// the friction model, the position-dependent friction (checked against
+    /// the friction), the integrator, the optional flexible mode and the
+    /// initial state. [`PlantConfig::build`](crate::config::PlantConfig::build)
+    /// is the one way to a plant: it builds each part from its section.
+    pub(crate) fn from_parts(
         inertia: f64,
         friction: AnyFriction,
-        options: PlantOptions,
+        ripple: Ripple,
+        integrator: AnyIntegrator,
+        flexible: Option<FlexibleMode>,
+        (position, velocity): (f64, f64),
     ) -> CoreResult<Self> {
         const CTX: &str = "Plant";
         let params = friction.static_map();
         require_positive_finite(CTX, "inertia", inertia)?;
-        options.ripple.check_against(&params, CTX)?;
-        let substeps = require_int_in(CTX, "substeps", options.substeps, 1, MAX_SUBSTEPS)?;
-        let (lo, hi) = TOLERANCE_RANGE;
-        let tolerance = require_in_closed(CTX, "tolerance", options.tolerance, lo, hi)?;
-        let flex = options.flexible.map(|mode| {
+        ripple.check_against(&params, CTX)?;
+        let (substeps, tolerance) = match integrator {
+            AnyIntegrator::Taylor(t) => (1, t.tolerance),
+            AnyIntegrator::Rk4(r) => (r.substeps, preset::TOLERANCE),
+        };
+        let flex = flexible.map(|mode| {
             let link_inertia = mode.link_fraction * inertia;
             let omega = std::f64::consts::TAU * mode.frequency_hz;
             let stiffness = link_inertia * omega * omega;
@@ -274,9 +205,9 @@ impl Plant {
             coulomb: params.coulomb(),
             static_friction: params.static_friction(),
             stribeck: params.stribeck(),
-            ripple_amplitude: options.ripple.amplitude(),
-            wavenumber: options.ripple.wavenumber(),
-            ripple_phase: options.ripple.phase(),
+            ripple_amplitude: ripple.amplitude(),
+            wavenumber: ripple.wavenumber(),
+            ripple_phase: ripple.phase(),
             inv_motor: 1.0 / flex.map_or(inertia, |f| f.motor_inertia),
             inv_link: flex.map_or(0.0, |f| 1.0 / f.link_inertia),
             stiffness: flex.map_or(0.0, |f| f.stiffness),
@@ -286,8 +217,8 @@ impl Plant {
             inertia,
             friction_model: friction,
             params,
-            ripple: options.ripple,
-            integrator: options.integrator,
+            ripple,
+            integrator,
             substeps,
             tolerance,
             flex,
@@ -300,9 +231,9 @@ impl Plant {
                 anchor: None,
                 origin: None,
             },
-            initial: (options.position, options.velocity),
+            initial: (position, velocity),
         };
-        plant.set_state(options.position, options.velocity)?;
+        plant.set_state(position, velocity)?;
         Ok(plant)
     }
 
@@ -437,7 +368,7 @@ impl Plant {
     /// an undamped oscillator up to `omega h = 2.83`).
     fn check_dt(&self, context: &'static str, dt: f64) -> CoreResult<()> {
         require_positive_finite(context, "dt", dt)?;
-        if let (Some(f), Integrator::Rk4) = (&self.flex, self.integrator) {
+        if let (Some(f), AnyIntegrator::Rk4(_)) = (&self.flex, &self.integrator) {
             let omega = std::f64::consts::TAU * f.mode.free_frequency_hz();
             let max_dt = MAX_FLEX_OMEGA_H * self.substeps as f64 / omega;
             if dt > max_dt {
@@ -468,10 +399,10 @@ impl Plant {
     /// The state after holding `tau` over `dt` under the static friction
     /// map of eq. 13, with exact stick and slip.
     fn advance_static(&self, tau: f64, dt: f64) -> CoreResult<State> {
-        match (self.integrator, self.flex.is_some()) {
-            (Integrator::Taylor, false) => self.advance_rigid_taylor(tau, dt),
-            (Integrator::Taylor, true) => self.advance_flex_taylor(tau, dt),
-            (Integrator::Rk4, flex) => {
+        match (&self.integrator, self.flex.is_some()) {
+            (AnyIntegrator::Taylor(_), false) => self.advance_rigid_taylor(tau, dt),
+            (AnyIntegrator::Taylor(_), true) => self.advance_flex_taylor(tau, dt),
+            (AnyIntegrator::Rk4(_), flex) => {
                 let h = dt / self.substeps as f64;
                 if flex {
                     self.advance_flex(tau, h)
@@ -507,19 +438,9 @@ impl Plant {
         &self.ripple
     }
 
-    /// The integrator.
-    pub fn integrator(&self) -> Integrator {
-        self.integrator
-    }
-
-    /// RK4 sub-steps per step (used by [`Integrator::Rk4`]).
-    pub fn substeps(&self) -> usize {
-        self.substeps
-    }
-
-    /// Local error allowed per step of [`Integrator::Taylor`] [rad].
-    pub fn tolerance(&self) -> f64 {
-        self.tolerance
+    /// The integrator (its kind and settings).
+    pub fn integrator(&self) -> &AnyIntegrator {
+        &self.integrator
     }
 
     /// The flexible mode, if any.

@@ -311,7 +311,9 @@ mod tests {
     use super::*;
     use crate::friction::FrictionParams;
     use crate::plant::tests::paper_plant;
-    use crate::plant::{Integrator, PlantOptions};
+    use crate::plant::tests::{
+        build_plant, plant_config, rk4_integrator, taylor_integrator, IntegratorConfig, PlantConfig,
+    };
 
     #[test]
     fn series_match_libm_to_a_few_ulps() {
@@ -338,14 +340,14 @@ mod tests {
         let (m, b, fc) = (0.76, 3.67, 2.64);
         let params = FrictionParams::new(b, fc, 0.0, 0.0).unwrap();
         let v0 = 0.5;
-        for integrator in [Integrator::Rk4, Integrator::Taylor] {
-            let mut p = Plant::new(
+        for integrator in [rk4_integrator(), taylor_integrator()] {
+            let mut p = build_plant(
                 m,
                 params,
-                PlantOptions {
+                PlantConfig {
+                    integrator: integrator.clone(),
                     velocity: v0,
-                    integrator,
-                    ..PlantOptions::default()
+                    ..plant_config()
                 },
             )
             .unwrap();
@@ -369,15 +371,15 @@ mod tests {
 
     #[test]
     fn below_breakaway_no_motion_above_moves_at_once() {
-        for integrator in [Integrator::Rk4, Integrator::Taylor] {
+        for integrator in [rk4_integrator(), taylor_integrator()] {
             below_breakaway(integrator);
         }
     }
 
-    fn below_breakaway(integrator: Integrator) {
-        let mut p = paper_plant(PlantOptions {
-            integrator,
-            ..PlantOptions::default()
+    fn below_breakaway(integrator: IntegratorConfig) {
+        let mut p = paper_plant(PlantConfig {
+            integrator: integrator.clone(),
+            ..plant_config()
         });
         let fb = FrictionParams::paper().breakaway();
         p.step(0.999_999 * fb, 1e-3).unwrap();
@@ -391,11 +393,11 @@ mod tests {
 
     #[test]
     fn reversal_within_a_step() {
-        for integrator in [Integrator::Rk4, Integrator::Taylor] {
-            let mut p = paper_plant(PlantOptions {
+        for integrator in [rk4_integrator(), taylor_integrator()] {
+            let mut p = paper_plant(PlantConfig {
+                integrator: integrator.clone(),
                 velocity: 1e-3,
-                integrator,
-                ..PlantOptions::default()
+                ..plant_config()
             });
             p.step(-20.0, 1e-3).unwrap();
             assert!(p.velocity() < 0.0);

@@ -3,8 +3,12 @@
 //! stops that land exactly on a sub-step's end.
 
 use super::*;
+
 use crate::friction::FrictionParams;
-use crate::plant::{Integrator, PlantOptions};
+use crate::plant::tests::{
+    build_plant, plant_config, rk4_integrator, taylor_integrator, with_substeps, IntegratorConfig,
+    PlantConfig,
+};
 
 /// Deterministic numbers in `[0, 1)` (splitmix64).
 struct Numbers(u64);
@@ -290,16 +294,15 @@ fn stage_flag_is_strict() {
 
 /// A rigid plant `M = 1` with Coulomb friction `fc` only, one sub-step per
 /// step.
-fn coulomb_plant(fc: f64, velocity: f64, integrator: Integrator) -> Plant {
+fn coulomb_plant(fc: f64, velocity: f64, integrator: IntegratorConfig) -> Plant {
     let params = FrictionParams::new(0.0, fc, 0.0, 0.0).unwrap();
-    Plant::new(
+    build_plant(
         1.0,
         params,
-        PlantOptions {
+        PlantConfig {
+            integrator: with_substeps(integrator.clone(), 1),
             velocity,
-            substeps: 1,
-            integrator,
-            ..PlantOptions::default()
+            ..plant_config()
         },
     )
     .unwrap()
@@ -317,7 +320,7 @@ fn stop_exactly_at_the_sub_step_end_then_stick_or_slip() {
     for (tau, holds) in [(1.0, true), (-5.0, false)] {
         let a = tau - fc;
         let v0 = -(h / 6.0) * (6.0 * a);
-        let mut p = coulomb_plant(fc, v0, Integrator::Rk4);
+        let mut p = coulomb_plant(fc, v0, rk4_integrator());
         p.step(tau, h).unwrap();
         let q_stop = v0 * h + 0.5 * a * h * h;
         assert_eq!(p.velocity(), 0.0, "tau {tau}");
@@ -349,8 +352,8 @@ fn a_slow_stop_is_located_to_its_relative_tolerance() {
     // time is checked by a_slow_reversal_is_timed_to_its_relative_tolerance.)
     let (h, v0) = (1e-3, 1e-9);
     let fc = v0 / (0.6 * h);
-    for integrator in [Integrator::Rk4, Integrator::Taylor] {
-        let mut p = coulomb_plant(fc, v0, integrator);
+    for integrator in [rk4_integrator(), taylor_integrator()] {
+        let mut p = coulomb_plant(fc, v0, integrator.clone());
         p.step(0.0, h).unwrap();
         let q_stop = v0 * v0 / (2.0 * fc);
         assert_eq!(p.velocity(), 0.0, "{integrator:?}");
@@ -378,15 +381,14 @@ fn a_stop_rk4_stages_alone_see_is_found() {
     let (mid, _) = mm.rk4_rigid(&mm.point(0.0, v0), 1.0, 0.0, 0.5 * h);
     assert!(mid.v < 0.0, "{mid:?}");
     let params = FrictionParams::new(b, fc, 0.0, 0.0).unwrap();
-    for integrator in [Integrator::Rk4, Integrator::Taylor] {
-        let mut p = Plant::new(
+    for integrator in [rk4_integrator(), taylor_integrator()] {
+        let mut p = build_plant(
             m,
             params,
-            PlantOptions {
+            PlantConfig {
+                integrator: with_substeps(integrator.clone(), 1),
                 velocity: v0,
-                substeps: 1,
-                integrator,
-                ..PlantOptions::default()
+                ..plant_config()
             },
         )
         .unwrap();
@@ -412,7 +414,7 @@ fn a_stop_rounding_hides_from_the_stages_is_found() {
     let m = model(1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0);
     let (end, stage) = m.rk4_rigid(&m.point(0.0, h), 1.0, 0.0, h);
     assert!(!stage && end.v < 0.0, "{end:?}");
-    let mut p = coulomb_plant(1.0, h, Integrator::Rk4);
+    let mut p = coulomb_plant(1.0, h, rk4_integrator());
     p.step(0.0, h).unwrap();
     assert_eq!(p.velocity(), 0.0);
     assert!(p.stuck());
@@ -459,14 +461,13 @@ fn a_slow_reversal_is_timed_to_its_relative_tolerance() {
     let ([q_stop, _], _) = reference_rk4(&m, 0.0, v0, 1.0, tau, t_stop);
     let ([q1, v1], _) = reference_rk4(&m, q_stop, 0.0, -1.0, tau, h - t_stop);
     let params = FrictionParams::new(b, fc, 0.0, 0.0).unwrap();
-    let mut p = Plant::new(
+    let mut p = build_plant(
         1.0,
         params,
-        PlantOptions {
+        PlantConfig {
+            integrator: with_substeps(rk4_integrator(), 1),
             velocity: v0,
-            substeps: 1,
-            integrator: Integrator::Rk4,
-            ..PlantOptions::default()
+            ..plant_config()
         },
     )
     .unwrap();

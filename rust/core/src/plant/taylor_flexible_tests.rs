@@ -3,20 +3,23 @@
 //! stops and breakaways inside) against closed forms and a fine reference.
 
 use super::*;
+
 use crate::friction::FrictionParams;
 use crate::plant::tests::rk4;
-use crate::plant::{FlexibleMode, Integrator, PlantOptions};
+use crate::plant::tests::{
+    build_plant, plant_config, taylor_integrator, with_tolerance, PlantConfig,
+};
+use crate::plant::FlexibleMode;
 
 /// A flexible Taylor plant of total inertia 0.76 with `params`, `mode`.
 fn plant(params: FrictionParams, mode: FlexibleMode, tolerance: f64) -> Plant {
-    Plant::new(
+    build_plant(
         0.76,
         params,
-        PlantOptions {
-            integrator: Integrator::Taylor,
-            tolerance,
-            flexible: Some(mode),
-            ..PlantOptions::default()
+        PlantConfig {
+            integrator: with_tolerance(taylor_integrator(), tolerance),
+            flexible: Some(mode.config()),
+            ..plant_config()
         },
     )
     .unwrap()

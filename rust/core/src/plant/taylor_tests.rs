@@ -1,18 +1,23 @@
 //! Unit tests of `taylor.rs`.
 
 use super::*;
+
 use crate::friction::{FrictionParams, Ripple};
 use crate::plant::tests::rk4;
-use crate::plant::{Integrator, PlantOptions};
+use crate::plant::tests::{
+    build_plant, plant_config, taylor_integrator, with_tolerance, PlantConfig,
+};
 
 pub(super) fn model(params: FrictionParams, ripple: Ripple) -> Model {
-    Plant::new(
+    build_plant(
         0.76,
         params,
-        PlantOptions {
-            ripple,
-            integrator: Integrator::Taylor,
-            ..PlantOptions::default()
+        PlantConfig {
+            integrator: taylor_integrator(),
+            ripple_amplitude: Some(ripple.amplitude()),
+            ripple_period: ripple.period(),
+            ripple_phase: ripple.phase(),
+            ..plant_config()
         },
     )
     .unwrap()
@@ -120,13 +125,13 @@ fn anchor_from_is_libm_inside_its_ranges_and_none_outside() {
 /// A Taylor plant of inertia `inertia` with `params`, no ripple, at
 /// velocity `v0`.
 fn plant(inertia: f64, params: FrictionParams, v0: f64) -> Plant {
-    Plant::new(
+    build_plant(
         inertia,
         params,
-        PlantOptions {
+        PlantConfig {
+            integrator: taylor_integrator(),
             velocity: v0,
-            integrator: Integrator::Taylor,
-            ..PlantOptions::default()
+            ..plant_config()
         },
     )
     .unwrap()
@@ -207,14 +212,16 @@ fn a_stop_at_the_very_end_of_the_period_is_about_to_slip() {
 fn a_long_period_across_the_ripple_matches_a_fine_reference() {
     // 0.5 to 1.1 rad/s for 10 ms across the paper's ripple (1e-3 rad): some
     // 50 radians of ripple phase, many shortened steps in one period.
-    let mut p = Plant::new(
+    let mut p = build_plant(
         0.76,
         FrictionParams::paper(),
-        PlantOptions {
-            ripple: Ripple::paper(),
+        PlantConfig {
+            integrator: taylor_integrator(),
             velocity: 0.5,
-            integrator: Integrator::Taylor,
-            ..PlantOptions::default()
+            ripple_amplitude: Some(Ripple::paper().amplitude()),
+            ripple_period: Ripple::paper().period(),
+            ripple_phase: Ripple::paper().phase(),
+            ..plant_config()
         },
     )
     .unwrap();
@@ -239,15 +246,32 @@ fn a_period_of_too_many_pieces_is_refused_and_leaves_the_state() {
     // reaches ~1e3 rad/s and each Taylor step covers a fraction of a ripple
     // period, far more than MAX_PIECES_PER_PERIOD pieces in the period. It
     // is refused with the documented error, and the plant keeps its state.
-    let mut p = crate::plant::tests::paper_plant(PlantOptions {
-        integrator: Integrator::Taylor,
-        ripple: Ripple::new(
+    let mut p = crate::plant::tests::paper_plant(PlantConfig {
+        integrator: taylor_integrator(),
+        ripple_amplitude: Some(
+            Ripple::new(
+                crate::preset::RIPPLE_AMPLITUDE,
+                crate::preset::RIPPLE_PERIOD,
+                crate::preset::RIPPLE_PHASE,
+            )
+            .unwrap()
+            .amplitude(),
+        ),
+        ripple_period: Ripple::new(
             crate::preset::RIPPLE_AMPLITUDE,
             crate::preset::RIPPLE_PERIOD,
             crate::preset::RIPPLE_PHASE,
         )
-        .unwrap(),
-        ..PlantOptions::default()
+        .unwrap()
+        .period(),
+        ripple_phase: Ripple::new(
+            crate::preset::RIPPLE_AMPLITUDE,
+            crate::preset::RIPPLE_PERIOD,
+            crate::preset::RIPPLE_PHASE,
+        )
+        .unwrap()
+        .phase(),
+        ..plant_config()
     });
     p.step(1.0, 1e-3).unwrap();
     let before = (p.position(), p.velocity(), p.stuck(), p.friction());
@@ -264,14 +288,13 @@ fn a_period_of_too_many_pieces_is_refused_and_leaves_the_state() {
 /// paper's friction with its Stribeck term, no ripple) by the Taylor plant
 /// at `tol`: its error against the fine RK4 reference of eq. 13.
 fn braking_error(tau: f64, v0: f64, dt: f64, tol: f64) -> (f64, f64) {
-    let mut p = Plant::new(
+    let mut p = build_plant(
         0.76,
         FrictionParams::paper(),
-        PlantOptions {
+        PlantConfig {
+            integrator: with_tolerance(taylor_integrator(), tol),
             velocity: v0,
-            tolerance: tol,
-            integrator: Integrator::Taylor,
-            ..PlantOptions::default()
+            ..plant_config()
         },
     )
     .unwrap();

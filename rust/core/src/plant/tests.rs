@@ -1,30 +1,88 @@
 //! Tests of the public API: construction, validation, numerical failure.
 
 use super::*;
+pub(crate) use crate::config::{IntegratorConfig, PlantConfig, Rk4Config, TaylorConfig};
 
-pub(super) fn paper_plant(options: PlantOptions) -> Plant {
-    Plant::new(preset::INERTIA, FrictionParams::paper(), options).unwrap()
+/// Table 1's joint without the position-dependent friction, built from
+/// `config` (its inertia and friction replaced).
+pub(crate) fn paper_plant(config: PlantConfig) -> Plant {
+    build_plant(preset::INERTIA, FrictionParams::paper(), config).unwrap()
+}
+
+/// The plant of `config` with inertia `M` and the static friction `params`.
+pub(crate) fn build_plant(
+    inertia: f64,
+    params: FrictionParams,
+    config: PlantConfig,
+) -> CoreResult<Plant> {
+    PlantConfig {
+        inertia,
+        friction: params.config(),
+        ..config
+    }
+    .build("")
+}
+
+/// The defaults of a plant section without the position-dependent friction.
+pub(crate) fn plant_config() -> PlantConfig {
+    PlantConfig {
+        ripple_amplitude: Some(0.0),
+        ..PlantConfig::default()
+    }
+}
+
+/// RK4 on the preset's sub-steps.
+pub(crate) fn rk4_integrator() -> IntegratorConfig {
+    IntegratorConfig::Rk4(Rk4Config::default())
+}
+
+/// The Taylor integrator at the preset's tolerance.
+pub(crate) fn taylor_integrator() -> IntegratorConfig {
+    IntegratorConfig::Taylor(TaylorConfig::default())
+}
+
+/// `integrator` with `substeps` if it is RK4 (the Taylor integrator has none).
+pub(crate) fn with_substeps(integrator: IntegratorConfig, substeps: i64) -> IntegratorConfig {
+    match integrator {
+        IntegratorConfig::Rk4(_) => IntegratorConfig::Rk4(Rk4Config { substeps }),
+        taylor => taylor,
+    }
+}
+
+/// `integrator` with `tolerance` if it is the Taylor series (RK4 has none).
+pub(crate) fn with_tolerance(integrator: IntegratorConfig, tolerance: f64) -> IntegratorConfig {
+    match integrator {
+        IntegratorConfig::Taylor(_) => IntegratorConfig::Taylor(TaylorConfig { tolerance }),
+        rk4 => rk4,
+    }
 }
 
 #[test]
 fn bad_input() {
     let f = FrictionParams::paper();
-    let e = Plant::new(-1.0, f, PlantOptions::default()).unwrap_err();
+    let e = build_plant(-1.0, f, plant_config()).unwrap_err();
     assert_eq!(
         e.to_string(),
         "Plant: inertia must be a finite number > 0, got -1.0"
     );
-    let o = PlantOptions {
-        substeps: 0,
-        ..PlantOptions::default()
+    for integrator in [
+        with_substeps(rk4_integrator(), 0),
+        with_tolerance(taylor_integrator(), 0.0),
+    ] {
+        let o = PlantConfig {
+            integrator,
+            ..plant_config()
+        };
+        assert!(build_plant(1.0, f, o).is_err());
+    }
+    let o = PlantConfig {
+        ripple_amplitude: Some(Ripple::new(f.coulomb(), 1e-3, 0.0).unwrap().amplitude()),
+        ripple_period: Ripple::new(f.coulomb(), 1e-3, 0.0).unwrap().period(),
+        ripple_phase: Ripple::new(f.coulomb(), 1e-3, 0.0).unwrap().phase(),
+        ..plant_config()
     };
-    assert!(Plant::new(1.0, f, o).is_err());
-    let o = PlantOptions {
-        ripple: Ripple::new(f.coulomb(), 1e-3, 0.0).unwrap(),
-        ..PlantOptions::default()
-    };
-    assert!(Plant::new(1.0, f, o).is_err());
-    let mut p = paper_plant(PlantOptions::default());
+    assert!(build_plant(1.0, f, o).is_err());
+    let mut p = paper_plant(plant_config());
     assert!(p.step(1.0, 0.0).is_err());
     assert!(p.step(1.0, f64::NAN).is_err());
     assert!(p.step(f64::INFINITY, 1e-3).is_err());
@@ -36,7 +94,7 @@ fn bad_input() {
 
 #[test]
 fn huge_torque_is_a_numerical_error_not_a_panic() {
-    let mut p = paper_plant(PlantOptions::default());
+    let mut p = paper_plant(plant_config());
     let r = (0..100).try_for_each(|_| p.step(1e308, 1.0));
     assert!(matches!(r, Err(CoreError::Numerical { .. })));
     assert!(p.position().is_finite());
@@ -46,18 +104,21 @@ fn huge_torque_is_a_numerical_error_not_a_panic() {
 fn parts_of_a_rigid_and_a_flexible_plant() {
     let f = FrictionParams::paper();
     let ripple = Ripple::new(0.2, 1e-3, 0.1).unwrap();
-    let rigid = paper_plant(PlantOptions {
-        ripple,
-        integrator: Integrator::Rk4,
-        substeps: 7,
-        tolerance: 3e-12,
-        ..PlantOptions::default()
+    let rigid = paper_plant(PlantConfig {
+        integrator: with_substeps(rk4_integrator(), 7),
+        ripple_amplitude: Some(ripple.amplitude()),
+        ripple_period: ripple.period(),
+        ripple_phase: ripple.phase(),
+        ..plant_config()
     });
     assert_eq!(rigid.inertia(), 0.76);
     assert_eq!(rigid.friction_params(), &f);
     assert_eq!(rigid.ripple().amplitude(), 0.2);
-    assert_eq!(rigid.integrator(), Integrator::Rk4);
-    assert_eq!((rigid.substeps(), rigid.tolerance()), (7, 3e-12));
+    assert_eq!(
+        rigid.integrator().config(),
+        with_substeps(rk4_integrator(), 7)
+    );
+    assert_eq!(rigid.substeps, 7);
     assert!(rigid.flexible().is_none());
     assert_eq!((rigid.motor_inertia(), rigid.link_inertia()), (0.76, 0.0));
     assert_eq!(
@@ -66,12 +127,12 @@ fn parts_of_a_rigid_and_a_flexible_plant() {
     );
     // Jm = (1 - beta) M, Jl = beta M, K = Jl (2 pi f)^2, D = 2 zeta sqrt(K Jl).
     let mode = FlexibleMode::new(0.25, 40.0, 0.1).unwrap();
-    let flex = Plant::new(
+    let flex = build_plant(
         0.8,
         f,
-        PlantOptions {
-            flexible: Some(mode),
-            ..PlantOptions::default()
+        PlantConfig {
+            flexible: Some(mode.config()),
+            ..plant_config()
         },
     )
     .unwrap();
@@ -96,7 +157,7 @@ fn parts_of_a_rigid_and_a_flexible_plant() {
 
 #[test]
 fn set_state_holds_only_at_rest() {
-    let mut p = paper_plant(PlantOptions::default());
+    let mut p = paper_plant(plant_config());
     p.set_state(0.3, 0.0).unwrap();
     assert!(p.stuck() && p.friction() == 0.0);
     p.set_state(0.3, -0.2).unwrap();
@@ -114,7 +175,7 @@ fn set_state_holds_only_at_rest() {
 
 #[test]
 fn simulate_needs_outputs_of_the_torques_length() {
-    let mut p = paper_plant(PlantOptions::default());
+    let mut p = paper_plant(plant_config());
     let torques = [1.0, 2.0, 3.0];
     let (mut q, mut v) = ([0.0; 3], [0.0; 3]);
     p.simulate_into(&torques, 1e-3, &mut q, &mut v).unwrap();
@@ -128,11 +189,10 @@ fn simulate_needs_outputs_of_the_torques_length() {
 fn rk4_with_a_flexible_mode_takes_dt_up_to_its_stability_limit() {
     // omega h <= 2 with omega = 2 pi f / sqrt(1 - beta), h = dt / substeps.
     let mode = FlexibleMode::new(0.36, 100.0, 0.0).unwrap();
-    let p = paper_plant(PlantOptions {
-        flexible: Some(mode),
-        integrator: Integrator::Rk4,
-        substeps: 10,
-        ..PlantOptions::default()
+    let p = paper_plant(PlantConfig {
+        integrator: with_substeps(rk4_integrator(), 10),
+        flexible: Some(mode.config()),
+        ..plant_config()
     });
     let max_dt = 2.0 * 10.0 / (std::f64::consts::TAU * mode.free_frequency_hz());
     assert!((max_dt - 20.0 * 0.8 / (std::f64::consts::TAU * 100.0)).abs() < 1e-16);
@@ -142,10 +202,10 @@ fn rk4_with_a_flexible_mode_takes_dt_up_to_its_stability_limit() {
     let e = p.check_dt("t", 2.0 * max_dt).unwrap_err().to_string();
     assert!(e.contains("10 substeps"), "{e}");
     // The Taylor integrator has no such limit.
-    let t = paper_plant(PlantOptions {
-        flexible: Some(mode),
-        integrator: Integrator::Taylor,
-        ..PlantOptions::default()
+    let t = paper_plant(PlantConfig {
+        integrator: taylor_integrator(),
+        flexible: Some(mode.config()),
+        ..plant_config()
     });
     assert!(t.check_dt("t", 10.0 * max_dt).is_ok());
 }
@@ -197,13 +257,15 @@ fn sliding_with_stribeck_and_ripple_matches_a_fine_rk4_reference() {
     let params = FrictionParams::paper();
     let ripple = Ripple::new(0.1, 1e-3, 0.3).unwrap();
     for (v0, tau) in [(0.05, 8.5), (-0.05, -8.5), (0.2, 6.0), (-0.02, -9.0)] {
-        for integrator in [Integrator::Rk4, Integrator::Taylor] {
-            let mut p = paper_plant(PlantOptions {
-                ripple,
-                integrator,
+        for integrator in [rk4_integrator(), taylor_integrator()] {
+            let mut p = paper_plant(PlantConfig {
+                integrator: integrator.clone(),
                 velocity: v0,
                 position: 0.0123,
-                ..PlantOptions::default()
+                ripple_amplitude: Some(ripple.amplitude()),
+                ripple_period: ripple.period(),
+                ripple_phase: ripple.phase(),
+                ..plant_config()
             });
             let mut state = (0.0123, v0);
             let mut worst = (0.0f64, 0.0f64);
@@ -257,14 +319,16 @@ fn flexible_sliding_reference(p: &Plant, y0: [f64; 4], tau: f64, t_end: f64, h: 
 fn flexible_sliding_with_stribeck_and_ripple_matches_a_fine_rk4_reference() {
     let ripple = Ripple::new(0.1, 1e-3, 0.3).unwrap();
     for (v0, tau) in [(0.05, 8.5), (-0.05, -8.5)] {
-        for integrator in [Integrator::Rk4, Integrator::Taylor] {
-            let mut p = paper_plant(PlantOptions {
-                ripple,
-                integrator,
+        for integrator in [rk4_integrator(), taylor_integrator()] {
+            let mut p = paper_plant(PlantConfig {
+                integrator: integrator.clone(),
                 velocity: v0,
                 position: 0.0123,
-                flexible: Some(FlexibleMode::new(0.3, 40.0, 0.05).unwrap()),
-                ..PlantOptions::default()
+                flexible: Some(FlexibleMode::new(0.3, 40.0, 0.05).unwrap().config()),
+                ripple_amplitude: Some(ripple.amplitude()),
+                ripple_period: ripple.period(),
+                ripple_phase: ripple.phase(),
+                ..plant_config()
             });
             let mut y = [0.0123, v0, 0.0123, v0];
             let mut worst = [0.0f64; 4];
@@ -286,8 +350,8 @@ fn flexible_sliding_with_stribeck_and_ripple_matches_a_fine_rk4_reference() {
             // 7.0e-13 rad and 2.1e-10 rad/s, Taylor 5.0e-14 rad and
             // 2.5e-12 rad/s; the bounds are about three times those.
             let (q_tol, v_tol) = match integrator {
-                Integrator::Rk4 => (2e-12, 6e-10),
-                Integrator::Taylor => (1.5e-13, 8e-12),
+                IntegratorConfig::Rk4(_) => (2e-12, 6e-10),
+                IntegratorConfig::Taylor(_) => (1.5e-13, 8e-12),
             };
             let within = worst[0].max(worst[2]) <= q_tol && worst[1].max(worst[3]) <= v_tol;
             assert!(within, "{integrator:?} {v0}: {worst:?}");
@@ -301,15 +365,17 @@ fn exactly_at_the_friction_at_rest_the_joint_holds_and_just_above_it_slips() {
     // at the limit itself too, at any position.
     let params = FrictionParams::paper();
     let ripple = Ripple::new(0.4, 1e-3, 0.3).unwrap();
-    for integrator in [Integrator::Rk4, Integrator::Taylor] {
+    for integrator in [rk4_integrator(), taylor_integrator()] {
         for q in [0.0, 1.3e-4, 0.77e-3, -2.2e-3] {
             let rest = params.breakaway() + ripple.value(q);
             for sign in [1.0, -1.0] {
-                let mut p = paper_plant(PlantOptions {
-                    ripple,
-                    integrator,
+                let mut p = paper_plant(PlantConfig {
+                    integrator: integrator.clone(),
                     position: q,
-                    ..PlantOptions::default()
+                    ripple_amplitude: Some(ripple.amplitude()),
+                    ripple_period: ripple.period(),
+                    ripple_phase: ripple.phase(),
+                    ..plant_config()
                 });
                 for _ in 0..3 {
                     p.step(sign * rest, 1e-3).unwrap();
@@ -352,12 +418,14 @@ fn a_stop_with_stribeck_and_ripple_lands_where_a_fine_reference_stops() {
             }
             (q, v) = (q1, v1);
         };
-        for integrator in [Integrator::Rk4, Integrator::Taylor] {
-            let mut p = paper_plant(PlantOptions {
-                ripple,
-                integrator,
+        for integrator in [rk4_integrator(), taylor_integrator()] {
+            let mut p = paper_plant(PlantConfig {
+                integrator: integrator.clone(),
                 velocity: v0,
-                ..PlantOptions::default()
+                ripple_amplitude: Some(ripple.amplitude()),
+                ripple_period: ripple.period(),
+                ripple_phase: ripple.phase(),
+                ..plant_config()
             });
             for _ in 0..10 {
                 p.step(0.0, 1e-3).unwrap();
