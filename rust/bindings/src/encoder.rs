@@ -33,10 +33,15 @@ impl PyEncoder {
         seed = 0,
     ))]
     fn new(pulses_per_rev: Int, phase: f64, edge_tolerance: f64, seed: i64) -> BindResult<Self> {
-        // The constructor the section's build calls; built directly, its
-        // errors name the parameter (``Encoder: pulses_per_rev must be ...``).
+        // Built from its section; built directly (an empty path), its errors
+        // name the parameter (``Encoder: pulses_per_rev must be ...``).
+        let section = EncoderConfig {
+            pulses_per_rev: pulses_per_rev.0,
+            phase,
+            edge_tolerance,
+        };
         Ok(PyEncoder {
-            inner: Encoder::new(pulses_per_rev.0, phase, edge_tolerance, seed)?,
+            inner: section.build(seed, "")?,
         })
     }
 

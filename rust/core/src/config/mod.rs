@@ -149,7 +149,7 @@ section! {
 impl EncoderConfig {
     pub fn build(&self, seed: i64, path: &str) -> CoreResult<Encoder> {
         Encoder::new(self.pulses_per_rev, self.phase, self.edge_tolerance, seed)
-            .map_err(|e| e.at(path))
+            .map_err(|e| locate(e, path))
     }
 }
 
