@@ -13,16 +13,12 @@
 //! (`naive_foaw`) at `m = 10^3`, the Kalman filter at the preset's `q`, the
 //! tracking loop at the preset's bandwidth.
 //!
-//! `sample::*` times the closed loop's path, `update_sample` of a count-only
-//! [`Sample`] (the default forwards to `update`), beside `update` itself:
-//! the paper's backward difference at 0.3 pulses per sample.
-//!
 //! Run with `cargo bench --bench estimators`.
 
 use divan::{black_box, Bencher};
 use encoder_ctrl::estimators::{
     BackwardDifference, Euler, FixedWindow, Foaw, FoawFit, KalmanFilter, NaiveBackwardDifference,
-    NaiveFoaw, Sample, TrackingLoop, VelocityEstimator,
+    NaiveFoaw, TrackingLoop, VelocityEstimator,
 };
 use encoder_ctrl::preset;
 
@@ -236,32 +232,4 @@ fn process_paper_motion_1e6_reused_output(b: Bencher) {
         out.bound.clear();
         est.process_into(black_box(&counts), &mut out);
     });
-}
-
-mod sample {
-    use super::*;
-
-    /// The paper's window cap `m`.
-    const PAPER_M: i64 = 200;
-
-    #[divan::bench]
-    fn update(b: Bencher) {
-        let est = BackwardDifference::new(R, T, S, PAPER_M).unwrap();
-        run(b, est, SLOW, PAPER_M);
-    }
-
-    #[divan::bench]
-    fn update_sample(b: Bencher) {
-        let mut est = BackwardDifference::new(R, T, S, PAPER_M).unwrap();
-        let mut k: i64 = 0;
-        for _ in 0..2 * PAPER_M {
-            est.update_sample(&Sample::count((k * SLOW.0) >> 8));
-            k += 1;
-        }
-        b.bench_local(move || {
-            let c = (k * SLOW.0) >> 8;
-            k += 1;
-            est.update_sample(&Sample::count(black_box(c)))
-        });
-    }
 }
