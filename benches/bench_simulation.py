@@ -60,7 +60,7 @@ def bench(plant: PlantConfig) -> None:
 
 
 def main() -> None:
-    # The default (Taylor), RK4 on the preset's (SPEC's) 10 and the former 5.
+    # The default (Taylor), RK4 on the paper preset's 10 sub-steps and on 5.
     for plant in (
         PlantConfig(),
         PlantConfig(integrator=IntegratorConfig(kind="rk4", substeps=PAPER["substeps"])),

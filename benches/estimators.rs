@@ -6,8 +6,8 @@
 //! steps (or `m`), at 10 pulses per sample 10. Each case runs for the fast
 //! deque search and for the naive scan, `s = 100` (the paper's `r = 2 %`).
 //!
-//! The peers of SPEC section 8 run the same three motions at `m = 10^3` and
-//! `10^4` (the window cap of FOAW; the Kalman filter and the tracking loop
+//! The peer estimators (docs/method.rst, "Peer estimators") run the same three motions at
+//! `m = 10^3` and `10^4` (the window cap of FOAW; the Kalman filter and the tracking loop
 //! have no window and run the same motions once per `m` for the table):
 //! FOAW end-fit and best-fit with `delta = 1`, the literal `O(n^2)` FOAW
 //! (`naive_foaw`) at `m = 10^3`, the Kalman filter at the preset's `q`, the

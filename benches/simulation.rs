@@ -1,13 +1,13 @@
 //! Cost of the closed loop of the paper's experiment (encoder, backward
 //! search with s = 100 and m = 200, the decomposition law, the plant), per
-//! integrator: the default Taylor series (`taylor`), RK4 on SPEC's 10
-//! sub-steps (`rk4/10`) and on the former default 5 (`rk4/5`). Run with
+//! integrator: the default Taylor series (`taylor`), RK4 on the paper preset's 10
+//! sub-steps (`rk4/10`) and on 5 sub-steps (`rk4/5`). Run with
 //! `cargo bench --bench simulation`.
 //!
 //! * `paper_run_8s` — the whole 8 s experiment through `run`, records
 //!   included: divide by 8000 for ns per step; `paper_run_block_8s` the same
 //!   through `run_block` (one allocation for the records, what Python's
-//!   `Simulation.run` uses: the issue's figure).
+//!   `Simulation.run` uses: the figure of docs/performance.rst).
 //! * `paper_step` — one `step` per iteration (no records), cycling through
 //!   the experiment.
 //! * `split::*` — the cost split of one 8 s run (divide by 8000): each part
@@ -110,8 +110,8 @@ mod split {
         });
     }
 
-    /// The reference by the wide series from a libm origin (`series`, the
-    /// loop since issue 14) or by libm at every step (`libm`, before).
+    /// The reference by the wide series from a libm origin (`series`, what
+    /// the loop uses) or by libm at every step (`libm`, for comparison).
     #[divan::bench(sample_count = 40, args = ["series", "libm"])]
     fn controller(b: Bencher, reference: &str) {
         let (rec, parts) = recorded("taylor");

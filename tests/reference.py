@@ -1,4 +1,5 @@
-"""Direct Python transcriptions of SPEC sections 6 and 8, independent of the Rust core.
+"""Direct Python transcriptions of docs/method.rst ("Discrete-time semantics",
+"Peer estimators"), independent of the Rust core.
 
 Slow and literal on purpose: plain Python ints and floats, no numpy in the
 rule itself. The floating-point expression is the same as the core's,
@@ -14,8 +15,8 @@ from collections.abc import Sequence
 def backward_difference(
     counts: Sequence[int], resolution: float, period: float, min_pulses: int, max_steps: int
 ) -> tuple[list[float], list[int]]:
-    """SPEC section 6: k = 0 gives v = 0, j = 0; else the first j in 1..=h,
-    h = min(k, m), with |c(k) - c(k-j)| >= s or j == h."""
+    """The estimator rule of "Discrete-time semantics": k = 0 gives v = 0, j = 0; else the
+    first j in 1..=h, h = min(k, m), with |c(k) - c(k-j)| >= s or j == h."""
     velocity: list[float] = []
     window: list[int] = []
     c = [int(x) for x in counts]
@@ -49,15 +50,16 @@ def fixed_window(
 
 
 def ideal_count(position: float, resolution: float, phase: float) -> int:
-    """SPEC section 6 with d = 0: c = floor(q / R - phase)."""
+    """The encoder of "Discrete-time semantics" with d = 0: c = floor(q / R - phase)."""
     return math.floor(position / resolution - phase)
 
 
 def differentiator(
     counts: Sequence[int], resolution: float, period: float, cutoff_hz: float
 ) -> list[float]:
-    """SPEC section 6: v(k) = a v(k-1) + (1 - a) (theta(k) - theta(k-1)) / T,
-    a = exp(-2 pi fc T), v(0) = 0 (the difference formed as the core does)."""
+    """The electronic differentiator of "Discrete-time semantics": v(k) = a v(k-1) + (1 -
+    a) (theta(k) - theta(k-1)) / T, a = exp(-2 pi fc T), v(0) = 0 (the difference formed
+    as the core does)."""
     a = math.exp(-2 * math.pi * cutoff_hz * period)
     out = [0.0]
     for k in range(1, len(counts)):
@@ -66,7 +68,7 @@ def differentiator(
     return out[: len(counts)]
 
 
-# ------------------------------------------------------------ SPEC section 8
+# ------------------------------------------------------------ Peer estimators
 
 
 def foaw(
@@ -77,7 +79,7 @@ def foaw(
     noise_band: float = 1.0,
     fit: str = "end",
 ) -> tuple[list[float], list[int]]:
-    """FOAW, SPEC section 8, literally (O(h^2) per sample, more for best-fit).
+    """FOAW of "Peer estimators", literally (O(h^2) per sample, more for best-fit).
 
     With h = min(k, m) and D_j = c(k) - c(k-j): for n = 1..h the slope b_n
     (end-fit D_n / n; best-fit 6 S_n / N_n, S_n = sum_{l=0..n} (n - 2l) c(k-l),
@@ -127,7 +129,7 @@ def kalman(
     meas_var: float | None = None,
     init_vel_var: float | None = None,
 ) -> list[float]:
-    """The Kalman filter of SPEC section 8, with 2x2 lists.
+    """The Kalman filter of "Peer estimators", with 2x2 lists.
 
     theta(k) = (c(k) - c(0)) R. k = 0: x = (theta(0), 0), P = diag(r, p0).
     k >= 1: x- = (p + T v, v), P- = F P F^T + q [[T^3/3, T^2/2], [T^2/2, T]],
@@ -172,7 +174,7 @@ def tracking_loop(
     bandwidth_hz: float,
     snap_to_zero: bool = False,
 ) -> list[float]:
-    """The ODrive/moteus tracking loop of SPEC section 8.
+    """The ODrive/moteus tracking loop of "Peer estimators".
 
     w = 2 pi f_bw, kp = 2 w, ki = w^2. k = 0: p = theta(0), v = 0. k >= 1:
     p- = p + T v, e = theta(k) - p-, p = p- + T kp e, v = v + T ki e; with

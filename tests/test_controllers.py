@@ -1,4 +1,5 @@
-"""The control law against a direct Python evaluation of SPEC sections 4 and 6."""
+"""The control law against a direct Python evaluation of the paper's section 3 (eq. 22-29)
+with the control step of docs/method.rst, "Discrete-time semantics"."""
 
 from __future__ import annotations
 
@@ -23,7 +24,7 @@ def sgn(x: float) -> float:
 
 
 class ReferenceLaw:
-    """SPEC section 4 (eq. 22-29) with the section 6 discretisation, literally."""
+    """The paper's eq. 22-29 with the discretisation of "Discrete-time semantics", literally."""
 
     def __init__(self, inertia, nominal, period, *, lam=200.0, kappa=160.0, eps=0.1,
                  eps_p=(0.05,) * 4, rho=1.0, rho_p=None, limit=None,

@@ -1,6 +1,6 @@
-"""Velocity estimators: the paper's bounds on known motions, the SPEC rule
-against a direct Python transcription, streaming against bulk, and replay of
-real encoder logs."""
+"""Velocity estimators: the paper's bounds on known motions, the estimator rule of
+docs/method.rst ("Discrete-time semantics") against a direct Python transcription,
+streaming against bulk, and replay of real encoder logs."""
 
 from __future__ import annotations
 

@@ -5,7 +5,7 @@ Sampled sinusoidal positions ``A sin(2 pi f k T)`` from 0.2 Hz to ``0.4/T``
 drive each estimator; after the transient the velocity estimate is fitted
 by least squares with ``a sin + b cos`` over whole periods, and the
 measured response ``(a + j b) / A`` is compared with the analytic discrete
-transfer function ``H(e^{j w T})``, written out here from SPEC section 8:
+transfer function ``H(e^{j w T})``, written out here from docs/method.rst, "Peer estimators":
 both estimators are the alpha-beta filter, whose velocity transfer function
 is ``(beta/T) z (z - 1) / (z^2 + (alpha + beta - 2) z + (1 - alpha))``;
 the loop has ``alpha = 2 w T``, ``beta = (w T)^2``; the Kalman filter its
@@ -83,8 +83,8 @@ def test_tracking_loop_matches_its_transfer_function(bandwidth_hz: float) -> Non
 
 def riccati_gains(q: float, r: float) -> tuple[float, float]:
     """(alpha, beta) of the steady-state Kalman gain: the covariance
-    recursion of SPEC section 8 iterated to its fixed point (plain floats;
-    scipy's solve_discrete_are loses ~1e-8 on these scales)."""
+    recursion of docs/method.rst ("Peer estimators") iterated to its fixed point (plain
+    floats; scipy's solve_discrete_are loses ~1e-8 on these scales)."""
     p11, p12, p22 = r, 0.0, (R / T) ** 2
     k1 = k2 = 0.0
     for _ in range(1_000_000):

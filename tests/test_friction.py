@@ -32,7 +32,7 @@ def test_paper_values_are_table_1_from_the_preset():
         PAPER["stribeck"],
     )
     assert p.breakaway == PAPER["coulomb_friction"] + PAPER["static_friction"]
-    # SPEC section 3, Table 1 (the preset must hold exactly these).
+    # The paper's Table 1 (eq. 13-15; the preset must hold exactly these).
     assert (p.viscous, p.coulomb, p.static, p.stribeck) == (3.67, 2.64, 5.27, 40.0)
 
 

@@ -1,4 +1,4 @@
-"""Friction identification (issue 12): accuracy on simulated plants, bad data, TOML, CLI.
+"""Friction identification: accuracy on simulated plants, bad data, TOML, CLI.
 
 Tolerances are the issue's: B, Fc, Fs within 3 %, Ft within 10 %, M within
 3 %, and the closed loop with identified nominal parameters within 10 % of

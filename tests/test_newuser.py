@@ -1,4 +1,4 @@
-"""A new user's path (issue 15): the sine reference, a sampled reference past
+"""A new user's path: the sine reference, a sampled reference past
 its end, the joint described once, dotted updates, settings guidance, result
 names, plots, DivergenceError and the walkthrough example."""
 

@@ -150,7 +150,7 @@ def test_a_flat_integrator_layout_in_toml_still_loads() -> None:
 
 def test_identification_runs_the_configured_integrator() -> None:
     # The experiments build their plants from the configuration's section:
-    # an RK4 configuration is identified on RK4 (it used to run Taylor).
+    # an RK4 configuration is identified on RK4, not on the default Taylor series.
     from encoder_ctrl.identify.experiments import plant_of
 
     config = ec.SimConfig.paper().update(

@@ -1,4 +1,4 @@
-"""The peer estimators of SPEC section 8 (FOAW, Kalman filter, tracking loop):
+"""The peer estimators of docs/method.rst, "Peer estimators" (FOAW, Kalman filter, tracking loop):
 the Rust core against a direct Python transcription on Hypothesis count
 sequences, streaming against bulk, the configuration kinds, bad input, and
 replay of the real logs.
@@ -7,7 +7,7 @@ Tolerances, and why:
 
 * FOAW windows are compared exactly: the window tests are integer tests
   in both (the transcription compares Python's exact integers with the
-  float product, as SPEC section 8 writes them).
+  float product, as docs/method.rst writes them).
 * Velocities to 1e-12 relative. FOAW forms ``b_n R / T`` in a different
   order (the transcription divides Python integers exactly first), a few
   ulps apart. The Kalman filter and the tracking loop evaluate the same

@@ -538,9 +538,9 @@ def test_overflowing_state_is_a_runtime_error_not_a_panic():
 )
 def test_exactly_at_breakaway_the_joint_holds(viscous, coulomb, static, stribeck, sign, ripple):
     """At rest under exactly +-(Fc + Fs + ripple) the joint sticks (the rule is
-    ``|tau| <= rest``, SPEC section 6): no motion at all, ``stuck`` true. At
-    q = 0 with phase 0 the ripple term is exactly 0, so ``Fc + Fs`` is the
-    friction at rest to the last bit, as the core computes it."""
+    ``|tau| <= rest``, docs/method.rst, "Discrete-time semantics"): no motion at all,
+    ``stuck`` true. At q = 0 with phase 0 the ripple term is exactly 0, so ``Fc + Fs`` is
+    the friction at rest to the last bit, as the core computes it."""
     friction = ec.FrictionParams(viscous, coulomb, static, stribeck)
     kwargs = {"ripple_amplitude": 0.5 * coulomb, "ripple_phase": 0.0} if ripple else {}
     plant = ec.Plant(M, friction, **kwargs)

@@ -1,5 +1,6 @@
 """The flexible (two-mass) plant: free response, ringing link while the motor
-side sticks, breakaway pushed by the link (SPEC section 6)."""
+side sticks, breakaway pushed by the link (docs/method.rst, "Discrete-time semantics",
+"Flexible mode")."""
 
 from __future__ import annotations
 
@@ -68,7 +69,7 @@ def test_flexible_free_response_matches_two_mass_solution(integrator):
     j_red = jm * jl / M
     omega_ff = math.sqrt(k / j_red)
     zeta_ff = d / (2 * math.sqrt(k * j_red))
-    # The SPEC's free-free frequency and its damping ratio zeta / sqrt(1 - beta).
+    # The free-free frequency of "Flexible mode" and its damping ratio zeta / sqrt(1 - beta).
     assert omega_ff / (2 * math.pi) == pytest.approx(f / math.sqrt(1 - beta), rel=1e-12)
     assert mode.free_frequency_hz == pytest.approx(f / math.sqrt(1 - beta), rel=1e-15)
     assert zeta_ff == pytest.approx(zeta / math.sqrt(1 - beta), rel=1e-12)

@@ -1,9 +1,9 @@
-"""The flexible plant (SPEC section 6) against an independent DOP853 reference.
+"""The flexible plant (docs/method.rst, "Flexible mode") against an independent DOP853 reference.
 
-Written from the SPEC alone: a two-mass joint, motor side ``Jm = (1 - beta) M``
-with the actuator and the joint friction, link ``Jl = beta M``, spring and damper
-``tau_s = K (qm - ql) + D (qm_dot - ql_dot)``. Sliding phases integrate the four
-states with ``sgn(qm_dot)`` fixed, ending on a terminal event ``qm_dot = 0``;
+Written from docs/method.rst ("Discrete-time semantics") alone: a two-mass joint, motor
+side ``Jm = (1 - beta) M`` with the actuator and the joint friction, link ``Jl = beta M``,
+spring and damper ``tau_s = K (qm - ql) + D (qm_dot - ql_dot)``. Sliding phases integrate
+the four states with ``sgn(qm_dot)`` fixed, ending on a terminal event ``qm_dot = 0``;
 stuck phases (``qm`` fixed, ``qm_dot = 0``) integrate the link alone, ending on a
 terminal event where ``|tau - tau_s|`` rises through the friction at rest. At
 ``qm_dot = 0`` the motor sticks while ``|tau - tau_s| <= Fc + Fs + Fq``, else
@@ -175,7 +175,7 @@ SCENARIO = FlexibleSinusoid()
 #: of test_plant_reference.py need only 3.
 CHEAPEST_EXACT_SUBSTEPS = 5
 #: The integrators compared: the default (Taylor series at the preset
-#: tolerance), RK4 at the preset's (SPEC's) sub-steps, and RK4 at the
+#: tolerance), RK4 at the paper preset's sub-steps, and RK4 at the
 #: cheapest exact count.
 INTEGRATORS = {
     "taylor": {"integrator": ec.IntegratorConfig(kind="taylor", tolerance=PAPER["tolerance"])},

@@ -1,6 +1,7 @@
 """The Rust plant against an independent high-accuracy reference.
 
-The reference below is written from SPEC sections 3 and 6 alone, with no code
+The reference below is written from the paper's eq. 13-15 and docs/method.rst
+("Discrete-time semantics") alone, with no code
 shared with the plant: scipy's DOP853 (an 8th-order embedded Runge-Kutta
 with dense output) at ``rtol = 1e-12``, a terminal event at ``v = 0`` located
 by scipy's root finder on the dense output, and the same stick/slip rule
@@ -8,13 +9,13 @@ by scipy's root finder on the dense output, and the same stick/slip rule
 direction of ``tau``). Between events the sign of the velocity is constant, so
 the right-hand side DOP853 sees is smooth.
 
-Agreement required (issues 3 and 14): the largest position difference over
+Agreement required: the largest position difference over
 the run below 1e-3 of an encoder count at 1,024,000 pulses/rev (6.1e-9 rad),
 and the stuck flags equal at every control step. Checked for each integrator:
-the default Taylor series at the preset tolerance and RK4 at the preset's
-(SPEC's) and at the cheapest exact sub-step count. The cases are the
+the default Taylor series at the preset tolerance and RK4 at the paper
+preset's and at the cheapest exact sub-step count. The cases are the
 reference scenarios below and the torque sequence of the paper's closed-loop
-run driving the plant open loop (issue 14).
+run driving the plant open loop.
 
 The reference is also imported by ``benches/bench_plant.py`` for the
 sub-step study.
@@ -184,7 +185,7 @@ class Spring:
 
 
 class PaperTorques(Sinusoid):
-    """Case (c): the torques of the paper's closed-loop run (SPEC section 7
+    """Case (c): the torques of the paper's closed-loop run (the paper
     preset, 8 s, recorded with RK4 on 10 sub-steps), held open loop on the
     paper plant with its ripple: slow motion below 0.07 rad/s, 213 stick/slip
     transitions and as many stops."""

@@ -83,11 +83,11 @@ def test_paper_preset_tracks(paper_run: SimResult) -> None:
 
 
 def test_default_integrator_keeps_the_paper_metrics(paper_run: SimResult) -> None:
-    """Issue 14: the paper run's reported metrics with the default Taylor
-    integrator move by less than 1 % against RK4 on SPEC's 10 sub-steps (the
-    semantics of SPEC section 6). Measured: the same count at every step,
-    positions within 1.3e-8 count, every metric equal to 1e-10 relative; the
-    former default, RK4 on 5 sub-steps, is held to the same bound."""
+    """The paper run's reported metrics with the default Taylor integrator
+    move by less than 1 % against RK4 on the paper preset's 10 sub-steps (the
+    semantics of docs/method.rst, "Discrete-time semantics"). Measured: the same count at
+    every step, positions within 1.3e-8 count, every metric equal to 1e-10 relative; RK4
+    on 5 sub-steps is held to the same bound."""
     m = paper_run.metrics()
     assert SimConfig.paper().plant.integrator.kind == "taylor"
     for substeps in (10, 5):
@@ -101,7 +101,7 @@ def test_default_integrator_keeps_the_paper_metrics(paper_run: SimResult) -> Non
         for key, value in r.items():
             # Exact zeros (no link deflection on a rigid joint) stay zero.
             assert abs(m[key] - value) <= 0.01 * abs(value), (substeps, key, m[key], value)
-        assert 10.2 < r["rms_error_counts"] < 10.4  # 10.28, as before issue 14
+        assert 10.2 < r["rms_error_counts"] < 10.4  # 10.28, the paper preset's figure
     rk4 = simulate(
         SimConfig.paper().replace(
             plant=PlantConfig(integrator=IntegratorConfig(kind="rk4", substeps=10))

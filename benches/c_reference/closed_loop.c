@@ -2,11 +2,11 @@
  * experiment, for comparison with `cargo bench --bench simulation`:
  *
  *   encoder count c = floor(q / R), the backward search by the plain scan
- *   (s = 100, m = 200), the decomposition law of SPEC section 4 (adaptive and
+ *   (s = 100, m = 200), the decomposition law of the paper's section 3 (adaptive and
  *   robust terms), and the rigid plant of eq. 13 with the position-dependent
  *   friction, integrated by `substeps` classical RK4 sub-steps with the stops
- *   located by bisection on the sub-step length and the stick rule of SPEC
- *   section 6.
+ *   located by bisection on the sub-step length and the stick rule of docs/method.rst,
+ *   "Discrete-time semantics".
  *
  * It runs the 8 s experiment (cosine reference, 1 kHz) repeatedly and prints
  * ns per step, the fastest run and the mean of all (compare the fastest with
@@ -21,8 +21,9 @@
 #include <stdlib.h>
 #include <time.h>
 
-/* Table 1, Table 2 and the SPEC section 7 choices; repeated here only because
- * this stand-alone timing program cannot read rust/preset.rs. */
+/* Table 1, Table 2 and the paper preset's choices (docs/method.rst, "The paper
+ * preset"); repeated here only because this stand-alone timing program cannot
+ * read rust/core/src/preset.rs. */
 #define M_INERTIA 0.76
 #define B_VISC 3.67
 #define F_C 2.64

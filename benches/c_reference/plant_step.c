@@ -40,8 +40,8 @@ static void step(const model *m, double *q, double *v, double tau, double dt, in
 }
 
 int main(int argc, char **argv) {
-    /* Table 1 and the ripple preset (SPEC section 7); kept here only because
-     * this stand-alone timing program cannot read rust/preset.rs. */
+    /* Table 1 and the ripple of the paper preset (rust/core/src/preset.rs); kept
+     * here only because this stand-alone timing program cannot read it. */
     model m = {3.67, 2.64, 5.27, 40.0, 0.1, 2.0 * M_PI / 1e-3, 0.0, 1.0 / 0.76};
     double v_ss = 0.5;
     double tau = m.b * v_ss + m.fc + m.fs * exp(-m.ft * v_ss * v_ss);

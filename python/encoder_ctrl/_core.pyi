@@ -396,7 +396,7 @@ class SampledReference(_Reference):
 
 # --- end controllers ---
 
-# --- plant (issue 3) ---
+# --- plant ---
 
 @disjoint_base
 class FrictionParams:
@@ -497,7 +497,7 @@ class Plant:
 
 # --- end plant ---
 
-# --- closed loop (issue 4) ---
+# --- closed loop ---
 
 @final
 class StepRecord:
@@ -560,7 +560,7 @@ class Simulation:
     @property
     def resolution(self) -> float: ...
 
-# --- configuration (issue 8): one tree, owned by the core ---
+# --- configuration: one tree, owned by the core ---
 
 def normalize_config(data: Any) -> dict[str, Any]: ...
 def validate_config(data: Any) -> None: ...
@@ -569,7 +569,7 @@ def preset_docs() -> dict[str, str]: ...
 def step_columns() -> list[tuple[str, str, str]]: ...
 
 # --- end closed loop ---
-# --- batch runs (issue 11) ---
+# --- batch runs ---
 
 def batch_metric_names() -> list[str]: ...
 def validate_configs(configs: list[Any], threads: int | None = None) -> None: ...

@@ -692,14 +692,14 @@ def _upgrade(data: Mapping[str, Any]) -> dict[str, Any]:
     if isinstance(plant, Mapping) and any(k in plant for k in _INTEGRATOR_KEYS):
         plant = dict(plant)
         flat = {k: plant.pop(k) for k in _INTEGRATOR_KEYS if k in plant}
-        # Before the integrator could be chosen it was RK4 on ``substeps``.
+        # A flat ``substeps`` without an integrator kind means RK4 on ``substeps``.
         inner = plant.get("integrator", "rk4" if "substeps" in flat else {})
         if isinstance(inner, str):
             inner = {"kind": inner}
         if isinstance(inner, Mapping):
             kind = inner.get("kind", SCHEMA["integrator"][0]["kind"])
             spec = _ALL_KINDS["integrator"].get(kind)
-            # The flat layout ignored the other integrator's field: so does this.
+            # A flat field of the other integrator kind is ignored.
             own = flat if spec is None else {k: v for k, v in flat.items() if k in spec["default"]}
             plant["integrator"] = {**inner, **own}
         out["plant"] = plant

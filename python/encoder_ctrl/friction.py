@@ -4,10 +4,10 @@ While sliding at velocity ``v != 0`` and position ``q`` the friction torque is
 
     ``F(q, v) = B v + (Fc + Fs exp(-Ft v^2)) sgn(v) + w sin(2 pi q / L + phi) sgn(v)``
 
-(eq. 13, with ``Fq`` the position-dependent friction of section 6, ``|w| <= rho``
-of eq. 15). At ``v = 0`` it is 0 (``sgn(0) = 0``, eq. 14): at rest friction holds
-any torque up to ``Fc + Fs + w sin(2 pi q / L + phi)``, and :class:`~encoder_ctrl.Plant`
-decides stick and slip with that bound.
+(eq. 13, with ``Fq`` the position-dependent friction of docs/method.rst, "The
+friction plant", ``|w| <= rho`` of eq. 15). At ``v = 0`` it is 0 (``sgn(0) = 0``,
+eq. 14): at rest friction holds any torque up to ``Fc + Fs + w sin(2 pi q / L + phi)``,
+and :class:`~encoder_ctrl.Plant` decides stick and slip with that bound.
 """
 
 from __future__ import annotations

@@ -4,9 +4,9 @@ The joint obeys eq. 13,
 
     ``M qdd + B qd + (Fc + Fs exp(-Ft qd^2)) sgn(qd) + Fq(q, qd) = tau``,
 
-with ``Fq = w sin(2 pi q / L + phi) sgn(qd)`` (section 6, ``|w| <= rho`` of
-eq. 15), simulated in Rust with the discrete-time semantics of docs/method.rst:
-the torque is held over each step (zero-order hold) and, while sliding,
+with ``Fq = w sin(2 pi q / L + phi) sgn(qd)`` (docs/method.rst, "The friction plant";
+``|w| <= rho`` of eq. 15), simulated in Rust with the discrete-time semantics of
+docs/method.rst: the torque is held over each step (zero-order hold) and, while sliding,
 integrated by the error-controlled Taylor series (integrator kind
 ``"taylor"``, the default: one step per period while the motion is smooth,
 local error below ``tolerance``) or by classical RK4 on ``substeps`` equal

@@ -1,15 +1,15 @@
 """The whole 1 kHz loop: encoder -> estimator -> controller -> plant.
 
-Timing (SPEC section 6): control step ``k`` at ``t_k = k T`` reads ``c(k)``
-from the plant's position, sets ``theta = c(k) R``, estimates ``v``,
-evaluates the control law with ``q = theta``, ``qd = v`` against the
+Timing (docs/method.rst, "Discrete-time semantics", "Control step"): control step ``k`` at
+``t_k = k T`` reads ``c(k)`` from the plant's position, sets ``theta = c(k) R``, estimates
+``v``, evaluates the control law with ``q = theta``, ``qd = v`` against the
 reference at ``t_k``, and holds ``tau`` over ``[t_k, t_k + T)`` while the
 plant integrates. The core builds the whole loop from one configuration
 (:class:`SimConfig`, handed across once); everything per step runs in Rust,
 and ``run()`` releases the GIL and hands the columns to numpy without copies.
 
 The configuration lives in :mod:`encoder_ctrl.config` and the results in
-:mod:`encoder_ctrl.results`; both are importable from here as before.
+:mod:`encoder_ctrl.results`; both are also importable from here.
 """
 
 from __future__ import annotations

@@ -35,9 +35,9 @@ def _rms(x: npt.ArrayLike) -> float:
 def measures(
     estimate: Array, truth: Array, period: float, skip: int, max_lag: int
 ) -> dict[str, float]:
-    """The section 8 measures of ``estimate`` against ``truth`` (the true mean
-    velocity over the last period), over the samples from ``skip`` on
-    (``skip >= max_lag``, so every lag compares the same samples).
+    """The measures of docs/method.rst ("Comparison measures") of ``estimate`` against
+    ``truth`` (the true mean velocity over the last period), over the samples from
+    ``skip`` on (``skip >= max_lag``, so every lag compares the same samples).
 
     Returns ``delay_samples``, ``delay_s``, ``residual``, ``noise`` and
     ``rms_error`` (at zero lag) [rad/s].

@@ -44,8 +44,8 @@ def run_estimator(name: str, tuning: Tuning, counts: Any, resolution: float, per
 
 
 def sweep(motion: Motion, names: Sequence[str], quick: bool, tick: Tick) -> dict[str, Any]:
-    """Every tuning of every estimator's grid on ``motion``: the section 8
-    measures of each point and the indices of the Pareto front."""
+    """Every tuning of every estimator's grid on ``motion``: the "Comparison
+    measures" of docs/method.rst for each point and the indices of the Pareto front."""
     out: dict[str, Any] = {}
     for name in names:
         points = []
@@ -105,8 +105,8 @@ def best_at(sweeps: dict[str, Any], delay_s: float) -> dict[str, Any]:
 def open_loop(
     motions: Sequence[Motion], tunings: dict[str, Any], tick: Tick
 ) -> list[dict[str, Any]]:
-    """Each estimator at its stated tuning on each motion: the section 8
-    measures and, where it certifies one, the bound check."""
+    """Each estimator at its stated tuning on each motion: the "Comparison
+    measures" of docs/method.rst and, where it certifies one, the bound check."""
     rows = []
     for motion in motions:
         for name, stated in tunings.items():

@@ -158,7 +158,7 @@ macro_rules! estimator_methods {
 }
 
 /// The paper's adaptive backward difference (section 2, steps 1-5, Fig. 1;
-/// discrete rule of section 6).
+/// discrete rule of docs/method.rst, "Discrete-time semantics").
 ///
 /// At sample ``k`` with ``h = min(k, max_steps)`` samples behind it, the
 /// window ``j`` is the first in ``1..=h`` with ``|c(k) - c(k-j)| >= s`` or

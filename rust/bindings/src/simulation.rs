@@ -40,7 +40,8 @@ impl ReprValue for bool {
 /// The Python `StepRecord` from the core's one list of step columns.
 macro_rules! py_step_record {
     ($( $(#[doc = $doc:literal])* $name:ident : $ty:ty ),* $(,)?) => {
-        /// What one control step saw and did (SPEC section 6 timing).
+        /// What one control step saw and did (the timing of docs/method.rst,
+        /// "Discrete-time semantics").
         #[pyclass(name = "StepRecord", module = "encoder_ctrl._core", frozen, get_all)]
         pub struct PyStepRecord {
             $( $(#[doc = $doc])* $name: $ty, )*
@@ -187,9 +188,10 @@ fn run_dict<'py>(py: Python<'py>, out: RunOutput, resolution: f64) -> PyResult<B
     Ok(d.into_any())
 }
 
-/// The closed loop: encoder -> estimator -> controller -> plant (SPEC
-/// section 6), built in the core from one configuration dict (the tree of
-/// ``SimConfig.to_dict()``; missing keys take the paper preset).
+/// The closed loop: encoder -> estimator -> controller -> plant (the
+/// timing of docs/method.rst, "Discrete-time semantics"), built in the core from one
+/// configuration dict (the tree of ``SimConfig.to_dict()``; missing keys take the paper
+/// preset).
 ///
 /// One thread at a time: a call while a ``run()`` or ``step()`` is in
 /// progress in another thread raises ``RuntimeError`` (busy); ``period``

@@ -103,7 +103,7 @@ pub fn saturate(f: f64, eps: f64) -> f64 {
 
 /// A feedback law with the common interface of this module.
 pub trait Controller {
-    /// Torque [N m] for the measured `position` [rad] and estimated
+    /// Torque [N m] for the measured `position` \[rad\] and estimated
     /// `velocity` [rad/s] against `reference` at the present sample.
     fn update(&mut self, position: f64, velocity: f64, reference: &RefSample) -> f64;
     /// Forget all state (the adaptive integral).
@@ -180,7 +180,7 @@ pub struct DecompositionController {
 
 impl DecompositionController {
     /// The law with the gains of `gains` on the model `inertia` `M`
-    /// [kg m^2] and `nominal` friction, at the control period `period` [s].
+    /// [kg m^2] and `nominal` friction, at the control period `period` \[s\].
     ///
     /// The model replaces the section's `inertia` and `nominal` (its build
     /// arm resolves them, from the plant where the section gives none), so

@@ -16,7 +16,7 @@ use crate::error::{require_in_half_open, require_int_at_least, CoreError, CoreRe
 /// spacing of f64 there is 1).
 pub const MAX_ABS_COUNT: f64 = 4_503_599_627_370_496.0; // 2^52
 
-/// Incremental encoder: quantises positions [rad] to integer counts.
+/// Incremental encoder: quantises positions \[rad\] to integer counts.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Encoder {
     pulses_per_rev: u64,
@@ -78,12 +78,12 @@ impl Encoder {
         self.pulses_per_rev
     }
 
-    /// Resolution `R = 2 pi / N` [rad] (eq. 1).
+    /// Resolution `R = 2 pi / N` \[rad\] (eq. 1).
     pub fn resolution(&self) -> f64 {
         self.resolution
     }
 
-    /// Effective resolution `R_w = (1 + 2 tol) R` [rad] (Remark 3): the
+    /// Effective resolution `R_w = (1 + 2 tol) R` \[rad\] (Remark 3): the
     /// widest spacing two neighbouring edges can have.
     pub fn effective_resolution(&self) -> f64 {
         (1.0 + 2.0 * self.edge_tolerance) * self.resolution
@@ -121,12 +121,12 @@ impl Encoder {
         }
     }
 
-    /// Position of edge `i` [rad]: `(i + phase + d_i) R`.
+    /// Position of edge `i` \[rad\]: `(i + phase + d_i) R`.
     pub fn edge_position(&self, index: i64) -> f64 {
         (index as f64 + self.phase + self.edge_offset(index)) * self.resolution
     }
 
-    /// Count of `position` [rad]: index of the last edge at or below it.
+    /// Count of `position` \[rad\]: index of the last edge at or below it.
     ///
     /// Fails for a non-finite position or one beyond `2^52` counts.
     #[inline]

@@ -1,5 +1,5 @@
 //! Joint friction (the paper's eq. 13-15, and the position-dependent
-//! term of section 6).
+//! term of docs/method.rst, "The friction plant").
 //!
 //! The sliding friction torque at velocity `v != 0` and position `q` is
 //!
@@ -7,10 +7,10 @@
 //! F(q, v) = B v + (Fc + Fs exp(-Ft v^2)) sgn(v) + w sin(2 pi q / L + phi) sgn(v)
 //! ```
 //!
-//! (eq. 13 with `Fq` the position-dependent friction of section 6). At
-//! `v = 0`, `sgn(0) = 0` (eq. 14) and the formula gives 0: the model alone
-//! does not say what friction does at rest. There it can hold any torque up to
-//! the friction at rest `Fc + Fs + w sin(2 pi q / L + phi)`; the
+//! (eq. 13 with `Fq` the position-dependent friction of docs/method.rst,
+//! "The friction plant"). At `v = 0`, `sgn(0) = 0` (eq. 14) and the formula
+//! gives 0: the model alone does not say what friction does at rest. There it
+//! can hold any torque up to the friction at rest `Fc + Fs + w sin(2 pi q / L + phi)`; the
 //! [`Plant`](crate::plant::Plant) decides stick and slip with that bound.
 
 use crate::chunks::{in_chunks, Stopped, CHUNK};
@@ -151,8 +151,8 @@ pub struct Ripple {
 }
 
 impl Ripple {
-    /// `amplitude` `w` [N m] (finite), spatial `period` `L` [rad] (finite,
-    /// `> 0`) and `phase` `phi` [rad] (finite). `|w| < Fc` is checked against
+    /// `amplitude` `w` [N m] (finite), spatial `period` `L` \[rad\] (finite,
+    /// `> 0`) and `phase` `phi` \[rad\] (finite). `|w| < Fc` is checked against
     /// the friction it is added to, by [`Ripple::check_against`].
     pub fn new(amplitude: f64, period: f64, phase: f64) -> CoreResult<Self> {
         Self::new_in("Ripple", amplitude, period, phase)
@@ -216,12 +216,12 @@ impl Ripple {
         self.amplitude
     }
 
-    /// Spatial period `L` [rad].
+    /// Spatial period `L` \[rad\].
     pub fn period(&self) -> f64 {
         self.period
     }
 
-    /// Phase `phi` [rad].
+    /// Phase `phi` \[rad\].
     pub fn phase(&self) -> f64 {
         self.phase
     }
@@ -250,7 +250,7 @@ pub fn friction_at_rest(params: &FrictionParams, ripple: &Ripple, position: f64)
 }
 
 /// Sliding friction torque of eq. 13 at `velocity` [rad/s] and `position`
-/// [rad]: `B v + (Fc + Fs exp(-Ft v^2) + w sin(2 pi q/L + phi)) sgn(v)`.
+/// \[rad\]: `B v + (Fc + Fs exp(-Ft v^2) + w sin(2 pi q/L + phi)) sgn(v)`.
 /// 0 at `v = 0` (eq. 14).
 #[inline]
 pub fn friction_torque(

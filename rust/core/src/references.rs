@@ -7,7 +7,7 @@ use crate::error::{
     CoreResult, Real,
 };
 
-/// One sample of a reference: position [rad], velocity [rad/s], acceleration [rad/s^2].
+/// One sample of a reference: position \[rad\], velocity [rad/s], acceleration [rad/s^2].
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct RefSample {
     pub position: f64,
@@ -17,7 +17,7 @@ pub struct RefSample {
 
 /// A reference trajectory.
 pub trait Reference {
-    /// The reference at time `t` [s].
+    /// The reference at time `t` \[s\].
     fn at(&self, t: f64) -> RefSample;
 }
 
@@ -76,7 +76,7 @@ pub struct CosineReference {
 }
 
 impl CosineReference {
-    /// * `amplitude` — `A` [rad], finite (the paper: 0.003).
+    /// * `amplitude` — `A` \[rad\], finite (the paper: 0.003).
     /// * `angular_frequency` — `w` [rad/s], finite (the paper: `0.5 pi`).
     pub fn new(amplitude: f64, angular_frequency: f64) -> CoreResult<Self> {
         const CTX: &str = "CosineReference";
@@ -159,10 +159,10 @@ pub struct SineReference {
 }
 
 impl SineReference {
-    /// * `amplitude` — `A` [rad], finite.
-    /// * `frequency_hz` — `f` [Hz], finite and >= 0.
-    /// * `phase` — [rad], finite.
-    /// * `offset` — [rad], finite.
+    /// * `amplitude` — `A` \[rad\], finite.
+    /// * `frequency_hz` — `f` \[Hz\], finite and >= 0.
+    /// * `phase` — \[rad\], finite.
+    /// * `offset` — \[rad\], finite.
     pub fn new(amplitude: f64, frequency_hz: f64, phase: f64, offset: f64) -> CoreResult<Self> {
         const CTX: &str = "SineReference";
         Ok(SineReference {
@@ -213,7 +213,7 @@ pub struct RampReference {
 
 impl RampReference {
     /// * `velocity` — `v` [rad/s], finite.
-    /// * `start` — `q0` [rad], finite.
+    /// * `start` — `q0` \[rad\], finite.
     pub fn new(velocity: f64, start: f64) -> CoreResult<Self> {
         const CTX: &str = "RampReference";
         Ok(RampReference {

@@ -1,5 +1,5 @@
 //! The whole 1 kHz loop: encoder -> estimator -> controller -> plant, with
-//! the timing of SPEC section 6.
+//! the timing of docs/method.rst, "Discrete-time semantics".
 //!
 //! Control step `k` at `t_k = k T`: read `c(k)` from the plant position,
 //! `theta = c(k) R`, estimate `v`, evaluate the law with `q = theta`,
@@ -144,7 +144,7 @@ impl Simulation {
     }
 
     /// The paper's experiment with RK4 on `substeps` sub-steps per period
-    /// (SPEC section 6).
+    /// (docs/method.rst, "Discrete-time semantics").
     pub fn paper_rk4(substeps: i64) -> CoreResult<Self> {
         let mut config = Config::paper();
         config.plant.integrator = IntegratorConfig::Rk4(Rk4Config { substeps });
@@ -156,7 +156,7 @@ impl Simulation {
         self.step
     }
 
-    /// Time of the next step `k T` [s].
+    /// Time of the next step `k T` \[s\].
     pub fn time(&self) -> f64 {
         self.step as f64 * self.period
     }
@@ -265,7 +265,7 @@ impl Simulation {
         Summary::with_window_cap(self.window_cap())
     }
 
-    /// The backward difference's window cap `m` [samples] (`max_steps`);
+    /// The backward difference's window cap `m` \[samples\] (`max_steps`);
     /// `None` for the other estimators.
     pub fn window_cap(&self) -> Option<i64> {
         match &self.estimator {

@@ -52,11 +52,11 @@ pub struct Summary {
     pub steps: u64,
     /// Sum of `(q - q_ref)^2` [rad^2] (the true tracking error).
     pub sum_sq_error: Sum,
-    /// Largest `|q - q_ref|` [rad].
+    /// Largest `|q - q_ref|` \[rad\].
     pub max_abs_error: f64,
     /// Sum of `(theta - q_ref)^2` [rad^2] (the error the controller sees).
     pub sum_sq_measured_error: Sum,
-    /// Largest `|theta - q_ref|` [rad].
+    /// Largest `|theta - q_ref|` \[rad\].
     pub max_abs_measured_error: f64,
     /// Sum of `(v - qd)^2` [rad^2/s^2] (estimate against the true velocity).
     pub sum_sq_velocity_error: Sum,
@@ -74,7 +74,7 @@ pub struct Summary {
     pub last_stuck: bool,
     /// Sum of `(link - motor position)^2` [rad^2].
     pub sum_sq_link_deflection: Sum,
-    /// The estimator's window cap `m` [samples] the steps are counted
+    /// The estimator's window cap `m` \[samples\] the steps are counted
     /// against (the backward difference's `max_steps`); `None`: not counted.
     pub window_cap: Option<i64>,
     /// Steps with the estimator's window `j` at the cap `m`.
@@ -198,7 +198,7 @@ impl Summary {
     }
 
     /// The metrics of `SimResult.metrics()`, by name, for encoder
-    /// resolution `R` [rad]; `None` when no step was summarised.
+    /// resolution `R` \[rad\]; `None` when no step was summarised.
     pub fn metrics(&self, resolution: f64) -> Option<Vec<(&'static str, f64)>> {
         if self.steps == 0 {
             return None;

@@ -6,8 +6,8 @@ use super::{
 };
 use crate::error::{require_int_at_least, CoreError, CoreResult, Real};
 
-/// Pulses `s = ceil(2 / r)` needed for a relative accuracy `r` (SPEC section 2,
-/// step 3), with `r` a fraction in `(0, 1]` (0.02 for 2 %; above 1 the
+/// Pulses `s = ceil(2 / r)` needed for a relative accuracy `r` (the paper's
+/// section 2, step 3), with `r` a fraction in `(0, 1]` (0.02 for 2 %; above 1 the
 /// bound `2/s` says nothing, and a value such as 2 is nearly always meant
 /// as a percentage).
 ///
@@ -59,8 +59,8 @@ pub fn resolve_min_pulses(rel_accuracy: Option<f64>, min_pulses: Option<i64>) ->
 /// linear scan beats keeping and searching the deques.
 const LINEAR_SCAN: u64 = 16;
 
-/// The paper's adaptive backward difference (SPEC section 2, steps 1-5, with
-/// the discrete-time rule of section 6).
+/// The paper's adaptive backward difference (the paper's section 2, steps
+/// 1-5, with the estimator rule of docs/method.rst, "Discrete-time semantics").
 ///
 /// At sample `k` with `h = min(k, m)` samples behind it, the window `j` is the
 /// first in `1..=h` with `|c(k) - c(k-j)| >= s` or `j == h`, and
@@ -103,8 +103,8 @@ pub struct BackwardDifference {
 }
 
 impl BackwardDifference {
-    /// * `resolution` — `R` [rad], > 0.
-    /// * `period` — `T` [s], > 0.
+    /// * `resolution` — `R` \[rad\], > 0.
+    /// * `period` — `T` \[s\], > 0.
     /// * `min_pulses` — `s >= 1`, pulses that end the search.
     /// * `max_steps` — `m` in `[1, 2^20]`, the largest window.
     pub fn new(resolution: f64, period: f64, min_pulses: i64, max_steps: i64) -> CoreResult<Self> {
@@ -203,7 +203,7 @@ impl BackwardDifference {
     }
 
     /// Guaranteed relative accuracy `2/s` whenever the search ends on the
-    /// threshold (SPEC eq. 12).
+    /// threshold (the paper's eq. 12).
     pub fn rel_accuracy(&self) -> f64 {
         2.0 / self.min_pulses as f64
     }

@@ -1,5 +1,5 @@
 //! First-order adaptive windowing, FOAW (Janabi-Sharifi, Hayward & Chen,
-//! IEEE TCST 8(6), 2000), with the discrete semantics of SPEC section 8.
+//! IEEE TCST 8(6), 2000), with the discrete semantics of docs/method.rst, "Peer estimators".
 //!
 //! With `h = min(k, m)` and `D_j = c(k) - c(k-j)`, window `n` (`1..=h`) has
 //! the slope `b_n` (end-fit `D_n / n`, best-fit `6 S_n / N_n`) and is
@@ -121,8 +121,8 @@ fn best_fit_norm(n: u64) -> i128 {
 /// Marks a window whose test the interval cannot decide: scan it.
 const SCAN: i128 = i128::MIN;
 
-/// First-order adaptive windowing (SPEC section 8): the longest window, up
-/// to `m`, whose samples all lie within `delta` counts of a line through the
+/// First-order adaptive windowing (docs/method.rst, "Peer estimators"): the longest
+/// window, up to `m`, whose samples all lie within `delta` counts of a line through the
 /// newest sample, and the slope of that line.
 ///
 /// `window` is the accepted `n`; `bound` is the backward difference's
@@ -153,7 +153,7 @@ pub struct Foaw {
 
 impl Foaw {
     /// * `max_steps` — `m` in `[1, 2^20]`, the largest window.
-    /// * `noise_band` — `delta` [counts], finite, `>= 0` (1 is the quantisation step).
+    /// * `noise_band` — `delta` \[counts\], finite, `>= 0` (1 is the quantisation step).
     pub fn new(
         resolution: f64,
         period: f64,
@@ -240,7 +240,7 @@ impl Foaw {
         self.max_steps
     }
 
-    /// Noise band `delta` [counts].
+    /// Noise band `delta` \[counts\].
     pub fn noise_band(&self) -> f64 {
         self.noise_band
     }
@@ -439,8 +439,8 @@ impl VelocityEstimator for Foaw {
     }
 }
 
-/// FOAW by the literal rule of SPEC section 8: every `j` tested for every
-/// `n`, `O(n^2)` per sample. The readable reference of the tests and the
+/// FOAW by the literal rule of docs/method.rst ("Peer estimators"): every `j` tested for
+/// every `n`, `O(n^2)` per sample. The readable reference of the tests and the
 /// baseline of the benchmarks.
 #[derive(Debug, Clone)]
 pub struct NaiveFoaw {

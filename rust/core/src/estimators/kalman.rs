@@ -1,5 +1,5 @@
-//! Kalman filtering of positions (Belanger 1992; SPEC section 8): constant
-//! velocity driven by white-noise acceleration.
+//! Kalman filtering of positions (Belanger 1992; docs/method.rst, "Peer estimators"):
+//! constant velocity driven by white-noise acceleration.
 
 use nalgebra::Matrix2;
 
@@ -8,7 +8,7 @@ use crate::error::{require_nonnegative, require_positive_finite, CoreError, Core
 
 /// Kalman filter of the positions `theta(k) = (c(k) - c(0)) R` with state
 /// `x = (p, v)`, constant velocity and white-noise acceleration of density
-/// `q` (SPEC section 8).
+/// `q` (docs/method.rst, "Peer estimators").
 ///
 /// At `k = 0`: `x = (theta(0), 0)`, `P = diag(r, p0)`. At `k >= 1`:
 /// `x- = (p + T v, v)`, `P- = F P F^T + q [[T^3/3, T^2/2], [T^2/2, T]]`,

@@ -1,4 +1,5 @@
-//! Velocity estimators working on encoder counts (SPEC sections 2, 6 and 8).
+//! Velocity estimators working on encoder counts (the paper's section 2;
+//! docs/method.rst, "Discrete-time semantics" and "Peer estimators").
 //!
 //! All estimators share the [`VelocityEstimator`] interface: one `update` per
 //! sample (streaming, inside a real-time loop) or `process` over a whole slice
@@ -41,7 +42,7 @@ pub const MAX_WINDOW: i64 = 1 << 20;
 pub struct Estimates {
     /// Estimated velocity `vhat` [rad/s].
     pub velocity: Vec<f64>,
-    /// Window `j` used for each estimate [samples]; 0 on the very first sample.
+    /// Window `j` used for each estimate \[samples\]; 0 on the very first sample.
     pub window: Vec<i64>,
     /// Certified absolute error bound `2R/(jT)` [rad/s]; `inf` when `j = 0`.
     pub bound: Vec<f64>,
@@ -73,7 +74,7 @@ pub fn inverse_window_time(window: usize, period: f64) -> f64 {
 }
 
 /// The certified absolute error bound `2R/(jT)` of a `j`-step backward
-/// difference (SPEC eq. 6), computed as `2 R * (1/(jT))`; `inf` for `j = 0`.
+/// difference (the paper's eq. 6), computed as `2 R * (1/(jT))`; `inf` for `j = 0`.
 #[inline]
 pub fn absolute_bound(resolution: f64, period: f64, window: usize) -> f64 {
     if window == 0 {
@@ -83,7 +84,7 @@ pub fn absolute_bound(resolution: f64, period: f64, window: usize) -> f64 {
     }
 }
 
-/// `vhat = (c_now - c_old) R / (jT)` (SPEC eq. 5), computed as
+/// `vhat = (c_now - c_old) R / (jT)` (the paper's eq. 5), computed as
 /// `((c_now - c_old) * R) * (1/(jT))`, exact in the count difference.
 #[inline]
 fn backward_velocity(c_now: i64, c_old: i64, inv_window_time: f64, resolution: f64) -> f64 {
@@ -102,7 +103,7 @@ fn backward_velocity(c_now: i64, c_old: i64, inv_window_time: f64, resolution: f
 pub struct Sample {
     /// Count `c(k)`.
     pub count: i64,
-    /// Time [s] of the last encoder edge in the period `(t_k - T, t_k]`
+    /// Time \[s\] of the last encoder edge in the period `(t_k - T, t_k]`
     /// that ends at this sample, on the loop's clock (`t_k = k T`); `None`
     /// when no edge came in it or the encoder does not time its edges.
     pub edge_time: Option<f64>,
@@ -135,9 +136,9 @@ pub trait VelocityEstimator {
     fn velocity(&self) -> f64;
     /// Window `j` of the last estimate (0 on the first sample and before any).
     fn window(&self) -> usize;
-    /// Encoder resolution `R` [rad].
+    /// Encoder resolution `R` \[rad\].
     fn resolution(&self) -> f64;
-    /// Sampling period `T` [s].
+    /// Sampling period `T` \[s\].
     fn period(&self) -> f64;
     /// Forget all history.
     fn reset(&mut self);
@@ -214,10 +215,10 @@ pub trait VelocityEstimator {
     }
 }
 
-/// Shortest sampling period accepted [s]: 1 ns. With counts of 64 bits
+/// Shortest sampling period accepted \[s\]: 1 ns. With counts of 64 bits
 /// and `R <= 2 pi` every estimate and bound stays finite down to it.
 pub const MIN_PERIOD: f64 = 1e-9;
-/// Longest sampling period accepted [s]: 10^4 s (2.8 hours), so that the
+/// Longest sampling period accepted \[s\]: 10^4 s (2.8 hours), so that the
 /// sample times `k T` of any run stay finite.
 pub const MAX_PERIOD: f64 = 1e4;
 

@@ -78,7 +78,7 @@ impl VelocityEstimator for FixedWindow {
 }
 
 /// One-step (Euler) difference `(c(k) - c(k-1)) R / T`: outputs only
-/// multiples of `v_R = R/T` (SPEC eq. 7). It is the fixed window of one step.
+/// multiples of `v_R = R/T` (the paper's eq. 7). It is the fixed window of one step.
 #[derive(Debug, Clone)]
 pub struct Euler(FixedWindow);
 
@@ -111,7 +111,8 @@ impl VelocityEstimator for Euler {
     }
 }
 
-/// The motor drive's electronic differentiator (SPEC section 6): the
+/// The motor drive's electronic differentiator (docs/method.rst,
+/// "Discrete-time semantics", "Electronic differentiator"): the
 /// derivative of the quantised position through a first-order low-pass,
 /// `v(k) = a v(k-1) + (1 - a) (theta(k) - theta(k-1)) / T`,
 /// `a = exp(-2 pi fc T)`, `v(0) = 0`.
@@ -131,7 +132,7 @@ pub struct Differentiator {
 }
 
 impl Differentiator {
-    /// * `cutoff_hz` — `fc` [Hz], finite, > 0 (the preset: 100 Hz).
+    /// * `cutoff_hz` — `fc` \[Hz\], finite, > 0 (the preset: 100 Hz).
     pub fn new(resolution: f64, period: f64, cutoff_hz: f64) -> CoreResult<Self> {
         const CTX: &str = "Differentiator";
         check_common(CTX, resolution, period)?;
@@ -148,7 +149,7 @@ impl Differentiator {
         })
     }
 
-    /// Cut-off `fc` [Hz].
+    /// Cut-off `fc` \[Hz\].
     pub fn cutoff_hz(&self) -> f64 {
         self.cutoff_hz
     }

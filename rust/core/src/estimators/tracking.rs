@@ -1,11 +1,12 @@
-//! The tracking loop (PLL) of ODrive and moteus firmware, SPEC section 8.
+//! The tracking loop (PLL) of ODrive and moteus firmware (docs/method.rst, "Peer
+//! estimators").
 
 use super::{check_common, VelocityEstimator};
 use crate::error::{require_in_open, require_positive_finite, CoreResult};
 
 /// The tracking loop of ODrive and moteus: a critically damped
 /// second-order loop locking a position estimate onto the counts
-/// (SPEC section 8).
+/// (docs/method.rst, "Peer estimators").
 ///
 /// `w = 2 pi f_bw`, `kp = 2 w`, `ki = w^2`. At `k = 0`: `p = theta(0)`,
 /// `v = 0`. At `k >= 1`: `p- = p + T v`, `e = theta(k) - p-`,
@@ -36,7 +37,7 @@ pub struct TrackingLoop {
 }
 
 impl TrackingLoop {
-    /// Largest stable bandwidth [Hz] at `period`: `w T < 2 (sqrt 2 - 1)`,
+    /// Largest stable bandwidth \[Hz\] at `period`: `w T < 2 (sqrt 2 - 1)`,
     /// i.e. `f_bw < (sqrt 2 - 1) / (pi T)` (131.85 Hz at 1 kHz).
     pub fn max_bandwidth_hz(period: f64) -> f64 {
         (std::f64::consts::SQRT_2 - 1.0) / (std::f64::consts::PI * period)
@@ -48,7 +49,7 @@ impl TrackingLoop {
         Ok(Self::max_bandwidth_hz(period))
     }
 
-    /// * `bandwidth_hz` — `f_bw` [Hz] in `(0, max_bandwidth_hz(period))`.
+    /// * `bandwidth_hz` — `f_bw` \[Hz\] in `(0, max_bandwidth_hz(period))`.
     /// * `snap_to_zero` — ODrive's snap of small velocities to 0.
     pub fn new(
         resolution: f64,
@@ -98,7 +99,7 @@ impl TrackingLoop {
         self.ki
     }
 
-    /// The position estimate `p` [rad], relative to the first sample.
+    /// The position estimate `p` \[rad\], relative to the first sample.
     pub fn position(&self) -> f64 {
         self.p
     }

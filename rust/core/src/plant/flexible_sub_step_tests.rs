@@ -44,8 +44,8 @@ fn a_brief_excursion_over_the_friction_at_rest_inside_a_sub_step_still_breaks_aw
     // tau - tau_s peaks 3e-4 N m (3e-5, 3e-6) over the friction at rest
     // (10 N m) at the middle of a sub-step of 1e-4 s, and is back below it
     // at both ends (closed form): the excursion, about 7e-5 s (2e-5,
-    // 7e-6) wide, is seen only inside the sub-step. By SPEC section 6 the motor slips while
-    // |tau - tau_s| > rest: it creeps forward and stops again. Checked
+    // 7e-6) wide, is seen only inside the sub-step. By the discrete-time semantics the
+    // motor slips while |tau - tau_s| > rest: it creeps forward and stops again. Checked
     // against the fine reference (1e-6 s steps see the whole excursion).
     let f = FrictionParams::new(0.0, 5.0, 5.0, 0.0).unwrap();
     let mode = FlexibleMode::new(0.3, 40.0, 0.02).unwrap();
@@ -100,8 +100,8 @@ fn a_dip_of_the_motor_velocity_through_zero_inside_a_sub_step_is_a_stop() {
     // The motor slides forward slowly (Fc = 0.1 N m, tau = 0) while the
     // link, 0.1 rad/s faster, slackens the spring: the motor's velocity
     // has a trough at the middle of the sub-step, 1e-6 rad/s below zero,
-    // and is positive at both ends. It must stop there (SPEC section 6),
-    // stick while |tau - tau_s| <= Fc, and slip forward again when the
+    // and is positive at both ends. It must stop there (docs/method.rst, "Discrete-time
+    // semantics"), stick while |tau - tau_s| <= Fc, and slip forward again when the
     // spring has slackened past -Fc: at the end of the sub-step its
     // velocity is about 1e-6 rad/s above what sliding through the trough
     // would give. Compared with the fine reference.
@@ -158,8 +158,8 @@ fn a_dip_of_the_motor_velocity_through_zero_inside_a_sub_step_is_a_stop() {
 fn a_peak_just_below_the_friction_at_rest_inside_a_sub_step_holds() {
     // As above with tau - tau_s peaking 1e-4 N m *below* the friction at
     // rest at the middle of the sub-step (closed form): the motor must
-    // hold (SPEC section 6), however an RK4 stage estimates the net torque
-    // on the way (the Euler half step overshoots the link's position at a
+    // hold (docs/method.rst, "Discrete-time semantics"), however an RK4 stage estimates
+    // the net torque on the way (the Euler half step overshoots the link's position at a
     // peak by about K (h/2)^2 |x''| / 2 ~ 7e-4 N m). The link rings on as
     // the damped oscillator of the closed form.
     let f = FrictionParams::new(0.0, 5.0, 5.0, 0.0).unwrap();
@@ -201,7 +201,7 @@ fn a_stop_that_only_the_end_of_the_sub_step_shows_is_a_stop() {
     // estimate; such a window was found by a search over start states).
     // The stop is real (the end has crossed), and there
     // |tau - tau_s| ~ 1.4 N m <= Fc: the motor sticks, velocity exactly 0
-    // (SPEC section 6), as the fine reference says.
+    // (docs/method.rst, "Discrete-time semantics"), as the fine reference says.
     let f = FrictionParams::new(0.0, 5.0, 0.0, 0.0).unwrap();
     let mode = FlexibleMode::new(0.3, 40.0, 0.02).unwrap();
     let mut p = rk4_plant(0.76, f, mode, 1);

@@ -125,8 +125,8 @@ fn a_stop_exactly_at_the_end_of_the_sub_step_leaves_the_motor_there_about_to_sli
     // motor (Jm = 1/2) slides backwards against Fc = 2 under tau = 6, a
     // constant acceleration a = (6 + 2) / (1/2) = 16, from v0 = -16 h: by
     // the closed form it stops exactly at t = h, at q = v0 h + a h^2 / 2,
-    // and with tau = 6 > Fc it is about to slip forwards (SPEC section 6):
-    // not stuck, friction at rest +Fc. h = 6 / 1024 makes every number
+    // and with tau = 6 > Fc it is about to slip forwards (docs/method.rst, "Discrete-time
+    // semantics"): not stuck, friction at rest +Fc. h = 6 / 1024 makes every number
     // dyadic, so RK4 (exact on a constant acceleration) lands on v = 0.
     let f = FrictionParams::new(0.0, 2.0, 0.0, 0.0).unwrap();
     let mut p = rk4_plant(1.0, f, FlexibleMode::new(0.5, 10.0, 0.0).unwrap(), 1);
@@ -152,8 +152,8 @@ fn a_stop_exactly_at_the_end_of_the_sub_step_leaves_the_motor_there_about_to_sli
 /// with `tau` held over `t_end` from `y0`, by classical RK4 on `n` equal
 /// steps, each stop and breakaway located by bisection (on a step length
 /// from the start of the step, 60 halvings) and the stick/slip rule of
-/// SPEC section 6 applied there: the motor sticks at `v = 0` while
-/// `|tau - tau_s| <= Fc + Fs (+ ripple)`, otherwise slips in the direction
+/// docs/method.rst ("Discrete-time semantics") applied there: the motor sticks at `v = 0`
+/// while `|tau - tau_s| <= Fc + Fs (+ ripple)`, otherwise slips in the direction
 /// of the net torque. Returns the state and whether the motor is stuck.
 fn fine_reference(p: &Plant, y0: [f64; 4], tau: f64, t_end: f64, n: usize) -> ([f64; 4], bool) {
     let (jm, jl, k, d) = (

@@ -310,9 +310,9 @@ fn a_long_stuck_step_rings_as_the_closed_form_from_a_pure_position_or_velocity()
     }
 }
 
-/// The two-mass joint with the paper's stick/slip rules (SPEC section 6,
-/// module docs) integrated independently: classical RK4 on a fixed grid of
-/// `h`, the motor's friction `B v + (Fc + Fs exp(-Ft v^2)) s` with `s`
+/// The two-mass joint with the paper's stick/slip rules (docs/method.rst,
+/// "Discrete-time semantics"; module docs) integrated independently: classical RK4 on a
+/// fixed grid of `h`, the motor's friction `B v + (Fc + Fs exp(-Ft v^2)) s` with `s`
 /// frozen while it slides; a stop (`s v <= 0` at the end of a grid step)
 /// or a breakaway (`|tau - tau_s| > Fc + Fs` with the motor held) is
 /// bisected on the step length to 1e-15 s and the rest of the step starts

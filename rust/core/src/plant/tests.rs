@@ -297,8 +297,8 @@ fn flexible_sliding_with_stribeck_and_ripple_matches_a_fine_rk4_reference() {
 
 #[test]
 fn exactly_at_the_friction_at_rest_the_joint_holds_and_just_above_it_slips() {
-    // |tau| <= Fc + Fs + w sin(2 pi q / L + phi) holds (SPEC section 6),
-    // at the limit itself too, at any position.
+    // |tau| <= Fc + Fs + w sin(2 pi q / L + phi) holds (docs/method.rst, "Discrete-time
+    // semantics"), at the limit itself too, at any position.
     let params = FrictionParams::paper();
     let ripple = Ripple::new(0.4, 1e-3, 0.3).unwrap();
     for integrator in [Integrator::Rk4, Integrator::Taylor] {
