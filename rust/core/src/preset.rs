@@ -3,7 +3,7 @@
 //!
 //! Values the paper gives are used as given; the others are this project's
 //! documented choices, each with its provenance in its doc. The list is
-//! written once, in the [`preset!`] invocation below: it defines the
+//! written once, in the `preset!` invocation below: it defines the
 //! constants and [`entries`], through which Python reads them
 //! (`encoder_ctrl.preset.PAPER`, keys in lower case); nothing else in the
 //! project repeats the numbers.
