@@ -4,7 +4,7 @@ use super::{locate, Build, BuildContext};
 use crate::error::CoreResult;
 use crate::estimators::{
     resolve_min_pulses, BackwardDifference, Differentiator, Euler, FixedWindow, Foaw, KalmanFilter,
-    TrackingLoop, VelocityEstimator,
+    Sample, TrackingLoop, VelocityEstimator,
 };
 use crate::friction::FrictionParams;
 use crate::preset as p;
@@ -316,6 +316,10 @@ impl VelocityEstimator for AnyEstimator {
     fn update(&mut self, count: i64) -> f64 {
         each_estimator!(self, e => e.update(count))
     }
+    #[inline]
+    fn update_sample(&mut self, sample: &Sample) -> f64 {
+        each_estimator!(self, e => e.update_sample(sample))
+    }
     fn velocity(&self) -> f64 {
         each_estimator!(self, e => e.velocity())
     }
@@ -524,6 +528,26 @@ mod tests {
             period: T,
             plant_inertia: 1.0,
             plant_friction: FrictionParams::paper(),
+        }
+    }
+
+    #[test]
+    fn any_estimator_forwards_a_sample_to_its_kind() {
+        // Through the enum and through update: the same estimates, windows
+        // and bounds for every kind, with and without an edge time.
+        for section in sections() {
+            let mut by_count = section.build_alone(R, T, "").unwrap();
+            let mut by_sample = section.build_alone(R, T, "").unwrap();
+            for (k, c) in counts().into_iter().enumerate() {
+                let edge_time = (k % 3 == 0).then_some(k as f64 * T - 0.3 * T);
+                let a = by_count.update(c);
+                let b = by_sample.update_sample(&Sample {
+                    count: c,
+                    edge_time,
+                });
+                assert_eq!(a.to_bits(), b.to_bits(), "{section:?} at {k}");
+                assert_eq!(by_count.window(), by_sample.window());
+            }
         }
     }
 }
