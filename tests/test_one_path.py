@@ -210,3 +210,13 @@ def test_the_python_side_type_checks_are_structured_errors_too() -> None:
         strict.validate()
     assert refused.value.path == "plant.integrator.substeps"
     assert str(refused.value) == f"{refused.value.path}: {refused.value.reason}"
+
+
+def test_a_configuration_is_exported_once_and_pickles_without_it() -> None:
+    config = ec.SimConfig.paper().replace(period=5e-4)
+    first = config._core_dict()
+    assert config._core_dict() is first and first == config.to_dict()
+    assert config.to_dict() is not first  # the caller's copy is its own
+    again = pickle.loads(pickle.dumps(config))
+    assert again == config and "_core_dict_cache" not in again.__dict__
+    assert ec.Simulation(config).period == 5e-4

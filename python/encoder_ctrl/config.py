@@ -156,6 +156,20 @@ class _Section:
         except _PathError as e:
             raise KeyError(e.update_message()) from None
 
+    def _core_dict(self) -> dict[str, Any]:
+        """:meth:`to_dict`, computed once per (immutable) section: what is
+        handed to the core, never to the caller."""
+        cached: dict[str, Any] | None = self.__dict__.get("_core_dict_cache")
+        if cached is None:
+            cached = self.to_dict()
+            object.__setattr__(self, "_core_dict_cache", cached)
+        return cached
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = dict(self.__dict__)
+        state.pop("_core_dict_cache", None)
+        return state
+
     def to_dict(self) -> dict[str, Any]:
         """The section as the core reads it: nested dicts, plain numbers and lists.
 
