@@ -171,10 +171,8 @@ def _ripple_scan(config: SimConfig, seconds: float) -> tuple[Array, Array, Array
 
 
 def _encoder(config: SimConfig) -> Encoder:
-    e = config.encoder
-    return Encoder(
-        e.pulses_per_rev, phase=e.phase, edge_tolerance=e.edge_tolerance, seed=config.seed
-    )
+    """The loop's encoder, built from its section with the configuration's seed."""
+    return Encoder.from_config(config.encoder, seed=config.seed)
 
 
 def _breakaway(config: SimConfig, ripple: float | None, peak: float) -> Array:
