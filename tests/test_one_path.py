@@ -220,3 +220,22 @@ def test_a_configuration_is_exported_once_and_pickles_without_it() -> None:
     again = pickle.loads(pickle.dumps(config))
     assert again == config and "_core_dict_cache" not in again.__dict__
     assert ec.Simulation(config).period == 5e-4
+
+
+@pytest.mark.parametrize(
+    ("cls", "name", "value"),
+    [
+        (ec.DecompositionController, "boundary_layer", PAPER["boundary_layer"]),
+        (ec.PDController, "error_pole", PAPER["error_pole"]),
+        (ec.Foaw, "noise_band", PAPER["foaw_noise_band"]),
+        (ec.Encoder, "phase", PAPER["encoder_phase"]),
+        (ec.CosineReference, "amplitude", PAPER["reference_amplitude"]),
+        (ec.Plant, "ripple_period", PAPER["ripple_period"]),
+    ],
+)
+def test_help_shows_the_defaults_of_the_sections(cls: type, name: str, value: float) -> None:
+    import inspect
+
+    params = inspect.signature(cls).parameters
+    assert params[name].default == value
+    assert all(p.default is not Ellipsis for p in params.values())

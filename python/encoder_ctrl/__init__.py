@@ -11,7 +11,7 @@ from importlib.metadata import version as _dist_version
 from typing import TYPE_CHECKING, Any
 
 from encoder_ctrl._core import ConfigError, ConfigTypeError, ParameterError
-from encoder_ctrl.config import IntegratorConfig
+from encoder_ctrl.config import IntegratorConfig, _signatures_from_schema
 from encoder_ctrl.controllers import (
     ControlTerms,
     DecompositionController,
@@ -104,6 +104,24 @@ __all__ = [
     "identify",
     "unwrap_counts",
 ]
+
+# help() shows the defaults the binding reads from the core's sections.
+_signatures_from_schema(
+    {
+        "estimator": [
+            BackwardDifference,
+            Euler,
+            FixedWindow,
+            Differentiator,
+            Foaw,
+            KalmanFilter,
+            TrackingLoop,
+        ],
+        "controller": [DecompositionController, PDController, NominalController],
+        "reference": [CosineReference, SineReference, RampReference, SampledReference],
+        "encoder": [Encoder],
+    }
+)
 
 if TYPE_CHECKING:
     from encoder_ctrl import identify

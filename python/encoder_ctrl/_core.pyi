@@ -1,6 +1,7 @@
 # Hand-written stub of the Rust extension module, checked by mypy.stubtest.
+import inspect
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any, final
+from typing import Any, ClassVar, final
 
 import numpy as np
 import numpy.typing as npt
@@ -284,6 +285,8 @@ class DecompositionController:
 
 @disjoint_base
 class PDController:
+    # Set by encoder_ctrl at import: the defaults read from the core, for help().
+    __signature__: ClassVar[inspect.Signature]
     KIND: str
     @classmethod
     def from_config(
@@ -310,6 +313,8 @@ class PDController:
 
 @disjoint_base
 class NominalController:
+    # Set by encoder_ctrl at import: the defaults read from the core, for help().
+    __signature__: ClassVar[inspect.Signature]
     KIND: str
     @classmethod
     def from_config(

@@ -41,7 +41,7 @@ import copy
 import dataclasses
 import os
 import sys
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
@@ -355,6 +355,36 @@ def _field_default(f: dataclasses.Field[Any]) -> Any:
     if f.default_factory is not dataclasses.MISSING:
         return f.default_factory()
     return dataclasses.MISSING
+
+
+def _signature_from_section(cls: type, defaults: Mapping[str, Any]) -> None:
+    """Give ``cls`` the signature of its constructor with the defaults that the
+    binding reads from the core (shown as ``...`` by pyo3) written out from
+    the section's ``defaults``, so ``help()`` shows the values."""
+    import inspect
+
+    sig = inspect.signature(cls)
+    params = [
+        p.replace(default=_plain_default(defaults[p.name]))
+        if p.default is Ellipsis and p.name in defaults
+        else p
+        for p in sig.parameters.values()
+    ]
+    cls.__signature__ = sig.replace(parameters=params)  # type: ignore[attr-defined]
+
+
+def _plain_default(value: Any) -> Any:
+    return tuple(value) if isinstance(value, list) else value
+
+
+def _signatures_from_schema(by_group: Mapping[str, Sequence[type]]) -> None:
+    """:func:`_signature_from_section` for each class of a kind group (the
+    section of its ``KIND``) and the sections named by group."""
+    for group, classes in by_group.items():
+        for cls in classes:
+            kind = getattr(cls, "KIND", None)
+            defaults = _ALL_KINDS[group][kind]["default"] if kind else _PAPER[group]
+            _signature_from_section(cls, defaults)
 
 
 def section_from_core(name: str, data: Mapping[str, Any]) -> Any:

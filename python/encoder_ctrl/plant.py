@@ -155,3 +155,21 @@ class Plant(_core.Plant):
                 f"Plant.simulate: torques must be one-dimensional, got shape {arr.shape}"
             )
         return super().simulate(np.ascontiguousarray(arr, dtype=np.float64), dt)
+
+
+def _plant_signature() -> Any:
+    """``Plant(inertia, friction, *, <the other fields of PlantConfig>)`` with
+    the section's defaults, for ``help()``."""
+    import dataclasses
+    import inspect
+
+    P = inspect.Parameter
+    defaults = PlantConfig()
+    params = [P("inertia", P.POSITIONAL_OR_KEYWORD), P("friction", P.POSITIONAL_OR_KEYWORD)]
+    for f in dataclasses.fields(PlantConfig):
+        if f.name not in ("inertia", "friction"):
+            params.append(P(f.name, P.KEYWORD_ONLY, default=getattr(defaults, f.name)))
+    return inspect.Signature(params)
+
+
+Plant.__signature__ = _plant_signature()  # type: ignore[attr-defined]
