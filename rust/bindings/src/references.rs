@@ -80,6 +80,25 @@ fn sample_many<'py>(
 /// A `#[pymethods]` block with `config`, `at` and `sample` plus the given
 /// items.
 macro_rules! reference_methods {
+    // The common `from_config`: the kind's section built, its fields handed
+    // to the class's own constructor (so a Python subclass is built too).
+    ($py_type:ident, $name:literal, $kind:literal, from_config, { $($extra:tt)* }) => {
+        reference_methods!($py_type, $name, $kind, {
+            /// The reference a :class:`~encoder_ctrl.ReferenceConfig` of this
+            /// class's kind (or its dict) builds; another kind is refused naming
+            /// ``reference.kind``, a bad value naming its field.
+            #[classmethod]
+            fn from_config<'py>(
+                cls: &Bound<'py, PyType>,
+                section: &Bound<'py, PyAny>,
+            ) -> BindResult<Bound<'py, PyAny>> {
+                let built = built_from(section, Self::KIND, $name)?;
+                construct::<Self>(cls.py(), (cls,), &fields_of(cls.py(), &built.config())?)
+            }
+
+            $($extra)*
+        });
+    };
     ($py_type:ident, $name:literal, $kind:literal, { $($extra:tt)* }) => {
         #[pymethods]
         impl $py_type {
@@ -135,44 +154,38 @@ pub struct PyCosineReference {
     pub(crate) inner: CosineReference,
 }
 
-reference_methods!(PyCosineReference, "CosineReference", "cosine", {
-    #[new]
-    #[pyo3(signature = (
+reference_methods!(
+    PyCosineReference,
+    "CosineReference",
+    "cosine",
+    from_config,
+    {
+        #[new]
+        #[pyo3(signature = (
         amplitude = CosineConfig::default().amplitude,
         angular_frequency = CosineConfig::default().angular_frequency,
     ))]
-    fn new(amplitude: f64, angular_frequency: f64) -> BindResult<Self> {
-        let section = CosineConfig {
-            amplitude,
-            angular_frequency,
-        };
-        Ok(PyCosineReference {
-            inner: section.build(&direct(), "")?,
-        })
-    }
+        fn new(amplitude: f64, angular_frequency: f64) -> BindResult<Self> {
+            let section = CosineConfig {
+                amplitude,
+                angular_frequency,
+            };
+            Ok(PyCosineReference {
+                inner: section.build(&direct(), "")?,
+            })
+        }
 
-    /// The reference a :class:`~encoder_ctrl.ReferenceConfig` of this
-    /// class's kind (or its dict) builds; another kind is refused naming
-    /// ``reference.kind``, a bad value naming its field.
-    #[classmethod]
-    fn from_config<'py>(
-        cls: &Bound<'py, PyType>,
-        section: &Bound<'py, PyAny>,
-    ) -> BindResult<Bound<'py, PyAny>> {
-        let built = built_from(section, Self::KIND, "CosineReference")?;
-        construct::<Self>(cls.py(), (cls,), &fields_of(cls.py(), &built.config())?)
-    }
+        #[getter]
+        fn amplitude(&self) -> f64 {
+            self.inner.amplitude()
+        }
 
-    #[getter]
-    fn amplitude(&self) -> f64 {
-        self.inner.amplitude()
+        #[getter]
+        fn angular_frequency(&self) -> f64 {
+            self.inner.angular_frequency()
+        }
     }
-
-    #[getter]
-    fn angular_frequency(&self) -> f64 {
-        self.inner.angular_frequency()
-    }
-});
+);
 
 /// A general sinusoid ``q = offset + amplitude sin(2 pi frequency_hz t + phase)``.
 ///
@@ -196,7 +209,7 @@ pub struct PySineReference {
     pub(crate) inner: SineReference,
 }
 
-reference_methods!(PySineReference, "SineReference", "sine", {
+reference_methods!(PySineReference, "SineReference", "sine", from_config, {
     #[new]
     #[pyo3(signature = (
         amplitude, frequency_hz,
@@ -213,18 +226,6 @@ reference_methods!(PySineReference, "SineReference", "sine", {
         Ok(PySineReference {
             inner: section.build(&direct(), "")?,
         })
-    }
-
-    /// The reference a :class:`~encoder_ctrl.ReferenceConfig` of this
-    /// class's kind (or its dict) builds; another kind is refused naming
-    /// ``reference.kind``, a bad value naming its field.
-    #[classmethod]
-    fn from_config<'py>(
-        cls: &Bound<'py, PyType>,
-        section: &Bound<'py, PyAny>,
-    ) -> BindResult<Bound<'py, PyAny>> {
-        let built = built_from(section, Self::KIND, "SineReference")?;
-        construct::<Self>(cls.py(), (cls,), &fields_of(cls.py(), &built.config())?)
     }
 
     #[getter]
@@ -266,7 +267,7 @@ pub struct PyRampReference {
     pub(crate) inner: RampReference,
 }
 
-reference_methods!(PyRampReference, "RampReference", "ramp", {
+reference_methods!(PyRampReference, "RampReference", "ramp", from_config, {
     #[new]
     #[pyo3(signature = (velocity, *, start = RampConfig::default().start))]
     fn new(velocity: f64, start: f64) -> BindResult<Self> {
@@ -274,18 +275,6 @@ reference_methods!(PyRampReference, "RampReference", "ramp", {
         Ok(PyRampReference {
             inner: section.build(&direct(), "")?,
         })
-    }
-
-    /// The reference a :class:`~encoder_ctrl.ReferenceConfig` of this
-    /// class's kind (or its dict) builds; another kind is refused naming
-    /// ``reference.kind``, a bad value naming its field.
-    #[classmethod]
-    fn from_config<'py>(
-        cls: &Bound<'py, PyType>,
-        section: &Bound<'py, PyAny>,
-    ) -> BindResult<Bound<'py, PyAny>> {
-        let built = built_from(section, Self::KIND, "RampReference")?;
-        construct::<Self>(cls.py(), (cls,), &fields_of(cls.py(), &built.config())?)
     }
 
     #[getter]
