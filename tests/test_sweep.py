@@ -387,3 +387,29 @@ def test_a_real_ctrl_c_stops_a_sweep_within_a_second() -> None:
     )
     assert "INTERRUPTED" in out.stdout, out.stdout + out.stderr
     assert float(out.stdout.split()[1]) < 1.0
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "words"),
+    [
+        ({"threads": 10**6}, ValueError, "threads must be an integer in [1, 1024]"),
+        ({"threads": 1025}, ValueError, "threads must be an integer in [1, 1024]"),
+        ({"seeds": 2**64}, ValueError, "seeds as a count must be in [1, 10000000]"),
+        ({"seeds": 10**7 + 1}, ValueError, "seeds as a count must be in [1, 10000000]"),
+        ({"seeds": [1, 2**64]}, ValueError, "seeds must be integers in [-2^63, 2^63)"),
+        ({"seeds": [-(2**63) - 1]}, ValueError, "seeds must be integers in [-2^63, 2^63)"),
+    ],
+)
+def test_impossible_counts_are_refused_at_once(kwargs, error, words):
+    # Refused before anything runs: no pool of a million threads, no 2^64
+    # rows (unbounded, they ran for minutes).
+    with pytest.raises(error) as info:
+        ec.sweep(ec.SimConfig.paper().replace(duration=0.01), **kwargs)
+    assert words in str(info.value)
+
+
+def test_an_encoder_seed_beyond_64_bits_is_a_value_error_with_the_range():
+    with pytest.raises(ValueError, match=r"must be an integer in \[-2\*\*63, 2\*\*63\)"):
+        ec.Encoder(1000, seed=2**64)
+    with pytest.raises(TypeError, match="got the bool True"):
+        ec.Encoder(1000, seed=True)

@@ -384,7 +384,8 @@ def _signatures_from_schema(by_group: Mapping[str, Sequence[type]]) -> None:
         for cls in classes:
             kind = getattr(cls, "KIND", None)
             defaults = _ALL_KINDS[group][kind]["default"] if kind else _PAPER[group]
-            _signature_from_section(cls, defaults)
+            # The encoder's edges draw on the configuration's seed.
+            _signature_from_section(cls, {"seed": _PAPER["seed"], **defaults})
 
 
 def section_from_core(name: str, data: Mapping[str, Any]) -> Any:

@@ -57,6 +57,9 @@ __all__ = ["metric_names", "random_design", "sweep"]
 
 Progress = Callable[[int], object]
 
+#: Most seeds given as a count (``seeds=n``): each is a run.
+MAX_SEED_COUNT = 10**7
+
 
 def metric_names() -> list[str]:
     """The metric columns of a sweep, in order (those of :meth:`SimResult.metrics`)."""
@@ -211,8 +214,11 @@ def _design(
     seed_rows: list[dict[str, Any]] = [{}]
     if seeds is not None:
         if isinstance(seeds, (int, np.integer)) and not isinstance(seeds, bool):
-            if seeds < 1:
-                raise ValueError(f"sweep: seeds must be >= 1 or a list of ints, got {seeds!r}")
+            if not 1 <= seeds <= MAX_SEED_COUNT:
+                raise ValueError(
+                    f"sweep: seeds as a count must be in [1, {MAX_SEED_COUNT}] "
+                    f"(or give a list of seeds), got {seeds!r}"
+                )
             seeds = range(int(seeds))
         if isinstance(seeds, np.ndarray):
             seeds = seeds.tolist()
@@ -221,6 +227,8 @@ def _design(
         for s in seeds:
             if isinstance(s, bool) or not isinstance(s, (int, np.integer)):
                 raise TypeError(f"sweep: seeds must be integers, got {s!r}")
+            if not -(2**63) <= s < 2**63:
+                raise ValueError(f"sweep: seeds must be integers in [-2^63, 2^63), got {s!r}")
         seed_rows = [{"seed": int(s)} for s in seeds]
     rows = [{**g, **s, **e} for g, s, e in itertools.product(grid_rows, sample_rows, seed_rows)]
     names: list[str] = list(dict.fromkeys(k for r in (grid_rows[0], *sample_rows) for k in r))
@@ -450,6 +458,7 @@ def sweep(
     base = SimConfig.paper() if base is None else base
     if not isinstance(base, SimConfig):
         raise TypeError(f"sweep: base must be a SimConfig, got {type(base).__name__}")
+    # The core bounds the count from above, before any thread starts.
     if threads is not None and (
         isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1
     ):

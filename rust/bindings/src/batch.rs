@@ -31,10 +31,14 @@ fn at_index(err: Error, i: usize) -> Error {
 fn threads_or_all(threads: Option<i64>) -> BindResult<usize> {
     match threads {
         None => Ok(batch::available_threads()),
-        Some(n) if n >= 1 => Ok(n as usize),
-        Some(n) => {
-            Err(CoreError::invalid("run_batch", "threads", "an integer >= 1 or None", n).into())
-        }
+        Some(n) if (1..=batch::MAX_THREADS as i64).contains(&n) => Ok(n as usize),
+        Some(n) => Err(CoreError::invalid(
+            "run_batch",
+            "threads",
+            format!("an integer in [1, {}] or None", batch::MAX_THREADS),
+            n,
+        )
+        .into()),
     }
 }
 

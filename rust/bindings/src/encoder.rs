@@ -30,9 +30,10 @@ impl PyEncoder {
         pulses_per_rev, *,
         phase = EncoderConfig::default().phase,
         edge_tolerance = EncoderConfig::default().edge_tolerance,
-        seed = 0,
+        seed = Int(0),
     ))]
-    fn new(pulses_per_rev: Int, phase: f64, edge_tolerance: f64, seed: i64) -> BindResult<Self> {
+    fn new(pulses_per_rev: Int, phase: f64, edge_tolerance: f64, seed: Int) -> BindResult<Self> {
+        let seed = seed.0;
         // Built from its section; built directly (an empty path), its errors
         // name the parameter (``Encoder: pulses_per_rev must be ...``).
         let section = EncoderConfig {
@@ -50,13 +51,13 @@ impl PyEncoder {
     /// a bad value is refused naming its field (``encoder.phase``).
     /// ``Encoder.from_config(e.config(), seed=e.seed)`` has the same edges.
     #[classmethod]
-    #[pyo3(signature = (section, *, seed = 0))]
+    #[pyo3(signature = (section, *, seed = Int(0)))]
     fn from_config<'py>(
         cls: &Bound<'py, PyType>,
         section: &Bound<'py, PyAny>,
-        seed: i64,
+        seed: Int,
     ) -> BindResult<Bound<'py, PyAny>> {
-        let py = cls.py();
+        let (py, seed) = (cls.py(), seed.0);
         let config: EncoderConfig = section_from_py(section, "encoder")?;
         let fields = fields_of(py, &config.build(seed, "encoder")?.config())?;
         fields.set_item("seed", seed)?;

@@ -169,13 +169,18 @@ fn run_one(config: &Config, keep_going: &mut dyn FnMut() -> bool) -> Option<Batc
     })
 }
 
-/// A pool of exactly `threads` threads.
+/// Most threads a batch's pool may have: far more than any machine's cores,
+/// and few enough that starting them cannot exhaust the process.
+pub const MAX_THREADS: usize = 1024;
+
+/// A pool of exactly `threads` threads, in `[1, MAX_THREADS]` (refused
+/// before any thread starts).
 fn pool(threads: usize) -> CoreResult<rayon::ThreadPool> {
-    if threads == 0 {
+    if !(1..=MAX_THREADS).contains(&threads) {
         return Err(CoreError::invalid(
             "run_batch",
             "threads",
-            "an integer >= 1",
+            format!("an integer in [1, {MAX_THREADS}]"),
             threads,
         ));
     }
@@ -327,5 +332,21 @@ mod tests {
         assert!(t.elapsed() < Duration::from_secs(5));
         let e = run_batch(&cs, 0, &mut |_| true).unwrap_err();
         assert!(e.to_string().contains("threads"), "{e}");
+    }
+
+    #[test]
+    fn a_thread_count_out_of_range_is_refused_before_any_thread_starts() {
+        for threads in [0, MAX_THREADS + 1, usize::MAX] {
+            let e = pool(threads).map(|_| ()).unwrap_err();
+            assert_eq!(
+                e.to_string(),
+                format!("run_batch: threads must be an integer in [1, 1024], got {threads}")
+            );
+        }
+        assert_eq!(
+            pool(MAX_THREADS).unwrap().current_num_threads(),
+            MAX_THREADS
+        );
+        assert_eq!(pool(1).unwrap().current_num_threads(), 1);
     }
 }
