@@ -19,6 +19,7 @@ from encoder_ctrl.controllers import (
     PDController,
 )
 from encoder_ctrl.encoder import Encoder, unwrap_counts
+from encoder_ctrl.estimators import _BY_KIND as _ESTIMATORS_BY_KIND
 from encoder_ctrl.estimators import (
     BackwardDifference,
     Differentiator,
@@ -108,15 +109,7 @@ __all__ = [
 # help() shows the defaults the binding reads from the core's sections.
 _signatures_from_schema(
     {
-        "estimator": [
-            BackwardDifference,
-            Euler,
-            FixedWindow,
-            Differentiator,
-            Foaw,
-            KalmanFilter,
-            TrackingLoop,
-        ],
+        "estimator": list(_ESTIMATORS_BY_KIND.values()),
         "controller": [DecompositionController, PDController, NominalController],
         "reference": [CosineReference, SineReference, RampReference, SampledReference],
         "encoder": [Encoder],

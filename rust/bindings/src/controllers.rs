@@ -9,7 +9,7 @@ use crate::BindResult;
 
 use super::plant::{friction_arg, PyFrictionParams};
 use encoder_ctrl::config::controller::{DecompositionConfig, NominalConfig, PdConfig};
-use encoder_ctrl::config::{Build, BuildContext, ControllerConfig, FrictionConfig};
+use encoder_ctrl::config::{Build, BuildContext, ControllerConfig};
 use encoder_ctrl::controllers::{
     checked_update, Controller, DecompositionController, NominalController, PdController,
 };
@@ -191,7 +191,7 @@ controller_methods!(
             let nominal = friction_arg(nominal, "DecompositionController (nominal)")?;
             let section = DecompositionConfig {
                 inertia: Some(inertia),
-                nominal: Some(FrictionConfig::from_params(&nominal)),
+                nominal: Some(nominal.config()),
                 error_pole,
                 adaptation_gain,
                 boundary_layer,
@@ -311,7 +311,7 @@ controller_methods!(
             let nominal = friction_arg(nominal, "NominalController (nominal)")?;
             let section = NominalConfig {
                 inertia: Some(inertia),
-                nominal: Some(FrictionConfig::from_params(&nominal)),
+                nominal: Some(nominal.config()),
                 error_pole,
                 torque_limit,
             };

@@ -499,7 +499,7 @@ impl PyPlant {
     /// (``kind`` ``"taylor"`` with ``tolerance``, or ``"rk4"`` with ``substeps``).
     #[getter]
     fn integrator<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyAny>> {
-        section_to_py(py, "IntegratorConfig", &self.inner.config().integrator)
+        section_to_py(py, "IntegratorConfig", &self.inner.integrator().config())
     }
 
     fn __repr__(&self, py: Python<'_>) -> BindResult<String> {

@@ -11,7 +11,6 @@
 use nalgebra::Vector4;
 
 use crate::config::controller::DecompositionConfig;
-use crate::config::FrictionConfig;
 use crate::error::{
     require_finite, require_nonnegative, require_positive_finite, require_positive_or_none,
     CoreError, CoreResult,
@@ -206,7 +205,7 @@ impl DecompositionController {
             period,
             gains: DecompositionConfig {
                 inertia: Some(inertia),
-                nominal: Some(FrictionConfig::from_params(&nominal)),
+                nominal: Some(nominal.config()),
                 ..gains
             },
             variation_bounds,

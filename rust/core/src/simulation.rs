@@ -6,7 +6,6 @@
 //! `qd = v` against the reference at `t_k`, then hold `tau` over
 //! `[t_k, t_k + T)` while the plant integrates.
 
-use crate::config::estimator::each_estimator;
 pub use crate::config::{AnyController, AnyEstimator, AnyReference};
 use crate::config::{Config, IntegratorConfig, Rk4Config};
 use crate::controllers::Controller;
@@ -213,7 +212,7 @@ impl Simulation {
             count,
             edge_time: None,
         };
-        let v = each_estimator!(&mut self.estimator, e => e.update_sample(&sample));
+        let v = self.estimator.update_sample(&sample);
         let reference = match &self.reference {
             AnyReference::Cosine(c) => c.at_from(t, &mut self.reference_origin),
             other => other.at(t),

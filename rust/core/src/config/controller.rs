@@ -153,7 +153,7 @@ impl NominalController {
     pub fn config(&self) -> ControllerConfig {
         ControllerConfig::Nominal(NominalConfig {
             inertia: Some(self.inertia()),
-            nominal: Some(FrictionConfig::from_params(self.nominal())),
+            nominal: Some(self.nominal().config()),
             error_pole: self.error_pole(),
             torque_limit: self.torque_limit(),
         })
@@ -334,11 +334,7 @@ mod tests {
             let (inertia, nominal, _) = config.own_model();
             assert_eq!(inertia, Some(0.5), "{kind}");
             if *kind != "pd" {
-                assert_eq!(
-                    nominal,
-                    Some(&FrictionConfig::from_params(&plant)),
-                    "{kind}"
-                );
+                assert_eq!(nominal, Some(&plant.config()), "{kind}");
             }
             // Written out, it needs only the period.
             let mut again = config.build_alone(T, None, None, "").unwrap();

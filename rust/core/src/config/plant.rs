@@ -44,21 +44,11 @@ impl Build<()> for StaticFrictionConfig {
 }
 
 impl FrictionConfig {
-    /// The section of given static coefficients.
-    pub fn from_params(params: &FrictionParams) -> Self {
-        FrictionConfig::Static(StaticFrictionConfig {
-            viscous: params.viscous(),
-            coulomb: params.coulomb(),
-            r#static: params.static_friction(),
-            stribeck: params.stribeck(),
-        })
-    }
-
     /// The static coefficients of eq. 13 this model is built on (the
     /// controller's nominal model and the plant's friction at rest), checked;
     /// errors name the field under `path`.
     pub fn params(&self, path: &str) -> CoreResult<FrictionParams> {
-        self.build(&(), path).map(|f| f.static_map())
+        self.build(&(), path).map(|f| *f.static_map())
     }
 }
 
@@ -66,14 +56,14 @@ impl AnyFriction {
     /// The configuration section this model is built from.
     pub fn config(&self) -> FrictionConfig {
         match self {
-            AnyFriction::Static(params) => FrictionConfig::from_params(params),
+            AnyFriction::Static(params) => params.config(),
         }
     }
 
     /// The static map of eq. 13 of this model.
-    pub fn static_map(&self) -> FrictionParams {
+    pub fn static_map(&self) -> &FrictionParams {
         match self {
-            AnyFriction::Static(params) => *params,
+            AnyFriction::Static(params) => params,
         }
     }
 }
@@ -81,7 +71,12 @@ impl AnyFriction {
 impl FrictionParams {
     /// The configuration section these coefficients are built from.
     pub fn config(&self) -> FrictionConfig {
-        FrictionConfig::from_params(self)
+        FrictionConfig::Static(StaticFrictionConfig {
+            viscous: self.viscous(),
+            coulomb: self.coulomb(),
+            r#static: self.static_friction(),
+            stribeck: self.stribeck(),
+        })
     }
 }
 

@@ -148,9 +148,8 @@ struct Anchor {
 #[derive(Debug, Clone)]
 pub struct Plant {
     inertia: f64,
-    /// The friction model (its kind); `params` is its static map.
+    /// The friction model (its kind).
     friction_model: AnyFriction,
-    params: FrictionParams,
     ripple: Ripple,
     integrator: AnyIntegrator,
     /// RK4 sub-steps per step (1 under the Taylor integrator), read in the
@@ -181,7 +180,7 @@ impl Plant {
         (position, velocity): (f64, f64),
     ) -> CoreResult<Self> {
         const CTX: &str = "Plant";
-        let params = friction.static_map();
+        let params = *friction.static_map();
         require_positive_finite(CTX, "inertia", inertia)?;
         ripple.check_against(&params, CTX)?;
         let (substeps, tolerance) = match integrator {
@@ -216,7 +215,6 @@ impl Plant {
         let mut plant = Plant {
             inertia,
             friction_model: friction,
-            params,
             ripple,
             integrator,
             substeps,
@@ -247,7 +245,7 @@ impl Plant {
         self.state = State {
             y,
             stuck: velocity == 0.0,
-            friction: friction_torque(velocity, position, &self.params, &self.ripple),
+            friction: friction_torque(velocity, position, self.friction_params(), &self.ripple),
             rest: if velocity == 0.0 {
                 self.model.rest(position)
             } else {
@@ -430,7 +428,7 @@ impl Plant {
 
     /// Friction coefficients (the static map of the friction model).
     pub fn friction_params(&self) -> &FrictionParams {
-        &self.params
+        self.friction_model.static_map()
     }
 
     /// Position-dependent friction.

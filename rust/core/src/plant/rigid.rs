@@ -287,7 +287,7 @@ impl Plant {
                                 + m.static_friction * a.stribeck_exp
                                 + m.ripple_amplitude * a.sin)
                 }
-                _ => friction_torque(v, q, &self.params, &self.ripple),
+                _ => friction_torque(v, q, self.friction_params(), &self.ripple),
             };
             (false, friction, f64::NAN)
         };

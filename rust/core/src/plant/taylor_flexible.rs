@@ -310,7 +310,7 @@ impl Plant {
         } else {
             (
                 false,
-                friction_torque(y[1], y[0], &self.params, &self.ripple),
+                friction_torque(y[1], y[0], self.friction_params(), &self.ripple),
                 f64::NAN,
             )
         };
