@@ -35,8 +35,9 @@ def test_every_artefact_is_written(quick: tuple[Path, dict[str, Any]]) -> None:
     for name in FIGURES:
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
     report = (out / "report.md").read_text()
-    for c in range(1, 9):
+    for c in range(1, 13):
         assert f"### ({c})" in report
+    assert len(FIGURES) >= 14
     for name in FIGURES:
         assert name in report
 
@@ -60,9 +61,11 @@ def test_metrics_hold_every_field(quick: tuple[Path, dict[str, Any]]) -> None:
     assert [r["rel_accuracy"] for r in m["relative_accuracy"]] == [0.10, 0.05, 0.02, 0.01]
     assert [r["min_pulses"] for r in m["relative_accuracy"]] == [20, 40, 100, 200]
     assert len(m["delay_vs_speed"]) >= 3
-    assert {c["id"] for c in m["claims"]} == {1, 2, 3, 4, 5, 6, 7, 8}
-    # The batch experiments: sub-steps, the vibration map, (a)-(d).
-    assert {r["plant.integrator.substeps"] for r in m["substeps"]["rows"]} == {5, 10, 20}
+    assert {c["id"] for c in m["claims"]} == set(range(1, 13))
+    # The batch experiments: the integrator study, the vibration map, (a)-(d).
+    integrators = {r["integrator"] for r in m["integrator"]["rows"]}
+    assert integrators == {"taylor", "rk4 1", "rk4 5", "rk4 10", "rk4 20"}
+    assert m["integrator"]["check"]["verdict"] in ("holds", "does not hold")
     fields = {p["field"] for p in m["sensitivity"]["points"]}
     assert {"plant.flexible.frequency_hz", "plant.flexible.damping_ratio",
             "plant.flexible.link_fraction", "estimator.max_steps",
@@ -72,20 +75,26 @@ def test_metrics_hold_every_field(quick: tuple[Path, dict[str, Any]]) -> None:
     assert {r["estimator.kind"] for r in m["high_speed"]["rows"]} >= {"foaw", "kalman"}
     assert {r["friction_scale"] for r in m["mismatch"]["rows"]} == {0.7, 1.0, 1.3}
     assert set(m["uneven_encoder"]) == {"0.2", "0.45"}
-    for name, run in m["runs"].items():
-        assert run["closed_loop_delay_s"] == run["delay_s"], name
     for s in m["estimation"].values():
         assert s["noise_without_reversal_jumps"] <= s["noise"]
     for c in m["claims"]:
-        assert c["claim"] and c["evidence"] and c["verdict"]
+        assert c["claim"] and c["evidence"] and c["verdict"] and c["criterion"]
+        assert c["source"].startswith(("paper", "project-derived")), c["id"]
+    # The failed runs are marked, never only numbers.
+    for study in ("reduced_gains", "high_speed", "mismatch"):
+        for r in m[study]["rows"]:
+            assert r["failed"] == (r["error"] is not None), (study, r)
 
 
 def test_verdicts_follow_from_the_numbers(quick: tuple[Path, dict[str, Any]]) -> None:
     """Recompute each verdict from the measured numbers in metrics.json."""
     _, m = quick
     verdict = {c["id"]: c["verdict"] for c in m["claims"]}
-    widened = all(u["widened_bound"]["violations"] == 0 for u in m["uneven_encoder"].values())
-    assert (verdict[1] == "holds") == (m["bound_check"]["violations"] == 0 and widened)
+    tight = all(
+        0.5 < u["ideal_bound"]["max_error_over_bound"] <= (1 + 2 * u["edge_tolerance"]) / 2
+        for u in m["uneven_encoder"].values()
+    )
+    assert (verdict[1] == "holds") == (m["bound_check"]["violations"] == 0 and tight)
     assert m["bound_check"]["samples"] > 1000
     delays = [r["measured_delay_s"] for r in m["delay_vs_speed"]]
     assert (verdict[2] == "holds") == all(a > b for a, b in zip(delays, delays[1:]))
@@ -103,22 +112,32 @@ def test_verdicts_follow_from_the_numbers(quick: tuple[Path, dict[str, Any]]) ->
     assert f"{ratio['euler']:.2f}x" in next(c["evidence"] for c in m["claims"] if c["id"] == 4)
     points: dict[tuple[str, float], bool] = {}
     for p in m["sensitivity"]["points"]:
-        key = (p["field"], p["value"])
+        key = ("preset", 0.0) if p["preset"] else (p["field"], p["value"])
         points[key] = points.get(key, True) and p["deflection_ratio"] > 1.2
+    assert len(points) == 12  # 16 values of 5 fields through one preset point
     held = sum(points.values())
+    e, d = ratio["euler"] > 1.2, ratio["differentiator"] > 1.2
+    at_preset = {(True, True): "holds", (True, False): "holds for Euler only",
+                 (False, True): "holds for the differentiator only",
+                 (False, False): "does not hold"}[(e, d)]  # fmt: skip
+    assert verdict[4].startswith(f"at the preset {at_preset}")
     if held == len(points):
-        assert verdict[4] == "holds across the map"
+        assert verdict[4].endswith("; across the map")
     elif held == 0:
-        assert verdict[4] == "does not hold anywhere in the map"
+        assert verdict[4].endswith("; nowhere else in the map")
     else:
-        assert verdict[4] == f"holds in part of the map ({held} of {len(points)} points)"
+        assert verdict[4].endswith(f"; in {held} of {len(points)} distinct points of the map")
     p, pd = runs["paper_backward"], runs["pd_baseline"]
     precise = (p["rms_error_rad"] < 0.02 * 2 * PAPER["reference_amplitude"]
-               and p["rms_error_rad"] < pd["rms_error_rad"] / 3)  # fmt: skip
+               and p["rms_error_rad"] < pd["rms_error_rad"] / 3
+               and p["rms_error_rad"] < runs["nominal_law"]["rms_error_rad"])  # fmt: skip
     assert verdict[5].startswith("holds") == precise
     if precise:
         worse = p["max_error_rad"] > pd["max_error_rad"]
         assert (verdict[5] == "holds for the RMS error only") == worse
+    ol = m["high_speed"]["open_loop"]
+    r7 = ol["backward"]["rms_error"] / ol["differentiator"]["rms_error"]
+    assert (verdict[7] == "holds") == (1 / 1.5 <= r7 <= 1.5)
 
 
 def test_delay_measurement_recovers_a_known_lag() -> None:

@@ -13,18 +13,25 @@
   and with the alternatives the paper names, FOAW and the Kalman filter
   (at their defaults; also in Fig. 3);
 * the estimator's delay at several constant speeds against ``jT/2``;
-* a PD baseline (the same lambda-law without friction terms);
-* the experiments as batches (:mod:`.experiments`): 5, 10 and 20 RK4
-  sub-steps; the vibration sensitivity map over f, zeta, beta, m and the
-  differentiator's cut-off; reduced gains; high speed; plant friction +-30 %
-  with the adaptive and the robust term each off; uneven encoder edges;
+* two baselines, PD (the same lambda-law without friction terms) and the
+  nominal law alone (tau0), and the paper loop without static friction and
+  without any friction (which diverges, and is reported as the failure it is);
+* the experiments as batches (:mod:`.experiments`): the integrator study
+  (RK4 on 1 to 20 sub-steps against the Taylor series, the spread over
+  encoder phase as the yardstick); the vibration sensitivity map over f,
+  zeta, beta, m and the differentiator's cut-off, and repeats at the preset
+  over encoder and ripple phase; gains scaled down and up; high speed, open
+  loop and closed loop; plant friction +-30 % with the adaptive, the robust
+  and the non-parametric term each off; uneven encoder edges;
 * identification: Table 1 fitted from simulated experiments on the paper's
   plant (constant velocities, ripple scan, breakaway, torque steps), shown
   beside the paper's, and the paper run with the identified parameters.
 
 It writes PNG figures, ``report.md`` and ``metrics.json`` to DIR and returns
-the metrics. Every verdict is computed from the runs; where the simulation
-contradicts the paper the report says so, with the numbers.
+the metrics. Every verdict states its criterion and quotes the paper's
+sentence (or says it is project-derived), and is computed from the runs; a
+run that stopped early is shown as a failure with its steps and error; where
+the simulation contradicts the paper the report says so, with the numbers.
 """
 
 from __future__ import annotations
@@ -46,7 +53,20 @@ from encoder_ctrl.reproduce.experiment_claims import (
     mismatch_claim,
 )
 from encoder_ctrl.reproduce.figures import FIGURES, write_figures
+from encoder_ctrl.reproduce.measures import (
+    peak_noise,
+    relative_bound,
+    reversal_metrics,
+    switching,
+)
 from encoder_ctrl.reproduce.report import render_report, render_summary
+from encoder_ctrl.reproduce.section4_claims import (
+    differentiator_low_speed_claim,
+    integrator_check,
+    peak_noise_claim,
+    relative_bound_claim,
+    reversal_claim,
+)
 from encoder_ctrl.reproduce.studies import (
     REL_ACCURACIES,
     RUN_FIELDS,
@@ -57,8 +77,10 @@ from encoder_ctrl.reproduce.studies import (
     delay_vs_speed,
     est_min_pulses,
     estimation,
+    friction_variants,
     identification,
     measure_delay,
+    nominal_law_run,
     paper_config,
     paper_run,
     pd_baseline_run,
@@ -81,7 +103,7 @@ __all__ = [
     "roughness",
 ]
 
-_TASKS = 9
+_TASKS = 10
 
 
 def reproduce(
@@ -120,8 +142,10 @@ def reproduce(
         bar.set_postfix_str("vibration runs")
         vib = vibration_runs(base)
         bar.update()
-        bar.set_postfix_str("PD baseline")
+        bar.set_postfix_str("baselines")
         pd_run = pd_baseline_run(base)
+        nominal_run = nominal_law_run(base)
+        variants = friction_variants(base)
         bar.update()
         motion = slow_motion(duration)
         bar.set_postfix_str("estimators at slow motion")
@@ -135,8 +159,9 @@ def reproduce(
         bar.update()
         bar.set_postfix_str("experiments (batches)")
         extra = {
-            "substeps": ex.substep_study(base),
+            "integrator": ex.integrator_study(base),
             "sensitivity": ex.sensitivity(base),
+            "vibration_spread": ex.vibration_spread(base),
             "vibration_measures": ex.sliding_and_peak(vib),
             "reduced_gains": ex.reduced_gains(base),
             "high_speed": ex.high_speed(base),
@@ -150,14 +175,28 @@ def reproduce(
         runs = {
             "paper_backward": run_metrics(paper, SETTLE_S),
             "pd_baseline": run_metrics(pd_run, SETTLE_S),
+            "nominal_law": run_metrics(nominal_run, SETTLE_S),
             **{f"vibration_{k}": run_metrics(r, SETTLE_S) for k, r in vib.items()},
         }
         runs.update({f"uneven_edges_{k}": u["run"] for k, u in extra["uneven_encoder"].items()})
         bound = bound_check((paper, vib["backward"], pd_run))
         uneven = {
-            k: {"ideal_bound": u["ideal_bound"], "widened_bound": u["widened_bound"]}
+            k: {
+                "edge_tolerance": u["edge_tolerance"],
+                "ideal_bound": u["ideal_bound"],
+                "widened_bound": u["widened_bound"],
+            }
             for k, u in extra["uneven_encoder"].items()
         }
+        m = PAPER["max_steps"]
+        statements: dict[str, Any] = {
+            "reversals": reversal_metrics(paper, m),
+            "peak_noise": peak_noise(paper),
+            "relative_bound": relative_bound(paper, PAPER["min_pulses"], m),
+            "switching": {k: switching(vib[k]) for k in ("backward", "euler", "differentiator")},
+        }
+        hs_series = extra["high_speed"].pop("series")
+        extra["integrator"]["check"] = integrator_check(extra["integrator"]["rows"])
         metrics: dict[str, Any] = {
             "quick": quick,
             "duration_s": duration,
@@ -167,6 +206,8 @@ def reproduce(
             "relative_accuracy": rel["summary"],
             "delay_vs_speed": speed["summary"],
             "bound_check": bound,
+            "friction_variants": variants,
+            "statements": statements,
             "identification": ident["summary"],
             **extra,
             "claims": [
@@ -178,14 +219,25 @@ def reproduce(
                     uneven,
                     extra["vibration_measures"],
                     extra["sensitivity"]["points"],
+                    statements["switching"],
+                    extra["vibration_spread"]["spread"],
                 ),
-                gains_claim(extra["reduced_gains"]["rows"]),
-                high_speed_claim(extra["high_speed"]["rows"], extra["high_speed"]["amplitude"]),
-                mismatch_claim(extra["mismatch"]["rows"]),
+                gains_claim(extra["reduced_gains"]["rows"], extra["reduced_gains"]["steps_total"]),
+                high_speed_claim(
+                    extra["high_speed"]["rows"],
+                    extra["high_speed"]["amplitude"],
+                    extra["high_speed"]["open_loop"],
+                    extra["high_speed"]["steps_total"],
+                ),
+                mismatch_claim(extra["mismatch"]["rows"], extra["mismatch"]["steps_total"]),
+                differentiator_low_speed_claim(est["summary"]),
+                reversal_claim(statements["reversals"], m),
+                peak_noise_claim(statements["peak_noise"]),
+                relative_bound_claim(statements["relative_bound"], PAPER["min_pulses"], m),
             ],
         }
         bar.set_postfix_str("figures")
-        write_figures(out, paper, est, rel, vib, speed, ident["ident"], metrics)
+        write_figures(out, paper, est, rel, vib, speed, ident["ident"], metrics, hs_series)
         bar.update()
     metrics["elapsed_s"] = time.perf_counter() - started
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float) + "\n")

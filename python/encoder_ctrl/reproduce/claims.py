@@ -1,8 +1,12 @@
 """The paper's claims, one verdict function each.
 
 Every function takes the measured numbers it needs and returns the claim's
-record for ``metrics.json`` and the report: ``id``, ``claim`` (the paper's
-statement), ``evidence`` (the numbers, in words) and ``verdict``.
+record for ``metrics.json`` and the report: ``id``, ``claim`` (the
+statement), ``source`` (the paper's sentence quoted, or "project-derived"
+for a statement this project derives), ``criterion`` (what is measured and
+the line the verdict is drawn at, stated before the evidence), ``evidence``
+(the numbers, in words) and ``verdict``. Each verdict can fail: the tests
+feed every function numbers on which it must.
 """
 
 from __future__ import annotations
@@ -33,6 +37,8 @@ class Claim(TypedDict):
 
     id: int
     claim: str
+    source: str
+    criterion: str
     evidence: str
     verdict: str
 
@@ -41,47 +47,78 @@ def _holds(ok: bool) -> str:
     return "holds" if ok else "does not hold"
 
 
+def sharp_ratio(tolerance: float) -> float:
+    """The largest ``|vbar - vhat|`` as a fraction of ``2R/(jT)`` that edges
+    displaced by up to ``tolerance`` counts allow: each count is off the
+    true position by ``[-tolerance, 1 + tolerance) R``, so a difference of two
+    by less than ``(1 + 2 tolerance) R`` (Remark 3's ``R_w``), half of
+    ``2 R_w``."""
+    return (1 + 2 * tolerance) / 2
+
+
 def bound_claim(
     samples: float,
     violations: float,
     max_error_over_bound: float,
-    uneven: Mapping[str, Mapping[str, Mapping[str, float]]] | None = None,
+    uneven: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> Claim:
     """(1) eq. 6 at every sample: ``violations`` of the ``samples`` checked,
     and the largest error as a fraction of the bound; ``uneven`` (by edge
     tolerance) the same check on runs with uneven edges, each with
-    ``ideal_bound`` (2R/(jT)) and ``widened_bound`` (2R_w/(jT), Remark 3).
-    Holds when the ideal runs and every uneven run within its widened bound
-    show no violation."""
+    ``edge_tolerance`` and ``ideal_bound`` (against 2R/(jT)).
+
+    Holds when the ideal runs show no violation and every uneven run's
+    largest error lies in ``(1/2, (1 + 2 tol)/2]`` of 2R/(jT): above 1/2 (the
+    sharp bound of ideal edges) shows the displaced edges took effect, at most
+    :func:`sharp_ratio` is Remark 3's widened bound, tight."""
     uneven = uneven or {}
-    widened_ok = all(u["widened_bound"]["violations"] == 0 for u in uneven.values())
+    parts, uneven_ok = [], True
+    for key, u in uneven.items():
+        tol = float(u.get("edge_tolerance", key))
+        worst = float(u["ideal_bound"]["max_error_over_bound"])
+        sharp = sharp_ratio(tol)
+        ok = 0.5 < worst <= sharp
+        uneven_ok &= ok
+        parts.append(
+            f"tolerance {tol:g} counts: largest error {worst:.3f} of 2R/(jT) against the "
+            f"sharp {sharp:.3f} ({worst / sharp:.0%} of it"
+            + ("" if ok else "; outside (0.5, sharp]")
+            + ")"
+        )
     text = (
         f"{int(samples)} samples of three closed-loop runs checked against the true "
         f"positions: {int(violations)} violations; the largest error is "
-        f"{max_error_over_bound:.3f} of the bound. With floor counting and ideal edges "
-        "this holds by construction (the count is the floor of q/R), so it checks the "
-        "code, not the method."
+        f"{max_error_over_bound:.3f} of the bound (ideal edges allow 0.5). With floor "
+        "counting and ideal edges this holds by construction, so it checks the code, not "
+        "the method."
     )
-    for tol, u in uneven.items():
-        ideal, wide = u["ideal_bound"], u["widened_bound"]
+    if parts:
         text += (
-            f" Uneven edges, tolerance {tol} counts (a real test): "
-            f"{int(ideal['violations'])} of {int(ideal['samples'])} samples outside 2R/(jT) "
-            f"(max {ideal['max_error_over_bound']:.3f}), {int(wide['violations'])} outside "
-            f"the widened 2R_w/(jT) (max {wide['max_error_over_bound']:.3f})."
+            " Uneven edges (each edge displaced by up to the tolerance, seeded): "
+            + "; ".join(parts)
+            + ". This checks that the simulated encoder's error stays within Remark 3's "
+            "widened resolution and comes close to it; it is not a test the method could "
+            "fail on its own."
         )
     return {
         "id": 1,
         "claim": "The absolute bound |vbar - vhat| <= 2R/(jT) holds at every sample "
         "(with R_w for a real encoder, Remark 3).",
+        "source": "paper, eq. 6: '|vbar_j - vhat_j| <= 2R/(jT)'; Remark 3: 'due to "
+        "fabrication tolerance, the actual encoder resolution R_W >= R ... it is equivalent "
+        "to a lower encoder resolution'",
+        "criterion": "no sample outside 2R/(jT) with ideal edges; with edges displaced by up "
+        "to tol counts the largest error in (1/2, (1 + 2 tol)/2] of 2R/(jT)",
         "evidence": text,
-        "verdict": _holds(violations == 0 and widened_ok),
+        "verdict": _holds(violations == 0 and uneven_ok),
     }
 
 
 def delay_claim(rows: Sequence[Mapping[str, float]]) -> Claim:
     """(2) The delay falls as speed rises: ``rows`` in order of rising speed,
-    each with ``speed_in_vR``, ``measured_delay_s`` and ``predicted_delay_s``."""
+    each with ``speed_in_vR``, ``measured_delay_s`` and ``predicted_delay_s``
+    (``jT/2`` with the estimator's own mean window: a consistency check,
+    reported, not part of the verdict)."""
     delays = [r["measured_delay_s"] for r in rows]
     falling = all(a > b for a, b in zip(delays, delays[1:]))
     worst = max(
@@ -90,11 +127,16 @@ def delay_claim(rows: Sequence[Mapping[str, float]]) -> Claim:
     return {
         "id": 2,
         "claim": "The estimate's delay is longer at lower speed.",
+        "source": "paper, section 4.1: 'The time delay is longer at lower speeds and "
+        "shorter at higher speeds.'",
+        "criterion": "the delay measured against the true velocity (open loop) falls "
+        "strictly at every step of rising speed",
         "evidence": "measured delay "
         + ", ".join(
             f"{r['measured_delay_s'] * 1e3:.1f} ms at {r['speed_in_vR']:g} v_R" for r in rows
         )
-        + f"; within {100 * worst:.0f} % of jT/2 at every speed.",
+        + f". Within {100 * worst:.0f} % of jT/2 at every speed, j the estimator's own mean "
+        "window there: a consistency check of the measurement, not independent evidence.",
         "verdict": _holds(falling),
     }
 
@@ -112,25 +154,31 @@ def relative_accuracy_claim(rows: Sequence[Mapping[str, float]]) -> Claim:
     else:
         quiet, noise_falls_quiet = [], noise_falls
     delay_rises = all(a["delay_s"] < b["delay_s"] for a, b in zip(rows, rows[1:]))
+    jump_share = [1 - (q / r["noise"]) ** 2 if r["noise"] > 0 else 0.0 for q, r in zip(quiet, rows)]
     return {
         "id": 3,
         "claim": "A smaller relative accuracy r gives a smoother estimate with a longer delay.",
+        "source": "paper, section 4.1: 'selecting higher relative accuracy results in a "
+        "smoother velocity estimation, but with a longer time delay'",
+        "criterion": "as r shrinks, the noise (RMS sample-to-sample change) falls at every "
+        "step, with and without the jump at each reversal, and the delay against the true "
+        "velocity rises at every step; one trend alone: partly",
         "evidence": "; ".join(
             f"r = {100 * r['rel_accuracy']:g} %: noise "
             f"{r['noise'] * 1e6:.2f} urad/s per sample, delay "
             f"{r['delay_s'] * 1e3:.1f} ms"
             for r in rows
         )
-        + ". Noise is the RMS sample-to-sample change of the estimate; the "
-        "residual error after the delay grows as r shrinks ("
+        + ". The residual error after the delay ("
         + ", ".join(f"{r['residual'] * 1e3:.2f}" for r in rows)
-        + " mrad/s), since the longer window averages a curving velocity and "
-        "caps at m near reversals."
+        + " mrad/s) comes from the longer window averaging a curving velocity and capping "
+        "at m near reversals."
         + (
-            " The jumps at the reversals dominate the noise; without them (the largest "
-            "step per reversal left out) it is "
+            " Without the largest step per reversal the noise is "
             + ", ".join(f"{q * 1e6:.2f}" for q in quiet)
-            + " urad/s per sample."
+            + " urad/s per sample; the reversal jumps carry "
+            + ", ".join(f"{100 * s:.0f} %" for s in jump_share)
+            + " of the noise's mean square."
             if quiet
             else ""
         ),
@@ -160,17 +208,26 @@ def vibration_map(
     points: Sequence[Mapping[str, Any]], measure: str = "deflection_ratio"
 ) -> dict[str, list[str]]:
     """Where in the sensitivity map the claim holds: ``points`` each with
-    ``field``, ``value``, ``estimator`` and ``deflection_ratio``; a point holds
-    when every estimator run there vibrates (ratio above
-    :data:`VIBRATION_RATIO`). Returns the point names that hold and those
-    that do not (with their ratios); ``measure`` picks another ratio of the
-    points (``sliding_ratio``, ``peak_ratio``)."""
+    ``field``, ``value``, ``estimator`` and ``deflection_ratio`` (and
+    ``preset``: the point is the preset itself, which each field's row
+    passes through; it counts once, as "preset"); a point holds when every
+    estimator run there vibrates (ratio above :data:`VIBRATION_RATIO`).
+    Returns the distinct point names that hold and those that do not (with
+    their ratios); ``measure`` picks another ratio of the points
+    (``sliding_ratio``, ``peak_ratio``)."""
     by_point: dict[tuple[str, float], list[Mapping[str, Any]]] = {}
+    preset_field = None
     for p in points:
-        by_point.setdefault((p["field"], p["value"]), []).append(p)
+        key = (p["field"], p["value"])
+        if p.get("preset", False):
+            preset_field = preset_field or p["field"]
+            if p["field"] != preset_field:
+                continue
+            key = ("preset", 0.0)
+        by_point.setdefault(key, []).append(p)
     held, failed = [], []
     for (field, value), ps in by_point.items():
-        name = _point_name(field, value)
+        name = "preset" if field == "preset" else _point_name(field, value)
         if all(p[measure] > VIBRATION_RATIO for p in ps):
             held.append(name)
         else:
@@ -180,49 +237,65 @@ def vibration_map(
     return {"holds": held, "fails": failed}
 
 
+def _preset_verdict(vibrates: Mapping[str, bool]) -> str:
+    if all(vibrates.values()):
+        return "holds"
+    if vibrates["euler"]:
+        return "holds for Euler only"
+    if vibrates["differentiator"]:
+        return "holds for the differentiator only"
+    return "does not hold"
+
+
 def vibration_claim(
     link_vibration: Mapping[str, float],
     torque_chatter: Mapping[str, float],
     preset: Mapping[str, Any] = PAPER,
     measures: Mapping[str, Mapping[str, float]] | None = None,
     points: Sequence[Mapping[str, Any]] | None = None,
+    switching: Mapping[str, Mapping[str, float]] | None = None,
+    spread: Mapping[str, Mapping[str, float]] | None = None,
 ) -> Claim:
     """(4) Euler or the differentiator makes the arm vibrate: link vibration
     and torque chatter of the flexible-plant runs, keyed ``backward``,
     ``euler``, ``differentiator``; vibrating means a link vibration above
-    :data:`VIBRATION_RATIO` times the backward estimator's. ``measures``: the
-    preset's ratios per estimator by measure (``whole_run``, ``sliding_only``,
-    ``peak``), reported; ``points``: the sensitivity map (see
-    :func:`vibration_map`), which then decides the verdict: holds across the
-    map, in part of it (where is in the evidence), or nowhere."""
+    :data:`VIBRATION_RATIO` times the backward estimator's.
+
+    The verdict at the preset comes first; ``points`` (the sensitivity map,
+    :func:`vibration_map`) add where in the map it holds, over distinct
+    points. ``measures``: the preset's ratios per estimator by measure
+    (reported); ``switching``: each estimator's share of zero estimates and
+    torque jumps (:func:`encoder_ctrl.reproduce.measures.switching`), the
+    mechanism; ``spread``: the ratio's least and largest value over repeats
+    at other encoder and ripple phases (``min``, ``max`` per estimator); a
+    verdict whose spread straddles the line says so."""
     others = ("euler", "differentiator")
     ratios = {k: link_vibration[k] / link_vibration["backward"] for k in others}
     chatter = {k: torque_chatter[k] / torque_chatter["backward"] for k in others}
     vibrates = {k: ratios[k] > VIBRATION_RATIO for k in ratios}
-    if points is None:
-        verdict = (
-            "holds"
-            if all(vibrates.values())
-            else "holds for Euler only"
-            if vibrates["euler"]
-            else "holds for the differentiator only"
-            if vibrates["differentiator"]
-            else "does not hold"
-        )
-        where = ""
-    else:
+    verdict = "at the preset " + _preset_verdict(vibrates)
+    straddles = [
+        k
+        for k, s in (spread or {}).items()
+        if k in others and s["min"] <= VIBRATION_RATIO < s["max"]
+    ]
+    if straddles:
+        verdict += " (" + " and ".join(straddles) + " straddling the line over phases)"
+    where = ""
+    if points is not None:
         m = vibration_map(points)
         n, total = len(m["holds"]), len(m["holds"]) + len(m["fails"])
-        verdict = (
-            "holds across the map"
+        verdict += (
+            "; across the map"
             if n == total
-            else "does not hold anywhere in the map"
+            else "; nowhere else in the map"
             if n == 0
-            else f"holds in part of the map ({n} of {total} points)"
+            else f"; in {n} of {total} distinct points of the map"
         )
         where = (
-            f" Sensitivity map (one field at a time, whole-run deflection): holds at "
-            f"{', '.join(m['holds']) or 'no point'}; not at {', '.join(m['fails']) or 'no point'}."
+            f" Sensitivity map ({total} distinct points, one field at a time, whole-run "
+            f"deflection): holds at {', '.join(m['holds']) or 'no point'}; not at "
+            f"{', '.join(m['fails']) or 'no point'}."
         )
         for measure, label in (
             ("sliding_ratio", "sliding-only deflection"),
@@ -238,32 +311,62 @@ def vibration_claim(
     extra = ""
     for k, by in (measures or {}).items():
         extra += f" {k}: " + ", ".join(f"{name} {v:.2f}x" for name, v in by.items()) + "."
+    spread_text = "".join(
+        f" Over encoder and ripple phases {k}'s ratio spans {s['min']:.2f}-{s['max']:.2f}x."
+        for k, s in (spread or {}).items()
+    )
+    mech = ""
+    if switching:
+        mech = (
+            " Mechanism: "
+            + "; ".join(
+                f"{k}'s estimate is exactly 0 in {100 * s['share_estimate_zero']:.0f} % of "
+                f"samples, {s['torque_jumps']:.0f} torque steps over 5 N m"
+                for k, s in switching.items()
+            )
+            + ". With sgn(0) = 0 (eq. 14) a zero estimate drops the dry-friction "
+            "feed-forward of the nominal law (eq. 24), so Euler's torque switches by the "
+            "breakaway torque between periods: its 'vibration' is that switching, not noise "
+            "amplified by the gains."
+        )
     return {
         "id": 4,
         "claim": "With the Table 2 gains, Euler or the drive's differentiator instead of the "
         "backward estimator makes the arm vibrate.",
-        "evidence": f"on the flexible plant (beta = {preset['link_fraction']}, "
-        f"f = {preset['flex_frequency_hz']} Hz locked-rotor), link vibration "
-        f"(RMS spring deflection) is {ratios['euler']:.2f}x the backward "
+        "source": "paper, section 4.2: 'For the same set of control parameters as given in "
+        "Table 2, the robot arm vibrate severely if the electronic differentiator output or "
+        "simple Euler approximation is used for velocity measurement.'",
+        "criterion": f"on the flexible plant, RMS link deflection above {VIBRATION_RATIO}x the "
+        "backward estimator's (an arbitrary line: the map, the other measures and the phase "
+        "spread show how the verdict moves); the verdict at the preset first, then the map",
+        "evidence": f"at the preset (beta = {preset['link_fraction']}, "
+        f"f = {preset['flex_frequency_hz']} Hz locked-rotor) link vibration "
+        f"is {ratios['euler']:.2f}x the backward "
         f"estimator's with Euler and {ratios['differentiator']:.2f}x with the "
         f"differentiator; torque chatter {chatter['euler']:.1f}x and "
-        f"{chatter['differentiator']:.1f}x. A ratio above {VIBRATION_RATIO} counts as "
-        "vibrating (an arbitrary line: the map shows how the verdict moves)."
+        f"{chatter['differentiator']:.1f}x."
+        + spread_text
         + (" Ratios at the preset by measure:" + extra if extra else "")
+        + mech
         + where,
         "verdict": verdict,
     }
 
 
 def tracking_claim(
-    paper: Mapping[str, float], pd: Mapping[str, float], preset: Mapping[str, Any] = PAPER
+    paper: Mapping[str, float],
+    pd: Mapping[str, float],
+    preset: Mapping[str, Any] = PAPER,
+    nominal: Mapping[str, float] | None = None,
 ) -> Claim:
     """(5) Precise tracking despite friction over a thousand times the inertial
     torque: the paper run's and the PD baseline's ``rms_error_rad``,
     ``rms_error_counts`` (and the paper run's ``max_error_counts``); the
-    torques from ``preset``; ``max_error_rad`` of both when given. Precise means
-    an RMS error below 2 % of the motion's range and under a third of the PD
-    baseline's; with a maximum error above PD's it holds for the RMS error only."""
+    torques from ``preset``; ``max_error_rad`` of both when given;
+    ``nominal``: the nominal law alone (tau0 of eq. 24, no adaptive or robust
+    term). Precise means an RMS error below 2 % of the motion's range, under
+    a third of the PD baseline's and (when given) below the nominal law's;
+    with a maximum error above PD's it holds for the RMS error only."""
     inertial = (
         preset["inertia"]
         * preset["reference_amplitude"]
@@ -275,6 +378,7 @@ def tracking_claim(
     precise = (
         paper["rms_error_rad"] < 0.02 * span and paper["rms_error_rad"] < pd["rms_error_rad"] / 3
     )
+    beats_nominal = nominal is None or paper["rms_error_rad"] < nominal["rms_error_rad"]
     max_p, max_pd = paper.get("max_error_rad"), pd.get("max_error_rad")
     max_worse = max_p is not None and max_pd is not None and max_p > max_pd
     max_text = (
@@ -283,20 +387,33 @@ def tracking_claim(
         else f" The maximum error is {max_p * 1e6:.0f} urad against PD's {max_pd * 1e6:.0f} "
         f"urad ({'worse' if max_worse else 'better'})."
     )
-    ok = precise and ratio > 1000
+    nominal_text = (
+        ""
+        if nominal is None
+        else f" The nominal law alone (tau0, eq. 24: Table 1's friction fed forward, no "
+        f"adaptive or robust term) gives {nominal['rms_error_rad'] * 1e6:.1f} urad RMS: the "
+        f"full law is {paper['rms_error_rad'] / nominal['rms_error_rad']:.2f}x of it: most "
+        "of the gain over PD is the feed-forward's, and the adaptive and robust terms change "
+        f"the RMS error by {100 * (paper['rms_error_rad'] / nominal['rms_error_rad'] - 1):+.0f} %."
+    )
+    ok = precise and ratio > 1000 and beats_nominal
     return {
         "id": 5,
         "claim": "The decomposition controller with the backward estimator tracks precisely "
         "despite friction over a thousand times the inertial torque.",
-        "evidence": "'Over a thousand times the inertial torque' is this project's "
-        "derivation from Table 1 and the Fig. 5 motion, not the paper's words: "
-        f"breakaway friction {friction:.2f} N m is {ratio:.0f}x the peak inertial "
-        f"torque {inertial * 1e3:.2f} mN m; RMS tracking error "
+        "source": "paper, section 4.2: 'Precise motion control has been achieved using the "
+        "combination of the proposed velocity estimation method and friction compensation "
+        "scheme.' ('over a thousand times the inertial torque' is project-derived)",
+        "criterion": "RMS tracking error below 2 % of the motion's range, under a third of the "
+        "PD baseline's (the same lambda-law without friction terms) and below the nominal "
+        "law's (tau0 alone); friction over 1000x the peak inertial torque",
+        "evidence": f"breakaway friction {friction:.2f} N m is {ratio:.0f}x the peak inertial "
+        f"torque {inertial * 1e3:.2f} mN m (computed from Table 1 and the Fig. 5 motion "
+        "alone, not measured); RMS tracking error "
         f"{paper['rms_error_counts']:.1f} counts ({paper['rms_error_rad'] * 1e6:.1f} urad, "
         f"{100 * paper['rms_error_rad'] / span:.2f} % of the motion's range), max "
         f"{paper['max_error_counts']:.0f} counts, against {pd['rms_error_counts']:.1f} "
-        f"counts RMS for the same law without friction terms. Precise means: RMS "
-        f"below 2 % of the range and under a third of the PD baseline's." + max_text,
+        "counts RMS for PD." + nominal_text + max_text,
         "verdict": ("holds for the RMS error only" if max_worse else "holds")
         if ok
         else "does not hold",
@@ -308,13 +425,16 @@ def all_claims(
     rel_rows: Sequence[Mapping[str, float]],
     speed_rows: Sequence[Mapping[str, float]],
     bound: Mapping[str, float],
-    uneven: Mapping[str, Mapping[str, Mapping[str, float]]] | None = None,
+    uneven: Mapping[str, Mapping[str, Any]] | None = None,
     measures: Mapping[str, Mapping[str, float]] | None = None,
     points: Sequence[Mapping[str, Any]] | None = None,
+    switching: Mapping[str, Mapping[str, float]] | None = None,
+    spread: Mapping[str, Mapping[str, float]] | None = None,
 ) -> list[Claim]:
-    """The five verdicts from the runs' metrics (keyed as in ``metrics.json``),
-    the relative-accuracy and delay-versus-speed rows, the bound check (and
-    its uneven-edge runs), the vibration measures and map."""
+    """The five verdicts from the runs' metrics (keyed as in ``metrics.json``;
+    ``nominal_law`` when present is claim 5's second baseline), the
+    relative-accuracy and delay-versus-speed rows, the bound check (and its
+    uneven-edge runs), the vibration measures, map, switching and spread."""
     vibration = {k: runs[f"vibration_{k}"] for k in ("backward", "euler", "differentiator")}
     return [
         bound_claim(bound["samples"], bound["violations"], bound["max_error_over_bound"], uneven),
@@ -325,6 +445,10 @@ def all_claims(
             {k: r["torque_chatter"] for k, r in vibration.items()},
             measures=measures,
             points=points,
+            switching=switching,
+            spread=spread,
         ),
-        tracking_claim(runs["paper_backward"], runs["pd_baseline"]),
+        tracking_claim(
+            runs["paper_backward"], runs["pd_baseline"], nominal=runs.get("nominal_law")
+        ),
     ]

@@ -1,9 +1,12 @@
 """Verdicts on section 4's further statements, one function each.
 
-(6) the backward estimator allowed higher gains (reduced-gain runs), (7) at
-high speed the differentiator is comparable, (8) the decomposition needs
-both the adaptive and the robust term (friction mismatch). Same record as
-:mod:`encoder_ctrl.reproduce.claims`.
+(6) the backward estimator allowed higher gains (gains scaled down and up),
+(7) at high speed the estimate is comparable to the drive's differentiator
+(open loop, two-sided), (8) the decomposition needs both the adaptive and
+the robust term (friction mismatch; project-derived). Same record as
+:mod:`encoder_ctrl.reproduce.claims`. A row whose run stopped early
+(``failed``) is reported as a failure with its steps and error and never
+read as numbers.
 """
 
 from __future__ import annotations
@@ -14,54 +17,108 @@ from typing import Any
 
 from encoder_ctrl.reproduce.claims import VIBRATION_RATIO, Claim
 
-__all__ = ["COMPARABLE", "gains_claim", "high_speed_claim", "mismatch_claim"]
+__all__ = [
+    "COMPARABLE",
+    "STUCK_SHARE",
+    "describe_failure",
+    "gains_claim",
+    "high_speed_claim",
+    "mismatch_claim",
+]
 
-#: "Comparable": an RMS error within this factor of the backward estimator's.
+#: "Comparable": an RMS error within this factor of the other's, either way.
 COMPARABLE = 1.5
 
+#: A run stuck at least this share of the time does not move: not "calm".
+STUCK_SHARE = 0.99
 
-def gains_claim(rows: Sequence[Mapping[str, Any]]) -> Claim:
+
+def _failed(row: Mapping[str, Any]) -> bool:
+    return bool(row.get("failed", False))
+
+
+def describe_failure(row: Mapping[str, Any], steps_total: int | None = None) -> str:
+    """``failed after N of M steps: error`` for a row that stopped early."""
+    of = "" if steps_total is None else f" of {steps_total}"
+    return f"failed after {int(row.get('steps', 0))}{of} steps: {row.get('error')}"
+
+
+def gains_claim(rows: Sequence[Mapping[str, Any]], steps_total: int | None = None) -> Claim:
     """(6) ``rows`` of the flexible-plant runs, each with ``estimator.kind``,
-    ``gain_scale``, ``rms_link_deflection`` and ``rms_error_rad``. An
-    estimator stops vibrating at the largest scale whose deflection is at
-    most :data:`VIBRATION_RATIO` times the backward estimator's at full
-    gains; it needed lower gains when that scale is below 1 (or none is).
-    Holds when Euler and the differentiator both needed lower gains."""
+    ``gain_scale``, ``rms_link_deflection``, ``rms_error_rad`` (and
+    ``fraction_stuck``, ``failed``). An estimator is calm at a scale when its
+    run completed, moved (stuck less than :data:`STUCK_SHARE` of the time)
+    and its deflection is at most :data:`VIBRATION_RATIO` times the backward
+    estimator's at full gains; its highest calm scale is the gain it allows.
+    Holds when the backward estimator allows a higher scale than Euler and
+    than the differentiator."""
     ref = next(r for r in rows if r["estimator.kind"] == "backward" and r["gain_scale"] == 1.0)
     limit = VIBRATION_RATIO * ref["rms_link_deflection"]
-    needed, parts = {}, []
-    for kind in ("euler", "differentiator"):
+
+    def calm(r: Mapping[str, Any]) -> bool:
+        return (
+            not _failed(r)
+            and r.get("fraction_stuck", 0.0) < STUCK_SHARE
+            and r["rms_link_deflection"] <= limit
+        )
+
+    allowed: dict[str, float | None] = {}
+    parts, flags = [], []
+    for kind in ("backward", "euler", "differentiator"):
         own = sorted(
             (r for r in rows if r["estimator.kind"] == kind), key=lambda r: -r["gain_scale"]
         )
-        calm = next((r for r in own if r["rms_link_deflection"] <= limit), None)
-        needed[kind] = calm is None or calm["gain_scale"] < 1.0
-        if calm is None:
-            parts.append(f"{kind} vibrates at every scale tried")
+        best = next((r for r in own if calm(r)), None)
+        allowed[kind] = None if best is None else float(best["gain_scale"])
+        for r in own:
+            if _failed(r):
+                flags.append(
+                    f"{kind} at g = {r['gain_scale']:g} {describe_failure(r, steps_total)}"
+                )
+            elif r.get("fraction_stuck", 0.0) >= STUCK_SHARE:
+                flags.append(
+                    f"{kind} at g = {r['gain_scale']:g} is stuck "
+                    f"{100 * r['fraction_stuck']:.0f} % of the time (its error is the "
+                    "reference's own)"
+                )
+        if best is None:
+            parts.append(f"{kind} is calm at no scale tried")
         else:
             parts.append(
-                f"{kind} stops vibrating at gain scale {calm['gain_scale']:g} with RMS error "
-                f"{calm['rms_error_rad'] * 1e6:.1f} urad "
-                f"({calm['rms_error_rad'] / ref['rms_error_rad']:.1f}x the backward "
+                f"{kind} is calm up to g = {best['gain_scale']:g} (RMS error "
+                f"{best['rms_error_rad'] * 1e6:.1f} urad, "
+                f"{best['rms_error_rad'] / ref['rms_error_rad']:.1f}x the backward "
                 "estimator's at full gains)"
             )
+    mine = allowed["backward"]
+    higher = {
+        k: mine is not None and (allowed[k] is None or mine > allowed[k])  # type: ignore[operator]
+        for k in ("euler", "differentiator")
+    }
     verdict = (
         "holds"
-        if all(needed.values())
+        if all(higher.values())
         else "holds for Euler only"
-        if needed["euler"]
+        if higher["euler"]
         else "holds for the differentiator only"
-        if needed["differentiator"]
+        if higher["differentiator"]
         else "does not hold"
     )
     return {
         "id": 6,
         "claim": "The backward estimator allowed higher feedback gains than Euler or the "
         "differentiator.",
-        "evidence": "Table 2's gains scaled (lambda g, kappa g^2, eps / g) on the flexible "
-        f"plant; not vibrating means a link deflection at most {VIBRATION_RATIO}x the "
-        f"backward estimator's at full gains ({ref['rms_error_rad'] * 1e6:.1f} urad RMS "
-        "error): " + "; ".join(parts) + ".",
+        "source": "paper, section 4.2: 'The proposed velocity estimation method allowed "
+        "higher feedback gains, which in turn result in more precise tracking.' and 'In "
+        "order not to excite higher order dynamics, the control gains have to be reduced'",
+        "criterion": "Table 2's gains scaled by g (lambda g, kappa g^2, eps / g) down and up "
+        "on the flexible plant; an estimator is calm at g when its run completes, moves "
+        f"(stuck under {100 * STUCK_SHARE:.0f} % of the time) and its link deflection is at "
+        f"most {VIBRATION_RATIO}x the backward estimator's at g = 1; the claim holds against "
+        "an estimator whose highest calm g is below the backward estimator's",
+        "evidence": "; ".join(parts)
+        + "."
+        + (" Flagged: " + "; ".join(flags) + "." if flags else ""),
         "verdict": verdict,
     }
 
@@ -70,66 +127,123 @@ def _finite(x: float) -> bool:
     return math.isfinite(x) and abs(x) < 1.0
 
 
-def high_speed_claim(rows: Sequence[Mapping[str, Any]], amplitude: float) -> Claim:
-    """(7) ``rows`` (``estimator.kind``, ``rms_error_rad``) of the fast
-    motion; holds when the differentiator's RMS error is at most
-    :data:`COMPARABLE` times the backward estimator's. An error above 1 rad
-    or not finite is reported as diverged."""
-    by = {r["estimator.kind"]: r["rms_error_rad"] for r in rows}
-    ref = by["backward"]
-    parts = [
-        f"{k} {v * 1e6:.1f} urad ({v / ref:.2f}x)" if _finite(v) else f"{k} diverged"
-        for k, v in by.items()
-    ]
-    ok = _finite(by["differentiator"]) and by["differentiator"] <= COMPARABLE * ref
-    best = min((k for k, v in by.items() if _finite(v)), key=lambda k: by[k])
+def high_speed_claim(
+    rows: Sequence[Mapping[str, Any]],
+    amplitude: float,
+    open_loop: Mapping[str, Mapping[str, float]] | None = None,
+    steps_total: int | None = None,
+) -> Claim:
+    """(7) The paper's sentence is about estimation: ``open_loop`` (keyed
+    ``backward``, ``differentiator``, each with ``rms_error`` against the true
+    mean velocity) decides; comparable means each within :data:`COMPARABLE`
+    times the other's, either way. ``rows`` (``estimator.kind``,
+    ``rms_error_rad``, ``failed``) of the closed loop at the same motion are
+    reported, a failed run as a failure. Without ``open_loop`` the closed
+    loop's RMS tracking errors are compared the same two-sided way."""
+    by_row = {r["estimator.kind"]: r for r in rows}
+    ref_row = by_row["backward"]
+    parts = []
+    for k, r in by_row.items():
+        if _failed(r):
+            parts.append(f"{k} {describe_failure(r, steps_total)}")
+        elif not _finite(r["rms_error_rad"]):
+            parts.append(f"{k} diverged")
+        else:
+            parts.append(
+                f"{k} {r['rms_error_rad'] * 1e6:.1f} urad "
+                f"({r['rms_error_rad'] / ref_row['rms_error_rad']:.2f}x)"
+            )
+    if open_loop is not None:
+        b, d = open_loop["backward"]["rms_error"], open_loop["differentiator"]["rms_error"]
+        ratio = b / d
+        ok = 1 / COMPARABLE <= ratio <= COMPARABLE
+        decided = (
+            f"open loop, RMS estimation error against the true mean velocity: backward "
+            f"{b * 1e3:.3f} mrad/s, differentiator {d * 1e3:.3f} mrad/s (backward / "
+            f"differentiator {ratio:.2f})"
+        )
+    else:
+        d_row = by_row["differentiator"]
+        usable = not (_failed(ref_row) or _failed(d_row)) and _finite(d_row["rms_error_rad"])
+        ratio = ref_row["rms_error_rad"] / d_row["rms_error_rad"] if usable else math.inf
+        ok = usable and 1 / COMPARABLE <= ratio <= COMPARABLE
+        decided = f"closed-loop tracking error ratio backward / differentiator {ratio:.2f}"
     return {
         "id": 7,
-        "claim": "At high speed the drive's differentiator is comparable to the backward "
-        "estimator.",
-        "evidence": f"the Fig. 5 motion at amplitude {amplitude:g} rad (peak "
-        f"{amplitude * 1.5708:.2f} rad/s), rigid plant, Table 2 gains; RMS tracking error: "
+        "claim": "At high speed the backward estimator's estimate is comparable to the "
+        "drive's differentiator.",
+        "source": "paper, section 4.1: 'Even at high speeds the velocity estimation results "
+        "are comparable to that from the electronic differentiator at the 1 kHz sampling "
+        "rate.'",
+        "criterion": f"the Fig. 5 motion at amplitude {amplitude:g} rad (peak "
+        f"{amplitude * 1.5708:.2f} rad/s); comparable means the backward estimator's RMS "
+        f"estimation error within 1/{COMPARABLE:g} to {COMPARABLE:g} times the "
+        "differentiator's (two-sided)",
+        "evidence": decided
+        + ". Closed loop, rigid plant, Table 2 gains, RMS tracking error: "
         + ", ".join(parts)
-        + f". Comparable means at most {COMPARABLE}x the backward estimator's; the "
-        f"smallest error here is {best}'s.",
+        + ".",
         "verdict": "holds" if ok else "does not hold",
     }
 
 
-def mismatch_claim(rows: Sequence[Mapping[str, Any]]) -> Claim:
+def mismatch_claim(rows: Sequence[Mapping[str, Any]], steps_total: int | None = None) -> Claim:
     """(8) ``rows`` with ``friction_scale``, ``controller.adaptive``,
-    ``controller.robust`` and ``rms_error_rad``. At each mismatched scale
-    (not 1) a term is needed when switching it off raises the RMS error.
-    Holds when both terms are needed at every mismatched scale; partly when
-    only one of them is."""
+    ``controller.robust``, ``rms_error_rad`` (and, optional,
+    ``controller.nonparametric_bound``: rows with rho = 0 are the
+    non-parametric ablation, reported). At each mismatched scale (not 1) a
+    term is needed when switching it off raises the RMS error (a failed run
+    without it counts as raised). Holds when both terms are needed at every
+    mismatched scale; partly when only one of them is."""
 
-    def err(scale: float, adaptive: bool, robust: bool) -> float:
-        return float(
-            next(
-                r["rms_error_rad"]
-                for r in rows
-                if r["friction_scale"] == scale
+    def find(scale: float, adaptive: bool, robust: bool, rho_zero: bool = False) -> Any:
+        for r in rows:
+            rho = r.get("controller.nonparametric_bound")
+            if (
+                r["friction_scale"] == scale
                 and r["controller.adaptive"] == adaptive
                 and r["controller.robust"] == robust
-            )
-        )
+                and (rho == 0.0) == rho_zero
+            ):
+                return r
+        return None
+
+    def err(r: Any) -> float:
+        return math.inf if r is None or _failed(r) else float(r["rms_error_rad"])
+
+    def show(r: Any) -> str:
+        if r is None:
+            return "not run"
+        return describe_failure(r, steps_total) if _failed(r) else f"{err(r) * 1e6:.1f} urad"
 
     scales = sorted({r["friction_scale"] for r in rows if abs(r["friction_scale"] - 1) > 1e-9})
     parts, need_a, need_r = [], True, True
     for s in scales:
-        full, no_a, no_r = err(s, True, True), err(s, False, True), err(s, True, False)
-        need_a &= no_a > full
-        need_r &= no_r > full
-        parts.append(
-            f"friction {100 * s:.0f} %: {full * 1e6:.1f} urad with both, "
-            f"{no_a * 1e6:.1f} without the adaptive term, {no_r * 1e6:.1f} without the robust"
+        full = find(s, True, True)
+        no_a, no_r = find(s, False, True), find(s, True, False)
+        need_a &= err(no_a) > err(full)
+        need_r &= err(no_r) > err(full)
+        text = (
+            f"friction {100 * s:.0f} %: {show(full)} with every term, {show(no_a)} without the "
+            f"adaptive term, {show(no_r)} without the robust terms"
         )
+        no_u, neither = find(s, True, True, rho_zero=True), find(s, False, False)
+        if no_u is not None:
+            text += f", {show(no_u)} without the non-parametric term alone (rho = 0)"
+        if neither is not None:
+            text += f", {show(neither)} with neither (the nominal law alone)"
+        parts.append(text)
     return {
         "id": 8,
         "claim": "With the plant's friction off the nominal, the decomposition needs both the "
         "adaptive and the robust term.",
-        "evidence": "plant friction (B, Fc, Fs) scaled, the controller kept on Table 1; RMS "
-        "tracking error: " + "; ".join(parts) + ".",
+        "source": "project-derived, from section 3's design rationale (not a section 4 "
+        "result): 'adaptive control and robust control techniques are both applied, and "
+        "they complement each other in dealing with model uncertainties'",
+        "criterion": "plant friction (B, Fc, Fs) scaled to 70 and 130 % of Table 1, the "
+        "controller kept on Table 1; a term is needed when switching it off raises the RMS "
+        "tracking error at every mismatched scale",
+        "evidence": "; ".join(parts) + ".",
         "verdict": "holds"
         if need_a and need_r
         else "partly holds"

@@ -1,23 +1,29 @@
 """The section 4 experiments beyond the paper run, as batches (:func:`sweep`).
 
-Sub-steps (5, 10, 20 RK4), the vibration sensitivity map (claim 4), reduced
-gains, high speed, friction mismatch with the adaptive and the robust term
-switched off, and an encoder with uneven edges. Every function returns data.
+The integrator study (RK4 on 1 to 20 sub-steps against the Taylor series,
+with the spread over encoder phase as the yardstick), the vibration
+sensitivity map (claim 4), gains scaled down and up, high speed (open loop
+and closed loop), friction mismatch with the adaptive, the robust and the
+non-parametric term switched off, and an encoder with uneven edges. Every
+function returns data; a run that stopped early is a row with ``failed``
+true, its ``steps`` and its ``error``, and is never read as numbers.
 """
 
 from __future__ import annotations
 
 import dataclasses as dc
 import warnings
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
+from encoder_ctrl.encoder import Encoder
+from encoder_ctrl.estimators import BackwardDifference, Differentiator
 from encoder_ctrl.preset import PAPER
 from encoder_ctrl.reproduce.measures import bound_check, run_metrics
 from encoder_ctrl.simulation import (
     EncoderConfig,
-    EstimatorConfig,
     FlexibleConfig,
     FrictionConfig,
     SimConfig,
@@ -31,20 +37,29 @@ __all__ = [
     "EDGE_TOLERANCES",
     "GAIN_SCALES",
     "SENSITIVITY",
+    "ENCODER_PHASES",
+    "MISMATCH_TERMS",
     "SUBSTEPS",
+    "failed",
+    "REPEAT_PHASES",
     "flexible",
     "gain_sample",
     "high_speed",
     "mismatch",
     "reduced_gains",
     "sensitivity",
+    "integrator_study",
     "sliding_and_peak",
-    "substep_study",
     "uneven_encoder",
+    "vibration_spread",
 ]
 
-#: RK4 sub-steps compared.
-SUBSTEPS = (5, 10, 20)
+#: RK4 sub-steps compared with the Taylor series.
+SUBSTEPS = (1, 5, 10, 20)
+
+#: Encoder phases [counts] of the yardstick: how much the closed loop moves
+#: when nothing but where the edges sit changes.
+ENCODER_PHASES = (0.0, 0.2, 0.4, 0.6, 0.8)
 
 #: The vibration map: one field at a time around the preset.
 SENSITIVITY: dict[str, tuple[float, ...]] = {
@@ -56,8 +71,8 @@ SENSITIVITY: dict[str, tuple[float, ...]] = {
 }
 
 #: Scales of the feedback gains (lambda g, kappa g^2, eps / g: the rule of
-#: :func:`encoder_ctrl.guidance.scaled_gains`).
-GAIN_SCALES = (1.0, 0.5, 0.25, 0.125)
+#: :func:`encoder_ctrl.guidance.scaled_gains`), up as well as down.
+GAIN_SCALES = (4.0, 3.0, 2.0, 1.0, 0.5, 0.25, 0.125)
 
 #: Edge tolerances of the non-ideal encoder [counts].
 EDGE_TOLERANCES = (0.2, 0.45)
@@ -82,33 +97,55 @@ def flexible(base: SimConfig) -> SimConfig:
 
 
 def _rows(frame: Any, keys: tuple[str, ...]) -> list[dict[str, Any]]:
-    cols = [c for c in (*keys, *_FIELDS) if c in frame.columns]
+    """The rows of a sweep's frame with ``keys`` and the reported metrics,
+    each with ``steps``, ``error`` and ``failed`` (the run stopped early)."""
+    cols = [c for c in (*keys, *_FIELDS, "steps", "error") if c in frame.columns]
     out: list[dict[str, Any]] = frame[cols].to_dict("records")
+    for r in out:
+        err = r.get("error")
+        r["error"] = err if isinstance(err, str) else None
+        r["failed"] = r["error"] is not None
+        if "steps" in r:
+            r["steps"] = int(r["steps"])
     return out
 
 
-def substep_study(base: SimConfig) -> dict[str, Any]:
-    """Every reported metric at 5, 10 and 20 RK4 sub-steps: the paper run
-    (rigid) and the vibration runs (flexible), and on the flexible Euler run
-    where the counts of 5 and 10 sub-steps part."""
+def failed(row: Mapping[str, Any]) -> bool:
+    """Whether a study's row is a run that stopped early (its metrics are
+    those of the part it completed, never to be read as a result)."""
+    return bool(row.get("failed", False))
+
+
+def _steps(base: SimConfig) -> int:
+    return int(round(base.duration / base.period))
+
+
+def integrator_study(base: SimConfig) -> dict[str, Any]:
+    """The paper run (rigid) and the backward vibration run (flexible) under
+    the Taylor series at each of :data:`ENCODER_PHASES` (the yardstick: the
+    spread of the RMS error when only the edges move) and under RK4 on each
+    of :data:`SUBSTEPS` at phase 0; the time from which the counts of RK4 on
+    5 and 10 sub-steps part from the Taylor run's (``None``: never)."""
     key = "plant.integrator.substeps"
-    base = base.update({"plant.integrator.kind": "rk4"})
-    rigid = sweep(base, grid={key: list(SUBSTEPS)})
-    rigid["estimator.kind"] = "backward"
-    rigid["plant"] = "rigid"
-    flex = sweep(flexible(base), grid={"estimator.kind": list(_KINDS), key: [*SUBSTEPS]})
-    flex["plant"] = "flexible"
-    rows = _rows(rigid, ("plant", "estimator.kind", key)) + _rows(
-        flex, ("plant", "estimator.kind", key)
-    )
-    euler = flexible(base).replace(estimator=EstimatorConfig(kind="euler"))
-    counts = [simulate(euler.update({key: n})).count for n in (5, 10)]
-    differ = np.flatnonzero(counts[0] != counts[1])
-    return {
-        "rows": rows,
-        "euler_counts_differ": int(len(differ)),
-        "euler_counts_first_differ_s": float(differ[0] * base.period) if len(differ) else None,
-    }
+    rows: list[dict[str, Any]] = []
+    parts: dict[str, dict[str, Any]] = {}
+    for plant, cfg in (("rigid", base), ("flexible", flexible(base))):
+        phases = sweep(cfg, grid={"encoder.phase": list(ENCODER_PHASES)})
+        phases["integrator"] = "taylor"
+        rk4 = sweep(cfg.update({"plant.integrator.kind": "rk4"}), grid={key: list(SUBSTEPS)})
+        rk4["integrator"] = [f"rk4 {n}" for n in rk4[key]]
+        rk4["encoder.phase"] = 0.0
+        for frame in (phases, rk4):
+            frame["plant"] = plant
+            rows += _rows(frame, ("plant", "integrator", "encoder.phase"))
+        taylor = simulate(cfg).count
+        parted: dict[str, Any] = {}
+        for n in (5, 10):
+            other = simulate(cfg.update({"plant.integrator.kind": "rk4", key: n})).count
+            differ = np.flatnonzero(taylor != other)
+            parted[str(n)] = float(differ[0] * cfg.period) if len(differ) else None
+        parts[plant] = parted
+    return {"rows": rows, "counts_part_s": parts, "steps_total": _steps(base)}
 
 
 def sensitivity(base: SimConfig) -> dict[str, Any]:
@@ -141,6 +178,7 @@ def sensitivity(base: SimConfig) -> dict[str, Any]:
                     {
                         "field": field,
                         "value": float(value),
+                        "preset": bool(float(_at(flex, field)) == float(value)),
                         "estimator": kind,
                         "deflection_ratio": float(
                             at.loc[kind, "rms_link_deflection"] / ref["rms_link_deflection"]
@@ -155,6 +193,49 @@ def sensitivity(base: SimConfig) -> dict[str, Any]:
                     }
                 )
     return {"points": points}
+
+
+def _at(cfg: SimConfig, field: str) -> Any:
+    """The value of the dotted ``field`` in ``cfg``."""
+    out: Any = cfg
+    for part in field.split("."):
+        out = getattr(out, part)
+    return out
+
+
+#: Phases of the repeats at the preset: encoder phase [counts] and ripple phase [rad].
+REPEAT_PHASES = ((0.0, 0.25, 0.5, 0.75), (0.0, 2.0943951023931953, 4.1887902047863905))
+
+
+def vibration_spread(base: SimConfig) -> dict[str, Any]:
+    """Claim 4's ratios at the preset repeated over encoder phase and ripple
+    phase (:data:`REPEAT_PHASES`): Euler's and the differentiator's whole-run
+    link deflection over the backward estimator's at the same phases, each
+    repeat, and their least and largest value."""
+    enc, rip = REPEAT_PHASES
+    frame = sweep(
+        flexible(base),
+        grid={
+            "estimator.kind": list(_KINDS),
+            "encoder.phase": list(enc),
+            "plant.ripple_phase": list(rip),
+        },
+    )
+    rows = _rows(frame, ("estimator.kind", "encoder.phase", "plant.ripple_phase"))
+    by = {(r["estimator.kind"], r["encoder.phase"], r["plant.ripple_phase"]): r for r in rows}
+    out: dict[str, Any] = {"repeats": len(enc) * len(rip), "ratios": {}, "failed": []}
+    for kind in ("euler", "differentiator"):
+        ratios = []
+        for e in enc:
+            for p in rip:
+                a, b = by[(kind, e, p)], by[("backward", e, p)]
+                if failed(a) or failed(b):
+                    out["failed"].append({"estimator": kind, "encoder.phase": e, "ripple": p})
+                    continue
+                ratios.append(float(a["rms_link_deflection"] / b["rms_link_deflection"]))
+        out["ratios"][kind] = ratios
+    out["spread"] = {k: {"min": min(v), "max": max(v)} for k, v in out["ratios"].items() if v}
+    return out
 
 
 def _recorded(
@@ -200,32 +281,76 @@ def gain_sample(scale: float) -> dict[str, Any]:
 
 def reduced_gains(base: SimConfig) -> dict[str, Any]:
     """(a) Each estimator (FOAW and Kalman too) on the flexible plant at each
-    of :data:`GAIN_SCALES`."""
+    of :data:`GAIN_SCALES`, down and up."""
     frame = sweep(
         flexible(base),
         grid={"estimator.kind": list(_ALL_KINDS)},
         samples=[gain_sample(g) for g in GAIN_SCALES],
     )
     frame["gain_scale"] = frame["controller.error_pole"] / PAPER["error_pole"]
-    return {"rows": _rows(frame, ("estimator.kind", "gain_scale"))}
+    return {"rows": _rows(frame, ("estimator.kind", "gain_scale")), "steps_total": _steps(base)}
 
 
 def high_speed(base: SimConfig, amplitude: float = 0.3) -> dict[str, Any]:
     """(b) The Fig. 5 motion at ``amplitude`` [rad] (100x the paper's: peak
-    0.47 rad/s, 470 v_R), rigid plant, every estimator."""
+    0.47 rad/s, 470 v_R): open loop, the backward estimator and the drive's
+    differentiator (the preset's) on the encoder's counts of the motion
+    against its true mean velocity over each period, after 0.5 s (the
+    statement is about estimation); and closed loop, rigid plant, every
+    estimator at its default."""
     frame = sweep(
         base.replace(reference=base.reference.replace(amplitude=amplitude)),
         grid={"estimator.kind": list(_ALL_KINDS)},
     )
-    return {"amplitude": amplitude, "rows": _rows(frame, ("estimator.kind",))}
+    T = base.period
+    enc = Encoder(base.encoder.pulses_per_rev)
+    w = base.reference.angular_frequency
+    t = np.arange(_steps(base) + 1) * T
+    q = amplitude * (1 - np.cos(w * t))
+    truth = np.concatenate([[0.0], np.diff(q) / T])
+    R = enc.resolution
+    est = {
+        "backward": BackwardDifference(
+            R, T, min_pulses=PAPER["min_pulses"], max_steps=PAPER["max_steps"]
+        ),
+        "differentiator": Differentiator(R, T, PAPER["differentiator_cutoff_hz"]),
+    }
+    counts = enc.counts(q)
+    keep = t >= 0.5
+    open_loop: dict[str, Any] = {}
+    series: dict[str, Any] = {"t": t, "truth": truth}
+    for name, e in est.items():
+        v = e.process(counts).velocity
+        series[name] = v
+        open_loop[name] = {"rms_error": float(np.sqrt(np.mean((v - truth)[keep] ** 2)))}
+    return {
+        "amplitude": amplitude,
+        "rows": _rows(frame, ("estimator.kind",)),
+        "open_loop": open_loop,
+        "series": series,
+        "steps_total": _steps(base),
+    }
+
+
+#: The terms of the law in the mismatch study, per row: (adaptive, robust,
+#: non-parametric bound rho); ``None`` keeps the configuration's rho.
+MISMATCH_TERMS: tuple[tuple[bool, bool, float | None], ...] = (
+    (True, True, None),
+    (False, True, None),
+    (True, False, None),
+    (True, True, 0.0),
+    (False, False, None),
+)
 
 
 def mismatch(base: SimConfig) -> dict[str, Any]:
     """(c) Plant friction (B, Fc, Fs) at 70, 100 and 130 % of Table 1, the
-    controller kept on Table 1, with both terms, without the adaptive and
-    without the robust term."""
+    controller kept on Table 1, with every term, without the adaptive term,
+    without the robust terms (u_pv and u_u), without the non-parametric one
+    alone (rho = 0), and with neither the adaptive nor the robust terms."""
     f = base.plant.friction
     ctl = base.controller.replace(nominal=FrictionConfig())
+    rho = base.controller.nonparametric_bound
     samples = [
         {
             "plant.friction.viscous": f.viscous * s,
@@ -233,13 +358,20 @@ def mismatch(base: SimConfig) -> dict[str, Any]:
             "plant.friction.static": f.static * s,
             "controller.adaptive": a,
             "controller.robust": r,
+            "controller.nonparametric_bound": rho if bound is None else bound,
         }
         for s in (0.7, 1.0, 1.3)
-        for a, r in ((True, True), (False, True), (True, False))
+        for a, r, bound in MISMATCH_TERMS
     ]
     frame = sweep(base.replace(controller=ctl), samples=samples)
     frame["friction_scale"] = frame["plant.friction.coulomb"] / f.coulomb
-    return {"rows": _rows(frame, ("friction_scale", "controller.adaptive", "controller.robust"))}
+    keys = (
+        "friction_scale",
+        "controller.adaptive",
+        "controller.robust",
+        "controller.nonparametric_bound",
+    )
+    return {"rows": _rows(frame, keys), "steps_total": _steps(base)}
 
 
 def uneven_encoder(base: SimConfig) -> dict[str, Any]:

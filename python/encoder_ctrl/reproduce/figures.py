@@ -12,6 +12,17 @@ import numpy as np
 
 from encoder_ctrl._plotting import save, subplots
 from encoder_ctrl.preset import PAPER
+from encoder_ctrl.reproduce.figures_claims import (
+    CLAIM_FIGURES,
+    fig_bound_ratios,
+    fig_gain_scan,
+    fig_high_speed,
+    fig_integrator,
+    fig_mismatch,
+    fig_spectra,
+    fig_vibration_map,
+    fig_window,
+)
 from encoder_ctrl.reproduce.measures import Array
 from encoder_ctrl.simulation import SimResult
 
@@ -38,6 +49,7 @@ FIGURES = (
     "vibration.png",
     "delay_vs_speed.png",
     "identification_stribeck.png",
+    *CLAIM_FIGURES,
 )
 
 _MRAD = 1e3
@@ -76,7 +88,8 @@ def fig3_velocity_estimation(out: Path, estimation: Mapping[str, Any]) -> Path:
     ax.set(
         xlabel="time [s]",
         ylabel="velocity [mrad/s]",
-        title="Fig. 3 - slow-motion velocity estimation (the Fig. 5 motion, 1,024,000 ppr)",
+        title="Fig. 3 - slow-motion velocity estimation (the Fig. 5 motion, 1,024,000 ppr; "
+        "the first 2 s)",
     )
     # Below the axes, out of the data.
     ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.15), ncol=2)
@@ -105,7 +118,11 @@ def fig4_relative_accuracy(out: Path, rel: Mapping[str, Any]) -> Path:
             va="center",
         )
         ax.legend(fontsize=7, loc="lower left")
-    axes[0].set_title("Fig. 4 - relative accuracy: smoother but later as r shrinks (m = 1000)")
+    axes[0].set_title(
+        "Fig. 4 - relative accuracy: smoother but later as r shrinks (m = 1000: at the "
+        "preset's m = 200, r = 1 % is out of reach at these speeds)",
+        fontsize=9,
+    )
     axes[-1].set_xlabel("time [s]")
     return save(fig, out / FIGURES[1])
 
@@ -236,8 +253,29 @@ def write_figures(
     speed: Mapping[str, Any],
     ident: Any = None,
     metrics: Mapping[str, Any] | None = None,
+    high_speed_series: Mapping[str, Any] | None = None,
 ) -> list[Path]:
-    """Every figure of :data:`FIGURES` into ``out``, in that order."""
+    """Every figure of :data:`FIGURES` into ``out``, in that order (the
+    verdicts' figures when ``metrics`` carries their studies)."""
+    m = metrics or {}
+    claims: list[Path] = []
+    if "sensitivity" in m and "vibration_spread" in m:
+        claims.append(
+            fig_vibration_map(out, m["sensitivity"]["points"], m["vibration_spread"]["ratios"])
+        )
+    if "reduced_gains" in m:
+        claims.append(fig_gain_scan(out, m["reduced_gains"]["rows"]))
+    if "mismatch" in m:
+        claims.append(fig_mismatch(out, m["mismatch"]["rows"]))
+    if high_speed_series is not None:
+        claims.append(fig_high_speed(out, high_speed_series))
+    if "bound_check" in m and "uneven_encoder" in m:
+        claims.append(fig_bound_ratios(out, m["bound_check"], m["uneven_encoder"]))
+    claims.append(fig_window(out, paper, PAPER["max_steps"]))
+    if {"backward", "euler", "differentiator"} <= set(vib):
+        claims.append(fig_spectra(out, vib, PAPER["flex_frequency_hz"]))
+    if "integrator" in m:
+        claims.append(fig_integrator(out, m["integrator"]["check"], m["integrator"]["rows"]))
     return [
         fig3_velocity_estimation(out, estimation),
         fig4_relative_accuracy(out, rel),
@@ -247,4 +285,5 @@ def write_figures(
         fig_vibration(out, vib, (metrics or {}).get("vibration_measures")),
         fig_delay_vs_speed(out, speed),
         *([] if ident is None else [fig_identification(out, ident)]),
+        *claims,
     ]

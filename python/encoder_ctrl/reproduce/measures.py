@@ -16,11 +16,17 @@ __all__ = [
     "Array",
     "bound_check",
     "measure_delay",
+    "PEAK_SHARE",
+    "TORQUE_JUMP",
     "noise_without_jumps",
+    "peak_noise",
+    "relative_bound",
+    "reversal_metrics",
     "rms",
     "roughness",
     "run_metrics",
     "sliding_metrics",
+    "switching",
 ]
 
 Array = npt.NDArray[np.float64]
@@ -114,7 +120,6 @@ def run_metrics(result: SimResult, settle: float) -> dict[str, float]:
         "max_error_counts": m["max_error_counts"],
         "rms_velocity_error": m["rms_velocity_error"],
         "delay_s": delay,
-        "closed_loop_delay_s": delay,
         "torque_chatter": m["rms_torque_step"],
         "link_vibration": rms(deflection),
         "peak_link_deflection": float(np.max(np.abs(deflection))),
@@ -174,4 +179,102 @@ def bound_check(results: Iterable[SimResult], resolution: float | None = None) -
         "samples": sum(b["samples"] for b in bound),
         "violations": sum(b["violations"] for b in bound),
         "max_error_over_bound": max(b["max_error_over_bound"] for b in bound),
+    }
+
+
+def _after_reversals(result: SimResult, length: float) -> npt.NDArray[np.bool_]:
+    """Samples within ``length`` seconds after a reversal of the reference
+    velocity (the start counts as one: the joint starts at rest)."""
+    rev = np.flatnonzero(np.diff(np.sign(result.ref_velocity)) != 0)
+    near = np.zeros(len(result.t), dtype=bool)
+    for i in (0, *rev):
+        near |= (result.t >= result.t[i]) & (result.t < result.t[i] + length)
+    return near
+
+
+def reversal_metrics(result: SimResult, max_steps: int) -> dict[str, float]:
+    """Near the reversals (the first :data:`_BURST_S` after the start and
+    after each reversal of the reference velocity) against elsewhere: the
+    share of samples whose window sits at its cap ``max_steps``, the RMS
+    error of the velocity estimate against the true velocity, and the RMS
+    tracking error."""
+    near = _after_reversals(result, _BURST_S)
+    far = ~near
+    at_cap = np.asarray(result.window) >= max_steps
+    v_err = result.velocity_estimate - result.velocity
+    e = result.position - result.ref_position
+    return {
+        "window_s": _BURST_S,
+        "at_cap_near": float(np.mean(at_cap[near])),
+        "at_cap_elsewhere": float(np.mean(at_cap[far])),
+        "velocity_error_near": rms(v_err[near]),
+        "velocity_error_elsewhere": rms(v_err[far]),
+        "tracking_error_near": rms(e[near]),
+        "tracking_error_elsewhere": rms(e[far]),
+    }
+
+
+#: Share of the peak reference speed above which a sample is "at peak velocity".
+PEAK_SHARE = 0.8
+
+
+def peak_noise(result: SimResult) -> dict[str, float]:
+    """The estimate's noise (:func:`roughness`) at peak velocity (reference
+    speed at least :data:`PEAK_SHARE` of its peak) against the rest of the
+    run away from the reversals; the noise of the measured position (the
+    count against the true position, RMS, in counts) in the same two sets."""
+    near = _after_reversals(result, _BURST_S)
+    speed = np.abs(result.ref_velocity)
+    peak = speed >= PEAK_SHARE * float(np.max(speed))
+    rest = ~peak & ~near
+    steps = np.concatenate([[0.0], np.diff(result.velocity_estimate)])
+    quant = result.count - result.position / result.resolution
+    return {
+        "noise_at_peak": rms(steps[peak]),
+        "noise_elsewhere": rms(steps[rest]),
+        "position_noise_at_peak_counts": float(np.std(quant[peak])),
+        "position_noise_elsewhere_counts": float(np.std(quant[rest])),
+        "samples_at_peak": float(np.count_nonzero(peak)),
+    }
+
+
+def relative_bound(result: SimResult, min_pulses: int, max_steps: int) -> dict[str, float]:
+    """eq. 9-12 at every sample of a backward-estimator run: the relative
+    error ``|vbar - vhat| / |vhat|`` against ``2 / s_j`` (``s_j`` the pulses
+    in the window; samples with ``s_j = 0`` have no relative error), the share
+    of samples whose window sits at its cap ``max_steps`` and the share whose
+    ``s_j`` falls short of ``min_pulses`` (where the relative accuracy asked
+    for, ``2 / s``, is not met)."""
+    k = np.arange(1, len(result))
+    j = np.asarray(result.window[1:])
+    T = result.period
+    vbar = (result.position[k] - result.position[k - j]) / (j * T)
+    vhat = result.velocity_estimate[1:]
+    s_j = np.abs(result.count[k] - result.count[k - j])
+    moving = s_j > 0
+    rel = np.abs(vbar - vhat)[moving] / np.abs(vhat[moving])
+    bound = 2.0 / s_j[moving]
+    return {
+        "samples": float(len(k)),
+        "samples_with_pulses": float(np.count_nonzero(moving)),
+        "violations": float(np.count_nonzero(rel > bound)),
+        "max_error_over_bound": float(np.max(rel / bound)) if moving.any() else 0.0,
+        "share_at_cap": float(np.mean(j >= max_steps)),
+        "share_short_of_s": float(np.mean(s_j < min_pulses)),
+    }
+
+
+#: A torque step counted as a jump in :func:`switching`, [N m].
+TORQUE_JUMP = 5.0
+
+
+def switching(result: SimResult) -> dict[str, float]:
+    """How a run's torque switches: the share of samples whose velocity
+    estimate is exactly 0 (then ``sgn(0) = 0`` drops the nominal law's dry
+    friction feed-forward, eq. 14 and 24) and the number of torque steps
+    between periods larger than :data:`TORQUE_JUMP`."""
+    steps = np.abs(np.diff(result.torque))
+    return {
+        "share_estimate_zero": float(np.mean(result.velocity_estimate == 0.0)),
+        "torque_jumps": float(np.count_nonzero(steps > TORQUE_JUMP)),
     }

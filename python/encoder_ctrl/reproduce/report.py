@@ -75,11 +75,13 @@ def render_report(metrics: dict[str, Any]) -> str:
         "",
         "## Relative accuracy (Fig. 4)",
         "",
-        "The same slow motion, m = 1000, against the true velocity.",
+        "The same slow motion against the true velocity, with m = 1000 so that the window "
+        "can grow as r asks (at the preset's m = 200, r = 1 % needs more samples than the "
+        "cap allows at these speeds).",
         "",
-        "The noise of a capped window is dominated by the jump at each reversal, where "
-        "the window restarts; the second noise column leaves out the largest step per "
-        "reversal.",
+        "At each reversal the capped window restarts and the estimate jumps; the second "
+        "noise column leaves out the largest step per reversal (claim 3 gives the jumps' "
+        "share of the noise at each r).",
         "",
         "| r | s | mean window | delay against the truth [ms] | noise [rad/s] "
         "| noise without the reversal jumps [rad/s] | residual [rad/s] |",
@@ -117,6 +119,10 @@ def render_report(metrics: dict[str, Any]) -> str:
         lines += [
             f"### ({c['id']}) {c['claim']}",
             "",
+            f"Source: {c.get('source', 'project-derived')}.",
+            "",
+            f"Criterion: {c.get('criterion', 'see the evidence')}.",
+            "",
             f"**Verdict: {c['verdict']}.** {c['evidence']}",
             "",
         ]
@@ -142,7 +148,8 @@ def _identification_section(ident: dict[str, Any] | None) -> list[str]:
         "## Identification (Table 1 from simulated experiments)",
         "",
         "The paper's plant, encoder and estimator: constant velocities at "
-        f"{ident['speeds']} distinct speeds in both directions under a PD velocity "
+        f"{ident['speeds']} speeds kept in the fit (in both directions; a speed at which the "
+        "loop did not hold a constant velocity is dropped) under a PD velocity "
         "loop, a ripple scan, torque steps and (in the full run) breakaway ramps "
         "(`encoder_ctrl.identify`), fitted by bounded robust least squares.",
         "",

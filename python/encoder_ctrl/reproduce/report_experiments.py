@@ -22,7 +22,8 @@ _METRICS = (
 
 
 def stick_slip_section(metrics: dict[str, Any]) -> list[str]:
-    """How much of the paper run is stuck, and what that means."""
+    """How much of the paper run is stuck, what causes it, and the paper loop
+    without static friction and without friction."""
     runs = metrics["runs"]
     p = runs["paper_backward"]
     vb = runs.get("vibration_backward", {})
@@ -33,14 +34,41 @@ def stick_slip_section(metrics: dict[str, Any]) -> list[str]:
         f"The paper run is stuck {100 * p['time_stuck']:.0f} % of the time, with "
         f"{p['stick_slip_transitions']:.0f} stuck-to-sliding transitions in "
         f"{metrics['duration_s']:g} s (Fig. 7, shaded). At the Fig. 5 speeds (peak "
-        "4.7 mrad/s) the static friction (5.27 N m) is twice the Coulomb level, so the "
-        "controller winds the torque up until the joint breaks away, it slips, and it "
-        "sticks again: the true velocity is a train of bursts around the reference, not "
-        "the smooth curve of the paper's Fig. 7. The tracking error of Fig. 6 is this "
-        "limit cycle; it is why the closed-loop delay is measured against the reference "
-        "velocity, and it makes the closed loop sensitive to any small change (see the "
-        "sub-steps below). The paper does not say how often its arm stuck.",
+        "4.7 mrad/s) the joint stops whenever the torque falls inside the friction band: "
+        "the controller winds the torque up until it breaks away, it slips, and it sticks "
+        "again. The true velocity is a train of bursts around the reference, not the "
+        "smooth curve of the paper's Fig. 7, and the tracking error of Fig. 6 is this limit "
+        "cycle; it is why the closed-loop delay is measured against the reference velocity. "
+        "The paper does not say how often its arm stuck.",
     ]
+    variants = metrics.get("friction_variants", {})
+    ns = variants.get("no_static_friction")
+    if ns is not None:
+        lines += [
+            "",
+            "Without static friction (Fs = 0, the rest of Table 1 kept) the loop "
+            + (
+                f"has {ns['stick_slip_transitions']:.0f} transitions "
+                f"({ns['rms_error_counts']:.2f} counts RMS): the stick-slip is not the drop "
+                "from static to Coulomb friction, it is the dry friction's dead band at "
+                "speeds this low."
+                if ns["error"] is None
+                else _failure(ns)
+            ),
+        ]
+    nf = variants.get("no_friction")
+    if nf is not None:
+        lines += [
+            "",
+            "Without any friction (the controller's nominal kept on Table 1) the loop "
+            + (
+                f"completes ({nf['rms_error_counts']:.2f} counts RMS)."
+                if nf["error"] is None
+                else f"fails: {_failure(nf)}. The law feeds forward friction the plant does "
+                "not have, and nothing bounds the result; the paper's gains assume its "
+                "friction."
+            ),
+        ]
     if "burst_share_of_vibration" in vb:
         lines += [
             "",
@@ -52,44 +80,47 @@ def stick_slip_section(metrics: dict[str, Any]) -> list[str]:
     return lines
 
 
-def _substeps(sub: dict[str, Any]) -> list[str]:
-    rows = sub["rows"]
+def _failure(v: dict[str, Any]) -> str:
+    total = v.get("steps_total")
+    of = f" of {total}" if total is not None else ""
+    return f"stopped after {v['steps']}{of} steps ({v['seconds']:g} s): {v['error']}"
+
+
+def _integrator(study: dict[str, Any]) -> list[str]:
+    check = study["check"]
+    parts = study["counts_part_s"]
     lines = [
         "",
-        "## RK4 sub-steps: 5, 10 and 20",
+        "## Integrator: RK4 on 1 to 20 sub-steps against the Taylor series",
         "",
-        "The preset integrates the joint by the error-controlled Taylor series; these "
-        "runs use RK4 (the method's own integrator, docs/method.rst) on 5, 10 and 20 "
-        "sub-steps per period. "
-        + (
-            f"On the flexible plant the Euler run's counts at 5 and 10 sub-steps part from "
-            f"t = {sub['euler_counts_first_differ_s']:.3f} s on, in "
-            f"{sub['euler_counts_differ']} samples. "
-            if sub["euler_counts_first_differ_s"] is not None
-            else "On the flexible plant the Euler run's counts at 5 and 10 sub-steps are "
-            "identical at every sample. "
-        )
-        + "A stick-slip closed loop amplifies any difference, so some divergence is "
-        "expected; the table shows how much each reported metric moves (largest relative "
-        "change over 5, 10, 20).",
+        "The preset integrates the joint by the error-controlled Taylor series "
+        "(docs/method.rst). These runs repeat the paper run (rigid) and the backward "
+        "vibration run (flexible) with RK4, and the yardstick is how much the RMS error "
+        "moves when only the encoder's phase moves (0 to 0.8 counts) under Taylor: a "
+        "stick-slip loop amplifies any difference, so the question is whether the "
+        "integrator matters more than where the edges sit.",
         "",
-        "| run | metric | 5 | 10 | 20 | moves by |",
+        f"**Verdict: {check['verdict']}.** Criterion ({check['criterion']}).",
+        "",
+        "| plant | integrator | RMS error [counts] | departure from Taylor [counts] "
+        "| encoder-phase spread [counts] | within |",
         "|---|---|---|---|---|---|",
     ]
-    groups: dict[tuple[str, str], dict[int, dict[str, Any]]] = {}
-    for r in rows:
-        n = int(r["plant.integrator.substeps"])
-        groups.setdefault((r["plant"], r["estimator.kind"]), {})[n] = r
-    for (plant, kind), by in groups.items():
-        for key, label in _METRICS:
-            vals = [float(by[n][key]) for n in sorted(by)]
-            ref = max(abs(v) for v in vals)
-            moves = (max(vals) - min(vals)) / ref if ref > 0 else 0.0
-            lines.append(
-                f"| {plant} {kind} | {label} | "
-                + " | ".join(f"{v:.4g}" for v in vals)
-                + f" | {100 * moves:.2f} % |"
-            )
+    for r in check["rows"]:
+        lines.append(
+            f"| {r['plant']} | {r['integrator']} | {r['rms_error_counts']:.3f} "
+            f"| {r['departure_counts']:.3f} | {r['phase_spread_counts']:.3f} "
+            f"| {'yes' if r['passes'] else 'no'} |"
+        )
+    for plant, by in parts.items():
+        said = [
+            f"RK4 on {n} sub-steps from t = {t:.3f} s" if t is not None else f"RK4 on {n} never"
+            for n, t in by.items()
+        ]
+        lines += [
+            "",
+            f"On the {plant} plant the counts part from the Taylor run's: " + "; ".join(said) + ".",
+        ]
     return lines
 
 
@@ -138,58 +169,78 @@ def _sensitivity(metrics: dict[str, Any]) -> list[str]:
     return lines
 
 
-def _table(title: str, text: str, rows: list[dict[str, Any]], keys: tuple[str, ...]) -> list[str]:
+def _table(
+    title: str,
+    text: str,
+    rows: list[dict[str, Any]],
+    keys: tuple[str, ...],
+    steps_total: int | None = None,
+) -> list[str]:
+    """A study's rows; a run that stopped early shows as a failure, with its
+    steps and error, in place of its numbers."""
     lines = ["", f"## {title}", "", text, ""]
     lines.append(
         "| " + " | ".join(k for k in keys) + " | " + " | ".join(lb for _, lb in _METRICS[:4]) + " |"
     )
     lines.append("|" + "---|" * (len(keys) + 4))
     for r in rows:
-        lines.append(
-            "| "
-            + " | ".join(f"{r[k]}" if not isinstance(r[k], float) else f"{r[k]:g}" for k in keys)
-            + " | "
-            + " | ".join(f"{float(r[k]):.3e}" for k, _ in _METRICS[:4])
-            + " |"
-        )
+        cells = " | ".join(f"{r[k]}" if not isinstance(r[k], float) else f"{r[k]:g}" for k in keys)
+        if r.get("failed"):
+            of = "" if steps_total is None else f" of {steps_total}"
+            body = f"**failed** after {r['steps']}{of} steps: {r['error']} | | |"
+        else:
+            body = " | ".join(f"{float(r[k]):.3e}" for k, _ in _METRICS[:4])
+        lines.append(f"| {cells} | {body} |")
     return lines
 
 
 def experiment_sections(metrics: dict[str, Any]) -> list[str]:
-    """Sub-steps, the vibration map, (a) reduced gains, (b) high speed,
+    """The integrator study, the vibration map, (a) gains, (b) high speed,
     (c) friction mismatch, (d) uneven edges; nothing for a missing study."""
     lines: list[str] = []
-    if "substeps" in metrics:
-        lines += _substeps(metrics["substeps"])
+    if "integrator" in metrics:
+        lines += _integrator(metrics["integrator"])
     if "sensitivity" in metrics and "vibration_measures" in metrics:
         lines += _sensitivity(metrics)
     if "reduced_gains" in metrics:
         lines += _table(
             "(a) Reduced gains",
-            "Table 2's gains scaled by g (lambda g, kappa g^2, eps / g), flexible plant: "
-            "where Euler and the differentiator stop vibrating, and the tracking error "
-            "that costs (claim 6).",
+            "Table 2's gains scaled by g (lambda g, kappa g^2, eps / g) down and up, "
+            "flexible plant: the gain each estimator allows without vibrating (claim 6).",
             metrics["reduced_gains"]["rows"],
             ("estimator.kind", "gain_scale"),
+            metrics["reduced_gains"].get("steps_total"),
         )
     if "high_speed" in metrics:
         hs = metrics["high_speed"]
         lines += _table(
             "(b) High speed",
             f"The Fig. 5 motion at amplitude {hs['amplitude']:g} rad, rigid plant, every "
-            "estimator at its default (claim 7). An error of megaradians means the "
-            "estimator diverged in closed loop at its default tuning.",
+            "estimator at its default, closed loop (claim 7 is judged open loop, on the "
+            "estimates: "
+            + ", ".join(
+                f"{k} {v['rms_error'] * 1e3:.3f} mrad/s RMS" for k, v in hs["open_loop"].items()
+            )
+            + ").",
             hs["rows"],
             ("estimator.kind",),
+            hs.get("steps_total"),
         )
     if "mismatch" in metrics:
         lines += _table(
             "(c) Friction mismatch",
             "Plant friction (B, Fc, Fs) at 70, 100 and 130 % of Table 1, the controller's "
-            "nominal kept on Table 1 (`nominal=FrictionConfig()`), with both terms, "
-            "without the adaptive and without the robust term (claim 8).",
+            "nominal kept on Table 1 (`nominal=FrictionConfig()`): every term, without the "
+            "adaptive term, without the robust terms, without the non-parametric term alone "
+            "(rho = 0) and with neither (claim 8, project-derived).",
             metrics["mismatch"]["rows"],
-            ("friction_scale", "controller.adaptive", "controller.robust"),
+            (
+                "friction_scale",
+                "controller.adaptive",
+                "controller.robust",
+                "controller.nonparametric_bound",
+            ),
+            metrics["mismatch"].get("steps_total"),
         )
     if "uneven_encoder" in metrics:
         lines += [

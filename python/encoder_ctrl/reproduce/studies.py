@@ -39,6 +39,7 @@ from encoder_ctrl.simulation import (
     ControllerConfig,
     EstimatorConfig,
     FlexibleConfig,
+    FrictionConfig,
     SimConfig,
     SimResult,
     simulate,
@@ -59,6 +60,8 @@ __all__ = [
     "measure_delay",
     "paper_config",
     "paper_run",
+    "friction_variants",
+    "nominal_law_run",
     "pd_baseline_run",
     "relative_accuracy",
     "roughness",
@@ -131,6 +134,45 @@ def pd_baseline_run(base: SimConfig) -> SimResult:
     return simulate(base.replace(controller=ControllerConfig(kind="pd")))
 
 
+def nominal_law_run(base: SimConfig) -> SimResult:
+    """The nominal law alone (tau0 of eq. 24: Table 1's friction fed
+    forward, no adaptive or robust term)."""
+    return simulate(base.replace(controller=base.controller.replace(kind="nominal")))
+
+
+def friction_variants(base: SimConfig) -> dict[str, dict[str, Any]]:
+    """The paper loop on the plant without static friction (``Fs = 0``) and
+    without any friction (the nominal kept on Table 1): each run's steps,
+    error (``None`` when it completed), stick-slip transitions and RMS error
+    [counts], as a sweep reports them (a run that stops is a row, not an
+    exception)."""
+    from encoder_ctrl.sweeps import sweep
+
+    samples = {
+        "no_static_friction": {"plant.friction.static": 0.0},
+        "no_friction": {
+            "plant.friction.viscous": 0.0,
+            "plant.friction.coulomb": 0.0,
+            "plant.friction.static": 0.0,
+            "plant.ripple_amplitude": 0.0,
+        },
+    }
+    ctl = base.controller.replace(nominal=base.controller.nominal or FrictionConfig())
+    frame = sweep(base.replace(controller=ctl), samples=list(samples.values()))
+    out: dict[str, dict[str, Any]] = {}
+    for name, (_, row) in zip(samples, frame.iterrows()):
+        err = row["error"]
+        out[name] = {
+            "steps": int(row["steps"]),
+            "steps_total": int(round(base.duration / base.period)),
+            "error": err if isinstance(err, str) else None,
+            "stick_slip_transitions": float(row["stick_slip_transitions"]),
+            "rms_error_counts": float(row["rms_error_counts"]),
+            "seconds": int(row["steps"]) * base.period,
+        }
+    return out
+
+
 # ----------------------------------------------------------------- open loop
 
 
@@ -184,7 +226,6 @@ def estimation(motion: dict[str, Array]) -> dict[str, Any]:
         delay, residual = measure_delay(t, v, truth, 0.5, T)
         summary[name] = {
             "delay_s": delay,
-            "delay_vs_truth_s": delay,
             "noise": roughness(v),
             "noise_without_reversal_jumps": noise_without_jumps(v, reversals(t)),
             "residual": residual,

@@ -1,0 +1,163 @@
+"""The verdicts on the statements the figures illustrate (9-12), the
+integrator check, and failed runs: each verdict on made-up numbers where it
+holds and where it must fail; a failed run is shown as a failure."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import pandas as pd
+import pytest
+
+from encoder_ctrl.reproduce.experiments import _rows, failed
+from encoder_ctrl.reproduce.report_experiments import _table, stick_slip_section
+from encoder_ctrl.reproduce.section4_claims import (
+    differentiator_low_speed_claim,
+    integrator_check,
+    peak_noise_claim,
+    relative_bound_claim,
+    reversal_claim,
+)
+
+
+@pytest.mark.parametrize(
+    ("error", "noise", "verdict"),
+    [
+        (2.0, 3.0, "holds"),
+        (2.0, 0.5, "partly holds"),
+        (0.5, 3.0, "partly holds"),
+        (0.5, 0.5, "does not hold"),
+    ],  # fmt: skip
+)
+def test_differentiator_at_low_speed(error: float, noise: float, verdict: str) -> None:
+    est = {"backward": {"rms_error": 1e-3, "noise": 1e-5},
+           "differentiator": {"rms_error": error * 1e-3, "noise": noise * 1e-5}}  # fmt: skip
+    c = differentiator_low_speed_claim(est)
+    assert c["id"] == 9 and c["verdict"] == verdict
+    assert "motor drive is not as good" in c["source"]
+
+
+def _rev(cap: float, vel: float, track: float) -> dict[str, float]:
+    return {"window_s": 0.5, "at_cap_near": cap, "at_cap_elsewhere": 0.3,
+            "velocity_error_near": vel, "velocity_error_elsewhere": 3e-3,
+            "tracking_error_near": track, "tracking_error_elsewhere": 2e-5}  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("rev", "verdict"),
+    [
+        (_rev(0.83, 7e-3, 1e-4), "holds"),
+        (_rev(0.2, 7e-3, 1e-4), "partly holds"),  # the cap is not the reason
+        (_rev(0.83, 1e-3, 1e-4), "partly holds"),
+        (_rev(0.2, 1e-3, 1e-5), "does not hold"),
+    ],
+)
+def test_reversals(rev: dict[str, float], verdict: str) -> None:
+    c = reversal_claim(rev, 200)
+    assert c["id"] == 10 and c["verdict"] == verdict
+    assert "cap m = 200" in c["criterion"]
+
+
+@pytest.mark.parametrize(("peak", "verdict"), [(2e-5, "holds"), (0.5e-5, "does not hold")])
+def test_peak_noise(peak: float, verdict: str) -> None:
+    n = {
+        "noise_at_peak": peak,
+        "noise_elsewhere": 1e-5,
+        "samples_at_peak": 3000.0,
+        "position_noise_at_peak_counts": 0.29,
+        "position_noise_elsewhere_counts": 0.29,
+    }
+    c = peak_noise_claim(n)
+    assert c["id"] == 11 and c["verdict"] == verdict
+    assert "no noise beyond quantisation" in c["evidence"]
+
+
+@pytest.mark.parametrize(("violations", "verdict"), [(0.0, "holds"), (3.0, "does not hold")])
+def test_relative_bound(violations: float, verdict: str) -> None:
+    rel = {
+        "samples": 8000.0,
+        "samples_with_pulses": 7500.0,
+        "violations": violations,
+        "max_error_over_bound": 0.49,
+        "share_at_cap": 0.43,
+        "share_short_of_s": 0.45,
+    }
+    c = relative_bound_claim(rel, 100, 200)
+    assert c["id"] == 12 and c["verdict"] == verdict
+    assert "at its cap m = 200 in 43 % of the samples" in c["evidence"]
+    assert "2/s = 2 % is not met" in c["evidence"]
+
+
+def _integ(departure: float, fail: bool = False) -> list[dict[str, Any]]:
+    rows: list[dict[str, Any]] = [
+        {"plant": "flexible", "integrator": "taylor", "encoder.phase": p, "rms_error_counts": e}
+        for p, e in ((0.0, 9.24), (0.2, 9.19), (0.4, 9.32))
+    ]
+    rows.append({"plant": "flexible", "integrator": "rk4 5", "encoder.phase": 0.0,
+                 "rms_error_counts": 9.24 + departure, "failed": fail})  # fmt: skip
+    return rows
+
+
+@pytest.mark.parametrize(
+    ("departure", "fail", "verdict"),
+    [
+        (0.05, False, "holds"),
+        (0.13, False, "holds"),
+        (0.2, False, "does not hold"),
+        (0.0, True, "does not hold"),
+    ],  # fmt: skip
+)
+def test_integrator_check_against_the_phase_spread(
+    departure: float, fail: bool, verdict: str
+) -> None:
+    c = integrator_check(_integ(departure, fail))
+    assert c["verdict"] == verdict
+    assert c["rows"][0]["phase_spread_counts"] == pytest.approx(0.13)
+
+
+def test_a_failed_sweep_row_is_marked_and_shown_as_a_failure() -> None:
+    frame = pd.DataFrame(
+        {
+            "estimator.kind": ["backward", "kalman"],
+            "rms_error_rad": [7e-5, 3e6],
+            "max_error_rad": [3e-4, 1e7],
+            "rms_torque_step": [3.0, 1.0],
+            "rms_link_deflection": [0.0, 0.0],
+            "steps": [8000, 412],
+            "error": pd.Series([None, "Plant.step: more than 100000 steps"], dtype=object),
+        }
+    )
+    rows = _rows(frame, ("estimator.kind",))
+    assert [failed(r) for r in rows] == [False, True]
+    table = "\n".join(_table("t", "x", rows, ("estimator.kind",), 8000))
+    assert "**failed** after 412 of 8000 steps: Plant.step: more than 100000 steps" in table
+    assert "3.000e+06" not in table  # the partial run's numbers are never shown
+
+
+def test_the_paper_loop_without_friction_is_reported_as_a_failure() -> None:
+    metrics = {
+        "duration_s": 8.0,
+        "runs": {"paper_backward": {"time_stuck": 0.33, "stick_slip_transitions": 213.0}},
+        "friction_variants": {
+            "no_static_friction": {
+                "steps": 8000,
+                "steps_total": 8000,
+                "error": None,
+                "stick_slip_transitions": 214.0,
+                "rms_error_counts": 6.4,
+                "seconds": 8.0,
+            },  # fmt: skip
+            "no_friction": {
+                "steps": 6800,
+                "steps_total": 8000,
+                "seconds": 6.8,
+                "error": "the joint left the encoder's range",
+                "stick_slip_transitions": 1.0,
+                "rms_error_counts": 1e9,
+            },  # fmt: skip
+        },
+    }
+    text = "\n".join(stick_slip_section(metrics))
+    assert "has 214 transitions" in text and "not the drop from static to Coulomb" in text
+    assert "fails: stopped after 6800 of 8000 steps (6.8 s): the joint left" in text
+    assert "1e+09" not in text
