@@ -161,3 +161,49 @@ def test_the_paper_loop_without_friction_is_reported_as_a_failure() -> None:
     assert "has 214 transitions" in text and "not the drop from static to Coulomb" in text
     assert "fails: stopped after 6800 of 8000 steps (6.8 s): the joint left" in text
     assert "1e+09" not in text
+
+
+class _Run:
+    """A recorded run's fields that the mode-band measure reads."""
+
+    def __init__(self, deflection: Any, stuck: Any, period: float = 1e-3) -> None:
+        import numpy as np
+
+        self.position = np.zeros(len(deflection))
+        self.link_position = np.asarray(deflection, dtype=float)
+        self.stuck = np.asarray(stuck, dtype=bool)
+        self.period = period
+
+
+def test_mode_band_vibration_keeps_the_band_and_only_sliding_samples() -> None:
+    """Against the analytic RMS of a sine, amplitude a: a / sqrt(2). A tone at
+    the mode passes (to 1e-12: the tone is periodic in the record, so the
+    FFT's band-pass is exact), one at a tenth of it and one at ten times it
+    are removed; stuck samples do not count."""
+    import numpy as np
+
+    from encoder_ctrl.reproduce.measures import mode_band_vibration
+
+    t = np.arange(8000) * 1e-3
+    sliding = np.zeros(8000, dtype=bool)
+    tone = 2e-6 * np.sin(2 * np.pi * 80.0 * t)
+    slow = 5e-6 * np.sin(2 * np.pi * 8.0 * t)
+    fast = 5e-6 * np.sin(2 * np.pi * 400.0 * t)
+    got = mode_band_vibration(_Run(tone + slow + fast, sliding), 80.0)  # type: ignore[arg-type]
+    assert got == pytest.approx(2e-6 / np.sqrt(2), rel=1e-12)
+    out_of_band = mode_band_vibration(_Run(slow + fast, sliding), 80.0)  # type: ignore[arg-type]
+    assert out_of_band < 1e-12 * 5e-6  # rounding of the 5e-6 tones only
+    assert mode_band_vibration(_Run(tone, ~sliding), 80.0) == 0.0  # type: ignore[arg-type]
+
+
+def test_claim_4_is_decided_by_the_mode_band_when_measured() -> None:
+    """The whole-run deflection says Euler vibrates (1.3x) but the mode band
+    says it does not (1.1x): the mode band decides; and the other way round."""
+    from encoder_ctrl.reproduce.claims import vibration_claim
+
+    link = {"backward": 1.0, "euler": 1.3, "differentiator": 0.5}
+    band = {"euler": {"mode_band_sliding": 1.1}, "differentiator": {"mode_band_sliding": 1.5}}
+    c = vibration_claim(link, link, measures=band)
+    assert c["verdict"] == "at the preset holds for the differentiator only"
+    assert "mode-band link vibration during sliding" in c["criterion"]
+    assert "whole-run deflection 1.30x and 0.50x" in c["evidence"]

@@ -113,10 +113,11 @@ def test_verdicts_follow_from_the_numbers(quick: tuple[Path, dict[str, Any]]) ->
     points: dict[tuple[str, float], bool] = {}
     for p in m["sensitivity"]["points"]:
         key = ("preset", 0.0) if p["preset"] else (p["field"], p["value"])
-        points[key] = points.get(key, True) and p["deflection_ratio"] > 1.2
+        points[key] = points.get(key, True) and p["mode_band_ratio"] > 1.2
     assert len(points) == 12  # 16 values of 5 fields through one preset point
     held = sum(points.values())
-    e, d = ratio["euler"] > 1.2, ratio["differentiator"] > 1.2
+    band = {k: m["vibration_measures"][k]["mode_band_sliding"] for k in ("euler", "differentiator")}
+    e, d = band["euler"] > 1.2, band["differentiator"] > 1.2
     at_preset = {(True, True): "holds", (True, False): "holds for Euler only",
                  (False, True): "holds for the differentiator only",
                  (False, False): "does not hold"}[(e, d)]  # fmt: skip

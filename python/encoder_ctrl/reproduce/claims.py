@@ -272,7 +272,12 @@ def vibration_claim(
     others = ("euler", "differentiator")
     ratios = {k: link_vibration[k] / link_vibration["backward"] for k in others}
     chatter = {k: torque_chatter[k] / torque_chatter["backward"] for k in others}
-    vibrates = {k: ratios[k] > VIBRATION_RATIO for k in ratios}
+    band = measures is not None and all(
+        "mode_band_sliding" in (measures.get(k) or {}) for k in others
+    )
+    decide = {k: measures[k]["mode_band_sliding"] for k in others} if band else ratios  # type: ignore[index]
+    vibrates = {k: decide[k] > VIBRATION_RATIO for k in decide}
+    measure_name = "mode-band link vibration during sliding" if band else "RMS link deflection"
     verdict = "at the preset " + _preset_verdict(vibrates)
     straddles = [
         k
@@ -282,8 +287,13 @@ def vibration_claim(
     if straddles:
         verdict += " (" + " and ".join(straddles) + " straddling the line over phases)"
     where = ""
+    map_measure = (
+        "mode_band_ratio"
+        if points is not None and all("mode_band_ratio" in p for p in points)
+        else "deflection_ratio"
+    )
     if points is not None:
-        m = vibration_map(points)
+        m = vibration_map(points, map_measure)
         n, total = len(m["holds"]), len(m["holds"]) + len(m["fails"])
         verdict += (
             "; across the map"
@@ -293,16 +303,17 @@ def vibration_claim(
             else f"; in {n} of {total} distinct points of the map"
         )
         where = (
-            f" Sensitivity map ({total} distinct points, one field at a time, whole-run "
-            f"deflection): holds at {', '.join(m['holds']) or 'no point'}; not at "
+            f" Sensitivity map ({total} distinct points, one field at a time, {measure_name}): "
+            f"holds at {', '.join(m['holds']) or 'no point'}; not at "
             f"{', '.join(m['fails']) or 'no point'}."
         )
         for measure, label in (
+            ("deflection_ratio", "whole-run deflection"),
             ("sliding_ratio", "sliding-only deflection"),
             ("peak_ratio", "peak deflection"),
             ("chatter_ratio", "torque chatter"),
         ):
-            if all(measure in p for p in points):
+            if measure != map_measure and all(measure in p for p in points):
                 alt = vibration_map(points, measure)
                 where += (
                     f" By {label} it would hold at {len(alt['holds'])} of "
@@ -336,14 +347,22 @@ def vibration_claim(
         "source": "paper, section 4.2: 'For the same set of control parameters as given in "
         "Table 2, the robot arm vibrate severely if the electronic differentiator output or "
         "simple Euler approximation is used for velocity measurement.'",
-        "criterion": f"on the flexible plant, RMS link deflection above {VIBRATION_RATIO}x the "
-        "backward estimator's (an arbitrary line: the map, the other measures and the phase "
-        "spread show how the verdict moves); the verdict at the preset first, then the map",
+        "criterion": f"on the flexible plant, the {measure_name} above {VIBRATION_RATIO}x the "
+        "backward estimator's"
+        + (
+            " (the spring deflection band-passed to 0.5-2 times the mode's frequency, RMS "
+            "over the samples where the joint slides)"
+            if band
+            else ""
+        )
+        + "; the line is arbitrary: the map, the other measures and the phase spread show "
+        "how the verdict moves; the verdict at the preset first, then the map",
         "evidence": f"at the preset (beta = {preset['link_fraction']}, "
-        f"f = {preset['flex_frequency_hz']} Hz locked-rotor) link vibration "
-        f"is {ratios['euler']:.2f}x the backward "
-        f"estimator's with Euler and {ratios['differentiator']:.2f}x with the "
-        f"differentiator; torque chatter {chatter['euler']:.1f}x and "
+        f"f = {preset['flex_frequency_hz']} Hz locked-rotor) the {measure_name} "
+        f"is {decide['euler']:.2f}x the backward "
+        f"estimator's with Euler and {decide['differentiator']:.2f}x with the "
+        f"differentiator (whole-run deflection {ratios['euler']:.2f}x and "
+        f"{ratios['differentiator']:.2f}x); torque chatter {chatter['euler']:.1f}x and "
         f"{chatter['differentiator']:.1f}x."
         + spread_text
         + (" Ratios at the preset by measure:" + extra if extra else "")

@@ -53,14 +53,16 @@ def gains_claim(rows: Sequence[Mapping[str, Any]], steps_total: int | None = Non
     Holds when the backward estimator allows a higher scale than Euler and
     than the differentiator."""
     ref = next(r for r in rows if r["estimator.kind"] == "backward" and r["gain_scale"] == 1.0)
-    limit = VIBRATION_RATIO * ref["rms_link_deflection"]
+    usable = [r for r in rows if not _failed(r)]
+    key = (
+        "mode_band_vibration"
+        if usable and all(r.get("mode_band_vibration") is not None for r in usable)
+        else "rms_link_deflection"
+    )
+    limit = VIBRATION_RATIO * ref[key]
 
     def calm(r: Mapping[str, Any]) -> bool:
-        return (
-            not _failed(r)
-            and r.get("fraction_stuck", 0.0) < STUCK_SHARE
-            and r["rms_link_deflection"] <= limit
-        )
+        return not _failed(r) and r.get("fraction_stuck", 0.0) < STUCK_SHARE and r[key] <= limit
 
     allowed: dict[str, float | None] = {}
     parts, flags = [], []
@@ -113,9 +115,14 @@ def gains_claim(rows: Sequence[Mapping[str, Any]], steps_total: int | None = Non
         "order not to excite higher order dynamics, the control gains have to be reduced'",
         "criterion": "Table 2's gains scaled by g (lambda g, kappa g^2, eps / g) down and up "
         "on the flexible plant; an estimator is calm at g when its run completes, moves "
-        f"(stuck under {100 * STUCK_SHARE:.0f} % of the time) and its link deflection is at "
-        f"most {VIBRATION_RATIO}x the backward estimator's at g = 1; the claim holds against "
-        "an estimator whose highest calm g is below the backward estimator's",
+        f"(stuck under {100 * STUCK_SHARE:.0f} % of the time) and its "
+        + (
+            "mode-band link vibration during sliding"
+            if key == "mode_band_vibration"
+            else "RMS link deflection"
+        )
+        + f" is at most {VIBRATION_RATIO}x the backward estimator's at g = 1; the claim holds "
+        "against an estimator whose highest calm g is below the backward estimator's",
         "evidence": "; ".join(parts)
         + "."
         + (" Flagged: " + "; ".join(flags) + "." if flags else ""),

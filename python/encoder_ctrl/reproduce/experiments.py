@@ -21,7 +21,7 @@ import numpy as np
 from encoder_ctrl.encoder import Encoder
 from encoder_ctrl.estimators import BackwardDifference, Differentiator
 from encoder_ctrl.preset import PAPER
-from encoder_ctrl.reproduce.measures import bound_check, run_metrics
+from encoder_ctrl.reproduce.measures import bound_check, mode_band_vibration, run_metrics
 from encoder_ctrl.simulation import (
     EncoderConfig,
     FlexibleConfig,
@@ -190,6 +190,7 @@ def sensitivity(base: SimConfig) -> dict[str, Any]:
                         / rec["backward"]["sliding_link_vibration"],
                         "peak_ratio": rec[kind]["peak_link_deflection"]
                         / rec["backward"]["peak_link_deflection"],
+                        "mode_band_ratio": rec[kind]["mode_band"] / rec["backward"]["mode_band"],
                     }
                 )
     return {"points": points}
@@ -209,54 +210,64 @@ REPEAT_PHASES = ((0.0, 0.25, 0.5, 0.75), (0.0, 2.0943951023931953, 4.18879020478
 
 def vibration_spread(base: SimConfig) -> dict[str, Any]:
     """Claim 4's ratios at the preset repeated over encoder phase and ripple
-    phase (:data:`REPEAT_PHASES`): Euler's and the differentiator's whole-run
-    link deflection over the backward estimator's at the same phases, each
-    repeat, and their least and largest value."""
+    phase (:data:`REPEAT_PHASES`): Euler's and the differentiator's
+    mode-band vibration during sliding over the backward estimator's at the
+    same phases (and the whole-run deflection ratio), each repeat, and their
+    least and largest value."""
     enc, rip = REPEAT_PHASES
-    frame = sweep(
-        flexible(base),
-        grid={
-            "estimator.kind": list(_KINDS),
-            "encoder.phase": list(enc),
-            "plant.ripple_phase": list(rip),
-        },
-    )
-    rows = _rows(frame, ("estimator.kind", "encoder.phase", "plant.ripple_phase"))
-    by = {(r["estimator.kind"], r["encoder.phase"], r["plant.ripple_phase"]): r for r in rows}
-    out: dict[str, Any] = {"repeats": len(enc) * len(rip), "ratios": {}, "failed": []}
-    for kind in ("euler", "differentiator"):
-        ratios = []
+    flex = flexible(base)
+    mode = _mode_hz(flex)
+    band: dict[tuple[str, float, float], float] = {}
+    whole: dict[tuple[str, float, float], float] = {}
+    for kind in _KINDS:
         for e in enc:
             for p in rip:
-                a, b = by[(kind, e, p)], by[("backward", e, p)]
-                if failed(a) or failed(b):
-                    out["failed"].append({"estimator": kind, "encoder.phase": e, "ripple": p})
-                    continue
-                ratios.append(float(a["rms_link_deflection"] / b["rms_link_deflection"]))
-        out["ratios"][kind] = ratios
-    out["spread"] = {k: {"min": min(v), "max": max(v)} for k, v in out["ratios"].items() if v}
+                cfg = flex.update(
+                    {"estimator.kind": kind, "encoder.phase": e, "plant.ripple_phase": p}
+                )
+                run = simulate(cfg)
+                band[(kind, e, p)] = mode_band_vibration(run, mode)
+                whole[(kind, e, p)] = float(run.metrics()["rms_link_deflection"])
+    out: dict[str, Any] = {"repeats": len(enc) * len(rip), "ratios": {}, "whole_run": {}}
+    for kind in ("euler", "differentiator"):
+        keys = [(e, p) for e in enc for p in rip]
+        out["ratios"][kind] = [band[(kind, e, p)] / band[("backward", e, p)] for e, p in keys]
+        out["whole_run"][kind] = [whole[(kind, e, p)] / whole[("backward", e, p)] for e, p in keys]
+    out["spread"] = {k: {"min": min(v), "max": max(v)} for k, v in out["ratios"].items()}
     return out
+
+
+def _mode_hz(cfg: SimConfig) -> float:
+    flex = cfg.plant.flexible
+    return float(FlexibleConfig().frequency_hz if flex is None else flex.frequency_hz)
 
 
 def _recorded(
     flex: SimConfig, field: str, value: float, kinds: list[str]
 ) -> dict[str, dict[str, float]]:
-    """Recorded-run metrics of each estimator at one point of the map."""
-    return {
-        k: run_metrics(
-            simulate(flex.update({"estimator.kind": k, **({field: value} if k in kinds else {})})),
-            0.5,
-        )
-        for k in _KINDS
-    }
+    """Recorded-run metrics of each estimator at one point of the map, with
+    the mode-band vibration during sliding (the band follows the point's
+    mode frequency)."""
+    out = {}
+    for k in _KINDS:
+        cfg = flex.update({"estimator.kind": k, **({field: value} if k in kinds else {})})
+        run = simulate(cfg)
+        out[k] = {**run_metrics(run, 0.5), "mode_band": mode_band_vibration(run, _mode_hz(cfg))}
+    return out
 
 
 def sliding_and_peak(vib: dict[str, SimResult]) -> dict[str, dict[str, float]]:
-    """Whole-run, sliding-only and peak deflection ratios at the preset."""
-    m = {k: run_metrics(r, 0.5) for k, r in vib.items()}
+    """Mode-band (sliding), whole-run, sliding-only and peak deflection
+    ratios and torque chatter at the preset."""
+    mode = FlexibleConfig().frequency_hz
+    m = {
+        k: {**run_metrics(r, 0.5), "mode_band": mode_band_vibration(r, mode)}
+        for k, r in vib.items()
+    }
     ref = m["backward"]
     return {
         k: {
+            "mode_band_sliding": m[k]["mode_band"] / ref["mode_band"],
             "whole_run": m[k]["link_vibration"] / ref["link_vibration"],
             "sliding_only": m[k]["sliding_link_vibration"] / ref["sliding_link_vibration"],
             "peak": m[k]["peak_link_deflection"] / ref["peak_link_deflection"],
@@ -288,7 +299,17 @@ def reduced_gains(base: SimConfig) -> dict[str, Any]:
         samples=[gain_sample(g) for g in GAIN_SCALES],
     )
     frame["gain_scale"] = frame["controller.error_pole"] / PAPER["error_pole"]
-    return {"rows": _rows(frame, ("estimator.kind", "gain_scale")), "steps_total": _steps(base)}
+    rows = _rows(frame, ("estimator.kind", "gain_scale"))
+    flex = flexible(base)
+    for r in rows:  # the mode-band measure needs the records: the completed runs again
+        if failed(r):
+            r["mode_band_vibration"] = None
+            continue
+        cfg = flex.update({"estimator.kind": r["estimator.kind"], **gain_sample(r["gain_scale"])})
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", WindowAtCapWarning)
+            r["mode_band_vibration"] = mode_band_vibration(simulate(cfg), _mode_hz(cfg))
+    return {"rows": rows, "steps_total": _steps(base)}
 
 
 def high_speed(base: SimConfig, amplitude: float = 0.3) -> dict[str, Any]:

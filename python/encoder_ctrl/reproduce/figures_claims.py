@@ -58,12 +58,15 @@ def fig_vibration_map(
     field of the map, the 1.2 line, and the spread over encoder and ripple
     phases at the preset (shaded)."""
     fields = list(dict.fromkeys(p["field"] for p in points))
+    measure = (
+        "mode_band_ratio" if all("mode_band_ratio" in p for p in points) else "deflection_ratio"
+    )
     fig, axes = subplots(1, len(fields), figsize=(3.2 * len(fields), 3.6), sharey=True)
     for ax, field in zip(np.atleast_1d(axes), fields):
         for i, kind in enumerate(("euler", "differentiator")):
             ps = [p for p in points if p["field"] == field and p["estimator"] == kind]
             x = [p["value"] for p in ps]
-            ax.plot(x, [p["deflection_ratio"] for p in ps], "o-", color=f"C{i}", label=kind)
+            ax.plot(x, [p[measure] for p in ps], "o-", color=f"C{i}", label=kind)
             rs = spread.get(kind, [])
             preset = [p["value"] for p in ps if p.get("preset")]
             if rs and preset:
@@ -74,7 +77,10 @@ def fig_vibration_map(
         ax.set_xticks(values, [f"{v:g}" for v in values])
         ax.minorticks_off()
         ax.set(xlabel=_UNIT.get(field, field))
-    np.atleast_1d(axes)[0].set_ylabel("link deflection / backward's [1]")
+    np.atleast_1d(axes)[0].set_ylabel(
+        ("mode-band vibration" if measure == "mode_band_ratio" else "link deflection")
+        + " / backward's [1]"
+    )
     np.atleast_1d(axes)[0].legend(fontsize=7)
     fig.suptitle(
         f"Claim 4 - vibration map (dashed: the {VIBRATION_RATIO} line; bars: spread over "
@@ -89,23 +95,30 @@ def fig_gain_scan(out: Path, rows: Sequence[Mapping[str, Any]]) -> Path:
     failed runs marked x at the top, runs stuck all the time hollow."""
     fig, ax = subplots(figsize=(7.5, 4.5))
     ref = next(r for r in rows if r["estimator.kind"] == "backward" and r["gain_scale"] == 1.0)
-    limit = VIBRATION_RATIO * ref["rms_link_deflection"]
-    top = max(float(r["rms_link_deflection"]) for r in rows if not r.get("failed")) * 2
+    ok_rows = [r for r in rows if not r.get("failed")]
+    key = (
+        "mode_band_vibration"
+        if all(r.get("mode_band_vibration") is not None for r in ok_rows)
+        else "rms_link_deflection"
+    )
+    limit = VIBRATION_RATIO * ref[key]
+    top = max(float(r[key]) for r in ok_rows) * 2
     for i, kind in enumerate(dict.fromkeys(r["estimator.kind"] for r in rows)):
         own = sorted(
             (r for r in rows if r["estimator.kind"] == kind), key=lambda r: r["gain_scale"]
         )
         ok = [r for r in own if not r.get("failed")]
-        ax.plot([r["gain_scale"] for r in ok], [r["rms_link_deflection"] * 1e6 for r in ok],
+        ax.plot([r["gain_scale"] for r in ok], [r[key] * 1e6 for r in ok],
                 "o-", color=f"C{i}", label=kind)  # fmt: skip
         stuck = [r for r in ok if r.get("fraction_stuck", 0.0) >= 0.99]
-        ax.plot([r["gain_scale"] for r in stuck], [r["rms_link_deflection"] * 1e6 for r in stuck],
+        ax.plot([r["gain_scale"] for r in stuck], [r[key] * 1e6 for r in stuck],
                 "o", mfc="white", color=f"C{i}")  # fmt: skip
         bad = [r for r in own if r.get("failed")]
         ax.plot([r["gain_scale"] for r in bad], [top * 1e6] * len(bad), "x", color=f"C{i}", ms=9)
     ax.axhline(limit * 1e6, color="k", ls="--", lw=0.8, label="calm line")
     ax.set(xscale="log", yscale="log", xlabel="gain scale g [1]",
-           ylabel="RMS link deflection [urad]",
+           ylabel=("mode-band vibration, sliding" if key == "mode_band_vibration"
+                   else "RMS link deflection") + " [urad]",
            title="Claim 6 - gains scaled down and up (x: run failed; hollow: stuck)")  # fmt: skip
     ax.legend(fontsize=7)
     return save(fig, out / CLAIM_FIGURES[1])

@@ -16,6 +16,7 @@ __all__ = [
     "Array",
     "bound_check",
     "measure_delay",
+    "MODE_BAND",
     "PEAK_SHARE",
     "TORQUE_JUMP",
     "noise_without_jumps",
@@ -278,3 +279,28 @@ def switching(result: SimResult) -> dict[str, float]:
         "share_estimate_zero": float(np.mean(result.velocity_estimate == 0.0)),
         "torque_jumps": float(np.count_nonzero(steps > TORQUE_JUMP)),
     }
+
+
+#: The flexible mode's band, as multiples of its locked-rotor frequency: wide
+#: enough for the closed loop's shift of the mode (the differentiator's runs
+#: peak near 150 Hz for an 80 Hz mode).
+MODE_BAND = (0.5, 2.0)
+
+
+def mode_band_vibration(result: SimResult, mode_hz: float) -> float:
+    """Link vibration in the mode band during sliding [rad]: the spring
+    deflection band-passed to :data:`MODE_BAND` times ``mode_hz`` (its
+    spectrum zeroed outside the band), RMS over the samples where the joint
+    slides. What "the arm vibrates" means on the flexible plant: energy at
+    the mode while the joint moves, not the slow deflection of a stuck
+    joint loaded by the torque (0 when it never slides)."""
+    deflection = result.link_position - result.position
+    sliding = ~np.asarray(result.stuck, dtype=bool)
+    if not sliding.any() or len(deflection) < 4:
+        return 0.0
+    spectrum = np.fft.rfft(deflection - np.mean(deflection))
+    f = np.fft.rfftfreq(len(deflection), result.period)
+    lo, hi = MODE_BAND
+    spectrum[(f < lo * mode_hz) | (f > hi * mode_hz)] = 0.0
+    band = np.fft.irfft(spectrum, n=len(deflection))
+    return rms(band[sliding])

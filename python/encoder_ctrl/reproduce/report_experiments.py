@@ -130,8 +130,9 @@ def _sensitivity(metrics: dict[str, Any]) -> list[str]:
         "",
         "## Claim 4 as a sensitivity map",
         "",
-        "Ratios to the backward estimator at the preset, by measure (whole run, sliding "
-        "samples only, peak deflection, torque chatter):",
+        "Ratios to the backward estimator at the preset, by measure (mode band during "
+        "sliding, which decides; whole run, sliding samples only, peak deflection, torque "
+        "chatter):",
         "",
         "| estimator | " + " | ".join(k.replace("_", " ") for k in meas["euler"]) + " |",
         "|---|" + "---|" * len(meas["euler"]),
@@ -141,30 +142,32 @@ def _sensitivity(metrics: dict[str, Any]) -> list[str]:
     lines += [
         "",
         "One field at a time around the preset, flexible plant, Table 2 gains (an "
-        "estimator's own field moves only that estimator). Ratio of whole-run link "
-        "deflection and of torque chatter to the backward estimator's at the same point; "
-        f"the claim holds at a point when both ratios of deflection exceed {VIBRATION_RATIO}.",
+        "estimator's own field moves only that estimator). Ratios to the backward "
+        "estimator's at the same point; the claim holds at a point when both mode-band "
+        f"ratios exceed {VIBRATION_RATIO}.",
         "",
-        "| field | value | Euler deflection | differentiator deflection "
+        "| field | value | Euler / differentiator mode band | Euler / differentiator whole run "
         "| Euler / differentiator sliding only | Euler / differentiator peak "
-        "| Euler chatter | differentiator chatter | holds |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| Euler / differentiator chatter | holds |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     by_point: dict[tuple[str, float], dict[str, dict[str, float]]] = {}
     for p in metrics["sensitivity"]["points"]:
         by_point.setdefault((p["field"], p["value"]), {})[p["estimator"]] = p
+    nan = float("nan")
     for (field, value), ps in by_point.items():
         e, d = ps["euler"], ps["differentiator"]
-        ok = e["deflection_ratio"] > VIBRATION_RATIO and d["deflection_ratio"] > VIBRATION_RATIO
+        decide = "mode_band_ratio" if "mode_band_ratio" in e else "deflection_ratio"
+        ok = e[decide] > VIBRATION_RATIO and d[decide] > VIBRATION_RATIO
+
+        def pair(key: str, fmt: str = ".2f", e: Any = e, d: Any = d) -> str:
+            return f"{e.get(key, nan):{fmt}}x / {d.get(key, nan):{fmt}}x"
+
+        name = f"{field}" + (" (preset)" if e.get("preset") else "")
         lines.append(
-            f"| {field} | {value:g} | {e['deflection_ratio']:.2f}x "
-            f"| {d['deflection_ratio']:.2f}x "
-            f"| {e.get('sliding_ratio', float('nan')):.2f}x / "
-            f"{d.get('sliding_ratio', float('nan')):.2f}x "
-            f"| {e.get('peak_ratio', float('nan')):.2f}x / "
-            f"{d.get('peak_ratio', float('nan')):.2f}x "
-            f"| {e['chatter_ratio']:.1f}x "
-            f"| {d['chatter_ratio']:.1f}x | {'yes' if ok else 'no'} |"
+            f"| {name} | {value:g} | {pair('mode_band_ratio')} | {pair('deflection_ratio')} "
+            f"| {pair('sliding_ratio')} | {pair('peak_ratio')} "
+            f"| {pair('chatter_ratio', '.1f')} | {'yes' if ok else 'no'} |"
         )
     return lines
 
