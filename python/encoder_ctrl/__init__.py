@@ -35,6 +35,7 @@ from encoder_ctrl.guidance import EstimatorSuggestion, scaled_gains, suggest_est
 from encoder_ctrl.plant import FlexibleMode, Plant
 from encoder_ctrl.references import (
     CosineReference,
+    MinJerkReference,
     RampReference,
     SampledReference,
     SineReference,
@@ -77,6 +78,7 @@ __all__ = [
     "NominalController",
     "PDController",
     "PlantConfig",
+    "MinJerkReference",
     "RampReference",
     "ReferenceConfig",
     "SampledReference",
@@ -111,7 +113,13 @@ _signatures_from_schema(
     {
         "estimator": list(_ESTIMATORS_BY_KIND.values()),
         "controller": [DecompositionController, PDController, NominalController],
-        "reference": [CosineReference, SineReference, RampReference, SampledReference],
+        "reference": [
+            CosineReference,
+            SineReference,
+            RampReference,
+            SampledReference,
+            MinJerkReference,
+        ],
         "encoder": [Encoder],
     }
 )

@@ -36,6 +36,7 @@ __all__ = [
     "NominalController",
     "PDController",
     "Plant",
+    "MinJerkReference",
     "RampReference",
     "RunSummary",
     "SampledReference",
@@ -377,6 +378,18 @@ class SineReference(_Reference):
     def phase(self) -> float: ...
     @property
     def offset(self) -> float: ...
+
+@disjoint_base
+class MinJerkReference(_Reference):
+    def __new__(
+        cls, amplitude: float, move_time: float = ..., dwell: float = ...
+    ) -> MinJerkReference: ...
+    @property
+    def amplitude(self) -> float: ...
+    @property
+    def move_time(self) -> float: ...
+    @property
+    def dwell(self) -> float: ...
 
 @disjoint_base
 class RampReference(_Reference):

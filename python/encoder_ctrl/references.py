@@ -18,7 +18,13 @@ import numpy.typing as npt
 from encoder_ctrl import _core
 from encoder_ctrl._validation import as_positions, as_vector
 
-__all__ = ["CosineReference", "RampReference", "SampledReference", "SineReference"]
+__all__ = [
+    "CosineReference",
+    "MinJerkReference",
+    "RampReference",
+    "SampledReference",
+    "SineReference",
+]
 
 _Arrays = tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]
 
@@ -86,6 +92,35 @@ class RampReference(_Sample, _core.RampReference):
         [rad/s].
     start : float
         Position at ``t = 0`` [rad]. Default 0.
+    """
+
+
+class MinJerkReference(_Sample, _core.MinJerkReference):
+    """A point-to-point move: out, dwell, back, dwell, repeated.
+
+    The minimum-jerk curve ``q = A (10 s^3 - 15 s^4 + 6 s^5)`` with
+    ``s = t / move_time`` (zero velocity and acceleration at both ends; peak
+    speed ``15 A / (8 move_time)`` at the middle), a ``dwell`` at ``A``, the
+    same move back to 0, a ``dwell`` at 0; period ``2 (move_time + dwell)``.
+    Velocity and acceleration are the curve's exact derivatives. In a
+    configuration: ``ReferenceConfig(kind="min_jerk", amplitude=...,
+    move_time=..., dwell=...)``.
+
+    Parameters
+    ----------
+    amplitude : float
+        ``A`` [rad], finite (negative moves the other way).
+    move_time : float
+        Duration of one move [s], > 0. Default 2.
+    dwell : float
+        Rest after each move [s], >= 0. Default 0.5.
+
+    Examples
+    --------
+    >>> from encoder_ctrl import MinJerkReference
+    >>> q, qd, qdd = MinJerkReference(0.01, move_time=2.0).at(1.0)
+    >>> round(q, 6), round(qd, 6), round(qdd, 6)
+    (0.005, 0.009375, 0.0)
     """
 
 

@@ -201,7 +201,7 @@ mod _core {
     use super::plant::{friction_torque, PyFlexibleMode, PyFrictionParams, PyPlant};
     #[pymodule_export]
     use super::references::{
-        PyCosineReference, PyRampReference, PySampledReference, PySineReference,
+        PyCosineReference, PyMinJerkReference, PyRampReference, PySampledReference, PySineReference,
     };
     #[pymodule_export]
     use super::simulation::{likely_cause, PyRunSummary, PySimulation, PyStepRecord};

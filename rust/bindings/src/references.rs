@@ -7,12 +7,14 @@ use crate::estimators::{construct, fields_of, require_kind, wrong_kind};
 use crate::BindResult;
 
 use super::{empty, head, interruptible, stopped_error, with_slice};
-use encoder_ctrl::config::reference::{CosineConfig, RampConfig, SampledConfig, SineConfig};
+use encoder_ctrl::config::reference::{
+    CosineConfig, MinJerkConfig, RampConfig, SampledConfig, SineConfig,
+};
 use encoder_ctrl::config::{AnyReference, Build, BuildContext, ReferenceConfig};
 use encoder_ctrl::friction::FrictionParams;
 use encoder_ctrl::references::{
-    checked_at, sample_into_with, CosineReference, RampReference, Reference, SampledReference,
-    SineReference,
+    checked_at, sample_into_with, CosineReference, MinJerkReference, RampReference, Reference,
+    SampledReference, SineReference,
 };
 
 /// The reference a section builds (at ``reference``), if of kind `kind`
@@ -287,6 +289,68 @@ reference_methods!(PyRampReference, "RampReference", "ramp", from_config, {
         self.inner.start()
     }
 });
+
+/// A point-to-point move: the minimum-jerk curve
+/// ``q = A (10 s^3 - 15 s^4 + 6 s^5)``, ``s = t / move_time``, a dwell at
+/// ``A``, the same move back, a dwell at 0, repeated.
+///
+/// Parameters
+/// ----------
+/// amplitude : float
+///     ``A`` [rad], finite.
+/// move_time : float
+///     Duration of one move [s], finite and > 0. Default 2.
+/// dwell : float
+///     Rest after each move [s], finite and >= 0. Default 0.5.
+#[pyclass(
+    name = "MinJerkReference",
+    module = "encoder_ctrl._core",
+    subclass,
+    frozen
+)]
+pub struct PyMinJerkReference {
+    pub(crate) inner: MinJerkReference,
+}
+
+reference_methods!(
+    PyMinJerkReference,
+    "MinJerkReference",
+    "min_jerk",
+    from_config,
+    {
+        #[new]
+        #[pyo3(signature = (
+        amplitude,
+        move_time = MinJerkConfig::default().move_time,
+        dwell = MinJerkConfig::default().dwell,
+    ))]
+        fn new(amplitude: f64, move_time: f64, dwell: f64) -> BindResult<Self> {
+            let section = MinJerkConfig {
+                amplitude,
+                move_time,
+                dwell,
+            };
+            Ok(PyMinJerkReference {
+                inner: section.build(&direct(), "")?,
+            })
+        }
+
+        #[getter]
+        fn amplitude(&self) -> f64 {
+            self.inner.amplitude()
+        }
+
+        #[getter]
+        fn move_time(&self) -> f64 {
+            self.inner.move_time()
+        }
+
+        #[getter]
+        fn dwell(&self) -> f64 {
+            self.inner.dwell()
+        }
+    }
+);
 
 /// A reference from arrays sampled every ``period`` (linear interpolation
 /// between samples; outside them a standstill: the first or last position

@@ -1,6 +1,10 @@
 //! Reference trajectories `q_ref(t)`, `q_ref'(t)`, `q_ref''(t)` (the
 //! experiments of section 4 of the paper).
 
+mod min_jerk;
+
+pub use min_jerk::MinJerkReference;
+
 use crate::chunks::{in_chunks, Stopped, CHUNK};
 use crate::error::{
     require_all_finite, require_finite, require_nonnegative, require_positive_finite, CoreError,

@@ -5,7 +5,8 @@ use crate::error::CoreResult;
 use crate::friction::FrictionParams;
 use crate::preset as p;
 use crate::references::{
-    CosineReference, RampReference, RefSample, Reference, SampledReference, SineReference,
+    CosineReference, MinJerkReference, RampReference, RefSample, Reference, SampledReference,
+    SineReference,
 };
 
 kinds! {
@@ -21,6 +22,9 @@ kinds! {
     /// Arrays sampled every `sampled_period`, interpolated linearly; past
     /// the last sample the last position is held at rest.
     "sampled" => Sampled(SampledConfig, SampledReference),
+    /// A minimum-jerk move `A (10 s^3 - 15 s^4 + 6 s^5)`, `s = t/move_time`,
+    /// a dwell, the same move back, a dwell, repeated.
+    "min_jerk" => MinJerk(MinJerkConfig, MinJerkReference),
 }
 
 section! {
@@ -117,6 +121,38 @@ impl Build for SampledConfig {
                     ("period", "sampled_period"),
                 ],
             )
+        })
+    }
+}
+
+section! {
+    /// A point-to-point move: the minimum-jerk curve from 0 to `amplitude`
+    /// in `move_time`, a `dwell`, the same move back, a `dwell`, repeated.
+    MinJerkConfig {
+        /// Amplitude `A` of the move [rad], finite.
+        amplitude: f64 = p::REFERENCE_AMPLITUDE,
+        /// Duration of one move [s], > 0 (default: half the paper's period, 2 s).
+        move_time: f64 = 2.0,
+        /// Rest after each move [s], >= 0.
+        dwell: f64 = 0.5,
+    }
+}
+
+impl Build for MinJerkConfig {
+    type Output = MinJerkReference;
+    fn build(&self, _: &BuildContext, path: &str) -> CoreResult<MinJerkReference> {
+        MinJerkReference::new(self.amplitude, self.move_time, self.dwell)
+            .map_err(|e| locate(e, path))
+    }
+}
+
+impl MinJerkReference {
+    /// The configuration section this reference is built from.
+    pub fn config(&self) -> ReferenceConfig {
+        ReferenceConfig::MinJerk(MinJerkConfig {
+            amplitude: self.amplitude(),
+            move_time: self.move_time(),
+            dwell: self.dwell(),
         })
     }
 }
@@ -222,6 +258,11 @@ mod tests {
                 sampled_velocity: vec![0.0, 1.0, 0.5, -0.3],
                 sampled_acceleration: vec![1.0, -2.0, -3.0, 0.5],
                 sampled_period: 0.05,
+            }),
+            ReferenceConfig::MinJerk(MinJerkConfig {
+                amplitude: 0.05,
+                move_time: 0.2,
+                dwell: 0.03,
             }),
         ]
     }
