@@ -34,5 +34,5 @@ PYTHON="$PY" bash scripts/test-wheel.sh
 step "pytest"
 "$PY" -m pytest
 
-step "docs (Sphinx, warnings as errors; runs every example in docs/examples)"
-"$PY" -m sphinx -W --keep-going -q -b html docs docs/_build/html
+step "docs (Sphinx from a copy of docs/, warnings as errors; runs every example in docs/examples)"
+PYTHON="$PY" bash scripts/docs.sh
