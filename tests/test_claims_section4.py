@@ -207,3 +207,24 @@ def test_claim_4_is_decided_by_the_mode_band_when_measured() -> None:
     assert c["verdict"] == "at the preset holds for the differentiator only"
     assert "mode-band link vibration during sliding" in c["criterion"]
     assert "whole-run deflection 1.30x and 0.50x" in c["evidence"]
+
+
+def test_identification_robustness_can_fail_and_reports_the_spread() -> None:
+    """On the quick experiments: noise of 0.1 N m spreads the viscous
+    coefficient by several per cent; the verdict holds against the true RMS
+    error and fails against half of it (every closed loop then above 1.1x)."""
+    from encoder_ctrl import SimConfig, simulate
+    from encoder_ctrl.identify import run_experiments
+    from encoder_ctrl.reproduce.studies import identification_robustness
+
+    base = SimConfig.paper().replace(duration=2.5)
+    data = run_experiments(base, quick=True, breakaway=False)
+    rms = float(simulate(base).metrics()["rms_error_rad"])
+    good = identification_robustness(base, data, rms, quick=True)
+    noisy = next(r for r in good["rows"] if r["case"] == "torque noise 0.1 N m")
+    assert noisy["trials"] == 5 and noisy["params"]["viscous"]["spread"] > 0.01
+    kt = next(r for r in good["rows"] if r["case"] == "torque constant +5 %")
+    assert kt["params"]["coulomb"]["min_error"] == pytest.approx(0.05, abs=0.01)
+    assert identification_robustness(base, data, rms / 2, quick=True)["verdict"] == (
+        "does not hold"
+    )

@@ -148,8 +148,10 @@ def _identification_section(ident: dict[str, Any] | None) -> list[str]:
         "## Identification (Table 1 from simulated experiments)",
         "",
         "The paper's plant, encoder and estimator: constant velocities at "
-        f"{ident['speeds']} speeds kept in the fit (in both directions; a speed at which the "
-        "loop did not hold a constant velocity is dropped) under a PD velocity "
+        f"{ident['speeds']} speeds kept in the fit of "
+        f"{ident.get('speeds_commanded', ident['speeds'])} commanded (in both directions; a "
+        "speed at which the loop did not hold a constant velocity is dropped) under a PD "
+        "velocity "
         "loop, a ripple scan, torque steps and (in the full run) breakaway ramps "
         "(`encoder_ctrl.identify`), fitted by bounded robust least squares.",
         "",
@@ -178,6 +180,43 @@ def _identification_section(ident: dict[str, Any] | None) -> list[str]:
         f"with Table 1 (ratio {ident['rms_ratio']:.3f}).",
     ]
     lines += [f"Warning: {w}" for w in ident.get("warnings", [])]
+    lines += _robustness(ident.get("robustness"))
+    return lines
+
+
+def _robustness(rob: dict[str, Any] | None) -> list[str]:
+    """The identification on noisy and miscalibrated data."""
+    if rob is None:
+        return []
+    lines = [
+        "",
+        "The simulated data above is model-exact and noise-free, so its fit says little. "
+        "The same data made less clean: torque noise on every measured torque (seeded "
+        "trials) and a torque constant off by a few per cent.",
+        "",
+        f"**Verdict: {rob['verdict']}.** Criterion ({rob['criterion']}).",
+        "",
+        "| case | trials | "
+        + " | ".join(_ID_LABELS[k] for k in _ID_LABELS)
+        + " | closed-loop RMS / Table 1's |",
+        "|---|---|" + "---|" * len(_ID_LABELS) + "---|",
+    ]
+    for r in rob["rows"]:
+        cells = []
+        for k in _ID_LABELS:
+            p = r["params"].get(k)
+            cells.append(
+                "-"
+                if p is None
+                else f"{100 * p['min_error']:+.1f} to {100 * p['max_error']:+.1f} % "
+                f"(spread {100 * p['spread']:.1f} %)"
+            )
+        fails = f"; {len(r['failed'])} fits refused" if r["failed"] else ""
+        lines.append(
+            f"| {r['case']} | {r['trials']}{fails} | "
+            + " | ".join(cells)
+            + f" | {r['rms_ratio_min']:.3f}-{r['rms_ratio_max']:.3f} |"
+        )
     return lines
 
 

@@ -315,21 +315,28 @@ TABLE_1 = {
 }
 
 
+def _closed_loop_with(base: SimConfig, ident: Any) -> float:
+    """RMS error [rad] of ``base`` run with ``ident``'s nominal model and inertia."""
+    loaded = SimConfig.from_toml_string(ident.to_toml()).controller
+    fitted = base.replace(
+        controller=base.controller.replace(inertia=loaded.inertia, nominal=loaded.nominal)
+    )
+    return float(simulate(fitted).metrics()["rms_error_rad"])
+
+
 def identification(base: SimConfig, paper: SimResult, quick: bool) -> dict[str, Any]:
     """Table 1 identified from simulated experiments on the paper's plant.
 
     The experiments of :func:`encoder_ctrl.identify.run_experiments` (quick:
     the short ones, without breakaway ramps), fitted; then ``base`` run with
-    the identified nominal parameters, its RMS error against ``paper``'s.
+    the identified nominal parameters, its RMS error against ``paper``'s;
+    and the same data made less clean (:func:`identification_robustness`).
     """
     from encoder_ctrl.identify import run_experiments
 
-    ident = run_experiments(base, quick=quick, breakaway=not quick).fit()
-    loaded = SimConfig.from_toml_string(ident.to_toml()).controller
-    fitted = base.replace(
-        controller=base.controller.replace(inertia=loaded.inertia, nominal=loaded.nominal)
-    )
-    rms = simulate(fitted).metrics()["rms_error_rad"]
+    data = run_experiments(base, quick=quick, breakaway=not quick)
+    ident = data.fit()
+    rms = _closed_loop_with(base, ident)
     rms_true = paper.metrics()["rms_error_rad"]
     values = ident.values()
     stderr = {"inertia": ident.inertia.stderr if ident.inertia else float("nan")}
@@ -350,9 +357,107 @@ def identification(base: SimConfig, paper: SimResult, quick: bool) -> dict[str, 
                 "detected": ident.ripple.detected,
             },
             "speeds": int(ident.friction.n_speeds),
+            "speeds_commanded": int(len(np.unique(np.abs(data.command)))),
             "rms_error_identified": rms,
             "rms_error_true": rms_true,
             "rms_ratio": rms / rms_true,
             "warnings": list(ident.friction.warnings),
+            "robustness": identification_robustness(base, data, rms_true, quick),
         },
+    }
+
+
+#: Torque noise [N m] on each measured torque of the identification's data.
+TORQUE_NOISE = (0.02, 0.1)
+
+#: Errors of the torque constant (every measured torque scaled by 1 + e).
+TORQUE_CONSTANT_ERRORS = (-0.05, 0.05)
+
+#: Noisy trials per noise level (quick: 5).
+IDENT_TRIALS = 20
+
+#: The closed loop with an identified model counts as good within this
+#: factor of the RMS error with Table 1 (project-derived).
+IDENT_RMS_RATIO = 1.1
+
+
+def _noisy(data: Any, sigma: float, rng: np.random.Generator) -> Any:
+    return dc.replace(
+        data,
+        torque=data.torque + rng.normal(0.0, sigma, np.shape(data.torque)),
+        breakaway=data.breakaway + rng.normal(0.0, sigma, np.shape(data.breakaway)),
+    )
+
+
+def _scaled(data: Any, factor: float) -> Any:
+    return dc.replace(
+        data,
+        torque=data.torque * factor,
+        breakaway=data.breakaway * factor,
+        ripple_torque=data.ripple_torque * factor,
+        step_torque=[s * factor for s in data.step_torque],
+    )
+
+
+def identification_robustness(
+    base: SimConfig, data: Any, rms_true: float, quick: bool
+) -> dict[str, Any]:
+    """The identification on data less clean than the simulation's: Gaussian
+    torque noise of each of :data:`TORQUE_NOISE` on every measured mean and
+    breakaway torque (:data:`IDENT_TRIALS` seeded trials each), and a torque
+    constant off by each of :data:`TORQUE_CONSTANT_ERRORS`. Per case: each
+    parameter's relative error against Table 1 (least, largest, and the
+    spread: standard deviation over mean), and the closed loop's RMS error
+    with the identified model as a ratio to Table 1's (least, largest), with
+    the verdict that every trial stays within :data:`IDENT_RMS_RATIO`."""
+    import warnings
+
+    trials = 5 if quick else IDENT_TRIALS
+    cases: list[tuple[str, list[Any]]] = []
+    for i, sigma in enumerate(TORQUE_NOISE):
+        runs = [
+            _noisy(data, sigma, np.random.default_rng(1000 * (i + 1) + k)) for k in range(trials)
+        ]
+        cases.append((f"torque noise {sigma:g} N m", runs))
+    for e in TORQUE_CONSTANT_ERRORS:
+        cases.append((f"torque constant {100 * e:+.0f} %", [_scaled(data, 1 + e)]))
+    rows = []
+    for name, datasets in cases:
+        values, ratios, failures = [], [], []
+        for d in datasets:
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    ident = d.fit()
+            except ValueError as err:
+                failures.append(str(err))
+                continue
+            values.append(ident.values())
+            ratios.append(_closed_loop_with(base, ident) / rms_true)
+        params = {}
+        for k in TABLE_1:
+            errs = [v[k] / TABLE_1[k] - 1 for v in values if k in v]
+            if errs:
+                got = [v[k] for v in values if k in v]
+                params[k] = {
+                    "min_error": float(min(errs)),
+                    "max_error": float(max(errs)),
+                    "spread": float(np.std(got) / abs(np.mean(got))) if len(got) > 1 else 0.0,
+                }
+        rows.append(
+            {
+                "case": name,
+                "trials": len(datasets),
+                "failed": failures,
+                "params": params,
+                "rms_ratio_min": float(min(ratios)) if ratios else float("nan"),
+                "rms_ratio_max": float(max(ratios)) if ratios else float("nan"),
+                "good": bool(ratios) and not failures and max(ratios) <= IDENT_RMS_RATIO,
+            }
+        )
+    return {
+        "criterion": "project-derived: the closed loop with the identified model within "
+        f"{IDENT_RMS_RATIO}x the RMS error with Table 1 in every trial",
+        "rows": rows,
+        "verdict": "holds" if all(r["good"] for r in rows) else "does not hold",
     }
