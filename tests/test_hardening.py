@@ -194,6 +194,8 @@ INTERRUPT = """
 import os, signal, threading, time
 import numpy as np
 from encoder_ctrl import *
+# Python's own handler, even when the suite runs with SIGINT ignored.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 sim = Simulation()
 data = {data}
 start = {{}}
@@ -271,8 +273,9 @@ def test_out_of_memory_is_a_memory_error_and_the_process_lives() -> None:
     assert "alive 10" in lines
 
 
-def test_a_simulation_busy_in_another_thread_says_so() -> None:
+def test_a_simulation_busy_in_another_thread_waits_for_it() -> None:
     import threading
+    import time
 
     sim = Simulation(SimConfig.paper())
     started = threading.Event()
@@ -285,11 +288,10 @@ def test_a_simulation_busy_in_another_thread_says_so() -> None:
     th = threading.Thread(target=long_run)
     th.start()
     started.wait()
-    import time
-
     time.sleep(0.05)
-    assert sim.period == 1e-3 and sim.resolution > 0  # readable meanwhile
-    with pytest.raises(RuntimeError, match="busy in another thread"):
-        sim.step()
+    assert sim.period == 1e-3 and sim.resolution > 0  # readable meanwhile, never waits
+    record = sim.step()  # waits for the run, then takes the next step
     th.join()
-    assert result["r"].steps == 3_000_000 and sim.step_index == 3_000_000
+    assert result["r"].steps == 3_000_000
+    assert record.t == 3_000_000 * 1e-3 or record.t == 0.0
+    assert sim.step_index == 3_000_001

@@ -369,6 +369,8 @@ def test_a_real_ctrl_c_stops_a_sweep_within_a_second() -> None:
         """
         import os, signal, threading, time
         import encoder_ctrl as ec
+        # Python's own handler, even when the suite runs with SIGINT ignored.
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         start = {}
         def fire():
             time.sleep(0.5)

@@ -40,6 +40,7 @@ from encoder_ctrl.references import (
     SineReference,
 )
 from encoder_ctrl.simulation import (
+    Cancelled,
     ControllerConfig,
     DivergenceError,
     EncoderConfig,
@@ -62,6 +63,7 @@ __all__ = [
     "ConfigTypeError",
     "ParameterError",
     "BackwardDifference",
+    "Cancelled",
     "ControlTerms",
     "ControllerConfig",
     "CosineReference",

@@ -7,6 +7,7 @@ so a reordering or a missing column is an error, never a silent swap.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -39,7 +40,12 @@ class SimResult:
       quantized to the encoder. The column ``error`` is this one (kept for
       old code; prefer ``measured_error``).
 
-    Also ``resolution`` (``R`` [rad]) and ``period`` (``T`` [s]). Immutable.
+    Also ``resolution`` (``R`` [rad]), ``period`` (``T`` [s]) and ``start``
+    (the time of the run's first step [s], recorded or not; ``None`` for a
+    result of no steps built from columns). Immutable: the arrays are
+    read-only (``ValueError: assignment destination is read-only``) and no
+    attribute can be set, so the metrics always describe the run. Results
+    pickle and deep-copy (``multiprocessing`` can hand them back).
     ``plot()`` draws the run (matplotlib).
     """
 
@@ -62,6 +68,7 @@ class SimResult:
 
     resolution: float
     period: float
+    start: float | None
     summary: _core.RunSummary | None
 
     def __init__(
@@ -70,7 +77,15 @@ class SimResult:
         resolution: float,
         period: float,
         summary: _core.RunSummary | None = None,
+        *,
+        start: float | None = None,
+        _owned: bool = False,
     ) -> None:
+        if not isinstance(columns, Mapping):
+            raise TypeError(
+                f"SimResult: columns must be a mapping of name to array, got "
+                f"{type(columns).__name__}"
+            )
         missing = [n for n in _NAMES if n not in columns]
         extra = [n for n in columns if n not in _NAMES]
         if missing or extra:
@@ -78,16 +93,45 @@ class SimResult:
                 f"SimResult: columns must be exactly {', '.join(_NAMES)}; "
                 f"missing {missing}, unknown {extra}"
             )
-        for (name, dtype, _), n in zip(COLUMNS, _NAMES):
-            object.__setattr__(self, n, np.asarray(columns[name], dtype=dtype))
-        object.__setattr__(self, "resolution", float(resolution))
-        object.__setattr__(self, "period", float(period))
+        resolution = _positive("resolution", resolution)
+        period = _positive("period", period)
+        arrays = {}
+        for name, dtype, _ in COLUMNS:
+            given = columns[name]
+            # The run's own arrays are taken as they are; anything else is
+            # copied, so making it read-only never reaches the caller's array.
+            arr = np.asarray(given, dtype=dtype) if _owned else np.array(given, dtype=dtype)
+            if arr.ndim != 1:
+                raise ValueError(f"SimResult: the column {name} must be 1-D, got shape {arr.shape}")
+            arr.setflags(write=False)
+            arrays[name] = arr
+        if not _owned:
+            _check_columns(arrays, resolution)
+        for name, arr in arrays.items():
+            object.__setattr__(self, name, arr)
+        object.__setattr__(self, "resolution", resolution)
+        object.__setattr__(self, "period", period)
         if summary is not None and summary.steps < len(self.t):
             raise ValueError(
                 f"SimResult: the summary covers {summary.steps} steps, fewer than the "
                 f"{len(self.t)} records"
             )
         object.__setattr__(self, "summary", summary)
+        if start is None and len(self.t):
+            start = float(self.t[0])
+        object.__setattr__(self, "start", None if start is None else float(start))
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (
+            _restore,
+            (
+                {name: getattr(self, name) for name in _NAMES},
+                self.resolution,
+                self.period,
+                self.summary,
+                self.start,
+            ),
+        )
 
     @property
     def steps(self) -> int:
@@ -177,30 +221,70 @@ class SimResult:
         """The columns by name, in record order."""
         return {name: getattr(self, name) for name in _NAMES}
 
+    @property
+    def end(self) -> float | None:
+        """The time after the run's last step [s]: where the next run starts."""
+        return None if self.start is None else self.start + self.steps * self.period
+
     @classmethod
     def concatenate(cls, parts: Sequence[SimResult]) -> SimResult:
-        """Join consecutive runs of one simulation."""
+        """Join consecutive runs of one simulation.
+
+        Each part must start where the one before it ended (``start`` equal
+        to the previous ``end``, within a millionth of a period), with the
+        same period and resolution; anything else is refused naming the
+        part.
+        """
+        if isinstance(parts, (SimResult, str, bytes)) or not isinstance(parts, Sequence):
+            raise TypeError(
+                "SimResult.concatenate: parts must be a sequence of SimResult, got "
+                f"{type(parts).__name__}"
+            )
         if not parts:
             raise ValueError("SimResult.concatenate: parts must not be empty")
+        for i, p in enumerate(parts):
+            if not isinstance(p, SimResult):
+                raise TypeError(
+                    f"SimResult.concatenate: parts[{i}] must be a SimResult, got {type(p).__name__}"
+                )
         first = parts[0]
-        for p in parts[1:]:
+        previous = first
+        for i, p in enumerate(parts[1:], start=1):
             if (p.period, p.resolution) != (first.period, first.resolution):
                 raise ValueError(
                     "SimResult.concatenate: parts must share period and resolution, got "
                     f"(T={first.period!r}, R={first.resolution!r}) and "
-                    f"(T={p.period!r}, R={p.resolution!r})"
+                    f"(T={p.period!r}, R={p.resolution!r}) at parts[{i}]"
                 )
+            end = previous.end
+            if p.steps and end is not None and p.start is not None:
+                if abs(p.start - end) > 1e-6 * p.period + 1e-12 * abs(end):
+                    raise ValueError(
+                        f"SimResult.concatenate: parts[{i}] must start where parts[{i - 1}] "
+                        f"ended, t = {end!r} s, got a start at t = {p.start!r} s (parts must "
+                        "be consecutive runs of one simulation)"
+                    )
+            if p.steps:
+                previous = p
         cols = {name: np.concatenate([getattr(p, name) for p in parts]) for name in _NAMES}
         summary = parts[0]._summary()
         for p in parts[1:]:
             summary = summary.then(p._summary())
-        return cls(cols, first.resolution, first.period, summary=summary)
+        return cls(
+            cols, first.resolution, first.period, summary=summary, start=first.start, _owned=True
+        )
 
     @classmethod
     def from_columns(
         cls, columns: Mapping[str, Any], resolution: float, period: float
     ) -> SimResult:
-        """Build from the columns by name (every name of :data:`COLUMNS`, no other)."""
+        """Build from the columns by name (every name of :data:`COLUMNS`, no other).
+
+        The columns are copied (the result's are read-only). Refused
+        (``ValueError`` naming the column or parameter): columns of unequal
+        lengths, a NaN or infinite value, a ``resolution`` or ``period``
+        that is not a finite number > 0.
+        """
         return cls(columns, resolution, period)
 
     def _summary(self) -> _core.RunSummary:
@@ -241,3 +325,43 @@ class SimResult:
         import pandas as pd
 
         return pd.DataFrame(self.columns()).set_index("t")
+
+
+def _restore(
+    columns: Mapping[str, Any],
+    resolution: float,
+    period: float,
+    summary: _core.RunSummary | None,
+    start: float | None,
+) -> SimResult:
+    """A result as pickled (``SimResult.__reduce__``)."""
+    return SimResult(columns, resolution, period, summary, start=start, _owned=True)
+
+
+def _positive(name: str, value: Any) -> float:
+    """``value`` as a finite float > 0, else an error naming ``name``."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(
+        value, (int, float, np.integer, np.floating)
+    ):
+        raise TypeError(f"SimResult: {name} must be a real number, got {value!r}")
+    try:
+        v = float(value)
+    except OverflowError:
+        v = float("inf")
+    if not (math.isfinite(v) and v > 0):
+        raise ValueError(f"SimResult: {name} must be a finite number > 0, got {v!r}")
+    return v
+
+
+def _check_columns(arrays: Mapping[str, npt.NDArray[Any]], resolution: float) -> None:
+    """Columns of one length (the core's check), every value finite; else an
+    error naming the column."""
+    _core.RunSummary._from_columns(dict(arrays), resolution)
+    for name, a in arrays.items():
+        if a.dtype.kind == "f":
+            bad = np.flatnonzero(~np.isfinite(a))
+            if bad.size:
+                raise ValueError(
+                    f"SimResult: the column {name} must be finite, got {float(a[bad[0]])!r} at "
+                    f"row {int(bad[0])}"
+                )

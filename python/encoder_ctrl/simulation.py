@@ -14,6 +14,7 @@ The configuration lives in :mod:`encoder_ctrl.config` and the results in
 
 from __future__ import annotations
 
+import copy
 import warnings
 from typing import Any, cast
 
@@ -33,6 +34,7 @@ from encoder_ctrl.config import (
 from encoder_ctrl.results import SimResult
 
 __all__ = [
+    "Cancelled",
     "ControllerConfig",
     "DivergenceError",
     "EncoderConfig",
@@ -61,6 +63,10 @@ WINDOW_AT_CAP_WARN = 0.5
 #: ``partial`` (a :class:`SimResult`).
 DivergenceError = _core.DivergenceError
 
+#: A run stopped by :meth:`Simulation.cancel` (from any thread), with the
+#: steps completed as ``partial`` (a :class:`SimResult`).
+Cancelled = _core.Cancelled
+
 
 class WindowAtCapWarning(UserWarning):
     """The backward difference's window sat at its cap ``m`` for most of a run:
@@ -74,6 +80,12 @@ class Simulation(_core.Simulation):
     ``run(steps=...)`` or ``run(seconds=...)`` runs many in Rust (GIL
     released) and returns a :class:`SimResult`, continuing from the present
     state. ``step()`` in a loop and ``run()`` give identical arrays.
+
+    Threads: a simulation may be shared; its calls are serialised (a call
+    waits, GIL released, for the one in progress in another thread), and
+    :meth:`cancel` stops a ``run()`` from any thread. ``copy.deepcopy`` gives
+    an independent simulation in the same state; pickling is refused (the
+    state lives in the compiled core): pickle its ``config`` instead.
     """
 
     _config: SimConfig
@@ -92,6 +104,30 @@ class Simulation(_core.Simulation):
     @property
     def config(self) -> SimConfig:
         return self._config
+
+    def cancel(self) -> None:
+        """Stop the ``run()`` in progress, from any thread, within about a millisecond.
+
+        The run raises :class:`Cancelled` with the completed steps as
+        ``err.partial`` (a :class:`SimResult`); the simulation stands after
+        them. With no run in progress, the next ``run()`` stops before its
+        first step. Never waits.
+        """
+        super().cancel()
+
+    def __copy__(self) -> Simulation:
+        return self._copied(None)
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> Simulation:
+        return self._copied(memo)
+
+    def _copied(self, memo: dict[int, Any] | None) -> Simulation:
+        """A simulation of the same configuration in this one's state."""
+        new = type(self)(self._config)
+        new._copy_state(self)
+        extra = {k: v for k, v in self.__dict__.items() if k != "_config"}
+        new.__dict__.update(copy.deepcopy(extra, memo) if memo is not None else extra)
+        return new
 
     def run(
         self,
@@ -114,7 +150,8 @@ class Simulation(_core.Simulation):
         steps (recorded or not) draws a :class:`WindowAtCapWarning`.
 
         Ctrl-C stops the run within about a millisecond with
-        ``KeyboardInterrupt``; that, a numerical failure
+        ``KeyboardInterrupt``, and :meth:`cancel` (from another thread) with
+        :class:`Cancelled`; either, a numerical failure
         (:class:`DivergenceError`, a ``RuntimeError`` naming the likely cause)
         or too little memory for the records (``MemoryError``, raised before
         any step runs) carries the completed steps as ``err.partial`` (a
@@ -126,14 +163,23 @@ class Simulation(_core.Simulation):
                 + ("both" if steps is not None else "neither")
             )
         if steps is not None:
-            if not isinstance(steps, (int, np.integer)) or isinstance(steps, bool):
+            if not isinstance(steps, (int, np.integer)) or isinstance(steps, (bool, np.bool_)):
                 raise TypeError(f"Simulation.run: steps must be an int, got {steps!r}")
-            n = self._steps(int(steps))  # the core checks the range
+            if not -(2**63) <= int(steps) < 2**63:  # within 64 bits the core checks it
+                raise ValueError(
+                    f"Simulation.run: steps must be an integer in [0, {self.MAX_STEPS}], "
+                    f"got {_short(int(steps))}"
+                )
+            n = self._steps(int(steps))
         else:
             if not isinstance(seconds, (int, float, np.integer, np.floating)) or isinstance(
                 seconds, (bool, np.bool_)
             ):
                 raise TypeError(f"Simulation.run: seconds must be a real number, got {seconds!r}")
+            if isinstance(seconds, (int, np.integer)) and abs(int(seconds)) > 2**1000:
+                raise ValueError(
+                    f"Simulation.run: seconds must be a finite number >= 0, got {_short(seconds)}"
+                )
             n = self._steps_for(float(seconds))
         every = _every(record)
         try:
@@ -148,7 +194,14 @@ class Simulation(_core.Simulation):
         return result
 
     def _result(self, out: dict[str, Any]) -> SimResult:
-        return SimResult(out["columns"], self.resolution, self.period, summary=out["summary"])
+        return SimResult(
+            out["columns"],
+            self.resolution,
+            self.period,
+            summary=out["summary"],
+            start=out["start"],
+            _owned=True,
+        )
 
 
 def _warn_window_at_cap(result: SimResult) -> None:
@@ -170,16 +223,28 @@ def _warn_window_at_cap(result: SimResult) -> None:
 
 
 def _every(record: object) -> int:
-    """``record`` as the core takes it: 1 (all), 0 (none) or N >= 1."""
-    if record == "all":
-        return 1
-    if record == "none":
-        return 0
-    if isinstance(record, (int, np.integer)) and not isinstance(record, bool) and record >= 1:
-        return int(record)
-    raise ValueError(
-        f'Simulation.run: record must be "all", "none" or an integer >= 1, got {record!r}'
-    )
+    """``record`` as the core takes it: 1 (all), 0 (none) or N in ``[1, 2**63)``."""
+    expected = 'Simulation.run: record must be "all", "none" or an integer in [1, 2**63)'
+    if isinstance(record, str):
+        if record == "all":
+            return 1
+        if record == "none":
+            return 0
+        raise ValueError(f"{expected}, got {record[:40]!r}")
+    if isinstance(record, (bool, np.bool_)) or not isinstance(record, (int, np.integer)):
+        raise TypeError(f"{expected}, got {type(record).__name__} {record!r:.60}")
+    if not 1 <= int(record) < 2**63:
+        raise ValueError(f"{expected}, got {_short(int(record))}")
+    return int(record)
+
+
+def _short(value: Any) -> str:
+    """An int as a message shows it: in full up to 30 digits, else its size."""
+    text = str(value)
+    digits = len(text.lstrip("-"))
+    if digits <= 30:
+        return text
+    return f"{text[: 7 if text.startswith('-') else 6]}... (an integer of {digits} digits)"
 
 
 def simulate(config: SimConfig | None = None) -> SimResult:

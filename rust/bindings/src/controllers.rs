@@ -3,8 +3,10 @@ use pyo3::prelude::*;
 use pyo3::types::PyType;
 use pyo3::PyTypeInfo;
 
+use crate::args::{n, Flag, Real, Reals4};
 use crate::config::{section_from_py, section_to_py};
 use crate::estimators::{construct, fields_of, require_kind};
+use crate::shared::{copy_into, refuse_pickle, Shared};
 use crate::BindResult;
 
 use super::plant::{friction_arg, PyFrictionParams};
@@ -95,19 +97,27 @@ macro_rules! controller_methods {
             fn from_config<'py>(
                 cls: &Bound<'py, PyType>,
                 section: &Bound<'py, PyAny>,
-                period: f64,
-                inertia: Option<f64>,
+                period: Real<n::period>,
+                inertia: Option<Real<n::inertia>>,
                 friction: Option<&Bound<'py, PyAny>>,
             ) -> BindResult<Bound<'py, PyAny>> {
                 controller_from_config::<$py_type>(
-                    cls, section, $kind, $name, period, inertia, friction, $takes_period,
+                    cls,
+                    section,
+                    $kind,
+                    $name,
+                    period.0,
+                    inertia.map(|m| m.0),
+                    friction,
+                    $takes_period,
                 )
             }
 
             /// The :class:`~encoder_ctrl.ControllerConfig` this law is built
             /// from, its model (``inertia``, ``nominal``) written out.
             fn config<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyAny>> {
-                section_to_py(py, "ControllerConfig", &self.inner.config())
+                let config = self.inner.lock(py)?.config();
+                section_to_py(py, "ControllerConfig", &config)
             }
 
             /// Torque [N m] for the measured position [rad] and estimated
@@ -115,32 +125,90 @@ macro_rules! controller_methods {
             /// Non-finite inputs, or an update whose torque or state would
             /// not be finite, are refused (``ValueError``/``RuntimeError``)
             /// and leave the controller as it was.
+            #[allow(clippy::too_many_arguments)]
             fn update(
-                &mut self,
-                position: f64,
-                velocity: f64,
-                ref_position: f64,
-                ref_velocity: f64,
-                ref_acceleration: f64,
+                &self,
+                py: Python<'_>,
+                position: Real<n::position>,
+                velocity: Real<n::velocity>,
+                ref_position: Real<n::ref_position>,
+                ref_velocity: Real<n::ref_velocity>,
+                ref_acceleration: Real<n::ref_acceleration>,
             ) -> BindResult<f64> {
                 Ok(checked_update(
-                    &mut self.inner,
+                    &mut *self.inner.lock(py)?,
                     concat!($name, ".update"),
-                    position,
-                    velocity,
-                    &reference(ref_position, ref_velocity, ref_acceleration),
+                    position.0,
+                    velocity.0,
+                    &reference(ref_position.0, ref_velocity.0, ref_acceleration.0),
                 )?)
             }
 
             /// Forget all state (the adaptive integral).
-            fn reset(&mut self) {
-                self.inner.reset()
+            fn reset(&self, py: Python<'_>) -> BindResult<()> {
+                self.inner.lock(py)?.reset();
+                Ok(())
+            }
+
+            /// A copy with the same state: it goes on exactly as this law
+            /// would (a Python subclass's attributes copied too).
+            fn __copy__<'py>(slf: &Bound<'py, Self>) -> BindResult<Bound<'py, PyAny>> {
+                Self::copied(slf, None)
+            }
+
+            /// As ``__copy__``, the subclass's attributes deep-copied.
+            fn __deepcopy__<'py>(
+                slf: &Bound<'py, Self>,
+                memo: &Bound<'py, PyAny>,
+            ) -> BindResult<Bound<'py, PyAny>> {
+                Self::copied(slf, Some(memo))
+            }
+
+            /// Refused: the state is not serialised (``TypeError`` naming the class).
+            fn __reduce_ex__(&self, _protocol: &Bound<'_, PyAny>) -> BindResult<()> {
+                Err(refuse_pickle($name, concat!($name, ".from_config(x.config(), period=T)")))
             }
 
             $($extra)*
         }
+
+        impl $py_type {
+            /// A new law of `slf`'s class from its section (the model
+            /// written out), given a copy of its state.
+            fn copied<'py>(
+                slf: &Bound<'py, Self>,
+                memo: Option<&Bound<'py, PyAny>>,
+            ) -> BindResult<Bound<'py, PyAny>> {
+                let py = slf.py();
+                let state = slf.get().inner.cloned(py)?;
+                let kwargs = pyo3::types::PyDict::new(py);
+                kwargs.set_item("period", state.copy_period())?;
+                let section = section_to_py(py, "ControllerConfig", &state.config())?;
+                let new = slf
+                    .get_type()
+                    .call_method("from_config", (section,), Some(&kwargs))?;
+                *new.cast::<Self>().map_err(PyErr::from)?.get().inner.lock(py)? = state;
+                copy_into(slf.as_any(), &new, memo)?;
+                Ok(new)
+            }
+        }
     };
 }
+
+/// The period a copy of a law is built with: the law's own, or (for a law
+/// that reads none) NaN, which it does not read.
+trait CopyPeriod {
+    fn copy_period(&self) -> f64 {
+        f64::NAN
+    }
+}
+impl CopyPeriod for DecompositionController {
+    fn copy_period(&self) -> f64 {
+        self.period()
+    }
+}
+impl CopyPeriod for PdController {}
+impl CopyPeriod for NominalController {}
 
 /// The paper's decomposition-based friction compensation (section 3 of the
 /// paper, eq. 24-29; the discrete semantics of docs/method.rst), built on
@@ -148,10 +216,11 @@ macro_rules! controller_methods {
 #[pyclass(
     name = "DecompositionController",
     module = "encoder_ctrl._core",
-    subclass
+    subclass,
+    frozen
 )]
 pub struct PyDecompositionController {
-    pub(crate) inner: DecompositionController,
+    pub(crate) inner: Shared<DecompositionController>,
 }
 
 controller_methods!(
@@ -163,82 +232,82 @@ controller_methods!(
         #[new]
         #[pyo3(signature = (
             inertia, nominal, period, *,
-            error_pole = DecompositionConfig::default().error_pole,
-            adaptation_gain = DecompositionConfig::default().adaptation_gain,
-            boundary_layer = DecompositionConfig::default().boundary_layer,
-            param_boundary_layers = DecompositionConfig::default().param_boundary_layers,
-            nonparametric_bound = DecompositionConfig::default().nonparametric_bound,
+            error_pole = Real::new(DecompositionConfig::default().error_pole),
+            adaptation_gain = Real::new(DecompositionConfig::default().adaptation_gain),
+            boundary_layer = Real::new(DecompositionConfig::default().boundary_layer),
+            param_boundary_layers = Reals4::new(DecompositionConfig::default().param_boundary_layers),
+            nonparametric_bound = Real::new(DecompositionConfig::default().nonparametric_bound),
             param_variation_bounds = None,
             torque_limit = None,
-            adaptive = DecompositionConfig::default().adaptive,
-            robust = DecompositionConfig::default().robust,
+            adaptive = Flag::new(DecompositionConfig::default().adaptive),
+            robust = Flag::new(DecompositionConfig::default().robust),
         ))]
         #[allow(clippy::too_many_arguments)]
         fn new(
-            inertia: f64,
+            inertia: Real<n::inertia>,
             nominal: &Bound<'_, PyAny>,
-            period: f64,
-            error_pole: f64,
-            adaptation_gain: f64,
-            boundary_layer: f64,
-            param_boundary_layers: [f64; 4],
-            nonparametric_bound: f64,
-            param_variation_bounds: Option<[f64; 4]>,
-            torque_limit: Option<f64>,
-            adaptive: bool,
-            robust: bool,
+            period: Real<n::period>,
+            error_pole: Real<n::error_pole>,
+            adaptation_gain: Real<n::adaptation_gain>,
+            boundary_layer: Real<n::boundary_layer>,
+            param_boundary_layers: Reals4<n::param_boundary_layers>,
+            nonparametric_bound: Real<n::nonparametric_bound>,
+            param_variation_bounds: Option<Reals4<n::param_variation_bounds>>,
+            torque_limit: Option<Real<n::torque_limit>>,
+            adaptive: Flag<n::adaptive>,
+            robust: Flag<n::robust>,
         ) -> BindResult<Self> {
             let nominal = friction_arg(nominal, "DecompositionController (nominal)")?;
             let section = DecompositionConfig {
-                inertia: Some(inertia),
+                inertia: Some(inertia.0),
                 nominal: Some(nominal.config()),
-                error_pole,
-                adaptation_gain,
-                boundary_layer,
-                param_boundary_layers,
-                nonparametric_bound,
-                param_variation_bounds,
-                torque_limit,
-                adaptive,
-                robust,
+                error_pole: error_pole.0,
+                adaptation_gain: adaptation_gain.0,
+                boundary_layer: boundary_layer.0,
+                param_boundary_layers: param_boundary_layers.0,
+                nonparametric_bound: nonparametric_bound.0,
+                param_variation_bounds: param_variation_bounds.map(|b| b.0),
+                torque_limit: torque_limit.map(|t| t.0),
+                adaptive: adaptive.0,
+                robust: robust.0,
             };
-            let context = BuildContext::for_controller(period, inertia, nominal);
+            let context = BuildContext::for_controller(period.0, inertia.0, nominal);
             Ok(PyDecompositionController {
-                inner: section.build(&context, "")?,
+                inner: Shared::new("DecompositionController", section.build(&context, "")?),
             })
         }
 
         /// ``u_pc`` (eq. 25), the 4-vector adaptive estimate.
         #[getter]
-        fn adaptive_estimate<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-            let u = self.inner.adaptive_estimate();
-            vec![u[0], u[1], u[2], u[3]].into_pyarray(py)
+        fn adaptive_estimate<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyArray1<f64>>> {
+            let u = self.inner.lock(py)?.adaptive_estimate();
+            Ok(vec![u[0], u[1], u[2], u[3]].into_pyarray(py))
         }
 
         /// ``(tau0, Y u_pc, Y u_pv, u_u)`` of the last update.
         #[getter]
-        fn terms(&self) -> (f64, f64, f64, f64) {
-            let t = self.inner.terms();
-            (
+        fn terms(&self, py: Python<'_>) -> BindResult<(f64, f64, f64, f64)> {
+            let t = self.inner.lock(py)?.terms();
+            Ok((
                 t.nominal,
                 t.adaptive,
                 t.parametric_robust,
                 t.nonparametric_robust,
-            )
+            ))
         }
 
         /// ``rho_1..4`` in force.
         #[getter]
-        fn param_variation_bounds(&self) -> [f64; 4] {
-            self.inner.variation_bounds()
+        fn param_variation_bounds(&self, py: Python<'_>) -> BindResult<[f64; 4]> {
+            Ok(self.inner.lock(py)?.variation_bounds())
         }
 
         /// The nominal friction the law is built on.
         #[getter]
-        fn nominal(&self) -> PyFrictionParams {
-            PyFrictionParams {
-                inner: *self.inner.nominal(),
-            }
+        fn nominal(&self, py: Python<'_>) -> BindResult<PyFrictionParams> {
+            Ok(PyFrictionParams {
+                inner: *self.inner.lock(py)?.nominal(),
+            })
         }
     }
 );
@@ -253,24 +322,30 @@ controller_methods!(
 ///     ``lambda`` [1/s], > 0. Default: Table 2.
 /// torque_limit : float, optional
 ///     Clip ``|tau|`` to this [N m].
-#[pyclass(name = "PDController", module = "encoder_ctrl._core", subclass)]
+#[pyclass(name = "PDController", module = "encoder_ctrl._core", subclass, frozen)]
 pub struct PyPdController {
-    pub(crate) inner: PdController,
+    pub(crate) inner: Shared<PdController>,
 }
 
 controller_methods!(PyPdController, "PDController", "pd", false, {
     #[new]
-    #[pyo3(signature = (inertia, *, error_pole = PdConfig::default().error_pole, torque_limit = None))]
-    fn new(inertia: f64, error_pole: f64, torque_limit: Option<f64>) -> BindResult<Self> {
+    #[pyo3(signature = (
+        inertia, *, error_pole = Real::new(PdConfig::default().error_pole), torque_limit = None,
+    ))]
+    fn new(
+        inertia: Real<n::inertia>,
+        error_pole: Real<n::error_pole>,
+        torque_limit: Option<Real<n::torque_limit>>,
+    ) -> BindResult<Self> {
         let section = PdConfig {
-            inertia: Some(inertia),
-            error_pole,
-            torque_limit,
+            inertia: Some(inertia.0),
+            error_pole: error_pole.0,
+            torque_limit: torque_limit.map(|t| t.0),
         };
         // The law reads neither a period nor a friction model.
-        let context = BuildContext::for_controller(f64::NAN, inertia, FrictionParams::paper());
+        let context = BuildContext::for_controller(f64::NAN, inertia.0, FrictionParams::paper());
         Ok(PyPdController {
-            inner: section.build(&context, "")?,
+            inner: Shared::new("PDController", section.build(&context, "")?),
         })
     }
 });
@@ -287,9 +362,14 @@ controller_methods!(PyPdController, "PDController", "pd", false, {
 ///     ``lambda`` [1/s], > 0. Default: Table 2.
 /// torque_limit : float, optional
 ///     Clip ``|tau|`` to this [N m].
-#[pyclass(name = "NominalController", module = "encoder_ctrl._core", subclass)]
+#[pyclass(
+    name = "NominalController",
+    module = "encoder_ctrl._core",
+    subclass,
+    frozen
+)]
 pub struct PyNominalController {
-    pub(crate) inner: NominalController,
+    pub(crate) inner: Shared<NominalController>,
 }
 
 controller_methods!(
@@ -300,34 +380,36 @@ controller_methods!(
     {
         #[new]
         #[pyo3(signature = (
-            inertia, nominal, *, error_pole = NominalConfig::default().error_pole, torque_limit = None,
+            inertia, nominal, *,
+            error_pole = Real::new(NominalConfig::default().error_pole),
+            torque_limit = None,
         ))]
         fn new(
-            inertia: f64,
+            inertia: Real<n::inertia>,
             nominal: &Bound<'_, PyAny>,
-            error_pole: f64,
-            torque_limit: Option<f64>,
+            error_pole: Real<n::error_pole>,
+            torque_limit: Option<Real<n::torque_limit>>,
         ) -> BindResult<Self> {
             let nominal = friction_arg(nominal, "NominalController (nominal)")?;
             let section = NominalConfig {
-                inertia: Some(inertia),
+                inertia: Some(inertia.0),
                 nominal: Some(nominal.config()),
-                error_pole,
-                torque_limit,
+                error_pole: error_pole.0,
+                torque_limit: torque_limit.map(|t| t.0),
             };
             // The law reads no period.
-            let context = BuildContext::for_controller(f64::NAN, inertia, nominal);
+            let context = BuildContext::for_controller(f64::NAN, inertia.0, nominal);
             Ok(PyNominalController {
-                inner: section.build(&context, "")?,
+                inner: Shared::new("NominalController", section.build(&context, "")?),
             })
         }
 
         /// The nominal friction the law is built on.
         #[getter]
-        fn nominal(&self) -> PyFrictionParams {
-            PyFrictionParams {
-                inner: *self.inner.nominal(),
-            }
+        fn nominal(&self, py: Python<'_>) -> BindResult<PyFrictionParams> {
+            Ok(PyFrictionParams {
+                inner: *self.inner.lock(py)?.nominal(),
+            })
         }
     }
 );

@@ -3,7 +3,7 @@ use pyo3::prelude::*;
 
 use pyo3::types::PyType;
 
-use crate::args::Int;
+use crate::args::{n, Int, Real};
 use crate::config::{section_from_py, section_to_py};
 use crate::estimators::{construct, fields_of};
 use crate::BindResult;
@@ -28,12 +28,17 @@ impl PyEncoder {
     #[new]
     #[pyo3(signature = (
         pulses_per_rev, *,
-        phase = EncoderConfig::default().phase,
-        edge_tolerance = EncoderConfig::default().edge_tolerance,
-        seed = Int(0),
+        phase = Real::new(EncoderConfig::default().phase),
+        edge_tolerance = Real::new(EncoderConfig::default().edge_tolerance),
+        seed = Int::new(0),
     ))]
-    fn new(pulses_per_rev: Int, phase: f64, edge_tolerance: f64, seed: Int) -> BindResult<Self> {
-        let seed = seed.0;
+    fn new(
+        pulses_per_rev: Int<n::pulses_per_rev>,
+        phase: Real<n::phase>,
+        edge_tolerance: Real<n::edge_tolerance>,
+        seed: Int<n::seed>,
+    ) -> BindResult<Self> {
+        let (seed, phase, edge_tolerance) = (seed.0, phase.0, edge_tolerance.0);
         // Built from its section; built directly (an empty path), its errors
         // name the parameter (``Encoder: pulses_per_rev must be ...``).
         let section = EncoderConfig {
@@ -51,11 +56,11 @@ impl PyEncoder {
     /// a bad value is refused naming its field (``encoder.phase``).
     /// ``Encoder.from_config(e.config(), seed=e.seed)`` has the same edges.
     #[classmethod]
-    #[pyo3(signature = (section, *, seed = Int(0)))]
+    #[pyo3(signature = (section, *, seed = Int::new(0)))]
     fn from_config<'py>(
         cls: &Bound<'py, PyType>,
         section: &Bound<'py, PyAny>,
-        seed: Int,
+        seed: Int<n::seed>,
     ) -> BindResult<Bound<'py, PyAny>> {
         let (py, seed) = (cls.py(), seed.0);
         let config: EncoderConfig = section_from_py(section, "encoder")?;
@@ -107,13 +112,13 @@ impl PyEncoder {
     }
 
     /// Position [rad] of edge ``index``: ``(index + phase + d_index) R``.
-    fn edge_position(&self, index: Int) -> f64 {
+    fn edge_position(&self, index: Int<n::index>) -> f64 {
         self.inner.edge_position(index.0)
     }
 
     /// Count of one position [rad].
-    fn count(&self, position: f64) -> BindResult<i64> {
-        Ok(self.inner.count(position)?)
+    fn count(&self, position: Real<n::position>) -> BindResult<i64> {
+        Ok(self.inner.count(position.0)?)
     }
 
     /// Counts of a 1-D float64 array of positions [rad].
@@ -139,6 +144,23 @@ impl PyEncoder {
         }
     }
 
+    /// ``(functools.partial(type(e), phase=..., edge_tolerance=..., seed=...),
+    /// (pulses_per_rev,))``: what pickle (any protocol) and ``copy`` rebuild
+    /// the encoder from (it has no other state).
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> BindResult<(Bound<'py, PyAny>, (u64,))> {
+        let py = slf.py();
+        let e = &slf.get().inner;
+        let kwargs = pyo3::types::PyDict::new(py);
+        kwargs.set_item("phase", e.phase())?;
+        kwargs.set_item("edge_tolerance", e.edge_tolerance())?;
+        kwargs.set_item("seed", e.seed())?;
+        let rebuild = py
+            .import("functools")?
+            .getattr("partial")?
+            .call((slf.get_type(),), Some(&kwargs))?;
+        Ok((rebuild, (e.pulses_per_rev(),)))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Encoder(pulses_per_rev={}, phase={:?}, edge_tolerance={:?}, seed={})",
@@ -157,7 +179,7 @@ impl PyEncoder {
 pub fn unwrap_counts<'py>(
     py: Python<'py>,
     raw: PyReadonlyArray1<'py, i64>,
-    bits: Int,
+    bits: Int<n::bits>,
 ) -> BindResult<Array1<'py, i64>> {
     let bits = bits.0;
     let (result, raised) = with_slice(&raw, |r| {

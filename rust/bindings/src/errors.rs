@@ -72,6 +72,31 @@ static CONFIG_ERROR: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 static CONFIG_TYPE_ERROR: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 static PARAMETER_ERROR: PyOnceLock<Py<PyType>> = PyOnceLock::new();
 static DIVERGENCE_ERROR: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+static CANCELLED: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+
+const CANCELLED_DOC: &str = "A run stopped by ``Simulation.cancel()`` (called from any thread).
+
+``partial`` is a :class:`SimResult` of the steps completed before the stop;
+the simulation stands after the last of them (``step_index`` counts them),
+so a later ``run()`` goes on from there.
+";
+
+pub fn cancelled_error(py: Python<'_>) -> PyResult<&Bound<'_, PyType>> {
+    let class = CANCELLED.get_or_try_init(py, || {
+        let bases = PyTuple::new(py, [py.get_type::<PyRuntimeError>()])?;
+        new_class(bases, "Cancelled", CANCELLED_DOC, &["partial"])
+    })?;
+    Ok(class.bind(py))
+}
+
+/// The exception of a run cancelled after `done` steps.
+pub fn cancelled(py: Python<'_>, done: u64) -> PyResult<PyErr> {
+    raise(
+        cancelled_error(py)?,
+        format!("Simulation.run: cancelled after {done} steps (Simulation.cancel())"),
+        &[],
+    )
+}
 
 /// A new exception class `name` of `encoder_ctrl._core` with `bases` and
 /// the class attributes `attrs`, each `None` until an instance sets it.

@@ -2,8 +2,9 @@ use numpy::{PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyType;
 
-use crate::args::Int;
+use crate::args::{n, Flag, Int, Real};
 use crate::config::{section_from_py, section_to_py};
+use crate::shared::{copy_into, refuse_pickle, Shared};
 use crate::BindResult;
 
 use super::{empty, head, interruptible, stopped_error, with_slice, Array1};
@@ -53,10 +54,11 @@ macro_rules! estimator_methods {
             fn from_config<'py>(
                 cls: &Bound<'py, PyType>,
                 section: &Bound<'py, PyAny>,
-                resolution: f64,
-                period: f64,
+                resolution: Real<n::resolution>,
+                period: Real<n::period>,
             ) -> BindResult<Bound<'py, PyAny>> {
                 const NAME: &str = stringify!($core);
+                let (resolution, period) = (resolution.0, period.0);
                 let config: EstimatorConfig = section_from_py(section, "estimator")?;
                 require_kind(config.kind(), Self::KIND, NAME, "estimator")?;
                 let built = config.build_alone(resolution, period, "estimator")?;
@@ -67,12 +69,13 @@ macro_rules! estimator_methods {
             /// The :class:`~encoder_ctrl.EstimatorConfig` this estimator is
             /// built from, every choice of the build written out.
             fn config<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyAny>> {
-                section_to_py(py, "EstimatorConfig", &self.inner.config())
+                let config = self.inner.lock(py)?.config();
+                section_to_py(py, "EstimatorConfig", &config)
             }
 
             /// Feed the next count ``c(k)``; returns the estimate [rad/s].
-            fn update(&mut self, count: Int) -> f64 {
-                self.inner.update(count.0)
+            fn update(&self, py: Python<'_>, count: Int<n::count>) -> BindResult<f64> {
+                Ok(self.inner.lock(py)?.update(count.0))
             }
 
             /// Estimates of a 1-D int64 array of counts, equal to calling
@@ -82,7 +85,7 @@ macro_rules! estimator_methods {
             /// ``KeyboardInterrupt`` whose ``partial`` holds the arrays of the
             /// samples done (the state has advanced by exactly those).
             fn process<'py>(
-                &mut self,
+                &self,
                 py: Python<'py>,
                 counts: PyReadonlyArray1<'py, i64>,
             ) -> BindResult<EstimateArrays<'py>> {
@@ -99,7 +102,8 @@ macro_rules! estimator_methods {
                     let mut w = window.try_readwrite()?;
                     let mut b = bound.try_readwrite()?;
                     let (vs, ws, bs) = (v.as_slice_mut()?, w.as_slice_mut()?, b.as_slice_mut()?);
-                    let inner: &mut $core = &mut self.inner;
+                    let mut held = self.inner.lock(py)?;
+                    let inner: &mut $core = &mut held;
                     with_slice(&counts, |c| {
                         interruptible(py, |keep_going| {
                             inner.process_into_slices_with(c, vs, ws, bs, keep_going)
@@ -117,42 +121,87 @@ macro_rules! estimator_methods {
             }
 
             /// Forget all history; the next sample is sample 0 again.
-            fn reset(&mut self) {
-                self.inner.reset()
+            fn reset(&self, py: Python<'_>) -> BindResult<()> {
+                self.inner.lock(py)?.reset();
+                Ok(())
             }
 
             /// The last estimate [rad/s] (0 before any sample).
             #[getter]
-            fn velocity(&self) -> f64 {
-                self.inner.velocity()
+            fn velocity(&self, py: Python<'_>) -> BindResult<f64> {
+                Ok(self.inner.lock(py)?.velocity())
             }
 
             /// Window ``j`` of the last estimate [samples]; 0 on the first sample.
             #[getter]
-            fn window(&self) -> usize {
-                self.inner.window()
+            fn window(&self, py: Python<'_>) -> BindResult<usize> {
+                Ok(self.inner.lock(py)?.window())
             }
 
             /// Certified absolute error bound ``2R/(jT)`` of the last estimate
             /// [rad/s] (eq. 6); ``inf`` when ``j = 0``.
             #[getter]
-            fn bound(&self) -> f64 {
-                self.inner.bound()
+            fn bound(&self, py: Python<'_>) -> BindResult<f64> {
+                Ok(self.inner.lock(py)?.bound())
             }
 
             /// Encoder resolution ``R`` [rad].
             #[getter]
-            fn resolution(&self) -> f64 {
-                self.inner.resolution()
+            fn resolution(&self, py: Python<'_>) -> BindResult<f64> {
+                Ok(self.inner.lock(py)?.resolution())
             }
 
             /// Sampling period ``T`` [s].
             #[getter]
-            fn period(&self) -> f64 {
-                self.inner.period()
+            fn period(&self, py: Python<'_>) -> BindResult<f64> {
+                Ok(self.inner.lock(py)?.period())
+            }
+
+            /// A copy with the same state: it goes on exactly as this one
+            /// would (a Python subclass's attributes copied too).
+            fn __copy__<'py>(slf: &Bound<'py, Self>) -> BindResult<Bound<'py, PyAny>> {
+                Self::copied(slf, None)
+            }
+
+            /// As ``__copy__``, the subclass's attributes deep-copied.
+            fn __deepcopy__<'py>(
+                slf: &Bound<'py, Self>,
+                memo: &Bound<'py, PyAny>,
+            ) -> BindResult<Bound<'py, PyAny>> {
+                Self::copied(slf, Some(memo))
+            }
+
+            /// Refused: the state is not serialised (``TypeError`` naming the class).
+            fn __reduce_ex__(&self, _protocol: &Bound<'_, PyAny>) -> BindResult<()> {
+                Err(refuse_pickle(
+                    stringify!($core),
+                    concat!(stringify!($core), ".from_config(x.config(), resolution=x.resolution, period=x.period)"),
+                ))
             }
 
             $($extra)*
+        }
+
+        impl $py_type {
+            /// A new instance of `slf`'s class built from its section, then
+            /// given a copy of its state.
+            fn copied<'py>(
+                slf: &Bound<'py, Self>,
+                memo: Option<&Bound<'py, PyAny>>,
+            ) -> BindResult<Bound<'py, PyAny>> {
+                let py = slf.py();
+                let state = slf.get().inner.cloned(py)?;
+                let kwargs = pyo3::types::PyDict::new(py);
+                kwargs.set_item("resolution", state.resolution())?;
+                kwargs.set_item("period", state.period())?;
+                let section = section_to_py(py, "EstimatorConfig", &state.config())?;
+                let new = slf
+                    .get_type()
+                    .call_method("from_config", (section,), Some(&kwargs))?;
+                *new.cast::<Self>().map_err(PyErr::from)?.get().inner.lock(py)? = state;
+                copy_into(slf.as_any(), &new, memo)?;
+                Ok(new)
+            }
         }
     };
 }
@@ -165,107 +214,128 @@ macro_rules! estimator_methods {
 /// ``j == h``, and ``vhat = (c(k) - c(k-j)) R / (j T)`` (eq. 5). Give exactly
 /// one of ``rel_accuracy`` (``r``; then ``s = ceil(2/r)``) or ``min_pulses``
 /// (``s``).
-#[pyclass(name = "BackwardDifference", module = "encoder_ctrl._core", subclass)]
+#[pyclass(
+    name = "BackwardDifference",
+    module = "encoder_ctrl._core",
+    subclass,
+    frozen
+)]
 pub struct PyBackwardDifference {
-    pub(crate) inner: BackwardDifference,
+    pub(crate) inner: Shared<BackwardDifference>,
 }
 
 estimator_methods!(PyBackwardDifference, BackwardDifference, "backward", {
     #[new]
     #[pyo3(signature = (resolution, period, *, rel_accuracy=None, min_pulses=None, max_steps))]
     fn new(
-        resolution: f64,
-        period: f64,
-        rel_accuracy: Option<f64>,
-        min_pulses: Option<Int>,
-        max_steps: Int,
+        resolution: Real<n::resolution>,
+        period: Real<n::period>,
+        rel_accuracy: Option<Real<n::rel_accuracy>>,
+        min_pulses: Option<Int<n::min_pulses>>,
+        max_steps: Int<n::max_steps>,
     ) -> BindResult<Self> {
-        let section =
-            BackwardConfig::of_arguments(rel_accuracy, min_pulses.map(|s| s.0), max_steps.0)?;
-        let inner = alone(section, resolution, period)?;
-        Ok(PyBackwardDifference { inner })
+        let section = BackwardConfig::of_arguments(
+            rel_accuracy.map(|r| r.0),
+            min_pulses.map(|s| s.0),
+            max_steps.0,
+        )?;
+        let inner = alone(section, resolution.0, period.0)?;
+        Ok(PyBackwardDifference {
+            inner: Shared::new("BackwardDifference", inner),
+        })
     }
 
     /// Pulse threshold ``s`` that ends the backward search.
     #[getter]
-    fn min_pulses(&self) -> u64 {
-        self.inner.min_pulses()
+    fn min_pulses(&self, py: Python<'_>) -> BindResult<u64> {
+        Ok(self.inner.lock(py)?.min_pulses())
     }
 
     /// Largest window ``m`` [samples].
     #[getter]
-    fn max_steps(&self) -> usize {
-        self.inner.max_steps()
+    fn max_steps(&self, py: Python<'_>) -> BindResult<usize> {
+        Ok(self.inner.lock(py)?.max_steps())
     }
 
     /// Guaranteed relative accuracy ``2/s`` when the search ends on the
     /// threshold (eq. 12).
     #[getter]
-    fn rel_accuracy(&self) -> f64 {
-        self.inner.rel_accuracy()
+    fn rel_accuracy(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.rel_accuracy())
     }
 
-    fn __repr__(&self) -> String {
-        format!(
+    fn __repr__(&self, py: Python<'_>) -> BindResult<String> {
+        let e = self.inner.lock(py)?;
+        Ok(format!(
             "BackwardDifference(resolution={:?}, period={:?}, min_pulses={}, max_steps={})",
-            self.inner.resolution(),
-            self.inner.period(),
-            self.inner.min_pulses(),
-            self.inner.max_steps()
-        )
+            e.resolution(),
+            e.period(),
+            e.min_pulses(),
+            e.max_steps()
+        ))
     }
 });
 
 /// One-step (Euler) difference ``(c(k) - c(k-1)) R / T``; outputs only
 /// multiples of ``v_R = R/T`` (eq. 7).
-#[pyclass(name = "Euler", module = "encoder_ctrl._core", subclass)]
+#[pyclass(name = "Euler", module = "encoder_ctrl._core", subclass, frozen)]
 pub struct PyEuler {
-    pub(crate) inner: Euler,
+    pub(crate) inner: Shared<Euler>,
 }
 
 estimator_methods!(PyEuler, Euler, "euler", {
     #[new]
-    fn new(resolution: f64, period: f64) -> BindResult<Self> {
-        let inner = alone(EulerConfig {}, resolution, period)?;
-        Ok(PyEuler { inner })
+    fn new(resolution: Real<n::resolution>, period: Real<n::period>) -> BindResult<Self> {
+        let inner = alone(EulerConfig {}, resolution.0, period.0)?;
+        Ok(PyEuler {
+            inner: Shared::new("Euler", inner),
+        })
     }
 
-    fn __repr__(&self) -> String {
-        format!(
+    fn __repr__(&self, py: Python<'_>) -> BindResult<String> {
+        let e = self.inner.lock(py)?;
+        Ok(format!(
             "Euler(resolution={:?}, period={:?})",
-            self.inner.resolution(),
-            self.inner.period()
-        )
+            e.resolution(),
+            e.period()
+        ))
     }
 });
 
 /// Fixed ``steps``-step backward difference; ``min(k, steps)`` steps at start-up.
-#[pyclass(name = "FixedWindow", module = "encoder_ctrl._core", subclass)]
+#[pyclass(name = "FixedWindow", module = "encoder_ctrl._core", subclass, frozen)]
 pub struct PyFixedWindow {
-    pub(crate) inner: FixedWindow,
+    pub(crate) inner: Shared<FixedWindow>,
 }
 
 estimator_methods!(PyFixedWindow, FixedWindow, "fixed", {
     #[new]
-    fn new(resolution: f64, period: f64, steps: Int) -> BindResult<Self> {
+    fn new(
+        resolution: Real<n::resolution>,
+        period: Real<n::period>,
+        steps: Int<n::steps>,
+    ) -> BindResult<Self> {
         let section = FixedConfig { steps: steps.0 };
-        let inner = alone(section, resolution, period)?;
-        Ok(PyFixedWindow { inner })
+        let inner = alone(section, resolution.0, period.0)?;
+        Ok(PyFixedWindow {
+            inner: Shared::new("FixedWindow", inner),
+        })
     }
 
     /// Window ``n`` [samples].
     #[getter]
-    fn steps(&self) -> usize {
-        self.inner.steps()
+    fn steps(&self, py: Python<'_>) -> BindResult<usize> {
+        Ok(self.inner.lock(py)?.steps())
     }
 
-    fn __repr__(&self) -> String {
-        format!(
+    fn __repr__(&self, py: Python<'_>) -> BindResult<String> {
+        let e = self.inner.lock(py)?;
+        Ok(format!(
             "FixedWindow(resolution={:?}, period={:?}, steps={})",
-            self.inner.resolution(),
-            self.inner.period(),
-            self.inner.steps()
-        )
+            e.resolution(),
+            e.period(),
+            e.steps()
+        ))
     }
 });
 
@@ -273,33 +343,49 @@ estimator_methods!(PyFixedWindow, FixedWindow, "fixed", {
 /// paper compares against, Fig. 3):
 /// ``v(k) = a v(k-1) + (1 - a) (theta(k) - theta(k-1)) / T``,
 /// ``a = exp(-2 pi cutoff_hz T)``. No certified bound (``bound`` is ``inf``).
-#[pyclass(name = "Differentiator", module = "encoder_ctrl._core", subclass)]
+#[pyclass(
+    name = "Differentiator",
+    module = "encoder_ctrl._core",
+    subclass,
+    frozen
+)]
 pub struct PyDifferentiator {
-    pub(crate) inner: Differentiator,
+    pub(crate) inner: Shared<Differentiator>,
 }
 
 estimator_methods!(PyDifferentiator, Differentiator, "differentiator", {
     #[new]
-    #[pyo3(signature = (resolution, period, cutoff_hz = DifferentiatorConfig::default().cutoff_hz))]
-    fn new(resolution: f64, period: f64, cutoff_hz: f64) -> BindResult<Self> {
-        let section = DifferentiatorConfig { cutoff_hz };
-        let inner = alone(section, resolution, period)?;
-        Ok(PyDifferentiator { inner })
+    #[pyo3(signature = (
+        resolution, period, cutoff_hz = Real::new(DifferentiatorConfig::default().cutoff_hz),
+    ))]
+    fn new(
+        resolution: Real<n::resolution>,
+        period: Real<n::period>,
+        cutoff_hz: Real<n::cutoff_hz>,
+    ) -> BindResult<Self> {
+        let section = DifferentiatorConfig {
+            cutoff_hz: cutoff_hz.0,
+        };
+        let inner = alone(section, resolution.0, period.0)?;
+        Ok(PyDifferentiator {
+            inner: Shared::new("Differentiator", inner),
+        })
     }
 
     /// Cut-off ``fc`` [Hz].
     #[getter]
-    fn cutoff_hz(&self) -> f64 {
-        self.inner.cutoff_hz()
+    fn cutoff_hz(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.cutoff_hz())
     }
 
-    fn __repr__(&self) -> String {
-        format!(
+    fn __repr__(&self, py: Python<'_>) -> BindResult<String> {
+        let e = self.inner.lock(py)?;
+        Ok(format!(
             "Differentiator(resolution={:?}, period={:?}, cutoff_hz={:?})",
-            self.inner.resolution(),
-            self.inner.period(),
-            self.inner.cutoff_hz()
-        )
+            e.resolution(),
+            e.period(),
+            e.cutoff_hz()
+        ))
     }
 });
 
@@ -342,61 +428,64 @@ estimator_methods!(PyDifferentiator, Differentiator, "differentiator", {
 /// decides them (from ``n = 262,145`` for ``delta = 1``, 7,533 for
 /// ``delta = 0.7``). ``bound`` is ``2R/(nT)`` for end-fit (its estimate is
 /// the ``n``-step backward difference, eq. 6) and ``inf`` for best-fit.
-#[pyclass(name = "Foaw", module = "encoder_ctrl._core", subclass)]
+#[pyclass(name = "Foaw", module = "encoder_ctrl._core", subclass, frozen)]
 pub struct PyFoaw {
-    pub(crate) inner: Foaw,
+    pub(crate) inner: Shared<Foaw>,
 }
 
 estimator_methods!(PyFoaw, Foaw, "foaw", {
     #[new]
     #[pyo3(signature = (
         resolution, period, max_steps,
-        noise_band = FoawConfig::default().noise_band,
+        noise_band = Real::new(FoawConfig::default().noise_band),
         fit = FoawConfig::default().fit,
     ))]
     fn new(
-        resolution: f64,
-        period: f64,
-        max_steps: i64,
-        noise_band: f64,
+        resolution: Real<n::resolution>,
+        period: Real<n::period>,
+        max_steps: Int<n::max_steps>,
+        noise_band: Real<n::noise_band>,
         fit: String,
     ) -> BindResult<Self> {
         let section = FoawConfig {
-            max_steps,
-            noise_band,
+            max_steps: max_steps.0,
+            noise_band: noise_band.0,
             fit,
         };
-        let inner = alone(section, resolution, period)?;
-        Ok(PyFoaw { inner })
+        let inner = alone(section, resolution.0, period.0)?;
+        Ok(PyFoaw {
+            inner: Shared::new("Foaw", inner),
+        })
     }
 
     /// Largest window ``m`` [samples].
     #[getter]
-    fn max_steps(&self) -> usize {
-        self.inner.max_steps()
+    fn max_steps(&self, py: Python<'_>) -> BindResult<usize> {
+        Ok(self.inner.lock(py)?.max_steps())
     }
 
     /// Noise band ``delta`` [counts].
     #[getter]
-    fn noise_band(&self) -> f64 {
-        self.inner.noise_band()
+    fn noise_band(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.noise_band())
     }
 
     /// ``"end"`` or ``"best"``.
     #[getter]
-    fn fit(&self) -> &'static str {
-        self.inner.fit().name()
+    fn fit(&self, py: Python<'_>) -> BindResult<&'static str> {
+        Ok(self.inner.lock(py)?.fit().name())
     }
 
-    fn __repr__(&self) -> String {
-        format!(
+    fn __repr__(&self, py: Python<'_>) -> BindResult<String> {
+        let e = self.inner.lock(py)?;
+        Ok(format!(
             "Foaw(resolution={:?}, period={:?}, max_steps={}, noise_band={:?}, fit='{}')",
-            self.inner.resolution(),
-            self.inner.period(),
-            self.inner.max_steps(),
-            self.inner.noise_band(),
-            self.inner.fit().name()
-        )
+            e.resolution(),
+            e.period(),
+            e.max_steps(),
+            e.noise_band(),
+            e.fit().name()
+        ))
     }
 });
 
@@ -429,71 +518,74 @@ estimator_methods!(PyFoaw, Foaw, "foaw", {
 /// ``O(1)`` per sample. No certified bound (``bound`` is ``inf``);
 /// ``window`` is 1 (0 on the first sample). ``steady_state_gains()`` gives
 /// the equivalent alpha-beta filter, the limit of the gain.
-#[pyclass(name = "KalmanFilter", module = "encoder_ctrl._core", subclass)]
+#[pyclass(name = "KalmanFilter", module = "encoder_ctrl._core", subclass, frozen)]
 pub struct PyKalmanFilter {
-    pub(crate) inner: KalmanFilter,
+    pub(crate) inner: Shared<KalmanFilter>,
 }
 
 estimator_methods!(PyKalmanFilter, KalmanFilter, "kalman", {
     #[new]
     #[pyo3(signature = (resolution, period, accel_noise, meas_var = None, init_vel_var = None))]
     fn new(
-        resolution: f64,
-        period: f64,
-        accel_noise: f64,
-        meas_var: Option<f64>,
-        init_vel_var: Option<f64>,
+        resolution: Real<n::resolution>,
+        period: Real<n::period>,
+        accel_noise: Real<n::accel_noise>,
+        meas_var: Option<Real<n::meas_var>>,
+        init_vel_var: Option<Real<n::init_vel_var>>,
     ) -> BindResult<Self> {
         let section = KalmanConfig {
-            accel_noise,
-            meas_var,
-            init_vel_var,
+            accel_noise: accel_noise.0,
+            meas_var: meas_var.map(|v| v.0),
+            init_vel_var: init_vel_var.map(|v| v.0),
         };
-        let inner = alone(section, resolution, period)?;
-        Ok(PyKalmanFilter { inner })
+        let inner = alone(section, resolution.0, period.0)?;
+        Ok(PyKalmanFilter {
+            inner: Shared::new("KalmanFilter", inner),
+        })
     }
 
     /// Acceleration noise density ``q`` [rad^2/s^3].
     #[getter]
-    fn accel_noise(&self) -> f64 {
-        self.inner.accel_noise()
+    fn accel_noise(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.accel_noise())
     }
 
     /// Measurement variance ``r`` [rad^2] in use.
     #[getter]
-    fn meas_var(&self) -> f64 {
-        self.inner.meas_var()
+    fn meas_var(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.meas_var())
     }
 
     /// Initial velocity variance ``p0`` [rad^2/s^2] in use.
     #[getter]
-    fn init_vel_var(&self) -> f64 {
-        self.inner.init_vel_var()
+    fn init_vel_var(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.init_vel_var())
     }
 
     /// The covariance ``P`` after the last update, as ``((P11, P12), (P21, P22))``.
     #[getter]
-    fn covariance(&self) -> ((f64, f64), (f64, f64)) {
-        let p = self.inner.covariance();
-        ((p[0][0], p[0][1]), (p[1][0], p[1][1]))
+    fn covariance(&self, py: Python<'_>) -> BindResult<((f64, f64), (f64, f64))> {
+        let p = self.inner.lock(py)?.covariance();
+        Ok(((p[0][0], p[0][1]), (p[1][0], p[1][1])))
     }
 
     /// ``(alpha, beta)`` of the equivalent alpha-beta filter: the
     /// steady-state gain is ``K = (alpha, beta / T)`` (from the filter's
     /// discrete algebraic Riccati equation).
-    fn steady_state_gains(&self) -> (f64, f64) {
-        self.inner.steady_state_gains()
+    fn steady_state_gains(&self, py: Python<'_>) -> BindResult<(f64, f64)> {
+        Ok(self.inner.lock(py)?.steady_state_gains())
     }
 
-    fn __repr__(&self) -> String {
-        format!(
+    fn __repr__(&self, py: Python<'_>) -> BindResult<String> {
+        let e = self.inner.lock(py)?;
+        Ok(format!(
             "KalmanFilter(resolution={:?}, period={:?}, accel_noise={:?}, meas_var={:?}, init_vel_var={:?})",
-            self.inner.resolution(),
-            self.inner.period(),
-            self.inner.accel_noise(),
-            self.inner.meas_var(),
-            self.inner.init_vel_var()
-        )
+            e.resolution(),
+            e.period(),
+            e.accel_noise(),
+            e.meas_var(),
+            e.init_vel_var()
+        ))
     }
 });
 
@@ -523,72 +615,71 @@ estimator_methods!(PyKalmanFilter, KalmanFilter, "kalman", {
 /// The loop is the alpha-beta filter with ``alpha = 2 w T`` and
 /// ``beta = (w T)^2``; ``O(1)`` per sample. No certified bound (``bound``
 /// is ``inf``); ``window`` is 1 (0 on the first sample).
-#[pyclass(name = "TrackingLoop", module = "encoder_ctrl._core", subclass)]
+#[pyclass(name = "TrackingLoop", module = "encoder_ctrl._core", subclass, frozen)]
 pub struct PyTrackingLoop {
-    pub(crate) inner: TrackingLoop,
+    pub(crate) inner: Shared<TrackingLoop>,
 }
 
 estimator_methods!(PyTrackingLoop, TrackingLoop, "tracking_loop", {
     #[new]
     #[pyo3(signature = (
         resolution, period, bandwidth_hz,
-        snap_to_zero = TrackingLoopConfig::default().snap_to_zero,
+        snap_to_zero = Flag::new(TrackingLoopConfig::default().snap_to_zero),
     ))]
     fn new(
-        resolution: f64,
-        period: f64,
-        bandwidth_hz: f64,
-        snap_to_zero: bool,
+        resolution: Real<n::resolution>,
+        period: Real<n::period>,
+        bandwidth_hz: Real<n::bandwidth_hz>,
+        snap_to_zero: Flag<n::snap_to_zero>,
     ) -> BindResult<Self> {
         let section = TrackingLoopConfig {
-            bandwidth_hz,
-            snap_to_zero,
+            bandwidth_hz: bandwidth_hz.0,
+            snap_to_zero: snap_to_zero.0,
         };
-        let inner = alone(section, resolution, period)?;
-        Ok(PyTrackingLoop { inner })
+        let inner = alone(section, resolution.0, period.0)?;
+        Ok(PyTrackingLoop {
+            inner: Shared::new("TrackingLoop", inner),
+        })
     }
 
     /// Loop bandwidth ``f_bw`` [Hz].
     #[getter]
-    fn bandwidth_hz(&self) -> f64 {
-        self.inner.bandwidth_hz()
+    fn bandwidth_hz(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.bandwidth_hz())
     }
 
     /// Whether small velocities snap to 0.
     #[getter]
-    fn snap_to_zero(&self) -> bool {
-        self.inner.snap_to_zero()
+    fn snap_to_zero(&self, py: Python<'_>) -> BindResult<bool> {
+        Ok(self.inner.lock(py)?.snap_to_zero())
     }
 
     /// Proportional gain ``kp = 2 w`` [1/s].
     #[getter]
-    fn kp(&self) -> f64 {
-        self.inner.kp()
+    fn kp(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.kp())
     }
 
     /// Integral gain ``ki = w^2`` [1/s^2].
     #[getter]
-    fn ki(&self) -> f64 {
-        self.inner.ki()
+    fn ki(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.ki())
     }
 
     /// Largest stable bandwidth [Hz] at ``period``: ``(sqrt(2) - 1) / (pi period)``.
     #[staticmethod]
-    fn max_bandwidth_hz(period: f64) -> BindResult<f64> {
-        Ok(TrackingLoop::checked_max_bandwidth_hz(period)?)
+    fn max_bandwidth_hz(period: Real<n::period>) -> BindResult<f64> {
+        Ok(TrackingLoop::checked_max_bandwidth_hz(period.0)?)
     }
 
-    fn __repr__(&self) -> String {
-        format!(
+    fn __repr__(&self, py: Python<'_>) -> BindResult<String> {
+        let e = self.inner.lock(py)?;
+        Ok(format!(
             "TrackingLoop(resolution={:?}, period={:?}, bandwidth_hz={:?}, snap_to_zero={})",
-            self.inner.resolution(),
-            self.inner.period(),
-            self.inner.bandwidth_hz(),
-            if self.inner.snap_to_zero() {
-                "True"
-            } else {
-                "False"
-            }
-        )
+            e.resolution(),
+            e.period(),
+            e.bandwidth_hz(),
+            if e.snap_to_zero() { "True" } else { "False" }
+        ))
     }
 });

@@ -25,6 +25,7 @@ mod estimators;
 mod logs;
 mod plant;
 mod references;
+mod shared;
 mod simulation;
 
 /// The binding's error: a core error or a Python one. `CoreError` becomes
@@ -169,7 +170,7 @@ mod _core {
     use pyo3::prelude::*;
 
     /// The exception classes (``ConfigError``, ``ConfigTypeError``,
-    /// ``ParameterError``, ``DivergenceError``).
+    /// ``ParameterError``, ``DivergenceError``, ``Cancelled``).
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
         let py = m.py();
@@ -177,6 +178,7 @@ mod _core {
         m.add("ConfigTypeError", errors::config_type_error(py)?)?;
         m.add("ParameterError", errors::parameter_error(py)?)?;
         m.add("DivergenceError", errors::divergence_error(py)?)?;
+        m.add("Cancelled", errors::cancelled_error(py)?)?;
         Ok(())
     }
 

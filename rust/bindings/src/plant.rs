@@ -1,6 +1,7 @@
 use numpy::{PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
+use crate::args::{n, Real};
 use crate::BindResult;
 use pyo3::types::PyType;
 
@@ -54,9 +55,14 @@ pub struct PyFrictionParams {
 #[pymethods]
 impl PyFrictionParams {
     #[new]
-    fn new(viscous: f64, coulomb: f64, r#static: f64, stribeck: f64) -> BindResult<Self> {
+    fn new(
+        viscous: Real<n::viscous>,
+        coulomb: Real<n::coulomb>,
+        r#static: Real<n::static_friction>,
+        stribeck: Real<n::stribeck>,
+    ) -> BindResult<Self> {
         Ok(PyFrictionParams {
-            inner: FrictionParams::new(viscous, coulomb, r#static, stribeck)?,
+            inner: FrictionParams::new(viscous.0, coulomb.0, r#static.0, stribeck.0)?,
         })
     }
 
@@ -123,6 +129,11 @@ impl PyFrictionParams {
     fn __getnewargs__(&self) -> (f64, f64, f64, f64) {
         let p = &self.inner;
         (p.viscous(), p.coulomb(), p.static_friction(), p.stribeck())
+    }
+
+    /// ``(type(p), p.__getnewargs__())``: pickle in any protocol.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> (Bound<'py, PyType>, (f64, f64, f64, f64)) {
+        (slf.get_type(), slf.get().__getnewargs__())
     }
 
     fn __repr__(&self) -> String {
@@ -198,9 +209,13 @@ pub struct PyFlexibleMode {
 #[pymethods]
 impl PyFlexibleMode {
     #[new]
-    fn new(link_fraction: f64, frequency_hz: f64, damping_ratio: f64) -> BindResult<Self> {
+    fn new(
+        link_fraction: Real<n::link_fraction>,
+        frequency_hz: Real<n::frequency_hz>,
+        damping_ratio: Real<n::damping_ratio>,
+    ) -> BindResult<Self> {
         Ok(PyFlexibleMode {
-            inner: FlexibleMode::new(link_fraction, frequency_hz, damping_ratio)?,
+            inner: FlexibleMode::new(link_fraction.0, frequency_hz.0, damping_ratio.0)?,
         })
     }
 
@@ -261,6 +276,11 @@ impl PyFlexibleMode {
         (f.link_fraction(), f.frequency_hz(), f.damping_ratio())
     }
 
+    /// ``(type(f), f.__getnewargs__())``: pickle in any protocol.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> (Bound<'py, PyType>, (f64, f64, f64)) {
+        (slf.get_type(), slf.get().__getnewargs__())
+    }
+
     fn __repr__(&self) -> String {
         let f = &self.inner;
         format!(
@@ -281,16 +301,16 @@ pub fn friction_torque<'py>(
     velocity: PyReadonlyArray1<'py, f64>,
     position: PyReadonlyArray1<'py, f64>,
     params: &Bound<'py, PyAny>,
-    ripple_amplitude: f64,
-    ripple_period: f64,
-    ripple_phase: f64,
+    ripple_amplitude: Real<n::ripple_amplitude>,
+    ripple_period: Real<n::ripple_period>,
+    ripple_phase: Real<n::ripple_phase>,
 ) -> BindResult<Array1<'py, f64>> {
     let params = friction_arg(params, "friction_torque")?;
     let ripple = Ripple::new_in(
         "friction_torque",
-        ripple_amplitude,
-        ripple_period,
-        ripple_phase,
+        ripple_amplitude.0,
+        ripple_period.0,
+        ripple_phase.0,
     )?;
     let out = empty::<f64>(py, "friction_torque", velocity.len())?;
     let (result, raised) = {
@@ -349,8 +369,8 @@ impl PyPlant {
     }
 
     /// Hold ``torque`` [N m] over ``dt`` [s].
-    fn step(&mut self, torque: f64, dt: f64) -> BindResult<()> {
-        Ok(self.inner.step(torque, dt)?)
+    fn step(&mut self, torque: Real<n::torque>, dt: Real<n::dt>) -> BindResult<()> {
+        Ok(self.inner.step(torque.0, dt.0)?)
     }
 
     /// Hold each torque of a 1-D float64 array over ``dt`` in turn; returns
@@ -359,8 +379,9 @@ impl PyPlant {
         &mut self,
         py: Python<'py>,
         torques: PyReadonlyArray1<'py, f64>,
-        dt: f64,
+        dt: Real<n::dt>,
     ) -> BindResult<(Array1<'py, f64>, Array1<'py, f64>)> {
+        let dt = dt.0;
         const CTX: &str = "Plant.simulate";
         let n = torques.len();
         let positions = empty::<f64>(py, CTX, n)?;
@@ -387,8 +408,12 @@ impl PyPlant {
     }
 
     /// Put motor and link at ``position`` [rad] with ``velocity`` [rad/s].
-    fn set_state(&mut self, position: f64, velocity: f64) -> BindResult<()> {
-        Ok(self.inner.set_state(position, velocity)?)
+    fn set_state(
+        &mut self,
+        position: Real<n::position>,
+        velocity: Real<n::velocity>,
+    ) -> BindResult<()> {
+        Ok(self.inner.set_state(position.0, velocity.0)?)
     }
 
     /// Position ``q`` [rad] (motor side, where the encoder is).
@@ -502,6 +527,28 @@ impl PyPlant {
         section_to_py(py, "IntegratorConfig", &self.inner.integrator().config())
     }
 
+    /// A copy with the same state (a Python subclass's attributes copied
+    /// too): it goes on exactly as this plant would.
+    fn __copy__<'py>(slf: &Bound<'py, Self>) -> BindResult<Bound<'py, PyAny>> {
+        Self::copied(slf, None)
+    }
+
+    /// As ``__copy__``, the subclass's attributes deep-copied.
+    fn __deepcopy__<'py>(
+        slf: &Bound<'py, Self>,
+        memo: &Bound<'py, PyAny>,
+    ) -> BindResult<Bound<'py, PyAny>> {
+        Self::copied(slf, Some(memo))
+    }
+
+    /// Refused: the state is not serialised (``TypeError`` naming the class).
+    fn __reduce_ex__(&self, _protocol: &Bound<'_, PyAny>) -> BindResult<()> {
+        Err(crate::shared::refuse_pickle(
+            "Plant",
+            "Plant.from_config(p.config())",
+        ))
+    }
+
     fn __repr__(&self, py: Python<'_>) -> BindResult<String> {
         let config = self.config(py)?.repr()?;
         let p = &self.inner;
@@ -510,5 +557,26 @@ impl PyPlant {
             p.position(),
             p.velocity()
         ))
+    }
+}
+
+impl PyPlant {
+    /// A new plant of `slf`'s class from its configuration, given a copy of
+    /// its state.
+    fn copied<'py>(
+        slf: &Bound<'py, Self>,
+        memo: Option<&Bound<'py, PyAny>>,
+    ) -> BindResult<Bound<'py, PyAny>> {
+        let py = slf.py();
+        let state = slf.try_borrow().map_err(PyErr::from)?.inner.clone();
+        let section = section_to_py(py, "PlantConfig", &state.config())?;
+        let new = slf.get_type().call_method1("from_config", (section,))?;
+        new.cast::<Self>()
+            .map_err(PyErr::from)?
+            .try_borrow_mut()
+            .map_err(PyErr::from)?
+            .inner = state;
+        crate::shared::copy_into(slf.as_any(), &new, memo)?;
+        Ok(new)
     }
 }

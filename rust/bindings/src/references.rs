@@ -2,6 +2,7 @@ use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray1, PyUntypedAr
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyType};
 
+use crate::args::{n, Real};
 use crate::config::{section_from_py, section_to_py};
 use crate::estimators::{construct, fields_of, require_kind, wrong_kind};
 use crate::BindResult;
@@ -115,8 +116,8 @@ macro_rules! reference_methods {
 
         /// ``(q, qd, qdd)`` at time ``t`` [s]; ``t`` must be finite, and a
         /// non-finite value of the reference is an error, never a result.
-        fn at(&self, t: f64) -> BindResult<(f64, f64, f64)> {
-            let s = checked_at(&self.inner, concat!($name, ".at"), t)?;
+        fn at(&self, t: Real<n::t>) -> BindResult<(f64, f64, f64)> {
+            let s = checked_at(&self.inner, concat!($name, ".at"), t.0)?;
             Ok((s.position, s.velocity, s.acceleration))
         }
 
@@ -129,6 +130,16 @@ macro_rules! reference_methods {
             times: PyReadonlyArray1<'py, f64>,
         ) -> BindResult<Samples<'py>> {
             sample_many(py, &self.inner, concat!($name, ".sample"), &times)
+        }
+
+        /// ``(type(x).from_config, (x.config(),))``: pickle and ``copy``
+        /// rebuild the reference from its section (it has no other state).
+        fn __reduce__<'py>(
+            slf: &Bound<'py, Self>,
+        ) -> BindResult<(Bound<'py, PyAny>, (Bound<'py, PyAny>,))> {
+            let py = slf.py();
+            let rebuild = slf.get_type().getattr("from_config")?;
+            Ok((rebuild, (section_to_py(py, "ReferenceConfig", &slf.get().inner.config())?,)))
         }
 
         $($extra)*
@@ -162,13 +173,16 @@ reference_methods!(
     {
         #[new]
         #[pyo3(signature = (
-        amplitude = CosineConfig::default().amplitude,
-        angular_frequency = CosineConfig::default().angular_frequency,
+        amplitude = Real::new(CosineConfig::default().amplitude),
+        angular_frequency = Real::new(CosineConfig::default().angular_frequency),
     ))]
-        fn new(amplitude: f64, angular_frequency: f64) -> BindResult<Self> {
+        fn new(
+            amplitude: Real<n::amplitude>,
+            angular_frequency: Real<n::angular_frequency>,
+        ) -> BindResult<Self> {
             let section = CosineConfig {
-                amplitude,
-                angular_frequency,
+                amplitude: amplitude.0,
+                angular_frequency: angular_frequency.0,
             };
             Ok(PyCosineReference {
                 inner: section.build(&direct(), "")?,
@@ -213,15 +227,20 @@ reference_methods!(PySineReference, "SineReference", "sine", from_config, {
     #[new]
     #[pyo3(signature = (
         amplitude, frequency_hz,
-        phase = SineConfig::default().phase,
-        offset = SineConfig::default().offset,
+        phase = Real::new(SineConfig::default().phase),
+        offset = Real::new(SineConfig::default().offset),
     ))]
-    fn new(amplitude: f64, frequency_hz: f64, phase: f64, offset: f64) -> BindResult<Self> {
+    fn new(
+        amplitude: Real<n::amplitude>,
+        frequency_hz: Real<n::frequency_hz>,
+        phase: Real<n::phase>,
+        offset: Real<n::offset>,
+    ) -> BindResult<Self> {
         let section = SineConfig {
-            amplitude,
-            frequency_hz,
-            phase,
-            offset,
+            amplitude: amplitude.0,
+            frequency_hz: frequency_hz.0,
+            phase: phase.0,
+            offset: offset.0,
         };
         Ok(PySineReference {
             inner: section.build(&direct(), "")?,
@@ -269,9 +288,12 @@ pub struct PyRampReference {
 
 reference_methods!(PyRampReference, "RampReference", "ramp", from_config, {
     #[new]
-    #[pyo3(signature = (velocity, *, start = RampConfig::default().start))]
-    fn new(velocity: f64, start: f64) -> BindResult<Self> {
-        let section = RampConfig { velocity, start };
+    #[pyo3(signature = (velocity, *, start = Real::new(RampConfig::default().start)))]
+    fn new(velocity: Real<n::velocity>, start: Real<n::start>) -> BindResult<Self> {
+        let section = RampConfig {
+            velocity: velocity.0,
+            start: start.0,
+        };
         Ok(PyRampReference {
             inner: section.build(&direct(), "")?,
         })
@@ -316,8 +338,9 @@ reference_methods!(PySampledReference, "SampledReference", "sampled", {
         position: PyReadonlyArray1<'_, f64>,
         velocity: PyReadonlyArray1<'_, f64>,
         acceleration: PyReadonlyArray1<'_, f64>,
-        period: f64,
+        period: Real<n::period>,
     ) -> BindResult<Self> {
+        let period = period.0;
         let v = |a: &PyReadonlyArray1<'_, f64>| with_slice(a, |s| s.to_vec());
         let section = SampledConfig {
             sampled_position: v(&position),

@@ -2,13 +2,14 @@ use numpy::{Element, IntoPyArray, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use std::sync::{Mutex, MutexGuard, TryLockError};
+use std::sync::atomic::{AtomicBool, Ordering};
 
-use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::exceptions::{PyTypeError, PyValueError};
 
 use super::config::to_config;
 use super::{interruptible, stopped_error};
-use crate::args::Int;
+use crate::args::{n, Int, Real};
+use crate::shared::{refuse_pickle, Shared};
 use crate::{BindResult, Error};
 use encoder_ctrl::chunks::Stopped;
 use encoder_ctrl::config::Config;
@@ -47,6 +48,25 @@ macro_rules! py_step_record {
             $( $(#[doc = $doc])* $name: $ty, )*
         }
 
+        impl PyStepRecord {
+            /// The fields by name, in record order.
+            fn fields<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+                let d = PyDict::new(py);
+                $( d.set_item(stringify!($name), self.$name)?; )*
+                Ok(d)
+            }
+
+            /// The record of the fields `d` (every field of the record).
+            fn of_fields(d: &Bound<'_, PyDict>) -> PyResult<Self> {
+                let get = |name: &str| -> PyResult<Bound<'_, PyAny>> {
+                    d.get_item(name)?.ok_or_else(|| {
+                        PyValueError::new_err(format!("StepRecord: the field {name} is missing"))
+                    })
+                };
+                Ok(PyStepRecord { $( $name: get(stringify!($name))?.extract()?, )* })
+            }
+        }
+
         impl From<StepRecord> for PyStepRecord {
             fn from(r: StepRecord) -> Self {
                 PyStepRecord { $( $name: r.$name, )* }
@@ -58,6 +78,22 @@ macro_rules! py_step_record {
             fn __repr__(&self) -> String {
                 let fields = [$( format!("{}={}", stringify!($name), self.$name.repr()) ),*];
                 format!("StepRecord({})", fields.join(", "))
+            }
+
+            /// ``(StepRecord._of_fields, ({name: value},))``: pickle and
+            /// ``copy`` rebuild the record from its fields.
+            fn __reduce__<'py>(
+                &self,
+                py: Python<'py>,
+            ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyDict>,))> {
+                let rebuild = py.get_type::<PyStepRecord>().getattr("_of_fields")?;
+                Ok((rebuild, (self.fields(py)?,)))
+            }
+
+            /// The record of ``fields`` (``{name: value}``, every field).
+            #[staticmethod]
+            fn _of_fields(fields: &Bound<'_, PyDict>) -> PyResult<Self> {
+                Self::of_fields(fields)
             }
         }
     };
@@ -98,6 +134,9 @@ macro_rules! records_of_columns {
 
 encoder_ctrl::step_columns!(records_of_columns);
 
+/// What `__reduce__` gives: the callable that rebuilds, and its arguments.
+type Reduced<'py, A> = (Bound<'py, PyAny>, A);
+
 /// The summary of a run: every metric over all its steps, whatever was
 /// recorded (``SimResult.metrics()`` reads it).
 #[pyclass(name = "RunSummary", module = "encoder_ctrl._core", frozen)]
@@ -114,6 +153,28 @@ impl PyRunSummary {
         self.inner.steps
     }
 
+    /// ``(RunSummary._of_state, (state, resolution))``: pickle and ``copy``
+    /// rebuild the summary from its state (a dict of its sums and counts).
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> BindResult<Reduced<'py, (Bound<'py, PyAny>, f64)>> {
+        let rebuild = py.get_type::<PyRunSummary>().getattr("_of_state")?;
+        let state = pythonize::pythonize(py, &self.inner).map_err(PyErr::from)?;
+        Ok((rebuild, (state, self.resolution)))
+    }
+
+    /// The summary of ``state`` (what ``__reduce__`` gives) at ``resolution``.
+    #[staticmethod]
+    fn _of_state(state: &Bound<'_, PyAny>, resolution: f64) -> BindResult<PyRunSummary> {
+        let inner: Summary = pythonize::depythonize(state).map_err(|e| {
+            Error::Py(PyValueError::new_err(format!(
+                "RunSummary: not the state of a summary ({e})"
+            )))
+        })?;
+        Ok(PyRunSummary { inner, resolution })
+    }
+
     /// The summary of the records ``columns`` (``{name: array}``, every
     /// column of ``step_columns()``) at encoder resolution ``resolution``
     /// [rad], the window counted against ``window_cap``.
@@ -121,13 +182,13 @@ impl PyRunSummary {
     #[pyo3(signature = (columns, resolution, window_cap=None))]
     fn _from_columns(
         columns: &Bound<'_, PyDict>,
-        resolution: f64,
-        window_cap: Option<i64>,
+        resolution: Real<n::resolution>,
+        window_cap: Option<Int<n::window_cap>>,
     ) -> BindResult<PyRunSummary> {
         let records = records_of(columns)?;
         Ok(PyRunSummary {
-            inner: Summary::of_records(&records, window_cap)?,
-            resolution,
+            inner: Summary::of_records(&records, window_cap.map(|m| m.0))?,
+            resolution: resolution.0,
         })
     }
 
@@ -168,8 +229,14 @@ impl PyRunSummary {
     }
 }
 
-/// ``{"columns": {name: array}, "summary": RunSummary}`` of a run's output.
-fn run_dict<'py>(py: Python<'py>, out: RunOutput, resolution: f64) -> PyResult<Bound<'py, PyAny>> {
+/// ``{"columns": {name: array}, "summary": RunSummary, "start": t}`` of a
+/// run's output (``start``: the time of its first step).
+fn run_dict<'py>(
+    py: Python<'py>,
+    out: RunOutput,
+    resolution: f64,
+    start: f64,
+) -> PyResult<Bound<'py, PyAny>> {
     let columns = PyDict::new(py);
     for (name, column) in out.records.into_columns() {
         match column {
@@ -185,6 +252,7 @@ fn run_dict<'py>(py: Python<'py>, out: RunOutput, resolution: f64) -> PyResult<B
         resolution,
     };
     d.set_item("summary", Bound::new(py, summary)?)?;
+    d.set_item("start", start)?;
     Ok(d.into_any())
 }
 
@@ -193,29 +261,19 @@ fn run_dict<'py>(py: Python<'py>, out: RunOutput, resolution: f64) -> PyResult<B
 /// configuration dict (the tree of ``SimConfig.to_dict()``; missing keys take the paper
 /// preset).
 ///
-/// One thread at a time: a call while a ``run()`` or ``step()`` is in
-/// progress in another thread raises ``RuntimeError`` (busy); ``period``
-/// and ``resolution`` stay readable.
+/// Safe to share between threads: calls are serialised, a call waiting
+/// (GIL released, Ctrl-C still heard) for the ``run()`` or ``step()`` in
+/// progress in another thread; ``period``, ``resolution`` and ``cancel()``
+/// never wait. ``cancel()``, from any thread, stops the run in progress.
 #[pyclass(name = "Simulation", module = "encoder_ctrl._core", subclass, frozen)]
 pub struct PySimulation {
-    inner: Mutex<Simulation>,
+    inner: Shared<Simulation>,
+    /// Set by ``cancel()``; taken by the run it stops.
+    cancel: AtomicBool,
     /// What the loop was built from: a numerical failure names its likely cause.
     config: Config,
     period: f64,
     resolution: f64,
-}
-
-impl PySimulation {
-    fn lock(&self) -> BindResult<MutexGuard<'_, Simulation>> {
-        match self.inner.try_lock() {
-            Ok(guard) => Ok(guard),
-            Err(TryLockError::Poisoned(p)) => Ok(p.into_inner()),
-            Err(TryLockError::WouldBlock) => Err(Error::Py(PyRuntimeError::new_err(
-                "Simulation: busy in another thread (a run() or step() is in progress \
-                 there); wait for it to end, or give each thread its own Simulation",
-            ))),
-        }
-    }
 }
 
 #[pymethods]
@@ -227,25 +285,39 @@ impl PySimulation {
         Ok(PySimulation {
             period: sim.period(),
             resolution: sim.encoder().resolution(),
-            inner: Mutex::new(sim),
+            inner: Shared::new("Simulation", sim),
+            cancel: AtomicBool::new(false),
             config,
         })
     }
 
     /// One control step; a numerical failure raises ``DivergenceError``.
-    fn step(&self) -> BindResult<PyStepRecord> {
-        let record = self.lock()?.step();
+    fn step(&self, py: Python<'_>) -> BindResult<PyStepRecord> {
+        let record = self.inner.lock(py)?.step();
         Ok(record.map_err(|e| self.config.diverged(e))?.into())
+    }
+
+    /// Stop the ``run()`` in progress (in any thread) within about a
+    /// millisecond: it raises :class:`Cancelled` with the steps done as
+    /// ``partial``. With no run in progress, the next ``run()`` stops before
+    /// its first step. Never waits.
+    fn cancel(&self) {
+        self.cancel.store(true, Ordering::SeqCst);
     }
 
     /// ``steps`` control steps in Rust with the GIL released, recording
     /// every step (``every = 1``), every ``every``-th, or none (``0``);
     /// every metric is summarised over all steps either way. Returns
     /// ``{"columns": {name: array}, "summary": RunSummary}``. Ctrl-C stops
-    /// it within about a millisecond; on any stop the exception's
-    /// ``partial`` is that dict for the steps done, and ``step_index``
-    /// counts them.
-    fn _run<'py>(&self, py: Python<'py>, steps: Int, every: Int) -> BindResult<Bound<'py, PyAny>> {
+    /// it within about a millisecond, as does ``cancel()`` (``Cancelled``);
+    /// on any stop the exception's ``partial`` is that dict for the steps
+    /// done, and ``step_index`` counts them.
+    fn _run<'py>(
+        &self,
+        py: Python<'py>,
+        steps: Int<n::steps>,
+        every: Int<n::every>,
+    ) -> BindResult<Bound<'py, PyAny>> {
         let steps = Simulation::checked_steps(steps.0)?;
         let every = every.0;
         let recording = match every {
@@ -262,48 +334,102 @@ impl PySimulation {
                 .into())
             }
         };
-        let mut sim = self.lock()?;
+        let mut sim = self.inner.lock(py)?;
         let sim = &mut *sim;
-        let (result, raised) =
-            interruptible(py, |keep_going| sim.run_with(steps, recording, keep_going));
+        let start = sim.time();
+        let cancel = &self.cancel;
+        if cancel.swap(false, Ordering::SeqCst) {
+            // Cancelled before it began: no step runs.
+            let empty = RunOutput {
+                records: Default::default(),
+                summary: sim
+                    .run_with(0, recording, &mut || true)
+                    .map_or_else(|failure| failure.output.summary, |out| out.summary),
+            };
+            let stopped = Stopped {
+                done: 0,
+                error: CoreError::Interrupted {
+                    context: "Simulation.run",
+                    done: 0,
+                },
+            };
+            let raised = Some(crate::errors::cancelled(py, 0)?);
+            return Err(stopped_error(py, stopped, raised, move |_| {
+                run_dict(py, empty, self.resolution, start)
+            }));
+        }
+        let mut cancelled = false;
+        let (result, raised) = interruptible(py, |keep_going| {
+            sim.run_with(steps, recording, &mut || {
+                if cancel.swap(false, Ordering::SeqCst) {
+                    cancelled = true;
+                    return false;
+                }
+                keep_going()
+            })
+        });
         let resolution = self.resolution;
         match result {
-            Ok(out) => Ok(run_dict(py, out, resolution)?),
+            Ok(out) => Ok(run_dict(py, out, resolution, start)?),
             Err(failure) => {
                 let failure = *failure;
+                let raised = match raised {
+                    Some(e) => Some(e),
+                    None if cancelled => {
+                        Some(crate::errors::cancelled(py, failure.output.summary.steps)?)
+                    }
+                    None => None,
+                };
                 let stopped = Stopped {
                     done: failure.output.summary.steps as usize,
                     error: self.config.diverged(failure.error),
                 };
                 let output = failure.output;
                 Err(stopped_error(py, stopped, raised, move |_| {
-                    run_dict(py, output, resolution)
+                    run_dict(py, output, resolution, start)
                 }))
             }
         }
     }
 
+    /// The most steps one ``run()`` takes (``10**9``).
+    #[classattr]
+    const MAX_STEPS: u64 = encoder_ctrl::simulation::MAX_RUN_STEPS;
+
     /// ``steps`` checked by the core: an integer in ``[0, 10**9]``.
     #[staticmethod]
-    fn _steps(steps: Int) -> BindResult<u64> {
+    fn _steps(steps: Int<n::steps>) -> BindResult<u64> {
         Ok(Simulation::checked_steps(steps.0)?)
     }
 
     /// Steps for ``seconds`` of simulated time: ``round(seconds / period)``.
-    fn _steps_for(&self, seconds: f64) -> BindResult<u64> {
-        Ok(self.lock()?.steps_for(seconds)?)
+    fn _steps_for(&self, py: Python<'_>, seconds: Real<n::seconds>) -> BindResult<u64> {
+        Ok(self.inner.lock(py)?.steps_for(seconds.0)?)
+    }
+
+    /// Make this simulation's state a copy of ``other``'s (a simulation of
+    /// the same configuration): it goes on exactly as ``other`` would.
+    fn _copy_state(&self, py: Python<'_>, other: &Bound<'_, PySimulation>) -> BindResult<()> {
+        let state = other.get().inner.cloned(py)?;
+        *self.inner.lock(py)? = state;
+        Ok(())
+    }
+
+    /// Refused: the state is not serialised (``TypeError`` naming the class).
+    fn __reduce_ex__(&self, _protocol: &Bound<'_, PyAny>) -> BindResult<()> {
+        Err(refuse_pickle("Simulation", "Simulation(sim.config)"))
     }
 
     /// Time of the next step [s].
     #[getter]
-    fn time(&self) -> BindResult<f64> {
-        Ok(self.lock()?.time())
+    fn time(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.time())
     }
 
     /// Index of the next step.
     #[getter]
-    fn step_index(&self) -> BindResult<u64> {
-        Ok(self.lock()?.step_index())
+    fn step_index(&self, py: Python<'_>) -> BindResult<u64> {
+        Ok(self.inner.lock(py)?.step_index())
     }
 
     /// Control period ``T`` [s].

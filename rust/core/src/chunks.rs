@@ -3,6 +3,7 @@
 //! promptly and hands back what it completed.
 
 use std::ops::Range;
+use std::time::{Duration, Instant};
 
 use crate::error::CoreError;
 
@@ -20,10 +21,58 @@ pub struct Stopped {
     pub error: CoreError,
 }
 
-/// Do `work` on `0..n` in chunks of `chunk` items, asking `keep_going`
-/// before every chunk but the first. `work` returns the [`Stopped`] of a
-/// failure inside its chunk (with `done` counted from 0). An interruption
-/// is [`CoreError::Interrupted`] with the items done.
+/// Time a chunk aims at: long enough that asking `keep_going` (a Python
+/// caller takes the GIL for it) costs nothing, short enough that a stop is
+/// heard at once.
+pub const CHUNK_TIME: Duration = Duration::from_millis(1);
+
+/// The size of the chunks of a bulk loop, fitted to their time: it starts
+/// at one item, doubles while a chunk takes under [`CHUNK_TIME`] and halves
+/// when one takes over twice that, never above its cap. Items that take
+/// long (a FOAW best fit over a long window, a step of a million RK4
+/// sub-steps) are thus asked about one by one, cheap ones in chunks of the
+/// cap.
+#[derive(Debug, Clone)]
+pub struct Pacer {
+    size: u64,
+    cap: u64,
+    started: Instant,
+}
+
+impl Pacer {
+    /// A pacer whose chunks hold at most `cap` items.
+    pub fn new(cap: u64) -> Self {
+        Pacer {
+            size: 1,
+            cap: cap.max(1),
+            started: Instant::now(),
+        }
+    }
+
+    /// Items in the next chunk.
+    pub fn size(&self) -> u64 {
+        self.size
+    }
+
+    /// A chunk ended: fit the next one's size to its time.
+    pub fn chunk_done(&mut self) {
+        let now = Instant::now();
+        let took = now - self.started;
+        self.started = now;
+        if took < CHUNK_TIME {
+            self.size = (self.size * 2).min(self.cap);
+        } else if took > 2 * CHUNK_TIME {
+            self.size = (self.size / 2).max(1);
+        }
+    }
+}
+
+/// Do `work` on `0..n` in chunks of at most `chunk` items, asking
+/// `keep_going` before every chunk but the first. The chunks are fitted to
+/// their time ([`Pacer`]), so a stop is heard within a millisecond or two
+/// however long one item takes (at most one item's time). `work` returns
+/// the [`Stopped`] of a failure inside its chunk (with `done` counted from
+/// 0). An interruption is [`CoreError::Interrupted`] with the items done.
 pub fn in_chunks(
     n: usize,
     chunk: usize,
@@ -31,6 +80,7 @@ pub fn in_chunks(
     keep_going: &mut dyn FnMut() -> bool,
     mut work: impl FnMut(Range<usize>) -> Result<(), Stopped>,
 ) -> Result<(), Stopped> {
+    let mut pacer = Pacer::new(chunk as u64);
     let mut start = 0;
     while start < n {
         if start > 0 && !keep_going() {
@@ -42,8 +92,9 @@ pub fn in_chunks(
                 },
             });
         }
-        let end = (start + chunk).min(n);
+        let end = (start + pacer.size() as usize).min(n);
         work(start..end)?;
+        pacer.chunk_done();
         start = end;
     }
     Ok(())
@@ -67,6 +118,18 @@ mod tests {
     use super::*;
 
     #[test]
+    fn slow_items_are_asked_about_one_by_one() {
+        let mut sizes = Vec::new();
+        in_chunks(6, 1 << 14, "t", &mut || true, |r| {
+            sizes.push(r.len());
+            std::thread::sleep(3 * CHUNK_TIME);
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(sizes, vec![1; 6]);
+    }
+
+    #[test]
     fn chunks_cover_everything_and_stop_when_asked() {
         let mut seen = Vec::new();
         in_chunks(10, 3, "t", &mut || true, |r| {
@@ -75,20 +138,34 @@ mod tests {
         })
         .unwrap();
         assert_eq!(seen, (0..10).collect::<Vec<_>>());
-        let mut asked = 0;
+        // Chunks start at one item and never pass the cap; a stop ends the
+        // call after the chunks done.
+        let mut sizes = Vec::new();
+        in_chunks(100, 8, "t", &mut || true, |r| {
+            sizes.push(r.len());
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(sizes[0], 1);
+        assert!(sizes.iter().all(|&s| (1..=8).contains(&s)), "{sizes:?}");
+        assert_eq!(sizes.iter().sum::<usize>(), 100);
+        let (mut asked, mut seen) = (0, 0);
         let stop = in_chunks(
             10,
             3,
             "t",
             &mut || {
                 asked += 1;
-                asked < 2
+                asked < 3
             },
-            |_| Ok(()),
+            |r| {
+                seen += r.len();
+                Ok(())
+            },
         )
         .unwrap_err();
-        assert_eq!(stop.done, 6);
-        assert!(matches!(stop.error, CoreError::Interrupted { done: 6, .. }));
+        assert_eq!(stop.done, seen);
+        assert!(matches!(stop.error, CoreError::Interrupted { done, .. } if done as usize == seen));
         let e = try_filled("t", usize::MAX / 2, 0u64).unwrap_err();
         assert!(matches!(e, CoreError::OutOfMemory { .. }), "{e}");
     }

@@ -405,9 +405,10 @@ mod tests {
         let mut out = vec![0.0; n];
         let stopped =
             friction_torque_into_with(&vs, &qs, &p, &w, &mut out, &mut || false).unwrap_err();
-        assert_eq!(stopped.done, CHUNK);
-        assert_eq!(out[CHUNK - 1], friction_torque(0.5, 0.0, &p, &w));
-        assert_eq!(out[CHUNK], 0.0);
+        let k = stopped.done;
+        assert!((1..n).contains(&k), "{k}");
+        assert_eq!(out[k - 1], friction_torque(0.5, 0.0, &p, &w));
+        assert_eq!(out[k], 0.0);
     }
 
     #[test]

@@ -548,9 +548,10 @@ mod tests {
         let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         let out = (&mut q[..], &mut qd[..], &mut qdd[..]);
         let stopped = sample_into_with(&r, "t", &times, out, &mut || false).unwrap_err();
-        assert_eq!(stopped.done, CHUNK);
-        assert_eq!(q[CHUNK - 1], r.at(times[CHUNK - 1]).position);
-        assert_eq!(q[CHUNK], 0.0);
+        let k = stopped.done;
+        assert!((1..n).contains(&k), "{k}");
+        assert_eq!(q[k - 1], r.at(times[k - 1]).position);
+        assert_eq!(q[k], 0.0);
         let out = (&mut q[..2], &mut qd[..2], &mut qdd[..2]);
         assert!(sample_into_with(&r, "t", &[0.0, f64::NAN], out, &mut || true).is_err());
     }

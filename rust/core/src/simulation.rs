@@ -6,12 +6,13 @@
 //! `qd = v` against the reference at `t_k`, then hold `tau` over
 //! `[t_k, t_k + T)` while the plant integrates.
 
+use crate::chunks::Pacer;
 pub use crate::config::{AnyController, AnyEstimator, AnyReference};
 use crate::config::{Config, IntegratorConfig, Rk4Config};
 use crate::controllers::Controller;
 use crate::encoder::Encoder;
 use crate::error::{
-    require_int_in, require_nonnegative, require_positive_finite, CoreError, CoreResult,
+    require_int_in, require_nonnegative, require_positive_finite, CoreError, CoreResult, Real,
 };
 use crate::estimators::{Sample, VelocityEstimator};
 use crate::plant::Plant;
@@ -22,8 +23,9 @@ pub use crate::records::{
 use crate::references::Reference;
 use crate::summary::Summary;
 
-/// Steps between two `keep_going` checks of [`Simulation::run_with`]
-/// (about 0.4 ms of the paper loop).
+/// Most steps between two `keep_going` checks of [`Simulation::run_with`]
+/// (about 0.4 ms of the paper loop); slow steps (many RK4 sub-steps) are
+/// checked more often, down to every step ([`crate::chunks::Pacer`]).
 pub const CHECK_EVERY: u64 = 1024;
 
 /// What a run produced: its records and the summary of all its steps.
@@ -285,8 +287,8 @@ impl Simulation {
     /// `steps` control steps recording as `recording` says, with every
     /// metric summarised over all of them whatever is recorded (constant
     /// memory with [`Recording::None`]). `keep_going` is asked between
-    /// chunks of [`CHECK_EVERY`] steps (a Python caller checks for Ctrl-C
-    /// there); when it says no, the run stops with
+    /// chunks of at most [`CHECK_EVERY`] steps, about a millisecond each (a
+    /// Python caller checks for Ctrl-C there); when it says no, the run stops with
     /// [`CoreError::Interrupted`].
     ///
     /// On any failure (a refused request, no memory for the records, a
@@ -315,6 +317,7 @@ impl Simulation {
             Err(e) => return Err(fail(Records::default(), summary, e)),
         };
         let mut done = 0u64;
+        let mut pacer = Pacer::new(CHECK_EVERY);
         while done < steps {
             if done > 0 && !keep_going() {
                 let e = CoreError::Interrupted {
@@ -323,7 +326,7 @@ impl Simulation {
                 };
                 return Err(fail(recorder.into_records(), summary, e));
             }
-            let chunk_end = (done + CHECK_EVERY).min(steps);
+            let chunk_end = (done + pacer.size()).min(steps);
             while done < chunk_end {
                 let r = match self.step() {
                     Ok(r) => r,
@@ -333,6 +336,7 @@ impl Simulation {
                 recorder.offer(&r);
                 done += 1;
             }
+            pacer.chunk_done();
         }
         Ok(RunOutput {
             records: recorder.into_records(),
@@ -353,8 +357,11 @@ impl Simulation {
             return Err(CoreError::invalid(
                 "Simulation.run",
                 "seconds",
-                format!("at most {} s", MAX_RUN_STEPS as f64 * self.period),
-                seconds,
+                format!(
+                    "at most {} s ({MAX_RUN_STEPS} steps)",
+                    Real(MAX_RUN_STEPS as f64 * self.period)
+                ),
+                Real(seconds),
             ));
         }
         Ok(steps as u64)

@@ -116,20 +116,31 @@ fn recording_every_n_and_the_first_chunk_without_asking() {
         .run_with(10, Recording::Every(0), &mut || true)
         .unwrap_err();
     assert!(e.error.to_string().contains("record"), "{}", e.error);
-    // keep_going is asked between chunks only: a run of one chunk ends
-    // even if it would say no, a longer one stops after its first chunk.
+    // keep_going is asked between chunks only, and the first chunk is one
+    // step: a run of one step ends even if it would say no, a longer one
+    // stops after its first step.
     let mut short = paper();
-    let out = short
-        .run_with(CHECK_EVERY, Recording::All, &mut || false)
-        .unwrap();
-    assert_eq!(out.records.len() as u64, CHECK_EVERY);
+    let out = short.run_with(1, Recording::All, &mut || false).unwrap();
+    assert_eq!(out.records.len(), 1);
     let mut long = paper();
     let stopped = long
         .run_with(CHECK_EVERY + 1, Recording::None, &mut || false)
         .unwrap_err();
-    assert!(matches!(stopped.error, CoreError::Interrupted { done, .. } if done == CHECK_EVERY));
+    assert!(matches!(
+        stopped.error,
+        CoreError::Interrupted { done: 1, .. }
+    ));
     assert!(stopped.output.records.is_empty());
-    assert_eq!(long.step_index(), CHECK_EVERY);
+    assert_eq!(long.step_index(), 1);
+    // Quick steps are asked about in chunks that grow to CHECK_EVERY.
+    let mut asked = 0u64;
+    paper()
+        .run_with(20 * CHECK_EVERY, Recording::None, &mut || {
+            asked += 1;
+            true
+        })
+        .unwrap();
+    assert!(asked < 20 * CHECK_EVERY / 2, "asked {asked} times");
 }
 
 #[test]

@@ -14,7 +14,7 @@ use crate::error::{CoreError, CoreResult};
 use crate::records::{Records, StepRecord};
 
 /// A compensated running sum (Neumaier).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Sum {
     sum: f64,
     compensation: f64,
@@ -45,8 +45,9 @@ impl Sum {
     }
 }
 
-/// Everything the metrics of a run need, over every step of it.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+/// Everything the metrics of a run need, over every step of it (its state
+/// serialises, so a result can be pickled).
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Summary {
     /// Steps summarised.
     pub steps: u64,

@@ -1,13 +1,17 @@
 //! Estimator kinds: one registration line each, its section and its build arm.
 
 use super::{locate, Build, BuildContext};
-use crate::error::CoreResult;
+use crate::error::{CoreError, CoreResult, Real};
 use crate::estimators::{
     resolve_min_pulses, BackwardDifference, Differentiator, Euler, FixedWindow, Foaw, KalmanFilter,
     Sample, TrackingLoop, VelocityEstimator,
 };
 use crate::friction::FrictionParams;
 use crate::preset as p;
+
+/// The smallest relative accuracy `r` of a backward difference, `2**-62`:
+/// its threshold `s = ceil(2/r) = 2**63` still fits 64 bits.
+pub const MIN_REL_ACCURACY: f64 = 1.0 / (1u64 << 62) as f64;
 
 kinds! {
     $
@@ -52,6 +56,19 @@ impl Build for BackwardConfig {
             (None, None) => Some(p::MIN_PULSES as i64),
             (s, _) => s,
         };
+        // `s = ceil(2/r)` must fit 64 bits: a smaller `r` is refused, never
+        // saturated.
+        if let Some(r) = self.rel_accuracy {
+            if r > 0.0 && r < MIN_REL_ACCURACY {
+                let e = CoreError::invalid(
+                    "BackwardDifference",
+                    "rel_accuracy",
+                    "in [2**-62, 1] (min_pulses = ceil(2/r) must fit 64 bits)",
+                    Real(r),
+                );
+                return Err(locate(e, path));
+            }
+        }
         BackwardDifference::from_options(
             c.resolution,
             c.period,
@@ -448,21 +465,31 @@ mod tests {
             }
             other => panic!("{other:?}"),
         }
-        // A threshold beyond i64 (an absurdly small accuracy) goes back as
-        // the accuracy that gives it.
+        // A threshold beyond i64 (the smallest accuracy, 2**-62) goes back
+        // as the accuracy that gives it; a smaller one is refused.
         let tiny = EstimatorConfig::Backward(BackwardConfig {
             min_pulses: None,
-            rel_accuracy: Some(1e-300),
+            rel_accuracy: Some(MIN_REL_ACCURACY),
             max_steps: 5,
         });
+        for r in [5e-324, 1e-300, MIN_REL_ACCURACY / 2.0] {
+            let too_small = EstimatorConfig::Backward(BackwardConfig {
+                min_pulses: None,
+                rel_accuracy: Some(r),
+                max_steps: 5,
+            });
+            let e = too_small.build_alone(R, T, "estimator").unwrap_err();
+            assert_eq!(e.path(), Some("estimator.rel_accuracy"), "{e}");
+            assert!(e.to_string().contains("2**-62"), "{e}");
+        }
         let config = tiny.build_alone(R, T, "").unwrap().config();
         let EstimatorConfig::Backward(c) = &config else {
             panic!("{config:?}")
         };
         assert_eq!(c.min_pulses, None);
-        assert_eq!(c.rel_accuracy, Some(2.0 / u64::MAX as f64));
+        assert_eq!(c.rel_accuracy, Some(MIN_REL_ACCURACY));
         match config.build_alone(R, T, "").unwrap() {
-            AnyEstimator::Backward(b) => assert_eq!(b.min_pulses(), u64::MAX),
+            AnyEstimator::Backward(b) => assert_eq!(b.min_pulses(), 1 << 63),
             other => panic!("{other:?}"),
         }
         // The Kalman filter's variances in use: R^2/12 and (R/T)^2.

@@ -358,18 +358,19 @@ mod tests {
         b.process_into_slices_with(&counts, &mut v, &mut w, &mut bd, &mut || true)
             .unwrap();
         assert_eq!((v, w, bd), (whole.velocity, whole.window, whole.bound));
-        // Stopped after the first chunk: that chunk's estimates, and the
-        // state advanced by exactly them.
+        // Stopped after the first chunk (one item: chunks start at one and
+        // grow with their time): that chunk's estimates, and the state
+        // advanced by exactly them.
         let mut c = BackwardDifference::new(R, T, 3, 30).unwrap();
         let (mut v, mut w, mut bd) = (vec![0.0; n], vec![0; n], vec![0.0; n]);
         let stopped = c
             .process_into_slices_with(&counts, &mut v, &mut w, &mut bd, &mut || false)
             .unwrap_err();
-        assert_eq!(stopped.done, crate::chunks::CHUNK);
+        assert_eq!(stopped.done, 1);
         let mut d = BackwardDifference::new(R, T, 3, 30).unwrap();
-        d.process(&counts[..crate::chunks::CHUNK]);
+        d.process(&counts[..1]);
         assert_eq!((c.velocity(), c.window()), (d.velocity(), d.window()));
-        assert_eq!(v[crate::chunks::CHUNK], 0.0);
+        assert_eq!(v[1], 0.0);
         // R in (0, 2 pi], T in [1 ns, 1e4 s], both ends included.
         let tau = std::f64::consts::TAU;
         assert!(check_common("t", tau, T).is_ok());

@@ -366,6 +366,15 @@ impl Plant {
     /// an undamped oscillator up to `omega h = 2.83`).
     fn check_dt(&self, context: &'static str, dt: f64) -> CoreResult<()> {
         require_positive_finite(context, "dt", dt)?;
+        // A step longer than the longest control period is refused, never
+        // left to fail inside the integration.
+        crate::error::require_in_open_closed(
+            context,
+            "dt",
+            dt,
+            0.0,
+            crate::estimators::MAX_PERIOD,
+        )?;
         if let (Some(f), AnyIntegrator::Rk4(_)) = (&self.flex, &self.integrator) {
             let omega = std::f64::consts::TAU * f.mode.free_frequency_hz();
             let max_dt = MAX_FLEX_OMEGA_H * self.substeps as f64 / omega;
