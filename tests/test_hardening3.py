@@ -25,6 +25,10 @@ import pytest
 import encoder_ctrl as ec
 from encoder_ctrl import _core
 
+# The paper loop's window sits at its cap in short runs; that warning is
+# another test's subject.
+pytestmark = pytest.mark.filterwarnings("ignore::encoder_ctrl.simulation.WindowAtCapWarning")
+
 R, T = 2 * np.pi / 1000, 1e-3
 STUB = Path(ec.__file__).with_name("_core.pyi")
 
@@ -969,3 +973,60 @@ def test_the_ctrl_c_tests_pass_with_sigint_ignored() -> None:
     )
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-2000:]
     assert " passed" in out.stdout and "failed" not in out.stdout
+
+
+# ------------------------------------- configuration values beyond 64 bits
+
+
+@pytest.mark.parametrize(
+    ("data", "path", "words"),
+    [
+        (
+            {"encoder": {"pulses_per_rev": 2**70}},
+            "encoder.pulses_per_rev",
+            "must be an integer in [-2**63, 2**63), got 1180591620717411303424",
+        ),
+        (
+            {"estimator": {"max_steps": -(2**70)}},
+            "estimator.max_steps",
+            "must be an integer in [-2**63, 2**63), got -1180591620717411303424",
+        ),
+        (
+            {"estimator": {"kind": "fixed", "steps": 10**40}},
+            "estimator.steps",
+            "got 100000... (an integer of 41 digits)",
+        ),
+        (
+            {"period": 10**400},
+            "period",
+            "must be a finite number (within about 1.8e308), got 100000... (an integer of 401 "
+            "digits)",
+        ),
+        (
+            {"plant": {"friction": {"coulomb": 10**400}}},
+            "plant.friction.coulomb",
+            "must be a finite number",
+        ),
+    ],
+)
+def test_a_configuration_value_beyond_64_bits_is_refused_at_its_path(
+    data: dict[str, Any], path: str, words: str
+) -> None:
+    for call in (_core.validate_config, _core.normalize_config, _core.Simulation):
+        with pytest.raises(ec.ConfigError) as info:
+            call(data)
+        assert info.value.path == path
+        assert words in str(info.value)
+        assert "OverflowError" not in str(info.value)
+    with pytest.raises(ec.ConfigError) as batch:
+        _core.run_batch([{}, data])
+    assert batch.value.run == 1 and words in str(batch.value)
+
+
+def test_a_grid_value_beyond_64_bits_is_refused_naming_its_field() -> None:
+    base = ec.SimConfig.paper().replace(duration=0.01)
+    with pytest.raises(ec.ConfigError) as info:
+        ec.sweep(base, grid={"encoder.pulses_per_rev": [1000, 2**70]})
+    text = str(info.value)
+    assert "encoder.pulses_per_rev" in text and "[-2**63, 2**63)" in text, text
+    assert "OverflowError" not in text

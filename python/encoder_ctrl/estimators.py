@@ -22,6 +22,13 @@ Each is built from its configuration section by the core:
 (or :func:`estimator_from_config`, which picks the class from the kind), and
 ``x.config()`` gives the section back, every choice of the build written
 out; the direct constructors build the same section from their arguments.
+
+An estimator can be shared between threads: its calls are serialised (a
+call waits, GIL released, for the one in progress in another thread), so a
+``reset()`` never lands inside another thread's ``process()``.
+``copy.deepcopy`` copies one with its state; pickling is refused (the state
+lives in the compiled core): pickle ``config()`` and rebuild with
+``from_config``. See docs/guide/threads.rst.
 """
 
 from __future__ import annotations

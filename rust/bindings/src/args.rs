@@ -130,6 +130,11 @@ fn int_text(obj: &Borrowed<'_, '_, PyAny>) -> String {
     }
 }
 
+/// An int as a message shows it (see [`int_text`]).
+pub fn int_repr(obj: &Bound<'_, PyAny>) -> String {
+    int_text(&obj.as_borrowed())
+}
+
 /// What was given, for a type error: `the bool True`, `str '1.0'`.
 fn given(obj: &Borrowed<'_, '_, PyAny>) -> String {
     let repr = if obj.is_instance_of::<PyString>() {

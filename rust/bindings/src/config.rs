@@ -8,12 +8,58 @@ use pythonize::{pythonize, Depythonizer};
 
 use crate::BindResult;
 use encoder_ctrl::config::Config;
+use encoder_ctrl::error::CoreError;
 use encoder_ctrl::preset::{self, PresetValue};
 use encoder_ctrl::simulation::STEP_COLUMNS;
 
 /// The core's configuration from a dict (missing keys take the preset).
 pub fn to_config(data: &Bound<'_, PyAny>) -> BindResult<Config> {
-    Ok(Config::deserialize(&mut Depythonizer::from_object(data))?)
+    Config::deserialize(&mut Depythonizer::from_object(data))
+        .map_err(|e| named_overflow(data, "", e).into())
+}
+
+/// A value the reader could not fit (an int beyond 64 bits for an integer
+/// field, or too large for a float) refused at its path with what is
+/// accepted, never as Python's `OverflowError` text. `data` is the tree the
+/// path is read in, under `prefix`.
+fn named_overflow(data: &Bound<'_, PyAny>, prefix: &str, err: CoreError) -> CoreError {
+    let CoreError::Schema {
+        path,
+        message,
+        wrong_type,
+    } = err
+    else {
+        return err;
+    };
+    if !message.starts_with("OverflowError") {
+        return CoreError::Schema {
+            path,
+            message,
+            wrong_type,
+        };
+    }
+    let expected = if message.contains("float") {
+        "a finite number (within about 1.8e308)"
+    } else {
+        "an integer in [-2**63, 2**63)"
+    };
+    let relative = path
+        .strip_prefix(prefix)
+        .unwrap_or(&path)
+        .trim_start_matches('.');
+    let mut value = Some(data.clone());
+    for key in relative.split('.').filter(|k| !k.is_empty()) {
+        value = value.and_then(|v| v.get_item(key).ok());
+    }
+    let got = match value {
+        Some(v) if v.is_instance_of::<pyo3::types::PyInt>() => crate::args::int_repr(&v),
+        _ => "a value beyond that".to_string(),
+    };
+    CoreError::Schema {
+        path,
+        message: format!("must be {expected}, got {got}"),
+        wrong_type: false,
+    }
 }
 
 /// ``data`` read as the core reads it: every key checked against the
@@ -96,10 +142,8 @@ where
         ))
         .into());
     };
-    Ok(encoder_ctrl::config::deserialize_section(
-        &mut Depythonizer::from_object(&data),
-        path,
-    )?)
+    encoder_ctrl::config::deserialize_section(&mut Depythonizer::from_object(&data), path)
+        .map_err(|e| named_overflow(&data, path, e).into())
 }
 
 /// A configuration section to Python: the dataclass `class_name` of
