@@ -171,6 +171,8 @@ CALLS: list[tuple[str, Callable[..., Any], dict[str, Any]]] = [
         lambda **kw: _core.friction_torque(np.zeros(2), np.zeros(2), _fp(), **kw),
         {"ripple_amplitude": 0.0, "ripple_period": 1.0, "ripple_phase": 0.0},
     ),
+    ("validate_configs", lambda **kw: _core.validate_configs([{}], **kw), {"threads": 1}),
+    ("run_batch", lambda **kw: _core.run_batch([{"duration": 0.001}], **kw), {"threads": 1}),
     (
         "RunSummary._from_columns",
         lambda **kw: _core.RunSummary._from_columns(
@@ -260,7 +262,6 @@ NOT_IN_TABLE = {
     ("Simulation._run", "steps"), ("Simulation._run", "every"),  # run() checks them
     ("Simulation._steps", "steps"), ("Simulation._steps_for", "seconds"),
     ("RunSummary._of_state", "resolution"),
-    ("validate_configs", "threads"), ("run_batch", "threads"),  # sweeps' own tests
 }  # fmt: skip
 
 
@@ -1030,3 +1031,39 @@ def test_a_grid_value_beyond_64_bits_is_refused_naming_its_field() -> None:
     text = str(info.value)
     assert "encoder.pulses_per_rev" in text and "[-2**63, 2**63)" in text, text
     assert "OverflowError" not in text
+
+
+# ------------------------------------------------ flags and 4-vectors, strict
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "words"),
+    [
+        ({"adaptive": 1}, TypeError, "adaptive must be a bool (True or False), got int 1"),
+        ({"robust": "yes"}, TypeError, "robust must be a bool (True or False), got str 'yes'"),
+        ({"robust": None}, TypeError, "robust must be a bool"),
+        ({"param_boundary_layers": (True, 1.0, 1.0, 1.0)}, TypeError,
+         "param_boundary_layers[0] must be a real number, got the bool True"),
+        ({"param_boundary_layers": (1.0, 1.0, 1.0)}, ValueError,
+         "param_boundary_layers must be a sequence of 4 real numbers, got 3 items"),
+        ({"param_boundary_layers": "abcd"}, TypeError,
+         "param_boundary_layers must be a sequence of 4 real numbers"),
+        ({"param_variation_bounds": (0.1, 0.1, 10**400, 0.1)}, ValueError,
+         "param_variation_bounds[2] must be a finite real number"),
+        ({"param_variation_bounds": 3.0}, TypeError,
+         "param_variation_bounds must be a sequence of 4 real numbers"),
+    ],
+)  # fmt: skip
+def test_flags_and_four_vectors_of_the_decomposition_law_are_strict(
+    kwargs: dict[str, Any], error: type, words: str
+) -> None:
+    with pytest.raises(error) as info:
+        ec.DecompositionController(0.76, ec.FrictionParams.paper(), T, **kwargs)
+    assert words in str(info.value)
+
+
+@pytest.mark.parametrize("flag", [1, 0, "True", None, 1.0])
+def test_snap_to_zero_takes_a_bool_only(flag: Any) -> None:
+    with pytest.raises(TypeError, match="snap_to_zero must be a bool"):
+        ec.TrackingLoop(R, T, 20.0, snap_to_zero=flag)
+    assert ec.TrackingLoop(R, T, 20.0, snap_to_zero=np.True_).snap_to_zero

@@ -81,6 +81,7 @@ pub mod n {
         steps,
         stribeck,
         t,
+        threads,
         torque,
         torque_limit,
         velocity,

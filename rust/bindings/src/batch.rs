@@ -5,6 +5,7 @@ use numpy::{IntoPyArray, PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
+use crate::args::{n, Int};
 use crate::config::to_config;
 use crate::{BindResult, Error};
 use encoder_ctrl::batch::{self, BatchRow};
@@ -28,8 +29,8 @@ fn at_index(err: Error, i: usize) -> Error {
     }
 }
 
-fn threads_or_all(threads: Option<i64>) -> BindResult<usize> {
-    match threads {
+fn threads_or_all(threads: Option<Int<n::threads>>) -> BindResult<usize> {
+    match threads.map(|t| t.0) {
         None => Ok(batch::available_threads()),
         Some(n) if (1..=batch::MAX_THREADS as i64).contains(&n) => Ok(n as usize),
         Some(n) => Err(CoreError::invalid(
@@ -53,7 +54,10 @@ pub fn batch_metric_names() -> Vec<&'static str> {
 /// bad one's index (``run``) and field path.
 #[pyfunction]
 #[pyo3(signature = (configs, threads=None))]
-pub fn validate_configs(configs: &Bound<'_, PyList>, threads: Option<i64>) -> BindResult<()> {
+pub fn validate_configs(
+    configs: &Bound<'_, PyList>,
+    threads: Option<Int<n::threads>>,
+) -> BindResult<()> {
     let threads = threads_or_all(threads)?;
     let py = configs.py();
     let configs = read_configs(configs)?;
@@ -71,7 +75,7 @@ pub fn validate_configs(configs: &Bound<'_, PyList>, threads: Option<i64>) -> Bi
 #[pyo3(signature = (configs, threads=None, progress=None))]
 pub fn run_batch<'py>(
     configs: &Bound<'py, PyList>,
-    threads: Option<i64>,
+    threads: Option<Int<n::threads>>,
     progress: Option<Bound<'py, PyAny>>,
 ) -> BindResult<Bound<'py, PyDict>> {
     let py = configs.py();
