@@ -179,6 +179,15 @@ impl<N> Copy for Real<N> {}
 
 /// `obj` as an `f64` named `name`.
 pub fn real(obj: Borrowed<'_, '_, PyAny>, name: &str) -> PyResult<f64> {
+    // The common cases first, without looking at the type's name.
+    if let Ok(f) = obj.cast_exact::<PyFloat>() {
+        return Ok(f.value());
+    }
+    if obj.is_exact_instance_of::<PyInt>() {
+        if let Ok(v) = obj.extract::<f64>() {
+            return Ok(v);
+        }
+    }
     if is_bool(&obj) {
         return Err(PyTypeError::new_err(format!(
             "{name} must be a real number, got {}",
@@ -229,6 +238,11 @@ impl<N> Copy for Int<N> {}
 
 /// `obj` as an `i64` named `name`.
 pub fn int(obj: Borrowed<'_, '_, PyAny>, name: &str) -> PyResult<i64> {
+    if obj.is_exact_instance_of::<PyInt>() {
+        if let Ok(v) = obj.extract::<i64>() {
+            return Ok(v);
+        }
+    }
     if is_bool(&obj) {
         return Err(PyTypeError::new_err(format!(
             "{name} must be an int, got {}",
