@@ -41,6 +41,7 @@ from encoder_ctrl.references import (
     SineReference,
 )
 from encoder_ctrl.simulation import (
+    Cancelled,
     ControllerConfig,
     DivergenceError,
     EncoderConfig,
@@ -63,6 +64,7 @@ __all__ = [
     "ConfigTypeError",
     "ParameterError",
     "BackwardDifference",
+    "Cancelled",
     "ControlTerms",
     "ControllerConfig",
     "CosineReference",
