@@ -343,14 +343,18 @@ reference_methods!(
         #[new]
         #[pyo3(signature = (
         amplitude,
-        move_time = MinJerkConfig::default().move_time,
-        dwell = MinJerkConfig::default().dwell,
+        move_time = Real::new(MinJerkConfig::default().move_time),
+        dwell = Real::new(MinJerkConfig::default().dwell),
     ))]
-        fn new(amplitude: f64, move_time: f64, dwell: f64) -> BindResult<Self> {
+        fn new(
+            amplitude: Real<n::amplitude>,
+            move_time: Real<n::move_time>,
+            dwell: Real<n::dwell>,
+        ) -> BindResult<Self> {
             let section = MinJerkConfig {
-                amplitude,
-                move_time,
-                dwell,
+                amplitude: amplitude.0,
+                move_time: move_time.0,
+                dwell: dwell.0,
             };
             Ok(PyMinJerkReference {
                 inner: section.build(&direct(), "")?,
