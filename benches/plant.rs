@@ -149,3 +149,63 @@ fn simulate_sinusoid_1e6(b: Bencher, integrator: &str) {
         p.simulate(black_box(&torques), DT).unwrap()
     });
 }
+
+/// LuGre friction (Table 1, `sigma0` 1e5, default damping) with the
+/// default Taylor tolerance, which bounds the local error of its RODAS4
+/// integrator.
+mod lugre {
+    use super::*;
+    use encoder_ctrl::config::{FrictionConfig, LuGreFrictionConfig};
+
+    fn lugre_plant(velocity: f64, flexible: Option<FlexibleMode>) -> Plant {
+        PlantConfig {
+            friction: FrictionConfig::LuGre(LuGreFrictionConfig::default()),
+            velocity,
+            flexible: flexible.map(|f| f.config()),
+            ..PlantConfig::default()
+        }
+        .build("")
+        .unwrap()
+    }
+
+    /// Settled presliding: 5 N m at rest, below breakaway (the static
+    /// plant's `stuck`).
+    #[divan::bench]
+    fn presliding_hold(b: Bencher) {
+        let mut p = lugre_plant(0.0, None);
+        for _ in 0..2000 {
+            p.step(5.0, DT).unwrap();
+        }
+        b.bench_local(move || {
+            p.step(black_box(5.0), DT).unwrap();
+            p.position()
+        });
+    }
+
+    /// Steady sliding at 0.5 rad/s (the static plant's `sliding`, no ripple).
+    #[divan::bench]
+    fn sliding(b: Bencher) {
+        let mut p = lugre_plant(0.5, None);
+        let tau = steady_torque(0.5);
+        for _ in 0..2000 {
+            p.step(tau, DT).unwrap();
+        }
+        b.bench_local(move || {
+            p.step(black_box(tau), DT).unwrap();
+            p.position()
+        });
+    }
+
+    /// 10^5 steps of a 10 N m, 1 Hz sinusoid (presliding, breakaway,
+    /// sliding and reversals), per step: divide by 10^5.
+    #[divan::bench(sample_count = 5, sample_size = 1)]
+    fn simulate_sinusoid_1e5(b: Bencher) {
+        let torques: Vec<f64> = (0..100_000)
+            .map(|k| 10.0 * (std::f64::consts::TAU * k as f64 * DT).sin())
+            .collect();
+        b.bench_local(|| {
+            let mut p = lugre_plant(0.0, None);
+            p.simulate(black_box(&torques), DT).unwrap()
+        });
+    }
+}

@@ -30,7 +30,7 @@ from encoder_ctrl.estimators import (
     KalmanFilter,
     TrackingLoop,
 )
-from encoder_ctrl.friction import FrictionParams, friction_torque
+from encoder_ctrl.friction import FrictionParams, LuGre, friction_torque
 from encoder_ctrl.guidance import EstimatorSuggestion, scaled_gains, suggest_estimator
 from encoder_ctrl.plant import FlexibleMode, Plant
 from encoder_ctrl.references import (
@@ -100,6 +100,7 @@ __all__ = [
     "KalmanFilter",
     "TrackingLoop",
     "FrictionParams",
+    "LuGre",
     "Plant",
     "friction_torque",
     "identify",

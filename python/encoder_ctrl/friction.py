@@ -8,6 +8,11 @@ While sliding at velocity ``v != 0`` and position ``q`` the friction torque is
 friction plant", ``|w| <= rho`` of eq. 15). At ``v = 0`` it is 0 (``sgn(0) = 0``,
 eq. 14): at rest friction holds any torque up to ``Fc + Fs + w sin(2 pi q / L + phi)``,
 and :class:`~encoder_ctrl.Plant` decides stick and slip with that bound.
+
+:class:`LuGre` is the dynamic alternative (Canudas de Wit et al. 1995;
+docs/method.rst, "Dynamic friction"): a bristle deflection ``z`` with
+``dz/dt = v - sigma0 |v| z / g(v)``, ``g(v) = Fc + Fs exp(-Ft v^2)``, and
+``F = sigma0 z + sigma1 dz/dt + B v``, whose steady state is the map above.
 """
 
 from __future__ import annotations
@@ -20,12 +25,14 @@ import numpy.typing as npt
 from encoder_ctrl import _core
 from encoder_ctrl._validation import as_positions
 
-__all__ = ["FrictionParams", "friction_torque"]
+__all__ = ["FrictionParams", "LuGre", "friction_torque"]
 
 
 # The compiled class itself, documented in the binding (rust/bindings/src/plant.rs):
 # it is also what the compiled methods return (``DecompositionController.nominal``).
 FrictionParams = _core.FrictionParams
+# LuGre dynamic friction, compiled too (rust/bindings/src/lugre.rs).
+LuGre = _core.LuGre
 
 
 def friction_torque(
@@ -45,9 +52,9 @@ def friction_torque(
     ----------
     velocity : float or array_like
         Velocity ``qd`` [rad/s], any shape; finite.
-    params : FrictionParams or FrictionConfig
+    params : FrictionParams, LuGre or FrictionConfig
         Coefficients ``B, Fc, Fs, Ft`` (a configuration section is built by
-        the core).
+        the core; a LuGre model gives its static map, its steady state).
     position : float or array_like, default 0.0
         Position ``q`` [rad], broadcast against ``velocity``; only matters
         with ``ripple``.
@@ -68,9 +75,11 @@ def friction_torque(
     TypeError
         Non-numeric input, ``params`` not a ``FrictionParams``.
     """
-    if not isinstance(params, _core.FrictionParams) and not hasattr(params, "to_dict"):
+    if not isinstance(params, (_core.FrictionParams, _core.LuGre)) and not hasattr(
+        params, "to_dict"
+    ):
         raise TypeError(
-            "friction_torque: params must be a FrictionParams or a FrictionConfig, "
+            "friction_torque: params must be a FrictionParams or a FrictionConfig (or a LuGre), "
             f"got {type(params).__name__}"
         )
     if ripple is None:

@@ -23,6 +23,7 @@ mod encoder;
 mod errors;
 mod estimators;
 mod logs;
+mod lugre;
 mod plant;
 mod references;
 mod simulation;
@@ -197,6 +198,8 @@ mod _core {
     };
     #[pymodule_export]
     use super::logs::read_integer_column;
+    #[pymodule_export]
+    use super::lugre::PyLuGre;
     #[pymodule_export]
     use super::plant::{friction_torque, PyFlexibleMode, PyFrictionParams, PyPlant};
     #[pymodule_export]

@@ -11,7 +11,7 @@ use encoder_ctrl::friction::{self, FrictionParams, Ripple};
 use encoder_ctrl::plant::{FlexibleMode, Plant};
 
 /// Hash of finite floats consistent with `==` (`-0.0` hashes as `0.0`).
-fn hash_floats(values: &[f64]) -> u64 {
+pub(crate) fn hash_floats(values: &[f64]) -> u64 {
     use std::hash::{Hash, Hasher};
     let mut h = std::collections::hash_map::DefaultHasher::new();
     for v in values {
@@ -144,17 +144,21 @@ fn friction_from_section(section: &Bound<'_, PyAny>, path: &str) -> BindResult<F
     Ok(config.params(path)?)
 }
 
-/// A friction argument: a FrictionParams, or a FrictionConfig (or its dict)
-/// built by the core. Anything else is a ``TypeError`` naming `name`.
+/// A friction argument's static map: a FrictionParams, a LuGre (its static
+/// map), or a FrictionConfig (or its dict) built by the core. Anything else
+/// is a ``TypeError`` naming `name`.
 pub(crate) fn friction_arg(obj: &Bound<'_, PyAny>, context: &str) -> BindResult<FrictionParams> {
     if let Ok(p) = obj.cast::<PyFrictionParams>() {
         return Ok(p.get().inner);
+    }
+    if let Ok(l) = obj.cast::<crate::lugre::PyLuGre>() {
+        return Ok(*l.get().inner.static_map());
     }
     if obj.hasattr("to_dict")? {
         return friction_from_section(obj, "");
     }
     Err(pyo3::exceptions::PyTypeError::new_err(format!(
-        "{context}: friction must be a FrictionParams or a FrictionConfig, got {}",
+        "{context}: friction must be a FrictionParams or a FrictionConfig (or a LuGre), got {}",
         obj.get_type().name()?
     ))
     .into())
@@ -386,9 +390,25 @@ impl PyPlant {
         }
     }
 
-    /// Put motor and link at ``position`` [rad] with ``velocity`` [rad/s].
-    fn set_state(&mut self, position: f64, velocity: f64) -> BindResult<()> {
-        Ok(self.inner.set_state(position, velocity)?)
+    /// Put motor and link at ``position`` [rad] with ``velocity`` [rad/s]
+    /// and the LuGre bristle deflection at ``bristle_deflection`` [rad]
+    /// (within ``(Fc + Fs) / sigma0``; 0 under the static map).
+    #[pyo3(signature = (position, velocity, bristle_deflection=0.0))]
+    fn set_state(
+        &mut self,
+        position: f64,
+        velocity: f64,
+        bristle_deflection: f64,
+    ) -> BindResult<()> {
+        Ok(self
+            .inner
+            .set_state_with(position, velocity, bristle_deflection)?)
+    }
+
+    /// Bristle deflection ``z`` [rad] of LuGre friction (0.0 under the static map).
+    #[getter]
+    fn bristle_deflection(&self) -> f64 {
+        self.inner.bristle_deflection()
     }
 
     /// Position ``q`` [rad] (motor side, where the encoder is).

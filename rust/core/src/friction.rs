@@ -20,6 +20,10 @@ use crate::error::{
 };
 use crate::preset;
 
+#[path = "friction_lugre.rs"]
+mod lugre;
+pub use lugre::{LuGre, DEFAULT_BRISTLE_STIFFNESS};
+
 /// Coefficients of the friction model of eq. 13: `B, Fc, Fs, Ft`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrictionParams {

@@ -36,8 +36,8 @@ use crate::preset as p;
 pub use controller::{AnyController, ControllerConfig};
 pub use estimator::{AnyEstimator, EstimatorConfig};
 pub use plant::{
-    AnyFriction, AnyIntegrator, FlexibleConfig, FrictionConfig, IntegratorConfig, PlantConfig,
-    Rk4Config, StaticFrictionConfig, TaylorConfig,
+    AnyFriction, AnyIntegrator, FlexibleConfig, FrictionConfig, IntegratorConfig,
+    LuGreFrictionConfig, PlantConfig, Rk4Config, StaticFrictionConfig, TaylorConfig,
 };
 pub use reference::{AnyReference, ReferenceConfig};
 

@@ -7,7 +7,7 @@
 
 use super::{locate, subpath, Build};
 use crate::error::{require_in_closed, require_int_in, CoreResult};
-use crate::friction::{FrictionParams, Ripple};
+use crate::friction::{FrictionParams, LuGre, Ripple, DEFAULT_BRISTLE_STIFFNESS};
 use crate::plant::{FlexibleMode, Plant, MAX_SUBSTEPS, TOLERANCE_RANGE};
 use crate::preset as p;
 
@@ -18,6 +18,11 @@ kinds! {
     /// The static map of eq. 13, `B qd + (Fc + Fs exp(-Ft qd^2)) sgn(qd)`,
     /// with exact stick below the friction at rest (Table 1 by default).
     "static" => Static(StaticFrictionConfig, FrictionParams),
+    /// The LuGre model (Canudas de Wit et al. 1995): the static map of
+    /// eq. 13 as its steady state and a bristle deflection `z` with
+    /// stiffness `sigma0` and damping `sigma1`; presliding instead of exact
+    /// stick.
+    "lugre" => LuGre(LuGreFrictionConfig, LuGre),
 }
 
 section! {
@@ -32,6 +37,52 @@ section! {
         r#static: f64 = p::STATIC_FRICTION,
         /// Stribeck shape `Ft` [s^2/rad^2], >= 0.
         stribeck: f64 = p::STRIBECK,
+    }
+}
+
+section! {
+    /// The LuGre model: `dz/dt = v - sigma0 |v| z / g(v)`,
+    /// `F = sigma0 z + sigma1 dz/dt + B v` with `g(v) = Fc + Fs exp(-Ft v^2)`
+    /// (the static map of eq. 13 in steady state; Table 1 by default).
+    LuGreFrictionConfig {
+        /// Viscous coefficient `B` [N m s/rad], >= 0.
+        viscous: f64 = p::VISCOUS_FRICTION,
+        /// Coulomb friction `Fc` [N m], >= 0 (> 0 unless `stribeck` is 0).
+        coulomb: f64 = p::COULOMB_FRICTION,
+        /// Static friction `Fs` [N m], >= 0: the breakaway excess over `Fc`.
+        r#static: f64 = p::STATIC_FRICTION,
+        /// Stribeck shape `Ft` [s^2/rad^2], >= 0.
+        stribeck: f64 = p::STRIBECK,
+        /// Bristle stiffness `sigma0` [N m/rad], finite, > 0.
+        bristle_stiffness: f64 = DEFAULT_BRISTLE_STIFFNESS,
+        /// Bristle damping `sigma1` [N m s/rad], finite, >= 0. None:
+        /// `sqrt(sigma0 M)` with the plant's inertia `M` (the bristle mode at
+        /// half critical damping).
+        bristle_damping: Option<f64> = None,
+    }
+}
+
+impl Build<()> for LuGreFrictionConfig {
+    type Output = LuGre;
+    fn build(&self, _: &(), path: &str) -> CoreResult<LuGre> {
+        let map = FrictionParams::new(self.viscous, self.coulomb, self.r#static, self.stribeck)
+            .map_err(|e| locate(e, path))?;
+        LuGre::new(map, self.bristle_stiffness, self.bristle_damping).map_err(|e| locate(e, path))
+    }
+}
+
+impl LuGre {
+    /// The configuration section this model is built from.
+    pub fn config(&self) -> FrictionConfig {
+        let map = self.static_map();
+        FrictionConfig::LuGre(LuGreFrictionConfig {
+            viscous: map.viscous(),
+            coulomb: map.coulomb(),
+            r#static: map.static_friction(),
+            stribeck: map.stribeck(),
+            bristle_stiffness: self.bristle_stiffness(),
+            bristle_damping: self.bristle_damping(),
+        })
     }
 }
 
@@ -57,6 +108,7 @@ impl AnyFriction {
     pub fn config(&self) -> FrictionConfig {
         match self {
             AnyFriction::Static(params) => params.config(),
+            AnyFriction::LuGre(model) => model.config(),
         }
     }
 
@@ -64,6 +116,15 @@ impl AnyFriction {
     pub fn static_map(&self) -> &FrictionParams {
         match self {
             AnyFriction::Static(params) => params,
+            AnyFriction::LuGre(model) => model.static_map(),
+        }
+    }
+
+    /// The LuGre model, if this is one.
+    pub fn lugre(&self) -> Option<&LuGre> {
+        match self {
+            AnyFriction::LuGre(model) => Some(model),
+            AnyFriction::Static(_) => None,
         }
     }
 }
@@ -193,7 +254,8 @@ section! {
     PlantConfig {
         /// Inertia `M` [kg m^2], > 0.
         inertia: f64 = p::INERTIA,
-        /// The true friction (a kind; `"static"`: `B, Fc, Fs, Ft` of eq. 13).
+        /// The true friction (a kind; `"static"`: `B, Fc, Fs, Ft` of eq. 13;
+        /// `"lugre"`: those and the bristle stiffness and damping).
         friction: FrictionConfig = FrictionConfig::default(),
         /// Amplitude `w` [N m] of the position-dependent friction
         /// `w sin(2 pi q / L + phi) sgn(qd)`; 0 or `|w| < Fc`. None: the

@@ -87,6 +87,7 @@
 
 mod events;
 mod flexible;
+mod lugre;
 mod model;
 mod rigid;
 mod taylor;
@@ -104,6 +105,7 @@ use crate::error::{
 use crate::friction::{friction_torque, FrictionParams, Ripple};
 use crate::preset;
 use flexible::Flex;
+use lugre::Bristles;
 use model::Model;
 
 /// Largest number of sub-steps per step accepted.
@@ -133,6 +135,12 @@ struct State {
     /// The last state where they were computed by libm, and their values
     /// there: later anchors are one short series away from it.
     origin: Option<(f64, f64, Anchor)>,
+    /// Bristle deflection `z` \[rad\] of the LuGre friction (0 under the
+    /// static map).
+    z: f64,
+    /// The LuGre integrator's step length for the next period [s] (0: none
+    /// yet, or the static map).
+    h: f64,
 }
 
 /// `(sin, cos)(2 pi q/L + phi)` and `exp(-Ft v^2)` at a state `(q, v)`.
@@ -160,6 +168,8 @@ pub struct Plant {
     tolerance: f64,
     flex: Option<Flex>,
     model: Model,
+    /// The LuGre coefficients (zero under the static map).
+    bristles: Bristles,
     state: State,
     /// Position and velocity the plant was built at.
     initial: (f64, f64),
@@ -183,6 +193,33 @@ impl Plant {
         let params = *friction.static_map();
         require_positive_finite(CTX, "inertia", inertia)?;
         ripple.check_against(&params, CTX)?;
+        // The LuGre damping left to the plant is resolved against M.
+        let friction = match friction {
+            AnyFriction::LuGre(model) => {
+                if let AnyIntegrator::Rk4(_) = integrator {
+                    return Err(CoreError::invalid(
+                        CTX,
+                        "integrator",
+                        "the error-controlled kind 'taylor' with the friction kind 'lugre' \
+                         (its tolerance bounds the local error of the LuGre integrator; \
+                         explicit RK4 on fixed sub-steps is unstable where LuGre is stiff)",
+                        "kind 'rk4'",
+                    ));
+                }
+                AnyFriction::LuGre(model.resolved(inertia))
+            }
+            other => other,
+        };
+        let bristles = match friction.lugre() {
+            Some(model) => Bristles {
+                stiffness: model.bristle_stiffness(),
+                damping: model.bristle_damping().unwrap_or(0.0),
+            },
+            None => Bristles {
+                stiffness: 0.0,
+                damping: 0.0,
+            },
+        };
         let (substeps, tolerance) = match integrator {
             AnyIntegrator::Taylor(t) => (1, t.tolerance),
             AnyIntegrator::Rk4(r) => (r.substeps, preset::TOLERANCE),
@@ -221,6 +258,7 @@ impl Plant {
             tolerance,
             flex,
             model,
+            bristles,
             state: State {
                 y: [0.0; 4],
                 stuck: true,
@@ -228,6 +266,8 @@ impl Plant {
                 rest: f64::NAN,
                 anchor: None,
                 origin: None,
+                z: 0.0,
+                h: 0.0,
             },
             initial: (position, velocity),
         };
@@ -236,11 +276,56 @@ impl Plant {
     }
 
     /// Put motor and link at `position` [rad] with `velocity` [rad/s]
-    /// (spring relaxed), as if no torque acted.
+    /// (spring relaxed), as if no torque acted; the bristle deflection of
+    /// LuGre friction at 0.
     pub fn set_state(&mut self, position: f64, velocity: f64) -> CoreResult<()> {
+        self.set_state_with(position, velocity, 0.0)
+    }
+
+    /// [`Plant::set_state`] with the bristle deflection `z` \[rad\] of LuGre
+    /// friction: within `(Fc + Fs) / sigma0` (the bound the model keeps
+    /// once it holds); 0 under the static map.
+    pub fn set_state_with(
+        &mut self,
+        position: f64,
+        velocity: f64,
+        bristle_deflection: f64,
+    ) -> CoreResult<()> {
         const CTX: &str = "Plant";
         require_finite(CTX, "position", position)?;
         require_finite(CTX, "velocity", velocity)?;
+        require_finite(CTX, "bristle_deflection", bristle_deflection)?;
+        if let Some(model) = self.friction_model.lugre() {
+            let bound = model.deflection_bound();
+            if bristle_deflection.abs() > bound {
+                return Err(CoreError::invalid(
+                    CTX,
+                    "bristle_deflection",
+                    format!("within (coulomb + static) / bristle_stiffness = {bound:e} rad in magnitude"),
+                    crate::error::Real(bristle_deflection),
+                ));
+            }
+            let y = [position, velocity, position, velocity];
+            self.state = State {
+                y,
+                stuck: false,
+                friction: self.lugre_friction(position, velocity, bristle_deflection),
+                rest: f64::NAN,
+                anchor: None,
+                origin: None,
+                z: bristle_deflection,
+                h: 0.0,
+            };
+            return Ok(());
+        }
+        if bristle_deflection != 0.0 {
+            return Err(CoreError::invalid(
+                CTX,
+                "bristle_deflection",
+                "0 (the static friction map has no bristle state)",
+                crate::error::Real(bristle_deflection),
+            ));
+        }
         let y = [position, velocity, position, velocity];
         self.state = State {
             y,
@@ -253,6 +338,8 @@ impl Plant {
             },
             anchor: None,
             origin: None,
+            z: 0.0,
+            h: 0.0,
         };
         Ok(())
     }
@@ -285,7 +372,7 @@ impl Plant {
     #[inline]
     fn step_checked(&mut self, context: &'static str, torque: f64, dt: f64) -> CoreResult<()> {
         let next = self.advance(torque, dt)?;
-        if next.y.iter().all(|x| x.is_finite()) && next.friction.is_finite() {
+        if next.y.iter().all(|x| x.is_finite()) && next.friction.is_finite() && next.z.is_finite() {
             self.state = next;
             Ok(())
         } else {
@@ -391,6 +478,7 @@ impl Plant {
     fn advance(&self, tau: f64, dt: f64) -> CoreResult<State> {
         match self.friction_model {
             AnyFriction::Static(_) => self.advance_static(tau, dt),
+            AnyFriction::LuGre(_) => self.advance_lugre(tau, dt),
         }
     }
 
@@ -495,8 +583,15 @@ impl Plant {
         }
     }
 
+    /// Bristle deflection `z` \[rad\] of LuGre friction (0.0 under the
+    /// static map).
+    pub fn bristle_deflection(&self) -> f64 {
+        self.state.z
+    }
+
     /// True when the motor side is at rest and holding: zero velocity and
-    /// the net torque of the last step within the friction at rest.
+    /// the net torque of the last step within the friction at rest. Always
+    /// false under LuGre friction, which has no stuck mode (presliding).
     pub fn stuck(&self) -> bool {
         self.state.stuck
     }

@@ -217,6 +217,8 @@ impl Plant {
                 rest,
                 anchor: None,
                 origin: None,
+                z: 0.0,
+                h: 0.0,
             });
         }
         // Transcendentals at (q, v), computed once sliding starts.
@@ -298,6 +300,8 @@ impl Plant {
             rest,
             anchor: None,
             origin: None,
+            z: 0.0,
+            h: 0.0,
         })
     }
 }

@@ -304,6 +304,8 @@ impl Plant {
                 rest,
                 anchor: None,
                 origin: self.state.origin,
+                z: 0.0,
+                h: 0.0,
             });
         }
         let mut anchor = self.state.anchor;
@@ -356,6 +358,8 @@ impl Plant {
                 rest,
                 anchor: None,
                 origin: self.state.origin,
+                z: 0.0,
+                h: 0.0,
             });
         }
         // The transcendentals at the end give the friction reported now and
@@ -375,6 +379,8 @@ impl Plant {
             rest: f64::NAN,
             anchor: Some(a),
             origin: Some(origin),
+            z: 0.0,
+            h: 0.0,
         })
     }
 }

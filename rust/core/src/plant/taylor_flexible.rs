@@ -321,6 +321,8 @@ impl Plant {
             rest,
             anchor: None,
             origin: None,
+            z: 0.0,
+            h: 0.0,
         })
     }
 }
