@@ -16,6 +16,12 @@ sticks while the torque it must hold is within the friction at rest
 ``Fc + Fs + w sin(2 pi q / L + phi)`` and slips in the direction of the net
 torque otherwise. While stuck, position and
 velocity are exactly constant.
+
+Under LuGre friction (:class:`~encoder_ctrl.LuGre`, docs/method.rst, "Dynamic
+friction") the joint has no stuck mode: the bristle deflection ``z``
+(``Plant.bristle_deflection``) is a state integrated with the motion by an
+error-controlled Rosenbrock method (RODAS4, local error below the
+integrator's ``tolerance``), reversals located as above.
 """
 
 from __future__ import annotations
@@ -48,8 +54,11 @@ class Plant(_core.Plant):
     ----------
     inertia : float
         ``M`` [kg m^2], finite, > 0.
-    friction : FrictionParams or FrictionConfig
-        The friction model; ``B, Fc, Fs, Ft`` of eq. 13 for the static kind.
+    friction : FrictionParams, LuGre or FrictionConfig
+        The friction model; ``B, Fc, Fs, Ft`` of eq. 13 for the static kind,
+        and the bristle stiffness and damping for the ``"lugre"`` kind (which
+        needs the ``"taylor"`` integrator kind: its ``tolerance`` bounds the
+        local error of the LuGre integrator).
     ripple_amplitude : float or None, default None
         ``w`` [N m] of the position-dependent friction
         ``w sin(2 pi q / L + phi) sgn(qd)``; 0 (off) or ``|w| < Fc``, so the
@@ -87,6 +96,9 @@ class Plant(_core.Plant):
         holding torque while stuck.
     spring_torque : float
         ``tau_s`` [N m] (0 for a rigid joint).
+    bristle_deflection : float
+        LuGre bristle deflection ``z`` [rad] (0.0 under the static map);
+        ``set_state(position, velocity, bristle_deflection=...)`` sets it.
 
     Notes
     -----

@@ -56,6 +56,7 @@
 #![allow(clippy::needless_range_loop)] // index loops over the small state vectors
 
 use super::events::{locate, EVENT_TIME_RTOL, EVENT_VELOCITY_RTOL};
+use super::rigid::{exp_series, EXP_SERIES_MAX};
 use super::{Plant, State};
 use crate::error::{CoreError, CoreResult};
 use crate::friction::sgn;
@@ -237,23 +238,48 @@ impl Plant {
         b.stiffness * z + b.damping * zdot + m.viscous * v + self.ripple.value(q)
     }
 
-    /// The right-hand side with sign `s`, and optionally its Jacobian.
+    /// `exp(-Ft v^2)` by libm (0 without static friction).
+    #[inline(always)]
+    fn stribeck_exp(&self, v: f64) -> f64 {
+        let m = &self.model;
+        if m.static_friction == 0.0 {
+            0.0
+        } else {
+            (-m.stribeck * v * v).exp()
+        }
+    }
+
+    /// `exp(-Ft v^2)` at `v` from its value `e0` at `v0`: `e0` times a short
+    /// series in `-Ft (v - v0)(v + v0)` where that is exact to rounding
+    /// (the velocity changes little over a step), else libm.
+    #[inline(always)]
+    fn stribeck_exp_near(&self, v0: f64, e0: f64, v: f64) -> f64 {
+        let m = &self.model;
+        if m.static_friction == 0.0 {
+            return 0.0;
+        }
+        let dx = -m.stribeck * (v - v0) * (v + v0);
+        if dx.abs() <= EXP_SERIES_MAX {
+            e0 * exp_series(dx)
+        } else {
+            (-m.stribeck * v * v).exp()
+        }
+    }
+
+    /// The right-hand side with sign `s` (`e = exp(-Ft v^2)` at `x`), and
+    /// optionally its Jacobian.
     #[inline(always)]
     fn rhs<const N: usize>(
         &self,
         x: &[f64; N],
         s: f64,
         tau: f64,
+        e: f64,
         jac: Option<&mut [[f64; N]; N]>,
     ) -> [f64; N] {
         let m = &self.model;
         let (s0, s1) = (self.bristles.stiffness, self.bristles.damping);
         let (q, v, z) = (x[0], x[1], x[N - 1]);
-        let e = if m.static_friction == 0.0 {
-            0.0
-        } else {
-            (-m.stribeck * v * v).exp()
-        };
         let g = m.coulomb + m.static_friction * e;
         let inv_g = 1.0 / g;
         let c = s0 * s * v * inv_g;
@@ -321,11 +347,13 @@ impl Plant {
         h: f64,
     ) -> ([f64; N], [f64; N]) {
         let mut jac = [[0.0; N]; N];
-        let f0 = self.rhs(x, s, tau, Some(&mut jac));
+        let e0 = self.stribeck_exp(x[1]);
+        let f0 = self.rhs(x, s, tau, e0, Some(&mut jac));
         let lu = Lu::new(&jac, 1.0 / (h * GAMMA));
         let ih = 1.0 / h;
         let stage = |y: &[f64; N], c: [f64; 5], k: [&[f64; N]; 5], n: usize| {
-            let mut r = self.rhs(y, s, tau, None);
+            let e = self.stribeck_exp_near(x[1], e0, y[1]);
+            let mut r = self.rhs(y, s, tau, e, None);
             for i in 0..N {
                 let mut acc = 0.0;
                 for j in 0..n {
