@@ -1,8 +1,11 @@
 //! Cost of the closed loop of the paper's experiment (encoder, backward
 //! search with s = 100 and m = 200, the decomposition law, the plant), per
 //! integrator: the default Taylor series (`taylor`), RK4 on the paper preset's 10
-//! sub-steps (`rk4/10`) and on 5 sub-steps (`rk4/5`). Run with
-//! `cargo bench --bench simulation`.
+//! sub-steps (`rk4/10`) and on 5 sub-steps (`rk4/5`); and the same loop on a
+//! LuGre plant (`lugre`: Table 1 with `sigma0 = 1e5` and the default
+//! damping, the default tolerance bounding its RODAS4 integrator's error;
+//! `lugre/1e-11` at the tolerance 1e-11 rad).
+//! Run with `cargo bench --bench simulation`.
 //!
 //! * `paper_run_8s` — the whole 8 s experiment through `run`, records
 //!   included: divide by 8000 for ns per step; `paper_run_block_8s` the same
@@ -18,14 +21,16 @@
 //!   The parts add up to about `paper_run_8s` (the loop itself is the rest).
 
 use divan::{black_box, Bencher};
-use encoder_ctrl::config::{Config, IntegratorConfig, Rk4Config};
+use encoder_ctrl::config::{
+    Config, FrictionConfig, IntegratorConfig, LuGreFrictionConfig, Rk4Config, TaylorConfig,
+};
 use encoder_ctrl::controllers::Controller;
 use encoder_ctrl::estimators::VelocityEstimator;
 use encoder_ctrl::records::{Records, StepRecord, STEP_COLUMNS};
 use encoder_ctrl::references::Reference;
 use encoder_ctrl::simulation::Simulation;
 
-const INTEGRATORS: &[&str] = &["taylor", "rk4/10", "rk4/5"];
+const INTEGRATORS: &[&str] = &["taylor", "rk4/10", "rk4/5", "lugre", "lugre/1e-11"];
 const STEPS: u64 = 8000;
 
 fn main() {
@@ -34,6 +39,15 @@ fn main() {
 
 fn config(integrator: &str) -> Config {
     let mut config = Config::paper();
+    if let Some(rest) = integrator.strip_prefix("lugre") {
+        config.plant.friction = FrictionConfig::LuGre(LuGreFrictionConfig::default());
+        if let Some(tolerance) = rest.strip_prefix('/') {
+            config.plant.integrator = IntegratorConfig::Taylor(TaylorConfig {
+                tolerance: tolerance.parse().unwrap(),
+            });
+        }
+        return config;
+    }
     config.plant.integrator = match integrator.split_once('/') {
         Some(("rk4", substeps)) => IntegratorConfig::Rk4(Rk4Config {
             substeps: substeps.parse().unwrap(),
