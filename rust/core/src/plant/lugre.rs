@@ -208,6 +208,38 @@ impl Plant {
         })
     }
 
+    /// [`Plant::set_state_with`] under LuGre friction, `bound` the bound on
+    /// `|z|`.
+    pub(super) fn set_lugre_state(
+        &mut self,
+        position: f64,
+        velocity: f64,
+        bristle_deflection: f64,
+        bound: f64,
+    ) -> CoreResult<()> {
+        if bristle_deflection.abs() > bound {
+            return Err(CoreError::invalid(
+                "Plant",
+                "bristle_deflection",
+                format!(
+                    "within (coulomb + static) / bristle_stiffness = {bound:e} rad in magnitude"
+                ),
+                crate::error::Real(bristle_deflection),
+            ));
+        }
+        self.state = State {
+            y: [position, velocity, position, velocity],
+            stuck: false,
+            friction: self.lugre_friction(position, velocity, bristle_deflection),
+            rest: f64::NAN,
+            anchor: None,
+            origin: None,
+            z: bristle_deflection,
+            h: 0.0,
+        };
+        Ok(())
+    }
+
     /// The direction of motion over the next step: the velocity's sign, or
     /// at rest that of the net torque (`dz/dt = 0` there, so
     /// `F = sigma0 z + w sin(...)`); 1 at an equilibrium.

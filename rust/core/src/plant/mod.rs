@@ -297,26 +297,7 @@ impl Plant {
         require_finite(CTX, "bristle_deflection", bristle_deflection)?;
         if let Some(model) = self.friction_model.lugre() {
             let bound = model.deflection_bound();
-            if bristle_deflection.abs() > bound {
-                return Err(CoreError::invalid(
-                    CTX,
-                    "bristle_deflection",
-                    format!("within (coulomb + static) / bristle_stiffness = {bound:e} rad in magnitude"),
-                    crate::error::Real(bristle_deflection),
-                ));
-            }
-            let y = [position, velocity, position, velocity];
-            self.state = State {
-                y,
-                stuck: false,
-                friction: self.lugre_friction(position, velocity, bristle_deflection),
-                rest: f64::NAN,
-                anchor: None,
-                origin: None,
-                z: bristle_deflection,
-                h: 0.0,
-            };
-            return Ok(());
+            return self.set_lugre_state(position, velocity, bristle_deflection, bound);
         }
         if bristle_deflection != 0.0 {
             return Err(CoreError::invalid(
