@@ -430,6 +430,7 @@ class FrictionParams:
 
 @disjoint_base
 class LuGre:
+    __signature__: ClassVar[inspect.Signature]
     def __new__(
         cls,
         viscous: float,

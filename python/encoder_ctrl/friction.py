@@ -24,6 +24,7 @@ import numpy.typing as npt
 
 from encoder_ctrl import _core
 from encoder_ctrl._validation import as_positions
+from encoder_ctrl.config import _ALL_KINDS, _signature_from_section
 
 __all__ = ["FrictionParams", "LuGre", "friction_torque"]
 
@@ -33,6 +34,8 @@ __all__ = ["FrictionParams", "LuGre", "friction_torque"]
 FrictionParams = _core.FrictionParams
 # LuGre dynamic friction, compiled too (rust/bindings/src/lugre.rs).
 LuGre = _core.LuGre
+# help() shows the defaults of the core's "lugre" section.
+_signature_from_section(LuGre, _ALL_KINDS["friction"]["lugre"]["default"])
 
 
 def friction_torque(
