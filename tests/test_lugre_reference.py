@@ -137,3 +137,38 @@ def test_stick_slip_of_a_mass_pulled_through_a_spring():
     assert np.max(states[:, 1]) > 5 * pull
     slipped = int(np.argmax(states[:, 1]))
     assert np.min(np.abs(states[slipped:, 1])) < 0.1 * pull
+
+
+def test_flexible_joint_against_the_stiff_reference():
+    """Motor side with the LuGre friction, the link on the paper's spring."""
+    mode = ec.FlexibleMode.paper()
+    beta, f, zeta = mode.link_fraction, mode.frequency_hz, mode.damping_ratio
+    jm, jl = (1 - beta) * M, beta * M
+    k = jl * (2 * math.pi * f) ** 2
+    d = 2 * zeta * math.sqrt(k * jl)
+
+    def rhs(tau):
+        def fun(_t, y):
+            q, v, ql, vl, z = y
+            g = FC + FS * math.exp(-FT * v * v)
+            zdot = v - SIGMA0 * abs(v) * z / g
+            spring = k * (q - ql) + d * (v - vl)
+            friction = SIGMA0 * z + SIGMA1 * zdot + B * v
+            return [v, (tau - friction - spring) / jm, vl, spring / jl, zdot]
+
+        return fun
+
+    torques = 1.2 * BREAKAWAY * np.sin(2 * np.pi * 2.0 * t[:600])
+    y = np.zeros(5)
+    ref = []
+    for tau in torques:
+        sol = solve_ivp(
+            rhs(tau), (0.0, DT), y, method="Radau", rtol=1e-10, atol=[1e-15, 1e-13] * 2 + [1e-17]
+        )
+        y = sol.y[:, -1]
+        ref.append(y.copy())
+    ref = np.array(ref)
+    p = ec.Plant(M, ec.LuGre(B, FC, FS, FT, SIGMA0), flexible=mode)
+    q, v = p.simulate(torques, DT)
+    check(q, v, ref, 1e-2)
+    assert p.link_position == pytest.approx(ref[-1, 2], abs=1e-2 * COUNT)
