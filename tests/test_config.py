@@ -352,10 +352,13 @@ def test_errors_name_the_field_path(data: dict[str, Any], exc: type, message: st
     with pytest.raises(exc) as info:
         SimConfig.from_dict(data).validate()
     assert str(info.value).startswith(message), str(info.value)
-    # The same error from the simulation itself: nothing runs.
+    # The same error from the simulation itself: nothing runs. A value of the
+    # wrong type the Python layer words itself, naming what is accepted.
     with pytest.raises(exc) as again:
         _core.validate_config(data)
-    assert str(again.value) == str(info.value)
+    assert again.value.path == info.value.path  # type: ignore[attr-defined]
+    if exc is ValueError:
+        assert str(again.value) == str(info.value)
 
 
 def test_the_core_refuses_another_kinds_field() -> None:

@@ -37,8 +37,11 @@ which :meth:`SimConfig.from_toml` reads back.
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import dataclasses
+import tempfile
+import math
 import os
 import sys
 from collections.abc import Mapping, Sequence
@@ -121,11 +124,13 @@ class _Section:
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):  # type: ignore[arg-type]
             cls = _CLASSES.get(str(f.type).removesuffix(" | None"))
-            if cls is not None:
-                value = getattr(self, f.name)
-                section = _as_section(cls, value)
-                if section is not value:
-                    object.__setattr__(self, f.name, section)
+            value = getattr(self, f.name)
+            # A section from what stands for one; a plain value as a field
+            # holds it (numpy scalars and arrays, lists and ranges as plain
+            # numbers and tuples), so that every path stores the same value.
+            held = _as_section(cls, value) if cls is not None else _value(value)
+            if held is not value:
+                object.__setattr__(self, f.name, held)
 
     def replace(self, **changes: Any) -> Any:
         """A copy with fields replaced (``dataclasses.replace``)."""
@@ -208,6 +213,7 @@ class _KindSection(_Section):
         refused naming its path, since it would be ignored; the estimator,
         controller and reference carry the other kinds' fields, so that a
         change of kind keeps the values that kind shares."""
+        _check_scalar("str", self.kind, f"{path}kind")
         spec = _ALL_KINDS[self._group].get(self.kind)
         if spec is not None and self._group in _STRICT_GROUPS:
             own = {f["name"] for f in spec["section"]["fields"]}
@@ -268,14 +274,16 @@ class _PathError(Exception):
 
 
 def _value(value: Any) -> Any:
-    """A value as a field holds it: numpy scalars as Python numbers, lists
-    and arrays as tuples."""
+    """A value as a field holds it: numpy scalars as Python numbers, lists,
+    ranges and arrays as tuples of them."""
     if isinstance(value, np.ndarray):
         return value.item() if value.ndim == 0 else tuple(value.tolist())
     if isinstance(value, np.generic):
         return value.item()
-    if isinstance(value, list):
-        return tuple(_plain(value))
+    if isinstance(value, (list, range)) or (
+        isinstance(value, tuple) and any(isinstance(v, (np.generic, np.ndarray)) for v in value)
+    ):
+        return tuple(_plain(v) for v in value)
     return value
 
 
@@ -430,20 +438,134 @@ def _field_error(cls: type[Exception], path: str, expected: str, got: str) -> Ex
     return error
 
 
+#: The integer fields' range: the core's int64.
+_INT_RANGE = (-(2**63), 2**63 - 1)
+#: Where a section's ``kind`` names its kind group (``controller.nominal.kind``: friction).
+_KIND_GROUP = {"nominal": "friction"}
+
+
+def _short(value: Any) -> str:
+    """``value`` for a message, short: floats as ``repr`` (``1e+300``,
+    ``5e-324``), integers of more than 20 digits by their size, anything
+    else as ``repr`` cut at 60 characters."""
+    if isinstance(value, (bool, np.bool_)):
+        return repr(bool(value))
+    if isinstance(value, (int, np.integer)):
+        text = str(int(value))
+        digits = len(text.lstrip("-"))
+        if digits <= 20:
+            return text
+        return f"{'-' if text.startswith('-') else ''}an integer of {digits} digits (~{text[0]}e{digits - 1})"
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    text = repr(value)
+    return text if len(text) <= 60 else f"{text[:57]}..."
+
+
+def _got(value: Any) -> str:
+    """``value``'s type and value for a message (``str '1e-3'``, ``Fraction(1, 1000)``)."""
+    short = _short(value)
+    name = type(value).__name__
+    return short if short.startswith(name) else f"{name} {short}"
+
+
+def _kind_choices(path: str) -> str:
+    section = path.rsplit(".", 2)[-2] if "." in path else ""
+    group = _KIND_GROUP.get(section, section)
+    kinds = _ALL_KINDS.get(group)
+    return f" (one of {', '.join(map(repr, kinds))})" if kinds else ""
+
+
 def _check_scalar(base: str, value: Any, path: str) -> None:
-    """Refuse what the core's conversion would take too loosely: a bool for a
-    number, a complex number, a non-bool for a bool."""
+    """Refuse what the core's conversion would take too loosely or word
+    poorly: a bool or a string for a number, a complex number, a number
+    beyond a 64-bit float or int, a non-bool for a bool, a non-string kind."""
     if base in ("float", "int", "tuple[float, ...]"):
-        items = value if base.startswith("tuple") and isinstance(value, (tuple, list)) else [value]
-        for item in items:
-            if isinstance(item, (bool, np.bool_)):
+        if base.startswith("tuple"):
+            if not isinstance(value, (tuple, list)):
                 raise _field_error(
-                    _core.ConfigTypeError, path, "must be a number, not a bool", repr(item)
+                    _core.ConfigTypeError,
+                    path,
+                    "must be a sequence of real numbers",
+                    _got(value),
                 )
-            if isinstance(item, (complex, np.complexfloating)):
-                raise _field_error(_core.ConfigTypeError, path, "must be a real number", repr(item))
+            items = value
+        else:
+            items = [value]
+        for item in items:
+            _check_number(base.removeprefix("tuple[").removesuffix(", ...]"), item, path)
     elif base == "bool" and not isinstance(value, (bool, np.bool_)):
-        raise _field_error(_core.ConfigTypeError, path, "must be true or false", repr(value))
+        raise _field_error(_core.ConfigTypeError, path, "must be true or false", _short(value))
+    elif base == "str" and not isinstance(value, str):
+        expected = (
+            f"must be a kind name, a string{_kind_choices(path)}"
+            if path.rsplit(".", 1)[-1] == "kind"
+            else "must be a string"
+        )
+        raise _field_error(_core.ConfigTypeError, path, expected, _got(value))
+
+
+def _check_number(base: str, item: Any, path: str) -> None:
+    if isinstance(item, _OutOfRangeFloat):
+        raise _field_error(
+            _core.ConfigError,
+            path,
+            "must be a number a 64-bit float holds (0, or a magnitude in [5e-324, 1.8e308])",
+            f"{item.text if len(item.text) <= 30 else item.text[:27] + '...'} "
+            f"(read as {float(item)!r})",
+        )
+    if isinstance(item, (bool, np.bool_)):
+        raise _field_error(_core.ConfigTypeError, path, "must be a number, not a bool", repr(item))
+    if isinstance(item, (complex, np.complexfloating)):
+        raise _field_error(_core.ConfigTypeError, path, "must be a real number", repr(item))
+    if base == "int":
+        if not isinstance(item, (int, np.integer)):
+            raise _field_error(
+                _core.ConfigTypeError,
+                path,
+                "must be an integer",
+                _got(item),
+            )
+        if not _INT_RANGE[0] <= int(item) <= _INT_RANGE[1]:
+            raise _field_error(
+                _core.ConfigError,
+                path,
+                "must be an integer in [-2^63, 2^63 - 1] (a 64-bit int)",
+                _short(item),
+            )
+        return
+    if not isinstance(item, (int, float, np.integer, np.floating)):
+        raise _field_error(
+            _core.ConfigTypeError,
+            path,
+            "must be a real number (an int or a float)",
+            _got(item),
+        )
+    if isinstance(item, (int, np.integer)) and abs(int(item)) > sys.float_info.max:
+        raise _field_error(
+            _core.ConfigError, path, "must be a finite number (within a 64-bit float)", _short(item)
+        )
+
+
+class _OutOfRangeFloat(float):
+    """A TOML float literal that a 64-bit float cannot hold (read as ``inf``,
+    or as 0 although its digits are not all zero); ``text`` is the literal."""
+
+    text: str
+
+
+def _parse_toml_float(text: str) -> float:
+    """``tomllib``'s ``parse_float``: ``float(text)``, marked when out of range."""
+    value = float(text)
+    mantissa = text.lower().split("e")[0]
+    lost = (math.isinf(value) and "inf" not in text.lower()) or (
+        value == 0 and any(c in "123456789" for c in mantissa)
+    )
+    if not lost:
+        return value
+    out = _OutOfRangeFloat(value)
+    out.text = text
+    return out
 
 
 def _check_raw(cls: type, data: Mapping[str, Any], path: str) -> None:
@@ -583,15 +705,19 @@ class _SimConfigMethods(_Section):
 
     def validate(self) -> None:
         """Check every value in the core; raises ``ValueError``/``TypeError``
-        naming the field's path. Nothing runs."""
-        _core.validate_config(self.to_dict())
+        naming the field's path. Nothing runs. What this passes, a run of
+        the configuration accepts (its length too: ``duration`` at most
+        :data:`MAX_RUN_STEPS` periods)."""
+        check_config_dict(self.to_dict())
 
     def to_toml(self) -> str:
         """The configuration as TOML (``tomli_w``); ``from_toml`` reads it back exactly.
 
         Every field is written, those of the kinds not chosen too; unset
-        optional fields (``None``) are left out.
+        optional fields (``None``) are left out. A value of the wrong type
+        is refused as :meth:`to_dict` refuses it.
         """
+        self._core_dict()
         return tomli_w.dumps(_toml_table(self))
 
     def save_toml(self, path: str | os.PathLike[str]) -> None:
@@ -600,14 +726,28 @@ class _SimConfigMethods(_Section):
         (``sampled_file`` in ``[reference]``, relative to the TOML file);
         :meth:`from_toml` reads both back exactly."""
         path = Path(_toml_path("SimConfig.save_toml", path))
+        self._core_dict()
         table = _toml_table(self)
         ref = table.get("reference", {})
+        side = None
         if any(len(ref.get(k, ())) for k in _SAMPLED):
             side = path.with_name(f"{path.stem}.samples.npz")
             arrays = {k.removeprefix("sampled_"): np.asarray(ref.pop(k), float) for k in _SAMPLED}
-            np.savez_compressed(side, **arrays)  # type: ignore[arg-type]
             ref[_SIDE_FILE] = side.name
-        path.write_text(tomli_w.dumps(table), encoding="utf-8")
+        text = tomli_w.dumps(table)
+        # Each file is written whole to a temporary file beside it and renamed
+        # over it; on any failure neither new file is left behind.
+        written: list[Path] = []
+        try:
+            if side is not None:
+                _write_atomic(side, lambda f: np.savez_compressed(f, **arrays))  # type: ignore[arg-type]
+                written.append(side)
+            _write_atomic(path, lambda f: f.write(text.encode("utf-8")))
+        except BaseException:
+            for done in written:
+                with contextlib.suppress(OSError):
+                    done.unlink()
+            raise
 
     @classmethod
     def from_toml(cls, path: str | os.PathLike[str]) -> Any:
@@ -630,14 +770,14 @@ class _SimConfigMethods(_Section):
                 e.errno, f"SimConfig.from_toml: cannot read {path!r}: {e.strerror}"
             ) from None
         try:
-            data = tomllib.loads(raw.decode("utf-8"))
+            data = _loads(raw.decode("utf-8"))
         except UnicodeDecodeError as e:
             line = raw[: e.start].count(b"\n") + 1
             raise ValueError(
                 f"SimConfig.from_toml: {path!r} is not UTF-8 text "
                 f"(byte 0x{raw[e.start]:02x} on line {line})"
             ) from None
-        except tomllib.TOMLDecodeError as e:
+        except (tomllib.TOMLDecodeError, ValueError) as e:
             raise ValueError(f"SimConfig.from_toml: {path!r} is not valid TOML: {e}") from None
         try:
             return cls.from_dict(_read_side_file(data, Path(path).parent))
@@ -654,7 +794,15 @@ class _SimConfigMethods(_Section):
     def from_toml_string(cls, text: str, base: str | Path | None = None) -> Any:
         """As :meth:`from_toml` from a string; ``sampled_file`` relative to
         ``base`` (default the working directory)."""
-        return cls.from_dict(_read_side_file(tomllib.loads(text), Path(base or ".")))
+        if not isinstance(text, str):
+            raise TypeError(
+                f"SimConfig.from_toml_string: text must be a str, got {type(text).__name__}"
+            )
+        try:
+            data = _loads(text)
+        except tomllib.TOMLDecodeError as e:
+            raise ValueError(f"SimConfig.from_toml_string: not valid TOML: {e}") from None
+        return cls.from_dict(_read_side_file(data, Path(base or ".")))
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> Any:
@@ -664,6 +812,10 @@ class _SimConfigMethods(_Section):
             raise TypeError(
                 f"SimConfig.from_dict: data must be a mapping, got {type(data).__name__}"
             )
+        try:
+            data = _plain_tree(data)
+        except RecursionError:
+            raise ValueError("SimConfig.from_dict: the data are nested too deeply") from None
         data = _upgrade(data)
         _check_raw(cls, data, "")
         core_view, others = _split_kinds(data)
@@ -673,7 +825,98 @@ class _SimConfigMethods(_Section):
             for key in keys:
                 table = table[key]
             table.update(fields)
-        return _from_dict(cls, normalized, "")
+        out = _from_dict(cls, normalized, "")
+        nominal = data.get("controller", {}).get("nominal") if isinstance(
+            data.get("controller"), Mapping
+        ) else None
+        if isinstance(nominal, Mapping):
+            # As update() fills it: the fields given, the rest from the
+            # plant's friction (not from the paper's).
+            given = {f"controller.nominal.{k}": getattr(out.controller.nominal, k) for k in nominal}
+            out = out.replace(controller=out.controller.replace(nominal=None)).update(given)
+        return out
+
+
+#: The most steps of one run (the core's limit on ``Simulation.run``): a
+#: configuration whose ``duration`` needs more is refused by ``validate``.
+MAX_RUN_STEPS = 10**9
+
+
+def check_config_dict(data: Mapping[str, Any]) -> None:
+    """Check a configuration's dict (:meth:`SimConfig.to_dict`) as a run
+    would: every value in the core, then the run's length (``duration`` at
+    most :data:`MAX_RUN_STEPS` periods). A range error of the top-level
+    ``period`` that the core reports at a section that copies it
+    (``estimator.period``) names ``period``, the field the user set."""
+    try:
+        _core.validate_config(data)
+    except _core.ConfigError as e:
+        raise _user_path(e) from None
+    period, duration = float(data["period"]), float(data["duration"])
+    if duration / period > MAX_RUN_STEPS:
+        reason = (
+            f"must be at most {MAX_RUN_STEPS * period:.6g} s "
+            f"(10^9 steps of the period {period:.6g} s), got {duration:.6g}"
+        )
+        error = _core.ConfigError(f"duration: {reason}")
+        error.path, error.reason = "duration", reason
+        raise error
+
+
+def _user_path(err: Exception) -> Exception:
+    """``err`` at ``period`` if it names ``<section>.period`` of a section
+    without a field ``period`` (the core copies the top-level period there)."""
+    path = getattr(err, "path", None)
+    if not isinstance(path, str) or not path.endswith(".period") or path.count(".") != 1:
+        return err
+    section = _CLASSES.get("SimConfig")
+    field_types = {f.name: str(f.type) for f in dataclasses.fields(section)} if section else {}
+    cls = _CLASSES.get(field_types.get(path.split(".")[0], "").removesuffix(" | None"))
+    if cls is None or "period" in {f.name for f in dataclasses.fields(cls)}:
+        return err
+    out = copy.copy(err)
+    out.path = "period"  # type: ignore[attr-defined]
+    out.args = (str(err).replace(path, "period", 1),)
+    return out
+
+
+def _loads(text: str) -> dict[str, Any]:
+    """``tomllib.loads`` with out-of-range floats marked (refused with their
+    field) and a document nested too deeply refused as a ``ValueError``."""
+    try:
+        return tomllib.loads(text, parse_float=_parse_toml_float)
+    except RecursionError:
+        raise ValueError("the TOML is nested too deeply") from None
+
+
+def _plain_tree(data: Mapping[str, Any]) -> dict[str, Any]:
+    """``data`` with nested mappings as dicts and numpy arrays and scalars,
+    tuples and ranges as plain lists and numbers (what TOML gives)."""
+    out: dict[str, Any] = {}
+    for key, value in data.items():
+        if isinstance(value, Mapping):
+            value = _plain_tree(value)
+        elif isinstance(value, (np.ndarray, np.generic, tuple, range)):
+            value = _plain(value) if not isinstance(value, range) else list(value)
+        out[key] = value
+    return out
+
+
+def _write_atomic(path: Path, write: Any) -> None:
+    """Call ``write(f)`` on a temporary binary file beside ``path``, then
+    rename it over ``path``; on failure the temporary file is removed."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
 
 
 def _toml_path(context: str, path: object) -> str:
@@ -712,7 +955,15 @@ def _read_side_file(data: dict[str, Any], base: Path) -> dict[str, Any]:
                 short = key.removeprefix("sampled_")
                 if short not in arrays:
                     raise ValueError(f"reference.{_SIDE_FILE}: {path} has no array {short!r}")
-                ref[key] = arrays[short].astype(float).tolist()
+                array = arrays[short]
+                if array.dtype.kind not in "fiu" or array.ndim != 1:
+                    raise _field_error(
+                        _core.ConfigTypeError,
+                        f"reference.{key}",
+                        f"must be a 1-D array of real numbers (from the side file {path})",
+                        f"dtype {array.dtype}, shape {array.shape}",
+                    )
+                ref[key] = array.astype(float).tolist()
     except OSError as err:
         raise ValueError(f"reference.{_SIDE_FILE}: cannot read {path}: {err}") from err
     return {**data, "reference": ref}
@@ -742,6 +993,7 @@ def _upgrade(data: Mapping[str, Any]) -> dict[str, Any]:
         if isinstance(inner, str):
             inner = {"kind": inner}
         if isinstance(inner, Mapping):
+            _refuse_both("plant", "integrator", flat, inner)
             kind = inner.get("kind", SCHEMA["integrator"][0]["kind"])
             spec = _ALL_KINDS["integrator"].get(kind)
             # A flat field of the other integrator kind is ignored.
@@ -754,9 +1006,25 @@ def _upgrade(data: Mapping[str, Any]) -> dict[str, Any]:
             table = dict(table)
             moved = {k: table.pop(k) for k in _FRICTION_KEYS if k in table}
             inner = table.get(nested, {})
+            if isinstance(inner, Mapping):
+                _refuse_both(group, nested, moved, inner)
             table[nested] = {**(inner if isinstance(inner, Mapping) else {}), **moved}
             out[group] = table
     return out
+
+
+def _refuse_both(group: str, nested: str, flat: Mapping[str, Any], inner: Mapping[str, Any]) -> None:
+    """Refuse a field set both in the flat layout and in its nested table."""
+    for key in flat:
+        if key in inner and key != "kind":
+            path = f"{group}.{nested}.{key}"
+            reason = (
+                f"set twice, in the flat layout ({group}.{key} = {_short(flat[key])}) and "
+                f"nested ({_short(inner[key])}); give it once"
+            )
+            error = _core.ConfigError(f"{path}: {reason}")
+            error.path, error.reason = path, reason
+            raise error
 
 
 _Others = list[tuple[tuple[str, ...], dict[str, Any]]]
