@@ -18,10 +18,10 @@ import os
 import stat
 import sys
 import tempfile
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager, nullcontext, suppress
 from pathlib import Path
-from typing import TextIO
+from typing import Any, TextIO
 
 import numpy as np
 import numpy.typing as npt
@@ -298,17 +298,134 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+#: Seconds to reach a Dask scheduler, and then to wait for a worker.
+SCHEDULER_TIMEOUT_S = 5.0
+
+
+def _check_threads(option: str, threads: int | None) -> None:
+    """Refuse a thread count the pool refuses, naming the option."""
+    if threads is None:
+        return
+    try:
+        _core.validate_configs([], threads=threads)
+    except (ValueError, TypeError, OverflowError) as e:
+        reason = str(e).split("threads", 1)[-1].strip(" :")
+        raise CliError(f"{option}: {reason or e}") from None
+
+
+def _writable_file(option: str, path: Path) -> None:
+    """Refuse, before any work, an output file that cannot be written: a
+    directory, or a directory that cannot be created or written to."""
+    if path.is_dir():
+        raise CliError(f"{option}: {str(path)!r} is a directory, expected a file")
+    parent = path.parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise CliError(
+            f"{option}: cannot create the directory {str(parent)!r}: {_reason(e)}"
+        ) from None
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise CliError(f"{option}: cannot write into {str(parent)!r}: permission denied")
+
+
+def _write_whole(option: str, path: Path, write: Callable[[Path], object]) -> None:
+    """``write(tmp)`` to a temporary file beside ``path``, renamed over it
+    when complete; on failure nothing is left and the error names ``option``."""
+    # The temporary name keeps the suffix, by which writers choose the format.
+    fd, tmp_name = tempfile.mkstemp(
+        dir=path.parent, prefix=f".{path.stem}.tmp-", suffix=path.suffix
+    )
+    os.close(fd)
+    tmp = Path(tmp_name)
+    try:
+        write(tmp)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        os.replace(tmp, path)
+    except OSError as e:
+        with suppress(OSError):
+            tmp.unlink()
+        raise CliError(f"{option}: cannot write {str(path)!r}: {_reason(e)}") from None
+    except BaseException:
+        with suppress(OSError):
+            tmp.unlink()
+        raise
+
+
+def _probe_scheduler(address: str, timeout: float) -> Any:
+    """The identity of the Dask server at ``address`` (a dict), asked over
+    Dask's protocol with every step bounded by ``timeout``: a server that
+    does not speak it (an HTTP server, a dashboard) times out instead of
+    holding the connection open."""
+    import asyncio
+
+    from distributed.comm import connect
+
+    async def ask() -> Any:
+        comm = await connect(address, timeout=timeout)
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    async def bounded() -> Any:
+        return await asyncio.wait_for(ask(), timeout)
+
+    return asyncio.run(bounded())
+
+
+def _scheduler_client(address: str) -> Any:
+    """A Dask client of the scheduler at ``address``, refused naming
+    ``--scheduler`` when nothing answers as a scheduler within
+    :data:`SCHEDULER_TIMEOUT_S` (a closed port, another server) or when it
+    has no worker in that time."""
+    import logging
+
+    from distributed import Client
+
+    # A failed connection is reported here, once, not by distributed's logger.
+    logging.getLogger("distributed").setLevel(logging.CRITICAL)
+    timeout = SCHEDULER_TIMEOUT_S
+    try:
+        identity = _probe_scheduler(address, timeout)
+    except Exception as e:  # OSError, TimeoutError, and distributed's own (a bad address)
+        detail = str(e).splitlines()[0] if str(e) else "no answer"
+        raise CliError(
+            f"--scheduler: no Dask scheduler answers at {address!r} within {timeout:g} s "
+            f"({type(e).__name__}: {detail})"
+        ) from None
+    if not isinstance(identity, dict) or identity.get("type") != "Scheduler":
+        kind = identity.get("type") if isinstance(identity, dict) else type(identity).__name__
+        raise CliError(f"--scheduler: {address!r} is not a Dask scheduler (it is a {kind})")
+    client = Client(address, timeout=timeout, set_as_default=False)
+    try:
+        client.wait_for_workers(1, timeout=timeout)
+    except (TimeoutError, OSError):
+        client.close()
+        raise CliError(
+            f"--scheduler: the scheduler at {address!r} has no worker (none joined within "
+            f"{timeout:g} s); start some: dask worker {address}"
+        ) from None
+    return client
+
+
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from encoder_ctrl.sweep_files import load_sweep, plot_sweep
 
-    spec = load_sweep(args.sweep)
     out = Path(args.out)
+    if args.out == "":
+        raise CliError("--out: expected a file name, got ''")
     if out.suffix not in (".csv", ".parquet"):
         raise CliError(f"--out: must end in .csv or .parquet, got {str(out)!r}")
     if args.scheduler is not None and args.workers is not None:
         raise CliError("--scheduler and --workers: give one (a running cluster or a local one)")
     if args.workers is not None and args.workers < 1:
         raise CliError(f"--workers: must be >= 1, got {args.workers}")
+    _check_threads("--threads", args.threads)
+    spec = load_sweep(args.sweep)
     if out.suffix == ".parquet":
         try:
             import pyarrow  # noqa: F401
@@ -317,6 +434,15 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
                 "--out: writing parquet needs pyarrow (pip install 'encoder_ctrl[sweep]'); "
                 "or write .csv"
             ) from None
+    grid = list(spec.grid or {})
+    plot = out.with_suffix(".png")
+    plotting = not args.no_plot and spec.samples is None and len(grid) in (1, 2)
+    _writable_file("--out", out)
+    if plotting and plot.is_dir():
+        raise CliError(
+            f"--out: the plot {str(plot)!r} beside {str(out)!r} is a directory "
+            "(give another --out or --no-plot)"
+        )
     run = {"threads": args.threads, "progress": not args.no_progress}
     if args.scheduler is None and args.workers is None:
         frame = spec.run(**run)
@@ -328,7 +454,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
                 "--scheduler/--workers need Dask: pip install 'encoder_ctrl[dask]'"
             ) from None
         if args.scheduler is not None:
-            with Client(args.scheduler) as client:
+            with _scheduler_client(args.scheduler) as client:
                 frame = spec.run(executor=client, **run)
         else:
             with (
@@ -338,17 +464,22 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
                 Client(cluster) as client,
             ):
                 frame = spec.run(executor=client, **run)
-    out.parent.mkdir(parents=True, exist_ok=True)
     if out.suffix == ".parquet":
-        frame.to_parquet(out, index=False)
+        _write_whole("--out", out, lambda tmp: frame.to_parquet(tmp, index=False))
     else:
-        frame.to_csv(out, index=False, float_format="%.17g")
+        _write_whole(
+            "--out", out, lambda tmp: frame.to_csv(tmp, index=False, float_format="%.17g")
+        )
     failed = int(frame["error"].notna().sum())
     print(f"{len(frame)} runs, {failed} failed; wrote {out}", file=sys.stderr)
-    grid = list(spec.grid or {})
-    if not args.no_plot and spec.samples is None:
-        plot = out.with_suffix(".png")
-        if plot_sweep(frame, grid, spec.metric, plot):
+    if plotting:
+        done: list[bool] = []
+        _write_whole(
+            "--out (the plot)",
+            plot,
+            lambda tmp: done.append(plot_sweep(frame, grid, spec.metric, tmp)),
+        )
+        if done and done[0]:
             print(f"  {spec.metric} plotted in {plot}", file=sys.stderr)
     return 0
 
@@ -506,6 +637,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(args.func(args))
     except (CliError, ValueError, TypeError, OverflowError, RuntimeError) as e:
         parser.exit(2, f"encoder-ctrl: error: {e}\n")
+    except OSError as e:  # a file the command reads or writes, not named by it
+        where = f" {str(e.filename)!r}" if e.filename is not None else ""
+        parser.exit(2, f"encoder-ctrl: error: cannot access{where}: {_reason(e)}\n")
     except MemoryError as e:
         parser.exit(2, f"encoder-ctrl: error: out of memory{f': {e}' if str(e) else ''}\n")
     except KeyboardInterrupt:

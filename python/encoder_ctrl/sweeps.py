@@ -142,18 +142,34 @@ def random_design(
         raise ValueError(f"random_design: n must be an integer >= 1, got {n!r}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer, np.random.SeedSequence)):
         raise TypeError(f"random_design: seed must be an int or a SeedSequence, got {seed!r}")
+    if not isinstance(seed, np.random.SeedSequence) and not 0 <= int(seed) < 2**128:
+        raise ValueError(f"random_design: seed must be an integer >= 0, got {seed!r}")
+    for name in ranges:
+        _check_name("random_design: ranges", name)
+    if isinstance(log, (str, bytes)):
+        raise TypeError(f"random_design: log must be a list of field names, got {log!r}")
     logs = set(log)
     unknown = logs - set(ranges)
     if unknown:
         raise ValueError(f"random_design: log names fields not in ranges: {sorted(unknown)}")
     lows, highs = [], []
     for name, bounds in ranges.items():
-        try:
-            low, high = (float(b) for b in bounds)
-        except (TypeError, ValueError):
-            raise ValueError(
-                f"random_design: ranges[{name!r}] must be (low, high), got {bounds!r}"
-            ) from None
+        pair = list(bounds) if isinstance(bounds, (Sequence, np.ndarray)) else None
+        if (
+            isinstance(bounds, (str, bytes))
+            or pair is None
+            or len(pair) != 2
+            or not all(
+                isinstance(b, (int, float, np.integer, np.floating))
+                and not isinstance(b, (bool, np.bool_))
+                for b in pair
+            )
+        ):
+            raise TypeError(
+                f"random_design: ranges[{name!r}] must be (low, high), two real numbers "
+                f"(not strings or bools), got {bounds!r}"
+            )
+        low, high = (float(b) for b in pair)
         if not (math.isfinite(low) and math.isfinite(high) and low <= high):
             raise ValueError(
                 f"random_design: ranges[{name!r}] must be finite with low <= high, got {bounds!r}"
@@ -175,6 +191,15 @@ def random_design(
     return [dict(zip(names, row)) for row in values.tolist()]
 
 
+def _check_name(where: str, name: object) -> None:
+    """Refuse a field name that is not a non-empty dotted string."""
+    if not isinstance(name, str) or not name:
+        raise TypeError(
+            f"{where}: field names must be dotted strings ('controller.error_pole'), "
+            f"got {name!r}"
+        )
+
+
 def _design(
     grid: Mapping[str, Sequence[Any]] | None,
     samples: Sequence[Mapping[str, Any]] | pd.DataFrame | None,
@@ -188,6 +213,7 @@ def _design(
             raise TypeError(f"sweep: grid must be a mapping of field -> values, got {grid!r}")
         axes = []
         for name, values in grid.items():
+            _check_name("sweep: grid", name)
             if isinstance(values, np.ndarray):
                 values = values.tolist()
             if isinstance(values, (str, bytes)) or not isinstance(values, Sequence):
@@ -210,6 +236,8 @@ def _design(
         for i, s in enumerate(samples):
             if not isinstance(s, Mapping):
                 raise TypeError(f"sweep: samples[{i}] must be a dict of field -> value, got {s!r}")
+            for name in s:
+                _check_name(f"sweep: samples[{i}]", name)
         sample_rows = [dict(s) for s in samples]
     seed_rows: list[dict[str, Any]] = [{}]
     if seeds is not None:
