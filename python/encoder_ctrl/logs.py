@@ -64,20 +64,32 @@ def _reason(e: Exception) -> str:
 def read_float_columns(path: str | Path, columns: list[str]) -> dict[str, Array]:
     """Read float columns of a CSV log (a header row of names, comma separated).
 
-    Whitespace around names and values is ignored; blank lines are skipped.
-    Raises ``ValueError`` naming the file and line of the first bad row (a
-    wrong number of fields, or a value that is not a finite number), a
-    missing column, or a log without data rows.
+    The log is UTF-8 text, as :func:`read_counts` reads it (a leading
+    byte-order mark is allowed). Whitespace around names and values is
+    ignored; blank lines are skipped. Raises ``ValueError`` naming the file
+    and line of the first bad row (a wrong number of fields, or a value that
+    is not a finite number), a missing or repeated column, or a log without
+    data rows.
     """
     path = Path(path)
     try:
-        text = path.read_text()
-    except (OSError, UnicodeDecodeError) as e:
-        raise ValueError(f"cannot read log {str(path)!r}: {e}") from None
+        raw = path.read_bytes()
+    except (OSError, ValueError) as e:
+        raise ValueError(f"cannot read log {str(path)!r}: {_reason(e)}") from None
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        line = raw[: e.start].count(b"\n") + 1
+        raise ValueError(
+            f"{path}: not UTF-8 text (byte 0x{raw[e.start]:02x} on line {line})"
+        ) from None
     lines = text.splitlines()
     if not lines:
         raise ValueError(f"{path}: the log is empty (no header row)")
     names = [n.strip() for n in lines[0].split(",")]
+    repeated = sorted({n for n in names if names.count(n) > 1})
+    if repeated:
+        raise ValueError(f"{path}: the header names column {repeated[0]!r} more than once")
     missing = [c for c in columns if c not in names]
     if missing:
         raise ValueError(f"{path}: no column {missing[0]!r}; the log's columns are {names}")

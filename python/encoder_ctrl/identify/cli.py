@@ -74,6 +74,10 @@ def _from_log(args: argparse.Namespace, error: type[Exception]) -> Any:
             "identify LOG.csv: give --velocity COL, or --counts COL with "
             "--pulses-per-rev N and --period T"
         )
+    column = args.velocity if args.velocity is not None else args.counts
+    if column == args.torque:
+        option = "--velocity" if args.velocity is not None else "--counts"
+        raise error(f"identify: {option} and --torque name the same column {column!r}")
     if args.velocity is not None:
         cols = read_float_columns(args.log, [args.velocity, args.torque])
         velocity, torque = cols[args.velocity], cols[args.torque]
@@ -83,17 +87,43 @@ def _from_log(args: argparse.Namespace, error: type[Exception]) -> Any:
         from encoder_ctrl.encoder import Encoder
         from encoder_ctrl.estimators import BackwardDifference
 
+        from encoder_ctrl import _core
+
         try:
             resolution = Encoder(args.pulses_per_rev).resolution
         except (ValueError, OverflowError) as e:
             raise error(f"--pulses-per-rev: {e}") from None
+        options = {"period": "--period", "min_pulses": "--min-pulses", "max_steps": "--max-steps"}
+        try:
+            est = BackwardDifference(
+                resolution, args.period, min_pulses=args.min_pulses, max_steps=args.max_steps
+            )
+        except (ValueError, TypeError, OverflowError) as e:
+            parameter = getattr(e, "parameter", None) if isinstance(e, _core.ParameterError) else None
+            option = options.get(parameter) if parameter is not None else None
+            raise error(f"{option}: {e}" if option else str(e)) from None
         counts = read_counts(args.log, args.counts)
         torque = read_float_columns(args.log, [args.torque])[args.torque]
-        est = BackwardDifference(
-            resolution, args.period, min_pulses=args.min_pulses, max_steps=args.max_steps
-        )
         velocity = est.process(counts).velocity
     return from_samples(velocity, torque)
+
+
+def _check_out(out: str, error: type[Exception]) -> None:
+    """Refuse, before any work, an ``--out`` that cannot be the output directory."""
+    import os
+    from pathlib import Path
+
+    if out == "":
+        raise error("--out: expected a directory name, got ''")
+    path = Path(out)
+    if path.exists() and not path.is_dir():
+        raise error(f"--out: {out!r} exists and is not a directory")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise error(f"--out: cannot create the directory {out!r}: {e.strerror or e}") from None
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise error(f"--out: cannot write into {out!r}: permission denied")
 
 
 def run_identify(args: argparse.Namespace, error: type[Exception]) -> int:
@@ -102,6 +132,7 @@ def run_identify(args: argparse.Namespace, error: type[Exception]) -> int:
         raise error("identify: give a LOG.csv or --simulate (exactly one)")
     if (args.config is not None or args.quick) and not args.simulate:
         raise error("identify: --config and --quick go with --simulate")
+    _check_out(args.out, error)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         if args.simulate:
@@ -112,7 +143,13 @@ def run_identify(args: argparse.Namespace, error: type[Exception]) -> int:
             ident = run_experiments(config, quick=args.quick).fit()
         else:
             ident = _from_log(args, error)
-    paths = ident.write(args.out)
+    try:
+        paths = ident.write(args.out)
+    except OSError as e:
+        where = e.filename if e.filename is not None else args.out
+        raise error(
+            f"--out: cannot write {str(where)!r}: {e.strerror or e}; nothing was written"
+        ) from None
     report = ident.report()
     print(report, end="")
     shown = set()

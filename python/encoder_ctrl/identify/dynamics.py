@@ -22,7 +22,13 @@ from typing import Any
 import numpy as np
 
 from encoder_ctrl.friction import FrictionParams, friction_torque
-from encoder_ctrl.identify._common import Array, IdentificationWarning, finite_array
+from encoder_ctrl.identify._common import (
+    Array,
+    IdentificationWarning,
+    check_int,
+    check_real,
+    finite_array,
+)
 
 __all__ = ["InertiaFit", "RippleFit", "fit_inertia", "fit_ripple"]
 
@@ -31,8 +37,13 @@ __all__ = ["InertiaFit", "RippleFit", "fit_inertia", "fit_ripple"]
 class RippleFit:
     """``w sin(2 pi q / L + phi) sgn(v)``: amplitude [N m], period [rad], phase [rad].
 
-    ``detected`` is False when the amplitude is within three standard errors
-    of zero; ``periods``/``rss`` hold the scan (residual sum of squares).
+    ``detected`` is True when the amplitude is more than three standard
+    errors from zero, the line is present at every scan speed, and it is
+    significant against noise and a linear trend: ``p_value`` (the F-test of
+    the sine against a level and trend per speed, times the number of
+    independent periods scanned) below :data:`RIPPLE_ALPHA`. A constant
+    torque, a trend or pure noise is not a ripple. ``periods``/``rss`` hold
+    the scan (residual sum of squares).
     """
 
     amplitude: float
@@ -43,9 +54,14 @@ class RippleFit:
     detected: bool
     periods: Array = dc.field(repr=False)
     rss: Array = dc.field(repr=False)
+    p_value: float = float("nan")
 
     def report(self) -> str:
-        state = "" if self.detected else " (not detected: within 3 standard errors of 0)"
+        state = (
+            ""
+            if self.detected
+            else f" (not detected: not significant against noise and a trend, p = {self.p_value:.2g})"
+        )
         return (
             f"ripple: w = {self.amplitude:.4g} +- {self.amplitude_stderr:.2g} N m, "
             f"L = {self.period:.5g} rad, phi = {self.phase:.3f} rad{state}; "
@@ -69,43 +85,127 @@ class InertiaFit:
         )
 
 
+#: Samples per block of the ripple's sums: memory stays ``O(block x 64)``
+#: whatever the number of samples (no ``samples x periods`` array).
+_BLOCK = 1 << 15
+
+
 def _ripple_rss(
     q: Array, y: Array, groups: Array, periods: Array, chunk: int = 64
 ) -> tuple[Array, Array, Array]:
     """Residual sum of squares of the sine/cosine fit at each period.
 
     One level per group, then ``sin``, ``cos``: the normal equations of all
-    periods of a chunk are built from sums and solved as one batch.
-    Returns the RSS, the coefficients and their covariances, per period.
+    periods of a chunk are built from sums over blocks of :data:`_BLOCK`
+    samples and solved as one batch. Returns the RSS, the coefficients and
+    their covariances, per period.
     """
-    gm = np.column_stack([groups == g for g in np.unique(groups)]).astype(np.float64)
-    k = gm.shape[1] + 2
+    _, idx = np.unique(groups, return_inverse=True)
+    g = int(idx.max()) + 1 if idx.size else 0
+    k = g + 2
     rss = np.empty(periods.size)
     coefs = np.empty((periods.size, k))
     covs = np.empty((periods.size, k, k))
     yy = float(y @ y)
+    counts = np.bincount(idx, minlength=g).astype(np.float64)
+    gy = np.bincount(idx, weights=y, minlength=g)
     for lo in range(0, periods.size, chunk):
         ls = periods[lo : lo + chunk]
-        ang = np.multiply.outer(2 * np.pi * q, 1 / ls)
-        sn, cs = np.sin(ang), np.cos(ang)
-        ata = np.empty((ls.size, k, k))
-        ata[:, :-2, :-2] = gm.T @ gm
-        ata[:, :-2, -2] = ata[:, -2, :-2] = np.einsum("ig,ij->jg", gm, sn)
-        ata[:, :-2, -1] = ata[:, -1, :-2] = np.einsum("ig,ij->jg", gm, cs)
-        ata[:, -2, -2] = np.einsum("ij,ij->j", sn, sn)
-        ata[:, -1, -1] = np.einsum("ij,ij->j", cs, cs)
-        ata[:, -2, -1] = ata[:, -1, -2] = np.einsum("ij,ij->j", sn, cs)
-        aty = np.empty((ls.size, k))
-        aty[:, :-2] = gm.T @ y
-        aty[:, -2] = np.einsum("i,ij->j", y, sn)
-        aty[:, -1] = np.einsum("i,ij->j", y, cs)
+        m = ls.size
+        gs, gc = np.zeros((m, g)), np.zeros((m, g))
+        ss, cc, sc, ys, yc = (np.zeros(m) for _ in range(5))
+        for a in range(0, q.size, _BLOCK):
+            ia = idx[a : a + _BLOCK]
+            ya = y[a : a + _BLOCK]
+            ang = np.multiply.outer(2 * np.pi * q[a : a + _BLOCK], 1 / ls)
+            sn, cs = np.sin(ang), np.cos(ang)
+            flat = (ia[:, None] * m + np.arange(m)).ravel()
+            gs += np.bincount(flat, weights=sn.ravel(), minlength=g * m).reshape(g, m).T
+            gc += np.bincount(flat, weights=cs.ravel(), minlength=g * m).reshape(g, m).T
+            ss += np.einsum("ij,ij->j", sn, sn)
+            cc += np.einsum("ij,ij->j", cs, cs)
+            sc += np.einsum("ij,ij->j", sn, cs)
+            ys += ya @ sn
+            yc += ya @ cs
+        ata = np.zeros((m, k, k))
+        ata[:, :-2, :-2] = np.diag(counts)
+        ata[:, :-2, -2] = ata[:, -2, :-2] = gs
+        ata[:, :-2, -1] = ata[:, -1, :-2] = gc
+        ata[:, -2, -2] = ss
+        ata[:, -1, -1] = cc
+        ata[:, -2, -1] = ata[:, -1, -2] = sc
+        aty = np.empty((m, k))
+        aty[:, :-2] = gy
+        aty[:, -2] = ys
+        aty[:, -1] = yc
         inv = np.linalg.pinv(ata)
         c = np.einsum("lij,lj->li", inv, aty)
         r = np.maximum(yy - np.einsum("li,li->l", c, aty), 0.0)
-        rss[lo : lo + ls.size] = r
-        coefs[lo : lo + ls.size] = c
-        covs[lo : lo + ls.size] = inv * (r / max(y.size - k, 1))[:, None, None]
+        rss[lo : lo + m] = r
+        coefs[lo : lo + m] = c
+        covs[lo : lo + m] = inv * (r / max(y.size - k, 1))[:, None, None]
     return rss, coefs, covs
+
+
+#: A ripple is reported detected when the F-test of the sine at the period
+#: found, against a level and a linear trend per speed, has a p-value under
+#: this after multiplying by the number of independent periods scanned.
+RIPPLE_ALPHA = 1e-3
+
+
+def _ripple_significance(q: Array, y: Array, groups: Array, period: float, cells: float) -> float:
+    """The corrected p-value of the sine at ``period``: the F-test of the
+    model ``level + trend (per group) + sin + cos`` against ``level + trend``
+    (per group), times ``cells`` (the independent periods the scan chose
+    from, so that the largest of many noise peaks is not taken for a line).
+    1 when there is no variation to explain (a constant, an exact trend)."""
+    from scipy.stats import f as f_dist
+
+    _, idx = np.unique(groups, return_inverse=True)
+    g = int(idx.max()) + 1
+    counts = np.bincount(idx, minlength=g).astype(np.float64)
+    centre = np.bincount(idx, weights=q, minlength=g) / counts
+    scale = max(float(np.ptp(q)), 1e-300)
+    k = 2 * g + 2
+
+    def columns(a: int) -> Array:
+        ia = idx[a : a + _BLOCK]
+        qa = q[a : a + _BLOCK]
+        cols = np.zeros((qa.size, k))
+        rows = np.arange(qa.size)
+        cols[rows, ia] = 1.0
+        cols[rows, g + ia] = (qa - centre[ia]) / scale
+        ang = 2 * np.pi * qa / period
+        cols[:, -2], cols[:, -1] = np.sin(ang), np.cos(ang)
+        return cols
+
+    ata = np.zeros((k, k))
+    aty = np.zeros(k)
+    for a in range(0, q.size, _BLOCK):
+        cols = columns(a)
+        ata += cols.T @ cols
+        aty += cols.T @ y[a : a + _BLOCK]
+    yy = float(y @ y)
+
+    def rss(n: int) -> float:
+        # The residuals summed directly (not yy - c.aty, which cancels to
+        # rounding noise when the model fits exactly).
+        c = np.linalg.pinv(ata[:n, :n]) @ aty[:n]
+        total = 0.0
+        for a in range(0, q.size, _BLOCK):
+            r = y[a : a + _BLOCK] - columns(a)[:, :n] @ c
+            total += float(r @ r)
+        return total
+
+    null, alt = rss(2 * g), rss(k)
+    dof = y.size - k
+    # Nothing to explain beyond rounding (a constant, an exact trend).
+    if dof <= 0 or null <= (64 * np.finfo(float).eps) ** 2 * max(yy, 1e-300):
+        return 1.0
+    if alt <= 0:
+        return 0.0
+    stat = ((null - alt) / 2) / (alt / dof)
+    return float(min(1.0, f_dist.sf(stat, 2, dof) * max(cells, 1.0)))
 
 
 def _spectral_peak(
@@ -192,6 +292,13 @@ def fit_ripple(
     q = finite_array(position, "fit_ripple", "position")
     tau = finite_array(torque, "fit_ripple", "torque")
     v = finite_array(velocity, "fit_ripple", "velocity")
+    bounds = {
+        name: None if value is None else check_real(
+            value, "fit_ripple", name, low=0.0, low_open=True, unit="rad"
+        )
+        for name, value in (("min_period", min_period), ("max_period", max_period))
+    }
+    min_period, max_period = bounds["min_period"], bounds["max_period"]
     if not q.size == tau.size == v.size:
         raise ValueError(
             f"fit_ripple: position, torque and velocity must have the same length, "
@@ -207,8 +314,9 @@ def fit_ripple(
     if q.size < 8 or not 0 < lo < hi:
         raise ValueError(
             f"fit_ripple: the ripple cannot be identified: {q.size} moving samples over "
-            f"{span:.3g} rad; need a scan covering at least two periods of "
-            f"{lo:.3g} rad or more"
+            f"{span:.3g} rad; need at least 8, and periods to scan from min_period "
+            f"{lo:.3g} rad up to max_period {hi:.3g} rad (at most half the span), "
+            "min_period below max_period"
         )
     y = np.sign(v) * tau
     speeds = np.abs(v)
@@ -227,7 +335,12 @@ def fit_ripple(
     w, phi = float(np.hypot(a, b)), float(np.arctan2(b, a))
     grad = np.array([a, b]) / w if w > 0 else np.array([1.0, 0.0])
     w_err = float(np.sqrt(max(grad @ cov[-2:, -2:] @ grad, 0.0)))
-    detected = bool(w > 3 * w_err and agree)
+    # The independent periods the scan chose from: resolution cells 1/span
+    # across the band of spatial frequencies [1/hi, 1/lo].
+    cells = span * (1 / lo - 1 / hi)
+    p_value = _ripple_significance(q, y, v, float(fine[j]), cells)
+    significant = p_value < RIPPLE_ALPHA
+    detected = bool(w > 3 * w_err and agree and significant)
     if not agree:
         warnings.warn(
             f"fit_ripple: ripple not identified: the line at L = {period:.4g} rad is not "
@@ -238,7 +351,9 @@ def fit_ripple(
         )
     elif not detected:
         warnings.warn(
-            f"fit_ripple: ripple amplitude not identified (w = {w:.3g} +- {w_err:.2g} N m)",
+            f"fit_ripple: ripple not identified (w = {w:.3g} +- {w_err:.2g} N m; the line "
+            f"against noise and a trend: p = {p_value:.2g} over the periods scanned, "
+            f"need < {RIPPLE_ALPHA:g})",
             IdentificationWarning,
             stacklevel=2,
         )
@@ -251,6 +366,7 @@ def fit_ripple(
         detected=bool(detected),
         periods=fine,
         rss=frss,
+        p_value=p_value,
     )
 
 
@@ -293,9 +409,12 @@ def fit_inertia(
     qs, taus = _as_runs(position, "position"), _as_runs(torque, "torque")
     if len(qs) != len(taus) or any(a.size != b.size for a, b in zip(qs, taus)):
         raise ValueError("fit_inertia: position and torque must have matching lengths")
-    if not period > 0:
-        raise ValueError(f"fit_inertia: period must be > 0, got {period!r}")
-    h, T = int(half_window), float(period)
+    T = check_real(period, "fit_inertia", "period", low=0.0, high=1e4, low_open=True, unit="s")
+    h = check_int(half_window, "fit_inertia", "half_window", low=1, high=10**6)
+    if not isinstance(friction, FrictionParams):
+        raise TypeError(
+            f"fit_inertia: friction must be a FrictionParams, got {type(friction).__name__}"
+        )
     per_step: list[tuple[Array, Array]] = []
     for q, tau in zip(qs, taus):
         n = q.size
@@ -327,6 +446,12 @@ def fit_inertia(
     if not np.any(x != 0):
         raise ValueError("fit_inertia: the velocity does not change: inertia not identified")
     m = float(x @ y / (x @ x))
+    if not m > 0:
+        raise ValueError(
+            f"fit_inertia: the fitted inertia is {m:.4g} kg m^2, not positive: the velocity "
+            "changes against the torque steps (time-reversed data, or the torque and the "
+            "position in opposite sign conventions?)"
+        )
     each = [float(px @ py / (px @ px)) for px, py in per_step if np.any(px != 0)]
     if len(each) >= 2:
         err = float(np.std(each, ddof=1) / np.sqrt(len(each)))

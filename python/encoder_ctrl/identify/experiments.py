@@ -29,7 +29,13 @@ import numpy.typing as npt
 
 from encoder_ctrl import _core
 from encoder_ctrl.encoder import Encoder
-from encoder_ctrl.identify._common import Array, IdentificationWarning
+from encoder_ctrl.identify._common import (
+    Array,
+    IdentificationWarning,
+    check_flag,
+    check_int,
+    check_real,
+)
 from encoder_ctrl.identify.dynamics import RippleFit, fit_ripple
 from encoder_ctrl.plant import Plant
 from encoder_ctrl.simulation import (
@@ -50,6 +56,13 @@ QUICK_SPEEDS, QUICK_MEASURE_S, QUICK_SCAN_S = 8, 0.3, 1.0
 SMOOTH_MEAN = 0.03
 #: ... and the estimate's standard deviation below this fraction of it.
 SMOOTH_SPREAD = 0.2
+#: Most speeds of ``n_speeds``.
+MAX_SPEEDS = 1000
+#: Longest settling, averaging or scan time of one run [s].
+MAX_EXPERIMENT_S = 3600.0
+#: Fastest speed, as a fraction of a revolution per sample: beyond a quarter
+#: turn per sample the encoder's counts alias (and the loop cannot follow).
+MAX_TURN_PER_SAMPLE = 0.25
 
 
 @dc.dataclass(frozen=True)
@@ -271,13 +284,44 @@ def run_experiments(
         Shorter experiments (``QUICK_*``: 8 speeds, 0.3 s averages, 1 s scans)
         for tests and a first look; the explicit arguments above are ignored.
     """
+    name = "run_experiments"
+    for flag, value in (("breakaway", breakaway), ("inertia", inertia), ("quick", quick)):
+        check_flag(value, name, flag)
+    n_speeds = check_int(n_speeds, name, "n_speeds", low=2, high=MAX_SPEEDS)
+    settle_s = check_real(settle_s, name, "settle_s", low=0.0, high=MAX_EXPERIMENT_S, unit="s")
+    for label, value in (("measure_s", measure_s), ("scan_s", scan_s)):
+        check_real(value, name, label, low=0.0, high=MAX_EXPERIMENT_S, low_open=True, unit="s")
     if quick:
         n_speeds, measure_s, scan_s = QUICK_SPEEDS, QUICK_MEASURE_S, QUICK_SCAN_S
     config = _config_of(config_or_plant)
     T, R = config.period, 2 * np.pi / config.encoder.pulses_per_rev
-    cps = np.geomspace(0.5, 100.0, n_speeds) if speeds is None else np.asarray(speeds, float)
-    if cps.ndim != 1 or cps.size == 0 or not np.all(np.isfinite(cps) & (cps > 0)):
-        raise ValueError(f"run_experiments: speeds must be positive counts per sample, got {cps}")
+    friction = config.plant.friction
+    if all(getattr(friction, k, 0.0) == 0 for k in ("viscous", "coulomb", "static")):
+        raise ValueError(
+            f"{name}: the plant has no friction (plant.friction: viscous, coulomb and static "
+            "all 0): there is nothing to identify"
+        )
+    fastest = MAX_TURN_PER_SAMPLE * config.encoder.pulses_per_rev
+    if speeds is None:
+        cps = np.geomspace(0.5, 100.0, n_speeds)
+    else:
+        if isinstance(speeds, (str, bytes)):
+            raise TypeError(f"{name}: speeds must be numbers (counts per sample), got {speeds!r}")
+        cps = np.asarray(speeds)
+        if cps.dtype.kind not in "fiu":
+            raise TypeError(
+                f"{name}: speeds must be numbers (counts per sample), got dtype {cps.dtype}"
+            )
+        cps = cps.astype(float)
+    if (
+        cps.ndim != 1
+        or cps.size == 0
+        or not np.all(np.isfinite(cps) & (cps > 0) & (cps <= fastest))
+    ):
+        raise ValueError(
+            f"{name}: speeds must be a list of counts per sample in (0, {fastest:g}] "
+            f"(a quarter turn per sample of this encoder), got {np.array2string(cps, threshold=8)}"
+        )
     rq, rt, rv = _ripple_scan(config, scan_s)
     rip: RippleFit | None
     try:

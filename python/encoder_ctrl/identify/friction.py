@@ -22,6 +22,7 @@ from encoder_ctrl.friction import FrictionParams
 from encoder_ctrl.identify._common import (
     Array,
     IdentificationWarning,
+    check_flag,
     finite_array,
     least_squares,
 )
@@ -46,6 +47,25 @@ NOISE_FLOOR = 1e-3
 #: A parameter whose standard error exceeds this fraction of its value is
 #: reported as poorly identified.
 POOR_RELATIVE_STDERR = 0.25
+#: Largest |velocity| accepted [rad/s] (about 10^7 rpm): beyond it the data
+#: are in other units (counts per second) and the fit overflows.
+MAX_SPEED = 1e6
+#: Largest |torque| accepted [N m].
+MAX_TORQUE = 1e9
+#: Speeds above this [rad/s] (about 10^5 rpm) are fitted with a warning:
+#: velocities in counts per second or per sample rather than rad/s?
+PLAUSIBLE_SPEED = 1e4
+#: The Stribeck constant is bounded so that ``exp(-Ft v^2)`` at the slowest
+#: speed is no smaller than ``exp(-STRIBECK_EXPONENT)``: a faster decay is
+#: invisible in the data (an outlier could otherwise drive it to 1e23).
+STRIBECK_EXPONENT = 50.0
+#: ... and the static friction to this multiple of the torque's 90th percentile.
+STATIC_TORQUE_FACTOR = 10.0
+#: A sample whose residual exceeds this many robust standard deviations is
+#: reported as an outlier.
+OUTLIER_SIGMAS = 10.0
+#: The losses of ``scipy.optimize.least_squares``.
+LOSSES = ("linear", "soft_l1", "huber", "cauchy", "arctan")
 
 
 @dc.dataclass(frozen=True)
@@ -87,8 +107,23 @@ class FrictionFit:
     inertia: float | None = None
 
     def predict(self, velocity: Any) -> Array:
-        """The fitted map at ``velocity`` [rad/s] (0 where ``v = 0``)."""
-        v = np.asarray(velocity, dtype=np.float64)
+        """The fitted map at ``velocity`` [rad/s] (0 where ``v = 0``); a
+        velocity that is not a finite real number is refused (``ValueError``,
+        ``TypeError``), never mapped to NaN."""
+        if isinstance(velocity, (str, bytes)):
+            raise TypeError(f"FrictionFit.predict: velocity must be real numbers, got {velocity!r}")
+        v = np.asarray(velocity)
+        if v.dtype.kind not in "fiu":
+            raise TypeError(
+                f"FrictionFit.predict: velocity must be real numbers, got dtype {v.dtype}"
+            )
+        v = v.astype(np.float64)
+        bad = np.flatnonzero(~np.isfinite(v.reshape(-1)))
+        if bad.size:
+            raise ValueError(
+                f"FrictionFit.predict: velocity must be finite, got {v.reshape(-1)[bad[0]]} "
+                f"(at flat index {int(bad[0])})"
+            )
         return _model(self.params, v)
 
     def with_inertia(self, inertia: float | None) -> FrictionFit:
@@ -171,6 +206,18 @@ def _jac(x: Array, u: Array) -> Array:
     return np.column_stack([u, np.ones_like(u), ex, -x[2] * u * u * ex])
 
 
+def _upper_bounds(u: Array, y: Array) -> Array:
+    """Upper bounds of ``B, Fc, Fs, Ft``: the Stribeck decay no faster than
+    :data:`STRIBECK_EXPONENT` at the slowest speed, the static friction at
+    most :data:`STATIC_TORQUE_FACTOR` times the torque's 90th percentile
+    (so that one outlier does not lift the bound)."""
+    slowest = float(np.min(u[u > 0])) if np.any(u > 0) else 1.0
+    peak = max(float(np.quantile(np.abs(y), 0.9)), 1e-300)
+    return np.array(
+        [np.inf, np.inf, STATIC_TORQUE_FACTOR * peak, STRIBECK_EXPONENT / slowest**2]
+    )
+
+
 def _fit_speeds(
     u: Array, y: Array, free: tuple[bool, ...], loss: str
 ) -> tuple[Array, Array, float]:
@@ -178,7 +225,8 @@ def _fit_speeds(
 
     Returns the coefficients, their standard errors and the residual RMS.
     """
-    x0 = _initial(u, y)
+    upper = _upper_bounds(u, y)
+    x0 = np.minimum(_initial(u, y), 0.5 * upper)
     mask = np.array(free)
     if not mask[2]:
         x0[2:] = 0.0
@@ -198,7 +246,7 @@ def _fit_speeds(
         return out
 
     z0 = x0[mask]
-    bounds = (np.zeros(z0.size), np.full(z0.size, np.inf))
+    bounds = (np.zeros(z0.size), upper[mask])
     first = least_squares(resid, z0, jac=jac, bounds=bounds, x_scale="jac")
     z = first.x
     if loss != "linear":
@@ -258,14 +306,21 @@ def fit_friction(
         fewer than four speeds (held at 0), a direction with no data,
         coefficients whose standard error exceeds 25 % of their value.
     """
-    v = finite_array(velocity, "fit_friction", "velocity")
-    tau = finite_array(torque, "fit_friction", "torque")
+    v = finite_array(velocity, "fit_friction", "velocity", limit=MAX_SPEED)
+    tau = finite_array(torque, "fit_friction", "torque", limit=MAX_TORQUE)
+    separate = check_flag(separate, "fit_friction", "separate")
+    if not isinstance(loss, str) or loss not in LOSSES:
+        raise ValueError(f"fit_friction: loss must be one of {', '.join(LOSSES)}, got {loss!r}")
     if v.size != tau.size:
         raise ValueError(
             f"fit_friction: velocity and torque must have the same length, "
             f"got {v.size} and {tau.size}"
         )
-    brk = np.empty(0) if breakaway is None else finite_array(breakaway, "fit_friction", "breakaway")
+    brk = (
+        np.empty(0)
+        if breakaway is None
+        else finite_array(breakaway, "fit_friction", "breakaway", limit=MAX_TORQUE)
+    )
     moving = v != 0
     if not np.any(moving):
         raise ValueError(
@@ -277,6 +332,16 @@ def fit_friction(
             "fit_friction: the torque is zero at every moving sample: "
             "there is no friction to identify (wrong torque column?)"
         )
+    opposed = np.sign(v[moving]) * tau[moving]
+    if float(np.median(opposed)) < 0:
+        share = float(np.mean(opposed < 0))
+        raise ValueError(
+            f"fit_friction: the torque has the opposite sign of the velocity at "
+            f"{100 * share:.0f} % of the moving samples: the friction torque of eq. 13 has "
+            "the sign of the velocity (the torque the motor applies to keep the joint "
+            "moving); flip the sign of the torque (or of the velocity) to match"
+        )
+    _warn_units(v[moving])
     fit = _fit(v[moving], tau[moving], brk, loss, "both")
     if not separate:
         return fit
@@ -286,6 +351,26 @@ def fit_friction(
         if np.any(sel):
             subs[key] = _fit(v[moving][sel], tau[moving][sel], brk[np.sign(brk) == sign], loss, key)
     return dc.replace(fit, by_direction=subs)
+
+
+def _warn_units(v: Array) -> None:
+    """Warn about velocities that look like counts, not rad/s."""
+    u = np.abs(v)
+    if float(np.max(u)) > PLAUSIBLE_SPEED:
+        warnings.warn(
+            f"fit_friction: speeds up to {float(np.max(u)):.3g} rad/s (above "
+            f"{PLAUSIBLE_SPEED:g} rad/s, about 10^5 rpm): is the velocity in counts per "
+            "second rather than rad/s? The fit takes rad/s (multiply counts by 2 pi / N)",
+            IdentificationWarning,
+            stacklevel=3,
+        )
+    elif np.unique(u).size >= MIN_SPEEDS_STRIBECK and np.all(u == np.round(u)):
+        warnings.warn(
+            "fit_friction: every velocity is a whole number: is it in counts per sample "
+            "rather than rad/s? The fit takes rad/s (multiply by 2 pi / (N T))",
+            IdentificationWarning,
+            stacklevel=3,
+        )
 
 
 def _fit(v: Array, tau: Array, brk: Array, loss: str, direction: str) -> FrictionFit:
@@ -315,6 +400,23 @@ def _fit(v: Array, tau: Array, brk: Array, loss: str, direction: str) -> Frictio
             f"(need >= {MIN_SPEEDS_STRIBECK}); held at 0"
         )
     x, err, rms = _fit_speeds(u, y, free, loss)
+    upper = _upper_bounds(u, y)
+    if free[3] and x[2] > 0 and x[3] >= (1 - 1e-9) * upper[3]:
+        notes.append(
+            f"stribeck reached its bound {upper[3]:.3g} s^2/rad^2 (the Stribeck decay is "
+            "faster than the slowest speed resolves: add slower speeds, or an outlier there?)"
+        )
+    resid = x[0] * u + x[1] + x[2] * np.exp(-x[3] * u * u) - y
+    spread = 1.4826 * float(np.median(np.abs(resid - np.median(resid))))
+    far = np.abs(resid) > OUTLIER_SIGMAS * max(spread, NOISE_FLOOR * float(np.max(np.abs(y))))
+    if np.any(far):
+        worst = int(np.argmax(np.abs(resid)))
+        notes.append(
+            f"{int(np.count_nonzero(far))} sample(s) lie more than {OUTLIER_SIGMAS:g} robust "
+            f"standard deviations off the fit (the worst: |v| = {u[worst]:.4g} rad/s, "
+            f"|tau| = {y[worst]:.4g} N m, the fit {y[worst] + resid[worst]:.4g}): outliers? "
+            "Remove them; the robust loss only limits their weight"
+        )
     identified = tuple(n for n, f in zip(PARAM_NAMES, free) if f)
     poor = [
         n

@@ -117,15 +117,40 @@ class Identification:
         return "\n".join(parts) + "\n"
 
     def write(self, out_dir: str | Path) -> list[Path]:
-        """Write ``nominal.toml``, ``stribeck.png`` and ``report.txt`` into ``out_dir``."""
+        """Write ``nominal.toml``, ``stribeck.png`` and ``report.txt`` into ``out_dir``.
+
+        Each is written whole to a temporary file there first and the three
+        are renamed into place only when all are written: a failure (a full
+        disk) leaves none of them behind, and raises its ``OSError``.
+        """
+        import os
+        import tempfile
+
         from encoder_ctrl._plotting import save
 
+        if isinstance(out_dir, str) and not out_dir:
+            raise ValueError("Identification.write: out_dir must be a directory name, got ''")
         out = Path(out_dir)
         out.mkdir(parents=True, exist_ok=True)
         paths = [out / name for name in OUTPUTS]
-        paths[0].write_text(self.to_toml())
-        save(stribeck_figure(self), paths[1])
-        paths[2].write_text(self.report())
+        temps: list[Path] = []
+        try:
+            for path in paths:
+                fd, name = tempfile.mkstemp(dir=out, prefix=f".{path.stem}.tmp-", suffix=path.suffix)
+                os.close(fd)
+                temps.append(Path(name))
+            temps[0].write_text(self.to_toml(), encoding="utf-8")
+            save(stribeck_figure(self), temps[1])
+            temps[2].write_text(self.report(), encoding="utf-8")
+            umask = os.umask(0)
+            os.umask(umask)
+            for tmp, path in zip(temps, paths):
+                os.chmod(tmp, 0o666 & ~umask)
+                os.replace(tmp, path)
+        finally:
+            for tmp in temps:
+                if tmp.exists():
+                    tmp.unlink()
         return paths
 
 
@@ -222,6 +247,6 @@ def from_samples(velocity: Any, torque: Any, *, separate: bool = True) -> Identi
     fit = fit_friction(velocity, torque, separate=separate)
     return Identification(
         friction=fit,
-        velocity=np.asarray(velocity, dtype=np.float64),
-        torque=np.asarray(torque, dtype=np.float64),
+        velocity=np.asarray(velocity, dtype=np.float64).reshape(-1),
+        torque=np.asarray(torque, dtype=np.float64).reshape(-1),
     )
