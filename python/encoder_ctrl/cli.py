@@ -213,6 +213,14 @@ def _output(path: str) -> Iterator[TextIO]:
         raise
 
 
+def _same_file(a: str, b: str) -> bool:
+    """Whether the paths ``a`` and ``b`` name one existing file (links too)."""
+    try:
+        return os.path.samefile(a, b)
+    except (OSError, ValueError):
+        return False
+
+
 def _write_stdout(period: float, counts: npt.NDArray[np.int64], est: Estimates) -> None:
     if sys.stdout is None:  # started with standard output closed
         raise CliError("cannot write to standard output: it is closed; give -o OUT.csv")
@@ -250,6 +258,11 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
     except (ValueError, OverflowError, TypeError) as e:
         raise _option_error(e) from None
     to_file = args.output not in (None, "-")
+    if to_file and _same_file(args.output, args.log):
+        raise CliError(
+            f"-o/--output: {args.output!r} is the input log {args.log!r}: writing it would "
+            "destroy the counts; give another file"
+        )
     with _output(args.output) if to_file else nullcontext(None) as out:
         counts = read_counts(args.log, args.column)
         if args.wrap_bits is not None:
@@ -499,6 +512,22 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         ]
         if missing:
             raise CliError(f"--log needs {', '.join(missing)}")
+    from encoder_ctrl.comparison.catalog import parse_estimators
+
+    try:
+        parse_estimators(args.estimators)
+    except (ValueError, TypeError) as e:
+        raise CliError(f"--estimators: {str(e).removeprefix('compare: ')}") from None
+    if args.period is not None and not (math.isfinite(args.period) and 0 < args.period <= 1e4):
+        raise CliError(f"--period: must be a finite number in (0, 1e4] s, got {args.period:g}")
+    if args.pulses_per_rev is not None:
+        _int64("--pulses-per-rev", args.pulses_per_rev)
+        try:
+            Encoder(args.pulses_per_rev)
+        except (ValueError, OverflowError) as e:
+            raise CliError(f"--pulses-per-rev: {e}") from None
+    if args.out == "":
+        raise CliError("--out: expected a directory name, got ''")
     compare(
         args.out,
         motion=args.motion,

@@ -24,9 +24,11 @@ directory and returns the results.
 from __future__ import annotations
 
 import json
+import math
 import sys
 import time
 from collections.abc import Sequence
+from os import PathLike
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -61,6 +63,7 @@ from encoder_ctrl.comparison.openloop import (
     sweep,
 )
 from encoder_ctrl.comparison.report import pareto_sentences, render_markdown
+from encoder_ctrl.encoder import Encoder
 from encoder_ctrl.logs import read_counts
 from encoder_ctrl.preset import PAPER
 
@@ -167,6 +170,7 @@ def _logs(
     runs = []
     for path in logs:
         counts = read_counts(path, column)
+        _refuse_wrapped(path, counts, pulses_per_rev)
         runs.append(compare_log(path, counts, period, pulses_per_rev, names, quick, tick))
     first = runs[0]
     counts = read_counts(logs[0], column)
@@ -202,6 +206,43 @@ def _logs(
         f"most {LOG_LAG_SAMPLES} samples of lag."
     )
     return {"mode": "logs", "logs": runs, "reference_note": note}
+
+
+def _check_period(period: Any) -> None:
+    if isinstance(period, (bool, np.bool_)) or not isinstance(
+        period, (int, float, np.integer, np.floating)
+    ):
+        raise TypeError(f"compare: period must be a number of seconds, got {period!r}")
+    if not (math.isfinite(float(period)) and 0 < float(period) <= 1e4):
+        raise ValueError(f"compare: period must be a finite number in (0, 1e4] s, got {period!r}")
+
+
+def _refuse_wrapped(path: str | Path, counts: Any, pulses_per_rev: int) -> None:
+    """Refuse counts that jump by more than a quarter turn between samples,
+    or by more than half the range of a wrapping 8/16/32-bit counter whose
+    range they fit: a counter's wrap, which the estimators would read as a
+    huge speed (unwrap first: ``encoder_ctrl.unwrap_counts``)."""
+    if len(counts) < 2:
+        return
+    step = np.abs(np.diff(counts))
+    k = int(np.argmax(step))
+    jump = int(step[k])
+    low, high = int(np.min(counts)), int(np.max(counts))
+    for bits in (8, 16, 32):
+        fits = (0 <= low and high < 2**bits) or (-(2 ** (bits - 1)) <= low and high < 2 ** (bits - 1))
+        if fits and jump > 2 ** (bits - 1):
+            raise ValueError(
+                f"compare: {path}: the counts jump by {jump} between lines {k + 2} and {k + 3}, "
+                f"more than half the range of a {bits}-bit counter: a wrapping counter? "
+                f"Unwrap the counts first (encoder_ctrl.unwrap_counts, or encoder-ctrl "
+                f"estimate --wrap-bits {bits})"
+            )
+    if jump > pulses_per_rev / 4:
+        raise ValueError(
+            f"compare: {path}: the counts jump by {jump} between lines {k + 2} and {k + 3}, "
+            f"more than a quarter turn ({pulses_per_rev / 4:g} counts) in one sample: a "
+            "wrapping counter, or a wrong --pulses-per-rev?"
+        )
 
 
 def compare(
@@ -244,10 +285,31 @@ def compare(
     """
     started = time.perf_counter()
     names = parse_estimators(estimators)
+    if isinstance(logs, (str, bytes, PathLike)):
+        raise TypeError(
+            f"compare: logs must be a list of paths (for one log: logs=[{str(logs)!r}]), "
+            f"got {type(logs).__name__}"
+        )
+    if not isinstance(logs, Sequence):
+        raise TypeError(f"compare: logs must be a list of paths, got {type(logs).__name__}")
+    logs = list(logs)
+    for log in logs:
+        if not isinstance(log, (str, PathLike)):
+            raise TypeError(f"compare: each log must be a path, got {log!r}")
     if motion is not None and logs:
         raise ValueError("compare: give motion or logs, not both")
     if logs and (column is None or period is None or pulses_per_rev is None):
         raise ValueError("compare: logs need column, period and pulses_per_rev")
+    if period is not None:
+        _check_period(period)
+    if pulses_per_rev is not None:
+        if isinstance(pulses_per_rev, bool) or not isinstance(pulses_per_rev, (int, np.integer)):
+            raise TypeError(
+                f"compare: pulses_per_rev must be an integer, got {pulses_per_rev!r}"
+            )
+        Encoder(int(pulses_per_rev))  # the core checks N, naming it
+    if column is not None and not isinstance(column, str):
+        raise TypeError(f"compare: column must be a column name, got {column!r}")
     motions = MOTIONS if motion is None else (motion,)
     if motion is not None and motion not in MOTIONS:
         raise ValueError(f"compare: motion must be one of {', '.join(MOTIONS)}, got {motion!r}")

@@ -195,7 +195,17 @@ def parse_estimators(names: str | Sequence[str] | None) -> list[str]:
     list (or sequence) of them. Raises ``ValueError`` naming an unknown one."""
     if names is None:
         return list(NAMES)
+    if not isinstance(names, (str, Sequence)) or isinstance(names, bytes):
+        raise TypeError(
+            f"compare: estimators must be a comma-separated string or a list of names "
+            f"({', '.join(NAMES)}), got {type(names).__name__}"
+        )
     items = names.split(",") if isinstance(names, str) else list(names)
+    bad = [n for n in items if not isinstance(n, str)]
+    if bad:
+        raise TypeError(
+            f"compare: estimators must be names ({', '.join(NAMES)}), got {bad[0]!r}"
+        )
     chosen = [n.strip() for n in items if n.strip()]
     unknown = [n for n in chosen if n not in CATALOG]
     if unknown or not chosen:
