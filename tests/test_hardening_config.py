@@ -33,31 +33,53 @@ PAPER = SimConfig.paper()
     ("changes", "exc", "message"),
     [
         # A kind given as a dict or a list names the field and the kinds.
-        ({"estimator.kind": {"a": 1}}, TypeError, "estimator.kind: must be a kind name, a string (one of 'backward'"),
+        ({"estimator.kind": {"a": 1}}, TypeError,
+            "estimator.kind: must be a kind name, a string (one of 'backward'"),
         ({"estimator.kind": [1]}, TypeError, "estimator.kind: must be a kind name"),
-        ({"plant.friction.kind": {"x": 1}}, TypeError, "plant.friction.kind: must be a kind name, a string (one of 'static'"),
-        ({"controller.nominal.kind": 3}, TypeError, "controller.nominal.kind: must be a kind name, a string (one of 'static'"),
+        ({"plant.friction.kind": {"x": 1}}, TypeError,
+            "plant.friction.kind: must be a kind name, a string (one of 'static'"),
+        ({"controller.nominal.kind": 3}, TypeError,
+            "controller.nominal.kind: must be a kind name, a string (one of "
+            "'static'"),
         ({"plant.integrator.kind": None}, TypeError, "plant.integrator.kind: must be a kind name"),
         ({"estimator.fit": 3}, TypeError, "estimator.fit: must be a string, got int 3"),
         # Strings that look like numbers are refused, not converted.
-        ({"period": "1e-3"}, TypeError, "period: must be a real number (an int or a float), got str '1e-3'"),
-        ({"controller.error_pole": "200"}, TypeError, "controller.error_pole: must be a real number"),
-        ({"plant.friction.coulomb": "0.4"}, TypeError, "plant.friction.coulomb: must be a real number"),
+        ({"period": "1e-3"}, TypeError,
+            "period: must be a real number (an int or a float), got str '1e-3'"),
+        ({"controller.error_pole": "200"}, TypeError,
+            "controller.error_pole: must be a real number"),
+        ({"plant.friction.coulomb": "0.4"}, TypeError,
+            "plant.friction.coulomb: must be a real number"),
         ({"duration": b"8"}, TypeError, "duration: must be a real number"),
         ({"seed": "3"}, TypeError, "seed: must be an integer, got str '3'"),
         ({"seed": 1.5}, TypeError, "seed: must be an integer, got float 1.5"),
-        ({"encoder.pulses_per_rev": 1024.0}, TypeError, "encoder.pulses_per_rev: must be an integer"),
+        ({"encoder.pulses_per_rev": 1024.0}, TypeError,
+            "encoder.pulses_per_rev: must be an integer"),
         ({"estimator.max_steps": "200"}, TypeError, "estimator.max_steps: must be an integer"),
-        ({"period": fractions.Fraction(1, 1000)}, TypeError, "period: must be a real number (an int or a float), got Fraction(1, 1000)"),
-        ({"controller.param_boundary_layers": "abcd"}, TypeError, "controller.param_boundary_layers: must be a sequence of real numbers"),
-        ({"controller.param_boundary_layers": (0.1, "x", 0.1, 0.1)}, TypeError, "controller.param_boundary_layers: must be a real number"),
-        ({"controller.param_boundary_layers": 0.1}, TypeError, "controller.param_boundary_layers: must be a sequence"),
+        ({"period": fractions.Fraction(1, 1000)}, TypeError,
+            "period: must be a real number (an int or a float), got Fraction(1, "
+            "1000)"),
+        ({"controller.param_boundary_layers": "abcd"}, TypeError,
+            "controller.param_boundary_layers: must be a sequence of real numbers"),
+        ({"controller.param_boundary_layers": (0.1, "x", 0.1, 0.1)}, TypeError,
+            "controller.param_boundary_layers: must be a real number"),
+        ({"controller.param_boundary_layers": 0.1}, TypeError,
+            "controller.param_boundary_layers: must be a sequence"),
         # Integers beyond 64 bits, and beyond a float, name the field and the range.
-        ({"seed": 2**64}, ValueError, "seed: must be an integer in [-2^63, 2^63 - 1] (a 64-bit int), got 18446744073709551616"),
-        ({"encoder.pulses_per_rev": 2**70}, ValueError, "encoder.pulses_per_rev: must be an integer in [-2^63, 2^63 - 1]"),
-        ({"seed": -(2**200)}, ValueError, "seed: must be an integer in [-2^63, 2^63 - 1] (a 64-bit int), got -an integer of 61 digits"),
-        ({"period": 10**400}, ValueError, "period: must be a finite number (within a 64-bit float), got an integer of 401 digits (~1e400)"),
-        ({"estimator.snap_to_zero": 10**150}, TypeError, "estimator.snap_to_zero: must be true or false, got an integer of 151 digits (~1e150)"),
+        ({"seed": 2**64}, ValueError,
+            "seed: must be an integer in [-2^63, 2^63 - 1] (a 64-bit int), got "
+            "18446744073709551616"),
+        ({"encoder.pulses_per_rev": 2**70}, ValueError,
+            "encoder.pulses_per_rev: must be an integer in [-2^63, 2^63 - 1]"),
+        ({"seed": -(2**200)}, ValueError,
+            "seed: must be an integer in [-2^63, 2^63 - 1] (a 64-bit int), got -an "
+            "integer of 61 digits"),
+        ({"period": 10**400}, ValueError,
+            "period: must be a finite number (within a 64-bit float), got an "
+            "integer of 401 digits (~1e400)"),
+        ({"estimator.snap_to_zero": 10**150}, TypeError,
+            "estimator.snap_to_zero: must be true or false, got an integer of 151 "
+            "digits (~1e150)"),
     ],
 )  # fmt: skip
 def test_update_checks_types_with_the_path(
@@ -121,8 +143,12 @@ def test_numbers_are_short_in_messages(path: str, value: Any, shown: str) -> Non
 @pytest.mark.parametrize(
     ("changes", "message"),
     [
-        ({"duration": 2e6}, "duration: must be at most 1e+06 s (10^9 steps of the period 0.001 s), got 2e+06"),
-        ({"duration": 1e4, "period": 1e-6}, "duration: must be at most 1000 s (10^9 steps of the period 1e-06 s), got 10000"),
+        ({"duration": 2e6},
+            "duration: must be at most 1e+06 s (10^9 steps of the period 0.001 s), "
+            "got 2e+06"),
+        ({"duration": 1e4, "period": 1e-6},
+            "duration: must be at most 1000 s (10^9 steps of the period 1e-06 s), "
+            "got 10000"),
         # The top-level period is named as the user set it, not as the
         # section that copies it.
         ({"period": 1e300}, "period: must be in [1e-9, 1e4] s, got 1e300"),
@@ -209,8 +235,8 @@ def test_arrays_and_ranges_are_held_as_plain_values(path: str, value: Any, held:
 
 
 def test_from_dict_takes_a_numpy_array_where_a_sequence_is_allowed() -> None:
-    data = {"reference": {"kind": "sampled", "sampled_position": np.zeros(3),
-                          "sampled_velocity": np.zeros(3), "sampled_acceleration": np.zeros(3)}}  # fmt: skip
+    arrays = {f"sampled_{k}": np.zeros(3) for k in ("position", "velocity", "acceleration")}
+    data = {"reference": {"kind": "sampled", **arrays}}
     config = SimConfig.from_dict(data)
     assert config.reference.sampled_position == (0.0, 0.0, 0.0)
 
@@ -221,18 +247,32 @@ def test_from_dict_takes_a_numpy_array_where_a_sequence_is_allowed() -> None:
 @pytest.mark.parametrize(
     ("text", "exc", "message"),
     [
-        ("period = 1e400", ValueError, "period: must be a number a 64-bit float holds (0, or a magnitude in [5e-324, 1.8e308]), got 1e400 (read as inf)"),
+        ("period = 1e400", ValueError,
+            "period: must be a number a 64-bit float holds (0, or a magnitude in "
+            "[5e-324, 1.8e308]), got 1e400 (read as inf)"),
         ("period = 1e-400", ValueError, "period: must be a number a 64-bit float holds"),
-        ("period = 0." + "0" * 400 + "1", ValueError, "period: must be a number a 64-bit float holds"),
-        ("[plant]\ninertia = -1e999", ValueError, "plant.inertia: must be a number a 64-bit float holds"),
-        ("period = 1" + "0" * 400, ValueError, "period: must be a finite number (within a 64-bit float), got an integer of 401 digits (~1e400)"),
-        ("seed = 99999999999999999999", ValueError, "seed: must be an integer in [-2^63, 2^63 - 1]"),
+        ("period = 0." + "0" * 400 + "1", ValueError,
+            "period: must be a number a 64-bit float holds"),
+        ("[plant]\ninertia = -1e999", ValueError,
+            "plant.inertia: must be a number a 64-bit float holds"),
+        ("period = 1" + "0" * 400, ValueError,
+            "period: must be a finite number (within a 64-bit float), got an "
+            "integer of 401 digits (~1e400)"),
+        ("seed = 99999999999999999999", ValueError,
+            "seed: must be an integer in [-2^63, 2^63 - 1]"),
         ("a = " + "[" * 3000 + "]" * 3000, ValueError, "the TOML is nested too deeply"),
         ("period = ", ValueError, "SimConfig.from_toml_string: not valid TOML"),
         # The flat layout beside the nested one for the same field.
-        ("[plant]\ncoulomb = 0.3\n[plant.friction]\ncoulomb = 0.5", ValueError, "plant.friction.coulomb: set twice, in the flat layout (plant.coulomb = 0.3) and nested (0.5); give it once"),
-        ("[plant]\nsubsteps = 3\n[plant.integrator]\nkind = 'rk4'\nsubsteps = 5", ValueError, "plant.integrator.substeps: set twice"),
-        ("[controller]\nviscous = 1.0\n[controller.nominal]\nviscous = 2.0", ValueError, "controller.nominal.viscous: set twice"),
+        (
+            "[plant]\ncoulomb = 0.3\n[plant.friction]\ncoulomb = 0.5", ValueError,
+            "plant.friction.coulomb: set twice, in the flat layout (plant.coulomb = "
+            "0.3) and nested (0.5); give it once"),
+        (
+            "[plant]\nsubsteps = 3\n[plant.integrator]\nkind = 'rk4'\nsubsteps = 5",
+            ValueError, "plant.integrator.substeps: set twice"),
+        (
+            "[controller]\nviscous = 1.0\n[controller.nominal]\nviscous = 2.0",
+            ValueError, "controller.nominal.viscous: set twice"),
     ],
 )  # fmt: skip
 def test_toml_text_is_refused_with_its_field(text: str, exc: type, message: str) -> None:
@@ -276,7 +316,9 @@ def test_a_side_file_of_complex_or_text_is_refused(
     tmp_path: Path, arrays: dict[str, Any], message: str
 ) -> None:
     np.savez(tmp_path / "c.samples.npz", **arrays)
-    (tmp_path / "c.toml").write_text('[reference]\nkind = "sampled"\nsampled_file = "c.samples.npz"\n')
+    (tmp_path / "c.toml").write_text(
+        '[reference]\nkind = "sampled"\nsampled_file = "c.samples.npz"\n'
+    )
     with pytest.raises(TypeError, match=re.escape(message)):
         SimConfig.from_toml(tmp_path / "c.toml")
 

@@ -140,7 +140,9 @@ class ConfigurationEdits(RuleBasedStateMachine):
         row = sweep(self.config, grid={"controller.error_pole": [value]}, threads=1)
         alone = simulate(self.config.update({"controller.error_pole": value})).metrics()
         got = float(row["rms_error_counts"].iloc[0])
-        assert got == alone["rms_error_counts"] or (math.isnan(got) and math.isnan(alone["rms_error_counts"]))
+        assert got == alone["rms_error_counts"] or (
+            math.isnan(got) and math.isnan(alone["rms_error_counts"])
+        )
 
     @invariant()
     def stays_valid(self) -> None:

@@ -32,6 +32,10 @@ from encoder_ctrl.identify import (
 pytest.importorskip("scipy")
 
 SHORT = SimConfig.paper().replace(duration=0.01)
+FRICTIONLESS = SimConfig.paper().update(
+    {f"plant.friction.{k}": 0.0 for k in ("viscous", "coulomb", "static")}
+    | {"plant.ripple_amplitude": 0.0}
+)
 PAPER_FRICTION = FrictionParams.paper()
 SPEEDS = np.concatenate([np.geomspace(0.01, 5, 30), -np.geomspace(0.01, 5, 30)])
 TORQUES = friction_torque(SPEEDS, PAPER_FRICTION)
@@ -42,18 +46,33 @@ TORQUES = friction_torque(SPEEDS, PAPER_FRICTION)
 @pytest.mark.parametrize(
     ("call", "exc", "message"),
     [
-        (lambda: sweep(SHORT, grid={1: [1.0]}), TypeError, "sweep: grid: field names must be dotted strings ('controller.error_pole'), got 1"),
-        (lambda: sweep(SHORT, grid={None: [1.0]}), TypeError, "sweep: grid: field names must be dotted strings ('controller.error_pole'), got None"),
-        (lambda: sweep(SHORT, grid={"": [1.0]}), TypeError, "sweep: grid: field names must be dotted strings"),
-        (lambda: sweep(SHORT, samples=[{3: 1.0}]), TypeError, "sweep: samples[0]: field names must be dotted strings"),
-        (lambda: random_design({"a": ("0", "1")}, 2), TypeError, "random_design: ranges['a'] must be (low, high), two real numbers (not strings or bools), got ('0', '1')"),
-        (lambda: random_design({"a": (False, True)}, 2), TypeError, "random_design: ranges['a'] must be (low, high), two real numbers"),
-        (lambda: random_design({"a": (0.0, True)}, 2), TypeError, "random_design: ranges['a'] must be (low, high)"),
-        (lambda: random_design({"a": "01"}, 2), TypeError, "random_design: ranges['a'] must be (low, high)"),
-        (lambda: random_design({"a": (0.0, 1.0, 2.0)}, 2), TypeError, "random_design: ranges['a'] must be (low, high)"),
-        (lambda: random_design({1: (0.0, 1.0)}, 2), TypeError, "random_design: ranges: field names must be dotted strings"),
-        (lambda: random_design({"a": (0.0, 1.0)}, 2, seed=-1), ValueError, "random_design: seed must be an integer >= 0, got -1"),
-        (lambda: random_design({"a": (1.0, 2.0)}, 2, log="a"), TypeError, "random_design: log must be a list of field names, got 'a'"),
+        (lambda: sweep(SHORT, grid={1: [1.0]}), TypeError,
+            "sweep: grid: field names must be dotted strings "
+            "('controller.error_pole'), got 1"),
+        (lambda: sweep(SHORT, grid={None: [1.0]}), TypeError,
+            "sweep: grid: field names must be dotted strings "
+            "('controller.error_pole'), got None"),
+        (lambda: sweep(SHORT, grid={"": [1.0]}), TypeError,
+            "sweep: grid: field names must be dotted strings"),
+        (lambda: sweep(SHORT, samples=[{3: 1.0}]), TypeError,
+            "sweep: samples[0]: field names must be dotted strings"),
+        (lambda: random_design({"a": ("0", "1")}, 2), TypeError,
+            "random_design: ranges['a'] must be (low, high), two real numbers (not "
+            "strings or bools), got ('0', '1')"),
+        (lambda: random_design({"a": (False, True)}, 2), TypeError,
+            "random_design: ranges['a'] must be (low, high), two real numbers"),
+        (lambda: random_design({"a": (0.0, True)}, 2), TypeError,
+            "random_design: ranges['a'] must be (low, high)"),
+        (lambda: random_design({"a": "01"}, 2), TypeError,
+            "random_design: ranges['a'] must be (low, high)"),
+        (lambda: random_design({"a": (0.0, 1.0, 2.0)}, 2), TypeError,
+            "random_design: ranges['a'] must be (low, high)"),
+        (lambda: random_design({1: (0.0, 1.0)}, 2), TypeError,
+            "random_design: ranges: field names must be dotted strings"),
+        (lambda: random_design({"a": (0.0, 1.0)}, 2, seed=-1), ValueError,
+            "random_design: seed must be an integer >= 0, got -1"),
+        (lambda: random_design({"a": (1.0, 2.0)}, 2, log="a"), TypeError,
+            "random_design: log must be a list of field names, got 'a'"),
     ],
 )  # fmt: skip
 def test_sweeps_and_designs_name_what_is_wrong(call: Any, exc: type, message: str) -> None:
@@ -78,16 +97,27 @@ def _fit(*args: Any, **kwargs: Any) -> Any:
 @pytest.mark.parametrize(
     ("velocity", "torque", "kwargs", "exc", "message"),
     [
-        (SPEEDS * 1e200, TORQUES, {}, ValueError, "fit_friction: velocity[0] is 1e+198, beyond the accepted magnitude 1e+06 (60 such samples): check the units"),
+        (SPEEDS * 1e200, TORQUES, {}, ValueError,
+            "fit_friction: velocity[0] is 1e+198, beyond the accepted magnitude "
+            "1e+06 (60 such samples): check the units"),
         (SPEEDS, TORQUES * 1e300, {}, ValueError, "fit_friction: torque[0] is"),
-        (SPEEDS.reshape(6, 10), TORQUES.reshape(6, 10), {}, ValueError, "fit_friction: velocity must be one-dimensional, got shape (6, 10)"),
-        (SPEEDS, TORQUES.reshape(60, 1), {}, ValueError, "fit_friction: torque must be one-dimensional, got shape (60, 1)"),
-        (SPEEDS, -TORQUES, {}, ValueError, "fit_friction: the torque has the opposite sign of the velocity at 100 % of the moving samples"),
-        (SPEEDS, TORQUES, {"separate": "no"}, TypeError, "fit_friction: separate must be True or False, got 'no'"),
-        (SPEEDS, TORQUES, {"separate": 1}, TypeError, "fit_friction: separate must be True or False, got 1"),
-        (SPEEDS, TORQUES, {"loss": "l2"}, ValueError, "fit_friction: loss must be one of linear, soft_l1"),
-        ("1,2,3", TORQUES, {}, TypeError, "fit_friction: velocity must be an array of real numbers"),
-        (SPEEDS, TORQUES, {"breakaway": [[1.0, 2.0]]}, ValueError, "fit_friction: breakaway must be one-dimensional"),
+        (SPEEDS.reshape(6, 10), TORQUES.reshape(6, 10), {}, ValueError,
+            "fit_friction: velocity must be one-dimensional, got shape (6, 10)"),
+        (SPEEDS, TORQUES.reshape(60, 1), {}, ValueError,
+            "fit_friction: torque must be one-dimensional, got shape (60, 1)"),
+        (SPEEDS, -TORQUES, {}, ValueError,
+            "fit_friction: the torque has the opposite sign of the velocity at 100 "
+            "% of the moving samples"),
+        (SPEEDS, TORQUES, {"separate": "no"}, TypeError,
+            "fit_friction: separate must be True or False, got 'no'"),
+        (SPEEDS, TORQUES, {"separate": 1}, TypeError,
+            "fit_friction: separate must be True or False, got 1"),
+        (SPEEDS, TORQUES, {"loss": "l2"}, ValueError,
+            "fit_friction: loss must be one of linear, soft_l1"),
+        ("1,2,3", TORQUES, {}, TypeError,
+            "fit_friction: velocity must be an array of real numbers"),
+        (SPEEDS, TORQUES, {"breakaway": [[1.0, 2.0]]}, ValueError,
+            "fit_friction: breakaway must be one-dimensional"),
     ],
 )  # fmt: skip
 def test_fit_friction_refuses_bad_data_clearly(
@@ -118,7 +148,11 @@ def test_an_outlier_is_bounded_and_named() -> None:
     ("velocity", "message"),
     [
         (np.round(SPEEDS * 20), "every velocity is a whole number: is it in counts per sample"),
-        (SPEEDS * 1e5, "speeds up to 5e+05 rad/s (above 10000 rad/s, about 10^5 rpm): is the velocity in counts per second"),
+        (
+            SPEEDS * 1e5,
+            "speeds up to 5e+05 rad/s (above 10000 rad/s, about 10^5 rpm): is the "
+            "velocity in counts per second",
+        ),
     ],
 )
 def test_velocities_in_counts_are_warned_about(velocity: Any, message: str) -> None:
@@ -139,9 +173,17 @@ def test_a_clean_fit_warns_of_nothing() -> None:
     ("velocity", "exc", "message"),
     [
         (np.nan, ValueError, "FrictionFit.predict: velocity must be finite, got nan"),
-        ([0.1, np.inf], ValueError, "FrictionFit.predict: velocity must be finite, got inf (at flat index 1)"),
+        (
+            [0.1, np.inf],
+            ValueError,
+            "FrictionFit.predict: velocity must be finite, got inf (at flat index 1)",
+        ),
         ("0.1", TypeError, "FrictionFit.predict: velocity must be real numbers"),
-        ([True, False], TypeError, "FrictionFit.predict: velocity must be real numbers, got dtype bool"),
+        (
+            [True, False],
+            TypeError,
+            "FrictionFit.predict: velocity must be real numbers, got dtype bool",
+        ),
     ],
 )
 def test_predict_refuses_what_is_not_a_finite_speed(velocity: Any, exc: type, message: str) -> None:
@@ -149,7 +191,9 @@ def test_predict_refuses_what_is_not_a_finite_speed(velocity: Any, exc: type, me
     with pytest.raises(exc) as info:
         fit.predict(velocity)
     assert str(info.value).startswith(message)
-    assert fit.predict(0.5) == pytest.approx(float(friction_torque(np.array([0.5]), PAPER_FRICTION)[0]))
+    assert fit.predict(0.5) == pytest.approx(
+        float(friction_torque(np.array([0.5]), PAPER_FRICTION)[0])
+    )
 
 
 # ------------------------------------------------------------ fit_ripple
@@ -215,10 +259,16 @@ def test_fit_ripple_memory_does_not_grow_with_periods_times_samples() -> None:
     [
         ({"max_period": "1"}, TypeError, "fit_ripple: max_period must be a real number, got '1'"),
         ({"max_period": True}, TypeError, "fit_ripple: max_period must be a real number, got True"),
-        ({"min_period": np.nan}, ValueError, "fit_ripple: min_period must be a finite number > 0 rad, got nan"),
-        ({"min_period": -1.0}, ValueError, "fit_ripple: min_period must be a finite number > 0 rad, got -1.0"),
-        ({"max_period": np.inf}, ValueError, "fit_ripple: max_period must be a finite number > 0 rad, got inf"),
-        ({"min_period": 0.5, "max_period": 0.1}, ValueError, "fit_ripple: the ripple cannot be identified: 4000 moving samples over 2 rad; need at least 8, and periods to scan from min_period 0.5 rad up to max_period 0.1 rad"),
+        ({"min_period": np.nan}, ValueError,
+            "fit_ripple: min_period must be a finite number > 0 rad, got nan"),
+        ({"min_period": -1.0}, ValueError,
+            "fit_ripple: min_period must be a finite number > 0 rad, got -1.0"),
+        ({"max_period": np.inf}, ValueError,
+            "fit_ripple: max_period must be a finite number > 0 rad, got inf"),
+        ({"min_period": 0.5, "max_period": 0.1}, ValueError,
+            "fit_ripple: the ripple cannot be identified: 4000 moving samples over "
+            "2 rad; need at least 8, and periods to scan from min_period 0.5 rad up "
+            "to max_period 0.1 rad"),
     ],
 )  # fmt: skip
 def test_fit_ripple_checks_its_bounds(kwargs: dict[str, Any], exc: type, message: str) -> None:
@@ -255,15 +305,21 @@ def test_fit_inertia_recovers_the_inertia() -> None:
 @pytest.mark.parametrize(
     ("change", "exc", "message"),
     [
-        ({"half_window": 2.5}, TypeError, "fit_inertia: half_window must be an integer in [1, 1000000], got 2.5"),
+        ({"half_window": 2.5}, TypeError,
+            "fit_inertia: half_window must be an integer in [1, 1000000], got 2.5"),
         ({"half_window": True}, TypeError, "fit_inertia: half_window must be an integer"),
-        ({"half_window": 0}, ValueError, "fit_inertia: half_window must be an integer in [1, 1000000], got 0"),
+        ({"half_window": 0}, ValueError,
+            "fit_inertia: half_window must be an integer in [1, 1000000], got 0"),
         ({"period": True}, TypeError, "fit_inertia: period must be a real number, got True"),
         ({"period": "1e-3"}, TypeError, "fit_inertia: period must be a real number"),
-        ({"period": np.nan}, ValueError, "fit_inertia: period must be a finite number in (0, 10000] s, got nan"),
-        ({"friction": (1.0, 0.0, 0.0, 0.0)}, TypeError, "fit_inertia: friction must be a FrictionParams, got tuple"),
-        ({"reverse": "time"}, ValueError, "fit_inertia: the fitted inertia is -21.03 kg m^2, not positive"),
-        ({"reverse": "torque"}, ValueError, "fit_inertia: the fitted inertia is -2.143 kg m^2, not positive"),
+        ({"period": np.nan}, ValueError,
+            "fit_inertia: period must be a finite number in (0, 10000] s, got nan"),
+        ({"friction": (1.0, 0.0, 0.0, 0.0)}, TypeError,
+            "fit_inertia: friction must be a FrictionParams, got tuple"),
+        ({"reverse": "time"}, ValueError,
+            "fit_inertia: the fitted inertia is -21.03 kg m^2, not positive"),
+        ({"reverse": "torque"}, ValueError,
+            "fit_inertia: the fitted inertia is -2.143 kg m^2, not positive"),
     ],
 )  # fmt: skip
 def test_fit_inertia_refuses_bad_arguments_and_a_negative_inertia(
@@ -288,19 +344,30 @@ def test_fit_inertia_refuses_bad_arguments_and_a_negative_inertia(
 @pytest.mark.parametrize(
     ("kwargs", "exc", "message"),
     [
-        ({"n_speeds": True}, TypeError, "run_experiments: n_speeds must be an integer in [2, 1000], got True"),
-        ({"n_speeds": -3}, ValueError, "run_experiments: n_speeds must be an integer in [2, 1000], got -3"),
+        ({"n_speeds": True}, TypeError,
+            "run_experiments: n_speeds must be an integer in [2, 1000], got True"),
+        ({"n_speeds": -3}, ValueError,
+            "run_experiments: n_speeds must be an integer in [2, 1000], got -3"),
         ({"n_speeds": 2.0}, TypeError, "run_experiments: n_speeds must be an integer"),
-        ({"speeds": [1e9]}, ValueError, "run_experiments: speeds must be a list of counts per sample in (0, 256000] (a quarter turn per sample of this encoder)"),
-        ({"speeds": [np.nan]}, ValueError, "run_experiments: speeds must be a list of counts per sample"),
-        ({"speeds": "12"}, TypeError, "run_experiments: speeds must be numbers (counts per sample), got '12'"),
-        ({"settle_s": -1.0}, ValueError, "run_experiments: settle_s must be a finite number in [0, 3600] s, got -1.0"),
-        ({"measure_s": np.inf}, ValueError, "run_experiments: measure_s must be a finite number in (0, 3600] s, got inf"),
+        ({"speeds": [1e9]}, ValueError,
+            "run_experiments: speeds must be a list of counts per sample in (0, "
+            "256000] (a quarter turn per sample of this encoder)"),
+        ({"speeds": [np.nan]}, ValueError,
+            "run_experiments: speeds must be a list of counts per sample"),
+        ({"speeds": "12"}, TypeError,
+            "run_experiments: speeds must be numbers (counts per sample), got '12'"),
+        ({"settle_s": -1.0}, ValueError,
+            "run_experiments: settle_s must be a finite number in [0, 3600] s, got "
+            "-1.0"),
+        ({"measure_s": np.inf}, ValueError,
+            "run_experiments: measure_s must be a finite number in (0, 3600] s, got "
+            "inf"),
         ({"scan_s": "4"}, TypeError, "run_experiments: scan_s must be a real number"),
-        ({"quick": "yes"}, TypeError, "run_experiments: quick must be True or False, got 'yes'"),
+        ({"quick": "yes"}, TypeError,
+            "run_experiments: quick must be True or False, got 'yes'"),
         ({"breakaway": 1}, TypeError, "run_experiments: breakaway must be True or False"),
-        ({"config_or_plant": SimConfig.paper().update({"plant.friction.viscous": 0.0, "plant.friction.coulomb": 0.0, "plant.friction.static": 0.0, "plant.ripple_amplitude": 0.0})},
-         ValueError, "run_experiments: the plant has no friction"),
+        ({"config_or_plant": FRICTIONLESS}, ValueError,
+            "run_experiments: the plant has no friction"),
     ],
 )  # fmt: skip
 def test_run_experiments_refuses_up_front(kwargs: dict[str, Any], exc: type, message: str) -> None:
@@ -317,13 +384,20 @@ def test_run_experiments_refuses_up_front(kwargs: dict[str, Any], exc: type, mes
 @pytest.mark.parametrize(
     ("kwargs", "exc", "message"),
     [
-        ({"logs": ["a.csv"], "column": "c", "period": True, "pulses_per_rev": 1000}, TypeError, "compare: period must be a number of seconds, got True"),
-        ({"logs": ["a.csv"], "column": "c", "period": 0.0, "pulses_per_rev": 1000}, ValueError, "compare: period must be a finite number in (0, 1e4] s, got 0.0"),
+        ({"logs": ["a.csv"], "column": "c", "period": True, "pulses_per_rev": 1000}, TypeError,
+            "compare: period must be a number of seconds, got True"),
+        ({"logs": ["a.csv"], "column": "c", "period": 0.0, "pulses_per_rev": 1000}, ValueError,
+            "compare: period must be a finite number in (0, 1e4] s, got 0.0"),
         ({"estimators": [3]}, TypeError, "compare: estimators must be names (backward"),
-        ({"estimators": 5}, TypeError, "compare: estimators must be a comma-separated string or a list of names"),
-        ({"logs": "abc.csv"}, TypeError, "compare: logs must be a list of paths (for one log: logs=['abc.csv']), got str"),
+        ({"estimators": 5}, TypeError,
+            "compare: estimators must be a comma-separated string or a list of "
+            "names"),
+        ({"logs": "abc.csv"}, TypeError,
+            "compare: logs must be a list of paths (for one log: logs=['abc.csv']), "
+            "got str"),
         ({"logs": [3]}, TypeError, "compare: each log must be a path, got 3"),
-        ({"logs": ["a.csv"], "column": "c", "period": 1e-3, "pulses_per_rev": True}, TypeError, "compare: pulses_per_rev must be an integer, got True"),
+        ({"logs": ["a.csv"], "column": "c", "period": 1e-3, "pulses_per_rev": True}, TypeError,
+            "compare: pulses_per_rev must be an integer, got True"),
     ],
 )  # fmt: skip
 def test_compare_checks_its_arguments(
@@ -359,25 +433,36 @@ def _run(argv: list[str], capsys: Any) -> tuple[int, str]:
 
 SWEEP_FILES = {
     "missing_base": 'base_file = "nope.toml"\n',
-    "twice": '[base]\nduration = 0.01\n[grid]\n"controller.error_pole" = [1.0]\n[grid.controller]\nerror_pole = [2.0]\n',
+    "twice": '[base]\nduration = 0.01\n[grid]\n"controller.error_pole" = '
+    "[1.0]\n[grid.controller]\nerror_pole = [2.0]\n",
     "ok": '[base]\nduration = 0.01\n[grid]\n"seed" = [1, 2]\n',
     "kinds": '[base]\nduration = 0.01\n[grid]\n"estimator.kind" = ["backward", "euler"]\n',
-    "lists": '[base]\nduration = 0.01\n[grid]\n"controller.param_boundary_layers" = [[0.1, 0.1, 0.1, 0.1], [0.2, 0.2, 0.2, 0.2]]\n',
-    "kinds2d": '[base]\nduration = 0.01\n[grid]\n"estimator.kind" = ["backward", "euler"]\n"seed" = [1, 2]\n',
+    "lists": '[base]\nduration = 0.01\n[grid]\n"controller.param_boundary_layers" = '
+    "[[0.1, 0.1, 0.1, 0.1], [0.2, 0.2, 0.2, 0.2]]\n",
+    "kinds2d": '[base]\nduration = 0.01\n[grid]\n"estimator.kind" = ["backward", '
+    '"euler"]\n"seed" = [1, 2]\n',
 }
 
 
 @pytest.mark.parametrize(
     ("name", "argv", "message"),
     [
-        ("missing_base", [], "sweep file 'SWEEP': base_file 'nope.toml': cannot read 'DIR/nope.toml': No such file or directory"),
-        ("twice", [], "sweep file 'SWEEP': grid.controller.error_pole is set twice (a dotted key and a nested table); give it once"),
+        ("missing_base", [],
+            "sweep file 'SWEEP': base_file 'nope.toml': cannot read "
+            "'DIR/nope.toml': No such file or directory"),
+        ("twice", [],
+            "sweep file 'SWEEP': grid.controller.error_pole is set twice (a dotted "
+            "key and a nested table); give it once"),
         ("ok", ["--threads", "0"], "--threads: must be an integer in [1, 1024] or None, got 0"),
-        ("ok", ["--threads", "5000"], "--threads: must be an integer in [1, 1024] or None, got 5000"),
-        ("ok", ["--out", "/proc/encoder-ctrl-no/r.csv"], "--out: cannot create the directory '/proc/encoder-ctrl-no'"),
+        ("ok", ["--threads", "5000"],
+            "--threads: must be an integer in [1, 1024] or None, got 5000"),
+        ("ok", ["--out", "/proc/encoder-ctrl-no/r.csv"],
+            "--out: cannot create the directory '/proc/encoder-ctrl-no'"),
         ("ok", ["--out", "DIR"], "--out: must end in .csv or .parquet"),
         ("ok", ["--out", ""], "--out: expected a file name, got ''"),
-        ("kinds", ["--out", "DIR/plotdir.csv"], "--out: the plot 'DIR/plotdir.png' beside 'DIR/plotdir.csv' is a directory"),
+        ("kinds", ["--out", "DIR/plotdir.csv"],
+            "--out: the plot 'DIR/plotdir.png' beside 'DIR/plotdir.csv' is a "
+            "directory"),
     ],
 )  # fmt: skip
 def test_sweep_cli_errors_are_one_line(
@@ -387,10 +472,18 @@ def test_sweep_cli_errors_are_one_line(
     spec.write_text(SWEEP_FILES[name])
     (tmp_path / "plotdir.png").mkdir()
     argv = [a.replace("DIR", str(tmp_path)) for a in argv]
-    code, err = _run(["sweep", str(spec), "--no-progress", "--out", str(tmp_path / "r.csv"), *argv], capsys)
+    code, err = _run(
+        ["sweep", str(spec), "--no-progress", "--out", str(tmp_path / "r.csv"), *argv], capsys
+    )
     expected = message.replace("SWEEP", str(spec)).replace("DIR", str(tmp_path))
-    assert code == 2 and err == f"encoder-ctrl: error: {expected}\n" or (
-        code == 2 and err.startswith(f"encoder-ctrl: error: {expected}") and err.count("\n") == 1
+    assert (
+        code == 2
+        and err == f"encoder-ctrl: error: {expected}\n"
+        or (
+            code == 2
+            and err.startswith(f"encoder-ctrl: error: {expected}")
+            and err.count("\n") == 1
+        )
     ), err
     assert not any(p.suffix in (".csv", ".tmp") for p in tmp_path.iterdir())
 
@@ -400,7 +493,10 @@ def test_sweep_file_not_utf8_is_named(tmp_path: Path, capsys: Any) -> None:
     spec.write_bytes(b'metric = "\xff"\n')
     code, err = _run(["sweep", str(spec), "--no-progress"], capsys)
     assert code == 2
-    assert err == f"encoder-ctrl: error: sweep file {str(spec)!r}: not UTF-8 text (byte 0xff on line 1)\n"
+    assert (
+        err
+        == f"encoder-ctrl: error: sweep file {str(spec)!r}: not UTF-8 text (byte 0xff on line 1)\n"
+    )
 
 
 @pytest.mark.parametrize("name", ["kinds", "lists", "kinds2d"])
@@ -420,7 +516,9 @@ def test_sweep_file_reads_a_sampled_reference_side_file(tmp_path: Path) -> None:
     x = np.linspace(0.0, 1.0, 50)
     np.savez(tmp_path / "ref.npz", position=x, velocity=np.ones(50), acceleration=np.zeros(50))
     spec = tmp_path / "sweep.toml"
-    spec.write_text('[base]\nduration = 0.01\n[base.reference]\nkind = "sampled"\nsampled_file = "ref.npz"\n')
+    spec.write_text(
+        '[base]\nduration = 0.01\n[base.reference]\nkind = "sampled"\nsampled_file = "ref.npz"\n'
+    )
     loaded = load_sweep(spec)
     assert loaded.base.reference.sampled_position == tuple(x.tolist())
 
@@ -428,13 +526,20 @@ def test_sweep_file_reads_a_sampled_reference_side_file(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (["--velocity", "v", "--torque", "v"], "identify: --velocity and --torque name the same column 'v'"),
-        (["--counts", "v", "--torque", "v", "--pulses-per-rev", "100", "--period", "1e-3"], "identify: --counts and --torque name the same column 'v'"),
-        (["--velocity", "v", "--torque", "tau", "--out", ""], "--out: expected a directory name, got ''"),
-        (["--velocity", "v", "--torque", "tau", "--out", "/proc/encoder-ctrl-no"], "--out: cannot create the directory '/proc/encoder-ctrl-no'"),
-        (["--velocity", "v", "--torque", "tau", "--out", "LOG"], "--out: 'LOG' exists and is not a directory"),
-        (["--counts", "c", "--torque", "tau", "--pulses-per-rev", "100", "--period", "0"], "--period: BackwardDifference: period must be in [1e-9, 1e4] s, got 0.0"),
-        (["--counts", "c", "--torque", "tau", "--pulses-per-rev", "100", "--period", "1e-3", "--max-steps", "0"], "--max-steps: "),
+        (["--velocity", "v", "--torque", "v"],
+            "identify: --velocity and --torque name the same column 'v'"),
+        (["--counts", "v", "--torque", "v", "--pulses-per-rev", "100", "--period", "1e-3"],
+            "identify: --counts and --torque name the same column 'v'"),
+        (["--velocity", "v", "--torque", "tau", "--out", ""],
+            "--out: expected a directory name, got ''"),
+        (["--velocity", "v", "--torque", "tau", "--out", "/proc/encoder-ctrl-no"],
+            "--out: cannot create the directory '/proc/encoder-ctrl-no'"),
+        (["--velocity", "v", "--torque", "tau", "--out", "LOG"],
+            "--out: 'LOG' exists and is not a directory"),
+        (["--counts", "c", "--torque", "tau", "--pulses-per-rev", "100", "--period", "0"],
+            "--period: BackwardDifference: period must be in [1e-9, 1e4] s, got 0.0"),
+        (["--counts", "c", "--torque", "tau", "--pulses-per-rev", "100", "--period", "1e-3",
+          "--max-steps", "0"], "--max-steps: "),
     ],
 )  # fmt: skip
 def test_identify_cli_errors_are_one_line_naming_the_option(
@@ -443,14 +548,18 @@ def test_identify_cli_errors_are_one_line_naming_the_option(
     log = _friction_log(tmp_path / "log.csv")
     argv = [a.replace("LOG", str(log)) for a in argv]
     code, err = _run(["identify", str(log), *argv], capsys)
-    assert code == 2 and err.startswith(f"encoder-ctrl: error: {message.replace('LOG', str(log))}"), err
+    assert code == 2 and err.startswith(
+        f"encoder-ctrl: error: {message.replace('LOG', str(log))}"
+    ), err
     assert err.count("\n") == 1
 
 
 def test_identify_cli_reads_a_log_with_a_byte_order_mark(tmp_path: Path, capsys: Any) -> None:
     log = _friction_log(tmp_path / "log.csv", bom=True)
     out = tmp_path / "out"
-    code, err = _run(["identify", str(log), "--velocity", "v", "--torque", "tau", "--out", str(out)], capsys)
+    code, err = _run(
+        ["identify", str(log), "--velocity", "v", "--torque", "tau", "--out", str(out)], capsys
+    )
     assert code == 0, err
     assert sorted(p.name for p in out.iterdir()) == ["nominal.toml", "report.txt", "stribeck.png"]
     nominal = SimConfig.from_toml(out / "nominal.toml").controller.nominal
@@ -468,8 +577,12 @@ def test_identify_leaves_no_file_when_the_disk_is_full(
     monkeypatch.setattr(plotting, "save", full)
     log = _friction_log(tmp_path / "log.csv")
     out = tmp_path / "out"
-    code, err = _run(["identify", str(log), "--velocity", "v", "--torque", "tau", "--out", str(out)], capsys)
-    assert code == 2 and "No space left on device; nothing was written" in err and err.count("\n") == 1
+    code, err = _run(
+        ["identify", str(log), "--velocity", "v", "--torque", "tau", "--out", str(out)], capsys
+    )
+    assert (
+        code == 2 and "No space left on device; nothing was written" in err and err.count("\n") == 1
+    )
     assert list(out.iterdir()) == []
 
 
@@ -487,12 +600,19 @@ def test_estimate_refuses_to_overwrite_its_input(tmp_path: Path, capsys: Any) ->
 @pytest.mark.parametrize(
     ("counts", "argv", "message"),
     [
-        ((np.arange(3000) * 40) % 65536, [], "compare: LOG: the counts jump by 65496 between lines 1640 and 1641, more than half the range of a 16-bit counter: a wrapping counter?"),
-        (np.concatenate([np.arange(100), np.arange(100) + 10**6]), [], "compare: LOG: the counts jump by 999901 between lines 101 and 102, more than a quarter turn (256000 counts) in one sample"),
-        (np.arange(300), ["--period", "0"], "--period: must be a finite number in (0, 1e4] s, got 0"),
-        (np.arange(300), ["--period", "nan"], "--period: must be a finite number in (0, 1e4] s, got nan"),
+        ((np.arange(3000) * 40) % 65536, [],
+            "compare: LOG: the counts jump by 65496 between lines 1640 and 1641, "
+            "more than half the range of a 16-bit counter: a wrapping counter?"),
+        (np.concatenate([np.arange(100), np.arange(100) + 10**6]), [],
+            "compare: LOG: the counts jump by 999901 between lines 101 and 102, "
+            "more than a quarter turn (256000 counts) in one sample"),
+        (np.arange(300), ["--period", "0"],
+            "--period: must be a finite number in (0, 1e4] s, got 0"),
+        (np.arange(300), ["--period", "nan"],
+            "--period: must be a finite number in (0, 1e4] s, got nan"),
         (np.arange(300), ["--pulses-per-rev", "0"], "--pulses-per-rev: "),
-        (np.arange(300), ["--estimators", "kalmann"], "--estimators: estimators must be a comma-separated list of"),
+        (np.arange(300), ["--estimators", "kalmann"],
+            "--estimators: estimators must be a comma-separated list of"),
     ],
 )  # fmt: skip
 def test_compare_cli_errors_are_one_line_naming_the_option(
@@ -516,6 +636,7 @@ def test_compare_cli_errors_are_one_line_naming_the_option(
 @pytest.fixture
 def http_server() -> Iterator[str]:
     """A plain HTTP server on a local port: not a Dask scheduler."""
+
     class Quiet(http.server.SimpleHTTPRequestHandler):
         def log_message(self, *args: Any) -> None:
             pass
@@ -573,7 +694,8 @@ def test_scheduler_without_workers_is_refused_in_time(tmp_path: Path, capsys: An
         n_workers=0, processes=False, protocol="tcp", dashboard_address=":0"
     ) as cluster:
         code, err, took = _sweep_with(tmp_path, capsys, cluster.scheduler_address)
+    address = cluster.scheduler_address
     assert code == 2 and err.startswith(
-        f"encoder-ctrl: error: --scheduler: the scheduler at {cluster.scheduler_address!r} has no worker"
+        f"encoder-ctrl: error: --scheduler: the scheduler at {address!r} has no worker"
     ), err
     assert err.count("\n") == 1 and took < 15

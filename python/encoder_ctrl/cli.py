@@ -480,9 +480,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if out.suffix == ".parquet":
         _write_whole("--out", out, lambda tmp: frame.to_parquet(tmp, index=False))
     else:
-        _write_whole(
-            "--out", out, lambda tmp: frame.to_csv(tmp, index=False, float_format="%.17g")
-        )
+        _write_whole("--out", out, lambda tmp: frame.to_csv(tmp, index=False, float_format="%.17g"))
     failed = int(frame["error"].notna().sum())
     print(f"{len(frame)} runs, {failed} failed; wrote {out}", file=sys.stderr)
     if plotting:

@@ -40,10 +40,10 @@ from __future__ import annotations
 import contextlib
 import copy
 import dataclasses
-import tempfile
 import math
 import os
 import sys
+import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
@@ -455,7 +455,8 @@ def _short(value: Any) -> str:
         digits = len(text.lstrip("-"))
         if digits <= 20:
             return text
-        return f"{'-' if text.startswith('-') else ''}an integer of {digits} digits (~{text[0]}e{digits - 1})"
+        sign = "-" if text.startswith("-") else ""
+        return f"{sign}an integer of {digits} digits (~{text.lstrip('-')[0]}e{digits - 1})"
     if isinstance(value, (float, np.floating)):
         return repr(float(value))
     text = repr(value)
@@ -826,9 +827,11 @@ class _SimConfigMethods(_Section):
                 table = table[key]
             table.update(fields)
         out = _from_dict(cls, normalized, "")
-        nominal = data.get("controller", {}).get("nominal") if isinstance(
-            data.get("controller"), Mapping
-        ) else None
+        nominal = (
+            data.get("controller", {}).get("nominal")
+            if isinstance(data.get("controller"), Mapping)
+            else None
+        )
         if isinstance(nominal, Mapping):
             # As update() fills it: the fields given, the rest from the
             # plant's friction (not from the paper's).
@@ -1013,7 +1016,9 @@ def _upgrade(data: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _refuse_both(group: str, nested: str, flat: Mapping[str, Any], inner: Mapping[str, Any]) -> None:
+def _refuse_both(
+    group: str, nested: str, flat: Mapping[str, Any], inner: Mapping[str, Any]
+) -> None:
     """Refuse a field set both in the flat layout and in its nested table."""
     for key in flat:
         if key in inner and key != "kind":

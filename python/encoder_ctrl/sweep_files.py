@@ -31,9 +31,11 @@ def _flatten(table: Mapping[str, Any], prefix: str = "", where: str = "") -> dic
     out: dict[str, Any] = {}
     for key, value in table.items():
         name = f"{prefix}{key}"
-        items = _flatten(value, f"{name}.", where).items() if isinstance(value, Mapping) else [
-            (name, value)
-        ]
+        items = (
+            _flatten(value, f"{name}.", where).items()
+            if isinstance(value, Mapping)
+            else [(name, value)]
+        )
         for field, v in items:
             if field in out:
                 raise ValueError(
@@ -122,7 +124,7 @@ def load_sweep(path: Any) -> SweepSpec:
         if not isinstance(data["base"], Mapping):
             raise ValueError(f"{where}base must be a table")
         try:  # a sampled reference's side file, relative to the sweep file
-            base = SimConfig.from_dict(_read_side_file(data["base"], path.parent))
+            base = SimConfig.from_dict(_read_side_file(dict(data["base"]), path.parent))
         except (ValueError, TypeError) as e:
             raise type(e)(f"{where}base.{e}") from None
     else:

@@ -195,8 +195,7 @@ def _check_name(where: str, name: object) -> None:
     """Refuse a field name that is not a non-empty dotted string."""
     if not isinstance(name, str) or not name:
         raise TypeError(
-            f"{where}: field names must be dotted strings ('controller.error_pole'), "
-            f"got {name!r}"
+            f"{where}: field names must be dotted strings ('controller.error_pole'), got {name!r}"
         )
 
 

@@ -229,7 +229,9 @@ def _refuse_wrapped(path: str | Path, counts: Any, pulses_per_rev: int) -> None:
     jump = int(step[k])
     low, high = int(np.min(counts)), int(np.max(counts))
     for bits in (8, 16, 32):
-        fits = (0 <= low and high < 2**bits) or (-(2 ** (bits - 1)) <= low and high < 2 ** (bits - 1))
+        fits = (0 <= low and high < 2**bits) or (
+            -(2 ** (bits - 1)) <= low and high < 2 ** (bits - 1)
+        )
         if fits and jump > 2 ** (bits - 1):
             raise ValueError(
                 f"compare: {path}: the counts jump by {jump} between lines {k + 2} and {k + 3}, "
@@ -304,9 +306,7 @@ def compare(
         _check_period(period)
     if pulses_per_rev is not None:
         if isinstance(pulses_per_rev, bool) or not isinstance(pulses_per_rev, (int, np.integer)):
-            raise TypeError(
-                f"compare: pulses_per_rev must be an integer, got {pulses_per_rev!r}"
-            )
+            raise TypeError(f"compare: pulses_per_rev must be an integer, got {pulses_per_rev!r}")
         Encoder(int(pulses_per_rev))  # the core checks N, naming it
     if column is not None and not isinstance(column, str):
         raise TypeError(f"compare: column must be a column name, got {column!r}")

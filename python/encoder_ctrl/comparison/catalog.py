@@ -203,9 +203,7 @@ def parse_estimators(names: str | Sequence[str] | None) -> list[str]:
     items = names.split(",") if isinstance(names, str) else list(names)
     bad = [n for n in items if not isinstance(n, str)]
     if bad:
-        raise TypeError(
-            f"compare: estimators must be names ({', '.join(NAMES)}), got {bad[0]!r}"
-        )
+        raise TypeError(f"compare: estimators must be names ({', '.join(NAMES)}), got {bad[0]!r}")
     chosen = [n.strip() for n in items if n.strip()]
     unknown = [n for n in chosen if n not in CATALOG]
     if unknown or not chosen:

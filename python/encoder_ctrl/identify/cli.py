@@ -84,10 +84,9 @@ def _from_log(args: argparse.Namespace, error: type[Exception]) -> Any:
     else:
         if args.pulses_per_rev is None or args.period is None:
             raise error("identify --counts: --pulses-per-rev N and --period T are required")
+        from encoder_ctrl import _core
         from encoder_ctrl.encoder import Encoder
         from encoder_ctrl.estimators import BackwardDifference
-
-        from encoder_ctrl import _core
 
         try:
             resolution = Encoder(args.pulses_per_rev).resolution
@@ -99,9 +98,11 @@ def _from_log(args: argparse.Namespace, error: type[Exception]) -> Any:
                 resolution, args.period, min_pulses=args.min_pulses, max_steps=args.max_steps
             )
         except (ValueError, TypeError, OverflowError) as e:
-            parameter = getattr(e, "parameter", None) if isinstance(e, _core.ParameterError) else None
-            option = options.get(parameter) if parameter is not None else None
-            raise error(f"{option}: {e}" if option else str(e)) from None
+            parameter = (
+                getattr(e, "parameter", None) if isinstance(e, _core.ParameterError) else None
+            )
+            named = options.get(parameter) if parameter is not None else None
+            raise error(f"{named}: {e}" if named else str(e)) from None
         counts = read_counts(args.log, args.counts)
         torque = read_float_columns(args.log, [args.torque])[args.torque]
         velocity = est.process(counts).velocity

@@ -60,7 +60,8 @@ class RippleFit:
         state = (
             ""
             if self.detected
-            else f" (not detected: not significant against noise and a trend, p = {self.p_value:.2g})"
+            else " (not detected: not significant against noise and a trend, "
+            f"p = {self.p_value:.2g})"
         )
         return (
             f"ripple: w = {self.amplitude:.4g} +- {self.amplitude_stderr:.2g} N m, "
@@ -293,9 +294,9 @@ def fit_ripple(
     tau = finite_array(torque, "fit_ripple", "torque")
     v = finite_array(velocity, "fit_ripple", "velocity")
     bounds = {
-        name: None if value is None else check_real(
-            value, "fit_ripple", name, low=0.0, low_open=True, unit="rad"
-        )
+        name: None
+        if value is None
+        else check_real(value, "fit_ripple", name, low=0.0, low_open=True, unit="rad")
         for name, value in (("min_period", min_period), ("max_period", max_period))
     }
     min_period, max_period = bounds["min_period"], bounds["max_period"]

@@ -289,8 +289,8 @@ def run_experiments(
         check_flag(value, name, flag)
     n_speeds = check_int(n_speeds, name, "n_speeds", low=2, high=MAX_SPEEDS)
     settle_s = check_real(settle_s, name, "settle_s", low=0.0, high=MAX_EXPERIMENT_S, unit="s")
-    for label, value in (("measure_s", measure_s), ("scan_s", scan_s)):
-        check_real(value, name, label, low=0.0, high=MAX_EXPERIMENT_S, low_open=True, unit="s")
+    for label, seconds in (("measure_s", measure_s), ("scan_s", scan_s)):
+        check_real(seconds, name, label, low=0.0, high=MAX_EXPERIMENT_S, low_open=True, unit="s")
     if quick:
         n_speeds, measure_s, scan_s = QUICK_SPEEDS, QUICK_MEASURE_S, QUICK_SCAN_S
     config = _config_of(config_or_plant)

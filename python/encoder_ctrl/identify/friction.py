@@ -213,9 +213,7 @@ def _upper_bounds(u: Array, y: Array) -> Array:
     (so that one outlier does not lift the bound)."""
     slowest = float(np.min(u[u > 0])) if np.any(u > 0) else 1.0
     peak = max(float(np.quantile(np.abs(y), 0.9)), 1e-300)
-    return np.array(
-        [np.inf, np.inf, STATIC_TORQUE_FACTOR * peak, STRIBECK_EXPONENT / slowest**2]
-    )
+    return np.array([np.inf, np.inf, STATIC_TORQUE_FACTOR * peak, STRIBECK_EXPONENT / slowest**2])
 
 
 def _fit_speeds(

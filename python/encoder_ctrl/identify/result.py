@@ -136,7 +136,9 @@ class Identification:
         temps: list[Path] = []
         try:
             for path in paths:
-                fd, name = tempfile.mkstemp(dir=out, prefix=f".{path.stem}.tmp-", suffix=path.suffix)
+                fd, name = tempfile.mkstemp(
+                    dir=out, prefix=f".{path.stem}.tmp-", suffix=path.suffix
+                )
                 os.close(fd)
                 temps.append(Path(name))
             temps[0].write_text(self.to_toml(), encoding="utf-8")
