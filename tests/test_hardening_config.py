@@ -354,3 +354,23 @@ def test_to_toml_refuses_what_to_dict_refuses() -> None:
     with pytest.raises(TypeError, match=r"period: must be a real number"):
         config.to_toml()
     assert not math.isnan(PAPER.period)
+
+
+@pytest.mark.parametrize(
+    "config",
+    [
+        # A nominal friction carried by a controller kind that does not use it.
+        PAPER.update({"controller.kind": "pd"}).update({"controller.nominal.coulomb": 1.0}),
+        PAPER.update({"controller.nominal.coulomb": 1.0}).update({"controller.kind": "pd"}),
+        PAPER.update({"controller.kind": "nominal", "controller.nominal.static": 0.5}),
+    ],
+)
+def test_carried_sections_round_trip_through_toml(config: SimConfig) -> None:
+    assert SimConfig.from_toml_string(config.to_toml()) == config
+
+
+def test_a_nested_kind_may_come_last_in_its_table() -> None:
+    text = '[controller]\nkind = "pd"\n[controller.nominal]\nviscous = 1.0\nkind = "static"\n'
+    config = SimConfig.from_toml_string(text)
+    assert config.controller.nominal.viscous == 1.0
+    assert config.controller.nominal.kind == "static"

@@ -105,6 +105,14 @@ class ConfigurationEdits(RuleBasedStateMachine):
         changes, path = case
         before = self.config.to_toml()
         bad = self.config.update(changes)
+        if path.startswith("controller.nominal") and self.config.controller.kind == "pd":
+            # A field the chosen kind does not use is carried, not checked,
+            # by every path alike (until a kind that uses it is chosen).
+            bad.validate()
+            SimConfig.from_toml_string(bad.to_toml()).validate()
+            with pytest.raises(ValueError, match=path):
+                bad.update({"controller.kind": "decomposition"}).validate()
+            return
         with pytest.raises(ValueError) as first:
             bad.validate()
         assert first.value.path == path  # type: ignore[attr-defined]

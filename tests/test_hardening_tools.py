@@ -47,15 +47,17 @@ TORQUES = friction_torque(SPEEDS, PAPER_FRICTION)
     ("call", "exc", "message"),
     [
         (lambda: sweep(SHORT, grid={1: [1.0]}), TypeError,
-            "sweep: grid: field names must be dotted strings "
-            "('controller.error_pole'), got 1"),
+            "sweep: field names must be dotted strings "
+            "('controller.error_pole'), got 1 (in grid)"),
         (lambda: sweep(SHORT, grid={None: [1.0]}), TypeError,
-            "sweep: grid: field names must be dotted strings "
-            "('controller.error_pole'), got None"),
+            "sweep: field names must be dotted strings "
+            "('controller.error_pole'), got None (in grid)"),
         (lambda: sweep(SHORT, grid={"": [1.0]}), TypeError,
-            "sweep: grid: field names must be dotted strings"),
+            "sweep: field names must be dotted strings "
+            "('controller.error_pole'), got '' (in grid)"),
         (lambda: sweep(SHORT, samples=[{3: 1.0}]), TypeError,
-            "sweep: samples[0]: field names must be dotted strings"),
+            "sweep: field names must be dotted strings "
+            "('controller.error_pole'), got 3 (in samples[0])"),
         (lambda: random_design({"a": ("0", "1")}, 2), TypeError,
             "random_design: ranges['a'] must be (low, high), two real numbers (not "
             "strings or bools), got ('0', '1')"),
@@ -68,7 +70,8 @@ TORQUES = friction_torque(SPEEDS, PAPER_FRICTION)
         (lambda: random_design({"a": (0.0, 1.0, 2.0)}, 2), TypeError,
             "random_design: ranges['a'] must be (low, high)"),
         (lambda: random_design({1: (0.0, 1.0)}, 2), TypeError,
-            "random_design: ranges: field names must be dotted strings"),
+            "random_design: field names must be dotted strings "
+            "('controller.error_pole'), got 1 (in ranges)"),
         (lambda: random_design({"a": (0.0, 1.0)}, 2, seed=-1), ValueError,
             "random_design: seed must be an integer >= 0, got -1"),
         (lambda: random_design({"a": (1.0, 2.0)}, 2, log="a"), TypeError,
@@ -79,6 +82,26 @@ def test_sweeps_and_designs_name_what_is_wrong(call: Any, exc: type, message: st
     with pytest.raises(exc) as info:
         call()
     assert str(info.value).startswith(message), str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("grid", "message"),
+    [
+        ({"duration": [0.01, 2e6]}, "sweep: run 1 (duration=2000000.0): duration: must be at most "
+            "1e+06 s (10^9 steps of the period 0.001 s), got 2e+06"),
+        ({"period": [1e-3, 1e300]},
+            "sweep: run 1 (period=1e+300): period: must be in [1e-9, 1e4] s, got 1e300"),
+    ],
+)  # fmt: skip
+def test_a_sweep_refuses_before_running_what_a_run_refuses(
+    grid: dict[str, Any], message: str
+) -> None:
+    progress: list[int] = []
+    with pytest.raises(ValueError) as info:
+        sweep(SHORT, grid=grid, progress=progress.append)
+    assert str(info.value) == message
+    assert info.value.run == 1 and info.value.path == message.split(": ")[2]  # type: ignore[attr-defined]
+    assert progress == []  # nothing ran
 
 
 def test_a_design_with_numpy_bounds_still_draws() -> None:

@@ -855,6 +855,12 @@ def check_config_dict(data: Mapping[str, Any]) -> None:
         _core.validate_config(data)
     except _core.ConfigError as e:
         raise _user_path(e) from None
+    check_run_length(data)
+
+
+def check_run_length(data: Mapping[str, Any]) -> None:
+    """Refuse a configuration dict (its period and duration already valid)
+    whose run needs more than :data:`MAX_RUN_STEPS` steps, naming ``duration``."""
     period, duration = float(data["period"]), float(data["duration"])
     if duration / period > MAX_RUN_STEPS:
         reason = (
@@ -1064,6 +1070,10 @@ def _split_section(
         found: dict[str, Any] = {}
         for other, spec in kinds.items():
             mine = {k: v for k, v in foreign.items() if k in spec["default"]}
+            for k, v in mine.items():  # a nested section as the core reads it (kind first)
+                sub_cls = _CLASSES.get(_field_types(cls).get(k, "").removesuffix(" | None"))
+                if sub_cls is not None and isinstance(v, Mapping):
+                    mine[k] = _split_section(sub_cls, v, (*keys, k), [])
             if mine:
                 wrapped: dict[str, Any] = {"kind": other, **mine}
                 for key in reversed(keys):
@@ -1081,6 +1091,10 @@ def _split_section(
         if sub is not None and isinstance(value, Mapping):
             view[f.name] = _split_section(sub, value, (*keys, f.name), others)
     return view
+
+
+def _field_types(cls: type) -> dict[str, str]:
+    return {f.name: str(f.type) for f in dataclasses.fields(cls)}
 
 
 def _from_dict(cls: type, data: Mapping[str, Any], path: str) -> Any:

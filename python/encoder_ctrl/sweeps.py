@@ -42,12 +42,15 @@ from encoder_ctrl import _core
 from encoder_ctrl.config import (
     _CLASSES,
     KINDS,
+    MAX_RUN_STEPS,
     SimConfig,
     _apply_paths,
     _export,
     _PathError,
     _Section,
+    _user_path,
     _value,
+    check_run_length,
 )
 
 if TYPE_CHECKING:
@@ -194,8 +197,10 @@ def random_design(
 def _check_name(where: str, name: object) -> None:
     """Refuse a field name that is not a non-empty dotted string."""
     if not isinstance(name, str) or not name:
+        context, _, part = where.partition(": ")
         raise TypeError(
-            f"{where}: field names must be dotted strings ('controller.error_pole'), got {name!r}"
+            f"{context}: field names must be dotted strings ('controller.error_pole'), "
+            f"got {name!r} (in {part})"
         )
 
 
@@ -518,8 +523,12 @@ def sweep(
     try:
         if dask:  # checked here, once, before any chunk goes out
             _core.validate_configs(dicts, threads=threads)
+            _check_lengths(dicts)
             out = _run_dask(executor, dicts, threads, report, chunk_size)
-        else:  # one call: every configuration checked, then run
+        else:  # every configuration checked, then run
+            if any(_too_long(d) for d in dicts):
+                _core.validate_configs(dicts, threads=threads)
+                _check_lengths(dicts)
             out = _run_local(dicts, None if threads is None else int(threads), report)
     except _core.ConfigError as e:
         raise _at_run(e, rows) from None
@@ -538,9 +547,29 @@ def sweep(
     return frame
 
 
+def _too_long(d: Mapping[str, Any]) -> bool:
+    """Whether a run would take more steps than a run may (a cheap check:
+    numbers only; the core's validation names anything else)."""
+    try:
+        return float(d["duration"]) > MAX_RUN_STEPS * float(d["period"])
+    except (TypeError, ValueError, KeyError):
+        return False
+
+
+def _check_lengths(dicts: list[dict[str, Any]]) -> None:
+    """Every run's length within the limit of a run, refused naming the run."""
+    for index, d in enumerate(dicts):
+        try:
+            check_run_length(d)
+        except _core.ConfigError as e:
+            e.run = index
+            raise
+
+
 def _at_run(err: _core.ConfigError, rows: list[dict[str, Any]]) -> _core.ConfigError:
     """The core's error of run ``err.run`` as ``sweep: run i (field=value, ...): ...``
-    (the same class and attributes)."""
+    (the same class and attributes); the top-level ``period`` named as set."""
+    err = _user_path(err)  # type: ignore[assignment]
     out = copy.copy(err)
     if err.run is None:
         out.args = (f"sweep: {err}",)
