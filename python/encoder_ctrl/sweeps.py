@@ -42,12 +42,15 @@ from encoder_ctrl import _core
 from encoder_ctrl.config import (
     _CLASSES,
     KINDS,
+    MAX_RUN_STEPS,
     SimConfig,
     _apply_paths,
     _export,
     _PathError,
     _Section,
+    _user_path,
     _value,
+    check_run_length,
 )
 
 if TYPE_CHECKING:
@@ -142,18 +145,34 @@ def random_design(
         raise ValueError(f"random_design: n must be an integer >= 1, got {n!r}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer, np.random.SeedSequence)):
         raise TypeError(f"random_design: seed must be an int or a SeedSequence, got {seed!r}")
+    if not isinstance(seed, np.random.SeedSequence) and not 0 <= int(seed) < 2**128:
+        raise ValueError(f"random_design: seed must be an integer >= 0, got {seed!r}")
+    for name in ranges:
+        _check_name("random_design: ranges", name)
+    if isinstance(log, (str, bytes)):
+        raise TypeError(f"random_design: log must be a list of field names, got {log!r}")
     logs = set(log)
     unknown = logs - set(ranges)
     if unknown:
         raise ValueError(f"random_design: log names fields not in ranges: {sorted(unknown)}")
     lows, highs = [], []
     for name, bounds in ranges.items():
-        try:
-            low, high = (float(b) for b in bounds)
-        except (TypeError, ValueError):
-            raise ValueError(
-                f"random_design: ranges[{name!r}] must be (low, high), got {bounds!r}"
-            ) from None
+        pair = list(bounds) if isinstance(bounds, (Sequence, np.ndarray)) else None
+        if (
+            isinstance(bounds, (str, bytes))
+            or pair is None
+            or len(pair) != 2
+            or not all(
+                isinstance(b, (int, float, np.integer, np.floating))
+                and not isinstance(b, (bool, np.bool_))
+                for b in pair
+            )
+        ):
+            raise TypeError(
+                f"random_design: ranges[{name!r}] must be (low, high), two real numbers "
+                f"(not strings or bools), got {bounds!r}"
+            )
+        low, high = (float(b) for b in pair)
         if not (math.isfinite(low) and math.isfinite(high) and low <= high):
             raise ValueError(
                 f"random_design: ranges[{name!r}] must be finite with low <= high, got {bounds!r}"
@@ -175,6 +194,16 @@ def random_design(
     return [dict(zip(names, row)) for row in values.tolist()]
 
 
+def _check_name(where: str, name: object) -> None:
+    """Refuse a field name that is not a non-empty dotted string."""
+    if not isinstance(name, str) or not name:
+        context, _, part = where.partition(": ")
+        raise TypeError(
+            f"{context}: field names must be dotted strings ('controller.error_pole'), "
+            f"got {name!r} (in {part})"
+        )
+
+
 def _design(
     grid: Mapping[str, Sequence[Any]] | None,
     samples: Sequence[Mapping[str, Any]] | pd.DataFrame | None,
@@ -188,6 +217,7 @@ def _design(
             raise TypeError(f"sweep: grid must be a mapping of field -> values, got {grid!r}")
         axes = []
         for name, values in grid.items():
+            _check_name("sweep: grid", name)
             if isinstance(values, np.ndarray):
                 values = values.tolist()
             if isinstance(values, (str, bytes)) or not isinstance(values, Sequence):
@@ -210,6 +240,8 @@ def _design(
         for i, s in enumerate(samples):
             if not isinstance(s, Mapping):
                 raise TypeError(f"sweep: samples[{i}] must be a dict of field -> value, got {s!r}")
+            for name in s:
+                _check_name(f"sweep: samples[{i}]", name)
         sample_rows = [dict(s) for s in samples]
     seed_rows: list[dict[str, Any]] = [{}]
     if seeds is not None:
@@ -491,8 +523,12 @@ def sweep(
     try:
         if dask:  # checked here, once, before any chunk goes out
             _core.validate_configs(dicts, threads=threads)
+            _check_lengths(dicts)
             out = _run_dask(executor, dicts, threads, report, chunk_size)
-        else:  # one call: every configuration checked, then run
+        else:  # every configuration checked, then run
+            if any(_too_long(d) for d in dicts):
+                _core.validate_configs(dicts, threads=threads)
+                _check_lengths(dicts)
             out = _run_local(dicts, None if threads is None else int(threads), report)
     except _core.ConfigError as e:
         raise _at_run(e, rows) from None
@@ -511,9 +547,29 @@ def sweep(
     return frame
 
 
+def _too_long(d: Mapping[str, Any]) -> bool:
+    """Whether a run would take more steps than a run may (a cheap check:
+    numbers only; the core's validation names anything else)."""
+    try:
+        return float(d["duration"]) > MAX_RUN_STEPS * float(d["period"])
+    except (TypeError, ValueError, KeyError):
+        return False
+
+
+def _check_lengths(dicts: list[dict[str, Any]]) -> None:
+    """Every run's length within the limit of a run, refused naming the run."""
+    for index, d in enumerate(dicts):
+        try:
+            check_run_length(d)
+        except _core.ConfigError as e:
+            e.run = index
+            raise
+
+
 def _at_run(err: _core.ConfigError, rows: list[dict[str, Any]]) -> _core.ConfigError:
     """The core's error of run ``err.run`` as ``sweep: run i (field=value, ...): ...``
-    (the same class and attributes)."""
+    (the same class and attributes); the top-level ``period`` named as set."""
+    err = _user_path(err)  # type: ignore[assignment]
     out = copy.copy(err)
     if err.run is None:
         out.args = (f"sweep: {err}",)
