@@ -11,6 +11,7 @@ import ast
 import copy
 import multiprocessing
 import pickle
+import re
 import subprocess
 import sys
 import textwrap
@@ -171,6 +172,23 @@ CALLS: list[tuple[str, Callable[..., Any], dict[str, Any]]] = [
     ("Plant.step", lambda **kw: _plant().step(**kw), {"torque": 1.0, "dt": T}),
     ("Plant.simulate", lambda **kw: _plant().simulate(np.zeros(3), **kw), {"dt": T}),
     ("Plant.set_state", lambda **kw: _plant().set_state(**kw), {"position": 0.1, "velocity": 0.2}),
+    (
+        "Plant.set_state(bristle)",
+        lambda **kw: ec.Plant(0.76, ec.LuGre.paper()).set_state(0.1, 0.2, **kw),
+        {"bristle_deflection": 1e-5},
+    ),
+    (
+        "LuGre",
+        ec.LuGre,
+        {
+            "viscous": 3.67,
+            "coulomb": 2.64,
+            "static": 5.27,
+            "stribeck": 40.0,
+            "bristle_stiffness": 1e5,
+            "bristle_damping": 200.0,
+        },
+    ),
     (
         "friction_torque",
         lambda **kw: _core.friction_torque(np.zeros(2), np.zeros(2), _fp(), **kw),
@@ -1036,7 +1054,8 @@ def test_a_grid_value_beyond_64_bits_is_refused_naming_its_field() -> None:
     with pytest.raises(ec.ConfigError) as info:
         ec.sweep(base, grid={"encoder.pulses_per_rev": [1000, 2**70]})
     text = str(info.value)
-    assert "encoder.pulses_per_rev" in text and "[-2**63, 2**63)" in text, text
+    # the configuration layer refuses it first, naming the field and the range
+    assert "encoder.pulses_per_rev" in text and re.search(r"2(\^|\*\*)63", text), text
     assert "OverflowError" not in text
 
 
