@@ -8,6 +8,7 @@
 //! regressor of eq. 16-18, `u_pc`, `u_pv`, `u_u` the adaptive, parametric
 //! robust and non-parametric robust terms of eq. 24-29.
 
+use encoder_ctrl_kernel::{DecompositionLaw, Exp, Gains, Reference, StaticFriction};
 use nalgebra::Vector4;
 
 use crate::config::controller::DecompositionConfig;
@@ -20,19 +21,45 @@ use crate::references::RefSample;
 
 pub use crate::friction::sgn;
 
+/// The platform's `f64::exp`, for the kernel's friction map and law: the
+/// simulation's results are those of `std`'s exponential.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct StdExp;
+
+impl Exp<f64> for StdExp {
+    #[inline(always)]
+    fn exp(x: f64) -> f64 {
+        x.exp()
+    }
+}
+
+/// The kernel's friction map of `params`, with [`StdExp`].
+#[inline]
+pub fn kernel_friction(params: &FrictionParams) -> StaticFriction<f64, StdExp> {
+    // Every `FrictionParams` holds finite coefficients >= 0, which the
+    // kernel accepts; the fallback is never taken.
+    StaticFriction::new(
+        params.viscous(),
+        params.coulomb(),
+        params.static_friction(),
+        params.stribeck(),
+    )
+    .unwrap_or_else(|_| kernel_no_friction())
+}
+
+fn kernel_no_friction() -> StaticFriction<f64, StdExp> {
+    match StaticFriction::new(0.0, 0.0, 0.0, 0.0) {
+        Ok(f) => f,
+        Err(_) => unreachable!("zero friction is valid"),
+    }
+}
+
 /// The regressor `Y(v)` of eq. 16-18 at the nominal values (a row of the
 /// paper; returned as a column): `[v, sgn v, e sgn v, -Fsb v^2 e sgn v]`
 /// with `e = exp(-Ftb v^2)`.
 #[inline]
 pub fn regressor(nominal: &FrictionParams, velocity: f64) -> Vector4<f64> {
-    let s = sgn(velocity);
-    let e = (-nominal.stribeck() * velocity * velocity).exp();
-    Vector4::new(
-        velocity,
-        s,
-        e * s,
-        -nominal.static_friction() * velocity * velocity * e * s,
-    )
+    Vector4::from(kernel_friction(nominal).regressor(velocity))
 }
 
 /// 10 % of the magnitudes `|Bb|, |Fcb|, |Fsb|, |Ftb|`: the default variation
@@ -71,33 +98,22 @@ fn clip(torque: f64, limit: Option<f64>) -> f64 {
     }
 }
 
-/// Tracking errors of eq. 22-23 and the reference acceleration of eq. 24.
-#[derive(Debug, Clone, Copy)]
-struct Errors {
-    /// `r = edot + lambda e`.
-    sliding: f64,
-    /// `a = qdd_ref - 2 lambda edot - lambda^2 e`.
-    acceleration: f64,
-}
-
+/// The reference acceleration `a = qdd_ref - 2 lambda edot - lambda^2 e`
+/// of eq. 24 (the kernel's [`encoder_ctrl_kernel::tracking_errors`]).
 #[inline]
-fn errors(lambda: f64, position: f64, velocity: f64, reference: &RefSample) -> Errors {
-    let e = position - reference.position;
-    let edot = velocity - reference.velocity;
-    Errors {
-        sliding: edot + lambda * e,
-        acceleration: reference.acceleration - 2.0 * lambda * edot - lambda * lambda * e,
-    }
+fn reference_acceleration(lambda: f64, position: f64, velocity: f64, reference: &RefSample) -> f64 {
+    let reference = Reference {
+        position: reference.position,
+        velocity: reference.velocity,
+        acceleration: reference.acceleration,
+    };
+    encoder_ctrl_kernel::tracking_errors(lambda, position, velocity, &reference).1
 }
 
 /// Boundary-layer saturation `f/|f|` if `|f| >= eps`, else `f/eps` (eq. 26, 27).
 #[inline]
 pub fn saturate(f: f64, eps: f64) -> f64 {
-    if f.abs() >= eps {
-        sgn(f)
-    } else {
-        f / eps
-    }
+    encoder_ctrl_kernel::saturate(f, eps)
 }
 
 /// A feedback law with the common interface of this module.
@@ -163,6 +179,9 @@ pub struct Terms {
 /// `tau = tau0 + Y(qd) (u_pc + u_pv) + u_u`, with the adaptive integral by
 /// the rectangle rule including the present sample:
 /// `I(k) = I(k-1) + T Y(v)^T r`, `u_pc(k) = -kappa I(k)` (docs/method.rst).
+///
+/// The law is the firmware kernel's ([`DecompositionLaw`]) in `f64`; this
+/// adds its configuration section and the checks with their messages.
 #[derive(Debug, Clone)]
 pub struct DecompositionController {
     inertia: f64,
@@ -172,9 +191,7 @@ pub struct DecompositionController {
     gains: DecompositionConfig,
     /// `rho_1..4` in force (the given ones or the nominal-based default).
     variation_bounds: [f64; 4],
-    integral: Vector4<f64>,
-    adaptive_estimate: Vector4<f64>,
-    terms: Terms,
+    law: DecompositionLaw<f64, StdExp>,
 }
 
 impl DecompositionController {
@@ -199,6 +216,30 @@ impl DecompositionController {
         let variation_bounds = gains
             .param_variation_bounds
             .unwrap_or_else(|| default_variation_bounds(&nominal));
+        let law = DecompositionLaw::new(
+            inertia,
+            kernel_friction(&nominal),
+            period,
+            Gains {
+                error_pole: gains.error_pole,
+                adaptation_gain: gains.adaptation_gain,
+                boundary_layer: gains.boundary_layer,
+                param_boundary_layers: gains.param_boundary_layers,
+                nonparametric_bound: gains.nonparametric_bound,
+                variation_bounds,
+                adaptive: gains.adaptive,
+                robust: gains.robust,
+                torque_limit: gains.torque_limit,
+            },
+        )
+        .map_err(|e| {
+            CoreError::invalid(
+                CTX,
+                e.parameter(),
+                "a value the kernel accepts",
+                e.to_string(),
+            )
+        })?;
         Ok(DecompositionController {
             inertia,
             nominal,
@@ -209,9 +250,7 @@ impl DecompositionController {
                 ..gains
             },
             variation_bounds,
-            integral: Vector4::zeros(),
-            adaptive_estimate: Vector4::zeros(),
-            terms: Terms::default(),
+            law,
         })
     }
 
@@ -228,11 +267,22 @@ impl DecompositionController {
 
     /// `u_pc`, the adaptive estimate of the constant parameter error `-Pc`.
     pub fn adaptive_estimate(&self) -> Vector4<f64> {
-        self.adaptive_estimate
+        Vector4::from(self.law.adaptive_estimate())
     }
 
     pub fn terms(&self) -> Terms {
-        self.terms
+        let t = self.law.terms();
+        Terms {
+            nominal: t.nominal,
+            adaptive: t.adaptive,
+            parametric_robust: t.parametric_robust,
+            nonparametric_robust: t.nonparametric_robust,
+        }
+    }
+
+    /// The kernel law this wraps.
+    pub fn law(&self) -> &DecompositionLaw<f64, StdExp> {
+        &self.law
     }
 
     /// The section the law is built from, with its model written out.
@@ -261,46 +311,20 @@ impl DecompositionController {
 impl Controller for DecompositionController {
     #[inline]
     fn update(&mut self, position: f64, velocity: f64, reference: &RefSample) -> f64 {
-        let g = &self.gains;
-        let err = errors(g.error_pole, position, velocity, reference);
-        let r = err.sliding;
-        let nominal = self.inertia * err.acceleration + self.nominal.sliding(velocity);
-        let y = regressor(&self.nominal, velocity);
-        let mut terms = Terms {
-            nominal,
-            ..Terms::default()
+        let reference = Reference {
+            position: reference.position,
+            velocity: reference.velocity,
+            acceleration: reference.acceleration,
         };
-        // f = Y(v)^T r, shared by the adaptive and the parametric robust terms.
-        let f = y * r;
-        if g.adaptive {
-            self.integral += f * self.period;
-            self.adaptive_estimate = -g.adaptation_gain * self.integral;
-            terms.adaptive = y.dot(&self.adaptive_estimate);
-        }
-        if g.robust {
-            let mut u_pv = Vector4::zeros();
-            for i in 0..4 {
-                u_pv[i] = -self.variation_bounds[i] * saturate(f[i], g.param_boundary_layers[i]);
-            }
-            terms.parametric_robust = y.dot(&u_pv);
-            terms.nonparametric_robust = -g.nonparametric_bound * saturate(r, g.boundary_layer);
-        }
-        self.terms = terms;
-        clip(
-            terms.nominal + terms.adaptive + terms.parametric_robust + terms.nonparametric_robust,
-            g.torque_limit,
-        )
+        self.law.update(position, velocity, &reference)
     }
 
     fn state_is_finite(&self) -> bool {
-        self.integral.iter().all(|x| x.is_finite())
-            && self.adaptive_estimate.iter().all(|x| x.is_finite())
+        self.law.state_is_finite()
     }
 
     fn reset(&mut self) {
-        self.integral = Vector4::zeros();
-        self.adaptive_estimate = Vector4::zeros();
-        self.terms = Terms::default();
+        self.law.reset();
     }
 }
 
@@ -344,8 +368,8 @@ impl PdController {
 impl Controller for PdController {
     #[inline]
     fn update(&mut self, position: f64, velocity: f64, reference: &RefSample) -> f64 {
-        let err = errors(self.error_pole, position, velocity, reference);
-        clip(self.inertia * err.acceleration, self.torque_limit)
+        let a = reference_acceleration(self.error_pole, position, velocity, reference);
+        clip(self.inertia * a, self.torque_limit)
     }
 
     fn reset(&mut self) {}
@@ -403,9 +427,9 @@ impl NominalController {
 impl Controller for NominalController {
     #[inline]
     fn update(&mut self, position: f64, velocity: f64, reference: &RefSample) -> f64 {
-        let err = errors(self.error_pole, position, velocity, reference);
+        let a = reference_acceleration(self.error_pole, position, velocity, reference);
         clip(
-            self.inertia * err.acceleration + self.nominal.sliding(velocity),
+            self.inertia * a + self.nominal.sliding(velocity),
             self.torque_limit,
         )
     }

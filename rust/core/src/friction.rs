@@ -112,14 +112,25 @@ impl FrictionParams {
     /// Magnitude of the dry part while sliding, `Fc + Fs exp(-Ft v^2)`.
     #[inline(always)]
     pub fn dry_magnitude(&self, velocity: f64) -> f64 {
-        self.coulomb + self.static_friction * (-self.stribeck * velocity * velocity).exp()
+        encoder_ctrl_kernel::dry_magnitude::<f64, crate::controllers::StdExp>(
+            self.coulomb,
+            self.static_friction,
+            self.stribeck,
+            velocity,
+        )
     }
 
     /// Sliding friction of eq. 13 without the position-dependent term;
     /// 0 at `v = 0` (`sgn(0) = 0`, eq. 14).
     #[inline]
     pub fn sliding(&self, velocity: f64) -> f64 {
-        self.viscous * velocity + self.dry_magnitude(velocity) * sgn(velocity)
+        encoder_ctrl_kernel::sliding::<f64, crate::controllers::StdExp>(
+            self.viscous,
+            self.coulomb,
+            self.static_friction,
+            self.stribeck,
+            velocity,
+        )
     }
 }
 

@@ -1,6 +1,8 @@
 //! The paper's adaptive backward difference and its plain-scan reference.
 
-use super::deque::{History, MonotoneDeque};
+use encoder_ctrl_kernel::Entry;
+
+use super::deque::History;
 use super::{
     backward_velocity, check_common, check_window, inverse_window_time, VelocityEstimator,
 };
@@ -55,9 +57,11 @@ pub fn resolve_min_pulses(rel_accuracy: Option<f64>, min_pulses: Option<i64>) ->
     }
 }
 
-/// Longest search done by the plain scan: at these lengths a predictable
-/// linear scan beats keeping and searching the deques.
-const LINEAR_SCAN: u64 = 16;
+#[cfg(test)]
+use encoder_ctrl_kernel::LINEAR_SCAN;
+
+/// The kernel's estimator over heap storage sized for `m`.
+type Kernel = encoder_ctrl_kernel::Backward<f64, Box<[i64]>, Box<[Entry]>>;
 
 /// The paper's adaptive backward difference (the paper's section 2, steps
 /// 1-5, with the estimator rule of docs/method.rst, "Discrete-time semantics").
@@ -74,32 +78,13 @@ const LINEAR_SCAN: u64 = 16;
 /// motion (`j <= 16`) a plain scan is cheaper and the deques are dropped; they
 /// are rebuilt from the history when the motion slows down and then kept for
 /// at least `m` samples, so the rebuild is amortised `O(1)` too.
+///
+/// The estimator is the firmware kernel's
+/// ([`encoder_ctrl_kernel::Backward`]) in `f64`, over heap buffers of the
+/// powers of two at or above `m` (history) and `m + 1` (each deque).
 #[derive(Debug, Clone)]
 pub struct BackwardDifference {
-    resolution: f64,
-    period: f64,
-    min_pulses: u64,
-    max_steps: usize,
-    history: History,
-    /// Running maxima of the window (strictly decreasing counts).
-    maxima: MonotoneDeque<true>,
-    /// Running minima of the window (strictly increasing counts).
-    minima: MonotoneDeque<false>,
-    /// Whether the deques are kept (slow motion); in fast motion the search
-    /// ends within [`LINEAR_SCAN`] steps and they are not needed.
-    deques_live: bool,
-    /// The deques stay live at least until this sample index.
-    live_until: u64,
-    /// Index of the most recent sample outside the band of the last search,
-    /// if it was in the window.
-    /// (`u64::MAX` when there was none.)
-    last_out_of_band: u64,
-    /// `1/(jT)` for `j = 0..=m` (`inf` at `j = 0`, so the bound is `inf` there).
-    inv_window_time: Vec<f64>,
-    /// Index of the next sample.
-    next: u64,
-    velocity: f64,
-    window: usize,
+    kernel: Kernel,
 }
 
 impl BackwardDifference {
@@ -112,7 +97,7 @@ impl BackwardDifference {
         check_common(CTX, resolution, period)?;
         let min_pulses = resolve_min_pulses(None, Some(min_pulses))?;
         let max_steps = check_window(CTX, "max_steps", max_steps)?;
-        Ok(Self::from_parts(resolution, period, min_pulses, max_steps))
+        Self::from_parts(resolution, period, min_pulses, max_steps)
     }
 
     /// As [`BackwardDifference::new`] with `s = ceil(2 / rel_accuracy)`.
@@ -126,7 +111,7 @@ impl BackwardDifference {
         check_common(CTX, resolution, period)?;
         let min_pulses = min_pulses_for(rel_accuracy)?;
         let max_steps = check_window(CTX, "max_steps", max_steps)?;
-        Ok(Self::from_parts(resolution, period, min_pulses, max_steps))
+        Self::from_parts(resolution, period, min_pulses, max_steps)
     }
 
     /// Constructor taking exactly one of `rel_accuracy` / `min_pulses`, as
@@ -142,170 +127,87 @@ impl BackwardDifference {
         check_common(CTX, resolution, period)?;
         let min_pulses = resolve_min_pulses(rel_accuracy, min_pulses)?;
         let max_steps = check_window(CTX, "max_steps", max_steps)?;
-        Ok(Self::from_parts(resolution, period, min_pulses, max_steps))
+        Self::from_parts(resolution, period, min_pulses, max_steps)
     }
 
-    fn from_parts(resolution: f64, period: f64, min_pulses: u64, max_steps: usize) -> Self {
-        BackwardDifference {
+    /// The kernel over fresh heap storage; the parameters are checked.
+    fn from_parts(
+        resolution: f64,
+        period: f64,
+        min_pulses: u64,
+        max_steps: usize,
+    ) -> CoreResult<Self> {
+        let deque = || vec![Entry::EMPTY; (max_steps + 1).next_power_of_two()].into_boxed_slice();
+        let history = vec![0; max_steps.next_power_of_two()].into_boxed_slice();
+        let kernel = Kernel::with_storage(
             resolution,
             period,
             min_pulses,
             max_steps,
-            history: History::new(max_steps),
-            maxima: MonotoneDeque::new(max_steps + 1),
-            minima: MonotoneDeque::new(max_steps + 1),
-            deques_live: false,
-            live_until: 0,
-            last_out_of_band: u64::MAX,
-            inv_window_time: (0..=max_steps)
-                .map(|j| inverse_window_time(j, period))
-                .collect(),
-            next: 0,
-            velocity: 0.0,
-            window: 0,
-        }
+            history,
+            deque(),
+            deque(),
+        )
+        .map_err(|e| kernel_error("BackwardDifference", e))?;
+        Ok(BackwardDifference { kernel })
     }
 
-    /// Fill the deques with samples `k - h ..= k - 1` from the history.
-    fn rebuild_deques(&mut self, k: u64, h: u64) {
-        self.maxima.clear();
-        self.minima.clear();
-        for i in k - h..k {
-            let c = self.history.get(i);
-            self.maxima.push(i, c, k - h);
-            self.minima.push(i, c, k - h);
-        }
-        self.deques_live = true;
-    }
-
-    /// Window and old count by the deques: the most recent sample at or above
-    /// `c + s`, or at or below `c - s`; `h` if there is none.
-    #[inline]
-    fn search_deques(&mut self, k: u64, h: u64, count: i64) -> (u64, i64) {
-        let (c, s) = (count as i128, self.min_pulses as i128);
-        let above = self.maxima.last_where(|x| x as i128 - c >= s);
-        let below = self.minima.last_where(|x| c - x as i128 >= s);
-        let j = match above.max(below) {
-            Some(i) => k - i,
-            None => h,
-        };
-        (j, self.history.get(k - j))
+    /// The kernel estimator this wraps.
+    pub fn kernel(&self) -> &encoder_ctrl_kernel::Backward<f64, Box<[i64]>, Box<[Entry]>> {
+        &self.kernel
     }
 
     /// Pulse threshold `s`.
     pub fn min_pulses(&self) -> u64 {
-        self.min_pulses
+        self.kernel.min_pulses()
     }
 
     /// Largest window `m`.
     pub fn max_steps(&self) -> usize {
-        self.max_steps
+        self.kernel.max_steps()
     }
 
     /// Guaranteed relative accuracy `2/s` whenever the search ends on the
     /// threshold (the paper's eq. 12).
     pub fn rel_accuracy(&self) -> f64 {
-        2.0 / self.min_pulses as f64
+        2.0 / self.min_pulses() as f64
     }
+}
+
+/// A kernel constructor's refusal (the core checks every parameter first,
+/// so this names a parameter the core let through).
+pub(crate) fn kernel_error(context: &'static str, e: encoder_ctrl_kernel::Error) -> CoreError {
+    CoreError::invalid(
+        context,
+        e.parameter(),
+        "a value the kernel accepts",
+        e.to_string(),
+    )
 }
 
 impl VelocityEstimator for BackwardDifference {
     #[inline(always)]
     fn update(&mut self, count: i64) -> f64 {
-        let k = self.next;
-        let m = self.max_steps as u64;
-        if k == 0 {
-            self.velocity = 0.0;
-            self.window = 0;
-        } else {
-            let h = k.min(m);
-            let s = self.min_pulses;
-            let (j, old) = if count == self.history.get(k - 1) {
-                // Same count as before, so the same band: the most recent
-                // sample outside it is the one found last time, if it is
-                // still in the window (slow motion: about every other sample).
-                let i = self.last_out_of_band;
-                if i != u64::MAX && k - i <= h {
-                    (k - i, self.history.get(i))
-                } else {
-                    self.last_out_of_band = u64::MAX;
-                    (h, self.history.get(k - h))
-                }
-            } else {
-                let (j, old) = if self.deques_live {
-                    self.search_deques(k, h, count)
-                } else {
-                    // Fast motion: the plain scan over the recent past suffices.
-                    let near = h.min(LINEAR_SCAN);
-                    let mut j = 1;
-                    let mut old = self.history.get(k - 1);
-                    while j < near && count.abs_diff(old) < s {
-                        j += 1;
-                        old = self.history.get(k - j);
-                    }
-                    if count.abs_diff(old) < s && j < h {
-                        // Slowed down: bring the deques up from the history and
-                        // keep them for at least m samples (amortised O(1)).
-                        self.rebuild_deques(k, h);
-                        self.live_until = k + m;
-                        self.search_deques(k, h, count)
-                    } else {
-                        (j, old)
-                    }
-                };
-                self.last_out_of_band = if count.abs_diff(old) >= s {
-                    k - j
-                } else {
-                    u64::MAX
-                };
-                (j, old)
-            };
-            if self.deques_live && k >= self.live_until && j <= LINEAR_SCAN {
-                self.deques_live = false;
-            }
-            self.window = j as usize;
-            self.velocity = backward_velocity(
-                count,
-                old,
-                self.inv_window_time[self.window],
-                self.resolution,
-            );
-        }
-        self.history.set(k, count);
-        if self.deques_live {
-            // Push c(k) and drop what leaves the next window [k + 1 - m, k].
-            let oldest = (k + 1).saturating_sub(m);
-            self.maxima.push(k, count, oldest);
-            self.minima.push(k, count, oldest);
-        }
-        self.next = k + 1;
-        self.velocity
+        self.kernel.update(count)
     }
 
     fn velocity(&self) -> f64 {
-        self.velocity
+        self.kernel.velocity()
     }
     fn bound(&self) -> f64 {
-        2.0 * self.resolution * self.inv_window_time[self.window]
+        self.kernel.bound()
     }
     fn window(&self) -> usize {
-        self.window
+        self.kernel.window()
     }
     fn resolution(&self) -> f64 {
-        self.resolution
+        self.kernel.resolution()
     }
     fn period(&self) -> f64 {
-        self.period
+        self.kernel.period()
     }
     fn reset(&mut self) {
-        self.maxima.clear();
-        self.minima.clear();
-        self.deques_live = false;
-        self.live_until = 0;
-        self.last_out_of_band = u64::MAX;
-        self.next = 0;
-        self.velocity = 0.0;
-        self.window = 0;
+        self.kernel.reset();
     }
 }
 

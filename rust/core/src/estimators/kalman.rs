@@ -3,6 +3,9 @@
 
 use nalgebra::Matrix2;
 
+use encoder_ctrl_kernel::AlphaBeta;
+
+use super::backward::kernel_error;
 use super::{check_common, VelocityEstimator};
 use crate::error::{require_nonnegative, require_positive_finite, CoreError, CoreResult};
 
@@ -126,6 +129,16 @@ impl KalmanFilter {
         let m = self.steady_state_prior();
         let s = m[(0, 0)] + self.meas_var;
         (m[(0, 0)] / s, m[(1, 0)] / s * self.period)
+    }
+
+    /// The filter's steady-state form, the kernel's alpha-beta filter with
+    /// the gains of [`KalmanFilter::steady_state_gains`]: the constant-gain
+    /// loop a drive runs in place of the time-varying filter. Its estimates
+    /// approach this filter's as the filter's gain converges.
+    pub fn steady_state(&self) -> CoreResult<AlphaBeta<f64>> {
+        let (alpha, beta) = self.steady_state_gains();
+        AlphaBeta::steady_state(self.resolution, self.period, alpha, beta)
+            .map_err(|e| kernel_error("KalmanFilter.steady_state", e))
     }
 
     /// Stabilising solution of `X = A^T X (I + G X)^-1 A + Q` with
@@ -284,6 +297,39 @@ mod tests {
                 "q {q}: {} vs {beta}",
                 k2 * T
             );
+        }
+    }
+
+    #[test]
+    fn the_kernel_alpha_beta_form_is_the_steady_state() {
+        // Fed the same counts, the kernel's constant-gain loop and the
+        // time-varying filter give estimates that meet as the filter's
+        // gain converges: at the start they differ, after the transient
+        // they agree to rounding.
+        for (q, r) in [(1e-3, None), (10.0, Some(1e-8)), (1e3, None)] {
+            let mut f = KalmanFilter::new(R, T, q, r, None).unwrap();
+            let mut ab = f.steady_state().unwrap();
+            let (alpha, beta) = f.steady_state_gains();
+            assert_eq!(ab.gains(), (alpha, beta / T));
+            assert_eq!((ab.resolution(), ab.period(), ab.snap()), (R, T, None));
+            let mut rng = Rng(11);
+            // A ramp of 2 counts a sample, then the random walk from there.
+            let ramp = (0..100).map(|k| 2 * k);
+            let counts: Vec<i64> = ramp.chain(random_counts(&mut rng, 200_000, 200)).collect();
+            let (mut early, mut late) = (0.0f64, 0.0f64);
+            for (k, &c) in counts.iter().enumerate() {
+                let (a, b) = (f.update(c), ab.update(c));
+                assert_eq!(f.window(), ab.window());
+                let scale = a.abs().max(R / T);
+                let d = (a - b).abs() / scale;
+                if (1..50).contains(&k) {
+                    early = early.max(d);
+                } else if k >= 100_000 {
+                    late = late.max(d);
+                }
+            }
+            assert!(early > 1e-6, "q {q}: {early:e}");
+            assert!(late <= 1e-9, "q {q}: {late:e}");
         }
     }
 

@@ -1,6 +1,9 @@
 //! The tracking loop (PLL) of ODrive and moteus firmware (docs/method.rst, "Peer
 //! estimators").
 
+use encoder_ctrl_kernel::AlphaBeta;
+
+use super::backward::kernel_error;
 use super::{check_common, VelocityEstimator};
 use crate::error::{require_in_open, require_positive_finite, CoreResult};
 
@@ -15,32 +18,28 @@ use crate::error::{require_in_open, require_positive_finite, CoreResult};
 /// sample. The discrete loop is stable only for `w T < 2 (sqrt 2 - 1)`,
 /// so `bandwidth_hz` must be below [`TrackingLoop::max_bandwidth_hz`].
 ///
-/// It is the alpha-beta filter with `alpha = 2 w T`, `beta = (w T)^2`.
+/// It is the alpha-beta filter with `alpha = 2 w T`, `beta = (w T)^2`: the
+/// kernel's [`AlphaBeta::tracking`] in `f64`, which this wraps.
 /// No certified bound (`bound` is `inf`); `window` is 1 (0 on the first
 /// sample). `O(1)` per sample.
 #[derive(Debug, Clone)]
 pub struct TrackingLoop {
-    resolution: f64,
-    period: f64,
     bandwidth_hz: f64,
     snap_to_zero: bool,
     kp: f64,
     ki: f64,
+    /// `T kp`, `T ki` and the snap threshold `0.5 T ki R`, as the kernel has them.
     t_kp: f64,
     t_ki: f64,
     snap: f64,
-    origin: i64,
-    started: bool,
-    p: f64,
-    v: f64,
-    window: usize,
+    kernel: AlphaBeta<f64>,
 }
 
 impl TrackingLoop {
     /// Largest stable bandwidth \[Hz\] at `period`: `w T < 2 (sqrt 2 - 1)`,
     /// i.e. `f_bw < (sqrt 2 - 1) / (pi T)` (131.85 Hz at 1 kHz).
     pub fn max_bandwidth_hz(period: f64) -> f64 {
-        (std::f64::consts::SQRT_2 - 1.0) / (std::f64::consts::PI * period)
+        AlphaBeta::max_bandwidth_hz(period)
     }
 
     /// [`TrackingLoop::max_bandwidth_hz`] of a checked `period` (finite, > 0).
@@ -63,21 +62,18 @@ impl TrackingLoop {
         require_in_open(CTX, "bandwidth_hz", bandwidth_hz, 0.0, limit)?;
         let w = std::f64::consts::TAU * bandwidth_hz;
         let (kp, ki) = (2.0 * w, w * w);
+        let kernel = AlphaBeta::tracking(resolution, period, bandwidth_hz, snap_to_zero)
+            .map_err(|e| kernel_error(CTX, e))?;
+        let (t_kp, t_ki) = kernel.gains();
         Ok(TrackingLoop {
-            resolution,
-            period,
             bandwidth_hz,
             snap_to_zero,
             kp,
             ki,
-            t_kp: period * kp,
-            t_ki: period * ki,
+            t_kp,
+            t_ki,
             snap: 0.5 * period * ki * resolution,
-            origin: 0,
-            started: false,
-            p: 0.0,
-            v: 0.0,
-            window: 0,
+            kernel,
         })
     }
 
@@ -101,52 +97,48 @@ impl TrackingLoop {
 
     /// The position estimate `p` \[rad\], relative to the first sample.
     pub fn position(&self) -> f64 {
-        self.p
+        self.kernel.position()
+    }
+
+    /// The corrections' gains `(T kp, T ki)`.
+    pub fn gains(&self) -> (f64, f64) {
+        (self.t_kp, self.t_ki)
+    }
+
+    /// The snap-to-zero threshold `0.5 T ki R` [rad/s] (applied only with
+    /// `snap_to_zero`).
+    pub fn snap_threshold(&self) -> f64 {
+        self.snap
+    }
+
+    /// The kernel loop this wraps.
+    pub fn kernel(&self) -> &AlphaBeta<f64> {
+        &self.kernel
     }
 }
 
 impl VelocityEstimator for TrackingLoop {
     #[inline]
     fn update(&mut self, count: i64) -> f64 {
-        if !self.started {
-            self.started = true;
-            self.origin = count;
-            self.p = 0.0;
-            self.v = 0.0;
-            self.window = 0;
-            return self.v;
-        }
-        let theta = (count as i128 - self.origin as i128) as f64 * self.resolution;
-        let predicted = self.p + self.period * self.v;
-        let e = theta - predicted;
-        self.p = predicted + self.t_kp * e;
-        self.v += self.t_ki * e;
-        if self.snap_to_zero && self.v.abs() < self.snap {
-            self.v = 0.0;
-        }
-        self.window = 1;
-        self.v
+        self.kernel.update(count)
     }
     fn velocity(&self) -> f64 {
-        self.v
+        self.kernel.velocity()
     }
     fn window(&self) -> usize {
-        self.window
+        self.kernel.window()
     }
     fn resolution(&self) -> f64 {
-        self.resolution
+        self.kernel.resolution()
     }
     fn period(&self) -> f64 {
-        self.period
+        self.kernel.period()
     }
     fn bound(&self) -> f64 {
         f64::INFINITY
     }
     fn reset(&mut self) {
-        self.started = false;
-        self.p = 0.0;
-        self.v = 0.0;
-        self.window = 0;
+        self.kernel.reset();
     }
 }
 

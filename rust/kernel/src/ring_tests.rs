@@ -1,8 +1,16 @@
 //! The monotone deques against a brute-force window.
 
 use super::*;
-use crate::estimators::tests::Rng;
-use std::cell::Cell;
+use crate::tests::Rng;
+use core::cell::Cell;
+use std::vec;
+use std::vec::Vec;
+
+type HeapDeque<const MAX: bool> = MonotoneDeque<MAX, Vec<Entry>>;
+
+fn deque<const MAX: bool>(capacity: usize) -> HeapDeque<MAX> {
+    MonotoneDeque::new(vec![Entry::EMPTY; capacity.next_power_of_two()])
+}
 
 /// The entries a deque of the window `[oldest, k]` must hold: the samples
 /// no later one equals or exceeds (`MAX`), or undercuts (`!MAX`).
@@ -26,7 +34,7 @@ fn extremes(samples: &[(u64, i64)], oldest: u64, max: bool) -> Vec<(u64, i64)> {
         .collect()
 }
 
-fn entries<const MAX: bool>(d: &MonotoneDeque<MAX>) -> Vec<(u64, i64)> {
+fn entries<const MAX: bool>(d: &HeapDeque<MAX>) -> Vec<(u64, i64)> {
     (d.head..d.tail)
         .map(|p| (d.get(p).index, d.get(p).count))
         .collect()
@@ -37,8 +45,8 @@ fn deques_hold_the_window_extremes_and_find_the_last_qualifier() {
     let mut rng = Rng(0xdeadbeef);
     for case in 0..60 {
         let m = 1 + rng.below(40);
-        let mut maxima = MonotoneDeque::<true>::new(m as usize + 1);
-        let mut minima = MonotoneDeque::<false>::new(m as usize + 1);
+        let mut maxima = deque::<true>(m as usize + 1);
+        let mut minima = deque::<false>(m as usize + 1);
         let mut samples = Vec::new();
         let mut c = 0i64;
         for k in 0..600u64 {
@@ -91,7 +99,7 @@ fn an_answer_d_entries_away_costs_order_log_d_probes() {
     // jumping by d entries cost at most 2 log2(d) + 6 probes either way
     // (four fixed checks, galloping, then bisecting), not d nor log2(4096).
     let n = 4096u64;
-    let mut d = MonotoneDeque::<true>::new(n as usize + 1);
+    let mut d = deque::<true>(n as usize + 1);
     for k in 0..n {
         d.push(k, -(k as i64), 0);
     }
@@ -125,4 +133,18 @@ fn an_answer_d_entries_away_costs_order_log_d_probes() {
         );
         at = target;
     }
+}
+
+#[test]
+fn history_keeps_the_last_len_counts() {
+    let mut h = History::new([0i64; 8]);
+    assert_eq!(h.len(), 8);
+    for k in 0..20u64 {
+        h.set(k, 100 + k as i64);
+    }
+    for k in 12..20u64 {
+        assert_eq!(h.get(k), 100 + k as i64);
+    }
+    // An index 8 back is the same slot.
+    assert_eq!(h.get(4), h.get(12));
 }
