@@ -239,3 +239,136 @@ fn nominal_law_is_inertia_times_acceleration_plus_sliding_friction() {
     );
     assert!(p.sliding(v) > 1.0);
 }
+
+/// The paper's loop (as [`crate::simulation::Simulation::step`] runs it)
+/// with the estimate and the torque computed by `law(count, theta, t,
+/// reference)`; returns the RMS of the true position error in counts.
+fn paper_loop(mut law: impl FnMut(i64, f64, &RefSample) -> f64) -> f64 {
+    use crate::config::{AnyReference, Config};
+    use crate::references::Reference as _;
+    let parts = Config::paper().build().unwrap();
+    let (encoder, mut plant, period) = (parts.encoder, parts.plant, parts.period);
+    let steps = (crate::preset::DURATION / period).round() as u64;
+    let mut origin = None;
+    let mut sum_sq = 0.0;
+    for k in 0..steps {
+        let t = k as f64 * period;
+        let position = plant.position();
+        let count = encoder.count(position).unwrap();
+        let theta = count as f64 * encoder.resolution();
+        let reference = match &parts.reference {
+            AnyReference::Cosine(c) => c.at_from(t, &mut origin),
+            other => other.at(t),
+        };
+        let torque = law(count, theta, &reference);
+        plant.step_in_loop(torque, period).unwrap();
+        sum_sq += (position - reference.position).powi(2);
+    }
+    (sum_sq / steps as f64).sqrt() / encoder.resolution()
+}
+
+#[test]
+fn the_f32_kernel_closes_the_paper_loop_within_a_percent_of_f64() {
+    use crate::config::{AnyController, AnyEstimator, Config};
+    use crate::estimators::VelocityEstimator;
+    use encoder_ctrl_kernel::{BackwardDifference as Kernel, Libm};
+    let parts = Config::paper().build().unwrap();
+    let (AnyEstimator::Backward(est), AnyController::Decomposition(law)) =
+        (&parts.estimator, &parts.controller)
+    else {
+        panic!("the paper preset is the backward difference and the decomposition law");
+    };
+    // The f64 loop through the core's estimator and law: the preset's figure.
+    let (mut e64, mut c64) = (est.clone(), law.clone());
+    let mut counts = Vec::new();
+    let rms64 = paper_loop(|count, theta, r| {
+        counts.push(count);
+        let v = e64.update(count);
+        c64.update(theta, v, r)
+    });
+    assert!(
+        (rms64 - 10.283725236454757).abs() <= 1e-12 * rms64,
+        "{rms64}"
+    );
+    // The same loop with the kernel in f32 (libm's expf), the plant in f64.
+    let (r, t) = (est.resolution() as f32, est.period() as f32);
+    let f = |x: f64| x as f32;
+    let n = law.nominal();
+    let nominal = encoder_ctrl_kernel::StaticFriction::<f32, Libm>::new(
+        f(n.viscous()),
+        f(n.coulomb()),
+        f(n.static_friction()),
+        f(n.stribeck()),
+    )
+    .unwrap();
+    let g = law.gains();
+    let gains = encoder_ctrl_kernel::Gains {
+        error_pole: f(g.error_pole),
+        adaptation_gain: f(g.adaptation_gain),
+        boundary_layer: f(g.boundary_layer),
+        param_boundary_layers: g.param_boundary_layers.map(f),
+        nonparametric_bound: f(g.nonparametric_bound),
+        variation_bounds: law.variation_bounds().map(f),
+        adaptive: g.adaptive,
+        robust: g.robust,
+        torque_limit: g.torque_limit.map(f),
+    };
+    let mut c32 = DecompositionLaw::new(f(law.inertia()), nominal, f(law.period()), gains).unwrap();
+    // On the paper motion's counts the f32 estimator's windows are the f64
+    // one's and its estimates within 3 f32 epsilons (relative) of them.
+    let mut e32 = Kernel::<f32, 256>::new(r, t, est.min_pulses(), est.max_steps()).unwrap();
+    let mut e64 = est.clone();
+    e64.reset();
+    let mut worst = 0.0f64;
+    for &c in &counts {
+        let (a, b) = (e64.update(c), f64::from(e32.update(c)));
+        assert_eq!(e64.window(), e32.window());
+        if a != 0.0 {
+            worst = worst.max((b - a).abs() / a.abs());
+        }
+    }
+    println!("paper motion, f32 vs f64 estimate: worst relative difference {worst:.3e}");
+    assert!(
+        worst > 0.0 && worst <= 3.0 * f64::from(f32::EPSILON),
+        "{worst:e}"
+    );
+    let reference32 = |rf: &RefSample| Reference {
+        position: f(rf.position),
+        velocity: f(rf.velocity),
+        acceleration: f(rf.acceleration),
+    };
+    // The f32 estimator into the f64 law: the estimator's rounding alone.
+    let mut e32 = Kernel::<f32, 256>::new(r, t, est.min_pulses(), est.max_steps()).unwrap();
+    let mut c64 = law.clone();
+    let estimator_only = paper_loop(|count, theta, rf| {
+        let v = f64::from(e32.update(count));
+        c64.update(theta, v, rf)
+    });
+    // Both in f32, the position error formed once (in counts against the
+    // reference, as a drive with an integer or wide reference does) and
+    // rounded to f32: the law's `update_error`.
+    let mut e32 = Kernel::<f32, 256>::new(r, t, est.min_pulses(), est.max_steps()).unwrap();
+    let mut law32 = c32.clone();
+    let rms32 = paper_loop(|count, theta, rf| {
+        let v = e32.update(count);
+        f64::from(law32.update_error(f(theta - rf.position), v, &reference32(rf)))
+    });
+    // Both in f32 with the error as the difference of two f32 angles.
+    let mut e32 = Kernel::<f32, 256>::new(r, t, est.min_pulses(), est.max_steps()).unwrap();
+    let angles32 = paper_loop(|count, _, rf| {
+        let v = e32.update(count);
+        f64::from(c32.update(count as f32 * r, v, &reference32(rf)))
+    });
+    let rel = |x: f64| (x - rms64).abs() / rms64;
+    println!(
+        "paper loop RMS error [counts]: f64 {rms64}; f32 estimator, f64 law {estimator_only} \
+         ({:.2e}); f32 both, error in counts {rms32} ({:.2e}); f32 both, error of f32 \
+         angles {angles32} ({:.2e})",
+        rel(estimator_only),
+        rel(rms32),
+        rel(angles32)
+    );
+    assert!(rel(estimator_only) <= 1e-4, "{estimator_only} vs {rms64}");
+    assert!(rel(rms32) <= 0.01, "f32 {rms32} vs f64 {rms64}");
+    assert!(rms32 != rms64 && estimator_only != rms64);
+}

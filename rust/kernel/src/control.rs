@@ -164,8 +164,23 @@ impl<F: Real, E: Exp<F>> DecompositionLaw<F, E> {
     /// `velocity` [rad/s] against `reference` at the present sample.
     #[inline]
     pub fn update(&mut self, position: F, velocity: F, reference: &Reference<F>) -> F {
+        self.update_error(position - reference.position, velocity, reference)
+    }
+
+    /// [`DecompositionLaw::update`] given the position error
+    /// `e = q - q_ref` itself (`reference.position` is not read). In `f32`
+    /// this is the better form: `q` and `q_ref` are angles of order 1 rad
+    /// whose difference loses their ulp (1.2e-7 rad at 1 rad, 2 % of a count
+    /// of a 1024000-count encoder) at every sample, while an error formed in
+    /// counts or in wider arithmetic is rounded once.
+    #[inline]
+    pub fn update_error(&mut self, error: F, velocity: F, reference: &Reference<F>) -> F {
         let g = &self.gains;
-        let (r, acceleration) = tracking_errors(g.error_pole, position, velocity, reference);
+        let at_zero = Reference {
+            position: F::ZERO,
+            ..*reference
+        };
+        let (r, acceleration) = tracking_errors(g.error_pole, error, velocity, &at_zero);
         let nominal = self.inertia * acceleration + self.nominal.sliding(velocity);
         let y = self.nominal.regressor(velocity);
         let mut terms = Terms {
