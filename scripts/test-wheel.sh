@@ -65,13 +65,13 @@ if missing:
 print(f"{len(names)} files, LICENSE in {info}/licenses/")
 EOF
 
-step "sdist contents (tar tzf): both crates, Cargo.lock, the package, README, LICENSE"
+step "sdist contents (tar tzf): the kernel, core and binding crates, Cargo.lock, the package, README, LICENSE"
 tar tzf "$SDIST" | sed "s|^encoder_ctrl-$VERSION/||" | sort >"$WORK/sdist.txt"
 {
     printf '%s\n' PKG-INFO pyproject.toml Cargo.toml Cargo.lock README.md LICENSE CHANGELOG.md \
-        rust/core/Cargo.toml rust/bindings/Cargo.toml
-    # every tracked source file of the two crates and of the Python package
-    git ls-files rust/core/src rust/bindings/src python/encoder_ctrl
+        rust/kernel/Cargo.toml rust/core/Cargo.toml rust/bindings/Cargo.toml
+    # every tracked source file of the three crates and of the Python package
+    git ls-files rust/kernel/src rust/core/src rust/bindings/src python/encoder_ctrl
 } | sort -u >"$WORK/sdist-need.txt"
 missing=$(comm -23 "$WORK/sdist-need.txt" "$WORK/sdist.txt")
 [ -z "$missing" ] || fail "missing from the sdist: $missing"

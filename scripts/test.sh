@@ -12,10 +12,17 @@ step "install encoder_ctrl[test] (builds the Rust extension)"
 
 step "cargo fmt --check"
 cargo fmt --check
-step "cargo clippy (workspace: core and binding, all targets)"
+step "cargo clippy (workspace: kernel, its C ABI, core and binding, all targets)"
 cargo clippy --workspace --all-targets -- -D warnings
-step "cargo test (workspace)"
+step "cargo test (workspace; the kernel's C header against cbindgen)"
 cargo test --workspace
+step "examples/firmware: the C static library and estimate (gcc -std=c11 -Werror)"
+bash examples/firmware/build.sh target/firmware
+export ENCODER_CTRL_FIRMWARE="$PWD/target/firmware"
+step "the kernel for a Cortex-M4F (thumbv7em-none-eabihf: no_std build and clippy)"
+rustup target add thumbv7em-none-eabihf
+cargo build -p encoder_ctrl_kernel --target thumbv7em-none-eabihf --release
+cargo clippy -p encoder_ctrl_kernel --target thumbv7em-none-eabihf -- -D warnings
 
 step "ruff"
 "$PY" -m ruff check python tests scripts benches docs
