@@ -234,3 +234,23 @@ fn bad_parameters_name_themselves() {
         "min_pulses out of range"
     );
 }
+
+#[test]
+#[cfg(target_pointer_width = "64")]
+fn memory_per_estimator_is_40_bytes_a_window_step_plus_a_header() {
+    // History 8 M, each deque 16 M, and the fixed part (parameters,
+    // counters, the last estimate) on a 64-bit target.
+    use core::mem::size_of;
+    fn size<F: Real, const M: usize>() -> usize {
+        size_of::<BackwardDifference<F, M>>()
+    }
+    assert_eq!(size::<f64, 64>(), 40 * 64 + 128);
+    assert_eq!(size::<f64, 256>(), 40 * 256 + 128);
+    assert_eq!(size::<f64, 1024>(), 40 * 1024 + 128);
+    assert_eq!(size::<f32, 256>(), 40 * 256 + 112);
+    assert_eq!(size::<f32, 1024>(), 40 * 1024 + 112);
+    assert_eq!(size_of::<crate::AlphaBeta<f32>>(), 56);
+    assert_eq!(size_of::<crate::AlphaBeta<f64>>(), 88);
+    assert_eq!(size_of::<crate::DecompositionLaw<f32>>(), 132);
+    assert_eq!(size_of::<crate::DecompositionLaw<f64>>(), 264);
+}
