@@ -56,7 +56,12 @@ def test_cargo_lock_has_the_version() -> None:
     """``maturin build --locked`` fails on a bumped version with a stale lock."""
     lock = _toml("Cargo.lock")["package"]
     ours = {p["name"]: p["version"] for p in lock if p["name"].startswith("encoder_ctrl")}
-    assert ours == {"encoder_ctrl": VERSION, "encoder_ctrl_python": VERSION}
+    assert ours == {
+        "encoder_ctrl": VERSION,
+        "encoder_ctrl_kernel": VERSION,
+        "encoder_ctrl_kernel_c": VERSION,
+        "encoder_ctrl_python": VERSION,
+    }
 
 
 def test_changelog_has_the_version() -> None:
