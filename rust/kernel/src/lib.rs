@@ -136,6 +136,10 @@ impl core::fmt::Display for Error {
 }
 
 #[cfg(test)]
+#[path = "laws_tests.rs"]
+mod laws_tests;
+
+#[cfg(test)]
 mod tests {
     /// Small deterministic generator for test sequences (xorshift64*).
     pub(crate) struct Rng(pub(crate) u64);
