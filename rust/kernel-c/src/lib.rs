@@ -93,7 +93,7 @@ pub extern "C" fn ec_backward_state_align() -> usize {
 }
 
 /// Set up the backward difference in the block `mem` of `size` bytes:
-/// resolution `R` [rad] and period `T` [s] finite and > 0, `min_pulses`
+/// resolution `R` (rad) and period `T` (s) finite and > 0, `min_pulses`
 /// `s >= 1`, `max_steps` `m` in `[1, EC_BACKWARD_MAX_STEPS]`. On success
 /// `*out` (if not null) is the state, which is `mem`, and the result is
 /// `EC_OK`; otherwise an `EC_ERR_*` code and the block is not a state.
