@@ -194,11 +194,16 @@ def _likely_cause_reference(config: SimConfig) -> tuple[str, str]:
     scores["period"] = T / 2e-3
     parts.append(f"the period T = {T:g} s")
     tag = max(scores, key=lambda k: scores[k])
+    if not scores[tag] > 1.0:  # nothing beyond its usual range: nothing blamed
+        tag = "unknown"
     name = {
         "error_pole": "the error pole lambda too large",
         "adaptation_gain": "kappa too large",
         "boundary_layer": "eps too small",
         "period": "the period too long",
+        "unknown": "none of the gains or the period: each is within its usual range, so "
+        "look at the plant and the reference (friction or speeds the controller's model "
+        "does not expect)",
     }[tag]
     return tag, (
         f"likely cause: {name}. Check {'; '.join(parts)}. "
@@ -250,6 +255,7 @@ def test_every_cause_can_be_named() -> None:
         "adaptation_gain": {"controller.adaptation_gain": 1e4},
         "boundary_layer": {"controller.boundary_layer": 1e-4},
         "period": {"controller.kind": "pd", "controller.error_pole": 1.0, "period": 0.5},
+        "unknown": {},  # the paper's own gains and period: none is blamed
     }
     for tag, change in cases.items():
         config = paper.update(change)

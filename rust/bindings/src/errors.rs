@@ -65,7 +65,8 @@ The message names the likely cause among the error pole times the period
 the period ``T``, with their values. ``partial`` is a :class:`SimResult` of
 the steps completed before the failure (``Simulation.run``), and ``cause`` a
 short tag of the likeliest cause (``\"error_pole\"``, ``\"adaptation_gain\"``,
-``\"boundary_layer\"`` or ``\"period\"``).
+``\"boundary_layer\"`` or ``\"period\"``; ``\"unknown\"`` when each of them is
+within its usual range).
 ";
 
 static CONFIG_ERROR: PyOnceLock<Py<PyType>> = PyOnceLock::new();

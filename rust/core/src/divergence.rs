@@ -73,7 +73,10 @@ impl Config {
 
     /// The likeliest cause of a divergence of this configuration, as its
     /// tag and a sentence naming it with the values to check: the cause of
-    /// the largest score (the first of equal ones).
+    /// the largest score (the first of equal ones) when that score is above
+    /// 1 (the value beyond its usual range); when none is, the tag is
+    /// `"unknown"` and the sentence says that no gain and not the period is
+    /// out of range (the paper's own gains and period are not blamed).
     pub fn likely_cause(&self) -> (&'static str, String) {
         let (scores, parts) = self.cause_scores();
         let mut tag = scores[0];
@@ -82,11 +85,19 @@ impl Config {
                 tag = *s;
             }
         }
+        if !(tag.1 > 1.0) {
+            tag = ("unknown", tag.1);
+        }
         let name = match tag.0 {
             "error_pole" => "the error pole lambda too large",
             "adaptation_gain" => "kappa too large",
             "boundary_layer" => "eps too small",
-            _ => "the period too long",
+            "period" => "the period too long",
+            _ => {
+                "none of the gains or the period: each is within its usual range, so look \
+                 at the plant and the reference (friction or speeds the controller's model \
+                 does not expect)"
+            }
         };
         (
             tag.0,
@@ -311,10 +322,17 @@ mod tests {
         let named = |c: &Config, tag: &str, name: &str| {
             let (t, sentence) = c.likely_cause();
             assert_eq!(t, tag);
-            assert!(sentence.starts_with(&format!("likely cause: {name}. Check ")));
+            assert!(sentence.starts_with(&format!("likely cause: {name}")));
+            assert!(sentence.contains(". Check "));
         };
         let mut c = Config::paper();
-        // All at 1: the first.
+        // The paper's own gains and period (scores 1, 1, 1, 0.5): none is
+        // beyond its usual range, so none is blamed.
+        named(&c, "unknown", "none of the gains or the period");
+        // Just beyond its range: blamed.
+        if let ControllerConfig::Decomposition(d) = &mut c.controller {
+            d.error_pole = 201.0;
+        }
         named(&c, "error_pole", "the error pole lambda too large");
         if let ControllerConfig::Decomposition(d) = &mut c.controller {
             d.adaptation_gain = 1e4;

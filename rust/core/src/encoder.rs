@@ -140,7 +140,7 @@ impl Encoder {
                     "finite and within +-2^52 counts (+-{:e} rad)",
                     MAX_ABS_COUNT * self.resolution
                 ),
-                position,
+                Real(position),
             ));
         }
         if self.edge_tolerance == 0.0 {

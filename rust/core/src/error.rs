@@ -500,7 +500,7 @@ pub fn require_in_closed(
             context,
             name,
             format!("in [{lo:e}, {hi:e}]"),
-            value,
+            Real(value),
         ))
     }
 }
@@ -536,7 +536,7 @@ pub fn require_positive_or_none(
             context,
             name,
             "None or a number > 0 (inf allowed)",
-            v,
+            Real(v),
         )),
         _ => Ok(value),
     }

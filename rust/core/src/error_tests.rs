@@ -43,7 +43,7 @@ fn added_helpers_accept_and_refuse_their_ranges() {
         require_in_closed("Plant", "tolerance", 0.0, 1e-16, 1e-6)
             .unwrap_err()
             .to_string(),
-        "Plant: tolerance must be in [1e-16, 1e-6], got 0"
+        "Plant: tolerance must be in [1e-16, 1e-6], got 0.0"
     );
     assert_eq!(require_in_open_closed("f", "r", 2.0, 0.0, 2.0), Ok(2.0));
     for bad in [0.0, 2.5, -0.1, f64::NAN, f64::INFINITY] {
@@ -74,7 +74,7 @@ fn added_helpers_accept_and_refuse_their_ranges() {
         require_positive_or_none("PDController", "torque_limit", Some(-2.0))
             .unwrap_err()
             .to_string(),
-        "PDController: torque_limit must be None or a number > 0 (inf allowed), got -2"
+        "PDController: torque_limit must be None or a number > 0 (inf allowed), got -2.0"
     );
 
     assert_eq!(require_all_finite("f", "x", &[]), Ok(()));

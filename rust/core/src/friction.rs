@@ -219,9 +219,9 @@ impl Ripple {
                 "ripple_amplitude",
                 format!(
                     "0 or smaller in magnitude than coulomb (|w| < {})",
-                    params.coulomb()
+                    Real(params.coulomb())
                 ),
-                self.amplitude,
+                Real(self.amplitude),
             ))
         }
     }

@@ -89,7 +89,7 @@ impl Simulation {
                 CTX,
                 "estimator.resolution",
                 format!("the encoder's resolution {:e} rad", encoder.resolution()),
-                estimator.resolution(),
+                Real(estimator.resolution()),
             ));
         }
         if !close(estimator.period(), period) {
@@ -97,7 +97,7 @@ impl Simulation {
                 CTX,
                 "estimator.period",
                 format!("the loop period {period} s"),
-                estimator.period(),
+                Real(estimator.period()),
             ));
         }
         if let AnyController::Decomposition(c) = &controller {
@@ -106,7 +106,7 @@ impl Simulation {
                     CTX,
                     "controller.period",
                     format!("the loop period {period} s"),
-                    c.period(),
+                    Real(c.period()),
                 ));
             }
         }

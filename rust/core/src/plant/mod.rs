@@ -100,7 +100,7 @@ pub use flexible::FlexibleMode;
 use crate::chunks::{in_chunks, Stopped, PLANT_CHUNK};
 use crate::config::{AnyFriction, AnyIntegrator};
 use crate::error::{
-    require_all_finite, require_finite, require_positive_finite, CoreError, CoreResult,
+    require_all_finite, require_finite, require_positive_finite, CoreError, CoreResult, Real,
 };
 use crate::friction::{friction_torque, FrictionParams, Ripple};
 use crate::preset;
@@ -455,7 +455,7 @@ impl Plant {
                          (RK4 stability: 2 pi f_free dt / substeps <= {MAX_FLEX_OMEGA_H})",
                         self.substeps
                     ),
-                    dt,
+                    Real(dt),
                 ));
             }
         }
