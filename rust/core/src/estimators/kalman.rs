@@ -7,7 +7,7 @@ use encoder_ctrl_kernel::AlphaBeta;
 
 use super::backward::kernel_error;
 use super::{check_common, VelocityEstimator};
-use crate::error::{require_nonnegative, require_positive_finite, CoreError, CoreResult};
+use crate::error::{require_nonnegative, require_positive_finite, CoreError, CoreResult, Real};
 
 /// Kalman filter of the positions `theta(k) = (c(k) - c(0)) R` with state
 /// `x = (p, v)`, constant velocity and white-noise acceleration of density
@@ -85,7 +85,7 @@ impl KalmanFilter {
                 CTX,
                 "accel_noise",
                 "small enough that q T^3/3 and q T stay below 1e150",
-                accel_noise,
+                Real(accel_noise),
             ));
         }
         if huge(meas_var) || huge(init_vel_var) {
@@ -94,7 +94,7 @@ impl KalmanFilter {
             } else {
                 ("init_vel_var", init_vel_var)
             };
-            return Err(CoreError::invalid(CTX, name, "below 1e150", value));
+            return Err(CoreError::invalid(CTX, name, "below 1e150", Real(value)));
         }
         Ok(filter)
     }
