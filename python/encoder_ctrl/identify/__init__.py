@@ -10,7 +10,9 @@ joint (:func:`run_experiments`) and fits the models to data from any joint:
   ``tau(v) = B v + (Fc + Fs exp(-Ft v^2)) sgn(v)``, by bounded robust least
   squares with standard errors from the Jacobian, per direction on request;
 * :func:`fit_ripple`: the position-dependent friction ``w sin(2 pi q/L + phi)``;
-* :func:`fit_inertia`: ``M`` from the response to torque steps while sliding.
+* :func:`fit_inertia`: ``M`` from the response to torque steps while sliding;
+* :func:`fit_presliding`: the LuGre bristle stiffness and damping from torque
+  experiments at rest (a slow sine and a square wave below breakaway).
 
 ``FrictionFit.to_toml()`` writes ``[controller]`` / ``[controller.nominal]``,
 which ``SimConfig.from_toml`` loads. The fits run on scipy, imported when
@@ -30,6 +32,12 @@ from encoder_ctrl.identify._common import IdentificationWarning
 from encoder_ctrl.identify.dynamics import InertiaFit, RippleFit, fit_inertia, fit_ripple
 from encoder_ctrl.identify.experiments import IdentificationData, run_experiments
 from encoder_ctrl.identify.friction import PARAM_NAMES, PARAM_UNITS, FrictionFit, fit_friction
+from encoder_ctrl.identify.presliding import (
+    PreslidingData,
+    PreslidingFit,
+    fit_presliding,
+    presliding_experiments,
+)
 from encoder_ctrl.identify.result import (
     OUTPUTS,
     Identification,
@@ -47,12 +55,16 @@ __all__ = [
     "IdentificationData",
     "IdentificationWarning",
     "InertiaFit",
+    "PreslidingData",
+    "PreslidingFit",
     "RippleFit",
     "fit_friction",
     "fit_inertia",
+    "fit_presliding",
     "fit_ripple",
     "from_samples",
     "identify",
+    "presliding_experiments",
     "run_experiments",
     "stribeck_figure",
 ]

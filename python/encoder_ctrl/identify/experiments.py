@@ -37,6 +37,7 @@ from encoder_ctrl.identify._common import (
     check_real,
 )
 from encoder_ctrl.identify.dynamics import RippleFit, fit_ripple
+from encoder_ctrl.identify.presliding import PreslidingData, presliding_experiments
 from encoder_ctrl.plant import Plant
 from encoder_ctrl.simulation import (
     ControllerConfig,
@@ -75,7 +76,10 @@ class IdentificationData:
     ``breakaway`` signed breakaway torques; ``ripple_*`` the scan samples;
     ``step_position``/``step_torque`` the torque-step runs (encoder positions);
     ``truth`` the simulated plant's values, for comparison only; ``ripple``
-    the fit of the scan that set the averaging windows (None if it failed).
+    the fit of the scan that set the averaging windows (None if it failed);
+    ``presliding`` the torque experiments at rest of
+    :func:`~encoder_ctrl.identify.presliding.presliding_experiments` (None
+    when not run).
     """
 
     config: SimConfig
@@ -92,6 +96,7 @@ class IdentificationData:
     step_torque: list[Array]
     truth: dict[str, float]
     ripple: RippleFit | None = None
+    presliding: PreslidingData | None = None
 
     @property
     def period(self) -> float:
@@ -262,6 +267,7 @@ def run_experiments(
     breakaway: bool = True,
     inertia: bool = True,
     quick: bool = False,
+    presliding: bool | None = None,
 ) -> IdentificationData:
     """Run the identification experiments on a simulated joint.
 
@@ -283,10 +289,16 @@ def run_experiments(
     quick : bool
         Shorter experiments (``QUICK_*``: 8 speeds, 0.3 s averages, 1 s scans)
         for tests and a first look; the explicit arguments above are ignored.
+    presliding : bool, optional
+        Run the presliding experiments (torques at half the slowest run's
+        friction torque, from rest: the LuGre bristles' stiffness and
+        damping). Default: when the plant's friction is of kind ``"lugre"``.
     """
     name = "run_experiments"
     for flag, value in (("breakaway", breakaway), ("inertia", inertia), ("quick", quick)):
         check_flag(value, name, flag)
+    if presliding is not None:
+        check_flag(presliding, name, "presliding")
     n_speeds = check_int(n_speeds, name, "n_speeds", low=2, high=MAX_SPEEDS)
     settle_s = check_real(settle_s, name, "settle_s", low=0.0, high=MAX_EXPERIMENT_S, unit="s")
     for label, seconds in (("measure_s", measure_s), ("scan_s", scan_s)):
@@ -339,6 +351,11 @@ def run_experiments(
     brk = _breakaway(config, ripple, peak) if breakaway else np.empty(0)
     fast = float(np.max(np.abs(vel[smooth]))) if np.any(smooth) else 0.0
     steps = _torque_steps(config, vel[smooth], tq[smooth], fast) if inertia and fast else ([], [])
+    pre = None
+    lugre = getattr(friction, "kind", "static") == "lugre"
+    if (lugre if presliding is None else presliding) and np.any(smooth):
+        slowest = int(np.argmin(np.abs(vel[smooth])))
+        pre = presliding_experiments(config, float(np.abs(tq[smooth][slowest])))
     p = config.plant
     truth = {
         "inertia": p.inertia,
@@ -347,6 +364,14 @@ def run_experiments(
         "ripple_period": p.ripple_period,
         "ripple_phase": p.ripple_phase,
     }
+    if lugre:
+        built = plant_of(config).config().friction
+        truth["bristle_stiffness"] = float(built.bristle_stiffness)
+        truth["bristle_damping"] = float(
+            built.bristle_damping
+            if built.bristle_damping is not None
+            else np.sqrt(built.bristle_stiffness * p.inertia)
+        )
     return IdentificationData(
         config=config,
         velocity=vel[smooth],
@@ -362,4 +387,5 @@ def run_experiments(
         step_torque=steps[1],
         truth=truth,
         ripple=rip,
+        presliding=pre,
     )

@@ -13,6 +13,7 @@ from encoder_ctrl.identify._common import Array, IdentificationWarning
 from encoder_ctrl.identify.dynamics import InertiaFit, RippleFit, fit_inertia
 from encoder_ctrl.identify.experiments import IdentificationData
 from encoder_ctrl.identify.friction import PARAM_NAMES, FrictionFit, fit_friction
+from encoder_ctrl.identify.presliding import PreslidingFit, fit_presliding
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -48,16 +49,40 @@ class Identification:
     truth: dict[str, float] | None = None
     dropped: Array = dc.field(default_factory=lambda: np.empty(0))
     runs: int = 0
+    presliding: PreslidingFit | None = None
+
+    @property
+    def kind(self) -> str:
+        """The friction kind identified: ``"lugre"`` with a presliding fit, else ``"static"``."""
+        return "static" if self.presliding is None else "lugre"
 
     def to_toml(self) -> str:
-        """The controller's nominal parameters (``FrictionFit.to_toml``)."""
-        return self.friction.to_toml()
+        """The controller's nominal parameters (``FrictionFit.to_toml``); with
+        a presliding fit ``[controller.nominal]`` is of kind ``"lugre"`` and
+        carries ``bristle_stiffness`` and ``bristle_damping`` (the controller
+        uses the static part; the section describes the joint whole)."""
+        if self.presliding is None:
+            return self.friction.to_toml()
+        import tomli_w
+
+        controller: dict[str, Any] = {}
+        if self.friction.inertia is not None:
+            controller["inertia"] = self.friction.inertia
+        controller["nominal"] = {
+            "kind": "lugre",
+            **self.friction.values(),
+            **self.presliding.values(),
+        }
+        return tomli_w.dumps({"controller": controller})
 
     def values(self) -> dict[str, float]:
-        """``inertia`` (when measured) and the four friction coefficients."""
+        """``inertia`` (when measured), the four friction coefficients and,
+        with a presliding fit, ``bristle_stiffness`` and ``bristle_damping``."""
         out = self.friction.values()
         if self.friction.inertia is not None:
             out = {"inertia": self.friction.inertia, **out}
+        if self.presliding is not None:
+            out.update(self.presliding.values())
         return out
 
     def relative_errors(self, truth: dict[str, float] | None = None) -> dict[str, float]:
@@ -87,7 +112,9 @@ class Identification:
 
     def report(self) -> str:
         """A short plain-text report: the fits, their errors, the warnings."""
-        parts = [self.friction.report()]
+        parts = [f"friction kind: {self.kind}", self.friction.report()]
+        if self.presliding is not None:
+            parts.append(self.presliding.report())
         if self.runs:
             line = f"constant-velocity runs: {self.runs - self.dropped.size} of {self.runs} smooth"
             if self.dropped.size:
@@ -157,7 +184,11 @@ class Identification:
 
 
 def identify(data: IdentificationData, *, separate: bool = True) -> Identification:
-    """Fit friction, inertia and ripple to ``data`` (breakaway torques: a check)."""
+    """Fit friction, inertia and ripple to ``data`` (breakaway torques: a
+    check), and the bristles (:func:`fit_presliding`) when ``data`` carry
+    presliding experiments; a presliding fit that is refused (no presliding:
+    a static-friction joint) is an :class:`IdentificationWarning` naming the
+    reason, and the identification stays of the static kind."""
     brk = data.breakaway[np.isfinite(data.breakaway)]
     if data.breakaway.size and brk.size < data.breakaway.size:
         warnings.warn(
@@ -180,6 +211,21 @@ def identify(data: IdentificationData, *, separate: bool = True) -> Identificati
             IdentificationWarning,
             stacklevel=2,
         )
+    presliding = None
+    if data.presliding is not None:
+        try:
+            presliding = fit_presliding(
+                data.presliding,
+                fit.params,
+                fit.inertia if fit.inertia is not None else data.config.plant.inertia,
+                ripple=ripple if ripple is not None and ripple.detected else None,
+            )
+        except ValueError as err:
+            warnings.warn(
+                f"identify: the presliding (LuGre bristles) is not identified: {err}",
+                IdentificationWarning,
+                stacklevel=2,
+            )
     return Identification(
         friction=fit,
         velocity=data.velocity,
@@ -190,6 +236,7 @@ def identify(data: IdentificationData, *, separate: bool = True) -> Identificati
         truth=dict(data.truth),
         dropped=data.command[~data.smooth],
         runs=int(data.command.size),
+        presliding=presliding,
     )
 
 
