@@ -53,7 +53,8 @@ def test_hysteresis_shape_is_the_closed_form_loop_and_the_integral():
         y = tau / G0
         s = np.sign(np.gradient(y))
         integrand = 1 / (1 - s * y)
-        ref = np.concatenate([[0.0], np.cumsum(0.5 * (integrand[1:] + integrand[:-1]) * np.diff(y))])
+        trapezoids = 0.5 * (integrand[1:] + integrand[:-1]) * np.diff(y)
+        ref = np.concatenate([[0.0], np.cumsum(trapezoids)])
         assert np.max(np.abs(shape - G0 * ref)) < 1e-3 * np.ptp(shape)
     with pytest.raises(ValueError, match="below the breakaway"):
         hysteresis_shape([0.0, G0], G0)

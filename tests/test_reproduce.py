@@ -35,7 +35,7 @@ def test_every_artefact_is_written(quick: tuple[Path, dict[str, Any]]) -> None:
     for name in FIGURES:
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
     report = (out / "report.md").read_text()
-    for c in range(1, 13):
+    for c in range(1, 14):
         assert f"### ({c})" in report
     assert len(FIGURES) >= 14
     for name in FIGURES:
@@ -61,7 +61,7 @@ def test_metrics_hold_every_field(quick: tuple[Path, dict[str, Any]]) -> None:
     assert [r["rel_accuracy"] for r in m["relative_accuracy"]] == [0.10, 0.05, 0.02, 0.01]
     assert [r["min_pulses"] for r in m["relative_accuracy"]] == [20, 40, 100, 200]
     assert len(m["delay_vs_speed"]) >= 3
-    assert {c["id"] for c in m["claims"]} == set(range(1, 13))
+    assert {c["id"] for c in m["claims"]} == set(range(1, 14))
     # The batch experiments: the integrator study, the vibration map, (a)-(d).
     integrators = {r["integrator"] for r in m["integrator"]["rows"]}
     assert integrators == {"taylor", "rk4 1", "rk4 5", "rk4 10", "rk4 20"}

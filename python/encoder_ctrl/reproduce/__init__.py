@@ -23,6 +23,9 @@
   over encoder and ripple phase; gains scaled down and up; high speed, open
   loop and closed loop; plant friction +-30 % with the adaptive, the robust
   and the non-parametric term each off; uneven encoder edges;
+* dynamic friction (:mod:`.lugre_study`, claim 13): the paper's loop with
+  Euler and the differentiator beside it on the LuGre plant at bristle
+  stiffness 1e4, 1e5 and 1e6 N m/rad;
 * identification: Table 1 fitted from simulated experiments on the paper's
   plant (constant velocities, ripple scan, breakaway, torque steps), shown
   beside the paper's, and the paper run with the identified parameters.
@@ -53,6 +56,7 @@ from encoder_ctrl.reproduce.experiment_claims import (
     mismatch_claim,
 )
 from encoder_ctrl.reproduce.figures import FIGURES, write_figures
+from encoder_ctrl.reproduce.lugre_study import fig_lugre, lugre_study
 from encoder_ctrl.reproduce.measures import (
     peak_noise,
     relative_bound,
@@ -167,6 +171,7 @@ def reproduce(
             "high_speed": ex.high_speed(base),
             "mismatch": ex.mismatch(base),
             "uneven_encoder": ex.uneven_encoder(base),
+            "lugre": lugre_study(base, SETTLE_S),
         }
         bar.update()
         bar.set_postfix_str("identification")
@@ -196,6 +201,7 @@ def reproduce(
             "switching": {k: switching(vib[k]) for k in ("backward", "euler", "differentiator")},
         }
         hs_series = extra["high_speed"].pop("series")
+        lugre_series = extra["lugre"].pop("series")
         extra["integrator"]["check"] = integrator_check(extra["integrator"]["rows"])
         metrics: dict[str, Any] = {
             "quick": quick,
@@ -234,10 +240,12 @@ def reproduce(
                 reversal_claim(statements["reversals"], m),
                 peak_noise_claim(statements["peak_noise"]),
                 relative_bound_claim(statements["relative_bound"], PAPER["min_pulses"], m),
+                extra["lugre"]["claim"],
             ],
         }
         bar.set_postfix_str("figures")
         write_figures(out, paper, est, rel, vib, speed, ident["ident"], metrics, hs_series)
+        fig_lugre(out, {**extra["lugre"], "series": lugre_series})
         bar.update()
     metrics["elapsed_s"] = time.perf_counter() - started
     (out / "metrics.json").write_text(json.dumps(metrics, indent=2, default=float) + "\n")

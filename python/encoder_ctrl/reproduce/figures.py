@@ -23,6 +23,7 @@ from encoder_ctrl.reproduce.figures_claims import (
     fig_vibration_map,
     fig_window,
 )
+from encoder_ctrl.reproduce.lugre_study import LUGRE_FIGURE
 from encoder_ctrl.reproduce.measures import Array
 from encoder_ctrl.simulation import SimResult
 
@@ -50,6 +51,7 @@ FIGURES = (
     "delay_vs_speed.png",
     "identification_stribeck.png",
     *CLAIM_FIGURES,
+    LUGRE_FIGURE,
 )
 
 _MRAD = 1e3

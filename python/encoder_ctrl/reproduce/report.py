@@ -11,6 +11,7 @@ from typing import Any
 
 from encoder_ctrl.preset import PAPER
 from encoder_ctrl.reproduce.figures import FIGURES
+from encoder_ctrl.reproduce.lugre_study import lugre_section
 from encoder_ctrl.reproduce.report_experiments import experiment_sections, stick_slip_section
 
 __all__ = ["render_report", "render_summary"]
@@ -113,6 +114,7 @@ def render_report(metrics: dict[str, Any]) -> str:
         )
     lines += stick_slip_section(metrics)
     lines += experiment_sections(metrics)
+    lines += lugre_section(metrics.get("lugre"))
     lines += _identification_section(metrics.get("identification"))
     lines += ["", "## The paper's claims", ""]
     for c in metrics["claims"]:
