@@ -121,6 +121,10 @@ def test_bad_input():
     data = presliding_experiments(lugre_config(1e5), G0, runs=1)
     with pytest.raises(TypeError, match="PreslidingData"):
         fit_presliding({"sine": 1}, STATIC, M)  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="friction must be FrictionParams"):
+        fit_presliding(data, {"coulomb": 1.0}, M)  # type: ignore[arg-type]
+    with pytest.raises(TypeError, match="config must be a SimConfig"):
+        presliding_experiments({"plant": {}}, G0)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="inertia"):
         fit_presliding(data, STATIC, 0.0)
     with pytest.raises(ValueError, match="matching torque and position"):

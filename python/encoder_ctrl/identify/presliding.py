@@ -44,12 +44,15 @@ from __future__ import annotations
 
 import dataclasses as dc
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from encoder_ctrl.friction import FrictionParams
 from encoder_ctrl.identify._common import Array, check_int, check_real, finite_array
+
+if TYPE_CHECKING:
+    from encoder_ctrl.simulation import SimConfig
 
 __all__ = [
     "PRESLIDING_AMPLITUDE",
@@ -213,6 +216,11 @@ def fit_presliding(
     name = "fit_presliding"
     if not isinstance(data, PreslidingData):
         raise TypeError(f"{name}: data must be PreslidingData, got {type(data).__name__}")
+    if not isinstance(friction, FrictionParams):
+        raise TypeError(
+            f"{name}: friction must be FrictionParams (a FrictionFit's .params), "
+            f"got {type(friction).__name__}"
+        )
     inertia = check_real(inertia, name, "inertia", low=0.0, low_open=True, unit="kg m^2")
     g0 = float(friction.coulomb + friction.static)
     if not g0 > 0:
@@ -350,7 +358,7 @@ class _Model:
 
 
 def presliding_experiments(
-    config: Any,
+    config: SimConfig,
     breakaway: float,
     *,
     runs: int = PRESLIDING_RUNS,
@@ -368,8 +376,11 @@ def presliding_experiments(
     """
     from encoder_ctrl.encoder import Encoder
     from encoder_ctrl.plant import Plant
+    from encoder_ctrl.simulation import SimConfig
 
     name = "presliding_experiments"
+    if not isinstance(config, SimConfig):
+        raise TypeError(f"{name}: config must be a SimConfig, got {type(config).__name__}")
     breakaway = check_real(breakaway, name, "breakaway", low=0.0, low_open=True, unit="N m")
     runs = check_int(runs, name, "runs", low=1, high=1000)
     torque_noise = check_real(torque_noise, name, "torque_noise", low=0.0, unit="N m")
