@@ -27,6 +27,7 @@ import numpy as np
 import numpy.typing as npt
 
 from encoder_ctrl import _core
+from encoder_ctrl.comparison.logs import wrap_message
 from encoder_ctrl.encoder import Encoder, unwrap_counts
 from encoder_ctrl.estimators import BackwardDifference, Estimates
 from encoder_ctrl.logs import read_counts
@@ -236,6 +237,61 @@ def _write_stdout(period: float, counts: npt.NDArray[np.int64], est: Estimates) 
         raise CliError(f"cannot write to standard output: {_reason(e)}") from None
 
 
+def _guided_settings(args: argparse.Namespace, resolution: float) -> str | None:
+    """``--min-speed`` and ``--max-delay``: ``s`` and ``m`` from
+    :func:`~encoder_ctrl.suggest_estimator` (into ``args``), and the line
+    that says so; ``None`` when neither is given. Refused beside explicit
+    settings, or without the other one or the explicit ones."""
+    guided = [o for o, v in (("--min-speed", args.min_speed), ("--max-delay", args.max_delay))
+              if v is not None]  # fmt: skip
+    explicit = [
+        o
+        for o, v in (
+            ("--rel-accuracy", args.rel_accuracy),
+            ("--min-pulses", args.min_pulses),
+            ("--max-steps", args.max_steps),
+        )
+        if v is not None
+    ]
+    if not guided:
+        missing = []
+        if args.rel_accuracy is None and args.min_pulses is None:
+            missing.append("--rel-accuracy or --min-pulses")
+        if args.max_steps is None:
+            missing.append("--max-steps")
+        if missing:
+            raise CliError(
+                f"{' and '.join(missing)} required (or --min-speed and --max-delay, which "
+                "choose them)"
+            )
+        return None
+    if explicit:
+        raise CliError(
+            f"{guided[0]} chooses the settings: give --min-speed and --max-delay, or "
+            f"{', '.join(explicit)}, not both"
+        )
+    if len(guided) == 1:
+        other = "--max-delay" if guided[0] == "--min-speed" else "--min-speed"
+        raise CliError(f"{guided[0]} needs {other} (the two choose --min-pulses and --max-steps)")
+    from encoder_ctrl.guidance import suggest_estimator
+
+    try:
+        s = suggest_estimator(resolution, args.period, args.min_speed, args.max_delay)
+    except (ValueError, TypeError) as e:
+        text = str(e).removeprefix("suggest_estimator: ")
+        for name, option in (("min_speed", "--min-speed"), ("max_delay", "--max-delay"),
+                             ("period", "--period")):  # fmt: skip
+            text = text.replace(name, option)
+        raise CliError(text) from None
+    args.min_pulses, args.max_steps = s.min_pulses, s.max_steps
+    return (
+        f"  --min-speed {args.min_speed:g} rad/s, --max-delay {args.max_delay:g} s: "
+        f"--min-pulses {s.min_pulses} --max-steps {s.max_steps} (suggest_estimator; "
+        f"relative bound {100 * s.rel_accuracy:.3g} % from {s.min_speed:g} rad/s up, "
+        f"lag {1e3 * s.delay:.3g} ms at that speed)"
+    )
+
+
 def _cmd_estimate(args: argparse.Namespace) -> int:
     for option, value in (
         ("--pulses-per-rev", args.pulses_per_rev),
@@ -247,6 +303,7 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
         resolution = Encoder(args.pulses_per_rev).resolution
     except (ValueError, OverflowError) as e:
         raise CliError(f"--pulses-per-rev: {e}") from None
+    guided = _guided_settings(args, resolution)
     try:  # the core checks T, r, s and m
         estimator = BackwardDifference(
             resolution,
@@ -270,6 +327,10 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
                 counts = unwrap_counts(counts, args.wrap_bits)
             except ValueError as e:
                 raise CliError(f"--wrap-bits: {args.log}: {e}") from None
+        else:
+            wrapped = wrap_message(f"{args.log}", counts)
+            if wrapped is not None:
+                raise CliError(wrapped)
         est = estimator.process(counts)
         _check_finite(args.period, len(counts), est)
         if out is None:
@@ -277,6 +338,8 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
         else:
             _write_csv(out, args.period, counts, est)
     print(_summary(counts, est, estimator), file=sys.stderr)
+    if guided is not None:
+        print(guided, file=sys.stderr)
     if to_file:
         print(f"  wrote {args.output}", file=sys.stderr)
     return 0
@@ -508,6 +571,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
             )
             if value is None
         ]
+        if args.config is not None:  # the configuration's encoder and period stand in
+            missing = [m for m in missing if m == "--column"]
         if missing:
             raise CliError(f"--log needs {', '.join(missing)}")
     from encoder_ctrl.comparison.catalog import parse_estimators
@@ -526,6 +591,18 @@ def _cmd_compare(args: argparse.Namespace) -> int:
             raise CliError(f"--pulses-per-rev: {e}") from None
     if args.out == "":
         raise CliError("--out: expected a directory name, got ''")
+    config = None
+    if args.config is not None:
+        from encoder_ctrl.config import SimConfig
+
+        try:
+            config = SimConfig.from_toml(args.config)
+        except (ValueError, TypeError, KeyError) as e:
+            raise CliError(f"--config: {e}") from None
+    if args.max_delay is not None and not (
+        math.isfinite(args.max_delay) and 0 < args.max_delay <= 10
+    ):
+        raise CliError(f"--max-delay: must be a finite number in (0, 10] s, got {args.max_delay:g}")
     compare(
         args.out,
         motion=args.motion,
@@ -536,6 +613,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         estimators=args.estimators,
         quick=args.quick,
         progress=not args.no_progress,
+        config=config,
+        max_delay=args.max_delay,
     )
     return 0
 
@@ -563,14 +642,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--pulses-per-rev", type=int, required=True, help="encoder counts per revolution N"
     )
-    acc = p.add_mutually_exclusive_group(required=True)
+    acc = p.add_mutually_exclusive_group()
     acc.add_argument(
         "--rel-accuracy",
         type=float,
         help="wanted relative accuracy r, a fraction in (0, 1] (0.02 = 2 %%); s = ceil(2/r)",
     )
     acc.add_argument("--min-pulses", type=int, help="pulse threshold s >= 1")
-    p.add_argument("--max-steps", type=int, required=True, help="largest window m [samples]")
+    p.add_argument("--max-steps", type=int, help="largest window m [samples]")
+    p.add_argument(
+        "--min-speed",
+        type=float,
+        help="with --max-delay: choose s and m (suggest_estimator) so that the relative bound "
+        "holds from this speed [rad/s] up",
+    )
+    p.add_argument(
+        "--max-delay",
+        type=float,
+        help="with --min-speed: the largest acceptable lag of the estimate [s]",
+    )
     p.add_argument(
         "--wrap-bits",
         type=int,
@@ -648,6 +738,17 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument(
         "--estimators",
         help=f"comma-separated subset of {','.join(NAMES)} (default: all)",
+    )
+    c.add_argument(
+        "--config",
+        metavar="FILE.toml",
+        help="compare on this joint (a SimConfig TOML): motions scaled to its encoder, period "
+        "and torque limit, its closed loop; with --log, its encoder and period",
+    )
+    c.add_argument(
+        "--max-delay",
+        type=float,
+        help="delay budget [s] for each estimator's tuning (default 0.02; logs: 2 samples)",
     )
     c.add_argument("--out", default="comparison", help="output directory (default: %(default)s)")
     c.add_argument("--quick", action="store_true", help="shorter motions, thinner sweeps")

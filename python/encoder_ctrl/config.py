@@ -39,11 +39,13 @@ from __future__ import annotations
 
 import contextlib
 import copy
+import inspect
 import dataclasses
 import math
 import os
 import sys
 import tempfile
+import warnings
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
@@ -1097,6 +1099,41 @@ def _field_types(cls: type) -> dict[str, str]:
     return {f.name: str(f.type) for f in dataclasses.fields(cls)}
 
 
+class PaperDefaultWarning(UserWarning):
+    """A value of a custom joint left to the paper's default (Table 1 or
+    the paper preset), where that default is likely wrong for the joint."""
+
+
+#: The coefficients of eq. 13 a ``FrictionConfig`` describes a joint by.
+_FRICTION_COEFFICIENTS = ("viscous", "coulomb", "static", "stribeck")
+
+
+def _warn_partial_friction(init: Any) -> Any:
+    """``FrictionConfig.__init__`` that warns (:class:`PaperDefaultWarning`)
+    when two or three of the four coefficients are given: the others take
+    Table 1's values, named in the warning with the value each takes. One
+    coefficient alone is read as a change of Table 1, all four as a joint."""
+
+    def __init__(self: Any, *args: Any, **kwargs: Any) -> None:
+        init(self, *args, **kwargs)
+        given = set(_FRICTION_COEFFICIENTS[: len(args)]) | set(kwargs)
+        named = [c for c in _FRICTION_COEFFICIENTS if c in given]
+        if 2 <= len(named) < len(_FRICTION_COEFFICIENTS):
+            missing = [c for c in _FRICTION_COEFFICIENTS if c not in given]
+            taken = ", ".join(f"{c} = {getattr(self, c)!r}" for c in missing)
+            warnings.warn(
+                f"FrictionConfig: {', '.join(named)} given but not {', '.join(missing)}, "
+                f"which take Table 1's value ({taken}): give every coefficient of your "
+                "joint (an unknown Stribeck constant: fit_friction, or encoder-ctrl identify)",
+                PaperDefaultWarning,
+                stacklevel=2,
+            )
+
+    __init__.__doc__ = init.__doc__
+    __init__.__signature__ = inspect.signature(init)  # type: ignore[attr-defined]
+    return __init__
+
+
 def _from_dict(cls: type, data: Mapping[str, Any], path: str) -> Any:
     """Build ``cls`` from a dict the core has normalized (nested sections too)."""
     kwargs: dict[str, Any] = {}
@@ -1145,6 +1182,7 @@ if not TYPE_CHECKING:
     )
 
     FrictionConfig.params = _params
+    FrictionConfig.__init__ = _warn_partial_friction(FrictionConfig.__init__)
 
     SimConfig = _make(
         "SimConfig",

@@ -15,6 +15,7 @@ The configuration lives in :mod:`encoder_ctrl.config` and the results in
 from __future__ import annotations
 
 import copy
+import math
 import warnings
 from typing import Any, cast
 
@@ -31,6 +32,7 @@ from encoder_ctrl.config import (
     ReferenceConfig,
     SimConfig,
 )
+from encoder_ctrl.preset import PAPER
 from encoder_ctrl.results import SimResult
 
 __all__ = [
@@ -70,7 +72,52 @@ Cancelled = _core.Cancelled
 
 class WindowAtCapWarning(UserWarning):
     """The backward difference's window sat at its cap ``m`` for most of a run:
-    there the relative bound ``2/s`` does not hold, only ``2R/(mT)``."""
+    there the relative bound ``2/s`` does not hold, only ``2R/(mT)``.
+
+    The window is at its cap whenever the joint moves slower than
+    ``s R / (m T)``; where the reference itself holds still or moves that
+    slowly (the dwells of a point-to-point move), the cap is normal and the
+    warning is not drawn for those steps."""
+
+
+class BelowBreakawayWarning(UserWarning):
+    """The controller's torque limit is below the plant's breakaway torque
+    (``coulomb + static`` of its friction): the joint cannot leave standstill."""
+
+
+def _caller_stacklevel() -> int:
+    """The ``stacklevel`` of the first frame outside this package, so that a
+    warning points at the caller's line."""
+    import os
+    import sys
+
+    package = os.path.dirname(os.path.abspath(__file__))
+    frame = sys._getframe(1)
+    level = 1
+    while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(package):
+        frame = frame.f_back  # type: ignore[assignment]
+        level += 1
+    return level
+
+
+def _warn_below_breakaway(config: SimConfig) -> None:
+    """Warn when ``controller.torque_limit`` is below the plant's breakaway."""
+    limit = config.controller.torque_limit
+    friction = config.plant.friction
+    if limit is None:
+        return
+    breakaway = _core.FrictionParams(
+        friction.viscous, friction.coulomb, friction.static, friction.stribeck
+    ).breakaway
+    if float(limit) < breakaway:
+        warnings.warn(
+            f"controller.torque_limit = {float(limit):g} N m is below the plant's breakaway "
+            f"torque {breakaway:g} N m (plant.friction: coulomb {friction.coulomb:g} + static "
+            f"{friction.static:g}): the joint cannot leave standstill. Set plant.friction to "
+            "your joint's (the default is Table 1's) or raise the limit",
+            BelowBreakawayWarning,
+            stacklevel=_caller_stacklevel(),
+        )
 
 
 class Simulation(_core.Simulation):
@@ -96,6 +143,7 @@ class Simulation(_core.Simulation):
             raise TypeError(f"Simulation: config must be a SimConfig, got {type(config).__name__}")
         self = cast(Simulation, super().__new__(cls, config._core_dict()))
         self._config = config
+        _warn_below_breakaway(config)
         return self
 
     def __init__(self, config: SimConfig | None = None) -> None:
@@ -190,7 +238,7 @@ class Simulation(_core.Simulation):
                 err.partial = self._result(partial)  # type: ignore[attr-defined]
             raise
         result = self._result(out)
-        _warn_window_at_cap(result)
+        _warn_window_at_cap(result, self._config)
         return result
 
     def _result(self, out: dict[str, Any]) -> SimResult:
@@ -204,22 +252,48 @@ class Simulation(_core.Simulation):
         )
 
 
-def _warn_window_at_cap(result: SimResult) -> None:
-    """Warn when the backward difference sat at its cap for most of the run's steps."""
+def _warn_window_at_cap(result: SimResult, config: SimConfig) -> None:
+    """Warn when the backward difference sat at its cap for most of the run's
+    steps, beyond the recorded steps where the reference itself is slower
+    than the cap's speed ``s R / (m T)`` (holds, dwells, reversals)."""
     summary = result.summary
     if summary is None or summary.window_cap is None or summary.steps == 0:
         return
     at_cap = summary.window_at_cap / summary.steps
-    if at_cap > WINDOW_AT_CAP_WARN:
-        warnings.warn(
-            f"the estimator's window sat at its cap m = {summary.window_cap} in "
-            f"{100 * at_cap:.0f} % of the steps: there the relative bound 2/s does not hold, "
-            f"only 2R/(mT). Lower min_pulses (or raise rel_accuracy) or raise max_steps; "
-            "encoder_ctrl.suggest_estimator(resolution, period, min_speed, max_delay) "
-            "chooses both",
-            WindowAtCapWarning,
-            stacklevel=3,
-        )
+    if at_cap <= WINDOW_AT_CAP_WARN:
+        return
+    cap_speed = _cap_speed(config, result, summary.window_cap)
+    slow_share = 0.0
+    if cap_speed is not None and len(result.ref_velocity) == summary.steps:
+        slow_share = float(np.mean(np.abs(result.ref_velocity) < cap_speed))
+        if at_cap <= slow_share + WINDOW_AT_CAP_WARN * (1 - slow_share):
+            return
+    speed = f" ({cap_speed:.3g} rad/s)" if cap_speed is not None else ""
+    warnings.warn(
+        f"the estimator's window sat at its cap m = {summary.window_cap} in "
+        f"{100 * at_cap:.0f} % of the steps, while the reference was slower than the cap's "
+        f"speed s R / (m T){speed} in only {100 * slow_share:.0f} %: there the relative bound "
+        "2/s does not hold, only 2R/(mT). Lower min_pulses (or raise rel_accuracy) or raise "
+        "max_steps (suggest_estimator(resolution, period, min_speed, max_delay) with the "
+        "slowest speed that must be measured). Holds and dwells of the reference keep the "
+        "window at its cap by design; with those this warning is expected",
+        WindowAtCapWarning,
+        stacklevel=_caller_stacklevel(),
+    )
+
+
+def _cap_speed(config: SimConfig, result: SimResult, cap: int) -> float | None:
+    """``s R / (m T)``: the speed below which the window is at its cap
+    (``None`` for an estimator other than the backward difference)."""
+    estimator = config.estimator
+    if estimator.kind != "backward":
+        return None
+    s = estimator.min_pulses
+    if s is None and estimator.rel_accuracy is not None:
+        s = math.ceil(2.0 / estimator.rel_accuracy * (1 - 1e-12))
+    if s is None:
+        s = PAPER["min_pulses"]
+    return float(s) * result.resolution / (cap * result.period)
 
 
 def _every(record: object) -> int:

@@ -509,6 +509,8 @@ def sweep(
         )
     names, rows, _ = _design(grid, samples, seeds)
     dicts = _dicts(base, rows)
+    if seeds is not None:
+        _warn_seeds_without_effect(dicts)
     bars: list[Any] = []  # the tqdm bar, made when the runs start
     if callable(progress):
         report: Progress = progress
@@ -545,6 +547,34 @@ def sweep(
     frame["steps"] = out["steps"]
     frame["error"] = pd.Series(out["errors"], dtype=object)
     return frame
+
+
+class SeedsWithoutEffectWarning(UserWarning):
+    """``sweep(seeds=...)`` on configurations with no random element: every
+    seed gives the same run."""
+
+
+def _warn_seeds_without_effect(dicts: list[dict[str, Any]]) -> None:
+    """Warn when no run has a random element for its seed to draw: the seed
+    draws the encoder's edge errors, so ``encoder.edge_tolerance = 0``
+    (ideal edges) in every run makes every seed's row the same."""
+    for d in dicts:
+        try:
+            if float(d["encoder"]["edge_tolerance"]) != 0.0:
+                return
+        except (TypeError, ValueError, KeyError):
+            return  # the core's validation names it
+    import warnings
+
+    from encoder_ctrl.simulation import _caller_stacklevel
+
+    warnings.warn(
+        "sweep: seeds have no effect here: the seed draws the encoder's edge errors and "
+        "encoder.edge_tolerance is 0 (ideal edges) in every run, so every seed gives the same "
+        "row; set encoder.edge_tolerance (in base or the grid) or drop seeds",
+        SeedsWithoutEffectWarning,
+        stacklevel=_caller_stacklevel(),
+    )
 
 
 def _too_long(d: Mapping[str, Any]) -> bool:

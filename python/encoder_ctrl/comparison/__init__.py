@@ -51,8 +51,21 @@ from encoder_ctrl.comparison.frequency import (
     frequencies,
     measured_response,
 )
-from encoder_ctrl.comparison.logs import LOG_LAG_SAMPLES, SMOOTH_S, compare_log, smoothed_reference
-from encoder_ctrl.comparison.motions import MOTIONS, known_motions, paper_motion
+from encoder_ctrl.comparison.logs import (
+    LOG_LAG_SAMPLES,
+    SMOOTH_S,
+    compare_log,
+    smoothed_reference,
+    wrap_message,
+)
+from encoder_ctrl.comparison.motions import (
+    MOTIONS,
+    PAPER_JOINT,
+    Joint,
+    known_motions,
+    paper_motion,
+    ramp_speeds,
+)
 from encoder_ctrl.comparison.openloop import (
     DELAY_TARGETS_S,
     TUNING_DELAY_S,
@@ -65,7 +78,7 @@ from encoder_ctrl.comparison.openloop import (
 from encoder_ctrl.comparison.report import pareto_sentences, render_markdown
 from encoder_ctrl.encoder import Encoder
 from encoder_ctrl.logs import read_counts
-from encoder_ctrl.preset import PAPER
+from encoder_ctrl.simulation import SimConfig
 
 __all__ = ["FIGURES", "LOG_FIGURES", "MOTIONS", "NAMES", "compare"]
 
@@ -75,10 +88,10 @@ _FR_AMPLITUDE_COUNTS = 100
 
 
 def _frequency_response(
-    names: Sequence[str], tunings: dict[str, Any], quick: bool, tick: Any
+    names: Sequence[str], tunings: dict[str, Any], quick: bool, tick: Any, joint: Joint
 ) -> dict[str, Any]:
-    motion_R = 2 * np.pi / PAPER["pulses_per_rev"]
-    T = PAPER["period"]
+    motion_R = joint.resolution
+    T = joint.period
     fine_R = 2 * np.pi / FINE_PULSES_PER_REV
     f = frequencies(T, 6 if quick else 14)
     dense = frequencies(T, 200)
@@ -105,9 +118,10 @@ def _frequency_response(
         out[name] = entry
         tick(f"frequency response {name}")
     note = (
-        "1 kHz; the linear estimators measured on a fine encoder (R = 2 pi / 2^40) against "
+        f"{1 / T:g} Hz; the linear estimators measured on a fine encoder (R = 2 pi / 2^40) against "
         "their analytic discrete transfer functions (lines), the adaptive windows, which have "
-        f"none, measured on the paper encoder at {_FR_AMPLITUDE_COUNTS} counts of amplitude"
+        f"none, measured on {joint.label.removesuffix(f' at {1 / T:g} Hz')} at "
+        f"{_FR_AMPLITUDE_COUNTS} counts of amplitude"
     )
     return {
         "frequencies_hz": f.tolist(),
@@ -118,17 +132,51 @@ def _frequency_response(
 
 
 def _known(
-    out: Path, names: list[str], motions: tuple[str, ...], quick: bool, tick: Any
+    out: Path,
+    names: list[str],
+    motions: tuple[str, ...],
+    quick: bool,
+    tick: Any,
+    config: SimConfig | None = None,
+    max_delay: float | None = None,
 ) -> dict[str, Any]:
-    paper = paper_motion(quick)
+    joint = PAPER_JOINT if config is None else Joint.from_config(config)
+    budget = TUNING_DELAY_S if max_delay is None else max_delay
+    targets = DELAY_TARGETS_S if max_delay is None else (max_delay, 5 * max_delay)
+    paper = paper_motion(quick, joint, max(targets))
     sweeps = sweep(paper, names, quick, tick)
-    tunings = stated_tunings(sweeps, TUNING_DELAY_S)
-    bests = [best_at(sweeps, d) for d in DELAY_TARGETS_S]
-    duration = 2.5 if quick else 8.0
+    tunings = stated_tunings(sweeps, budget)
+    bests = [best_at(sweeps, d) for d in targets]
+    if config is None:
+        duration = 2.5 if quick else 8.0
+    else:
+        duration = min(float(config.duration), 2.5) if quick else float(config.duration)
+    loop = (
+        "SimConfig.paper()"
+        if config is None
+        else f"the configuration's closed loop ({joint.label}, its plant, controller and "
+        "reference)"
+    )
     results: dict[str, Any] = {
         "mode": "known",
+        "joint": {
+            "label": joint.label,
+            "pulses_per_rev": joint.pulses_per_rev,
+            "period": joint.period,
+            "top_speed": joint.top_speed,
+            "max_accel": joint.max_accel,
+            "count_speed": joint.count_speed,
+            "ramp_speeds": list(ramp_speeds(joint)),
+        },
+        "closed_loop_label": loop,
+        "closed_loop_flexible": (
+            "the configuration's plant.flexible"
+            if config is not None and config.plant.flexible is not None
+            else "the default FlexibleConfig()"
+        ),
+        "max_delay_s": budget,
         "tuning_rule": f"Each estimator at its least noisy swept tuning with a delay of at most "
-        f"{TUNING_DELAY_S * 1e3:.0f} ms on the paper motion.",
+        f"{budget * 1e3:.3g} ms on the paper motion.",
         "tunings": tunings,
         "pareto": {
             "motion": paper.name,
@@ -137,14 +185,14 @@ def _known(
             "best_at": bests,
             "verdict": pareto_sentences(bests),
         },
-        "open_loop": open_loop(known_motions(motions, quick), tunings, tick),
-        "closed_loop": closed_loop(tunings, duration, tick),
+        "open_loop": open_loop(known_motions(motions, quick, joint, max(targets)), tunings, tick),
+        "closed_loop": closed_loop(tunings, duration, tick, config),
         "closed_loop_duration_s": duration,
-        "frequency_response": _frequency_response(names, tunings, quick, tick),
+        "frequency_response": _frequency_response(names, tunings, quick, tick, joint),
     }
     floor = float(np.sqrt(np.mean(np.diff(paper.vbar[paper.skip :]) ** 2)))
     results["pareto"]["truth_noise"] = floor
-    fig_pareto(out, sweeps, tunings, DELAY_TARGETS_S, floor=floor)
+    fig_pareto(out, sweeps, tunings, list(targets), floor=floor)
     fig_frequency_response(out, results["frequency_response"])
     estimates = {
         n: run_estimator(
@@ -166,12 +214,15 @@ def _logs(
     pulses_per_rev: int,
     quick: bool,
     tick: Any,
+    max_delay: float | None = None,
 ) -> dict[str, Any]:
     runs = []
     for path in logs:
         counts = read_counts(path, column)
         _refuse_wrapped(path, counts, pulses_per_rev)
-        runs.append(compare_log(path, counts, period, pulses_per_rev, names, quick, tick))
+        runs.append(
+            compare_log(path, counts, period, pulses_per_rev, names, quick, tick, max_delay)
+        )
     first = runs[0]
     counts = read_counts(logs[0], column)
     R = first["resolution"]
@@ -179,7 +230,7 @@ def _logs(
         out,
         first["sweeps"],
         first["chosen"],
-        [LOG_LAG_SAMPLES * period],
+        [first["max_delay_s"]],
         name=LOG_FIGURES[0],
         xlabel="lag behind the smoothed reference [ms]",
         title=f"{Path(logs[0]).name}: noise against lag behind the smoothed reference",
@@ -193,7 +244,7 @@ def _logs(
         t,
         smoothed_reference(counts, R, period),
         estimates,
-        f"{Path(logs[0]).name}: each estimator at {LOG_LAG_SAMPLES} samples of lag (no truth)",
+        f"{Path(logs[0]).name}: each estimator at its chosen tuning (no truth)",
     )
     tick("figures")
     note = (
@@ -202,10 +253,32 @@ def _logs(
         f"Savitzky-Golay fit of the counts over {SMOOTH_S * 1e3:.0f} ms "
         "(scipy.signal.savgol_filter): the lag behind it, the RMS difference from it and the "
         "noise. The reference is itself an estimate that looks ahead, so agreement with it "
-        "is agreement, not accuracy. Each row is the estimator's least noisy tuning with at "
-        f"most {LOG_LAG_SAMPLES} samples of lag."
+        "is agreement, not accuracy. "
+        + _log_rule(runs, period, max_delay)
     )
     return {"mode": "logs", "logs": runs, "reference_note": note}
+
+
+def _log_rule(runs: list[dict[str, Any]], period: float, max_delay: float | None) -> str:
+    """How each log's tunings were chosen, in words that match its table:
+    the budget, and which estimators no swept tuning brings within it."""
+    budget = (
+        f"{LOG_LAG_SAMPLES} samples ({LOG_LAG_SAMPLES * period * 1e3:.3g} ms)"
+        if max_delay is None
+        else f"{max_delay * 1e3:.3g} ms ({max_delay / period:.3g} samples)"
+    )
+    text = (
+        f"Each row is the estimator's least noisy tuning with at most {budget} of lag behind "
+        "the reference (--max-delay sets the budget)"
+    )
+    outside = sorted({n for r in runs for n, c in r["chosen"].items() if not c["within"]})
+    if outside:
+        text += (
+            f"; no swept tuning of {', '.join(outside)} lags that little (marked 'no' under "
+            "'within'), so each of those rows is its tuning with the shortest lag, and its "
+            "lag is beyond the budget"
+        )
+    return text + "."
 
 
 def _check_period(period: Any) -> None:
@@ -217,28 +290,32 @@ def _check_period(period: Any) -> None:
         raise ValueError(f"compare: period must be a finite number in (0, 1e4] s, got {period!r}")
 
 
+def _check_max_delay(max_delay: Any, period: float | None) -> None:
+    if isinstance(max_delay, (bool, np.bool_)) or not isinstance(
+        max_delay, (int, float, np.integer, np.floating)
+    ):
+        raise TypeError(f"compare: max_delay must be a number of seconds, got {max_delay!r}")
+    low = 0.0 if period is None else float(period)
+    if not (math.isfinite(float(max_delay)) and low <= float(max_delay) <= 10.0):
+        raise ValueError(
+            f"compare: max_delay must be a finite number in [{low:g}, 10] s (at least one "
+            f"period), got {max_delay!r}"
+        )
+
+
 def _refuse_wrapped(path: str | Path, counts: Any, pulses_per_rev: int) -> None:
-    """Refuse counts that jump by more than a quarter turn between samples,
-    or by more than half the range of a wrapping 8/16/32-bit counter whose
-    range they fit: a counter's wrap, which the estimators would read as a
-    huge speed (unwrap first: ``encoder_ctrl.unwrap_counts``)."""
+    """Refuse counts that look like a wrapping 8/16/32-bit counter
+    (:func:`~encoder_ctrl.comparison.logs.wrap_message`) or that jump by
+    more than a quarter turn between samples, which the estimators would
+    read as a huge speed (unwrap first: ``encoder_ctrl.unwrap_counts``)."""
     if len(counts) < 2:
         return
+    message = wrap_message(f"compare: {path}", counts)
+    if message is not None:
+        raise ValueError(message)
     step = np.abs(np.diff(counts))
     k = int(np.argmax(step))
     jump = int(step[k])
-    low, high = int(np.min(counts)), int(np.max(counts))
-    for bits in (8, 16, 32):
-        fits = (0 <= low and high < 2**bits) or (
-            -(2 ** (bits - 1)) <= low and high < 2 ** (bits - 1)
-        )
-        if fits and jump > 2 ** (bits - 1):
-            raise ValueError(
-                f"compare: {path}: the counts jump by {jump} between lines {k + 2} and {k + 3}, "
-                f"more than half the range of a {bits}-bit counter: a wrapping counter? "
-                f"Unwrap the counts first (encoder_ctrl.unwrap_counts, or encoder-ctrl "
-                f"estimate --wrap-bits {bits})"
-            )
     if jump > pulses_per_rev / 4:
         raise ValueError(
             f"compare: {path}: the counts jump by {jump} between lines {k + 2} and {k + 3}, "
@@ -259,6 +336,8 @@ def compare(
     quick: bool = False,
     progress: bool = True,
     stream: TextIO | None = None,
+    config: SimConfig | None = None,
+    max_delay: float | None = None,
 ) -> dict[str, Any]:
     """Compare the velocity estimators; write ``compare.md``, ``compare.json``
     and the figures into ``out_dir``; return the results.
@@ -284,9 +363,31 @@ def compare(
         Show a progress bar on standard error.
     stream : file, optional
         Where to print the summary (default standard output).
+    config : SimConfig, optional
+        Compare on this joint instead of the paper's: the known motions
+        scaled to its encoder, period and torque limit (the same counts per
+        sample, see :class:`~encoder_ctrl.comparison.motions.Joint`), its
+        closed loop (plant, controller, reference, period; ``duration``),
+        the frequency responses at its period. With ``logs``, its encoder
+        and period stand for ``pulses_per_rev`` and ``period`` unless given.
+    max_delay : float, optional
+        The delay budget [s]: each estimator's stated tuning is its least
+        noisy with at most this delay (default 20 ms; on logs 2 samples of
+        lag behind the reference), and the Pareto comparison is at this
+        delay and five times it (default 20 and 100 ms).
     """
     started = time.perf_counter()
     names = parse_estimators(estimators)
+    if config is not None:
+        if not isinstance(config, SimConfig):
+            raise TypeError(f"compare: config must be a SimConfig, got {type(config).__name__}")
+        config.validate()
+        if logs:
+            period = float(config.period) if period is None else period
+            if pulses_per_rev is None:
+                pulses_per_rev = int(config.encoder.pulses_per_rev)
+    if max_delay is not None:
+        _check_max_delay(max_delay, float(config.period) if config is not None else period)
     if isinstance(logs, (str, bytes, PathLike)):
         raise TypeError(
             f"compare: logs must be a list of paths (for one log: logs=[{str(logs)!r}]), "
@@ -329,9 +430,11 @@ def compare(
 
         if logs:
             assert column is not None and period is not None and pulses_per_rev is not None
-            results = _logs(out, names, logs, column, period, pulses_per_rev, quick, tick)
+            results = _logs(
+                out, names, logs, column, period, pulses_per_rev, quick, tick, max_delay
+            )
         else:
-            results = _known(out, names, motions, quick, tick)
+            results = _known(out, names, motions, quick, tick, config, max_delay)
     results = {"estimators": names, "quick": quick, **results}
     results["elapsed_s"] = time.perf_counter() - started
     (out / "compare.json").write_text(json.dumps(results, indent=1, default=float) + "\n")

@@ -1,17 +1,27 @@
-"""Closed loop: each estimator, at its stated tuning, in the paper's loop
-(the timing of ``docs/method.rst``, the decomposition controller with the Table 2
-gains), on the rigid joint and on the joint with the flexible mode."""
+"""Closed loop: each estimator, at its stated tuning, in a closed loop: the
+paper's (the timing of ``docs/method.rst``, the decomposition controller
+with the Table 2 gains) or a configuration's own (its plant, controller,
+reference and period), on the rigid joint and on the joint with a flexible
+mode (the configuration's ``plant.flexible``, else the default one)."""
 
 from __future__ import annotations
 
 import dataclasses as dc
+import warnings
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
 from encoder_ctrl.comparison.catalog import CATALOG, PAPER_BACKWARD
-from encoder_ctrl.simulation import EstimatorConfig, FlexibleConfig, SimConfig, SimResult, simulate
+from encoder_ctrl.simulation import (
+    EstimatorConfig,
+    FlexibleConfig,
+    SimConfig,
+    SimResult,
+    WindowAtCapWarning,
+    simulate,
+)
 
 __all__ = ["closed_loop"]
 
@@ -35,24 +45,35 @@ def _row(rigid: SimResult, flexible: SimResult) -> dict[str, float]:
 
 
 def _runs(config: SimConfig) -> tuple[SimResult, SimResult]:
-    flexible = config.replace(plant=dc.replace(config.plant, flexible=FlexibleConfig()))
-    return simulate(config), simulate(flexible)
+    mode = config.plant.flexible or FlexibleConfig()
+    rigid = config.replace(plant=dc.replace(config.plant, flexible=None))
+    flexible = config.replace(plant=dc.replace(config.plant, flexible=mode))
+    with warnings.catch_warnings():  # the table shows each tuning's behaviour
+        warnings.simplefilter("ignore", WindowAtCapWarning)
+        return simulate(rigid), simulate(flexible)
 
 
 def closed_loop(
-    tunings: dict[str, Any], duration: float, tick: Callable[[str], None]
+    tunings: dict[str, Any],
+    duration: float,
+    tick: Callable[[str], None],
+    config: SimConfig | None = None,
 ) -> list[dict[str, Any]]:
     """RMS and max tracking error and torque chatter on the rigid joint, link
     vibration (RMS spring deflection) and chatter on the flexible one, for
-    the paper's own backward tuning and each estimator's stated tuning."""
-    base = SimConfig.paper().replace(duration=duration)
-    cases: list[tuple[str, str, EstimatorConfig]] = [
-        (
-            "backward (paper preset)",
-            CATALOG["backward"].describe(PAPER_BACKWARD),
-            EstimatorConfig(kind="backward", **PAPER_BACKWARD),
-        )
-    ]
+    the configuration's own estimator (the paper preset's backward tuning
+    without ``config``) and each estimator's stated tuning."""
+    base = (SimConfig.paper() if config is None else config).replace(duration=duration)
+    if config is None:
+        own = ("backward (paper preset)", EstimatorConfig(kind="backward", **PAPER_BACKWARD))
+    else:
+        own = ("the configuration's estimator", config.estimator)
+    described = (
+        CATALOG["backward"].describe(PAPER_BACKWARD)
+        if config is None
+        else ", ".join(f"{k}={v}" for k, v in own[1].to_dict().items())
+    )
+    cases: list[tuple[str, str, EstimatorConfig]] = [(own[0], described, own[1])]
     for name, stated in tunings.items():
         cases.append((name, stated["described"], CATALOG[name].config(stated["tuning"])))
     rows = []

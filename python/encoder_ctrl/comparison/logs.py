@@ -12,6 +12,7 @@ not accuracy.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
@@ -23,16 +24,64 @@ from encoder_ctrl.comparison.catalog import CATALOG
 from encoder_ctrl.comparison.measures import lowest_noise_within, measures, pareto_front
 from encoder_ctrl.encoder import Encoder
 
-__all__ = ["LOG_LAG_SAMPLES", "LOG_MAX_LAG", "SMOOTH_S", "compare_log", "smoothed_reference"]
+__all__ = [
+    "LOG_LAG_SAMPLES",
+    "LOG_MAX_LAG",
+    "SMOOTH_S",
+    "compare_log",
+    "smoothed_reference",
+    "wrapped_counter",
+]
 
 #: Width of the Savitzky-Golay window of the reference [s] (rounded to an odd
 #: number of samples, at least 5).
 SMOOTH_S = 0.05
-#: Largest lag tried against the reference [samples].
+#: Largest lag tried against the reference [samples] (three times the delay
+#: budget when that is longer).
 LOG_MAX_LAG = 20
 #: Each estimator's tuning on a log: its lowest-noise one with at most this
 #: lag behind the reference [samples].
 LOG_LAG_SAMPLES = 2
+
+
+def wrapped_counter(counts: npt.ArrayLike) -> tuple[int, int, int] | None:
+    """The sign of a wrapping hardware counter in a log of counts.
+
+    A jump between consecutive counts of more than a quarter of the range
+    of an 8, 16 or 32-bit counter whose range (signed or unsigned) holds
+    every count is read as a wrap: ``(bits, jump, index)`` for the smallest
+    such width (``index``: the sample after the jump), else ``None``.
+    Unwrap with :func:`encoder_ctrl.unwrap_counts` (``--wrap-bits``).
+    """
+    c = np.asarray(counts, dtype=np.int64)
+    if c.size < 2:
+        return None
+    step = np.abs(np.diff(c))
+    k = int(np.argmax(step))
+    jump = int(step[k])
+    low, high = int(np.min(c)), int(np.max(c))
+    for bits in (8, 16, 32):
+        fits = (0 <= low and high < 2**bits) or (
+            -(2 ** (bits - 1)) <= low and high < 2 ** (bits - 1)
+        )
+        if fits and jump > 2 ** (bits - 2):
+            return bits, jump, k + 1
+    return None
+
+
+def wrap_message(where: str, counts: npt.ArrayLike) -> str | None:
+    """The refusal of a log that looks wrapped (:func:`wrapped_counter`),
+    naming ``--wrap-bits``; ``None`` when it does not. ``where`` starts it
+    (the command and the file); line numbers count the header as line 1."""
+    found = wrapped_counter(counts)
+    if found is None:
+        return None
+    bits, jump, k = found
+    return (
+        f"{where}: the counts jump by {jump} between lines {k + 1} and {k + 2}, more than a "
+        f"quarter of the range of a {bits}-bit counter: a wrapping counter? Give --wrap-bits "
+        f"{bits} (or unwrap first with encoder_ctrl.unwrap_counts(counts, {bits}))"
+    )
 
 
 def _window(period: float) -> int:
@@ -62,10 +111,15 @@ def compare_log(
     names: Sequence[str],
     quick: bool,
     tick: Callable[[str], None],
+    max_delay: float | None = None,
 ) -> dict[str, Any]:
     """Every estimator's sweep on one log against the smoothed reference,
-    its Pareto front (noise against lag) and its tuning at
-    :data:`LOG_LAG_SAMPLES` of lag."""
+    its Pareto front (noise against lag) and its tuning: the least noisy
+    with at most ``max_delay`` [s] of lag (default :data:`LOG_LAG_SAMPLES`
+    samples), or, where no swept tuning is that close to the reference
+    (``within`` false), the one with the shortest lag."""
+    budget = LOG_LAG_SAMPLES * period if max_delay is None else max_delay
+    max_lag = max(LOG_MAX_LAG, math.ceil(3 * budget / period))
     resolution = Encoder(pulses_per_rev).resolution
     reference = smoothed_reference(counts, resolution, period)
     sweeps: dict[str, Any] = {}
@@ -75,11 +129,12 @@ def compare_log(
         points: list[dict[str, Any]] = []
         for tuning in kind.grid(resolution, period, quick):
             v = kind.make(resolution, period, tuning).process(counts).velocity
-            m = measures(v, reference, period, LOG_MAX_LAG, LOG_MAX_LAG)
+            m = measures(v, reference, period, max_lag, max_lag)
             points.append({"tuning": tuning, **m, "finite": bool(np.all(np.isfinite(v)))})
         sweeps[name] = {"points": points, "front": pareto_front(points)}
-        best = points[lowest_noise_within(points, LOG_LAG_SAMPLES * period)]
-        chosen[name] = {**best, "described": kind.describe(best["tuning"])}
+        best = points[lowest_noise_within(points, budget)]
+        within = best["delay_s"] <= budget + 1e-12
+        chosen[name] = {**best, "described": kind.describe(best["tuning"]), "within": within}
         tick(f"log {Path(path).name} {name}")
     return {
         "path": str(path),
@@ -87,6 +142,8 @@ def compare_log(
         "period": period,
         "pulses_per_rev": pulses_per_rev,
         "resolution": resolution,
+        "max_delay_s": budget,
+        "max_lag_samples": max_lag,
         "reference": f"savgol_filter(counts, {_window(period)}, 3, deriv=1, delta=T) * R",
         "reference_noise": float(np.sqrt(np.mean(np.diff(reference) ** 2))),
         "sweeps": sweeps,

@@ -56,6 +56,21 @@ def pareto_sentences(best_at: list[dict[str, Any]]) -> str:
     return " ".join(out)
 
 
+def _joint_text(r: dict[str, Any]) -> str:
+    """The joint the motions are scaled to, in words."""
+    j = r.get("joint")
+    if j is None:
+        return "The paper's encoder (1,024,000 ppr) at 1 kHz"
+    text = j["label"][0].upper() + j["label"][1:]
+    text += f" (one count per sample = {j['count_speed']:.4g} rad/s)"
+    if j["top_speed"] != float("inf"):
+        text += (
+            f", top speed {j['top_speed']:.4g} rad/s and acceleration {j['max_accel']:.4g} "
+            "rad/s^2 from half the torque limit (ramps beyond the top speed left out)"
+        )
+    return text
+
+
 def _known(r: dict[str, Any]) -> list[str]:
     knobs = ", ".join(f"{n}: {CATALOG[n].knob}" for n in r["estimators"])
     lines = [
@@ -105,7 +120,7 @@ def _known(r: dict[str, Any]) -> list[str]:
         "",
         "## Open loop on known motions",
         "",
-        "The paper's encoder (1,024,000 ppr) at 1 kHz; truth = true mean velocity over the last "
+        f"{_joint_text(r)}; truth = true mean velocity over the last "
         "period. On the constant-speed ramps every lag fits equally, so no delay is given. "
         "Bound check: |vbar_j - vhat| <= 2R/(jT) at every sample, for the estimators that "
         "certify it.",
@@ -129,11 +144,11 @@ def _known(r: dict[str, Any]) -> list[str]:
         )
     lines += [
         "",
-        "## Closed loop in the paper's loop",
+        "## Closed loop",
         "",
-        f"SimConfig.paper(), {r['closed_loop_duration_s']:g} s, the estimator replaced; link "
-        "vibration (RMS spring deflection) on the plant with the flexible mode of the paper preset "
-        "(docs/method.rst).",
+        f"{r.get('closed_loop_label', 'SimConfig.paper()')}, {r['closed_loop_duration_s']:g} s, "
+        "the estimator replaced; link vibration (RMS spring deflection) on the plant with "
+        f"{r.get('closed_loop_flexible', 'the default FlexibleConfig()')} (docs/method.rst).",
         "",
         "| estimator | tuning | RMS error [counts] | max error [counts] | torque chatter [N m] "
         "| flexible: RMS error [counts] | link vibration [rad] | flexible: chatter [N m] |",
@@ -164,18 +179,19 @@ def _logs(r: dict[str, Any]) -> list[str]:
         "",
         r["reference_note"],
         "",
-        "| log | estimator | tuning | lag [samples] | noise [rad/s] "
+        "| log | estimator | tuning | lag [samples] | within | noise [rad/s] "
         "| RMS difference from the reference [rad/s] |",
-        "|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|",
     ]
     for log in r["logs"]:
         for name, c in log["chosen"].items():
             lines.append(
                 f"| {log['path'].rsplit('/', 1)[-1]} | {name} | {c['described']} "
-                f"| {c['delay_samples']:.0f} | {_e(c['noise'])} | {_e(c['rms_error'])} |"
+                f"| {c['delay_samples']:.0f} | {'yes' if c['within'] else 'no'} "
+                f"| {_e(c['noise'])} | {_e(c['rms_error'])} |"
             )
         lines.append(
-            f"| {log['path'].rsplit('/', 1)[-1]} | (reference) | {log['reference']} | 0 "
+            f"| {log['path'].rsplit('/', 1)[-1]} | (reference) | {log['reference']} | 0 | - "
             f"| {_e(log['reference_noise'])} | 0 |"
         )
     lines += ["", "## Figures", ""] + [f"![{f}]({f})" for f in LOG_FIGURES] + [""]
