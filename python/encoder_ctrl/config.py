@@ -39,8 +39,8 @@ from __future__ import annotations
 
 import contextlib
 import copy
-import inspect
 import dataclasses
+import inspect
 import math
 import os
 import sys

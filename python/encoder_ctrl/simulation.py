@@ -75,9 +75,10 @@ class WindowAtCapWarning(UserWarning):
     there the relative bound ``2/s`` does not hold, only ``2R/(mT)``.
 
     The window is at its cap whenever the joint moves slower than
-    ``s R / (m T)``; where the reference itself holds still or moves that
-    slowly (the dwells of a point-to-point move), the cap is normal and the
-    warning is not drawn for those steps."""
+    ``s R / (m T)``. Where the reference holds still (less than one count
+    per window, the dwells of a point-to-point move) the cap is normal: the
+    share of steps that draws the warning is counted over the other steps
+    (of a recorded run)."""
 
 
 class BelowBreakawayWarning(UserWarning):
@@ -253,30 +254,33 @@ class Simulation(_core.Simulation):
 
 
 def _warn_window_at_cap(result: SimResult, config: SimConfig) -> None:
-    """Warn when the backward difference sat at its cap for most of the run's
-    steps, beyond the recorded steps where the reference itself is slower
-    than the cap's speed ``s R / (m T)`` (holds, dwells, reversals)."""
+    """Warn when the backward difference sat at its cap for most of the
+    steps in which the reference moves: steps where it holds still (less
+    than one count per window of ``m`` steps, the dwells of a point-to-point
+    move) keep the window at its cap by design and are not counted."""
     summary = result.summary
     if summary is None or summary.window_cap is None or summary.steps == 0:
         return
+    cap = summary.window_cap
     at_cap = summary.window_at_cap / summary.steps
     if at_cap <= WINDOW_AT_CAP_WARN:
         return
-    cap_speed = _cap_speed(config, result, summary.window_cap)
-    slow_share = 0.0
-    if cap_speed is not None and len(result.ref_velocity) == summary.steps:
-        slow_share = float(np.mean(np.abs(result.ref_velocity) < cap_speed))
-        if at_cap <= slow_share + WINDOW_AT_CAP_WARN * (1 - slow_share):
+    held = 0.0
+    if len(result.ref_velocity) in (summary.steps, summary.steps + 1):
+        still = result.resolution / (cap * result.period)  # one count per window
+        held = float(np.mean(np.abs(result.ref_velocity[-summary.steps :]) < still))
+        if at_cap <= held + WINDOW_AT_CAP_WARN * (1 - held):
             return
-    speed = f" ({cap_speed:.3g} rad/s)" if cap_speed is not None else ""
+    cap_speed = _cap_speed(config, result, cap)
+    speed = f" = {cap_speed:.3g} rad/s" if cap_speed is not None else ""
     warnings.warn(
-        f"the estimator's window sat at its cap m = {summary.window_cap} in "
-        f"{100 * at_cap:.0f} % of the steps, while the reference was slower than the cap's "
-        f"speed s R / (m T){speed} in only {100 * slow_share:.0f} %: there the relative bound "
-        "2/s does not hold, only 2R/(mT). Lower min_pulses (or raise rel_accuracy) or raise "
-        "max_steps (suggest_estimator(resolution, period, min_speed, max_delay) with the "
-        "slowest speed that must be measured). Holds and dwells of the reference keep the "
-        "window at its cap by design; with those this warning is expected",
+        f"the estimator's window sat at its cap m = {cap} in {100 * at_cap:.0f} % of the "
+        f"steps (the reference held still in {100 * held:.0f} %): the window is at its cap "
+        f"below s R / (m T){speed}, and there the relative bound 2/s does not hold, only "
+        "2R/(mT). Lower min_pulses (or raise rel_accuracy) or raise max_steps: "
+        "suggest_estimator(resolution, period, min_speed, max_delay) with the slowest speed "
+        "that must be measured. Holds and dwells of the reference keep the window at its cap "
+        "by design (those steps are not counted here)",
         WindowAtCapWarning,
         stacklevel=_caller_stacklevel(),
     )

@@ -154,8 +154,7 @@ def _known(
     loop = (
         "SimConfig.paper()"
         if config is None
-        else f"the configuration's closed loop ({joint.label}, its plant, controller and "
-        "reference)"
+        else f"the configuration's closed loop ({joint.label}, its plant, controller and reference)"
     )
     results: dict[str, Any] = {
         "mode": "known",
@@ -253,8 +252,7 @@ def _logs(
         f"Savitzky-Golay fit of the counts over {SMOOTH_S * 1e3:.0f} ms "
         "(scipy.signal.savgol_filter): the lag behind it, the RMS difference from it and the "
         "noise. The reference is itself an estimate that looks ahead, so agreement with it "
-        "is agreement, not accuracy. "
-        + _log_rule(runs, period, max_delay)
+        "is agreement, not accuracy. " + _log_rule(runs, period, max_delay)
     )
     return {"mode": "logs", "logs": runs, "reference_note": note}
 

@@ -133,7 +133,7 @@ def _sampled(
     enc = Encoder(joint.pulses_per_rev)
     T = joint.period
     vbar = np.concatenate([[v0], np.diff(q) / T])
-    t = np.arange(len(q)) * T
+    t = np.arange(len(q), dtype=np.float64) * T
     return Motion(
         name, label, t, q, enc.counts(q), vbar, enc.resolution, T, skip, max_lag, lag_identifiable
     )

@@ -61,7 +61,8 @@ def _joint_text(r: dict[str, Any]) -> str:
     j = r.get("joint")
     if j is None:
         return "The paper's encoder (1,024,000 ppr) at 1 kHz"
-    text = j["label"][0].upper() + j["label"][1:]
+    label = str(j["label"])
+    text = label[0].upper() + label[1:]
     text += f" (one count per sample = {j['count_speed']:.4g} rad/s)"
     if j["top_speed"] != float("inf"):
         text += (

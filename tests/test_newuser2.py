@@ -1,0 +1,417 @@
+"""A new user's joint, round 2: ``compare`` on their joint, wrapped counters
+caught by ``estimate``, and warnings where a paper default would trap a
+custom joint. The joint: a 4096-line encoder read X4 (16384 counts/rev),
+4 kHz, inertia 0.01 kg m^2, friction about 0.1 N m, gains scaled by
+``scaled_gains``."""
+
+from __future__ import annotations
+
+import csv
+import math
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+import encoder_ctrl as ec
+from cli_common import assert_refused, run_main
+from encoder_ctrl.comparison.motions import Joint, paper_motion, ramp_speeds
+from encoder_ctrl.config import PaperDefaultWarning
+from encoder_ctrl.simulation import BelowBreakawayWarning, WindowAtCapWarning
+from encoder_ctrl.sweeps import SeedsWithoutEffectWarning
+
+T = 2.5e-4
+N = 16384
+R = 2 * math.pi / N
+FRICTION = ec.FrictionConfig(viscous=0.01, coulomb=0.1, static=0.05, stribeck=20.0)
+LIMIT = 1.5
+
+
+def joint(friction: Any = FRICTION, **changes: Any) -> Any:
+    return ec.SimConfig.paper().replace(
+        encoder=ec.EncoderConfig(pulses_per_rev=N),
+        period=T,
+        duration=1.0,
+        plant=ec.PlantConfig(inertia=0.01, friction=friction),
+        controller=ec.ControllerConfig(
+            kind="decomposition", torque_limit=LIMIT, **ec.scaled_gains(0.01, T)
+        ),
+        reference=ec.ReferenceConfig(kind="cosine", amplitude=1.0, angular_frequency=math.pi / 2),
+        estimator=ec.EstimatorConfig(kind="backward", min_pulses=10, max_steps=400),
+        **changes,
+    )
+
+
+# ---------------------------------------------------------------- compare
+
+
+def test_joint_from_config_scales_to_its_encoder_period_and_torque_limit() -> None:
+    j = Joint.from_config(joint())
+    assert j.count_speed == pytest.approx(2 * math.pi / N / T, rel=1e-12)
+    # half the limit above the Coulomb friction: (0.75 - 0.1) / 0.01 for both
+    assert j.top_speed == pytest.approx(65.0, rel=1e-12)
+    assert j.max_accel == pytest.approx(65.0, rel=1e-12)
+    m = paper_motion(True, j)
+    # the paper motion's peak in counts per sample, the paper's 0.003 rad at pi/2 rad/s
+    paper_peak = 0.003 * (math.pi / 2) / (2 * math.pi / 1024000 / 1e-3)
+    assert np.max(np.abs(m.vbar)) / j.count_speed == pytest.approx(paper_peak, rel=1e-3)
+    assert m.period == T and m.resolution == pytest.approx(R, rel=1e-15)
+    slow = Joint(N, T, top_speed=2.0)  # ramps beyond the top speed are left out
+    assert all(c * slow.count_speed <= 2.0 for c in ramp_speeds(slow))
+    assert len(ramp_speeds(slow)) == 3
+
+
+def test_joint_refuses_a_limit_below_coulomb() -> None:
+    cfg = joint().update({"controller.torque_limit": 0.15})
+    with pytest.raises(ValueError, match=r"torque_limit = 0\.15 .*plant\.friction\.coulomb"):
+        Joint.from_config(cfg)
+
+
+@pytest.fixture(scope="module")
+def own(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
+    out = tmp_path_factory.mktemp("own")
+    return ec.compare(
+        out,
+        config=joint(),
+        quick=True,
+        progress=False,
+        estimators="backward,kalman,euler",
+        max_delay=0.01,
+        motion="paper",
+    )
+
+
+def test_compare_on_the_joint_uses_its_closed_loop_and_budget(own: dict[str, Any]) -> None:
+    assert own["joint"]["pulses_per_rev"] == N and own["joint"]["period"] == T
+    assert [b["delay_s"] for b in own["pareto"]["best_at"]] == [0.01, 0.05]
+    for name in ("backward", "kalman"):
+        assert own["tunings"][name]["delay_s"] <= 0.01 + 1e-12, name
+    # its closed loop: the configuration's own estimator row is simulate() of it
+    row = own["closed_loop"][0]
+    direct = ec.simulate(joint().replace(plant=joint().plant.replace(flexible=None))).metrics()
+    assert row["rms_error_counts"] == direct["rms_error_counts"]
+    # a paper-loop run of the same estimator differs (it is not the paper's loop)
+    paper = ec.simulate(
+        ec.SimConfig.paper().replace(duration=1.0, estimator=joint().estimator)
+    ).metrics()
+    assert row["rms_error_counts"] != paper["rms_error_counts"]
+
+
+def test_compare_md_names_the_joint(own: dict[str, Any], tmp_path: Path) -> None:
+    md = ec.comparison.report.render_markdown(own)
+    assert "16,384 counts/rev" in md and "4000 Hz" in md
+    assert "the configuration's closed loop" in md
+    assert "10 ms" in own["tuning_rule"]
+
+
+def test_compare_cli_config_with_lugre(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    lugre = ec.FrictionConfig(
+        kind="lugre", viscous=0.01, coulomb=0.1, static=0.05, stribeck=20.0, bristle_stiffness=1e3
+    )
+    path = tmp_path / "joint.toml"
+    joint(lugre).save_toml(path)
+    out = tmp_path / "cmp"
+    argv = ["compare", "--config", str(path), "--quick", "--no-progress", "--motion", "paper",
+            "--estimators", "backward,euler", "--max-delay", "0.01", "--out", str(out)]  # fmt: skip
+    code, _, err = run_main(argv, capsys)
+    assert code == 0, err
+    import json
+
+    r = json.loads((out / "compare.json").read_text())
+    assert r["joint"]["pulses_per_rev"] == N
+    assert all(math.isfinite(c["rms_error_counts"]) for c in r["closed_loop"])
+    assert r["closed_loop"][0]["rms_error_counts"] < 50  # it tracks
+
+
+@pytest.mark.parametrize(
+    ("argv", "words"),
+    [
+        (["--max-delay", "0"], ["--max-delay", "(0, 10]"]),
+        (["--max-delay", "nan"], ["--max-delay"]),
+        (["--config", "missing.toml"], ["missing.toml"]),
+    ],
+)
+def test_compare_cli_bad_options(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str], words: list[str]
+) -> None:
+    code, _, err = run_main(["compare", "--quick", "--out", str(tmp_path / "o"), *argv], capsys)
+    assert_refused(code, err, words)
+
+
+@pytest.mark.parametrize(
+    ("kw", "error", "words"),
+    [
+        ({"config": "joint.toml"}, TypeError, "config must be a SimConfig"),
+        ({"max_delay": True}, TypeError, "max_delay must be a number"),
+        ({"max_delay": -1.0}, ValueError, "max_delay must be a finite number"),
+        ({"max_delay": 1e-5, "config": None}, None, None),
+    ],
+)
+def test_compare_bad_arguments(tmp_path: Path, kw: dict[str, Any], error: Any, words: Any) -> None:
+    if error is None:  # below one period of the joint
+        with pytest.raises(ValueError, match=r"max_delay .*\[0\.00025, 10\]"):
+            ec.compare(tmp_path, config=joint(), max_delay=1e-5, progress=False)
+        return
+    with pytest.raises(error, match=words):
+        ec.compare(tmp_path, progress=False, **kw)
+
+
+def _log(path: Path, counts: np.ndarray) -> Path:
+    with path.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["c"])
+        w.writerows([[int(c)] for c in counts])
+    return path
+
+
+@pytest.mark.parametrize("max_delay", [None, 0.05])
+def test_log_text_agrees_with_its_table(tmp_path: Path, max_delay: float | None) -> None:
+    t = np.arange(4000) * 1e-3
+    counts = np.floor(2000 * (1 - np.cos(2 * np.pi * 0.5 * t))).astype(np.int64)
+    log = _log(tmp_path / "log.csv", counts)
+    r = ec.compare(tmp_path / "o", logs=[log], column="c", period=1e-3, pulses_per_rev=4096,
+                   estimators="backward,kalman,euler", quick=True, progress=False,
+                   max_delay=max_delay)  # fmt: skip
+    budget = 2e-3 if max_delay is None else max_delay
+    chosen = r["logs"][0]["chosen"]
+    outside = [n for n, c in chosen.items() if c["delay_s"] > budget + 1e-12]
+    assert [n for n, c in chosen.items() if not c["within"]] == outside
+    note = r["reference_note"]
+    assert f"{budget * 1e3:.3g} ms" in note
+    if outside:
+        assert f"no swept tuning of {', '.join(sorted(outside))} lags" in note
+    else:
+        assert "no swept tuning" not in note
+    md = (tmp_path / "o" / "compare.md").read_text()
+    for name, c in chosen.items():
+        mark = "yes" if c["within"] else "no"
+        assert f"| {name} | {c['described']} | {c['delay_samples']:.0f} | {mark} |" in md
+
+
+def test_log_rule_names_the_estimators_beyond_the_budget() -> None:
+    from encoder_ctrl.comparison import _log_rule
+
+    runs = [{"chosen": {"kalman": {"within": False}, "backward": {"within": True}}},
+            {"chosen": {"fixed": {"within": False}}}]  # fmt: skip
+    text = _log_rule(runs, 1e-3, None)
+    assert "at most 2 samples (2 ms) of lag" in text
+    assert "no swept tuning of fixed, kalman lags that little" in text
+    assert "backward" not in text
+    inside = _log_rule([{"chosen": {"backward": {"within": True}}}], 2.5e-4, 0.01)
+    assert "at most 10 ms (40 samples) of lag" in inside and "no swept" not in inside
+
+
+# ---------------------------------------------------------------- wrapped counters
+
+
+def _wrapped(bits: int, signed: bool) -> np.ndarray:
+    """A steady motion through a wrap of a ``bits``-bit counter."""
+    span = 1 << bits
+    true = np.arange(200) * (span // 50) + (span - 60 * (span // 50))
+    wrapped = np.mod(true, span)
+    if signed:
+        wrapped = np.where(wrapped >= span // 2, wrapped - span, wrapped)
+    return wrapped.astype(np.int64)
+
+
+ESTIMATE = ["--column", "c", "--period", "0.001", "--pulses-per-rev", str(1 << 40),
+            "--min-pulses", "2", "--max-steps", "10"]  # fmt: skip
+
+
+@pytest.mark.parametrize(("bits", "signed"), [(8, False), (16, False), (16, True), (32, True)])
+def test_estimate_refuses_wrapped_counts(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], bits: int, signed: bool
+) -> None:
+    log = _log(tmp_path / "w.csv", _wrapped(bits, signed))
+    code, _, err = run_main(["estimate", str(log), *ESTIMATE], capsys)
+    assert_refused(code, err, ["--wrap-bits " + str(bits), f"{bits}-bit", str(log)])
+    out = tmp_path / "v.csv"
+    code, _, err = run_main(
+        ["estimate", str(log), *ESTIMATE, "--wrap-bits", str(bits), "-o", str(out)], capsys
+    )
+    assert code == 0, err
+    v = np.loadtxt(out, delimiter=",", skiprows=1, usecols=2)
+    speed = (1 << bits) // 50 * (2 * math.pi / (1 << 40)) / 1e-3
+    assert np.allclose(v[5:], speed, rtol=1e-9)
+
+
+def test_estimate_keeps_a_fast_but_unwrapped_log(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # jumps of 16000 in a log beyond 16 bits: no counter of that width holds it
+    log = _log(tmp_path / "f.csv", np.arange(300) * 16000)
+    code, _, err = run_main(["estimate", str(log), *ESTIMATE, "-o", str(tmp_path / "o")], capsys)
+    assert code == 0, err
+
+
+def test_compare_log_refuses_a_quarter_range_jump(tmp_path: Path) -> None:
+    counts = np.concatenate([np.arange(100), 20000 + np.arange(100)])  # < half of 2^16
+    log = _log(tmp_path / "q.csv", counts)
+    with pytest.raises(
+        ValueError, match=r"quarter of the range of a 16-bit counter.*--wrap-bits 16"
+    ):
+        ec.compare(tmp_path / "o", logs=[log], column="c", period=1e-3,
+                   pulses_per_rev=1 << 20, progress=False)  # fmt: skip
+
+
+# ---------------------------------------------------------------- estimate guidance
+
+
+def test_estimate_min_speed_max_delay_applies_suggest_estimator(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    t = np.arange(4000) * T
+    counts = np.floor(0.3 * t / R + 0.37 * np.sin(3 * t)).astype(np.int64)
+    log = _log(tmp_path / "l.csv", counts)
+    out = tmp_path / "v.csv"
+    argv = ["estimate", str(log), "--column", "c", "--period", str(T), "--pulses-per-rev", str(N),
+            "--min-speed", "0.05", "--max-delay", "0.05", "-o", str(out)]  # fmt: skip
+    code, _, err = run_main(argv, capsys)
+    assert code == 0, err
+    s = ec.suggest_estimator(R, T, 0.05, 0.05)
+    assert f"--min-pulses {s.min_pulses} --max-steps {s.max_steps}" in err
+    expected = ec.BackwardDifference(R, T, min_pulses=s.min_pulses, max_steps=s.max_steps).process(
+        counts
+    )
+    got = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert np.array_equal(got[:, 2], expected.velocity)
+    assert np.array_equal(got[:, 3], expected.window)
+
+
+BASE = ["--column", "c", "--period", "0.001", "--pulses-per-rev", "1000"]
+
+
+@pytest.mark.parametrize(
+    ("extra", "words"),
+    [
+        (["--min-speed", "1"], ["--min-speed needs --max-delay"]),
+        (["--max-delay", "0.1"], ["--max-delay needs --min-speed"]),
+        (["--min-speed", "1", "--max-delay", "0.1", "--min-pulses", "3"],
+         ["--min-speed", "--min-pulses", "not both"]),
+        (["--min-speed", "1", "--max-delay", "0.1", "--max-steps", "9"],
+         ["--max-steps", "not both"]),
+        (["--min-speed", "-1", "--max-delay", "0.1"], ["--min-speed must be a finite number > 0"]),
+        (["--min-speed", "1e-6", "--max-delay", "0.1"], ["--min-speed", "raise --max-delay"]),
+        (["--min-speed", "1", "--max-delay", "1e-5"], ["--max-delay must be at least half"]),
+        ([], ["--rel-accuracy or --min-pulses", "--max-steps", "--min-speed and --max-delay"]),
+        (["--min-pulses", "2"], ["--max-steps required"]),
+    ],
+)  # fmt: skip
+def test_estimate_guidance_bad_combinations(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], extra: list[str], words: list[str]
+) -> None:
+    log = _log(tmp_path / "l.csv", np.arange(50))
+    code, _, err = run_main(["estimate", str(log), *BASE, *extra], capsys)
+    assert_refused(code, err, words)
+
+
+# ---------------------------------------------------------------- defaults that trap
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "missing"),
+    [
+        ({"viscous": 0.01, "coulomb": 0.1, "static": 0.05}, {"stribeck": 40.0}),
+        ({"viscous": 0.01, "coulomb": 0.1, "stribeck": 9.0}, {"static": 5.27}),
+        ({"coulomb": 0.1, "static": 0.05}, {"viscous": 3.67, "stribeck": 40.0}),
+        ({"kind": "lugre", "viscous": 0.01, "coulomb": 0.1, "static": 0.05}, {"stribeck": 40.0}),
+    ],
+)
+def test_partial_friction_warns_naming_the_missing_values(
+    kwargs: dict[str, Any], missing: dict[str, float]
+) -> None:
+    with pytest.warns(PaperDefaultWarning) as record:
+        f = ec.FrictionConfig(**kwargs)
+    assert len(record) == 1
+    message = str(record[0].message)
+    for name, value in missing.items():
+        assert f"{name} = {value!r}" in message
+        assert getattr(f, name) == value
+    assert record[0].filename == __file__
+
+
+def test_positional_partial_friction_warns() -> None:
+    with pytest.warns(PaperDefaultWarning, match="stribeck = 40.0"):
+        ec.FrictionConfig(0.01, 0.1, 0.05)
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: ec.FrictionConfig(),
+        lambda: ec.FrictionConfig(coulomb=0.3),  # one change of Table 1
+        lambda: FRICTION,
+        lambda: FRICTION.replace(coulomb=0.2),
+        lambda: ec.FrictionConfig(0.01, 0.1, 0.05, 20.0),
+    ],
+)
+def test_full_or_single_friction_is_quiet(make: Any) -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", PaperDefaultWarning)
+        make()
+
+
+def test_torque_limit_below_breakaway_warns_at_the_callers_line() -> None:
+    trap = joint(ec.FrictionConfig())  # Table 1: breakaway 7.91 N m > 1.5 N m
+    with pytest.warns(BelowBreakawayWarning, match=r"1\.5 N m .* breakaway torque 7\.91") as rec:
+        ec.Simulation(trap)
+    assert rec[0].filename == __file__
+    with pytest.warns(BelowBreakawayWarning) as rec:
+        ec.simulate(trap.replace(duration=0.01))
+    assert rec[0].filename == __file__
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", BelowBreakawayWarning)
+        ec.Simulation(joint())  # breakaway 0.15 N m
+        ec.Simulation(joint(ec.FrictionConfig()).update({"controller.torque_limit": None}))
+
+
+@pytest.mark.parametrize(("tolerance", "warns"), [(0.0, True), (0.1, False)])
+def test_sweep_seeds_without_effect_warn(tolerance: float, warns: bool) -> None:
+    base = ec.SimConfig.paper().replace(duration=0.5).update({"encoder.edge_tolerance": tolerance})
+    with warnings.catch_warnings(record=True) as record:
+        warnings.simplefilter("always")
+        frame = ec.sweep(base, seeds=3)
+    ours = [w for w in record if issubclass(w.category, SeedsWithoutEffectWarning)]
+    assert len(ours) == int(warns)
+    if warns:
+        assert ours[0].filename == __file__
+    rows = frame["rms_error_rad"].tolist()
+    assert (len(set(rows)) == 1) == warns  # the warning says what the rows show
+
+
+def test_sweep_seeds_with_an_edge_tolerance_in_the_grid_is_quiet() -> None:
+    base = ec.SimConfig.paper().replace(duration=0.1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SeedsWithoutEffectWarning)
+        ec.sweep(base, grid={"encoder.edge_tolerance": [0.0, 0.1]}, seeds=2)
+
+
+def _hold(estimator: Any) -> Any:
+    """The user's move-hold-return: 0.5 rad in 0.3 s, 1.2 s dwells."""
+    return joint().replace(
+        duration=3.0,
+        reference=ec.ReferenceConfig(kind="min_jerk", amplitude=0.5, move_time=0.3, dwell=1.2),
+        estimator=estimator,
+    )
+
+
+def test_window_at_cap_quiet_through_holds_with_suggested_settings() -> None:
+    s = ec.suggest_estimator(R, T, min_speed=0.1, max_delay=0.02)
+    with warnings.catch_warnings(record=True) as record:
+        warnings.simplefilter("always")
+        r = ec.simulate(_hold(s.config()))
+    summary = r.summary
+    assert summary is not None and summary.window_at_cap / summary.steps > 0.5  # at cap, held
+    assert not [w for w in record if issubclass(w.category, WindowAtCapWarning)]
+
+
+def test_window_at_cap_warns_at_the_caller_when_the_motion_is_too_slow() -> None:
+    too_many = ec.EstimatorConfig(kind="backward", min_pulses=2000, max_steps=40)
+    cfg = joint().replace(estimator=too_many)  # moves all the time: cap from the settings
+    with pytest.warns(WindowAtCapWarning) as record:
+        ec.simulate(cfg)
+    assert record[0].filename == __file__
+    message = str(record[0].message)
+    assert "Holds and dwells" in message and "s R / (m T)" in message
