@@ -415,3 +415,135 @@ def test_window_at_cap_warns_at_the_caller_when_the_motion_is_too_slow() -> None
     assert record[0].filename == __file__
     message = str(record[0].message)
     assert "Holds and dwells" in message and "s R / (m T)" in message
+
+
+# ---------------------------------------------------------------- smaller pieces
+
+
+def test_plot_window_mean_draws_the_mean_over_each_window() -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    t = np.arange(3000) * T
+    q = 0.4 * t + 0.02 * np.sin(40 * t)  # rad
+    v = 0.4 + 0.8 * np.cos(40 * t)
+    est = ec.BackwardDifference(R, T, min_pulses=10, max_steps=400).process(
+        np.floor(q / R).astype(np.int64)
+    )
+    ax = est.plot(period=T, true_velocity=v, window_mean=True)
+    line = next(x for x in ax[0].lines if x.get_label() == "true, mean over the window")
+    drawn = np.asarray(line.get_ydata(), dtype=float)
+    k = np.arange(len(t))
+    j = est.window
+    exact = np.where(j > 0, (q - q[np.clip(k - j, 0, None)]) / np.maximum(j, 1) / T, np.nan)
+    ok = j > 0
+    assert np.allclose(drawn[ok], exact[ok], rtol=0, atol=1e-3 * 0.4)
+    # the bound holds for the window mean, not for the instantaneous truth
+    inside_mean = np.abs(drawn[ok] - est.velocity[ok]) <= est.bound[ok] * (1 + 1e-6) + 1e-3 * 0.4
+    inside_now = np.abs(v[ok] - est.velocity[ok]) <= est.bound[ok]
+    assert inside_mean.mean() > 0.999 and inside_now.mean() < 0.9
+    import matplotlib.figure
+
+    plain = est.plot(period=T, true_velocity=v, axes=matplotlib.figure.Figure().subplots(2))
+    assert [x.get_label() for x in plain[0].lines][0] == "true"
+
+
+@pytest.mark.parametrize(
+    ("kw", "words"),
+    [
+        ({"window_mean": True}, "window_mean needs true_velocity"),
+        ({"true_velocity": np.zeros(3), "window_mean": True}, "one value per estimate"),
+    ],
+)
+def test_plot_window_mean_bad_input(kw: dict[str, Any], words: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    est = ec.BackwardDifference(R, T, min_pulses=2, max_steps=10).process(np.arange(20))
+    with pytest.raises(ValueError, match=words):
+        est.plot(**kw)
+
+
+def _grid_frame() -> Any:
+    import pandas as pd
+
+    rows = [{"a": a, "b": b, "seed": s, "m": a * 10 + b + s} for a in (1.0, 2.0)
+            for b in (1, 2, 3) for s in (0, 1)]  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+@pytest.mark.parametrize("log", [False, True])
+def test_heat_map_annotates_the_seed_means(log: bool) -> None:
+    ax = ec.sweeps.heat_map(_grid_frame(), "a", "b", "m", log=log)
+    table = np.asarray(ax.images[0].get_array())
+    expected = np.array([[a * 10 + b + 0.5 for b in (1, 2, 3)] for a in (1.0, 2.0)])
+    assert np.array_equal(table, expected)
+    texts = sorted(t.get_text() for t in ax.texts)
+    assert texts == sorted(format(x, ".3g") for x in expected.ravel())
+    from matplotlib.colors import LogNorm
+
+    assert isinstance(ax.images[0].norm, LogNorm) == log
+
+
+@pytest.mark.parametrize(
+    ("args", "error", "words"),
+    [
+        (("a", "nope", "m"), KeyError, "'nope' is not a column"),
+        (("a", "b", "missing"), KeyError, "'missing' is not a column"),
+    ],
+)
+def test_heat_map_bad_columns(args: tuple[str, str, str], error: Any, words: str) -> None:
+    with pytest.raises(error, match=words):
+        ec.sweeps.heat_map(_grid_frame(), *args)
+
+
+def test_heat_map_log_refuses_values_at_or_below_zero() -> None:
+    frame = _grid_frame().assign(m=lambda f: f["m"] - 12.5)
+    with pytest.raises(ValueError, match=r"logarithmic scale needs every m > 0, got -1;"):
+        ec.sweeps.heat_map(frame, "a", "b", "m", log=True)
+
+
+def test_sweep_cli_log_scale(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    spec = tmp_path / "s.toml"
+    spec.write_text(
+        'metric = "rms_error_counts"\n[base]\nduration = 0.3\n'
+        '[grid]\n"controller.error_pole" = [100.0, 200.0]\n"estimator.max_steps" = [50, 200]\n'
+    )
+    out = tmp_path / "r.csv"
+    code, _, err = run_main(["sweep", str(spec), "--out", str(out), "--no-progress",
+                             "--log-scale"], capsys)  # fmt: skip
+    assert code == 0, err
+    assert (tmp_path / "r.png").stat().st_size > 1000
+
+
+@pytest.mark.parametrize(("beta", "free"), [(0.5, 120.0), (0.2, 80.0), (0.9, 10.0)])
+def test_flexible_free_frequency(beta: float, free: float) -> None:
+    f = ec.FlexibleConfig(link_fraction=beta, free_frequency_hz=free)
+    # free-free of two inertias (1 - beta) M and beta M on a spring k, with
+    # k from the locked-rotor frequency f: sqrt(k / (beta M)) = 2 pi f
+    M = 1.0
+    k = (2 * math.pi * f.frequency_hz) ** 2 * beta * M
+    free_free = math.sqrt(k * (1 / (beta * M) + 1 / ((1 - beta) * M))) / (2 * math.pi)
+    assert free_free == pytest.approx(free, rel=1e-12)
+    assert f.free_frequency_hz == pytest.approx(free, rel=1e-12)
+    assert "free_frequency_hz" in (ec.FlexibleConfig.__doc__ or "")
+
+
+@pytest.mark.parametrize(
+    ("kw", "error", "words"),
+    [
+        ({"free_frequency_hz": 100.0, "frequency_hz": 80.0}, TypeError, "not both"),
+        ({"free_frequency_hz": -1.0}, ValueError, "free_frequency_hz must be a finite number > 0"),
+        ({"free_frequency_hz": math.nan}, ValueError, "free_frequency_hz must be a finite"),
+        ({"free_frequency_hz": "1"}, TypeError, "free_frequency_hz must be a number"),
+        ({"free_frequency_hz": 9.0, "link_fraction": 1.0}, ValueError, r"link_fraction .*\(0, 1\)"),
+    ],
+)
+def test_flexible_free_frequency_bad_input(kw: dict[str, Any], error: Any, words: str) -> None:
+    with pytest.raises(error, match=words):
+        ec.FlexibleConfig(**kw)
+
+
+def test_suggest_estimator_documents_the_closed_loop_budget() -> None:
+    doc = ec.suggest_estimator.__doc__ or ""
+    assert "1 / lambda" in doc and "a d / lambda" in doc and "compare --config" in doc

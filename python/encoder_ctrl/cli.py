@@ -548,11 +548,21 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     print(f"{len(frame)} runs, {failed} failed; wrote {out}", file=sys.stderr)
     if plotting:
         done: list[bool] = []
-        _write_whole(
-            "--out (the plot)",
-            plot,
-            lambda tmp: done.append(plot_sweep(frame, grid, spec.metric, tmp)),
-        )
+
+        def draw(tmp: Path) -> None:
+            if len(grid) == 2:
+                from encoder_ctrl.sweeps import heat_map
+
+                ax = heat_map(frame, grid[0], grid[1], spec.metric, log=args.log_scale)
+                ax.figure.savefig(tmp, dpi=120)
+                done.append(True)
+            else:
+                done.append(plot_sweep(frame, grid, spec.metric, tmp))
+
+        try:
+            _write_whole("--out (the plot)", plot, draw)
+        except ValueError as e:
+            raise CliError(f"--log-scale: {e}") from None
         if done and done[0]:
             print(f"  {spec.metric} plotted in {plot}", file=sys.stderr)
     return 0
@@ -705,6 +715,11 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--threads", type=int, help="threads of the in-process pool (default: all)")
     w.add_argument("--no-progress", action="store_true", help="no progress bar")
     w.add_argument("--no-plot", action="store_true", help="no plot of the grid")
+    w.add_argument(
+        "--log-scale",
+        action="store_true",
+        help="a logarithmic colour scale on the heat map of a two-field grid",
+    )
     w.set_defaults(func=_cmd_sweep)
     from encoder_ctrl.comparison.catalog import NAMES
     from encoder_ctrl.comparison.motions import MOTIONS

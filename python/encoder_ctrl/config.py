@@ -1134,6 +1134,60 @@ def _warn_partial_friction(init: Any) -> Any:
     return __init__
 
 
+_FREE_FREE_DOC = """
+Notes
+-----
+``frequency_hz`` is the locked-rotor frequency ``f = sqrt(k / (beta M)) / (2 pi)``
+(the motor held still). What a tap test or a spectrum of the free joint
+shows is the free-free (anti-resonance to resonance) frequency
+``f / sqrt(1 - beta)``; give that as ``free_frequency_hz`` instead of
+``frequency_hz`` (``FlexibleConfig(link_fraction=0.3, free_frequency_hz=120.0)``)
+and ``frequency_hz = free_frequency_hz * sqrt(1 - link_fraction)`` is stored.
+The property ``free_frequency_hz`` gives it back.
+"""
+
+
+def _free_frequency(self: Any) -> float:
+    """The free-free frequency ``frequency_hz / sqrt(1 - link_fraction)`` [Hz]."""
+    return float(self.frequency_hz) / math.sqrt(1.0 - float(self.link_fraction))
+
+
+def _free_frequency_init(init: Any) -> Any:
+    """``FlexibleConfig.__init__`` that also takes ``free_frequency_hz``
+    (instead of ``frequency_hz``): ``frequency_hz = free * sqrt(1 - beta)``."""
+
+    def __init__(self: Any, *args: Any, **kwargs: Any) -> None:
+        if "free_frequency_hz" in kwargs:
+            free = kwargs.pop("free_frequency_hz")
+            if "frequency_hz" in kwargs or len(args) >= 2:
+                raise TypeError(
+                    "FlexibleConfig: give frequency_hz (locked rotor) or free_frequency_hz "
+                    "(free-free), not both"
+                )
+            beta = kwargs.get("link_fraction", args[0] if args else None)
+            if beta is None:
+                beta = _field_default_value(type(self), "link_fraction")
+            for name, value in (("free_frequency_hz", free), ("link_fraction", beta)):
+                if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
+                    raise TypeError(f"FlexibleConfig: {name} must be a number, got {value!r}")
+            if not (math.isfinite(float(free)) and float(free) > 0):
+                raise ValueError(
+                    f"FlexibleConfig: free_frequency_hz must be a finite number > 0 [Hz], "
+                    f"got {free!r}"
+                )
+            if not 0.0 < float(beta) < 1.0:
+                raise ValueError(f"FlexibleConfig: link_fraction must be in (0, 1), got {beta!r}")
+            kwargs["frequency_hz"] = float(free) * math.sqrt(1.0 - float(beta))
+        init(self, *args, **kwargs)
+
+    __init__.__doc__ = init.__doc__
+    return __init__
+
+
+def _field_default_value(cls: type, name: str) -> Any:
+    return next(f.default for f in dataclasses.fields(cls) if f.name == name)
+
+
 def _from_dict(cls: type, data: Mapping[str, Any], path: str) -> Any:
     """Build ``cls`` from a dict the core has normalized (nested sections too)."""
     kwargs: dict[str, Any] = {}
@@ -1183,6 +1237,9 @@ if not TYPE_CHECKING:
 
     FrictionConfig.params = _params
     FrictionConfig.__init__ = _warn_partial_friction(FrictionConfig.__init__)
+    FlexibleConfig.__init__ = _free_frequency_init(FlexibleConfig.__init__)
+    FlexibleConfig.free_frequency_hz = property(_free_frequency)
+    FlexibleConfig.__doc__ += _FREE_FREE_DOC
 
     SimConfig = _make(
         "SimConfig",

@@ -90,7 +90,12 @@ class Estimates:
         return pd.DataFrame({"velocity": self.velocity, "window": self.window, "bound": self.bound})
 
     def plot(
-        self, *, period: float | None = None, true_velocity: Any = None, axes: Any = None
+        self,
+        *,
+        period: float | None = None,
+        true_velocity: Any = None,
+        axes: Any = None,
+        window_mean: bool = False,
     ) -> Any:
         """Plot the estimate with its bound band, and the window.
 
@@ -99,7 +104,15 @@ class Estimates:
         period : float, optional
             ``T`` [s]: the x axis in seconds; default the sample index.
         true_velocity : array_like, optional
-            The true velocity [rad/s] to draw for comparison (a simulation's).
+            The true velocity [rad/s] at each sample to draw for comparison
+            (a simulation's), one per estimate.
+        window_mean : bool
+            Draw, instead of the instantaneous truth, its mean over each
+            estimate's window, ``vbar_j(k) = (q(k) - q(k-j)) / (jT)`` (the
+            true velocity integrated by the trapezoid rule between samples):
+            the quantity the bound ``2R/(jT)`` holds for (eq. 6). The
+            instantaneous velocity may leave the band where nothing is
+            wrong (it lags the window's middle).
         axes : sequence of 2 matplotlib Axes, optional
             Where to draw; default a new figure.
 
@@ -122,14 +135,24 @@ class Estimates:
         hi = np.where(finite, self.velocity + self.bound, np.nan)
         if true_velocity is not None:
             tv = np.asarray(true_velocity, dtype=float)
-            axes[0].plot(x, tv, color="0.6", lw=0.6, label="true")
+            if tv.shape != (n,):
+                raise ValueError(
+                    f"Estimates.plot: true_velocity must hold one value per estimate ({n}), "
+                    f"got shape {tv.shape}"
+                )
+            if window_mean:
+                tv = window_mean_velocity(tv, self.window)
+            label = "true, mean over the window" if window_mean else "true"
+            axes[0].plot(x, tv, color="0.6", lw=0.6, label=label)
+        elif window_mean:
+            raise ValueError("Estimates.plot: window_mean needs true_velocity")
         axes[0].fill_between(x, lo, hi, alpha=0.3, lw=0, label="bound 2R/(jT)")
         axes[0].plot(x, self.velocity, lw=1.0, label="estimate")
         if np.any(finite):  # frame the estimate, not the wide bounds of the first samples
             pad = float(np.median(self.bound[finite]))
             lo_v, hi_v = float(np.min(self.velocity)), float(np.max(self.velocity))
             if true_velocity is not None:
-                lo_v, hi_v = min(lo_v, float(np.min(tv))), max(hi_v, float(np.max(tv)))
+                lo_v, hi_v = min(lo_v, float(np.nanmin(tv))), max(hi_v, float(np.nanmax(tv)))
             if np.isfinite(pad) and hi_v + pad > lo_v - pad:
                 axes[0].set_ylim(lo_v - pad, hi_v + pad)
         axes[0].set_ylabel("velocity [rad/s]")
@@ -140,6 +163,21 @@ class Estimates:
         for a in axes:
             a.grid(True, alpha=0.3)
         return axes
+
+
+def window_mean_velocity(velocity: npt.ArrayLike, window: npt.ArrayLike) -> npt.NDArray[np.float64]:
+    """The mean of ``velocity`` (sampled at every period) over each window
+    ``j`` ending at its sample: ``(q(k) - q(k-j)) / (jT)`` with ``q`` the
+    trapezoid-rule integral of the samples (exact for a velocity linear
+    between samples); NaN where ``j = 0``."""
+    v = np.asarray(velocity, dtype=np.float64)
+    j = np.asarray(window, dtype=np.int64)
+    q = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]))])  # in units of T
+    k = np.arange(len(v))
+    start = np.clip(k - j, 0, None)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = (q - q[start]) / j
+    return np.where(j > 0, out, np.nan)
 
 
 class _Bulk:

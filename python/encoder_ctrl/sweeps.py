@@ -56,7 +56,7 @@ from encoder_ctrl.config import (
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["metric_names", "random_design", "sweep"]
+__all__ = ["heat_map", "metric_names", "random_design", "sweep"]
 
 Progress = Callable[[int], object]
 
@@ -608,3 +608,97 @@ def _at_run(err: _core.ConfigError, rows: list[dict[str, Any]]) -> _core.ConfigE
     detail = err.reason if err.path is None else f"{err.path}: {err.reason}"
     out.args = (f"sweep: run {err.run} ({varied}): {detail}",)
     return out
+
+
+# ---------------------------------------------------------------- heat map
+
+
+def heat_map(
+    frame: pd.DataFrame,
+    rows: str,
+    columns: str,
+    metric: str,
+    *,
+    log: bool = False,
+    annotate: bool = True,
+    ax: Any = None,
+    fmt: str = ".3g",
+) -> Any:
+    """A heat map of ``metric`` from :func:`sweep` results over two varied
+    fields, averaged over seeds (and anything else varied), each cell
+    annotated with its value.
+
+    Parameters
+    ----------
+    frame
+        The results (one row per run).
+    rows, columns
+        The varied fields along the y and the x axis (dotted names, as in
+        the frame's columns).
+    metric
+        The column to draw (``rms_error_counts``, ...).
+    log
+        A logarithmic colour scale (every cell must then be > 0; a cell of a
+        failed run, NaN, stays blank).
+    annotate
+        Write each cell's value in it (``fmt``); blank cells say ``n/a``.
+    ax
+        A matplotlib Axes to draw on; default a new figure (no pyplot).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes (the figure is ``ax.figure``); its first image holds the
+        table, rows in the order the fields first appear.
+    """
+    for name in (rows, columns, metric):
+        if not isinstance(name, str) or name not in frame.columns:
+            raise KeyError(
+                f"heat_map: {name!r} is not a column of the results; columns: "
+                f"{', '.join(map(str, frame.columns))}"
+            )
+    keys = frame[[rows, columns]].apply(
+        lambda col: col.map(lambda v: repr(v) if isinstance(v, (list, dict)) else v)
+    )
+    mean = keys.assign(**{metric: frame[metric]}).groupby([rows, columns], sort=False)[metric]
+    table = mean.mean().unstack(columns)
+    values = table.to_numpy(dtype=np.float64)
+    finite = values[np.isfinite(values)]
+    norm = None
+    if log:
+        if finite.size and np.any(finite <= 0):
+            raise ValueError(
+                f"heat_map: a logarithmic scale needs every {metric} > 0, got "
+                f"{float(np.min(finite)):g}; draw it with log=False"
+            )
+        if finite.size:
+            from matplotlib.colors import LogNorm
+
+            norm = LogNorm(vmin=float(np.min(finite)), vmax=float(np.max(finite)))
+    if ax is None:
+        from encoder_ctrl._plotting import subplots
+
+        _, ax = subplots(figsize=(6.5, 4.8), layout="constrained")
+    image = ax.imshow(
+        np.ma.masked_invalid(values), origin="lower", aspect="auto", cmap="viridis", norm=norm
+    )
+    ax.set_xticks(range(table.shape[1]), [_cell_label(v) for v in table.columns])
+    ax.set_yticks(range(table.shape[0]), [_cell_label(v) for v in table.index])
+    ax.set_xlabel(columns)
+    ax.set_ylabel(rows)
+    ax.figure.colorbar(image, ax=ax, label=metric + (" (log scale)" if log else ""))
+    if annotate:
+        shade = image.norm(np.where(np.isfinite(values), values, np.nan))
+        for i in range(values.shape[0]):
+            for k in range(values.shape[1]):
+                v = values[i, k]
+                text = format(v, fmt) if np.isfinite(v) else "n/a"
+                dark = bool(np.isfinite(v) and float(shade[i, k]) < 0.5)
+                ax.text(k, i, text, ha="center", va="center", fontsize=7,
+                        color="white" if dark else "black")  # fmt: skip
+    ax.set_title(f"{metric} over {rows} x {columns}", fontsize=9)
+    return ax
+
+
+def _cell_label(value: Any) -> str:
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
