@@ -547,3 +547,53 @@ def test_flexible_free_frequency_bad_input(kw: dict[str, Any], error: Any, words
 def test_suggest_estimator_documents_the_closed_loop_budget() -> None:
     doc = ec.suggest_estimator.__doc__ or ""
     assert "1 / lambda" in doc and "a d / lambda" in doc and "compare --config" in doc
+
+
+# ---------------------------------------------------------------- docs
+
+DOCS = Path(__file__).resolve().parent.parent / "docs"
+
+
+def _python_blocks(page: str) -> list[str]:
+    import textwrap
+
+    text = (DOCS / "guide" / page).read_text()
+    blocks = []
+    for part in text.split(".. code-block:: python\n")[1:]:
+        lines = []
+        for line in part.splitlines()[1:]:
+            if line and not line.startswith("   "):
+                break
+            lines.append(line)
+        blocks.append(textwrap.dedent("\n".join(lines)))
+    return blocks
+
+
+def test_guide_pages_are_in_the_toctree() -> None:
+    index = (DOCS / "index.rst").read_text()
+    for page in ("guide/comparison", "guide/peer_estimators"):
+        assert f"   {page}\n" in index
+        assert (DOCS / f"{page}.rst").exists()
+
+
+def test_peer_estimator_examples_run() -> None:
+    namespace: dict[str, Any] = {"counts": np.arange(0, 4000, 3, dtype=np.int64)}
+    blocks = _python_blocks("peer_estimators.rst")
+    assert len(blocks) == 4
+    for block in blocks:
+        exec(block, namespace)
+    assert np.all(np.isfinite(namespace["est"].velocity[1:]))
+    assert isinstance(namespace["loop"], ec.TrackingLoop)
+
+
+def test_comparison_joint_example_builds_and_tracks(tmp_path: Path) -> None:
+    block = next(b for b in _python_blocks("comparison.rst") if "joint = " in b)
+    block = block.replace('joint.save_toml("joint.toml")', "").replace(
+        'ec.compare("mine", config=joint, max_delay=0.01)', ""
+    )
+    namespace: dict[str, Any] = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no trap warning in the documented joint
+        exec(block, namespace)
+        result = ec.simulate(namespace["joint"])
+    assert result.metrics()["rms_error_counts"] < 5
