@@ -77,9 +77,10 @@ def wrap_message(where: str, counts: npt.ArrayLike) -> str | None:
     if found is None:
         return None
     bits, jump, k = found
+    share = "half the range" if jump > 2 ** (bits - 1) else "a quarter of the range"
     return (
-        f"{where}: the counts jump by {jump} between lines {k + 1} and {k + 2}, more than a "
-        f"quarter of the range of a {bits}-bit counter: a wrapping counter? Give --wrap-bits "
+        f"{where}: the counts jump by {jump} between lines {k + 1} and {k + 2}, more than "
+        f"{share} of a {bits}-bit counter: a wrapping counter? Give --wrap-bits "
         f"{bits} (or unwrap first with encoder_ctrl.unwrap_counts(counts, {bits}))"
     )
 
