@@ -597,3 +597,29 @@ def test_comparison_joint_example_builds_and_tracks(tmp_path: Path) -> None:
         exec(block, namespace)
         result = ec.simulate(namespace["joint"])
     assert result.metrics()["rms_error_counts"] < 5
+
+
+@pytest.mark.parametrize(
+    ("table", "warns"),
+    [
+        ("viscous = 0.01\ncoulomb = 0.1\nstatic = 0.05\n", "stribeck = 40.0"),
+        ("coulomb = 0.1\nstribeck = 9.0\n", "viscous = 3.67, static = 5.27"),
+        ("viscous = 0.01\ncoulomb = 0.1\nstatic = 0.05\nstribeck = 9.0\n", None),
+        ("coulomb = 0.1\n", None),
+    ],
+)
+def test_partial_friction_in_a_toml_file_warns(
+    tmp_path: Path, table: str, warns: str | None
+) -> None:
+    path = tmp_path / "joint.toml"
+    path.write_text("[plant.friction]\n" + table)
+    with warnings.catch_warnings(record=True) as record:
+        warnings.simplefilter("always")
+        ec.SimConfig.from_toml(path)
+    ours = [w for w in record if issubclass(w.category, PaperDefaultWarning)]
+    if warns is None:
+        assert not ours
+    else:
+        assert len(ours) == 1 and warns in str(ours[0].message)
+        assert "plant.friction" in str(ours[0].message)
+        assert ours[0].filename == __file__

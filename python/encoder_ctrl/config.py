@@ -821,6 +821,10 @@ class _SimConfigMethods(_Section):
             raise ValueError("SimConfig.from_dict: the data are nested too deeply") from None
         data = _upgrade(data)
         _check_raw(cls, data, "")
+        plant = data.get("plant")
+        friction = plant.get("friction") if isinstance(plant, Mapping) else None
+        if isinstance(friction, Mapping):
+            _warn_missing_coefficients("plant.friction", set(friction))
         core_view, others = _split_kinds(data)
         normalized = _core.normalize_config(core_view)
         for keys, fields in others:
@@ -1108,6 +1112,36 @@ class PaperDefaultWarning(UserWarning):
 _FRICTION_COEFFICIENTS = ("viscous", "coulomb", "static", "stribeck")
 
 
+def _caller_stacklevel() -> int:
+    """The ``stacklevel`` of the first frame outside this package, so that a
+    warning points at the caller's line."""
+    package = os.path.dirname(os.path.abspath(__file__))
+    frame = sys._getframe(1)
+    level = 1
+    while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(package):
+        frame = frame.f_back  # type: ignore[assignment]
+        level += 1
+    return level
+
+
+def _warn_missing_coefficients(where: str, given: set[str]) -> None:
+    """:class:`PaperDefaultWarning` when two or three of the four
+    coefficients are in ``given``, naming the others and Table 1's values."""
+    named = [c for c in _FRICTION_COEFFICIENTS if c in given]
+    if not 2 <= len(named) < len(_FRICTION_COEFFICIENTS):
+        return
+    table1 = SCHEMA["paper"]["plant"]["friction"]
+    missing = [c for c in _FRICTION_COEFFICIENTS if c not in given]
+    taken = ", ".join(f"{c} = {float(table1[c])!r}" for c in missing)
+    warnings.warn(
+        f"{where}: {', '.join(named)} given but not {', '.join(missing)}, which take "
+        f"Table 1's value ({taken}): give every coefficient of your joint (an unknown "
+        "Stribeck constant: fit_friction, or encoder-ctrl identify)",
+        PaperDefaultWarning,
+        stacklevel=_caller_stacklevel(),
+    )
+
+
 def _warn_partial_friction(init: Any) -> Any:
     """``FrictionConfig.__init__`` that warns (:class:`PaperDefaultWarning`)
     when two or three of the four coefficients are given: the others take
@@ -1117,17 +1151,7 @@ def _warn_partial_friction(init: Any) -> Any:
     def __init__(self: Any, *args: Any, **kwargs: Any) -> None:
         init(self, *args, **kwargs)
         given = set(_FRICTION_COEFFICIENTS[: len(args)]) | set(kwargs)
-        named = [c for c in _FRICTION_COEFFICIENTS if c in given]
-        if 2 <= len(named) < len(_FRICTION_COEFFICIENTS):
-            missing = [c for c in _FRICTION_COEFFICIENTS if c not in given]
-            taken = ", ".join(f"{c} = {getattr(self, c)!r}" for c in missing)
-            warnings.warn(
-                f"FrictionConfig: {', '.join(named)} given but not {', '.join(missing)}, "
-                f"which take Table 1's value ({taken}): give every coefficient of your "
-                "joint (an unknown Stribeck constant: fit_friction, or encoder-ctrl identify)",
-                PaperDefaultWarning,
-                stacklevel=2,
-            )
+        _warn_missing_coefficients("FrictionConfig", given)
 
     __init__.__doc__ = init.__doc__
     __init__.__signature__ = inspect.signature(init)  # type: ignore[attr-defined]

@@ -31,6 +31,7 @@ from encoder_ctrl.config import (
     PlantConfig,
     ReferenceConfig,
     SimConfig,
+    _caller_stacklevel,
 )
 from encoder_ctrl.preset import PAPER
 from encoder_ctrl.results import SimResult
@@ -84,21 +85,6 @@ class WindowAtCapWarning(UserWarning):
 class BelowBreakawayWarning(UserWarning):
     """The controller's torque limit is below the plant's breakaway torque
     (``coulomb + static`` of its friction): the joint cannot leave standstill."""
-
-
-def _caller_stacklevel() -> int:
-    """The ``stacklevel`` of the first frame outside this package, so that a
-    warning points at the caller's line."""
-    import os
-    import sys
-
-    package = os.path.dirname(os.path.abspath(__file__))
-    frame = sys._getframe(1)
-    level = 1
-    while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(package):
-        frame = frame.f_back  # type: ignore[assignment]
-        level += 1
-    return level
 
 
 def _warn_below_breakaway(config: SimConfig) -> None:

@@ -566,7 +566,7 @@ def _warn_seeds_without_effect(dicts: list[dict[str, Any]]) -> None:
             return  # the core's validation names it
     import warnings
 
-    from encoder_ctrl.simulation import _caller_stacklevel
+    from encoder_ctrl.config import _caller_stacklevel
 
     warnings.warn(
         "sweep: seeds have no effect here: the seed draws the encoder's edge errors and "
