@@ -623,3 +623,23 @@ def test_partial_friction_in_a_toml_file_warns(
         assert len(ours) == 1 and warns in str(ours[0].message)
         assert "plant.friction" in str(ours[0].message)
         assert ours[0].filename == __file__
+
+
+def test_compare_log_takes_encoder_and_period_from_the_config(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    t = np.arange(4000) * T
+    log = _log(tmp_path / "l.csv", np.floor(0.8 * (1 - np.cos(3 * t)) / R).astype(np.int64))
+    path = tmp_path / "joint.toml"
+    joint().save_toml(path)
+    out = tmp_path / "o"
+    argv = ["compare", "--log", str(log), "--column", "c", "--config", str(path), "--quick",
+            "--no-progress", "--estimators", "backward,euler", "--out", str(out)]  # fmt: skip
+    code, _, err = run_main(argv, capsys)
+    assert code == 0, err
+    import json
+
+    run = json.loads((out / "compare.json").read_text())["logs"][0]
+    assert run["pulses_per_rev"] == N and run["period"] == T
+    code, _, err = run_main([a for a in argv if a not in ("--config", str(path))], capsys)
+    assert_refused(code, err, ["--log needs --period, --pulses-per-rev"])
