@@ -40,10 +40,12 @@ from __future__ import annotations
 import contextlib
 import copy
 import dataclasses
+import inspect
 import math
 import os
 import sys
 import tempfile
+import warnings
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
@@ -819,6 +821,10 @@ class _SimConfigMethods(_Section):
             raise ValueError("SimConfig.from_dict: the data are nested too deeply") from None
         data = _upgrade(data)
         _check_raw(cls, data, "")
+        plant = data.get("plant")
+        friction = plant.get("friction") if isinstance(plant, Mapping) else None
+        if isinstance(friction, Mapping):
+            _warn_missing_coefficients("plant.friction", set(friction))
         core_view, others = _split_kinds(data)
         normalized = _core.normalize_config(core_view)
         for keys, fields in others:
@@ -1097,6 +1103,115 @@ def _field_types(cls: type) -> dict[str, str]:
     return {f.name: str(f.type) for f in dataclasses.fields(cls)}
 
 
+class PaperDefaultWarning(UserWarning):
+    """A value of a custom joint left to the paper's default (Table 1 or
+    the paper preset), where that default is likely wrong for the joint."""
+
+
+#: The coefficients of eq. 13 a ``FrictionConfig`` describes a joint by.
+_FRICTION_COEFFICIENTS = ("viscous", "coulomb", "static", "stribeck")
+
+
+def _caller_stacklevel() -> int:
+    """The ``stacklevel`` of the first frame outside this package, so that a
+    warning points at the caller's line."""
+    package = os.path.dirname(os.path.abspath(__file__))
+    frame = sys._getframe(1)
+    level = 1
+    while frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(package):
+        frame = frame.f_back  # type: ignore[assignment]
+        level += 1
+    return level
+
+
+def _warn_missing_coefficients(where: str, given: set[str]) -> None:
+    """:class:`PaperDefaultWarning` when two or three of the four
+    coefficients are in ``given``, naming the others and Table 1's values."""
+    named = [c for c in _FRICTION_COEFFICIENTS if c in given]
+    if not 2 <= len(named) < len(_FRICTION_COEFFICIENTS):
+        return
+    table1 = SCHEMA["paper"]["plant"]["friction"]
+    missing = [c for c in _FRICTION_COEFFICIENTS if c not in given]
+    taken = ", ".join(f"{c} = {float(table1[c])!r}" for c in missing)
+    warnings.warn(
+        f"{where}: {', '.join(named)} given but not {', '.join(missing)}, which take "
+        f"Table 1's value ({taken}): give every coefficient of your joint (an unknown "
+        "Stribeck constant: fit_friction, or encoder-ctrl identify)",
+        PaperDefaultWarning,
+        stacklevel=_caller_stacklevel(),
+    )
+
+
+def _warn_partial_friction(init: Any) -> Any:
+    """``FrictionConfig.__init__`` that warns (:class:`PaperDefaultWarning`)
+    when two or three of the four coefficients are given: the others take
+    Table 1's values, named in the warning with the value each takes. One
+    coefficient alone is read as a change of Table 1, all four as a joint."""
+
+    def __init__(self: Any, *args: Any, **kwargs: Any) -> None:
+        init(self, *args, **kwargs)
+        given = set(_FRICTION_COEFFICIENTS[: len(args)]) | set(kwargs)
+        _warn_missing_coefficients("FrictionConfig", given)
+
+    __init__.__doc__ = init.__doc__
+    __init__.__signature__ = inspect.signature(init)  # type: ignore[attr-defined]
+    return __init__
+
+
+_FREE_FREE_DOC = """
+Notes
+-----
+``frequency_hz`` is the locked-rotor frequency ``f = sqrt(k / (beta M)) / (2 pi)``
+(the motor held still). What a tap test or a spectrum of the free joint
+shows is the free-free (anti-resonance to resonance) frequency
+``f / sqrt(1 - beta)``; give that as ``free_frequency_hz`` instead of
+``frequency_hz`` (``FlexibleConfig(link_fraction=0.3, free_frequency_hz=120.0)``)
+and ``frequency_hz = free_frequency_hz * sqrt(1 - link_fraction)`` is stored.
+The property ``free_frequency_hz`` gives it back.
+"""
+
+
+def _free_frequency(self: Any) -> float:
+    """The free-free frequency ``frequency_hz / sqrt(1 - link_fraction)`` [Hz]."""
+    return float(self.frequency_hz) / math.sqrt(1.0 - float(self.link_fraction))
+
+
+def _free_frequency_init(init: Any) -> Any:
+    """``FlexibleConfig.__init__`` that also takes ``free_frequency_hz``
+    (instead of ``frequency_hz``): ``frequency_hz = free * sqrt(1 - beta)``."""
+
+    def __init__(self: Any, *args: Any, **kwargs: Any) -> None:
+        if "free_frequency_hz" in kwargs:
+            free = kwargs.pop("free_frequency_hz")
+            if "frequency_hz" in kwargs or len(args) >= 2:
+                raise TypeError(
+                    "FlexibleConfig: give frequency_hz (locked rotor) or free_frequency_hz "
+                    "(free-free), not both"
+                )
+            beta = kwargs.get("link_fraction", args[0] if args else None)
+            if beta is None:
+                beta = _field_default_value(type(self), "link_fraction")
+            for name, value in (("free_frequency_hz", free), ("link_fraction", beta)):
+                if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
+                    raise TypeError(f"FlexibleConfig: {name} must be a number, got {value!r}")
+            if not (math.isfinite(float(free)) and float(free) > 0):
+                raise ValueError(
+                    f"FlexibleConfig: free_frequency_hz must be a finite number > 0 [Hz], "
+                    f"got {free!r}"
+                )
+            if not 0.0 < float(beta) < 1.0:
+                raise ValueError(f"FlexibleConfig: link_fraction must be in (0, 1), got {beta!r}")
+            kwargs["frequency_hz"] = float(free) * math.sqrt(1.0 - float(beta))
+        init(self, *args, **kwargs)
+
+    __init__.__doc__ = init.__doc__
+    return __init__
+
+
+def _field_default_value(cls: type, name: str) -> Any:
+    return next(f.default for f in dataclasses.fields(cls) if f.name == name)
+
+
 def _from_dict(cls: type, data: Mapping[str, Any], path: str) -> Any:
     """Build ``cls`` from a dict the core has normalized (nested sections too)."""
     kwargs: dict[str, Any] = {}
@@ -1145,6 +1260,10 @@ if not TYPE_CHECKING:
     )
 
     FrictionConfig.params = _params
+    FrictionConfig.__init__ = _warn_partial_friction(FrictionConfig.__init__)
+    FlexibleConfig.__init__ = _free_frequency_init(FlexibleConfig.__init__)
+    FlexibleConfig.free_frequency_hz = property(_free_frequency)
+    FlexibleConfig.__doc__ += _FREE_FREE_DOC
 
     SimConfig = _make(
         "SimConfig",

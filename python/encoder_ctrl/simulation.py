@@ -15,6 +15,7 @@ The configuration lives in :mod:`encoder_ctrl.config` and the results in
 from __future__ import annotations
 
 import copy
+import math
 import warnings
 from typing import Any, cast
 
@@ -30,7 +31,9 @@ from encoder_ctrl.config import (
     PlantConfig,
     ReferenceConfig,
     SimConfig,
+    _caller_stacklevel,
 )
+from encoder_ctrl.preset import PAPER
 from encoder_ctrl.results import SimResult
 
 __all__ = [
@@ -70,7 +73,38 @@ Cancelled = _core.Cancelled
 
 class WindowAtCapWarning(UserWarning):
     """The backward difference's window sat at its cap ``m`` for most of a run:
-    there the relative bound ``2/s`` does not hold, only ``2R/(mT)``."""
+    there the relative bound ``2/s`` does not hold, only ``2R/(mT)``.
+
+    The window is at its cap whenever the joint moves slower than
+    ``s R / (m T)``. Where the reference holds still (less than one count
+    per window, the dwells of a point-to-point move) the cap is normal: the
+    share of steps that draws the warning is counted over the other steps
+    (of a recorded run)."""
+
+
+class BelowBreakawayWarning(UserWarning):
+    """The controller's torque limit is below the plant's breakaway torque
+    (``coulomb + static`` of its friction): the joint cannot leave standstill."""
+
+
+def _warn_below_breakaway(config: SimConfig) -> None:
+    """Warn when ``controller.torque_limit`` is below the plant's breakaway."""
+    limit = config.controller.torque_limit
+    friction = config.plant.friction
+    if limit is None:
+        return
+    breakaway = _core.FrictionParams(
+        friction.viscous, friction.coulomb, friction.static, friction.stribeck
+    ).breakaway
+    if float(limit) < breakaway:
+        warnings.warn(
+            f"controller.torque_limit = {float(limit):g} N m is below the plant's breakaway "
+            f"torque {breakaway:g} N m (plant.friction: coulomb {friction.coulomb:g} + static "
+            f"{friction.static:g}): the joint cannot leave standstill. Set plant.friction to "
+            "your joint's (the default is Table 1's) or raise the limit",
+            BelowBreakawayWarning,
+            stacklevel=_caller_stacklevel(),
+        )
 
 
 class Simulation(_core.Simulation):
@@ -96,6 +130,7 @@ class Simulation(_core.Simulation):
             raise TypeError(f"Simulation: config must be a SimConfig, got {type(config).__name__}")
         self = cast(Simulation, super().__new__(cls, config._core_dict()))
         self._config = config
+        _warn_below_breakaway(config)
         return self
 
     def __init__(self, config: SimConfig | None = None) -> None:
@@ -190,7 +225,7 @@ class Simulation(_core.Simulation):
                 err.partial = self._result(partial)  # type: ignore[attr-defined]
             raise
         result = self._result(out)
-        _warn_window_at_cap(result)
+        _warn_window_at_cap(result, self._config)
         return result
 
     def _result(self, out: dict[str, Any]) -> SimResult:
@@ -204,22 +239,51 @@ class Simulation(_core.Simulation):
         )
 
 
-def _warn_window_at_cap(result: SimResult) -> None:
-    """Warn when the backward difference sat at its cap for most of the run's steps."""
+def _warn_window_at_cap(result: SimResult, config: SimConfig) -> None:
+    """Warn when the backward difference sat at its cap for most of the
+    steps in which the reference moves: steps where it holds still (less
+    than one count per window of ``m`` steps, the dwells of a point-to-point
+    move) keep the window at its cap by design and are not counted."""
     summary = result.summary
     if summary is None or summary.window_cap is None or summary.steps == 0:
         return
+    cap = summary.window_cap
     at_cap = summary.window_at_cap / summary.steps
-    if at_cap > WINDOW_AT_CAP_WARN:
-        warnings.warn(
-            f"the estimator's window sat at its cap m = {summary.window_cap} in "
-            f"{100 * at_cap:.0f} % of the steps: there the relative bound 2/s does not hold, "
-            f"only 2R/(mT). Lower min_pulses (or raise rel_accuracy) or raise max_steps; "
-            "encoder_ctrl.suggest_estimator(resolution, period, min_speed, max_delay) "
-            "chooses both",
-            WindowAtCapWarning,
-            stacklevel=3,
-        )
+    if at_cap <= WINDOW_AT_CAP_WARN:
+        return
+    held = 0.0
+    if len(result.ref_velocity) in (summary.steps, summary.steps + 1):
+        still = result.resolution / (cap * result.period)  # one count per window
+        held = float(np.mean(np.abs(result.ref_velocity[-summary.steps :]) < still))
+        if at_cap <= held + WINDOW_AT_CAP_WARN * (1 - held):
+            return
+    cap_speed = _cap_speed(config, result, cap)
+    speed = f" = {cap_speed:.3g} rad/s" if cap_speed is not None else ""
+    warnings.warn(
+        f"the estimator's window sat at its cap m = {cap} in {100 * at_cap:.0f} % of the "
+        f"steps (the reference held still in {100 * held:.0f} %): the window is at its cap "
+        f"below s R / (m T){speed}, and there the relative bound 2/s does not hold, only "
+        "2R/(mT). Lower min_pulses (or raise rel_accuracy) or raise max_steps: "
+        "suggest_estimator(resolution, period, min_speed, max_delay) with the slowest speed "
+        "that must be measured. Holds and dwells of the reference keep the window at its cap "
+        "by design (those steps are not counted here)",
+        WindowAtCapWarning,
+        stacklevel=_caller_stacklevel(),
+    )
+
+
+def _cap_speed(config: SimConfig, result: SimResult, cap: int) -> float | None:
+    """``s R / (m T)``: the speed below which the window is at its cap
+    (``None`` for an estimator other than the backward difference)."""
+    estimator = config.estimator
+    if estimator.kind != "backward":
+        return None
+    s = estimator.min_pulses
+    if s is None and estimator.rel_accuracy is not None:
+        s = math.ceil(2.0 / estimator.rel_accuracy * (1 - 1e-12))
+    if s is None:
+        s = PAPER["min_pulses"]
+    return float(s) * result.resolution / (cap * result.period)
 
 
 def _every(record: object) -> int:
