@@ -373,12 +373,12 @@ def test_fit_inertia_refuses_bad_arguments_and_a_negative_inertia(
             "run_experiments: n_speeds must be an integer in [2, 1000], got -3"),
         ({"n_speeds": 2.0}, TypeError, "run_experiments: n_speeds must be an integer"),
         ({"speeds": [1e9]}, ValueError,
-            "run_experiments: speeds must be a list of counts per sample in (0, "
-            "256000] (a quarter turn per sample of this encoder)"),
+            "run_experiments: speeds must be a list of speeds in (0, 1570.8] rad/s "
+            "(a quarter turn per sample at this period)"),
         ({"speeds": [np.nan]}, ValueError,
-            "run_experiments: speeds must be a list of counts per sample"),
+            "run_experiments: speeds must be a list of speeds in (0, "),
         ({"speeds": "12"}, TypeError,
-            "run_experiments: speeds must be numbers (counts per sample), got '12'"),
+            "run_experiments: speeds must be numbers (rad/s), got '12'"),
         ({"settle_s": -1.0}, ValueError,
             "run_experiments: settle_s must be a finite number in [0, 3600] s, got "
             "-1.0"),

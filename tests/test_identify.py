@@ -90,7 +90,7 @@ def test_twenty_random_plants_within_tolerance() -> None:
         cfg = _random_plant(rng)
         with warnings.catch_warnings():
             warnings.simplefilter("error", IdentificationWarning)  # everything identified
-            ident = run_experiments(cfg, quick=True, breakaway=False).fit()
+            ident = run_experiments(cfg, quick=True).fit()
         for k, e in ident.relative_errors().items():
             worst[k] = max(worst.get(k, 0.0), abs(e))
         true = cfg.replace(

@@ -12,16 +12,20 @@ joint (:func:`run_experiments`) and fits the models to data from any joint:
 * :func:`fit_ripple`: the position-dependent friction ``w sin(2 pi q/L + phi)``;
 * :func:`fit_inertia`: ``M`` from the response to torque steps while sliding.
 
-``FrictionFit.to_toml()`` writes ``[controller]`` / ``[controller.nominal]``,
-which ``SimConfig.from_toml`` loads. The fits run on scipy, imported when
-a fit runs.
+``Identification.apply(config)`` puts the identified controller model
+(``controller.nominal``, ``controller.inertia``) into a configuration of your
+own, keeping the rest of it; ``FrictionFit.to_toml()`` writes
+``[controller]`` / ``[controller.nominal]``, which ``SimConfig.from_toml``
+loads. The experiments' speeds are in rad/s, from the joint (its encoder,
+period, torque limit and friction scale); see ``docs/guide/identification.rst``.
+The fits run on scipy, imported when a fit runs.
 
 Example::
 
     from encoder_ctrl.identify import run_experiments
     ident = run_experiments().fit()
     print(ident.report())
-    config = SimConfig.from_toml_string(ident.to_toml())
+    config = ident.apply(SimConfig.paper())
 """
 
 from __future__ import annotations
@@ -29,7 +33,13 @@ from __future__ import annotations
 from encoder_ctrl.identify._common import IdentificationWarning
 from encoder_ctrl.identify.dynamics import InertiaFit, RippleFit, fit_inertia, fit_ripple
 from encoder_ctrl.identify.experiments import IdentificationData, run_experiments
-from encoder_ctrl.identify.friction import PARAM_NAMES, PARAM_UNITS, FrictionFit, fit_friction
+from encoder_ctrl.identify.friction import (
+    PARAM_NAMES,
+    PARAM_UNITS,
+    FrictionFit,
+    fit_friction,
+    standstill_threshold,
+)
 from encoder_ctrl.identify.result import (
     OUTPUTS,
     Identification,
@@ -54,5 +64,6 @@ __all__ = [
     "from_samples",
     "identify",
     "run_experiments",
+    "standstill_threshold",
     "stribeck_figure",
 ]

@@ -1,10 +1,12 @@
 """``encoder-ctrl identify``: the subcommand's parser and its work.
 
 ``encoder-ctrl identify LOG.csv (--velocity COL | --counts COL --pulses-per-rev N
---period T) --torque COL [--out DIR]`` fits the friction map to a log of the
-user's own joint (counts become velocity through the paper's backward
-difference); ``encoder-ctrl identify --simulate [--config FILE]`` runs the
-identification experiments on the simulated joint. Both write
+--period T [--wrap-bits B]) --torque COL [--standstill V] [--out DIR]`` fits
+the friction map to a log of the user's own joint (counts become velocity
+through the paper's backward difference; a log of a wrapping counter is
+refused unless ``--wrap-bits`` unwraps it); ``encoder-ctrl identify
+--simulate [--config FILE] [--speeds V,V,... | --min-speed V --max-speed V]``
+runs the identification experiments on the simulated joint. Both write
 ``nominal.toml``, ``stribeck.png`` and ``report.txt`` into ``--out`` and print
 the report.
 """
@@ -15,6 +17,10 @@ import argparse
 import sys
 import warnings
 from typing import Any
+
+import numpy as np
+
+from encoder_ctrl.identify._common import wrap_width
 
 __all__ = ["add_identify_parser", "run_identify"]
 
@@ -53,10 +59,51 @@ def add_identify_parser(sub: Any, func: Any) -> None:
         help="backward difference: largest window m (default %(default)s)",
     )
     p.add_argument(
+        "--wrap-bits",
+        type=int,
+        choices=[8, 16, 32],
+        help="with --counts: unwrap counts of a wrapping hardware counter of this width first",
+    )
+    p.add_argument(
+        "--standstill",
+        type=float,
+        metavar="V",
+        help="velocity threshold [rad/s]: samples with |v| <= V are standstill, left out "
+        "(default: 5 times the velocity noise of the log; 0 for a noiseless one)",
+    )
+    p.add_argument(
         "--simulate", action="store_true", help="run the experiments on the simulated joint"
     )
     p.add_argument("--config", metavar="FILE", help="with --simulate: a SimConfig TOML file")
     p.add_argument("--quick", action="store_true", help="with --simulate: shorter experiments")
+    p.add_argument(
+        "--speeds",
+        metavar="V,V,...",
+        help="with --simulate: the constant speeds [rad/s], comma-separated (each both ways; "
+        "default: log-spaced from --min-speed to --max-speed)",
+    )
+    p.add_argument(
+        "--min-speed",
+        type=float,
+        metavar="V",
+        help="with --simulate: slowest default speed [rad/s] (default: 25 encoder counts "
+        "over one averaging time)",
+    )
+    p.add_argument(
+        "--max-speed",
+        type=float,
+        metavar="V",
+        help="with --simulate: fastest default speed [rad/s] (default: the speed an open-loop "
+        "torque of half the controller's torque limit holds, or 3 times the breakaway "
+        "torque without a limit)",
+    )
+    p.add_argument(
+        "--n-speeds",
+        type=int,
+        default=12,
+        metavar="K",
+        help="with --simulate: number of default speeds (default %(default)s)",
+    )
     p.add_argument(
         "--out", default="identification", help="output directory (default: %(default)s)"
     )
@@ -104,9 +151,29 @@ def _from_log(args: argparse.Namespace, error: type[Exception]) -> Any:
             named = options.get(parameter) if parameter is not None else None
             raise error(f"{named}: {e}" if named else str(e)) from None
         counts = read_counts(args.log, args.counts)
+        if args.wrap_bits is not None:
+            from encoder_ctrl.encoder import unwrap_counts
+
+            try:
+                counts = unwrap_counts(counts, args.wrap_bits)
+            except ValueError as e:
+                raise error(f"--wrap-bits: {args.log}: {e}") from None
+        else:
+            wrapped = wrap_width(counts)
+            if wrapped is not None:
+                bits, i, jump = wrapped
+                raise error(
+                    f"identify --counts: {args.log}: the counts jump by {jump} between samples "
+                    f"{i - 1} and {i}, more than a quarter of a {bits}-bit counter's range "
+                    f"({(1 << bits) // 4}), and every reading fits in {bits} bits: a wrapping "
+                    f"hardware counter? Give --wrap-bits {bits} to unwrap it (or --wrap-bits "
+                    "with its real width)"
+                )
         torque = read_float_columns(args.log, [args.torque])[args.torque]
         velocity = est.process(counts).velocity
-    return from_samples(velocity, torque)
+    if args.standstill is not None and not (np.isfinite(args.standstill) and args.standstill >= 0):
+        raise error(f"--standstill: expected a finite speed >= 0 rad/s, got {args.standstill}")
+    return from_samples(velocity, torque, standstill=args.standstill)
 
 
 def _check_out(out: str, error: type[Exception]) -> None:
@@ -127,12 +194,57 @@ def _check_out(out: str, error: type[Exception]) -> None:
         raise error(f"--out: cannot write into {out!r}: permission denied")
 
 
+_OPTIONS = {
+    "speeds": "--speeds",
+    "min_speed": "--min-speed",
+    "max_speed": "--max-speed",
+    "n_speeds": "--n-speeds",
+}
+
+
+def _option_named(message: str) -> str:
+    """``message`` of ``run_experiments`` with the CLI option it is about in front."""
+    for name, option in _OPTIONS.items():
+        if f"run_experiments: {name} " in message:
+            return f"{option}: {message}"
+    return message
+
+
+def _speeds(args: argparse.Namespace, error: type[Exception]) -> Any:
+    if args.speeds is None:
+        return None
+    if args.min_speed is not None or args.max_speed is not None:
+        raise error("identify: give --speeds, or --min-speed/--max-speed, not both")
+    try:
+        values = [float(x) for x in args.speeds.split(",") if x.strip()]
+    except ValueError:
+        raise error(
+            f"--speeds: expected comma-separated speeds in rad/s, got {args.speeds!r}"
+        ) from None
+    if not values:
+        raise error("--speeds: expected at least one speed in rad/s, got none")
+    return np.array(values)
+
+
 def run_identify(args: argparse.Namespace, error: type[Exception]) -> int:
     """Run ``encoder-ctrl identify``; user errors are raised as ``error``."""
     if args.simulate == (args.log is not None):
         raise error("identify: give a LOG.csv or --simulate (exactly one)")
-    if (args.config is not None or args.quick) and not args.simulate:
-        raise error("identify: --config and --quick go with --simulate")
+    sim_only = {
+        "--config": args.config is not None,
+        "--quick": args.quick,
+        "--speeds": args.speeds is not None,
+        "--min-speed": args.min_speed is not None,
+        "--max-speed": args.max_speed is not None,
+    }
+    if not args.simulate and any(sim_only.values()):
+        given = ", ".join(k for k, v in sim_only.items() if v)
+        raise error(f"identify: {given} go with --simulate")
+    if args.simulate and (args.wrap_bits is not None or args.standstill is not None):
+        raise error("identify: --wrap-bits and --standstill go with a LOG.csv")
+    if args.wrap_bits is not None and args.counts is None:
+        raise error("identify: --wrap-bits goes with --counts")
+    speeds = _speeds(args, error) if args.simulate else None
     _check_out(args.out, error)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
@@ -141,7 +253,18 @@ def run_identify(args: argparse.Namespace, error: type[Exception]) -> int:
             from encoder_ctrl.identify.experiments import run_experiments
 
             config = SimConfig.paper() if args.config is None else SimConfig.from_toml(args.config)
-            ident = run_experiments(config, quick=args.quick).fit()
+            try:
+                data = run_experiments(
+                    config,
+                    quick=args.quick,
+                    speeds=speeds,
+                    min_speed=args.min_speed,
+                    max_speed=args.max_speed,
+                    n_speeds=args.n_speeds,
+                )
+            except (ValueError, TypeError) as e:
+                raise error(_option_named(str(e))) from None
+            ident = data.fit()
         else:
             ident = _from_log(args, error)
     try:

@@ -4,18 +4,33 @@ Every experiment uses the loop's own ``Plant``, encoder and estimator (from
 one :class:`SimConfig`), so the data carry the counts' quantisation and the
 estimator's delay; every run is one call into the Rust core.
 
+* Breakaway: open-loop torque ramps from rest at four positions a quarter of
+  a ripple period apart (their ripple cancels in the mean), each direction.
+  The ramp's ceiling is the controller's torque limit, or, without one, a
+  doubling ramp first finds the scale of the friction.
+* Speeds: in rad/s, from the joint. The slowest gives
+  :data:`MIN_COUNTS` counts over one averaging time; the fastest is the
+  steady speed an open-loop torque of :data:`TORQUE_FRACTION` of the torque
+  limit reaches (without a limit, :data:`BREAKAWAY_MULTIPLE` times the
+  breakaway torque), at most a quarter turn per sample.
 * Ripple scan: two slow constant speeds in each direction under a stiff PD
   velocity loop; torque against the encoder position.
 * Constant velocity: log-spaced speeds in both directions under a PD loop on
-  a ramp reference; once settled, the mean torque and the mean estimated
-  velocity over a whole number of ripple periods. At some speeds a loop
-  stick-slips (the Stribeck slope is negative and the estimate late); each
-  speed tries the gains in turn and keeps the first smooth run (estimate
-  within 3 % of the command, its spread under 20 %), else it is dropped.
-* Breakaway: open-loop torque ramps from rest at four positions a quarter of
-  a ripple period apart (their ripple cancels in the mean), each direction.
+  a ramp reference, with the configuration's estimator in the loop and the
+  controller's torque limit; once settled, the mean torque and the mean
+  velocity of the counts over a whole number of ripple periods. At some
+  speeds a loop stick-slips (the Stribeck slope is negative and the
+  estimate late); each speed tries the gains in turn and keeps the first
+  smooth run (mean within 3 % of the command, and the velocity of the counts
+  over windows of :data:`WINDOW_COUNTS` counts within 20 % of it), else it
+  is dropped.
 * Inertia: open-loop torque steps (+-25 %) from steady sliding at a fast
   measured speed, each direction.
+
+A speed at which the configuration's estimator, fed the counts of an ideal
+constant speed, is off by more than 5 % on average or spreads by more than
+50 % is reported (``IdentificationWarning``): the loop there runs on a coarse
+estimate.
 """
 
 from __future__ import annotations
@@ -46,16 +61,39 @@ from encoder_ctrl.simulation import (
     WindowAtCapWarning,
 )
 
-__all__ = ["IdentificationData", "plant_of", "run_experiments"]
+__all__ = [
+    "IdentificationData",
+    "count_velocity",
+    "default_speeds",
+    "fastest_speed",
+    "friction_scale",
+    "plant_of",
+    "run_experiments",
+    "unmeasurable_speeds",
+]
 
 #: Gains ``lambda`` [1/s] of the PD velocity loop, tried in turn at each speed.
 LOOP_GAINS = (30.0, 100.0, 15.0, 60.0)
 #: The shorter experiments of ``run_experiments(quick=True)``.
 QUICK_SPEEDS, QUICK_MEASURE_S, QUICK_SCAN_S = 8, 0.3, 1.0
-#: A run is smooth when the mean estimate is within this of the command ...
+#: A run is smooth when the mean velocity is within this of the command ...
 SMOOTH_MEAN = 0.03
-#: ... and the estimate's standard deviation below this fraction of it.
+#: ... and the velocity of the counts over windows of ``WINDOW_COUNTS``
+#: counts stays within this fraction of it (standard deviation).
 SMOOTH_SPREAD = 0.2
+#: ... and the torque's standard deviation within this fraction of its mean
+#: (a loop oscillating faster than the windows shows there), plus the
+#: ripple's own ``w / sqrt 2`` when one was detected.
+SMOOTH_TORQUE = 0.3
+#: Gains of the ripple scan's loop, tried in turn (the first with a smooth torque).
+SCAN_GAINS = (100.0, 30.0, 60.0, 15.0)
+#: ... and, at speeds of fewer than a count per sample, the intervals between
+#: the count's changes regular (coefficient of variation at most this: a
+#: joint that sticks and slips changes its count in bursts), with no
+#: reversals (changes at most 10 % more than the counts travelled).
+SMOOTH_EDGES = 0.4
+#: Counts per window of the smoothness check (quantisation ~2 % of the speed).
+WINDOW_COUNTS = 16
 #: Most speeds of ``n_speeds``.
 MAX_SPEEDS = 1000
 #: Longest settling, averaging or scan time of one run [s].
@@ -63,6 +101,20 @@ MAX_EXPERIMENT_S = 3600.0
 #: Fastest speed, as a fraction of a revolution per sample: beyond a quarter
 #: turn per sample the encoder's counts alias (and the loop cannot follow).
 MAX_TURN_PER_SAMPLE = 0.25
+#: The default slowest speed gives this many counts over one averaging time.
+MIN_COUNTS = 25
+#: The default fastest speed is the one an open-loop torque of this fraction
+#: of the controller's torque limit holds ...
+TORQUE_FRACTION = 0.5
+#: ... or, without a torque limit, of this multiple of the breakaway torque.
+BREAKAWAY_MULTIPLE = 3.0
+#: The estimator check: a speed is unmeasurable when the configuration's
+#: estimator, on the counts of an ideal constant speed, is off on average by
+#: more than ``ESTIMATE_MEAN`` or spreads by more than ``ESTIMATE_SPREAD``.
+ESTIMATE_MEAN, ESTIMATE_SPREAD = 0.05, 0.5
+#: The ripple scan's speeds, in counts per sample, capped at this fraction of
+#: the fastest speed.
+SCAN_CPS = (0.5, 0.35)
 
 
 @dc.dataclass(frozen=True)
@@ -75,7 +127,9 @@ class IdentificationData:
     ``breakaway`` signed breakaway torques; ``ripple_*`` the scan samples;
     ``step_position``/``step_torque`` the torque-step runs (encoder positions);
     ``truth`` the simulated plant's values, for comparison only; ``ripple``
-    the fit of the scan that set the averaging windows (None if it failed).
+    the fit of the scan that set the averaging windows (None if it failed);
+    ``unmeasurable`` the commanded speeds the loop's estimator does not
+    measure (:func:`unmeasurable_speeds`).
     """
 
     config: SimConfig
@@ -92,6 +146,7 @@ class IdentificationData:
     step_torque: list[Array]
     truth: dict[str, float]
     ripple: RippleFit | None = None
+    unmeasurable: Array = dc.field(default_factory=lambda: np.empty(0))
 
     @property
     def period(self) -> float:
@@ -126,12 +181,21 @@ def plant_of(config: SimConfig, *, position: float = 0.0, velocity: float = 0.0)
     return Plant.from_config(config.plant.replace(position=position, velocity=velocity))
 
 
+def _torque_limit(config: SimConfig) -> float | None:
+    limit = config.controller.torque_limit
+    return None if limit is None else float(limit)
+
+
 def _loop(config: SimConfig, velocity: float, gain: float) -> Simulation:
-    """The PD velocity loop on a ramp, the joint already sliding at ``velocity``."""
+    """The PD velocity loop on a ramp, the joint already sliding at ``velocity``
+    (the configuration's estimator in the loop, its torque limit)."""
     cfg = config.replace(
         plant=config.plant.replace(position=0.0, velocity=velocity),
         controller=ControllerConfig(
-            kind="pd", inertia=config.controller.inertia, error_pole=gain, torque_limit=None
+            kind="pd",
+            inertia=config.controller.inertia,
+            error_pole=gain,
+            torque_limit=_torque_limit(config),
         ),
         reference=ReferenceConfig(kind="ramp", velocity=velocity, start=0.0),
     )
@@ -147,19 +211,64 @@ def _window_steps(velocity: float, period: float, ripple: float | None, seconds:
     return max(int(round(n * one / period)), 1)
 
 
+def count_velocity(count: Any, resolution: float, period: float) -> tuple[float, float]:
+    """Mean velocity of a run's counts [rad/s] and the relative spread of the
+    velocity over windows of :data:`WINDOW_COUNTS` counts (``inf`` when the
+    run moves by fewer counts than two windows)."""
+    c = np.asarray(count, dtype=np.float64)
+    n = c.size
+    if n < 2:
+        return 0.0, float("inf")
+    mean = float((c[-1] - c[0]) * resolution / ((n - 1) * period))
+    travelled = abs(c[-1] - c[0])
+    if mean == 0 or travelled < 2 * WINDOW_COUNTS:
+        return mean, float("inf")
+    w = max(int(round((n - 1) * WINDOW_COUNTS / travelled)), 1)
+    local = (c[w:] - c[:-w]) * resolution / (w * period)
+    return mean, float(np.std(local) / abs(mean))
+
+
+def _regular_edges(count: Any) -> bool:
+    c = np.asarray(count, dtype=np.int64)
+    edges = np.flatnonzero(np.diff(c) != 0)
+    travelled = abs(int(c[-1] - c[0])) if c.size else 0
+    if edges.size > 1.1 * travelled + 2:
+        return False
+    gaps = np.diff(edges)
+    if gaps.size < 3 or float(np.mean(gaps)) < 2:
+        return True  # a count or more per sample: the windows judge
+    return float(np.std(gaps) / np.mean(gaps)) <= SMOOTH_EDGES
+
+
+def _smooth_torque(torque: Array, ripple_amplitude: float) -> bool:
+    spread = float(np.std(torque))
+    allowed = SMOOTH_TORQUE * abs(float(np.mean(torque))) + ripple_amplitude / np.sqrt(2)
+    return bool(spread <= allowed)
+
+
 def _constant_velocity(
-    config: SimConfig, v: float, ripple: float | None, settle_s: float, measure_s: float
+    config: SimConfig,
+    v: float,
+    ripple: float | None,
+    settle_s: float,
+    measure_s: float,
+    ripple_amplitude: float = 0.0,
 ) -> tuple[float, float, float, bool]:
-    """Mean estimated velocity, mean torque, gain used and smoothness at ``v``."""
+    """Mean velocity of the counts, mean torque, gain used and smoothness at ``v``."""
     T = config.period
+    R = 2 * np.pi / config.encoder.pulses_per_rev
     best: tuple[float, float, float, bool] | None = None
     for gain in LOOP_GAINS:
         sim = _loop(config, v, gain)
         sim.run(steps=max(int(round(settle_s / T)), int(8 / gain / T)), record="none")
         r = sim.run(steps=_window_steps(v, T, ripple, measure_s))
-        ve = r.velocity_estimate
-        mean = float(np.mean(ve))
-        smooth = abs(mean / v - 1) <= SMOOTH_MEAN and float(np.std(ve)) <= SMOOTH_SPREAD * abs(v)
+        mean, spread = count_velocity(r.count, R, T)
+        smooth = (
+            abs(mean / v - 1) <= SMOOTH_MEAN
+            and spread <= SMOOTH_SPREAD
+            and _regular_edges(r.count)
+            and _smooth_torque(r.torque, ripple_amplitude)
+        )
         best = (mean, float(np.mean(r.torque)), gain, smooth)
         if smooth:
             break
@@ -167,16 +276,23 @@ def _constant_velocity(
     return best
 
 
-def _ripple_scan(config: SimConfig, seconds: float) -> tuple[Array, Array, Array]:
+def _ripple_scan(
+    config: SimConfig, seconds: float, cap: float | None = None
+) -> tuple[Array, Array, Array]:
     """Encoder position, torque and commanded velocity, settled, at 0.5 and
-    0.35 counts per sample in each direction, the same distance each."""
+    0.35 counts per sample in each direction (scaled down to at most ``cap``
+    [rad/s]), the same distance each."""
     T, R = config.period, 2 * np.pi / config.encoder.pulses_per_rev
     qs, taus, vs = [], [], []
-    for cps in (0.5, 0.35, -0.5, -0.35):
-        v = cps * R / T
-        sim = _loop(config, v, 100.0)
-        sim.run(steps=int(0.5 / T), record="none")
-        r = sim.run(steps=int(round(seconds * 0.5 / abs(cps) / T)))
+    top = MAX_TURN_PER_SAMPLE * config.encoder.pulses_per_rev if cap is None else cap * T / R
+    for cps in (*SCAN_CPS, *(-c for c in SCAN_CPS)):
+        v = float(np.sign(cps) * min(abs(cps), top * abs(cps) / SCAN_CPS[0])) * R / T
+        for gain in SCAN_GAINS:
+            sim = _loop(config, v, gain)
+            sim.run(steps=int(0.5 / T), record="none")
+            r = sim.run(steps=int(round(seconds * 0.5 / abs(v * T / R) / T)))
+            if _smooth_torque(r.torque, 0.0):
+                break
         qs.append(r.count * R)
         taus.append(r.torque)
         vs.append(np.full(len(r.torque), v))
@@ -188,13 +304,20 @@ def _encoder(config: SimConfig) -> Encoder:
     return Encoder.from_config(config.encoder, seed=config.seed)
 
 
-def _breakaway(config: SimConfig, ripple: float | None, peak: float) -> Array:
-    """Signed breakaway torques from four positions in each direction (NaN: none)."""
+def _breakaway(config: SimConfig, ripple: float | None, scale: float) -> Array:
+    """Signed breakaway torques from four positions in each direction (NaN: none),
+    on ramps at ``scale / 20`` per second up to ``BREAKAWAY_TOP * scale`` (at
+    most the torque limit): ``scale`` is a first breakaway torque
+    (:func:`friction_scale`), so the ramp takes ~20 s to it."""
     T = config.period
     enc = _encoder(config)
     R = enc.resolution
-    rate = peak / 20.0  # 20 s to the largest torque measured: the bias is ~1e-3 of it
-    n = int(round(1.5 * peak / rate / T))
+    top = BREAKAWAY_TOP * scale
+    limit = _torque_limit(config)
+    if limit is not None:
+        top = min(top, limit)
+    rate = scale / 20.0
+    n = max(int(round(top / rate / T)), 1)
     ramp = rate * T * np.arange(1, n + 1)
     spacing = (ripple or 0.0) / 4
     out = []
@@ -203,9 +326,153 @@ def _breakaway(config: SimConfig, ripple: float | None, peak: float) -> Array:
             q0 = (i * spacing // R + 0.5) * R
             plant = plant_of(config, position=q0)
             pos, _ = plant.simulate(sign * ramp, T)
-            moved = np.flatnonzero(enc.counts(pos) != enc.count(q0))
-            out.append(sign * ramp[moved[0]] if moved.size else np.nan)
+            out.append(sign * _breakaway_torque(enc.counts(pos), enc.count(q0), ramp))  # type: ignore[arg-type]
     return np.array(out)
+
+
+def _breakaway_torque(counts: Any, c0: int, ramp: Array) -> float:
+    """The ramp's torque when the joint broke away from the centre of count
+    ``c0`` (NaN if it never moved): the first count change comes late, the
+    joint creeping off with an acceleration growing linearly in time, so its
+    distance grows as ``(t - t0)^3``; ``t0`` is extrapolated from the times
+    of the first two changes (half a count and one and a half from the
+    start). A faster start (friction falling with speed) makes the second
+    come sooner and the correction smaller, never beyond the first change."""
+    off = np.abs(np.asarray(counts, dtype=np.int64) - c0)
+    first = np.flatnonzero(off >= 1)
+    if not first.size:
+        return float("nan")
+    i1 = int(first[0])
+    second = np.flatnonzero(off >= 2)
+    if not second.size:
+        return float(ramp[i1])
+    i2 = int(second[0])
+    r1, r2 = 0.5 ** (1 / 3), 1.5 ** (1 / 3)
+    alpha = (i2 - i1) / (r2 - r1)
+    i0 = min(max(i1 - alpha * r1, 0.0), float(i1))
+    return float(np.interp(i0, np.arange(ramp.size), ramp))
+
+
+#: The breakaway ramps go up to this multiple of the first breakaway torque
+#: (the ripple and the direction change it by less).
+BREAKAWAY_TOP = 1.25
+#: The doubling ramp that finds the friction's scale: from this torque [N m] ...
+SCALE_START = 1e-6
+#: ... doubling every this many seconds ...
+SCALE_DOUBLING_S = 0.25
+#: ... up to this torque [N m].
+SCALE_CEILING = 1e6
+
+
+def friction_scale(config: SimConfig) -> float:
+    """The torque [N m] at which the joint first moves (one count) on an
+    open-loop ramp from rest: up to the controller's torque limit if it has
+    one, else doubling from :data:`SCALE_START`. ``ValueError`` if it never
+    moves."""
+    T = config.period
+    enc = _encoder(config)
+    q0 = 0.5 * enc.resolution
+    limit = _torque_limit(config)
+    plant = plant_of(config, position=q0)
+    c0 = enc.count(q0)
+    if limit is not None:
+        ramp = limit * np.linspace(0.0, 1.0, max(int(round(5.0 / T)), 2))[1:]
+        pos, _ = plant.simulate(ramp, T)
+        moved = np.flatnonzero(enc.counts(pos) != c0)
+    else:
+        # One doubling at a time, stopping at the first that moves the joint.
+        per = max(int(round(SCALE_DOUBLING_S / T)), 1)
+        k = np.arange(1, per + 1) / per
+        moved = np.empty(0, dtype=np.int64)
+        torque = SCALE_START
+        while torque < SCALE_CEILING:
+            ramp = torque * 2.0**k
+            pos, _ = plant.simulate(ramp, T)
+            moved = np.flatnonzero(enc.counts(pos) != c0)
+            if moved.size:
+                break
+            torque *= 2.0
+    if not moved.size:
+        where = f"the torque limit {limit:g} N m" if limit is not None else f"{ramp[-1]:.3g} N m"
+        raise ValueError(
+            f"run_experiments: the joint does not move on a torque ramp up to {where}: its "
+            "breakaway torque is above it (controller.torque_limit below the plant's "
+            "static friction?)"
+        )
+    return float(ramp[moved[0]])
+
+
+def fastest_speed(config: SimConfig, torque: float, seconds: float = 3.0) -> float:
+    """The speed [rad/s] an open-loop constant ``torque`` reaches from rest in
+    ``seconds`` (measured from the counts over the last tenth), at most a
+    quarter turn per sample."""
+    T = config.period
+    enc = _encoder(config)
+    cap = MAX_TURN_PER_SAMPLE * 2 * np.pi / T
+    n = max(int(round(seconds / T)), 20)
+    pos, _ = plant_of(config).simulate(np.full(n, torque), T)
+    c = enc.counts(pos)
+    tail = max(n // 10, 2)
+    v = float((c[-1] - c[-tail]) * enc.resolution / ((tail - 1) * T))
+    return float(min(abs(v), cap))
+
+
+def default_speeds(
+    config: SimConfig,
+    n_speeds: int,
+    measure_s: float,
+    *,
+    min_speed: float | None = None,
+    max_speed: float | None = None,
+    scale: float,
+) -> Array:
+    """The default ladder: ``n_speeds`` log-spaced speeds [rad/s] from
+    ``min_speed`` (default :data:`MIN_COUNTS` counts over ``measure_s``) to
+    ``max_speed`` (default :func:`fastest_speed` at :data:`TORQUE_FRACTION` of
+    the torque limit, or :data:`BREAKAWAY_MULTIPLE` times ``scale``)."""
+    T, R = config.period, 2 * np.pi / config.encoder.pulses_per_rev
+    cap = MAX_TURN_PER_SAMPLE * 2 * np.pi / T
+    lo = MIN_COUNTS * R / measure_s if min_speed is None else min_speed
+    if max_speed is None:
+        limit = _torque_limit(config)
+        if limit is not None:
+            torque = TORQUE_FRACTION * limit
+        else:
+            torque = BREAKAWAY_MULTIPLE * scale
+        hi = fastest_speed(config, torque)
+    else:
+        hi = max_speed
+    hi = min(hi, cap)
+    if not hi > lo:
+        raise ValueError(
+            f"run_experiments: the fastest speed {hi:.4g} rad/s is not above the slowest "
+            f"{lo:.4g} rad/s (the torque available barely moves the joint, or min_speed is "
+            "too high): give speeds= or min_speed= explicitly"
+        )
+    return np.geomspace(lo, hi, n_speeds)
+
+
+def unmeasurable_speeds(config: SimConfig, speeds: Array, seconds: float) -> Array:
+    """The speeds [rad/s] the configuration's estimator does not measure: fed
+    the counts of an ideal constant speed over ``seconds`` (after as long
+    again to fill its window), its estimate is off on average by more than
+    :data:`ESTIMATE_MEAN` or spreads by more than :data:`ESTIMATE_SPREAD`."""
+    from encoder_ctrl.estimators import estimator_from_config
+
+    T = config.period
+    enc = _encoder(config)
+    R = enc.resolution
+    bad = []
+    n = max(int(round(seconds / T)), 10)
+    for v in speeds:
+        est = estimator_from_config(config.estimator, resolution=R, period=T)
+        t = T * np.arange(2 * n)
+        counts = enc.counts(0.5 * R + abs(float(v)) * t)
+        ve = np.asarray(est.process(counts).velocity)[n:]
+        mean = float(np.mean(ve))
+        if abs(mean / abs(v) - 1) > ESTIMATE_MEAN or float(np.std(ve)) > ESTIMATE_SPREAD * abs(v):
+            bad.append(float(v))
+    return np.array(bad)
 
 
 def _torque_steps(
@@ -250,12 +517,32 @@ def _quiet_windows(fn: Any) -> Any:
     return wrapper
 
 
+def _check_speeds(v: Array, fastest: float) -> None:
+    if v.ndim != 1 or v.size == 0 or not np.all(np.isfinite(v) & (v > 0) & (v <= fastest)):
+        raise ValueError(
+            f"run_experiments: speeds must be a list of speeds in (0, {fastest:.6g}] rad/s "
+            f"(a quarter turn per sample at this period), got "
+            f"{np.array2string(v, threshold=8)}"
+        )
+
+
+def _speeds_arg(value: Any, name: str) -> Array:
+    if isinstance(value, (str, bytes)):
+        raise TypeError(f"run_experiments: {name} must be numbers (rad/s), got {value!r}")
+    arr = np.asarray(value)
+    if arr.dtype.kind not in "fiu":
+        raise TypeError(f"run_experiments: {name} must be numbers (rad/s), got dtype {arr.dtype}")
+    return arr.astype(float)
+
+
 @_quiet_windows
 def run_experiments(
     config_or_plant: SimConfig | Plant | None = None,
     *,
     speeds: Any = None,
     n_speeds: int = 12,
+    min_speed: float | None = None,
+    max_speed: float | None = None,
     settle_s: float = 0.5,
     measure_s: float = 1.0,
     scan_s: float = 4.0,
@@ -268,11 +555,21 @@ def run_experiments(
     Parameters
     ----------
     config_or_plant : SimConfig or Plant, optional
-        The joint (plant, encoder, estimator, period). A bare ``Plant`` gets
-        the paper's encoder, estimator and period. Default: the paper preset.
+        The joint (plant, encoder, estimator, period, the controller's torque
+        limit). A bare ``Plant`` gets the paper's encoder, estimator and
+        period. Default: the paper preset.
     speeds : array_like of float, optional
-        Constant speeds in counts per sample (each run in both directions);
-        default ``n_speeds`` log-spaced from 0.5 to 100.
+        Constant speeds [rad/s] (each run in both directions). Default:
+        ``n_speeds`` log-spaced from ``min_speed`` to ``max_speed``.
+    min_speed : float, optional
+        Slowest default speed [rad/s]; default :data:`MIN_COUNTS` counts of the
+        encoder over one averaging time ``measure_s``.
+    max_speed : float, optional
+        Fastest default speed [rad/s]; default the steady speed of an
+        open-loop torque of :data:`TORQUE_FRACTION` of
+        ``controller.torque_limit`` (without a limit,
+        :data:`BREAKAWAY_MULTIPLE` times the measured breakaway torque), at
+        most a quarter turn per sample.
     settle_s, measure_s : float
         Settling time and least averaging time of each constant-velocity run [s].
     scan_s : float
@@ -283,6 +580,13 @@ def run_experiments(
     quick : bool
         Shorter experiments (``QUICK_*``: 8 speeds, 0.3 s averages, 1 s scans)
         for tests and a first look; the explicit arguments above are ignored.
+
+    Warns
+    -----
+    IdentificationWarning
+        Speeds the configuration's estimator cannot measure (see
+        :func:`unmeasurable_speeds`): the loop runs on a coarse estimate
+        there, and such runs are dropped if they stick-slip.
     """
     name = "run_experiments"
     for flag, value in (("breakaway", breakaway), ("inertia", inertia), ("quick", quick)):
@@ -294,33 +598,50 @@ def run_experiments(
     if quick:
         n_speeds, measure_s, scan_s = QUICK_SPEEDS, QUICK_MEASURE_S, QUICK_SCAN_S
     config = _config_of(config_or_plant)
-    T, R = config.period, 2 * np.pi / config.encoder.pulses_per_rev
+    T = config.period
     friction = config.plant.friction
     if all(getattr(friction, k, 0.0) == 0 for k in ("viscous", "coulomb", "static")):
         raise ValueError(
             f"{name}: the plant has no friction (plant.friction: viscous, coulomb and static "
             "all 0): there is nothing to identify"
         )
-    fastest = MAX_TURN_PER_SAMPLE * config.encoder.pulses_per_rev
+    fastest = MAX_TURN_PER_SAMPLE * 2 * np.pi / T
+    bounds: dict[str, float | None] = {}
+    for label, given in (("min_speed", min_speed), ("max_speed", max_speed)):
+        bounds[label] = (
+            None
+            if given is None
+            else check_real(given, name, label, low=0.0, high=fastest, low_open=True, unit="rad/s")
+        )
+    if speeds is not None:
+        if min_speed is not None or max_speed is not None:
+            raise ValueError(f"{name}: give speeds, or min_speed/max_speed, not both")
+        v_cmd = _speeds_arg(speeds, "speeds")
+        _check_speeds(v_cmd, fastest)
+    scale = friction_scale(config)
     if speeds is None:
-        cps = np.geomspace(0.5, 100.0, n_speeds)
-    else:
-        if isinstance(speeds, (str, bytes)):
-            raise TypeError(f"{name}: speeds must be numbers (counts per sample), got {speeds!r}")
-        cps = np.asarray(speeds)
-        if cps.dtype.kind not in "fiu":
-            raise TypeError(
-                f"{name}: speeds must be numbers (counts per sample), got dtype {cps.dtype}"
-            )
-        cps = cps.astype(float)
-    if (
-        cps.ndim != 1
-        or cps.size == 0
-        or not np.all(np.isfinite(cps) & (cps > 0) & (cps <= fastest))
-    ):
-        raise ValueError(
-            f"{name}: speeds must be a list of counts per sample in (0, {fastest:g}] "
-            f"(a quarter turn per sample of this encoder), got {np.array2string(cps, threshold=8)}"
+        v_cmd = default_speeds(
+            config,
+            n_speeds,
+            float(measure_s),
+            min_speed=bounds["min_speed"],
+            max_speed=bounds["max_speed"],
+            scale=scale,
+        )
+    blind = unmeasurable_speeds(config, v_cmd, float(measure_s))
+    if blind.size:
+        est = config.estimator
+        warnings.warn(
+            f"{name}: the estimator of the loop (estimator.kind = {est.kind!r}) does not "
+            f"measure {blind.size} of the {v_cmd.size} speeds "
+            f"({', '.join(f'{v:.3g}' for v in blind)} rad/s): on the counts of an ideal "
+            "constant speed its estimate is off by more "
+            f"than {100 * ESTIMATE_MEAN:g} % on average or spreads by more than "
+            f"{100 * ESTIMATE_SPREAD:g} %. The velocity loop runs on that estimate there (runs "
+            "that stick-slip are dropped); a longer window (estimator.max_steps) or a lower "
+            "pulse threshold measures slower speeds",
+            IdentificationWarning,
+            stacklevel=3,
         )
     rq, rt, rv = _ripple_scan(config, scan_s)
     rip: RippleFit | None
@@ -331,12 +652,15 @@ def run_experiments(
     except ValueError:
         rip = None
     ripple = rip.period if rip is not None and rip.detected else None
-    command = np.concatenate([cps, -cps]) * R / T
-    runs = [_constant_velocity(config, float(v), ripple, settle_s, measure_s) for v in command]
+    amplitude = rip.amplitude if rip is not None and rip.detected else 0.0
+    command = np.concatenate([v_cmd, -v_cmd])
+    runs = [
+        _constant_velocity(config, float(v), ripple, settle_s, measure_s, amplitude)
+        for v in command
+    ]
     vel, tq, gains, smooth = (np.array(x) for x in zip(*runs))
     smooth = smooth.astype(bool)
-    peak = float(np.max(np.abs(tq))) if tq.size else 1.0
-    brk = _breakaway(config, ripple, peak) if breakaway else np.empty(0)
+    brk = _breakaway(config, ripple, scale) if breakaway else np.empty(0)
     fast = float(np.max(np.abs(vel[smooth]))) if np.any(smooth) else 0.0
     steps = _torque_steps(config, vel[smooth], tq[smooth], fast) if inertia and fast else ([], [])
     p = config.plant
@@ -362,4 +686,5 @@ def run_experiments(
         step_torque=steps[1],
         truth=truth,
         ripple=rip,
+        unmeasurable=blind,
     )

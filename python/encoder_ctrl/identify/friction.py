@@ -4,9 +4,13 @@
 ``scipy.optimize.least_squares`` (bounds ``>= 0``, robust ``soft_l1`` loss
 scaled to the residuals of a first, plain fit); the standard errors come from
 the Jacobian at the solution, ``s^2 (J^T J)^-1`` with ``s^2`` the residual
-variance (at least ``(1e-3 RMS torque)^2``). Samples at zero velocity say
-nothing about sliding friction and are left out; breakaway torques, if
-given, enter as the map's limit at ``v -> 0`` (``Fc + Fs``).
+variance (at least ``(1e-3 RMS torque)^2``), times the integrated
+autocorrelation time of the residuals in the order given (samples of a log
+are not independent: filtered noise, a ripple, a slow drift), so that they
+match the spread of the estimates over repeated noisy data. Samples at
+standstill (``|v| <= standstill``, default only ``v = 0``) say nothing about
+sliding friction and are left out; breakaway torques, if given, enter as
+samples of the map's limit at ``v -> 0`` (``Fc + Fs``).
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ import warnings
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 import tomli_w
 
 from encoder_ctrl.friction import FrictionParams
@@ -23,11 +28,23 @@ from encoder_ctrl.identify._common import (
     Array,
     IdentificationWarning,
     check_flag,
+    check_real,
     finite_array,
     least_squares,
 )
 
-__all__ = ["PARAM_NAMES", "PARAM_UNITS", "FrictionFit", "count_speeds", "fit_friction"]
+__all__ = [
+    "PARAM_NAMES",
+    "PARAM_UNITS",
+    "FrictionFit",
+    "correlation_time",
+    "count_speeds",
+    "fit_friction",
+    "standstill_threshold",
+]
+
+#: :func:`standstill_threshold`: this many times the velocity noise.
+STANDSTILL_SIGMAS = 5.0
 
 #: The fitted coefficients, in the order of :class:`FrictionParams`.
 PARAM_NAMES = ("viscous", "coulomb", "static", "stribeck")
@@ -59,6 +76,12 @@ PLAUSIBLE_SPEED = 1e4
 #: speed is no smaller than ``exp(-STRIBECK_EXPONENT)``: a faster decay is
 #: invisible in the data (an outlier could otherwise drive it to 1e23).
 STRIBECK_EXPONENT = 50.0
+#: ... and in any case at most this [s^2/rad^2] (``FrictionParams`` takes up
+#: to 1e15): data at standstill mistaken for slow sliding never overflow it.
+STRIBECK_MAX = 1e12
+#: Lags of the residuals' autocorrelation summed at most, as a fraction of
+#: the samples (the sum also stops at the first lag of negative correlation).
+MAX_LAG_FRACTION = 0.1
 #: ... and the static friction to this multiple of the torque's 90th percentile.
 STATIC_TORQUE_FACTOR = 10.0
 #: A sample whose residual exceeds this many robust standard deviations is
@@ -93,6 +116,17 @@ class FrictionFit:
     inertia : float or None
         ``M`` [kg m^2] when known (an :func:`~encoder_ctrl.identify.fit_inertia`
         result attached by :meth:`with_inertia`), written by :meth:`to_toml`.
+    standstill : float
+        The velocity threshold [rad/s]: samples with ``|v| <= standstill``
+        were taken as standstill and left out (``n_standstill`` of them;
+        with 0 only samples at exactly ``v = 0``).
+    n_breakaway : int
+        Breakaway torques among the samples (the map's limit at ``v -> 0``).
+    correlation_time : float
+        The residuals' integrated autocorrelation time [samples] the standard
+        errors include (1: independent samples).
+    block : int
+        Samples per mean fitted (``from_samples``' block means; 1: samples).
     """
 
     params: FrictionParams
@@ -105,6 +139,19 @@ class FrictionFit:
     warnings: tuple[str, ...] = ()
     by_direction: dict[str, FrictionFit] = dc.field(default_factory=dict)
     inertia: float | None = None
+    standstill: float = 0.0
+    n_standstill: int = 0
+    n_breakaway: int = 0
+    correlation_time: float = 1.0
+    block: int = 1
+
+    def _blocks(self) -> str:
+        if self.block == 1:
+            return ""
+        return (
+            f", with those of blocks not steady sliding; the fit is of means of blocks of "
+            f"{self.block} samples"
+        )
 
     def predict(self, velocity: Any) -> Array:
         """The fitted map at ``velocity`` [rad/s] (0 where ``v = 0``); a
@@ -153,6 +200,11 @@ class FrictionFit:
             f"friction fit ({self.direction} direction{'s' if self.direction == 'both' else ''}, "
             f"{self.n_samples} samples, {self.n_speeds} distinct speeds): "
             f"residual RMS {self.residual_rms:.3g} N m",
+            f"  standstill: |v| <= {self.standstill:.4g} rad/s ({self.n_standstill} samples "
+            f"left out{self._blocks()}); {self.n_breakaway} breakaway torques fitted as the "
+            "limit at v -> 0; "
+            f"standard errors for a residual correlation time of "
+            f"{self.correlation_time:.3g} samples",
         ]
         if self.inertia is not None:
             lines.append(f"  M  = {self.inertia:.6g} kg m^2")
@@ -213,15 +265,47 @@ def _upper_bounds(u: Array, y: Array) -> Array:
     (so that one outlier does not lift the bound)."""
     slowest = float(np.min(u[u > 0])) if np.any(u > 0) else 1.0
     peak = max(float(np.quantile(np.abs(y), 0.9)), 1e-300)
-    return np.array([np.inf, np.inf, STATIC_TORQUE_FACTOR * peak, STRIBECK_EXPONENT / slowest**2])
+    stribeck = min(STRIBECK_EXPONENT / slowest**2, STRIBECK_MAX)
+    return np.array([np.inf, np.inf, STATIC_TORQUE_FACTOR * peak, stribeck])
+
+
+def correlation_time(r: Array) -> float:
+    """Integrated autocorrelation time of ``r`` in samples, ``1 + 2 sum rho_k``
+    over the lags up to the first negative sum of a pair (Geyer's initial
+    positive sequence), at most :data:`MAX_LAG_FRACTION` of the samples; 1
+    for independent samples, never below 1."""
+    n = r.size
+    if n < 8:
+        return 1.0
+    x = r - np.mean(r)
+    var = float(x @ x)
+    if var <= 0:
+        return 1.0
+    nfft = 1 << int(np.ceil(np.log2(2 * n)))
+    f = np.fft.rfft(x, nfft)
+    acf = np.fft.irfft(f * np.conj(f), nfft)[:n] / var
+    kmax = max(int(MAX_LAG_FRACTION * n), 1)
+    total = 1.0
+    for k in range(1, kmax, 2):
+        pair = float(acf[k] + (acf[k + 1] if k + 1 < n else 0.0))
+        if pair <= 0:
+            break
+        total += 2 * pair
+    return max(total, 1.0)
 
 
 def _fit_speeds(
-    u: Array, y: Array, free: tuple[bool, ...], loss: str
-) -> tuple[Array, Array, float]:
+    u: Array,
+    y: Array,
+    free: tuple[bool, ...],
+    loss: str,
+    order: npt.NDArray[np.intp] | None = None,
+) -> tuple[Array, Array, float, float]:
     """Bounded robust least squares of ``y = B u + Fc + Fs exp(-Ft u^2)``.
 
-    Returns the coefficients, their standard errors and the residual RMS.
+    Returns the coefficients, their standard errors, the residual RMS and
+    the residuals' correlation time (over the samples ``order`` selects, in
+    that order; default all) that the standard errors include.
     """
     upper = _upper_bounds(u, y)
     x0 = np.minimum(_initial(u, y), 0.5 * upper)
@@ -258,11 +342,12 @@ def _fit_speeds(
     dof = max(u.size - z.size, 1)
     floor = NOISE_FLOOR * float(np.sqrt(np.mean(y * y)))
     s2 = max(float(np.sum(r * r)) / dof, floor * floor)
+    tau_c = correlation_time(r if order is None else r[order])
     jm = jac(z)
-    cov = s2 * np.linalg.pinv(jm.T @ jm)
+    cov = tau_c * s2 * np.linalg.pinv(jm.T @ jm)
     err = np.full(4, np.inf)
     err[mask] = np.sqrt(np.clip(np.diag(cov), 0.0, None))
-    return full(z), err, float(np.sqrt(np.mean(r * r)))
+    return full(z), err, float(np.sqrt(np.mean(r * r))), tau_c
 
 
 def fit_friction(
@@ -272,6 +357,7 @@ def fit_friction(
     breakaway: Any = None,
     separate: bool = False,
     loss: str = "soft_l1",
+    standstill: float = 0.0,
 ) -> FrictionFit:
     """Fit ``tau(v) = B v + (Fc + Fs exp(-Ft v^2)) sgn(v)`` (eq. 13).
 
@@ -279,7 +365,13 @@ def fit_friction(
     ----------
     velocity, torque : array_like of float
         Matching samples [rad/s], [N m]: per-speed means of constant-velocity
-        runs, or raw samples of a log. Samples with ``v = 0`` are left out.
+        runs, or raw samples of a log (in time order: the standard errors
+        account for the correlation of neighbouring samples).
+    standstill : float
+        Velocity threshold [rad/s]: samples with ``|v| <= standstill`` are
+        taken as standstill and left out (default 0: only ``v = 0``). For a
+        log with velocity noise, a few times the noise at rest
+        (:func:`standstill_threshold` estimates one).
     breakaway : array_like of float, optional
         Measured breakaway torques [N m], signed by direction; each is a
         sample of the map's limit ``(Fc + Fs) sgn`` at ``v -> 0``.
@@ -307,6 +399,9 @@ def fit_friction(
     v = finite_array(velocity, "fit_friction", "velocity", limit=MAX_SPEED)
     tau = finite_array(torque, "fit_friction", "torque", limit=MAX_TORQUE)
     separate = check_flag(separate, "fit_friction", "separate")
+    still = check_real(
+        standstill, "fit_friction", "standstill", low=0.0, high=MAX_SPEED, unit="rad/s"
+    )
     if not isinstance(loss, str) or loss not in LOSSES:
         raise ValueError(f"fit_friction: loss must be one of {', '.join(LOSSES)}, got {loss!r}")
     if v.size != tau.size:
@@ -319,11 +414,16 @@ def fit_friction(
         if breakaway is None
         else finite_array(breakaway, "fit_friction", "breakaway", limit=MAX_TORQUE)
     )
-    moving = v != 0
+    moving = np.abs(v) > still if still > 0 else v != 0
     if not np.any(moving):
+        which = (
+            "has a nonzero velocity (all zeros?)"
+            if still == 0
+            else f"is faster than the standstill threshold {still:g} rad/s (standstill too high?)"
+        )
         raise ValueError(
-            "fit_friction: no sample has a nonzero velocity (all zeros?): "
-            "sliding friction cannot be identified from a joint at rest"
+            f"fit_friction: no sample {which}: sliding friction cannot be identified "
+            "from a joint at rest"
         )
     if not np.any(tau[moving] != 0) and not np.any(brk != 0):
         raise ValueError(
@@ -340,7 +440,10 @@ def fit_friction(
             "moving); flip the sign of the torque (or of the velocity) to match"
         )
     _warn_units(v[moving])
-    fit = _fit(v[moving], tau[moving], brk, loss, "both")
+    n_still = int(v.size - np.count_nonzero(moving))
+    fit = dc.replace(
+        _fit(v[moving], tau[moving], brk, loss, "both"), standstill=still, n_standstill=n_still
+    )
     if not separate:
         return fit
     subs = {}
@@ -397,7 +500,7 @@ def _fit(v: Array, tau: Array, brk: Array, loss: str, direction: str) -> Frictio
             f"static and stribeck cannot be identified from {n_speeds} distinct speeds "
             f"(need >= {MIN_SPEEDS_STRIBECK}); held at 0"
         )
-    x, err, rms = _fit_speeds(u, y, free, loss)
+    x, err, rms, tau_c = _fit_speeds(u, y, free, loss, order=np.arange(v.size))
     upper = _upper_bounds(u, y)
     if free[3] and x[2] > 0 and x[3] >= (1 - 1e-9) * upper[3]:
         notes.append(
@@ -437,4 +540,20 @@ def _fit(v: Array, tau: Array, brk: Array, loss: str, direction: str) -> Frictio
         direction=direction,
         identified=identified,
         warnings=tuple(notes),
+        n_breakaway=int(brk.size),
+        correlation_time=tau_c,
     )
+
+
+def standstill_threshold(velocity: Any) -> float:
+    """A standstill threshold [rad/s] for a log of velocity in time order:
+    :data:`STANDSTILL_SIGMAS` times the velocity noise, estimated from the
+    sample-to-sample differences (their robust spread, MAD, over ``sqrt 2``:
+    the motion's own changes between samples are small against white noise).
+    0 for a velocity without noise (exact, or quantised to steps)."""
+    v = finite_array(velocity, "standstill_threshold", "velocity", limit=MAX_SPEED)
+    if v.size < 3:
+        return 0.0
+    d = np.diff(v)
+    sigma = 1.4826 * float(np.median(np.abs(d - np.median(d)))) / np.sqrt(2)
+    return float(STANDSTILL_SIGMAS * sigma)

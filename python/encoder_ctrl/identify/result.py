@@ -12,11 +12,18 @@ import numpy as np
 from encoder_ctrl.identify._common import Array, IdentificationWarning
 from encoder_ctrl.identify.dynamics import InertiaFit, RippleFit, fit_inertia
 from encoder_ctrl.identify.experiments import IdentificationData
-from encoder_ctrl.identify.friction import PARAM_NAMES, FrictionFit, fit_friction
+from encoder_ctrl.identify.friction import (
+    PARAM_NAMES,
+    FrictionFit,
+    fit_friction,
+    standstill_threshold,
+)
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
+
+    from encoder_ctrl.config import SimConfig
 
 __all__ = ["Identification", "identify", "stribeck_figure"]
 
@@ -37,7 +44,8 @@ class Identification:
     """Friction (with ``M`` attached when measured), ripple and inertia fits,
     and the ``(velocity, torque)`` samples the friction was fitted to; from
     experiments also the commanded velocities of the ``runs`` and those
-    ``dropped`` as not smooth."""
+    ``dropped`` as not smooth, and ``setup``: the estimator, speeds and
+    torque limit they ran with, in words."""
 
     friction: FrictionFit
     velocity: Array
@@ -48,10 +56,37 @@ class Identification:
     truth: dict[str, float] | None = None
     dropped: Array = dc.field(default_factory=lambda: np.empty(0))
     runs: int = 0
+    setup: str = ""
 
     def to_toml(self) -> str:
         """The controller's nominal parameters (``FrictionFit.to_toml``)."""
         return self.friction.to_toml()
+
+    def apply(self, config: SimConfig) -> SimConfig:
+        """``config`` with the identified controller model.
+
+        ``controller.nominal`` takes the fitted ``viscous, coulomb, static,
+        stribeck`` (the section's other fields, its kind included, are kept;
+        a configuration without one gets a ``"static"`` section), and
+        ``controller.inertia`` the fitted ``M`` when it was measured.
+        Everything else of ``config`` (plant, encoder, estimator, reference,
+        period, the controller's gains and limits) is unchanged.
+        """
+        from encoder_ctrl.config import FrictionConfig, SimConfig
+
+        if not isinstance(config, SimConfig):
+            raise TypeError(
+                f"Identification.apply: config must be a SimConfig, got {type(config).__name__}"
+            )
+        base = config.controller.nominal
+        if base is None:
+            base = FrictionConfig(kind="static")
+        nominal = base.replace(**self.friction.values())
+        changes: dict[str, Any] = {"nominal": nominal}
+        if self.friction.inertia is not None:
+            changes["inertia"] = self.friction.inertia
+        result: SimConfig = config.replace(controller=config.controller.replace(**changes))
+        return result
 
     def values(self) -> dict[str, float]:
         """``inertia`` (when measured) and the four friction coefficients."""
@@ -88,6 +123,8 @@ class Identification:
     def report(self) -> str:
         """A short plain-text report: the fits, their errors, the warnings."""
         parts = [self.friction.report()]
+        if self.setup:
+            parts.append(self.setup)
         if self.runs:
             line = f"constant-velocity runs: {self.runs - self.dropped.size} of {self.runs} smooth"
             if self.dropped.size:
@@ -157,7 +194,9 @@ class Identification:
 
 
 def identify(data: IdentificationData, *, separate: bool = True) -> Identification:
-    """Fit friction, inertia and ripple to ``data`` (breakaway torques: a check)."""
+    """Fit friction (the breakaway torques as samples of its limit at
+    ``v -> 0``), inertia and ripple to ``data``. A torque-step experiment that
+    cannot be fitted leaves the friction fit standing, with a warning."""
     brk = data.breakaway[np.isfinite(data.breakaway)]
     if data.breakaway.size and brk.size < data.breakaway.size:
         warnings.warn(
@@ -165,13 +204,22 @@ def identify(data: IdentificationData, *, separate: bool = True) -> Identificati
             IdentificationWarning,
             stacklevel=2,
         )
-    # The breakaway torques are a check, not data of the fit: they carry the
-    # ripple at the rest position and the ramp's detection lag.
-    fit = fit_friction(data.velocity, data.torque, separate=separate)
+    # The four ramps per direction start a quarter ripple period apart, so
+    # the ripple cancels in their mean; the ramp's detection lag is ~1e-3.
+    fit = fit_friction(data.velocity, data.torque, breakaway=brk, separate=separate)
     inertia = None
     if data.step_position:
-        inertia = fit_inertia(data.step_position, data.step_torque, data.period, fit.params)
-        fit = fit.with_inertia(inertia.inertia)
+        try:
+            inertia = fit_inertia(data.step_position, data.step_torque, data.period, fit.params)
+        except ValueError as e:
+            warnings.warn(
+                f"identify: the inertia is not identified ({e}); the friction fit stands, "
+                "controller.inertia keeps its value",
+                IdentificationWarning,
+                stacklevel=2,
+            )
+        else:
+            fit = fit.with_inertia(inertia.inertia)
     ripple = data.ripple
     if ripple is not None and not ripple.detected:
         warnings.warn(
@@ -190,7 +238,36 @@ def identify(data: IdentificationData, *, separate: bool = True) -> Identificati
         truth=dict(data.truth),
         dropped=data.command[~data.smooth],
         runs=int(data.command.size),
+        setup=_setup(data),
     )
+
+
+def _setup(data: IdentificationData) -> str:
+    """The experiments' estimator, speeds and torque limit, in words."""
+    cfg = data.config
+    est = cfg.estimator
+    keep = ("min_pulses", "rel_accuracy", "max_steps") if est.kind == "backward" else None
+    fields = {
+        k: v
+        for k, v in est.to_dict().items()
+        if k != "kind" and v is not None and (keep is None or k in keep)
+    }
+    shown = ", ".join(f"{k} = {v}" for k, v in fields.items())
+    speeds = np.abs(data.command)
+    limit = cfg.controller.torque_limit
+    line = (
+        f"experiments: the loop's estimator estimator.kind = {est.kind!r} ({shown}) at "
+        f"T = {cfg.period:g} s, R = 2 pi / {cfg.encoder.pulses_per_rev}; speeds "
+        f"{float(np.min(speeds)):.4g} to {float(np.max(speeds)):.4g} rad/s; torque limit "
+        + ("none" if limit is None else f"{limit:g} N m")
+    )
+    if data.unmeasurable.size:
+        line += (
+            "; the estimator does not measure "
+            + ", ".join(f"{v:.3g}" for v in data.unmeasurable)
+            + " rad/s"
+        )
+    return line
 
 
 def draw_stribeck(ax: Axes, ident: Identification, *, max_points: int = 5000) -> None:
@@ -244,11 +321,96 @@ def stribeck_figure(ident: Identification, title: str | None = None) -> Figure:
     return fig
 
 
-def from_samples(velocity: Any, torque: Any, *, separate: bool = True) -> Identification:
-    """Identification of friction alone from raw samples (a log)."""
-    fit = fit_friction(velocity, torque, separate=separate)
+#: :func:`from_samples`: samples per block mean, by default ...
+BLOCK = 50
+#: ... for a log of at least this many samples (a shorter one is taken as
+#: samples of the map, one per speed: no blocks, standstill only at v = 0).
+MIN_LOG = 20 * BLOCK
+#: ... and a block is steady when its velocity's standard deviation is at
+#: most this fraction of its mean (a block across a change of speed is not).
+BLOCK_STEADY = 0.1
+
+
+def block_means(
+    velocity: Any, torque: Any, block: int, standstill: float
+) -> tuple[Array, Array, int]:
+    """Means of ``velocity`` and ``torque`` over consecutive blocks of
+    ``block`` samples, keeping the blocks wholly above ``standstill`` in one
+    direction and steady (:data:`BLOCK_STEADY`). Returns the means and the
+    number of samples in dropped blocks."""
+    from encoder_ctrl.identify._common import finite_array
+
+    v = finite_array(velocity, "from_samples", "velocity")
+    tau = finite_array(torque, "from_samples", "torque")
+    if v.size != tau.size:
+        raise ValueError(
+            f"from_samples: velocity and torque must have the same length, got {v.size} "
+            f"and {tau.size}"
+        )
+    n = (v.size // block) * block
+    vb, tb = v[:n].reshape(-1, block), tau[:n].reshape(-1, block)
+    mv = vb.mean(axis=1)
+    one_way = np.all(np.abs(vb) > standstill, axis=1) & (
+        np.all(vb > 0, axis=1) | np.all(vb < 0, axis=1)
+    )
+    steady = vb.std(axis=1) <= BLOCK_STEADY * np.abs(mv)
+    keep = one_way & steady
+    return mv[keep], tb.mean(axis=1)[keep], int(v.size - block * np.count_nonzero(keep))
+
+
+def from_samples(
+    velocity: Any,
+    torque: Any,
+    *,
+    separate: bool = True,
+    standstill: float | None = None,
+    breakaway: Any = None,
+    block: int | None = None,
+) -> Identification:
+    """Identification of friction alone from raw samples of a log (in time order).
+
+    ``standstill`` [rad/s]: samples with ``|v|`` at most this are taken as
+    standstill and left out; default :func:`standstill_threshold` of the
+    velocity (five times its noise; 0 for a noiseless velocity). The report
+    states the threshold used. ``block``: the fit takes the means of
+    consecutive blocks of this many samples (default :data:`BLOCK`), each
+    wholly sliding one way and steady (velocity spread within
+    :data:`BLOCK_STEADY` of its mean): the noise averages down, a vibration
+    faster than a block averages out, the blocks are nearly independent (so
+    the standard errors hold) and the samples of a change of speed, where
+    inertia and not friction takes the torque, are left out; 1
+    fits the samples themselves. A log shorter than :data:`MIN_LOG` samples
+    is taken as samples of the map (one per speed): by default no blocks and
+    standstill only at ``v = 0``. ``breakaway``: measured breakaway torques,
+    fitted as the map's limit at ``v -> 0``.
+    """
+    from encoder_ctrl.identify._common import check_int
+
+    n = int(np.size(velocity))
+    log = n >= MIN_LOG
+    if standstill is None:
+        still = standstill_threshold(velocity) if log else 0.0
+    else:
+        still = standstill
+    if block is None:
+        block = BLOCK if log else 1
+    if check_int(block, "from_samples", "block", low=1, high=10**9) == 1:
+        fit = fit_friction(
+            velocity, torque, separate=separate, standstill=still, breakaway=breakaway
+        )
+        v_fit, t_fit = velocity, torque
+    else:
+        v_fit, t_fit, dropped = block_means(velocity, torque, block, still)
+        if v_fit.size == 0:
+            raise ValueError(
+                f"from_samples: no block of {block} samples is steady sliding (all above the "
+                f"standstill threshold {still:.4g} rad/s, one way, velocity spread within "
+                f"{100 * BLOCK_STEADY:g} %): give a shorter block, or block=1"
+            )
+        fit = fit_friction(v_fit, t_fit, separate=separate, standstill=still, breakaway=breakaway)
+        fit = dc.replace(fit, n_standstill=dropped, block=block)
     return Identification(
         friction=fit,
-        velocity=np.asarray(velocity, dtype=np.float64).reshape(-1),
-        torque=np.asarray(torque, dtype=np.float64).reshape(-1),
+        velocity=np.asarray(v_fit, dtype=np.float64).reshape(-1),
+        torque=np.asarray(t_fit, dtype=np.float64).reshape(-1),
     )
