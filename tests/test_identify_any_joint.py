@@ -325,3 +325,14 @@ def test_standard_errors_match_the_spread_over_noisy_trials() -> None:
         err.append([fit.stderr[n] for n in fit.values()])
     ratio = np.mean(err, axis=0) / np.std(est, axis=0, ddof=1)
     assert np.all((ratio >= 1 / 1.4) & (ratio <= 1.4)), ratio
+
+
+def test_no_smooth_run_is_refused_with_the_reason(user_config: SimConfig) -> None:
+    # The Kalman filter's default tuning is too slow for this loop: every run oscillates.
+    laggy = user_config.replace(estimator=user_config.estimator.replace(kind="kalman"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IdentificationWarning)
+        data = run_experiments(laggy, quick=True, breakaway=False, inertia=False)
+        assert not np.any(data.smooth)
+        with pytest.raises(ValueError, match=r"none of the 16 constant-velocity runs was smooth"):
+            data.fit()

@@ -262,9 +262,9 @@ def run_identify(args: argparse.Namespace, error: type[Exception]) -> int:
                     max_speed=args.max_speed,
                     n_speeds=args.n_speeds,
                 )
+                ident = data.fit()
             except (ValueError, TypeError) as e:
                 raise error(_option_named(str(e))) from None
-            ident = data.fit()
         else:
             ident = _from_log(args, error)
     try:

@@ -204,6 +204,14 @@ def identify(data: IdentificationData, *, separate: bool = True) -> Identificati
             IdentificationWarning,
             stacklevel=2,
         )
+    if data.velocity.size == 0:
+        est = data.config.estimator
+        raise ValueError(
+            f"identify: none of the {data.command.size} constant-velocity runs was smooth (the "
+            "velocity loop stick-slips or oscillates at every speed with the loop's estimator, "
+            f"estimator.kind = {est.kind!r}): there is no sliding friction to fit; try other "
+            "speeds (speeds=, min_speed=) or another estimator"
+        )
     # The four ramps per direction start a quarter ripple period apart, so
     # the ripple cancels in their mean; the ramp's detection lag is ~1e-3.
     fit = fit_friction(data.velocity, data.torque, breakaway=brk, separate=separate)
