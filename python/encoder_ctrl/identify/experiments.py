@@ -9,9 +9,9 @@ estimator's delay; every run is one call into the Rust core.
   The ramp's ceiling is the controller's torque limit, or, without one, a
   doubling ramp first finds the scale of the friction.
 * Speeds: in rad/s, from the joint. The slowest gives
-  :data:`MIN_COUNTS` counts over one averaging time; the fastest is the
-  steady speed an open-loop torque of :data:`TORQUE_FRACTION` of the torque
-  limit reaches (without a limit, :data:`BREAKAWAY_MULTIPLE` times the
+  ``MIN_COUNTS`` counts over one averaging time; the fastest is the
+  steady speed an open-loop torque of ``TORQUE_FRACTION`` of the torque
+  limit reaches (without a limit, ``BREAKAWAY_MULTIPLE`` times the
   breakaway torque), at most a quarter turn per sample.
 * Ripple scan: two slow constant speeds in each direction under a stiff PD
   velocity loop; torque against the encoder position.
@@ -22,7 +22,7 @@ estimator's delay; every run is one call into the Rust core.
   speeds a loop stick-slips (the Stribeck slope is negative and the
   estimate late); each speed tries the gains in turn and keeps the first
   smooth run (mean within 3 % of the command, and the velocity of the counts
-  over windows of :data:`WINDOW_COUNTS` counts within 20 % of it), else it
+  over windows of ``WINDOW_COUNTS`` counts within 20 % of it), else it
   is dropped.
 * Inertia: open-loop torque steps (+-25 %) from steady sliding at a fast
   measured speed, each direction.
@@ -129,7 +129,7 @@ class IdentificationData:
     ``truth`` the simulated plant's values, for comparison only; ``ripple``
     the fit of the scan that set the averaging windows (None if it failed);
     ``unmeasurable`` the commanded speeds the loop's estimator does not
-    measure (:func:`unmeasurable_speeds`).
+    measure (``unmeasurable_speeds``).
     """
 
     config: SimConfig
@@ -213,7 +213,7 @@ def _window_steps(velocity: float, period: float, ripple: float | None, seconds:
 
 def count_velocity(count: Any, resolution: float, period: float) -> tuple[float, float]:
     """Mean velocity of a run's counts [rad/s] and the relative spread of the
-    velocity over windows of :data:`WINDOW_COUNTS` counts (``inf`` when the
+    velocity over windows of ``WINDOW_COUNTS`` counts (``inf`` when the
     run moves by fewer counts than two windows)."""
     c = np.asarray(count, dtype=np.float64)
     n = c.size
@@ -308,7 +308,7 @@ def _breakaway(config: SimConfig, ripple: float | None, scale: float) -> Array:
     """Signed breakaway torques from four positions in each direction (NaN: none),
     on ramps at ``scale / 20`` per second up to ``BREAKAWAY_TOP * scale`` (at
     most the torque limit): ``scale`` is a first breakaway torque
-    (:func:`friction_scale`), so the ramp takes ~20 s to it."""
+    (``friction_scale``), so the ramp takes ~20 s to it."""
     T = config.period
     enc = _encoder(config)
     R = enc.resolution
@@ -367,7 +367,7 @@ SCALE_CEILING = 1e6
 def friction_scale(config: SimConfig) -> float:
     """The torque [N m] at which the joint first moves (one count) on an
     open-loop ramp from rest: up to the controller's torque limit if it has
-    one, else doubling from :data:`SCALE_START`. ``ValueError`` if it never
+    one, else doubling from ``SCALE_START``. ``ValueError`` if it never
     moves."""
     T = config.period
     enc = _encoder(config)
@@ -427,9 +427,9 @@ def default_speeds(
     scale: float,
 ) -> Array:
     """The default ladder: ``n_speeds`` log-spaced speeds [rad/s] from
-    ``min_speed`` (default :data:`MIN_COUNTS` counts over ``measure_s``) to
-    ``max_speed`` (default :func:`fastest_speed` at :data:`TORQUE_FRACTION` of
-    the torque limit, or :data:`BREAKAWAY_MULTIPLE` times ``scale``)."""
+    ``min_speed`` (default ``MIN_COUNTS`` counts over ``measure_s``) to
+    ``max_speed`` (default ``fastest_speed`` at ``TORQUE_FRACTION`` of
+    the torque limit, or ``BREAKAWAY_MULTIPLE`` times ``scale``)."""
     T, R = config.period, 2 * np.pi / config.encoder.pulses_per_rev
     cap = MAX_TURN_PER_SAMPLE * 2 * np.pi / T
     lo = MIN_COUNTS * R / measure_s if min_speed is None else min_speed
@@ -456,7 +456,7 @@ def unmeasurable_speeds(config: SimConfig, speeds: Array, seconds: float) -> Arr
     """The speeds [rad/s] the configuration's estimator does not measure: fed
     the counts of an ideal constant speed over ``seconds`` (after as long
     again to fill its window), its estimate is off on average by more than
-    :data:`ESTIMATE_MEAN` or spreads by more than :data:`ESTIMATE_SPREAD`."""
+    ``ESTIMATE_MEAN`` or spreads by more than ``ESTIMATE_SPREAD``."""
     from encoder_ctrl.estimators import estimator_from_config
 
     T = config.period
@@ -562,13 +562,13 @@ def run_experiments(
         Constant speeds [rad/s] (each run in both directions). Default:
         ``n_speeds`` log-spaced from ``min_speed`` to ``max_speed``.
     min_speed : float, optional
-        Slowest default speed [rad/s]; default :data:`MIN_COUNTS` counts of the
+        Slowest default speed [rad/s]; default ``MIN_COUNTS`` counts of the
         encoder over one averaging time ``measure_s``.
     max_speed : float, optional
         Fastest default speed [rad/s]; default the steady speed of an
-        open-loop torque of :data:`TORQUE_FRACTION` of
+        open-loop torque of ``TORQUE_FRACTION`` of
         ``controller.torque_limit`` (without a limit,
-        :data:`BREAKAWAY_MULTIPLE` times the measured breakaway torque), at
+        ``BREAKAWAY_MULTIPLE`` times the measured breakaway torque), at
         most a quarter turn per sample.
     settle_s, measure_s : float
         Settling time and least averaging time of each constant-velocity run [s].
@@ -585,7 +585,7 @@ def run_experiments(
     -----
     IdentificationWarning
         Speeds the configuration's estimator cannot measure (see
-        :func:`unmeasurable_speeds`): the loop runs on a coarse estimate
+        ``unmeasurable_speeds``): the loop runs on a coarse estimate
         there, and such runs are dropped if they stick-slip.
     """
     name = "run_experiments"

@@ -43,7 +43,7 @@ __all__ = [
     "standstill_threshold",
 ]
 
-#: :func:`standstill_threshold`: this many times the velocity noise.
+#: ``standstill_threshold``: this many times the velocity noise.
 STANDSTILL_SIGMAS = 5.0
 
 #: The fitted coefficients, in the order of :class:`FrictionParams`.
@@ -260,8 +260,8 @@ def _jac(x: Array, u: Array) -> Array:
 
 def _upper_bounds(u: Array, y: Array) -> Array:
     """Upper bounds of ``B, Fc, Fs, Ft``: the Stribeck decay no faster than
-    :data:`STRIBECK_EXPONENT` at the slowest speed, the static friction at
-    most :data:`STATIC_TORQUE_FACTOR` times the torque's 90th percentile
+    ``STRIBECK_EXPONENT`` at the slowest speed, the static friction at
+    most ``STATIC_TORQUE_FACTOR`` times the torque's 90th percentile
     (so that one outlier does not lift the bound)."""
     slowest = float(np.min(u[u > 0])) if np.any(u > 0) else 1.0
     peak = max(float(np.quantile(np.abs(y), 0.9)), 1e-300)
@@ -272,7 +272,7 @@ def _upper_bounds(u: Array, y: Array) -> Array:
 def correlation_time(r: Array) -> float:
     """Integrated autocorrelation time of ``r`` in samples, ``1 + 2 sum rho_k``
     over the lags up to the first negative sum of a pair (Geyer's initial
-    positive sequence), at most :data:`MAX_LAG_FRACTION` of the samples; 1
+    positive sequence), at most ``MAX_LAG_FRACTION`` of the samples; 1
     for independent samples, never below 1."""
     n = r.size
     if n < 8:
@@ -371,7 +371,7 @@ def fit_friction(
         Velocity threshold [rad/s]: samples with ``|v| <= standstill`` are
         taken as standstill and left out (default 0: only ``v = 0``). For a
         log with velocity noise, a few times the noise at rest
-        (:func:`standstill_threshold` estimates one).
+        (``standstill_threshold`` estimates one).
     breakaway : array_like of float, optional
         Measured breakaway torques [N m], signed by direction; each is a
         sample of the map's limit ``(Fc + Fs) sgn`` at ``v -> 0``.
@@ -547,7 +547,7 @@ def _fit(v: Array, tau: Array, brk: Array, loss: str, direction: str) -> Frictio
 
 def standstill_threshold(velocity: Any) -> float:
     """A standstill threshold [rad/s] for a log of velocity in time order:
-    :data:`STANDSTILL_SIGMAS` times the velocity noise, estimated from the
+    ``STANDSTILL_SIGMAS`` times the velocity noise, estimated from the
     sample-to-sample differences (their robust spread, MAD, over ``sqrt 2``:
     the motion's own changes between samples are small against white noise).
     0 for a velocity without noise (exact, or quantised to steps)."""

@@ -344,7 +344,7 @@ def block_means(
 ) -> tuple[Array, Array, int]:
     """Means of ``velocity`` and ``torque`` over consecutive blocks of
     ``block`` samples, keeping the blocks wholly above ``standstill`` in one
-    direction and steady (:data:`BLOCK_STEADY`). Returns the means and the
+    direction and steady (``BLOCK_STEADY``). Returns the means and the
     number of samples in dropped blocks."""
     from encoder_ctrl.identify._common import finite_array
 
@@ -378,16 +378,16 @@ def from_samples(
     """Identification of friction alone from raw samples of a log (in time order).
 
     ``standstill`` [rad/s]: samples with ``|v|`` at most this are taken as
-    standstill and left out; default :func:`standstill_threshold` of the
+    standstill and left out; default ``standstill_threshold`` of the
     velocity (five times its noise; 0 for a noiseless velocity). The report
     states the threshold used. ``block``: the fit takes the means of
-    consecutive blocks of this many samples (default :data:`BLOCK`), each
+    consecutive blocks of this many samples (default ``BLOCK``), each
     wholly sliding one way and steady (velocity spread within
-    :data:`BLOCK_STEADY` of its mean): the noise averages down, a vibration
+    ``BLOCK_STEADY`` of its mean): the noise averages down, a vibration
     faster than a block averages out, the blocks are nearly independent (so
     the standard errors hold) and the samples of a change of speed, where
     inertia and not friction takes the torque, are left out; 1
-    fits the samples themselves. A log shorter than :data:`MIN_LOG` samples
+    fits the samples themselves. A log shorter than ``MIN_LOG`` samples
     is taken as samples of the map (one per speed): by default no blocks and
     standstill only at ``v = 0``. ``breakaway``: measured breakaway torques,
     fitted as the map's limit at ``v -> 0``.
