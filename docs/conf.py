@@ -21,13 +21,14 @@ author = "encoder_ctrl developers"
 copyright = "2026, encoder_ctrl developers"
 extensions = ["sphinx.ext.autodoc", "sphinx.ext.mathjax", "numpydoc"]
 numpydoc_show_class_members = False
+numpydoc_attributes_as_param_list = True
 numpydoc_validation_checks: set[str] = set()
 autodoc_typehints = "none"
 autodoc_member_order = "bysource"
 exclude_patterns = ["_build", "_generated", "examples"]
 html_theme = "alabaster"
 html_static_path: list[str] = []
-nitpicky = False
+nitpicky = True
 
 
 def _run_examples(app: object) -> None:

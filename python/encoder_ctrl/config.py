@@ -164,7 +164,7 @@ class _Section:
             raise KeyError(e.update_message()) from None
 
     def _core_dict(self) -> dict[str, Any]:
-        """:meth:`to_dict`, computed once per (immutable) section: what is
+        """``to_dict()``, computed once per (immutable) section: what is
         handed to the core, never to the caller."""
         cached: dict[str, Any] | None = self.__dict__.get("_core_dict_cache")
         if cached is None:
@@ -710,7 +710,7 @@ class _SimConfigMethods(_Section):
         """Check every value in the core; raises ``ValueError``/``TypeError``
         naming the field's path. Nothing runs. What this passes, a run of
         the configuration accepts (its length too: ``duration`` at most
-        :data:`MAX_RUN_STEPS` periods)."""
+        ``MAX_RUN_STEPS`` periods)."""
         check_config_dict(self.to_dict())
 
     def to_toml(self) -> str:
@@ -718,7 +718,7 @@ class _SimConfigMethods(_Section):
 
         Every field is written, those of the kinds not chosen too; unset
         optional fields (``None``) are left out. A value of the wrong type
-        is refused as :meth:`to_dict` refuses it.
+        is refused as ``to_dict()`` refuses it.
         """
         self._core_dict()
         return tomli_w.dumps(_toml_table(self))
@@ -854,7 +854,7 @@ MAX_RUN_STEPS = 10**9
 def check_config_dict(data: Mapping[str, Any]) -> None:
     """Check a configuration's dict (:meth:`SimConfig.to_dict`) as a run
     would: every value in the core, then the run's length (``duration`` at
-    most :data:`MAX_RUN_STEPS` periods). A range error of the top-level
+    most ``MAX_RUN_STEPS`` periods). A range error of the top-level
     ``period`` that the core reports at a section that copies it
     (``estimator.period``) names ``period``, the field the user set."""
     try:
@@ -866,7 +866,7 @@ def check_config_dict(data: Mapping[str, Any]) -> None:
 
 def check_run_length(data: Mapping[str, Any]) -> None:
     """Refuse a configuration dict (its period and duration already valid)
-    whose run needs more than :data:`MAX_RUN_STEPS` steps, naming ``duration``."""
+    whose run needs more than ``MAX_RUN_STEPS`` steps, naming ``duration``."""
     period, duration = float(data["period"]), float(data["duration"])
     if duration / period > MAX_RUN_STEPS:
         reason = (

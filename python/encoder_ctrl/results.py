@@ -298,7 +298,7 @@ class SimResult:
 
         They are the core's summary of every step, the same whatever was
         recorded (``record="all"``, ``"none"`` or ``N``); a result built from
-        columns alone (:meth:`from_columns`) is summarised from them. Sums of
+        columns alone (``from_columns()``) is summarised from them. Sums of
         squares are compensated (Neumaier), within an ulp or so of the exact
         sum however long the run.
 

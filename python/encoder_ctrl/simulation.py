@@ -57,7 +57,7 @@ __all__ = [
 StepRecord = _core.StepRecord
 
 #: Share of a run's steps (recorded or not) above which the estimator's window at its
-#: cap ``m`` draws a :class:`WindowAtCapWarning`.
+#: cap ``m`` draws a ``WindowAtCapWarning``.
 WINDOW_AT_CAP_WARN = 0.5
 
 
@@ -66,7 +66,7 @@ WINDOW_AT_CAP_WARN = 0.5
 #: ``partial`` (a :class:`SimResult`).
 DivergenceError = _core.DivergenceError
 
-#: A run stopped by :meth:`Simulation.cancel` (from any thread), with the
+#: A run stopped by ``Simulation.cancel()`` (from any thread), with the
 #: steps completed as ``partial`` (a :class:`SimResult`).
 Cancelled = _core.Cancelled
 
@@ -117,7 +117,7 @@ class Simulation(_core.Simulation):
 
     Threads: a simulation may be shared; its calls are serialised (a call
     waits, GIL released, for the one in progress in another thread), and
-    :meth:`cancel` stops a ``run()`` from any thread. ``copy.deepcopy`` gives
+    ``cancel()`` stops a ``run()`` from any thread. ``copy.deepcopy`` gives
     an independent simulation in the same state; pickling is refused (the
     state lives in the compiled core): pickle its ``config`` instead.
     """
@@ -182,10 +182,10 @@ class Simulation(_core.Simulation):
         recorded.
 
         A backward-difference window at its cap ``m`` in more than half the
-        steps (recorded or not) draws a :class:`WindowAtCapWarning`.
+        steps (recorded or not) draws a ``WindowAtCapWarning``.
 
         Ctrl-C stops the run within about a millisecond with
-        ``KeyboardInterrupt``, and :meth:`cancel` (from another thread) with
+        ``KeyboardInterrupt``, and ``cancel()`` (from another thread) with
         :class:`Cancelled`; either, a numerical failure
         (:class:`DivergenceError`, a ``RuntimeError`` naming the likely cause)
         or too little memory for the records (``MemoryError``, raised before

@@ -354,7 +354,7 @@ def compare(
         The logs' count column, sampling period ``T`` [s] and counts per
         revolution ``N``.
     estimators : str or sequence of str, optional
-        Names from :data:`NAMES` (comma-separated in a string); default all.
+        Names from ``NAMES`` (comma-separated in a string); default all.
     quick : bool
         Shorter motions and thinner sweeps (tests, a first look).
     progress : bool
@@ -364,7 +364,7 @@ def compare(
     config : SimConfig, optional
         Compare on this joint instead of the paper's: the known motions
         scaled to its encoder, period and torque limit (the same counts per
-        sample, see :class:`~encoder_ctrl.comparison.motions.Joint`), its
+        sample, see ``Joint``), its
         closed loop (plant, controller, reference, period; ``duration``),
         the frequency responses at its period. With ``logs``, its encoder
         and period stand for ``pulses_per_rev`` and ``period`` unless given.

@@ -191,7 +191,7 @@ PAPER_BACKWARD: Tuning = {"min_pulses": PAPER["min_pulses"], "max_steps": PAPER[
 
 
 def parse_estimators(names: str | Sequence[str] | None) -> list[str]:
-    """The estimators to compare: all of :data:`NAMES`, or a comma-separated
+    """The estimators to compare: all of ``NAMES``, or a comma-separated
     list (or sequence) of them. Raises ``ValueError`` naming an unknown one."""
     if names is None:
         return list(NAMES)

@@ -41,7 +41,7 @@ class RippleFit:
     errors from zero, the line is present at every scan speed, and it is
     significant against noise and a linear trend: ``p_value`` (the F-test of
     the sine against a level and trend per speed, times the number of
-    independent periods scanned) below :data:`RIPPLE_ALPHA`. A constant
+    independent periods scanned) below ``RIPPLE_ALPHA``. A constant
     torque, a trend or pure noise is not a ripple. ``periods``/``rss`` hold
     the scan (residual sum of squares).
     """

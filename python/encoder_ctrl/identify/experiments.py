@@ -130,7 +130,7 @@ class IdentificationData:
     ``truth`` the simulated plant's values, for comparison only; ``ripple``
     the fit of the scan that set the averaging windows (None if it failed);
     ``presliding`` the torque experiments at rest of
-    :func:`~encoder_ctrl.identify.presliding.presliding_experiments` (None
+    ``presliding_experiments`` (None
     when not run);
     ``unmeasurable`` the commanded speeds the loop's estimator does not
     measure (``unmeasurable_speeds``).

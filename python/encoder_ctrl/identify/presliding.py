@@ -35,7 +35,7 @@ several rest positions, measure it through the encoder:
 
 :func:`fit_presliding` refuses data without presliding (a static-friction
 joint stays exactly at rest below breakaway: nothing moves), with too small
-an excursion to resolve (fewer than :data:`MIN_EXCURSION_COUNTS` counts: a
+an excursion to resolve (fewer than ``MIN_EXCURSION_COUNTS`` counts: a
 stiffness beyond ``g0 / (MIN_EXCURSION_COUNTS R)``), and data that slid
 (an excursion beyond the presliding bound's :data:`MAX_EXCURSION_RATIO`).
 """
@@ -208,7 +208,7 @@ def fit_presliding(
     ValueError
         No presliding (the joint never left its count: a static-friction
         joint, or a stiffness beyond what the encoder resolves), an
-        excursion under :data:`MIN_EXCURSION_COUNTS` counts, or one beyond
+        excursion under ``MIN_EXCURSION_COUNTS`` counts, or one beyond
         the presliding bound (the joint slid: the torque reached breakaway).
     """
     from encoder_ctrl.identify._common import least_squares
@@ -368,7 +368,7 @@ def presliding_experiments(
     """Run the slow sine and the square wave of amplitude
     ``PRESLIDING_AMPLITUDE * breakaway`` on ``config``'s plant from ``runs``
     rest positions (spread over a ripple period and, by ``k / runs`` of a
-    count, over a count), each after :data:`SETTLE_S` at zero torque.
+    count, over a count), each after ``SETTLE_S`` at zero torque.
 
     ``torque_noise`` [N m]: Gaussian noise (seeded by ``seed``) added to the
     torque the plant receives each period; the data carry the commanded
