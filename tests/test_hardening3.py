@@ -103,7 +103,11 @@ CALLS: list[tuple[str, Callable[..., Any], dict[str, Any]]] = [
     ),
     ("Euler", ec.Euler, {"resolution": R, "period": T}),
     ("FixedWindow", ec.FixedWindow, {"resolution": R, "period": T, "steps": 4}),
-    ("Differentiator", ec.Differentiator, {"resolution": R, "period": T, "cutoff_hz": 50.0}),
+    (
+        "Differentiator",
+        ec.Differentiator,
+        {"resolution": R, "period": T, "cutoff_hz": 50.0, "noise": 0.01, "seed": 5},
+    ),
     ("Foaw", ec.Foaw, {"resolution": R, "period": T, "max_steps": 20, "noise_band": 1.0}),
     (
         "KalmanFilter",

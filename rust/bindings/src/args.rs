@@ -62,6 +62,7 @@ pub mod n {
         meas_var,
         min_pulses,
         move_time,
+        noise,
         noise_band,
         nonparametric_bound,
         offset,

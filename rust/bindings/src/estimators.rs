@@ -343,6 +343,14 @@ estimator_methods!(PyFixedWindow, FixedWindow, "fixed", {
 /// paper compares against, Fig. 3):
 /// ``v(k) = a v(k-1) + (1 - a) (theta(k) - theta(k-1)) / T``,
 /// ``a = exp(-2 pi cutoff_hz T)``. No certified bound (``bound`` is ``inf``).
+///
+/// ``noise`` [rad/s], >= 0: the standard deviation of additive Gaussian
+/// noise on the output (the drive's analogue output), ``v(k) + noise n(k)``
+/// with ``n(k)`` standard normal, drawn from ``seed`` (reproducible; a
+/// stream of its own, not the encoder's); the filter state stays
+/// noise-free. ``reset()`` restarts the stream; 0 (the default) draws
+/// nothing. ``from_config`` builds with seed 0 (a simulation draws from its
+/// configuration's ``seed``).
 #[pyclass(
     name = "Differentiator",
     module = "encoder_ctrl._core",
@@ -357,16 +365,20 @@ estimator_methods!(PyDifferentiator, Differentiator, "differentiator", {
     #[new]
     #[pyo3(signature = (
         resolution, period, cutoff_hz = Real::new(DifferentiatorConfig::default().cutoff_hz),
+        noise = Real::new(DifferentiatorConfig::default().noise), seed = Int::new(0),
     ))]
     fn new(
         resolution: Real<n::resolution>,
         period: Real<n::period>,
         cutoff_hz: Real<n::cutoff_hz>,
+        noise: Real<n::noise>,
+        seed: Int<n::seed>,
     ) -> BindResult<Self> {
         let section = DifferentiatorConfig {
             cutoff_hz: cutoff_hz.0,
+            noise: noise.0,
         };
-        let inner = alone(section, resolution.0, period.0)?;
+        let inner = alone(section, resolution.0, period.0)?.reseeded(seed.0);
         Ok(PyDifferentiator {
             inner: Shared::new("Differentiator", inner),
         })
@@ -378,10 +390,28 @@ estimator_methods!(PyDifferentiator, Differentiator, "differentiator", {
         Ok(self.inner.lock(py)?.cutoff_hz())
     }
 
+    /// Standard deviation ``sigma`` [rad/s] of the additive Gaussian noise
+    /// on the output (0: none).
+    #[getter]
+    fn noise(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.noise())
+    }
+
+    /// Seed of the output noise's stream.
+    #[getter]
+    fn seed(&self, py: Python<'_>) -> BindResult<i64> {
+        Ok(self.inner.lock(py)?.seed())
+    }
+
     fn __repr__(&self, py: Python<'_>) -> BindResult<String> {
         let e = self.inner.lock(py)?;
+        let noise = if e.noise() > 0.0 {
+            format!(", noise={:?}, seed={}", e.noise(), e.seed())
+        } else {
+            String::new()
+        };
         Ok(format!(
-            "Differentiator(resolution={:?}, period={:?}, cutoff_hz={:?})",
+            "Differentiator(resolution={:?}, period={:?}, cutoff_hz={:?}{noise})",
             e.resolution(),
             e.period(),
             e.cutoff_hz()

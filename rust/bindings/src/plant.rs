@@ -426,6 +426,20 @@ impl PyPlant {
             .set_state_with(position.0, velocity.0, bristle_deflection.0)?)
     }
 
+    /// The torque acting on the joint at the end of the last step [N m]: the
+    /// output ``tau_a`` of the torque loop (``torque_bandwidth_hz``), the
+    /// last commanded torque when the loop is ideal; 0 after ``set_state``.
+    #[getter]
+    fn applied_torque(&self) -> f64 {
+        self.inner.applied_torque()
+    }
+
+    /// Bandwidth ``f`` [Hz] of the first-order torque loop, ``None`` when ideal.
+    #[getter]
+    fn torque_bandwidth_hz(&self) -> Option<f64> {
+        self.inner.torque_bandwidth_hz()
+    }
+
     /// Bristle deflection ``z`` [rad] of LuGre friction (0.0 under the static map).
     #[getter]
     fn bristle_deflection(&self) -> f64 {

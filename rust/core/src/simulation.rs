@@ -5,10 +5,18 @@
 //! `theta = c(k) R`, estimate `v`, evaluate the law with `q = theta`,
 //! `qd = v` against the reference at `t_k`, then hold `tau` over
 //! `[t_k, t_k + T)` while the plant integrates.
+//!
+//! The drive model: with a delay of `d` samples ([`Simulation::with_delay`],
+//! `Config::delay_steps`) the torque computed at step `k` is held over
+//! `[t_{k+d}, t_{k+d} + T)` instead, and zero torque is held over the first
+//! `d` periods; the plant's own torque loop
+//! (`PlantConfig::torque_bandwidth_hz`) then shapes what acts on the joint.
+
+use std::collections::VecDeque;
 
 use crate::chunks::Pacer;
 pub use crate::config::{AnyController, AnyEstimator, AnyReference};
-use crate::config::{Config, IntegratorConfig, Rk4Config};
+use crate::config::{Config, IntegratorConfig, Rk4Config, MAX_DELAY_STEPS};
 use crate::controllers::Controller;
 use crate::encoder::Encoder;
 use crate::error::{
@@ -61,6 +69,10 @@ pub struct Simulation {
     /// The cosine reference's last libm angle and values
     /// ([`CosineReference::at_from`](crate::references::CosineReference::at_from)).
     reference_origin: Option<(f64, f64, f64)>,
+    /// Drive delay `d` \[samples\].
+    delay_steps: usize,
+    /// The torques computed but not yet applied (at most `d`, oldest first).
+    pending: VecDeque<f64>,
 }
 
 impl Simulation {
@@ -120,7 +132,33 @@ impl Simulation {
             step: 0,
             failed: None,
             reference_origin: None,
+            delay_steps: 0,
+            pending: VecDeque::new(),
         })
+    }
+
+    /// The same loop with a drive delay of `steps` samples, in
+    /// `[0, MAX_DELAY_STEPS]`: the torque computed at step `k` is applied
+    /// from step `k + steps` on, zero torque before the first one arrives.
+    /// Only before the first step.
+    pub fn with_delay(mut self, steps: i64) -> CoreResult<Self> {
+        let d = require_int_in("Simulation", "delay_steps", steps, 0, MAX_DELAY_STEPS)?;
+        if self.step != 0 {
+            return Err(CoreError::invalid(
+                "Simulation",
+                "delay_steps",
+                "set before the first step",
+                format!("a loop at step {}", self.step),
+            ));
+        }
+        self.delay_steps = d;
+        self.pending = VecDeque::with_capacity(d);
+        Ok(self)
+    }
+
+    /// Drive delay \[samples\].
+    pub fn delay_steps(&self) -> usize {
+        self.delay_steps
     }
 
     /// Build the whole loop from a configuration: encoder, estimator,
@@ -135,7 +173,8 @@ impl Simulation {
             p.plant,
             p.reference,
             p.period,
-        )
+        )?
+        .with_delay(p.delay_steps as i64)
     }
 
     /// The paper's experiment ([`Config::paper`]), with the preset's
@@ -219,7 +258,20 @@ impl Simulation {
             AnyReference::Cosine(c) => c.at_from(t, &mut self.reference_origin),
             other => other.at(t),
         };
-        let torque = self.controller.update(theta, v, &reference);
+        let computed = self.controller.update(theta, v, &reference);
+        // What the plant receives this period: the torque computed
+        // `delay_steps` samples ago (zero until the first one arrives). A
+        // non-finite torque fails the step where it is computed.
+        let torque = if self.delay_steps == 0 || !computed.is_finite() {
+            computed
+        } else {
+            self.pending.push_back(computed);
+            if self.pending.len() > self.delay_steps {
+                self.pending.pop_front().unwrap_or(0.0)
+            } else {
+                0.0
+            }
+        };
         let stepped = if torque.is_finite() {
             self.plant.step_in_loop(torque, self.period)
         } else {

@@ -112,13 +112,19 @@ section! {
     DifferentiatorConfig {
         /// Cut-off `fc` [Hz], > 0.
         cutoff_hz: f64 = p::DIFFERENTIATOR_CUTOFF_HZ,
+        /// Standard deviation `sigma` [rad/s], >= 0, of additive Gaussian
+        /// noise on the drive's analogue output (the filter state stays
+        /// noise-free), drawn from the configuration's `seed` in a stream of
+        /// its own; 0: none.
+        noise: f64 = 0.0,
     }
 }
 
 impl Build for DifferentiatorConfig {
     type Output = Differentiator;
     fn build(&self, c: &BuildContext, path: &str) -> CoreResult<Differentiator> {
-        Differentiator::new(c.resolution, c.period, self.cutoff_hz).map_err(|e| locate(e, path))
+        Differentiator::with_noise(c.resolution, c.period, self.cutoff_hz, self.noise, 0)
+            .map_err(|e| locate(e, path))
     }
 }
 
@@ -253,6 +259,7 @@ impl Differentiator {
     pub fn config(&self) -> EstimatorConfig {
         EstimatorConfig::Differentiator(DifferentiatorConfig {
             cutoff_hz: self.cutoff_hz(),
+            noise: self.noise(),
         })
     }
 }
@@ -392,7 +399,10 @@ mod tests {
             }),
             EstimatorConfig::Euler(EulerConfig {}),
             EstimatorConfig::Fixed(FixedConfig { steps: 11 }),
-            EstimatorConfig::Differentiator(DifferentiatorConfig { cutoff_hz: 37.5 }),
+            EstimatorConfig::Differentiator(DifferentiatorConfig {
+                cutoff_hz: 37.5,
+                noise: 0.0,
+            }),
             EstimatorConfig::Foaw(FoawConfig {
                 max_steps: 23,
                 noise_band: 1.7,

@@ -28,7 +28,9 @@ use serde::de::{DeserializeSeed, IntoDeserializer, MapAccess};
 use serde::{Deserializer, Serialize};
 
 use crate::encoder::Encoder;
-use crate::error::{require_nonnegative, require_positive_finite, CoreError, CoreResult};
+use crate::error::{
+    require_int_in, require_nonnegative, require_positive_finite, CoreError, CoreResult,
+};
 use crate::friction::FrictionParams;
 use crate::plant::Plant;
 use crate::preset as p;
@@ -171,10 +173,20 @@ section! {
         period: f64 = p::PERIOD,
         /// Length of a whole run [s], >= 0 (8 s: two periods of the reference).
         duration: f64 = p::DURATION,
-        /// Seed of every random element (the encoder's edge errors).
+        /// Seed of every random element (the encoder's edge errors and the
+        /// differentiator's output noise, each in a stream of its own).
         seed: i64 = 0,
+        /// Drive delay [samples], in `[0, MAX_DELAY_STEPS]`: the torque
+        /// computed from sample `k` reaches the plant from sample
+        /// `k + delay_steps` on (zero torque before the first computed one
+        /// arrives); 0: applied at once.
+        delay_steps: i64 = 0,
     }
 }
+
+/// Largest drive delay accepted [samples] (`Config::delay_steps`): 2^20,
+/// about 17 minutes at 1 kHz (the queue holds one number per sample).
+pub const MAX_DELAY_STEPS: i64 = 1 << 20;
 
 /// The parts a configuration builds, consistent with each other (the
 /// estimator and controller use the encoder's resolution and the period).
@@ -187,6 +199,8 @@ pub struct Parts {
     pub reference: AnyReference,
     /// Control period `T` [s].
     pub period: f64,
+    /// Drive delay [samples] (`Config::delay_steps`).
+    pub delay_steps: usize,
 }
 
 /// The schema of the whole tree, for Python's dataclasses and docs.
@@ -240,6 +254,14 @@ impl Config {
     pub fn build(&self) -> CoreResult<Parts> {
         require_positive_finite("Config", "period", self.period).map_err(|e| e.at(""))?;
         require_nonnegative("Config", "duration", self.duration).map_err(|e| e.at(""))?;
+        let delay_steps = require_int_in(
+            "Config",
+            "delay_steps",
+            self.delay_steps,
+            0,
+            MAX_DELAY_STEPS,
+        )
+        .map_err(|e| e.at(""))?;
         let encoder = self.encoder.build(self.seed, "encoder")?;
         let plant = self.plant.build("plant")?;
         let context = BuildContext {
@@ -248,13 +270,18 @@ impl Config {
             plant_inertia: self.plant.inertia,
             plant_friction: self.plant.friction.params("plant.friction")?,
         };
+        let estimator = match self.estimator.build(&context, "estimator")? {
+            AnyEstimator::Differentiator(d) => AnyEstimator::Differentiator(d.reseeded(self.seed)),
+            other => other,
+        };
         Ok(Parts {
-            estimator: self.estimator.build(&context, "estimator")?,
+            estimator,
             plant,
             controller: self.controller.build(&context, "controller")?,
             reference: self.reference.build(&context, "reference")?,
             encoder,
             period: self.period,
+            delay_steps,
         })
     }
 

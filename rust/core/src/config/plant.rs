@@ -276,6 +276,11 @@ section! {
         velocity: f64 = 0.0,
         /// The flexible mode; none for a rigid joint.
         flexible: Option<FlexibleConfig> = None,
+        /// Bandwidth `f` [Hz], > 0, of the drive's first-order current
+        /// (torque) loop `d tau_a/dt = 2 pi f (tau_c - tau_a)` between the
+        /// commanded torque `tau_c` and the torque `tau_a` acting on the
+        /// joint. None: ideal (the command acts at once).
+        torque_bandwidth_hz: Option<f64> = None,
     }
 }
 
@@ -314,6 +319,7 @@ impl PlantConfig {
             flexible,
             (self.position, self.velocity),
         )
+        .and_then(|plant| plant.with_torque_bandwidth(self.torque_bandwidth_hz))
         .map_err(|e| locate(e, path))
     }
 }
@@ -337,6 +343,7 @@ impl Plant {
             position,
             velocity,
             flexible: self.flexible().map(FlexibleMode::config),
+            torque_bandwidth_hz: self.torque_bandwidth_hz(),
         }
     }
 }

@@ -5,7 +5,12 @@ use super::deque::History;
 use super::{
     backward_velocity, check_common, check_window, inverse_window_time, VelocityEstimator,
 };
-use crate::error::{require_positive_finite, CoreResult};
+use crate::encoder::edge_uniform;
+use crate::error::{require_nonnegative, require_positive_finite, CoreResult};
+
+/// Mixed into the seed of the differentiator's output noise, so its stream
+/// differs from the encoder's edge errors drawn from the same seed.
+const NOISE_STREAM: u64 = 0x6E6F_6973_655F_7631;
 
 /// Fixed `n`-step backward difference; `min(k, n)` steps at start-up.
 #[derive(Debug, Clone)]
@@ -119,6 +124,13 @@ impl VelocityEstimator for Euler {
 ///
 /// Not a backward difference: no certified bound, so `bound` is `inf`;
 /// `window` is 1 (0 on the first sample).
+///
+/// With `noise` `sigma > 0` \[rad/s\] the output of sample `k` is
+/// `v(k) + sigma n(k)`, `n(k)` standard normal (Box-Muller on two SplitMix64
+/// uniforms that depend only on `(seed, k)`): the drive's analogue output
+/// noise. The filter state `v(k)` stays noise-free (the noise is on the
+/// output only), `reset` restarts the stream at `k = 0`, and `sigma = 0`
+/// draws nothing.
 #[derive(Debug, Clone)]
 pub struct Differentiator {
     resolution: f64,
@@ -127,16 +139,40 @@ pub struct Differentiator {
     alpha: f64,
     inv_period: f64,
     previous: Option<i64>,
+    /// The filter state `v(k)` (noise-free).
+    state: f64,
+    /// The last output `v(k) + sigma n(k)`.
     velocity: f64,
     window: usize,
+    noise: f64,
+    seed: i64,
+    /// The seed mixed with [`NOISE_STREAM`].
+    stream: u64,
+    /// Index `k` of the next sample's draw.
+    draws: u64,
 }
 
 impl Differentiator {
     /// * `cutoff_hz` — `fc` \[Hz\], finite, > 0 (the preset: 100 Hz).
     pub fn new(resolution: f64, period: f64, cutoff_hz: f64) -> CoreResult<Self> {
+        Differentiator::with_noise(resolution, period, cutoff_hz, 0.0, 0)
+    }
+
+    /// [`Differentiator::new`] with additive Gaussian output noise:
+    ///
+    /// * `noise` — standard deviation `sigma` \[rad/s\], finite, >= 0;
+    /// * `seed` — selects the (reproducible) noise stream; any value.
+    pub fn with_noise(
+        resolution: f64,
+        period: f64,
+        cutoff_hz: f64,
+        noise: f64,
+        seed: i64,
+    ) -> CoreResult<Self> {
         const CTX: &str = "Differentiator";
         check_common(CTX, resolution, period)?;
         require_positive_finite(CTX, "cutoff_hz", cutoff_hz)?;
+        require_nonnegative(CTX, "noise", noise)?;
         Ok(Differentiator {
             resolution,
             period,
@@ -144,9 +180,41 @@ impl Differentiator {
             alpha: (-std::f64::consts::TAU * cutoff_hz * period).exp(),
             inv_period: inverse_window_time(1, period),
             previous: None,
+            state: 0.0,
             velocity: 0.0,
             window: 0,
+            noise,
+            seed,
+            stream: (seed as u64) ^ NOISE_STREAM,
+            draws: 0,
         })
+    }
+
+    /// The same differentiator with its noise stream drawn from `seed`
+    /// (restarted).
+    pub fn reseeded(mut self, seed: i64) -> Self {
+        self.seed = seed;
+        self.stream = (seed as u64) ^ NOISE_STREAM;
+        self.draws = 0;
+        self
+    }
+
+    /// Standard deviation `sigma` of the output noise \[rad/s\].
+    pub fn noise(&self) -> f64 {
+        self.noise
+    }
+
+    /// Seed of the output noise.
+    pub fn seed(&self) -> i64 {
+        self.seed
+    }
+
+    /// The standard normal draw `n(k)` of sample `k` (Box-Muller).
+    #[inline]
+    fn normal(&self, k: u64) -> f64 {
+        let u1 = edge_uniform(self.stream, (2 * k) as i64);
+        let u2 = edge_uniform(self.stream, (2 * k + 1) as i64);
+        (-2.0 * (1.0 - u1).ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
     }
 
     /// Cut-off `fc` \[Hz\].
@@ -165,13 +233,20 @@ impl VelocityEstimator for Differentiator {
     fn update(&mut self, count: i64) -> f64 {
         if let Some(old) = self.previous {
             let raw = backward_velocity(count, old, self.inv_period, self.resolution);
-            self.velocity = self.alpha * self.velocity + (1.0 - self.alpha) * raw;
+            self.state = self.alpha * self.state + (1.0 - self.alpha) * raw;
             self.window = 1;
         } else {
-            self.velocity = 0.0;
+            self.state = 0.0;
             self.window = 0;
         }
         self.previous = Some(count);
+        self.velocity = if self.noise > 0.0 {
+            let n = self.normal(self.draws);
+            self.draws += 1;
+            self.state + self.noise * n
+        } else {
+            self.state
+        };
         self.velocity
     }
     fn velocity(&self) -> f64 {
@@ -191,8 +266,10 @@ impl VelocityEstimator for Differentiator {
     }
     fn reset(&mut self) {
         self.previous = None;
+        self.state = 0.0;
         self.velocity = 0.0;
         self.window = 0;
+        self.draws = 0;
     }
 }
 

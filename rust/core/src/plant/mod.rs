@@ -94,6 +94,7 @@ mod taylor;
 mod taylor_flexible;
 #[cfg(test)]
 pub(crate) mod tests;
+mod torque_loop;
 
 pub use flexible::FlexibleMode;
 
@@ -107,6 +108,7 @@ use crate::preset;
 use flexible::Flex;
 use lugre::Bristles;
 use model::Model;
+use torque_loop::TorqueLoop;
 
 /// Largest number of sub-steps per step accepted.
 pub const MAX_SUBSTEPS: i64 = 1 << 20;
@@ -173,6 +175,12 @@ pub struct Plant {
     state: State,
     /// Position and velocity the plant was built at.
     initial: (f64, f64),
+    /// The first-order torque loop between the commanded and the applied
+    /// torque; none: the command acts at once.
+    torque_loop: Option<TorqueLoop>,
+    /// The applied torque `tau_a` at the end of the last step [N m] (the
+    /// command under an ideal loop).
+    applied: f64,
 }
 
 impl Plant {
@@ -270,9 +278,31 @@ impl Plant {
                 h: 0.0,
             },
             initial: (position, velocity),
+            torque_loop: None,
+            applied: 0.0,
         };
         plant.set_state(position, velocity)?;
         Ok(plant)
+    }
+
+    /// The same plant with a first-order torque loop of bandwidth
+    /// `bandwidth_hz` [Hz] (finite, > 0) between the commanded and the
+    /// applied torque; `None`: ideal (the command acts at once).
+    pub(crate) fn with_torque_bandwidth(mut self, bandwidth_hz: Option<f64>) -> CoreResult<Self> {
+        self.torque_loop = bandwidth_hz.map(TorqueLoop::new).transpose()?;
+        Ok(self)
+    }
+
+    /// Bandwidth of the torque loop [Hz]; `None` when ideal.
+    pub fn torque_bandwidth_hz(&self) -> Option<f64> {
+        self.torque_loop.map(|l| l.bandwidth_hz)
+    }
+
+    /// The torque acting on the joint at the end of the last step [N m]:
+    /// the torque loop's output `tau_a`, the last command under an ideal
+    /// loop, 0 after `set_state`.
+    pub fn applied_torque(&self) -> f64 {
+        self.applied
     }
 
     /// Put motor and link at `position` [rad] with `velocity` [rad/s]
@@ -295,6 +325,7 @@ impl Plant {
         require_finite(CTX, "position", position)?;
         require_finite(CTX, "velocity", velocity)?;
         require_finite(CTX, "bristle_deflection", bristle_deflection)?;
+        self.applied = 0.0;
         if let Some(model) = self.friction_model.lugre() {
             let bound = model.deflection_bound();
             return self.set_lugre_state(position, velocity, bristle_deflection, bound);
@@ -349,9 +380,33 @@ impl Plant {
         self.check_dt(context, dt)
     }
 
-    /// Step after validation; refuses a non-finite result.
+    /// Step after validation: the command `torque` through the torque loop
+    /// (if any); refuses a non-finite result (the state then as it was).
     #[inline]
     fn step_checked(&mut self, context: &'static str, torque: f64, dt: f64) -> CoreResult<()> {
+        let Some(torque_loop) = self.torque_loop else {
+            self.applied = torque;
+            return self.hold(context, torque, dt);
+        };
+        let (state, applied) = (self.state, self.applied);
+        let held = torque_loop.split(torque, applied - torque, dt, |mean, h| {
+            self.hold(context, mean, h)
+        });
+        match held {
+            Ok(deviation) => {
+                self.applied = torque + deviation;
+                Ok(())
+            }
+            Err(e) => {
+                (self.state, self.applied) = (state, applied);
+                Err(e)
+            }
+        }
+    }
+
+    /// Hold `torque` over `dt`; refuses a non-finite result.
+    #[inline]
+    fn hold(&mut self, context: &'static str, torque: f64, dt: f64) -> CoreResult<()> {
         let next = self.advance(torque, dt)?;
         if next.y.iter().all(|x| x.is_finite()) && next.friction.is_finite() && next.z.is_finite() {
             self.state = next;

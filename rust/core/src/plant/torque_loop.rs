@@ -1,0 +1,205 @@
+//! The drive's current (torque) loop: a first-order lag between the
+//! commanded torque `tau_c` and the torque `tau_a` that acts on the joint,
+//! `d tau_a/dt = a (tau_c - tau_a)`, `a = 2 pi f` (`f` the loop's bandwidth).
+//!
+//! Over a step the command is held, so `tau_a(t) = tau_c + D e^{-a t}`
+//! exactly, `D` the deviation at the start of the step. The integrators hold
+//! their torque constant over a step, so the step is cut into sub-intervals,
+//! each holding the exact mean of the exponential over it,
+//! `tau_c + D_i (1 - e^{-x_i}) / x_i` with `x_i = a h_i`: the velocity
+//! change of a frictionless mass over each sub-interval is then exact, and
+//! its position error is
+//! `D_i / (M a^2) (x - (1 - e^{-x}) - x (1 - e^{-x}) / 2) <= D_i x_i^3 / (12 M a^2)`.
+//! The sub-intervals grow with the decay, `x_i = theta e^{a t_i / 3}`, so
+//! `D_i x_i^3 = D theta^3` is the same on each, and a step needs at most
+//! [`MAX_PIECES`] = 20 of them whatever `a T` (about `3 / theta` in the
+//! continuum limit; 20 is the largest count over `a T` from 1e-2 to 1e19): a
+//! fast loop has decayed within the first few. The position error of a step
+//! is then at most `20 |D| theta^3 / (12 M a^2)`, with `theta` [`THETA`] =
+//! 0.2: `0.0133 |D| / (M a^2)`, 4.4e-9 rad for `|D| = 10 N m`, `M = 0.76`,
+//! `f = 1 kHz` (a count of the paper's encoder is 6.1e-6 rad). With
+//! velocity-dependent friction the velocity is no longer exact, its error
+//! of the same small order (the test against an independent integration of
+//! the continuous system measures both).
+//! A step whose deviation is exactly 0 is one interval at `tau_c` (no
+//! splitting at all while the command is constant and reached).
+
+use crate::error::{require_positive_finite, CoreResult};
+
+/// `a h` of the first sub-interval of a step (see the module docs).
+pub(crate) const THETA: f64 = 0.2;
+
+/// Most sub-intervals of one step (see the module docs).
+pub(crate) const MAX_PIECES: usize = 20;
+
+/// The first-order torque loop's bandwidth and rate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct TorqueLoop {
+    /// Bandwidth `f` \[Hz\].
+    pub bandwidth_hz: f64,
+    /// `a = 2 pi f` \[1/s\].
+    pub rate: f64,
+}
+
+impl TorqueLoop {
+    pub(crate) fn new(bandwidth_hz: f64) -> CoreResult<Self> {
+        require_positive_finite("Plant", "torque_bandwidth_hz", bandwidth_hz)?;
+        let rate = std::f64::consts::TAU * bandwidth_hz;
+        require_positive_finite("Plant", "torque_bandwidth_hz", rate)?;
+        Ok(TorqueLoop { bandwidth_hz, rate })
+    }
+
+    /// The sub-intervals of a step of length `dt` from the deviation
+    /// `deviation` = `tau_a - tau_c` at its start: calls `hold(mean, h)` on
+    /// each in turn and returns the deviation at the end of the step.
+    pub(crate) fn split<E>(
+        &self,
+        command: f64,
+        deviation: f64,
+        dt: f64,
+        mut hold: impl FnMut(f64, f64) -> Result<(), E>,
+    ) -> Result<f64, E> {
+        if deviation == 0.0 {
+            hold(command, dt)?;
+            return Ok(0.0);
+        }
+        let a = self.rate;
+        let (mut t, mut d) = (0.0, deviation);
+        loop {
+            let remaining = dt - t;
+            let grown = THETA / a * (a * t / 3.0).exp();
+            // The last sub-interval takes the rest of the step (also when
+            // what would be left after this one is a rounding error).
+            let last = grown >= remaining * (1.0 - 1e-9);
+            let h = if last { remaining } else { grown };
+            let x = a * h;
+            let decay = (-x).exp();
+            let mean = command + d * (-(-x).exp_m1() / x);
+            hold(mean, h)?;
+            d *= decay;
+            if last {
+                return Ok(d);
+            }
+            t += h;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::{FrictionConfig, PlantConfig, StaticFrictionConfig};
+
+    /// A frictionless mass of inertia `m` behind a torque loop of `f` Hz.
+    fn free_mass(m: f64, f: f64) -> crate::plant::Plant {
+        PlantConfig {
+            inertia: m,
+            friction: FrictionConfig::Static(StaticFrictionConfig {
+                viscous: 0.0,
+                coulomb: 0.0,
+                r#static: 0.0,
+                stribeck: 0.0,
+            }),
+            ripple_amplitude: Some(0.0),
+            torque_bandwidth_hz: Some(f),
+            ..PlantConfig::default()
+        }
+        .build("")
+        .unwrap()
+    }
+
+    #[test]
+    fn the_position_error_is_within_its_bound() {
+        // g(x) = x - (1 - e^-x) - x (1 - e^-x)/2 <= x^3/12 (the module docs).
+        for i in 1..2000 {
+            let x = i as f64 * 0.005;
+            let g = x + (-x).exp_m1() + x * (-x).exp_m1() / 2.0;
+            assert!(g <= x.powi(3) / 12.0 + 1e-16, "x = {x}");
+        }
+        // The exact motion of a free mass from rest under a command step
+        // `tau` held from t = 0 with tau_a(0) = 0:
+        // v = (tau t - tau (1 - e^-at)/a)/M, q = (tau t^2/2 - tau (t/a - (1 - e^-at)/a^2))/M.
+        for &f in &[10.0, 159.0, 1000.0, 1e5] {
+            let (m, tau, dt) = (0.76, 10.0, 1e-3);
+            let a = std::f64::consts::TAU * f;
+            let mut plant = free_mass(m, f);
+            let mut steps = 0;
+            for k in 1..=20 {
+                let before = plant.applied_torque();
+                plant.step(tau, dt).unwrap();
+                steps += 1;
+                let t = k as f64 * dt;
+                let decay = (-a * t).exp();
+                let v = (tau * t + tau * (-a * t).exp_m1() / a) / m;
+                let q = (tau * t * t / 2.0 - tau * (t / a + (-a * t).exp_m1() / (a * a))) / m;
+                assert!(
+                    (plant.velocity() - v).abs() <= 1e-13 * v.abs().max(1.0),
+                    "f {f}"
+                );
+                // Bound per step (module docs) summed over the steps so far,
+                // the first one's deviation `tau` the largest.
+                let bound =
+                    steps as f64 * MAX_PIECES as f64 * tau * THETA.powi(3) / (12.0 * m * a * a);
+                assert!(
+                    (plant.position() - q).abs() <= bound + 1e-15,
+                    "f {f}, k {k}: {} vs {q}, bound {bound}",
+                    plant.position()
+                );
+                assert!((plant.applied_torque() - tau * (1.0 - decay)).abs() <= 1e-12 * tau);
+                assert!(plant.applied_torque() >= before);
+            }
+        }
+    }
+
+    #[test]
+    fn sub_intervals_are_few_whatever_the_bandwidth() {
+        for &f in &[1.0, 1e3, 24e3, 1e6, 1e9, 1e15] {
+            let l = TorqueLoop::new(f).unwrap();
+            let mut n = 0;
+            let mut total = 0.0;
+            let d = l
+                .split::<()>(1.0, -1.0, 1e-3, |_, h| {
+                    n += 1;
+                    total += h;
+                    Ok(())
+                })
+                .unwrap();
+            assert!(n <= MAX_PIECES, "f {f}: {n} sub-intervals");
+            assert!((total - 1e-3).abs() <= 1e-15);
+            assert!((d + (-l.rate * 1e-3).exp()).abs() <= 1e-12);
+        }
+        // A reached command: one interval at the command.
+        let l = TorqueLoop::new(100.0).unwrap();
+        let mut calls = vec![];
+        l.split::<()>(2.5, 0.0, 1e-3, |m, h| {
+            calls.push((m, h));
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(calls, vec![(2.5, 1e-3)]);
+        assert!(TorqueLoop::new(0.0).is_err());
+        assert!(TorqueLoop::new(f64::INFINITY).is_err());
+        assert!(TorqueLoop::new(1e308).is_err());
+    }
+
+    #[test]
+    fn an_ideal_loop_is_the_plain_plant() {
+        let mut ideal = PlantConfig::default().build("").unwrap();
+        let mut plain = PlantConfig::default().build("").unwrap();
+        for k in 0..300 {
+            let tau = 9.0 * (k as f64 * 0.05).sin();
+            ideal.step(tau, 1e-3).unwrap();
+            plain.step(tau, 1e-3).unwrap();
+            assert_eq!(ideal.applied_torque(), tau);
+        }
+        assert_eq!(ideal.position().to_bits(), plain.position().to_bits());
+        let bad = PlantConfig {
+            torque_bandwidth_hz: Some(-1.0),
+            ..PlantConfig::default()
+        };
+        assert_eq!(
+            bad.build("plant").unwrap_err().to_string(),
+            "plant.torque_bandwidth_hz: must be a finite number > 0, got -1.0"
+        );
+    }
+}
