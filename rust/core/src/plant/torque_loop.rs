@@ -4,33 +4,63 @@
 //!
 //! Over a step the command is held, so `tau_a(t) = tau_c + D e^{-a t}`
 //! exactly, `D` the deviation at the start of the step. The integrators hold
-//! their torque constant over a step, so the step is cut into sub-intervals,
-//! each holding the exact mean of the exponential over it,
-//! `tau_c + D_i (1 - e^{-x_i}) / x_i` with `x_i = a h_i`: the velocity
-//! change of a frictionless mass over each sub-interval is then exact, and
-//! its position error is
-//! `D_i / (M a^2) (x - (1 - e^{-x}) - x (1 - e^{-x}) / 2) <= D_i x_i^3 / (12 M a^2)`.
-//! The sub-intervals grow with the decay, `x_i = theta e^{a t_i / 3}`, so
-//! `D_i x_i^3 = D theta^3` is the same on each, and a step needs at most
-//! [`MAX_PIECES`] = 20 of them whatever `a T` (about `3 / theta` in the
-//! continuum limit; 20 is the largest count over `a T` from 1e-2 to 1e19): a
-//! fast loop has decayed within the first few. The position error of a step
-//! is then at most `20 |D| theta^3 / (12 M a^2)`, with `theta` [`THETA`] =
-//! 0.2: `0.0133 |D| / (M a^2)`, 4.4e-9 rad for `|D| = 10 N m`, `M = 0.76`,
-//! `f = 1 kHz` (a count of the paper's encoder is 6.1e-6 rad). With
-//! velocity-dependent friction the velocity is no longer exact, its error
-//! of the same small order (the test against an independent integration of
-//! the continuous system measures both).
+//! their torque constant over an interval, so the step is cut into
+//! sub-intervals of length `h_i` (`x_i = a h_i`), and each is held as two
+//! constant levels on its halves, `tau_c + D_i (4 r - mu)` then
+//! `tau_c + D_i (3 mu - 4 r)` with `mu = (1 - e^{-x}) / x` and
+//! `r = (x - 1 + e^{-x}) / x^2`: the two levels whose integral and first
+//! moment over the sub-interval are those of the exponential. A mass under
+//! a force that does not depend on its velocity therefore ends each
+//! sub-interval with exactly the velocity and the position the exponential
+//! torque gives it (to rounding); what is left is the coupling of the
+//! torque's shape inside the sub-interval with velocity-dependent friction
+//! (viscous `B`, Stribeck, LuGre's bristles), of order `B x_i^2 D_i h_i^2 / M^2`
+//! in position, and the breakaway or stop instant, placed within the
+//! half-interval where the held level crosses the friction at rest rather
+//! than where the exponential does.
+//!
+//! The sub-intervals grow with the decay, `x_i = theta e^{a t_i / 3}` with
+//! `theta` [`THETA`] = 0.5, so the deviation they hold shrinks as they grow,
+//! and a step needs at most [`MAX_PIECES`] = 10 of them whatever `a T`
+//! (about `3 / theta` in the continuum limit; 10 is the largest count over
+//! `a T` from 1e-2 to 1e19): a fast loop has decayed within the first few.
 //! A step whose deviation is exactly 0 is one interval at `tau_c` (no
-//! splitting at all while the command is constant and reached).
+//! splitting at all while the command is constant and reached). The test
+//! against an independent integration of the continuous system
+//! (tests/test_drive_model.py) measures the error left.
 
 use crate::error::{require_positive_finite, CoreResult};
 
 /// `a h` of the first sub-interval of a step (see the module docs).
-pub(crate) const THETA: f64 = 0.2;
+pub(crate) const THETA: f64 = 0.5;
 
-/// Most sub-intervals of one step (see the module docs).
-pub(crate) const MAX_PIECES: usize = 20;
+/// Most sub-intervals of one step (see the module docs); each is two holds.
+pub(crate) const MAX_PIECES: usize = 10;
+
+/// `mu(x) = (1 - e^{-x}) / x` and `r(x) = (x - 1 + e^{-x}) / x^2` for `x > 0`:
+/// the mean and the first moment `int_0^1 (1 - s) e^{-x s} ds` of
+/// `e^{-x s}` over the unit interval (`r` by its series below 0.01, where
+/// the closed form cancels).
+#[inline]
+fn moments(x: f64) -> (f64, f64) {
+    let mu = -(-x).exp_m1() / x;
+    let r = if x < 0.01 {
+        // 1/2 - x/6 + x^2/24 - x^3/120 + x^4/720 - x^5/5040 + x^6/40320.
+        let c = [
+            1.0 / 2.0,
+            -1.0 / 6.0,
+            1.0 / 24.0,
+            -1.0 / 120.0,
+            1.0 / 720.0,
+            -1.0 / 5040.0,
+            1.0 / 40320.0,
+        ];
+        c.iter().rev().fold(0.0, |acc, &k| acc * x + k)
+    } else {
+        (x + (-x).exp_m1()) / (x * x)
+    };
+    (mu, r)
+}
 
 /// The first-order torque loop's bandwidth and rate.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -49,9 +79,10 @@ impl TorqueLoop {
         Ok(TorqueLoop { bandwidth_hz, rate })
     }
 
-    /// The sub-intervals of a step of length `dt` from the deviation
-    /// `deviation` = `tau_a - tau_c` at its start: calls `hold(mean, h)` on
-    /// each in turn and returns the deviation at the end of the step.
+    /// The holds of a step of length `dt` from the deviation
+    /// `deviation` = `tau_a - tau_c` at its start: calls `hold(torque, h)`
+    /// on each in turn (two per sub-interval) and returns the deviation at
+    /// the end of the step.
     pub(crate) fn split<E>(
         &self,
         command: f64,
@@ -73,10 +104,10 @@ impl TorqueLoop {
             let last = grown >= remaining * (1.0 - 1e-9);
             let h = if last { remaining } else { grown };
             let x = a * h;
-            let decay = (-x).exp();
-            let mean = command + d * (-(-x).exp_m1() / x);
-            hold(mean, h)?;
-            d *= decay;
+            let (mu, r) = moments(x);
+            hold(command + d * (4.0 * r - mu), 0.5 * h)?;
+            hold(command + d * (3.0 * mu - 4.0 * r), 0.5 * h)?;
+            d *= (-x).exp();
             if last {
                 return Ok(d);
             }
@@ -109,12 +140,30 @@ mod tests {
     }
 
     #[test]
-    fn the_position_error_is_within_its_bound() {
-        // g(x) = x - (1 - e^-x) - x (1 - e^-x)/2 <= x^3/12 (the module docs).
-        for i in 1..2000 {
-            let x = i as f64 * 0.005;
-            let g = x + (-x).exp_m1() + x * (-x).exp_m1() / 2.0;
-            assert!(g <= x.powi(3) / 12.0 + 1e-16, "x = {x}");
+    fn a_free_mass_follows_the_exponential_exactly() {
+        // The moments against their quadrature (Simpson, 2000 panels).
+        for &x in &[1e-6, 1e-3, 0.0099, 0.01, 0.3, 0.5, 2.0, 40.0] {
+            let n = 2000;
+            let (mut m0, mut m1) = (0.0, 0.0);
+            for i in 0..=n {
+                let s = i as f64 / n as f64;
+                let w = if i == 0 || i == n {
+                    1.0
+                } else if i % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
+                m0 += w * (-x * s).exp();
+                m1 += w * (1.0 - s) * (-x * s).exp();
+            }
+            let (m0, m1) = (m0 / (3.0 * n as f64), m1 / (3.0 * n as f64));
+            let (mu, r) = moments(x);
+            let tol = 1e-12 * (1.0 + x.powi(4));
+            assert!(
+                (mu - m0).abs() <= tol && (r - m1).abs() <= tol,
+                "x {x}: {mu} {r}"
+            );
         }
         // The exact motion of a free mass from rest under a command step
         // `tau` held from t = 0 with tau_a(0) = 0:
@@ -123,11 +172,11 @@ mod tests {
             let (m, tau, dt) = (0.76, 10.0, 1e-3);
             let a = std::f64::consts::TAU * f;
             let mut plant = free_mass(m, f);
-            let mut steps = 0;
+            let mut steps = 0usize;
             for k in 1..=20 {
                 let before = plant.applied_torque();
                 plant.step(tau, dt).unwrap();
-                steps += 1;
+                steps += 1usize;
                 let t = k as f64 * dt;
                 let decay = (-a * t).exp();
                 let v = (tau * t + tau * (-a * t).exp_m1() / a) / m;
@@ -164,7 +213,7 @@ mod tests {
                     Ok(())
                 })
                 .unwrap();
-            assert!(n <= MAX_PIECES, "f {f}: {n} sub-intervals");
+            assert!(n <= 2 * MAX_PIECES, "f {f}: {n} holds");
             assert!((total - 1e-3).abs() <= 1e-15);
             assert!((d + (-l.rate * 1e-3).exp()).abs() <= 1e-12);
         }
