@@ -4,7 +4,9 @@
 //! sub-steps (`rk4/10`) and on 5 sub-steps (`rk4/5`); and the same loop on a
 //! LuGre plant (`lugre`: Table 1 with `sigma0 = 1e5` and the default
 //! damping, the default tolerance bounding its RODAS4 integrator's error;
-//! `lugre/1e-11` at the tolerance 1e-11 rad).
+//! `lugre/1e-11` at the tolerance 1e-11 rad); and the Taylor loop behind a
+//! first-order torque loop (`torque/1000`: `plant.torque_bandwidth_hz` =
+//! 1 kHz; against `taylor`, the torque loop's cost).
 //! Run with `cargo bench --bench simulation`.
 //!
 //! * `paper_run_8s` — the whole 8 s experiment through `run`, records
@@ -30,7 +32,14 @@ use encoder_ctrl::records::{Records, StepRecord, STEP_COLUMNS};
 use encoder_ctrl::references::Reference;
 use encoder_ctrl::simulation::Simulation;
 
-const INTEGRATORS: &[&str] = &["taylor", "rk4/10", "rk4/5", "lugre", "lugre/1e-11"];
+const INTEGRATORS: &[&str] = &[
+    "taylor",
+    "rk4/10",
+    "rk4/5",
+    "lugre",
+    "lugre/1e-11",
+    "torque/1000",
+];
 const STEPS: u64 = 8000;
 
 fn main() {
@@ -39,6 +48,10 @@ fn main() {
 
 fn config(integrator: &str) -> Config {
     let mut config = Config::paper();
+    if let Some(hz) = integrator.strip_prefix("torque/") {
+        config.plant.torque_bandwidth_hz = Some(hz.parse().unwrap());
+        return config;
+    }
     if let Some(rest) = integrator.strip_prefix("lugre") {
         config.plant.friction = FrictionConfig::LuGre(LuGreFrictionConfig::default());
         if let Some(tolerance) = rest.strip_prefix('/') {

@@ -248,6 +248,15 @@ class Differentiator(_Bulk, _core.Differentiator):  # type: ignore[misc]
         Sampling period ``T`` [s], > 0.
     cutoff_hz : float
         Cut-off ``fc`` [Hz], > 0. Default: the preset's 100 Hz.
+    noise : float, default 0.0
+        Standard deviation ``sigma`` [rad/s], >= 0, of additive Gaussian noise
+        on the output (the drive's analogue output): ``v(k) + sigma n(k)``,
+        ``n(k)`` standard normal. The filter state stays noise-free (the noise
+        is on the output only); 0 draws nothing.
+    seed : int, default 0
+        Selects the reproducible noise stream (in a simulation: the
+        configuration's ``seed``, a stream independent of the encoder's edge
+        errors). ``reset()`` restarts it. ``from_config`` builds with seed 0.
     """
 
 

@@ -79,6 +79,11 @@ class Plant(_core.Plant):
         Initial state [rad, rad/s] (motor and link, spring relaxed).
     flexible : FlexibleMode or FlexibleConfig, optional
         Two-mass joint; ``None`` (default) is the rigid joint of eq. 13.
+    torque_bandwidth_hz : float or None, default None
+        Bandwidth ``f`` [Hz], > 0, of a first-order current (torque) loop
+        ``d tau_a/dt = 2 pi f (tau_c - tau_a)`` between the torque given to
+        ``step`` (held over the step) and the torque acting on the joint;
+        ``None`` is ideal (docs/method.rst, "Drive model").
 
     Attributes
     ----------
@@ -99,6 +104,10 @@ class Plant(_core.Plant):
     bristle_deflection : float
         LuGre bristle deflection ``z`` [rad] (0.0 under the static map);
         ``set_state(position, velocity, bristle_deflection=...)`` sets it.
+    applied_torque : float
+        The torque acting on the joint at the end of the last step [N m]:
+        the torque loop's output, the last command when the loop is ideal;
+        0 after ``set_state``.
 
     Notes
     -----

@@ -96,7 +96,10 @@ impl TorqueLoop {
         }
         let a = self.rate;
         let (mut t, mut d) = (0.0, deviation);
+        let mut pieces = 0;
         loop {
+            pieces += 1;
+            debug_assert!(pieces <= MAX_PIECES, "{pieces} sub-intervals");
             let remaining = dt - t;
             let grown = THETA / a * (a * t / 3.0).exp();
             // The last sub-interval takes the rest of the step (also when
