@@ -85,7 +85,7 @@ impl Config {
                 tag = *s;
             }
         }
-        if !(tag.1 > 1.0) {
+        if tag.1.is_nan() || tag.1 <= 1.0 {
             tag = ("unknown", tag.1);
         }
         let name = match tag.0 {
