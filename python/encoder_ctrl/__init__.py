@@ -11,7 +11,7 @@ from importlib.metadata import version as _dist_version
 from typing import TYPE_CHECKING, Any
 
 from encoder_ctrl._core import ConfigError, ConfigTypeError, ParameterError
-from encoder_ctrl.config import IntegratorConfig, _signatures_from_schema
+from encoder_ctrl.config import IntegratorConfig, PaperDefaultWarning, _signatures_from_schema
 from encoder_ctrl.controllers import (
     ControlTerms,
     DecompositionController,
@@ -41,6 +41,7 @@ from encoder_ctrl.references import (
     SineReference,
 )
 from encoder_ctrl.simulation import (
+    BelowBreakawayWarning,
     Cancelled,
     ControllerConfig,
     DivergenceError,
@@ -54,16 +55,28 @@ from encoder_ctrl.simulation import (
     SimResult,
     Simulation,
     StepRecord,
+    WindowAtCapWarning,
     simulate,
 )
-from encoder_ctrl.sweeps import metric_names, random_design, sweep
+from encoder_ctrl.sweeps import (
+    SeedsWithoutEffectWarning,
+    heat_map,
+    metric_names,
+    random_design,
+    sweep,
+)
 
 __all__ = [
+    "PaperDefaultWarning",
+    "SeedsWithoutEffectWarning",
+    "WindowAtCapWarning",
+    "heat_map",
     "compare",
     "ConfigError",
     "ConfigTypeError",
     "ParameterError",
     "BackwardDifference",
+    "BelowBreakawayWarning",
     "Cancelled",
     "ControlTerms",
     "ControllerConfig",

@@ -114,23 +114,6 @@ def suggest_estimator(
     the cap, where the relative bound ``2 / s`` holds. Faster motion only
     shortens the window and the delay.
 
-    In a closed loop
-    ----------------
-    The decomposition controller drives the sliding variable
-    ``de + lambda e`` to zero, so it corrects a tracking error with the time
-    constant ``1 / lambda`` (``controller.error_pole``; Table 2: 200 1/s,
-    5 ms). An estimate lagging by ``d`` is off by about ``a d`` while the
-    joint accelerates at ``a``, and that velocity error leaves a tracking
-    error of about ``a d / lambda``. So choose the delay budget from the
-    tracking error ``e`` you accept at the largest acceleration
-    ``a_max`` of the motion: ``max_delay ~ lambda e / a_max``. A budget
-    well above ``1 / lambda`` is no fault in itself (the paper preset lags
-    about 65 ms at its motion's peak, 13 times ``1 / lambda``, and the lag
-    costs it about 0.4 count), but it is where the lag, rather than the
-    quantisation, starts to set the error. Check the choice in
-    the closed loop of your joint: ``encoder-ctrl compare --config
-    joint.toml --max-delay D`` runs every estimator at budget ``D`` in it.
-
     Parameters
     ----------
     resolution : float
@@ -153,6 +136,23 @@ def suggest_estimator(
         A value out of range (named), or a budget in which fewer than 2
         pulses arrive at ``min_speed`` (the relative bound would be 100 % or
         worse): raise ``max_delay`` or ``min_speed``, or use a finer encoder.
+
+    Notes
+    -----
+    In a closed loop:     The decomposition controller drives the sliding variable
+    ``de + lambda e`` to zero, so it corrects a tracking error with the time
+    constant ``1 / lambda`` (``controller.error_pole``; Table 2: 200 1/s,
+    5 ms). An estimate lagging by ``d`` is off by about ``a d`` while the
+    joint accelerates at ``a``, and that velocity error leaves a tracking
+    error of about ``a d / lambda``. So choose the delay budget from the
+    tracking error ``e`` you accept at the largest acceleration
+    ``a_max`` of the motion: ``max_delay ~ lambda e / a_max``. A budget
+    well above ``1 / lambda`` is no fault in itself (the paper preset lags
+    about 65 ms at its motion's peak, 13 times ``1 / lambda``, and the lag
+    costs it about 0.4 count), but it is where the lag, rather than the
+    quantisation, starts to set the error. Check the choice in
+    the closed loop of your joint: ``encoder-ctrl compare --config
+    joint.toml --max-delay D`` runs every estimator at budget ``D`` in it.
 
     Examples
     --------
