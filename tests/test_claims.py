@@ -481,3 +481,30 @@ def test_mismatch_reports_the_ablations_and_a_failed_run_counts_as_worse() -> No
     assert "failed after 5 of 100 steps: diverged without the adaptive term" in c["evidence"]
     assert "10.5 urad without the non-parametric term alone (rho = 0)" in c["evidence"]
     assert "30.0 urad with neither" in c["evidence"]
+
+
+def test_vibration_under_a_drive_is_judged_and_can_turn() -> None:
+    """The ideal drive says Euler only; a drive with a sample of delay and a
+    300 Hz torque loop makes the differentiator vibrate too: the verdict
+    says both, and a failed drive run is shown as a failure."""
+    link = {"backward": 1.0, "euler": 1.5, "differentiator": 0.5}
+    drives = [
+        {"drive": "ideal", "delay_steps": 0, "torque_bandwidth_hz": None,
+         "ratios": {"euler": 1.5, "differentiator": 0.5}, "failed": {}},
+        {"drive": "delay 1, 300 Hz", "delay_steps": 1, "torque_bandwidth_hz": 300.0,
+         "ratios": {"euler": 1.6, "differentiator": 1.4}, "failed": {}},
+        {"drive": "delay 1, 150 Hz", "delay_steps": 1, "torque_bandwidth_hz": 150.0,
+         "ratios": {}, "failed": {"euler": "Simulation.step: diverged"}},
+    ]  # fmt: skip
+    c = vibration_claim(link, link, drives=drives)
+    assert c["verdict"] == (
+        "at the preset holds for Euler only; with a drive (delay 1, 300 Hz) holds"
+    )
+    assert "With delay 1, 300 Hz: Euler 1.60x, differentiator 1.40x." in c["evidence"]
+    assert (
+        "With delay 1, 150 Hz: the euler run failed (Simulation.step: diverged)." in (c["evidence"])
+    )
+    calm = [{**drives[1], "ratios": {"euler": 1.0, "differentiator": 1.0}}]
+    assert vibration_claim(link, link, drives=calm)["verdict"].endswith(
+        "with a drive (delay 1, 300 Hz) does not hold"
+    )

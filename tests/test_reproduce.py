@@ -123,11 +123,17 @@ def test_verdicts_follow_from_the_numbers(quick: tuple[Path, dict[str, Any]]) ->
                  (False, False): "does not hold"}[(e, d)]  # fmt: skip
     assert verdict[4].startswith(f"at the preset {at_preset}")
     if held == len(points):
-        assert verdict[4].endswith("; across the map")
+        assert "; across the map" in verdict[4]
     elif held == 0:
-        assert verdict[4].endswith("; nowhere else in the map")
+        assert "; nowhere else in the map" in verdict[4]
     else:
-        assert verdict[4].endswith(f"; in {held} of {len(points)} distinct points of the map")
+        assert f"; in {held} of {len(points)} distinct points of the map" in verdict[4]
+    drives = {d["drive"]: d for d in m["vibration_drives"]["rows"]}
+    assert set(drives) == {"ideal", "delay 1", "300 Hz torque loop", "delay 1, 300 Hz",
+                           "delay 1, 150 Hz"}  # fmt: skip
+    ideal = drives["ideal"]["ratios"]
+    assert ideal["euler"] == pytest.approx(band["euler"], rel=1e-12)
+    assert "; with a drive (delay 1, 300 Hz) " in verdict[4]
     p, pd = runs["paper_backward"], runs["pd_baseline"]
     precise = (p["rms_error_rad"] < 0.02 * 2 * PAPER["reference_amplitude"]
                and p["rms_error_rad"] < pd["rms_error_rad"] / 3

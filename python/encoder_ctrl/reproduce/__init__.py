@@ -166,6 +166,7 @@ def reproduce(
             "integrator": ex.integrator_study(base),
             "sensitivity": ex.sensitivity(base),
             "vibration_spread": ex.vibration_spread(base),
+            "vibration_drives": ex.vibration_drives(base),
             "vibration_measures": ex.sliding_and_peak(vib),
             "reduced_gains": ex.reduced_gains(base),
             "high_speed": ex.high_speed(base),
@@ -227,6 +228,7 @@ def reproduce(
                     extra["sensitivity"]["points"],
                     statements["switching"],
                     extra["vibration_spread"]["spread"],
+                    extra["vibration_drives"]["rows"],
                 ),
                 gains_claim(extra["reduced_gains"]["rows"], extra["reduced_gains"]["steps_total"]),
                 high_speed_claim(

@@ -255,6 +255,7 @@ def vibration_claim(
     points: Sequence[Mapping[str, Any]] | None = None,
     switching: Mapping[str, Mapping[str, float]] | None = None,
     spread: Mapping[str, Mapping[str, float]] | None = None,
+    drives: Sequence[Mapping[str, Any]] | None = None,
 ) -> Claim:
     """(4) Euler or the differentiator makes the arm vibrate: link vibration
     and torque chatter of the flexible-plant runs, keyed ``backward``,
@@ -268,7 +269,11 @@ def vibration_claim(
     torque jumps (:func:`encoder_ctrl.reproduce.measures.switching`), the
     mechanism; ``spread``: the ratio's least and largest value over repeats
     at other encoder and ripple phases (``min``, ``max`` per estimator); a
-    verdict whose spread straddles the line says so."""
+    verdict whose spread straddles the line says so. ``drives``: the same
+    ratios under drive models (rows with ``drive``, ``ratios`` and
+    ``failed``, from :func:`encoder_ctrl.reproduce.experiments.vibration_drives`);
+    the verdict adds how it reads with a realistic drive (a sample of delay
+    and a 300 Hz torque loop), and every drive's ratios are in the evidence."""
     others = ("euler", "differentiator")
     ratios = {k: link_vibration[k] / link_vibration["backward"] for k in others}
     chatter = {k: torque_chatter[k] / torque_chatter["backward"] for k in others}
@@ -319,6 +324,31 @@ def vibration_claim(
                     f" By {label} it would hold at {len(alt['holds'])} of "
                     f"{total} points ({', '.join(alt['holds']) or 'none'})."
                 )
+    drive_text = ""
+    for row in drives or ():
+        if row.get("failed"):
+            drive_text += (
+                f" With {row['drive']}: "
+                + "; ".join(f"the {k} run failed ({e})" for k, e in row["failed"].items())
+                + "."
+            )
+        elif row.get("ratios"):
+            r = row["ratios"]
+            drive_text += (
+                f" With {row['drive']}: Euler {r.get('euler', float('nan')):.2f}x, "
+                f"differentiator {r.get('differentiator', float('nan')):.2f}x."
+            )
+    real = next(
+        (
+            d
+            for d in drives or ()
+            if d.get("delay_steps") == 1 and d.get("torque_bandwidth_hz") == 300.0
+        ),
+        None,
+    )
+    if real is not None and not real.get("failed") and len(real.get("ratios", {})) == 2:
+        with_drive = {k: real["ratios"][k] > VIBRATION_RATIO for k in others}
+        verdict += f"; with a drive ({real['drive']}) {_preset_verdict(with_drive)}"
     extra = ""
     for k, by in (measures or {}).items():
         extra += f" {k}: " + ", ".join(f"{name} {v:.2f}x" for name, v in by.items()) + "."
@@ -365,6 +395,7 @@ def vibration_claim(
         f"{ratios['differentiator']:.2f}x); torque chatter {chatter['euler']:.1f}x and "
         f"{chatter['differentiator']:.1f}x."
         + spread_text
+        + drive_text
         + (" Ratios at the preset by measure:" + extra if extra else "")
         + mech
         + where,
@@ -449,6 +480,7 @@ def all_claims(
     points: Sequence[Mapping[str, Any]] | None = None,
     switching: Mapping[str, Mapping[str, float]] | None = None,
     spread: Mapping[str, Mapping[str, float]] | None = None,
+    drives: Sequence[Mapping[str, Any]] | None = None,
 ) -> list[Claim]:
     """The five verdicts from the runs' metrics (keyed as in ``metrics.json``;
     ``nominal_law`` when present is claim 5's second baseline), the
@@ -466,6 +498,7 @@ def all_claims(
             points=points,
             switching=switching,
             spread=spread,
+            drives=drives,
         ),
         tracking_claim(
             runs["paper_backward"], runs["pd_baseline"], nominal=runs.get("nominal_law")

@@ -23,6 +23,7 @@ from encoder_ctrl.estimators import BackwardDifference, Differentiator
 from encoder_ctrl.preset import PAPER
 from encoder_ctrl.reproduce.measures import bound_check, mode_band_vibration, run_metrics
 from encoder_ctrl.simulation import (
+    DivergenceError,
     EncoderConfig,
     FlexibleConfig,
     FrictionConfig,
@@ -34,6 +35,7 @@ from encoder_ctrl.simulation import (
 from encoder_ctrl.sweeps import sweep
 
 __all__ = [
+    "DRIVES",
     "EDGE_TOLERANCES",
     "GAIN_SCALES",
     "SENSITIVITY",
@@ -51,6 +53,7 @@ __all__ = [
     "integrator_study",
     "sliding_and_peak",
     "uneven_encoder",
+    "vibration_drives",
     "vibration_spread",
 ]
 
@@ -240,6 +243,60 @@ def vibration_spread(base: SimConfig) -> dict[str, Any]:
 def _mode_hz(cfg: SimConfig) -> float:
     flex = cfg.plant.flexible
     return float(FlexibleConfig().frequency_hz if flex is None else flex.frequency_hz)
+
+
+#: Drive models of the vibration study (claim 4): (label, delay_steps,
+#: torque_bandwidth_hz); the first is the ideal drive of the preset.
+DRIVES: tuple[tuple[str, int, float | None], ...] = (
+    ("ideal", 0, None),
+    ("delay 1", 1, None),
+    ("300 Hz torque loop", 0, 300.0),
+    ("delay 1, 300 Hz", 1, 300.0),
+    ("delay 1, 150 Hz", 1, 150.0),
+)
+
+
+def vibration_drives(base: SimConfig) -> dict[str, Any]:
+    """Claim 4 under drive models (:data:`DRIVES`): the flexible-plant runs
+    of the backward estimator, Euler and the differentiator with the
+    drive's sample delay and torque loop; per drive, Euler's and the
+    differentiator's mode-band vibration during sliding over the backward
+    estimator's, or the failure of a run (steps and error)."""
+    flex = flexible(base)
+    mode = _mode_hz(flex)
+    rows = []
+    for label, delay, bandwidth in DRIVES:
+        band: dict[str, float] = {}
+        failures: dict[str, str] = {}
+        for kind in _KINDS:
+            cfg = flex.update(
+                {
+                    "estimator.kind": kind,
+                    "delay_steps": delay,
+                    "plant.torque_bandwidth_hz": bandwidth,
+                }
+            )
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", WindowAtCapWarning)
+                    band[kind] = mode_band_vibration(simulate(cfg), mode)
+            except DivergenceError as err:  # a diverging run is a failure, shown as one
+                failures[kind] = str(err)
+        ratios = {
+            k: band[k] / band["backward"]
+            for k in ("euler", "differentiator")
+            if k in band and "backward" in band
+        }
+        rows.append(
+            {
+                "drive": label,
+                "delay_steps": delay,
+                "torque_bandwidth_hz": bandwidth,
+                "ratios": ratios,
+                "failed": failures,
+            }
+        )
+    return {"rows": rows}
 
 
 def _recorded(
