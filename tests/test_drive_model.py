@@ -15,7 +15,7 @@ from scipy.integrate import solve_ivp
 
 import encoder_ctrl as ec
 from encoder_ctrl import _core
-from tests.reference import differentiator as reference_differentiator
+from reference import differentiator as reference_differentiator
 
 T = 1e-3
 M = 0.76
