@@ -387,11 +387,15 @@ def test_bulk_calls_release_the_gil() -> None:
         th = threading.Thread(target=job)
         t0 = time.perf_counter()
         th.start()
-        stamps = []
+        # The longest pause between two looks, in constant memory (a list of
+        # every look grows by millions a second while the call runs).
+        last, longest, looks = t0, 0.0, 0
         while th.is_alive():
-            stamps.append(time.perf_counter())
+            now = time.perf_counter()
+            longest, last, looks = max(longest, now - last), now, looks + 1
         th.join()
         total = time.perf_counter() - t0
-        gaps = np.diff(stamps) if len(stamps) > 1 else np.array([total])
+        if looks < 2:
+            longest = total
         assert total > 0.05, (name, total)  # long enough to tell
-        assert gaps.max() < 0.5 * total, (name, gaps.max(), total)
+        assert longest < 0.5 * total, (name, longest, total)
