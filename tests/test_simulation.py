@@ -391,6 +391,7 @@ def test_bulk_calls_release_the_gil() -> None:
         # every look grows by millions a second while the call runs).
         last, longest, looks = t0, 0.0, 0
         while th.is_alive():
+            time.sleep(1e-3)  # look every millisecond, leaving the GIL between looks
             now = time.perf_counter()
             longest, last, looks = max(longest, now - last), now, looks + 1
         th.join()
