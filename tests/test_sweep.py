@@ -20,7 +20,8 @@ import encoder_ctrl as ec
 from encoder_ctrl import _core, sweeps
 from encoder_ctrl.cli import main
 
-BASE = ec.SimConfig.paper().replace(duration=0.3)
+# Uneven edges, so that the seeds these tests sweep draw different runs.
+BASE = ec.SimConfig.paper().replace(duration=0.3).update({"encoder.edge_tolerance": 0.2})
 GRID = {"controller.error_pole": [100.0, 200.0, 400.0], "controller.adaptation_gain": [40.0, 160.0]}
 
 
@@ -243,6 +244,7 @@ seeds = [0, 1]
 metric = "rms_error_counts"
 [base]
 duration = 0.2
+encoder.edge_tolerance = 0.2
 [grid]
 "controller.error_pole" = [100.0, 200.0]
 [grid.controller]
