@@ -40,6 +40,10 @@ def test_every_artefact_is_written(quick: tuple[Path, dict[str, Any]]) -> None:
     assert len(FIGURES) >= 14
     for name in FIGURES:
         assert name in report
+    for section in ("## Claim 4 under drive models", "## (a) Gains under drive models",
+                    "**A plant whose friction is not eq. 13.**"):  # fmt: skip
+        assert section in report
+    assert "LuGre plant, sigma0 = 100000 N m/rad" in report
 
 
 def test_metrics_hold_every_field(quick: tuple[Path, dict[str, Any]]) -> None:
@@ -142,6 +146,42 @@ def test_verdicts_follow_from_the_numbers(quick: tuple[Path, dict[str, Any]]) ->
     if precise:
         worse = p["max_error_rad"] > pd["max_error_rad"]
         assert (verdict[5] == "holds for the RMS error only") == worse
+    dm = m["sensitivity_drive"]
+    judged: dict[tuple[str, float], bool] = {}
+    skipped = set()
+    for p in dm["points"]:
+        key = ("preset", 0.0) if p["preset"] else (p["field"], p["value"])
+        if p.get("failed"):
+            skipped.add(key)
+            continue
+        judged[key] = judged.get(key, True) and p["mode_band_ratio"] > 1.2
+    for key in skipped:
+        judged.pop(key, None)
+    assert len(judged) + len(skipped) == 12
+    assert (
+        f"; with {dm['drive']} in {sum(judged.values())} of {len(judged)} distinct points"
+        in verdict[4]
+    )
+    names = {(True, True): "holds", (True, False): "holds for Euler only",
+             (False, True): "holds for the differentiator only",
+             (False, False): "does not hold"}  # fmt: skip
+    for d in m["gains_drives"]["drives"]:
+        rows = d["rows"]
+        ref = next(r for r in rows if r["estimator.kind"] == "backward" and r["gain_scale"] == 1)
+        if ref["failed"]:
+            expect = "not judged"
+        else:
+            top: dict[str, float] = {}
+            limit = 1.2 * ref["mode_band_vibration"]
+            for r in rows:
+                calm = (not r["failed"] and r["fraction_stuck"] < 0.99
+                        and r["mode_band_vibration"] <= limit)  # fmt: skip
+                if calm:
+                    top[r["estimator.kind"]] = max(top.get(r["estimator.kind"], 0), r["gain_scale"])
+            mine = top.get("backward", 0.0)
+            expect = names[(mine > top.get("euler", 0.0), mine > top.get("differentiator", 0.0))]
+        label = "with an ideal drive" if d["drive"] == "ideal" else f"{d['drive']}:"
+        assert f"{label} {expect}" in verdict[6], (d["drive"], expect, verdict[6])
     ol = m["high_speed"]["open_loop"]
     r7 = ol["backward"]["rms_error"] / ol["differentiator"]["rms_error"]
     assert (verdict[7] == "holds") == (1 / 1.5 <= r7 <= 1.5)

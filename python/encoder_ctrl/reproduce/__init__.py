@@ -20,7 +20,10 @@
   (RK4 on 1 to 20 sub-steps against the Taylor series, the spread over
   encoder phase as the yardstick); the vibration sensitivity map over f,
   zeta, beta, m and the differentiator's cut-off, and repeats at the preset
-  over encoder and ripple phase; gains scaled down and up; high speed, open
+  over encoder and ripple phase; claim 4 under drive models (a sample of
+  delay, a 300 Hz torque loop, both; the map again with both; noise on the
+  differentiator's output); gains scaled down and up, with an ideal drive and
+  under each drive model; high speed, open
   loop and closed loop; plant friction +-30 % with the adaptive, the robust
   and the non-parametric term each off; uneven encoder edges;
 * dynamic friction (:mod:`.lugre_study`, claim 13): the paper's loop with
@@ -167,6 +170,8 @@ def reproduce(
             "sensitivity": ex.sensitivity(base),
             "vibration_spread": ex.vibration_spread(base),
             "vibration_drives": ex.vibration_drives(base),
+            "sensitivity_drive": ex.sensitivity_drive(base),
+            "differentiator_noise": ex.differentiator_noise(base),
             "vibration_measures": ex.sliding_and_peak(vib),
             "reduced_gains": ex.reduced_gains(base),
             "high_speed": ex.high_speed(base),
@@ -174,6 +179,7 @@ def reproduce(
             "uneven_encoder": ex.uneven_encoder(base),
             "lugre": lugre_study(base, SETTLE_S),
         }
+        extra["gains_drives"] = ex.gains_drives(base, extra["reduced_gains"]["rows"])
         bar.update()
         bar.set_postfix_str("identification")
         ident = identification(base, paper, quick)
@@ -229,8 +235,14 @@ def reproduce(
                     statements["switching"],
                     extra["vibration_spread"]["spread"],
                     extra["vibration_drives"]["rows"],
+                    extra["sensitivity_drive"],
+                    extra["differentiator_noise"]["drives"],
                 ),
-                gains_claim(extra["reduced_gains"]["rows"], extra["reduced_gains"]["steps_total"]),
+                gains_claim(
+                    extra["reduced_gains"]["rows"],
+                    extra["reduced_gains"]["steps_total"],
+                    extra["gains_drives"]["drives"],
+                ),
                 high_speed_claim(
                     extra["high_speed"]["rows"],
                     extra["high_speed"]["amplitude"],

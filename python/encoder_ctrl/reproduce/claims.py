@@ -22,6 +22,7 @@ __all__ = [
     "all_claims",
     "bound_claim",
     "delay_claim",
+    "noise_vibration",
     "relative_accuracy_claim",
     "tracking_claim",
     "vibration_claim",
@@ -237,6 +238,57 @@ def vibration_map(
     return {"holds": held, "fails": failed}
 
 
+def noise_vibration(rows: Sequence[Mapping[str, Any]]) -> dict[str, list[float]]:
+    """The noise levels at which the differentiator vibrates: ``rows`` each
+    with ``noise`` [rad/s], ``ratios`` (its mode-band vibration over the
+    backward estimator's, one per seed) and ``failed`` (runs that diverged,
+    by name). A level vibrates when every seed's ratio is above
+    :data:`VIBRATION_RATIO`, straddles when some are, and is not judged
+    when a run there failed."""
+    out: dict[str, list[float]] = {"vibrates": [], "straddles": [], "calm": [], "failed": []}
+    for r in rows:
+        ratios = list(r.get("ratios") or [])
+        if r.get("failed") or not ratios:
+            out["failed"].append(float(r["noise"]))
+        elif min(ratios) > VIBRATION_RATIO:
+            out["vibrates"].append(float(r["noise"]))
+        elif max(ratios) > VIBRATION_RATIO:
+            out["straddles"].append(float(r["noise"]))
+        else:
+            out["calm"].append(float(r["noise"]))
+    return out
+
+
+def _drive_name(label: str) -> str:
+    return "an ideal drive" if label == "ideal" else label
+
+
+def _mrad(levels: Sequence[float]) -> str:
+    return ", ".join(f"{1e3 * v:g}" for v in levels) + " mrad/s"
+
+
+def _distinct(
+    points: Sequence[Mapping[str, Any]],
+) -> tuple[list[Mapping[str, Any]], list[str]]:
+    """``points`` without those at which a run failed, and each failed
+    point's name with its failures (the preset counted once)."""
+    bad: dict[str, str] = {}
+    for p in points:
+        if p.get("failed"):
+            name = "preset" if p.get("preset") else _point_name(p["field"], p["value"])
+            bad[name] = "; ".join(f"the {k} run {e}" for k, e in p["failed"].items())
+    keep = [
+        p
+        for p in points
+        if not any(
+            q.get("failed") and q["field"] == p["field"] and q["value"] == p["value"]
+            for q in points
+        )
+        and not (p.get("preset") and "preset" in bad)
+    ]
+    return keep, [f"{name} ({why})" for name, why in bad.items()]
+
+
 def _preset_verdict(vibrates: Mapping[str, bool]) -> str:
     if all(vibrates.values()):
         return "holds"
@@ -256,6 +308,8 @@ def vibration_claim(
     switching: Mapping[str, Mapping[str, float]] | None = None,
     spread: Mapping[str, Mapping[str, float]] | None = None,
     drives: Sequence[Mapping[str, Any]] | None = None,
+    drive_map: Mapping[str, Any] | None = None,
+    noise: Sequence[Mapping[str, Any]] | None = None,
 ) -> Claim:
     """(4) Euler or the differentiator makes the arm vibrate: link vibration
     and torque chatter of the flexible-plant runs, keyed ``backward``,
@@ -273,7 +327,15 @@ def vibration_claim(
     ratios under drive models (rows with ``drive``, ``ratios`` and
     ``failed``, from :func:`encoder_ctrl.reproduce.experiments.vibration_drives`);
     the verdict adds how it reads with a realistic drive (a sample of delay
-    and a 300 Hz torque loop), and every drive's ratios are in the evidence."""
+    and a 300 Hz torque loop), and every drive's ratios are in the evidence.
+    ``drive_map``: the map repeated under that drive (``drive`` and
+    ``points`` with ``mode_band_ratio``, or ``failed``, from
+    :func:`encoder_ctrl.reproduce.experiments.sensitivity_drive`): the
+    verdict adds in how many of its distinct points it holds (a point where
+    a run failed is not judged, said so). ``noise``: the differentiator
+    with noise on its output (per drive ``drive`` and ``rows`` of
+    :func:`noise_vibration`): the verdict names the levels at which it
+    vibrates under each drive."""
     others = ("euler", "differentiator")
     ratios = {k: link_vibration[k] / link_vibration["backward"] for k in others}
     chatter = {k: torque_chatter[k] / torque_chatter["backward"] for k in others}
@@ -349,6 +411,45 @@ def vibration_claim(
     if real is not None and not real.get("failed") and len(real.get("ratios", {})) == 2:
         with_drive = {k: real["ratios"][k] > VIBRATION_RATIO for k in others}
         verdict += f"; with a drive ({real['drive']}) {_preset_verdict(with_drive)}"
+    if drive_map is not None:
+        keep, bad = _distinct(drive_map["points"])
+        dm = vibration_map(keep, "mode_band_ratio")
+        n, total = len(dm["holds"]), len(dm["holds"]) + len(dm["fails"])
+        verdict += f"; with {drive_map['drive']} in {n} of {total} distinct points of the map"
+        if bad:
+            verdict += f" ({len(bad)} not judged: a run failed)"
+        drive_text += (
+            f" The map with {drive_map['drive']} ({total} distinct points judged, mode-band "
+            f"vibration during sliding): holds at {', '.join(dm['holds']) or 'no point'}; not "
+            f"at {', '.join(dm['fails']) or 'no point'}."
+            + (f" Not judged, a run failed: {'; '.join(bad)}." if bad else "")
+        )
+    noise_verdicts = []
+    for d in noise or ():
+        nv = noise_vibration(d["rows"])
+        noise_verdicts.append(
+            ("at " + _mrad(nv["vibrates"]) if nv["vibrates"] else "at no level tried")
+            + f" with {_drive_name(d['drive'])}"
+        )
+        drive_text += (
+            f" Noise on the differentiator's output, with {_drive_name(d['drive'])} (ratio "
+            "over seeds): "
+            + ", ".join(
+                f"{1e3 * r['noise']:g} mrad/s "
+                + (
+                    f"{min(r['ratios']):.2f}-{max(r['ratios']):.2f}x"
+                    if r.get("ratios") and not r.get("failed")
+                    else "failed (" + "; ".join(f"{k}: {e}" for k, e in r["failed"].items()) + ")"
+                )
+                for r in d["rows"]
+            )
+            + "."
+            + (f" Straddling the line at {_mrad(nv['straddles'])}." if nv["straddles"] else "")
+        )
+    if noise_verdicts:
+        verdict += "; the differentiator with noise on its output vibrates " + " and ".join(
+            noise_verdicts
+        )
     extra = ""
     for k, by in (measures or {}).items():
         extra += f" {k}: " + ", ".join(f"{name} {v:.2f}x" for name, v in by.items()) + "."
@@ -385,8 +486,10 @@ def vibration_claim(
             if band
             else ""
         )
-        + "; the line is arbitrary: the map, the other measures and the phase spread show "
-        "how the verdict moves; the verdict at the preset first, then the map",
+        + "; the line is arbitrary: the map, the other measures, the phase spread, the drive "
+        "models (a sample of delay, a torque loop, the map again with both) and noise on the "
+        "differentiator's analogue output show how the verdict moves; the verdict at the "
+        "preset first, then the map, then under the drive models",
         "evidence": f"at the preset (beta = {preset['link_fraction']}, "
         f"f = {preset['flex_frequency_hz']} Hz locked-rotor) the {measure_name} "
         f"is {decide['euler']:.2f}x the backward "
@@ -481,11 +584,14 @@ def all_claims(
     switching: Mapping[str, Mapping[str, float]] | None = None,
     spread: Mapping[str, Mapping[str, float]] | None = None,
     drives: Sequence[Mapping[str, Any]] | None = None,
+    drive_map: Mapping[str, Any] | None = None,
+    noise: Sequence[Mapping[str, Any]] | None = None,
 ) -> list[Claim]:
     """The five verdicts from the runs' metrics (keyed as in ``metrics.json``;
     ``nominal_law`` when present is claim 5's second baseline), the
     relative-accuracy and delay-versus-speed rows, the bound check (and its
-    uneven-edge runs), the vibration measures, map, switching and spread."""
+    uneven-edge runs), the vibration measures, map, switching and spread,
+    and claim 4 under drive models (``drives``, ``drive_map``, ``noise``)."""
     vibration = {k: runs[f"vibration_{k}"] for k in ("backward", "euler", "differentiator")}
     return [
         bound_claim(bound["samples"], bound["violations"], bound["max_error_over_bound"], uneven),
@@ -499,6 +605,8 @@ def all_claims(
             switching=switching,
             spread=spread,
             drives=drives,
+            drive_map=drive_map,
+            noise=noise,
         ),
         tracking_claim(
             runs["paper_backward"], runs["pd_baseline"], nominal=runs.get("nominal_law")

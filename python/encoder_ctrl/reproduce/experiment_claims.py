@@ -12,6 +12,7 @@ read as numbers.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -43,22 +44,49 @@ def describe_failure(row: Mapping[str, Any], steps_total: int | None = None) -> 
     return f"failed after {int(row.get('steps', 0))}{of} steps: {row.get('error')}"
 
 
-def gains_claim(rows: Sequence[Mapping[str, Any]], steps_total: int | None = None) -> Claim:
-    """(6) ``rows`` of the flexible-plant runs, each with ``estimator.kind``,
-    ``gain_scale``, ``rms_link_deflection``, ``rms_error_rad`` (and
-    ``fraction_stuck``, ``failed``). An estimator is calm at a scale when its
-    run completed, moved (stuck less than :data:`STUCK_SHARE` of the time)
-    and its deflection is at most :data:`VIBRATION_RATIO` times the backward
-    estimator's at full gains; its highest calm scale is the gain it allows.
-    Holds when the backward estimator allows a higher scale than Euler and
-    than the differentiator."""
-    ref = next(r for r in rows if r["estimator.kind"] == "backward" and r["gain_scale"] == 1.0)
+def _short_error(error: Any) -> Any:
+    """A run's error without the time (its steps say it) and the advice in
+    parentheses: ``Plant.step: more than ... in one period``."""
+    if not isinstance(error, str):
+        return error
+    text = re.sub(r"^Simulation\.step: at t = [^:]*: ", "", error)
+    return text.split(" (", 1)[0]
+
+
+def _gain_verdict(allowed: Mapping[str, float | None]) -> str:
+    """The claim-6 verdict from each estimator's highest calm gain scale."""
+    mine = allowed["backward"]
+    higher = {
+        k: mine is not None and (allowed[k] is None or mine > allowed[k])  # type: ignore[operator]
+        for k in ("euler", "differentiator")
+    }
+    if all(higher.values()):
+        return "holds"
+    if higher["euler"]:
+        return "holds for Euler only"
+    if higher["differentiator"]:
+        return "holds for the differentiator only"
+    return "does not hold"
+
+
+def _gain_judgement(rows: Sequence[Mapping[str, Any]], steps_total: int | None) -> dict[str, Any]:
+    """One gain scan judged: the measure used, each estimator's highest calm
+    scale, the verdict (``None`` when the backward run at g = 1 failed: there
+    is no yardstick), the evidence and the flagged runs."""
+    ref = next(
+        (r for r in rows if r["estimator.kind"] == "backward" and r["gain_scale"] == 1.0), None
+    )
     usable = [r for r in rows if not _failed(r)]
     key = (
         "mode_band_vibration"
         if usable and all(r.get("mode_band_vibration") is not None for r in usable)
         else "rms_link_deflection"
     )
+    if ref is None or _failed(ref):
+        why = "not run" if ref is None else describe_failure(ref, steps_total)
+        return {"key": key, "allowed": {}, "verdict": None, "parts": [
+            f"not judged: the backward estimator at Table 2's gains (the paper's own "
+            f"setting, the yardstick) {why}"], "flags": []}  # fmt: skip
     limit = VIBRATION_RATIO * ref[key]
 
     def calm(r: Mapping[str, Any]) -> bool:
@@ -73,9 +101,12 @@ def gains_claim(rows: Sequence[Mapping[str, Any]], steps_total: int | None = Non
         best = next((r for r in own if calm(r)), None)
         allowed[kind] = None if best is None else float(best["gain_scale"])
         for r in own:
-            if _failed(r):
+            if r.get("not_run"):
+                flags.append(f"{kind} at g = {r['gain_scale']:g} {r.get('error')}")
+            elif _failed(r):
+                short = {**r, "error": _short_error(r.get("error"))}
                 flags.append(
-                    f"{kind} at g = {r['gain_scale']:g} {describe_failure(r, steps_total)}"
+                    f"{kind} at g = {r['gain_scale']:g} {describe_failure(short, steps_total)}"
                 )
             elif r.get("fraction_stuck", 0.0) >= STUCK_SHARE:
                 flags.append(
@@ -92,20 +123,52 @@ def gains_claim(rows: Sequence[Mapping[str, Any]], steps_total: int | None = Non
                 f"{best['rms_error_rad'] / ref['rms_error_rad']:.1f}x the backward "
                 "estimator's at full gains)"
             )
-    mine = allowed["backward"]
-    higher = {
-        k: mine is not None and (allowed[k] is None or mine > allowed[k])  # type: ignore[operator]
-        for k in ("euler", "differentiator")
+    return {
+        "key": key,
+        "allowed": allowed,
+        "verdict": _gain_verdict(allowed),
+        "parts": parts,
+        "flags": flags,
     }
-    verdict = (
-        "holds"
-        if all(higher.values())
-        else "holds for Euler only"
-        if higher["euler"]
-        else "holds for the differentiator only"
-        if higher["differentiator"]
-        else "does not hold"
-    )
+
+
+def gains_claim(
+    rows: Sequence[Mapping[str, Any]],
+    steps_total: int | None = None,
+    drives: Sequence[Mapping[str, Any]] | None = None,
+) -> Claim:
+    """(6) ``rows`` of the flexible-plant runs, each with ``estimator.kind``,
+    ``gain_scale``, ``rms_link_deflection``, ``rms_error_rad`` (and
+    ``fraction_stuck``, ``failed``). An estimator is calm at a scale when its
+    run completed, moved (stuck less than :data:`STUCK_SHARE` of the time)
+    and its deflection is at most :data:`VIBRATION_RATIO` times the backward
+    estimator's at full gains; its highest calm scale is the gain it allows.
+    Holds when the backward estimator allows a higher scale than Euler and
+    than the differentiator.
+
+    ``drives``: the same scan under drive models (each with ``drive`` and
+    its ``rows``, from
+    :func:`encoder_ctrl.reproduce.experiments.gains_drives`), each judged
+    the same way against the backward estimator at g = 1 under the same
+    drive; the verdict names what holds under which drive, and a drive whose
+    backward run at g = 1 failed is not judged (said so)."""
+    ideal = _gain_judgement(rows, steps_total)
+    key = ideal["key"]
+    verdict = ideal["verdict"] or "not judged"
+    evidence = "; ".join(ideal["parts"]) + "."
+    if ideal["flags"]:
+        evidence += " Flagged: " + "; ".join(ideal["flags"]) + "."
+    by_drive = []
+    for d in drives or ():
+        if d.get("delay_steps", 0) == 0 and d.get("torque_bandwidth_hz") is None:
+            continue  # the ideal drive: the rows above
+        j = _gain_judgement(d["rows"], steps_total)
+        by_drive.append(f"{d['drive']}: {j['verdict'] or 'not judged'}")
+        evidence += f" With {d['drive']}: " + "; ".join(j["parts"]) + "."
+        if j["flags"]:
+            evidence += " Flagged: " + "; ".join(j["flags"]) + "."
+    if by_drive:
+        verdict = f"with an ideal drive {verdict}; " + "; ".join(by_drive)
     return {
         "id": 6,
         "claim": "The backward estimator allowed higher feedback gains than Euler or the "
@@ -121,11 +184,11 @@ def gains_claim(rows: Sequence[Mapping[str, Any]], steps_total: int | None = Non
             if key == "mode_band_vibration"
             else "RMS link deflection"
         )
-        + f" is at most {VIBRATION_RATIO}x the backward estimator's at g = 1; the claim holds "
-        "against an estimator whose highest calm g is below the backward estimator's",
-        "evidence": "; ".join(parts)
-        + "."
-        + (" Flagged: " + "; ".join(flags) + "." if flags else ""),
+        + f" is at most {VIBRATION_RATIO}x the backward estimator's at g = 1 (under the same "
+        "drive); the claim holds against an estimator whose highest calm g is below the "
+        "backward estimator's"
+        + ("; judged with an ideal drive and under each drive model" if by_drive else ""),
+        "evidence": evidence,
         "verdict": verdict,
     }
 

@@ -35,7 +35,10 @@ from encoder_ctrl.simulation import (
 from encoder_ctrl.sweeps import sweep
 
 __all__ = [
+    "DIFFERENTIATOR_NOISE",
     "DRIVES",
+    "NOISE_SEEDS",
+    "REAL_DRIVE",
     "EDGE_TOLERANCES",
     "GAIN_SCALES",
     "SENSITIVITY",
@@ -44,12 +47,15 @@ __all__ = [
     "SUBSTEPS",
     "failed",
     "REPEAT_PHASES",
+    "differentiator_noise",
     "flexible",
     "gain_sample",
+    "gains_drives",
     "high_speed",
     "mismatch",
     "reduced_gains",
     "sensitivity",
+    "sensitivity_drive",
     "integrator_study",
     "sliding_and_peak",
     "uneven_encoder",
@@ -263,25 +269,10 @@ def vibration_drives(base: SimConfig) -> dict[str, Any]:
     differentiator's mode-band vibration during sliding over the backward
     estimator's, or the failure of a run (steps and error)."""
     flex = flexible(base)
-    mode = _mode_hz(flex)
     rows = []
     for label, delay, bandwidth in DRIVES:
-        band: dict[str, float] = {}
-        failures: dict[str, str] = {}
-        for kind in _KINDS:
-            cfg = flex.update(
-                {
-                    "estimator.kind": kind,
-                    "delay_steps": delay,
-                    "plant.torque_bandwidth_hz": bandwidth,
-                }
-            )
-            try:
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore", WindowAtCapWarning)
-                    band[kind] = mode_band_vibration(simulate(cfg), mode)
-            except DivergenceError as err:  # a diverging run is a failure, shown as one
-                failures[kind] = str(err)
+        cfg = _with_drive(flex, delay, bandwidth)
+        band, failures = _mode_band_runs({k: cfg.update({"estimator.kind": k}) for k in _KINDS})
         ratios = {
             k: band[k] / band["backward"]
             for k in ("euler", "differentiator")
@@ -347,17 +338,19 @@ def gain_sample(scale: float) -> dict[str, Any]:
     }
 
 
-def reduced_gains(base: SimConfig) -> dict[str, Any]:
-    """(a) Each estimator (FOAW and Kalman too) on the flexible plant at each
-    of :data:`GAIN_SCALES`, down and up."""
+def _gain_scan(base: SimConfig, kinds: tuple[str, ...]) -> list[dict[str, Any]]:
+    """Each of ``kinds`` on the flexible plant of ``base`` (its drive kept)
+    at each of :data:`GAIN_SCALES`: the sweep's rows, with the mode-band
+    vibration during sliding of each completed run (``None`` for a failed
+    one)."""
+    flex = flexible(base)
     frame = sweep(
-        flexible(base),
-        grid={"estimator.kind": list(_ALL_KINDS)},
+        flex,
+        grid={"estimator.kind": list(kinds)},
         samples=[gain_sample(g) for g in GAIN_SCALES],
     )
     frame["gain_scale"] = frame["controller.error_pole"] / PAPER["error_pole"]
     rows = _rows(frame, ("estimator.kind", "gain_scale"))
-    flex = flexible(base)
     for r in rows:  # the mode-band measure needs the records: the completed runs again
         if failed(r):
             r["mode_band_vibration"] = None
@@ -366,7 +359,183 @@ def reduced_gains(base: SimConfig) -> dict[str, Any]:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", WindowAtCapWarning)
             r["mode_band_vibration"] = mode_band_vibration(simulate(cfg), _mode_hz(cfg))
-    return {"rows": rows, "steps_total": _steps(base)}
+    return rows
+
+
+def reduced_gains(base: SimConfig) -> dict[str, Any]:
+    """(a) Each estimator (FOAW and Kalman too) on the flexible plant at each
+    of :data:`GAIN_SCALES`, down and up."""
+    return {"rows": _gain_scan(base, _ALL_KINDS), "steps_total": _steps(base)}
+
+
+def _with_drive(base: SimConfig, delay: int, bandwidth: float | None) -> SimConfig:
+    return base.update({"delay_steps": delay, "plant.torque_bandwidth_hz": bandwidth})
+
+
+def _divergence(err: DivergenceError, cfg: SimConfig) -> tuple[int, str]:
+    """Steps done and the message of a run that diverged (without the
+    guess at its cause, as a sweep reports it)."""
+    done = getattr(err, "partial", None)
+    steps = 0 if done is None else len(done.t)
+    return steps, str(err).split("; likely cause")[0]
+
+
+def _gain_scan_up(base: SimConfig, kinds: tuple[str, ...]) -> list[dict[str, Any]]:
+    """The gain scan of :func:`_gain_scan` run upwards from the lowest scale,
+    one recorded run each (its metrics and mode-band vibration from the
+    same run); above a scale whose run diverged the higher scales are not
+    run (rows ``failed`` and ``not_run``, naming that scale)."""
+    flex = flexible(base)
+    total = _steps(base)
+    rows: list[dict[str, Any]] = []
+    for kind in kinds:
+        broke: float | None = None
+        for g in sorted(GAIN_SCALES):
+            row: dict[str, Any] = {"estimator.kind": kind, "gain_scale": g}
+            cfg = flex.update({"estimator.kind": kind, **gain_sample(g)})
+            if broke is not None:
+                row.update(failed=True, not_run=True, steps=0, mode_band_vibration=None,
+                           error=f"not run: the run at g = {broke:g} diverged")  # fmt: skip
+                rows.append(row)
+                continue
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", WindowAtCapWarning)
+                    run = simulate(cfg)
+            except DivergenceError as err:
+                steps, msg = _divergence(err, cfg)
+                row.update(failed=True, steps=steps, error=msg, mode_band_vibration=None)
+                broke = g
+            else:
+                m = run.metrics()
+                row.update({k: float(m[k]) for k in _FIELDS if k in m})
+                row.update(failed=False, steps=total, error=None,
+                           mode_band_vibration=mode_band_vibration(run, _mode_hz(cfg)))  # fmt: skip
+            rows.append(row)
+    return rows
+
+
+def gains_drives(base: SimConfig, ideal: list[dict[str, Any]] | None = None) -> dict[str, Any]:
+    """Claim 6 under each drive of :data:`DRIVES`: the gain scan for the
+    backward estimator, Euler and the differentiator with the drive's sample
+    delay and torque loop, upwards (:func:`_gain_scan_up`: a diverging run
+    ends an estimator's scan). ``ideal``: the ideal drive's rows when
+    already run (:func:`reduced_gains`, every scale), reused. Per drive its
+    label, ``delay_steps``, ``torque_bandwidth_hz`` and rows."""
+    out = []
+    for label, delay, bandwidth in DRIVES:
+        if delay == 0 and bandwidth is None and ideal is not None:
+            rows = [r for r in ideal if r["estimator.kind"] in _KINDS]
+        else:
+            rows = _gain_scan_up(_with_drive(base, delay, bandwidth), _KINDS)
+        out.append(
+            {"drive": label, "delay_steps": delay, "torque_bandwidth_hz": bandwidth, "rows": rows}
+        )
+    return {"drives": out, "steps_total": _steps(base)}
+
+
+#: The drive under which claim 4's map is repeated and the differentiator's
+#: noise is scanned: a sample of delay and a 300 Hz torque loop.
+REAL_DRIVE: tuple[str, int, float | None] = ("delay 1, 300 Hz", 1, 300.0)
+
+
+def _mode_band_runs(
+    cfgs: Mapping[str, SimConfig],
+) -> tuple[dict[str, float], dict[str, str]]:
+    """The mode-band vibration during sliding of each named configuration's
+    run, and the failure (steps and error) of each run that diverged."""
+    band: dict[str, float] = {}
+    failures: dict[str, str] = {}
+    for name, cfg in cfgs.items():
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", WindowAtCapWarning)
+                band[name] = mode_band_vibration(simulate(cfg), _mode_hz(cfg))
+        except DivergenceError as err:  # a diverging run is a failure, shown as one
+            steps, msg = _divergence(err, cfg)
+            failures[name] = f"failed after {steps} of {_steps(cfg)} steps: {msg}"
+    return band, failures
+
+
+def sensitivity_drive(
+    base: SimConfig, drive: tuple[str, int, float | None] = REAL_DRIVE
+) -> dict[str, Any]:
+    """Claim 4's map (:data:`SENSITIVITY`, one field at a time, an
+    estimator's own field moving only that estimator) repeated with
+    ``drive``: per point and estimator, Euler's and the differentiator's
+    mode-band vibration during sliding over the backward estimator's at the
+    same point under the same drive; a point whose run diverged carries
+    ``failed`` (the estimator and its steps and error) instead of a ratio."""
+    label, delay, bandwidth = drive
+    flex = _with_drive(flexible(base), delay, bandwidth)
+    own = {"estimator.max_steps": "backward", "estimator.cutoff_hz": "differentiator"}
+    points: list[dict[str, Any]] = []
+    for field, values in SENSITIVITY.items():
+        for value in values:
+            cfgs = {
+                k: flex.update(
+                    {"estimator.kind": k, **({field: value} if own.get(field, k) == k else {})}
+                )
+                for k in _KINDS
+            }
+            band, failures = _mode_band_runs(cfgs)
+            for kind in ("euler", "differentiator"):
+                p: dict[str, Any] = {
+                    "field": field,
+                    "value": float(value),
+                    "preset": bool(float(_at(flex, field)) == float(value)),
+                    "estimator": kind,
+                }
+                bad = {k: failures[k] for k in ("backward", kind) if k in failures}
+                if bad:
+                    p["failed"] = bad
+                else:
+                    p["mode_band_ratio"] = band[kind] / band["backward"]
+                points.append(p)
+    return {"drive": label, "delay_steps": delay, "torque_bandwidth_hz": bandwidth,
+            "points": points}  # fmt: skip
+
+
+#: Standard deviations [rad/s] of the noise on the differentiator's analogue
+#: output (``estimator.noise``); the Fig. 5 motion peaks at 4.7 mrad/s.
+DIFFERENTIATOR_NOISE = (0.0, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3)
+
+#: Seeds of the noise's repeats.
+NOISE_SEEDS = (0, 1, 2)
+
+
+def differentiator_noise(base: SimConfig) -> dict[str, Any]:
+    """Claim 4 with noise on the differentiator's output: at each of
+    :data:`DIFFERENTIATOR_NOISE` and each of :data:`NOISE_SEEDS`, the
+    differentiator's mode-band vibration during sliding over the backward
+    estimator's, on the flexible plant with the ideal drive and with
+    :data:`REAL_DRIVE`. Per drive and noise level the ratio of each seed
+    (or the failures) and the RMS tracking error of each seed's run."""
+    flex = flexible(base)
+    out = []
+    for label, delay, bandwidth in (DRIVES[0], REAL_DRIVE):
+        cfg = _with_drive(flex, delay, bandwidth)
+        ref, ref_failed = _mode_band_runs({"backward": cfg.update({"estimator.kind": "backward"})})
+        rows = []
+        for sigma in DIFFERENTIATOR_NOISE:
+            cfgs = {
+                str(seed): cfg.update(
+                    {"estimator.kind": "differentiator", "estimator.noise": sigma, "seed": seed}
+                )
+                for seed in NOISE_SEEDS
+            }
+            band, failures = _mode_band_runs(cfgs)
+            rows.append(
+                {
+                    "noise": sigma,
+                    "ratios": [band[s] / ref["backward"] for s in band] if ref else [],
+                    "failed": {**ref_failed, **failures},
+                }
+            )
+        out.append(
+            {"drive": label, "delay_steps": delay, "torque_bandwidth_hz": bandwidth, "rows": rows}
+        )
+    return {"drives": out, "seeds": len(NOISE_SEEDS)}
 
 
 def high_speed(base: SimConfig, amplitude: float = 0.3) -> dict[str, Any]:

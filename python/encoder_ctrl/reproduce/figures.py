@@ -19,6 +19,7 @@ from encoder_ctrl.reproduce.figures_claims import (
     fig_high_speed,
     fig_integrator,
     fig_mismatch,
+    fig_noise,
     fig_spectra,
     fig_vibration_map,
     fig_window,
@@ -263,10 +264,16 @@ def write_figures(
     claims: list[Path] = []
     if "sensitivity" in m and "vibration_spread" in m:
         claims.append(
-            fig_vibration_map(out, m["sensitivity"]["points"], m["vibration_spread"]["ratios"])
+            fig_vibration_map(
+                out,
+                m["sensitivity"]["points"],
+                m["vibration_spread"]["ratios"],
+                m.get("sensitivity_drive"),
+            )
         )
     if "reduced_gains" in m:
-        claims.append(fig_gain_scan(out, m["reduced_gains"]["rows"]))
+        drives = m.get("gains_drives", {}).get("drives")
+        claims.append(fig_gain_scan(out, m["reduced_gains"]["rows"], drives))
     if "mismatch" in m:
         claims.append(fig_mismatch(out, m["mismatch"]["rows"]))
     if high_speed_series is not None:
@@ -278,6 +285,8 @@ def write_figures(
         claims.append(fig_spectra(out, vib, PAPER["flex_frequency_hz"]))
     if "integrator" in m:
         claims.append(fig_integrator(out, m["integrator"]["check"], m["integrator"]["rows"]))
+    if "differentiator_noise" in m:
+        claims.append(fig_noise(out, m["differentiator_noise"]))
     return [
         fig3_velocity_estimation(out, estimation),
         fig4_relative_accuracy(out, rel),

@@ -16,6 +16,7 @@ import numpy as np
 
 from encoder_ctrl._plotting import save, subplots
 from encoder_ctrl.reproduce.claims import VIBRATION_RATIO, sharp_ratio
+from encoder_ctrl.reproduce.measures import MODE_BAND, mode_band_vibration
 from encoder_ctrl.simulation import SimResult
 
 __all__ = [
@@ -25,6 +26,7 @@ __all__ = [
     "fig_high_speed",
     "fig_integrator",
     "fig_mismatch",
+    "fig_noise",
     "fig_spectra",
     "fig_vibration_map",
     "fig_window",
@@ -40,6 +42,7 @@ CLAIM_FIGURES = (
     "window_at_cap.png",
     "spectra.png",
     "integrator_study.png",
+    "claim4_differentiator_noise.png",
 )
 
 _UNIT = {
@@ -52,11 +55,16 @@ _UNIT = {
 
 
 def fig_vibration_map(
-    out: Path, points: Sequence[Mapping[str, Any]], spread: Mapping[str, Sequence[float]]
+    out: Path,
+    points: Sequence[Mapping[str, Any]],
+    spread: Mapping[str, Sequence[float]],
+    drive: Mapping[str, Any] | None = None,
 ) -> Path:
     """Claim 4: Euler's and the differentiator's deflection ratio against each
     field of the map, the 1.2 line, and the spread over encoder and ripple
-    phases at the preset (shaded)."""
+    phases at the preset (shaded); ``drive``: the map under a drive model
+    (``drive`` and ``points``, dashed; a point whose run failed is left
+    out)."""
     fields = list(dict.fromkeys(p["field"] for p in points))
     measure = (
         "mode_band_ratio" if all("mode_band_ratio" in p for p in points) else "deflection_ratio"
@@ -67,6 +75,11 @@ def fig_vibration_map(
             ps = [p for p in points if p["field"] == field and p["estimator"] == kind]
             x = [p["value"] for p in ps]
             ax.plot(x, [p[measure] for p in ps], "o-", color=f"C{i}", label=kind)
+            if drive is not None:
+                dp = [q for q in drive["points"] if q["field"] == field
+                      and q["estimator"] == kind and not q.get("failed")]  # fmt: skip
+                ax.plot([q["value"] for q in dp], [q["mode_band_ratio"] for q in dp], "s--",
+                        color=f"C{i}", mfc="white", label=f"{kind}, {drive['drive']}")  # fmt: skip
             rs = spread.get(kind, [])
             preset = [p["value"] for p in ps if p.get("preset")]
             if rs and preset:
@@ -83,26 +96,28 @@ def fig_vibration_map(
     )
     np.atleast_1d(axes)[0].legend(fontsize=7)
     fig.suptitle(
-        f"Claim 4 - vibration map (dashed: the {VIBRATION_RATIO} line; bars: spread over "
-        "encoder and ripple phase at the preset)"
+        f"Claim 4 - vibration map (black dashed: the {VIBRATION_RATIO} line; bars: spread over "
+        "encoder and ripple phase at the preset"
+        + ("" if drive is None else f"; hollow squares: with {drive['drive']}")
+        + ")"
     )
     return save(fig, out / CLAIM_FIGURES[0])
 
 
-def fig_gain_scan(out: Path, rows: Sequence[Mapping[str, Any]]) -> Path:
-    """Claim 6: each estimator's link deflection against the gain scale g,
-    down and up, with the calm line (1.2x the backward estimator's at g = 1);
-    failed runs marked x at the top, runs stuck all the time hollow."""
-    fig, ax = subplots(figsize=(7.5, 4.5))
-    ref = next(r for r in rows if r["estimator.kind"] == "backward" and r["gain_scale"] == 1.0)
+def _gain_panel(ax: Any, rows: Sequence[Mapping[str, Any]], title: str) -> None:
+    """One drive's gain scan: each estimator's measure against g, the calm
+    line (1.2x the backward run at g = 1, when it completed), failed runs x
+    at the top, stuck runs hollow."""
     ok_rows = [r for r in rows if not r.get("failed")]
     key = (
         "mode_band_vibration"
-        if all(r.get("mode_band_vibration") is not None for r in ok_rows)
+        if ok_rows and all(r.get("mode_band_vibration") is not None for r in ok_rows)
         else "rms_link_deflection"
     )
-    limit = VIBRATION_RATIO * ref[key]
-    top = max(float(r[key]) for r in ok_rows) * 2
+    ref = next(
+        (r for r in ok_rows if r["estimator.kind"] == "backward" and r["gain_scale"] == 1.0), None
+    )
+    top = max((float(r[key]) for r in ok_rows), default=1e-6) * 2
     for i, kind in enumerate(dict.fromkeys(r["estimator.kind"] for r in rows)):
         own = sorted(
             (r for r in rows if r["estimator.kind"] == kind), key=lambda r: r["gain_scale"]
@@ -115,12 +130,39 @@ def fig_gain_scan(out: Path, rows: Sequence[Mapping[str, Any]]) -> Path:
                 "o", mfc="white", color=f"C{i}")  # fmt: skip
         bad = [r for r in own if r.get("failed")]
         ax.plot([r["gain_scale"] for r in bad], [top * 1e6] * len(bad), "x", color=f"C{i}", ms=9)
-    ax.axhline(limit * 1e6, color="k", ls="--", lw=0.8, label="calm line")
+    if ref is not None:
+        ax.axhline(VIBRATION_RATIO * ref[key] * 1e6, color="k", ls="--", lw=0.8,
+                   label="calm line")  # fmt: skip
     ax.set(xscale="log", yscale="log", xlabel="gain scale g [1]",
            ylabel=("mode-band vibration, sliding" if key == "mode_band_vibration"
-                   else "RMS link deflection") + " [urad]",
-           title="Claim 6 - gains scaled down and up (x: run failed; hollow: stuck)")  # fmt: skip
-    ax.legend(fontsize=7)
+                   else "RMS link deflection") + " [urad]", title=title)  # fmt: skip
+    ax.legend(fontsize=6)
+
+
+def fig_gain_scan(
+    out: Path,
+    rows: Sequence[Mapping[str, Any]],
+    drives: Sequence[Mapping[str, Any]] | None = None,
+) -> Path:
+    """Claim 6: each estimator's link vibration against the gain scale g,
+    down and up, with the calm line (1.2x the backward estimator's at g = 1),
+    with an ideal drive and (``drives``: rows with ``drive`` and ``rows``)
+    under each drive model, one panel each; failed runs marked x at the
+    top, runs stuck all the time hollow."""
+    panels = [("ideal drive", rows)] + [
+        (str(d["drive"]), d["rows"])
+        for d in drives or ()
+        if not (d.get("delay_steps", 0) == 0 and d.get("torque_bandwidth_hz") is None)
+    ]
+    cols = min(len(panels), 3)
+    nrows = -(-len(panels) // cols)
+    fig, axes = subplots(nrows, cols, figsize=(5.2 * cols, 4.2 * nrows), squeeze=False)
+    flat = list(axes.ravel())
+    for ax, (title, panel) in zip(flat, panels):
+        _gain_panel(ax, panel, title)
+    for ax in flat[len(panels) :]:
+        ax.set_axis_off()
+    fig.suptitle("Claim 6 - gains scaled down and up, per drive (x: run failed; hollow: stuck)")
     return save(fig, out / CLAIM_FIGURES[1])
 
 
@@ -210,23 +252,31 @@ def fig_window(out: Path, paper: SimResult, max_steps: int) -> Path:
 
 def fig_spectra(out: Path, vib: Mapping[str, SimResult], mode_hz: float) -> Path:
     """Welch spectra of the link deflection and the torque in the vibration
-    runs, the flexible mode's frequency marked."""
+    runs, the flexible mode's frequency marked and the band of the mode-band
+    measure (:data:`~encoder_ctrl.reproduce.measures.MODE_BAND` times the
+    mode) shaded; each run's measure (the band's RMS during sliding) in the
+    legend."""
     from scipy.signal import welch
 
+    lo, hi = MODE_BAND[0] * mode_hz, MODE_BAND[1] * mode_hz
     fig, (a1, a2) = subplots(2, 1, figsize=(8, 6.5), sharex=True)
     for name in ("backward", "euler", "differentiator"):
         r = vib[name]
         fs = 1 / r.period
+        band = mode_band_vibration(r, mode_hz)
         f, p = welch(r.link_position - r.position, fs=fs, nperseg=1024)
-        a1.loglog(f[1:], p[1:], lw=0.8, label=name)
+        a1.loglog(f[1:], p[1:], lw=0.8, label=f"{name} (mode band, sliding: {band * 1e6:.2f} urad)")
         f, p = welch(r.torque, fs=fs, nperseg=1024)
         a2.loglog(f[1:], p[1:], lw=0.8, label=name)
     for a in (a1, a2):
+        a.axvspan(lo, hi, color="0.9", zorder=0)
         a.axvline(mode_hz, color="k", ls=":", lw=0.8)
     a1.set(ylabel="deflection PSD [rad^2/Hz]",
-           title=f"Spectra of the vibration runs (dotted: the mode, {mode_hz:g} Hz)")  # fmt: skip
+           title=f"Spectra of the vibration runs (dotted: the mode, {mode_hz:g} Hz; shaded: "
+           f"the measure's band, {lo:g}-{hi:g} Hz)")  # fmt: skip
     a2.set(xlabel="frequency [Hz]", ylabel="torque PSD [N^2 m^2/Hz]")
     a1.legend(fontsize=7)
+    a2.legend(fontsize=7)
     return save(fig, out / CLAIM_FIGURES[6])
 
 
@@ -245,3 +295,24 @@ def fig_integrator(out: Path, check: Mapping[str, Any], rows: Sequence[Mapping[s
         ax.legend(fontsize=7)
     fig.suptitle("Integrator study: RK4 against the encoder-phase yardstick")
     return save(fig, out / CLAIM_FIGURES[7])
+
+
+def fig_noise(out: Path, noise: Mapping[str, Any]) -> Path:
+    """Claim 4 with noise on the differentiator's output: its mode-band ratio
+    to the backward estimator's against the noise level, per drive, the
+    spread over seeds as error bars, the 1.2 line; a failed level is left
+    out."""
+    fig, ax = subplots(figsize=(7, 4.2))
+    for i, d in enumerate(noise["drives"]):
+        rows = [r for r in d["rows"] if r.get("ratios") and not r.get("failed")]
+        x = np.array([max(r["noise"], 1e-5) * 1e3 for r in rows])
+        mid = np.array([float(np.median(r["ratios"])) for r in rows])
+        lo = mid - np.array([min(r["ratios"]) for r in rows])
+        hi = np.array([max(r["ratios"]) for r in rows]) - mid
+        ax.errorbar(x, mid, yerr=[lo, hi], fmt="o-", color=f"C{i}", capsize=3, label=d["drive"])
+    ax.axhline(VIBRATION_RATIO, color="k", ls="--", lw=0.8, label=f"{VIBRATION_RATIO} line")
+    ax.set(xscale="log", xlabel="noise on the differentiator's output [mrad/s] (0 at 0.01)",
+           ylabel="mode-band vibration / backward's [1]",
+           title=f"Claim 4 - differentiator output noise ({noise['seeds']} seeds)")  # fmt: skip
+    ax.legend(fontsize=7)
+    return save(fig, out / CLAIM_FIGURES[8])

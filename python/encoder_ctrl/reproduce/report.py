@@ -13,6 +13,7 @@ from encoder_ctrl.preset import PAPER
 from encoder_ctrl.reproduce.figures import FIGURES
 from encoder_ctrl.reproduce.lugre_study import lugre_section
 from encoder_ctrl.reproduce.report_experiments import experiment_sections, stick_slip_section
+from encoder_ctrl.reproduce.studies import IDENT_RMS_RATIO
 
 __all__ = ["render_report", "render_summary"]
 
@@ -219,7 +220,90 @@ def _robustness(rob: dict[str, Any] | None) -> list[str]:
             + " | ".join(cells)
             + f" | {r['rms_ratio_min']:.3f}-{r['rms_ratio_max']:.3f} |"
         )
+    lugre = [r for r in rob["rows"] if "lugre" in r]
+    if lugre:
+        lines += [
+            "",
+            "**A plant whose friction is not eq. 13.** The LuGre rows identify the static "
+            'model on the LuGre plant (kind `"lugre"`, docs/method.rst): its steady state '
+            "is Table 1's map, but it has presliding and a breakaway that depends on how fast "
+            "the torque rises, which eq. 13 has not. The closed-loop ratio is against the "
+            "same loop on that plant with Table 1's static part as its nominal model.",
+            "",
+        ]
+        for r in lugre:
+            worst = max(r["params"].items(), key=lambda kv: abs(kv[1]["max_error"]), default=None)
+            got = (
+                "no fit"
+                if worst is None
+                else f"the largest error is {_ID_LABELS[worst[0]].split()[0]} "
+                f"{100 * worst[1]['max_error']:+.1f} %"
+            )
+            kinds = _distinct_warnings(r.get("warnings", []))
+            warned = (
+                " The fit warns: " + " / ".join(kinds) if kinds else " The fit gives no warning."
+            )
+            lines.append(
+                f"- {r['case']}: {got}; the closed loop with it is "
+                f"{r['rms_ratio_max']:.3f}x the RMS error with Table 1 "
+                f"({r['lugre']['rms_error_table_1'] * 1e6:.1f} urad)"
+                + ("" if r["good"] else f", beyond the {IDENT_RMS_RATIO}x line")
+                + "."
+                + warned
+            )
+        lines += ["", _lugre_summary(lugre)]
     return lines
+
+
+def _distinct_warnings(said: list[str]) -> list[str]:
+    """Each kind of warning once (messages that differ only in their numbers
+    are one kind), without the function's name."""
+    import re
+
+    seen, out = set(), []
+    for w in said:
+        text = w.split(":", 1)[-1].strip()
+        kind = re.sub(r"[-+0-9.e]+", "#", text)[:60]
+        if kind not in seen:
+            seen.add(kind)
+            out.append(text)
+    return out
+
+
+def _lugre_summary(rows: list[dict[str, Any]]) -> str:
+    """What the static identification gets on the LuGre plant, in one
+    paragraph from the rows' numbers."""
+
+    def span(rs: list[dict[str, Any]], keys: tuple[str, ...]) -> str:
+        errs = [100 * r["params"][k]["max_error"] for r in rs for k in keys if k in r["params"]]
+        return f"{min(errs):+.1f} to {max(errs):+.1f} %" if errs else "not fitted"
+
+    every = [r for r in rows if r["lugre"].get("breakaway")]
+    steady = [r for r in rows if not r["lugre"].get("breakaway")]
+    ratios = [r["rms_ratio_max"] for r in rows]
+    text = "In short: "
+    if steady:
+        text += (
+            "from the constant-velocity runs and the torque steps alone the static fit "
+            f"recovers Table 1 (every parameter {span(steady, tuple(_ID_LABELS))}), since "
+            "LuGre's steady state is eq. 13. "
+        )
+    if every:
+        text += (
+            "With the breakaway ramps it gets M, B and Fc within "
+            f"{span(every, ('inertia', 'viscous', 'coulomb'))} but Fs "
+            f"{span(every, ('static',))} and Ft {span(every, ('stribeck',))}: the ramps' "
+            "breakaway torques are not eq. 13's Fc + Fs on this plant"
+            + (
+                ", and the fit flags parameters as poorly identified. "
+                if all(any("poorly identified" in w for w in r["warnings"]) for r in every)
+                else ". "
+            )
+        )
+    return text + (
+        f"The closed loop on the LuGre plant does not depend on it much: "
+        f"{min(ratios):.3f}-{max(ratios):.3f}x the RMS error with Table 1's static part."
+    )
 
 
 def render_summary(metrics: dict[str, Any], out: Path) -> str:

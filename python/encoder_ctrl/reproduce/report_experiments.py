@@ -197,6 +197,124 @@ def _table(
     return lines
 
 
+def _drives(metrics: dict[str, Any]) -> list[str]:
+    """Claim 4 under the drive models: the preset's ratios per drive, the map
+    with the realistic drive, and noise on the differentiator's output."""
+    lines = [
+        "",
+        "## Claim 4 under drive models",
+        "",
+        "The drive model (docs/method.rst): `delay_steps` (the torque computed from sample k "
+        "applied from sample k + delay), `plant.torque_bandwidth_hz` (a first-order torque "
+        "loop) and `estimator.noise` (Gaussian noise on the differentiator's analogue "
+        "output, seeded). Mode-band vibration during sliding over the backward "
+        "estimator's under the same drive; a run that diverged is shown as a failure.",
+        "",
+        "| drive | Euler | differentiator |",
+        "|---|---|---|",
+    ]
+    for row in metrics.get("vibration_drives", {}).get("rows", []):
+        r = row.get("ratios", {})
+        cells = []
+        for k in ("euler", "differentiator"):
+            if k in row.get("failed", {}) or "backward" in row.get("failed", {}):
+                who = k if k in row["failed"] else "backward"
+                cells.append(f"**failed** ({who} run: {row['failed'][who]})")
+            else:
+                cells.append(f"{r.get(k, float('nan')):.2f}x")
+        lines.append(f"| {row['drive']} | " + " | ".join(cells) + " |")
+    dm = metrics.get("sensitivity_drive")
+    if dm is not None:
+        lines += [
+            "",
+            f"The map again with {dm['drive']} (one field at a time; an estimator's own field "
+            "moves only that estimator):",
+            "",
+            "| field | value | Euler | differentiator | holds |",
+            "|---|---|---|---|---|",
+        ]
+        by_point: dict[tuple[str, float], dict[str, Any]] = {}
+        for p in dm["points"]:
+            by_point.setdefault((p["field"], p["value"]), {})[p["estimator"]] = p
+        for (field, value), ps in by_point.items():
+            e, d = ps["euler"], ps["differentiator"]
+            name = f"{field}" + (" (preset)" if e.get("preset") else "")
+            if e.get("failed") or d.get("failed"):
+                why = "; ".join(
+                    f"{k} run {v}"
+                    for k, v in {**e.get("failed", {}), **d.get("failed", {})}.items()
+                )
+                lines.append(f"| {name} | {value:g} | **failed**: {why} | | not judged |")
+                continue
+            ok = e["mode_band_ratio"] > VIBRATION_RATIO and d["mode_band_ratio"] > VIBRATION_RATIO
+            lines.append(
+                f"| {name} | {value:g} | {e['mode_band_ratio']:.2f}x "
+                f"| {d['mode_band_ratio']:.2f}x | {'yes' if ok else 'no'} |"
+            )
+    noise = metrics.get("differentiator_noise")
+    if noise is not None:
+        levels = [r["noise"] for r in noise["drives"][0]["rows"]]
+        lines += [
+            "",
+            f"Noise on the differentiator's output (its ratio, least to largest over "
+            f"{noise['seeds']} seeds; the Fig. 5 motion peaks at 4.7 mrad/s):",
+            "",
+            "| drive | " + " | ".join(f"{1e3 * v:g} mrad/s" for v in levels) + " |",
+            "|---|" + "---|" * len(levels),
+        ]
+        for d in noise["drives"]:
+            cells = [
+                "**failed**"
+                if r.get("failed") or not r.get("ratios")
+                else f"{min(r['ratios']):.2f}-{max(r['ratios']):.2f}x"
+                for r in d["rows"]
+            ]
+            lines.append(f"| {d['drive']} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def _gains_drives(study: dict[str, Any]) -> list[str]:
+    """Claim 6's scan under each drive: the mode-band vibration [urad] per
+    estimator and gain scale; failed runs as failures, stuck runs marked."""
+    drives = study["drives"]
+    scales = sorted({r["gain_scale"] for d in drives for r in d["rows"]}, reverse=True)
+    lines = [
+        "",
+        "## (a) Gains under drive models",
+        "",
+        "The gain scan (claim 6) for the backward estimator, Euler and the differentiator "
+        "under each drive: mode-band link vibration during sliding [urad]; the calm line of "
+        f"each drive is {VIBRATION_RATIO}x its backward run at g = 1.",
+        "",
+        "| drive | estimator | " + " | ".join(f"g = {g:g}" for g in scales) + " |",
+        "|---|---|" + "---|" * len(scales),
+    ]
+    failures = []
+    total = study.get("steps_total")
+    for d in drives:
+        for kind in ("backward", "euler", "differentiator"):
+            cells = []
+            for g in scales:
+                r = next(
+                    (x for x in d["rows"] if x["estimator.kind"] == kind and x["gain_scale"] == g),
+                    None,
+                )
+                if r is None:
+                    cells.append("-")
+                elif r.get("not_run"):
+                    cells.append("not run (a lower g diverged)")
+                elif r.get("failed"):
+                    cells.append(f"**failed** ({r['steps']} of {total} steps)")
+                    failures.append(f"{d['drive']}, {kind} at g = {g:g}: {r['error']}")
+                else:
+                    stuck = " (stuck)" if r.get("fraction_stuck", 0.0) >= 0.99 else ""
+                    cells.append(f"{r['mode_band_vibration'] * 1e6:.3f}{stuck}")
+            lines.append(f"| {d['drive']} | {kind} | " + " | ".join(cells) + " |")
+    if failures:
+        lines += ["", "Failed runs: " + "; ".join(failures) + "."]
+    return lines
+
+
 def experiment_sections(metrics: dict[str, Any]) -> list[str]:
     """The integrator study, the vibration map, (a) gains, (b) high speed,
     (c) friction mismatch, (d) uneven edges; nothing for a missing study."""
@@ -205,6 +323,8 @@ def experiment_sections(metrics: dict[str, Any]) -> list[str]:
         lines += _integrator(metrics["integrator"])
     if "sensitivity" in metrics and "vibration_measures" in metrics:
         lines += _sensitivity(metrics)
+    if "vibration_drives" in metrics:
+        lines += _drives(metrics)
     if "reduced_gains" in metrics:
         lines += _table(
             "(a) Reduced gains",
@@ -214,6 +334,8 @@ def experiment_sections(metrics: dict[str, Any]) -> list[str]:
             ("estimator.kind", "gain_scale"),
             metrics["reduced_gains"].get("steps_total"),
         )
+    if "gains_drives" in metrics:
+        lines += _gains_drives(metrics["gains_drives"])
     if "high_speed" in metrics:
         hs = metrics["high_speed"]
         lines += _table(

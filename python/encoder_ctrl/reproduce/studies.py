@@ -12,6 +12,7 @@ plots, judges or writes.
 from __future__ import annotations
 
 import dataclasses as dc
+import warnings
 from collections.abc import Iterable
 from typing import Any
 
@@ -42,6 +43,7 @@ from encoder_ctrl.simulation import (
     FrictionConfig,
     SimConfig,
     SimResult,
+    WindowAtCapWarning,
     simulate,
 )
 
@@ -399,19 +401,106 @@ def _scaled(data: Any, factor: float) -> Any:
     )
 
 
+def _fit_row(name: str, datasets: list[Any], runs_on: SimConfig, rms_true: float) -> dict[str, Any]:
+    """Fit each dataset (warnings kept), each parameter's relative error
+    against Table 1, and the closed loop on ``runs_on`` with each fit as a
+    ratio to ``rms_true``."""
+    values, ratios, failures, said = [], [], [], []
+    for d in datasets:
+        try:
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                ident = d.fit()
+        except ValueError as err:
+            failures.append(str(err))
+            continue
+        said += [str(w.message) for w in caught if str(w.message) not in said]
+        values.append(ident.values())
+        ratios.append(_closed_loop_with(runs_on, ident) / rms_true)
+    params = {}
+    for k in TABLE_1:
+        errs = [v[k] / TABLE_1[k] - 1 for v in values if k in v]
+        if errs:
+            got = [v[k] for v in values if k in v]
+            params[k] = {
+                "min_error": float(min(errs)),
+                "max_error": float(max(errs)),
+                "spread": float(np.std(got) / abs(np.mean(got))) if len(got) > 1 else 0.0,
+            }
+    return {
+        "case": name,
+        "trials": len(datasets),
+        "failed": failures,
+        "params": params,
+        "rms_ratio_min": float(min(ratios)) if ratios else float("nan"),
+        "rms_ratio_max": float(max(ratios)) if ratios else float("nan"),
+        "good": bool(ratios) and not failures and max(ratios) <= IDENT_RMS_RATIO,
+        "warnings": said[:5],
+    }
+
+
+#: Bristle stiffnesses [N m/rad] of the LuGre plants identified with the
+#: static model (the LuGre study's).
+LUGRE_IDENT_STIFFNESSES = (1e4, 1e5, 1e6)
+
+
+def lugre_identification(
+    base: SimConfig, quick: bool, stiffnesses: Iterable[float] = LUGRE_IDENT_STIFFNESSES
+) -> list[dict[str, Any]]:
+    """The static model (eq. 13) identified on a plant whose friction is not
+    eq. 13: the LuGre plant at each bristle stiffness (its steady state is
+    Table 1's map, its breakaway depends on how fast the torque rises), the
+    same experiments as the paper plant's without the presliding ones, with
+    and without the breakaway ramps (quick: without only), the
+    fit's relative errors against Table 1 and its warnings, and the closed
+    loop on the LuGre plant with the identified model against the same loop
+    with Table 1's static part as its nominal model."""
+    from encoder_ctrl.identify import run_experiments
+
+    rows = []
+    for sigma0 in stiffnesses:
+        plant = base.update(
+            {"plant.friction.kind": "lugre", "plant.friction.bristle_stiffness": sigma0}
+        )
+        with warnings.catch_warnings():
+            # the paper's window at its cap is the preset's (claim 12 reports it)
+            warnings.simplefilter("ignore", WindowAtCapWarning)
+            rms_true = float(simulate(plant).metrics()["rms_error_rad"])
+        for breakaway in (False,) if quick else (True, False):
+            data = run_experiments(plant, quick=quick, breakaway=breakaway, presliding=False)
+            name = f"LuGre plant, sigma0 = {sigma0:g} N m/rad, " + (
+                "every experiment" if breakaway else "without the breakaway ramps"
+            )
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", WindowAtCapWarning)
+                row = _fit_row(name, [data], plant, rms_true)
+            row["lugre"] = {
+                "bristle_stiffness": sigma0,
+                "breakaway": breakaway,
+                "rms_error_table_1": rms_true,
+            }
+            rows.append(row)
+    return rows
+
+
 def identification_robustness(
-    base: SimConfig, data: Any, rms_true: float, quick: bool
+    base: SimConfig,
+    data: Any,
+    rms_true: float,
+    quick: bool,
+    lugre: Iterable[float] = LUGRE_IDENT_STIFFNESSES,
 ) -> dict[str, Any]:
     """The identification on data less clean than the simulation's: Gaussian
     torque noise of each of :data:`TORQUE_NOISE` on every measured mean and
-    breakaway torque (:data:`IDENT_TRIALS` seeded trials each), and a torque
-    constant off by each of :data:`TORQUE_CONSTANT_ERRORS`. Per case: each
-    parameter's relative error against Table 1 (least, largest, and the
-    spread: standard deviation over mean), and the closed loop's RMS error
-    with the identified model as a ratio to Table 1's (least, largest), with
-    the verdict that every trial stays within :data:`IDENT_RMS_RATIO`."""
-    import warnings
-
+    breakaway torque (:data:`IDENT_TRIALS` seeded trials each), a torque
+    constant off by each of :data:`TORQUE_CONSTANT_ERRORS`, and the LuGre
+    plant at each stiffness of ``lugre`` identified with the static model
+    (:func:`lugre_identification`). Per case: each parameter's relative
+    error against Table 1 (least, largest, and the spread: standard
+    deviation over mean), and the closed loop's RMS error with the
+    identified model as a ratio to Table 1's on the same plant (least,
+    largest), with the verdict that every trial stays within
+    :data:`IDENT_RMS_RATIO`."""
     trials = 5 if quick else IDENT_TRIALS
     cases: list[tuple[str, list[Any]]] = []
     for i, sigma in enumerate(TORQUE_NOISE):
@@ -421,43 +510,11 @@ def identification_robustness(
         cases.append((f"torque noise {sigma:g} N m", runs))
     for e in TORQUE_CONSTANT_ERRORS:
         cases.append((f"torque constant {100 * e:+.0f} %", [_scaled(data, 1 + e)]))
-    rows = []
-    for name, datasets in cases:
-        values, ratios, failures = [], [], []
-        for d in datasets:
-            try:
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore")
-                    ident = d.fit()
-            except ValueError as err:
-                failures.append(str(err))
-                continue
-            values.append(ident.values())
-            ratios.append(_closed_loop_with(base, ident) / rms_true)
-        params = {}
-        for k in TABLE_1:
-            errs = [v[k] / TABLE_1[k] - 1 for v in values if k in v]
-            if errs:
-                got = [v[k] for v in values if k in v]
-                params[k] = {
-                    "min_error": float(min(errs)),
-                    "max_error": float(max(errs)),
-                    "spread": float(np.std(got) / abs(np.mean(got))) if len(got) > 1 else 0.0,
-                }
-        rows.append(
-            {
-                "case": name,
-                "trials": len(datasets),
-                "failed": failures,
-                "params": params,
-                "rms_ratio_min": float(min(ratios)) if ratios else float("nan"),
-                "rms_ratio_max": float(max(ratios)) if ratios else float("nan"),
-                "good": bool(ratios) and not failures and max(ratios) <= IDENT_RMS_RATIO,
-            }
-        )
+    rows = [_fit_row(name, datasets, base, rms_true) for name, datasets in cases]
+    rows += lugre_identification(base, quick, lugre)
     return {
         "criterion": "project-derived: the closed loop with the identified model within "
-        f"{IDENT_RMS_RATIO}x the RMS error with Table 1 in every trial",
+        f"{IDENT_RMS_RATIO}x the RMS error with Table 1 (on the same plant) in every trial",
         "rows": rows,
         "verdict": "holds" if all(r["good"] for r in rows) else "does not hold",
     }
