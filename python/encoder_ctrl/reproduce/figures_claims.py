@@ -104,6 +104,12 @@ def fig_vibration_map(
     return save(fig, out / CLAIM_FIGURES[0])
 
 
+def _null_locator() -> Any:
+    from matplotlib.ticker import NullLocator
+
+    return NullLocator()
+
+
 def _gain_panel(ax: Any, rows: Sequence[Mapping[str, Any]], title: str) -> None:
     """One drive's gain scan: each estimator's measure against g, the calm
     line (1.2x the backward run at g = 1, when it completed), failed runs x
@@ -117,25 +123,31 @@ def _gain_panel(ax: Any, rows: Sequence[Mapping[str, Any]], title: str) -> None:
     ref = next(
         (r for r in ok_rows if r["estimator.kind"] == "backward" and r["gain_scale"] == 1.0), None
     )
-    top = max((float(r[key]) for r in ok_rows), default=1e-6) * 2
+    moving = [float(r[key]) for r in ok_rows if r[key] > 0]
+    top = max(moving, default=1e-6) * 2
+    bottom = min(moving, default=1e-6) / 2
     for i, kind in enumerate(dict.fromkeys(r["estimator.kind"] for r in rows)):
         own = sorted(
             (r for r in rows if r["estimator.kind"] == kind), key=lambda r: r["gain_scale"]
         )
         ok = [r for r in own if not r.get("failed")]
-        ax.plot([r["gain_scale"] for r in ok], [r[key] * 1e6 for r in ok],
+        stuck = [r for r in ok if r.get("fraction_stuck", 0.0) >= 0.99 or r[key] <= 0]
+        line = [r for r in ok if r not in stuck]
+        ax.plot([r["gain_scale"] for r in line], [r[key] * 1e6 for r in line],
                 "o-", color=f"C{i}", label=kind)  # fmt: skip
-        stuck = [r for r in ok if r.get("fraction_stuck", 0.0) >= 0.99]
-        ax.plot([r["gain_scale"] for r in stuck], [r[key] * 1e6 for r in stuck],
-                "o", mfc="white", color=f"C{i}")  # fmt: skip
+        low = [max(r[key], bottom) * 1e6 for r in stuck]
+        ax.plot([r["gain_scale"] for r in stuck], low, "o", mfc="white", color=f"C{i}")
         bad = [r for r in own if r.get("failed")]
         ax.plot([r["gain_scale"] for r in bad], [top * 1e6] * len(bad), "x", color=f"C{i}", ms=9)
+    scales = sorted({float(r["gain_scale"]) for r in rows})
     if ref is not None:
         ax.axhline(VIBRATION_RATIO * ref[key] * 1e6, color="k", ls="--", lw=0.8,
                    label="calm line")  # fmt: skip
     ax.set(xscale="log", yscale="log", xlabel="gain scale g [1]",
            ylabel=("mode-band vibration, sliding" if key == "mode_band_vibration"
                    else "RMS link deflection") + " [urad]", title=title)  # fmt: skip
+    ax.set_xticks(scales, [f"{g:g}" for g in scales])
+    ax.xaxis.set_minor_locator(_null_locator())
     ax.legend(fontsize=6)
 
 
@@ -162,7 +174,10 @@ def fig_gain_scan(
         _gain_panel(ax, panel, title)
     for ax in flat[len(panels) :]:
         ax.set_axis_off()
-    fig.suptitle("Claim 6 - gains scaled down and up, per drive (x: run failed; hollow: stuck)")
+    fig.suptitle(
+        "Claim 6 - gains scaled down and up, per drive (x: run failed or not run above a "
+        "failure; hollow, at the bottom: stuck all the time)"
+    )
     return save(fig, out / CLAIM_FIGURES[1])
 
 
@@ -272,8 +287,8 @@ def fig_spectra(out: Path, vib: Mapping[str, SimResult], mode_hz: float) -> Path
         a.axvspan(lo, hi, color="0.9", zorder=0)
         a.axvline(mode_hz, color="k", ls=":", lw=0.8)
     a1.set(ylabel="deflection PSD [rad^2/Hz]",
-           title=f"Spectra of the vibration runs (dotted: the mode, {mode_hz:g} Hz; shaded: "
-           f"the measure's band, {lo:g}-{hi:g} Hz)")  # fmt: skip
+           title=f"Spectra of the vibration runs (dotted: the mode, {mode_hz:g} Hz;\n"
+           f"shaded: the mode-band measure's band, {lo:g}-{hi:g} Hz)")  # fmt: skip
     a2.set(xlabel="frequency [Hz]", ylabel="torque PSD [N^2 m^2/Hz]")
     a1.legend(fontsize=7)
     a2.legend(fontsize=7)
