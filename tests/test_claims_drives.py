@@ -189,7 +189,7 @@ def test_the_drive_studies_take_their_drive_and_report_failures() -> None:
     from encoder_ctrl import SimConfig
     from encoder_ctrl.reproduce import experiments as ex
 
-    base = SimConfig.paper().replace(duration=1.0)
+    base = SimConfig.paper().replace(duration=2.5)
     study = ex.gains_drives(base)
     by = {d["drive"]: d["rows"] for d in study["drives"]}
     assert list(by) == [d[0] for d in ex.DRIVES]
@@ -214,11 +214,20 @@ def test_the_drive_studies_take_their_drive_and_report_failures() -> None:
     if broke:
         assert all(r.get("not_run") for r in up if r["gain_scale"] > broke[0])
 
+    # on these runs the drive turns claim 6: with the ideal drive the
+    # differentiator is calm at g = 1 and above, with delay 1 and 300 Hz not
+    verdict = gains_claim(by["ideal"], study["steps_total"], study["drives"])["verdict"]
+    assert verdict.startswith("with an ideal drive does not hold; ")
+    assert "; delay 1, 300 Hz: holds;" in verdict
+
     noise = ex.differentiator_noise(base)
     assert [d["drive"] for d in noise["drives"]] == ["ideal", ex.REAL_DRIVE[0]]
     ratios = [r["ratios"] for r in noise["drives"][0]["rows"]]
     assert len(set(ratios[0])) == 1  # no noise: the seeds draw the same run
     assert len(set(ratios[-1])) == len(ex.NOISE_SEEDS)  # noise: each seed its own
+    # noise turns claim 4 for the differentiator: calm without, vibrating at 5 mrad/s
+    ideal = noise_vibration(noise["drives"][0]["rows"])
+    assert 0.0 in ideal["calm"] and 5e-3 in ideal["vibrates"]
 
 
 def test_lugre_plant_identified_with_the_static_model(monkeypatch: pytest.MonkeyPatch) -> None:
