@@ -16,6 +16,8 @@ step "cargo clippy (workspace: kernel, its C ABI, core and binding, all targets)
 cargo clippy --workspace --all-targets -- -D warnings
 step "cargo test (workspace; the kernel's C header against cbindgen)"
 cargo test --workspace
+step "cargo doc (workspace, warnings as errors: every intra-doc link resolves)"
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps
 step "examples/firmware: the C static library and estimate (gcc -std=c11 -Werror)"
 bash examples/firmware/build.sh target/firmware
 export ENCODER_CTRL_FIRMWARE="$PWD/target/firmware"

@@ -3,9 +3,9 @@
 //! This crate converts types and errors and holds no logic: every rule
 //! lives in the core. Bulk work runs with the GIL released (`py.detach`),
 //! in the core's chunks, with a check for Ctrl-C between chunks
-//! ([`interruptible`]); arrays go to numpy without copies (`into_pyarray`
+//! (`interruptible`); arrays go to numpy without copies (`into_pyarray`
 //! moves the `Vec`) or are allocated by numpy and filled in place
-//! ([`empty`], a `MemoryError` when they do not fit). A call that stops
+//! (`empty`, a `MemoryError` when they do not fit). A call that stops
 //! early raises with what it completed as the exception's `partial`.
 
 use numpy::{Element, PyArray1, PyArrayDescrMethods, PyReadonlyArray1};
@@ -32,7 +32,7 @@ mod simulation;
 /// The binding's error: a core error or a Python one. `CoreError` becomes
 /// `ConfigError`, `ParameterError` or `ValueError` (invalid input),
 /// `DivergenceError` or `RuntimeError` (a failed computation), with its parts
-/// as attributes; [`errors::to_pyerr`] is the one place that mapping is written.
+/// as attributes; `errors::to_pyerr` is the one place that mapping is written.
 pub enum Error {
     Core(CoreError),
     Py(PyErr),

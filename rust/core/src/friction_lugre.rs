@@ -137,7 +137,7 @@ impl LuGre {
         crate::friction::sgn(velocity) * self.stribeck_curve(velocity) / self.bristle_stiffness
     }
 
-    /// The bound `g(0) / sigma0 = (Fc + Fs) / sigma0` on `|z|` [rad].
+    /// The bound `g(0) / sigma0 = (Fc + Fs) / sigma0` on `|z|` \[rad\].
     pub fn deflection_bound(&self) -> f64 {
         self.map.breakaway() / self.bristle_stiffness
     }

@@ -70,7 +70,7 @@ macro_rules! preset {
         pub fn entries() -> Vec<PresetEntry> {
             vec![$(PresetEntry {
                 name: stringify!($name),
-                doc: concat!($($doc, "\n"),*),
+                doc: crate::config::macros::doc_text!($($doc, "\n"),*),
                 value: PresetValue::from($name),
             }),*]
         }
@@ -80,7 +80,7 @@ macro_rules! preset {
 preset! {
 /// Encoder pulses per revolution `N` (paper, section 4).
 PULSES_PER_REV: u64 = 1_024_000;
-/// Sampling period `T` [s] (paper: 1 kHz loop).
+/// Sampling period `T` \[s\] (paper: 1 kHz loop).
 PERIOD: f64 = 1e-3;
 
 /// Table 1: inertia `M` [kg m^2].
@@ -113,25 +113,25 @@ PARAM_VARIATION_BOUNDS: [f64; 4] = [
     0.1 * STRIBECK,
 ];
 
-/// Reference amplitude `A` [rad] of `q_ref = A (1 - cos(w t))` (section 4).
+/// Reference amplitude `A` \[rad\] of `q_ref = A (1 - cos(w t))` (section 4).
 REFERENCE_AMPLITUDE: f64 = 0.003;
 /// Reference angular frequency `w` [rad/s].
 REFERENCE_ANGULAR_FREQUENCY: f64 = 0.5 * std::f64::consts::PI;
-/// Experiment duration [s] (two periods of the reference).
+/// Experiment duration \[s\] (two periods of the reference).
 DURATION: f64 = 8.0;
 
 /// Project choice: estimator pulses `s` (relative accuracy `r = 2 %`).
 MIN_PULSES: u64 = 100;
 /// Project choice: relative accuracy `r` matching [`MIN_PULSES`].
 REL_ACCURACY: f64 = 0.02;
-/// Project choice: largest backward window `m` [steps].
+/// Project choice: largest backward window `m` \[steps\].
 MAX_STEPS: usize = 200;
 
 /// Project choice: position-dependent friction amplitude `w` [N m].
 RIPPLE_AMPLITUDE: f64 = 0.1;
-/// Project choice: position-dependent friction spatial period `L` [rad].
+/// Project choice: position-dependent friction spatial period `L` \[rad\].
 RIPPLE_PERIOD: f64 = 1e-3;
-/// Project choice: position-dependent friction phase `phi` [rad].
+/// Project choice: position-dependent friction phase `phi` \[rad\].
 RIPPLE_PHASE: f64 = 0.0;
 
 /// Project choice: encoder edge phase (ideal encoder).
@@ -173,18 +173,18 @@ SUBSTEPS: usize = 10;
 
 /// Project choice (vibration experiment only): link fraction `beta`.
 LINK_FRACTION: f64 = 0.5;
-/// Project choice: locked-rotor frequency `f` [Hz].
+/// Project choice: locked-rotor frequency `f` \[Hz\].
 FLEX_FREQUENCY_HZ: f64 = 80.0;
 /// Project choice: damping ratio `zeta`.
 FLEX_DAMPING_RATIO: f64 = 0.02;
 
-/// Project choice: drive differentiator cut-off `fc` [Hz].
+/// Project choice: drive differentiator cut-off `fc` \[Hz\].
 DIFFERENTIATOR_CUTOFF_HZ: f64 = 100.0;
 
-/// Project choice: window `n` [steps] of the fixed-window difference.
+/// Project choice: window `n` \[steps\] of the fixed-window difference.
 FIXED_WINDOW_STEPS: usize = 3;
 
-/// FOAW noise band `delta` [counts]: one count, the quantisation step
+/// FOAW noise band `delta` \[counts\]: one count, the quantisation step
 /// (the default of the peer estimators' semantics, docs/method.rst).
 FOAW_NOISE_BAND: f64 = 1.0;
 /// Project choice: Kalman acceleration noise density `q` [rad^2/s^3], with
@@ -192,7 +192,7 @@ FOAW_NOISE_BAND: f64 = 1.0;
 /// (the delay measure of docs/method.rst), the class of FOAW's 24 ms at `m = 200`,
 /// `delta = 1` (`encoder-ctrl compare` sweeps it).
 KALMAN_ACCEL_NOISE: f64 = 1e-7;
-/// Project choice: tracking-loop bandwidth `f_bw` [Hz]: a delay of about
+/// Project choice: tracking-loop bandwidth `f_bw` \[Hz\]: a delay of about
 /// 20 ms on the paper's slow motion, as the Kalman default (ODrive and
 /// moteus run faster loops on coarser encoders; the limit at 1 kHz is
 /// 131.85 Hz).

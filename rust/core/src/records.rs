@@ -17,31 +17,31 @@ use crate::error::{CoreError, CoreResult};
 macro_rules! step_columns {
     ($callback:ident) => {
         $callback! {
-            /// `t_k = k T` [s].
+            /// `t_k = k T` (s).
             t: f64,
-            /// True motor-side position at `t_k` [rad].
+            /// True motor-side position at `t_k` (rad).
             position: f64,
-            /// True motor-side velocity at `t_k` [rad/s].
+            /// True motor-side velocity at `t_k` (rad/s).
             velocity: f64,
             /// Encoder count `c(k)`.
             count: i64,
-            /// Estimated velocity `v(k)` [rad/s].
+            /// Estimated velocity `v(k)` (rad/s).
             velocity_estimate: f64,
-            /// Estimator window `j` [samples].
+            /// Estimator window `j` (samples).
             window: i64,
-            /// Torque held over `[t_k, t_k + T)` [N m].
+            /// Torque held over `[t_k, t_k + T)` (N m).
             torque: f64,
-            /// `q_ref(t_k)` [rad].
+            /// `q_ref(t_k)` (rad).
             ref_position: f64,
-            /// `qd_ref(t_k)` [rad/s].
+            /// `qd_ref(t_k)` (rad/s).
             ref_velocity: f64,
-            /// `theta - q_ref` [rad], the tracking error the controller sees (`theta = c R`).
+            /// `theta - q_ref` (rad), the tracking error the controller sees (`theta = c R`).
             error: f64,
             /// Whether the joint was stuck at `t_k`.
             stuck: bool,
-            /// Link position at `t_k` [rad] (the position for a rigid joint).
+            /// Link position at `t_k`, in rad (the position for a rigid joint).
             link_position: f64,
-            /// Link velocity at `t_k` [rad/s] (the velocity for a rigid joint).
+            /// Link velocity at `t_k`, in rad/s (the velocity for a rigid joint).
             link_velocity: f64,
         }
     };

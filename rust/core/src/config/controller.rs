@@ -168,7 +168,7 @@ impl AnyController {
 }
 
 impl BuildContext {
-    /// The context of a controller built alone: the period `T` [s] and the
+    /// The context of a controller built alone: the period `T` \[s\] and the
     /// plant's inertia [kg m^2] and friction, read where a section leaves its
     /// own model unset (no controller reads the encoder's resolution, left
     /// undefined here).
@@ -195,7 +195,7 @@ impl ControllerConfig {
     }
 
     /// Build the controller outside a whole configuration, at the control
-    /// period `period` [s]; `inertia` and `friction` stand for the plant's,
+    /// period `period` \[s\]; `inertia` and `friction` stand for the plant's,
     /// taken where the section leaves its `inertia` or `nominal` unset.
     /// A model that neither gives is refused naming the field under `path`
     /// (`controller.inertia`); other errors as [`ControllerConfig::build`].

@@ -44,7 +44,7 @@ section! {
         /// Relative accuracy `r`, a fraction in `(0, 1]` (0.02 for 2 %); then `s = ceil(2/r)` (eq. 12).
         /// Exclusive with `min_pulses`.
         rel_accuracy: Option<f64> = None,
-        /// Largest window `m` [samples], in `[1, 2^20]`.
+        /// Largest window `m` \[samples\], in `[1, 2^20]`.
         max_steps: i64 = p::MAX_STEPS as i64,
     }
 }
@@ -95,7 +95,7 @@ impl Build for EulerConfig {
 section! {
     /// Fixed-window difference.
     FixedConfig {
-        /// Window `n` [samples], in `[1, 2^20]`.
+        /// Window `n` \[samples\], in `[1, 2^20]`.
         steps: i64 = p::FIXED_WINDOW_STEPS as i64,
     }
 }
@@ -110,7 +110,7 @@ impl Build for FixedConfig {
 section! {
     /// The drive's electronic differentiator.
     DifferentiatorConfig {
-        /// Cut-off `fc` [Hz], > 0.
+        /// Cut-off `fc` \[Hz\], > 0.
         cutoff_hz: f64 = p::DIFFERENTIATOR_CUTOFF_HZ,
         /// Standard deviation `sigma` [rad/s], >= 0, of additive Gaussian
         /// noise on the drive's analogue output (the filter state stays
@@ -132,9 +132,9 @@ section! {
     /// First-order adaptive windowing: the longest window whose samples lie
     /// within the noise band of a line through the newest one.
     FoawConfig {
-        /// Largest window `m` [samples], in `[1, 2^20]`.
+        /// Largest window `m` \[samples\], in `[1, 2^20]`.
         max_steps: i64 = p::MAX_STEPS as i64,
-        /// Noise band `delta` [counts], >= 0 (1 is the quantisation step).
+        /// Noise band `delta` \[counts\], >= 0 (1 is the quantisation step).
         noise_band: f64 = p::FOAW_NOISE_BAND,
         /// The fitted line: `"end"` (through the window's ends) or `"best"`
         /// (least squares).
@@ -185,7 +185,7 @@ impl Build for KalmanConfig {
 section! {
     /// The tracking loop (PLL) of ODrive and moteus.
     TrackingLoopConfig {
-        /// Bandwidth `f_bw` [Hz], > 0 and below `(sqrt 2 - 1)/(pi T)`
+        /// Bandwidth `f_bw` \[Hz\], > 0 and below `(sqrt 2 - 1)/(pi T)`
         /// (131.85 Hz at 1 kHz), the stability limit.
         bandwidth_hz: f64 = p::TRACKING_BANDWIDTH_HZ,
         /// ODrive's snap to zero: `v = 0` when `|v| < 0.5 T ki R`.
@@ -310,7 +310,7 @@ impl AnyEstimator {
 impl EstimatorConfig {
     /// Build the estimator outside a whole configuration, from the two
     /// quantities of the loop an estimator reads: the encoder resolution
-    /// `R` [rad] and the period `T` [s]. Errors as [`EstimatorConfig::build`].
+    /// `R` \[rad\] and the period `T` \[s\]. Errors as [`EstimatorConfig::build`].
     pub fn build_alone(
         &self,
         resolution: f64,
@@ -323,7 +323,7 @@ impl EstimatorConfig {
 
 impl BuildContext {
     /// The context of an estimator built alone: the encoder resolution `R`
-    /// [rad] and the period `T` [s], all an estimator reads (no estimator
+    /// \[rad\] and the period `T` \[s\], all an estimator reads (no estimator
     /// reads the plant, left undefined here).
     pub fn for_estimator(resolution: f64, period: f64) -> Self {
         BuildContext {

@@ -9,7 +9,63 @@
 //! constructor of the object a section builds; [`CoreError::at`] turns the
 //! constructor's parameter into the field path.
 //!
+//! A doc may escape Markdown's brackets (`\[rad\]`, so that rustdoc does
+//! not read a unit as a link); `doc_text!` removes those escapes from the
+//! text the schema hands on, at compile time.
+//!
 //! [`CoreError::at`]: crate::error::CoreError::at
+
+/// The length of `doc` without its `\[` and `\]` escapes.
+pub const fn unescaped_len(doc: &str) -> usize {
+    let bytes = doc.as_bytes();
+    let (mut i, mut n) = (0, 0);
+    while i < bytes.len() {
+        if is_bracket_escape(bytes, i) {
+            i += 1;
+        }
+        n += 1;
+        i += 1;
+    }
+    n
+}
+
+/// `doc` with `\[` and `\]` read as `[` and `]`, in `N` bytes
+/// (`N = unescaped_len(doc)`).
+pub const fn unescape<const N: usize>(doc: &str) -> [u8; N] {
+    let bytes = doc.as_bytes();
+    let mut out = [0u8; N];
+    let (mut i, mut n) = (0, 0);
+    while i < bytes.len() {
+        if is_bracket_escape(bytes, i) {
+            i += 1;
+        }
+        out[n] = bytes[i];
+        n += 1;
+        i += 1;
+    }
+    out
+}
+
+/// Whether `bytes[i]` is a backslash escaping the bracket after it.
+const fn is_bracket_escape(bytes: &[u8], i: usize) -> bool {
+    bytes[i] == b'\\' && i + 1 < bytes.len() && (bytes[i + 1] == b'[' || bytes[i + 1] == b']')
+}
+
+/// The doc literals concatenated, with their bracket escapes removed: a
+/// `&'static str` computed at compile time.
+macro_rules! doc_text {
+    ($($doc:expr),* $(,)?) => {{
+        const RAW: &str = concat!($($doc),*);
+        const BYTES: [u8; $crate::config::macros::unescaped_len(RAW)] =
+            $crate::config::macros::unescape(RAW);
+        const TEXT: &str = match core::str::from_utf8(&BYTES) {
+            Ok(text) => text,
+            Err(_) => panic!("a doc comment is not UTF-8 once unescaped"),
+        };
+        TEXT
+    }};
+}
+pub(crate) use doc_text;
 
 /// A configuration section: a struct whose fields carry their doc, type and
 /// default (`name: Type = default`), deserialized with missing fields taking
@@ -40,12 +96,12 @@ macro_rules! section {
         impl $crate::config::Section for $name {
             fn schema() -> $crate::config::SectionSchema {
                 $crate::config::SectionSchema {
-                    doc: concat!($($sdoc, "\n"),*),
+                    doc: $crate::config::macros::doc_text!($($sdoc, "\n"),*),
                     fields: vec![$(
                         $crate::config::FieldSchema {
                             name: stringify!($field).trim_start_matches("r#"),
                             type_name: stringify!($ty),
-                            doc: concat!($($fdoc, "\n"),*),
+                            doc: $crate::config::macros::doc_text!($($fdoc, "\n"),*),
                         }
                     ),*],
                 }
@@ -128,7 +184,7 @@ macro_rules! kinds {
                 vec![$(
                     $crate::config::KindSchema {
                         kind: $tag,
-                        doc: concat!($($vdoc, "\n"),*),
+                        doc: $crate::config::macros::doc_text!($($vdoc, "\n"),*),
                         section: <$section>::schema(),
                         default: $config::$variant(<$section>::default()),
                     }
@@ -187,4 +243,48 @@ macro_rules! kinds {
             }
         }
     };
+}
+
+#[cfg(test)]
+mod tests {
+    /// Every string of `value`, recursively.
+    fn strings(value: &serde_json::Value, out: &mut Vec<String>) {
+        match value {
+            serde_json::Value::String(s) => out.push(s.clone()),
+            serde_json::Value::Array(items) => items.iter().for_each(|v| strings(v, out)),
+            serde_json::Value::Object(map) => map.values().for_each(|v| strings(v, out)),
+            _ => {}
+        }
+    }
+
+    #[test]
+    fn doc_text_removes_only_bracket_escapes() {
+        assert_eq!(doc_text!("a \\[rad\\] b", "\n"), "a [rad] b\n");
+        assert_eq!(doc_text!("\\[", "s", "\\]"), "[s]");
+        assert_eq!(doc_text!("µ \\[Hz\\] é"), "µ [Hz] é");
+        assert_eq!(doc_text!("`a\\b` \\n [x] \\"), "`a\\b` \\n [x] \\");
+        assert_eq!(doc_text!(), "");
+    }
+
+    #[test]
+    fn schema_and_preset_docs_carry_no_escapes() {
+        let mut docs = Vec::new();
+        strings(
+            &serde_json::to_value(crate::config::Config::full_schema()).unwrap(),
+            &mut docs,
+        );
+        docs.extend(crate::preset::entries().iter().map(|e| e.doc.to_string()));
+        docs.extend(
+            crate::records::STEP_COLUMNS
+                .iter()
+                .map(|c| c.doc.to_string()),
+        );
+        assert!(docs
+            .iter()
+            .all(|d| !d.contains("\\[") && !d.contains("\\]")));
+        // The units the doc comments escape reach the schema as brackets.
+        for unit in ["[rad]", "[s]", "[Hz]", "[samples]"] {
+            assert!(docs.iter().any(|d| d.contains(unit)), "{unit}");
+        }
+    }
 }

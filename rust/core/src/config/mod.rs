@@ -4,7 +4,7 @@
 //! plant, controller (a kind), reference (a kind), period, duration and
 //! seed. Every field's type, default (read from [`preset`](crate::preset))
 //! and doc are written once, where the field is declared
-//! ([`macros`]); every range is checked once, by the constructor of the
+//! (`config/macros.rs`); every range is checked once, by the constructor of the
 //! object its section builds, and reported at the field's path:
 //! `plant.friction.coulomb: must be a finite number >= 0, got -1`.
 //!
@@ -15,10 +15,11 @@
 //!
 //! A new estimator, controller or reference kind is its module, one line
 //! in the `kinds!` registration of [`estimator`], [`controller`] or
-//! [`reference`] and its section with a [`Build`] impl (its build arm).
+//! [`reference`](mod@reference) and its section with a [`Build`] impl (its
+//! build arm).
 
 #[macro_use]
-mod macros;
+pub(crate) mod macros;
 pub mod controller;
 pub mod estimator;
 pub mod plant;
@@ -75,9 +76,9 @@ pub trait Section: Default {
 /// What every kind's build arm may need besides its own section.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BuildContext {
-    /// Encoder resolution `R` [rad].
+    /// Encoder resolution `R` \[rad\].
     pub resolution: f64,
-    /// Control period `T` [s].
+    /// Control period `T` \[s\].
     pub period: f64,
     /// The plant's inertia `M` [kg m^2]: a controller's nominal inertia
     /// when its section gives none.
@@ -169,14 +170,14 @@ section! {
         controller: ControllerConfig = ControllerConfig::default(),
         /// The reference trajectory.
         reference: ReferenceConfig = ReferenceConfig::default(),
-        /// Control period `T` [s], > 0 (1 ms in the paper).
+        /// Control period `T` \[s\], > 0 (1 ms in the paper).
         period: f64 = p::PERIOD,
-        /// Length of a whole run [s], >= 0 (8 s: two periods of the reference).
+        /// Length of a whole run \[s\], >= 0 (8 s: two periods of the reference).
         duration: f64 = p::DURATION,
         /// Seed of every random element (the encoder's edge errors and the
         /// differentiator's output noise, each in a stream of its own).
         seed: i64 = 0,
-        /// Drive delay [samples], in `[0, MAX_DELAY_STEPS]`: the torque
+        /// Drive delay \[samples\], in `[0, MAX_DELAY_STEPS]`: the torque
         /// computed from sample `k` reaches the plant from sample
         /// `k + delay_steps` on (zero torque before the first computed one
         /// arrives); 0: applied at once.
@@ -184,7 +185,7 @@ section! {
     }
 }
 
-/// Largest drive delay accepted [samples] (`Config::delay_steps`): 2^20,
+/// Largest drive delay accepted \[samples\] (`Config::delay_steps`): 2^20,
 /// about 17 minutes at 1 kHz (the queue holds one number per sample).
 pub const MAX_DELAY_STEPS: i64 = 1 << 20;
 
@@ -197,9 +198,9 @@ pub struct Parts {
     pub plant: Plant,
     pub controller: AnyController,
     pub reference: AnyReference,
-    /// Control period `T` [s].
+    /// Control period `T` \[s\].
     pub period: f64,
-    /// Drive delay [samples] (`Config::delay_steps`).
+    /// Drive delay \[samples\] (`Config::delay_steps`).
     pub delay_steps: usize,
 }
 

@@ -158,7 +158,7 @@ kinds! {
 section! {
     /// The error-controlled Taylor integrator.
     TaylorConfig {
-        /// Local error allowed per step [rad], in [1e-16, 1e-6].
+        /// Local error allowed per step \[rad\], in [1e-16, 1e-6].
         tolerance: f64 = p::TOLERANCE,
     }
 }
@@ -174,7 +174,7 @@ section! {
 /// The Taylor integrator's checked settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TaylorIntegrator {
-    /// Local error allowed per step [rad].
+    /// Local error allowed per step \[rad\].
     pub tolerance: f64,
 }
 
@@ -224,7 +224,7 @@ section! {
     FlexibleConfig {
         /// Link fraction `beta` of the total inertia, in `(0, 1)`.
         link_fraction: f64 = p::LINK_FRACTION,
-        /// Locked-rotor frequency `f` [Hz], > 0.
+        /// Locked-rotor frequency `f` \[Hz\], > 0.
         frequency_hz: f64 = p::FLEX_FREQUENCY_HZ,
         /// Damping ratio `zeta` of the locked-rotor mode, >= 0.
         damping_ratio: f64 = p::FLEX_DAMPING_RATIO,
@@ -263,20 +263,20 @@ section! {
         /// else 0, so a joint with its own friction has no ripple unless
         /// asked for.
         ripple_amplitude: Option<f64> = None,
-        /// Spatial period `L` [rad] of the position-dependent friction, > 0.
+        /// Spatial period `L` \[rad\] of the position-dependent friction, > 0.
         ripple_period: f64 = p::RIPPLE_PERIOD,
-        /// Phase `phi` [rad] of the position-dependent friction.
+        /// Phase `phi` \[rad\] of the position-dependent friction.
         ripple_phase: f64 = p::RIPPLE_PHASE,
         /// The integrator (a kind): `"taylor"` (error-controlled Taylor
         /// series, `tolerance`) or `"rk4"` (classical RK4, `substeps`).
         integrator: IntegratorConfig = IntegratorConfig::default(),
-        /// Initial position [rad].
+        /// Initial position \[rad\].
         position: f64 = 0.0,
         /// Initial velocity [rad/s].
         velocity: f64 = 0.0,
         /// The flexible mode; none for a rigid joint.
         flexible: Option<FlexibleConfig> = None,
-        /// Bandwidth `f` [Hz], > 0, of the drive's first-order current
+        /// Bandwidth `f` \[Hz\], > 0, of the drive's first-order current
         /// (torque) loop `d tau_a/dt = 2 pi f (tau_c - tau_a)` between the
         /// commanded torque `tau_c` and the torque `tau_a` acting on the
         /// joint. None: ideal (the command acts at once).

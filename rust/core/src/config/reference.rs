@@ -30,7 +30,7 @@ kinds! {
 section! {
     /// The paper's cosine reference.
     CosineConfig {
-        /// Amplitude `A` [rad].
+        /// Amplitude `A` \[rad\].
         amplitude: f64 = p::REFERENCE_AMPLITUDE,
         /// Angular frequency `w` [rad/s].
         angular_frequency: f64 = p::REFERENCE_ANGULAR_FREQUENCY,
@@ -47,13 +47,13 @@ impl Build for CosineConfig {
 section! {
     /// A general sinusoid `q = offset + A sin(2 pi f t + phase)`.
     SineConfig {
-        /// Amplitude `A` [rad].
+        /// Amplitude `A` \[rad\].
         amplitude: f64 = p::REFERENCE_AMPLITUDE,
-        /// Frequency `f` [Hz], >= 0 (default: the paper's, `w / (2 pi)`).
+        /// Frequency `f` \[Hz\], >= 0 (default: the paper's, `w / (2 pi)`).
         frequency_hz: f64 = p::REFERENCE_ANGULAR_FREQUENCY / std::f64::consts::TAU,
-        /// Phase at `t = 0` [rad].
+        /// Phase at `t = 0` \[rad\].
         phase: f64 = 0.0,
-        /// Offset added to the position [rad].
+        /// Offset added to the position \[rad\].
         offset: f64 = 0.0,
     }
 }
@@ -71,7 +71,7 @@ section! {
     RampConfig {
         /// Speed [rad/s].
         velocity: f64 = 0.0,
-        /// Position at `t = 0` [rad].
+        /// Position at `t = 0` \[rad\].
         start: f64 = 0.0,
     }
 }
@@ -88,13 +88,13 @@ section! {
     /// linear in between; outside the samples a standstill (the first or
     /// last position, zero velocity and acceleration).
     SampledConfig {
-        /// Positions [rad].
+        /// Positions \[rad\].
         sampled_position: Vec<f64> = Vec::new(),
         /// Velocities [rad/s], as many as positions.
         sampled_velocity: Vec<f64> = Vec::new(),
         /// Accelerations [rad/s^2], as many as positions.
         sampled_acceleration: Vec<f64> = Vec::new(),
-        /// Sample spacing [s], > 0.
+        /// Sample spacing \[s\], > 0.
         sampled_period: f64 = p::PERIOD,
     }
 }
@@ -129,11 +129,11 @@ section! {
     /// A point-to-point move: the minimum-jerk curve from 0 to `amplitude`
     /// in `move_time`, a `dwell`, the same move back, a `dwell`, repeated.
     MinJerkConfig {
-        /// Amplitude `A` of the move [rad], finite.
+        /// Amplitude `A` of the move \[rad\], finite.
         amplitude: f64 = p::REFERENCE_AMPLITUDE,
-        /// Duration of one move [s], > 0 (default: half the paper's period, 2 s).
+        /// Duration of one move \[s\], > 0 (default: half the paper's period, 2 s).
         move_time: f64 = 2.0,
-        /// Rest after each move [s], >= 0.
+        /// Rest after each move \[s\], >= 0.
         dwell: f64 = 0.5,
     }
 }

@@ -49,7 +49,7 @@ impl FlexibleMode {
         self.link_fraction
     }
 
-    /// Locked-rotor frequency `f` [Hz].
+    /// Locked-rotor frequency `f` \[Hz\].
     pub fn frequency_hz(&self) -> f64 {
         self.frequency_hz
     }
@@ -59,7 +59,7 @@ impl FlexibleMode {
         self.damping_ratio
     }
 
-    /// Free-free frequency `f / sqrt(1 - beta)` [Hz].
+    /// Free-free frequency `f / sqrt(1 - beta)` \[Hz\].
     pub fn free_frequency_hz(&self) -> f64 {
         self.frequency_hz / (1.0 - self.link_fraction).sqrt()
     }

@@ -9,8 +9,8 @@
 //! # Integration
 //!
 //! The torque is held over each step `dt` (zero-order hold). Two integrators
-//! ([`Integrator`], option `integrator`) share everything below but the
-//! sliding motion:
+//! ([`IntegratorConfig`](crate::config::IntegratorConfig), option
+//! `integrator`) share everything below but the sliding motion:
 //!
 //! * `"taylor"` (the default, `taylor.rs`, `taylor_flexible.rs`): the Taylor
 //!   series of the motion in time, by the recurrences of automatic
@@ -116,7 +116,7 @@ pub const MAX_SUBSTEPS: i64 = 1 << 20;
 /// Largest `omega h` accepted with a flexible mode (see `Plant::check_dt`).
 const MAX_FLEX_OMEGA_H: f64 = 2.0;
 
-/// Smallest and largest Taylor tolerance accepted [rad]
+/// Smallest and largest Taylor tolerance accepted \[rad\]
 /// ([`TaylorConfig::tolerance`](crate::config::TaylorConfig::tolerance)).
 pub const TOLERANCE_RANGE: (f64, f64) = (1e-16, 1e-6);
 
@@ -293,7 +293,7 @@ impl Plant {
         Ok(self)
     }
 
-    /// Bandwidth of the torque loop [Hz]; `None` when ideal.
+    /// Bandwidth of the torque loop \[Hz\]; `None` when ideal.
     pub fn torque_bandwidth_hz(&self) -> Option<f64> {
         self.torque_loop.map(|l| l.bandwidth_hz)
     }
@@ -305,7 +305,7 @@ impl Plant {
         self.applied
     }
 
-    /// Put motor and link at `position` [rad] with `velocity` [rad/s]
+    /// Put motor and link at `position` \[rad\] with `velocity` [rad/s]
     /// (spring relaxed), as if no torque acted; the bristle deflection of
     /// LuGre friction at 0.
     pub fn set_state(&mut self, position: f64, velocity: f64) -> CoreResult<()> {
@@ -356,7 +356,7 @@ impl Plant {
         Ok(())
     }
 
-    /// Hold `torque` [N m] over `dt` [s] (both finite, `dt > 0`).
+    /// Hold `torque` [N m] over `dt` \[s\] (both finite, `dt > 0`).
     ///
     /// Fails (state unchanged) on bad input, or with
     /// [`CoreError::Numerical`] if the state would stop being finite.
@@ -422,7 +422,7 @@ impl Plant {
         }
     }
 
-    /// Hold each of `torques` [N m] over `dt` [s] in turn; returns the
+    /// Hold each of `torques` [N m] over `dt` \[s\] in turn; returns the
     /// position and velocity (motor side) after each interval.
     ///
     /// Every torque is checked before the first step, so bad input leaves
@@ -544,7 +544,7 @@ impl Plant {
         }
     }
 
-    /// Position [rad] and velocity [rad/s] the plant was built at.
+    /// Position \[rad\] and velocity [rad/s] the plant was built at.
     pub fn initial_state(&self) -> (f64, f64) {
         self.initial
     }
@@ -599,7 +599,7 @@ impl Plant {
         self.model.damping
     }
 
-    /// Position `q` (motor side, where the encoder is) [rad].
+    /// Position `q` (motor side, where the encoder is) \[rad\].
     pub fn position(&self) -> f64 {
         self.state.y[0]
     }
@@ -609,7 +609,7 @@ impl Plant {
         self.state.y[1]
     }
 
-    /// Link position [rad] (the position for a rigid joint).
+    /// Link position \[rad\] (the position for a rigid joint).
     pub fn link_position(&self) -> f64 {
         self.state.y[2]
     }
