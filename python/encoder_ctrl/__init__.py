@@ -31,7 +31,13 @@ from encoder_ctrl.estimators import (
     TrackingLoop,
 )
 from encoder_ctrl.friction import FrictionParams, LuGre, friction_torque
-from encoder_ctrl.guidance import EstimatorSuggestion, scaled_gains, suggest_estimator
+from encoder_ctrl.guidance import (
+    EstimatorSuggestion,
+    KalmanSuggestion,
+    scaled_gains,
+    suggest_estimator,
+    suggest_kalman,
+)
 from encoder_ctrl.plant import FlexibleMode, Plant
 from encoder_ctrl.references import (
     CosineReference,
@@ -83,6 +89,7 @@ __all__ = [
     "CosineReference",
     "DivergenceError",
     "EstimatorSuggestion",
+    "KalmanSuggestion",
     "DecompositionController",
     "Differentiator",
     "EncoderConfig",
@@ -108,6 +115,7 @@ __all__ = [
     "random_design",
     "metric_names",
     "suggest_estimator",
+    "suggest_kalman",
     "Encoder",
     "Estimates",
     "Euler",

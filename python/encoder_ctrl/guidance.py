@@ -1,5 +1,6 @@
 """Settings guidance as code: estimator settings for a speed and a delay
-budget, and the controller gains scaled to another joint.
+budget (the backward difference and the Kalman filter), and the controller
+gains scaled to another joint.
 
 The relations are the estimator's own (see the user guide, "Choosing the
 estimator settings"): at a speed ``v`` one control period ``T`` brings
@@ -17,7 +18,13 @@ from typing import Any
 
 from encoder_ctrl.preset import PAPER
 
-__all__ = ["EstimatorSuggestion", "scaled_gains", "suggest_estimator"]
+__all__ = [
+    "EstimatorSuggestion",
+    "KalmanSuggestion",
+    "scaled_gains",
+    "suggest_estimator",
+    "suggest_kalman",
+]
 
 
 def _positive(context: str, name: str, value: Any, unit: str) -> float:
@@ -139,7 +146,7 @@ def suggest_estimator(
 
     Notes
     -----
-    In a closed loop:     The decomposition controller drives the sliding variable
+    In a closed loop: the decomposition controller drives the sliding variable
     ``de + lambda e`` to zero, so it corrects a tracking error with the time
     constant ``1 / lambda`` (``controller.error_pole``; Table 2: 200 1/s,
     5 ms). An estimate lagging by ``d`` is off by about ``a d`` while the
@@ -198,6 +205,166 @@ def suggest_estimator(
         resolution=r,
         period=t,
     )
+
+
+@dataclass(frozen=True)
+class KalmanSuggestion:
+    """Kalman-filter settings for a joint and a delay budget.
+
+    Attributes
+    ----------
+    accel_noise : float
+        ``q`` [rad^2/s^3], the acceleration noise density.
+    delay : float
+        The filter's lag [s] in steady state, ``T (alpha / beta - 1)``:
+        while the joint accelerates at ``a`` the estimate trails the mean
+        velocity over the last period by ``a delay`` (the delay measure of
+        the comparison, docs/method.rst).
+    alpha, beta : float
+        The steady-state gains (``KalmanFilter.steady_state_gains()``).
+    meas_var : float or None
+        ``r`` [rad^2] the suggestion is for; None is the filter's default
+        ``R^2 / 12``.
+    resolution, period : float
+        ``R`` [rad] and ``T`` [s].
+    """
+
+    accel_noise: float
+    delay: float
+    alpha: float
+    beta: float
+    meas_var: float | None
+    resolution: float
+    period: float
+
+    def config(self) -> Any:
+        """These settings as an :class:`~encoder_ctrl.EstimatorConfig`."""
+        from encoder_ctrl.config import EstimatorConfig
+
+        return EstimatorConfig(kind="kalman", accel_noise=self.accel_noise, meas_var=self.meas_var)
+
+    def estimator(self) -> Any:
+        """A :class:`~encoder_ctrl.KalmanFilter` with these settings."""
+        from encoder_ctrl.estimators import KalmanFilter
+
+        return KalmanFilter(self.resolution, self.period, self.accel_noise, meas_var=self.meas_var)
+
+
+def _kalman_gains(r: float, t: float, q: float, meas_var: float | None) -> tuple[float, float]:
+    from encoder_ctrl.estimators import KalmanFilter
+
+    alpha, beta = KalmanFilter(r, t, q, meas_var=meas_var).steady_state_gains()
+    return float(alpha), float(beta)
+
+
+#: The range of ``q`` that ``suggest_kalman`` searches, as powers of ten
+#: around the scaled default.
+_KALMAN_DECADES = 40
+
+
+def suggest_kalman(
+    resolution: float,
+    period: float,
+    max_delay: float | None = None,
+    *,
+    meas_var: float | None = None,
+) -> KalmanSuggestion:
+    """The Kalman filter's ``accel_noise`` for a joint and a delay budget.
+
+    The filter's lag is set by ``accel_noise`` relative to the measurement
+    variance (``R^2 / 12`` by default) and the period, so one number cannot
+    suit every joint: the default ``accel_noise = 1e-7`` lags 18 ms on the
+    paper's joint (1,024,000 counts at 1 kHz) but 105 ms on a 16384-count
+    encoder at 4 kHz, too late for a velocity loop there (the identification
+    experiments' loops oscillate at every speed with it).
+
+    * ``max_delay`` given: the ``accel_noise`` whose steady-state lag
+      ``T (alpha / beta - 1)`` is ``max_delay`` (a bisection over the
+      filter's own steady-state gains). A longer budget is quieter; the
+      lag and the noise of each choice can be compared with
+      ``encoder-ctrl compare --config joint.toml --max-delay D``.
+    * ``max_delay`` None: the default scaled to the joint,
+      ``1e-7 (R / R_paper)^2 (T / T_paper)``, which keeps the default's
+      bandwidth (about 18 ms of lag on any joint, and exactly the default
+      on the paper's).
+
+    Parameters
+    ----------
+    resolution : float
+        ``R`` [rad], the angle of one count (``Encoder(N).resolution``).
+    period : float
+        Sample period ``T`` [s].
+    max_delay : float, optional
+        The lag to aim at [s], > 0.
+    meas_var : float, optional
+        Measurement variance ``r`` [rad^2] of the filter; default ``R^2/12``.
+
+    Returns
+    -------
+    KalmanSuggestion
+        ``accel_noise``, the lag it gives, the steady-state gains;
+        ``config()`` and ``estimator()`` build it.
+
+    Raises
+    ------
+    ValueError
+        A value out of range (named), or a budget no ``accel_noise`` within
+        40 decades of the scaled default reaches.
+
+    Examples
+    --------
+    >>> from encoder_ctrl import Encoder, suggest_kalman
+    >>> k = suggest_kalman(Encoder(16384).resolution, 2.5e-4, max_delay=0.01)
+    >>> round(k.delay, 6), f"{k.accel_noise:.3g}"
+    (0.01, '0.00111')
+    """
+    ctx = "suggest_kalman"
+    r = _positive(ctx, "resolution", resolution, "rad")
+    if r > 2 * math.pi:
+        raise ValueError(
+            f"{ctx}: resolution must be the angle of one count in (0, 2 pi] rad, got {r!r} "
+            "(did you pass pulses per revolution? use Encoder(N).resolution)"
+        )
+    t = _positive(ctx, "period", period, "s")
+    var = None if meas_var is None else _positive(ctx, "meas_var", meas_var, "rad^2")
+    r0 = 2 * math.pi / float(PAPER["pulses_per_rev"])
+    scaled = float(PAPER["kalman_accel_noise"]) * (r / r0) ** 2 * (t / float(PAPER["period"]))
+    if var is not None:
+        scaled *= var / (r * r / 12.0)
+
+    def lag(q: float) -> tuple[float, float, float]:
+        alpha, beta = _kalman_gains(r, t, q, var)
+        return t * (alpha / beta - 1.0), alpha, beta
+
+    if max_delay is None:
+        d, alpha, beta = lag(scaled)
+        return KalmanSuggestion(scaled, d, alpha, beta, var, r, t)
+    target = _positive(ctx, "max_delay", max_delay, "s")
+    # The lag falls as q grows: bracket the target in decades, then bisect
+    # in log q.
+    lo = hi = math.log10(scaled)
+    for _ in range(_KALMAN_DECADES):
+        if lag(10.0**lo)[0] >= target:
+            break
+        lo -= 1.0
+    for _ in range(_KALMAN_DECADES):
+        if lag(10.0**hi)[0] <= target:
+            break
+        hi += 1.0
+    if not lag(10.0**lo)[0] >= target >= lag(10.0**hi)[0]:
+        raise ValueError(
+            f"{ctx}: no accel_noise within {_KALMAN_DECADES} decades of {scaled:.3g} gives a "
+            f"lag of max_delay = {target!r} s at T = {t!r} s, R = {r!r} rad"
+        )
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if lag(10.0**mid)[0] > target:
+            lo = mid
+        else:
+            hi = mid
+    q = 10.0**hi
+    d, alpha, beta = lag(q)
+    return KalmanSuggestion(q, d, alpha, beta, var, r, t)
 
 
 def scaled_gains(inertia: float, period: float) -> dict[str, Any]:
