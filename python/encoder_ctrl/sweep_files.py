@@ -102,9 +102,18 @@ def load_sweep(path: Any) -> SweepSpec:
         raise ValueError(
             f"sweep file {str(path)!r}: unknown key {unknown[0]!r} (keys: {', '.join(_FILE_KEYS)})"
         )
-    if "base" in data and "base_file" in data:
-        raise ValueError(f"sweep file {str(path)!r}: give base or base_file, not both")
     where = f"sweep file {str(path)!r}: "
+    if "base" in data and "base_file" in data:
+        raise ValueError(
+            f"{where}give base or base_file, not both (to change a setting of the base "
+            "file's configuration, give it one value in [grid])"
+        )
+    if isinstance(data.get("base"), Mapping) and "base_file" in data["base"]:
+        raise ValueError(
+            f"{where}base.base_file: base_file is a key of the sweep file itself, written "
+            "above any table, in place of [base] (to change a setting of its "
+            "configuration, give it one value in [grid])"
+        )
     if "base_file" in data:
         name = data["base_file"]
         if not isinstance(name, str) or not name:

@@ -1,7 +1,8 @@
 """``encoder-ctrl identify``: the subcommand's parser and its work.
 
 ``encoder-ctrl identify LOG.csv (--velocity COL | --counts COL --pulses-per-rev N
---period T [--wrap-bits B]) --torque COL [--standstill V] [--out DIR]`` fits
+--period T [--wrap-bits B]) --torque COL [--standstill V] [--breakaway TAU,...]
+[--out DIR]`` fits
 the friction map to a log of the user's own joint (counts become velocity
 through the paper's backward difference; a log of a wrapping counter is
 refused unless ``--wrap-bits`` unwraps it); ``encoder-ctrl identify
@@ -70,6 +71,13 @@ def add_identify_parser(sub: Any, func: Any) -> None:
         metavar="V",
         help="velocity threshold [rad/s]: samples with |v| <= V are standstill, left out "
         "(default: 5 times the velocity noise of the log; 0 for a noiseless one)",
+    )
+    p.add_argument(
+        "--breakaway",
+        metavar="TAU,TAU,...",
+        help="with a LOG.csv: measured breakaway torques [N m], signed by direction, "
+        "comma-separated: fitted as the friction map's limit at v -> 0 (they pin the "
+        "static friction and the Stribeck decay a log of sliding alone leaves open)",
     )
     p.add_argument(
         "--simulate", action="store_true", help="run the experiments on the simulated joint"
@@ -173,7 +181,32 @@ def _from_log(args: argparse.Namespace, error: type[Exception]) -> Any:
         velocity = est.process(counts).velocity
     if args.standstill is not None and not (np.isfinite(args.standstill) and args.standstill >= 0):
         raise error(f"--standstill: expected a finite speed >= 0 rad/s, got {args.standstill}")
-    return from_samples(velocity, torque, standstill=args.standstill)
+    breakaway = _breakaway(args.breakaway, error)
+    try:
+        return from_samples(velocity, torque, standstill=args.standstill, breakaway=breakaway)
+    except ValueError as e:
+        if breakaway is not None and "breakaway" in str(e):
+            raise error(f"--breakaway: {e}") from None
+        raise
+
+
+def _breakaway(text: str | None, error: type[Exception]) -> Any:
+    """``--breakaway TAU,TAU,...`` as an array [N m], or None."""
+    if text is None:
+        return None
+    try:
+        values = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise error(f"--breakaway: expected comma-separated torques in N m, got {text!r}") from None
+    if not values:
+        raise error("--breakaway: expected at least one torque in N m, got none")
+    bad = [v for v in values if not (np.isfinite(v) and v != 0.0)]
+    if bad:
+        raise error(
+            f"--breakaway: each torque must be a finite nonzero number [N m], signed by "
+            f"direction, got {bad[0]!r}"
+        )
+    return np.array(values)
 
 
 def _check_out(out: str, error: type[Exception]) -> None:
@@ -240,8 +273,10 @@ def run_identify(args: argparse.Namespace, error: type[Exception]) -> int:
     if not args.simulate and any(sim_only.values()):
         given = ", ".join(k for k, v in sim_only.items() if v)
         raise error(f"identify: {given} go with --simulate")
-    if args.simulate and (args.wrap_bits is not None or args.standstill is not None):
-        raise error("identify: --wrap-bits and --standstill go with a LOG.csv")
+    if args.simulate and (
+        args.wrap_bits is not None or args.standstill is not None or args.breakaway is not None
+    ):
+        raise error("identify: --wrap-bits, --standstill and --breakaway go with a LOG.csv")
     if args.wrap_bits is not None and args.counts is None:
         raise error("identify: --wrap-bits goes with --counts")
     speeds = _speeds(args, error) if args.simulate else None

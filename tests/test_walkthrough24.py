@@ -1,0 +1,135 @@
+"""Defects the new user's walk-through (a 16384-count joint at 4 kHz) found
+in the command line: measured breakaway torques for a log
+(``identify --breakaway``), and a sweep file's ``base_file`` written inside
+``[base]``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from encoder_ctrl import FrictionParams, friction_torque
+from encoder_ctrl.cli import main
+
+TRUE = FrictionParams(0.01, 0.08, 0.04, 50.0)  # B, Fc, Fs, Ft of the user's joint
+
+
+def _run(argv: list[str], capsys: Any) -> tuple[int, str, str]:
+    try:
+        code = main(argv)
+    except SystemExit as e:
+        code = int(e.code or 0)
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def _sliding_log(path: Path) -> Path:
+    """A log of steady sliding at 0.5-60 rad/s each way with torque noise:
+    the sliding alone does not reach the Stribeck region (``1/sqrt(Ft)`` =
+    0.14 rad/s), which only breakaway torques pin down."""
+    rng = np.random.default_rng(2)
+    v = np.repeat(np.concatenate([np.geomspace(0.5, 60, 8), -np.geomspace(0.5, 60, 8)]), 400)
+    tau = np.array([friction_torque(x, TRUE) for x in v]) + 0.002 * rng.standard_normal(v.size)
+    rows = "\n".join(f"{a!r},{b!r}" for a, b in zip(v.tolist(), tau.tolist()))
+    path.write_text("v,tau\n" + rows + "\n", encoding="utf-8")
+    return path
+
+
+def _fitted(report: str) -> dict[str, float]:
+    names = {"B": "viscous", "Fc": "coulomb", "Fs": "static", "Ft": "stribeck"}
+    out = {}
+    for line in report.splitlines():
+        key = line.strip().split(" ")[0]
+        if key in names and "=" in line:
+            out[names[key]] = float(line.split("=")[1].split("+-")[0])
+    return out
+
+
+@pytest.mark.filterwarnings("ignore")
+def test_identify_log_takes_measured_breakaway_torques(tmp_path: Path, capsys: Any) -> None:
+    pytest.importorskip("scipy")
+    log = _sliding_log(tmp_path / "log.csv")
+    base = ["identify", str(log), "--velocity", "v", "--torque", "tau"]
+    code, without, _ = _run([*base, "--out", str(tmp_path / "a")], capsys)
+    assert code == 0 and "0 breakaway torques fitted" in without
+    brk = TRUE.coulomb + TRUE.static
+    code, out, err = _run(
+        [*base, "--breakaway", f"{brk},{-brk},{brk * 1.01}", "--out", str(tmp_path / "b")], capsys
+    )
+    assert code == 0, err
+    assert "3 breakaway torques fitted" in out
+    fit = _fitted(out)
+    assert fit["static"] == pytest.approx(TRUE.static, rel=0.03)
+    assert fit["coulomb"] == pytest.approx(TRUE.coulomb, rel=0.01)
+    assert abs(_fitted(without)["static"] / TRUE.static - 1) > 0.03  # what the torques add
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--breakaway", "0.1,x"], "--breakaway: expected comma-separated torques in N m"),
+        (["--breakaway", ","], "--breakaway: expected at least one torque in N m, got none"),
+        (["--breakaway", "0.1,0"], "--breakaway: each torque must be a finite nonzero number"),
+        (["--breakaway", "nan"], "--breakaway: each torque must be a finite nonzero number"),
+        (["--breakaway", "1e300"], "--breakaway: fit_friction: breakaway[0] is 1e+300"),
+    ],
+)
+def test_identify_breakaway_errors_name_the_option(
+    tmp_path: Path, capsys: Any, argv: list[str], message: str
+) -> None:
+    pytest.importorskip("scipy")
+    log = _sliding_log(tmp_path / "log.csv")
+    code, _, err = _run(
+        ["identify", str(log), "--velocity", "v", "--torque", "tau", *argv,
+         "--out", str(tmp_path / "o")],
+        capsys,
+    )  # fmt: skip
+    assert code == 2 and message in err, err
+
+
+def test_identify_breakaway_goes_with_a_log(capsys: Any) -> None:
+    code, _, err = _run(["identify", "--simulate", "--breakaway", "0.1"], capsys)
+    assert code == 2
+    assert "--wrap-bits, --standstill and --breakaway go with a LOG.csv" in err
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ('[base]\nbase_file = "joint.toml"\n[grid]\nseed = [1, 2]\n',
+            "base.base_file: base_file is a key of the sweep file itself"),
+        ('base_file = "joint.toml"\n[base]\nduration = 1.0\n[grid]\nseed = [1, 2]\n',
+            "give base or base_file, not both (to change a setting of the base file's "
+            "configuration, give it one value in [grid])"),
+    ],
+)  # fmt: skip
+def test_sweep_base_file_placement_is_explained(
+    tmp_path: Path, capsys: Any, text: str, message: str
+) -> None:
+    (tmp_path / "joint.toml").write_text("duration = 0.01\n", encoding="utf-8")
+    spec = tmp_path / "sweep.toml"
+    spec.write_text(text, encoding="utf-8")
+    code, _, err = _run(
+        ["sweep", str(spec), "--no-progress", "--no-plot", "--out", str(tmp_path / "r.csv")],
+        capsys,
+    )
+    assert code == 2 and message in err, err
+
+
+def test_sweep_base_file_with_a_one_value_grid(tmp_path: Path, capsys: Any) -> None:
+    """What the message advises: the base file's duration changed in [grid]."""
+    (tmp_path / "joint.toml").write_text("period = 0.00025\n", encoding="utf-8")
+    spec = tmp_path / "sweep.toml"
+    spec.write_text('base_file = "joint.toml"\n[grid]\nduration = [0.01]\nseed = [1, 2]\n')
+    out = tmp_path / "r.csv"
+    code, _, err = _run(
+        ["sweep", str(spec), "--no-progress", "--no-plot", "--out", str(out)], capsys
+    )
+    assert code == 0, err
+    import pandas as pd
+
+    frame = pd.read_csv(out)
+    assert (frame["steps"] == 40).all() and (frame["duration"] == 0.01).all()
