@@ -133,3 +133,40 @@ def test_sweep_base_file_with_a_one_value_grid(tmp_path: Path, capsys: Any) -> N
 
     frame = pd.read_csv(out)
     assert (frame["steps"] == 40).all() and (frame["duration"] == 0.01).all()
+
+
+def _python_blocks(page: str) -> list[str]:
+    import textwrap
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "guide" / page).read_text()
+    blocks = []
+    for part in text.split(".. code-block:: python\n")[1:]:
+        lines = []
+        for line in part.splitlines()[1:]:
+            if line and not line.startswith("   "):
+                break
+            lines.append(line)
+        blocks.append(textwrap.dedent("\n".join(lines)))
+    return blocks
+
+
+def test_joint_guide_examples_run_without_a_trap_warning() -> None:
+    """The first page a new user reads: its examples, sized for their joint,
+    raise no warning (no window at its cap, no paper default, no torque
+    limit below breakaway) and track within a count."""
+    import warnings
+
+    import encoder_ctrl as ec
+
+    namespace: dict[str, Any] = {}
+    blocks = _python_blocks("joint.rst")
+    assert len(blocks) == 4
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for block in blocks:
+            exec(block, namespace)
+    assert namespace["result"].metrics()["rms_error_counts"] < 1.0
+    flexible = namespace["plant"].flexible
+    assert flexible.frequency_hz == pytest.approx(120.0 * np.sqrt(1 - 0.3))
+    assert flexible.free_frequency_hz == pytest.approx(120.0)
+    assert isinstance(namespace["plant"], ec.PlantConfig)
