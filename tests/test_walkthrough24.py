@@ -170,3 +170,35 @@ def test_joint_guide_examples_run_without_a_trap_warning() -> None:
     assert flexible.frequency_hz == pytest.approx(120.0 * np.sqrt(1 - 0.3))
     assert flexible.free_frequency_hz == pytest.approx(120.0)
     assert isinstance(namespace["plant"], ec.PlantConfig)
+
+
+def test_compare_wrapped_log_points_at_a_command_that_unwraps_it(
+    tmp_path: Path, capsys: Any
+) -> None:
+    """``compare`` has no ``--wrap-bits``: its refusal names ``encoder-ctrl
+    estimate --wrap-bits``, whose output ``compare`` then reads."""
+    pytest.importorskip("scipy")
+    t = np.arange(6000) * 2.5e-4
+    true = np.floor(40000 * (1 - np.cos(2 * np.pi * t / 1.5))).astype(np.int64)
+    log = tmp_path / "raw.csv"
+    log.write_text("count\n" + "\n".join(str(c) for c in np.mod(true, 1 << 16)) + "\n")
+    joint = ["--period", "2.5e-4", "--pulses-per-rev", "16384"]
+    compare = ["compare", "--column", "count", *joint, "--estimators", "backward,kalman",
+               "--quick", "--no-progress", "--out", str(tmp_path / "cmp")]  # fmt: skip
+    code, _, err = _run([*compare, "--log", str(log)], capsys)
+    assert code == 2
+    assert "16-bit counter: a wrapping counter? Unwrap it first: encoder-ctrl estimate" in err
+    assert "--wrap-bits 16 -o OUT.csv writes the unwrapped counts (column 'count')" in err
+    unwrapped = tmp_path / "unwrapped.csv"
+    code, _, err = _run(
+        ["estimate", str(log), "--column", "count", *joint, "--min-pulses", "5",
+         "--max-steps", "80", "--wrap-bits", "16", "-o", str(unwrapped)],
+        capsys,
+    )  # fmt: skip
+    assert code == 0, err
+    import pandas as pd
+
+    assert (pd.read_csv(unwrapped)["count"].to_numpy() == true).all()
+    code, out, err = _run([*compare, "--log", str(unwrapped)], capsys)
+    assert code == 0, err
+    assert "compared 2 estimators on 1 log(s)" in out + err

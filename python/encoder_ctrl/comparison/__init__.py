@@ -308,7 +308,7 @@ def _refuse_wrapped(path: str | Path, counts: Any, pulses_per_rev: int) -> None:
     read as a huge speed (unwrap first: ``encoder_ctrl.unwrap_counts``)."""
     if len(counts) < 2:
         return
-    message = wrap_message(f"compare: {path}", counts)
+    message = wrap_message(f"compare: {path}", counts, option=False)
     if message is not None:
         raise ValueError(message)
     step = np.abs(np.diff(counts))

@@ -69,19 +69,28 @@ def wrapped_counter(counts: npt.ArrayLike) -> tuple[int, int, int] | None:
     return None
 
 
-def wrap_message(where: str, counts: npt.ArrayLike) -> str | None:
+def wrap_message(where: str, counts: npt.ArrayLike, *, option: bool = True) -> str | None:
     """The refusal of a log that looks wrapped (:func:`wrapped_counter`),
     naming ``--wrap-bits``; ``None`` when it does not. ``where`` starts it
-    (the command and the file); line numbers count the header as line 1."""
+    (the command and the file); line numbers count the header as line 1.
+    ``option``: the command has ``--wrap-bits`` itself; without it the
+    message names ``encoder-ctrl estimate --wrap-bits``, which writes the
+    unwrapped counts."""
     found = wrapped_counter(counts)
     if found is None:
         return None
     bits, jump, k = found
     share = "half the range" if jump > 2 ** (bits - 1) else "a quarter of the range"
+    unwrap = (
+        f"Give --wrap-bits {bits} (or unwrap first with encoder_ctrl.unwrap_counts(counts, {bits}))"
+        if option
+        else f"Unwrap it first: encoder-ctrl estimate LOG.csv ... --wrap-bits {bits} -o "
+        "OUT.csv writes the unwrapped counts (column 'count'), or "
+        f"encoder_ctrl.unwrap_counts(counts, {bits})"
+    )
     return (
         f"{where}: the counts jump by {jump} between lines {k + 1} and {k + 2}, more than "
-        f"{share} of a {bits}-bit counter: a wrapping counter? Give --wrap-bits "
-        f"{bits} (or unwrap first with encoder_ctrl.unwrap_counts(counts, {bits}))"
+        f"{share} of a {bits}-bit counter: a wrapping counter? {unwrap}"
     )
 
 
