@@ -5,6 +5,7 @@ in the command line: measured breakaway torques for a log
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 from typing import Any
 
@@ -202,3 +203,23 @@ def test_compare_wrapped_log_points_at_a_command_that_unwraps_it(
     code, out, err = _run([*compare, "--log", str(unwrapped)], capsys)
     assert code == 0, err
     assert "compared 2 estimators on 1 log(s)" in out + err
+
+
+@pytest.mark.parametrize(
+    ("amplitude", "stderr", "p_value", "reason"),
+    [
+        (7.7e-4, 1.4e-4, 8.9e-4, "significant overall, p = 0.00089, but not at every scan speed"),
+        (7.7e-4, 1.4e-4, 0.02, "not significant against noise and a trend, p = 0.02, need < 0.001"),
+        (1e-4, 1e-4, 1e-6, "the amplitude is within three standard errors of zero"),
+    ],
+)
+def test_ripple_report_gives_the_reason_it_was_not_detected(
+    amplitude: float, stderr: float, p_value: float, reason: str
+) -> None:
+    """The walk-through's report said "not significant, p = 0.00089" for a
+    line that was significant (p below 1e-3) but absent at some speeds."""
+    from encoder_ctrl.identify.dynamics import RippleFit
+
+    fit = RippleFit(amplitude, 2.3e-3, 0.74, stderr, 0.027, False, np.ones(1), np.ones(1), p_value)
+    assert f"(not detected: {reason}" in fit.report()
+    assert "not detected" not in dataclasses.replace(fit, detected=True).report()

@@ -57,12 +57,20 @@ class RippleFit:
     p_value: float = float("nan")
 
     def report(self) -> str:
-        state = (
-            ""
-            if self.detected
-            else " (not detected: not significant against noise and a trend, "
-            f"p = {self.p_value:.2g})"
-        )
+        if self.detected:
+            state = ""
+        elif not self.p_value < RIPPLE_ALPHA:
+            state = (
+                " (not detected: not significant against noise and a trend, "
+                f"p = {self.p_value:.2g}, need < {RIPPLE_ALPHA:g})"
+            )
+        elif not self.amplitude > 3 * self.amplitude_stderr:
+            state = " (not detected: the amplitude is within three standard errors of zero)"
+        else:
+            state = (
+                f" (not detected: significant overall, p = {self.p_value:.2g}, but not at "
+                "every scan speed: an oscillation fixed in time rather than in position?)"
+            )
         return (
             f"ripple: w = {self.amplitude:.4g} +- {self.amplitude_stderr:.2g} N m, "
             f"L = {self.period:.5g} rad, phi = {self.phase:.3f} rad{state}; "
