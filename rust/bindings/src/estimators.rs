@@ -536,7 +536,10 @@ estimator_methods!(PyFoaw, Foaw, "foaw", {
 ///     Sampling period ``T`` [s], > 0.
 /// accel_noise : float
 ///     Acceleration noise density ``q`` [rad^2/s^3], finite, > 0: the knob
-///     (larger is faster and noisier).
+///     (larger is faster and noisier). The lag it gives depends on the
+///     resolution and the period: :func:`encoder_ctrl.suggest_kalman` gives
+///     ``q`` for a joint and a delay budget (a configuration's default 1e-7
+///     is sized for the paper's joint: 18 ms of lag there).
 /// meas_var : float, optional
 ///     Measurement variance ``r`` [rad^2], > 0. Default ``R^2/12``, the
 ///     quantisation noise.
