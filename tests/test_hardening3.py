@@ -835,9 +835,12 @@ def test_a_call_from_a_signal_handler_in_the_middle_of_a_call_is_refused() -> No
                 seen.append(str(err))
         data = np.arange(3 * 10**7) // 3
         signal.signal(signal.SIGALRM, handler)
-        signal.setitimer(signal.ITIMER_REAL, 0.05)
+        # Every 20 ms: the call takes some 0.3 s, so several land inside it
+        # even when the process is descheduled for a while before it starts.
+        signal.setitimer(signal.ITIMER_REAL, 0.02, 0.02)
         est.process(data)
-        print(seen[0])
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        print(" | ".join(seen))
         """
     )
     assert out.returncode == 0, out.stderr
@@ -877,6 +880,7 @@ start = {{}}
 def fire():
     time.sleep(0.3)
     start["t"] = time.perf_counter()
+    start["cpu"] = time.process_time()
     os.kill(os.getpid(), signal.SIGINT)
 threading.Thread(target=fire, daemon=True).start()
 try:
@@ -884,7 +888,8 @@ try:
     print("FINISHED")
 except KeyboardInterrupt as err:
     latency = time.perf_counter() - start["t"]
-    print(f"INTERRUPTED {{latency:.4f}} {{step:.4f}}")
+    cpu = time.process_time() - start["cpu"]
+    print(f"INTERRUPTED {{latency:.4f}} {{step:.4f}} {{cpu:.4f}}")
 """
 
 SLOW = [
@@ -915,14 +920,22 @@ def test_ctrl_c_stops_slow_items_promptly(what: str, data: str, sim: str, call: 
     """The check comes after every item once items are slow, so a stop waits
     at most for the item in progress. Measured here (2 cores, shared): FOAW
     about 1 ms; RK4 with a flexible mode 60 ms (a step is 60-80 ms).
-    Allowed: twice a step plus 0.5 s on a loaded machine. (A step is not
-    cut: a rigid joint sliding under RK4 with 2**20 sub-steps takes seconds
-    per step, and a stop waits for it.)"""
+    Allowed: twice a step plus 0.5 s of the process's CPU time after the
+    signal (the work it did before it stopped, whatever share of the cores
+    other processes leave it: under a load of 30 on the 2 cores the wall
+    clock alone measured 0.73 s), and 5 s plus twice a step of wall clock
+    (a stop that does not come). (A step is not cut: a rigid joint sliding
+    under RK4 with 2**20 sub-steps takes seconds per step, and a stop waits
+    for it.)"""
     out = _python(INTERRUPT.format(data=data, sim=sim, call=call))
     assert "INTERRUPTED" in out.stdout, out.stdout + out.stderr
-    latency, step = map(float, out.stdout.split()[1:3])
-    print(f"{what}: KeyboardInterrupt after {1e3 * latency:.1f} ms (a step {1e3 * step:.1f} ms)")
-    assert latency < 0.5 + 2 * step, (latency, step)
+    latency, step, cpu = map(float, out.stdout.split()[1:4])
+    print(
+        f"{what}: KeyboardInterrupt after {1e3 * latency:.1f} ms, {1e3 * cpu:.1f} ms of CPU "
+        f"(a step {1e3 * step:.1f} ms)"
+    )
+    assert cpu < 0.5 + 2 * step, (latency, step, cpu)
+    assert latency < 5.0 + 2 * step, (latency, step, cpu)
 
 
 def test_cancel_stops_a_run_in_another_thread() -> None:

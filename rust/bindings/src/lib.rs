@@ -165,6 +165,24 @@ where
 
 type Array1<'py, T> = Bound<'py, PyArray1<T>>;
 
+/// Load NumPy's C API (its capsule, version check and the dtypes the
+/// binding hands over) once, at import. Loaded lazily instead, a Ctrl-C that
+/// lands while the first call loads it makes rust-numpy panic; here an
+/// interrupted load is an `ImportError` and the next import tries again.
+fn load_numpy_api(py: Python<'_>) -> PyResult<()> {
+    let loaded = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        PyArray1::<f64>::zeros(py, 0, false);
+        PyArray1::<i64>::zeros(py, 0, false);
+        PyArray1::<bool>::zeros(py, 0, false);
+        PyArray1::<u64>::zeros(py, 0, false);
+    }));
+    loaded.map_err(|_| {
+        pyo3::exceptions::PyImportError::new_err(
+            "encoder_ctrl: loading NumPy's C API failed or was interrupted; import again",
+        )
+    })
+}
+
 #[pymodule(name = "_core")]
 mod _core {
     use super::errors;
@@ -175,6 +193,7 @@ mod _core {
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
         let py = m.py();
+        super::load_numpy_api(py)?;
         m.add("ConfigError", errors::config_error(py)?)?;
         m.add("ConfigTypeError", errors::config_type_error(py)?)?;
         m.add("ParameterError", errors::parameter_error(py)?)?;
