@@ -3,6 +3,7 @@ experiments at rest, against the simulated truth, with noise; its refusals."""
 
 from __future__ import annotations
 
+import dataclasses as dc
 import warnings
 
 import numpy as np
@@ -17,6 +18,7 @@ from encoder_ctrl.identify import (
     run_experiments,
 )
 from encoder_ctrl.identify.dynamics import RippleFit
+from encoder_ctrl.identify.experiments import CREEP_FRACTION
 from encoder_ctrl.identify.presliding import PRESLIDING_AMPLITUDE, hysteresis_shape
 from encoder_ctrl.simulation import SimConfig
 
@@ -169,6 +171,70 @@ def test_identification_end_to_end_on_a_lugre_joint():
     assert nominal is not None and nominal.kind == "lugre"
     assert nominal.bristle_stiffness == pytest.approx(ident.presliding.bristle_stiffness)
     assert nominal.coulomb == pytest.approx(ident.friction.params.coulomb)
+
+
+def test_breakaway_ramps_with_presliding_creep_are_left_out_of_the_friction_fit():
+    """On a LuGre joint the ramp breakaway is rate-dependent (about 4.7 N m at
+    the experiments' slow ramp against Fc + Fs = 7.91): taken as samples of
+    Fc + Fs it biases the static fit (static friction off by over 20 %). The
+    ramps show it, the joint leaving its count at a small fraction of its
+    breakaway torque, and are then left out: every static coefficient within
+    1 %, the bristles within 5 %, the report saying why."""
+    data = run_experiments(lugre_config(1e5), quick=True)
+    assert data.breakaway.size == data.breakaway_start.size == 8
+    assert data.creep and data.fit_breakaway.size == 0
+    assert np.all(np.abs(data.breakaway_start) < 0.1 * np.abs(data.breakaway))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IdentificationWarning)
+        ident = data.fit()
+        biased = dc.replace(data, breakaway_start=np.empty(0)).fit()
+    errs = ident.relative_errors()
+    for k in ("viscous", "coulomb", "static", "stribeck"):
+        assert abs(errs[k]) < 0.01, (k, errs[k])
+    assert abs(errs["bristle_stiffness"]) < 0.05 and abs(errs["bristle_damping"]) < 0.05
+    assert ident.friction.n_breakaway == 0
+    assert "left out of the friction fit: the ramps show presliding creep" in ident.report()
+    # The check can fail: with the ramps as samples of Fc + Fs the fit is biased.
+    assert biased.friction.n_breakaway == 8
+    assert biased.relative_errors()["static"] < -0.2
+
+
+def test_creep_needs_most_ramps_to_move_early():
+    """``creep``: most ramps left their count below CREEP_FRACTION of their
+    breakaway; a static map's first count change is its breakaway (no
+    creep); without start torques (data from elsewhere) there is none."""
+    base = run_experiments(quick=True, inertia=False, breakaway=False)
+    brk = np.array([7.9, 8.0, -7.9, -8.0])
+
+    def with_start(start):
+        return dc.replace(base, breakaway=brk, breakaway_start=np.asarray(start, dtype=float))
+
+    assert not with_start(brk * 1.002).creep
+    assert with_start(brk * 0.04).creep
+    assert with_start([0.3, 0.3, -0.3, np.nan]).creep
+    assert not with_start([0.3, 8.0, -0.3, -8.0]).creep  # half of them: not most
+    assert with_start([0.3, 8.0, -0.3, -0.3]).creep
+    assert not with_start([np.nan] * 4).creep
+    assert not dc.replace(base, breakaway=brk).creep
+    early = with_start(brk * 0.04)
+    assert early.fit_breakaway.size == 0 and "presliding creep" in early.breakaway_note
+    late = with_start(brk * 1.002)
+    assert late.fit_breakaway is late.breakaway and late.breakaway_note == ""
+    assert CREEP_FRACTION == 0.5
+
+
+def test_static_plant_ramps_are_fitted():
+    """The paper's static plant shows no creep: its ramps leave the count at
+    their breakaway and enter the fit as samples of Fc + Fs."""
+    data = run_experiments(quick=True, inertia=False)
+    assert not data.creep
+    assert np.all(np.abs(data.breakaway_start) >= np.abs(data.breakaway))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", IdentificationWarning)
+        ident = data.fit()
+    assert ident.friction.n_breakaway == 8
+    assert "creep" not in ident.report()
+    assert all(abs(e) < 0.002 for e in ident.relative_errors().values())
 
 
 def test_static_plant_unchanged_and_refused_on_request():

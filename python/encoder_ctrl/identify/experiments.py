@@ -125,7 +125,9 @@ class IdentificationData:
     ``velocity``/``torque``: per smooth constant-velocity run, the mean
     estimated velocity [rad/s] and mean torque [N m]; ``command`` the
     commanded velocities of all runs and ``smooth`` which were kept;
-    ``breakaway`` signed breakaway torques; ``ripple_*`` the scan samples;
+    ``breakaway`` signed breakaway torques and ``breakaway_start`` the
+    torques at which the same ramps first moved the joint by a count
+    (:attr:`creep`); ``ripple_*`` the scan samples;
     ``step_position``/``step_torque`` the torque-step runs (encoder positions);
     ``truth`` the simulated plant's values, for comparison only; ``ripple``
     the fit of the scan that set the averaging windows (None if it failed);
@@ -152,6 +154,48 @@ class IdentificationData:
     ripple: RippleFit | None = None
     presliding: PreslidingData | None = None
     unmeasurable: Array = dc.field(default_factory=lambda: np.empty(0))
+    breakaway_start: Array = dc.field(default_factory=lambda: np.empty(0))
+
+    @property
+    def creep(self) -> bool:
+        """Whether the breakaway ramps show presliding creep: on most of them
+        the joint left its count at a torque below ``CREEP_FRACTION`` of the
+        breakaway torque found on the same ramp. A static friction map holds
+        the joint exactly still up to its breakaway (the first count change
+        is the breakaway); a joint with dynamic friction (LuGre) deflects
+        and creeps from the first torque on, and its breakaway on a ramp
+        falls with the ramp's rate, so its ramp breakaway is no sample of the
+        static map's ``Fc + Fs``."""
+        start = np.abs(self.breakaway_start)
+        brk = np.abs(self.breakaway)
+        if start.size != brk.size:
+            return False
+        ok = np.isfinite(start) & np.isfinite(brk)
+        if not np.any(ok):
+            return False
+        early = start[ok] < CREEP_FRACTION * brk[ok]
+        return bool(2 * np.count_nonzero(early) > early.size)
+
+    @property
+    def fit_breakaway(self) -> Array:
+        """The breakaway torques the friction fit takes as samples of
+        ``Fc + Fs``: all of ``breakaway``, none when the ramps show
+        presliding creep (:attr:`creep`)."""
+        return np.empty(0) if self.creep else self.breakaway
+
+    @property
+    def breakaway_note(self) -> str:
+        """Why the breakaway torques are left out of the fit ("" if they are not)."""
+        if not self.creep:
+            return ""
+        start = np.abs(self.breakaway_start[np.isfinite(self.breakaway_start)])
+        brk = np.abs(self.breakaway[np.isfinite(self.breakaway)])
+        return (
+            f"breakaway torques left out of the friction fit: the ramps show presliding creep "
+            f"(the joint left its count at {np.median(start):.3g} N m, its breakaway at "
+            f"{np.median(brk):.4g} N m on the same ramps: dynamic friction, whose ramp "
+            "breakaway falls with the ramp's rate)"
+        )
 
     @property
     def period(self) -> float:
@@ -322,10 +366,16 @@ def _slip_counts(config: SimConfig) -> int:
 
 
 def _breakaway(config: SimConfig, ripple: float | None, scale: float) -> Array:
+    """The signed breakaway torques of :func:`_breakaway_ramps`."""
+    return _breakaway_ramps(config, ripple, scale)[0]
+
+
+def _breakaway_ramps(config: SimConfig, ripple: float | None, scale: float) -> tuple[Array, Array]:
     """Signed breakaway torques from four positions in each direction (NaN: none),
     on ramps at ``scale / 20`` per second up to ``BREAKAWAY_TOP * scale`` (at
     most the torque limit): ``scale`` is a first breakaway torque
-    (``friction_scale``), so the ramp takes ~20 s to it."""
+    (``friction_scale``), so the ramp takes ~20 s to it; and the signed
+    torques at which the same ramps first changed the count (NaN: never)."""
     T = config.period
     enc = _encoder(config)
     R = enc.resolution
@@ -338,7 +388,7 @@ def _breakaway(config: SimConfig, ripple: float | None, scale: float) -> Array:
     n = max(int(round(top / rate / T)), 1)
     ramp = rate * T * np.arange(1, n + 1)
     spacing = (ripple or 0.0) / 4
-    out = []
+    out, start = [], []
     for sign in (1.0, -1.0):
         for i in range(4):
             q0 = (i * spacing // R + 0.5) * R
@@ -346,7 +396,9 @@ def _breakaway(config: SimConfig, ripple: float | None, scale: float) -> Array:
             pos, _ = plant.simulate(sign * ramp, T)
             counts = enc.counts(pos)
             out.append(sign * _breakaway_torque(counts, enc.count(q0), ramp, slip))  # type: ignore[arg-type]
-    return np.array(out)
+            moved = np.flatnonzero(np.asarray(counts) != enc.count(q0))
+            start.append(sign * float(ramp[moved[0]]) if moved.size else float("nan"))
+    return np.array(out), np.array(start)
 
 
 def _breakaway_torque(counts: Any, c0: int, ramp: Array, slip: int = 1) -> float:
@@ -374,6 +426,9 @@ def _breakaway_torque(counts: Any, c0: int, ramp: Array, slip: int = 1) -> float
     return float(np.interp(i0, np.arange(ramp.size), ramp))
 
 
+#: The ramps show presliding creep (``IdentificationData.creep``) when the
+#: joint first changes its count below this fraction of its breakaway torque.
+CREEP_FRACTION = 0.5
 #: The breakaway ramps go up to this multiple of the first breakaway torque
 #: (the ripple and the direction change it by less).
 BREAKAWAY_TOP = 1.25
@@ -689,7 +744,9 @@ def run_experiments(
     ]
     vel, tq, gains, smooth = (np.array(x) for x in zip(*runs))
     smooth = smooth.astype(bool)
-    brk = _breakaway(config, ripple, scale) if breakaway else np.empty(0)
+    brk, brk_start = (
+        _breakaway_ramps(config, ripple, scale) if breakaway else (np.empty(0), np.empty(0))
+    )
     fast = float(np.max(np.abs(vel[smooth]))) if np.any(smooth) else 0.0
     steps = _torque_steps(config, vel[smooth], tq[smooth], fast) if inertia and fast else ([], [])
     pre = None
@@ -730,4 +787,5 @@ def run_experiments(
         ripple=rip,
         presliding=pre,
         unmeasurable=blind,
+        breakaway_start=brk_start,
     )

@@ -228,10 +228,11 @@ def identify(data: IdentificationData, *, separate: bool = True) -> Identificati
     standing, with a warning; a presliding fit that is refused (no
     presliding: a static-friction joint) is an :class:`IdentificationWarning`
     naming the reason, and the identification stays of the static kind."""
-    brk = data.breakaway[np.isfinite(data.breakaway)]
-    if data.breakaway.size and brk.size < data.breakaway.size:
+    used = data.fit_breakaway
+    brk = used[np.isfinite(used)]
+    if used.size and brk.size < used.size:
         warnings.warn(
-            f"identify: {data.breakaway.size - brk.size} breakaway ramps never moved the joint",
+            f"identify: {used.size - brk.size} breakaway ramps never moved the joint",
             IdentificationWarning,
             stacklevel=2,
         )
@@ -293,7 +294,7 @@ def identify(data: IdentificationData, *, separate: bool = True) -> Identificati
         dropped=data.command[~data.smooth],
         runs=int(data.command.size),
         presliding=presliding,
-        setup=_setup(data),
+        setup="\n".join(x for x in (_setup(data), data.breakaway_note) if x),
     )
 
 
