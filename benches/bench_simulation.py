@@ -7,6 +7,11 @@
 * ``metrics()`` of the 8 s run's result (the core's summary, read through
   the binding).
 
+* the single run as a user writes it, ``Simulation(SimConfig.paper()).run(steps=8000)``,
+  construction and records included, and the construction alone, each
+  beside the C loop (``benches/c_reference/closed_loop.c``, RK4 on 10
+  sub-steps, gcc -O3) timed in this same run (wanted: <= 0.15x).
+
 Compare with ``cargo bench --bench simulation`` (the pure-Rust loop) in the
 same session: the machine is shared, so ratios within one run are what count.
 Usage: ``python benches/bench_simulation.py``.
@@ -16,6 +21,8 @@ from __future__ import annotations
 
 import math
 import time
+
+from c_loop import c_loop_ns
 
 from encoder_ctrl import IntegratorConfig, PlantConfig, SimConfig, Simulation
 from encoder_ctrl.preset import PAPER
@@ -59,7 +66,27 @@ def bench(plant: PlantConfig) -> None:
           f"(over run(): {over:+.0f} ns/call)")  # fmt: skip
 
 
+def single_run_vs_c() -> None:
+    """The user's single run, construction and records included, over the C loop."""
+    c_ns = c_loop_ns(10)["fastest_ns"]
+    paper = SimConfig.paper()
+    Simulation(paper).run(steps=8000)  # warm up
+    run = best_of(lambda: Simulation(paper).run(steps=8000), 100)
+    build = best_of(lambda: Simulation(paper), 1000)
+    c_ns = min(c_ns, c_loop_ns(10)["fastest_ns"])
+    print(f"C loop (RK4, 10 sub-steps, gcc -O3): {c_ns:8.1f} ns/step (fastest of 200 runs)")
+    print(
+        f"Simulation(SimConfig.paper()).run(steps=8000): {run * 1e3:6.2f} ms = "
+        f"{run / 8000 * 1e9:5.0f} ns/step = {run / 8000 * 1e9 / c_ns:.3f}x the C loop"
+    )
+    print(
+        f"  of which Simulation(SimConfig.paper()): {build * 1e6:6.1f} us "
+        f"({build / 8000 * 1e9:.1f} ns per step of the run)"
+    )
+
+
 def main() -> None:
+    single_run_vs_c()
     # The default (Taylor), RK4 on the paper preset's 10 sub-steps and on 5.
     for plant in (
         PlantConfig(),

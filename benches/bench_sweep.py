@@ -14,7 +14,12 @@ Reports ratios measured in one run (a benchmark, not a timed test):
 * ``dask_overhead_cpu``: the same in CPU seconds, those of this process (the
   client and the scheduler) and of both workers over those of this process
   for the local sweep: what Dask costs beyond the runs whatever share of the
-  cores other processes leave (the workers' idle background included).
+  cores other processes leave (the workers' idle background included);
+* ``runs_per_hour_1_thread`` / ``_2_threads`` and ``vs_c_loop_1_thread`` /
+  ``_2_threads``: the batch's paper runs per hour, and its time per run-step
+  over the C loop's time per step (``benches/c_reference/closed_loop.c``, RK4
+  on 10 sub-steps, gcc -O3), both the fastest of their repetitions, measured
+  in this same run (wanted: 10^7 runs an hour, <= 0.045x on 2 threads).
 
 Each time is the median of ``--repeat`` interleaved repetitions. Usage:
 ``python benches/bench_sweep.py [--runs 256] [--repeat 5] [--no-dask]``.
@@ -28,6 +33,8 @@ import os
 import statistics
 import time
 from collections.abc import Callable
+
+from c_loop import c_loop_ns
 
 import encoder_ctrl as ec
 from encoder_ctrl import _core
@@ -70,6 +77,7 @@ def main() -> None:
         two.append(timed(lambda: _core.run_batch(configs, threads=2)))
         one_cpu.append(cpu(lambda: _core.run_batch(configs, threads=1)))
     t1, t2 = statistics.median(one), statistics.median(two)
+    c_before = c_loop_ns(10)["fastest_ns"]
     report: dict[str, float | int | str] = {
         "runs": n,
         "cores": os.cpu_count() or 1,
@@ -85,6 +93,14 @@ def main() -> None:
         "batch_1_thread_cpu_s": statistics.median(one_cpu),
         "batch_vs_single_cpu": statistics.median(one_cpu) / (n * single_cpu),
     }
+    # The C loop before and after the batches: the machine is shared, so its
+    # lower figure stands for the run.
+    c_ns = min(c_before, c_loop_ns(10)["fastest_ns"])
+    for label, best in (("1_thread", min(one)), ("2_threads", min(two))):
+        report[f"runs_per_hour_{label}"] = n / best * 3600
+        report[f"ns_per_run_step_{label}"] = best / (n * steps) * 1e9
+        report[f"vs_c_loop_{label}"] = best / (n * steps) * 1e9 / c_ns
+    report["c_loop_ns_per_step"] = c_ns
     if not args.no_dask:
         import psutil  # a dependency of distributed
         from distributed import Client, LocalCluster

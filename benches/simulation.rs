@@ -21,8 +21,13 @@
 //!   estimates against the reference (reference included), `encoder` its
 //!   positions, `recording` its 8000 records pushed into fresh columns.
 //!   The parts add up to about `paper_run_8s` (the loop itself is the rest).
+//! * `batch` — [`run_batch`] of 64 paper runs of 8 s (seeds 0..64, metrics
+//!   only, no records) on 1 and 2 threads; divan's throughput is run-steps
+//!   per second (64 x 8000 items): divide 8000 by it for seconds per run,
+//!   3600 x its value / 8000 for runs per hour.
 
 use divan::{black_box, Bencher};
+use encoder_ctrl::batch::run_batch;
 use encoder_ctrl::config::{
     Config, FrictionConfig, IntegratorConfig, LuGreFrictionConfig, Rk4Config, TaylorConfig,
 };
@@ -101,6 +106,24 @@ fn paper_step(b: Bencher, integrator: &str) {
         }
         sim.step().unwrap()
     });
+}
+
+/// 64 paper runs (seeds 0..64) through the batch on `threads` threads.
+#[divan::bench(sample_count = 10, args = [1, 2])]
+fn batch(b: Bencher, threads: usize) {
+    const RUNS: usize = 64;
+    let configs: Vec<Config> = (0..RUNS as i64)
+        .map(|seed| Config {
+            seed,
+            ..Config::paper()
+        })
+        .collect();
+    b.counter(divan::counter::ItemsCount::new(RUNS * STEPS as usize))
+        .bench_local(|| {
+            let rows = run_batch(&configs, threads, &mut |_| true).unwrap();
+            assert!(rows.iter().all(|r| r.error.is_none() && r.steps == STEPS));
+            rows
+        });
 }
 
 mod split {

@@ -172,9 +172,20 @@ class _Section:
             object.__setattr__(self, "_core_dict_cache", cached)
         return cached
 
+    def _core_config(self) -> _core.CoreConfig:
+        """The configuration read into the core's own form, once per
+        (immutable) section: ``Simulation(config)`` builds from it without
+        reading the dict again."""
+        cached: _core.CoreConfig | None = self.__dict__.get("_core_config_cache")
+        if cached is None:
+            cached = _core.CoreConfig(self._core_dict())
+            object.__setattr__(self, "_core_config_cache", cached)
+        return cached
+
     def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)
         state.pop("_core_dict_cache", None)
+        state.pop("_core_config_cache", None)
         return state
 
     def to_dict(self) -> dict[str, Any]:

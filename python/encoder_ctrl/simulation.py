@@ -128,7 +128,7 @@ class Simulation(_core.Simulation):
         config = SimConfig.paper() if config is None else config
         if not isinstance(config, SimConfig):
             raise TypeError(f"Simulation: config must be a SimConfig, got {type(config).__name__}")
-        self = cast(Simulation, super().__new__(cls, config._core_dict()))
+        self = cast(Simulation, super().__new__(cls, config._core_config()))
         self._config = config
         _warn_below_breakaway(config)
         return self

@@ -12,10 +12,39 @@ use encoder_ctrl::error::CoreError;
 use encoder_ctrl::preset::{self, PresetValue};
 use encoder_ctrl::simulation::STEP_COLUMNS;
 
-/// The core's configuration from a dict (missing keys take the preset).
+/// The core's configuration from a dict (missing keys take the preset), or
+/// the one a [`PyCoreConfig`] holds (read once, when it was made).
 pub fn to_config(data: &Bound<'_, PyAny>) -> BindResult<Config> {
+    if let Ok(read) = data.cast::<PyCoreConfig>() {
+        return Ok(read.get().inner.clone());
+    }
     Config::deserialize(&mut Depythonizer::from_object(data))
         .map_err(|e| named_overflow(data, "", e).into())
+}
+
+/// A configuration dict read once into the core's own form, so that every
+/// object built from it (``Simulation(config)``, a batch) skips reading the
+/// dict again. Made by ``SimConfig`` for itself (cached, as the section is
+/// immutable); its ranges are checked where it is built into a loop.
+#[pyclass(name = "CoreConfig", module = "encoder_ctrl._core", frozen)]
+pub struct PyCoreConfig {
+    inner: Config,
+}
+
+#[pymethods]
+impl PyCoreConfig {
+    #[new]
+    fn new(data: &Bound<'_, PyAny>) -> BindResult<Self> {
+        Ok(PyCoreConfig {
+            inner: to_config(data)?,
+        })
+    }
+
+    fn __reduce__(&self) -> PyResult<()> {
+        Err(pyo3::exceptions::PyTypeError::new_err(
+            "cannot pickle 'CoreConfig': pickle the SimConfig it was made from",
+        ))
+    }
 }
 
 /// A value the reader could not fit (an int beyond 64 bits for an integer

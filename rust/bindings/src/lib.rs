@@ -188,6 +188,7 @@ mod _core {
     #[pymodule_export]
     use super::config::{
         config_schema, normalize_config, paper_preset, preset_docs, step_columns, validate_config,
+        PyCoreConfig,
     };
     #[pymodule_export]
     use super::controllers::{PyDecompositionController, PyNominalController, PyPdController};

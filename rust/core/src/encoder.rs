@@ -131,9 +131,8 @@ impl Encoder {
     /// Fails for a non-finite position or one beyond `2^52` counts.
     #[inline]
     pub fn count(&self, position: f64) -> CoreResult<i64> {
-        let x = position / self.resolution - self.phase;
-        if !(x.is_finite() && x.abs() < MAX_ABS_COUNT) {
-            return Err(CoreError::invalid(
+        self.count_in_range(position).ok_or_else(|| {
+            CoreError::invalid(
                 "Encoder.count",
                 "position",
                 format!(
@@ -141,18 +140,27 @@ impl Encoder {
                     MAX_ABS_COUNT * self.resolution
                 ),
                 Real(position),
-            ));
+            )
+        })
+    }
+
+    /// [`Encoder::count`], `None` where it fails.
+    #[inline(always)]
+    pub fn count_in_range(&self, position: f64) -> Option<i64> {
+        let x = position / self.resolution - self.phase;
+        if !(x.is_finite() && x.abs() < MAX_ABS_COUNT) {
+            return None;
         }
         if self.edge_tolerance == 0.0 {
-            return Ok(x.floor() as i64);
+            return Some(floor_to_int(x));
         }
         // Edge i lies in (i - 1/2, i + 1/2) counts. For i = round(x): edge i+1
         // is above x and edge i-1 below, so the count is i or i - 1.
-        let i = (x + 0.5).floor() as i64;
+        let i = floor_to_int(x + 0.5);
         if i as f64 + self.edge_offset(i) <= x {
-            Ok(i)
+            Some(i)
         } else {
-            Ok(i - 1)
+            Some(i - 1)
         }
     }
 
@@ -284,9 +292,52 @@ fn unwrap_range(
     Ok(())
 }
 
+/// `floor(x)` as an integer for `|x| < 2^52`, without a libm call: the
+/// truncation toward zero, one less where that rounded a negative non-integer
+/// up. Exact, so the same integer as `x.floor() as i64`.
+#[inline(always)]
+pub fn floor_to_int(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x {
+        t - 1
+    } else {
+        t
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `floor_to_int` is `floor` exactly: at the integers, just beside them
+    /// (one ulp either way), at halves, near 0 and near +-2^52, and on a
+    /// scrambled sweep of magnitudes.
+    #[test]
+    fn floor_to_int_is_floor() {
+        let mut xs = vec![0.0, -0.0, 0.5, -0.5, 1e-300, -1e-300, 4503599627370495.5];
+        for i in [-3i64, -2, -1, 0, 1, 2, 3, 1 << 40, (1 << 52) - 1] {
+            for x in [i as f64, -(i as f64)] {
+                xs.extend([x, x + 0.5, x - 0.5, f64::from_bits(x.to_bits() + 1)]);
+                if x != 0.0 {
+                    xs.push(f64::from_bits(x.to_bits() - 1));
+                }
+            }
+        }
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        for _ in 0..100_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let unit = (state >> 11) as f64 / (1u64 << 53) as f64;
+            let x = (unit - 0.5) * 2f64.powi((state % 53) as i32);
+            xs.push(x);
+        }
+        for x in xs {
+            if x.abs() < MAX_ABS_COUNT {
+                assert_eq!(floor_to_int(x), x.floor() as i64, "x = {x:e}");
+            }
+        }
+    }
 
     #[test]
     fn the_section_given_back_builds_the_same_edges() {

@@ -223,25 +223,23 @@ impl Simulation {
 
     /// One control step. A numerical failure (the loop went unstable)
     /// ends the simulation: every later call returns the same error.
-    #[inline]
     pub fn step(&mut self) -> CoreResult<StepRecord> {
+        self.advance()
+    }
+
+    /// [`Simulation::step`], inlined into the run loops: the record stays in
+    /// registers and the failure paths are out of line.
+    #[inline(always)]
+    fn advance(&mut self) -> CoreResult<StepRecord> {
         if let Some(message) = &self.failed {
-            return Err(CoreError::Numerical {
-                context: "Simulation.step",
-                message: message.clone(),
-            });
+            return Err(failed_again(message));
         }
         let t = self.step as f64 * self.period;
         let (position, velocity) = (self.plant.position(), self.plant.velocity());
-        let count = self
-            .encoder
-            .count(position)
-            .map_err(|_| CoreError::Numerical {
-                context: "Simulation.step",
-                message: format!(
-                    "the joint left the encoder's range at t = {t} s (position {position} rad)"
-                ),
-            })?;
+        let count = match self.encoder.count_in_range(position) {
+            Some(count) => count,
+            None => return Err(left_the_encoder(t, position)),
+        };
         let stuck = self.plant.stuck();
         let (link_position, link_velocity) =
             (self.plant.link_position(), self.plant.link_velocity());
@@ -265,28 +263,15 @@ impl Simulation {
         let torque = if self.delay_steps == 0 || !computed.is_finite() {
             computed
         } else {
-            self.pending.push_back(computed);
-            if self.pending.len() > self.delay_steps {
-                self.pending.pop_front().unwrap_or(0.0)
-            } else {
-                0.0
-            }
+            self.delayed(computed)
         };
         let stepped = if torque.is_finite() {
             self.plant.step_in_loop(torque, self.period)
         } else {
-            Err(CoreError::Numerical {
-                context: "Simulation.step",
-                message: format!("the controller gave a non-finite torque {torque}"),
-            })
+            Err(non_finite_torque(torque))
         };
         if let Err(e) = stepped {
-            let message = format!("at t = {t} s: {e}; the simulation cannot go on");
-            self.failed = Some(message.clone());
-            return Err(CoreError::Numerical {
-                context: "Simulation.step",
-                message,
-            });
+            return Err(self.fail(t, e));
         }
         self.step += 1;
         Ok(StepRecord {
@@ -306,10 +291,33 @@ impl Simulation {
         })
     }
 
+    /// The torque the drive applies now, `computed` going into its queue.
+    #[inline(never)]
+    fn delayed(&mut self, computed: f64) -> f64 {
+        self.pending.push_back(computed);
+        if self.pending.len() > self.delay_steps {
+            self.pending.pop_front().unwrap_or(0.0)
+        } else {
+            0.0
+        }
+    }
+
+    /// End the loop at `t` with the plant's error `e`.
+    #[cold]
+    #[inline(never)]
+    fn fail(&mut self, t: f64, e: CoreError) -> CoreError {
+        let message = format!("at t = {t} s: {e}; the simulation cannot go on");
+        self.failed = Some(message.clone());
+        CoreError::Numerical {
+            context: "Simulation.step",
+            message,
+        }
+    }
+
     /// [`Simulation::run`] into one [`RecordBlock`].
     pub fn run_block(&mut self, steps: u64) -> CoreResult<RecordBlock> {
         let n = Self::checked_steps(steps.min(i64::MAX as u64) as i64)? as usize;
-        RecordBlock::fill(n, || self.step())
+        RecordBlock::fill(n, || self.advance())
     }
 
     /// An empty summary of this loop's steps: it counts the steps with the
@@ -380,7 +388,7 @@ impl Simulation {
             }
             let chunk_end = (done + pacer.size()).min(steps);
             while done < chunk_end {
-                let r = match self.step() {
+                let r = match self.advance() {
                     Ok(r) => r,
                     Err(e) => return Err(fail(recorder.into_records(), summary, e)),
                 };
@@ -417,6 +425,35 @@ impl Simulation {
             ));
         }
         Ok(steps as u64)
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn failed_again(message: &str) -> CoreError {
+    CoreError::Numerical {
+        context: "Simulation.step",
+        message: message.to_owned(),
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn left_the_encoder(t: f64, position: f64) -> CoreError {
+    CoreError::Numerical {
+        context: "Simulation.step",
+        message: format!(
+            "the joint left the encoder's range at t = {t} s (position {position} rad)"
+        ),
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn non_finite_torque(torque: f64) -> CoreError {
+    CoreError::Numerical {
+        context: "Simulation.step",
+        message: format!("the controller gave a non-finite torque {torque}"),
     }
 }
 
