@@ -6,6 +6,7 @@ in the command line: measured breakaway torques for a log
 from __future__ import annotations
 
 import dataclasses
+import json
 from pathlib import Path
 from typing import Any
 
@@ -173,11 +174,12 @@ def test_joint_guide_examples_run_without_a_trap_warning() -> None:
     assert isinstance(namespace["plant"], ec.PlantConfig)
 
 
-def test_compare_wrapped_log_points_at_a_command_that_unwraps_it(
+def test_compare_unwraps_a_wrapped_log_or_refuses_it_naming_wrap_bits(
     tmp_path: Path, capsys: Any
 ) -> None:
-    """``compare`` has no ``--wrap-bits``: its refusal names ``encoder-ctrl
-    estimate --wrap-bits``, whose output ``compare`` then reads."""
+    """``compare --log`` of a wrapping 16-bit counter is refused naming
+    ``--wrap-bits 16``; with it, the comparison is the one on the unwrapped
+    counts (which ``estimate --wrap-bits -o`` also writes)."""
     pytest.importorskip("scipy")
     t = np.arange(6000) * 2.5e-4
     true = np.floor(40000 * (1 - np.cos(2 * np.pi * t / 1.5))).astype(np.int64)
@@ -185,11 +187,15 @@ def test_compare_wrapped_log_points_at_a_command_that_unwraps_it(
     log.write_text("count\n" + "\n".join(str(c) for c in np.mod(true, 1 << 16)) + "\n")
     joint = ["--period", "2.5e-4", "--pulses-per-rev", "16384"]
     compare = ["compare", "--column", "count", *joint, "--estimators", "backward,kalman",
-               "--quick", "--no-progress", "--out", str(tmp_path / "cmp")]  # fmt: skip
-    code, _, err = _run([*compare, "--log", str(log)], capsys)
+               "--quick", "--no-progress"]  # fmt: skip
+    code, _, err = _run([*compare, "--out", str(tmp_path / "a"), "--log", str(log)], capsys)
     assert code == 2
-    assert "16-bit counter: a wrapping counter? Unwrap it first: encoder-ctrl estimate" in err
-    assert "--wrap-bits 16 -o OUT.csv writes the unwrapped counts (column 'count')" in err
+    assert "16-bit counter: a wrapping counter? Give --wrap-bits 16" in err
+    code, out, err = _run(
+        [*compare, "--out", str(tmp_path / "b"), "--log", str(log), "--wrap-bits", "16"], capsys
+    )
+    assert code == 0, err
+    assert "compared 2 estimators on 1 log(s)" in out + err
     unwrapped = tmp_path / "unwrapped.csv"
     code, _, err = _run(
         ["estimate", str(log), "--column", "count", *joint, "--min-pulses", "5",
@@ -200,9 +206,16 @@ def test_compare_wrapped_log_points_at_a_command_that_unwraps_it(
     import pandas as pd
 
     assert (pd.read_csv(unwrapped)["count"].to_numpy() == true).all()
-    code, out, err = _run([*compare, "--log", str(unwrapped)], capsys)
+    code, out, err = _run([*compare, "--out", str(tmp_path / "c"), "--log", str(unwrapped)], capsys)
     assert code == 0, err
-    assert "compared 2 estimators on 1 log(s)" in out + err
+    with_bits = json.loads((tmp_path / "b" / "compare.json").read_text())
+    from_unwrapped = json.loads((tmp_path / "c" / "compare.json").read_text())
+    # The same comparison, the log's path aside.
+    for log_entry in (*with_bits["logs"], *from_unwrapped["logs"]):
+        log_entry.pop("path")
+    assert with_bits["logs"] == from_unwrapped["logs"]
+    code, _, err = _run([*compare, "--out", str(tmp_path / "d"), "--wrap-bits", "16"], capsys)
+    assert code == 2 and "--wrap-bits goes with --log" in err
 
 
 @pytest.mark.parametrize(

@@ -585,6 +585,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
             missing = [m for m in missing if m == "--column"]
         if missing:
             raise CliError(f"--log needs {', '.join(missing)}")
+    elif args.wrap_bits is not None:
+        raise CliError("--wrap-bits goes with --log")
     from encoder_ctrl.comparison.catalog import parse_estimators
 
     try:
@@ -625,6 +627,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         progress=not args.no_progress,
         config=config,
         max_delay=args.max_delay,
+        wrap_bits=args.wrap_bits,
     )
     return 0
 
@@ -748,6 +751,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="compare on this CSV log of counts instead (repeatable; no truth)",
     )
     c.add_argument("--column", help="the log's column of counts")
+    c.add_argument(
+        "--wrap-bits",
+        type=int,
+        choices=[8, 16, 32],
+        help="with --log: unwrap counts of a wrapping hardware counter of this width first",
+    )
     c.add_argument("--period", type=float, help="the log's sampling period T [s]")
     c.add_argument("--pulses-per-rev", type=int, help="the log's counts per revolution N")
     c.add_argument(

@@ -172,16 +172,6 @@ class _Section:
             object.__setattr__(self, "_core_dict_cache", cached)
         return cached
 
-    def _core_config(self) -> _core.CoreConfig:
-        """The configuration read into the core's own form, once per
-        (immutable) section: ``Simulation(config)`` builds from it without
-        reading the dict again."""
-        cached: _core.CoreConfig | None = self.__dict__.get("_core_config_cache")
-        if cached is None:
-            cached = _core.CoreConfig(self._core_dict())
-            object.__setattr__(self, "_core_config_cache", cached)
-        return cached
-
     def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)
         state.pop("_core_dict_cache", None)
@@ -712,6 +702,16 @@ def _params(self: Any) -> Any:
 
 
 class _SimConfigMethods(_Section):
+    def _core_config(self) -> _core.CoreConfig:
+        """The configuration read into the core's own form, once per
+        (immutable) configuration: ``Simulation(config)`` builds from it without
+        reading the dict again."""
+        cached: _core.CoreConfig | None = self.__dict__.get("_core_config_cache")
+        if cached is None:
+            cached = _core.CoreConfig(self._core_dict())
+            object.__setattr__(self, "_core_config_cache", cached)
+        return cached
+
     @classmethod
     def paper(cls) -> Any:
         """The paper's experiment with the paper preset (every default)."""

@@ -76,7 +76,7 @@ from encoder_ctrl.comparison.openloop import (
     sweep,
 )
 from encoder_ctrl.comparison.report import pareto_sentences, render_markdown
-from encoder_ctrl.encoder import Encoder
+from encoder_ctrl.encoder import Encoder, unwrap_counts
 from encoder_ctrl.logs import read_counts
 from encoder_ctrl.simulation import SimConfig
 
@@ -214,16 +214,25 @@ def _logs(
     quick: bool,
     tick: Any,
     max_delay: float | None = None,
+    wrap_bits: int | None = None,
 ) -> dict[str, Any]:
     runs = []
+    first_counts = None
     for path in logs:
         counts = read_counts(path, column)
+        if wrap_bits is not None:
+            try:
+                counts = unwrap_counts(counts, wrap_bits)
+            except ValueError as e:
+                raise ValueError(f"compare: wrap_bits: {path}: {e}") from None
         _refuse_wrapped(path, counts, pulses_per_rev)
         runs.append(
             compare_log(path, counts, period, pulses_per_rev, names, quick, tick, max_delay)
         )
+        first_counts = counts if first_counts is None else first_counts
     first = runs[0]
-    counts = read_counts(logs[0], column)
+    assert first_counts is not None  # logs is not empty
+    counts = first_counts
     R = first["resolution"]
     fig_pareto(
         out,
@@ -308,7 +317,7 @@ def _refuse_wrapped(path: str | Path, counts: Any, pulses_per_rev: int) -> None:
     read as a huge speed (unwrap first: ``encoder_ctrl.unwrap_counts``)."""
     if len(counts) < 2:
         return
-    message = wrap_message(f"compare: {path}", counts, option=False)
+    message = wrap_message(f"compare: {path}", counts)
     if message is not None:
         raise ValueError(message)
     step = np.abs(np.diff(counts))
@@ -336,6 +345,7 @@ def compare(
     stream: TextIO | None = None,
     config: SimConfig | None = None,
     max_delay: float | None = None,
+    wrap_bits: int | None = None,
 ) -> dict[str, Any]:
     """Compare the velocity estimators; write ``compare.md``, ``compare.json``
     and the figures into ``out_dir``; return the results.
@@ -373,6 +383,10 @@ def compare(
         noisy with at most this delay (default 20 ms; on logs 2 samples of
         lag behind the reference), and the Pareto comparison is at this
         delay and five times it (default 20 and 100 ms).
+    wrap_bits : {8, 16, 32}, optional
+        The logs come from a wrapping hardware counter of this width:
+        unwrapped first (:func:`~encoder_ctrl.unwrap_counts`). A log that
+        looks wrapped without it is refused, naming it.
     """
     started = time.perf_counter()
     names = parse_estimators(estimators)
@@ -409,6 +423,13 @@ def compare(
         Encoder(int(pulses_per_rev))  # the core checks N, naming it
     if column is not None and not isinstance(column, str):
         raise TypeError(f"compare: column must be a column name, got {column!r}")
+    if wrap_bits is not None:
+        if isinstance(wrap_bits, bool) or not isinstance(wrap_bits, (int, np.integer)):
+            raise TypeError(f"compare: wrap_bits must be 8, 16 or 32, got {wrap_bits!r}")
+        if int(wrap_bits) not in (8, 16, 32):
+            raise ValueError(f"compare: wrap_bits must be 8, 16 or 32, got {wrap_bits!r}")
+        if not logs:
+            raise ValueError("compare: wrap_bits goes with logs")
     motions = MOTIONS if motion is None else (motion,)
     if motion is not None and motion not in MOTIONS:
         raise ValueError(f"compare: motion must be one of {', '.join(MOTIONS)}, got {motion!r}")
@@ -429,7 +450,16 @@ def compare(
         if logs:
             assert column is not None and period is not None and pulses_per_rev is not None
             results = _logs(
-                out, names, logs, column, period, pulses_per_rev, quick, tick, max_delay
+                out,
+                names,
+                logs,
+                column,
+                period,
+                pulses_per_rev,
+                quick,
+                tick,
+                max_delay,
+                None if wrap_bits is None else int(wrap_bits),
             )
         else:
             results = _known(out, names, motions, quick, tick, config, max_delay)
