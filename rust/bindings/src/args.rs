@@ -17,16 +17,20 @@ use pyo3::types::{PyBool, PyFloat, PyInt, PyString};
 /// A parameter's name, carried by a marker type.
 pub trait Name {
     const NAME: &'static str;
+    /// The integers the parameter accepts, for the message refusing an int
+    /// beyond 64 bits (the core checks the range itself).
+    const INT_RANGE: &'static str = "an integer in [-2**63, 2**63)";
 }
 
 /// The marker types of the parameters' names.
 #[allow(non_camel_case_types)]
 pub mod n {
     macro_rules! names {
-        ($($marker:ident $(= $text:literal)?),* $(,)?) => {$(
+        ($($marker:ident $(= $text:literal)? $(in $range:literal)?),* $(,)?) => {$(
             pub struct $marker;
             impl super::Name for $marker {
                 const NAME: &'static str = names!(@text $marker $($text)?);
+                $(const INT_RANGE: &'static str = $range;)?
             }
         )*};
         (@text $marker:ident $text:literal) => { $text };
@@ -39,7 +43,7 @@ pub mod n {
         amplitude,
         angular_frequency,
         bandwidth_hz,
-        bits,
+        bits in "one of 8, 16, 32",
         boundary_layer,
         bristle_damping,
         bristle_deflection,
@@ -52,15 +56,15 @@ pub mod n {
         dwell,
         edge_tolerance,
         error_pole,
-        every,
+        every in "an integer in [0, 2**63)",
         frequency_hz,
         index,
         inertia,
         init_vel_var,
         link_fraction,
-        max_steps,
+        max_steps in "an integer in [1, 2**20]",
         meas_var,
-        min_pulses,
+        min_pulses in "an integer in [1, 2**63)",
         move_time,
         noise,
         noise_band,
@@ -71,7 +75,7 @@ pub mod n {
         period,
         phase,
         position,
-        pulses_per_rev,
+        pulses_per_rev in "an integer in [1, 2**63)",
         ref_acceleration,
         ref_position,
         ref_velocity,
@@ -84,10 +88,11 @@ pub mod n {
         seed,
         start,
         static_friction = "static",
-        steps,
+        steps in "an integer in [0, 10**9]",
+        window_steps = "steps" in "an integer in [1, 2**20]",
         stribeck,
         t,
-        threads,
+        threads in "an integer in [1, 1024]",
         torque,
         torque_limit,
         velocity,
@@ -225,8 +230,8 @@ impl<'a, 'py, N: Name> FromPyObject<'a, 'py> for Real<N> {
 }
 
 /// A Python int as `i64`, named `N`: a bool or a float is a `TypeError`, an
-/// int outside `[-2**63, 2**63)` a `ValueError` giving that range (the
-/// parameter's own, narrower range is the core's to check).
+/// int outside `[-2**63, 2**63)` a `ValueError` giving the parameter's own
+/// range ([`Name::INT_RANGE`]; the core checks that range itself).
 pub struct Int<N>(pub i64, PhantomData<N>);
 
 impl<N> Int<N> {
@@ -242,8 +247,9 @@ impl<N> Clone for Int<N> {
 }
 impl<N> Copy for Int<N> {}
 
-/// `obj` as an `i64` named `name`.
-pub fn int(obj: Borrowed<'_, '_, PyAny>, name: &str) -> PyResult<i64> {
+/// `obj` as an `i64` named `name`, which accepts `range` (`an integer in
+/// [1, 2**20]`).
+pub fn int(obj: Borrowed<'_, '_, PyAny>, name: &str, range: &str) -> PyResult<i64> {
     if obj.is_exact_instance_of::<PyInt>() {
         if let Ok(v) = obj.extract::<i64>() {
             return Ok(v);
@@ -259,7 +265,7 @@ pub fn int(obj: Borrowed<'_, '_, PyAny>, name: &str) -> PyResult<i64> {
         Ok(v) => Ok(v),
         Err(_) if obj.is_instance_of::<PyInt>() || obj.hasattr("__index__").unwrap_or(false) => {
             Err(PyValueError::new_err(format!(
-                "{name} must be an integer in [-2**63, 2**63), got {}",
+                "{name} must be {range}, got {}",
                 int_text(&obj)
             )))
         }
@@ -274,7 +280,7 @@ impl<'a, 'py, N: Name> FromPyObject<'a, 'py> for Int<N> {
     type Error = PyErr;
 
     fn extract(obj: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
-        int(obj, N::NAME).map(Int::new)
+        int(obj, N::NAME, N::INT_RANGE).map(Int::new)
     }
 }
 

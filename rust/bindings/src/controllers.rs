@@ -6,7 +6,7 @@ use pyo3::PyTypeInfo;
 use crate::args::{n, Flag, Real, Reals4};
 use crate::config::{section_from_py, section_to_py};
 use crate::estimators::{construct, fields_of, require_kind};
-use crate::shared::{copy_into, refuse_pickle, Shared};
+use crate::shared::{refuse_pickle, Shared};
 use crate::BindResult;
 
 use super::plant::{friction_arg, PyFrictionParams};
@@ -172,26 +172,9 @@ macro_rules! controller_methods {
             $($extra)*
         }
 
-        impl $py_type {
-            /// A new law of `slf`'s class from its section (the model
-            /// written out), given a copy of its state.
-            fn copied<'py>(
-                slf: &Bound<'py, Self>,
-                memo: Option<&Bound<'py, PyAny>>,
-            ) -> BindResult<Bound<'py, PyAny>> {
-                let py = slf.py();
-                let state = slf.get().inner.cloned(py)?;
-                let kwargs = pyo3::types::PyDict::new(py);
-                kwargs.set_item("period", state.copy_period())?;
-                let section = section_to_py(py, "ControllerConfig", &state.config())?;
-                let new = slf
-                    .get_type()
-                    .call_method("from_config", (section,), Some(&kwargs))?;
-                *new.cast::<Self>().map_err(PyErr::from)?.get().inner.lock(py)? = state;
-                copy_into(slf.as_any(), &new, memo)?;
-                Ok(new)
-            }
-        }
+        // A copy: a new law of `slf`'s class from its section (the model
+        // written out), given a copy of its state.
+        $crate::shared::copied_with_state!($py_type, "ControllerConfig", "period" => |s| s.copy_period());
     };
 }
 

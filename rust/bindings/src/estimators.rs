@@ -4,7 +4,7 @@ use pyo3::types::PyType;
 
 use crate::args::{n, Flag, Int, Real};
 use crate::config::{section_from_py, section_to_py};
-use crate::shared::{copy_into, refuse_pickle, Shared};
+use crate::shared::{refuse_pickle, Shared};
 use crate::BindResult;
 
 use super::{empty, head, interruptible, stopped_error, with_slice, Array1};
@@ -182,27 +182,12 @@ macro_rules! estimator_methods {
             $($extra)*
         }
 
-        impl $py_type {
-            /// A new instance of `slf`'s class built from its section, then
-            /// given a copy of its state.
-            fn copied<'py>(
-                slf: &Bound<'py, Self>,
-                memo: Option<&Bound<'py, PyAny>>,
-            ) -> BindResult<Bound<'py, PyAny>> {
-                let py = slf.py();
-                let state = slf.get().inner.cloned(py)?;
-                let kwargs = pyo3::types::PyDict::new(py);
-                kwargs.set_item("resolution", state.resolution())?;
-                kwargs.set_item("period", state.period())?;
-                let section = section_to_py(py, "EstimatorConfig", &state.config())?;
-                let new = slf
-                    .get_type()
-                    .call_method("from_config", (section,), Some(&kwargs))?;
-                *new.cast::<Self>().map_err(PyErr::from)?.get().inner.lock(py)? = state;
-                copy_into(slf.as_any(), &new, memo)?;
-                Ok(new)
-            }
-        }
+        $crate::shared::copied_with_state!(
+            $py_type,
+            "EstimatorConfig",
+            "resolution" => |s| s.resolution(),
+            "period" => |s| s.period(),
+        );
     };
 }
 
@@ -313,7 +298,7 @@ estimator_methods!(PyFixedWindow, FixedWindow, "fixed", {
     fn new(
         resolution: Real<n::resolution>,
         period: Real<n::period>,
-        steps: Int<n::steps>,
+        steps: Int<n::window_steps>,
     ) -> BindResult<Self> {
         let section = FixedConfig { steps: steps.0 };
         let inner = alone(section, resolution.0, period.0)?;

@@ -2,11 +2,13 @@ use numpy::{PyArrayMethods, PyReadonlyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
 use crate::args::{n, Real};
+use crate::shared::Shared;
 use crate::BindResult;
 use pyo3::types::PyType;
 
 use super::{empty, head, interruptible, stopped_error, with_slice, Array1};
 use crate::config::{section_from_py, section_to_py};
+use encoder_ctrl::chunks::with_probe;
 use encoder_ctrl::config::{FlexibleConfig, FrictionConfig, PlantConfig};
 use encoder_ctrl::friction::{self, FrictionParams, Ripple};
 use encoder_ctrl::plant::{FlexibleMode, Plant};
@@ -336,9 +338,13 @@ pub fn friction_torque<'py>(
 
 /// The joint of eq. 13 with exact stick/slip, built from its
 /// :class:`~encoder_ctrl.PlantConfig` by the core.
-#[pyclass(name = "Plant", module = "encoder_ctrl._core", subclass)]
+///
+/// Safe to share between threads: calls are serialised, a call waiting
+/// (GIL released, Ctrl-C still heard) for the ``step()`` or ``simulate()``
+/// in progress in another thread.
+#[pyclass(name = "Plant", module = "encoder_ctrl._core", subclass, frozen)]
 pub struct PyPlant {
-    pub(crate) inner: Plant,
+    pub(crate) inner: Shared<Plant>,
 }
 
 #[pymethods]
@@ -349,7 +355,7 @@ impl PyPlant {
     fn new(config: &Bound<'_, PyAny>) -> BindResult<Self> {
         let config: PlantConfig = section_from_py(config, "")?;
         Ok(PyPlant {
-            inner: config.build("")?,
+            inner: Shared::new("Plant", config.build("")?),
         })
     }
 
@@ -369,18 +375,33 @@ impl PyPlant {
     /// initial state; the ripple amplitude in force):
     /// ``Plant.from_config(p.config())`` behaves exactly as ``p`` did.
     fn config<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyAny>> {
-        section_to_py(py, "PlantConfig", &self.inner.config())
+        let config = self.inner.lock(py)?.config();
+        section_to_py(py, "PlantConfig", &config)
     }
 
-    /// Hold ``torque`` [N m] over ``dt`` [s].
-    fn step(&mut self, torque: Real<n::torque>, dt: Real<n::dt>) -> BindResult<()> {
-        Ok(self.inner.step(torque.0, dt.0)?)
+    /// Hold ``torque`` [N m] over ``dt`` [s]. A long step (RK4 with at
+    /// least 4096 sub-steps) runs without the GIL and Ctrl-C stops it
+    /// midway, the plant left as before the step.
+    fn step(&self, py: Python<'_>, torque: Real<n::torque>, dt: Real<n::dt>) -> BindResult<()> {
+        let mut held = self.inner.lock(py)?;
+        if !held.stops_midway() {
+            return Ok(held.step(torque.0, dt.0)?);
+        }
+        let plant = &mut *held;
+        let (result, raised) = interruptible(py, |keep_going| {
+            with_probe(keep_going, || plant.step(torque.0, dt.0))
+        });
+        match (result, raised) {
+            (Ok(()), _) => Ok(()),
+            (Err(_), Some(raised)) => Err(raised.into()),
+            (Err(e), None) => Err(e.into()),
+        }
     }
 
     /// Hold each torque of a 1-D float64 array over ``dt`` in turn; returns
     /// ``(positions, velocities)`` after each interval. Runs without the GIL.
     fn simulate<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         torques: PyReadonlyArray1<'py, f64>,
         dt: Real<n::dt>,
@@ -394,7 +415,8 @@ impl PyPlant {
             let mut q = positions.try_readwrite()?;
             let mut v = velocities.try_readwrite()?;
             let (qs, vs) = (q.as_slice_mut()?, v.as_slice_mut()?);
-            let plant = &mut self.inner;
+            let mut held = self.inner.lock(py)?;
+            let plant = &mut *held;
             with_slice(&torques, |t| {
                 interruptible(py, |keep_going| {
                     plant.simulate_into_with(t, dt, qs, vs, keep_going)
@@ -416,13 +438,15 @@ impl PyPlant {
     /// (within ``(Fc + Fs) / sigma0``; 0 under the static map).
     #[pyo3(signature = (position, velocity, bristle_deflection = Real::new(0.0)))]
     fn set_state(
-        &mut self,
+        &self,
+        py: Python<'_>,
         position: Real<n::position>,
         velocity: Real<n::velocity>,
         bristle_deflection: Real<n::bristle_deflection>,
     ) -> BindResult<()> {
         Ok(self
             .inner
+            .lock(py)?
             .set_state_with(position.0, velocity.0, bristle_deflection.0)?)
     }
 
@@ -430,131 +454,136 @@ impl PyPlant {
     /// output ``tau_a`` of the torque loop (``torque_bandwidth_hz``), the
     /// last commanded torque when the loop is ideal; 0 after ``set_state``.
     #[getter]
-    fn applied_torque(&self) -> f64 {
-        self.inner.applied_torque()
+    fn applied_torque(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.applied_torque())
     }
 
     /// Bandwidth ``f`` [Hz] of the first-order torque loop, ``None`` when ideal.
     #[getter]
-    fn torque_bandwidth_hz(&self) -> Option<f64> {
-        self.inner.torque_bandwidth_hz()
+    fn torque_bandwidth_hz(&self, py: Python<'_>) -> BindResult<Option<f64>> {
+        Ok(self.inner.lock(py)?.torque_bandwidth_hz())
     }
 
     /// Bristle deflection ``z`` [rad] of LuGre friction (0.0 under the static map).
     #[getter]
-    fn bristle_deflection(&self) -> f64 {
-        self.inner.bristle_deflection()
+    fn bristle_deflection(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.bristle_deflection())
     }
 
     /// Position ``q`` [rad] (motor side, where the encoder is).
     #[getter]
-    fn position(&self) -> f64 {
-        self.inner.position()
+    fn position(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.position())
     }
 
     /// Velocity ``qd`` [rad/s] (motor side).
     #[getter]
-    fn velocity(&self) -> f64 {
-        self.inner.velocity()
+    fn velocity(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.velocity())
     }
 
     /// Link position [rad] (the position for a rigid joint).
     #[getter]
-    fn link_position(&self) -> f64 {
-        self.inner.link_position()
+    fn link_position(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.link_position())
     }
 
     /// Link velocity [rad/s] (the velocity for a rigid joint).
     #[getter]
-    fn link_velocity(&self) -> f64 {
-        self.inner.link_velocity()
+    fn link_velocity(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.link_velocity())
     }
 
     /// True while the motor side is at rest and holding.
     #[getter]
-    fn stuck(&self) -> bool {
-        self.inner.stuck()
+    fn stuck(&self, py: Python<'_>) -> BindResult<bool> {
+        Ok(self.inner.lock(py)?.stuck())
     }
 
     /// Friction torque [N m] acting on the motor side at the end of the last step.
     #[getter]
-    fn friction(&self) -> f64 {
-        self.inner.friction()
+    fn friction(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.friction())
     }
 
     /// Spring and damper torque ``tau_s`` [N m] (0 for a rigid joint).
     #[getter]
-    fn spring_torque(&self) -> f64 {
-        self.inner.spring_torque()
+    fn spring_torque(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.spring_torque())
     }
 
     /// Total inertia ``M`` [kg m^2].
     #[getter]
-    fn inertia(&self) -> f64 {
-        self.inner.inertia()
+    fn inertia(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.inertia())
     }
 
     /// Motor-side inertia ``Jm`` [kg m^2] (``M`` for a rigid joint).
     #[getter]
-    fn motor_inertia(&self) -> f64 {
-        self.inner.motor_inertia()
+    fn motor_inertia(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.motor_inertia())
     }
 
     /// Link inertia ``Jl`` [kg m^2] (0 for a rigid joint).
     #[getter]
-    fn link_inertia(&self) -> f64 {
-        self.inner.link_inertia()
+    fn link_inertia(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.link_inertia())
     }
 
     /// Spring stiffness ``K`` [N m/rad] (0 for a rigid joint).
     #[getter]
-    fn stiffness(&self) -> f64 {
-        self.inner.stiffness()
+    fn stiffness(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.stiffness())
     }
 
     /// Damper coefficient ``D`` [N m s/rad] (0 for a rigid joint).
     #[getter]
-    fn damping(&self) -> f64 {
-        self.inner.damping()
+    fn damping(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.damping())
     }
 
     /// The friction coefficients (the static map of the friction model).
     #[getter]
-    fn friction_params(&self) -> PyFrictionParams {
-        PyFrictionParams {
-            inner: *self.inner.friction_params(),
-        }
+    fn friction_params(&self, py: Python<'_>) -> BindResult<PyFrictionParams> {
+        Ok(PyFrictionParams {
+            inner: *self.inner.lock(py)?.friction_params(),
+        })
     }
 
     /// The flexible mode, or ``None``.
     #[getter]
-    fn flexible(&self) -> Option<PyFlexibleMode> {
-        self.inner.flexible().map(|f| PyFlexibleMode { inner: *f })
+    fn flexible(&self, py: Python<'_>) -> BindResult<Option<PyFlexibleMode>> {
+        Ok(self
+            .inner
+            .lock(py)?
+            .flexible()
+            .map(|f| PyFlexibleMode { inner: *f }))
     }
 
     /// Position-dependent friction amplitude ``w`` [N m].
     #[getter]
-    fn ripple_amplitude(&self) -> f64 {
-        self.inner.ripple().amplitude()
+    fn ripple_amplitude(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.ripple().amplitude())
     }
 
     /// Position-dependent friction period ``L`` [rad].
     #[getter]
-    fn ripple_period(&self) -> f64 {
-        self.inner.ripple().period()
+    fn ripple_period(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.ripple().period())
     }
 
     /// Position-dependent friction phase ``phi`` [rad].
     #[getter]
-    fn ripple_phase(&self) -> f64 {
-        self.inner.ripple().phase()
+    fn ripple_phase(&self, py: Python<'_>) -> BindResult<f64> {
+        Ok(self.inner.lock(py)?.ripple().phase())
     }
 
     /// The integrator, an :class:`~encoder_ctrl.IntegratorConfig`
     /// (``kind`` ``"taylor"`` with ``tolerance``, or ``"rk4"`` with ``substeps``).
     #[getter]
     fn integrator<'py>(&self, py: Python<'py>) -> BindResult<Bound<'py, PyAny>> {
-        section_to_py(py, "IntegratorConfig", &self.inner.integrator().config())
+        let integrator = self.inner.lock(py)?.integrator().config();
+        section_to_py(py, "IntegratorConfig", &integrator)
     }
 
     /// A copy with the same state (a Python subclass's attributes copied
@@ -581,7 +610,7 @@ impl PyPlant {
 
     fn __repr__(&self, py: Python<'_>) -> BindResult<String> {
         let config = self.config(py)?.repr()?;
-        let p = &self.inner;
+        let p = self.inner.lock(py)?;
         Ok(format!(
             "Plant.from_config({config}); position={:?}, velocity={:?}",
             p.position(),
@@ -590,23 +619,6 @@ impl PyPlant {
     }
 }
 
-impl PyPlant {
-    /// A new plant of `slf`'s class from its configuration, given a copy of
-    /// its state.
-    fn copied<'py>(
-        slf: &Bound<'py, Self>,
-        memo: Option<&Bound<'py, PyAny>>,
-    ) -> BindResult<Bound<'py, PyAny>> {
-        let py = slf.py();
-        let state = slf.try_borrow().map_err(PyErr::from)?.inner.clone();
-        let section = section_to_py(py, "PlantConfig", &state.config())?;
-        let new = slf.get_type().call_method1("from_config", (section,))?;
-        new.cast::<Self>()
-            .map_err(PyErr::from)?
-            .try_borrow_mut()
-            .map_err(PyErr::from)?
-            .inner = state;
-        crate::shared::copy_into(slf.as_any(), &new, memo)?;
-        Ok(new)
-    }
-}
+// A copy: a new plant of `slf`'s class from its configuration, given a
+// copy of its state.
+crate::shared::copied_with_state!(PyPlant, "PlantConfig");

@@ -149,3 +149,38 @@ pub fn copy_into(
         .call_method1("update", (attrs,))?;
     Ok(())
 }
+
+/// `fn copied(slf, memo)` for a pyclass whose state is `inner: Shared<T>`
+/// (`T` has `config()`): a new instance of `slf`'s class (a Python subclass
+/// too) built by its `from_config` from the section (`section`, the
+/// name of its Python class) with the keyword arguments `key => value`
+/// (`value` an expression of the copied state `s`), then given a copy of
+/// the state; a subclass's attributes are copied too (deep-copied with
+/// `memo`). `__copy__` and `__deepcopy__` call it.
+macro_rules! copied_with_state {
+    ($py_type:ty, $section:literal $(, $key:literal => |$s:ident| $value:expr)* $(,)?) => {
+        impl $py_type {
+            fn copied<'py>(
+                slf: &pyo3::Bound<'py, Self>,
+                memo: Option<&pyo3::Bound<'py, pyo3::PyAny>>,
+            ) -> $crate::BindResult<pyo3::Bound<'py, pyo3::PyAny>> {
+                use pyo3::types::PyAnyMethods;
+                let py = slf.py();
+                let state = slf.get().inner.cloned(py)?;
+                let kwargs = pyo3::types::PyDict::new(py);
+                $({
+                    let $s = &state;
+                    pyo3::types::PyDictMethods::set_item(&kwargs, $key, $value)?;
+                })*
+                let section = $crate::config::section_to_py(py, $section, &state.config())?;
+                let new = slf
+                    .get_type()
+                    .call_method("from_config", (section,), Some(&kwargs))?;
+                *new.cast::<Self>().map_err(pyo3::PyErr::from)?.get().inner.lock(py)? = state;
+                $crate::shared::copy_into(slf.as_any(), &new, memo)?;
+                Ok(new)
+            }
+        }
+    };
+}
+pub(crate) use copied_with_state;

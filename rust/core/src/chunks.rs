@@ -2,6 +2,7 @@
 //! caller answers it by checking for Ctrl-C, so every long call stops
 //! promptly and hands back what it completed.
 
+use std::cell::Cell;
 use std::ops::Range;
 use std::time::{Duration, Instant};
 
@@ -67,12 +68,93 @@ impl Pacer {
     }
 }
 
+/// Inner iterations of one long item (RK4 sub-steps) between two looks at
+/// the clock by [`keep_going_inside`]: a few microseconds of work.
+pub const INSIDE_EVERY: usize = 1 << 12;
+
+/// The `keep_going` of the bulk call in progress on this thread, for the
+/// items too long to wait for ([`with_probe`], [`keep_going_inside`]).
+#[derive(Clone, Copy)]
+struct Probe {
+    ask: *mut (dyn FnMut() -> bool + 'static),
+    last: Instant,
+}
+
+thread_local! {
+    static PROBE: Cell<Option<Probe>> = const { Cell::new(None) };
+    /// Set when [`keep_going_inside`] heard stop; taken by
+    /// [`midway_stop_heard`].
+    static HEARD: Cell<bool> = const { Cell::new(false) };
+}
+
+/// Whether a long item stopped midway ([`keep_going_inside`] said stop)
+/// since the last look; the look clears it.
+pub fn midway_stop_heard() -> bool {
+    HEARD.with(|h| h.replace(false))
+}
+
+/// Run `f` with `keep_going` as this thread's probe: a long item inside `f`
+/// asks it through [`keep_going_inside`] (at most once per
+/// [`CHUNK_TIME`]). The probe before the call is back when `f` returns or
+/// unwinds.
+pub fn with_probe<R>(keep_going: &mut dyn FnMut() -> bool, f: impl FnOnce() -> R) -> R {
+    struct Restore(Option<Probe>);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            PROBE.with(|p| p.set(self.0));
+        }
+    }
+    let ask: *mut (dyn FnMut() -> bool + '_) = keep_going;
+    // SAFETY: only the lifetime bound changes. The pointer is used by
+    // `keep_going_inside` on this thread while this frame (which borrows
+    // `keep_going` mutably) lives: `Restore` takes it out of the cell when
+    // the frame ends, however it ends.
+    let ask: *mut (dyn FnMut() -> bool + 'static) = unsafe { std::mem::transmute(ask) };
+    HEARD.with(|h| h.set(false));
+    let _restore = Restore(PROBE.with(|p| {
+        p.replace(Some(Probe {
+            ask,
+            last: Instant::now(),
+        }))
+    }));
+    f()
+}
+
+/// Asked by a long item every [`INSIDE_EVERY`] inner iterations: false when
+/// the probe of the bulk call in progress ([`with_probe`]) says stop. It
+/// asks at most once per [`CHUNK_TIME`] (else it only reads the clock), and
+/// says go on when no probe is set.
+pub fn keep_going_inside() -> bool {
+    PROBE.with(|p| {
+        let Some(mut probe) = p.take() else {
+            return true;
+        };
+        let now = Instant::now();
+        let go = if now - probe.last < CHUNK_TIME {
+            true
+        } else {
+            probe.last = now;
+            // SAFETY: set by `with_probe`, whose frame is live (it removes
+            // the pointer when it ends). The probe is out of the cell while
+            // it runs, so a nested call cannot reach it a second time.
+            unsafe { (*probe.ask)() }
+        };
+        p.set(Some(probe));
+        if !go {
+            HEARD.with(|h| h.set(true));
+        }
+        go
+    })
+}
+
 /// Do `work` on `0..n` in chunks of at most `chunk` items, asking
 /// `keep_going` before every chunk but the first. The chunks are fitted to
 /// their time ([`Pacer`]), so a stop is heard within a millisecond or two
 /// however long one item takes (at most one item's time). `work` returns
 /// the [`Stopped`] of a failure inside its chunk (with `done` counted from
-/// 0). An interruption is [`CoreError::Interrupted`] with the items done.
+/// 0). An interruption is [`CoreError::Interrupted`] with the items done;
+/// `keep_going` is also the probe of the chunk's items ([`with_probe`]), so
+/// a long item can stop midway (it then reports the items before it).
 pub fn in_chunks(
     n: usize,
     chunk: usize,
@@ -93,7 +175,16 @@ pub fn in_chunks(
             });
         }
         let end = (start + pacer.size() as usize).min(n);
-        work(start..end)?;
+        with_probe(keep_going, || work(start..end)).map_err(|stopped| match stopped.error {
+            CoreError::Interrupted { .. } => Stopped {
+                done: stopped.done,
+                error: CoreError::Interrupted {
+                    context,
+                    done: stopped.done as u64,
+                },
+            },
+            _ => stopped,
+        })?;
         pacer.chunk_done();
         start = end;
     }
@@ -116,6 +207,66 @@ pub fn try_filled<T: Clone>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_long_item_asks_the_probe_midway_and_stops() {
+        // Outside a bulk call nothing is asked.
+        assert!(keep_going_inside());
+        let mut asked = 0;
+        let stop = in_chunks(
+            3,
+            8,
+            "t",
+            &mut || {
+                asked += 1;
+                false
+            },
+            |range| {
+                for i in range {
+                    let started = Instant::now();
+                    while started.elapsed() < Duration::from_secs(10) {
+                        if !keep_going_inside() {
+                            return Err(Stopped {
+                                done: i,
+                                error: CoreError::Interrupted {
+                                    context: "item",
+                                    done: 0,
+                                },
+                            });
+                        }
+                    }
+                }
+                Ok(())
+            },
+        )
+        .unwrap_err();
+        assert_eq!(asked, 1);
+        assert_eq!(stop.done, 0);
+        assert!(matches!(
+            stop.error,
+            CoreError::Interrupted {
+                context: "t",
+                done: 0
+            }
+        ));
+        assert!(midway_stop_heard() && !midway_stop_heard());
+        // The probe is gone with the call, and asked at most once a CHUNK_TIME.
+        assert!(keep_going_inside());
+        let mut asked = 0;
+        let started = Instant::now();
+        with_probe(
+            &mut || {
+                asked += 1;
+                true
+            },
+            || {
+                while started.elapsed() < 5 * CHUNK_TIME {
+                    assert!(keep_going_inside());
+                }
+            },
+        );
+        assert!((1..=5).contains(&asked), "{asked}");
+    }
 
     #[test]
     fn slow_items_are_asked_about_one_by_one() {

@@ -14,7 +14,7 @@
 
 use std::collections::VecDeque;
 
-use crate::chunks::Pacer;
+use crate::chunks::{midway_stop_heard, with_probe, Pacer};
 pub use crate::config::{AnyController, AnyEstimator, AnyReference};
 use crate::config::{Config, IntegratorConfig, Rk4Config, MAX_DELAY_STEPS};
 use crate::controllers::Controller;
@@ -53,6 +53,18 @@ pub struct RunFailure {
 /// Largest number of steps one `run` accepts (10^9: 11.6 days at 1 kHz and
 /// about 90 GB of records; the memory runs out first on most machines).
 pub const MAX_RUN_STEPS: u64 = 1_000_000_000;
+
+/// The parts of a [`Simulation`] a step changes (to undo a step stopped
+/// midway).
+struct MutableState {
+    estimator: AnyEstimator,
+    controller: AnyController,
+    plant: Plant,
+    step: u64,
+    failed: Option<String>,
+    reference_origin: Option<(f64, f64, f64)>,
+    pending: VecDeque<f64>,
+}
 
 /// The closed loop.
 #[derive(Debug, Clone)]
@@ -370,6 +382,7 @@ impl Simulation {
         };
         let mut done = 0u64;
         let mut pacer = Pacer::new(CHECK_EVERY);
+        let midway = self.plant.stops_midway();
         while done < steps {
             if done > 0 && !keep_going() {
                 let e = CoreError::Interrupted {
@@ -379,14 +392,34 @@ impl Simulation {
                 return Err(fail(recorder.into_records(), summary, e));
             }
             let chunk_end = (done + pacer.size()).min(steps);
-            while done < chunk_end {
-                let r = match self.step() {
-                    Ok(r) => r,
-                    Err(e) => return Err(fail(recorder.into_records(), summary, e)),
-                };
-                summary.add(&r);
-                recorder.offer(&r);
-                done += 1;
+            // A long step asks `keep_going` midway too; one stopped there
+            // is undone.
+            let chunk = with_probe(keep_going, || {
+                while done < chunk_end {
+                    let before = midway.then(|| self.mutable_state());
+                    let r = match self.step() {
+                        Ok(r) => r,
+                        Err(e) => {
+                            return Err(match before {
+                                Some(state) if midway_stop_heard() => {
+                                    self.restore(state);
+                                    CoreError::Interrupted {
+                                        context: "Simulation.run",
+                                        done,
+                                    }
+                                }
+                                _ => e,
+                            })
+                        }
+                    };
+                    summary.add(&r);
+                    recorder.offer(&r);
+                    done += 1;
+                }
+                Ok(())
+            });
+            if let Err(e) = chunk {
+                return Err(fail(recorder.into_records(), summary, e));
             }
             pacer.chunk_done();
         }
@@ -394,6 +427,30 @@ impl Simulation {
             records: recorder.into_records(),
             summary,
         })
+    }
+
+    /// What a step changes: everything but the parts that never change.
+    fn mutable_state(&self) -> MutableState {
+        MutableState {
+            estimator: self.estimator.clone(),
+            controller: self.controller.clone(),
+            plant: self.plant.clone(),
+            step: self.step,
+            failed: self.failed.clone(),
+            reference_origin: self.reference_origin,
+            pending: self.pending.clone(),
+        }
+    }
+
+    /// Back to a state taken by [`Simulation::mutable_state`].
+    fn restore(&mut self, s: MutableState) {
+        self.estimator = s.estimator;
+        self.controller = s.controller;
+        self.plant = s.plant;
+        self.step = s.step;
+        self.failed = s.failed;
+        self.reference_origin = s.reference_origin;
+        self.pending = s.pending;
     }
 
     /// A step count as the user gave it, checked: in `[0, MAX_RUN_STEPS]`.

@@ -228,3 +228,47 @@ fn the_loop_feeds_its_estimator_the_counts_alone() {
     assert_eq!(bits(&rec.velocity_estimate), bits(&again.velocity));
     assert_eq!(rec.window, again.window);
 }
+
+#[test]
+fn a_step_stopped_midway_is_undone() {
+    // Every step is 2^16 RK4 sub-steps of a sliding joint; the stop is heard
+    // inside the first step of the run (the first `keep_going` of a run
+    // comes from inside a step) and that step is undone.
+    let mut config = Config::paper();
+    config.plant.integrator = IntegratorConfig::Rk4(Rk4Config { substeps: 1 << 16 });
+    config.plant.velocity = 1.0;
+    let mut sim = Simulation::from_config(&config).unwrap();
+    sim.run(2).unwrap();
+    let mut twin = sim.clone();
+    let mut asked = 0;
+    let failure = sim
+        .run_with(3, Recording::All, &mut || {
+            asked += 1;
+            false
+        })
+        .unwrap_err();
+    assert_eq!(asked, 1);
+    assert!(
+        matches!(failure.error, CoreError::Interrupted { done: 0, .. }),
+        "{}",
+        failure.error
+    );
+    assert_eq!(failure.output.summary.steps, 0);
+    assert_eq!(sim.step_index(), 2);
+    assert_eq!(sim.run(2).unwrap(), twin.run(2).unwrap());
+    // A step that can not stop midway runs whole: the first `keep_going` of
+    // the run comes after it.
+    let mut short = Simulation::paper_rk4(4095).unwrap();
+    let mut asked = 0;
+    let failure = short
+        .run_with(3, Recording::None, &mut || {
+            asked += 1;
+            false
+        })
+        .unwrap_err();
+    assert_eq!((asked, short.step_index()), (1, 1));
+    assert!(matches!(
+        failure.error,
+        CoreError::Interrupted { done: 1, .. }
+    ));
+}

@@ -163,7 +163,10 @@ impl Plant {
     pub(super) fn advance_flex(&self, tau: f64, h: f64) -> CoreResult<State> {
         let m = &self.model;
         let mut y = self.state.y;
-        for _ in 0..self.substeps {
+        for i in 0..self.substeps {
+            if super::rigid::stop_midway(i) {
+                return Err(super::rigid::interrupted_midway());
+            }
             let mut left = h;
             let mut events = 0u32;
             while left > 0.0 {

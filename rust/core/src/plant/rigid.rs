@@ -5,7 +5,9 @@
 use super::events::{locate_stop, zeno_error, MAX_EVENTS_PER_SUBSTEP};
 use super::model::Model;
 use super::{Plant, State};
-use crate::error::CoreResult;
+use crate::chunks::{keep_going_inside, INSIDE_EVERY};
+use crate::config::AnyIntegrator;
+use crate::error::{CoreError, CoreResult};
 use crate::friction::{friction_torque, sgn};
 
 impl Model {
@@ -201,7 +203,30 @@ pub(super) fn sin_cos_series(e: f64) -> (f64, f64) {
     (s, c)
 }
 
+/// The error of a step stopped midway by the bulk call's `keep_going`
+/// ([`keep_going_inside`]); the step's state is never committed.
+pub(super) fn interrupted_midway() -> CoreError {
+    CoreError::Interrupted {
+        context: "Plant.step",
+        done: 0,
+    }
+}
+
+/// Whether sub-step `i` (from 0) of an RK4 step is where the step asks
+/// [`keep_going_inside`] (every [`INSIDE_EVERY`] sub-steps) and hears stop.
+#[inline(always)]
+pub(super) fn stop_midway(i: usize) -> bool {
+    i % INSIDE_EVERY == INSIDE_EVERY - 1 && !keep_going_inside()
+}
+
 impl Plant {
+    /// True when a step can stop midway ([`CoreError::Interrupted`], the
+    /// state as before it): RK4 with at least [`INSIDE_EVERY`] sub-steps.
+    /// Other steps always run to their end.
+    pub fn stops_midway(&self) -> bool {
+        matches!(self.integrator, AnyIntegrator::Rk4(_)) && self.substeps >= INSIDE_EVERY
+    }
+
     pub(super) fn advance_rigid(&self, tau: f64, h: f64) -> CoreResult<State> {
         let m = &self.model;
         let [mut q, mut v, _, _] = self.state.y;
@@ -223,7 +248,10 @@ impl Plant {
         }
         // Transcendentals at (q, v), computed once sliding starts.
         let mut anchor: Option<Point> = None;
-        'substeps: for _ in 0..self.substeps {
+        'substeps: for i in 0..self.substeps {
+            if stop_midway(i) {
+                return Err(interrupted_midway());
+            }
             let mut left = h;
             let mut events = 0u32;
             while left > 0.0 {
