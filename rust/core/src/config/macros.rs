@@ -62,10 +62,10 @@ macro_rules! section {
 /// over it, the list of tags, the schema of every kind and `build`, which
 /// calls each section's [`Build`](super::Build) impl (its build arm).
 ///
-/// Deserialization reads `kind` as the first key of the table and then the
-/// kind's fields as they come, so a wrong value is reported at its exact
-/// path (`estimator.max_steps`); without a leading `kind` the table is read
-/// as the default kind. (Python's layer always writes `kind` first.)
+/// Deserialization reads the table up to its `kind` (keeping the entries
+/// before it) and then the kind's fields, so `kind` may come anywhere and a
+/// wrong value is reported at its exact path (`estimator.max_steps`);
+/// without `kind` the table is read as the default kind.
 macro_rules! kinds {
     (@context) => { $crate::config::BuildContext };
     (@context $ctx:ty) => { $ctx };
@@ -168,14 +168,9 @@ macro_rules! kinds {
                         mut map: A,
                     ) -> Result<$config, A::Error> {
                         use serde::de::{Deserialize, Error};
-                        let first: Option<String> = map.next_key()?;
-                        let (tag, pending) = match first {
-                            Some(key) if key == "kind" => {
-                                (map.next_value_seed($crate::config::TagSeed($config::KINDS))?, None)
-                            }
-                            other => ($config::default().kind().to_string(), other),
-                        };
-                        let rest = $crate::config::PendingKey::new(pending, map);
+                        let (tag, kept) = $crate::config::read_kind(&mut map, $config::KINDS)?;
+                        let tag = tag.unwrap_or_else(|| $config::default().kind().to_string());
+                        let rest = $crate::config::Kept::new(kept, map);
                         let fields = serde::de::value::MapAccessDeserializer::new(rest);
                         match tag.as_str() {
                             $( $tag => <$section>::deserialize(fields).map($config::$variant), )*

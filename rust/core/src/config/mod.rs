@@ -17,6 +17,7 @@
 //! in the `kinds!` registration of [`estimator`], [`controller`] or
 //! [`reference`] and its section with a [`Build`] impl (its build arm).
 
+mod content;
 #[macro_use]
 mod macros;
 pub mod controller;
@@ -24,7 +25,7 @@ pub mod estimator;
 pub mod plant;
 pub mod reference;
 
-use serde::de::{DeserializeSeed, IntoDeserializer, MapAccess};
+use serde::de::{DeserializeSeed, MapAccess};
 use serde::{Deserializer, Serialize};
 
 use crate::encoder::Encoder;
@@ -313,7 +314,11 @@ where
     D: Deserializer<'de>,
 {
     serde_path_to_error::deserialize(deserializer).map_err(|e| {
-        let message = e.inner().to_string();
+        let full = e.inner().to_string();
+        // An error in an entry read before its table's `kind` carries the
+        // rest of its path at the front of the message.
+        let (kept, message) = content::split_path(&full);
+        let message = message.to_string();
         // serde says "invalid type: ..."; a Python source says
         // "TypeError: ..." or "unexpected type: ..." / "unsupported type ...".
         let wrong_type = [
@@ -328,7 +333,11 @@ where
             .strip_prefix("TypeError: ")
             .unwrap_or(&message)
             .to_string();
-        let inner = e.path().to_string();
+        let inner = match (e.path().to_string(), kept) {
+            (inner, None) => inner,
+            (inner, Some(kept)) if inner == "." => kept.to_string(),
+            (inner, Some(kept)) => format!("{inner}.{kept}"),
+        };
         let path = match (prefix, inner.as_str()) {
             ("", inner) => inner.to_string(),
             (prefix, ".") => prefix.to_string(),
@@ -358,36 +367,25 @@ impl<'de> DeserializeSeed<'de> for TagSeed {
     }
 }
 
-/// A map whose first key was already read: it yields that key again, then
-/// the rest of the map. Lets a kind's section read every field after `kind`
-/// straight from the input, so errors keep their path.
-pub struct PendingKey<A> {
-    pending: Option<String>,
-    map: A,
-}
+pub use content::{Content, Kept};
 
-impl<A> PendingKey<A> {
-    pub fn new(pending: Option<String>, map: A) -> Self {
-        PendingKey { pending, map }
-    }
-}
-
-impl<'de, A: MapAccess<'de>> MapAccess<'de> for PendingKey<A> {
-    type Error = A::Error;
-
-    fn next_key_seed<K: DeserializeSeed<'de>>(
-        &mut self,
-        seed: K,
-    ) -> Result<Option<K::Value>, A::Error> {
-        match self.pending.take() {
-            Some(key) => seed.deserialize(key.into_deserializer()).map(Some),
-            None => self.map.next_key_seed(seed),
+/// Read a table's entries up to its `kind` tag (checked against `kinds`):
+/// the tag (`None` when the table has none) and the entries before it, to
+/// be read again ([`Kept`]) with the rest of the table once the kind is
+/// known. With `kind` first (as the Python layer writes it) nothing is kept.
+pub fn read_kind<'de, A: MapAccess<'de>>(
+    map: &mut A,
+    kinds: &'static [&'static str],
+) -> Result<(Option<String>, Vec<(Content, Content)>), A::Error> {
+    let mut kept = Vec::new();
+    while let Some(key) = map.next_key::<Content>()? {
+        if key == Content::Str("kind".to_string()) {
+            return Ok((Some(map.next_value_seed(TagSeed(kinds))?), kept));
         }
+        let value = map.next_value::<Content>()?;
+        kept.push((key, value));
     }
-
-    fn next_value_seed<V: DeserializeSeed<'de>>(&mut self, seed: V) -> Result<V::Value, A::Error> {
-        self.map.next_value_seed(seed)
-    }
+    Ok((None, kept))
 }
 
 #[cfg(test)]

@@ -543,3 +543,90 @@ fn a_plant_says_what_it_is_built_from() {
         assert_eq!(a.config(), described);
     }
 }
+
+#[test]
+fn kind_may_come_anywhere_in_its_table() {
+    // Each pair: the same configuration with `kind` first and later.
+    let pairs = [
+        (
+            r#"{"estimator": {"kind": "fixed", "steps": 7}}"#,
+            r#"{"estimator": {"steps": 7, "kind": "fixed"}}"#,
+        ),
+        (
+            r#"{"plant": {"friction": {"kind": "static", "coulomb": 1.5, "viscous": 2.0}}}"#,
+            r#"{"plant": {"friction": {"coulomb": 1.5, "viscous": 2.0, "kind": "static"}}}"#,
+        ),
+        (
+            r#"{"plant": {"integrator": {"kind": "rk4", "substeps": 12}, "inertia": 0.5}}"#,
+            r#"{"plant": {"inertia": 0.5, "integrator": {"substeps": 12, "kind": "rk4"}}}"#,
+        ),
+        (
+            r#"{"controller": {"kind": "pd", "inertia": 0.7, "error_pole": 30.0}}"#,
+            r#"{"controller": {"inertia": 0.7, "error_pole": 30.0, "kind": "pd"}}"#,
+        ),
+        (
+            r#"{"reference": {"kind": "ramp", "velocity": 0.2}}"#,
+            r#"{"reference": {"velocity": 0.2, "kind": "ramp"}}"#,
+        ),
+        (
+            r#"{"controller": {"kind": "decomposition", "param_boundary_layers": [0.1, 0.1, 0.1, 0.1]}}"#,
+            r#"{"controller": {"param_boundary_layers": [0.1, 0.1, 0.1, 0.1], "kind": "decomposition"}}"#,
+        ),
+    ];
+    for (first, later) in pairs {
+        let (a, b) = (from_json(first).unwrap(), from_json(later).unwrap());
+        assert_eq!(a, b, "{later}");
+        assert_ne!(a, Config::default(), "{first}");
+    }
+    // Errors in the entries before `kind` keep their exact path.
+    let cases = [
+        (
+            r#"{"estimator": {"max_steps": "x", "kind": "backward"}}"#,
+            "estimator.max_steps",
+            true,
+        ),
+        (
+            r#"{"estimator": {"foo": 1, "kind": "backward"}}"#,
+            "estimator.foo",
+            false,
+        ),
+        (
+            r#"{"estimator": {"steps": 5, "kind": "backward"}}"#,
+            "estimator.steps",
+            false,
+        ),
+        (
+            r#"{"plant": {"friction": {"coulomb": "a", "kind": "static"}}}"#,
+            "plant.friction.coulomb",
+            true,
+        ),
+        (
+            r#"{"plant": {"integrator": {"substeps": 1.5, "kind": "rk4"}}}"#,
+            "plant.integrator.substeps",
+            true,
+        ),
+        (
+            r#"{"estimator": {"max_steps": 5, "kind": "kalmanx"}}"#,
+            "estimator.kind",
+            false,
+        ),
+        (
+            r#"{"controller": {"param_boundary_layers": [0.1], "kind": "decomposition"}}"#,
+            "controller.param_boundary_layers",
+            false,
+        ),
+    ];
+    for (text, path, wrong_type) in cases {
+        match from_json(text) {
+            Err(CoreError::Schema {
+                path: p,
+                wrong_type: w,
+                message,
+            }) => {
+                assert_eq!((p.as_str(), w), (path, wrong_type), "{text}: {message}");
+                assert!(!message.contains('\u{1}'), "{message:?}");
+            }
+            other => panic!("{text}: {other:?}"),
+        }
+    }
+}

@@ -1,0 +1,250 @@
+//! The entries of a table read before its `kind` tag, kept to be read again
+//! once the tag is known (a hand-built table may give `kind` anywhere).
+//!
+//! A kept entry is read again from [`Content`], a copy of its value that
+//! can be deserialized as any type. An error in it carries the entry's key
+//! at the front of its message ([`at_key`]), and [`split_path`] moves that
+//! key into the error's field path, so the path is the same whether `kind`
+//! came first or not.
+
+use serde::de::{self, DeserializeSeed, IntoDeserializer, MapAccess, SeqAccess, Visitor};
+use serde::Deserialize;
+use std::fmt;
+
+/// Opens and closes the field path a kept entry puts at the front of an
+/// error's message.
+const MARK: char = '\u{1}';
+
+/// A value as read from any self-describing input.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Content {
+    Bool(bool),
+    I64(i64),
+    U64(u64),
+    F64(f64),
+    Str(String),
+    None,
+    Some(Box<Content>),
+    Seq(Vec<Content>),
+    Map(Vec<(Content, Content)>),
+}
+
+impl<'de> Deserialize<'de> for Content {
+    fn deserialize<D: de::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Content;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a value")
+            }
+            fn visit_bool<E>(self, v: bool) -> Result<Content, E> {
+                Ok(Content::Bool(v))
+            }
+            fn visit_i64<E>(self, v: i64) -> Result<Content, E> {
+                Ok(Content::I64(v))
+            }
+            fn visit_u64<E>(self, v: u64) -> Result<Content, E> {
+                Ok(Content::U64(v))
+            }
+            fn visit_f64<E>(self, v: f64) -> Result<Content, E> {
+                Ok(Content::F64(v))
+            }
+            fn visit_str<E>(self, v: &str) -> Result<Content, E> {
+                Ok(Content::Str(v.to_string()))
+            }
+            fn visit_string<E>(self, v: String) -> Result<Content, E> {
+                Ok(Content::Str(v))
+            }
+            fn visit_unit<E>(self) -> Result<Content, E> {
+                Ok(Content::None)
+            }
+            fn visit_none<E>(self) -> Result<Content, E> {
+                Ok(Content::None)
+            }
+            fn visit_some<D: de::Deserializer<'de>>(self, d: D) -> Result<Content, D::Error> {
+                Content::deserialize(d).map(|c| Content::Some(Box::new(c)))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Content, A::Error> {
+                let mut out = Vec::new();
+                while let Some(item) = seq.next_element()? {
+                    out.push(item);
+                }
+                Ok(Content::Seq(out))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Content, A::Error> {
+                let mut out = Vec::new();
+                while let Some(entry) = map.next_entry()? {
+                    out.push(entry);
+                }
+                Ok(Content::Map(out))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// [`Content`] read again as any type, with the error type `E` of the input.
+pub struct ContentDeserializer<E> {
+    content: Content,
+    error: std::marker::PhantomData<E>,
+}
+
+impl<E> ContentDeserializer<E> {
+    pub fn new(content: Content) -> Self {
+        ContentDeserializer {
+            content,
+            error: std::marker::PhantomData,
+        }
+    }
+}
+
+impl<'de, E: de::Error> IntoDeserializer<'de, E> for Content {
+    type Deserializer = ContentDeserializer<E>;
+    fn into_deserializer(self) -> ContentDeserializer<E> {
+        ContentDeserializer::new(self)
+    }
+}
+
+impl<'de, E: de::Error> de::Deserializer<'de> for ContentDeserializer<E> {
+    type Error = E;
+
+    fn deserialize_any<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, E> {
+        match self.content {
+            Content::Bool(v) => visitor.visit_bool(v),
+            Content::I64(v) => visitor.visit_i64(v),
+            Content::U64(v) => visitor.visit_u64(v),
+            Content::F64(v) => visitor.visit_f64(v),
+            Content::Str(v) => visitor.visit_string(v),
+            Content::None => visitor.visit_none(),
+            Content::Some(v) => visitor.visit_some(ContentDeserializer::<E>::new(*v)),
+            Content::Seq(items) => {
+                visitor.visit_seq(de::value::SeqDeserializer::new(items.into_iter()))
+            }
+            Content::Map(entries) => {
+                visitor.visit_map(Kept::new(entries, Done::<E>(std::marker::PhantomData)))
+            }
+        }
+    }
+
+    fn deserialize_option<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, E> {
+        match self.content {
+            Content::None => visitor.visit_none(),
+            Content::Some(v) => visitor.visit_some(ContentDeserializer::<E>::new(*v)),
+            other => visitor.visit_some(ContentDeserializer::<E>::new(other)),
+        }
+    }
+
+    fn deserialize_newtype_struct<V: Visitor<'de>>(
+        self,
+        _name: &'static str,
+        visitor: V,
+    ) -> Result<V::Value, E> {
+        visitor.visit_newtype_struct(self)
+    }
+
+    serde::forward_to_deserialize_any! {
+        bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string
+        bytes byte_buf unit unit_struct seq tuple tuple_struct map struct enum
+        identifier ignored_any
+    }
+}
+
+/// A map with no entries, of the error type `E`: the end of a map read
+/// from [`Content`].
+pub struct Done<E>(std::marker::PhantomData<E>);
+
+impl<'de, E: de::Error> MapAccess<'de> for Done<E> {
+    type Error = E;
+    fn next_key_seed<K: DeserializeSeed<'de>>(
+        &mut self,
+        _seed: K,
+    ) -> Result<Option<K::Value>, Self::Error> {
+        Ok(None)
+    }
+    fn next_value_seed<V: DeserializeSeed<'de>>(
+        &mut self,
+        _seed: V,
+    ) -> Result<V::Value, Self::Error> {
+        Err(de::Error::custom("no value"))
+    }
+}
+
+/// The kept entries, then the rest of the map `rest`. An error in a kept
+/// entry carries its key ([`at_key`]).
+pub struct Kept<A> {
+    kept: std::vec::IntoIter<(Content, Content)>,
+    value: Option<(String, Content)>,
+    rest: A,
+}
+
+impl<A> Kept<A> {
+    pub fn new(kept: Vec<(Content, Content)>, rest: A) -> Self {
+        Kept {
+            kept: kept.into_iter(),
+            value: None,
+            rest,
+        }
+    }
+}
+
+/// The text of a key for a path.
+fn key_text(key: &Content) -> String {
+    match key {
+        Content::Str(s) => s.clone(),
+        Content::I64(v) => v.to_string(),
+        Content::U64(v) => v.to_string(),
+        other => format!("{other:?}"),
+    }
+}
+
+/// `error` as met in the entry `key`: its message led by the field path.
+fn at_key<E: de::Error>(key: &str, error: impl fmt::Display) -> E {
+    let message = error.to_string();
+    let (inner, rest) = split_path(&message);
+    let path = match inner {
+        Some(inner) => format!("{key}.{inner}"),
+        None => key.to_string(),
+    };
+    E::custom(format!("{MARK}{path}{MARK}{rest}"))
+}
+
+/// A message led by the path of a kept entry ([`at_key`]): the path and the
+/// message after it; no path: the message as it is.
+pub fn split_path(message: &str) -> (Option<&str>, &str) {
+    if let Some(rest) = message.strip_prefix(MARK) {
+        if let Some((path, rest)) = rest.split_once(MARK) {
+            return (Some(path), rest);
+        }
+    }
+    (None, message)
+}
+
+impl<'de, A: MapAccess<'de>> MapAccess<'de> for Kept<A> {
+    type Error = A::Error;
+
+    fn next_key_seed<K: DeserializeSeed<'de>>(
+        &mut self,
+        seed: K,
+    ) -> Result<Option<K::Value>, A::Error> {
+        match self.kept.next() {
+            Some((key, value)) => {
+                let text = key_text(&key);
+                let out = seed
+                    .deserialize(ContentDeserializer::<A::Error>::new(key))
+                    .map_err(|e| at_key::<A::Error>(&text, e))?;
+                self.value = Some((text, value));
+                Ok(Some(out))
+            }
+            None => self.rest.next_key_seed(seed),
+        }
+    }
+
+    fn next_value_seed<V: DeserializeSeed<'de>>(&mut self, seed: V) -> Result<V::Value, A::Error> {
+        match self.value.take() {
+            Some((key, value)) => seed
+                .deserialize(ContentDeserializer::<A::Error>::new(value))
+                .map_err(|e| at_key::<A::Error>(&key, e)),
+            None => self.rest.next_value_seed(seed),
+        }
+    }
+}
