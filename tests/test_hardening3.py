@@ -915,9 +915,8 @@ def test_ctrl_c_stops_slow_items_promptly(what: str, data: str, sim: str, call: 
     """The check comes after every item once items are slow, so a stop waits
     at most for the item in progress. Measured here (2 cores, shared): FOAW
     about 1 ms; RK4 with a flexible mode 60 ms (a step is 60-80 ms).
-    Allowed: twice a step plus 0.5 s on a loaded machine. (A step is not
-    cut: a rigid joint sliding under RK4 with 2**20 sub-steps takes seconds
-    per step, and a stop waits for it.)"""
+    Allowed: twice a step plus 0.5 s on a loaded machine. (A step of many
+    RK4 sub-steps is also cut midway and undone: tests/test_hardening4.py.)"""
     out = _python(INTERRUPT.format(data=data, sim=sim, call=call))
     assert "INTERRUPTED" in out.stdout, out.stdout + out.stderr
     latency, step = map(float, out.stdout.split()[1:3])

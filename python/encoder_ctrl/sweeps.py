@@ -23,7 +23,11 @@ row per run: the varied fields, then every metric of
 * ``executor=None`` runs in this process on a rayon pool (``threads``, default
   every core) with the GIL released; a ``dask.distributed.Client`` sends
   chunks of configurations to its workers, each running the same batch call,
-  and gathers the same frame (``pip install 'encoder_ctrl[dask]'``).
+  and gathers the same frame (``pip install 'encoder_ctrl[dask]'``). A sweep
+  stopped on the client (Ctrl-C, an exception of ``progress``) cancels its
+  queued tasks and sets a ``distributed.Event`` that its running tasks look
+  at every 0.1 s (``STOP_POLL_SECONDS``) between chunks of steps, so the workers
+  stop too.
 """
 
 from __future__ import annotations
@@ -33,6 +37,8 @@ import dataclasses
 import itertools
 import math
 import pickle
+import time
+import uuid
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -350,15 +356,50 @@ def _run_local(dicts: list[dict[str, Any]], threads: int | None, progress: Progr
     return _core.run_batch(dicts, threads=threads, progress=progress)
 
 
-def _run_chunk(payload: bytes, threads: int) -> dict[str, Any]:
+#: Seconds between two looks of a running Dask task at its sweep's stop
+#: event (a round trip to the scheduler each).
+STOP_POLL_SECONDS = 0.1
+
+
+class SweepStopped(RuntimeError):
+    """Raised inside a Dask task whose sweep was stopped on the client
+    (Ctrl-C, or an exception of its ``progress``); the client has cancelled
+    the task, so nobody reads it."""
+
+
+def _stop_poller(event: Any, every: float = STOP_POLL_SECONDS) -> Progress:
+    """A ``progress`` for the core's batch call that raises
+    :class:`SweepStopped` once ``event`` (a ``distributed.Event``) is set,
+    looking at most every ``every`` seconds."""
+    last = [time.monotonic()]
+
+    def poll(done: int) -> None:
+        now = time.monotonic()
+        if now - last[0] < every:
+            return
+        last[0] = now
+        if event.is_set():
+            raise SweepStopped(f"sweep stopped on the client after {done} runs of this task")
+
+    return poll
+
+
+def _run_chunk(payload: bytes, threads: int, stop: str | None = None) -> dict[str, Any]:
     """One chunk on a Dask worker: the same batch call as a local sweep.
 
     ``payload`` is the chunk's list of dicts pickled on the client (see
-    :func:`_run_dask`).
+    :func:`_run_dask`). ``stop`` names the sweep's ``distributed.Event``: the
+    batch looks at it between its chunks of steps (through its ``progress``)
+    and stops when it is set.
     """
     from encoder_ctrl import _core as core
 
-    out: dict[str, Any] = core.run_batch(pickle.loads(payload), threads=threads)
+    progress = None
+    if stop is not None:
+        from distributed import Event
+
+        progress = _stop_poller(Event(stop))
+    out: dict[str, Any] = core.run_batch(pickle.loads(payload), threads=threads, progress=progress)
     return out
 
 
@@ -401,15 +442,19 @@ def _run_dask(
     pickle also writes each sub-dict the runs share with the base once per
     chunk, not once per run. Results are fetched as their task ends.
     """
-    from distributed import as_completed
+    from distributed import Event, as_completed
 
     slots = max(1, sum(client.nthreads().values()))
     if chunk_size is None:
         chunk_size = max(1, math.ceil(len(dicts) / (_chunks_per_thread(dicts, slots) * slots)))
     starts = range(0, len(dicts), chunk_size)
     payloads = [pickle.dumps(dicts[i : i + chunk_size], protocol=5) for i in starts]
+    # Set when the sweep stops on the client (Ctrl-C, an exception of
+    # ``progress``): the running tasks look at it and stop too, not only
+    # the queued ones (which cancel() drops).
+    stop = f"encoder_ctrl-sweep-stop-{uuid.uuid4().hex}"
     futures = client.map(
-        _run_chunk, payloads, threads=1 if threads is None else threads, pure=False
+        _run_chunk, payloads, threads=1 if threads is None else threads, stop=stop, pure=False
     )
     index = {f.key: i for i, f in enumerate(futures)}
     parts: list[Any] = [None] * len(futures)
@@ -421,7 +466,10 @@ def _run_dask(
             done += len(part["errors"])
             progress(done)
     except BaseException:
-        client.cancel(futures)
+        try:
+            Event(stop, client=client).set()
+        finally:
+            client.cancel(futures)
         raise
     return {
         "names": parts[0]["names"],

@@ -91,60 +91,114 @@ class InertiaFit:
 _BLOCK = 1 << 15
 
 
+def _has_trend(q: Array, y: Array, groups: Array) -> bool:
+    """Whether a linear trend in position per group is significant (F-test
+    of level + trend against a level, p below :data:`RIPPLE_ALPHA`)."""
+    from scipy.stats import f as f_dist
+
+    _, idx = np.unique(groups, return_inverse=True)
+    g = int(idx.max()) + 1
+    n = np.bincount(idx, minlength=g).astype(np.float64)
+    dq = q - (np.bincount(idx, weights=q, minlength=g) / n)[idx]
+    dy = y - (np.bincount(idx, weights=y, minlength=g) / n)[idx]
+    sqq = np.bincount(idx, weights=dq * dq, minlength=g)
+    sqy = np.bincount(idx, weights=dq * dy, minlength=g)
+    total = float(np.sum(dy * dy))
+    explained = float(np.sum(np.where(sqq > 0, sqy * sqy / np.maximum(sqq, 1e-300), 0.0)))
+    dof = q.size - 2 * g
+    rest = total - explained
+    if dof <= 0 or total <= 0:
+        return False
+    if rest <= (64 * np.finfo(float).eps) ** 2 * total:
+        return True
+    return bool(f_dist.sf((explained / g) / (rest / dof), g, dof) < RIPPLE_ALPHA)
+
+
+def _per_group(flat: Any, w: Array, g: int, m: int) -> Array:
+    """The sums of ``w`` (samples x periods) per group and period, as
+    (periods x groups); ``flat`` numbers each entry's (group, period)."""
+    sums = np.bincount(flat, weights=w.ravel(), minlength=g * m)
+    out: Array = np.asarray(sums, dtype=np.float64).reshape(g, m).T
+    return out
+
+
 def _ripple_rss(
-    q: Array, y: Array, groups: Array, periods: Array, chunk: int = 64
+    q: Array, y: Array, groups: Array, periods: Array, chunk: int = 64, trend: bool = False
 ) -> tuple[Array, Array, Array]:
     """Residual sum of squares of the sine/cosine fit at each period.
 
-    One level per group, then ``sin``, ``cos``: the normal equations of all
-    periods of a chunk are built from sums over blocks of :data:`_BLOCK`
-    samples and solved as one batch. Returns the RSS, the coefficients and
-    their covariances, per period.
+    One level per group (and with ``trend`` one linear trend in position per
+    group), then ``sin``, ``cos``: the normal equations of all periods of a
+    chunk are built from sums over blocks of :data:`_BLOCK` samples and
+    solved as one batch. Returns the RSS, the coefficients (levels, trends,
+    sin, cos) and their covariances, per period.
     """
     _, idx = np.unique(groups, return_inverse=True)
     g = int(idx.max()) + 1 if idx.size else 0
-    k = g + 2
+    k = 2 * g + 2
     rss = np.empty(periods.size)
     coefs = np.empty((periods.size, k))
     covs = np.empty((periods.size, k, k))
     yy = float(y @ y)
     counts = np.bincount(idx, minlength=g).astype(np.float64)
+    centre = np.bincount(idx, weights=q, minlength=g) / np.maximum(counts, 1.0)
+    scale = max(float(np.ptp(q)) if q.size else 0.0, 1e-300)
+    t = (q - centre[idx]) / scale
+    gt = np.bincount(idx, weights=t, minlength=g)
+    gtt = np.bincount(idx, weights=t * t, minlength=g)
     gy = np.bincount(idx, weights=y, minlength=g)
+    gty = np.bincount(idx, weights=t * y, minlength=g)
+    lv, tr = np.arange(g), g + np.arange(g)
     for lo in range(0, periods.size, chunk):
         ls = periods[lo : lo + chunk]
         m = ls.size
-        gs, gc = np.zeros((m, g)), np.zeros((m, g))
+        gs, gc, gts, gtc = (np.zeros((m, g)) for _ in range(4))
         ss, cc, sc, ys, yc = (np.zeros(m) for _ in range(5))
         for a in range(0, q.size, _BLOCK):
             ia = idx[a : a + _BLOCK]
             ya = y[a : a + _BLOCK]
+            ta = t[a : a + _BLOCK, None]
             ang = np.multiply.outer(2 * np.pi * q[a : a + _BLOCK], 1 / ls)
             sn, cs = np.sin(ang), np.cos(ang)
             flat = (ia[:, None] * m + np.arange(m)).ravel()
-            gs += np.bincount(flat, weights=sn.ravel(), minlength=g * m).reshape(g, m).T
-            gc += np.bincount(flat, weights=cs.ravel(), minlength=g * m).reshape(g, m).T
+
+            gs += _per_group(flat, sn, g, m)
+            gc += _per_group(flat, cs, g, m)
+            gts += _per_group(flat, ta * sn, g, m)
+            gtc += _per_group(flat, ta * cs, g, m)
             ss += np.einsum("ij,ij->j", sn, sn)
             cc += np.einsum("ij,ij->j", cs, cs)
             sc += np.einsum("ij,ij->j", sn, cs)
             ys += ya @ sn
             yc += ya @ cs
         ata = np.zeros((m, k, k))
-        ata[:, :-2, :-2] = np.diag(counts)
-        ata[:, :-2, -2] = ata[:, -2, :-2] = gs
-        ata[:, :-2, -1] = ata[:, -1, :-2] = gc
+        ata[:, lv, lv] = counts
+        ata[:, tr, tr] = gtt
+        ata[:, lv, tr] = ata[:, tr, lv] = gt
+        for col, (by_level, by_trend) in ((-2, (gs, gts)), (-1, (gc, gtc))):
+            ata[:, lv, col] = ata[:, col, lv] = by_level
+            ata[:, tr, col] = ata[:, col, tr] = by_trend
         ata[:, -2, -2] = ss
         ata[:, -1, -1] = cc
         ata[:, -2, -1] = ata[:, -1, -2] = sc
         aty = np.empty((m, k))
-        aty[:, :-2] = gy
+        aty[:, lv] = gy
+        aty[:, tr] = gty
         aty[:, -2] = ys
         aty[:, -1] = yc
+        if not trend:
+            keep = np.r_[lv, k - 2, k - 1]
+            ata, aty = ata[:, keep][:, :, keep], aty[:, keep]
         inv = np.linalg.pinv(ata)
         c = np.einsum("lij,lj->li", inv, aty)
         r = np.maximum(yy - np.einsum("li,li->l", c, aty), 0.0)
         rss[lo : lo + m] = r
-        coefs[lo : lo + m] = c
-        covs[lo : lo + m] = inv * (r / max(y.size - k, 1))[:, None, None]
+        coefs[lo : lo + m, : c.shape[1]] = c
+        covs[lo : lo + m, : c.shape[1], : c.shape[1]] = (
+            inv * (r / max(y.size - c.shape[1], 1))[:, None, None]
+        )
+    if not trend:
+        coefs, covs = coefs[:, : g + 2], covs[:, : g + 2, : g + 2]
     return rss, coefs, covs
 
 
@@ -210,7 +264,7 @@ def _ripple_significance(q: Array, y: Array, groups: Array, period: float, cells
 
 
 def _spectral_peak(
-    q: Array, y: Array, runs: Array, step: float, lo: float, hi: float, span: float
+    q: Array, y: Array, runs: Array, step: float, lo: float, hi: float, span: float, trend: bool
 ) -> float:
     """Spatial frequency [1/rad] of the strongest line, period in [lo, hi], common to every run.
 
@@ -230,7 +284,12 @@ def _spectral_peak(
         sel = runs == run
         idx = np.floor((q[sel] - np.min(q[sel])) / dq).astype(np.int64)
         n = int(idx.max()) + 1
-        total = np.bincount(idx, weights=y[sel] - np.mean(y[sel]), minlength=n)
+        # The run's level (and with ``trend`` its linear trend) removed: a
+        # trend's spectrum (falling as 1/f^2) would otherwise hide the line.
+        dqs, dys = q[sel] - np.mean(q[sel]), y[sel] - np.mean(y[sel])
+        sxx = float(dqs @ dqs)
+        resid = dys - (float(dqs @ dys) / sxx) * dqs if trend and sxx > 0 else dys
+        total = np.bincount(idx, weights=resid, minlength=n)
         count = np.bincount(idx, minlength=n)
         binned = np.where(count > 0, total / np.maximum(count, 1), 0.0)
         power = np.abs(np.fft.rfft(binned, nfft))[band] ** 2
@@ -239,7 +298,7 @@ def _spectral_peak(
 
 
 def _best_period(
-    q: Array, y: Array, v: Array, f0: float, span: float, hi: float
+    q: Array, y: Array, v: Array, f0: float, span: float, hi: float, trend: bool
 ) -> tuple[float, Array, Array, Array, Array]:
     """Least-squares scan of the periods within two resolution cells of ``1/f0``.
 
@@ -248,19 +307,64 @@ def _best_period(
     """
     df = 1.0 / span  # the frequency resolution of the scan's span
     freq = np.linspace(f0 + 2 * df, max(f0 - 2 * df, 1 / hi), 101)
-    rss, coefs, covs = _ripple_rss(q, y, v, 1.0 / freq)
+    rss, coefs, covs = _ripple_rss(q, y, v, 1.0 / freq, trend=trend)
     j = int(np.argmin(rss))
     if 0 < j < freq.size - 1:
         r0, r1, r2 = rss[j - 1 : j + 2]
         curv = r0 - 2 * r1 + r2
         if curv > 0:
             f = freq[j] + 0.5 * (r0 - r2) / curv * (freq[j + 1] - freq[j])
-            r, c, cv = _ripple_rss(q, y, v, np.array([1.0 / f]))
+            r, c, cv = _ripple_rss(q, y, v, np.array([1.0 / f]), trend=trend)
             if r[0] < r1:
                 freq, rss = np.append(freq, f), np.append(rss, r)
                 coefs, covs = np.concatenate([coefs, c]), np.concatenate([covs, cv])
     fine = 1.0 / freq
     return float(fine[int(np.argmin(rss))]), fine, rss, coefs, covs
+
+
+@dc.dataclass(frozen=True)
+class _Scan:
+    period: float
+    fine: Array
+    frss: Array
+    j: int
+    w: float
+    phi: float
+    w_err: float
+    p_value: float
+    agree: bool
+    detected: bool
+
+
+def _ripple_scan(
+    q: Array,
+    y: Array,
+    v: Array,
+    speeds: Array,
+    grid: tuple[float, float, float, float, float],
+    trend: bool,
+) -> _Scan:
+    """The scan of :func:`fit_ripple` against a level per run (and with
+    ``trend`` a linear trend in position per run)."""
+    step, lo, hi, span, cells = grid
+    f0 = _spectral_peak(q, y, speeds, step, lo, hi, span, trend)
+    period, fine, frss, coefs, covs = _best_period(q, y, v, f0, span, hi, trend)
+    j = int(np.argmin(frss))
+    # At the period found, each speed on its own must show the same ripple.
+    agree = True
+    for speed in np.unique(speeds) if np.unique(speeds).size > 1 else []:
+        sel = speeds == speed
+        _, sub_c, sub_cov = _ripple_rss(q[sel], y[sel], v[sel], np.array([period]), trend=trend)
+        ws = float(np.hypot(sub_c[0, -2], sub_c[0, -1]))
+        agree &= ws > 3 * float(np.sqrt(max(np.trace(sub_cov[0, -2:, -2:]) / 2, 0.0)))
+    c, cov = coefs[j], covs[j]
+    a, b = float(c[-2]), float(c[-1])
+    w, phi = float(np.hypot(a, b)), float(np.arctan2(b, a))
+    grad = np.array([a, b]) / w if w > 0 else np.array([1.0, 0.0])
+    w_err = float(np.sqrt(max(grad @ cov[-2:, -2:] @ grad, 0.0)))
+    p_value = _ripple_significance(q, y, v, float(fine[j]), cells)
+    detected = bool(w > 3 * w_err and agree and p_value < RIPPLE_ALPHA)
+    return _Scan(period, fine, frss, j, w, phi, w_err, p_value, bool(agree), detected)
 
 
 def fit_ripple(
@@ -321,27 +425,22 @@ def fit_ripple(
         )
     y = np.sign(v) * tau
     speeds = np.abs(v)
-    f0 = _spectral_peak(q, y, speeds, step, lo, hi, span)
-    period, fine, frss, coefs, covs = _best_period(q, y, v, f0, span, hi)
-    j = int(np.argmin(frss))
-    # At the period found, each speed on its own must show the same ripple.
-    agree = True
-    for speed in np.unique(speeds) if np.unique(speeds).size > 1 else []:
-        sel = speeds == speed
-        _, sub_c, sub_cov = _ripple_rss(q[sel], y[sel], v[sel], np.array([period]))
-        ws = float(np.hypot(sub_c[0, -2], sub_c[0, -1]))
-        agree &= ws > 3 * float(np.sqrt(max(np.trace(sub_cov[0, -2:, -2:]) / 2, 0.0)))
-    c, cov = coefs[j], covs[j]
-    a, b = float(c[-2]), float(c[-1])
-    w, phi = float(np.hypot(a, b)), float(np.arctan2(b, a))
-    grad = np.array([a, b]) / w if w > 0 else np.array([1.0, 0.0])
-    w_err = float(np.sqrt(max(grad @ cov[-2:, -2:] @ grad, 0.0)))
     # The independent periods the scan chose from: resolution cells 1/span
     # across the band of spatial frequencies [1/hi, 1/lo].
     cells = span * (1 / lo - 1 / hi)
-    p_value = _ripple_significance(q, y, v, float(fine[j]), cells)
-    significant = p_value < RIPPLE_ALPHA
-    detected = bool(w > 3 * w_err and agree and significant)
+    scan = _ripple_scan(q, y, v, speeds, (step, lo, hi, span, cells), trend=False)
+    # Where a linear trend in position per run (a slow drift of the torque)
+    # is significant, the line is looked for against a level and that trend
+    # per run too (the trend's spectrum, falling as 1/f^2, hides the line
+    # from a scan against a level alone, and biases its amplitude); that
+    # scan is taken when it finds the line.
+    if _has_trend(q, y, v):
+        again = _ripple_scan(q, y, v, speeds, (step, lo, hi, span, cells), trend=True)
+        if again.detected:
+            scan = again
+    period, fine, frss, j = scan.period, scan.fine, scan.frss, scan.j
+    w, phi, w_err, p_value = scan.w, scan.phi, scan.w_err, scan.p_value
+    agree, detected = scan.agree, scan.detected
     if not agree:
         warnings.warn(
             f"fit_ripple: ripple not identified: the line at L = {period:.4g} rad is not "

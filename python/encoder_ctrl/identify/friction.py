@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import dataclasses as dc
 import warnings
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -87,6 +88,13 @@ STATIC_TORQUE_FACTOR = 10.0
 #: A sample whose residual exceeds this many robust standard deviations is
 #: reported as an outlier.
 OUTLIER_SIGMAS = 10.0
+#: More samples than this are fitted as the means of narrow bins of speed
+#: (``_speed_bins``), so that the optimiser's memory is bounded by the
+#: bins, not the samples; the standard errors still come from every sample.
+BIN_ABOVE = 1 << 15
+#: Relative width of those bins: the map's curvature within one is far below
+#: any noise (``exp(-Ft u^2)`` changes by ``2 Ft u^2 * 1e-3`` across it).
+BIN_WIDTH = 1e-3
 #: The losses of ``scipy.optimize.least_squares``.
 LOSSES = ("linear", "soft_l1", "huber", "cauchy", "arctan")
 
@@ -294,6 +302,149 @@ def correlation_time(r: Array) -> float:
     return max(total, 1.0)
 
 
+def _speed_bins(u: Array) -> tuple[npt.NDArray[np.intp], Array]:
+    """The bin of each ``u`` among bins of relative width :data:`BIN_WIDTH`
+    (``u = 0`` a bin of its own), numbered from 0 in order of speed, and the
+    samples in each."""
+    key = np.zeros(u.size, dtype=np.int64)
+    pos = u > 0
+    if np.any(pos):
+        key[pos] = np.floor(np.log(u[pos]) / np.log1p(BIN_WIDTH)).astype(np.int64)
+        key[pos] -= int(key[pos].min()) - 1
+    _, idx = np.unique(key, return_inverse=True)
+    return idx, np.bincount(idx).astype(np.float64)
+
+
+def _fit_samples(
+    u: Array,
+    y: Array,
+    full: Callable[[Array], Array],
+    mask: npt.NDArray[np.bool_],
+    z0: Array,
+    bounds: tuple[Array, Array],
+    loss: str,
+) -> tuple[Array, Array]:
+    """The free coefficients fitted to every sample (a plain fit, then the
+    robust ``loss`` scaled to its residuals), and ``J^T J`` there."""
+
+    def resid(z: Array) -> Array:
+        x = full(z)
+        out: Array = x[0] * u + x[1] + x[2] * np.exp(-x[3] * u * u) - y
+        return out
+
+    def jac(z: Array) -> Array:
+        out: Array = _jac(full(z), u)[:, mask]
+        return out
+
+    z = least_squares(resid, z0, jac=jac, bounds=bounds, x_scale="jac").x
+    if loss != "linear":
+        r = resid(z)
+        scale = 1.4826 * float(np.median(np.abs(r - np.median(r))))
+        scale = max(scale, 1e-9 * max(float(np.max(np.abs(y))), 1e-300))
+        z = least_squares(
+            resid, z, jac=jac, bounds=bounds, x_scale="jac", loss=loss, f_scale=scale
+        ).x
+    jm = jac(z)
+    return z, jm.T @ jm
+
+
+#: Rounds of reweighting at most for a robust fit of binned samples, and the
+#: relative change of the coefficients that ends them earlier.
+IRLS_ROUNDS = 50
+IRLS_TOLERANCE = 1e-10
+
+
+def _loss_weight(z: Array, loss: str) -> Array:
+    """``rho'(z)`` of ``least_squares``' loss at ``z = (r / f_scale)^2``:
+    the weight of a sample in the reweighted least squares of that loss."""
+    if loss == "soft_l1":
+        out: Array = 1.0 / np.sqrt(1.0 + z)
+    elif loss == "huber":
+        out = np.where(z <= 1.0, 1.0, 1.0 / np.sqrt(np.maximum(z, 1.0)))
+    elif loss == "cauchy":
+        out = 1.0 / (1.0 + z)
+    elif loss == "arctan":
+        out = 1.0 / (1.0 + z * z)
+    else:
+        out = np.ones_like(z)
+    return out
+
+
+def _fit_binned(
+    u: Array,
+    y: Array,
+    full: Callable[[Array], Array],
+    mask: npt.NDArray[np.bool_],
+    z0: Array,
+    bounds: tuple[Array, Array],
+    loss: str,
+) -> tuple[Array, Array]:
+    """``_fit_samples`` for many samples, in memory of the bins'
+    size rather than the samples' (``_speed_bins``).
+
+    The optimiser sees the weighted means of narrow bins of speed, each
+    residual weighted by the square root of its bin's weight: with every
+    sample's weight 1 that is the plain fit (the same sum of squares to
+    within the bins' width). The robust loss is then reached by reweighting
+    (each sample's weight ``rho'`` of its residual, the scale that of the
+    plain fit's residuals, as in ``_fit_samples``): its fixed point is
+    the robust fit of the samples, again to within the bins' width.
+    ``J^T J`` is that of the samples (each bin counted by its samples)."""
+    idx, counts = _speed_bins(u)
+
+    def binned(w: Array | None) -> tuple[Array, Array, Array]:
+        if w is None:
+            return (
+                np.bincount(idx, weights=u) / counts,
+                np.bincount(idx, weights=y) / counts,
+                counts,
+            )
+        total: Array = np.maximum(np.asarray(np.bincount(idx, weights=w), dtype=np.float64), 1e-300)
+        return (
+            np.bincount(idx, weights=w * u) / total,
+            np.bincount(idx, weights=w * y) / total,
+            total,
+        )
+
+    def fit(z: Array, w: Array | None) -> Array:
+        ub, yb, wb = binned(w)
+        root = np.sqrt(wb)
+
+        def resid(zz: Array) -> Array:
+            x = full(zz)
+            out: Array = (x[0] * ub + x[1] + x[2] * np.exp(-x[3] * ub * ub) - yb) * root
+            return out
+
+        def jac(zz: Array) -> Array:
+            out: Array = _jac(full(zz), ub)[:, mask] * root[:, None]
+            return out
+
+        fitted: Array = least_squares(resid, z, jac=jac, bounds=bounds, x_scale="jac").x
+        return fitted
+
+    def residuals(z: Array) -> Array:
+        x = full(z)
+        out: Array = x[0] * u + x[1] + x[2] * np.exp(-x[3] * u * u) - y
+        return out
+
+    z = fit(z0, None)
+    if loss != "linear":
+        r = residuals(z)
+        scale = 1.4826 * float(np.median(np.abs(r - np.median(r))))
+        scale = max(scale, 1e-9 * max(float(np.max(np.abs(y))), 1e-300))
+        for _ in range(IRLS_ROUNDS):
+            w = _loss_weight((r / scale) ** 2, loss)
+            new = fit(z, w)
+            done = np.all(np.abs(new - z) <= IRLS_TOLERANCE * np.maximum(np.abs(new), 1e-300))
+            z = new
+            if done:
+                break
+            r = residuals(z)
+    ub = np.bincount(idx, weights=u) / counts
+    jm = _jac(full(z), ub)[:, mask]
+    return z, (jm * counts[:, None]).T @ jm
+
+
 def _fit_speeds(
     u: Array,
     y: Array,
@@ -318,33 +469,19 @@ def _fit_speeds(
         x[mask] = z
         return x
 
-    def resid(z: Array) -> Array:
-        x = full(z)
-        out: Array = x[0] * u + x[1] + x[2] * np.exp(-x[3] * u * u) - y
-        return out
-
-    def jac(z: Array) -> Array:
-        out: Array = _jac(full(z), u)[:, mask]
-        return out
-
     z0 = x0[mask]
     bounds = (np.zeros(z0.size), upper[mask])
-    first = least_squares(resid, z0, jac=jac, bounds=bounds, x_scale="jac")
-    z = first.x
-    if loss != "linear":
-        r = resid(z)
-        scale = 1.4826 * float(np.median(np.abs(r - np.median(r))))
-        scale = max(scale, 1e-9 * max(float(np.max(np.abs(y))), 1e-300))
-        z = least_squares(
-            resid, z, jac=jac, bounds=bounds, x_scale="jac", loss=loss, f_scale=scale
-        ).x
-    r = resid(z)
+    if u.size > BIN_ABOVE:
+        z, jm = _fit_binned(u, y, full, mask, z0, bounds, loss)
+    else:
+        z, jm = _fit_samples(u, y, full, mask, z0, bounds, loss)
+    x = full(z)
+    r = x[0] * u + x[1] + x[2] * np.exp(-x[3] * u * u) - y
     dof = max(u.size - z.size, 1)
     floor = NOISE_FLOOR * float(np.sqrt(np.mean(y * y)))
     s2 = max(float(np.sum(r * r)) / dof, floor * floor)
     tau_c = correlation_time(r if order is None else r[order])
-    jm = jac(z)
-    cov = tau_c * s2 * np.linalg.pinv(jm.T @ jm)
+    cov = tau_c * s2 * np.linalg.pinv(jm)
     err = np.full(4, np.inf)
     err[mask] = np.sqrt(np.clip(np.diag(cov), 0.0, None))
     return full(z), err, float(np.sqrt(np.mean(r * r))), tau_c
