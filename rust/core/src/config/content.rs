@@ -169,6 +169,9 @@ impl<'de, E: de::Error> MapAccess<'de> for Done<E> {
     }
 }
 
+/// The entries of a table kept to be read again: (key, value) pairs.
+pub type Entries = Vec<(Content, Content)>;
+
 /// The kept entries, then the rest of the map `rest`. An error in a kept
 /// entry carries its key ([`at_key`]).
 pub struct Kept<A> {
@@ -178,7 +181,7 @@ pub struct Kept<A> {
 }
 
 impl<A> Kept<A> {
-    pub fn new(kept: Vec<(Content, Content)>, rest: A) -> Self {
+    pub fn new(kept: Entries, rest: A) -> Self {
         Kept {
             kept: kept.into_iter(),
             value: None,

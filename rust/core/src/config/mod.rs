@@ -367,7 +367,7 @@ impl<'de> DeserializeSeed<'de> for TagSeed {
     }
 }
 
-pub use content::{Content, Kept};
+pub use content::{Content, Entries, Kept};
 
 /// Read a table's entries up to its `kind` tag (checked against `kinds`):
 /// the tag (`None` when the table has none) and the entries before it, to
@@ -376,7 +376,7 @@ pub use content::{Content, Kept};
 pub fn read_kind<'de, A: MapAccess<'de>>(
     map: &mut A,
     kinds: &'static [&'static str],
-) -> Result<(Option<String>, Vec<(Content, Content)>), A::Error> {
+) -> Result<(Option<String>, Entries), A::Error> {
     let mut kept = Vec::new();
     while let Some(key) = map.next_key::<Content>()? {
         if key == Content::Str("kind".to_string()) {
