@@ -21,6 +21,8 @@ pub enum Content {
     Bool(bool),
     I64(i64),
     U64(u64),
+    /// An integer beyond 64 bits.
+    Big(i128),
     F64(f64),
     Str(String),
     None,
@@ -45,6 +47,21 @@ impl<'de> Deserialize<'de> for Content {
             }
             fn visit_u64<E>(self, v: u64) -> Result<Content, E> {
                 Ok(Content::U64(v))
+            }
+            fn visit_i128<E>(self, v: i128) -> Result<Content, E> {
+                Ok(match (i64::try_from(v), u64::try_from(v)) {
+                    (Ok(v), _) => Content::I64(v),
+                    (_, Ok(v)) => Content::U64(v),
+                    _ => Content::Big(v),
+                })
+            }
+            fn visit_u128<E: de::Error>(self, v: u128) -> Result<Content, E> {
+                match i128::try_from(v) {
+                    Ok(v) => self.visit_i128(v),
+                    Err(_) => Err(E::custom(format!(
+                        "must be an integer in [-2**63, 2**63), got {v}"
+                    ))),
+                }
             }
             fn visit_f64<E>(self, v: f64) -> Result<Content, E> {
                 Ok(Content::F64(v))
@@ -113,6 +130,7 @@ impl<'de, E: de::Error> de::Deserializer<'de> for ContentDeserializer<E> {
             Content::Bool(v) => visitor.visit_bool(v),
             Content::I64(v) => visitor.visit_i64(v),
             Content::U64(v) => visitor.visit_u64(v),
+            Content::Big(v) => visitor.visit_i128(v),
             Content::F64(v) => visitor.visit_f64(v),
             Content::Str(v) => visitor.visit_string(v),
             Content::None => visitor.visit_none(),
@@ -123,6 +141,24 @@ impl<'de, E: de::Error> de::Deserializer<'de> for ContentDeserializer<E> {
             Content::Map(entries) => {
                 visitor.visit_map(Kept::new(entries, Done::<E>(std::marker::PhantomData)))
             }
+        }
+    }
+
+    fn deserialize_i64<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, E> {
+        match self.content {
+            Content::Big(v) => Err(E::custom(format!(
+                "must be an integer in [-2**63, 2**63), got {v}"
+            ))),
+            other => ContentDeserializer::<E>::new(other).deserialize_any(visitor),
+        }
+    }
+
+    fn deserialize_u64<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, E> {
+        match self.content {
+            Content::Big(v) => Err(E::custom(format!(
+                "must be an integer in [0, 2**64), got {v}"
+            ))),
+            other => ContentDeserializer::<E>::new(other).deserialize_any(visitor),
         }
     }
 
@@ -143,7 +179,7 @@ impl<'de, E: de::Error> de::Deserializer<'de> for ContentDeserializer<E> {
     }
 
     serde::forward_to_deserialize_any! {
-        bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string
+        bool i8 i16 i32 i128 u8 u16 u32 u128 f32 f64 char str string
         bytes byte_buf unit unit_struct seq tuple tuple_struct map struct enum
         identifier ignored_any
     }
@@ -196,6 +232,7 @@ fn key_text(key: &Content) -> String {
         Content::Str(s) => s.clone(),
         Content::I64(v) => v.to_string(),
         Content::U64(v) => v.to_string(),
+        Content::Big(v) => v.to_string(),
         other => format!("{other:?}"),
     }
 }

@@ -630,3 +630,22 @@ fn kind_may_come_anywhere_in_its_table() {
         }
     }
 }
+
+#[test]
+fn an_integer_beyond_64_bits_kept_before_the_kind_is_refused_with_the_range() {
+    // JSON reads such an integer as a float; a Python int reaches the
+    // kept entries as it is (tests/test_hardening3.py reads it end to end).
+    use super::content::ContentDeserializer;
+    use serde::Deserialize;
+    type E = serde::de::value::Error;
+    let big = || ContentDeserializer::<E>::new(Content::Big(-(1i128 << 70)));
+    let e = i64::deserialize(big()).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "must be an integer in [-2**63, 2**63), got -1180591620717411303424"
+    );
+    let e = u64::deserialize(big()).unwrap_err().to_string();
+    assert!(e.starts_with("must be an integer in [0, 2**64)"), "{e}");
+    let small = ContentDeserializer::<E>::new(Content::I64(-5));
+    assert_eq!(i64::deserialize(small).unwrap(), -5);
+}
