@@ -564,3 +564,33 @@ def test_fit_friction_memory_per_million_samples() -> None:
         tracemalloc.stop()
     print(f"fit_friction, 10**6 samples: peak {peak / 1e6:.0f} MB")
     assert peak < 200e6
+
+
+@pytest.mark.parametrize(
+    ("data", "path", "words"),
+    [
+        (
+            {"plant": {"friction": {"coulomb": 10**400, "kind": "static"}}},
+            "plant.friction.coulomb",
+            "must be a finite number (within about 1.8e308), got 100000... (an integer of 401",
+        ),
+        (
+            {"estimator": {"max_steps": -(2**70), "kind": "backward"}},
+            "estimator.max_steps",
+            "must be an integer in [-2**63, 2**63), got -1180591620717411303424",
+        ),
+        (
+            {"estimator": {"steps": 10**40, "kind": "fixed"}},
+            "estimator.steps",
+            "must be an integer in [-2**63, 2**63), got 100000... (an integer of 41 digits)",
+        ),
+    ],
+)
+def test_an_int_beyond_64_bits_before_a_later_kind_is_refused_as_in_place(
+    data: dict[str, Any], path: str, words: str
+) -> None:
+    for call in (_core.validate_config, _core.normalize_config, _core.Simulation):
+        with pytest.raises(ec.ConfigError) as info:
+            call(data)
+        assert info.value.path == path
+        assert words in str(info.value), str(info.value)

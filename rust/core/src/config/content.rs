@@ -15,6 +15,10 @@ use std::fmt;
 /// error's message.
 const MARK: char = '\u{1}';
 
+/// How a Python input (pythonize) begins the error of an int it cannot
+/// convert; such a value is kept as [`Content::Unreadable`].
+pub const OVERFLOW: &str = "OverflowError: ";
+
 /// A value as read from any self-describing input.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Content {
@@ -23,6 +27,9 @@ pub enum Content {
     U64(u64),
     /// An integer beyond 64 bits.
     Big(i128),
+    /// A value the input could not read as any type (a Python int beyond
+    /// 128 bits): the input's error, given again when the value is read.
+    Unreadable(String),
     F64(f64),
     Str(String),
     None,
@@ -131,6 +138,7 @@ impl<'de, E: de::Error> de::Deserializer<'de> for ContentDeserializer<E> {
             Content::I64(v) => visitor.visit_i64(v),
             Content::U64(v) => visitor.visit_u64(v),
             Content::Big(v) => visitor.visit_i128(v),
+            Content::Unreadable(e) => Err(E::custom(e)),
             Content::F64(v) => visitor.visit_f64(v),
             Content::Str(v) => visitor.visit_string(v),
             Content::None => visitor.visit_none(),
@@ -162,6 +170,20 @@ impl<'de, E: de::Error> de::Deserializer<'de> for ContentDeserializer<E> {
         }
     }
 
+    fn deserialize_f64<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, E> {
+        match self.content {
+            // An int beyond 128 bits read as a float, as the input says it.
+            Content::Unreadable(e) if e.starts_with(OVERFLOW) => Err(E::custom(format!(
+                "{OVERFLOW}int too large to convert to float"
+            ))),
+            other => ContentDeserializer::<E>::new(other).deserialize_any(visitor),
+        }
+    }
+
+    fn deserialize_f32<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, E> {
+        self.deserialize_f64(visitor)
+    }
+
     fn deserialize_option<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, E> {
         match self.content {
             Content::None => visitor.visit_none(),
@@ -179,7 +201,7 @@ impl<'de, E: de::Error> de::Deserializer<'de> for ContentDeserializer<E> {
     }
 
     serde::forward_to_deserialize_any! {
-        bool i8 i16 i32 i128 u8 u16 u32 u128 f32 f64 char str string
+        bool i8 i16 i32 i128 u8 u16 u32 u128 char str string
         bytes byte_buf unit unit_struct seq tuple tuple_struct map struct enum
         identifier ignored_any
     }

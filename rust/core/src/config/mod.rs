@@ -333,9 +333,12 @@ where
             .strip_prefix("TypeError: ")
             .unwrap_or(&message)
             .to_string();
+        // (The reader may have noted the path of a kept entry already: an
+        // entry it could not read ends there.)
         let inner = match (e.path().to_string(), kept) {
             (inner, None) => inner,
             (inner, Some(kept)) if inner == "." => kept.to_string(),
+            (inner, Some(kept)) if inner == kept || inner.ends_with(&format!(".{kept}")) => inner,
             (inner, Some(kept)) => format!("{inner}.{kept}"),
         };
         let path = match (prefix, inner.as_str()) {
@@ -382,7 +385,16 @@ pub fn read_kind<'de, A: MapAccess<'de>>(
         if key == Content::Str("kind".to_string()) {
             return Ok((Some(map.next_value_seed(TagSeed(kinds))?), kept));
         }
-        let value = map.next_value::<Content>()?;
+        // A value the input cannot read as any type (a Python int beyond
+        // 128 bits) is refused when read as its field's type, with the
+        // input's own words for that type.
+        let value = match map.next_value::<Content>() {
+            Ok(value) => value,
+            Err(e) if e.to_string().starts_with(content::OVERFLOW) => {
+                Content::Unreadable(e.to_string())
+            }
+            Err(e) => return Err(e),
+        };
         kept.push((key, value));
     }
     Ok((None, kept))

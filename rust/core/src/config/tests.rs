@@ -646,6 +646,15 @@ fn an_integer_beyond_64_bits_kept_before_the_kind_is_refused_with_the_range() {
     );
     let e = u64::deserialize(big()).unwrap_err().to_string();
     assert!(e.starts_with("must be an integer in [0, 2**64)"), "{e}");
+    let unreadable = || {
+        ContentDeserializer::<E>::new(Content::Unreadable(
+            "OverflowError: int too big to convert".into(),
+        ))
+    };
+    let e = f64::deserialize(unreadable()).unwrap_err().to_string();
+    assert_eq!(e, "OverflowError: int too large to convert to float");
+    let e = i64::deserialize(unreadable()).unwrap_err().to_string();
+    assert_eq!(e, "OverflowError: int too big to convert");
     let small = ContentDeserializer::<E>::new(Content::I64(-5));
     assert_eq!(i64::deserialize(small).unwrap(), -5);
 }
