@@ -924,9 +924,8 @@ def test_ctrl_c_stops_slow_items_promptly(what: str, data: str, sim: str, call: 
     signal (the work it did before it stopped, whatever share of the cores
     other processes leave it: under a load of 30 on the 2 cores the wall
     clock alone measured 0.73 s), and 5 s plus twice a step of wall clock
-    (a stop that does not come). (A step is not cut: a rigid joint sliding
-    under RK4 with 2**20 sub-steps takes seconds per step, and a stop waits
-    for it.)"""
+    (a stop that does not come). (A step of many RK4 sub-steps is also cut
+    midway and undone: tests/test_hardening4.py.)"""
     out = _python(INTERRUPT.format(data=data, sim=sim, call=call))
     assert "INTERRUPTED" in out.stdout, out.stdout + out.stderr
     latency, step, cpu = map(float, out.stdout.split()[1:4])
