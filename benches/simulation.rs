@@ -3,8 +3,9 @@
 //! integrator: the default Taylor series (`taylor`), RK4 on the paper preset's 10
 //! sub-steps (`rk4/10`) and on 5 sub-steps (`rk4/5`); and the same loop on a
 //! LuGre plant (`lugre`: Table 1 with `sigma0 = 1e5` and the default
-//! damping, the default tolerance bounding its RODAS4 integrator's error;
-//! `lugre/1e-11` at the tolerance 1e-11 rad); and the Taylor loop behind a
+//! damping, the LuGre kind's default tolerance 2e-10 rad bounding its RODAS4
+//! integrator's error; `lugre/1e-10`, `lugre/1e-11`, `lugre/1e-13` at those
+//! tolerances, 1e-13 being the static plant's); and the Taylor loop behind a
 //! first-order torque loop (`torque/1000`: `plant.torque_bandwidth_hz` =
 //! 1 kHz; against `taylor`, the torque loop's cost).
 //! Run with `cargo bench --bench simulation`.
@@ -37,7 +38,9 @@ const INTEGRATORS: &[&str] = &[
     "rk4/10",
     "rk4/5",
     "lugre",
+    "lugre/1e-10",
     "lugre/1e-11",
+    "lugre/1e-13",
     "torque/1000",
 ];
 const STEPS: u64 = 8000;
@@ -56,7 +59,7 @@ fn config(integrator: &str) -> Config {
         config.plant.friction = FrictionConfig::LuGre(LuGreFrictionConfig::default());
         if let Some(tolerance) = rest.strip_prefix('/') {
             config.plant.integrator = IntegratorConfig::Taylor(TaylorConfig {
-                tolerance: tolerance.parse().unwrap(),
+                tolerance: Some(tolerance.parse().unwrap()),
             });
         }
         return config;

@@ -259,3 +259,57 @@ def test_a_lugre_config_field_of_the_static_kind_is_refused():
     )
     with pytest.raises(ValueError, match="bristle"):
         ec.PlantConfig(friction=static).to_dict()
+
+
+# -- the integrator's tolerance ---------------------------------------------------------
+
+#: The LuGre kind's default Taylor tolerance [rad] (docs/method.rst, "Dynamic
+#: friction"), and the static map's (the preset's).
+LUGRE_TOLERANCE, STATIC_TOLERANCE = 2e-10, PAPER["tolerance"]
+
+
+def test_the_tolerance_left_to_the_plant_is_the_friction_kinds():
+    assert ec.IntegratorConfig().tolerance is None
+    assert lugre_plant().integrator.tolerance == LUGRE_TOLERANCE
+    assert ec.Plant(M, TABLE1).integrator.tolerance == STATIC_TOLERANCE == 1e-13
+    # Through the configuration: the kind picked, nothing else said.
+    cfg = ec.SimConfig(plant=ec.PlantConfig(friction=ec.FrictionConfig(kind="lugre")))
+    assert ec.Plant.from_config(cfg.plant).integrator.tolerance == LUGRE_TOLERANCE
+    assert ec.Plant.from_config(ec.PlantConfig()).integrator.tolerance == STATIC_TOLERANCE
+    # A given one is honoured by either kind.
+    for tol in (1e-13, 1e-11):
+        given = ec.IntegratorConfig(kind="taylor", tolerance=tol)
+        assert lugre_plant(integrator=given).integrator.tolerance == tol
+        assert ec.Plant(M, TABLE1, integrator=given).integrator.tolerance == tol
+
+
+@pytest.mark.parametrize("friction", ["lugre", "static"])
+def test_the_plant_says_its_tolerance_and_that_builds_the_same_plant(friction):
+    plant = ec.Plant.from_config(ec.PlantConfig(friction=ec.FrictionConfig(kind=friction)))
+    described = plant.config()
+    want = LUGRE_TOLERANCE if friction == "lugre" else STATIC_TOLERANCE
+    assert described.integrator == ec.IntegratorConfig(kind="taylor", tolerance=want)
+    again = ec.Plant.from_config(described)
+    assert again.config() == described
+    torques = 1.5 * BREAKAWAY * np.sin(2 * np.pi * 2.0 * np.arange(400) * DT)
+    q0, v0 = plant.simulate(torques, DT)
+    q1, v1 = again.simulate(torques, DT)
+    assert np.array_equal(q0, q1) and np.array_equal(v0, v1)
+
+
+def test_the_default_lugre_loop_runs_at_its_tolerance_and_a_given_one_is_kept():
+    def rms(tol):
+        integrator = ec.IntegratorConfig(kind="taylor", tolerance=tol)
+        plant = ec.PlantConfig(friction=ec.FrictionConfig(kind="lugre"), integrator=integrator)
+        return ec.simulate(ec.SimConfig(plant=plant)).metrics()["rms_error_counts"]
+
+    default = rms(None)
+    assert default == rms(LUGRE_TOLERANCE)
+    # 1e-13 given: the paper's 8 s loop on the LuGre plant at the static
+    # plant's tolerance, the integration of the LuGre study's rows
+    # (docs/method.rst), its recorded value.
+    fine = rms(1e-13)
+    assert fine == 3.8773645244509387
+    assert default != fine
+    # The static plant keeps its default: the paper preset.
+    assert ec.simulate(ec.SimConfig()).metrics()["rms_error_counts"] == 10.283725236454757

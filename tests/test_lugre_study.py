@@ -10,11 +10,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import encoder_ctrl as ec
+from encoder_ctrl.preset import PAPER
 from encoder_ctrl.reproduce.lugre_study import (
     ESTIMATORS,
     LUGRE_FIGURE,
     PRECISION_RATIO,
     STIFFNESSES,
+    STUDY_TOLERANCE,
+    _lugre_config,
     fig_lugre,
     limit_cycle,
     lugre_claim,
@@ -120,3 +124,11 @@ def test_study_runs_every_stiffness_and_estimator(study, tmp_path: Path):
     section = "\n".join(lugre_section({k: v for k, v in study.items() if k != "series"}))
     assert LUGRE_FIGURE in section and "| 1e+06 | differentiator |" in section
     assert lugre_section(None) == []
+
+
+def test_the_study_integrates_at_the_static_plants_tolerance_unless_given():
+    cfg = _lugre_config(ec.SimConfig(), 1e5, "backward")
+    assert (cfg.plant.friction.kind, cfg.plant.integrator.tolerance) == ("lugre", 1e-13)
+    assert STUDY_TOLERANCE == PAPER["tolerance"]
+    given = ec.SimConfig().update({"plant.integrator.tolerance": 1e-11})
+    assert _lugre_config(given, 1e5, "backward").plant.integrator.tolerance == 1e-11

@@ -73,9 +73,16 @@ def test_plant_is_built_from_its_section_and_says_what_it_is() -> None:
         plant = ec.Plant.from_config(config)
         assert isinstance(plant, ec.Plant)
         described = plant.config()
-        # The ripple in force is written out (the core resolves None).
-        assert described == config.replace(ripple_amplitude=described.ripple_amplitude)
+        # The ripple and the Taylor tolerance in force are written out (the
+        # core resolves None; the static map's tolerance is the preset's).
+        assert described == config.replace(
+            ripple_amplitude=described.ripple_amplitude, integrator=described.integrator
+        )
         assert described.ripple_amplitude == plant.ripple_amplitude
+        want = config.integrator
+        if want.kind == "taylor" and want.tolerance is None:
+            want = want.replace(tolerance=PAPER["tolerance"])
+        assert described.integrator == want == plant.integrator
         # The keyword constructor is the same path: its fields, its defaults.
         fields = {k: getattr(config, k) for k in ("ripple_amplitude", "integrator", "flexible")}
         direct = ec.Plant(
@@ -98,7 +105,12 @@ def test_plant_and_configuration_have_one_set_of_defaults() -> None:
     assert ec.Plant.from_config(ec.PlantConfig()).config() == paper.config()
     own = ec.Plant(0.01, SMALL)
     assert own.ripple_amplitude == 0.0
-    assert own.config().integrator == ec.PlantConfig().integrator
+    # The integrator: the configuration leaves the tolerance to the plant,
+    # which says the static map's, the preset's.
+    assert ec.PlantConfig().integrator.tolerance is None
+    assert own.config().integrator == ec.PlantConfig().integrator.replace(
+        tolerance=PAPER["tolerance"]
+    )
     _same(ec.Plant.from_config(ec.PlantConfig()), paper)
 
 

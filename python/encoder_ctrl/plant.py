@@ -71,7 +71,9 @@ class Plant(_core.Plant):
     integrator : IntegratorConfig or {"taylor", "rk4"}, default ``"taylor"``
         ``IntegratorConfig(kind="taylor", tolerance=...)``: error-controlled
         Taylor series, one step per period while the motion is smooth, local
-        error below ``tolerance`` [rad] in ``[1e-16, 1e-6]``;
+        error below ``tolerance`` [rad] in ``[1e-16, 1e-6]`` (``None``, the
+        default: the friction kind's, 1e-13 for the static map and 2e-10 for
+        LuGre, docs/method.rst; ``Plant.integrator`` says the one in force);
         ``IntegratorConfig(kind="rk4", substeps=...)``: classical RK4 on
         ``substeps >= 1`` sub-steps (docs/method.rst, discrete-time
         semantics). A bare name takes that kind's defaults.

@@ -39,6 +39,7 @@ from typing import Any
 
 import numpy as np
 
+from encoder_ctrl.config import IntegratorConfig
 from encoder_ctrl.reproduce.measures import Array, rms
 from encoder_ctrl.simulation import (
     EstimatorConfig,
@@ -52,12 +53,14 @@ __all__ = [
     "ESTIMATORS",
     "LUGRE_FIGURE",
     "STIFFNESSES",
+    "STUDY_TOLERANCE",
     "fig_lugre",
     "limit_cycle",
     "lugre_claim",
     "lugre_study",
     "presliding_share",
     "sign_changes",
+    "study_integrator",
 ]
 
 #: Bristle stiffnesses ``sigma0`` [N m/rad] of the study.
@@ -75,6 +78,12 @@ LINE_MIN_HZ = 2.0
 PRECISION_RATIO = 1.5
 #: The figure's file.
 LUGRE_FIGURE = "lugre_study.png"
+#: The Taylor tolerance [rad] the study integrates its LuGre plants at when
+#: the base configuration leaves it to the plant: the static plant's 1e-13,
+#: finer than the LuGre kind's default 2e-10 (docs/method.rst, *Dynamic
+#: friction*), since the closed loop's counts amplify differences far below
+#: the plant's accuracy bounds and the study compares against the static plant.
+STUDY_TOLERANCE = 1e-13
 
 
 def sign_changes(v: Array, threshold: float) -> int:
@@ -118,8 +127,18 @@ def limit_cycle(error_counts: Array, period: float) -> tuple[float, float]:
 def _lugre_config(base: SimConfig, sigma0: float, estimator: str) -> SimConfig:
     friction = base.plant.friction.replace(kind="lugre", bristle_stiffness=sigma0)
     return base.replace(
-        plant=base.plant.replace(friction=friction), estimator=EstimatorConfig(kind=estimator)
+        plant=base.plant.replace(friction=friction, integrator=study_integrator(base)),
+        estimator=EstimatorConfig(kind=estimator),
     )
+
+
+def study_integrator(base: SimConfig) -> IntegratorConfig:
+    """``base``'s integrator, at :data:`STUDY_TOLERANCE` if it is the Taylor
+    series with its tolerance left to the plant (a given one is kept)."""
+    integrator = base.plant.integrator
+    if integrator.kind == "taylor" and integrator.tolerance is None:
+        return integrator.replace(tolerance=STUDY_TOLERANCE)
+    return integrator
 
 
 def _run(config: SimConfig) -> SimResult:

@@ -27,6 +27,7 @@ from encoder_ctrl.estimators import (
     KalmanFilter,
 )
 from encoder_ctrl.preset import PAPER
+from encoder_ctrl.reproduce.lugre_study import study_integrator
 from encoder_ctrl.reproduce.measures import (
     Array,
     bound_check,
@@ -462,6 +463,7 @@ def lugre_identification(
         plant = base.update(
             {"plant.friction.kind": "lugre", "plant.friction.bristle_stiffness": sigma0}
         )
+        plant = plant.replace(plant=plant.plant.replace(integrator=study_integrator(base)))
         with warnings.catch_warnings():
             # the paper's window at its cap is the preset's (claim 12 reports it)
             warnings.simplefilter("ignore", WindowAtCapWarning)

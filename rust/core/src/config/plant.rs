@@ -158,8 +158,12 @@ kinds! {
 section! {
     /// The error-controlled Taylor integrator.
     TaylorConfig {
-        /// Local error allowed per step \[rad\], in [1e-16, 1e-6].
-        tolerance: f64 = p::TOLERANCE,
+        /// Local error allowed per step \[rad\], in [1e-16, 1e-6]. None:
+        /// the friction kind's default, 1e-13 for the static map of eq. 13
+        /// and 2e-10 for LuGre (its RODAS4 bristle integrator, where 2e-10
+        /// keeps every accuracy bound of docs/method.rst, *Dynamic
+        /// friction*, at under two fifths of the cost of 1e-13).
+        tolerance: Option<f64> = None,
     }
 }
 
@@ -174,8 +178,10 @@ section! {
 /// The Taylor integrator's checked settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TaylorIntegrator {
-    /// Local error allowed per step \[rad\].
-    pub tolerance: f64,
+    /// Local error allowed per step \[rad\]; None: the friction kind's
+    /// default, resolved when the plant is built (a plant's integrator
+    /// always has it).
+    pub tolerance: Option<f64>,
 }
 
 /// The RK4 integrator's checked settings.
@@ -203,8 +209,12 @@ impl Build<()> for TaylorConfig {
     type Output = TaylorIntegrator;
     fn build(&self, _: &(), path: &str) -> CoreResult<TaylorIntegrator> {
         let (lo, hi) = TOLERANCE_RANGE;
-        let tolerance = require_in_closed("Plant", "tolerance", self.tolerance, lo, hi)
-            .map_err(|e| locate(e, path))?;
+        let tolerance = match self.tolerance {
+            Some(t) => Some(
+                require_in_closed("Plant", "tolerance", t, lo, hi).map_err(|e| locate(e, path))?,
+            ),
+            None => None,
+        };
         Ok(TaylorIntegrator { tolerance })
     }
 }
@@ -268,7 +278,9 @@ section! {
         /// Phase `phi` \[rad\] of the position-dependent friction.
         ripple_phase: f64 = p::RIPPLE_PHASE,
         /// The integrator (a kind): `"taylor"` (error-controlled Taylor
-        /// series, `tolerance`) or `"rk4"` (classical RK4, `substeps`).
+        /// series, `tolerance`; by default the friction kind's: 1e-13 rad
+        /// for the static map, 2e-10 rad for LuGre) or `"rk4"` (classical
+        /// RK4, `substeps`).
         integrator: IntegratorConfig = IntegratorConfig::default(),
         /// Initial position \[rad\].
         position: f64 = 0.0,
@@ -326,7 +338,8 @@ impl PlantConfig {
 
 impl Plant {
     /// The configuration section this plant is built from, as built (its
-    /// initial state; the ripple amplitude in force).
+    /// initial state; the ripple amplitude and the Taylor tolerance in
+    /// force).
     /// `PlantConfig::build(&plant.config())` is a plant equal to this one as
     /// it was built.
     pub fn config(&self) -> PlantConfig {

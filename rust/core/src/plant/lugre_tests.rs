@@ -2,10 +2,12 @@
 //! (the stiff-reference comparison is tests/test_lugre_reference.py).
 
 use crate::config::{
-    AnyFriction, FrictionConfig, IntegratorConfig, LuGreFrictionConfig, PlantConfig, Rk4Config,
+    AnyFriction, AnyIntegrator, FrictionConfig, IntegratorConfig, LuGreFrictionConfig, PlantConfig,
+    Rk4Config, TaylorConfig,
 };
 use crate::friction::FrictionParams;
-use crate::plant::FlexibleMode;
+use crate::plant::{FlexibleMode, LUGRE_TOLERANCE};
+use crate::preset;
 
 const DT: f64 = 1e-3;
 
@@ -190,4 +192,84 @@ fn flexible_lugre_joint_rings_and_settles() {
     let AnyFriction::LuGre(_) = p.friction_model() else {
         panic!("kind")
     };
+}
+
+/// The Taylor integrator with the tolerance `tolerance` (None: the kind's).
+fn taylor(tolerance: Option<f64>) -> IntegratorConfig {
+    IntegratorConfig::Taylor(TaylorConfig { tolerance })
+}
+
+/// The positions, velocities and deflections of `config` under a torque
+/// that presses into presliding, breaks away and reverses.
+fn run(config: &PlantConfig) -> Vec<(f64, f64, f64)> {
+    let mut p = config.build("").unwrap();
+    (0..600)
+        .map(|i| {
+            let t = i as f64 * DT;
+            p.step(15.0 * (std::f64::consts::TAU * 2.0 * t).sin(), DT)
+                .unwrap();
+            (p.position(), p.velocity(), p.bristle_deflection())
+        })
+        .collect()
+}
+
+#[test]
+fn the_tolerance_left_to_the_plant_is_the_friction_kinds() {
+    let resolved = |config: &PlantConfig| match config.build("").unwrap().integrator() {
+        AnyIntegrator::Taylor(t) => t.tolerance,
+        AnyIntegrator::Rk4(_) => panic!("kind"),
+    };
+    assert_eq!(TaylorConfig::default().tolerance, None);
+    // LuGre: its own default; the static map: the preset's.
+    let dynamic = lugre(LuGreFrictionConfig::default());
+    assert_eq!(resolved(&dynamic), Some(LUGRE_TOLERANCE));
+    assert_eq!(LUGRE_TOLERANCE, 2e-10);
+    assert_eq!(resolved(&PlantConfig::default()), Some(preset::TOLERANCE));
+    assert_eq!(preset::TOLERANCE, 1e-13);
+    // A given tolerance is honoured by either kind.
+    for tolerance in [1e-13, 1e-11] {
+        let given = PlantConfig {
+            integrator: taylor(Some(tolerance)),
+            ..dynamic.clone()
+        };
+        assert_eq!(resolved(&given), Some(tolerance));
+        let given_static = PlantConfig {
+            integrator: taylor(Some(tolerance)),
+            ..PlantConfig::default()
+        };
+        assert_eq!(resolved(&given_static), Some(tolerance));
+    }
+    // The plant says the tolerance in force; that builds the same plant,
+    // step for step.
+    let described = dynamic.build("").unwrap().config();
+    assert_eq!(described.integrator, taylor(Some(LUGRE_TOLERANCE)));
+    assert_eq!(described.build("").unwrap().config(), described);
+    assert_eq!(run(&described), run(&dynamic));
+    let described_static = PlantConfig::default().build("").unwrap().config();
+    assert_eq!(described_static.integrator, taylor(Some(1e-13)));
+    assert_eq!(run(&described_static), run(&PlantConfig::default()));
+}
+
+#[test]
+fn the_lugre_default_is_its_own_tolerance_and_an_explicit_one_is_kept() {
+    let default = run(&lugre(LuGreFrictionConfig::default()));
+    let at = |tolerance: f64| {
+        run(&PlantConfig {
+            integrator: taylor(Some(tolerance)),
+            ..lugre(LuGreFrictionConfig::default())
+        })
+    };
+    assert_eq!(default, at(2e-10), "the default is 2e-10");
+    let fine = at(1e-13);
+    assert_ne!(default, fine, "an explicit 1e-13 is not the default");
+    // The two agree to their tolerances' accuracy: well within 1e-3 of a
+    // count of the paper's encoder (6.1e-9 rad) in position.
+    let count = std::f64::consts::TAU / 1_024_000.0;
+    let worst = default
+        .iter()
+        .zip(&fine)
+        .map(|(a, b)| (a.0 - b.0).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-3 * count, "{worst:e} rad");
+    assert!(worst > 0.0);
 }

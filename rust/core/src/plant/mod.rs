@@ -99,6 +99,7 @@ mod torque_loop;
 pub use flexible::FlexibleMode;
 
 use crate::chunks::{in_chunks, Stopped, PLANT_CHUNK};
+use crate::config::plant::TaylorIntegrator;
 use crate::config::{AnyFriction, AnyIntegrator};
 use crate::error::{
     require_all_finite, require_finite, require_positive_finite, CoreError, CoreResult, Real,
@@ -119,6 +120,15 @@ const MAX_FLEX_OMEGA_H: f64 = 2.0;
 /// Smallest and largest Taylor tolerance accepted \[rad\]
 /// ([`TaylorConfig::tolerance`](crate::config::TaylorConfig::tolerance)).
 pub const TOLERANCE_RANGE: (f64, f64) = (1e-16, 1e-6);
+
+/// The Taylor tolerance of a LuGre plant unless one is given \[rad\]: the
+/// local error bound of its RODAS4 bristle integrator (`lugre.rs`). At
+/// 2e-10 every accuracy bound against the stiff reference holds (positions
+/// within 1e-3 counts in presliding and 1e-2 elsewhere, velocities within
+/// `1e-6 + 1e-6 |v|`; docs/method.rst, *Dynamic friction*) and the
+/// closed loop costs about 3 static ones (docs/performance.rst); the
+/// static map keeps [`preset::TOLERANCE`].
+pub const LUGRE_TOLERANCE: f64 = 2e-10;
 
 /// Motor and link state.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -228,8 +238,18 @@ impl Plant {
                 damping: 0.0,
             },
         };
+        // The Taylor tolerance left to the plant is the friction kind's.
+        let integrator = match integrator {
+            AnyIntegrator::Taylor(t) => AnyIntegrator::Taylor(TaylorIntegrator {
+                tolerance: Some(t.tolerance.unwrap_or(match friction {
+                    AnyFriction::LuGre(_) => LUGRE_TOLERANCE,
+                    AnyFriction::Static(_) => preset::TOLERANCE,
+                })),
+            }),
+            other => other,
+        };
         let (substeps, tolerance) = match integrator {
-            AnyIntegrator::Taylor(t) => (1, t.tolerance),
+            AnyIntegrator::Taylor(t) => (1, t.tolerance.unwrap_or(preset::TOLERANCE)),
             AnyIntegrator::Rk4(r) => (r.substeps, preset::TOLERANCE),
         };
         let flex = flexible.map(|mode| {

@@ -52,7 +52,9 @@ pub(crate) fn with_substeps(integrator: IntegratorConfig, substeps: i64) -> Inte
 /// `integrator` with `tolerance` if it is the Taylor series (RK4 has none).
 pub(crate) fn with_tolerance(integrator: IntegratorConfig, tolerance: f64) -> IntegratorConfig {
     match integrator {
-        IntegratorConfig::Taylor(_) => IntegratorConfig::Taylor(TaylorConfig { tolerance }),
+        IntegratorConfig::Taylor(_) => IntegratorConfig::Taylor(TaylorConfig {
+            tolerance: Some(tolerance),
+        }),
         rk4 => rk4,
     }
 }
