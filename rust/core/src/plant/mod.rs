@@ -125,9 +125,9 @@ pub const TOLERANCE_RANGE: (f64, f64) = (1e-16, 1e-6);
 /// local error bound of its RODAS4 bristle integrator (`lugre.rs`). At
 /// 2e-10 every accuracy bound against the stiff reference holds (positions
 /// within 1e-3 counts in presliding and 1e-2 elsewhere, velocities within
-/// `1e-6 + 1e-6 |v|`; docs/method.rst, *Dynamic friction*) and the
-/// closed loop costs about 3 static ones (docs/performance.rst); the
-/// static map keeps [`preset::TOLERANCE`].
+/// `1e-6 + 1e-6 |v|`; docs/method.rst, *Dynamic friction*) and a
+/// closed-loop step costs about three static ones (docs/performance.rst);
+/// the static map keeps [`preset::TOLERANCE`].
 pub const LUGRE_TOLERANCE: f64 = 2e-10;
 
 /// Motor and link state.
