@@ -32,7 +32,8 @@ def rk4(substeps):
 
 
 def taylor(tolerance=None):
-    """The Taylor integrator (at the preset's tolerance unless given)."""
+    """The Taylor integrator (at the friction kind's tolerance unless given:
+    the preset's for the static map)."""
     if tolerance is None:
         return ec.IntegratorConfig(kind="taylor")
     return ec.IntegratorConfig(kind="taylor", tolerance=tolerance)

@@ -349,7 +349,7 @@ def test_properties_and_repr():
     plant = paper_plant(flexible=ec.FlexibleMode.paper())
     assert isinstance(plant.friction_params, ec.FrictionParams)
     assert isinstance(plant.flexible, ec.FlexibleMode)
-    assert plant.integrator == taylor()
+    assert plant.integrator == taylor(PAPER["tolerance"])  # the static map's, in force
     assert plant.ripple_period == PAPER["ripple_period"]
     assert plant.inertia == M
     assert plant.motor_inertia + plant.link_inertia == pytest.approx(M)

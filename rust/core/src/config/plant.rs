@@ -162,7 +162,7 @@ section! {
         /// the friction kind's default, 1e-13 for the static map of eq. 13
         /// and 2e-10 for LuGre (its RODAS4 bristle integrator, where 2e-10
         /// keeps every accuracy bound of docs/method.rst, *Dynamic
-        /// friction*, at under two fifths of the cost of 1e-13).
+        /// friction*, at about two fifths of the cost of 1e-13).
         tolerance: Option<f64> = None,
     }
 }

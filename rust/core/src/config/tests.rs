@@ -278,7 +278,13 @@ fn paper_config_builds_the_preset_experiment() {
     let mut a = Simulation::from_config(&Config::paper()).unwrap();
     let mut b = paper_by_hand();
     assert_eq!(a.run(3000).unwrap(), b.run(3000).unwrap());
-    assert_eq!(a.plant().integrator().config(), IntegratorConfig::default());
+    // The tolerance left to the plant is the static map's, the preset's.
+    assert_eq!(
+        a.plant().integrator().config(),
+        IntegratorConfig::Taylor(TaylorConfig {
+            tolerance: Some(p::TOLERANCE)
+        })
+    );
     assert_eq!(IntegratorConfig::default().kind(), p::INTEGRATOR);
     match a.estimator() {
         AnyEstimator::Backward(e) => {
@@ -517,14 +523,23 @@ fn a_plant_says_what_it_is_built_from() {
         let config = from_json(text).unwrap().plant;
         let mut a = config.build("plant").unwrap();
         let described = a.config();
-        // The ripple in force is written out; every other field as given.
+        // The ripple and the Taylor tolerance in force are written out;
+        // every other field as given.
         assert_eq!(
             described.ripple_amplitude,
             Some(config.effective_ripple_amplitude())
         );
+        let integrator = match &described.integrator {
+            IntegratorConfig::Taylor(t) => {
+                assert_eq!(t.tolerance, Some(p::TOLERANCE));
+                config.integrator.clone()
+            }
+            rk4 => rk4.clone(),
+        };
         assert_eq!(
             PlantConfig {
                 ripple_amplitude: config.ripple_amplitude,
+                integrator,
                 ..described.clone()
             },
             config
