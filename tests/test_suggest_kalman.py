@@ -124,6 +124,9 @@ def test_identification_on_the_users_joint() -> None:
         warnings.simplefilter("ignore")
         with pytest.raises(ValueError, match="none of the 24 constant-velocity runs was smooth"):
             run_experiments(joint.replace(estimator=ec.EstimatorConfig(kind="kalman"))).fit()
+        # The refusal names the way out, with this joint's numbers.
+        with pytest.raises(ValueError, match=r"suggest_kalman\(2 \* pi / 16384, 0.00025\)"):
+            run_experiments(joint.replace(estimator=ec.EstimatorConfig(kind="kalman"))).fit()
         suggested = ec.suggest_kalman(R_USER, T_USER).config()
         ident = run_experiments(joint.replace(estimator=suggested)).fit()
     values = ident.friction.values()

@@ -238,11 +238,20 @@ def identify(data: IdentificationData, *, separate: bool = True) -> Identificati
         )
     if data.velocity.size == 0:
         est = data.config.estimator
+        hint = "another estimator"
+        if est.kind == "kalman":
+            cfg = data.config
+            hint = (
+                "another estimator, or a Kalman filter sized for this joint: "
+                f"suggest_kalman(2 * pi / {cfg.encoder.pulses_per_rev}, {cfg.period:g})"
+                ".config() "
+                f"(accel_noise here is {est.accel_noise:g}, sized for the paper's joint)"
+            )
         raise ValueError(
             f"identify: none of the {data.command.size} constant-velocity runs was smooth (the "
             "velocity loop stick-slips or oscillates at every speed with the loop's estimator, "
             f"estimator.kind = {est.kind!r}): there is no sliding friction to fit; try other "
-            "speeds (speeds=, min_speed=) or another estimator"
+            f"speeds (speeds=, min_speed=) or {hint}"
         )
     # The four ramps per direction start a quarter ripple period apart, so
     # the ripple cancels in their mean; the ramp's detection lag is ~1e-3.
