@@ -36,6 +36,18 @@ def _positive(context: str, name: str, value: Any, unit: str) -> float:
     return x
 
 
+def _resolution(ctx: str, resolution: Any) -> float:
+    """The angle of one count [rad], in (0, 2 pi]; a count per revolution
+    passed by mistake is named as such."""
+    r = _positive(ctx, "resolution", resolution, "rad")
+    if r > 2 * math.pi:
+        raise ValueError(
+            f"{ctx}: resolution must be the angle of one count in (0, 2 pi] rad, got {r!r} "
+            "(did you pass pulses per revolution? use Encoder(N).resolution)"
+        )
+    return r
+
+
 @dataclass(frozen=True)
 class EstimatorSuggestion:
     """Backward-difference settings for a speed range and a delay budget.
@@ -170,12 +182,7 @@ def suggest_estimator(
     (10, 400, 0.2)
     """
     ctx = "suggest_estimator"
-    r = _positive(ctx, "resolution", resolution, "rad")
-    if r > 2 * math.pi:
-        raise ValueError(
-            f"{ctx}: resolution must be the angle of one count in (0, 2 pi] rad, got {r!r} "
-            "(did you pass pulses per revolution? use Encoder(N).resolution)"
-        )
+    r = _resolution(ctx, resolution)
     t = _positive(ctx, "period", period, "s")
     v = _positive(ctx, "min_speed", min_speed, "rad/s")
     d = _positive(ctx, "max_delay", max_delay, "s")
@@ -319,12 +326,7 @@ def suggest_kalman(
     (0.01, '0.00111')
     """
     ctx = "suggest_kalman"
-    r = _positive(ctx, "resolution", resolution, "rad")
-    if r > 2 * math.pi:
-        raise ValueError(
-            f"{ctx}: resolution must be the angle of one count in (0, 2 pi] rad, got {r!r} "
-            "(did you pass pulses per revolution? use Encoder(N).resolution)"
-        )
+    r = _resolution(ctx, resolution)
     t = _positive(ctx, "period", period, "s")
     var = None if meas_var is None else _positive(ctx, "meas_var", meas_var, "rad^2")
     r0 = 2 * math.pi / float(PAPER["pulses_per_rev"])
