@@ -231,7 +231,7 @@ impl<'de, E: de::Error> MapAccess<'de> for Done<E> {
 pub type Entries = Vec<(Content, Content)>;
 
 /// The kept entries, then the rest of the map `rest`. An error in a kept
-/// entry carries its key ([`at_key`]).
+/// entry carries its key (`at_key`).
 pub struct Kept<A> {
     kept: std::vec::IntoIter<(Content, Content)>,
     value: Option<(String, Content)>,
