@@ -250,22 +250,30 @@ mod tests {
             }
         ));
         assert!(midway_stop_heard() && !midway_stop_heard());
-        // The probe is gone with the call, and asked at most once a CHUNK_TIME.
+        // The probe is gone with the call, and asked at most once a CHUNK_TIME:
+        // ask until it has been asked 3 times (within a deadline generous
+        // enough for a loaded machine), then check the rate over the time
+        // that took.
         assert!(keep_going_inside());
-        let mut asked = 0;
+        let asked = std::cell::Cell::new(0u32);
         let started = Instant::now();
         with_probe(
             &mut || {
-                asked += 1;
+                asked.set(asked.get() + 1);
                 true
             },
             || {
-                while started.elapsed() < 5 * CHUNK_TIME {
+                while asked.get() < 3 && started.elapsed() < Duration::from_secs(30) {
                     assert!(keep_going_inside());
                 }
             },
         );
-        assert!((1..=5).contains(&asked), "{asked}");
+        let elapsed = started.elapsed();
+        assert_eq!(asked.get(), 3, "asked {} times in {elapsed:?}", asked.get());
+        assert!(
+            elapsed >= 3 * CHUNK_TIME,
+            "asked 3 times in {elapsed:?}, more often than once per {CHUNK_TIME:?}"
+        );
     }
 
     #[test]
