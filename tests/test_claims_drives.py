@@ -250,6 +250,33 @@ def test_lugre_plant_identified_with_the_static_model(monkeypatch: pytest.Monkey
     assert again["good"] is False
 
 
+def _lugre_row(breakaway: bool, left_out: bool, static_error: float) -> dict[str, Any]:
+    params = {k: {"max_error": 0.0} for k in ("inertia", "viscous", "coulomb", "stribeck")}
+    params["static"] = {"max_error": static_error}
+    return {
+        "params": params,
+        "warnings": [],
+        "rms_ratio_max": 1.0,
+        "lugre": {"bristle_stiffness": 1e5, "breakaway": breakaway, "ramps_left_out": left_out},
+    }
+
+
+def test_lugre_summary_says_when_the_ramps_were_left_out() -> None:
+    """The summary's account of the runs with breakaway ramps follows the
+    fit: ramps left out for presliding creep are said to be left out (not
+    blamed for errors the fit never took from them); ramps taken in are
+    blamed with the errors they give."""
+    from encoder_ctrl.reproduce.report import _lugre_summary
+
+    steady = _lugre_row(False, False, 0.0)
+    out = _lugre_summary([_lugre_row(True, True, 0.0), steady])
+    assert "leaves their breakaway torques out" in out and "presliding creep" in out
+    assert "With the breakaway ramps it gets" not in out
+    kept = _lugre_summary([_lugre_row(True, False, -0.2), steady])
+    assert "With the breakaway ramps it gets" in kept and "Fs -20.0 to -20.0 %" in kept
+    assert "leaves their breakaway torques out" not in kept
+
+
 def test_spectra_figure_shades_the_mode_band(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:

@@ -249,6 +249,11 @@ def _robustness(rob: dict[str, Any] | None) -> list[str]:
                 f"({r['lugre']['rms_error_table_1'] * 1e6:.1f} urad)"
                 + ("" if r["good"] else f", beyond the {IDENT_RMS_RATIO}x line")
                 + "."
+                + (
+                    f" The fit's {r['lugre']['breakaway_note']}."
+                    if r["lugre"].get("breakaway_note")
+                    else ""
+                )
                 + warned
             )
         lines += ["", _lugre_summary(lugre)]
@@ -278,7 +283,9 @@ def _lugre_summary(rows: list[dict[str, Any]]) -> str:
         errs = [100 * r["params"][k]["max_error"] for r in rs for k in keys if k in r["params"]]
         return f"{min(errs):+.1f} to {max(errs):+.1f} %" if errs else "not fitted"
 
-    every = [r for r in rows if r["lugre"].get("breakaway")]
+    ramps = [r for r in rows if r["lugre"].get("breakaway")]
+    left_out = [r for r in ramps if r["lugre"].get("ramps_left_out")]
+    every = [r for r in ramps if not r["lugre"].get("ramps_left_out")]
     steady = [r for r in rows if not r["lugre"].get("breakaway")]
     ratios = [r["rms_ratio_max"] for r in rows]
     text = "In short: "
@@ -287,6 +294,16 @@ def _lugre_summary(rows: list[dict[str, Any]]) -> str:
             "from the constant-velocity runs and the torque steps alone the static fit "
             f"recovers Table 1 (every parameter {span(steady, tuple(_ID_LABELS))}), since "
             "LuGre's steady state is eq. 13. "
+        )
+    if left_out:
+        where = ", ".join(f"sigma0 = {r['lugre']['bristle_stiffness']:g}" for r in left_out)
+        text += (
+            f"With the breakaway ramps run too ({where} N m/rad), the fit leaves their "
+            "breakaway torques out: the ramps show "
+            "presliding creep (the joint leaves its count well below its breakaway, where "
+            "eq. 13 would hold it still, and a ramp's breakaway falls with its rate), so they "
+            "are no samples of eq. 13's Fc + Fs, and the fit is that of the other "
+            f"experiments (every parameter {span(left_out, tuple(_ID_LABELS))}). "
         )
     if every:
         text += (

@@ -479,6 +479,9 @@ def lugre_identification(
             row["lugre"] = {
                 "bristle_stiffness": sigma0,
                 "breakaway": breakaway,
+                # the ramps were run but left out of the fit (presliding creep)
+                "ramps_left_out": bool(breakaway and data.creep),
+                "breakaway_note": data.breakaway_note if breakaway else "",
                 "rms_error_table_1": rms_true,
             }
             rows.append(row)
