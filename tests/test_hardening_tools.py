@@ -160,7 +160,14 @@ def test_an_outlier_is_bounded_and_named() -> None:
         fit = fit_friction(SPEEDS, torque)
     text = " ".join(str(w.message) for w in caught)
     assert "1 sample(s) lie more than 10 robust standard deviations off the fit" in text
-    assert "|tau| = 1e+06 N m" in text
+    assert "tau sgn(v) = 1e+06 N m" in text
+    # a wild sample against its motion is named with its sign as fitted (the
+    # torque times the direction of motion: negative here; it was "|tau| = -1e6")
+    flipped = TORQUES.copy()
+    flipped[5] = -1e6
+    with pytest.warns(IdentificationWarning) as caught:
+        fit_friction(SPEEDS, flipped)
+    assert "tau sgn(v) = -1e+06 N m" in " ".join(str(w.message) for w in caught)
     # Bounded: the Stribeck decay no faster than exp(-50) at the slowest speed,
     # the static friction within 10 times the torque's 90th percentile.
     assert fit.params.stribeck <= 50 / 0.01**2

@@ -83,6 +83,26 @@ def own(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     )
 
 
+def test_compare_labels_the_rigid_and_the_flexible_columns(own: dict[str, Any]) -> None:
+    from encoder_ctrl.comparison.report import render_markdown
+
+    text = render_markdown(own)
+    lines = text.splitlines()
+    closed = lines.index("## Closed loop")
+    header = next(line for line in lines[closed:] if line.startswith("| estimator | tuning |"))
+    cells = [c.strip() for c in header.strip("|").split("|")]
+    assert cells[2:5] == [
+        "rigid: RMS error [counts]",
+        "rigid: max error [counts]",
+        "rigid: torque chatter [N m]",
+    ]
+    assert cells[5].startswith("flexible:") and "on the rigid joint" in text
+    # the rigid columns hold the run without the flexible mode
+    row = own["closed_loop"][0]
+    first = lines[lines.index(header) + 2]
+    assert first.split("|")[3].strip() == f"{row['rms_error_counts']:.2f}"
+
+
 def test_compare_on_the_joint_uses_its_closed_loop_and_budget(own: dict[str, Any]) -> None:
     assert own["joint"]["pulses_per_rev"] == N and own["joint"]["period"] == T
     assert [b["delay_s"] for b in own["pareto"]["best_at"]] == [0.01, 0.05]
@@ -358,6 +378,13 @@ def test_torque_limit_below_breakaway_warns_at_the_callers_line() -> None:
     with pytest.warns(BelowBreakawayWarning, match=r"1\.5 N m .* breakaway torque 7\.91") as rec:
         ec.Simulation(trap)
     assert rec[0].filename == __file__
+    assert "Set plant.friction to your joint's" in str(rec[0].message)
+    # A friction of one's own above the limit: the hint is the limit, not the friction.
+    own = joint(ec.FrictionConfig(0.01, 1.0, 1.0, 20.0))  # breakaway 2 N m > 1.5 N m
+    with pytest.warns(BelowBreakawayWarning, match=r"breakaway torque 2 N m") as rec:
+        ec.Simulation(own)
+    assert "Raise the limit (or check plant.friction)" in str(rec[0].message)
+    assert "Set plant.friction" not in str(rec[0].message)
     with pytest.warns(BelowBreakawayWarning) as rec:
         ec.simulate(trap.replace(duration=0.01))
     assert rec[0].filename == __file__

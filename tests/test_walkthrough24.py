@@ -236,3 +236,45 @@ def test_ripple_report_gives_the_reason_it_was_not_detected(
     fit = RippleFit(amplitude, 2.3e-3, 0.74, stderr, 0.027, False, np.ones(1), np.ones(1), p_value)
     assert f"(not detected: {reason}" in fit.report()
     assert "not detected" not in dataclasses.replace(fit, detected=True).report()
+
+
+@pytest.mark.parametrize(
+    ("grid", "samples", "plotted", "words"),
+    [
+        # a one-value field (a base_file override) is no axis of the plot
+        ('duration = [0.01]\n"controller.error_pole" = [100.0, 200.0]\n', "", True, "plotted in"),
+        (
+            'duration = [0.01]\n"controller.error_pole" = [100.0, 200.0]\n'
+            '"estimator.min_pulses" = [50, 100]\n',
+            "",
+            True,
+            "plotted in",
+        ),
+        ("duration = [0.01]\n", "", False, "no plot: no grid field takes more than one value"),
+        (
+            'duration = [0.01]\n"controller.error_pole" = [100.0, 200.0]\n',
+            '[[samples]]\n"estimator.min_pulses" = 50\n',
+            False,
+            "no plot: the runs are given as samples, not a grid",
+        ),
+        (
+            '"controller.error_pole" = [100.0, 200.0]\n"estimator.min_pulses" = [50, 100]\n'
+            '"estimator.max_steps" = [100, 200]\n',
+            "",
+            False,
+            "no plot: 3 grid fields take more than one value",
+        ),
+    ],
+)
+def test_sweep_cli_plots_the_fields_that_vary_or_says_why_not(
+    tmp_path: Path, capsys: Any, grid: str, samples: str, plotted: bool, words: str
+) -> None:
+    """The walk-through's sweep (a one-value field beside the swept ones, or
+    samples) wrote no plot and said nothing."""
+    spec = tmp_path / "sweep.toml"
+    spec.write_text("[base]\nduration = 0.01\n[grid]\n" + grid + samples, encoding="utf-8")
+    out = tmp_path / "r.csv"
+    code, _, err = _run(["sweep", str(spec), "--no-progress", "--out", str(out)], capsys)
+    assert code == 0, err
+    assert words in err, err
+    assert (tmp_path / "r.png").exists() is plotted

@@ -510,9 +510,21 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
                 "--out: writing parquet needs pyarrow (pip install 'encoder_ctrl[sweep]'); "
                 "or write .csv"
             ) from None
-    grid = list(spec.grid or {})
+    # The plot's axes: the grid fields that take more than one value (a
+    # one-value field sets every run alike, as a base_file override does).
+    grid = [name for name, values in (spec.grid or {}).items() if len(values) > 1]
     plot = out.with_suffix(".png")
     plotting = not args.no_plot and spec.samples is None and len(grid) in (1, 2)
+    no_plot = (
+        ""
+        if plotting or args.no_plot
+        else "the runs are given as samples, not a grid"
+        if spec.samples is not None
+        else "no grid field takes more than one value"
+        if not grid
+        else f"{len(grid)} grid fields take more than one value ({', '.join(grid)}); "
+        "a plot takes one or two"
+    )
     _writable_file("--out", out)
     if plotting and plot.is_dir():
         raise CliError(
@@ -565,6 +577,12 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             raise CliError(f"--log-scale: {e}") from None
         if done and done[0]:
             print(f"  {spec.metric} plotted in {plot}", file=sys.stderr)
+    elif no_plot:
+        print(
+            f"  no plot: {no_plot} (the table has every run; "
+            "encoder_ctrl.sweeps.heat_map draws any two fields of it)",
+            file=sys.stderr,
+        )
     return 0
 
 
@@ -644,6 +662,14 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "estimate",
         help="estimate velocity from a CSV log of encoder counts",
+        # The estimator's settings are required, one way or the other
+        # (argparse's own usage would show them all as optional).
+        usage=(
+            "%(prog)s LOG.csv --column NAME --period T --pulses-per-rev N\n"
+            "       ((--rel-accuracy r | --min-pulses s) --max-steps m |\n"
+            "        --min-speed V --max-delay S)\n"
+            "       [--wrap-bits {8,16,32}] [-o OUT.csv]"
+        ),
         description=(
             "Read a CSV log of encoder counts and write time, count, velocity, window, bound "
             "(the adaptive backward difference of the paper's section 2; docs/method.rst)."

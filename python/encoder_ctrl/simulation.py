@@ -97,11 +97,17 @@ def _warn_below_breakaway(config: SimConfig) -> None:
         friction.viscous, friction.coulomb, friction.static, friction.stribeck
     ).breakaway
     if float(limit) < breakaway:
+        # The hint names the friction only where it is the default (Table 1's,
+        # likely not the user's joint); a friction of one's own is the joint's.
+        fix = (
+            "Set plant.friction to your joint's (the default is Table 1's) or raise the limit"
+            if friction == FrictionConfig()
+            else "Raise the limit (or check plant.friction)"
+        )
         warnings.warn(
             f"controller.torque_limit = {float(limit):g} N m is below the plant's breakaway "
             f"torque {breakaway:g} N m (plant.friction: coulomb {friction.coulomb:g} + static "
-            f"{friction.static:g}): the joint cannot leave standstill. Set plant.friction to "
-            "your joint's (the default is Table 1's) or raise the limit",
+            f"{friction.static:g}): the joint cannot leave standstill. {fix}",
             BelowBreakawayWarning,
             stacklevel=_caller_stacklevel(),
         )

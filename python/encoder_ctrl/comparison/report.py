@@ -148,10 +148,13 @@ def _known(r: dict[str, Any]) -> list[str]:
         "## Closed loop",
         "",
         f"{r.get('closed_loop_label', 'SimConfig.paper()')}, {r['closed_loop_duration_s']:g} s, "
-        "the estimator replaced; link vibration (RMS spring deflection) on the plant with "
-        f"{r.get('closed_loop_flexible', 'the default FlexibleConfig()')} (docs/method.rst).",
+        "the estimator replaced; each run twice: on the rigid joint (the plant without its "
+        "flexible mode) and on the plant with "
+        f"{r.get('closed_loop_flexible', 'the default FlexibleConfig()')}, where the link "
+        "vibration is the RMS spring deflection (docs/method.rst).",
         "",
-        "| estimator | tuning | RMS error [counts] | max error [counts] | torque chatter [N m] "
+        "| estimator | tuning | rigid: RMS error [counts] | rigid: max error [counts] "
+        "| rigid: torque chatter [N m] "
         "| flexible: RMS error [counts] | link vibration [rad] | flexible: chatter [N m] |",
         "|---|---|---|---|---|---|---|---|",
     ]

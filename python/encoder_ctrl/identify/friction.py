@@ -652,7 +652,7 @@ def _fit(v: Array, tau: Array, brk: Array, loss: str, direction: str) -> Frictio
         notes.append(
             f"{int(np.count_nonzero(far))} sample(s) lie more than {OUTLIER_SIGMAS:g} robust "
             f"standard deviations off the fit (the worst: |v| = {u[worst]:.4g} rad/s, "
-            f"|tau| = {y[worst]:.4g} N m, the fit {y[worst] + resid[worst]:.4g}): outliers? "
+            f"tau sgn(v) = {y[worst]:.4g} N m, the fit {y[worst] + resid[worst]:.4g}): outliers? "
             "Remove them; the robust loss only limits their weight"
         )
     identified = tuple(n for n, f in zip(PARAM_NAMES, free) if f)
