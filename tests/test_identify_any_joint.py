@@ -271,6 +271,8 @@ def test_wrapped_counter_log_refused_then_unwrapped(
     assert info.value.code == 2
     err = capsys.readouterr().err
     assert "--wrap-bits 16" in err and "16-bit" in err
+    # one wrap check for every command (estimate, identify, compare): the same sentence
+    assert f"identify --counts: {log}: the counts jump by" in err
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         assert main([*base, "--wrap-bits", "16"]) == 0
@@ -281,12 +283,12 @@ def test_wrapped_counter_log_refused_then_unwrapped(
 
 
 def test_unwrapped_fast_log_is_not_taken_for_a_wrapped_one(tmp_path: Path) -> None:
-    from encoder_ctrl.identify._common import wrap_width
+    from encoder_ctrl.logs import wrapped_counter
 
     # 300 counts a sample for 1000 samples: beyond any 8-bit range, no wrap.
-    assert wrap_width(300 * np.arange(1000)) is None
-    bits, _, jump = wrap_width(np.mod(300 * np.arange(1000), 256))  # type: ignore[misc]
-    assert bits == 8 and abs(jump) > 64
+    assert wrapped_counter(300 * np.arange(1000)) is None
+    bits, jump, _ = wrapped_counter(np.mod(300 * np.arange(1000), 256))  # type: ignore[misc]
+    assert bits == 8 and jump > 64
 
 
 # ------------------------------------------------------- standard errors

@@ -394,9 +394,24 @@ def test_torque_limit_below_breakaway_warns_at_the_callers_line() -> None:
         ec.Simulation(joint(ec.FrictionConfig()).update({"controller.torque_limit": None}))
 
 
-@pytest.mark.parametrize(("tolerance", "warns"), [(0.0, True), (0.1, False)])
-def test_sweep_seeds_without_effect_warn(tolerance: float, warns: bool) -> None:
-    base = ec.SimConfig.paper().replace(duration=0.5).update({"encoder.edge_tolerance": tolerance})
+@pytest.mark.parametrize(
+    ("tolerance", "estimator", "warns"),
+    [
+        (0.0, {}, True),
+        (0.1, {}, False),
+        # the seed draws a differentiator's output noise too: ideal edges are not enough
+        (0.0, {"estimator.kind": "differentiator", "estimator.noise": 1e-3}, False),
+        (0.0, {"estimator.kind": "differentiator"}, True),
+    ],
+)
+def test_sweep_seeds_without_effect_warn(
+    tolerance: float, estimator: dict[str, Any], warns: bool
+) -> None:
+    base = (
+        ec.SimConfig.paper()
+        .replace(duration=0.5)
+        .update({"encoder.edge_tolerance": tolerance, **estimator})
+    )
     with warnings.catch_warnings(record=True) as record:
         warnings.simplefilter("always")
         frame = ec.sweep(base, seeds=3)

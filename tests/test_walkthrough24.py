@@ -278,3 +278,16 @@ def test_sweep_cli_plots_the_fields_that_vary_or_says_why_not(
     assert code == 0, err
     assert words in err, err
     assert (tmp_path / "r.png").exists() is plotted
+
+
+def test_estimate_usage_shows_the_estimator_settings_as_required(capsys: Any) -> None:
+    # argparse's own usage showed every setting in brackets, as if optional;
+    # a log without them is refused, so the usage says one of the two ways is needed.
+    with pytest.raises(SystemExit) as info:
+        main(["estimate", "--help"])
+    assert info.value.code == 0
+    usage = capsys.readouterr().out.split("\n\n")[0]
+    assert "LOG.csv --column NAME --period T --pulses-per-rev N" in usage
+    assert "((--rel-accuracy r | --min-pulses s) --max-steps m |" in usage
+    assert "--min-speed V --max-delay S)" in usage
+    assert "[--column" not in usage and "[--period" not in usage

@@ -27,10 +27,9 @@ import numpy as np
 import numpy.typing as npt
 
 from encoder_ctrl import _core
-from encoder_ctrl.comparison.logs import wrap_message
 from encoder_ctrl.encoder import Encoder, unwrap_counts
 from encoder_ctrl.estimators import BackwardDifference, Estimates
-from encoder_ctrl.logs import read_counts
+from encoder_ctrl.logs import read_counts, wrap_message
 
 __all__ = ["main"]
 

@@ -604,22 +604,27 @@ class SeedsWithoutEffectWarning(UserWarning):
 
 def _warn_seeds_without_effect(dicts: list[dict[str, Any]]) -> None:
     """Warn when no run has a random element for its seed to draw: the seed
-    draws the encoder's edge errors, so ``encoder.edge_tolerance = 0``
-    (ideal edges) in every run makes every seed's row the same."""
+    draws the encoder's edge errors and the noise on a differentiator's
+    output, so ideal edges (``encoder.edge_tolerance = 0``) and no
+    ``estimator.noise`` in every run make every seed's row the same."""
     for d in dicts:
         try:
             if float(d["encoder"]["edge_tolerance"]) != 0.0:
                 return
-        except (TypeError, ValueError, KeyError):
+            estimator = d["estimator"]
+            if estimator.get("kind") == "differentiator" and float(estimator.get("noise", 0)):
+                return
+        except (TypeError, ValueError, KeyError, AttributeError):
             return  # the core's validation names it
     import warnings
 
     from encoder_ctrl.config import _caller_stacklevel
 
     warnings.warn(
-        "sweep: seeds have no effect here: the seed draws the encoder's edge errors and "
-        "encoder.edge_tolerance is 0 (ideal edges) in every run, so every seed gives the same "
-        "row; set encoder.edge_tolerance (in base or the grid) or drop seeds",
+        "sweep: seeds have no effect here: the seed draws the encoder's edge errors and a "
+        "differentiator's output noise, and every run has encoder.edge_tolerance = 0 (ideal "
+        "edges) and no estimator.noise, so every seed gives the same row; set "
+        "encoder.edge_tolerance (in base or the grid) or drop seeds",
         SeedsWithoutEffectWarning,
         stacklevel=_caller_stacklevel(),
     )

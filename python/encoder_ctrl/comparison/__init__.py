@@ -56,7 +56,6 @@ from encoder_ctrl.comparison.logs import (
     SMOOTH_S,
     compare_log,
     smoothed_reference,
-    wrap_message,
 )
 from encoder_ctrl.comparison.motions import (
     MOTIONS,
@@ -77,7 +76,7 @@ from encoder_ctrl.comparison.openloop import (
 )
 from encoder_ctrl.comparison.report import pareto_sentences, render_markdown
 from encoder_ctrl.encoder import Encoder, unwrap_counts
-from encoder_ctrl.logs import read_counts
+from encoder_ctrl.logs import read_counts, wrap_message
 from encoder_ctrl.simulation import SimConfig
 
 __all__ = ["FIGURES", "LOG_FIGURES", "MOTIONS", "NAMES", "compare"]
@@ -312,7 +311,7 @@ def _check_max_delay(max_delay: Any, period: float | None) -> None:
 
 def _refuse_wrapped(path: str | Path, counts: Any, pulses_per_rev: int) -> None:
     """Refuse counts that look like a wrapping 8/16/32-bit counter
-    (:func:`~encoder_ctrl.comparison.logs.wrap_message`) or that jump by
+    (:func:`~encoder_ctrl.logs.wrap_message`) or that jump by
     more than a quarter turn between samples, which the estimators would
     read as a huge speed (unwrap first: ``encoder_ctrl.unwrap_counts``)."""
     if len(counts) < 2:

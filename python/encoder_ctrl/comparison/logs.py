@@ -30,7 +30,6 @@ __all__ = [
     "SMOOTH_S",
     "compare_log",
     "smoothed_reference",
-    "wrapped_counter",
 ]
 
 #: Width of the Savitzky-Golay window of the reference [s] (rounded to an odd
@@ -42,56 +41,6 @@ LOG_MAX_LAG = 20
 #: Each estimator's tuning on a log: its lowest-noise one with at most this
 #: lag behind the reference [samples].
 LOG_LAG_SAMPLES = 2
-
-
-def wrapped_counter(counts: npt.ArrayLike) -> tuple[int, int, int] | None:
-    """The sign of a wrapping hardware counter in a log of counts.
-
-    A jump between consecutive counts of more than a quarter of the range
-    of an 8, 16 or 32-bit counter whose range (signed or unsigned) holds
-    every count is read as a wrap: ``(bits, jump, index)`` for the smallest
-    such width (``index``: the sample after the jump), else ``None``.
-    Unwrap with :func:`encoder_ctrl.unwrap_counts` (``--wrap-bits``).
-    """
-    c = np.asarray(counts, dtype=np.int64)
-    if c.size < 2:
-        return None
-    step = np.abs(np.diff(c))
-    k = int(np.argmax(step))
-    jump = int(step[k])
-    low, high = int(np.min(c)), int(np.max(c))
-    for bits in (8, 16, 32):
-        fits = (0 <= low and high < 2**bits) or (
-            -(2 ** (bits - 1)) <= low and high < 2 ** (bits - 1)
-        )
-        if fits and jump > 2 ** (bits - 2):
-            return bits, jump, k + 1
-    return None
-
-
-def wrap_message(where: str, counts: npt.ArrayLike, *, option: bool = True) -> str | None:
-    """The refusal of a log that looks wrapped (:func:`wrapped_counter`),
-    naming ``--wrap-bits``; ``None`` when it does not. ``where`` starts it
-    (the command and the file); line numbers count the header as line 1.
-    ``option``: the command has ``--wrap-bits`` itself; without it the
-    message names ``encoder-ctrl estimate --wrap-bits``, which writes the
-    unwrapped counts."""
-    found = wrapped_counter(counts)
-    if found is None:
-        return None
-    bits, jump, k = found
-    share = "half the range" if jump > 2 ** (bits - 1) else "a quarter of the range"
-    unwrap = (
-        f"Give --wrap-bits {bits} (or unwrap first with encoder_ctrl.unwrap_counts(counts, {bits}))"
-        if option
-        else f"Unwrap it first: encoder-ctrl estimate LOG.csv ... --wrap-bits {bits} -o "
-        "OUT.csv writes the unwrapped counts (column 'count'), or "
-        f"encoder_ctrl.unwrap_counts(counts, {bits})"
-    )
-    return (
-        f"{where}: the counts jump by {jump} between lines {k + 1} and {k + 2}, more than "
-        f"{share} of a {bits}-bit counter: a wrapping counter? {unwrap}"
-    )
 
 
 def _window(period: float) -> int:

@@ -16,7 +16,6 @@ __all__ = [
     "check_real",
     "finite_array",
     "least_squares",
-    "wrap_width",
 ]
 
 Array = npt.NDArray[np.float64]
@@ -120,29 +119,3 @@ def check_flag(value: Any, func: str, name: str) -> bool:
     if not isinstance(value, (bool, np.bool_)):
         raise TypeError(f"{func}: {name} must be True or False, got {value!r}")
     return bool(value)
-
-
-#: Counter widths a wrapped log is checked against.
-WRAP_WIDTHS = (8, 16, 32)
-
-
-def wrap_width(counts: Any) -> tuple[int, int, int] | None:
-    """The width of a wrapping counter the raw ``counts`` look like they come
-    from, or None: the smallest ``bits`` of :data:`WRAP_WIDTHS` whose range
-    (signed or unsigned) holds every reading while two consecutive readings
-    jump by more than a quarter of it (``2**bits / 4``), which a joint sampled
-    fast enough never does. Returns ``(bits, index, jump)``: the width, the
-    sample after the largest jump and the jump."""
-    c = np.asarray(counts, dtype=np.int64)
-    if c.size < 2:
-        return None
-    d = np.diff(c)
-    i = int(np.argmax(np.abs(d)))
-    jump = int(d[i])
-    lo, hi = int(np.min(c)), int(np.max(c))
-    for bits in WRAP_WIDTHS:
-        size = 1 << bits
-        fits = (0 <= lo and hi < size) or (-(size >> 1) <= lo and hi < (size >> 1))
-        if fits and abs(jump) > size // 4:
-            return bits, i + 1, jump
-    return None

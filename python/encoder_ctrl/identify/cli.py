@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from encoder_ctrl.identify._common import wrap_width
+from encoder_ctrl.logs import wrap_message
 
 __all__ = ["add_identify_parser", "run_identify"]
 
@@ -167,16 +167,9 @@ def _from_log(args: argparse.Namespace, error: type[Exception]) -> Any:
             except ValueError as e:
                 raise error(f"--wrap-bits: {args.log}: {e}") from None
         else:
-            wrapped = wrap_width(counts)
+            wrapped = wrap_message(f"identify --counts: {args.log}", counts)
             if wrapped is not None:
-                bits, i, jump = wrapped
-                raise error(
-                    f"identify --counts: {args.log}: the counts jump by {jump} between samples "
-                    f"{i - 1} and {i}, more than a quarter of a {bits}-bit counter's range "
-                    f"({(1 << bits) // 4}), and every reading fits in {bits} bits: a wrapping "
-                    f"hardware counter? Give --wrap-bits {bits} to unwrap it (or --wrap-bits "
-                    "with its real width)"
-                )
+                raise error(wrapped)
         torque = read_float_columns(args.log, [args.torque])[args.torque]
         velocity = est.process(counts).velocity
     if args.standstill is not None and not (np.isfinite(args.standstill) and args.standstill >= 0):
