@@ -441,6 +441,36 @@ def test_high_speed_open_loop_decides_two_sided(backward: float, verdict: str) -
     assert "kalman failed after 412 of 8000 steps: Plant.step" in c["evidence"]
 
 
+@pytest.mark.parametrize(
+    ("fast", "whole", "verdict"),
+    [
+        (1.17, 3.52, "holds"),  # the paper run: comparable at high speed, not over the run
+        (0.8, 1.0, "holds"),
+        (1.6, 1.0, "does not hold"),  # comparable over the run, not at high speed
+        (0.6, 1.2, "does not hold"),  # the backward estimator far better: not comparable
+    ],  # fmt: skip
+)
+def test_high_speed_decides_on_the_high_speed_samples(
+    fast: float, whole: float, verdict: str
+) -> None:
+    rows = [{"estimator.kind": "backward", "rms_error_rad": 1e-5},
+            {"estimator.kind": "differentiator", "rms_error_rad": 1e-5}]  # fmt: skip
+    common = {"high_speed_share": 0.5, "fast_share": 0.65, "mean_window_fast": 2.2,
+              "max_window_slow": 98}  # fmt: skip
+    ol = {
+        "backward": {**common, "rms_error_fast": fast * 1e-3, "rms_error": whole * 1e-3,
+                     "rms_error_slow": 2 * whole * 1e-3},
+        "differentiator": {**common, "rms_error_fast": 1e-3, "rms_error": 1e-3,
+                           "rms_error_slow": 1e-3},
+    }  # fmt: skip
+    c = high_speed_claim(rows, 0.3, ol, steps_total=8000)
+    assert c["verdict"] == verdict
+    assert "where the true velocity is at least 0.5 of its peak" in c["criterion"]
+    assert f"(backward / differentiator {fast:.2f})" in c["evidence"]
+    assert f"over the whole run after 0.5 s {whole:.2f}" in c["evidence"]
+    assert "up to 98 near the reversals" in c["evidence"]
+
+
 def _mismatch_rows(no_adaptive: float, no_robust: float) -> list[dict[str, object]]:
     rows: list[dict[str, object]] = []
     for s in (0.7, 1.0, 1.3):

@@ -183,7 +183,8 @@ def test_verdicts_follow_from_the_numbers(quick: tuple[Path, dict[str, Any]]) ->
         label = "with an ideal drive" if d["drive"] == "ideal" else f"{d['drive']}:"
         assert f"{label} {expect}" in verdict[6], (d["drive"], expect, verdict[6])
     ol = m["high_speed"]["open_loop"]
-    r7 = ol["backward"]["rms_error"] / ol["differentiator"]["rms_error"]
+    # claim 7 is judged at high speed (|v| >= half the peak)
+    r7 = ol["backward"]["rms_error_fast"] / ol["differentiator"]["rms_error_fast"]
     assert (verdict[7] == "holds") == (1 / 1.5 <= r7 <= 1.5)
 
 

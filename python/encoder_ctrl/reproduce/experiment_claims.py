@@ -206,7 +206,11 @@ def high_speed_claim(
     """(7) The paper's sentence is about estimation: ``open_loop`` (keyed
     ``backward``, ``differentiator``, each with ``rms_error`` against the true
     mean velocity) decides; comparable means each within :data:`COMPARABLE`
-    times the other's, either way. ``rows`` (``estimator.kind``,
+    times the other's, either way. With ``high_speed_share`` (and
+    ``fast_share``, ``rms_error_fast``, ``rms_error_slow``,
+    ``mean_window_fast``, ``max_window_slow``) in the entries, the
+    high-speed samples decide and the slow rest and the whole run are shown
+    beside. ``rows`` (``estimator.kind``,
     ``rms_error_rad``, ``failed``) of the closed loop at the same motion are
     reported, a failed run as a failure. Without ``open_loop`` the closed
     loop's RMS tracking errors are compared the same two-sided way."""
@@ -223,7 +227,29 @@ def high_speed_claim(
                 f"{k} {r['rms_error_rad'] * 1e6:.1f} urad "
                 f"({r['rms_error_rad'] / ref_row['rms_error_rad']:.2f}x)"
             )
-    if open_loop is not None:
+    share = None if open_loop is None else open_loop["backward"].get("high_speed_share")
+    if open_loop is not None and share is not None:
+        bo, do = open_loop["backward"], open_loop["differentiator"]
+        b, d = bo["rms_error_fast"], do["rms_error_fast"]
+        ratio = b / d
+        ok = 1 / COMPARABLE <= ratio <= COMPARABLE
+        whole = bo["rms_error"] / do["rms_error"]
+        slow = bo["rms_error_slow"] / do["rms_error_slow"]
+        decided = (
+            f"open loop, RMS estimation error against the true mean velocity at high speed "
+            f"(|v| >= {share:g} of the peak, {100 * bo['fast_share']:.0f} % of the "
+            f"samples after 0.5 s): backward {b * 1e3:.3f} mrad/s, differentiator "
+            f"{d * 1e3:.3f} mrad/s (backward / differentiator {ratio:.2f}). The verdict "
+            f"moves with where the error is taken: over the slow rest around the reversals "
+            f"the ratio is {slow:.2f} and over the whole run after 0.5 s {whole:.2f} "
+            f"({'comparable' if 1 / COMPARABLE <= whole <= COMPARABLE else 'not comparable'}). "
+            f"The backward estimate is the mean velocity over its window: "
+            f"{bo['mean_window_fast']:.1f} samples on average at high speed, up to "
+            f"{bo['max_window_slow']} near the reversals, where it lags the one-period mean "
+            f"of a decelerating joint; the paper's sentence is about high speeds, so the "
+            f"high-speed samples decide"
+        )
+    elif open_loop is not None:
         b, d = open_loop["backward"]["rms_error"], open_loop["differentiator"]["rms_error"]
         ratio = b / d
         ok = 1 / COMPARABLE <= ratio <= COMPARABLE
@@ -246,9 +272,14 @@ def high_speed_claim(
         "are comparable to that from the electronic differentiator at the 1 kHz sampling "
         "rate.'",
         "criterion": f"the Fig. 5 motion at amplitude {amplitude:g} rad (peak "
-        f"{amplitude * 1.5708:.2f} rad/s); comparable means the backward estimator's RMS "
-        f"estimation error within 1/{COMPARABLE:g} to {COMPARABLE:g} times the "
-        "differentiator's (two-sided)",
+        f"{amplitude * 1.5708:.2f} rad/s)"
+        + (
+            f"; at high speed means where the true velocity is at least {share:g} of its peak"
+            if share is not None
+            else ""
+        )
+        + f"; comparable means the backward estimator's RMS estimation error within "
+        f"1/{COMPARABLE:g} to {COMPARABLE:g} times the differentiator's (two-sided)",
         "evidence": decided
         + ". Closed loop, rigid plant, Table 2 gains, RMS tracking error: "
         + ", ".join(parts)

@@ -538,13 +538,18 @@ def differentiator_noise(base: SimConfig) -> dict[str, Any]:
     return {"drives": out, "seeds": len(NOISE_SEEDS)}
 
 
+#: "At high speed" in claim 7: the true velocity at least this share of its peak.
+HIGH_SPEED_SHARE = 0.5
+
+
 def high_speed(base: SimConfig, amplitude: float = 0.3) -> dict[str, Any]:
     """(b) The Fig. 5 motion at ``amplitude`` [rad] (100x the paper's: peak
     0.47 rad/s, 470 v_R): open loop, the backward estimator and the drive's
     differentiator (the preset's) on the encoder's counts of the motion
     against its true mean velocity over each period, after 0.5 s (the
-    statement is about estimation); and closed loop, rigid plant, every
-    estimator at its default."""
+    statement is about estimation), at high speed (``|v| >=``
+    :data:`HIGH_SPEED_SHARE` of the peak), over the slow rest and over both;
+    and closed loop, rigid plant, every estimator at its default."""
     frame = sweep(
         base.replace(reference=base.reference.replace(amplitude=amplitude)),
         grid={"estimator.kind": list(_ALL_KINDS)},
@@ -564,12 +569,27 @@ def high_speed(base: SimConfig, amplitude: float = 0.3) -> dict[str, Any]:
     }
     counts = enc.counts(q)
     keep = t >= 0.5
+    # "At high speeds": the samples where the true velocity is at least
+    # HIGH_SPEED_SHARE of its peak (the rest: the slow stretches around the
+    # reversals, where the backward window grows).
+    fast = keep & (np.abs(truth) >= HIGH_SPEED_SHARE * amplitude * w)
+    slow = keep & ~fast
     open_loop: dict[str, Any] = {}
     series: dict[str, Any] = {"t": t, "truth": truth}
     for name, e in est.items():
-        v = e.process(counts).velocity
+        out = e.process(counts)
+        v = out.velocity
         series[name] = v
-        open_loop[name] = {"rms_error": float(np.sqrt(np.mean((v - truth)[keep] ** 2)))}
+        err = v - truth
+        open_loop[name] = {
+            "rms_error": float(np.sqrt(np.mean(err[keep] ** 2))),
+            "rms_error_fast": float(np.sqrt(np.mean(err[fast] ** 2))),
+            "rms_error_slow": float(np.sqrt(np.mean(err[slow] ** 2))),
+            "mean_window_fast": float(np.mean(out.window[fast])),
+            "max_window_slow": int(np.max(out.window[slow])),
+            "high_speed_share": HIGH_SPEED_SHARE,
+            "fast_share": float(np.count_nonzero(fast) / np.count_nonzero(keep)),
+        }
     return {
         "amplitude": amplitude,
         "rows": _rows(frame, ("estimator.kind",)),

@@ -344,7 +344,9 @@ def experiment_sections(metrics: dict[str, Any]) -> list[str]:
             "estimator at its default, closed loop (claim 7 is judged open loop, on the "
             "estimates: "
             + ", ".join(
-                f"{k} {v['rms_error'] * 1e3:.3f} mrad/s RMS" for k, v in hs["open_loop"].items()
+                f"{k} {v.get('rms_error_fast', v['rms_error']) * 1e3:.3f} mrad/s RMS at high "
+                f"speed, {v['rms_error'] * 1e3:.3f} over the run"
+                for k, v in hs["open_loop"].items()
             )
             + ").",
             hs["rows"],

@@ -318,7 +318,10 @@ impl Simulation {
     #[cold]
     #[inline(never)]
     fn fail(&mut self, t: f64, e: CoreError) -> CoreError {
-        let message = format!("at t = {t} s: {e}; the simulation cannot go on");
+        let message = format!(
+            "at t = {} s: {e}; the simulation cannot go on",
+            seconds_shown(t)
+        );
         self.failed = Some(message.clone());
         CoreError::Numerical {
             context: "Simulation.step",
@@ -494,13 +497,22 @@ fn failed_again(message: &str) -> CoreError {
     }
 }
 
+/// A sample instant `k T` \[s\] as a message shows it: to the nanosecond, without
+/// the rounding noise of the product (`0.412`, not `0.41200000000000003`).
+fn seconds_shown(t: f64) -> String {
+    let s = format!("{t:.9}");
+    let s = s.trim_end_matches('0');
+    s.strip_suffix('.').unwrap_or(s).to_owned()
+}
+
 #[cold]
 #[inline(never)]
 fn left_the_encoder(t: f64, position: f64) -> CoreError {
     CoreError::Numerical {
         context: "Simulation.step",
         message: format!(
-            "the joint left the encoder's range at t = {t} s (position {position} rad)"
+            "the joint left the encoder's range at t = {} s (position {position} rad)",
+            seconds_shown(t)
         ),
     }
 }

@@ -272,3 +272,13 @@ fn a_step_stopped_midway_is_undone() {
         CoreError::Interrupted { done: 1, .. }
     ));
 }
+
+#[test]
+fn a_sample_instant_is_shown_without_the_products_rounding_noise() {
+    assert_eq!(super::seconds_shown(412.0 * 1e-3), "0.412"); // 0.41200000000000003
+    assert_eq!(super::seconds_shown(0.0), "0");
+    assert_eq!(super::seconds_shown(100.0), "100");
+    assert_eq!(super::seconds_shown(2.5e-4), "0.00025");
+    assert_eq!(super::seconds_shown(1.000_000_000_4), "1");
+    assert_eq!(super::seconds_shown(1.234_567_891), "1.234567891");
+}
