@@ -210,13 +210,26 @@ def test_log_text_agrees_with_its_table(tmp_path: Path, max_delay: float | None)
         assert f"| {name} | {c['described']} | {c['delay_samples']:.0f} | {mark} |" in md
 
 
+@pytest.mark.parametrize(
+    ("period", "budget"),
+    [(5e-3, 1e-2), (1e-3, 2e-3), (5e-4, 2e-3), (2.5e-4, 2e-3), (1e-4, 2e-3)],
+)
+def test_log_budget_is_two_samples_or_two_ms(period: float, budget: float) -> None:
+    from encoder_ctrl.comparison.logs import log_budget
+
+    assert log_budget(period) == pytest.approx(budget, rel=1e-12)
+
+
 def test_log_rule_names_the_estimators_beyond_the_budget() -> None:
     from encoder_ctrl.comparison import _log_rule
 
     runs = [{"chosen": {"kalman": {"within": False}, "backward": {"within": True}}},
             {"chosen": {"fixed": {"within": False}}}]  # fmt: skip
     text = _log_rule(runs, 1e-3, None)
-    assert "at most 2 samples (2 ms) of lag" in text
+    assert "at most 2 ms (2 samples; the default, 2 samples or 2 ms, whichever is longer)" in text
+    # at 4 kHz two samples are 0.5 ms: the default budget is 2 ms, 8 samples
+    fast = _log_rule(runs, 2.5e-4, None)
+    assert "at most 2 ms (8 samples; the default" in fast
     assert "no swept tuning of fixed, kalman lags that little" in text
     assert "backward" not in text
     inside = _log_rule([{"chosen": {"backward": {"within": True}}}], 2.5e-4, 0.01)

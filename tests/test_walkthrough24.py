@@ -291,3 +291,24 @@ def test_estimate_usage_shows_the_estimator_settings_as_required(capsys: Any) ->
     assert "((--rel-accuracy r | --min-pulses s) --max-steps m |" in usage
     assert "--min-speed V --max-delay S)" in usage
     assert "[--column" not in usage and "[--period" not in usage
+
+
+def test_quick_identification_speeds_are_as_the_help_says(capsys: Any) -> None:
+    # --quick: 8 speeds, the same fastest, the slowest 25 counts over 0.3 s
+    # (1 / 0.3 = 3.3 times the full run's 25 counts over 1 s)
+    import encoder_ctrl as ec
+    from encoder_ctrl.identify import experiments as ex
+
+    config = ec.SimConfig.paper().update({"controller.torque_limit": 20.0})
+    scale = ex.friction_scale(config)
+    full = ex.default_speeds(config, 12, 1.0, scale=scale)
+    quick = ex.default_speeds(config, ex.QUICK_SPEEDS, ex.QUICK_MEASURE_S, scale=scale)
+    assert (len(full), len(quick)) == (12, 8)
+    assert quick[-1] == full[-1]
+    assert quick[0] / full[0] == pytest.approx(1 / 0.3, rel=1e-12)
+    assert (ex.QUICK_SPEEDS, ex.QUICK_MEASURE_S, ex.QUICK_SCAN_S) == (8, 0.3, 1.0)
+    with pytest.raises(SystemExit):
+        main(["identify", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "shorter experiments: 8 speeds (not --n-speeds), 0.3 s averages" in text
+    assert "is 3.3 times the full run's) and 1 s ripple scans" in text

@@ -797,7 +797,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument(
         "--max-delay",
         type=float,
-        help="delay budget [s] for each estimator's tuning (default 0.02; logs: 2 samples)",
+        help="delay budget [s] for each estimator's tuning (default 0.02; logs: 2 samples or "
+        "0.002, whichever is longer)",
     )
     c.add_argument("--out", default="comparison", help="output directory (default: %(default)s)")
     c.add_argument("--quick", action="store_true", help="shorter motions, thinner sweeps")

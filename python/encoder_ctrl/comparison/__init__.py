@@ -52,9 +52,11 @@ from encoder_ctrl.comparison.frequency import (
     measured_response,
 )
 from encoder_ctrl.comparison.logs import (
+    LOG_LAG_MIN_S,
     LOG_LAG_SAMPLES,
     SMOOTH_S,
     compare_log,
+    log_budget,
     smoothed_reference,
 )
 from encoder_ctrl.comparison.motions import (
@@ -268,11 +270,14 @@ def _logs(
 def _log_rule(runs: list[dict[str, Any]], period: float, max_delay: float | None) -> str:
     """How each log's tunings were chosen, in words that match its table:
     the budget, and which estimators no swept tuning brings within it."""
-    budget = (
-        f"{LOG_LAG_SAMPLES} samples ({LOG_LAG_SAMPLES * period * 1e3:.3g} ms)"
+    given = log_budget(period) if max_delay is None else max_delay
+    default = (
+        f"; the default, {LOG_LAG_SAMPLES} samples or {LOG_LAG_MIN_S * 1e3:g} ms, whichever "
+        "is longer"
         if max_delay is None
-        else f"{max_delay * 1e3:.3g} ms ({max_delay / period:.3g} samples)"
+        else ""
     )
+    budget = f"{given * 1e3:.3g} ms ({given / period:.3g} samples{default})"
     text = (
         f"Each row is the estimator's least noisy tuning with at most {budget} of lag behind "
         "the reference (--max-delay sets the budget)"
@@ -379,8 +384,8 @@ def compare(
         and period stand for ``pulses_per_rev`` and ``period`` unless given.
     max_delay : float, optional
         The delay budget [s]: each estimator's stated tuning is its least
-        noisy with at most this delay (default 20 ms; on logs 2 samples of
-        lag behind the reference), and the Pareto comparison is at this
+        noisy with at most this delay (default 20 ms; on logs 2 samples or
+        2 ms of lag behind the reference, whichever is longer), and the Pareto comparison is at this
         delay and five times it (default 20 and 100 ms).
     wrap_bits : {8, 16, 32}, optional
         The logs come from a wrapping hardware counter of this width:

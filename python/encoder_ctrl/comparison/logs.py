@@ -25,10 +25,12 @@ from encoder_ctrl.comparison.measures import lowest_noise_within, measures, pare
 from encoder_ctrl.encoder import Encoder
 
 __all__ = [
+    "LOG_LAG_MIN_S",
     "LOG_LAG_SAMPLES",
     "LOG_MAX_LAG",
     "SMOOTH_S",
     "compare_log",
+    "log_budget",
     "smoothed_reference",
 ]
 
@@ -39,8 +41,18 @@ SMOOTH_S = 0.05
 #: budget when that is longer).
 LOG_MAX_LAG = 20
 #: Each estimator's tuning on a log: its lowest-noise one with at most this
-#: lag behind the reference [samples].
+#: lag behind the reference [samples] ...
 LOG_LAG_SAMPLES = 2
+#: ... or this [s], whichever is longer (two samples of a 4 kHz loop are
+#: 0.5 ms, shorter than any smoothing worth the name; at 1 kHz and slower the
+#: two samples are the budget).
+LOG_LAG_MIN_S = 2e-3
+
+
+def log_budget(period: float) -> float:
+    """The default delay budget on a log [s]: :data:`LOG_LAG_SAMPLES`
+    samples or :data:`LOG_LAG_MIN_S`, whichever is longer."""
+    return max(LOG_LAG_SAMPLES * period, LOG_LAG_MIN_S)
 
 
 def _window(period: float) -> int:
@@ -74,10 +86,10 @@ def compare_log(
 ) -> dict[str, Any]:
     """Every estimator's sweep on one log against the smoothed reference,
     its Pareto front (noise against lag) and its tuning: the least noisy
-    with at most ``max_delay`` [s] of lag (default :data:`LOG_LAG_SAMPLES`
-    samples), or, where no swept tuning is that close to the reference
-    (``within`` false), the one with the shortest lag."""
-    budget = LOG_LAG_SAMPLES * period if max_delay is None else max_delay
+    with at most ``max_delay`` [s] of lag (default :func:`log_budget`),
+    or, where no swept tuning is that close to the reference (``within``
+    false), the one with the shortest lag."""
+    budget = log_budget(period) if max_delay is None else max_delay
     max_lag = max(LOG_MAX_LAG, math.ceil(3 * budget / period))
     resolution = Encoder(pulses_per_rev).resolution
     reference = smoothed_reference(counts, resolution, period)

@@ -83,7 +83,13 @@ def add_identify_parser(sub: Any, func: Any) -> None:
         "--simulate", action="store_true", help="run the experiments on the simulated joint"
     )
     p.add_argument("--config", metavar="FILE", help="with --simulate: a SimConfig TOML file")
-    p.add_argument("--quick", action="store_true", help="with --simulate: shorter experiments")
+    p.add_argument(
+        "--quick",
+        action="store_true",
+        help="with --simulate: shorter experiments: 8 speeds (not --n-speeds), 0.3 s averages "
+        "(so the slowest default speed, 25 counts per average, is 3.3 times the full run's) "
+        "and 1 s ripple scans",
+    )
     p.add_argument(
         "--speeds",
         metavar="V,V,...",
@@ -95,15 +101,16 @@ def add_identify_parser(sub: Any, func: Any) -> None:
         type=float,
         metavar="V",
         help="with --simulate: slowest default speed [rad/s] (default: 25 encoder counts "
-        "over one averaging time)",
+        "over one averaging time, 1 s or 0.3 s with --quick)",
     )
     p.add_argument(
         "--max-speed",
         type=float,
         metavar="V",
-        help="with --simulate: fastest default speed [rad/s] (default: the speed an open-loop "
-        "torque of half the controller's torque limit holds, or 3 times the breakaway "
-        "torque without a limit)",
+        help="with --simulate: fastest default speed [rad/s] (default: the speed a constant "
+        "torque of half the controller's torque limit reaches in 3 s, or of 3 times the "
+        "torque at which the joint first moves without a limit; at most a quarter turn per "
+        "sample)",
     )
     p.add_argument(
         "--n-speeds",
