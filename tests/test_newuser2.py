@@ -698,3 +698,60 @@ def test_compare_log_takes_encoder_and_period_from_the_config(
     assert run["pulses_per_rev"] == N and run["period"] == T
     code, _, err = run_main([a for a in argv if a not in ("--config", str(path))], capsys)
     assert_refused(code, err, ["--log needs --period, --pulses-per-rev"])
+
+
+def test_a_joint_stuck_the_whole_run_warns_at_the_callers_line() -> None:
+    from encoder_ctrl import JointNeverMovedWarning
+
+    # Table 1's 7.9 N m breakaway on a 0.01 kg m^2 joint with Table 2's gains:
+    # the loop's torque peaks at 3.4 N m and the joint never moves (598 counts RMS).
+    trap = ec.SimConfig.paper().update({"plant.inertia": 0.01}).replace(duration=2.0)
+    with warnings.catch_warnings(record=True) as record:
+        warnings.simplefilter("always")
+        result = ec.simulate(trap)
+    ours = [w for w in record if issubclass(w.category, JointNeverMovedWarning)]
+    assert len(ours) == 1 and ours[0].filename == __file__
+    text = str(ours[0].message)
+    assert "stuck in every one of the 2000 steps" in text
+    assert f"{result.metrics()['max_error_counts']:.0f} counts" in text
+    assert "7.91 N m, Table 1's: plant.friction is not set" in text
+    assert result.metrics()["fraction_stuck"] == 1.0
+    # a friction of one's own: the hint does not say it is unset
+    own = trap.update({"plant.friction": ec.FrictionConfig(0.0, 5.0, 3.0, 40.0)})
+    with pytest.warns(JointNeverMovedWarning) as caught:
+        ec.Simulation(own).run(seconds=1.0, record="none")  # the summary alone decides
+    texts = [str(w.message) for w in caught if issubclass(w.category, JointNeverMovedWarning)]
+    assert len(texts) == 1 and "breakaway Fc + Fs = 8 N m)" in texts[0]
+
+
+def test_the_packages_own_stuck_runs_do_not_warn() -> None:
+    from encoder_ctrl import JointNeverMovedWarning
+    from encoder_ctrl.comparison.closedloop import _runs
+
+    trap = ec.SimConfig.paper().update({"plant.inertia": 0.01}).replace(duration=1.5)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", JointNeverMovedWarning)
+        rigid, _ = _runs(trap)  # simulate() called by the package (compare's closed loop)
+    assert rigid.metrics()["fraction_stuck"] == 1.0
+    with pytest.warns(JointNeverMovedWarning):
+        ec.simulate(trap)  # the same run, called by the user
+
+
+@pytest.mark.parametrize(
+    "config",
+    [
+        ec.SimConfig.paper().replace(duration=1.0),  # moves (stuck a third of the time)
+        # stuck throughout, but shorter than NEVER_MOVED_SECONDS (a first chunk)
+        ec.SimConfig.paper().update({"plant.inertia": 0.01}).replace(duration=0.9),
+        # stuck but held at its target: the reference never leaves it
+        ec.SimConfig.paper().replace(
+            duration=0.5, reference=ec.ReferenceConfig(kind="cosine", amplitude=0.0)
+        ),
+    ],
+)
+def test_a_joint_that_moves_or_is_held_does_not_warn(config: Any) -> None:
+    from encoder_ctrl import JointNeverMovedWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", JointNeverMovedWarning)
+        ec.simulate(config)

@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import copy
 import math
+import os
+import sys
 import warnings
 from typing import Any, cast
 
@@ -232,6 +234,7 @@ class Simulation(_core.Simulation):
             raise
         result = self._result(out)
         _warn_window_at_cap(result, self._config)
+        _warn_never_moved(result, self._config)
         return result
 
     def _result(self, out: dict[str, Any]) -> SimResult:
@@ -243,6 +246,68 @@ class Simulation(_core.Simulation):
             start=out["start"],
             _owned=True,
         )
+
+
+class JointNeverMovedWarning(UserWarning):
+    """A run of :data:`NEVER_MOVED_SECONDS` or more in which the joint was
+    stuck in every step while the reference went :data:`NEVER_MOVED_COUNTS`
+    or more away from it: the torque never broke it away. Given for runs
+    the user starts (``run``, ``simulate``), not for the package's own
+    experiments, whose ramps stick on purpose."""
+
+
+#: :class:`JointNeverMovedWarning` is given for a run of at least this long
+#: [s] in which the joint was stuck in every step while the reference went at
+#: least :data:`NEVER_MOVED_COUNTS` from it: far beyond a stick phase of a
+#: working loop (the paper run's largest error is 52 counts), and longer than
+#: the first chunk of a run stepped in pieces usually is.
+NEVER_MOVED_SECONDS = 1.0
+#: See :data:`NEVER_MOVED_SECONDS` [counts].
+NEVER_MOVED_COUNTS = 100.0
+
+
+def _called_from_the_package() -> bool:
+    """Whether the first caller outside this module is the package's own
+    code (the identification's ramps, a study's runs), whose runs stick on
+    purpose, rather than the user's."""
+    here = os.path.abspath(__file__)
+    frame = sys._getframe(1)
+    while frame is not None and os.path.abspath(frame.f_code.co_filename) == here:
+        frame = frame.f_back  # type: ignore[assignment]
+    return frame is not None and os.path.abspath(frame.f_code.co_filename).startswith(
+        os.path.dirname(here) + os.sep
+    )
+
+
+def _warn_never_moved(result: SimResult, config: SimConfig) -> None:
+    """Warn when the joint was stuck in every step of ``result`` (at least
+    :data:`NEVER_MOVED_SECONDS` long) while the reference went
+    :data:`NEVER_MOVED_COUNTS` or more from it (a user's run only: the
+    package's own experiments stick on purpose)."""
+    summary = result.summary
+    if summary is None or summary.steps == 0 or _called_from_the_package():
+        return
+    m = summary.metrics()
+    long_enough = summary.steps * result.period >= NEVER_MOVED_SECONDS - 1e-9
+    if (
+        m is None
+        or not long_enough
+        or m["fraction_stuck"] < 1.0
+        or m["max_error_counts"] < NEVER_MOVED_COUNTS
+    ):
+        return
+    friction = config.plant.friction
+    breakaway = float(friction.coulomb) + float(friction.static)
+    own = "" if friction != FrictionConfig() else ", Table 1's: plant.friction is not set"
+    warnings.warn(
+        f"the joint was stuck in every one of the {summary.steps} steps while the reference "
+        f"went up to {m['max_error_counts']:.0f} counts from it: the torque never broke it away "
+        f"(breakaway Fc + Fs = {breakaway:g} N m{own}). Check plant.friction, the torque "
+        "limit and the gains (scaled_gains(inertia, period) scales Table 2's to a joint unlike "
+        "the paper's)",
+        JointNeverMovedWarning,
+        stacklevel=_caller_stacklevel(),
+    )
 
 
 def _warn_window_at_cap(result: SimResult, config: SimConfig) -> None:

@@ -228,6 +228,11 @@ fn bad_parameters_name_themselves() {
         Backward::with_storage(R, T, 1, 8, &mut h[..], &mut a[..], &mut b[..]).unwrap_err(),
         Error::Storage
     );
+    // ... the maxima as much as the minima: m entries are one short.
+    assert_eq!(
+        Backward::with_storage(R, T, 1, 8, &mut h[..], &mut b[..], &mut a2[..]).unwrap_err(),
+        Error::Storage
+    );
     assert_eq!(Error::Storage.parameter(), "storage");
     assert_eq!(
         std::format!("{}", Error::MinPulses),

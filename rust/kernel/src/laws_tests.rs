@@ -14,6 +14,15 @@ fn alpha_beta_recursion_by_hand_and_its_ranges() {
     // theta = 4 R, p- = 0, e = 4 R: p = 2 R, v = 8 R.
     assert_eq!(ab.update(104), 8.0 * r);
     assert_eq!((ab.position(), ab.window()), (2.0 * r, 1));
+    // A step with p and v both non-zero: theta = 10 R, p- = 2 R + T 8 R =
+    // 2.5 R, e = 7.5 R: p = 2.5 R + 3.75 R, v = 8 R + 15 R (the prediction
+    // and the innovation each enter with their sign).
+    assert_eq!(ab.update(110), 23.0 * r);
+    assert_eq!(ab.position(), 6.25 * r);
+    // Backwards: theta = 6 R, p- = 6.25 R + 23 R / 16 = 7.6875 R,
+    // e = -1.6875 R: p = 6.84375 R, v = 23 R - 3.375 R.
+    assert_eq!(ab.update(106), 19.625 * r);
+    assert_eq!(ab.position(), 6.84375 * r);
     let mut single = AlphaBeta::<f32>::steady_state(r as f32, t as f32, 0.5, 0.125).unwrap();
     single.update(100);
     assert_eq!(single.update(104), 8.0 * r as f32);
