@@ -309,3 +309,25 @@ def test_cli_identify_simulate_with_config(tmp_path: Path) -> None:
     )
     loaded = SimConfig.from_toml(out / "nominal.toml")
     assert loaded.controller.inertia == pytest.approx(1.1, rel=0.03)
+
+
+def test_ripple_on_a_long_span_is_found() -> None:
+    """A 0.01 rad ripple over 450 rad of travel: the positions' grid was
+    span / 2^16 = 0.0069 rad, too coarse to hold the line (its Nyquist
+    period 0.014 rad), and the ripple was missed (not detected); the grid is
+    now span / 2^20 or the position step, whichever is coarser."""
+    from encoder_ctrl.identify import fit_ripple
+
+    rng = np.random.default_rng(0)
+    period, n = 1e-3, 100_000
+    q, v, tau = [], [], []
+    for speed in (1.0, 2.0, -1.5):  # 4 x the median step: 0.006 rad, below 0.01
+        run = np.arange(n) * speed * period
+        q.append(run)
+        v.append(np.full(n, speed))
+        ripple = 0.5 * np.sin(2 * np.pi * run / 0.01 + 0.3) * np.sign(speed)
+        tau.append(0.2 * speed + 2.64 * np.sign(speed) + ripple + rng.normal(0, 0.05, n))
+    fit = fit_ripple(np.concatenate(q), np.concatenate(tau), np.concatenate(v))
+    assert fit.detected
+    assert fit.period == pytest.approx(0.01, rel=1e-6)
+    assert fit.amplitude == pytest.approx(0.5, rel=0.01)  # 0.05 N m noise over 3e5 samples

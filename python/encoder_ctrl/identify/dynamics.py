@@ -281,7 +281,10 @@ def _spectral_peak(
     of their minimum, so a line must be in every run: a ripple, fixed in
     position, is; a stick-slip cycle, fixed in time, moves with the speed.
     """
-    dq = max(step, span / 2**16)
+    # The grid: the position step, or span / 2^20 on a long span (2^16 was too
+    # coarse there: a 0.01 rad ripple over 450 rad of travel fell beyond the
+    # grid's Nyquist period and was missed). nfft is at most 2^23 points.
+    dq = max(step, span / 2**20)
     nfft = 1 << int(np.ceil(np.log2(4 * (span / dq + 1))))
     freq = np.fft.rfftfreq(nfft, dq)
     band = (freq >= 1 / hi) & (freq <= 1 / lo)
