@@ -12,6 +12,9 @@
 #                                        again after writing tests that kill them
 #   scripts/mutants.sh --names FILE      only the mutants named in FILE, one per
 #                                        line (e.g. mutants_score.py --pending)
+#   ... --kernel                         mutate the kernel crate (rust/kernel) instead,
+#                                        killed by its own and the core's unit tests
+#                                        (the core's estimators and law run on it)
 #   ... --shard K/N                      only shard K of N (round-robin), so a full
 #                                        run can be split across sessions
 #   ... --jobs J                         J builds in parallel (default 1)
@@ -25,14 +28,15 @@
 # counted against the score. The summary prints the score over the others:
 #   killed / (killed + missed - equivalent), timeouts counted as killed.
 #
-# Cost on the 2-core machines: about 3 s per mutant with --jobs 1 (1 s build,
-# 1 s tests, the rest cargo), so a change touching 30 lines takes a minute or
-# two; the whole crate (about 3,800 mutants) about 3 hours, which is why a
-# full run is split into shards and kept out of .ci/run.
+# Cost on the 2-core machines: about 3 s per mutant of the core with --jobs 1
+# when it was measured (1 s build, 1 s tests, the rest cargo; the core's unit
+# tests have grown since: 10-14 s a mutant in December 2026), so a full run is
+# split into shards and kept out of .ci/run. The kernel with --kernel: 463
+# mutants, about 2 s each against its own tests, 14 s against the core's.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-mode=diff base=origin/main jobs=1 shard="" out="" files=()
+mode=diff base=origin/main jobs=1 shard="" out="" files=() kernel=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --base) base="$2"; shift 2 ;;
@@ -41,10 +45,11 @@ while [[ $# -gt 0 ]]; do
     --all) mode=all; shift ;;
     --survivors) mode=survivors; missed="$2/mutants.out/missed.txt"; shift 2 ;;
     --names) mode=survivors; missed="$2"; shift 2 ;;
+    --kernel) kernel=1; shift ;;
     --shard) shard="$2"; shift 2 ;;
     --jobs) jobs="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
-    -h|--help) sed -n '2,30p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,35p' "$0"; exit 0 ;;
     *) echo "mutants.sh: unknown option $1 (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -54,7 +59,13 @@ if ! cargo mutants --version >/dev/null 2>&1; then
   exit 2
 fi
 
+src=rust/core/src
 args=(-p encoder_ctrl --jobs "$jobs" --no-shuffle)
+if [[ $kernel -eq 1 ]]; then
+  src=rust/kernel/src
+  args=(-p encoder_ctrl_kernel --test-package encoder_ctrl_kernel --test-package encoder_ctrl
+        --jobs "$jobs" --no-shuffle)
+fi
 case "$mode" in
   diff)
     if ! git rev-parse --verify -q "$base" >/dev/null; then
@@ -63,9 +74,9 @@ case "$mode" in
     fi
     diff_file="$(mktemp)"
     trap 'rm -f "$diff_file"' EXIT
-    git diff "$base" -- rust/core/src >"$diff_file"
+    git diff "$base" -- "$src" >"$diff_file"
     if [[ ! -s "$diff_file" ]]; then
-      echo "mutants.sh: no change to rust/core/src since $base: nothing to mutate"
+      echo "mutants.sh: no change to $src since $base: nothing to mutate"
       exit 0
     fi
     args+=(--in-diff "$diff_file")

@@ -224,3 +224,34 @@ fn the_law_refuses_each_parameter_by_name() {
     assert_eq!(nominal.sliding(-0.0), 0.0);
     assert_eq!(sgn(f32::NAN), 0.0);
 }
+
+#[test]
+fn clamp_limits_both_sides_and_keeps_what_is_inside() {
+    assert_eq!(clamp(-5.0f64, -1.0, 1.0), -1.0);
+    assert_eq!(clamp(5.0f64, -1.0, 1.0), 1.0);
+    assert_eq!(clamp(0.25f64, -1.0, 1.0), 0.25);
+    assert_eq!(clamp(-1.0f32, -1.0, 1.0), -1.0);
+    assert_eq!(clamp(-0.5f32, -1.0, 1.0), -0.5);
+}
+
+#[test]
+fn the_torque_limit_clips_either_sign() {
+    // A large error either way: the law asks for far more than 2 N m.
+    let nominal = StaticFriction::<f64, Libm>::new(3.67, 2.64, 5.27, 40.0).unwrap();
+    let gains = Gains {
+        torque_limit: Some(2.0),
+        ..paper_gains()
+    };
+    let reference = Reference {
+        position: 0.0,
+        velocity: 0.0,
+        acceleration: 0.0,
+    };
+    let mut law = DecompositionLaw::new(0.76, nominal, 1e-3, gains).unwrap();
+    assert_eq!(law.update(0.5, 0.0, &reference), -2.0); // ahead: pushed back
+    law.reset();
+    assert_eq!(law.update(-0.5, 0.0, &reference), 2.0); // behind: pushed on
+    law.reset();
+    let small = law.update(1e-7, 0.0, &reference);
+    assert!(small.abs() < 2.0 && small != 0.0, "{small}"); // inside: not clipped
+}
