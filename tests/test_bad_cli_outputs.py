@@ -221,10 +221,10 @@ def test_main_reports_interrupts_and_failures_without_traceback(
     status: int,
     words: list[str],
 ) -> None:
-    def fail(*args: object) -> None:
+    def fail(*args: object, **kwargs: object) -> None:
         raise exc
 
-    monkeypatch.setattr(cli_module, "read_counts", fail)
+    monkeypatch.setattr(cli_module, "read_unwrapped_counts", fail)
     code, _, err = run_main(argv_for(good_log), capsys)
     assert code == status
     assert err.startswith("encoder-ctrl: ") and "Traceback" not in err

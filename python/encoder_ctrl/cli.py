@@ -27,9 +27,10 @@ import numpy as np
 import numpy.typing as npt
 
 from encoder_ctrl import _core
-from encoder_ctrl.encoder import Encoder, unwrap_counts
+from encoder_ctrl.encoder import Encoder
 from encoder_ctrl.estimators import BackwardDifference, Estimates
-from encoder_ctrl.logs import read_counts, wrap_message
+from encoder_ctrl.logs import read_counts as read_counts  # kept importable from here
+from encoder_ctrl.logs import read_unwrapped_counts
 
 __all__ = ["main"]
 
@@ -320,16 +321,7 @@ def _cmd_estimate(args: argparse.Namespace) -> int:
             "destroy the counts; give another file"
         )
     with _output(args.output) if to_file else nullcontext(None) as out:
-        counts = read_counts(args.log, args.column)
-        if args.wrap_bits is not None:
-            try:
-                counts = unwrap_counts(counts, args.wrap_bits)
-            except ValueError as e:
-                raise CliError(f"--wrap-bits: {args.log}: {e}") from None
-        else:
-            wrapped = wrap_message(f"{args.log}", counts)
-            if wrapped is not None:
-                raise CliError(wrapped)
+        counts = read_unwrapped_counts(args.log, args.column, args.wrap_bits, where=args.log)
         est = estimator.process(counts)
         _check_finite(args.period, len(counts), est)
         if out is None:

@@ -17,7 +17,13 @@ import numpy.typing as npt
 
 from encoder_ctrl import _core
 
-__all__ = ["read_counts", "read_float_columns", "wrap_message", "wrapped_counter"]
+__all__ = [
+    "read_counts",
+    "read_float_columns",
+    "read_unwrapped_counts",
+    "wrap_message",
+    "wrapped_counter",
+]
 
 Array = npt.NDArray[np.float64]
 
@@ -256,3 +262,24 @@ def wrap_message(where: str, counts: npt.ArrayLike, *, option: bool = True) -> s
         f"{where}: the counts jump by {jump} between lines {k + 1} and {k + 2}, more than "
         f"{share} of a {bits}-bit counter: a wrapping counter? {unwrap}"
     )
+
+
+def read_unwrapped_counts(
+    path: str | Path, column: str, wrap_bits: int | None, *, where: str
+) -> npt.NDArray[np.int64]:
+    """:func:`read_counts`, then the counts of a wrapping ``wrap_bits``-bit
+    counter unwrapped (:func:`encoder_ctrl.unwrap_counts`), or, without
+    ``wrap_bits``, the refusal of a log that looks wrapped
+    (:func:`wrap_message`, starting with ``where``): ``ValueError`` either way."""
+    counts = read_counts(path, column)
+    if wrap_bits is not None:
+        from encoder_ctrl.encoder import unwrap_counts
+
+        try:
+            return unwrap_counts(counts, wrap_bits)
+        except ValueError as e:
+            raise ValueError(f"--wrap-bits: {path}: {e}") from None
+    wrapped = wrap_message(where, counts)
+    if wrapped is not None:
+        raise ValueError(wrapped)
+    return counts

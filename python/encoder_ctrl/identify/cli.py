@@ -21,8 +21,6 @@ from typing import Any
 
 import numpy as np
 
-from encoder_ctrl.logs import wrap_message
-
 __all__ = ["add_identify_parser", "run_identify"]
 
 
@@ -127,7 +125,7 @@ def add_identify_parser(sub: Any, func: Any) -> None:
 
 def _from_log(args: argparse.Namespace, error: type[Exception]) -> Any:
     from encoder_ctrl.identify.result import from_samples
-    from encoder_ctrl.logs import read_counts, read_float_columns
+    from encoder_ctrl.logs import read_float_columns, read_unwrapped_counts
 
     if args.torque is None:
         raise error("identify LOG.csv: --torque COL is required")
@@ -165,18 +163,12 @@ def _from_log(args: argparse.Namespace, error: type[Exception]) -> Any:
             )
             named = options.get(parameter) if parameter is not None else None
             raise error(f"{named}: {e}" if named else str(e)) from None
-        counts = read_counts(args.log, args.counts)
-        if args.wrap_bits is not None:
-            from encoder_ctrl.encoder import unwrap_counts
-
-            try:
-                counts = unwrap_counts(counts, args.wrap_bits)
-            except ValueError as e:
-                raise error(f"--wrap-bits: {args.log}: {e}") from None
-        else:
-            wrapped = wrap_message(f"identify --counts: {args.log}", counts)
-            if wrapped is not None:
-                raise error(wrapped)
+        try:
+            counts = read_unwrapped_counts(
+                args.log, args.counts, args.wrap_bits, where=f"identify --counts: {args.log}"
+            )
+        except ValueError as e:
+            raise error(str(e)) from None
         torque = read_float_columns(args.log, [args.torque])[args.torque]
         velocity = est.process(counts).velocity
     if args.standstill is not None and not (np.isfinite(args.standstill) and args.standstill >= 0):
