@@ -249,11 +249,11 @@ class Simulation(_core.Simulation):
 
 
 class JointNeverMovedWarning(UserWarning):
-    """A run of :data:`NEVER_MOVED_SECONDS` or more in which the joint was
-    stuck in every step while the reference went :data:`NEVER_MOVED_COUNTS`
-    or more away from it: the torque never broke it away. Given for runs
-    the user starts (``run``, ``simulate``), not for the package's own
-    experiments, whose ramps stick on purpose."""
+    """A run of 1 s or more (``NEVER_MOVED_SECONDS``) in which the joint was
+    stuck in every step while the reference went 100 counts or more
+    (``NEVER_MOVED_COUNTS``) away from it: the torque never broke it away.
+    Given for runs the user starts (``run``, ``simulate``), not for the
+    package's own experiments, whose ramps stick on purpose."""
 
 
 #: :class:`JointNeverMovedWarning` is given for a run of at least this long
