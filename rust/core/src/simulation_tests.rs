@@ -282,3 +282,112 @@ fn a_sample_instant_is_shown_without_the_products_rounding_noise() {
     assert_eq!(super::seconds_shown(1.000_000_000_4), "1");
     assert_eq!(super::seconds_shown(1.234_567_891), "1.234567891");
 }
+
+/// The loop written out with a queue of `d` torques: the records' torque is
+/// the one computed `d` samples earlier (zero before the first arrives).
+#[test]
+fn a_delayed_drive_applies_each_torque_d_samples_later() {
+    let config = Config::paper();
+    for d in [1usize, 3] {
+        let mut sim = Simulation::from_config(&config)
+            .unwrap()
+            .with_delay(d as i64)
+            .unwrap();
+        assert_eq!(sim.delay_steps(), d);
+        let parts = config.build().unwrap();
+        let (encoder, mut estimator, mut controller, mut plant, reference, period) = (
+            parts.encoder,
+            parts.estimator,
+            parts.controller,
+            parts.plant,
+            parts.reference,
+            parts.period,
+        );
+        let mut origin = None;
+        let mut queue = VecDeque::new();
+        let mut moved = false;
+        // 300 steps: with a delay, Table 2's loop chatters into a Zeno-like
+        // stop later on (at 0.367 s for one of these delays), not this test's point.
+        for k in 0..300u64 {
+            let record = sim.step().unwrap();
+            let t = k as f64 * period;
+            let count = encoder.count_in_range(plant.position()).unwrap();
+            let theta = count as f64 * encoder.resolution();
+            let v = estimator.update_sample(&Sample {
+                count,
+                edge_time: None,
+            });
+            let r = match &reference {
+                AnyReference::Cosine(c) => c.at_from(t, &mut origin),
+                other => other.at(t),
+            };
+            queue.push_back(controller.update(theta, v, &r));
+            let applied = if queue.len() > d {
+                queue.pop_front().unwrap()
+            } else {
+                0.0
+            };
+            assert_eq!(
+                record.torque.to_bits(),
+                applied.to_bits(),
+                "d = {d}, k = {k}"
+            );
+            assert_eq!(record.position.to_bits(), plant.position().to_bits());
+            moved |= applied != 0.0;
+            plant.step_in_loop(applied, period).unwrap();
+        }
+        assert!(moved);
+    }
+}
+
+/// A step that may stop midway but fails for its own reason reports that
+/// failure: only a stop that was heard is turned into an interruption.
+#[test]
+fn a_long_step_that_fails_reports_its_own_error() {
+    let mut config = Config::paper();
+    config.plant.integrator = IntegratorConfig::Rk4(Rk4Config {
+        substeps: crate::chunks::INSIDE_EVERY as i64,
+    });
+    config.plant.velocity = 1e14; // the first step leaves the encoder's range
+    let mut sim = Simulation::from_config(&config).unwrap();
+    assert!(sim.plant.stops_midway());
+    let failure = sim.run_with(3, Recording::All, &mut || true).unwrap_err();
+    assert!(
+        failure
+            .error
+            .to_string()
+            .contains("left the encoder's range"),
+        "{}",
+        failure.error
+    );
+    assert_eq!(failure.output.summary.steps, 1);
+}
+
+/// A torque that is not finite (here from an error pole of 1e200, whose
+/// square overflows) fails the step that computes it, under a delay too: it
+/// is never queued to fail `d` samples later.
+#[test]
+fn a_non_finite_torque_fails_where_it_is_computed_under_a_delay() {
+    for delay in [0i64, 2] {
+        let enc = Encoder::ideal(1000).unwrap();
+        let est = Euler::new(enc.resolution(), 1e-3).unwrap();
+        let plant = build_plant(1.0, FrictionParams::paper(), plant_config()).unwrap();
+        let mut sim = Simulation::new(
+            enc,
+            AnyEstimator::Euler(est),
+            AnyController::Pd(PdController::new(1.0, 1e200, None).unwrap()),
+            plant,
+            AnyReference::Ramp(RampReference::new(0.0, 1.0).unwrap()),
+            1e-3,
+        )
+        .unwrap()
+        .with_delay(delay)
+        .unwrap();
+        let e = sim.step().unwrap_err();
+        assert!(
+            e.to_string().contains("non-finite torque"),
+            "delay {delay}: {e}"
+        );
+        assert_eq!(sim.step_index(), 0);
+    }
+}
