@@ -124,6 +124,9 @@ mod tests {
     use super::*;
     use crate::config::{FrictionConfig, PlantConfig, StaticFrictionConfig};
 
+    /// See `a_viscous_mass_follows_the_exact_solution_to_the_schemes_order`.
+    const VISCOUS_BOUND: f64 = 1e-6;
+
     /// A frictionless mass of inertia `m` behind a torque loop of `f` Hz.
     fn free_mass(m: f64, f: f64) -> crate::plant::Plant {
         PlantConfig {
@@ -204,6 +207,70 @@ mod tests {
     }
 
     #[test]
+    fn the_first_moments_series_is_exact_to_rounding() {
+        // r(x) = sum_n (-x)^n / (n + 2)!, 30 terms, against the 7-term series
+        // used below x = 0.01: its truncation, x^7 / 9!, is below 1e-19 there,
+        // so the two agree to rounding (4 ulp of r ~ 1/2).
+        for &x in &[1e-6, 1e-3, 0.005, 0.0099] {
+            let (mut term, mut sum) = (0.5f64, 0.0f64);
+            for n in 0..30 {
+                sum += term;
+                term *= -x / (n as f64 + 3.0);
+            }
+            let (_, r) = moments(x);
+            assert!(
+                (r - sum).abs() <= 4.0 * f64::EPSILON * sum,
+                "x {x}: {r} vs {sum}"
+            );
+        }
+    }
+
+    /// The largest velocity error over 20 steps of a mass with viscous
+    /// friction `b` behind a loop of `f` Hz, against the exact solution of
+    /// `M v' = tau (1 - e^-at) - B v` from rest.
+    fn viscous_error(f: f64, b: f64) -> f64 {
+        let (m, tau, dt) = (0.76, 10.0, 1e-3);
+        let a = std::f64::consts::TAU * f;
+        let mut plant = PlantConfig {
+            inertia: m,
+            friction: FrictionConfig::Static(StaticFrictionConfig {
+                viscous: b,
+                coulomb: 0.0,
+                r#static: 0.0,
+                stribeck: 0.0,
+            }),
+            ripple_amplitude: Some(0.0),
+            torque_bandwidth_hz: Some(f),
+            ..PlantConfig::default()
+        }
+        .build("")
+        .unwrap();
+        let beta = b / m;
+        let mut worst: f64 = 0.0;
+        for k in 1..=20 {
+            plant.step(tau, dt).unwrap();
+            let t = k as f64 * dt;
+            let v = tau / b * -(-beta * t).exp_m1()
+                - tau / m * ((-a * t).exp() - (-beta * t).exp()) / (beta - a);
+            worst = worst.max((plant.velocity() - v).abs() / v.abs());
+        }
+        worst
+    }
+
+    #[test]
+    fn a_viscous_mass_follows_the_exact_solution_to_the_schemes_order() {
+        // The two levels match the exponential's integral and first moment on
+        // each sub-interval; with a viscous force the shape inside it is left
+        // (module docs). Measured when written: 1.0e-9 to 1.0e-7 relative (the
+        // largest at B = 20, 159 Hz); the bound is 10 times that, so that a
+        // coarser partition of the step fails it.
+        for &(f, b) in &[(30.0, 2.0), (159.0, 2.0), (159.0, 20.0), (1000.0, 20.0)] {
+            let e = viscous_error(f, b);
+            assert!(e <= VISCOUS_BOUND, "f {f}, B {b}: {e:e}");
+        }
+    }
+
+    #[test]
     fn sub_intervals_are_few_whatever_the_bandwidth() {
         for &f in &[1.0, 1e3, 24e3, 1e6, 1e9, 1e15] {
             let l = TorqueLoop::new(f).unwrap();
@@ -219,6 +286,31 @@ mod tests {
             assert!(n <= 2 * MAX_PIECES, "f {f}: {n} holds");
             assert!((total - 1e-3).abs() <= 1e-15);
             assert!((d + (-l.rate * 1e-3).exp()).abs() <= 1e-12);
+        }
+        // The partition is the documented one: x_i = theta e^{a t_i / 3}, each
+        // sub-interval held in two halves, the last taking the rest.
+        for &f in &[100.0, 1e3, 1e4] {
+            let l = TorqueLoop::new(f).unwrap();
+            let mut holds = vec![];
+            l.split::<()>(1.0, -1.0, 1e-3, |_, h| {
+                holds.push(h);
+                Ok(())
+            })
+            .unwrap();
+            let mut t = 0.0;
+            for (i, pair) in holds.chunks(2).enumerate() {
+                assert_eq!(pair[0], pair[1], "f {f}: halves of sub-interval {i}");
+                let h = 2.0 * pair[0];
+                if 2 * (i + 1) < holds.len() {
+                    let want = THETA / l.rate * (l.rate * t / 3.0).exp();
+                    assert!(
+                        (h - want).abs() <= 1e-12 * want,
+                        "f {f}, {i}: {h} vs {want}"
+                    );
+                }
+                t += h;
+            }
+            assert!((t - 1e-3).abs() <= 1e-15, "f {f}");
         }
         // A reached command: one interval at the command.
         let l = TorqueLoop::new(100.0).unwrap();
