@@ -127,12 +127,13 @@ mod tests {
     /// See `a_viscous_mass_follows_the_exact_solution_to_the_schemes_order`.
     const VISCOUS_BOUND: f64 = 1e-6;
 
-    /// A frictionless mass of inertia `m` behind a torque loop of `f` Hz.
-    fn free_mass(m: f64, f: f64) -> crate::plant::Plant {
+    /// A mass of inertia `m` with viscous friction `b` alone (0: a free
+    /// mass) behind a torque loop of `f` Hz.
+    fn mass(m: f64, f: f64, b: f64) -> crate::plant::Plant {
         PlantConfig {
             inertia: m,
             friction: FrictionConfig::Static(StaticFrictionConfig {
-                viscous: 0.0,
+                viscous: b,
                 coulomb: 0.0,
                 r#static: 0.0,
                 stribeck: 0.0,
@@ -177,7 +178,7 @@ mod tests {
         for &f in &[10.0, 159.0, 1000.0, 1e5] {
             let (m, tau, dt) = (0.76, 10.0, 1e-3);
             let a = std::f64::consts::TAU * f;
-            let mut plant = free_mass(m, f);
+            let mut plant = mass(m, f, 0.0);
             let mut steps = 0usize;
             for k in 1..=20 {
                 let before = plant.applied_torque();
@@ -231,20 +232,7 @@ mod tests {
     fn viscous_error(f: f64, b: f64) -> f64 {
         let (m, tau, dt) = (0.76, 10.0, 1e-3);
         let a = std::f64::consts::TAU * f;
-        let mut plant = PlantConfig {
-            inertia: m,
-            friction: FrictionConfig::Static(StaticFrictionConfig {
-                viscous: b,
-                coulomb: 0.0,
-                r#static: 0.0,
-                stribeck: 0.0,
-            }),
-            ripple_amplitude: Some(0.0),
-            torque_bandwidth_hz: Some(f),
-            ..PlantConfig::default()
-        }
-        .build("")
-        .unwrap();
+        let mut plant = mass(m, f, b);
         let beta = b / m;
         let mut worst: f64 = 0.0;
         for k in 1..=20 {
