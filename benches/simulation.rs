@@ -22,6 +22,8 @@
 //!   estimates against the reference (reference included), `encoder` its
 //!   positions, `recording` its 8000 records pushed into fresh columns.
 //!   The parts add up to about `paper_run_8s` (the loop itself is the rest).
+//!   `plant_lanes`: the plants of four runs side by side, as the batch steps
+//!   them (divide by 4 x 8000).
 //! * `batch` — [`run_batch`] of 64 paper runs of 8 s (seeds 0..64, metrics
 //!   only, no records) on 1 and 2 threads; divan's throughput is run-steps
 //!   per second (64 x 8000 items): divide 8000 by it for seconds per run,
@@ -148,6 +150,32 @@ mod split {
                 p.step(tau, parts.period).unwrap();
             }
             p.position()
+        });
+    }
+
+    /// The plants of four runs stepped side by side (`step_lanes`, what
+    /// the batch does), lane `l` under the run's torques shifted by `l`
+    /// quarters of the run (so the lanes differ): divide by 4 x 8000 for
+    /// ns per plant step, against `plant/taylor`.
+    #[divan::bench(sample_count = 40)]
+    fn plant_lanes(b: Bencher) {
+        let (rec, parts) = recorded("taylor");
+        let n = rec.torque.len();
+        let torques: Vec<[f64; 4]> = (0..n)
+            .map(|k| std::array::from_fn(|l| rec.torque[(k + l * n / 4) % n]))
+            .collect();
+        b.bench_local(|| {
+            let mut plants: [_; 4] = std::array::from_fn(|_| parts.plant.clone());
+            let mut errors: [Option<encoder_ctrl::error::CoreError>; 4] = Default::default();
+            for tau in &torques {
+                let mut it = plants.iter_mut();
+                encoder_ctrl::plant::step_lanes(
+                    std::array::from_fn(|l| Some((it.next().unwrap(), tau[l], parts.period))),
+                    &mut errors,
+                );
+            }
+            assert!(errors.iter().all(Option::is_none));
+            plants[0].position()
         });
     }
 

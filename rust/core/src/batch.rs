@@ -22,10 +22,13 @@ use std::time::Duration;
 
 use rayon::prelude::*;
 
+use crate::chunks::Pacer;
 use crate::config::Config;
 use crate::error::{CoreError, CoreResult};
+use crate::plant::step_lanes_in_loop;
+use crate::records::StepRecord;
 pub use crate::simulation::CHECK_EVERY;
-use crate::simulation::{Recording, Simulation};
+use crate::simulation::{non_finite_torque, Recording, Simulation};
 use crate::summary::Summary;
 
 /// What one run of a batch gave.
@@ -90,16 +93,14 @@ pub fn run_batch(
     let rows = std::thread::scope(|scope| {
         let (stop, done) = (&stop, &done);
         scope.spawn(move || {
-            let rows = pool.install(|| {
+            let rows: Vec<Option<BatchRow>> = pool.install(|| {
                 configs
-                    .par_iter()
-                    .map(|config| {
+                    .par_chunks(LANES)
+                    .flat_map_iter(|pack| {
                         if stop.load(Ordering::Relaxed) {
-                            return None;
+                            return vec![None; pack.len()];
                         }
-                        let row = run_one(config, &mut || !stop.load(Ordering::Relaxed));
-                        done.fetch_add(1, Ordering::Relaxed);
-                        row
+                        run_pack(pack, &mut || !stop.load(Ordering::Relaxed), done)
                     })
                     .collect()
             });
@@ -134,13 +135,31 @@ pub fn run_batch(
         .collect())
 }
 
-/// One configuration run for its duration; `None` when interrupted.
-fn run_one(config: &Config, keep_going: &mut dyn FnMut() -> bool) -> Option<BatchRow> {
-    let failed = |error| BatchRow {
+/// Runs a pack steps side by side ([`crate::plant::step_lanes`]).
+pub const LANES: usize = 4;
+
+/// A row that failed before any step.
+fn failed(error: CoreError) -> BatchRow {
+    BatchRow {
         steps: 0,
         metrics: None,
         error: Some(error),
-    };
+    }
+}
+
+/// The row of a run's summary, ended by `error` if any.
+fn row(summary: &Summary, resolution: f64, error: Option<CoreError>) -> BatchRow {
+    BatchRow {
+        steps: summary.steps,
+        metrics: summary
+            .metrics(resolution)
+            .map(|m| m.into_iter().map(|(_, v)| v).collect()),
+        error,
+    }
+}
+
+/// One configuration run for its duration; `None` when interrupted.
+fn run_one(config: &Config, keep_going: &mut dyn FnMut() -> bool) -> Option<BatchRow> {
     let mut sim = match Simulation::from_config(config) {
         Ok(sim) => sim,
         Err(e) => return Some(failed(e)),
@@ -150,23 +169,143 @@ fn run_one(config: &Config, keep_going: &mut dyn FnMut() -> bool) -> Option<Batc
         Ok(n) => n,
         Err(e) => return Some(failed(e)),
     };
-    let metrics = |s: &Summary| {
-        s.metrics(resolution)
-            .map(|m| m.into_iter().map(|(_, v)| v).collect())
-    };
     Some(match sim.run_with(steps, Recording::None, keep_going) {
-        Ok(out) => BatchRow {
-            steps: out.summary.steps,
-            metrics: metrics(&out.summary),
-            error: None,
-        },
+        Ok(out) => row(&out.summary, resolution, None),
         Err(failure) if matches!(failure.error, CoreError::Interrupted { .. }) => return None,
-        Err(failure) => BatchRow {
-            steps: failure.output.summary.steps,
-            metrics: metrics(&failure.output.summary),
-            error: Some(failure.error),
-        },
+        Err(failure) => row(&failure.output.summary, resolution, Some(failure.error)),
     })
+}
+
+/// A run of a pack in progress.
+struct Lane {
+    /// Its index in the pack.
+    index: usize,
+    sim: Simulation,
+    steps: u64,
+    summary: Summary,
+    resolution: f64,
+}
+
+/// Up to [`LANES`] configurations, each run for its duration as
+/// [`run_one`] runs it (the same rows, bit for bit), side by side: every
+/// control step of the pack steps each run's loop up to its plant, then
+/// the plants together ([`step_lanes`]), then ends each run's step. A
+/// plant that stops inside a step ([`crate::plant::Plant::stops_midway`],
+/// RK4 on many sub-steps) is run alone by [`run_one`]. `None` rows: not
+/// completed when `keep_going` said stop.
+fn run_pack(
+    configs: &[Config],
+    keep_going: &mut dyn FnMut() -> bool,
+    done: &AtomicUsize,
+) -> Vec<Option<BatchRow>> {
+    let mut rows: Vec<Option<BatchRow>> = vec![None; configs.len()];
+    let mut lanes: [Option<Lane>; LANES] = std::array::from_fn(|_| None);
+    let finish = |rows: &mut Vec<Option<BatchRow>>, index: usize, r: BatchRow| {
+        rows[index] = Some(r);
+        done.fetch_add(1, Ordering::Relaxed);
+    };
+    for (index, config) in configs.iter().enumerate() {
+        let sim = match Simulation::from_config(config) {
+            Ok(sim) => sim,
+            Err(e) => {
+                finish(&mut rows, index, failed(e));
+                continue;
+            }
+        };
+        let steps = match sim.steps_for(config.duration) {
+            Ok(n) => n,
+            Err(e) => {
+                finish(&mut rows, index, failed(e));
+                continue;
+            }
+        };
+        if sim.plant().stops_midway() {
+            match run_one(config, keep_going) {
+                Some(r) => finish(&mut rows, index, r),
+                None => return rows,
+            }
+            continue;
+        }
+        lanes[index] = Some(Lane {
+            index,
+            resolution: sim.encoder().resolution(),
+            summary: sim.empty_summary(),
+            sim,
+            steps,
+        });
+    }
+    let mut pacer = Pacer::new(CHECK_EVERY);
+    let mut started = false;
+    loop {
+        for slot in lanes.iter_mut() {
+            if let Some(lane) = slot.as_ref().filter(|l| l.summary.steps == l.steps) {
+                finish(
+                    &mut rows,
+                    lane.index,
+                    row(&lane.summary, lane.resolution, None),
+                );
+                *slot = None;
+            }
+        }
+        let Some(left) = lanes
+            .iter()
+            .flatten()
+            .map(|l| l.steps - l.summary.steps)
+            .min()
+        else {
+            return rows;
+        };
+        if started && !keep_going() {
+            return rows;
+        }
+        started = true;
+        for _ in 0..left.min(pacer.size()) {
+            let mut begun: [Option<StepRecord>; LANES] = [None; LANES];
+            for (slot, b) in lanes.iter_mut().zip(begun.iter_mut()) {
+                if let Some(lane) = slot {
+                    match lane.sim.begin_step() {
+                        Ok(r) => *b = Some(r),
+                        Err(e) => {
+                            let r = row(&lane.summary, lane.resolution, Some(e));
+                            finish(&mut rows, lane.index, r);
+                            *slot = None;
+                        }
+                    }
+                }
+            }
+            let mut errors: [Option<CoreError>; LANES] = Default::default();
+            {
+                let mut pairs = lanes.iter_mut().zip(&begun);
+                let plants = std::array::from_fn(|_| match pairs.next() {
+                    Some((Some(lane), Some(b))) if b.torque.is_finite() => {
+                        let period = lane.sim.period();
+                        Some((lane.sim.plant_mut(), b.torque, period))
+                    }
+                    _ => None,
+                });
+                step_lanes_in_loop::<LANES>(plants, &mut errors);
+            }
+            for ((slot, b), error) in lanes.iter_mut().zip(begun).zip(errors) {
+                let (Some(lane), Some(b)) = (slot.as_mut(), b) else {
+                    continue;
+                };
+                let stepped = match error {
+                    Some(e) => Err(e),
+                    None if !b.torque.is_finite() => Err(non_finite_torque(b.torque)),
+                    None => Ok(()),
+                };
+                match lane.sim.end_step(b, stepped) {
+                    Ok(r) => lane.summary.add(&r),
+                    Err(e) => {
+                        let r = row(&lane.summary, lane.resolution, Some(e));
+                        finish(&mut rows, lane.index, r);
+                        *slot = None;
+                    }
+                }
+            }
+        }
+        pacer.chunk_done();
+    }
 }
 
 /// Most threads a batch's pool may have: far more than any machine's cores,
@@ -254,6 +393,70 @@ mod tests {
         assert_eq!(one[4].metrics.as_ref().unwrap(), &single);
         assert_ne!(one[3].metrics, one[4].metrics);
         assert_eq!(metric_names().len(), single.len());
+    }
+
+    /// Bits of a row (metrics to the bit, steps, error text).
+    fn row_bits(r: &BatchRow) -> (u64, Option<Vec<u64>>, Option<String>) {
+        (
+            r.steps,
+            r.metrics
+                .as_ref()
+                .map(|m| m.iter().map(|v| v.to_bits()).collect()),
+            r.error.as_ref().map(|e| e.to_string()),
+        )
+    }
+
+    #[test]
+    fn packs_of_mixed_runs_give_each_run_alone() {
+        // Packs mixing every kind a lane steps alone or together: the
+        // paper's loop at other gains, a small joint at 4 kHz, RK4 (10
+        // sub-steps, and 5000, which stops midway so runs alone), LuGre, a
+        // flexible mode, a torque loop, a drive delay, another estimator,
+        // other lengths, and a run that fails midway. Every row is the
+        // row of its configuration run alone, to the bit.
+        use crate::config::{
+            EstimatorConfig, FlexibleConfig, FrictionConfig, IntegratorConfig, LuGreFrictionConfig,
+            Rk4Config, StaticFrictionConfig,
+        };
+        let mut cs = configs(16);
+        cs[1].plant.inertia = 0.01;
+        cs[1].plant.friction = FrictionConfig::Static(StaticFrictionConfig {
+            viscous: 0.01,
+            coulomb: 0.08,
+            r#static: 0.04,
+            stribeck: 50.0,
+        });
+        if let crate::config::ControllerConfig::Decomposition(d) = &mut cs[1].controller {
+            d.inertia = Some(0.01);
+        }
+        cs[1].period = 2.5e-4;
+        cs[2].plant.integrator = IntegratorConfig::Rk4(Rk4Config { substeps: 10 });
+        cs[3].plant.friction = FrictionConfig::LuGre(LuGreFrictionConfig::default());
+        cs[4].plant.flexible = Some(FlexibleConfig::default());
+        cs[5].plant.torque_bandwidth_hz = Some(300.0);
+        cs[6].delay_steps = 2;
+        cs[7].estimator = EstimatorConfig::Kalman(Default::default());
+        cs[8].duration = 0.05;
+        cs[9].duration = 0.35;
+        cs[10].plant.integrator = IntegratorConfig::Rk4(Rk4Config { substeps: 5000 });
+        cs[10].duration = 0.02;
+        if let crate::config::ControllerConfig::Decomposition(d) = &mut cs[11].controller {
+            d.error_pole = 1e6;
+        }
+        cs[12].plant.ripple_amplitude = Some(0.0);
+        cs[13].duration = 0.0;
+        let rows = run_batch(&cs, 2, &mut |_| true).unwrap();
+        assert_eq!(rows.len(), cs.len());
+        for (i, (c, r)) in cs.iter().zip(&rows).enumerate() {
+            let alone = run_one(c, &mut || true).unwrap();
+            assert_eq!(row_bits(r), row_bits(&alone), "configs[{i}]");
+        }
+        assert!(rows[11].error.is_some() && rows[11].steps < 200);
+        assert_eq!((rows[8].steps, rows[9].steps, rows[13].steps), (50, 350, 0));
+        assert!(rows
+            .iter()
+            .enumerate()
+            .all(|(i, r)| i == 11 || r.error.is_none()));
     }
 
     #[test]

@@ -22,6 +22,32 @@ pub fn sin_cos_wide(e: f64) -> (f64, f64) {
     )
 }
 
+/// [`sin_cos_wide`] of each of `K` arguments, bit for bit (the same
+/// operations, lane by lane, which the compiler can run side by side).
+#[inline(always)]
+pub fn sin_cos_wide_lanes<const K: usize>(e: [f64; K]) -> ([f64; K], [f64; K]) {
+    let x: [f64; K] = std::array::from_fn(|l| e[l] * e[l]);
+    let s = horner_lanes(&SIN_COEFFICIENTS, x);
+    (
+        std::array::from_fn(|l| e[l] * s[l]),
+        horner_lanes(&COS_COEFFICIENTS, x),
+    )
+}
+
+/// [`exp_wide`] of each of `K` arguments, bit for bit.
+#[inline(always)]
+pub fn exp_wide_lanes<const K: usize>(x: [f64; K]) -> [f64; K] {
+    horner_lanes(&EXP_COEFFICIENTS, x)
+}
+
+/// [`horner`] in each lane.
+#[inline(always)]
+fn horner_lanes<const K: usize>(c: &[f64], x: [f64; K]) -> [f64; K] {
+    c.iter()
+        .rev()
+        .fold([0.0; K], |p, &k| std::array::from_fn(|l| p[l] * x[l] + k))
+}
+
 /// `c[0] + x (c[1] + x (c[2] + ...))`, from the last coefficient in.
 #[inline(always)]
 fn horner(c: &[f64], x: f64) -> f64 {

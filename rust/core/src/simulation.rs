@@ -243,6 +243,20 @@ impl Simulation {
     /// registers and the failure paths are out of line.
     #[inline(always)]
     fn advance(&mut self) -> CoreResult<StepRecord> {
+        let begun = self.begin_step()?;
+        let stepped = if begun.torque.is_finite() {
+            self.plant.step_in_loop(begun.torque, self.period)
+        } else {
+            Err(non_finite_torque(begun.torque))
+        };
+        self.end_step(begun, stepped)
+    }
+
+    /// A step up to the plant: the sample, the estimate, the reference and
+    /// the torque the plant receives this period (the record of the step
+    /// but for the plant's part, which [`Simulation::end_step`] takes).
+    #[inline(always)]
+    pub(crate) fn begin_step(&mut self) -> CoreResult<StepRecord> {
         if let Some(message) = &self.failed {
             return Err(failed_again(message));
         }
@@ -277,15 +291,6 @@ impl Simulation {
         } else {
             self.delayed(computed)
         };
-        let stepped = if torque.is_finite() {
-            self.plant.step_in_loop(torque, self.period)
-        } else {
-            Err(non_finite_torque(torque))
-        };
-        if let Err(e) = stepped {
-            return Err(self.fail(t, e));
-        }
-        self.step += 1;
         Ok(StepRecord {
             t,
             position,
@@ -301,6 +306,28 @@ impl Simulation {
             link_position,
             link_velocity,
         })
+    }
+
+    /// End the step `begun` by [`Simulation::begin_step`] once the plant
+    /// stepped (`stepped`: its result under `begun.torque`, or the
+    /// refusal of a non-finite torque).
+    #[inline(always)]
+    pub(crate) fn end_step(
+        &mut self,
+        begun: StepRecord,
+        stepped: CoreResult<()>,
+    ) -> CoreResult<StepRecord> {
+        if let Err(e) = stepped {
+            return Err(self.fail(begun.t, e));
+        }
+        self.step += 1;
+        Ok(begun)
+    }
+
+    /// The plant, to step it between [`Simulation::begin_step`] and
+    /// [`Simulation::end_step`].
+    pub(crate) fn plant_mut(&mut self) -> &mut Plant {
+        &mut self.plant
     }
 
     /// The torque the drive applies now, `computed` going into its queue.
@@ -519,7 +546,7 @@ fn left_the_encoder(t: f64, position: f64) -> CoreError {
 
 #[cold]
 #[inline(never)]
-fn non_finite_torque(torque: f64) -> CoreError {
+pub(crate) fn non_finite_torque(torque: f64) -> CoreError {
     CoreError::Numerical {
         context: "Simulation.step",
         message: format!("the controller gave a non-finite torque {torque}"),

@@ -97,6 +97,8 @@ pub(crate) mod tests;
 mod torque_loop;
 
 pub use flexible::FlexibleMode;
+pub use taylor::step_lanes;
+pub(crate) use taylor::step_lanes_in_loop;
 
 use crate::chunks::{in_chunks, Stopped, PLANT_CHUNK};
 use crate::config::plant::TaylorIntegrator;

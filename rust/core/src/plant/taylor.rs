@@ -72,13 +72,16 @@
 pub(super) use super::events::first_event;
 use super::model::Model;
 use super::{Anchor, Plant, State};
+use crate::config::{AnyFriction, AnyIntegrator};
 use crate::error::{CoreError, CoreResult};
 use crate::friction::sgn;
-use crate::series::{exp_wide, sin_cos_wide, EXP_WIDE_MAX, ROTATION_WIDE_MAX};
+use crate::series::{
+    exp_wide, exp_wide_lanes, sin_cos_wide, sin_cos_wide_lanes, EXP_WIDE_MAX, ROTATION_WIDE_MAX,
+};
 
 #[path = "taylor_series.rs"]
 mod series;
-use series::Expansion;
+use series::{expand_fast_lanes, Expansion, LaneStarts};
 
 /// Most velocity terms of the fast expansion (degree 8 in time, position 9).
 pub(super) const FAST_ORDER: usize = 8;
@@ -290,7 +293,21 @@ fn piece<const N: usize>(x: &Expansion<N>, s: f64, v0: f64) -> Piece {
 
 impl Plant {
     /// One period of the rigid joint by the Taylor integrator.
+    #[inline]
     pub(super) fn advance_rigid_taylor(&self, tau: f64, dt: f64) -> CoreResult<State> {
+        self.advance_rigid_taylor_with(tau, dt, None)
+    }
+
+    /// [`Plant::advance_rigid_taylor`], its first piece given as `first`
+    /// when it is known already (from the lanes: the piece its first
+    /// expansion gives, from a state not held stuck).
+    #[inline(always)]
+    fn advance_rigid_taylor_with(
+        &self,
+        tau: f64,
+        dt: f64,
+        mut first: Option<Piece>,
+    ) -> CoreResult<State> {
         let m = &self.model;
         let tol = self.tolerance;
         let [mut q, mut v, _, _] = self.state.y;
@@ -320,13 +337,18 @@ impl Plant {
             } else {
                 sgn(v)
             };
-            let a0 = match anchor {
-                Some(a) => a,
-                None => m.anchor(q, v),
-            };
-            let p = match m.expand_fast(q, v, &a0, s, tau, left, tol) {
-                Some(x) => piece(&x, s, v),
-                None => piece(&m.expand_full(q, v, &a0, s, tau, left, tol), s, v),
+            let p = match first.take() {
+                Some(p) => p,
+                None => {
+                    let a0 = match anchor {
+                        Some(a) => a,
+                        None => m.anchor(q, v),
+                    };
+                    match m.expand_fast(q, v, &a0, s, tau, left, tol) {
+                        Some(x) => piece(&x, s, v),
+                        None => piece(&m.expand_full(q, v, &a0, s, tau, left, tol), s, v),
+                    }
+                }
             };
             (q, v) = (p.q, p.v);
             anchor = None;
@@ -362,17 +384,33 @@ impl Plant {
                 h: 0.0,
             });
         }
-        // The transcendentals at the end give the friction reported now and
-        // start the next step's expansion.
+        Ok(self.sliding_end(q, v))
+    }
+
+    /// The state of the rigid joint sliding at `(q, v)` at the end of a
+    /// period. The transcendentals there give the friction reported now and
+    /// start the next step's expansion.
+    #[inline(always)]
+    fn sliding_end(&self, q: f64, v: f64) -> State {
+        let m = &self.model;
         let near = self
             .state
             .origin
             .and_then(|o| Some((m.anchor_from(&o, q, v)?, o)));
+        self.sliding_state(q, v, near)
+    }
+
+    /// [`Plant::sliding_end`] with the anchor at `(q, v)` from the origin
+    /// (`near`), if it is near enough; else the anchor by libm, a new
+    /// origin.
+    #[inline(always)]
+    fn sliding_state(&self, q: f64, v: f64, near: Option<(Anchor, (f64, f64, Anchor))>) -> State {
+        let m = &self.model;
         let (a, origin) = near.unwrap_or_else(|| {
             let a = m.anchor(q, v);
             (a, (q, v, a))
         });
-        Ok(State {
+        State {
             y: [q, v, q, v],
             stuck: false,
             friction: m.friction_at(v, &a),
@@ -381,7 +419,238 @@ impl Plant {
             origin: Some(origin),
             z: 0.0,
             h: 0.0,
-        })
+        }
+    }
+
+    /// Whether [`step_lanes`] takes this plant's steps side by side with
+    /// others': a rigid joint under the static map, by the Taylor
+    /// integrator, behind an ideal torque loop.
+    pub(super) fn lane_ready(&self) -> bool {
+        matches!(self.integrator, AnyIntegrator::Taylor(_))
+            && self.flex.is_none()
+            && self.torque_loop.is_none()
+            && matches!(self.friction_model, AnyFriction::Static(_))
+    }
+}
+
+/// One step of each plant of `lanes` (`Some((plant, torque, dt))`), bit for
+/// bit as [`Plant::step`] steps it, the lanes that slide side by side:
+/// their Taylor expansions ([`expand_fast_lanes`]) and the transcendentals
+/// at their ends (the series of `Model::anchor_from`) go term by term
+/// together. One step's expansion is a chain of dependent multiply-adds,
+/// and several independent chains run in about the time of one. A lane
+/// whose plant is not [`Plant::lane_ready`], or whose period is not one
+/// accepted fast expansion (a longer expansion, a state not finite) is
+/// stepped alone, from where it was; a lane whose expansion stops inside
+/// the period goes on alone from the stop. `None` lanes are left out. A
+/// lane whose step is refused (`torque` not finite, `dt` out of range) or
+/// fails gets its error in `errors`, its plant as it was; the others'
+/// entries are left as they are.
+pub fn step_lanes<const K: usize>(
+    mut lanes: [Option<(&mut Plant, f64, f64)>; K],
+    errors: &mut [Option<CoreError>; K],
+) {
+    const CTX: &str = "Plant.step";
+    for (lane, error) in lanes.iter_mut().zip(errors.iter_mut()) {
+        if let Some((plant, tau, dt)) = lane {
+            let checked = plant
+                .check_dt(CTX, *dt)
+                .and_then(|()| crate::error::require_finite(CTX, "torque", *tau));
+            if let Err(e) = checked {
+                *error = Some(e);
+                *lane = None;
+            }
+        }
+    }
+    step_lanes_in_loop(lanes, errors)
+}
+
+/// [`step_lanes`] for the closed loop, whose torques are finite and whose
+/// period was checked once ([`Plant::check_period`]), as
+/// [`Plant::step_in_loop`] assumes.
+pub(crate) fn step_lanes_in_loop<const K: usize>(
+    lanes: [Option<(&mut Plant, f64, f64)>; K],
+    errors: &mut [Option<CoreError>; K],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX (checked just above).
+        return unsafe { step_lanes_avx(lanes, errors) };
+    }
+    step_lanes_in(lanes, errors)
+}
+
+/// [`step_lanes`] compiled for AVX: each lane operation on four lanes is
+/// one instruction instead of two. The same IEEE operations (no fused
+/// multiply-add), so the same bits.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn step_lanes_avx<const K: usize>(
+    lanes: [Option<(&mut Plant, f64, f64)>; K],
+    errors: &mut [Option<CoreError>; K],
+) {
+    step_lanes_in(lanes, errors)
+}
+
+/// The body of [`step_lanes_in_loop`], compiled into each target.
+#[inline(always)]
+fn step_lanes_in<const K: usize>(
+    mut lanes: [Option<(&mut Plant, f64, f64)>; K],
+    errors: &mut [Option<CoreError>; K],
+) {
+    // A lane stepped alone, its error (if any) kept.
+    let alone = |plant: &mut Plant, tau: f64, dt: f64, error: &mut Option<CoreError>| {
+        if let Err(e) = plant.step_in_loop(tau, dt) {
+            *error = Some(e);
+        }
+    };
+    let mut sliding = [false; K];
+    let mut st = LaneStarts::<K>::default();
+    for (l, lane) in lanes.iter_mut().enumerate() {
+        let Some((plant, tau, dt)) = lane else {
+            continue;
+        };
+        let [q, v, _, _] = plant.state.y;
+        if !plant.lane_ready() {
+            alone(plant, *tau, *dt, &mut errors[l]);
+            continue;
+        }
+        if v == 0.0 && tau.abs() <= plant.state.rest {
+            // Held stuck for the whole period: the state
+            // `advance_rigid_taylor` gives (finite, as the torque is).
+            plant.state = State {
+                y: [q, v, q, v],
+                stuck: true,
+                friction: *tau,
+                rest: plant.state.rest,
+                anchor: None,
+                origin: plant.state.origin,
+                z: 0.0,
+                h: 0.0,
+            };
+            plant.applied = *tau;
+            continue;
+        }
+        // Where `advance_rigid_taylor` starts its first expansion.
+        let m = &plant.model;
+        let a = match plant.state.anchor {
+            Some(a) => a,
+            None => m.anchor(q, v),
+        };
+        sliding[l] = true;
+        st.q0[l] = q;
+        st.v0[l] = v;
+        st.sin[l] = a.sin;
+        st.cos[l] = a.cos;
+        st.stribeck_exp[l] = a.stribeck_exp;
+        st.s[l] = if v == 0.0 { sgn(*tau) } else { sgn(v) };
+        st.tau[l] = *tau;
+        st.h[l] = *dt;
+        st.tol[l] = plant.tolerance;
+        st.inv_motor[l] = m.inv_motor;
+        st.coulomb[l] = m.coulomb;
+        st.viscous[l] = m.viscous;
+        st.static_friction[l] = m.static_friction;
+        st.ripple_amplitude[l] = m.ripple_amplitude;
+        st.stribeck[l] = m.stribeck;
+        st.wavenumber[l] = m.wavenumber;
+    }
+    if !sliding.contains(&true) {
+        return;
+    }
+    let ends = expand_fast_lanes(&st);
+    // Lanes whose period is that one expansion, ending sliding; the others
+    // go alone. Then `sliding_end`'s transcendentals, from each plant's
+    // origin, by the series in every lane.
+    let mut origin_q = [0.0; K];
+    let mut origin_v = [0.0; K];
+    let mut e = [0.0; K];
+    let mut dx = [0.0; K];
+    for l in 0..K {
+        if !sliding[l] {
+            continue;
+        }
+        let Some((plant, tau, dt)) = &mut lanes[l] else {
+            continue;
+        };
+        if ends.order[l] == 0 {
+            sliding[l] = false;
+            alone(plant, *tau, *dt, &mut errors[l]);
+            continue;
+        }
+        if ends.may_stop[l] || ends.v[l] == 0.0 {
+            // The first piece as `advance_rigid_taylor` ends it: a stop
+            // located inside the expansion, or its end.
+            let p = piece(&ends.expansion(l, st.h[l]), st.s[l], st.v0[l]);
+            if p.stopped || p.v == 0.0 {
+                // The rest of the period alone, from that piece.
+                sliding[l] = false;
+                match plant.advance_rigid_taylor_with(*tau, *dt, Some(p)) {
+                    Ok(next)
+                        if next.y.iter().all(|x| x.is_finite()) && next.friction.is_finite() =>
+                    {
+                        plant.state = next;
+                        plant.applied = *tau;
+                    }
+                    _ => alone(plant, *tau, *dt, &mut errors[l]),
+                }
+                continue;
+            }
+            debug_assert!(p.q == ends.q[l] && p.v == ends.v[l]);
+        }
+        if let Some((q0, v0, _)) = plant.state.origin {
+            (origin_q[l], origin_v[l]) = (q0, v0);
+            let m = &plant.model;
+            let (q, v) = (ends.q[l], ends.v[l]);
+            e[l] = m.wavenumber * (q - q0);
+            dx[l] = -m.stribeck * (v - v0) * (v + v0);
+        }
+    }
+    let (sin_e, cos_e) = sin_cos_wide_lanes(e);
+    let exp_dx = exp_wide_lanes(dx);
+    for l in 0..K {
+        if !sliding[l] {
+            continue;
+        }
+        let Some((plant, tau, dt)) = &mut lanes[l] else {
+            continue;
+        };
+        let (q, v) = (ends.q[l], ends.v[l]);
+        let m = &plant.model;
+        // `Model::anchor_from` with the series' values of this lane.
+        let near = plant.state.origin.and_then(|o| {
+            let (_, _, a0) = o;
+            if !(e[l].abs() <= ROTATION_WIDE_MAX && dx[l].abs() <= EXP_WIDE_MAX) {
+                return None;
+            }
+            debug_assert!(o.0 == origin_q[l] && o.1 == origin_v[l]);
+            let (sin, cos) = if m.ripple_amplitude == 0.0 {
+                (0.0, 1.0)
+            } else {
+                let (se, ce) = (sin_e[l], cos_e[l]);
+                (a0.sin * ce + a0.cos * se, a0.cos * ce - a0.sin * se)
+            };
+            let stribeck_exp = if m.static_friction == 0.0 {
+                0.0
+            } else {
+                a0.stribeck_exp * exp_dx[l]
+            };
+            Some((
+                Anchor {
+                    sin,
+                    cos,
+                    stribeck_exp,
+                },
+                o,
+            ))
+        });
+        let next = plant.sliding_state(q, v, near);
+        if next.y.iter().all(|x| x.is_finite()) && next.friction.is_finite() {
+            plant.state = next;
+            plant.applied = *tau;
+        } else {
+            alone(plant, *tau, *dt, &mut errors[l]);
+        }
     }
 }
 
@@ -398,3 +667,7 @@ pub(super) fn too_many_pieces() -> CoreError {
 #[cfg(test)]
 #[path = "taylor_tests.rs"]
 mod tests;
+
+#[cfg(test)]
+#[path = "taylor_lanes_tests.rs"]
+mod lanes_tests;

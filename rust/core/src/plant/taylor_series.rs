@@ -5,8 +5,8 @@
 //! dense output.
 
 use super::{
-    stribeck_resolved, stribeck_sigma, Anchor, Model, FAST, FAST_MIN_ORDER, FAST_ORDER, FULL, INV,
-    MAX_ORDER, MIN_ORDER,
+    stribeck_resolved, stribeck_room, stribeck_sigma, Anchor, Model, FAST, FAST_MIN_ORDER,
+    FAST_ORDER, FULL, INV, MAX_ORDER, MIN_ORDER,
 };
 
 /// The motion over one step as polynomials in `theta = t / h`, `theta` in
@@ -192,6 +192,258 @@ impl Model {
             }
         }
     }
+}
+
+/// Where the steps of `K` lanes start, lane by lane: the arguments of
+/// [`Model::expand_fast`] and the lanes' coefficients. A lane left at zero
+/// everywhere computes zeros (its result is not used).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct LaneStarts<const K: usize> {
+    pub(super) q0: [f64; K],
+    pub(super) v0: [f64; K],
+    pub(super) sin: [f64; K],
+    pub(super) cos: [f64; K],
+    pub(super) stribeck_exp: [f64; K],
+    pub(super) s: [f64; K],
+    pub(super) tau: [f64; K],
+    pub(super) h: [f64; K],
+    pub(super) tol: [f64; K],
+    pub(super) inv_motor: [f64; K],
+    pub(super) coulomb: [f64; K],
+    pub(super) viscous: [f64; K],
+    pub(super) static_friction: [f64; K],
+    pub(super) ripple_amplitude: [f64; K],
+    pub(super) stribeck: [f64; K],
+    pub(super) wavenumber: [f64; K],
+}
+
+impl<const K: usize> Default for LaneStarts<K> {
+    fn default() -> Self {
+        let z = [0.0; K];
+        LaneStarts {
+            q0: z,
+            v0: z,
+            sin: z,
+            cos: z,
+            stribeck_exp: z,
+            s: z,
+            tau: z,
+            h: z,
+            tol: z,
+            inv_motor: z,
+            coulomb: z,
+            viscous: z,
+            static_friction: z,
+            ripple_amplitude: z,
+            stribeck: z,
+            wavenumber: z,
+        }
+    }
+}
+
+/// How the lanes' fast expansions end: each lane's accepted order (0: not
+/// accepted within [`FAST_ORDER`]), and the [`Expansion::end`] and
+/// [`Expansion::may_stop`] of the expansion `expand_fast` gives.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct LaneEnds<const K: usize> {
+    pub(super) order: [usize; K],
+    pub(super) q: [f64; K],
+    pub(super) v: [f64; K],
+    pub(super) may_stop: [bool; K],
+    /// The expansions' terms, `[term][lane]`.
+    pub(super) q_terms: [[f64; K]; FAST],
+    pub(super) v_terms: [[f64; K]; FAST],
+}
+
+impl<const K: usize> LaneEnds<K> {
+    /// Lane `l`'s expansion (accepted: `order[l] > 0`) over `h`.
+    #[inline(always)]
+    pub(super) fn expansion(&self, l: usize, h: f64) -> Expansion<FAST> {
+        Expansion {
+            q: std::array::from_fn(|i| self.q_terms[i][l]),
+            v: std::array::from_fn(|i| self.v_terms[i][l]),
+            h,
+        }
+    }
+}
+
+/// [`Model::expand_fast`] of `K` independent steps at once and how each
+/// ends: each lane's order, end and stop test are bit for bit those of the
+/// expansion `expand_fast` gives for its start, as every lane does the same
+/// operations in the same order (terms past a lane's order count as the
+/// zeros `expand_fast` leaves there). The lanes go term by term together,
+/// so the recurrences' chains of dependent multiply-adds, which one step
+/// alone waits on, run side by side: the reason for computing them this
+/// way. A term is computed while a lane still needs it.
+#[inline(always)]
+#[allow(unused_assignments)]
+pub(super) fn expand_fast_lanes<const K: usize>(st: &LaneStarts<K>) -> LaneEnds<K> {
+    let z = [0.0; K];
+    let mut v = [z; FAST];
+    let mut q = [z; FAST];
+    let mut w = [z; FAST];
+    let mut e = [z; FAST];
+    let mut sn = [z; FAST];
+    let mut cn = [z; FAST];
+    let inv = st.inv_motor;
+    let s = st.s;
+    let accel0 = mul(sub(st.tau, mul(s, st.coulomb)), inv);
+    let bm = mul(st.viscous, inv);
+    let gm = mul(mul(s, st.static_friction), inv);
+    let cm = mul(mul(s, st.ripple_amplitude), inv);
+    let ft = st.stribeck;
+    let h = st.h;
+    let kh = mul(st.wavenumber, h);
+    v[0] = st.v0;
+    q[0] = st.q0;
+    e[0] = st.stribeck_exp;
+    sn[0] = st.sin;
+    cn[0] = st.cos;
+    v[1] = mul(
+        h,
+        sub(
+            sub(sub(accel0, mul(bm, v[0])), mul(gm, e[0])),
+            mul(cm, sn[0]),
+        ),
+    );
+    q[1] = mul(h, v[0]);
+    // `expand_fast`'s term in every lane (the same operations in the
+    // same order).
+    macro_rules! term {
+        ($n:expr) => {{
+            let n: usize = $n;
+            let mut p = z;
+            for j in 1..=(n - 1) / 2 {
+                p = add(p, mul(v[j], v[n - j]));
+            }
+            p = add(p, p);
+            if n % 2 == 0 {
+                p = add(p, mul(v[n / 2], v[n / 2]));
+            }
+            let u = mul(neg(ft), add(p, mul(mul([2.0; K], v[0]), v[n])));
+            let mut pe = z;
+            for j in 1..n {
+                pe = add(pe, mul(w[j], e[n - j]));
+            }
+            w[n] = mul([n as f64; K], u);
+            e[n] = add(mul(pe, [INV[n]; K]), mul(u, e[0]));
+            let mut ps = z;
+            let mut pc = z;
+            for j in 1..n {
+                ps = add(ps, mul(v[j - 1], cn[n - j]));
+                pc = add(pc, mul(v[j - 1], sn[n - j]));
+            }
+            let r = v[n - 1];
+            sn[n] = mul(mul(kh, add(ps, mul(r, cn[0]))), [INV[n]; K]);
+            cn[n] = mul(mul(neg(kh), add(pc, mul(r, sn[0]))), [INV[n]; K]);
+            let c = mul(h, [INV[n + 1]; K]);
+            v[n + 1] = mul(
+                neg(c),
+                add(add(mul(bm, v[n]), mul(gm, e[n])), mul(cm, sn[n])),
+            );
+            q[n + 1] = mul(c, v[n]);
+        }};
+    }
+    term!(1);
+    term!(2);
+    term!(3);
+    term!(4);
+    term!(5);
+    const _: () = assert!(FAST_MIN_ORDER == 6 && FAST_ORDER == 8);
+    // Each lane's order: the first its error control accepts (0: none),
+    // as `expand_fast` tries 6, 7 and 8 in turn.
+    let mut order = [0usize; K];
+    let mut accept = |n: usize, v: &[[f64; K]; FAST]| {
+        // `h (|V_{n-1}| + |V_n|) <= tol` and `stribeck_resolved`, lane by
+        // lane with the same operations.
+        let mut swing_sum = z;
+        for t in &v[1..=n] {
+            swing_sum = std::array::from_fn(|l| swing_sum[l] + t[l].abs());
+        }
+        for l in 0..K {
+            let small = h[l] * (v[n - 1][l].abs() + v[n][l].abs()) <= st.tol[l];
+            let resolved = || {
+                let sum = swing_sum[l];
+                let swing = ft[l] * sum * (2.0 * v[0][l].abs() + sum);
+                swing <= stribeck_room(ft[l], v[0][l], n)
+            };
+            if order[l] == 0 && small && (gm[l] == 0.0 || resolved()) {
+                order[l] = n;
+            }
+        }
+        order.iter().all(|&o| o != 0)
+    };
+    // An expansion of order `n` ends with `Q_{n+1} = h V_n / (n + 1)`, the
+    // value term `n` gives it (when it runs for another lane).
+    let last = |v: &[f64; K], n: usize| mul(mul(h, [INV[n + 1]; K]), *v);
+    if accept(6, &v) {
+        q[7] = last(&v[6], 6);
+    } else {
+        term!(6);
+        if accept(7, &v) {
+            q[8] = last(&v[7], 7);
+        } else {
+            term!(7);
+            q[9] = last(&v[8], 8);
+            accept(8, &v);
+        }
+    }
+    // Each lane's expansion as `expand_fast` leaves it: velocity terms
+    // `0..=n`, position terms `0..=n + 1`, zeros beyond (terms computed
+    // for another lane cleared).
+    for l in 0..K {
+        let n = order[l];
+        for t in v.iter_mut().skip(n + 1) {
+            t[l] = 0.0;
+        }
+        for t in q.iter_mut().skip(n + 2) {
+            t[l] = 0.0;
+        }
+    }
+    // `Expansion::end` and `may_stop`, in every lane.
+    let mut q_sum = z;
+    let mut v_sum = z;
+    for i in (1..FAST).rev() {
+        q_sum = add(q_sum, q[i]);
+        v_sum = add(v_sum, v[i]);
+    }
+    let q1 = add(q[0], q_sum);
+    let v1 = add(v[0], v_sum);
+    let mut r = z;
+    for t in &v[2..] {
+        r = std::array::from_fn(|l| r[l] + t[l].abs());
+    }
+    LaneEnds {
+        order,
+        q: q1,
+        v: v1,
+        may_stop: std::array::from_fn(|l| {
+            let low = (s[l] * v[0][l]).min(s[l] * v1[l]);
+            low <= 2.0 * r[l]
+        }),
+        q_terms: q,
+        v_terms: v,
+    }
+}
+
+#[inline(always)]
+fn add<const K: usize>(a: [f64; K], b: [f64; K]) -> [f64; K] {
+    std::array::from_fn(|l| a[l] + b[l])
+}
+
+#[inline(always)]
+fn sub<const K: usize>(a: [f64; K], b: [f64; K]) -> [f64; K] {
+    std::array::from_fn(|l| a[l] - b[l])
+}
+
+#[inline(always)]
+fn mul<const K: usize>(a: [f64; K], b: [f64; K]) -> [f64; K] {
+    std::array::from_fn(|l| a[l] * b[l])
+}
+
+#[inline(always)]
+fn neg<const K: usize>(a: [f64; K]) -> [f64; K] {
+    std::array::from_fn(|l| -a[l])
 }
 
 /// The Taylor recurrences of the rigid joint (see the module docs), with
