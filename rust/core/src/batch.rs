@@ -261,9 +261,10 @@ fn run_pack(
         started = true;
         for _ in 0..left.min(pacer.size()) {
             let mut begun: [Option<StepRecord>; LANES] = [None; LANES];
+            let mut shared = None;
             for (slot, b) in lanes.iter_mut().zip(begun.iter_mut()) {
                 if let Some(lane) = slot {
-                    match lane.sim.begin_step() {
+                    match lane.sim.begin_step_sharing(&mut shared) {
                         Ok(r) => *b = Some(r),
                         Err(e) => {
                             let r = row(&lane.summary, lane.resolution, Some(e));
@@ -445,6 +446,18 @@ mod tests {
         }
         cs[12].plant.ripple_amplitude = Some(0.0);
         cs[13].duration = 0.0;
+        // Other references in a pack of paper loops: none shares the
+        // others' samples.
+        cs[14].reference =
+            crate::config::ReferenceConfig::Cosine(crate::config::reference::CosineConfig {
+                amplitude: 0.002,
+                ..Default::default()
+            });
+        cs[15].reference =
+            crate::config::ReferenceConfig::Cosine(crate::config::reference::CosineConfig {
+                angular_frequency: 2.0,
+                ..Default::default()
+            });
         let rows = run_batch(&cs, 2, &mut |_| true).unwrap();
         assert_eq!(rows.len(), cs.len());
         for (i, (c, r)) in cs.iter().zip(&rows).enumerate() {

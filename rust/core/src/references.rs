@@ -105,6 +105,14 @@ impl CosineReference {
     pub fn angular_frequency(&self) -> f64 {
         self.angular_frequency
     }
+
+    /// Whether `other` is this reference to the bit (so it gives the same
+    /// samples to the bit; `==` would take `-0.0` for `0.0`).
+    #[inline(always)]
+    pub fn same_bits(&self, other: &CosineReference) -> bool {
+        self.amplitude.to_bits() == other.amplitude.to_bits()
+            && self.angular_frequency.to_bits() == other.angular_frequency.to_bits()
+    }
 }
 
 impl CosineReference {

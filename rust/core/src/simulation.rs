@@ -28,7 +28,7 @@ pub use crate::records::{
     Column, ColumnSchema, ColumnType, RecordBlock, Recorder, Recording, Records, StepRecord,
     STEP_COLUMNS,
 };
-use crate::references::Reference;
+use crate::references::{CosineReference, RefSample, Reference};
 use crate::summary::Summary;
 
 /// Most steps between two `keep_going` checks of [`Simulation::run_with`]
@@ -53,6 +53,21 @@ pub struct RunFailure {
 /// Largest number of steps one `run` accepts (10^9: 11.6 days at 1 kHz and
 /// about 90 GB of records; the memory runs out first on most machines).
 pub const MAX_RUN_STEPS: u64 = 1_000_000_000;
+
+/// A cosine reference's sample at step `step` of period `period` and the
+/// origin it left (`after`): what [`Simulation::begin_step_sharing`] hands
+/// from one loop of a pack to the next. A loop's origin before a step is a
+/// function of its reference, period and step index alone (it starts at
+/// none and only `at_from` moves it, once a step), so the same reference
+/// at the same step of the same period has come from the same origin.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SharedReference {
+    reference: CosineReference,
+    step: u64,
+    period: f64,
+    sample: RefSample,
+    after: Option<(f64, f64, f64)>,
+}
 
 /// The parts of a [`Simulation`] a step changes (to undo a step stopped
 /// midway).
@@ -257,6 +272,54 @@ impl Simulation {
     /// but for the plant's part, which [`Simulation::end_step`] takes).
     #[inline(always)]
     pub(crate) fn begin_step(&mut self) -> CoreResult<StepRecord> {
+        self.begin_step_with(|reference, t, origin| match reference {
+            AnyReference::Cosine(c) => c.at_from(t, origin),
+            other => other.at(t),
+        })
+    }
+
+    /// [`Simulation::begin_step`] for one loop of a pack stepped together:
+    /// a cosine reference the same to the bit as the one `shared` holds, at
+    /// the same step of the same period, gives the same sample and
+    /// moves the origin to the same place ([`SharedReference`]), so the
+    /// first loop of the pack that evaluates it leaves its result in
+    /// `shared` for the others (loops of one sweep mostly share their
+    /// reference, period and step).
+    #[inline(always)]
+    pub(crate) fn begin_step_sharing(
+        &mut self,
+        shared: &mut Option<SharedReference>,
+    ) -> CoreResult<StepRecord> {
+        let (step, period) = (self.step, self.period);
+        self.begin_step_with(|reference, t, origin| match reference {
+            AnyReference::Cosine(c) => {
+                if let Some(s) = shared.as_ref() {
+                    if s.reference.same_bits(c) && s.step == step && s.period == period {
+                        *origin = s.after;
+                        return s.sample;
+                    }
+                }
+                let sample = c.at_from(t, origin);
+                *shared = Some(SharedReference {
+                    reference: *c,
+                    step,
+                    period,
+                    sample,
+                    after: *origin,
+                });
+                sample
+            }
+            other => other.at(t),
+        })
+    }
+
+    /// [`Simulation::begin_step`] with the reference sample at `t` given by
+    /// `reference(reference, t, origin)`.
+    #[inline(always)]
+    fn begin_step_with(
+        &mut self,
+        reference: impl FnOnce(&AnyReference, f64, &mut Option<(f64, f64, f64)>) -> RefSample,
+    ) -> CoreResult<StepRecord> {
         if let Some(message) = &self.failed {
             return Err(failed_again(message));
         }
@@ -278,10 +341,7 @@ impl Simulation {
             edge_time: None,
         };
         let v = self.estimator.update_sample(&sample);
-        let reference = match &self.reference {
-            AnyReference::Cosine(c) => c.at_from(t, &mut self.reference_origin),
-            other => other.at(t),
-        };
+        let reference = reference(&self.reference, t, &mut self.reference_origin);
         let computed = self.controller.update(theta, v, &reference);
         // What the plant receives this period: the torque computed
         // `delay_steps` samples ago (zero until the first one arrives). A
