@@ -236,6 +236,11 @@ fn run_pack(
     }
     let mut pacer = Pacer::new(CHECK_EVERY);
     let mut started = false;
+    // Each lane's step so far (valid where `begun[l]`), and the plants'
+    // errors.
+    let mut records = [StepRecord::default(); LANES];
+    let mut begun = [false; LANES];
+    let mut errors: [Option<CoreError>; LANES] = Default::default();
     loop {
         for slot in lanes.iter_mut() {
             if let Some(lane) = slot.as_ref().filter(|l| l.summary.steps == l.steps) {
@@ -260,47 +265,48 @@ fn run_pack(
         }
         started = true;
         for _ in 0..left.min(pacer.size()) {
-            let mut begun: [Option<StepRecord>; LANES] = [None; LANES];
             let mut shared = None;
-            for (slot, b) in lanes.iter_mut().zip(begun.iter_mut()) {
-                if let Some(lane) = slot {
-                    match lane.sim.begin_step_sharing(&mut shared) {
-                        Ok(r) => *b = Some(r),
-                        Err(e) => {
-                            let r = row(&lane.summary, lane.resolution, Some(e));
-                            finish(&mut rows, lane.index, r);
-                            *slot = None;
-                        }
+            for l in 0..LANES {
+                begun[l] = false;
+                let Some(lane) = &mut lanes[l] else {
+                    continue;
+                };
+                match lane.sim.begin_step_sharing(&mut shared) {
+                    Ok(r) => (records[l], begun[l]) = (r, true),
+                    Err(e) => {
+                        let r = row(&lane.summary, lane.resolution, Some(e));
+                        finish(&mut rows, lane.index, r);
+                        lanes[l] = None;
                     }
                 }
             }
-            let mut errors: [Option<CoreError>; LANES] = Default::default();
             {
-                let mut pairs = lanes.iter_mut().zip(&begun);
-                let plants = std::array::from_fn(|_| match pairs.next() {
-                    Some((Some(lane), Some(b))) if b.torque.is_finite() => {
+                let mut it = lanes.iter_mut().enumerate();
+                let plants = std::array::from_fn(|_| match it.next() {
+                    Some((l, Some(lane))) if begun[l] && records[l].torque.is_finite() => {
                         let period = lane.sim.period();
-                        Some((lane.sim.plant_mut(), b.torque, period))
+                        Some((lane.sim.plant_mut(), records[l].torque, period))
                     }
                     _ => None,
                 });
                 step_lanes_in_loop::<LANES>(plants, &mut errors);
             }
-            for ((slot, b), error) in lanes.iter_mut().zip(begun).zip(errors) {
-                let (Some(lane), Some(b)) = (slot.as_mut(), b) else {
+            for l in 0..LANES {
+                let (Some(lane), true) = (&mut lanes[l], begun[l]) else {
                     continue;
                 };
-                let stepped = match error {
+                let r = &records[l];
+                let stepped = match errors[l].take() {
                     Some(e) => Err(e),
-                    None if !b.torque.is_finite() => Err(non_finite_torque(b.torque)),
+                    None if !r.torque.is_finite() => Err(non_finite_torque(r.torque)),
                     None => Ok(()),
                 };
-                match lane.sim.end_step(b, stepped) {
-                    Ok(r) => lane.summary.add(&r),
+                match lane.sim.end_step_in_place(r, stepped) {
+                    Ok(()) => lane.summary.add(r),
                     Err(e) => {
                         let r = row(&lane.summary, lane.resolution, Some(e));
                         finish(&mut rows, lane.index, r);
-                        *slot = None;
+                        lanes[l] = None;
                     }
                 }
             }

@@ -377,11 +377,22 @@ impl Simulation {
         begun: StepRecord,
         stepped: CoreResult<()>,
     ) -> CoreResult<StepRecord> {
+        self.end_step_in_place(&begun, stepped)?;
+        Ok(begun)
+    }
+
+    /// [`Simulation::end_step`], the record left where it is.
+    #[inline(always)]
+    pub(crate) fn end_step_in_place(
+        &mut self,
+        begun: &StepRecord,
+        stepped: CoreResult<()>,
+    ) -> CoreResult<()> {
         if let Err(e) = stepped {
             return Err(self.fail(begun.t, e));
         }
         self.step += 1;
-        Ok(begun)
+        Ok(())
     }
 
     /// The plant, to step it between [`Simulation::begin_step`] and
