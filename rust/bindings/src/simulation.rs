@@ -1,4 +1,4 @@
-use numpy::{Element, IntoPyArray, PyReadonlyArray1};
+use numpy::{Element, IntoPyArray, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -14,7 +14,7 @@ use crate::{BindResult, Error};
 use encoder_ctrl::chunks::Stopped;
 use encoder_ctrl::config::Config;
 use encoder_ctrl::error::CoreError;
-use encoder_ctrl::records::{Column, Recording, Records, StepRecord};
+use encoder_ctrl::records::{RecordBlock, Recording, Records, StepRecord, STEP_COLUMNS};
 use encoder_ctrl::simulation::{RunOutput, Simulation};
 use encoder_ctrl::summary::Summary;
 
@@ -233,17 +233,28 @@ impl PyRunSummary {
 /// run's output (``start``: the time of its first step).
 fn run_dict<'py>(
     py: Python<'py>,
-    out: RunOutput,
+    out: RunOutput<RecordBlock>,
     resolution: f64,
     start: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
+    // One numpy array takes the block over without a copy; each column is
+    // a view of its row, read as its dtype (the `bool` column, stored as
+    // 0 or 1 in 8 bytes, is the one copied: 1 byte per step).
+    let steps = out.records.steps;
+    let block = out
+        .records
+        .data
+        .into_pyarray(py)
+        .reshape([STEP_COLUMNS.len(), steps])?;
     let columns = PyDict::new(py);
-    for (name, column) in out.records.into_columns() {
-        match column {
-            Column::F64(v) => columns.set_item(name, v.into_pyarray(py))?,
-            Column::I64(v) => columns.set_item(name, v.into_pyarray(py))?,
-            Column::Bool(v) => columns.set_item(name, v.into_pyarray(py))?,
-        }
+    for (i, column) in STEP_COLUMNS.iter().enumerate() {
+        let row = block.as_any().get_item(i)?;
+        let values = if column.dtype == "bool" {
+            row.call_method1("astype", (column.dtype,))?
+        } else {
+            row.call_method1("view", (column.dtype,))?
+        };
+        columns.set_item(column.name, values)?;
     }
     let d = PyDict::new(py);
     d.set_item("columns", columns)?;
@@ -343,7 +354,7 @@ impl PySimulation {
             let empty = RunOutput {
                 records: Default::default(),
                 summary: sim
-                    .run_with(0, recording, &mut || true)
+                    .run_with_block(0, recording, &mut || true)
                     .map_or_else(|failure| failure.output.summary, |out| out.summary),
             };
             let stopped = Stopped {
@@ -360,7 +371,7 @@ impl PySimulation {
         }
         let mut cancelled = false;
         let (result, raised) = interruptible(py, |keep_going| {
-            sim.run_with(steps, recording, &mut || {
+            sim.run_with_block(steps, recording, &mut || {
                 if cancel.swap(false, Ordering::SeqCst) {
                     cancelled = true;
                     return false;

@@ -84,12 +84,18 @@ pub struct ColumnSchema {
 pub trait ColumnType {
     const DTYPE: &'static str;
     fn to_bits(self) -> u64;
+    /// The value of the slot `bits` (`to_bits` undone).
+    fn from_bits(bits: u64) -> Self;
 }
 impl ColumnType for f64 {
     const DTYPE: &'static str = "float64";
     #[inline(always)]
     fn to_bits(self) -> u64 {
         f64::to_bits(self)
+    }
+    #[inline(always)]
+    fn from_bits(bits: u64) -> Self {
+        f64::from_bits(bits)
     }
 }
 impl ColumnType for i64 {
@@ -98,12 +104,20 @@ impl ColumnType for i64 {
     fn to_bits(self) -> u64 {
         self as u64
     }
+    #[inline(always)]
+    fn from_bits(bits: u64) -> Self {
+        bits as i64
+    }
 }
 impl ColumnType for bool {
     const DTYPE: &'static str = "bool";
     #[inline(always)]
     fn to_bits(self) -> u64 {
         u64::from(self)
+    }
+    #[inline(always)]
+    fn from_bits(bits: u64) -> Self {
+        bits != 0
     }
 }
 
@@ -116,7 +130,7 @@ impl ColumnType for bool {
 /// zeroed pages each time (13 separate columns of the paper's 8000 steps
 /// are each small enough for the allocator to hand back to the kernel when
 /// freed, and cost about 160 page faults per run).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct RecordBlock {
     pub steps: usize,
     pub data: Vec<u64>,
@@ -182,7 +196,33 @@ macro_rules! define_records {
             }
         }
 
+        impl BlockKeeper {
+            /// Record `r` as the next of each column.
+            #[inline(always)]
+            fn write(&mut self, r: &StepRecord) {
+                let (len, cap) = (self.len, self.capacity);
+                let data = &mut self.data[..];
+                let mut at = len;
+                $(
+                    data[at] = ColumnType::to_bits(r.$name);
+                    #[allow(unused_assignments)]
+                    { at += cap; }
+                )*
+                self.len = len + 1;
+            }
+        }
+
         impl RecordBlock {
+            /// The columns as [`Records`] (a copy).
+            pub fn to_records(&self) -> Records {
+                let n = self.steps;
+                let mut columns = self.data.chunks_exact(n.max(1));
+                let mut next = || -> &[u64] {
+                    if n == 0 { &[] } else { columns.next().expect("one slot per column") }
+                };
+                Records { $( $name: next().iter().map(|&b| ColumnType::from_bits(b)).collect(), )* }
+            }
+
             /// `n` records, each from the next call of `next`, into one
             /// block; the first error of `next` ends it.
             #[inline]
@@ -228,6 +268,96 @@ impl Records {
     }
 }
 
+/// Where a [`Recorder`] keeps its records: the columns of [`Records`], or
+/// one block ([`BlockKeeper`], giving a [`RecordBlock`]).
+pub trait Keep: Sized {
+    /// What the kept records become at the end of the run (its default:
+    /// none kept).
+    type Kept: Default;
+    /// Room for `n` records, or [`CoreError::OutOfMemory`].
+    fn with_room(n: usize) -> CoreResult<Self>;
+    /// Keep `r` (room for it was made by `with_room`).
+    fn keep(&mut self, r: &StepRecord);
+    /// The records kept so far.
+    fn kept(self) -> Self::Kept;
+}
+
+impl Keep for Records {
+    type Kept = Records;
+    fn with_room(n: usize) -> CoreResult<Self> {
+        let mut records = Records::default();
+        records.try_reserve(n)?;
+        Ok(records)
+    }
+    #[inline]
+    fn keep(&mut self, r: &StepRecord) {
+        self.push(r);
+    }
+    fn kept(self) -> Records {
+        self
+    }
+}
+
+/// Records kept straight into one [`RecordBlock`]: room for `capacity`
+/// records in every column, allocated once (what Python's
+/// `Simulation.run` hands to numpy without a copy).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BlockKeeper {
+    capacity: usize,
+    len: usize,
+    /// Column `i` at `data[i * capacity..]`.
+    data: Vec<u64>,
+}
+
+impl Keep for BlockKeeper {
+    type Kept = RecordBlock;
+    fn with_room(n: usize) -> CoreResult<Self> {
+        let slots = n.checked_mul(STEP_COLUMNS.len());
+        let mut data = Vec::new();
+        match slots.map(|slots| data.try_reserve_exact(slots).map(|()| slots)) {
+            Some(Ok(slots)) => data.resize(slots, 0),
+            _ => {
+                return Err(CoreError::OutOfMemory {
+                    context: "Simulation.run",
+                    bytes: n as u128 * (8 * STEP_COLUMNS.len()) as u128,
+                })
+            }
+        }
+        Ok(BlockKeeper {
+            capacity: n,
+            len: 0,
+            data,
+        })
+    }
+    #[inline]
+    fn keep(&mut self, r: &StepRecord) {
+        debug_assert!(self.len < self.capacity);
+        self.write(r);
+    }
+    /// The block of the records kept: when fewer than the room made (a run
+    /// stopped early), each column moved down to follow the one before.
+    fn kept(mut self) -> RecordBlock {
+        let (len, cap) = (self.len, self.capacity);
+        if len < cap {
+            for i in 1..STEP_COLUMNS.len() {
+                self.data.copy_within(i * cap..i * cap + len, i * len);
+            }
+            self.data.truncate(STEP_COLUMNS.len() * len);
+        }
+        RecordBlock {
+            steps: len,
+            data: self.data,
+        }
+    }
+}
+
+impl RecordBlock {
+    /// Column `i` of [`STEP_COLUMNS`], as the bits of its values.
+    pub fn column_bits(&self, i: usize) -> &[u64] {
+        &self.data[i * self.steps..(i + 1) * self.steps]
+    }
+}
+
 /// Which steps a run records (every step is summarised either way).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Recording {
@@ -241,21 +371,22 @@ pub enum Recording {
 
 /// The records of a run as a [`Recording`] asks: offered every step in
 /// turn, it keeps steps `0, n, 2n, ...` (every step for
-/// [`Recording::All`], none for [`Recording::None`]).
+/// [`Recording::All`], none for [`Recording::None`]), in the columns of
+/// [`Records`] or in one [`RecordBlock`] ([`Keep`]).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Recorder {
+pub struct Recorder<K = Records> {
     /// Keep one step in `every`; `None`: keep none.
     every: Option<u64>,
     /// Steps until the next kept record: a countdown, not a division per step.
     until_record: u64,
-    records: Records,
+    records: K,
 }
 
-impl Recorder {
+impl<K: Keep> Recorder<K> {
     /// A recorder for a run of `steps` steps, with room reserved for every
     /// record it will keep. `Recording::Every(0)` is refused (`record`), and
     /// records too large for the memory are [`CoreError::OutOfMemory`].
-    pub fn new(recording: Recording, steps: u64) -> CoreResult<Recorder> {
+    pub fn new(recording: Recording, steps: u64) -> CoreResult<Recorder<K>> {
         let every = match recording {
             Recording::All => Some(1),
             Recording::None => None,
@@ -269,14 +400,15 @@ impl Recorder {
                 ))
             }
         };
-        let mut records = Records::default();
-        if let Some(n) = every {
-            records.try_reserve(steps.div_ceil(n) as usize)?;
-        }
+        let kept = every.map_or(0, |n| steps.div_ceil(n));
+        let room = usize::try_from(kept).map_err(|_| CoreError::OutOfMemory {
+            context: "Simulation.run",
+            bytes: kept as u128 * std::mem::size_of::<StepRecord>() as u128,
+        })?;
         Ok(Recorder {
             every,
             until_record: 0,
-            records,
+            records: K::with_room(room)?,
         })
     }
 
@@ -285,7 +417,7 @@ impl Recorder {
     pub fn offer(&mut self, r: &StepRecord) {
         if let Some(n) = self.every {
             if self.until_record == 0 {
-                self.records.push(r);
+                self.records.keep(r);
                 self.until_record = n;
             }
             self.until_record -= 1;
@@ -293,13 +425,13 @@ impl Recorder {
     }
 
     /// The records kept so far.
-    pub fn records(&self) -> &Records {
+    pub fn records(&self) -> &K {
         &self.records
     }
 
     /// The records kept.
-    pub fn into_records(self) -> Records {
-        self.records
+    pub fn into_records(self) -> K::Kept {
+        self.records.kept()
     }
 }
 

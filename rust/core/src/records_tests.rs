@@ -88,9 +88,15 @@ fn a_block_holds_the_bits_of_each_column_and_stops_at_an_error() {
 #[test]
 fn the_recorder_keeps_what_the_recording_asks() {
     let kept = |recording: Recording, n: usize| {
-        let mut r = Recorder::new(recording, n as u64).unwrap();
+        let mut r = Recorder::<Records>::new(recording, n as u64).unwrap();
         (0..n).for_each(|k| r.offer(&record(k)));
         assert_eq!(r.records().len(), r.clone().into_records().len());
+        // Kept in one block instead: the same records, bit for bit.
+        let mut b = Recorder::<BlockKeeper>::new(recording, n as u64).unwrap();
+        (0..n).for_each(|k| b.offer(&record(k)));
+        let block = b.into_records();
+        assert_eq!(block.to_records(), r.clone().into_records());
+        assert_eq!(block.data.len(), STEP_COLUMNS.len() * block.steps);
         r.into_records().count
     };
     let counts = |ks: &[usize]| ks.iter().map(|&k| record(k).count).collect::<Vec<_>>();
@@ -101,12 +107,45 @@ fn the_recorder_keeps_what_the_recording_asks() {
     assert_eq!(kept(Recording::Every(20), 10), counts(&[0]));
     assert_eq!(kept(Recording::None, 10), counts(&[]));
     // Room for every record kept, reserved up front.
-    let r = Recorder::new(Recording::Every(4), 10).unwrap();
+    let r = Recorder::<Records>::new(Recording::Every(4), 10).unwrap();
     assert!(r.records().t.capacity() >= 3 && r.records().stuck.capacity() >= 3);
-    let e = Recorder::new(Recording::Every(0), 10).unwrap_err();
-    assert!(e.to_string().contains("record"), "{e}");
-    let e = Recorder::new(Recording::All, u64::MAX / 64).unwrap_err();
-    assert!(matches!(e, CoreError::OutOfMemory { .. }), "{e}");
+    let b = Recorder::<BlockKeeper>::new(Recording::Every(4), 10).unwrap();
+    assert_eq!(b.records().clone().kept().steps, 0);
+    for e in [
+        Recorder::<Records>::new(Recording::Every(0), 10).unwrap_err(),
+        Recorder::<BlockKeeper>::new(Recording::Every(0), 10).unwrap_err(),
+    ] {
+        assert!(e.to_string().contains("record"), "{e}");
+    }
+    for e in [
+        Recorder::<Records>::new(Recording::All, u64::MAX / 64).unwrap_err(),
+        Recorder::<BlockKeeper>::new(Recording::All, u64::MAX / 64).unwrap_err(),
+        Recorder::<BlockKeeper>::new(Recording::All, 1 << 40).unwrap_err(),
+    ] {
+        assert!(matches!(e, CoreError::OutOfMemory { .. }), "{e}");
+    }
     // Recording nothing reserves nothing, however long the run.
-    assert!(Recorder::new(Recording::None, u64::MAX).is_ok());
+    assert!(Recorder::<Records>::new(Recording::None, u64::MAX).is_ok());
+    assert!(Recorder::<BlockKeeper>::new(Recording::None, u64::MAX).is_ok());
+}
+
+#[test]
+fn a_block_of_fewer_records_than_its_room_is_compacted() {
+    // A run stopped after 3 of 7 records: each column follows the last,
+    // the values those of the 3 kept.
+    let mut b = Recorder::<BlockKeeper>::new(Recording::All, 7).unwrap();
+    (0..3).for_each(|k| b.offer(&record(k)));
+    let block = b.into_records();
+    assert_eq!((block.steps, block.data.len()), (3, 3 * STEP_COLUMNS.len()));
+    let records = block.to_records();
+    assert_eq!(records.len(), 3);
+    for k in 0..3 {
+        assert_eq!(records.record(k), record(k));
+    }
+    // Column 3 is the count.
+    assert_eq!(STEP_COLUMNS[3].name, "count");
+    assert_eq!(
+        block.column_bits(3),
+        [0, 1, 2].map(|k| record(k).count as u64)
+    );
 }

@@ -25,8 +25,8 @@ use crate::error::{
 use crate::estimators::{Sample, VelocityEstimator};
 use crate::plant::Plant;
 pub use crate::records::{
-    Column, ColumnSchema, ColumnType, RecordBlock, Recorder, Recording, Records, StepRecord,
-    STEP_COLUMNS,
+    BlockKeeper, Column, ColumnSchema, ColumnType, Keep, RecordBlock, Recorder, Recording, Records,
+    StepRecord, STEP_COLUMNS,
 };
 use crate::references::{CosineReference, RefSample, Reference};
 use crate::summary::Summary;
@@ -36,17 +36,18 @@ use crate::summary::Summary;
 /// checked more often, down to every step ([`crate::chunks::Pacer`]).
 pub const CHECK_EVERY: u64 = 1024;
 
-/// What a run produced: its records and the summary of all its steps.
+/// What a run produced: its records (the columns of [`Records`], or one
+/// [`RecordBlock`]) and the summary of all its steps.
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct RunOutput {
-    pub records: Records,
+pub struct RunOutput<R = Records> {
+    pub records: R,
     pub summary: Summary,
 }
 
 /// A run that stopped early: why, and what it completed.
 #[derive(Debug, Clone, PartialEq)]
-pub struct RunFailure {
-    pub output: RunOutput,
+pub struct RunFailure<R = Records> {
+    pub output: RunOutput<R>,
     pub error: CoreError,
 }
 
@@ -272,27 +273,33 @@ impl Simulation {
     /// but for the plant's part, which [`Simulation::end_step`] takes).
     #[inline(always)]
     pub(crate) fn begin_step(&mut self) -> CoreResult<StepRecord> {
-        self.begin_step_with(|reference, t, origin| match reference {
-            AnyReference::Cosine(c) => c.at_from(t, origin),
-            other => other.at(t),
-        })
+        self.begin_step_with(None)
     }
 
     /// [`Simulation::begin_step`] for one loop of a pack stepped together:
     /// a cosine reference the same to the bit as the one `shared` holds, at
-    /// the same step of the same period, gives the same sample and
-    /// moves the origin to the same place ([`SharedReference`]), so the
-    /// first loop of the pack that evaluates it leaves its result in
-    /// `shared` for the others (loops of one sweep mostly share their
-    /// reference, period and step).
+    /// the same step of the same period, gives the same sample and moves
+    /// the origin to the same place ([`SharedReference`]), so the first
+    /// loop of the pack that evaluates it leaves its result in `shared` for
+    /// the others (loops of one sweep mostly share their reference, period
+    /// and step).
     #[inline(always)]
     pub(crate) fn begin_step_sharing(
         &mut self,
         shared: &mut Option<SharedReference>,
     ) -> CoreResult<StepRecord> {
-        let (step, period) = (self.step, self.period);
-        self.begin_step_with(|reference, t, origin| match reference {
-            AnyReference::Cosine(c) => {
+        self.begin_step_with(Some(shared))
+    }
+
+    /// The reference sample at `t`, from `shared` when it holds this
+    /// loop's ([`Simulation::begin_step_sharing`]).
+    #[inline(always)]
+    fn reference_at(&mut self, t: f64, shared: Option<&mut Option<SharedReference>>) -> RefSample {
+        let origin = &mut self.reference_origin;
+        match (&self.reference, shared) {
+            (AnyReference::Cosine(c), None) => c.at_from(t, origin),
+            (AnyReference::Cosine(c), Some(shared)) => {
+                let (step, period) = (self.step, self.period);
                 if let Some(s) = shared.as_ref() {
                     if s.reference.same_bits(c) && s.step == step && s.period == period {
                         *origin = s.after;
@@ -309,16 +316,16 @@ impl Simulation {
                 });
                 sample
             }
-            other => other.at(t),
-        })
+            (other, _) => other.at(t),
+        }
     }
 
-    /// [`Simulation::begin_step`] with the reference sample at `t` given by
-    /// `reference(reference, t, origin)`.
+    /// [`Simulation::begin_step`], sharing the reference through `shared`
+    /// if given.
     #[inline(always)]
     fn begin_step_with(
         &mut self,
-        reference: impl FnOnce(&AnyReference, f64, &mut Option<(f64, f64, f64)>) -> RefSample,
+        shared: Option<&mut Option<SharedReference>>,
     ) -> CoreResult<StepRecord> {
         if let Some(message) = &self.failed {
             return Err(failed_again(message));
@@ -341,7 +348,7 @@ impl Simulation {
             edge_time: None,
         };
         let v = self.estimator.update_sample(&sample);
-        let reference = reference(&self.reference, t, &mut self.reference_origin);
+        let reference = self.reference_at(t, shared);
         let computed = self.controller.update(theta, v, &reference);
         // What the plant receives this period: the torque computed
         // `delay_steps` samples ago (zero until the first one arrives). A
@@ -474,8 +481,30 @@ impl Simulation {
         recording: Recording,
         keep_going: &mut dyn FnMut() -> bool,
     ) -> Result<RunOutput, Box<RunFailure>> {
+        self.run_keeping::<Records>(steps, recording, keep_going)
+    }
+
+    /// [`Simulation::run_with`], the records kept straight into one
+    /// [`RecordBlock`] (one allocation for every column: what Python's
+    /// `Simulation.run` hands to numpy).
+    pub fn run_with_block(
+        &mut self,
+        steps: u64,
+        recording: Recording,
+        keep_going: &mut dyn FnMut() -> bool,
+    ) -> Result<RunOutput<RecordBlock>, Box<RunFailure<RecordBlock>>> {
+        self.run_keeping::<BlockKeeper>(steps, recording, keep_going)
+    }
+
+    /// [`Simulation::run_with`], the records kept by `K`.
+    fn run_keeping<K: Keep>(
+        &mut self,
+        steps: u64,
+        recording: Recording,
+        keep_going: &mut dyn FnMut() -> bool,
+    ) -> Result<RunOutput<K::Kept>, Box<RunFailure<K::Kept>>> {
         let mut summary = self.empty_summary();
-        let fail = |records: Records, summary: Summary, error: CoreError| {
+        let fail = |records: K::Kept, summary: Summary, error: CoreError| {
             Box::new(RunFailure {
                 output: RunOutput { records, summary },
                 error,
@@ -483,11 +512,11 @@ impl Simulation {
         };
         let steps = match Self::checked_steps(steps.min(i64::MAX as u64) as i64) {
             Ok(n) => n,
-            Err(e) => return Err(fail(Records::default(), summary, e)),
+            Err(e) => return Err(fail(K::Kept::default(), summary, e)),
         };
-        let mut recorder = match Recorder::new(recording, steps) {
+        let mut recorder = match Recorder::<K>::new(recording, steps) {
             Ok(recorder) => recorder,
-            Err(e) => return Err(fail(Records::default(), summary, e)),
+            Err(e) => return Err(fail(K::Kept::default(), summary, e)),
         };
         let mut done = 0u64;
         let mut pacer = Pacer::new(CHECK_EVERY);

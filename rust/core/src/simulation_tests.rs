@@ -391,3 +391,44 @@ fn a_non_finite_torque_fails_where_it_is_computed_under_a_delay() {
         assert_eq!(sim.step_index(), 0);
     }
 }
+
+#[test]
+fn a_run_into_one_block_keeps_what_a_run_into_columns_keeps() {
+    // The same run, its records kept in columns and in one block: the same
+    // records and summary, to the bit, recording all, every 7th or none;
+    // and so for a run interrupted after its first chunk and for one that
+    // fails midway (what each completed).
+    for recording in [Recording::All, Recording::Every(7), Recording::None] {
+        let (mut a, mut b) = (paper(), paper());
+        let columns = a.run_with(3000, recording, &mut || true).unwrap();
+        let block = b.run_with_block(3000, recording, &mut || true).unwrap();
+        assert_eq!(block.records.to_records(), columns.records);
+        assert_eq!(block.summary, columns.summary);
+    }
+    let (mut a, mut b) = (paper(), paper());
+    let columns = a.run_with(5000, Recording::All, &mut || false).unwrap_err();
+    let block = b
+        .run_with_block(5000, Recording::All, &mut || false)
+        .unwrap_err();
+    assert!(matches!(block.error, CoreError::Interrupted { .. }));
+    assert!(block.output.records.steps > 0 && block.output.records.steps < 5000);
+    assert_eq!(block.output.records.to_records(), columns.output.records);
+    let unstable = || {
+        let mut c = Config::paper();
+        if let crate::config::ControllerConfig::Decomposition(d) = &mut c.controller {
+            d.error_pole = 1e6;
+        }
+        c.plant.integrator = IntegratorConfig::Rk4(Rk4Config { substeps: 10 });
+        Simulation::from_config(&c).unwrap()
+    };
+    let columns = unstable()
+        .run_with(200, Recording::All, &mut || true)
+        .unwrap_err();
+    let block = unstable()
+        .run_with_block(200, Recording::All, &mut || true)
+        .unwrap_err();
+    assert_eq!(block.error, columns.error);
+    assert!(block.output.records.steps > 0 && block.output.records.steps < 200);
+    assert_eq!(block.output.records.to_records(), columns.output.records);
+    assert_eq!(block.output.summary, columns.output.summary);
+}
