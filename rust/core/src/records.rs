@@ -201,10 +201,10 @@ macro_rules! define_records {
             #[inline(always)]
             fn write(&mut self, r: &StepRecord) {
                 let (len, cap) = (self.len, self.capacity);
-                let data = &mut self.data[..];
+                let data = self.data.spare_capacity_mut();
                 let mut at = len;
                 $(
-                    data[at] = ColumnType::to_bits(r.$name);
+                    data[at].write(ColumnType::to_bits(r.$name));
                     #[allow(unused_assignments)]
                     { at += cap; }
                 )*
@@ -293,19 +293,23 @@ impl Keep for Records {
     fn keep(&mut self, r: &StepRecord) {
         self.push(r);
     }
+
     fn kept(self) -> Records {
         self
     }
 }
 
 /// Records kept straight into one [`RecordBlock`]: room for `capacity`
-/// records in every column, allocated once (what Python's
-/// `Simulation.run` hands to numpy without a copy).
-#[derive(Debug, Clone, PartialEq)]
+/// records in every column, allocated once and never zeroed (what Python's
+/// `Simulation.run` hands to numpy without a copy; a long run's room, 104
+/// bytes a step, is only touched as the run goes, so a run stopped early
+/// never wrote the rest).
+#[derive(Debug)]
 pub struct BlockKeeper {
     capacity: usize,
     len: usize,
-    /// Column `i` at `data[i * capacity..]`.
+    /// Column `i` at slots `i * capacity..`, of which the first `len`
+    /// written; the vector's own length stays 0 until [`Keep::kept`].
     data: Vec<u64>,
 }
 
@@ -314,8 +318,8 @@ impl Keep for BlockKeeper {
     fn with_room(n: usize) -> CoreResult<Self> {
         let slots = n.checked_mul(STEP_COLUMNS.len());
         let mut data = Vec::new();
-        match slots.map(|slots| data.try_reserve_exact(slots).map(|()| slots)) {
-            Some(Ok(slots)) => data.resize(slots, 0),
+        match slots.map(|slots| data.try_reserve_exact(slots)) {
+            Some(Ok(())) => {}
             _ => {
                 return Err(CoreError::OutOfMemory {
                     context: "Simulation.run",
@@ -334,16 +338,21 @@ impl Keep for BlockKeeper {
         debug_assert!(self.len < self.capacity);
         self.write(r);
     }
+
     /// The block of the records kept: when fewer than the room made (a run
     /// stopped early), each column moved down to follow the one before.
     fn kept(mut self) -> RecordBlock {
         let (len, cap) = (self.len, self.capacity);
         if len < cap {
+            let slots = self.data.spare_capacity_mut();
             for i in 1..STEP_COLUMNS.len() {
-                self.data.copy_within(i * cap..i * cap + len, i * len);
+                slots.copy_within(i * cap..i * cap + len, i * len);
             }
-            self.data.truncate(STEP_COLUMNS.len() * len);
         }
+        // SAFETY: slots `i * len..(i + 1) * len` of every column `i` hold
+        // its `len` written records (moved down above when `len < cap`),
+        // so the first `STEP_COLUMNS.len() * len` slots are initialised.
+        unsafe { self.data.set_len(STEP_COLUMNS.len() * len) };
         RecordBlock {
             steps: len,
             data: self.data,

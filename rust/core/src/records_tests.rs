@@ -110,7 +110,7 @@ fn the_recorder_keeps_what_the_recording_asks() {
     let r = Recorder::<Records>::new(Recording::Every(4), 10).unwrap();
     assert!(r.records().t.capacity() >= 3 && r.records().stuck.capacity() >= 3);
     let b = Recorder::<BlockKeeper>::new(Recording::Every(4), 10).unwrap();
-    assert_eq!(b.records().clone().kept().steps, 0);
+    assert_eq!(b.into_records().steps, 0);
     for e in [
         Recorder::<Records>::new(Recording::Every(0), 10).unwrap_err(),
         Recorder::<BlockKeeper>::new(Recording::Every(0), 10).unwrap_err(),

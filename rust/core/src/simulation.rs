@@ -518,6 +518,8 @@ impl Simulation {
             Ok(recorder) => recorder,
             Err(e) => return Err(fail(K::Kept::default(), summary, e)),
         };
+        let fail_kept =
+            |recorder: Recorder<K>, summary, e| fail(recorder.into_records(), summary, e);
         let mut done = 0u64;
         let mut pacer = Pacer::new(CHECK_EVERY);
         let midway = self.plant.stops_midway();
@@ -527,7 +529,7 @@ impl Simulation {
                     context: "Simulation.run",
                     done,
                 };
-                return Err(fail(recorder.into_records(), summary, e));
+                return Err(fail_kept(recorder, summary, e));
             }
             let chunk_end = (done + pacer.size()).min(steps);
             // A long step asks `keep_going` midway too; one stopped there
@@ -557,7 +559,7 @@ impl Simulation {
                 Ok(())
             });
             if let Err(e) = chunk {
-                return Err(fail(recorder.into_records(), summary, e));
+                return Err(fail_kept(recorder, summary, e));
             }
             pacer.chunk_done();
         }
