@@ -238,21 +238,36 @@ fn run_dict<'py>(
     start: f64,
 ) -> PyResult<Bound<'py, PyAny>> {
     // One numpy array takes the block over without a copy; each column is
-    // a view of its row, read as its dtype (the `bool` column, stored as
-    // 0 or 1 in 8 bytes, is the one copied: 1 byte per step).
+    // a view of its row, read as its dtype, except `bool` columns (stored
+    // as 0 or 1 in 8 bytes), copied into arrays of their own (1 byte per
+    // step). The block is read-only from the start, so that no view of it
+    // can be made writeable again.
     let steps = out.records.steps;
-    let block = out
-        .records
-        .data
-        .into_pyarray(py)
-        .reshape([STEP_COLUMNS.len(), steps])?;
+    let bools: Vec<(usize, Vec<bool>)> = STEP_COLUMNS
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| c.dtype == "bool")
+        .map(|(i, _)| {
+            (
+                i,
+                out.records.column_bits(i).iter().map(|&b| b != 0).collect(),
+            )
+        })
+        .collect();
+    let block = out.records.data.into_pyarray(py);
+    block.call_method1("setflags", (false,))?;
+    let block = block.reshape([STEP_COLUMNS.len(), steps])?;
     let columns = PyDict::new(py);
+    let mut bools = bools.into_iter();
     for (i, column) in STEP_COLUMNS.iter().enumerate() {
-        let row = block.as_any().get_item(i)?;
         let values = if column.dtype == "bool" {
-            row.call_method1("astype", (column.dtype,))?
+            let (_, values) = bools.next().expect("one per bool column");
+            values.into_pyarray(py).into_any()
         } else {
-            row.call_method1("view", (column.dtype,))?
+            block
+                .as_any()
+                .get_item(i)?
+                .call_method1("view", (column.dtype,))?
         };
         columns.set_item(column.name, values)?;
     }
