@@ -12,8 +12,8 @@
 //!
 //! * `paper_run_8s` — the whole 8 s experiment through `run`, records
 //!   included: divide by 8000 for ns per step; `paper_run_block_8s` the same
-//!   through `run_block` (one allocation for the records, what Python's
-//!   `Simulation.run` uses: the figure of docs/performance.rst).
+//!   through `run_block` (one allocation for the records, as Python's
+//!   `Simulation.run` keeps them, without its summary).
 //! * `paper_step` — one `step` per iteration (no records), cycling through
 //!   the experiment.
 //! * `split::*` — the cost split of one 8 s run (divide by 8000): each part
@@ -92,7 +92,7 @@ fn paper_run_8s(b: Bencher, integrator: &str) {
 }
 
 /// The same through `run_block` (one allocation for all columns, as
-/// Python's `Simulation.run`).
+/// Python's `Simulation.run` keeps them).
 #[divan::bench(sample_count = 40, args = INTEGRATORS)]
 fn paper_run_block_8s(b: Bencher, integrator: &str) {
     let fresh = paper(integrator);

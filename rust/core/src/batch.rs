@@ -452,6 +452,11 @@ mod tests {
         }
         cs[12].plant.ripple_amplitude = Some(0.0);
         cs[13].duration = 0.0;
+        // A law whose torque overflows: the run fails at its first step
+        // with the non-finite torque named.
+        if let crate::config::ControllerConfig::Decomposition(d) = &mut cs[0].controller {
+            d.error_pole = 1e200;
+        }
         // Other references in a pack of paper loops: none shares the
         // others' samples.
         cs[14].reference =
@@ -471,11 +476,17 @@ mod tests {
             assert_eq!(row_bits(r), row_bits(&alone), "configs[{i}]");
         }
         assert!(rows[11].error.is_some() && rows[11].steps < 200);
+        let overflow = rows[0]
+            .error
+            .as_ref()
+            .map(|e| e.to_string())
+            .unwrap_or_default();
+        assert!(overflow.contains("non-finite torque"), "{overflow}");
         assert_eq!((rows[8].steps, rows[9].steps, rows[13].steps), (50, 350, 0));
         assert!(rows
             .iter()
             .enumerate()
-            .all(|(i, r)| i == 11 || r.error.is_none()));
+            .all(|(i, r)| i == 0 || i == 11 || r.error.is_none()));
     }
 
     #[test]
@@ -552,6 +563,13 @@ mod tests {
         let e = run_batch(&cs, 2, &mut |_| false).unwrap_err();
         assert!(matches!(e, CoreError::Interrupted { done: 0, .. }), "{e}");
         assert!(t.elapsed() < Duration::from_secs(5));
+        // So for runs whose plant stops inside a step (RK4 on 5000
+        // sub-steps: run alone in their pack), beside the others.
+        cs[1].plant.integrator =
+            crate::config::IntegratorConfig::Rk4(crate::config::Rk4Config { substeps: 5000 });
+        cs[2].plant.integrator = cs[1].plant.integrator.clone();
+        let e = run_batch(&cs, 2, &mut |_| false).unwrap_err();
+        assert!(matches!(e, CoreError::Interrupted { done: 0, .. }), "{e}");
         let e = run_batch(&cs, 0, &mut |_| true).unwrap_err();
         assert!(e.to_string().contains("threads"), "{e}");
     }

@@ -124,6 +124,13 @@ fn the_recorder_keeps_what_the_recording_asks() {
     ] {
         assert!(matches!(e, CoreError::OutOfMemory { .. }), "{e}");
     }
+    // The size refused is the block's: 8 bytes per column per record.
+    match BlockKeeper::with_room(1 << 40) {
+        Err(CoreError::OutOfMemory { bytes, .. }) => {
+            assert_eq!(bytes, (1u128 << 40) * 8 * STEP_COLUMNS.len() as u128)
+        }
+        other => panic!("{other:?}"),
+    }
     // Recording nothing reserves nothing, however long the run.
     assert!(Recorder::<Records>::new(Recording::None, u64::MAX).is_ok());
     assert!(Recorder::<BlockKeeper>::new(Recording::None, u64::MAX).is_ok());
