@@ -457,7 +457,9 @@ mod tests {
         if let crate::config::ControllerConfig::Decomposition(d) = &mut cs[0].controller {
             d.error_pole = 1e200;
         }
-        // Other references in a pack of paper loops: none shares the
+        // Other references in a pack after a paper loop (cs[12]): another
+        // amplitude, then another frequency at that amplitude (each one
+        // field away from the reference shared before it): none shares the
         // others' samples.
         cs[14].reference =
             crate::config::ReferenceConfig::Cosine(crate::config::reference::CosineConfig {
@@ -466,8 +468,8 @@ mod tests {
             });
         cs[15].reference =
             crate::config::ReferenceConfig::Cosine(crate::config::reference::CosineConfig {
+                amplitude: 0.002,
                 angular_frequency: 2.0,
-                ..Default::default()
             });
         let rows = run_batch(&cs, 2, &mut |_| true).unwrap();
         assert_eq!(rows.len(), cs.len());
