@@ -429,7 +429,21 @@ impl Plant {
     /// Hold `torque` over `dt`; refuses a non-finite result.
     #[inline]
     fn hold(&mut self, context: &'static str, torque: f64, dt: f64) -> CoreResult<()> {
-        let next = self.advance(torque, dt)?;
+        let next = self.advance(torque, dt);
+        self.commit(context, torque, dt, next)
+    }
+
+    /// Take `next`, the state after holding `torque` over `dt`, if it was
+    /// computed and is finite; else the error, the state as it was.
+    #[inline(always)]
+    fn commit(
+        &mut self,
+        context: &'static str,
+        torque: f64,
+        dt: f64,
+        next: CoreResult<State>,
+    ) -> CoreResult<()> {
+        let next = next?;
         if next.y.iter().all(|x| x.is_finite()) && next.friction.is_finite() && next.z.is_finite() {
             self.state = next;
             Ok(())

@@ -439,10 +439,10 @@ impl Plant {
 /// at their ends (the series of `Model::anchor_from`) go term by term
 /// together. One step's expansion is a chain of dependent multiply-adds,
 /// and several independent chains run in about the time of one. A lane
-/// whose plant is not [`Plant::lane_ready`], or whose period is not one
-/// accepted fast expansion (a longer expansion, a state not finite) is
-/// stepped alone, from where it was; a lane whose expansion stops inside
-/// the period goes on alone from the stop. `None` lanes are left out. A
+/// whose plant is not [`Plant::lane_ready`], or whose period's first
+/// expansion the fast path does not accept, is stepped alone from where it
+/// was; a lane whose expansion may stop inside the period goes on alone
+/// from its first piece (the stop located, or its end). `None` lanes are left out. A
 /// lane whose step is refused (`torque` not finite, `dt` out of range) or
 /// fails gets its error in `errors`, its plant as it was; the others'
 /// entries are left as they are.
@@ -579,24 +579,17 @@ fn step_lanes_in<const K: usize>(
             continue;
         }
         if ends.may_stop[l] || ends.v[l] == 0.0 {
-            // The first piece as `advance_rigid_taylor` ends it: a stop
-            // located inside the expansion, or its end.
+            // The first piece as `advance_rigid_taylor` ends it (a stop
+            // located inside the expansion, or its end), and the rest of
+            // the period alone from it, kept as `Plant::hold` keeps it.
+            sliding[l] = false;
             let p = piece(&ends.expansion(l, st.h[l]), st.s[l], st.v0[l]);
-            if p.stopped || p.v == 0.0 {
-                // The rest of the period alone, from that piece.
-                sliding[l] = false;
-                match plant.advance_rigid_taylor_with(*tau, *dt, Some(p)) {
-                    Ok(next)
-                        if next.y.iter().all(|x| x.is_finite()) && next.friction.is_finite() =>
-                    {
-                        plant.state = next;
-                        plant.applied = *tau;
-                    }
-                    _ => alone(plant, *tau, *dt, &mut errors[l]),
-                }
-                continue;
+            let next = plant.advance_rigid_taylor_with(*tau, *dt, Some(p));
+            plant.applied = *tau;
+            if let Err(e) = plant.commit("Plant.step", *tau, *dt, next) {
+                errors[l] = Some(e);
             }
-            debug_assert!(p.q == ends.q[l] && p.v == ends.v[l]);
+            continue;
         }
         if let Some((q0, v0, _)) = plant.state.origin {
             (origin_q[l], origin_v[l]) = (q0, v0);
@@ -645,11 +638,9 @@ fn step_lanes_in<const K: usize>(
             ))
         });
         let next = plant.sliding_state(q, v, near);
-        if next.y.iter().all(|x| x.is_finite()) && next.friction.is_finite() {
-            plant.state = next;
-            plant.applied = *tau;
-        } else {
-            alone(plant, *tau, *dt, &mut errors[l]);
+        plant.applied = *tau;
+        if let Err(e) = plant.commit("Plant.step", *tau, *dt, Ok(next)) {
+            errors[l] = Some(e);
         }
     }
 }
