@@ -480,6 +480,24 @@ pub(crate) fn step_lanes_in_loop<const K: usize>(
     step_lanes_in(lanes, errors)
 }
 
+/// How many lane steps took each way through [`step_lanes_in`] on this
+/// thread: the fast path, the continuation from the first piece, and alone
+/// (tests only: a lane sent the slow way gives the same bits, so only this
+/// shows that the fast way is the one taken).
+#[cfg(test)]
+thread_local! {
+    pub(super) static LANE_PATHS: std::cell::Cell<[u64; 3]> = const { std::cell::Cell::new([0; 3]) };
+}
+
+#[cfg(test)]
+fn count_path(path: usize) {
+    LANE_PATHS.with(|c| {
+        let mut n = c.get();
+        n[path] += 1;
+        c.set(n);
+    });
+}
+
 /// [`step_lanes`] compiled for AVX: each lane operation on four lanes is
 /// one instruction instead of two. The same IEEE operations (no fused
 /// multiply-add), so the same bits.
@@ -575,6 +593,8 @@ fn step_lanes_in<const K: usize>(
         };
         if ends.order[l] == 0 {
             sliding[l] = false;
+            #[cfg(test)]
+            count_path(2);
             alone(plant, *tau, *dt, &mut errors[l]);
             continue;
         }
@@ -583,6 +603,8 @@ fn step_lanes_in<const K: usize>(
             // located inside the expansion, or its end), and the rest of
             // the period alone from it, kept as `Plant::hold` keeps it.
             sliding[l] = false;
+            #[cfg(test)]
+            count_path(1);
             let p = piece(&ends.expansion(l, st.h[l]), st.s[l], st.v0[l]);
             let next = plant.advance_rigid_taylor_with(*tau, *dt, Some(p));
             plant.applied = *tau;
@@ -638,6 +660,8 @@ fn step_lanes_in<const K: usize>(
             ))
         });
         let next = plant.sliding_state(q, v, near);
+        #[cfg(test)]
+        count_path(0);
         plant.applied = *tau;
         if let Err(e) = plant.commit("Plant.step", *tau, *dt, Ok(next)) {
             errors[l] = Some(e);

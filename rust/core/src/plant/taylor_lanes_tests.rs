@@ -182,6 +182,7 @@ fn identical_lanes_and_the_closed_loops_torques() {
             .collect()
     };
     let p = plant(|_| {});
+    LANE_PATHS.with(|c| c.set([0; 3]));
     let (slid, stops, _) = agree(
         [
             Some(p.clone()),
@@ -199,6 +200,17 @@ fn identical_lanes_and_the_closed_loops_torques() {
         false,
     );
     assert!(slid > 4 * 4000 && stops > 4 * 100, "{slid} {stops}");
+    // The fast way is the one taken: of the periods that slide, most end
+    // in the lanes; the continuation takes those that may stop, and alone
+    // go those whose fast expansion is not accepted. A lane sent the slow
+    // way gives the same bits, so only this count shows the fast path
+    // working (measured: 91.5 %, 7.9 % and 0.7 %).
+    let [fast, continued, alone] = LANE_PATHS.with(|c| c.get());
+    let all = (fast + continued + alone) as f64;
+    println!("lane paths: fast {fast}, continued {continued}, alone {alone}");
+    assert!(fast as f64 >= 0.85 * all, "{fast} of {all}");
+    assert!(continued as f64 <= 0.12 * all, "{continued} of {all}");
+    assert!(alone as f64 <= 0.02 * all, "{alone} of {all}");
 }
 
 #[test]
