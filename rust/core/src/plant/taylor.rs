@@ -480,10 +480,10 @@ pub(crate) fn step_lanes_in_loop<const K: usize>(
     step_lanes_in(lanes, errors)
 }
 
-/// How many lane steps took each way through [`step_lanes_in`] on this
-/// thread: the fast path, the continuation from the first piece, and alone
-/// (tests only: a lane sent the slow way gives the same bits, so only this
-/// shows that the fast way is the one taken).
+// How many lane steps took each way through `step_lanes_in` on this
+// thread: the fast path, the continuation from the first piece, and alone
+// (tests only: a lane sent the slow way gives the same bits, so only this
+// shows that the fast way is the one taken).
 #[cfg(test)]
 thread_local! {
     pub(super) static LANE_PATHS: std::cell::Cell<[u64; 3]> = const { std::cell::Cell::new([0; 3]) };
