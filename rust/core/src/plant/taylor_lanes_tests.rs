@@ -205,12 +205,16 @@ fn identical_lanes_and_the_closed_loops_torques() {
     // go those whose fast expansion is not accepted. A lane sent the slow
     // way gives the same bits, so only this count shows the fast path
     // working (measured: 91.5 %, 7.9 % and 0.7 %).
+    // The torques are fixed, so the counts are this code's own: 19706,
+    // 1693 and 142 of 21541 when measured; each is held within a few
+    // percent of that (a change that sends lanes another way, more or
+    // fewer, moves them further).
     let [fast, continued, alone] = LANE_PATHS.with(|c| c.get());
-    let all = (fast + continued + alone) as f64;
     println!("lane paths: fast {fast}, continued {continued}, alone {alone}");
-    assert!(fast as f64 >= 0.85 * all, "{fast} of {all}");
-    assert!(continued as f64 <= 0.12 * all, "{continued} of {all}");
-    assert!(alone as f64 <= 0.02 * all, "{alone} of {all}");
+    assert_eq!(fast + continued + alone, 21541);
+    assert!((19500..=19900).contains(&fast), "{fast}");
+    assert!((1600..=1800).contains(&continued), "{continued}");
+    assert!((120..=165).contains(&alone), "{alone}");
 }
 
 #[test]
