@@ -435,17 +435,18 @@ impl Plant {
 
 /// One step of each plant of `lanes` (`Some((plant, torque, dt))`), bit for
 /// bit as [`Plant::step`] steps it, the lanes that slide side by side:
-/// their Taylor expansions ([`expand_fast_lanes`]) and the transcendentals
+/// their Taylor expansions (`expand_fast_lanes`) and the transcendentals
 /// at their ends (the series of `Model::anchor_from`) go term by term
 /// together. One step's expansion is a chain of dependent multiply-adds,
 /// and several independent chains run in about the time of one. A lane
-/// whose plant is not [`Plant::lane_ready`], or whose period's first
+/// whose plant is not a rigid joint under the static map by the Taylor
+/// integrator behind an ideal torque loop, or whose period's first
 /// expansion the fast path does not accept, is stepped alone from where it
 /// was; a lane whose expansion may stop inside the period goes on alone
-/// from its first piece (the stop located, or its end). `None` lanes are left out. A
-/// lane whose step is refused (`torque` not finite, `dt` out of range) or
-/// fails gets its error in `errors`, its plant as it was; the others'
-/// entries are left as they are.
+/// from its first piece (the stop located, or its end). `None` lanes are
+/// left out. A lane whose step is refused (`torque` not finite, `dt` out of
+/// range) or fails gets its error in `errors`, its plant as it was; the
+/// others' entries are left as they are.
 pub fn step_lanes<const K: usize>(
     mut lanes: [Option<(&mut Plant, f64, f64)>; K],
     errors: &mut [Option<CoreError>; K],
