@@ -7,35 +7,8 @@ use super::*;
 use crate::friction::FrictionParams;
 use crate::plant::tests::{
     build_plant, plant_config, rk4_integrator, taylor_integrator, with_substeps, IntegratorConfig,
-    PlantConfig,
+    Numbers, PlantConfig,
 };
-
-/// Deterministic numbers in `[0, 1)` (splitmix64).
-struct Numbers(u64);
-
-impl Numbers {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    /// Log-uniform in `[lo, hi]`.
-    fn log(&mut self, lo: f64, hi: f64) -> f64 {
-        lo * (hi / lo).powf(self.next())
-    }
-    fn sign(&mut self) -> f64 {
-        if self.next() < 0.5 {
-            -1.0
-        } else {
-            1.0
-        }
-    }
-    fn pick(&mut self, values: &[f64]) -> f64 {
-        values[((self.next() * values.len() as f64) as usize).min(values.len() - 1)]
-    }
-}
 
 /// A model from `M, B, Fc, Fs, Ft, w, k = 2 pi / L, phi`.
 #[allow(clippy::too_many_arguments)]

@@ -6,6 +6,7 @@ use crate::config::{
     Config, FlexibleConfig, FrictionConfig, IntegratorConfig, LuGreFrictionConfig, Rk4Config,
     StaticFrictionConfig, TaylorConfig,
 };
+use crate::plant::tests::Numbers;
 
 /// The plant of the paper's configuration as `edit` changes it.
 fn plant(edit: impl FnOnce(&mut Config)) -> Plant {
@@ -31,25 +32,12 @@ fn bits(p: &Plant) -> String {
     format!("{:?} applied {:?}", p.state, p.applied.to_bits())
 }
 
-/// Seeded pseudo-random numbers in `[0, 1)` (SplitMix64).
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 /// A torque sequence of `n` steps around the breakaway `breakaway` [N m]:
 /// a random walk that reverses, holds (sticks) and pushes past the
 /// breakaway (slips), so that the periods cover stick, slip, stops
 /// inside a period and reversals.
 fn torques(seed: u64, n: usize, breakaway: f64) -> Vec<f64> {
-    let mut rng = Rng(seed);
+    let mut rng = Numbers(seed);
     let mut tau = 0.0;
     (0..n)
         .map(|_| {

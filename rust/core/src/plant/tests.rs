@@ -3,6 +3,33 @@
 use super::*;
 pub(crate) use crate::config::{IntegratorConfig, PlantConfig, Rk4Config, TaylorConfig};
 
+/// Deterministic numbers in `[0, 1)` (splitmix64).
+pub(crate) struct Numbers(pub(crate) u64);
+
+impl Numbers {
+    pub(crate) fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Log-uniform in `[lo, hi]`.
+    pub(crate) fn log(&mut self, lo: f64, hi: f64) -> f64 {
+        lo * (hi / lo).powf(self.next())
+    }
+    pub(crate) fn sign(&mut self) -> f64 {
+        if self.next() < 0.5 {
+            -1.0
+        } else {
+            1.0
+        }
+    }
+    pub(crate) fn pick(&mut self, values: &[f64]) -> f64 {
+        values[((self.next() * values.len() as f64) as usize).min(values.len() - 1)]
+    }
+}
+
 /// Table 1's joint without the position-dependent friction, built from
 /// `config` (its inertia and friction replaced).
 pub(crate) fn paper_plant(config: PlantConfig) -> Plant {
