@@ -23,13 +23,14 @@ use std::time::Duration;
 use rayon::prelude::*;
 
 use crate::chunks::Pacer;
-use crate::config::Config;
+use crate::config::{AnyController, Config};
+use crate::controllers::lanes::{DecompositionLanes, LawInputs};
 use crate::error::{CoreError, CoreResult};
 use crate::plant::step_lanes_in_loop;
 use crate::records::StepRecord;
 pub use crate::simulation::CHECK_EVERY;
 use crate::simulation::{non_finite_torque, Recording, Simulation};
-use crate::summary::Summary;
+use crate::summary::{Summary, SummaryLanes};
 
 /// What one run of a batch gave.
 #[derive(Debug, Clone, PartialEq)]
@@ -182,7 +183,6 @@ struct Lane {
     index: usize,
     sim: Simulation,
     steps: u64,
-    summary: Summary,
     resolution: f64,
 }
 
@@ -229,11 +229,31 @@ fn run_pack(
         lanes[index] = Some(Lane {
             index,
             resolution: sim.encoder().resolution(),
-            summary: sim.empty_summary(),
             sim,
             steps,
         });
     }
+    // The decomposition laws side by side (those acting as the first
+    // one's); a lane not holding one updates its own controller.
+    let mut laws = {
+        let mut it = lanes.iter();
+        DecompositionLanes::of(std::array::from_fn(|_| {
+            match it
+                .next()
+                .and_then(|l| l.as_ref())
+                .map(|l| l.sim.controller())
+            {
+                Some(AnyController::Decomposition(c)) => Some(c),
+                _ => None,
+            }
+        }))
+    };
+    let mut law_inputs = LawInputs::<LANES>::default();
+    // Each lane's summary, added side by side (a lane whose run ended is
+    // added what its record holds, and never read again).
+    let mut summaries = SummaryLanes::new(std::array::from_fn(|l| {
+        lanes[l].as_ref().and_then(|lane| lane.sim.window_cap())
+    }));
     let mut pacer = Pacer::new(CHECK_EVERY);
     let mut started = false;
     // Each lane's step so far (valid where `begun[l]`), and the plants'
@@ -242,20 +262,23 @@ fn run_pack(
     let mut begun = [false; LANES];
     let mut errors: [Option<CoreError>; LANES] = Default::default();
     loop {
-        for slot in lanes.iter_mut() {
-            if let Some(lane) = slot.as_ref().filter(|l| l.summary.steps == l.steps) {
+        for (l, slot) in lanes.iter_mut().enumerate() {
+            if let Some(lane) = slot.as_ref().filter(|lane| summaries.steps() == lane.steps) {
                 finish(
                     &mut rows,
                     lane.index,
-                    row(&lane.summary, lane.resolution, None),
+                    row(&summaries.summary(l), lane.resolution, None),
                 );
                 *slot = None;
+                if let Some(laws) = &mut laws {
+                    laws.leave(l);
+                }
             }
         }
         let Some(left) = lanes
             .iter()
             .flatten()
-            .map(|l| l.steps - l.summary.steps)
+            .map(|lane| lane.steps - summaries.steps())
             .min()
         else {
             return rows;
@@ -271,12 +294,31 @@ fn run_pack(
                 let Some(lane) = &mut lanes[l] else {
                     continue;
                 };
-                match lane.sim.begin_step_sharing(&mut shared) {
-                    Ok(r) => (records[l], begun[l]) = (r, true),
+                match lane.sim.sense_sharing(&mut shared) {
+                    Ok((r, theta, reference)) => {
+                        (records[l], begun[l]) = (r, true);
+                        match &laws {
+                            Some(laws) if laws.holds(l) => {
+                                law_inputs.set(l, theta, r.velocity_estimate, &reference);
+                            }
+                            _ => records[l].torque = lane.sim.act(theta, &r, &reference),
+                        }
+                    }
                     Err(e) => {
-                        let r = row(&lane.summary, lane.resolution, Some(e));
+                        let r = row(&summaries.summary(l), lane.resolution, Some(e));
                         finish(&mut rows, lane.index, r);
                         lanes[l] = None;
+                        if let Some(laws) = &mut laws {
+                            laws.leave(l);
+                        }
+                    }
+                }
+            }
+            if let Some(laws) = &mut laws {
+                let computed = laws.update(&law_inputs);
+                for l in 0..LANES {
+                    if let (Some(lane), true) = (&mut lanes[l], begun[l] && laws.holds(l)) {
+                        records[l].torque = lane.sim.applied(computed[l]);
                     }
                 }
             }
@@ -302,14 +344,18 @@ fn run_pack(
                     None => Ok(()),
                 };
                 match lane.sim.end_step_in_place(r, stepped) {
-                    Ok(()) => lane.summary.add(r),
+                    Ok(()) => {}
                     Err(e) => {
-                        let r = row(&lane.summary, lane.resolution, Some(e));
+                        let r = row(&summaries.summary(l), lane.resolution, Some(e));
                         finish(&mut rows, lane.index, r);
                         lanes[l] = None;
+                        if let Some(laws) = &mut laws {
+                            laws.leave(l);
+                        }
                     }
                 }
             }
+            summaries.add(&records);
         }
         pacer.chunk_done();
     }

@@ -437,6 +437,9 @@ impl Controller for NominalController {
     fn reset(&mut self) {}
 }
 
+#[path = "controllers_lanes.rs"]
+pub(crate) mod lanes;
+
 #[cfg(test)]
 #[path = "controllers_tests.rs"]
 mod tests;

@@ -27,6 +27,7 @@ pub mod encoder;
 pub mod error;
 pub mod estimators;
 pub mod friction;
+pub(crate) mod lanes;
 pub mod logs;
 pub mod plant;
 pub mod preset;

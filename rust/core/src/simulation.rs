@@ -56,7 +56,7 @@ pub struct RunFailure<R = Records> {
 pub const MAX_RUN_STEPS: u64 = 1_000_000_000;
 
 /// A cosine reference's sample at step `step` of period `period` and the
-/// origin it left (`after`): what [`Simulation::begin_step_sharing`] hands
+/// origin it left (`after`): what [`Simulation::sense_sharing`] hands
 /// from one loop of a pack to the next. A loop's origin before a step is a
 /// function of its reference, period and step index alone (it starts at
 /// none and only `at_from` moves it, once a step), so the same reference
@@ -273,26 +273,13 @@ impl Simulation {
     /// but for the plant's part, which [`Simulation::end_step`] takes).
     #[inline(always)]
     pub(crate) fn begin_step(&mut self) -> CoreResult<StepRecord> {
-        self.begin_step_with(None)
-    }
-
-    /// [`Simulation::begin_step`] for one loop of a pack stepped together:
-    /// a cosine reference the same to the bit as the one `shared` holds, at
-    /// the same step of the same period, gives the same sample and moves
-    /// the origin to the same place ([`SharedReference`]), so the first
-    /// loop of the pack that evaluates it leaves its result in `shared` for
-    /// the others (loops of one sweep mostly share their reference, period
-    /// and step).
-    #[inline(always)]
-    pub(crate) fn begin_step_sharing(
-        &mut self,
-        shared: &mut Option<SharedReference>,
-    ) -> CoreResult<StepRecord> {
-        self.begin_step_with(Some(shared))
+        let (mut record, theta, reference) = self.sense(None)?;
+        record.torque = self.act(theta, &record, &reference);
+        Ok(record)
     }
 
     /// The reference sample at `t`, from `shared` when it holds this
-    /// loop's ([`Simulation::begin_step_sharing`]).
+    /// loop's ([`Simulation::sense_sharing`]).
     #[inline(always)]
     fn reference_at(&mut self, t: f64, shared: Option<&mut Option<SharedReference>>) -> RefSample {
         let origin = &mut self.reference_origin;
@@ -320,13 +307,43 @@ impl Simulation {
         }
     }
 
-    /// [`Simulation::begin_step`], sharing the reference through `shared`
-    /// if given.
+    /// The torque the plant receives this period ([`Simulation::applied`])
+    /// from this loop's law, for the step `sensed` up to it with the
+    /// measured position `theta` and the `reference` sample.
     #[inline(always)]
-    fn begin_step_with(
+    pub(crate) fn act(&mut self, theta: f64, sensed: &StepRecord, reference: &RefSample) -> f64 {
+        let computed = self
+            .controller
+            .update(theta, sensed.velocity_estimate, reference);
+        self.applied(computed)
+    }
+
+    /// [`Simulation::begin_step`] up to the law, for one loop of a pack
+    /// stepped together: the record of the step but for its torque (0), the
+    /// measured position `theta` \[rad\] the law reads, and the reference
+    /// sample; the torque the law computes goes through
+    /// [`Simulation::applied`] (or [`Simulation::act`] computes it).
+    ///
+    /// A cosine reference the same to the bit as the one `shared` holds, at
+    /// the same step of the same period, gives the same sample and moves
+    /// the origin to the same place ([`SharedReference`]), so the first
+    /// loop of the pack that evaluates it leaves its result in `shared` for
+    /// the others (loops of one sweep mostly share their reference, period
+    /// and step).
+    #[inline(always)]
+    pub(crate) fn sense_sharing(
+        &mut self,
+        shared: &mut Option<SharedReference>,
+    ) -> CoreResult<(StepRecord, f64, RefSample)> {
+        self.sense(Some(shared))
+    }
+
+    /// The sample, the estimate and the reference of the present step.
+    #[inline(always)]
+    fn sense(
         &mut self,
         shared: Option<&mut Option<SharedReference>>,
-    ) -> CoreResult<StepRecord> {
+    ) -> CoreResult<(StepRecord, f64, RefSample)> {
         if let Some(message) = &self.failed {
             return Err(failed_again(message));
         }
@@ -349,30 +366,35 @@ impl Simulation {
         };
         let v = self.estimator.update_sample(&sample);
         let reference = self.reference_at(t, shared);
-        let computed = self.controller.update(theta, v, &reference);
-        // What the plant receives this period: the torque computed
-        // `delay_steps` samples ago (zero until the first one arrives). A
-        // non-finite torque fails the step where it is computed.
-        let torque = if self.delay_steps == 0 || !computed.is_finite() {
-            computed
-        } else {
-            self.delayed(computed)
-        };
-        Ok(StepRecord {
+        let record = StepRecord {
             t,
             position,
             velocity,
             count,
             velocity_estimate: v,
             window: self.estimator.window() as i64,
-            torque,
+            torque: 0.0,
             ref_position: reference.position,
             ref_velocity: reference.velocity,
             error: theta - reference.position,
             stuck,
             link_position,
             link_velocity,
-        })
+        };
+        Ok((record, theta, reference))
+    }
+
+    /// What the plant receives this period when the law computed
+    /// `computed`: the torque computed `delay_steps` samples ago (zero until
+    /// the first one arrives). A non-finite torque fails the step where it
+    /// is computed.
+    #[inline(always)]
+    pub(crate) fn applied(&mut self, computed: f64) -> f64 {
+        if self.delay_steps == 0 || !computed.is_finite() {
+            computed
+        } else {
+            self.delayed(computed)
+        }
     }
 
     /// End the step `begun` by [`Simulation::begin_step`] once the plant

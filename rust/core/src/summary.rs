@@ -11,6 +11,7 @@
 //! a few ulps of the exact sum).
 
 use crate::error::{CoreError, CoreResult};
+use crate::lanes;
 use crate::records::{Records, StepRecord};
 
 /// A compensated running sum (Neumaier).
@@ -30,6 +31,20 @@ impl Sum {
             self.compensation += (x - t) + self.sum;
         }
         self.sum = t;
+    }
+
+    /// [`Sum::add`] of `x[l]` to `sums[l]` in each lane: both of its cases
+    /// formed and one chosen, so that it runs across lanes; the same
+    /// operations, so the same bits.
+    #[inline(always)]
+    fn add_lanes<const K: usize>(sums: &mut [f64; K], compensations: &mut [f64; K], x: [f64; K]) {
+        let s = *sums;
+        let t = lanes::add(s, x);
+        let big = lanes::add(lanes::sub(s, t), x);
+        let small = lanes::add(lanes::sub(x, t), s);
+        let sum_bigger = std::array::from_fn(|l| s[l].abs() >= x[l].abs());
+        *compensations = lanes::add(*compensations, lanes::select(sum_bigger, big, small));
+        *sums = t;
     }
 
     /// The sum.
@@ -112,7 +127,6 @@ impl Summary {
     /// Add the next step.
     #[inline]
     pub fn add(&mut self, r: &StepRecord) {
-        self.window_at_cap += (Some(r.window) == self.window_cap) as u64;
         let true_error = r.position - r.ref_position;
         self.sum_sq_error.add(true_error * true_error);
         self.max_abs_error = self.max_abs_error.max(true_error.abs());
@@ -122,15 +136,23 @@ impl Summary {
         self.sum_sq_velocity_error.add(dv * dv);
         let deflection = r.link_position - r.position;
         self.sum_sq_link_deflection.add(deflection * deflection);
+        if self.steps > 0 {
+            let d = r.torque - self.last_torque;
+            self.sum_sq_torque_step.add(d * d);
+        }
+        self.add_counts(r);
+    }
+
+    /// [`Summary::add`]'s counts and ends (all but the sums and largest
+    /// errors), the step counted.
+    #[inline(always)]
+    fn add_counts(&mut self, r: &StepRecord) {
+        self.window_at_cap += (Some(r.window) == self.window_cap) as u64;
         if self.steps == 0 {
             self.first_torque = r.torque;
             self.first_stuck = r.stuck;
-        } else {
-            let d = r.torque - self.last_torque;
-            self.sum_sq_torque_step.add(d * d);
-            if self.last_stuck && !r.stuck {
-                self.stick_slip_transitions += 1;
-            }
+        } else if self.last_stuck && !r.stuck {
+            self.stick_slip_transitions += 1;
         }
         self.last_torque = r.torque;
         self.last_stuck = r.stuck;
@@ -231,6 +253,115 @@ impl Summary {
             ("stick_slip_transitions", self.stick_slip_transitions as f64),
             ("rms_link_deflection", rms(&self.sum_sq_link_deflection)),
         ])
+    }
+}
+
+/// The summaries of `K` runs stepped side by side (a batch's pack): each
+/// lane's is the [`Summary`] its steps would give added one by one, to the
+/// bit. The sums and largest errors are added across lanes, each as
+/// [`Summary::add`] adds it; the counts lane by lane.
+///
+/// The lanes step together: every step adds a record to every lane, from
+/// the lanes' first step on. A run that ends (or never was) leaves its lane
+/// to be added what the caller has there, so its summary is the one
+/// [`SummaryLanes::summary`] gave when it ended.
+#[derive(Debug, Clone)]
+pub(crate) struct SummaryLanes<const K: usize> {
+    /// Steps added so far.
+    steps: u64,
+    /// Each lane's summary but for the sums and largest errors below.
+    counts: [Summary; K],
+    /// `[sum, compensation]` of the squares of the true error, the measured
+    /// error, the velocity error, the torque step and the link deflection.
+    sums: [[[f64; K]; 2]; 5],
+    max_abs_error: [f64; K],
+    max_abs_measured_error: [f64; K],
+}
+
+impl<const K: usize> SummaryLanes<K> {
+    /// Lanes with no step yet, counting the steps with the window at each
+    /// lane's `window_caps[l]` ([`Summary::with_window_cap`]).
+    pub(crate) fn new(window_caps: [Option<i64>; K]) -> Self {
+        SummaryLanes {
+            steps: 0,
+            counts: window_caps.map(Summary::with_window_cap),
+            sums: [[[0.0; K]; 2]; 5],
+            max_abs_error: [0.0; K],
+            max_abs_measured_error: [0.0; K],
+        }
+    }
+
+    /// Steps every lane summarised.
+    #[inline(always)]
+    pub(crate) fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Lane `l`'s summary.
+    pub(crate) fn summary(&self, l: usize) -> Summary {
+        let sum = |i: usize| Sum {
+            sum: self.sums[i][0][l],
+            compensation: self.sums[i][1][l],
+        };
+        Summary {
+            sum_sq_error: sum(0),
+            sum_sq_measured_error: sum(1),
+            sum_sq_velocity_error: sum(2),
+            sum_sq_torque_step: sum(3),
+            sum_sq_link_deflection: sum(4),
+            max_abs_error: self.max_abs_error[l],
+            max_abs_measured_error: self.max_abs_measured_error[l],
+            ..self.counts[l]
+        }
+    }
+
+    /// [`Summary::add`] of `records[l]` to each lane. Compiled for AVX
+    /// where the CPU has it, else for the baseline; the same IEEE
+    /// operations either way.
+    #[inline(always)]
+    pub(crate) fn add(&mut self, records: &[StepRecord; K]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX (checked just above).
+            return unsafe { self.add_avx(records) };
+        }
+        self.add_in(records)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn add_avx(&mut self, records: &[StepRecord; K]) {
+        self.add_in(records)
+    }
+
+    #[inline(always)]
+    fn add_in(&mut self, records: &[StepRecord; K]) {
+        let field =
+            |f: fn(&StepRecord) -> f64| -> [f64; K] { std::array::from_fn(|l| f(&records[l])) };
+        let position = field(|r| r.position);
+        let error = field(|r| r.error);
+        let true_error = lanes::sub(position, field(|r| r.ref_position));
+        let dv = lanes::sub(field(|r| r.velocity_estimate), field(|r| r.velocity));
+        let deflection = lanes::sub(field(|r| r.link_position), position);
+        let [a, b, c, d, e] = &mut self.sums;
+        for ([sum, compensation], x) in [(a, true_error), (b, error), (c, dv), (e, deflection)] {
+            Sum::add_lanes(sum, compensation, lanes::mul(x, x));
+        }
+        if self.steps > 0 {
+            let last_torque = std::array::from_fn(|l| self.counts[l].last_torque);
+            let step = lanes::sub(field(|r| r.torque), last_torque);
+            let [sum, compensation] = d;
+            Sum::add_lanes(sum, compensation, lanes::mul(step, step));
+        }
+        let bigger = |m: [f64; K], e: [f64; K]| -> [f64; K] {
+            std::array::from_fn(|l| m[l].max(e[l].abs()))
+        };
+        self.max_abs_error = bigger(self.max_abs_error, true_error);
+        self.max_abs_measured_error = bigger(self.max_abs_measured_error, error);
+        for (s, r) in self.counts.iter_mut().zip(records) {
+            s.add_counts(r);
+        }
+        self.steps += 1;
     }
 }
 

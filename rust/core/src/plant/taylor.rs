@@ -81,7 +81,7 @@ use crate::series::{
 
 #[path = "taylor_series.rs"]
 mod series;
-use series::{expand_fast_lanes, Expansion, LaneStarts};
+use series::{expand_fast_lanes, Expansion, LaneEnds, LaneStarts};
 
 /// Most velocity terms of the fast expansion (degree 8 in time, position 9).
 pub(super) const FAST_ORDER: usize = 8;
@@ -577,7 +577,8 @@ fn step_lanes_in<const K: usize>(
     if !sliding.contains(&true) {
         return;
     }
-    let ends = expand_fast_lanes(&st);
+    let mut ends = LaneEnds::new();
+    expand_fast_lanes(&st, &mut ends);
     // Lanes whose period is that one expansion, ending sliding; the others
     // go alone. Then `sliding_end`'s transcendentals, from each plant's
     // origin, by the series in every lane.

@@ -8,6 +8,7 @@ use super::{
     stribeck_resolved, stribeck_room, stribeck_sigma, Anchor, Model, FAST, FAST_MIN_ORDER,
     FAST_ORDER, FULL, INV, MAX_ORDER, MIN_ORDER,
 };
+use crate::lanes::{add, mul, neg, sub};
 
 /// The motion over one step as polynomials in `theta = t / h`, `theta` in
 /// `[0, 1]`: position terms `q[0..N]`, velocity terms `v[0..N-1]`; terms
@@ -256,6 +257,19 @@ pub(super) struct LaneEnds<const K: usize> {
 }
 
 impl<const K: usize> LaneEnds<K> {
+    /// Ends for [`expand_fast_lanes`] to fill.
+    #[inline(always)]
+    pub(super) fn new() -> Self {
+        LaneEnds {
+            order: [0; K],
+            q: [0.0; K],
+            v: [0.0; K],
+            may_stop: [false; K],
+            q_terms: [[0.0; K]; FAST],
+            v_terms: [[0.0; K]; FAST],
+        }
+    }
+
     /// Lane `l`'s expansion (accepted: `order[l] > 0`) over `h`.
     #[inline(always)]
     pub(super) fn expansion(&self, l: usize, h: f64) -> Expansion<FAST> {
@@ -277,10 +291,20 @@ impl<const K: usize> LaneEnds<K> {
 /// way. A term is computed while a lane still needs it.
 #[inline(always)]
 #[allow(unused_assignments)]
-pub(super) fn expand_fast_lanes<const K: usize>(st: &LaneStarts<K>) -> LaneEnds<K> {
+pub(super) fn expand_fast_lanes<const K: usize>(st: &LaneStarts<K>, ends: &mut LaneEnds<K>) {
     let z = [0.0; K];
-    let mut v = [z; FAST];
-    let mut q = [z; FAST];
+    // The terms are computed where the ends keep them (returning them
+    // would copy 2 x 10 x K values a step).
+    let LaneEnds {
+        order: order_kept,
+        q: q_end,
+        v: v_end,
+        may_stop,
+        q_terms: q,
+        v_terms: v,
+    } = ends;
+    *v = [z; FAST];
+    *q = [z; FAST];
     let mut w = [z; FAST];
     let mut e = [z; FAST];
     let mut sn = [z; FAST];
@@ -376,16 +400,16 @@ pub(super) fn expand_fast_lanes<const K: usize>(st: &LaneStarts<K>) -> LaneEnds<
     // An expansion of order `n` ends with `Q_{n+1} = h V_n / (n + 1)`, the
     // value term `n` gives it (when it runs for another lane).
     let last = |v: &[f64; K], n: usize| mul(mul(h, [INV[n + 1]; K]), *v);
-    if accept(6, &v) {
+    if accept(6, v) {
         q[7] = last(&v[6], 6);
     } else {
         term!(6);
-        if accept(7, &v) {
+        if accept(7, v) {
             q[8] = last(&v[7], 7);
         } else {
             term!(7);
             q[9] = last(&v[8], 8);
-            accept(8, &v);
+            accept(8, v);
         }
     }
     // Each lane's expansion as `expand_fast` leaves it: velocity terms
@@ -413,37 +437,13 @@ pub(super) fn expand_fast_lanes<const K: usize>(st: &LaneStarts<K>) -> LaneEnds<
     for t in &v[2..] {
         r = std::array::from_fn(|l| r[l] + t[l].abs());
     }
-    LaneEnds {
-        order,
-        q: q1,
-        v: v1,
-        may_stop: std::array::from_fn(|l| {
-            let low = (s[l] * v[0][l]).min(s[l] * v1[l]);
-            low <= 2.0 * r[l]
-        }),
-        q_terms: q,
-        v_terms: v,
-    }
-}
-
-#[inline(always)]
-fn add<const K: usize>(a: [f64; K], b: [f64; K]) -> [f64; K] {
-    std::array::from_fn(|l| a[l] + b[l])
-}
-
-#[inline(always)]
-fn sub<const K: usize>(a: [f64; K], b: [f64; K]) -> [f64; K] {
-    std::array::from_fn(|l| a[l] - b[l])
-}
-
-#[inline(always)]
-fn mul<const K: usize>(a: [f64; K], b: [f64; K]) -> [f64; K] {
-    std::array::from_fn(|l| a[l] * b[l])
-}
-
-#[inline(always)]
-fn neg<const K: usize>(a: [f64; K]) -> [f64; K] {
-    std::array::from_fn(|l| -a[l])
+    *order_kept = order;
+    *q_end = q1;
+    *v_end = v1;
+    *may_stop = std::array::from_fn(|l| {
+        let low = (s[l] * v[0][l]).min(s[l] * v1[l]);
+        low <= 2.0 * r[l]
+    });
 }
 
 /// The Taylor recurrences of the rigid joint (see the module docs), with
