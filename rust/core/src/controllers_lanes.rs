@@ -81,6 +81,12 @@ pub(crate) struct DecompositionLanes<const K: usize> {
     /// `|tau|` limits (`inf`: none).
     torque_limit: [f64; K],
     integral: [[f64; K]; 4],
+    /// The last velocity each lane's `exp(-Ftb v^2)` was taken at (NaN:
+    /// none), and its value: a window at its cap in slow motion repeats
+    /// the estimate (about 4 steps in 10 of the paper's run), and the same
+    /// velocity gives the same exponential.
+    exp_velocity: [f64; K],
+    exp_value: [f64; K],
 }
 
 impl<const K: usize> DecompositionLanes<K> {
@@ -112,6 +118,8 @@ impl<const K: usize> DecompositionLanes<K> {
             minus_variation_bounds: [[0.0; K]; 4],
             torque_limit: [f64::INFINITY; K],
             integral: [[0.0; K]; 4],
+            exp_velocity: [f64::NAN; K],
+            exp_value: [0.0; K],
         };
         for (l, c) in controllers.iter().enumerate() {
             let Some(c) = c else { continue };
@@ -192,13 +200,15 @@ impl<const K: usize> DecompositionLanes<K> {
         // The nominal map and the regressor share sgn v and exp(-Ftb v^2).
         let s = sgn(v);
         let exponent = mul(mul(self.minus_stribeck, v), v);
-        let ex: [f64; K] = std::array::from_fn(|l| {
-            if self.active[l] {
-                exponent[l].exp()
-            } else {
-                0.0
+        // `v == v0` only for the same velocity or both zeros, whose
+        // exponents are both -0: the same exponential either way.
+        for l in 0..K {
+            if self.active[l] && v[l] != self.exp_velocity[l] {
+                self.exp_value[l] = exponent[l].exp();
+                self.exp_velocity[l] = v[l];
             }
-        });
+        }
+        let ex = self.exp_value;
         let dry = add(self.coulomb, mul(self.static_friction, ex));
         let sliding = add(mul(self.viscous, v), mul(dry, s));
         let nominal = add(mul(self.inertia, acceleration), sliding);

@@ -44,14 +44,9 @@ pub(crate) fn select<const K: usize>(when: [bool; K], yes: [f64; K], no: [f64; K
 /// (and 0 for NaN).
 #[inline(always)]
 pub(crate) fn sgn<const K: usize>(x: [f64; K]) -> [f64; K] {
-    std::array::from_fn(|l| {
-        let positive = if x[l] > 0.0 { 1.0 } else { 0.0 };
-        if x[l] < 0.0 {
-            -1.0
-        } else {
-            positive
-        }
-    })
+    let positive = std::array::from_fn(|l| x[l] > 0.0);
+    let negative = std::array::from_fn(|l| x[l] < 0.0);
+    select(negative, [-1.0; K], select(positive, [1.0; K], [0.0; K]))
 }
 
 /// The kernel's boundary-layer `saturate(f, eps)` in each lane: `sgn f` if

@@ -256,6 +256,6 @@ fn memory_per_estimator_is_40_bytes_a_window_step_plus_a_header() {
     assert_eq!(size::<f32, 1024>(), 40 * 1024 + 112);
     assert_eq!(size_of::<crate::AlphaBeta<f32>>(), 56);
     assert_eq!(size_of::<crate::AlphaBeta<f64>>(), 88);
-    assert_eq!(size_of::<crate::DecompositionLaw<f32>>(), 132);
-    assert_eq!(size_of::<crate::DecompositionLaw<f64>>(), 264);
+    assert_eq!(size_of::<crate::DecompositionLaw<f32>>(), 144);
+    assert_eq!(size_of::<crate::DecompositionLaw<f64>>(), 288);
 }

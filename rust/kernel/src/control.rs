@@ -96,8 +96,9 @@ pub fn dot4<F: Real>(a: &[F; 4], b: &[F; 4]) -> F {
 /// `u_pc(k) = -kappa I(k)`, `u_pv,i = -rho_i sat(Y_i r, eps_pi)`,
 /// `u_u = -rho sat(r, eps)`, then the torque limit.
 ///
-/// `O(1)` per update: two exponentials, about 50 multiplications and
-/// additions, no division but the saturations' (at most five).
+/// `O(1)` per update: at most one exponential (none when the velocity is
+/// the last update's), about 50 multiplications and additions, no division
+/// but the saturations' (at most five).
 #[derive(Debug, Clone)]
 pub struct DecompositionLaw<F, E = Libm> {
     inertia: F,
@@ -107,6 +108,11 @@ pub struct DecompositionLaw<F, E = Libm> {
     integral: [F; 4],
     adaptive_estimate: [F; 4],
     terms: Terms<F>,
+    /// The last velocity the Stribeck factor `exp(-Ftb v^2)` was taken at,
+    /// and its value: a backward difference at its window cap repeats its
+    /// estimate (about 4 samples in 10 of the paper's run), and the same
+    /// velocity gives the same factor, so it is not taken again.
+    stribeck_memo: Option<(F, F)>,
 }
 
 impl<F: Real, E: Exp<F>> DecompositionLaw<F, E> {
@@ -157,6 +163,7 @@ impl<F: Real, E: Exp<F>> DecompositionLaw<F, E> {
             integral: [F::ZERO; 4],
             adaptive_estimate: [F::ZERO; 4],
             terms: Terms::default_for(),
+            stribeck_memo: None,
         })
     }
 
@@ -181,8 +188,18 @@ impl<F: Real, E: Exp<F>> DecompositionLaw<F, E> {
             ..*reference
         };
         let (r, acceleration) = tracking_errors(g.error_pole, error, velocity, &at_zero);
-        let nominal = self.inertia * acceleration + self.nominal.sliding(velocity);
-        let y = self.nominal.regressor(velocity);
+        // `velocity == v0` only for the same value or both zeros, whose
+        // exponents are both -0: the same factor either way.
+        let e = match self.stribeck_memo {
+            Some((v0, e0)) if v0 == velocity => e0,
+            _ => {
+                let e = self.nominal.stribeck_exp(velocity);
+                self.stribeck_memo = Some((velocity, e));
+                e
+            }
+        };
+        let nominal = self.inertia * acceleration + self.nominal.sliding_given(velocity, e);
+        let y = self.nominal.regressor_given(velocity, e);
         let mut terms = Terms {
             nominal,
             ..Terms::default_for()

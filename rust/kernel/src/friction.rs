@@ -76,15 +76,34 @@ impl<F: Real, E: Exp<F>> StaticFriction<F, E> {
     /// `B v + (Fc + Fs exp(-Ft v^2)) sgn(v)`.
     #[inline(always)]
     pub fn sliding(&self, v: F) -> F {
-        self.viscous * v + self.dry_magnitude(v) * sgn(v)
+        self.sliding_given(v, self.stribeck_exp(v))
+    }
+
+    /// `e = exp(-Ft v^2)`, the Stribeck factor of the map and the regressor.
+    #[inline(always)]
+    pub fn stribeck_exp(&self, v: F) -> F {
+        E::exp(-self.stribeck * v * v)
+    }
+
+    /// [`StaticFriction::sliding`] given `e = exp(-Ft v^2)`
+    /// ([`StaticFriction::stribeck_exp`]), the same operations:
+    /// `B v + (Fc + Fs e) sgn(v)`.
+    #[inline(always)]
+    pub fn sliding_given(&self, v: F, e: F) -> F {
+        self.viscous * v + (self.coulomb + self.static_friction * e) * sgn(v)
     }
 
     /// The regressor `Y(v)` of eq. 16-18 at these values:
     /// `[v, sgn v, e sgn v, -Fs v^2 e sgn v]` with `e = exp(-Ft v^2)`.
     #[inline(always)]
     pub fn regressor(&self, v: F) -> [F; 4] {
+        self.regressor_given(v, self.stribeck_exp(v))
+    }
+
+    /// [`StaticFriction::regressor`] given `e = exp(-Ft v^2)`.
+    #[inline(always)]
+    pub fn regressor_given(&self, v: F, e: F) -> [F; 4] {
         let s = sgn(v);
-        let e = E::exp(-self.stribeck * v * v);
         [v, s, e * s, -self.static_friction * v * v * e * s]
     }
 }

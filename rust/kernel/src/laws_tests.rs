@@ -255,3 +255,50 @@ fn the_torque_limit_clips_either_sign() {
     let small = law.update(1e-7, 0.0, &reference);
     assert!(small.abs() < 2.0 && small != 0.0, "{small}"); // inside: not clipped
 }
+
+/// `libm::exp`, counting its calls (one test uses it).
+#[derive(Debug, Clone, Copy)]
+struct CountingExp;
+
+static EXP_CALLS: core::sync::atomic::AtomicUsize = core::sync::atomic::AtomicUsize::new(0);
+
+impl Exp<f64> for CountingExp {
+    fn exp(x: f64) -> f64 {
+        EXP_CALLS.fetch_add(1, core::sync::atomic::Ordering::Relaxed);
+        libm::exp(x)
+    }
+}
+
+#[test]
+fn a_repeated_velocity_reuses_its_stribeck_factor_and_gives_the_same_torque() {
+    // Without the adaptive term the torque depends on the present inputs
+    // alone, so each update must give, bit for bit, what a fresh law (no
+    // factor kept) gives for the same inputs; the factor is taken once per
+    // change of velocity (+0 and -0 are one velocity: both exponents are -0).
+    let nominal = StaticFriction::<f64, CountingExp>::new(3.67, 2.64, 5.27, 40.0).unwrap();
+    let gains = Gains {
+        adaptive: false,
+        ..paper_gains()
+    };
+    let fresh = DecompositionLaw::new(0.76, nominal, 1e-3, gains).unwrap();
+    let mut law = fresh.clone();
+    let reference = Reference {
+        position: 1e-4,
+        velocity: 1e-3,
+        acceleration: 0.5,
+    };
+    let velocities = [
+        2e-3, 2e-3, 5e-3, 5e-3, 5e-3, 2e-3, 0.0, -0.0, 0.0, 2e-3, -2e-3,
+    ];
+    let mut taken = 0;
+    for (k, &v) in velocities.iter().enumerate() {
+        let q = 1e-4 * k as f64;
+        let before = EXP_CALLS.load(core::sync::atomic::Ordering::Relaxed);
+        let tau = law.update(q, v, &reference);
+        taken += EXP_CALLS.load(core::sync::atomic::Ordering::Relaxed) - before;
+        let want = fresh.clone().update(q, v, &reference);
+        assert_eq!(tau.to_bits(), want.to_bits(), "step {k}: {tau} vs {want}");
+    }
+    // 2e-3, 5e-3, 2e-3, 0, 2e-3, -2e-3: six changes.
+    assert_eq!(taken, 6);
+}

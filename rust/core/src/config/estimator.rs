@@ -340,7 +340,7 @@ impl VelocityEstimator for AnyEstimator {
     fn update(&mut self, count: i64) -> f64 {
         each_estimator!(self, e => e.update(count))
     }
-    #[inline]
+    #[inline(always)]
     fn update_sample(&mut self, sample: &Sample) -> f64 {
         each_estimator!(self, e => e.update_sample(sample))
     }
