@@ -19,6 +19,9 @@ pub(super) struct Expansion<const N: usize> {
     v: [f64; N],
     /// Step length [s].
     pub(super) h: f64,
+    /// The terms past velocity term `top` and position term `top + 1` are
+    /// +0 (`N - 1`: none known to be).
+    top: usize,
 }
 
 impl<const N: usize> Expansion<N> {
@@ -43,13 +46,30 @@ impl<const N: usize> Expansion<N> {
     }
 
     /// Position and velocity at the end of the step (`theta = 1`): the
-    /// sums of the terms, smallest first.
+    /// sums of the terms, smallest first. The +0 terms past the order add
+    /// +0 to the sums' +0 start, so the sums start at the last term that
+    /// can be nonzero (the same bits, and up to three additions fewer on the
+    /// loop's chain of dependent operations).
     #[inline(always)]
     pub(super) fn end(&self) -> (f64, f64) {
+        const _: () = assert!(FAST_MIN_ORDER == 6 && FAST_ORDER == 8);
+        match (N, self.top) {
+            (FAST, 6) => self.sums(7, 6),
+            (FAST, 7) => self.sums(8, 7),
+            _ => self.sums(N - 1, N - 1),
+        }
+    }
+
+    /// `q[0] + (0 + q[top_q] + ... + q[1])` and
+    /// `v[0] + (0 + v[top_v] + ... + v[1])`.
+    #[inline(always)]
+    fn sums(&self, top_q: usize, top_v: usize) -> (f64, f64) {
         let mut q = 0.0;
-        let mut v = 0.0;
-        for i in (1..N).rev() {
+        for i in (1..=top_q).rev() {
             q += self.q[i];
+        }
+        let mut v = 0.0;
+        for i in (1..=top_v).rev() {
             v += self.v[i];
         }
         (self.q[0] + q, self.v[0] + v)
@@ -146,7 +166,7 @@ impl Model {
                     && (gm == 0.0 || stribeck_resolved(ft, &v, n))
                 {
                     q[n + 1] = h * INV[n + 1] * v[n];
-                    return Some(Expansion { q, v, h });
+                    return Some(Expansion { q, v, h, top: n });
                 }
             }};
         }
@@ -277,6 +297,7 @@ impl<const K: usize> LaneEnds<K> {
             q: std::array::from_fn(|i| self.q_terms[i][l]),
             v: std::array::from_fn(|i| self.v_terms[i][l]),
             h,
+            top: self.order[l],
         }
     }
 }
@@ -476,6 +497,7 @@ impl<const N: usize> Recurrence<N> {
                 q: [0.0; N],
                 v: [0.0; N],
                 h,
+                top: N - 1,
             },
             w: [0.0; N],
             e: [0.0; N],

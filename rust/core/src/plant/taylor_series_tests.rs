@@ -72,6 +72,7 @@ fn crafted<const N: usize>(q0: f64, v: &[f64], h: f64) -> Expansion<N> {
         q: [0.0; N],
         v: [0.0; N],
         h,
+        top: N - 1,
     };
     x.q[0] = q0;
     for (i, vi) in v.iter().enumerate() {
@@ -90,6 +91,7 @@ fn position_and_velocity_are_the_polynomials_of_every_term() {
             q: [0.0; N],
             v: [0.0; N],
             h: 1.0,
+            top: N - 1,
         };
         for i in 0..N {
             x.q[i] = (-1.0f64).powi(i as i32) * (1.0 + i as f64).recip();
@@ -330,6 +332,43 @@ fn a_stop_is_located_to_its_tolerance_at_any_velocity_scale() {
             let xn = crafted::<FAST>(0.2, &[-v[0], -v[1]], h);
             let pn = piece(&xn, -1.0, -v[0]);
             assert!(pn.stopped && (pn.length / h - c).abs() <= 2e-12);
+        }
+    }
+}
+
+#[test]
+fn the_end_of_a_fast_expansion_of_order_6_or_7_is_the_sum_of_all_its_terms() {
+    // `end` starts the sums at the last term that can be nonzero; adding
+    // the +0 terms past it first (as the full sums do) gives the same bits,
+    // a -0 last term included (0 + -0 is +0 either way).
+    let mut numbers = crate::plant::tests::Numbers(7);
+    for n in [6, 7] {
+        for case in 0..2000 {
+            let mut x = Expansion::<FAST> {
+                q: [0.0; FAST],
+                v: [0.0; FAST],
+                h: 1e-3,
+                top: n,
+            };
+            for i in 0..=n {
+                let scale = 10f64.powi(-(i as i32) * 2);
+                x.v[i] = scale * (2.0 * numbers.next() - 1.0);
+                x.q[i + 1] = scale * (2.0 * numbers.next() - 1.0);
+            }
+            x.q[0] = numbers.next();
+            if case % 3 == 0 {
+                x.v[n] = -0.0;
+            }
+            if case % 5 == 0 {
+                x.q[n + 1] = -0.0;
+            }
+            let (q, v) = x.end();
+            let (q_all, v_all) = x.sums(FAST - 1, FAST - 1);
+            assert_eq!(
+                (q.to_bits(), v.to_bits()),
+                (q_all.to_bits(), v_all.to_bits()),
+                "order {n}, case {case}"
+            );
         }
     }
 }
