@@ -24,6 +24,9 @@ __all__ = ["COLUMNS", "SimResult"]
 #: ``(name, dtype, doc)`` of every step column, from the core.
 COLUMNS: tuple[tuple[str, str, str], ...] = tuple(tuple(c) for c in _core.step_columns())  # type: ignore[misc]
 _NAMES = tuple(name for name, _, _ in COLUMNS)
+_NAME_SET = frozenset(_NAMES)
+#: Each column's name and numpy dtype, in order.
+_DTYPES = tuple((name, np.dtype(dtype)) for name, dtype, _ in COLUMNS)
 
 
 class SimResult:
@@ -86,9 +89,9 @@ class SimResult:
                 f"SimResult: columns must be a mapping of name to array, got "
                 f"{type(columns).__name__}"
             )
-        missing = [n for n in _NAMES if n not in columns]
-        extra = [n for n in columns if n not in _NAMES]
-        if missing or extra:
+        if len(columns) != len(_NAMES) or not _NAME_SET.issuperset(columns):
+            missing = [n for n in _NAMES if n not in columns]
+            extra = [n for n in columns if n not in _NAME_SET]
             raise ValueError(
                 f"SimResult: columns must be exactly {', '.join(_NAMES)}; "
                 f"missing {missing}, unknown {extra}"
@@ -96,7 +99,7 @@ class SimResult:
         resolution = _positive("resolution", resolution)
         period = _positive("period", period)
         arrays = {}
-        for name, dtype, _ in COLUMNS:
+        for name, dtype in _DTYPES:
             given = columns[name]
             # The run's own arrays are taken as they are; anything else is
             # copied, so making it read-only never reaches the caller's array.

@@ -259,15 +259,22 @@ fn run_dict<'py>(
     let block = block.reshape([STEP_COLUMNS.len(), steps])?;
     let columns = PyDict::new(py);
     let mut bools = bools.into_iter();
+    // The block read as each dtype once (a view each), its rows the columns.
+    let mut views: Vec<(&str, Bound<'py, PyAny>)> = Vec::new();
     for (i, column) in STEP_COLUMNS.iter().enumerate() {
         let values = if column.dtype == "bool" {
             let (_, values) = bools.next().expect("one per bool column");
             values.into_pyarray(py).into_any()
         } else {
-            block
-                .as_any()
-                .get_item(i)?
-                .call_method1("view", (column.dtype,))?
+            let view = match views.iter().find(|(dtype, _)| *dtype == column.dtype) {
+                Some((_, view)) => view,
+                None => {
+                    let view = block.call_method1("view", (column.dtype,))?;
+                    views.push((column.dtype, view));
+                    &views[views.len() - 1].1
+                }
+            };
+            view.get_item(i)?
         };
         columns.set_item(column.name, values)?;
     }
