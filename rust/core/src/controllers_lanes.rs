@@ -253,3 +253,7 @@ fn dot4<const K: usize>(a: &[[f64; K]; 4], b: &[[f64; K]; 4]) -> [f64; K] {
         add(mul(a[1], b[1]), mul(a[3], b[3])),
     )
 }
+
+#[cfg(test)]
+#[path = "controllers_lanes_tests.rs"]
+mod tests;

@@ -564,4 +564,67 @@ mod tests {
             s.value()
         );
     }
+
+    /// Lane `l`'s record `k`: `record(k)` made different per lane, with
+    /// squares that swamp one another (the compensation's two cases) and
+    /// signed zeros.
+    fn lane_record(l: usize, k: usize) -> StepRecord {
+        let mut r = record(k * 3 + l);
+        let scale = [1.0, 1e-8, 1e8, 1.0][l];
+        r.position *= scale;
+        r.error *= scale;
+        r.torque = if k % 11 == l { -0.0 } else { r.torque * scale };
+        if k % 17 == 0 {
+            r.velocity_estimate = 1e6 * scale;
+        }
+        r
+    }
+
+    #[test]
+    fn summaries_side_by_side_are_each_lanes_summary_to_the_bit() {
+        for (caps, steps) in [([Some(3), None, Some(0), Some(2)], 500), ([None; 4], 1)] {
+            let mut lanes = SummaryLanes::<4>::new(caps);
+            let mut alone = caps.map(Summary::with_window_cap);
+            for k in 0..steps {
+                let records: [StepRecord; 4] = std::array::from_fn(|l| lane_record(l, k));
+                lanes.add(&records);
+                for (s, r) in alone.iter_mut().zip(&records) {
+                    s.add(r);
+                }
+                if k % 97 == 0 || k + 1 == steps {
+                    assert_eq!(lanes.steps(), k as u64 + 1);
+                    for (l, s) in alone.iter().enumerate() {
+                        // Debug tells -0 from +0, which == does not.
+                        assert_eq!(
+                            format!("{:?}", lanes.summary(l)),
+                            format!("{s:?}"),
+                            "lane {l}, step {k}"
+                        );
+                    }
+                }
+            }
+        }
+        let empty = SummaryLanes::<4>::new([Some(5); 4]);
+        assert_eq!(empty.summary(2), Summary::with_window_cap(Some(5)));
+    }
+
+    #[test]
+    fn summaries_side_by_side_in_the_baseline_body_too() {
+        let mut lanes = SummaryLanes::<4>::new([Some(3); 4]);
+        let mut alone = [Summary::with_window_cap(Some(3)); 4];
+        for k in 0..300 {
+            let records: [StepRecord; 4] = std::array::from_fn(|l| lane_record(l, k));
+            lanes.add_in(&records);
+            for (s, r) in alone.iter_mut().zip(&records) {
+                s.add(r);
+            }
+        }
+        for (l, s) in alone.iter().enumerate() {
+            assert_eq!(
+                format!("{:?}", lanes.summary(l)),
+                format!("{s:?}"),
+                "lane {l}"
+            );
+        }
+    }
 }
