@@ -26,7 +26,7 @@ use crate::chunks::Pacer;
 use crate::config::{AnyController, Config};
 use crate::controllers::lanes::{DecompositionLanes, LawInputs};
 use crate::error::{CoreError, CoreResult};
-use crate::plant::step_lanes_in_loop;
+use crate::plant::{step_lanes_in_loop, LaneScratch};
 use crate::records::StepRecord;
 pub use crate::simulation::CHECK_EVERY;
 use crate::simulation::{non_finite_torque, Recording, Simulation};
@@ -261,6 +261,7 @@ fn run_pack(
     let mut records = [StepRecord::default(); LANES];
     let mut begun = [false; LANES];
     let mut errors: [Option<CoreError>; LANES] = Default::default();
+    let mut scratch = LaneScratch::new();
     loop {
         for (l, slot) in lanes.iter_mut().enumerate() {
             if let Some(lane) = slot.as_ref().filter(|lane| summaries.steps() == lane.steps) {
@@ -294,14 +295,15 @@ fn run_pack(
                 let Some(lane) = &mut lanes[l] else {
                     continue;
                 };
-                match lane.sim.sense_sharing(&mut shared) {
-                    Ok((r, theta, reference)) => {
-                        (records[l], begun[l]) = (r, true);
+                let r = &mut records[l];
+                match lane.sim.sense_sharing(&mut shared, r) {
+                    Ok((theta, reference)) => {
+                        begun[l] = true;
                         match &laws {
                             Some(laws) if laws.holds(l) => {
                                 law_inputs.set(l, theta, r.velocity_estimate, &reference);
                             }
-                            _ => records[l].torque = lane.sim.act(theta, &r, &reference),
+                            _ => r.torque = lane.sim.act(theta, r, &reference),
                         }
                     }
                     Err(e) => {
@@ -331,7 +333,7 @@ fn run_pack(
                     }
                     _ => None,
                 });
-                step_lanes_in_loop::<LANES>(plants, &mut errors);
+                step_lanes_in_loop::<LANES>(plants, &mut errors, &mut scratch);
             }
             for l in 0..LANES {
                 let (Some(lane), true) = (&mut lanes[l], begun[l]) else {

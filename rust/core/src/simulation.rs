@@ -319,9 +319,9 @@ impl Simulation {
     }
 
     /// [`Simulation::begin_step`] up to the law, for one loop of a pack
-    /// stepped together: the record of the step but for its torque (0), the
-    /// measured position `theta` \[rad\] the law reads, and the reference
-    /// sample; the torque the law computes goes through
+    /// stepped together: the record of the step but for its torque (0) into
+    /// `record`, and the measured position `theta` \[rad\] the law reads
+    /// and the reference sample; the torque the law computes goes through
     /// [`Simulation::applied`] (or [`Simulation::act`] computes it).
     ///
     /// A cosine reference the same to the bit as the one `shared` holds, at
@@ -334,8 +334,11 @@ impl Simulation {
     pub(crate) fn sense_sharing(
         &mut self,
         shared: &mut Option<SharedReference>,
-    ) -> CoreResult<(StepRecord, f64, RefSample)> {
-        self.sense(Some(shared))
+        record: &mut StepRecord,
+    ) -> CoreResult<(f64, RefSample)> {
+        let (sensed, theta, reference) = self.sense(Some(shared))?;
+        *record = sensed;
+        Ok((theta, reference))
     }
 
     /// The sample, the estimate and the reference of the present step.

@@ -98,7 +98,7 @@ mod torque_loop;
 
 pub use flexible::FlexibleMode;
 pub use taylor::step_lanes;
-pub(crate) use taylor::step_lanes_in_loop;
+pub(crate) use taylor::{step_lanes_in_loop, LaneScratch};
 
 use crate::chunks::{in_chunks, Stopped, PLANT_CHUNK};
 use crate::config::plant::TaylorIntegrator;

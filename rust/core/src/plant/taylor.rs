@@ -463,7 +463,7 @@ pub fn step_lanes<const K: usize>(
             }
         }
     }
-    step_lanes_in_loop(lanes, errors)
+    step_lanes_in_loop(lanes, errors, &mut LaneScratch::new())
 }
 
 /// [`step_lanes`] for the closed loop, whose torques are finite and whose
@@ -472,13 +472,24 @@ pub fn step_lanes<const K: usize>(
 pub(crate) fn step_lanes_in_loop<const K: usize>(
     lanes: [Option<(&mut Plant, f64, f64)>; K],
     errors: &mut [Option<CoreError>; K],
+    scratch: &mut LaneScratch<K>,
 ) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx") {
         // SAFETY: the CPU has AVX (checked just above).
-        return unsafe { step_lanes_avx(lanes, errors) };
+        return unsafe { step_lanes_avx(lanes, errors, scratch) };
     }
-    step_lanes_in(lanes, errors)
+    step_lanes_in(lanes, errors, scratch)
+}
+
+/// Where the lanes' expansions are kept from one step to the next (every
+/// step writes every term of it, so nothing is cleared or copied a step).
+pub(crate) struct LaneScratch<const K: usize>(LaneEnds<K>);
+
+impl<const K: usize> LaneScratch<K> {
+    pub(crate) fn new() -> Self {
+        LaneScratch(LaneEnds::new())
+    }
 }
 
 // How many lane steps took each way through `step_lanes_in` on this
@@ -507,8 +518,9 @@ fn count_path(path: usize) {
 fn step_lanes_avx<const K: usize>(
     lanes: [Option<(&mut Plant, f64, f64)>; K],
     errors: &mut [Option<CoreError>; K],
+    scratch: &mut LaneScratch<K>,
 ) {
-    step_lanes_in(lanes, errors)
+    step_lanes_in(lanes, errors, scratch)
 }
 
 /// The body of [`step_lanes_in_loop`], compiled into each target.
@@ -516,6 +528,7 @@ fn step_lanes_avx<const K: usize>(
 fn step_lanes_in<const K: usize>(
     mut lanes: [Option<(&mut Plant, f64, f64)>; K],
     errors: &mut [Option<CoreError>; K],
+    scratch: &mut LaneScratch<K>,
 ) {
     // A lane stepped alone, its error (if any) kept.
     let alone = |plant: &mut Plant, tau: f64, dt: f64, error: &mut Option<CoreError>| {
@@ -577,8 +590,8 @@ fn step_lanes_in<const K: usize>(
     if !sliding.contains(&true) {
         return;
     }
-    let mut ends = LaneEnds::new();
-    expand_fast_lanes(&st, &mut ends);
+    let ends = &mut scratch.0;
+    expand_fast_lanes(&st, ends);
     // Lanes whose period is that one expansion, ending sliding; the others
     // go alone. Then `sliding_end`'s transcendentals, from each plant's
     // origin, by the series in every lane.

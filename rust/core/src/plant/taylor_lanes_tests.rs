@@ -69,6 +69,7 @@ fn agree<const K: usize>(
     unchecked: bool,
 ) -> (usize, usize, usize) {
     let mut alone: [Option<Plant>; K] = plants.clone();
+    let mut scratch = LaneScratch::<K>::new();
     let n = torques.iter().map(Vec::len).max().unwrap();
     let (mut slid, mut stops, mut failed) = (0, 0, 0);
     for k in 0..n {
@@ -93,7 +94,8 @@ fn agree<const K: usize>(
             p.as_mut().map(|p| (p, torques[l][k], dt[l]))
         });
         if unchecked {
-            step_lanes_in(lanes, &mut errors);
+            // One scratch for the whole run: each step over what the last left.
+            step_lanes_in(lanes, &mut errors, &mut scratch);
         } else {
             step_lanes(lanes, &mut errors);
         }

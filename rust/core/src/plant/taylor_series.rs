@@ -315,7 +315,10 @@ impl<const K: usize> LaneEnds<K> {
 pub(super) fn expand_fast_lanes<const K: usize>(st: &LaneStarts<K>, ends: &mut LaneEnds<K>) {
     let z = [0.0; K];
     // The terms are computed where the ends keep them (returning them
-    // would copy 2 x 10 x K values a step).
+    // would copy 2 x 10 x K values a step), over what the last call left
+    // there: every term of every lane is written below (computed up to the
+    // largest order any lane takes, each lane's past its own order
+    // cleared), so nothing of it is read before it is written.
     let LaneEnds {
         order: order_kept,
         q: q_end,
@@ -324,8 +327,6 @@ pub(super) fn expand_fast_lanes<const K: usize>(st: &LaneStarts<K>, ends: &mut L
         q_terms: q,
         v_terms: v,
     } = ends;
-    *v = [z; FAST];
-    *q = [z; FAST];
     let mut w = [z; FAST];
     let mut e = [z; FAST];
     let mut sn = [z; FAST];
