@@ -336,9 +336,7 @@ impl Simulation {
         shared: &mut Option<SharedReference>,
         record: &mut StepRecord,
     ) -> CoreResult<(f64, RefSample)> {
-        let (sensed, theta, reference) = self.sense(Some(shared))?;
-        *record = sensed;
-        Ok((theta, reference))
+        self.sense_into(Some(shared), record)
     }
 
     /// The sample, the estimate and the reference of the present step.
@@ -347,6 +345,19 @@ impl Simulation {
         &mut self,
         shared: Option<&mut Option<SharedReference>>,
     ) -> CoreResult<(StepRecord, f64, RefSample)> {
+        let mut record = StepRecord::default();
+        let (theta, reference) = self.sense_into(shared, &mut record)?;
+        Ok((record, theta, reference))
+    }
+
+    /// [`Simulation::sense`], the record written into `record` (left as it
+    /// was on an error).
+    #[inline(always)]
+    fn sense_into(
+        &mut self,
+        shared: Option<&mut Option<SharedReference>>,
+        record: &mut StepRecord,
+    ) -> CoreResult<(f64, RefSample)> {
         if let Some(message) = &self.failed {
             return Err(failed_again(message));
         }
@@ -369,7 +380,7 @@ impl Simulation {
         };
         let v = self.estimator.update_sample(&sample);
         let reference = self.reference_at(t, shared);
-        let record = StepRecord {
+        *record = StepRecord {
             t,
             position,
             velocity,
@@ -384,7 +395,7 @@ impl Simulation {
             link_position,
             link_velocity,
         };
-        Ok((record, theta, reference))
+        Ok((theta, reference))
     }
 
     /// What the plant receives this period when the law computed
