@@ -121,6 +121,12 @@ impl<const MAX: bool, D: AsRef<[Entry]> + AsMut<[Entry]>> MonotoneDeque<MAX, D> 
                 break;
             }
             self.tail -= 1;
+            if back == count {
+                // The entries before an equal one are strictly beyond it
+                // (the deque is strictly monotone): none is dominated. The
+                // common case in slow motion, where the count repeats.
+                break;
+            }
         }
         self.set(self.tail, Entry { index, count });
         self.tail += 1;
