@@ -198,6 +198,32 @@ fn run_pack(
     keep_going: &mut dyn FnMut() -> bool,
     done: &AtomicUsize,
 ) -> Vec<Option<BatchRow>> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2 (checked just above).
+        return unsafe { run_pack_avx2(configs, keep_going, done) };
+    }
+    run_pack_in(configs, keep_going, done)
+}
+
+/// [`run_pack`] compiled for AVX2 (the same IEEE operations, no fused
+/// multiply-add): the lanes' parts inline in it.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn run_pack_avx2(
+    configs: &[Config],
+    keep_going: &mut dyn FnMut() -> bool,
+    done: &AtomicUsize,
+) -> Vec<Option<BatchRow>> {
+    run_pack_in(configs, keep_going, done)
+}
+
+#[inline(always)]
+fn run_pack_in(
+    configs: &[Config],
+    keep_going: &mut dyn FnMut() -> bool,
+    done: &AtomicUsize,
+) -> Vec<Option<BatchRow>> {
     let mut rows: Vec<Option<BatchRow>> = vec![None; configs.len()];
     let mut lanes: [Option<Lane>; LANES] = std::array::from_fn(|_| None);
     let finish = |rows: &mut Vec<Option<BatchRow>>, index: usize, r: BatchRow| {

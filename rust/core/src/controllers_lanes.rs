@@ -165,20 +165,20 @@ impl<const K: usize> DecompositionLanes<K> {
     }
 
     /// One update of every lane's law for `inputs`: the torques (those of
-    /// lanes without a law are not meaningful). Compiled for AVX where the
+    /// lanes without a law are not meaningful). Compiled for AVX2 where the
     /// CPU has it, else for the baseline; the same IEEE operations either
     /// way (no fused multiply-add), so the same bits.
     pub(crate) fn update(&mut self, inputs: &LawInputs<K>) -> [f64; K] {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx") {
-            // SAFETY: the CPU has AVX (checked just above).
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above).
             return unsafe { self.update_avx(inputs) };
         }
         self.update_in(inputs)
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
+    #[target_feature(enable = "avx2")]
     fn update_avx(&mut self, inputs: &LawInputs<K>) -> [f64; K] {
         self.update_in(inputs)
     }

@@ -2,7 +2,7 @@
 //! steps several runs side by side (the batch's packs): each helper is the
 //! scalar operation in every lane, so a lane's result is the scalar
 //! computation's to the bit. Written as plain loops over arrays, which the
-//! compiler turns into SSE2 or AVX instructions as the target allows.
+//! compiler turns into SSE2 or AVX2 instructions as the target allows.
 
 /// `a + b` in each lane.
 #[inline(always)]

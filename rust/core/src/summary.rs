@@ -315,21 +315,21 @@ impl<const K: usize> SummaryLanes<K> {
         }
     }
 
-    /// [`Summary::add`] of `records[l]` to each lane. Compiled for AVX
+    /// [`Summary::add`] of `records[l]` to each lane. Compiled for AVX2
     /// where the CPU has it, else for the baseline; the same IEEE
     /// operations either way.
     #[inline(always)]
     pub(crate) fn add(&mut self, records: &[StepRecord; K]) {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx") {
-            // SAFETY: the CPU has AVX (checked just above).
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above).
             return unsafe { self.add_avx(records) };
         }
         self.add_in(records)
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx")]
+    #[target_feature(enable = "avx2")]
     fn add_avx(&mut self, records: &[StepRecord; K]) {
         self.add_in(records)
     }

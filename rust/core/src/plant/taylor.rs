@@ -475,8 +475,8 @@ pub(crate) fn step_lanes_in_loop<const K: usize>(
     scratch: &mut LaneScratch<K>,
 ) {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx") {
-        // SAFETY: the CPU has AVX (checked just above).
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2 (checked just above).
         return unsafe { step_lanes_avx(lanes, errors, scratch) };
     }
     step_lanes_in(lanes, errors, scratch)
@@ -510,11 +510,11 @@ fn count_path(path: usize) {
     });
 }
 
-/// [`step_lanes`] compiled for AVX: each lane operation on four lanes is
+/// [`step_lanes`] compiled for AVX2: each lane operation on four lanes is
 /// one instruction instead of two. The same IEEE operations (no fused
 /// multiply-add), so the same bits.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx")]
+#[target_feature(enable = "avx2")]
 fn step_lanes_avx<const K: usize>(
     lanes: [Option<(&mut Plant, f64, f64)>; K],
     errors: &mut [Option<CoreError>; K],
