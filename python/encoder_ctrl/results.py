@@ -103,10 +103,16 @@ class SimResult:
             given = columns[name]
             # The run's own arrays are taken as they are; anything else is
             # copied, so making it read-only never reaches the caller's array.
-            arr = np.asarray(given, dtype=dtype) if _owned else np.array(given, dtype=dtype)
+            if not _owned:
+                arr = np.array(given, dtype=dtype)
+            elif type(given) is np.ndarray and given.dtype is dtype:
+                arr = given  # a run's own column, as the core made it
+            else:
+                arr = np.asarray(given, dtype=dtype)
             if arr.ndim != 1:
                 raise ValueError(f"SimResult: the column {name} must be 1-D, got shape {arr.shape}")
-            arr.setflags(write=False)
+            if arr.flags.writeable:
+                arr.setflags(write=False)
             arrays[name] = arr
         if not _owned:
             _check_columns(arrays, resolution)
