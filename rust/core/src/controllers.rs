@@ -309,7 +309,7 @@ impl DecompositionController {
 }
 
 impl Controller for DecompositionController {
-    #[inline]
+    #[inline(always)]
     fn update(&mut self, position: f64, velocity: f64, reference: &RefSample) -> f64 {
         let reference = Reference {
             position: reference.position,

@@ -169,7 +169,7 @@ impl<F: Real, E: Exp<F>> DecompositionLaw<F, E> {
 
     /// Torque [N m] for the measured `position` \[rad\] and estimated
     /// `velocity` [rad/s] against `reference` at the present sample.
-    #[inline]
+    #[inline(always)]
     pub fn update(&mut self, position: F, velocity: F, reference: &Reference<F>) -> F {
         self.update_error(position - reference.position, velocity, reference)
     }
@@ -180,7 +180,7 @@ impl<F: Real, E: Exp<F>> DecompositionLaw<F, E> {
     /// whose difference loses their ulp (1.2e-7 rad at 1 rad, 2 % of a count
     /// of a 1024000-count encoder) at every sample, while an error formed in
     /// counts or in wider arithmetic is rounded once.
-    #[inline]
+    #[inline(always)]
     pub fn update_error(&mut self, error: F, velocity: F, reference: &Reference<F>) -> F {
         let g = &self.gains;
         let at_zero = Reference {

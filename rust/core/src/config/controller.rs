@@ -117,7 +117,7 @@ impl Build for NominalConfig {
 }
 
 impl Controller for AnyController {
-    #[inline]
+    #[inline(always)]
     fn update(&mut self, position: f64, velocity: f64, reference: &RefSample) -> f64 {
         each_controller!(self, c => c.update(position, velocity, reference))
     }

@@ -391,7 +391,7 @@ impl Plant {
 
     /// [`Plant::step`] for a caller that has checked `dt` once with
     /// [`Plant::check_period`] and the torque itself (the closed loop).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn step_in_loop(&mut self, torque: f64, dt: f64) -> CoreResult<()> {
         debug_assert!(torque.is_finite() && self.check_dt("Plant.step", dt).is_ok());
         self.step_checked("Plant.step", torque, dt)
@@ -404,7 +404,7 @@ impl Plant {
 
     /// Step after validation: the command `torque` through the torque loop
     /// (if any); refuses a non-finite result (the state then as it was).
-    #[inline]
+    #[inline(always)]
     fn step_checked(&mut self, context: &'static str, torque: f64, dt: f64) -> CoreResult<()> {
         let Some(torque_loop) = self.torque_loop else {
             self.applied = torque;
@@ -427,7 +427,7 @@ impl Plant {
     }
 
     /// Hold `torque` over `dt`; refuses a non-finite result.
-    #[inline]
+    #[inline(always)]
     fn hold(&mut self, context: &'static str, torque: f64, dt: f64) -> CoreResult<()> {
         let next = self.advance(torque, dt);
         self.commit(context, torque, dt, next)
