@@ -488,6 +488,47 @@ mod tests {
     }
 
     #[test]
+    fn packs_mixing_laws_give_each_run_alone() {
+        // Packs whose laws go side by side only in part: the baselines (PD,
+        // the nominal law), a decomposition law with other switches than
+        // the pack's first (left to update alone), one with a torque limit
+        // that clips, and a pack whose first law has no adaptive term (so
+        // the paper's law is the one left out). Every row is its run alone.
+        use crate::config::controller::{DecompositionConfig, NominalConfig, PdConfig};
+        use crate::config::ControllerConfig;
+        let mut cs = configs(8);
+        cs[1].controller = ControllerConfig::Pd(PdConfig::default());
+        cs[2].controller = ControllerConfig::Decomposition(DecompositionConfig {
+            robust: false,
+            ..DecompositionConfig::default()
+        });
+        cs[3].controller = ControllerConfig::Nominal(NominalConfig::default());
+        cs[4].controller = ControllerConfig::Decomposition(DecompositionConfig {
+            adaptive: false,
+            ..DecompositionConfig::default()
+        });
+        cs[6].controller = ControllerConfig::Decomposition(DecompositionConfig {
+            adaptive: false,
+            torque_limit: Some(0.5),
+            ..DecompositionConfig::default()
+        });
+        cs[7].controller = ControllerConfig::Pd(PdConfig {
+            torque_limit: Some(0.5),
+            ..PdConfig::default()
+        });
+        let rows = run_batch(&cs, 1, &mut |_| true).unwrap();
+        for (i, (c, r)) in cs.iter().zip(&rows).enumerate() {
+            let alone = run_one(c, &mut || true).unwrap();
+            assert_eq!(row_bits(r), row_bits(&alone), "configs[{i}]");
+            assert!(r.error.is_none(), "configs[{i}]: {:?}", r.error);
+        }
+        // The laws differ: no two rows alike.
+        for i in 1..rows.len() {
+            assert_ne!(row_bits(&rows[i]), row_bits(&rows[0]), "configs[{i}]");
+        }
+    }
+
+    #[test]
     fn packs_of_mixed_runs_give_each_run_alone() {
         // Packs mixing every kind a lane steps alone or together: the
         // paper's loop at other gains, a small joint at 4 kHz, RK4 (10
