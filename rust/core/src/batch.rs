@@ -297,9 +297,6 @@ fn run_pack_in(
                     row(&summaries.summary(l), lane.resolution, None),
                 );
                 *slot = None;
-                if let Some(laws) = &mut laws {
-                    laws.leave(l);
-                }
             }
         }
         let Some(left) = lanes
@@ -336,9 +333,6 @@ fn run_pack_in(
                         let r = row(&summaries.summary(l), lane.resolution, Some(e));
                         finish(&mut rows, lane.index, r);
                         lanes[l] = None;
-                        if let Some(laws) = &mut laws {
-                            laws.leave(l);
-                        }
                     }
                 }
             }
@@ -377,9 +371,6 @@ fn run_pack_in(
                         let r = row(&summaries.summary(l), lane.resolution, Some(e));
                         finish(&mut rows, lane.index, r);
                         lanes[l] = None;
-                        if let Some(laws) = &mut laws {
-                            laws.leave(l);
-                        }
                     }
                 }
             }

@@ -6,9 +6,10 @@
 //! boundary-layer saturations, the torque limit) as lane-wise selects. So
 //! each lane's torque is the one its controller would give, to the bit.
 
-use super::DecompositionController;
+use super::{DecompositionController, StdExp};
 use crate::lanes::{add, clamp_symmetric, mul, saturate, select, sgn, sub};
 use crate::references::RefSample;
+use encoder_ctrl_kernel::DecompositionLaw;
 
 /// One update's inputs, lane by lane: the measured position `theta` \[rad\],
 /// the velocity estimate [rad/s] and the reference sample.
@@ -52,7 +53,8 @@ impl<const K: usize> LawInputs<K> {
 /// The lanes take the laws over: from the first update on, a lane's
 /// integral lives here and its controller's stays as it was built, so a
 /// loop whose law is in the lanes takes every torque from them (the batch
-/// keeps no controller after its runs).
+/// keeps no controller after its runs). A lane whose run ended goes on
+/// from its last inputs, and its torques are not read.
 #[derive(Debug, Clone)]
 pub(crate) struct DecompositionLanes<const K: usize> {
     /// Lanes holding a law (the others compute nothing that is used).
@@ -92,65 +94,50 @@ pub(crate) struct DecompositionLanes<const K: usize> {
 impl<const K: usize> DecompositionLanes<K> {
     /// The laws of `controllers` (`None`: no law in that lane) that act as
     /// the first one's does (the same adaptive and robust switches); the
-    /// others are left out, and `joined[l]` says which lanes hold theirs.
-    /// `None` when no lane holds a law.
+    /// others are left out ([`DecompositionLanes::holds`] says which lanes
+    /// hold one). `None` when no lane holds a law.
     pub(crate) fn of(controllers: [Option<&DecompositionController>; K]) -> Option<Self> {
         let first = controllers.iter().flatten().next()?.law().gains();
-        let (adaptive, robust) = (first.adaptive, first.robust);
-        let mut lanes = DecompositionLanes {
-            active: [false; K],
-            adaptive,
-            robust,
-            lambda: [0.0; K],
-            two_lambda: [0.0; K],
-            lambda_squared: [0.0; K],
-            inertia: [0.0; K],
-            viscous: [0.0; K],
-            coulomb: [0.0; K],
-            static_friction: [0.0; K],
-            minus_static_friction: [0.0; K],
-            minus_stribeck: [0.0; K],
-            period: [0.0; K],
-            minus_kappa: [0.0; K],
-            boundary_layer: [1.0; K],
-            minus_rho: [0.0; K],
-            param_boundary_layers: [[1.0; K]; 4],
-            minus_variation_bounds: [[0.0; K]; 4],
-            torque_limit: [f64::INFINITY; K],
-            integral: [[0.0; K]; 4],
+        let switches = (first.adaptive, first.robust);
+        let laws = controllers.map(|c| {
+            c.map(DecompositionController::law)
+                .filter(|law| (law.gains().adaptive, law.gains().robust) == switches)
+        });
+        // Each lane's `f` of its law; `idle` in a lane without one (values
+        // that keep its arithmetic finite; its results are not used).
+        let lane = |idle: f64, f: &dyn Fn(&DecompositionLaw<f64, StdExp>) -> f64| -> [f64; K] {
+            std::array::from_fn(|l| laws[l].map_or(idle, f))
+        };
+        Some(DecompositionLanes {
+            active: laws.map(|law| law.is_some()),
+            adaptive: switches.0,
+            robust: switches.1,
+            lambda: lane(0.0, &|law| law.gains().error_pole),
+            two_lambda: lane(0.0, &|law| 2.0 * law.gains().error_pole),
+            lambda_squared: lane(0.0, &|law| law.gains().error_pole * law.gains().error_pole),
+            inertia: lane(0.0, &|law| law.inertia()),
+            viscous: lane(0.0, &|law| law.nominal().viscous()),
+            coulomb: lane(0.0, &|law| law.nominal().coulomb()),
+            static_friction: lane(0.0, &|law| law.nominal().static_friction()),
+            minus_static_friction: lane(0.0, &|law| -law.nominal().static_friction()),
+            minus_stribeck: lane(0.0, &|law| -law.nominal().stribeck()),
+            period: lane(0.0, &|law| law.period()),
+            minus_kappa: lane(0.0, &|law| -law.gains().adaptation_gain),
+            boundary_layer: lane(1.0, &|law| law.gains().boundary_layer),
+            minus_rho: lane(0.0, &|law| -law.gains().nonparametric_bound),
+            param_boundary_layers: std::array::from_fn(|i| {
+                lane(1.0, &|law| law.gains().param_boundary_layers[i])
+            }),
+            minus_variation_bounds: std::array::from_fn(|i| {
+                lane(0.0, &|law| -law.gains().variation_bounds[i])
+            }),
+            torque_limit: lane(f64::INFINITY, &|law| {
+                law.gains().torque_limit.unwrap_or(f64::INFINITY)
+            }),
+            integral: std::array::from_fn(|i| lane(0.0, &|law| law.integral()[i])),
             exp_velocity: [f64::NAN; K],
             exp_value: [0.0; K],
-        };
-        for (l, c) in controllers.iter().enumerate() {
-            let Some(c) = c else { continue };
-            let law = c.law();
-            let g = law.gains();
-            if (g.adaptive, g.robust) != (adaptive, robust) {
-                continue;
-            }
-            let nominal = law.nominal();
-            lanes.active[l] = true;
-            lanes.lambda[l] = g.error_pole;
-            lanes.two_lambda[l] = 2.0 * g.error_pole;
-            lanes.lambda_squared[l] = g.error_pole * g.error_pole;
-            lanes.inertia[l] = law.inertia();
-            lanes.viscous[l] = nominal.viscous();
-            lanes.coulomb[l] = nominal.coulomb();
-            lanes.static_friction[l] = nominal.static_friction();
-            lanes.minus_static_friction[l] = -nominal.static_friction();
-            lanes.minus_stribeck[l] = -nominal.stribeck();
-            lanes.period[l] = law.period();
-            lanes.minus_kappa[l] = -g.adaptation_gain;
-            lanes.boundary_layer[l] = g.boundary_layer;
-            lanes.minus_rho[l] = -g.nonparametric_bound;
-            for i in 0..4 {
-                lanes.param_boundary_layers[i][l] = g.param_boundary_layers[i];
-                lanes.minus_variation_bounds[i][l] = -g.variation_bounds[i];
-                lanes.integral[i][l] = law.integral()[i];
-            }
-            lanes.torque_limit[l] = g.torque_limit.unwrap_or(f64::INFINITY);
-        }
-        Some(lanes)
+        })
     }
 
     /// Whether lane `l` holds a law.
@@ -159,34 +146,14 @@ impl<const K: usize> DecompositionLanes<K> {
         self.active[l]
     }
 
-    /// Lane `l`'s law leaves (its run ended).
-    pub(crate) fn leave(&mut self, l: usize) {
-        self.active[l] = false;
-    }
-
     /// One update of every lane's law for `inputs`: the torques (those of
-    /// lanes without a law are not meaningful). Compiled for AVX2 where the
-    /// CPU has it, else for the baseline; the same IEEE operations either
-    /// way (no fused multiply-add), so the same bits.
-    pub(crate) fn update(&mut self, inputs: &LawInputs<K>) -> [f64; K] {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2 (checked just above).
-            return unsafe { self.update_avx(inputs) };
-        }
-        self.update_in(inputs)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn update_avx(&mut self, inputs: &LawInputs<K>) -> [f64; K] {
-        self.update_in(inputs)
-    }
-
-    /// The kernel's `update` (`update_error` of `theta - q_ref`), lane by
-    /// lane in its order of operations.
+    /// lanes without a law are not meaningful), the kernel's `update`
+    /// (`update_error` of `theta - q_ref`) lane by lane in its order of
+    /// operations. Inlined into the batch's pack, it is compiled as the pack
+    /// is (AVX2 where the CPU has it); the same IEEE operations either way
+    /// (no fused multiply-add), so the same bits.
     #[inline(always)]
-    fn update_in(&mut self, inputs: &LawInputs<K>) -> [f64; K] {
+    pub(crate) fn update(&mut self, inputs: &LawInputs<K>) -> [f64; K] {
         let v = inputs.velocity;
         // tracking_errors: e = q - q_ref, edot = v - qd_ref, r = edot + lambda e,
         // a = qdd_ref - (2 lambda) edot - (lambda lambda) e.

@@ -54,6 +54,24 @@ fn inputs(rng: &mut Numbers, last_velocity: f64) -> (f64, f64, RefSample) {
     (position, velocity, reference)
 }
 
+/// [`DecompositionLanes::update`] compiled for AVX2 where the CPU has it,
+/// as the batch's pack compiles it (else the baseline body).
+fn update_as_the_pack_compiles_it(
+    lanes: &mut DecompositionLanes<4>,
+    inputs: &LawInputs<4>,
+) -> [f64; 4] {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        #[target_feature(enable = "avx2")]
+        fn avx2(lanes: &mut DecompositionLanes<4>, inputs: &LawInputs<4>) -> [f64; 4] {
+            lanes.update(inputs)
+        }
+        // SAFETY: the CPU has AVX2 (checked just above).
+        return unsafe { avx2(lanes, inputs) };
+    }
+    lanes.update(inputs)
+}
+
 /// `steps` updates of four lanes (lane 2 without a law, lane 3 a law
 /// whose switches differ from the first's, so left out) against each law
 /// alone, through the CPU's body (`avx`) or the baseline one.
@@ -76,19 +94,21 @@ fn check(seed: u64, adaptive: bool, robust: bool, avx: bool) {
     let mut velocity = [0.0; 4];
     for step in 0..3000 {
         let mut want = [0.0; 4];
-        for l in [0, 1] {
+        // After step 1500 lane 1's run has ended: it goes on from its last
+        // inputs, unread, while lane 0 goes on.
+        let moving: &[usize] = if step > 1500 { &[0] } else { &[0, 1] };
+        for &l in moving {
             let (q, v, r) = inputs(&mut rng, velocity[l]);
             velocity[l] = v;
             inputs_now.set(l, q, v, &r);
             want[l] = alone[l].update(q, v, &r);
         }
         let got = if avx {
-            lanes.update(&inputs_now)
+            update_as_the_pack_compiles_it(&mut lanes, &inputs_now)
         } else {
-            lanes.update_in(&inputs_now)
+            lanes.update(&inputs_now)
         };
-        let checked: &[usize] = if step > 1500 { &[0] } else { &[0, 1] };
-        for &l in checked {
+        for &l in moving {
             assert_eq!(
                 got[l].to_bits(),
                 want[l].to_bits(),
@@ -96,11 +116,6 @@ fn check(seed: u64, adaptive: bool, robust: bool, avx: bool) {
                 got[l],
                 want[l]
             );
-        }
-        if step == 1500 {
-            // A lane that leaves is no longer read; the others go on.
-            lanes.leave(1);
-            assert!(!lanes.holds(1));
         }
     }
 }
@@ -140,7 +155,7 @@ fn the_paper_law_side_by_side_at_and_beside_the_boundary_layer() {
     for (l, v) in velocities.into_iter().enumerate() {
         inputs.set(l, 0.0, v, &reference);
     }
-    let got = lanes.update(&inputs);
+    let got = update_as_the_pack_compiles_it(&mut lanes, &inputs);
     for l in 0..4 {
         let want = alone[l].update(0.0, velocities[l], &reference);
         assert_eq!(got[l].to_bits(), want.to_bits(), "lane {l}");

@@ -273,7 +273,8 @@ impl Simulation {
     /// but for the plant's part, which [`Simulation::end_step`] takes).
     #[inline(always)]
     pub(crate) fn begin_step(&mut self) -> CoreResult<StepRecord> {
-        let (mut record, theta, reference) = self.sense(None)?;
+        let mut record = StepRecord::default();
+        let (theta, reference) = self.sense_into(None, &mut record)?;
         record.torque = self.act(theta, &record, &reference);
         Ok(record)
     }
@@ -339,19 +340,8 @@ impl Simulation {
         self.sense_into(Some(shared), record)
     }
 
-    /// The sample, the estimate and the reference of the present step.
-    #[inline(always)]
-    fn sense(
-        &mut self,
-        shared: Option<&mut Option<SharedReference>>,
-    ) -> CoreResult<(StepRecord, f64, RefSample)> {
-        let mut record = StepRecord::default();
-        let (theta, reference) = self.sense_into(shared, &mut record)?;
-        Ok((record, theta, reference))
-    }
-
-    /// [`Simulation::sense`], the record written into `record` (left as it
-    /// was on an error).
+    /// The sample, the estimate and the reference of the present step, the
+    /// record written into `record` (left as it was on an error).
     #[inline(always)]
     fn sense_into(
         &mut self,

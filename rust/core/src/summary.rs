@@ -315,27 +315,11 @@ impl<const K: usize> SummaryLanes<K> {
         }
     }
 
-    /// [`Summary::add`] of `records[l]` to each lane. Compiled for AVX2
-    /// where the CPU has it, else for the baseline; the same IEEE
-    /// operations either way.
+    /// [`Summary::add`] of `records[l]` to each lane. Inlined into the
+    /// batch's pack, it is compiled as the pack is (AVX2 where the CPU has
+    /// it); the same IEEE operations either way.
     #[inline(always)]
     pub(crate) fn add(&mut self, records: &[StepRecord; K]) {
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2 (checked just above).
-            return unsafe { self.add_avx(records) };
-        }
-        self.add_in(records)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn add_avx(&mut self, records: &[StepRecord; K]) {
-        self.add_in(records)
-    }
-
-    #[inline(always)]
-    fn add_in(&mut self, records: &[StepRecord; K]) {
         let field =
             |f: fn(&StepRecord) -> f64| -> [f64; K] { std::array::from_fn(|l| f(&records[l])) };
         let position = field(|r| r.position);
@@ -580,6 +564,21 @@ mod tests {
         r
     }
 
+    /// [`SummaryLanes::add`] compiled for AVX2 where the CPU has it, as the
+    /// batch's pack compiles it (else the baseline body).
+    fn add_as_the_pack_compiles_it(lanes: &mut SummaryLanes<4>, records: &[StepRecord; 4]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            #[target_feature(enable = "avx2")]
+            fn avx2(lanes: &mut SummaryLanes<4>, records: &[StepRecord; 4]) {
+                lanes.add(records)
+            }
+            // SAFETY: the CPU has AVX2 (checked just above).
+            return unsafe { avx2(lanes, records) };
+        }
+        lanes.add(records)
+    }
+
     #[test]
     fn summaries_side_by_side_are_each_lanes_summary_to_the_bit() {
         for (caps, steps) in [([Some(3), None, Some(0), Some(2)], 500), ([None; 4], 1)] {
@@ -587,7 +586,7 @@ mod tests {
             let mut alone = caps.map(Summary::with_window_cap);
             for k in 0..steps {
                 let records: [StepRecord; 4] = std::array::from_fn(|l| lane_record(l, k));
-                lanes.add(&records);
+                add_as_the_pack_compiles_it(&mut lanes, &records);
                 for (s, r) in alone.iter_mut().zip(&records) {
                     s.add(r);
                 }
@@ -614,7 +613,7 @@ mod tests {
         let mut alone = [Summary::with_window_cap(Some(3)); 4];
         for k in 0..300 {
             let records: [StepRecord; 4] = std::array::from_fn(|l| lane_record(l, k));
-            lanes.add_in(&records);
+            lanes.add(&records);
             for (s, r) in alone.iter_mut().zip(&records) {
                 s.add(r);
             }

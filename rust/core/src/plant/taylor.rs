@@ -463,23 +463,13 @@ pub fn step_lanes<const K: usize>(
             }
         }
     }
-    step_lanes_in_loop(lanes, errors, &mut LaneScratch::new())
-}
-
-/// [`step_lanes`] for the closed loop, whose torques are finite and whose
-/// period was checked once ([`Plant::check_period`]), as
-/// [`Plant::step_in_loop`] assumes.
-pub(crate) fn step_lanes_in_loop<const K: usize>(
-    lanes: [Option<(&mut Plant, f64, f64)>; K],
-    errors: &mut [Option<CoreError>; K],
-    scratch: &mut LaneScratch<K>,
-) {
+    let scratch = &mut LaneScratch::new();
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the CPU has AVX2 (checked just above).
         return unsafe { step_lanes_avx(lanes, errors, scratch) };
     }
-    step_lanes_in(lanes, errors, scratch)
+    step_lanes_in_loop(lanes, errors, scratch)
 }
 
 /// Where the lanes' expansions are kept from one step to the next (every
@@ -492,7 +482,7 @@ impl<const K: usize> LaneScratch<K> {
     }
 }
 
-// How many lane steps took each way through `step_lanes_in` on this
+// How many lane steps took each way through `step_lanes_in_loop` on this
 // thread: the fast path, the continuation from the first piece, and alone
 // (tests only: a lane sent the slow way gives the same bits, so only this
 // shows that the fast way is the one taken).
@@ -520,12 +510,15 @@ fn step_lanes_avx<const K: usize>(
     errors: &mut [Option<CoreError>; K],
     scratch: &mut LaneScratch<K>,
 ) {
-    step_lanes_in(lanes, errors, scratch)
+    step_lanes_in_loop(lanes, errors, scratch)
 }
 
-/// The body of [`step_lanes_in_loop`], compiled into each target.
+/// [`step_lanes`] for the closed loop, whose torques are finite and whose
+/// period was checked once ([`Plant::check_period`]), as
+/// [`Plant::step_in_loop`] assumes. Inlined where it is called, it is
+/// compiled as its caller is (the batch's pack: AVX2 where the CPU has it).
 #[inline(always)]
-fn step_lanes_in<const K: usize>(
+pub(crate) fn step_lanes_in_loop<const K: usize>(
     mut lanes: [Option<(&mut Plant, f64, f64)>; K],
     errors: &mut [Option<CoreError>; K],
     scratch: &mut LaneScratch<K>,

@@ -95,7 +95,7 @@ fn agree<const K: usize>(
         });
         if unchecked {
             // One scratch for the whole run: each step over what the last left.
-            step_lanes_in(lanes, &mut errors, &mut scratch);
+            step_lanes_in_loop(lanes, &mut errors, &mut scratch);
         } else {
             step_lanes(lanes, &mut errors);
         }
